@@ -1,0 +1,68 @@
+# tpde-cl: radiosity by density estimation on the tangent plane, with OpenCL-accelerated estimation.
+cmake_minimum_required(VERSION 3.22)
+project(tpde-cl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TPDE_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PNG REQUIRED)
+find_package(OpenCL REQUIRED)
+
+# The shared math must round the same way on the host as in the kernels: no fused multiply-adds.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+
+# kernels/*.cl (with the shared headers they include) become one C++ source of string literals.
+set(TPDE_KERNEL_HEADERS ${CMAKE_SOURCE_DIR}/kernels/disc_math.h ${CMAKE_SOURCE_DIR}/kernels/estimate_vertex.h)
+set(TPDE_KERNEL_PROGRAMS ${CMAKE_SOURCE_DIR}/kernels/estimate.cl)
+string(REPLACE ";" "|" TPDE_KERNEL_HEADERS_ARG "${TPDE_KERNEL_HEADERS}")
+string(REPLACE ";" "|" TPDE_KERNEL_PROGRAMS_ARG "${TPDE_KERNEL_PROGRAMS}")
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/embedded_kernels.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_BINARY_DIR}/embedded_kernels.cpp
+          "-DHEADERS=${TPDE_KERNEL_HEADERS_ARG}" "-DPROGRAMS=${TPDE_KERNEL_PROGRAMS_ARG}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${TPDE_KERNEL_HEADERS} ${TPDE_KERNEL_PROGRAMS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels" VERBATIM)
+
+add_library(tpde STATIC
+  host/obj_loader.cpp
+  host/scene.cpp
+  host/sample_mesh.cpp
+  host/refine.cpp
+  host/scene_gen.cpp
+  host/tracer.cpp
+  host/buckets.cpp
+  host/estimator_cpu.cpp
+  host/estimator_cl.cpp
+  host/pipeline.cpp
+  host/ply_writer.cpp
+  host/atomic_file.cpp
+  host/tonemap.cpp
+  ${CMAKE_BINARY_DIR}/embedded_kernels.cpp)
+target_include_directories(tpde PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/kernels)
+target_compile_definitions(tpde PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
+  CL_HPP_ENABLE_EXCEPTIONS)
+target_link_libraries(tpde PUBLIC embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
+  PNG::PNG OpenCL::OpenCL)
+
+add_executable(tpde-cl host/main.cpp)
+target_link_libraries(tpde-cl PRIVATE tpde CLI11::CLI11)
+
+add_executable(tpde-scene host/scene_gen_main.cpp)
+target_link_libraries(tpde-scene PRIVATE tpde CLI11::CLI11)
+
+if(TPDE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,225 @@
+// Building the direction-patch / grid buckets and pairing vertex tiles with them.
+#include "buckets.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "vec.h"
+
+namespace tpde {
+namespace {
+
+// Cube-map patch of a direction: face by the dominant axis, then an m x m grid over the face.
+struct CubeCoord {
+  int face;
+  float a, b;  // in [-1, 1]
+};
+
+CubeCoord cube_coord(float3 d) {
+  float ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
+  if (ax >= ay && ax >= az) return {d.x > 0 ? 0 : 1, d.y / ax, d.z / ax};
+  if (ay >= az) return {d.y > 0 ? 2 : 3, d.z / ay, d.x / ay};
+  return {d.z > 0 ? 4 : 5, d.x / az, d.y / az};
+}
+
+float3 cube_dir(int face, float a, float b) {
+  float s = (face & 1) ? -1.f : 1.f;
+  switch (face >> 1) {
+    case 0: return normalize(float3{s, a, b});
+    case 1: return normalize(float3{b, s, a});
+    default: return normalize(float3{a, b, s});
+  }
+}
+
+int patch_of(float3 d, int m) {
+  CubeCoord c = cube_coord(d);
+  int i = std::clamp(int((c.a + 1.f) * 0.5f * m), 0, m - 1);
+  int j = std::clamp(int((c.b + 1.f) * 0.5f * m), 0, m - 1);
+  return (c.face * m + j) * m + i;
+}
+
+}  // namespace
+
+size_t RayBuckets::bytes() const {
+  return patches.size() * sizeof(TpPatch) + cell_start.size() * sizeof(uint32_t) +
+         ray_o.size() * 3 * sizeof(float4);
+}
+
+int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
+  // Widening (R/2) tan(theta) about one radius, with theta ~ 1.1 / m the patch half-diagonal;
+  // but at least ~64 rays per patch so that the per-patch work stays small against the rays.
+  double x = std::max(1e-6, double(radius) / double(scene_radius));
+  double by_radius = 0.55 / x;
+  double by_rays = std::sqrt(double(rays) / (6.0 * 64.0));
+  return int(std::clamp(std::min(by_radius, by_rays), 1.0, 64.0));
+}
+
+RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& bp) {
+  RayBuckets B;
+  const size_t n = segs.size();
+  const int m = bp.patches_per_face > 0 ? bp.patches_per_face
+                                        : choose_patches_per_face(bp.radius, bp.scene_radius, n);
+  B.patches_per_face = m;
+  const int P = 6 * m * m;
+  B.patches.resize(P);
+
+  // Patch frames: representative direction at the cell centre, theta from the corners (the
+  // farthest point of a spherical quadrilateral from an interior point is a vertex).
+  for (int face = 0; face < 6; ++face)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        TpPatch& p = B.patches[(face * m + j) * m + i];
+        float a0 = -1.f + 2.f * i / m, a1 = -1.f + 2.f * (i + 1) / m;
+        float b0 = -1.f + 2.f * j / m, b1 = -1.f + 2.f * (j + 1) / m;
+        float3 D = cube_dir(face, 0.5f * (a0 + a1), 0.5f * (b0 + b1));
+        float cmin = 1.f;
+        for (float a : {a0, a1})
+          for (float b : {b0, b1}) cmin = std::min(cmin, dot(D, cube_dir(face, a, b)));
+        float theta = std::acos(std::clamp(cmin, -1.f, 1.f)) * 1.001f + 1e-6f;
+        float3 U, V;
+        tp_basis(D, &U, &V);
+        p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+        p.U = float4{U.x, U.y, U.z, 0.f};
+        p.V = float4{V.x, V.y, V.z, 0.f};
+        p.G = float4{1.f, std::sin(theta), 0.f, 0.f};
+        p.grid = int4{1, 1, 0, 0};
+      }
+
+  // Patch of every ray and its binning-plane coordinates (unit cell, origin 0 for now).
+  std::vector<uint32_t> patch(n);
+  std::vector<float> pu(n), pv(n);
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const Segment& s = segs[i];
+    float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
+    int k = patch_of(d, m);
+    patch[i] = k;
+    tp_patch_point(&B.patches[k], o, d, &pu[i], &pv[i]);
+  });
+  std::vector<uint32_t> count(P, 0);
+  std::vector<float> lo_u(P, INFINITY), hi_u(P, -INFINITY), lo_v(P, INFINITY), hi_v(P, -INFINITY);
+  for (size_t i = 0; i < n; ++i) {
+    int k = patch[i];
+    ++count[k];
+    lo_u[k] = std::min(lo_u[k], pu[i]), hi_u[k] = std::max(hi_u[k], pu[i]);
+    lo_v[k] = std::min(lo_v[k], pv[i]), hi_v[k] = std::max(hi_v[k], pv[i]);
+  }
+
+  // Grid per patch: cells about half the typical widened footprint, no more cells than rays.
+  int cells = 0;
+  for (int k = 0; k < P; ++k) {
+    TpPatch& p = B.patches[k];
+    if (count[k] == 0) {
+      p.grid = int4{1, 1, cells, 0};
+      p.U.w = p.V.w = 0.f;
+      ++cells;
+      continue;
+    }
+    float rho = bp.radius + (0.5f * bp.scene_radius + bp.radius) * p.D.w;
+    float h = 0.5f * rho;
+    float eu = std::max(hi_u[k] - lo_u[k], 1e-7f * bp.scene_radius);
+    float ev = std::max(hi_v[k] - lo_v[k], 1e-7f * bp.scene_radius);
+    h = std::max(h, std::sqrt(eu * ev / (2.0f * count[k])));
+    int nu = std::clamp(int(std::ceil(eu / h)), 1, 4096), nv = std::clamp(int(std::ceil(ev / h)), 1, 4096);
+    h = std::max(eu / nu, ev / nv) * 1.0001f;
+    p.U.w = lo_u[k];
+    p.V.w = lo_v[k];
+    p.G.x = 1.f / h;
+    p.grid = int4{nu, nv, cells, 0};
+    cells += nu * nv;
+  }
+
+  // Stable counting sort of the rays by cell: ray order within a cell follows segment order.
+  std::vector<uint32_t> cell(n);
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const TpPatch& p = B.patches[patch[i]];
+    cell[i] = tp_cell_index(&p, (pu[i] - p.U.w) * p.G.x, (pv[i] - p.V.w) * p.G.x);
+  });
+  B.cell_start.assign(size_t(cells) + 1, 0);
+  for (size_t i = 0; i < n; ++i) ++B.cell_start[cell[i] + 1];
+  std::partial_sum(B.cell_start.begin(), B.cell_start.end(), B.cell_start.begin());
+  std::vector<uint32_t> dest(n);
+  {
+    std::vector<uint32_t> next(B.cell_start.begin(), B.cell_start.end() - 1);
+    for (size_t i = 0; i < n; ++i) dest[i] = next[cell[i]]++;
+  }
+  B.ray_o.resize(n);
+  B.ray_d.resize(n);
+  B.ray_w.resize(n);
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const Segment& s = segs[i];
+    uint32_t j = dest[i];
+    B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
+    B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], 0.f};
+    B.ray_w[j] = float4{s.w[0], s.w[1], s.w[2], 0.f};
+  });
+  return B;
+}
+
+Tiles make_tiles(const SampleMesh& m, uint32_t tile_size) {
+  Tiles T;
+  T.tile_size = std::max(1u, tile_size);
+  const size_t n = m.size();
+  float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (const float3& p : m.pos) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  float ext = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-30f});
+  auto spread = [](uint32_t x) {  // 10 bits -> every third bit
+    uint64_t v = x & 0x3FF;
+    v = (v | (v << 16)) & 0x030000FF;
+    v = (v | (v << 8)) & 0x0300F00F;
+    v = (v | (v << 4)) & 0x030C30C3;
+    v = (v | (v << 2)) & 0x09249249;
+    return v;
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> key(n);
+  for (size_t i = 0; i < n; ++i) {
+    auto q = [&](float x, float l) { return uint32_t(std::clamp((x - l) / ext * 1023.f, 0.f, 1023.f)); };
+    const float3& p = m.pos[i];
+    key[i] = {spread(q(p.x, lo.x)) | spread(q(p.y, lo.y)) << 1 | spread(q(p.z, lo.z)) << 2, uint32_t(i)};
+  }
+  std::sort(key.begin(), key.end());
+  T.order.resize(n);
+  T.vpos.resize(n);
+  T.vnrm.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t v = key[i].second;
+    T.order[i] = v;
+    T.vpos[i] = float4{m.pos[v].x, m.pos[v].y, m.pos[v].z, 0.f};
+    T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, 0.f};
+  }
+  return T;
+}
+
+void pair_tiles(Tiles& T, const RayBuckets& B, float radius) {
+  const size_t n = T.vpos.size();
+  const size_t ntiles = (n + T.tile_size - 1) / T.tile_size;
+  std::vector<std::vector<uint4>> per(ntiles);
+  tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
+    const size_t first = t * T.tile_size, last = std::min(n, first + T.tile_size);
+    for (size_t k = 0; k < B.patches.size(); ++k) {
+      const TpPatch& p = B.patches[k];
+      const uint32_t c0 = p.grid.z, c1 = c0 + p.grid.x * p.grid.y;
+      if (B.cell_start[c1] == B.cell_start[c0]) continue;  // empty patch
+      int U0 = 1 << 30, U1 = -1, V0 = 1 << 30, V1 = -1;
+      for (size_t v = first; v < last; ++v) {
+        int u0, u1, v0, v1;
+        float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
+        if (!tp_patch_cells(&p, c, nn, radius, &u0, &u1, &v0, &v1)) continue;
+        U0 = std::min(U0, u0), U1 = std::max(U1, u1), V0 = std::min(V0, v0), V1 = std::max(V1, v1);
+      }
+      if (U1 < 0) continue;
+      per[t].push_back(uint4{uint32_t(k), uint32_t(U0) << 16 | uint32_t(U1), uint32_t(V0) << 16 | uint32_t(V1), 0u});
+    }
+  });
+  T.entry_start.assign(ntiles + 1, 0);
+  for (size_t t = 0; t < ntiles; ++t) T.entry_start[t + 1] = T.entry_start[t] + uint32_t(per[t].size());
+  T.entries.resize(T.entry_start[ntiles]);
+  for (size_t t = 0; t < ntiles; ++t) std::copy(per[t].begin(), per[t].end(), T.entries.begin() + T.entry_start[t]);
+}
+
+}  // namespace tpde

@@ -1,0 +1,50 @@
+// Ray discretization (paper 3.5) and the work decomposition the estimator runs on:
+//  - RayBuckets: the pass's segments sorted by direction patch (cube-map cells) and, within a
+//    patch, by a uniform 2D grid over where their lines cross the plane through the scene centre
+//    normal to the patch direction;
+//  - Tiles: sample vertices grouped spatially, each tile paired with the cell rectangle of every
+//    patch whose rays can reach one of its discs (the vertex-bucket pairs).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "disc_math.h"
+#include "sample_mesh.h"
+#include "segment.h"
+
+namespace tpde {
+
+struct BucketParams {
+  float radius = 0.f;      // disc radius
+  float scene_radius = 1.f;
+  int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
+  int tile_size = 64;        // vertices per tile
+};
+
+struct RayBuckets {
+  int patches_per_face = 0;
+  std::vector<TpPatch> patches;
+  std::vector<uint32_t> cell_start;  // per cell, first ray; one extra entry at the end
+  std::vector<float4> ray_o;         // xyz origin, w: distance to the first hit
+  std::vector<float4> ray_d;         // xyz direction
+  std::vector<float4> ray_w;         // xyz RGB power
+  size_t ray_count() const { return ray_o.size(); }
+  size_t bytes() const;
+};
+
+struct Tiles {
+  uint32_t tile_size = 64;
+  std::vector<uint32_t> order;       // tile-order position -> sample vertex
+  std::vector<float4> vpos, vnrm;    // in tile order
+  std::vector<uint32_t> entry_start; // per tile, first entry; one extra at the end
+  std::vector<uint4> entries;        // (patch, u0 << 16 | u1, v0 << 16 | v1, 0)
+  size_t tile_count() const { return entry_start.empty() ? 0 : entry_start.size() - 1; }
+};
+
+int choose_patches_per_face(float radius, float scene_radius, size_t rays);
+RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& p);
+// Vertex order depends on the mesh only; the pairing on the buckets.
+Tiles make_tiles(const SampleMesh& m, uint32_t tile_size);
+void pair_tiles(Tiles& t, const RayBuckets& b, float radius);
+
+}  // namespace tpde

@@ -1,0 +1,140 @@
+// Runs the passes of a solution and gathers the statistics.
+#include "pipeline.h"
+
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "buckets.h"
+#include "estimator.h"
+#include "tracer.h"
+
+namespace tpde {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+nlohmann::json Stats::to_json() const {
+  return {{"device", device},
+          {"photons", photons},
+          {"segments", segments},
+          {"vertices", vertices},
+          {"triangles", triangles},
+          {"bytes_per_segment", sizeof(Segment)},
+          {"passes", passes},
+          {"radius", radius},
+          {"plane_tolerance", eps},
+          {"patches_per_face", patches_per_face},
+          {"capped_photons", capped_photons},
+          {"escaped_segments", escaped_segments},
+          {"trace_seconds", trace_seconds},
+          {"build_seconds", build_seconds},
+          {"estimate_seconds", estimate_seconds},
+          {"total_seconds", total_seconds},
+          {"candidates", candidates},
+          {"hits", hits},
+          {"efficiency", candidates ? double(hits) / double(candidates) : 0.0},
+          {"bucket_bytes", bucket_bytes},
+          {"device_bytes", device_bytes}};
+}
+
+float default_radius(const Scene& s) { return 0.02f * s.radius; }
+
+std::string resolve_device(const std::string& spec) {
+  if (spec == "auto") return pocl_available() ? "pocl" : "cpu";
+  return spec;
+}
+
+Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+  const auto t_start = Clock::now();
+  if (o.photons == 0) throw std::invalid_argument("--photons must be positive");
+  if (!(o.radius >= 0.f) || !std::isfinite(o.radius)) throw std::invalid_argument("--radius must be positive");
+  if (o.passes < 1 || uint64_t(o.passes) > o.photons) throw std::invalid_argument("--passes must be between 1 and --photons");
+  Solution sol;
+  Stats& st = sol.stats;
+  const float r = o.radius > 0.f ? o.radius : default_radius(scene);
+  const float eps = std::max(1e-3f * r, 64.f * FLT_EPSILON * scene.radius);
+  st.radius = r;
+  st.eps = eps;
+
+  sol.mesh = build_sample_mesh(scene, o.crease_degrees);
+  if (o.max_edge > 0.f) refine_max_edge(sol.mesh, o.max_edge);
+  const size_t nv = sol.mesh.size();
+  st.vertices = nv;
+  st.triangles = sol.mesh.tris.size();
+
+  const std::string dev = resolve_device(o.device);
+  std::unique_ptr<Estimator> est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(dev, o.memory);
+  st.device = est->name();
+  if (log) log("device: " + st.device);
+
+  auto t0 = Clock::now();
+  Tracer tracer(scene);
+  Tiles tiles = make_tiles(sol.mesh, uint32_t(o.tile_size));
+  st.build_seconds += since(t0);
+
+  std::vector<std::array<double, 3>> sum(nv, {0, 0, 0});
+  sol.hits.assign(nv, 0);
+  std::vector<Segment> segs;
+  EstimateOutput out;
+  for (int pass = 0; pass < o.passes; ++pass) {
+    TraceConfig tc;
+    tc.seed = o.seed;
+    tc.first_photon = o.photons * pass / o.passes;
+    tc.count = o.photons * (pass + 1) / o.passes - tc.first_photon;
+    tc.total_photons = o.photons;
+    tc.max_bounces = o.max_bounces;
+    segs.clear();
+    t0 = Clock::now();
+    TraceStats ts = tracer.trace(tc, segs);
+    st.trace_seconds += since(t0);
+    st.photons += ts.photons, st.segments += ts.segments;
+    st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
+
+    t0 = Clock::now();
+    BucketParams bp;
+    bp.radius = r;
+    bp.scene_radius = scene.radius;
+    bp.patches_per_face = o.patches_per_face;
+    RayBuckets b = build_buckets(segs, bp);
+    pair_tiles(tiles, b, r);
+    st.build_seconds += since(t0);
+    st.patches_per_face = b.patches_per_face;
+    st.bucket_bytes = std::max<uint64_t>(st.bucket_bytes, b.bytes());
+
+    t0 = Clock::now();
+    est->estimate(tiles, b, EstimateParams{r, eps, o.plucker}, out);
+    st.estimate_seconds += since(t0);
+    for (size_t i = 0; i < nv; ++i) {
+      const uint32_t v = tiles.order[i];
+      sum[v][0] += out.sum[i].x, sum[v][1] += out.sum[i].y, sum[v][2] += out.sum[i].z;
+      sol.hits[v] += out.hits[i];
+      st.hits += out.hits[i];
+      st.candidates += out.cand[i];
+    }
+    if (log && o.passes > 1)
+      log("pass " + std::to_string(pass + 1) + "/" + std::to_string(o.passes) + ": " +
+          std::to_string(ts.segments) + " segments");
+  }
+  st.passes = o.passes;
+  st.device_bytes = est->device_bytes();
+
+  const double inv_area = 1.0 / (M_PI * double(r) * double(r));
+  sol.irradiance.resize(nv);
+  sol.radiosity.resize(nv);
+  for (size_t v = 0; v < nv; ++v) {
+    const Material& m = scene.materials[sol.mesh.material[v]];
+    for (int c = 0; c < 3; ++c) {
+      sol.irradiance[v][c] = sum[v][c] * inv_area;
+      sol.radiosity[v][c] = M_PI * m.ke[c] + m.kd[c] * sol.irradiance[v][c];
+    }
+  }
+  st.total_seconds = since(t_start);
+  return sol;
+}
+
+}  // namespace tpde

@@ -1,0 +1,57 @@
+// The whole computation: sample mesh, photon tracing, bucketing and estimation in passes whose
+// sums add up, then irradiance E = sum(phi) / (pi r^2) and radiosity B = pi Le + rho E per vertex.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sample_mesh.h"
+#include "scene.h"
+
+namespace tpde {
+
+struct Options {
+  std::string device = "auto";  // cpu, pocl, opencl, opencl:P:D, auto (PoCL when present)
+  uint64_t photons = 1000000;
+  float radius = 0.f;           // 0: 2% of the bounding-sphere radius
+  uint64_t seed = 1;
+  int passes = 1;
+  float max_edge = 0.f;         // 0: no refinement
+  float crease_degrees = 30.f;
+  int max_bounces = 64;
+  bool plucker = true;
+  int patches_per_face = 0;     // 0: chosen from radius and ray count
+  int tile_size = 64;
+  uint64_t memory = 0;          // device bytes for rays (0: device limits)
+};
+
+struct Stats {
+  std::string device;
+  uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
+  uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0;
+  int passes = 0, patches_per_face = 0;
+  double radius = 0, eps = 0;
+  double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
+  nlohmann::json to_json() const;
+};
+
+struct Solution {
+  SampleMesh mesh;
+  std::vector<std::array<double, 3>> irradiance;  // W/m^2 per channel, per sample vertex
+  std::vector<std::array<double, 3>> radiosity;
+  std::vector<uint64_t> hits;                     // crossings counted per vertex
+  Stats stats;
+};
+
+float default_radius(const Scene& s);
+// Resolves "auto" and checks the spec; the name of the back end that will run.
+std::string resolve_device(const std::string& spec);
+
+using Logger = std::function<void(const std::string&)>;
+Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr);
+
+}  // namespace tpde

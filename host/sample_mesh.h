@@ -1,0 +1,27 @@
+// The output mesh whose vertices are the estimator's sample points: one vertex per distinct
+// (position, normal, material) within a mesh. Normals come from `vn` when the OBJ gives them,
+// otherwise from the faces around the position whose normals lie within the crease angle.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "scene.h"
+
+namespace tpde {
+
+struct SampleMesh {
+  std::vector<float3> pos;         // relative to Scene::offset, like the scene
+  std::vector<float3> nrm;         // unit
+  std::vector<uint32_t> mesh;      // scene mesh of each vertex
+  std::vector<uint32_t> material;  // material of each vertex
+  std::vector<std::array<uint32_t, 3>> tris;  // counter-clockwise
+  size_t size() const { return pos.size(); }
+};
+
+SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f);
+
+// Splits edges at their midpoints (conformingly) until no edge is longer than max_edge.
+void refine_max_edge(SampleMesh& m, float max_edge);
+
+}  // namespace tpde

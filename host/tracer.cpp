@@ -1,0 +1,233 @@
+// Embree scene construction, the two-nearest-hits filter and the photon random walk.
+#include "tracer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "disc_math.h"
+#include "rng.h"
+#include "vec.h"
+
+namespace tpde {
+namespace {
+
+// Intersect context carrying the two-nearest state; the filter rejects every candidate so that
+// traversal goes on, and keeps the two nearest distinct surfaces (Embree may report a triangle
+// more than once, and a robust traversal reports both triangles at a shared edge).
+struct TwoHitContext {
+  RTCIntersectContext ctx;
+  uint32_t skip_geom, skip_prim;
+  float dup_tol;
+  Hit h[2];
+  int count;
+};
+
+void two_hit_filter(const RTCFilterFunctionNArguments* args) {
+  auto* c = reinterpret_cast<TwoHitContext*>(const_cast<RTCIntersectContext*>(args->context));
+  RTCRay* ray = reinterpret_cast<RTCRay*>(args->ray);
+  RTCHit* hit = reinterpret_cast<RTCHit*>(args->hit);
+  args->valid[0] = 0;
+  const uint32_t g = hit->geomID, p = hit->primID;
+  if (g == c->skip_geom && p == c->skip_prim) return;
+  const float t = ray->tfar;  // the candidate's distance
+  for (int k = 0; k < c->count; ++k)
+    if (c->h[k].mesh == g && (c->h[k].prim == p || std::fabs(c->h[k].t - t) <= c->dup_tol)) {
+      if (t < c->h[k].t) c->h[k].t = t, c->h[k].prim = p;  // keep the nearer report
+      return;
+    }
+  Hit nh{t, g, p};
+  auto before = [](const Hit& a, const Hit& b) {
+    return a.t < b.t || (a.t == b.t && (a.mesh < b.mesh || (a.mesh == b.mesh && a.prim < b.prim)));
+  };
+  if (c->count < 2) {
+    c->h[c->count++] = nh;
+    if (c->count == 2 && before(c->h[1], c->h[0])) std::swap(c->h[0], c->h[1]);
+  } else if (before(nh, c->h[1])) {
+    c->h[1] = nh;
+    if (before(c->h[1], c->h[0])) std::swap(c->h[0], c->h[1]);
+  } else {
+    return;
+  }
+  // Accepting a candidate sets tfar to its distance. When it is now the second of two, that is
+  // exactly the bound we want: nothing farther can matter.
+  if (c->count == 2 && c->h[1].mesh == g && c->h[1].prim == p && c->h[1].t == t) args->valid[0] = -1;
+}
+
+float3 cosine_direction(float3 n, float u1, float u2) {
+  float3 t, b;
+  tp_basis(n, &t, &b);
+  float r = std::sqrt(u1), phi = 2.f * float(M_PI) * u2;
+  float z = std::sqrt(std::max(0.f, 1.f - u1));
+  return normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
+}
+
+}  // namespace
+
+Tracer::Tracer(const Scene& scene) : scene_(scene) {
+  device_ = rtcNewDevice(nullptr);
+  if (!device_) throw std::runtime_error("Embree: cannot create a device");
+  rtc_ = rtcNewScene(device_);
+  rtcSetSceneFlags(rtc_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(rtc_, RTC_BUILD_QUALITY_HIGH);
+  vertices_.resize(scene.positions.size() * 3 + 4);  // Embree reads 16 bytes past the last vertex
+  for (size_t i = 0; i < scene.positions.size(); ++i) {
+    vertices_[3 * i] = scene.positions[i].x;
+    vertices_[3 * i + 1] = scene.positions[i].y;
+    vertices_[3 * i + 2] = scene.positions[i].z;
+  }
+  indices_.resize(scene.meshes.size());
+  for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    auto& idx = indices_[m];
+    idx.resize(size_t(mesh.tri_count) * 3);
+    for (uint32_t i = 0; i < mesh.tri_count; ++i)
+      for (int k = 0; k < 3; ++k) idx[3 * i + k] = scene.triangles[mesh.first_tri + i].v[k];
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices_.data(), 0,
+                               3 * sizeof(float), scene.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
+                               3 * sizeof(uint32_t), mesh.tri_count);
+    rtcSetGeometryIntersectFilterFunction(g, two_hit_filter);
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(rtc_, g, m);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(rtc_);
+  if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene build failed");
+
+  for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
+    const Material& m = scene.materials[scene.triangles[i].material];
+    if (!m.emits()) continue;
+    double lum = double(luminance(m.ke)) * M_PI * scene.area(i);
+    if (!(lum > 0)) continue;
+    total_lum_ += lum;
+    emitters_.push_back(i);
+    cdf_.push_back(total_lum_);
+  }
+  if (emitters_.empty()) throw std::runtime_error("the scene has no emitter with positive power");
+  tnear_ = 1e-6f * scene.radius;
+}
+
+Tracer::~Tracer() {
+  if (rtc_) rtcReleaseScene(rtc_);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const {
+  TwoHitContext c;
+  rtcInitIntersectContext(&c.ctx);
+  const Triangle& st = scene_.triangles[skip_tri];
+  c.skip_geom = st.mesh;
+  c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
+  c.dup_tol = 1e-6f * scene_.radius;
+  c.count = 0;
+  RTCRayHit rh;
+  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+  rh.ray.tnear = tnear_;
+  rh.ray.tfar = INFINITY;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.flags = 0;
+  rh.ray.time = 0.f;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rtc_, &c.ctx, &rh);
+  hits[0] = c.count > 0 ? c.h[0] : Hit{};
+  hits[1] = c.count > 1 ? c.h[1] : Hit{};
+}
+
+TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out) const {
+  constexpr uint64_t kBlock = 1024;
+  const uint64_t nblocks = (cfg.count + kBlock - 1) / kBlock;
+  std::vector<std::vector<Segment>> blocks(nblocks);
+  std::vector<TraceStats> bstats(nblocks);
+  const double photon_lum = total_lum_ / double(cfg.total_photons);
+
+  tbb::parallel_for(tbb::blocked_range<uint64_t>(0, nblocks), [&](const tbb::blocked_range<uint64_t>& br) {
+    for (uint64_t b = br.begin(); b != br.end(); ++b) {
+      auto& segs = blocks[b];
+      segs.reserve(kBlock * 4);
+      TraceStats& st = bstats[b];
+      const uint64_t end = std::min(cfg.count, (b + 1) * kBlock);
+      for (uint64_t k = b * kBlock; k < end; ++k) {
+        const uint64_t index = cfg.first_photon + k;
+        Rng rng(cfg.seed, index);
+        // Emitter in proportion to its power, uniform point, cosine direction about its normal.
+        double u = double(rng.next_u64() >> 11) * 0x1.0p-53 * total_lum_;
+        size_t e = std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()),
+                            emitters_.size() - 1);
+        uint32_t tri = emitters_[e];
+        const Triangle& T = scene_.triangles[tri];
+        const Material& em = scene_.materials[T.material];
+        double p_lum = cdf_[e] - (e ? cdf_[e - 1] : 0.0);
+        float su = std::sqrt(rng.next_float()), u2 = rng.next_float();
+        float3 a = scene_.positions[T.v[0]], bb = scene_.positions[T.v[1]], cc = scene_.positions[T.v[2]];
+        float3 pos = a * (1.f - su) + bb * (su * (1.f - u2)) + cc * (su * u2);
+        float3 n = scene_.face_normal(tri);
+        float3 dir = cosine_direction(n, rng.next_float(), rng.next_float());
+        // Power carried: this emitter's power / (probability of picking it * photon count).
+        float phi[3];
+        double area = scene_.area(tri);
+        for (int ch = 0; ch < 3; ++ch)
+          phi[ch] = float(M_PI * em.ke[ch] * area / p_lum * photon_lum);
+        ++st.photons;
+        for (int bounce = 0;; ++bounce) {
+          Hit h[2];
+          nearest_two(pos, dir, tri, h);
+          Segment s;
+          s.o[0] = pos.x, s.o[1] = pos.y, s.o[2] = pos.z;
+          s.d[0] = dir.x, s.d[1] = dir.y, s.d[2] = dir.z;
+          s.t1 = h[0].t;
+          s.t2 = h[1].t;
+          s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
+          s.origin_tri = tri;
+          s.hit_mesh = h[0].mesh;
+          segs.push_back(s);
+          if (h[0].mesh == kNoMesh) {
+            ++st.escaped;
+            break;
+          }
+          // Diffuse bounce with Russian roulette on luminance (paper 3.3.3).
+          tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
+          const Material& m = scene_.materials[scene_.triangles[tri].material];
+          std::array<float, 3> fr{phi[0] * m.kd[0], phi[1] * m.kd[1], phi[2] * m.kd[2]};
+          float S = luminance(fr) / luminance({phi[0], phi[1], phi[2]});
+          if (!(S > 0.f) || rng.next_float() >= S) break;
+          if (bounce + 1 >= cfg.max_bounces) {
+            ++st.capped;
+            break;
+          }
+          for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
+          pos = pos + dir * h[0].t;
+          float3 hn = scene_.face_normal(tri);
+          if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
+          dir = cosine_direction(hn, rng.next_float(), rng.next_float());
+        }
+      }
+      st.segments = segs.size();
+    }
+  });
+
+  TraceStats total;
+  size_t n = 0;
+  for (const auto& s : bstats) {
+    total.photons += s.photons, total.segments += s.segments;
+    total.escaped += s.escaped, total.capped += s.capped;
+    n += s.segments;
+  }
+  const size_t base = out.size();
+  out.resize(base + n);
+  std::vector<size_t> offs(nblocks + 1, base);
+  for (uint64_t b = 0; b < nblocks; ++b) offs[b + 1] = offs[b] + blocks[b].size();
+  tbb::parallel_for(uint64_t(0), nblocks, [&](uint64_t b) {
+    std::copy(blocks[b].begin(), blocks[b].end(), out.begin() + offs[b]);
+  });
+  return total;
+}
+
+}  // namespace tpde

@@ -1,0 +1,161 @@
+/* The estimator's geometry, written once and compiled both as OpenCL C (kernels/estimate.cl)
+ * and as C++ (the CPU path, through cl_compat.h): the Plücker pre-test against a triangle that
+ * circumscribes the disc (paper 3.4.1), the exact front-side disc crossing test (paper 3), and the
+ * direction-patch footprint of a disc (paper 3.5).
+ *
+ * All positions are relative to the scene centre. Tolerances, and why:
+ *  - eps (passed in, = max(1e-3 r, 64 FLT_EPSILON R_scene)): a segment counts when its origin
+ *    lies more than eps in front of the disc plane and its first hit lies no more than eps in
+ *    front. A photon that ends on the surface around the vertex ends on the plane up to Embree's
+ *    rounding (a few ulps of the scene size), so it counts; a photon that leaves that surface on
+ *    its back side (a thin two-sided wall) starts within eps of the plane and does not.
+ *  - The Plücker triangle is widened by TP_PLUCKER_MARGIN so that rounding at the three points
+ *    where it touches the disc can never reject a crossing that the exact test accepts. */
+#ifndef TPDE_DISC_MATH_H
+#define TPDE_DISC_MATH_H
+
+#ifdef __OPENCL_C_VERSION__
+#define TP_FN static inline
+#define tp_make3(a, b, c) ((float3)((a), (b), (c)))
+#define tp_sqrt(x) sqrt(x)
+#define tp_fabs(x) fabs(x)
+#define tp_floor(x) floor(x)
+#define tp_fmax(a, b) fmax((a), (b))
+#else
+#include "cl_compat.h"
+#endif
+
+#define TP_PLUCKER_MARGIN 1.00390625f /* 1 + 2^-8 */
+
+/* Explicit component arithmetic, so that OpenCL's built-in dot() (which may fuse or reorder)
+ * never makes the two compilations round differently. */
+TP_FN float tp_dot(float3 a, float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+TP_FN float3 tp_sub(float3 a, float3 b) { return tp_make3(a.x - b.x, a.y - b.y, a.z - b.z); }
+TP_FN float3 tp_add(float3 a, float3 b) { return tp_make3(a.x + b.x, a.y + b.y, a.z + b.z); }
+TP_FN float3 tp_scale(float3 a, float s) { return tp_make3(a.x * s, a.y * s, a.z * s); }
+TP_FN float3 tp_cross(float3 a, float3 b) {
+  return tp_make3(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+
+/* An orthonormal basis (u, v) of the plane normal to unit n (Duff et al. 2017). */
+TP_FN void tp_basis(float3 n, float3* u, float3* v) {
+  float sign = n.z >= 0.0f ? 1.0f : -1.0f;
+  float a = -1.0f / (sign + n.z);
+  float b = n.x * n.y * a;
+  *u = tp_make3(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  *v = tp_make3(b, sign + n.y * n.y * a, -n.y);
+}
+
+/* A line in Plücker coordinates: direction d and moment m = p x d for any point p on it. */
+typedef struct {
+  float3 d;
+  float3 m;
+} TpLine;
+
+TP_FN TpLine tp_line(float3 p, float3 d) {
+  TpLine l;
+  l.d = d;
+  l.m = tp_cross(p, d);
+  return l;
+}
+
+/* Permuted inner product: its sign says on which side line a passes line b. */
+TP_FN float tp_side(TpLine a, TpLine b) { return tp_dot(a.d, b.m) + tp_dot(b.d, a.m); }
+
+/* The three edges of the equilateral triangle circumscribing the disc (inradius r, slightly
+ * widened), as lines in coordinates centred on the disc centre. */
+typedef struct {
+  TpLine e[3];
+} TpDiscTriangle;
+
+TP_FN TpDiscTriangle tp_disc_triangle(float3 n, float r) {
+  float3 u, v;
+  tp_basis(n, &u, &v);
+  const float R = 2.0f * r * TP_PLUCKER_MARGIN; /* circumradius = 2 x inradius */
+  const float c = -0.5f, s = 0.86602540378f;    /* cos, sin of 120 degrees */
+  float3 a0 = tp_scale(u, R);
+  float3 a1 = tp_add(tp_scale(u, R * c), tp_scale(v, R * s));
+  float3 a2 = tp_add(tp_scale(u, R * c), tp_scale(v, -R * s));
+  TpDiscTriangle t;
+  t.e[0] = tp_line(a0, tp_sub(a1, a0));
+  t.e[1] = tp_line(a1, tp_sub(a2, a1));
+  t.e[2] = tp_line(a2, tp_sub(a0, a2));
+  return t;
+}
+
+/* Pre-test: does the line through oc (origin relative to the disc centre) along d pass through
+ * the circumscribing triangle? Either orientation counts; the exact test decides the side. */
+TP_FN int tp_plucker_pretest(const TpDiscTriangle* t, float3 oc, float3 d) {
+  TpLine l = tp_line(oc, d);
+  float s0 = tp_side(l, t->e[0]), s1 = tp_side(l, t->e[1]), s2 = tp_side(l, t->e[2]);
+  return (s0 >= 0.0f && s1 >= 0.0f && s2 >= 0.0f) || (s0 <= 0.0f && s1 <= 0.0f && s2 <= 0.0f);
+}
+
+/* Exact test: does the segment oc + t d, 0 <= t <= t1, cross the disc (normal n, radius^2 r2,
+ * centred at the origin of oc) from its front side? */
+TP_FN int tp_disc_crossing(float3 oc, float3 d, float t1, float3 n, float r2, float eps) {
+  float dn = tp_dot(d, n);
+  if (!(dn < 0.0f)) return 0;
+  float so = tp_dot(oc, n); /* height of the origin over the disc plane */
+  if (!(so > eps)) return 0;
+  if (so + t1 * dn > eps) return 0; /* the first hit is still in front: no crossing */
+  float t = so / -dn;
+  float3 q = tp_add(oc, tp_scale(d, t));
+  return tp_dot(q, q) < r2;
+}
+
+/* A direction patch (paper 3.5): rays whose directions lie within angle theta of the patch's
+ * representative direction D are binned by where their line meets the plane through the scene
+ * centre normal to D, in 2D coordinates (x U, x V), on a uniform grid. */
+typedef struct {
+  float4 D;    /* xyz: representative direction; w: tan(theta) */
+  float4 U;    /* xyz: first in-plane axis; w: grid origin along U */
+  float4 V;    /* xyz: second in-plane axis; w: grid origin along V */
+  float4 G;    /* x: 1 / cell size; y: sin(theta); zw unused */
+  int4 grid;   /* x: cells along U; y: cells along V; z: index of the patch's first cell */
+} TpPatch;
+
+/* Grid coordinates of a ray's line in a patch. */
+TP_FN void tp_patch_point(const TpPatch* p, float3 o, float3 d, float* u, float* v) {
+  float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
+  float s = -tp_dot(o, D) / tp_dot(d, D);
+  float3 q = tp_add(o, tp_scale(d, s));
+  *u = (tp_dot(q, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
+  *v = (tp_dot(q, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.x;
+}
+
+/* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
+ * inclusive range; returns 0 when no ray of the patch can cross the disc from its front.
+ * A ray meeting the disc at x (|x - c| <= r) with direction within theta of D meets the binning
+ * plane within r + (|c.D| + r) tan(theta) of c's projection: that widened footprint is covered. */
+TP_FN int tp_patch_cells(const TpPatch* p, float3 c, float3 n, float r, int* u0, int* u1, int* v0,
+                         int* v1) {
+  float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
+  /* Every direction of the patch leaves the disc's front (d.n >= 0): nothing can cross it. */
+  if (tp_dot(D, n) > p->G.y * 1.0001f + 1e-6f) return 0;
+  float h = tp_fabs(tp_dot(c, D)) + r;
+  float rho = (r + h * p->D.w) * 1.0001f + 1e-6f * h;
+  float cu = (tp_dot(c, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
+  float cv = (tp_dot(c, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.x;
+  float w = rho * p->G.x;
+  float fu0 = tp_floor(cu - w), fu1 = tp_floor(cu + w), fv0 = tp_floor(cv - w), fv1 = tp_floor(cv + w);
+  int nu = p->grid.x, nv = p->grid.y;
+  if (fu1 < 0.0f || fv1 < 0.0f || fu0 > (float)(nu - 1) || fv0 > (float)(nv - 1)) return 0;
+  *u0 = fu0 < 0.0f ? 0 : (int)fu0;
+  *v0 = fv0 < 0.0f ? 0 : (int)fv0;
+  *u1 = fu1 > (float)(nu - 1) ? nu - 1 : (int)fu1;
+  *v1 = fv1 > (float)(nv - 1) ? nv - 1 : (int)fv1;
+  return 1;
+}
+
+/* The cell a binned point falls in. Points are clamped onto the grid (the grid covers all rays of
+ * its patch, so this only absorbs rounding); the float clamp comes first so that no cast overflows. */
+TP_FN int tp_cell_index(const TpPatch* p, float u, float v) {
+  float fu = tp_floor(u), fv = tp_floor(v);
+  float mu = (float)(p->grid.x - 1), mv = (float)(p->grid.y - 1);
+  fu = fu >= 0.0f ? (fu <= mu ? fu : mu) : 0.0f; /* NaN goes to 0 */
+  fv = fv >= 0.0f ? (fv <= mv ? fv : mv) : 0.0f;
+  return p->grid.z + (int)fv * p->grid.x + (int)fu;
+}
+
+#endif

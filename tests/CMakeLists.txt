@@ -1,0 +1,16 @@
+# GoogleTest suite: unit tests of the shared math, buckets and loader; accuracy against exact
+# answers; CLI behaviour; CPU/OpenCL equivalence.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(tpde-tests
+  test_disc_math.cpp
+  test_rng.cpp
+  test_loader.cpp
+  test_buckets.cpp
+  test_accuracy.cpp)
+target_link_libraries(tpde-tests PRIVATE tpde GTest::gtest_main)
+target_compile_definitions(tpde-tests PRIVATE
+  TPDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  TPDE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+gtest_discover_tests(tpde-tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")

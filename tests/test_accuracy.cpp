@@ -1,0 +1,119 @@
+// Accuracy against closed-form answers, through the whole pipeline (loader, tracer, buckets,
+// CPU estimator).
+//
+// Tolerances come from photon counts. In both scenes every segment carries the same power phi
+// (grey emitters; the floor is black; in the furnace rho/S = 1), so a vertex's estimate is
+// E = phi K / (pi r^2) with K the number of crossings: a sum of N nearly independent photon
+// contributions, Poisson-like with mean lambda = E_ref pi r^2 / phi. Each vertex must satisfy
+// |K - lambda| <= 5 sqrt(lambda) + 3 (5 sigma, plus a little for the discreteness of small
+// counts), and the mean of the standardised errors over n vertices must lie within 5 / sqrt(n)
+// of zero, which would expose a bias of a fraction of a sigma.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "pipeline.h"
+#include "scene_gen.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+// Mean of Lambert's formula over the disc (centre x in the floor plane y = 0, normal +y):
+// what the disc estimator measures exactly, so no smoothing bias enters the comparison.
+double disc_average_lambert(const std::vector<P3>& light, P3 x, double r, double L) {
+  // Gauss-Legendre, 8 nodes on [0, 1] for the radius (weight r), 32 angles.
+  const double gx[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
+                        0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
+  const double gw[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
+                        0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
+  double sum = 0;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 32; ++j) {
+      double rho = gx[i] * r, a = 2 * M_PI * (j + 0.5) / 32;
+      P3 p{x[0] + rho * std::cos(a), 0, x[2] + rho * std::sin(a)};
+      sum += gw[i] * r * rho * (2 * M_PI / 32) * lambert_irradiance(light, p, {0, 1, 0}, L);
+    }
+  return sum / (M_PI * r * r);
+}
+
+struct Check {
+  double max_z = 0, sum_z = 0;
+  int n = 0;
+  void add(double k, double lambda) {
+    double z = (k - lambda) / std::sqrt(std::max(lambda, 1.0));
+    EXPECT_LE(std::fabs(k - lambda), 5 * std::sqrt(lambda) + 3) << "count " << k << " expected " << lambda;
+    max_z = std::max(max_z, std::fabs(z));
+    sum_z += z;
+    ++n;
+  }
+  void finish() {
+    ASSERT_GT(n, 20);
+    EXPECT_LT(std::fabs(sum_z / n), 5.0 / std::sqrt(double(n))) << "mean standardised error " << sum_z / n;
+  }
+};
+
+}  // namespace
+
+TEST(Accuracy, PolygonLightOverBlackFloorMatchesLambert) {
+  auto dir = test::scratch_dir("lambert");
+  LightOverFloor lf;  // floor 2 x 2, light 0.5 x 0.5 at height 0.5, radiance 1
+  lf.res = 16;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  LoadResult lr = load_obj((dir / "lf.obj").string());
+  Options o;
+  o.device = "cpu";
+  o.photons = 1000000;
+  o.radius = 0.05f;
+  Solution sol = solve(lr.scene, o);
+  const double a = lf.light_size / 2, L = lf.radiance;
+  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const double phi = M_PI * L * lf.light_size * lf.light_size / double(o.photons);
+  const double disc = M_PI * double(o.radius) * o.radius;
+  Check check;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    P3 x{sol.mesh.pos[v].x + lr.scene.offset[0], sol.mesh.pos[v].y + lr.scene.offset[1],
+         sol.mesh.pos[v].z + lr.scene.offset[2]};
+    if (std::fabs(x[1]) > 1e-6) continue;  // light vertices
+    ASSERT_GT(sol.mesh.nrm[v].y, 0.99f);
+    double ref = disc_average_lambert(light, x, o.radius, L);
+    check.add(double(sol.hits[v]), ref * disc / phi);
+    EXPECT_NEAR(sol.irradiance[v][0], phi * sol.hits[v] / disc, 1e-6 * (1 + ref));
+    EXPECT_EQ(sol.radiosity[v][1], 0.0) << "black floor";
+  }
+  check.finish();
+}
+
+class Furnace : public ::testing::TestWithParam<bool> {};
+
+TEST_P(Furnace, InteriorIrradianceIsPiLeOverOneMinusRho) {
+  auto dir = test::scratch_dir("furnace");
+  FurnaceBox fb;  // side 2, Le 1, rho 0.5, 8 x 8 quads per wall
+  fb.six_meshes = GetParam();
+  write_furnace_box((dir / "box.obj").string(), fb);
+  LoadResult lr = load_obj((dir / "box.obj").string());
+  Options o;
+  o.device = "cpu";
+  o.photons = 1000000;
+  o.radius = 0.1f;
+  Solution sol = solve(lr.scene, o);
+  const double exact = M_PI * fb.radiance / (1 - fb.reflectance);
+  const double phi = M_PI * fb.radiance * 6 * fb.size * fb.size / double(o.photons);
+  const double disc = M_PI * double(o.radius) * o.radius;
+  Check check;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    // Distance to the nearest edge of the cube: the second-largest |coordinate| gap to the wall.
+    float3 p = sol.mesh.pos[v];
+    float g[3] = {1 - std::fabs(p.x), 1 - std::fabs(p.y), 1 - std::fabs(p.z)};
+    std::sort(g, g + 3);
+    if (g[1] <= o.radius * 1.01f) continue;  // disc reaches another wall: bias, see issue on corrections
+    check.add(double(sol.hits[v]), exact * disc / phi);
+    EXPECT_NEAR(sol.radiosity[v][0], M_PI * fb.radiance + fb.reflectance * sol.irradiance[v][0], 1e-9 * exact);
+  }
+  check.finish();
+  EXPECT_EQ(sol.stats.capped_photons, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, Furnace, ::testing::Values(false, true));

@@ -1,0 +1,164 @@
+// Unit tests of the shared ray-disc math (kernels/disc_math.h) against the double-precision oracle:
+// the Plücker side test, the pre-test's conservativeness, the exact disc test and its edge cases.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "disc_math.h"
+#include "oracle.h"
+#include "vec.h"
+
+using namespace tpde;
+
+namespace {
+
+float3 random_unit(std::mt19937& g) {
+  std::normal_distribution<float> N;
+  return normalize(float3{N(g), N(g), N(g)});
+}
+
+Segment make_seg(float3 o, float3 d, float t1) {
+  Segment s{};
+  s.o[0] = o.x, s.o[1] = o.y, s.o[2] = o.z;
+  s.d[0] = d.x, s.d[1] = d.y, s.d[2] = d.z;
+  s.t1 = t1;
+  s.w[0] = s.w[1] = s.w[2] = 1;
+  return s;
+}
+
+}  // namespace
+
+TEST(Plucker, SideSignTellsWhichWayALinePasses) {
+  // Edge along +x through the origin; a line along +z passing at y = +1 and one at y = -1.
+  TpLine edge = tp_line(float3{0, 0, 0}, float3{1, 0, 0});
+  float a = tp_side(tp_line(float3{0, 1, -5}, float3{0, 0, 1}), edge);
+  float b = tp_side(tp_line(float3{0, -1, -5}, float3{0, 0, 1}), edge);
+  EXPECT_NE(a, 0.f);
+  EXPECT_LT(a * b, 0.f);
+  // Intersecting lines have side zero.
+  EXPECT_FLOAT_EQ(tp_side(tp_line(float3{3, 0, -5}, float3{0, 0, 1}), edge), 0.f);
+}
+
+TEST(Plucker, TriangleContainsTheDiscAndRejectsFarLines) {
+  const float3 n{0, 0, 1};
+  TpDiscTriangle t = tp_disc_triangle(n, 1.f);
+  // Through the centre, both orientations.
+  EXPECT_TRUE(tp_plucker_pretest(&t, float3{0, 0, 5}, float3{0, 0, -1}));
+  EXPECT_TRUE(tp_plucker_pretest(&t, float3{0, 0, -5}, float3{0, 0, 1}));
+  // Well outside the circumscribing triangle (circumradius 2).
+  EXPECT_FALSE(tp_plucker_pretest(&t, float3{3, 0, 5}, float3{0, 0, -1}));
+  EXPECT_FALSE(tp_plucker_pretest(&t, float3{0, -2.5f, 5}, float3{0, 0, -1}));
+}
+
+TEST(Plucker, PretestNeverRejectsAnExactCrossing) {
+  // Rays aimed at random points near the rim of random discs, from random directions: every
+  // crossing the exact test accepts must pass the pre-test.
+  std::mt19937 g(7);
+  std::uniform_real_distribution<float> U(0.f, 1.f);
+  int crossings = 0;
+  for (int i = 0; i < 200000; ++i) {
+    float3 n = random_unit(g), u, v;
+    tp_basis(n, &u, &v);
+    float r = std::pow(10.f, -2.f + 3.f * U(g));  // 0.01 .. 10
+    float phi = 6.2831853f * U(g), rad = r * (0.98f + 0.0199f * U(g));
+    float3 x = (u * std::cos(phi) + v * std::sin(phi)) * rad;
+    float3 d = random_unit(g);
+    if (dot(d, n) > 0) d = d * -1.f;
+    float back = r * (0.5f + 20.f * U(g));
+    float3 oc = x - d * back;
+    TpDiscTriangle t = tp_disc_triangle(n, r);
+    if (tp_disc_crossing(oc, d, 2 * back, n, r * r, 1e-3f * r)) {
+      ++crossings;
+      ASSERT_TRUE(tp_plucker_pretest(&t, oc, d)) << "i=" << i;
+    }
+  }
+  EXPECT_GT(crossings, 100000);
+}
+
+TEST(DiscTest, AgreesWithTheDoubleOracleAwayFromTies) {
+  std::mt19937 g(11);
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  int disagreements = 0, hits = 0;
+  const float r = 0.1f, eps = 1e-4f;
+  for (int i = 0; i < 500000; ++i) {
+    float3 c{U(g), U(g), U(g)}, n = random_unit(g), o{U(g), U(g), U(g)}, d = random_unit(g);
+    // Aim half the rays at the disc neighbourhood so that hits are common.
+    if (i % 2) d = normalize((c + float3{U(g), U(g), U(g)} * (2 * r)) - o);
+    float t1 = 3.f * (U(g) + 1.f) * 0.5f;
+    Segment s = make_seg(o, d, t1);
+    oracle::Crossing ref = oracle::crossing(s, {c.x, c.y, c.z}, {n.x, n.y, n.z}, r, eps);
+    int got = tp_disc_crossing(o - c, d, t1, n, r * r, eps);
+    hits += ref.hit;
+    if (got != int(ref.hit) && ref.margin > 1e-5) ++disagreements;
+  }
+  EXPECT_GT(hits, 5000);
+  EXPECT_EQ(disagreements, 0);
+}
+
+TEST(DiscTest, EdgeCases) {
+  const float3 n{0, 0, 1};
+  const float r = 1.f, r2 = 1.f, eps = 1e-3f;
+  // Straight down through the centre, ending on the plane: counts (the photon lands there).
+  EXPECT_TRUE(tp_disc_crossing(float3{0, 0, 2}, float3{0, 0, -1}, 2.f, n, r2, eps));
+  // Ending just short of the plane (beyond the tolerance): no.
+  EXPECT_FALSE(tp_disc_crossing(float3{0, 0, 2}, float3{0, 0, -1}, 1.99f, n, r2, eps));
+  // Starting on the plane (a photon leaving the back of a thin wall): no.
+  EXPECT_FALSE(tp_disc_crossing(float3{0, 0, 0}, float3{0, 0, -1}, 5.f, n, r2, eps));
+  // From behind, going up: no (front side only).
+  EXPECT_FALSE(tp_disc_crossing(float3{0, 0, -2}, float3{0, 0, 1}, 5.f, n, r2, eps));
+  // Parallel to the plane: no, and no division by zero.
+  EXPECT_FALSE(tp_disc_crossing(float3{-2, 0, 0.5f}, float3{1, 0, 0}, 5.f, n, r2, eps));
+  // Grazing: 1e-7 rad below the horizon, from 0.5 above, crossing far outside: no; no NaN.
+  float3 gd = normalize(float3{1, 0, -1e-7f});
+  EXPECT_FALSE(tp_disc_crossing(float3{0, 0, 0.5f}, gd, kNoHit, n, r2, eps));
+  // Grazing but crossing inside: origin 1e-3 above at x = -0.5... dir slope 1e-3.
+  float3 gd2 = normalize(float3{1, 0, -4e-3f});
+  EXPECT_TRUE(tp_disc_crossing(float3{-0.5f, 0, 2e-3f}, gd2, kNoHit, n, r2, eps));
+  // Exactly at the rim and just inside/outside.
+  EXPECT_TRUE(tp_disc_crossing(float3{0.999f, 0, 1}, float3{0, 0, -1}, 2.f, n, r2, eps));
+  EXPECT_FALSE(tp_disc_crossing(float3{1.001f, 0, 1}, float3{0, 0, -1}, 2.f, n, r2, eps));
+  (void)r;
+  // Escaping segments (t1 = kNoHit) count when they pass through.
+  EXPECT_TRUE(tp_disc_crossing(float3{0.2f, 0.1f, 3}, normalize(float3{0.1f, 0, -1}), kNoHit, n, r2, eps));
+}
+
+TEST(Patches, FootprintCoversEveryCrossingRay) {
+  // A patch of half-angle theta around D; rays with directions inside it crossing a disc must be
+  // binned inside the disc's widened cell range.
+  std::mt19937 g(5);
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  TpPatch p;
+  float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
+  tp_basis(D, &Uu, &Vv);
+  const float theta = 0.2f;
+  p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+  p.U = float4{Uu.x, Uu.y, Uu.z, -3.f};
+  p.V = float4{Vv.x, Vv.y, Vv.z, -3.f};
+  p.G = float4{1.f / 0.05f, std::sin(theta), 0, 0};
+  p.grid = int4{120, 120, 0, 0};
+  int checked = 0;
+  for (int i = 0; i < 200000; ++i) {
+    float3 c{U(g), U(g), U(g)}, n = random_unit(g);
+    if (dot(n, D) > 0) n = n * -1.f;
+    float r = 0.05f;
+    float3 u, v;
+    tp_basis(n, &u, &v);
+    float a = 3.14159265f * U(g), rad = r * std::sqrt(std::fabs(U(g)));
+    float3 x = c + (u * std::cos(a) + v * std::sin(a)) * rad;
+    // A direction within theta of D (rejection sampling on the cone).
+    float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
+    if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
+    float3 o = x - d * 2.f;
+    int u0, u1, v0, v1;
+    ASSERT_TRUE(tp_patch_cells(&p, c, n, r, &u0, &u1, &v0, &v1));
+    float pu, pv;
+    tp_patch_point(&p, o, d, &pu, &pv);
+    int cell = tp_cell_index(&p, pu, pv), cu = cell % 120, cv = cell / 120;
+    ASSERT_GE(cu, u0);
+    ASSERT_LE(cu, u1);
+    ASSERT_GE(cv, v0);
+    ASSERT_LE(cv, v1);
+    ++checked;
+  }
+  EXPECT_GT(checked, 10000);
+}

@@ -1,0 +1,157 @@
+// The OBJ loader on real files (the McGuire Cornell boxes: CRLF, negative indices, quads, groups;
+// skipped when ../shared is absent) and on malformed ones (a clear message with file and line).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <tuple>
+
+#include "errors.h"
+#include "obj_loader.h"
+#include "sample_mesh.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+std::string shared_scene(const std::string& rel) {
+  auto p = std::filesystem::path(test::shared_dir()) / "scenes" / rel;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+// Expects load_obj to throw an InputError whose message contains `needle`, naming `line`.
+void expect_error(const std::string& path, const std::string& needle, long line = -1) {
+  try {
+    load_obj(path);
+    FAIL() << "no error for " << path;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    if (line >= 0) {
+      EXPECT_EQ(e.line(), line) << e.what();
+    }
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line: " << e.what();
+  }
+}
+
+const char* kMtl = "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nnewmtl w\nKd 0.5 0.5 0.5\n";
+
+}  // namespace
+
+TEST(Loader, McGuireCornellBoxOriginal) {
+  std::string p = shared_scene("cornell-box-original/CornellBox-Original.obj");
+  if (p.empty()) GTEST_SKIP() << "../shared/scenes not present";
+  LoadResult lr = load_obj(p);
+  const Scene& s = lr.scene;
+  EXPECT_EQ(s.meshes.size(), 8u);
+  EXPECT_EQ(s.triangles.size(), 36u);  // 18 quads
+  EXPECT_GT(s.emitter_count(), 0u);
+  std::vector<std::string> names;
+  for (const Mesh& m : s.meshes) names.push_back(m.name);
+  // The file puts `g shortBox` after the short box's faces (which follow `usemtl shortBox`), so by
+  // OBJ rules they belong to group leftWall: meshes split by group and material recover the objects.
+  for (const char* n : {"floor", "ceiling", "backWall", "rightWall", "leftWall:leftWall", "leftWall:shortBox",
+                        "shortBox" /* holds the tall box */, "light"})
+    EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
+  for (const Mesh& m : s.meshes)
+    for (uint32_t i = 1; i < m.tri_count; ++i)
+      EXPECT_EQ(s.triangles[m.first_tri + i].material, s.triangles[m.first_tri].material) << m.name;
+  // The light faces down, into the box.
+  for (uint32_t i = 0; i < s.triangles.size(); ++i)
+    if (s.materials[s.triangles[i].material].emits()) EXPECT_LT(s.face_normal(i).y, -0.99f);
+  // Ks 0, but Ka/Ni/Ns/illum are present: nothing with an effect is ignored, so no warning.
+  for (const auto& w : lr.warnings) EXPECT_EQ(w.find("ignoring MTL"), std::string::npos) << w;
+  // Flat faces, no vn: normals from the crease rule; 4 vertices per quad wall.
+  SampleMesh m = build_sample_mesh(s);
+  EXPECT_EQ(m.tris.size(), 36u);
+}
+
+TEST(Loader, McGuireCornellBoxSphereWithNormals) {
+  std::string p = shared_scene("cornell-box-sphere/CornellBox-Sphere.obj");
+  if (p.empty()) GTEST_SKIP() << "../shared/scenes not present";
+  LoadResult lr = load_obj(p);
+  EXPECT_EQ(lr.scene.meshes.size(), 8u);
+  EXPECT_EQ(lr.scene.triangles.size(), 2188u);  // all faces are triangles already
+  SampleMesh m = build_sample_mesh(lr.scene);
+  for (size_t v = 0; v < m.size(); ++v) ASSERT_NEAR(m.nrm[v].x * m.nrm[v].x + m.nrm[v].y * m.nrm[v].y + m.nrm[v].z * m.nrm[v].z, 1.0, 1e-5);
+}
+
+TEST(Loader, CreaseAngleSplitsACubeButSmoothsAFlatGrid) {
+  auto dir = test::scratch_dir("crease");
+  test::write_file(dir / "m.mtl", kMtl);
+  // A cube (8 positions): every corner has three faces at 90 degrees -> 3 normals each = 24 vertices.
+  std::string cube = "mtllib m.mtl\nv -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+                     "usemtl lamp\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n";
+  SampleMesh m = build_sample_mesh(load_obj(test::write_file(dir / "cube.obj", cube)).scene, 30.f);
+  EXPECT_EQ(m.size(), 24u);
+  // With a crease angle above 90 degrees, one smoothed normal per corner.
+  SampleMesh smooth = build_sample_mesh(load_obj(dir / "cube.obj").scene, 100.f);
+  EXPECT_EQ(smooth.size(), 8u);
+}
+
+TEST(Loader, MaxEdgeRefinesUntilEveryEdgeFits) {
+  auto dir = test::scratch_dir("refine");
+  test::write_file(dir / "m.mtl", kMtl);
+  std::string quad = "mtllib m.mtl\nv 0 0 0\nv 3 0 0\nv 3 0 1\nv 0 0 1\nusemtl lamp\nf 1 4 3 2\n";
+  SampleMesh m = build_sample_mesh(load_obj(test::write_file(dir / "q.obj", quad)).scene);
+  refine_max_edge(m, 0.25f);
+  double area = 0;
+  for (const auto& t : m.tris) {
+    for (int k = 0; k < 3; ++k) {
+      float3 a = m.pos[t[k]], b = m.pos[t[(k + 1) % 3]];
+      float dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+      ASSERT_LE(std::sqrt(dx * dx + dy * dy + dz * dz), 0.25f * 1.0001f);
+    }
+    float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
+    float3 e1{b.x - a.x, b.y - a.y, b.z - a.z}, e2{c.x - a.x, c.y - a.y, c.z - a.z};
+    double ny = e1.z * e2.x - e1.x * e2.z;
+    EXPECT_GT(ny, 0) << "winding kept (f 1 4 3 2 faces +y)";
+    area += 0.5 * std::fabs(ny);
+  }
+  EXPECT_NEAR(area, 3.0, 1e-4);
+  // Conforming: no two distinct vertices at the same position (the mesh is flat, one normal).
+  std::set<std::tuple<float, float, float>> seen;
+  for (const float3& p : m.pos) EXPECT_TRUE(seen.insert({p.x, p.y, p.z}).second);
+}
+
+TEST(Loader, MalformedFilesNameFileAndLine) {
+  auto dir = test::scratch_dir("malformed");
+  test::write_file(dir / "m.mtl", kMtl);
+  const std::string head = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\n";
+  expect_error((dir / "missing.obj").string(), "no such file");
+  expect_error(dir.string(), "is a directory");
+  expect_error(test::write_file(dir / "nan.obj", "mtllib m.mtl\nv 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
+               "non-finite", 3);
+  expect_error(test::write_file(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 1e999 0\nf 1 2 3\n"), "non-finite", 3);
+  expect_error(test::write_file(dir / "range.obj", head + "f 1 2 4\n"), "out of range", 6);
+  expect_error(test::write_file(dir / "neg.obj", head + "f -1 -2 -4\n"), "out of range", 6);
+  expect_error(test::write_file(dir / "zero.obj", head + "f 0 1 2\n"), "out of range", 6);
+  expect_error(test::write_file(dir / "short.obj", head + "f 1 2\n"), "at least 3", 6);
+  expect_error(test::write_file(dir / "trunc.obj", "mtllib m.mtl\nv 0 0\n"), "needs 3 numbers", 2);
+  expect_error(test::write_file(dir / "empty.obj", ""), "no geometry");
+  expect_error(test::write_file(dir / "garbage.obj", std::string("\x7f\x45\x4c\x46\x01\x02\x00\xff\xfe", 9)),
+               "no geometry");
+  expect_error(test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n"),
+               "no emitter");
+  test::write_file(dir / "bad.mtl", "newmtl hot\nKd 1.5 0.2 0.2\nKe 1 1 1\n");
+  expect_error(test::write_file(dir / "kd.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n"),
+               "Kd must lie in [0, 1]", 1);
+}
+
+TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
+  auto dir = test::scratch_dir("warn");
+  test::write_file(dir / "s.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nKs 0.5 0.5 0.5\nmap_Kd tex.png\n"
+                                  "newmtl shiny\nKd 0.2 0.2 0.2\nKs 1 1 1\nTf 0.5 0.5 0.5\n");
+  LoadResult lr = load_obj(test::write_file(dir / "s.obj", "mtllib s.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"
+                                                         "usemtl shiny\nf 1 3 2\n"));
+  int n = 0;
+  for (const auto& w : lr.warnings)
+    if (w.find("ignoring MTL terms") != std::string::npos) {
+      ++n;
+      EXPECT_NE(w.find("Ks"), std::string::npos);
+      EXPECT_NE(w.find("Tf"), std::string::npos);
+      EXPECT_NE(w.find("texture maps"), std::string::npos);
+    }
+  EXPECT_EQ(n, 1);
+}

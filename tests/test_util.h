@@ -1,0 +1,28 @@
+// Helpers shared by the tests: scratch folders, writing small files, loading generated scenes.
+#pragma once
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "obj_loader.h"
+
+namespace tpde::test {
+
+inline std::filesystem::path scratch_dir(const std::string& name) {
+  auto p = std::filesystem::temp_directory_path() / ("tpde-test-" + std::to_string(getpid()) + "-" + name);
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+inline std::string write_file(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream(p, std::ios::binary) << text;
+  return p.string();
+}
+
+inline std::string shared_dir() { return TPDE_SHARED_DIR; }
+inline std::string source_dir() { return TPDE_SOURCE_DIR; }
+
+}  // namespace tpde::test
