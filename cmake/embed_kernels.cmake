@@ -4,7 +4,9 @@
 # The .cl files guard their #include lines with TPDE_EMBEDDED, which the prelude defines.
 string(REPLACE "|" ";" HEADERS "${HEADERS}")
 string(REPLACE "|" ";" PROGRAMS "${PROGRAMS}")
-set(prelude "#define TPDE_EMBEDDED 1\n")
+# No contraction into fused multiply-adds anywhere: the C++ build is compiled with -ffp-contract=off,
+# and the two must round alike.
+set(prelude "#pragma OPENCL FP_CONTRACT OFF\n#define TPDE_EMBEDDED 1\n")
 foreach(h IN LISTS HEADERS)
   file(READ "${h}" text)
   string(APPEND prelude "${text}\n")

@@ -77,7 +77,7 @@ class ClEstimator final : public Estimator {
     queue_ = cl::CommandQueue(context_, device_);
     program_ = cl::Program(context_, source.empty() ? std::string(embedded_kernel("estimate.cl")) : source);
     try {
-      program_.build({device_}, "-cl-std=CL1.2");
+      program_.build({device_}, "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt");
     } catch (const cl::Error&) {
       std::string log = program_.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_);
       throw std::runtime_error("OpenCL kernel build failed on " + device_.getInfo<CL_DEVICE_NAME>() +

@@ -6,5 +6,7 @@ bash scripts/setup.sh
 bash scripts/build.sh
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
 mkdir -p "$POCL_CACHE_DIR"
+# PoCL is installed by setup.sh: its absence must fail the OpenCL tests, not skip them.
+export TPDE_REQUIRE_OPENCL=1
 cd build
 ctest --output-on-failure --parallel "$(nproc)" --timeout 600

@@ -8,9 +8,13 @@ add_executable(tpde-tests
   test_rng.cpp
   test_loader.cpp
   test_buckets.cpp
-  test_accuracy.cpp)
+  test_accuracy.cpp
+  test_equivalence.cpp
+  test_cli.cpp)
 target_link_libraries(tpde-tests PRIVATE tpde GTest::gtest_main)
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  TPDE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  TPDE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+  TPDE_CLI="$<TARGET_FILE:tpde-cl>")
+add_dependencies(tpde-tests tpde-cl)
 gtest_discover_tests(tpde-tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")

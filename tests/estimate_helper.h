@@ -2,6 +2,7 @@
 // and returns per-vertex results in sample-mesh order; plus a random triangle-soup scene.
 #pragma once
 #include <random>
+#include <functional>
 #include <sstream>
 
 #include "buckets.h"

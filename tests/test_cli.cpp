@@ -1,0 +1,111 @@
+// The command-line tool as a user meets it: exit status 0/1/2, one-line errors naming file and
+// line, no output file after a failure, nothing overwritten by a failed run, and a PLY whose
+// header has the documented fields.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+
+#include "scene_gen.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+struct Outcome {
+  int status;
+  std::string output;  // stdout and stderr
+};
+
+Outcome run(const std::string& args) {
+  std::string cmd = std::string(TPDE_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+}  // namespace
+
+TEST(Cli, HelpAndVersion) {
+  Outcome h = run("--help");
+  EXPECT_EQ(h.status, 0);
+  for (const char* opt : {"--device", "--photons", "--radius", "--seed", "--passes", "--max-edge", "--threads",
+                          "--output", "--stats", "--ascii", "--list-devices", "--memory", "--version"})
+    EXPECT_NE(h.output.find(opt), std::string::npos) << opt;
+  Outcome v = run("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_NE(v.output.find("tpde-cl "), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("--photons 0 x.obj").status, 2);
+  EXPECT_EQ(run("--photons -5 x.obj").status, 2);
+  EXPECT_EQ(run("--radius 0 x.obj").status, 2);
+  EXPECT_EQ(run("--radius -1 x.obj").status, 2);
+  EXPECT_EQ(run("--no-such-option x.obj").status, 2);
+  EXPECT_EQ(run("--device gpu7 x.obj").status, 2);
+}
+
+TEST(Cli, BadInputExitsOneWithFileAndLineAndWritesNothing) {
+  auto dir = test::scratch_dir("cli-bad");
+  test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
+  std::string obj = test::write_file(dir / "bad.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 9\n");
+  auto out = dir / "out.ply";
+  Outcome r = run("--device cpu " + obj + " -o " + out.string() + " --stats " + (dir / "s.json").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("bad.obj:6: vertex index 9 out of range"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(dir / "s.json"));
+  Outcome missing = run("--device cpu " + (dir / "nope.obj").string() + " -o " + out.string());
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.output.find("nope.obj: no such file"), std::string::npos) << missing.output;
+  // A failed run leaves an existing output untouched.
+  test::write_file(out, "precious");
+  EXPECT_EQ(run("--device cpu " + obj + " -o " + out.string()).status, 1);
+  EXPECT_EQ(slurp(out), "precious");
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(Cli, WritesDocumentedPlyAndStats) {
+  auto dir = test::scratch_dir("cli-ok");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  auto ply = dir / "lf.ply", json = dir / "lf.json";
+  Outcome r = run("--device cpu --photons 20000 " + (dir / "lf.obj").string() + " -o " + ply.string() + " --stats " +
+              json.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string p = slurp(ply);
+  const std::string header =
+      "property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+      "property float nz\nproperty float irradiance_r\nproperty float irradiance_g\nproperty float irradiance_b\n"
+      "property float radiosity_r\nproperty float radiosity_g\nproperty float radiosity_b\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  EXPECT_EQ(p.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  EXPECT_NE(p.find(header), std::string::npos);
+  EXPECT_NE(p.find("property list uchar int vertex_indices\nend_header\n"), std::string::npos);
+  // Size: header + 293 vertices * (12 floats + 3 bytes) + faces * 13 bytes.
+  size_t hdr = p.find("end_header\n") + 11;
+  EXPECT_EQ(p.size() - hdr, 293u * 51u + 514u * 13u);
+  std::string s = slurp(json);
+  for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
+                        "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
+                        "\"device\""})
+    EXPECT_NE(s.find(k), std::string::npos) << k;
+  // ASCII output has the same header with the ascii format line.
+  Outcome a = run("--device cpu --photons 20000 --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
+  ASSERT_EQ(a.status, 0) << a.output;
+  EXPECT_EQ(slurp(dir / "a.ply").rfind("ply\nformat ascii 1.0\n", 0), 0u);
+}

@@ -1,0 +1,163 @@
+// CPU and OpenCL (PoCL in CI) run the same per-vertex function: they must agree on every
+// vertex's hit count exactly and on its irradiance within 1e-5 relative, on analytic scenes,
+// the bundled and the shared Cornell boxes and random triangle soups; and both must agree with
+// the brute-force oracle up to ties at the disc rim. Also: device selection and its errors,
+// and the kernel build log on a broken kernel.
+#include <gtest/gtest.h>
+
+#include <cfloat>
+#include <cstdlib>
+
+#include "estimate_helper.h"
+#include "scene_gen.h"
+#include "tracer.h"
+
+using namespace tpde;
+
+namespace {
+
+bool require_opencl() { return std::getenv("TPDE_REQUIRE_OPENCL") != nullptr; }
+
+#define SKIP_WITHOUT_POCL()                                                            \
+  do {                                                                                 \
+    if (!pocl_available()) {                                                           \
+      if (require_opencl()) FAIL() << "TPDE_REQUIRE_OPENCL is set but PoCL is absent"; \
+      GTEST_SKIP() << "no PoCL platform";                                              \
+    }                                                                                  \
+  } while (0)
+
+struct SceneCase {
+  std::string name;
+  std::function<std::string(const std::filesystem::path&)> make;  // returns OBJ path, "" to skip
+  uint64_t photons;
+  float radius_fraction;
+};
+
+std::vector<SceneCase> cases() {
+  return {
+      {"light_over_floor",
+       [](const std::filesystem::path& d) {
+         write_light_over_floor((d / "lf.obj").string(), LightOverFloor{});
+         return (d / "lf.obj").string();
+       },
+       100000, 0.02f},
+      {"furnace_six",
+       [](const std::filesystem::path& d) {
+         FurnaceBox fb;
+         fb.six_meshes = true;
+         write_furnace_box((d / "fb.obj").string(), fb);
+         return (d / "fb.obj").string();
+       },
+       50000, 0.05f},
+      {"bundled_cornell_box", [](const std::filesystem::path&) { return test::source_dir() + "/scenes/cornell-box.obj"; },
+       50000, 0.02f},
+      {"shared_cornell_sphere",
+       [](const std::filesystem::path&) {
+         std::string p = test::shared_dir() + "/scenes/cornell-box-sphere/CornellBox-Sphere.obj";
+         return std::filesystem::exists(p) ? p : std::string();
+       },
+       50000, 0.02f},
+      {"soup_a", [](const std::filesystem::path& d) { return test::write_soup(d, 60, 21); }, 30000, 0.03f},
+      {"soup_b", [](const std::filesystem::path& d) { return test::write_soup(d, 25, 22); }, 30000, 0.08f},
+  };
+}
+
+class Equivalence : public ::testing::TestWithParam<SceneCase> {};
+
+}  // namespace
+
+TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
+  SKIP_WITHOUT_POCL();
+  const SceneCase& c = GetParam();
+  auto dir = test::scratch_dir("equiv-" + c.name);
+  std::string path = c.make(dir);
+  if (path.empty()) GTEST_SKIP() << "../shared/scenes not present";
+  LoadResult lr = load_obj(path);
+  const Scene& s = lr.scene;
+  Tracer tracer(s);
+  TraceConfig tc;
+  tc.seed = 3;
+  tc.count = tc.total_photons = c.photons;
+  std::vector<Segment> segs;
+  tracer.trace(tc, segs);
+  SampleMesh m = build_sample_mesh(s);
+  const float r = c.radius_fraction * s.radius, eps = std::max(1e-3f * r, 64 * FLT_EPSILON * s.radius);
+  auto cpu = make_cpu_estimator();
+  auto cl = make_cl_estimator("pocl");
+  test::PerVertex a = test::run_backend(*cpu, m, segs, r, eps, s.radius);
+  test::PerVertex b = test::run_backend(*cl, m, segs, r, eps, s.radius);
+  long hits = 0;
+  for (size_t v = 0; v < m.size(); ++v) {
+    ASSERT_EQ(a.hits[v], b.hits[v]) << "vertex " << v;
+    ASSERT_EQ(a.cand[v], b.cand[v]) << "vertex " << v;
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
+    hits += a.hits[v];
+  }
+  EXPECT_GT(hits, 1000);
+  // Both against the oracle, on up to 400 vertices spread over the mesh.
+  const size_t step = std::max<size_t>(1, m.size() / 400);
+  for (size_t v = 0; v < m.size(); v += step) {
+    oracle::VertexResult ref = test::oracle_at(m, v, segs, r, eps, 1e-6 * s.radius);
+    ASSERT_LE(std::abs(int(a.hits[v]) - ref.hits), ref.ambiguous) << "vertex " << v << " oracle " << ref.hits;
+    for (int k = 0; k < 3; ++k)
+      if (ref.ambiguous == 0) ASSERT_NEAR(a.sum[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, Equivalence, ::testing::ValuesIn(cases()),
+                         [](const auto& info) { return info.param.name; });
+
+TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
+  SKIP_WITHOUT_POCL();
+  auto dir = test::scratch_dir("chunks");
+  LoadResult lr = load_obj(test::write_soup(dir, 30, 5));
+  Tracer tracer(lr.scene);
+  TraceConfig tc;
+  tc.count = tc.total_photons = 20000;
+  std::vector<Segment> segs;
+  tracer.trace(tc, segs);
+  SampleMesh m = build_sample_mesh(lr.scene);
+  const float r = 0.05f * lr.scene.radius, eps = 1e-3f * r;
+  auto whole = make_cl_estimator("pocl");
+  // A budget that leaves room for only a few thousand rays per chunk.
+  auto chunked = make_cl_estimator("pocl", 400000);
+  test::PerVertex a = test::run_backend(*whole, m, segs, r, eps, lr.scene.radius);
+  test::PerVertex b = test::run_backend(*chunked, m, segs, r, eps, lr.scene.radius);
+  for (size_t v = 0; v < m.size(); ++v) {
+    ASSERT_EQ(a.hits[v], b.hits[v]);
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
+  }
+  EXPECT_LE(chunked->device_bytes(), 400000u);
+  EXPECT_GT(whole->device_bytes(), chunked->device_bytes());
+}
+
+TEST(Devices, SelectionAndErrors) {
+  SKIP_WITHOUT_POCL();
+  auto list = list_cl_devices();
+  ASSERT_FALSE(list.empty());
+  EXPECT_GT(list[0].compute_units, 0u);
+  EXPECT_NE(make_cl_estimator("pocl")->name().find("Portable Computing Language"), std::string::npos);
+  EXPECT_NO_THROW(make_cl_estimator("opencl"));
+  EXPECT_NO_THROW(make_cl_estimator("opencl:0:0"));
+  for (const char* bad : {"opencl:7:0", "opencl:0:9"}) {
+    try {
+      make_cl_estimator(bad);
+      FAIL() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("available: opencl:0:0"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(make_cl_estimator("opencl:x"), std::invalid_argument);
+}
+
+TEST(Devices, KernelBuildFailurePrintsTheBuildLog) {
+  SKIP_WITHOUT_POCL();
+  try {
+    make_cl_estimator("pocl", 0, "__kernel void estimate(__global float* x) { x[0] = undeclared_name; }");
+    FAIL() << "a broken kernel built";
+  } catch (const std::runtime_error& e) {
+    std::string msg = e.what();
+    EXPECT_NE(msg.find("kernel build failed"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("undeclared_name"), std::string::npos) << "the log names the culprit: " << msg;
+  }
+}
