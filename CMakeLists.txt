@@ -66,3 +66,7 @@ if(TPDE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Benchmarks (bench/): built, never run as tests.
+add_executable(tpde-bench-estimate bench/estimate_bench.cpp)
+target_link_libraries(tpde-bench-estimate PRIVATE tpde CLI11::CLI11)

@@ -49,15 +49,16 @@ size_t RayBuckets::bytes() const {
 }
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
-  // Widening (R/2) tan(theta) about one radius, with theta ~ 1.1 / m the patch half-diagonal;
+  // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal
   // but at least ~64 rays per patch so that the per-patch work stays small against the rays.
   double x = std::max(1e-6, double(radius) / double(scene_radius));
-  double by_radius = 0.55 / x;
+  double by_radius = 0.36 / x;
   double by_rays = std::sqrt(double(rays) / (6.0 * 64.0));
   return int(std::clamp(std::min(by_radius, by_rays), 1.0, 64.0));
 }
 
 RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& bp) {
+  constexpr float kCellsPerRay = 8.0f;  // bounds the cell table at 32 bytes per ray
   RayBuckets B;
   const size_t n = segs.size();
   const int m = bp.patches_per_face > 0 ? bp.patches_per_face
@@ -121,7 +122,7 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& b
     float h = 0.5f * rho;
     float eu = std::max(hi_u[k] - lo_u[k], 1e-7f * bp.scene_radius);
     float ev = std::max(hi_v[k] - lo_v[k], 1e-7f * bp.scene_radius);
-    h = std::max(h, std::sqrt(eu * ev / (2.0f * count[k])));
+    h = std::max(h, std::sqrt(eu * ev / (kCellsPerRay * count[k])));
     int nu = std::clamp(int(std::ceil(eu / h)), 1, 4096), nv = std::clamp(int(std::ceil(ev / h)), 1, 4096);
     h = std::max(eu / nu, ev / nv) * 1.0001f;
     p.U.w = lo_u[k];

@@ -87,6 +87,7 @@ class ClEstimator final : public Estimator {
     name_ = "opencl (" + cl::Platform(device_.getInfo<CL_DEVICE_PLATFORM>()).getInfo<CL_PLATFORM_NAME>() +
             ": " + device_.getInfo<CL_DEVICE_NAME>() + ")";
     max_alloc_ = device_.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+    max_group_ = kernel_.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_);
   }
 
   std::string name() const override { return name_; }
@@ -98,6 +99,9 @@ class ClEstimator final : public Estimator {
     out.hits.assign(n, 0);
     out.cand.assign(n, 0);
     if (n == 0) return;
+    if (t.tile_size > max_group_)
+      throw std::invalid_argument("--tile-size " + std::to_string(t.tile_size) + " exceeds the device's work-group limit (" +
+                                  std::to_string(max_group_) + ")");
     auto ro = [&](const void* data, size_t bytes) {
       return cl::Buffer(context_, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, std::max<size_t>(bytes, 16),
                         const_cast<void*>(data));
@@ -138,7 +142,6 @@ class ClEstimator final : public Estimator {
       peak_bytes_ = std::max(peak_bytes_, fixed + 3 * len * sizeof(float4));
       int a = 0;
       kernel_.setArg(a++, cl_uint(n));
-      kernel_.setArg(a++, cl_uint(0));
       kernel_.setArg(a++, cl_uint(t.tile_size));
       for (cl::Buffer* buf : {&vpos, &vnrm, &estart, &entries, &patches, &cbuf, &rob, &rdb, &rwb})
         kernel_.setArg(a++, *buf);
@@ -148,7 +151,9 @@ class ClEstimator final : public Estimator {
       kernel_.setArg(a++, osum);
       kernel_.setArg(a++, ohits);
       kernel_.setArg(a++, ocand);
-      queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(n), cl::NullRange);
+      // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
+      queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
+                                  cl::NDRange(t.tile_size));
       queue_.enqueueReadBuffer(osum, CL_FALSE, 0, n * sizeof(float4), csum.data());
       queue_.enqueueReadBuffer(ohits, CL_FALSE, 0, n * sizeof(uint32_t), chits.data());
       queue_.enqueueReadBuffer(ocand, CL_TRUE, 0, n * sizeof(uint32_t), ccand.data());
@@ -171,6 +176,7 @@ class ClEstimator final : public Estimator {
   cl::Kernel kernel_;
   std::string name_;
   uint64_t budget_ = 0, max_alloc_ = 0;
+  size_t max_group_ = 0;
   size_t peak_bytes_ = 0, chunks_ = 0;
 };
 

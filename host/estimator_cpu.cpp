@@ -1,5 +1,9 @@
-// The CPU path: a TBB loop over vertices running the shared per-vertex estimator.
+// The CPU path: a TBB loop over tiles; within a tile, entry by entry over its vertices, running
+// the shared per-vertex functions (the same order of work per vertex as the OpenCL kernel).
 #include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <vector>
 
 #include "estimate_vertex.h"
 #include "estimator.h"
@@ -15,11 +19,15 @@ class CpuEstimator final : public Estimator {
     out.sum.assign(n, float4{0, 0, 0, 0});
     out.hits.assign(n, 0);
     out.cand.assign(n, 0);
-    tbb::parallel_for(size_t(0), n, [&](size_t v) {
-      tp_estimate_vertex(uint(v), t.tile_size, t.vpos.data(), t.vnrm.data(), t.entry_start.data(),
-                         t.entries.data(), b.patches.data(), b.cell_start.data(), b.ray_o.data(),
-                         b.ray_d.data(), b.ray_w.data(), p.radius, p.eps, p.plucker ? 1 : 0,
-                         out.sum.data(), out.hits.data(), out.cand.data());
+    tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
+      const size_t v0 = tile * t.tile_size, v1 = std::min(n, v0 + t.tile_size);
+      std::vector<TpVertexState> s(v1 - v0);
+      for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], p.radius);
+      for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e)
+        for (size_t v = v0; v < v1; ++v)
+          tp_vertex_entry(&s[v - v0], t.entries[e], b.patches.data(), b.cell_start.data(), b.ray_o.data(),
+                          b.ray_d.data(), b.ray_w.data(), p.radius, p.eps, p.plucker ? 1 : 0);
+      for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), out.sum.data(), out.hits.data(), out.cand.data());
     });
   }
 };

@@ -1,19 +1,28 @@
-/* OpenCL entry point of the estimator: one work item per sample vertex, each running the shared
- * per-vertex function of estimate_vertex.h. */
-#pragma OPENCL FP_CONTRACT OFF
+/* OpenCL entry point of the estimator: one work-group per tile, one work item per sample vertex,
+ * each running the shared functions of estimate_vertex.h. The barrier after each entry keeps the
+ * group on one entry at a time (the loop bounds are the tile's, the same for every work item, so
+ * the barrier is in uniform control flow): the entry's rays stay in cache for the whole tile. */
 #ifndef TPDE_EMBEDDED
 #include "estimate_vertex.h"
 #endif
 
-__kernel void estimate(uint vertex_count, uint first_vertex, uint tile_size,
-                       __global const float4* vpos, __global const float4* vnrm,
-                       __global const uint* tile_entry_start, __global const uint4* entries,
-                       __global const TpPatch* patches, __global const uint* cell_start,
-                       __global const float4* ray_o, __global const float4* ray_d,
-                       __global const float4* ray_w, float r, float eps, int use_plucker,
-                       __global float4* out_sum, __global uint* out_hits, __global uint* out_cand) {
-  uint v = first_vertex + (uint)get_global_id(0);
-  if (v >= vertex_count) return;
-  tp_estimate_vertex(v, tile_size, vpos, vnrm, tile_entry_start, entries, patches, cell_start,
-                     ray_o, ray_d, ray_w, r, eps, use_plucker, out_sum, out_hits, out_cand);
+__kernel void estimate(uint vertex_count, uint tile_size, __global const float4* vpos,
+                       __global const float4* vnrm, __global const uint* tile_entry_start,
+                       __global const uint4* entries, __global const TpPatch* patches,
+                       __global const uint* cell_start, __global const float4* ray_o,
+                       __global const float4* ray_d, __global const float4* ray_w, float r,
+                       float eps, int use_plucker, __global float4* out_sum,
+                       __global uint* out_hits, __global uint* out_cand) {
+  const uint tile = (uint)get_group_id(0);
+  const uint v = tile * tile_size + (uint)get_local_id(0);
+  const int active = v < vertex_count;
+  TpVertexState s;
+  tp_vertex_begin(&s, vpos[active ? v : 0], vnrm[active ? v : 0], r);
+  const uint e0 = tile_entry_start[tile], e1 = tile_entry_start[tile + 1];
+  for (uint e = e0; e < e1; ++e) {
+    if (active)
+      tp_vertex_entry(&s, entries[e], patches, cell_start, ray_o, ray_d, ray_w, r, eps, use_plucker);
+    barrier(CLK_GLOBAL_MEM_FENCE);
+  }
+  if (active) tp_vertex_end(&s, v, out_sum, out_hits, out_cand);
 }

@@ -1,0 +1,79 @@
+// tpde-bench-estimate: times the estimation back ends on the same traced photons and buckets.
+// Prints, per device, the best-of-N estimate seconds, candidates/s, hits/s and the efficiency.
+// The first run of each device is a warm-up (PoCL compiles its work-group function then).
+#include <tbb/global_control.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+
+#include "buckets.h"
+#include "estimator.h"
+#include "obj_loader.h"
+#include "pipeline.h"
+#include "tracer.h"
+
+using namespace tpde;
+using Clock = std::chrono::steady_clock;
+
+int main(int argc, char** argv) {
+  CLI::App app{"Times CPU and OpenCL estimation on the same rays", "tpde-bench-estimate"};
+  std::string scene_path, devices = "cpu,pocl";
+  uint64_t photons = 1000000;
+  float radius = 0, max_edge = 0;
+  int repeat = 3, patches = 0, tile = 64;
+  bool plucker = true;
+  app.add_option("scene", scene_path)->required();
+  app.add_option("--photons", photons)->capture_default_str();
+  app.add_option("--radius", radius, "default: 2% of the bounding-sphere radius");
+  app.add_option("--max-edge", max_edge, "refine the sample mesh");
+  app.add_option("--devices", devices, "comma-separated back ends")->capture_default_str();
+  app.add_option("--repeat", repeat)->capture_default_str();
+  app.add_option("--patches", patches);
+  app.add_option("--tile-size", tile)->capture_default_str();
+  app.add_flag("!--no-plucker", plucker);
+  CLI11_PARSE(app, argc, argv);
+
+  LoadResult lr = load_obj(scene_path);
+  const Scene& s = lr.scene;
+  const float r = radius > 0 ? radius : default_radius(s);
+  SampleMesh m = build_sample_mesh(s);
+  if (max_edge > 0) refine_max_edge(m, max_edge);
+  Tracer tracer(s);
+  TraceConfig tc;
+  tc.count = tc.total_photons = photons;
+  std::vector<Segment> segs;
+  auto t0 = Clock::now();
+  tracer.trace(tc, segs);
+  double trace_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  t0 = Clock::now();
+  BucketParams bp{r, s.radius, patches, tile};
+  RayBuckets b = build_buckets(segs, bp);
+  Tiles t = make_tiles(m, tile);
+  pair_tiles(t, b, r);
+  double build_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::printf("scene %s: %zu vertices, %zu segments, r = %g, patches/face %d, tile %d, %zu entries\n",
+              scene_path.c_str(), m.size(), segs.size(), r, b.patches_per_face, tile, t.entries.size());
+  std::printf("trace %.3f s (%.2f M segments/s), build %.3f s\n", trace_s, segs.size() / trace_s * 1e-6, build_s);
+  std::printf("%-60s %10s %14s %12s %10s\n", "device", "estimate_s", "candidates/s", "hits/s", "efficiency");
+  const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);
+  std::stringstream list(devices);
+  std::string dev;
+  while (std::getline(list, dev, ',')) {
+    auto est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(dev);
+    EstimateOutput out;
+    double best = 1e30;
+    for (int k = 0; k <= repeat; ++k) {
+      auto a = Clock::now();
+      est->estimate(t, b, EstimateParams{r, eps, plucker}, out);
+      double dt = std::chrono::duration<double>(Clock::now() - a).count();
+      if (k > 0) best = std::min(best, dt);  // run 0 warms up
+    }
+    uint64_t cand = 0, hits = 0;
+    for (size_t i = 0; i < out.hits.size(); ++i) cand += out.cand[i], hits += out.hits[i];
+    std::printf("%-60s %10.3f %14.3e %12.3e %10.4f\n", est->name().c_str(), best, cand / best, hits / best,
+                double(hits) / double(cand));
+  }
+  return 0;
+}
