@@ -43,6 +43,7 @@ add_library(tpde STATIC
   host/scene_gen.cpp
   host/tracer.cpp
   host/buckets.cpp
+  host/disc_clip.cpp
   host/estimator_cpu.cpp
   host/estimator_cl.cpp
   host/pipeline.cpp

@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "buckets.h"
+#include "disc_clip.h"
+#include "estimate_vertex.h"
 #include "estimator.h"
 #include "obj_loader.h"
 #include "pipeline.h"
@@ -49,8 +51,10 @@ int main(int argc, char** argv) {
   double trace_s = std::chrono::duration<double>(Clock::now() - t0).count();
   t0 = Clock::now();
   BucketParams bp{r, s.radius, patches, tile};
-  RayBuckets b = build_buckets(segs, bp);
-  Tiles t = make_tiles(m, tile);
+  RayBuckets b = build_buckets(segs, triangle_normals(s), bp);
+  DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
+  Tiles t = make_tiles(m, tile, clips);
+  const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
   pair_tiles(t, b, r);
   double build_s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("scene %s: %zu vertices, %zu segments, r = %g, patches/face %d, tile %d, %zu entries\n",
@@ -66,7 +70,7 @@ int main(int argc, char** argv) {
     double best = 1e30;
     for (int k = 0; k <= repeat; ++k) {
       auto a = Clock::now();
-      est->estimate(t, b, EstimateParams{r, eps, plucker}, out);
+      est->estimate(t, b, EstimateParams{r, eps, plucker, flags}, out);
       double dt = std::chrono::duration<double>(Clock::now() - a).count();
       if (k > 0) best = std::min(best, dt);  // run 0 warms up
     }

@@ -4,9 +4,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numeric>
 
+#include "disc_clip.h"
 #include "vec.h"
 
 namespace tpde {
@@ -45,7 +47,7 @@ int patch_of(float3 d, int m) {
 
 size_t RayBuckets::bytes() const {
   return patches.size() * sizeof(TpPatch) + cell_start.size() * sizeof(uint32_t) +
-         ray_o.size() * 3 * sizeof(float4);
+         ray_o.size() * 4 * sizeof(float4);
 }
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
@@ -57,7 +59,8 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   return int(std::clamp(std::min(by_radius, by_rays), 1.0, 64.0));
 }
 
-RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& bp) {
+RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<float3>& tri_normals,
+                         const BucketParams& bp) {
   constexpr float kCellsPerRay = 8.0f;  // bounds the cell table at 32 bytes per ray
   RayBuckets B;
   const size_t n = segs.size();
@@ -149,17 +152,21 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& b
   B.ray_o.resize(n);
   B.ray_d.resize(n);
   B.ray_w.resize(n);
+  B.ray_n.resize(n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     uint32_t j = dest[i];
     B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
-    B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], 0.f};
-    B.ray_w[j] = float4{s.w[0], s.w[1], s.w[2], 0.f};
+    B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], s.t2};
+    B.ray_w[j] = float4{s.w[0], s.w[1], s.w[2], std::bit_cast<float>(s.hit_mesh)};
+    float3 on = tri_normals[s.origin_tri];
+    if (on.x * s.d[0] + on.y * s.d[1] + on.z * s.d[2] < 0.f) on = on * -1.f;
+    B.ray_n[j] = float4{on.x, on.y, on.z, 0.f};
   });
   return B;
 }
 
-Tiles make_tiles(const SampleMesh& m, uint32_t tile_size) {
+Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips) {
   Tiles T;
   T.tile_size = std::max(1u, tile_size);
   const size_t n = m.size();
@@ -187,12 +194,17 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size) {
   T.order.resize(n);
   T.vpos.resize(n);
   T.vnrm.resize(n);
+  T.vclip.resize(n);
   for (size_t i = 0; i < n; ++i) {
     uint32_t v = key[i].second;
     T.order[i] = v;
-    T.vpos[i] = float4{m.pos[v].x, m.pos[v].y, m.pos[v].z, 0.f};
-    T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, 0.f};
+    T.vpos[i] = float4{m.pos[v].x, m.pos[v].y, m.pos[v].z, std::bit_cast<float>(m.mesh[v])};
+    T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, clips.area[v]};
+    T.vclip[i] = clips.offset[v];
   }
+  T.sectors = clips.radii;
+  if (T.sectors.empty()) T.sectors.push_back(0.f);  // never read; keeps device buffers non-empty
+  T.sector_dir = sector_directions();
   return T;
 }
 

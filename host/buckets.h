@@ -26,8 +26,9 @@ struct RayBuckets {
   std::vector<TpPatch> patches;
   std::vector<uint32_t> cell_start;  // per cell, first ray; one extra entry at the end
   std::vector<float4> ray_o;         // xyz origin, w: distance to the first hit
-  std::vector<float4> ray_d;         // xyz direction
-  std::vector<float4> ray_w;         // xyz RGB power
+  std::vector<float4> ray_d;         // xyz direction, w: distance to the second surface
+  std::vector<float4> ray_w;         // xyz RGB power, w: first-hit mesh (bits of a uint)
+  std::vector<float4> ray_n;         // xyz normal of the origin's plane, pointing along the ray
   size_t ray_count() const { return ray_o.size(); }
   size_t bytes() const;
 };
@@ -35,16 +36,22 @@ struct RayBuckets {
 struct Tiles {
   uint32_t tile_size = 64;
   std::vector<uint32_t> order;       // tile-order position -> sample vertex
-  std::vector<float4> vpos, vnrm;    // in tile order
+  std::vector<float4> vpos, vnrm;    // in tile order; vpos.w: mesh id (bits), vnrm.w: free area
+  std::vector<uint32_t> vclip;       // in tile order: offset into sectors, or TP_NO_CLIP
+  std::vector<float> sectors;        // free radii of clipped discs (see disc_clip.h)
+  std::vector<float4> sector_dir;    // sector mid-lines and widths
   std::vector<uint32_t> entry_start; // per tile, first entry; one extra at the end
   std::vector<uint4> entries;        // (patch, u0 << 16 | u1, v0 << 16 | v1, 0)
   size_t tile_count() const { return entry_start.empty() ? 0 : entry_start.size() - 1; }
 };
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
-RayBuckets build_buckets(const std::vector<Segment>& segs, const BucketParams& p);
+struct DiscClips;
+// tri_normals: unit normal of every scene triangle (for the origin planes).
+RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<float3>& tri_normals,
+                         const BucketParams& p);
 // Vertex order depends on the mesh only; the pairing on the buckets.
-Tiles make_tiles(const SampleMesh& m, uint32_t tile_size);
+Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips);
 void pair_tiles(Tiles& t, const RayBuckets& b, float radius);
 
 }  // namespace tpde

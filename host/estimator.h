@@ -14,11 +14,12 @@ struct EstimateParams {
   float radius = 0.f;
   float eps = 0.f;         // plane tolerance, see kernels/disc_math.h
   bool plucker = true;     // run the Plücker pre-test before the exact disc test
+  uint32_t flags = 0;      // TP_CONCAVE_FIX | TP_BOUNDARY_FIX (kernels/estimate_vertex.h)
 };
 
 // Per vertex, in tile order.
 struct EstimateOutput {
-  std::vector<float4> sum;      // RGB power of the crossing segments
+  std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
   std::vector<uint32_t> hits;   // crossings counted
   std::vector<uint32_t> cand;   // segments tested after bucketing
 };

@@ -108,24 +108,28 @@ class ClEstimator final : public Estimator {
     };
     cl::Buffer vpos = ro(t.vpos.data(), n * sizeof(float4));
     cl::Buffer vnrm = ro(t.vnrm.data(), n * sizeof(float4));
+    cl::Buffer vclip = ro(t.vclip.data(), n * sizeof(uint32_t));
+    cl::Buffer sectors = ro(t.sectors.data(), t.sectors.size() * sizeof(float));
+    cl::Buffer sector_dir = ro(t.sector_dir.data(), t.sector_dir.size() * sizeof(float4));
     cl::Buffer estart = ro(t.entry_start.data(), t.entry_start.size() * sizeof(uint32_t));
     cl::Buffer entries = ro(t.entries.data(), t.entries.size() * sizeof(uint4));
     cl::Buffer patches = ro(b.patches.data(), b.patches.size() * sizeof(TpPatch));
     cl::Buffer osum(context_, CL_MEM_WRITE_ONLY, n * sizeof(float4));
     cl::Buffer ohits(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
     cl::Buffer ocand(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
-    size_t fixed = n * (2 * sizeof(float4) + sizeof(float4) + 2 * sizeof(uint32_t)) +
+    size_t fixed = n * (2 * sizeof(float4) + sizeof(float4) + 3 * sizeof(uint32_t)) +
+                   t.sectors.size() * sizeof(float) + t.sector_dir.size() * sizeof(float4) +
                    t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
                    b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4;
 
-    // Rays per chunk: each of the three ray arrays must fit one allocation and all of them the budget.
+    // Rays per chunk: each of the four ray arrays must fit one allocation and all of them the budget.
     const size_t total = b.ray_count();
     size_t per_chunk = std::max<size_t>(1, max_alloc_ / sizeof(float4));
     if (budget_ > 0) {
-      if (budget_ <= fixed + 3 * sizeof(float4) * 1024)
+      if (budget_ <= fixed + 4 * sizeof(float4) * 1024)
         throw std::runtime_error("--memory " + std::to_string(budget_) + " is too small for the device data (" +
                                  std::to_string(fixed) + " bytes before any ray)");
-      per_chunk = std::min(per_chunk, size_t((budget_ - fixed) / (3 * sizeof(float4))));
+      per_chunk = std::min(per_chunk, size_t((budget_ - fixed) / (4 * sizeof(float4))));
     }
     per_chunk = std::min(per_chunk, std::max<size_t>(total, 1));
     chunks_ = 0;
@@ -139,15 +143,18 @@ class ClEstimator final : public Estimator {
       cl::Buffer rob = ro(b.ray_o.data() + base, len * sizeof(float4));
       cl::Buffer rdb = ro(b.ray_d.data() + base, len * sizeof(float4));
       cl::Buffer rwb = ro(b.ray_w.data() + base, len * sizeof(float4));
-      peak_bytes_ = std::max(peak_bytes_, fixed + 3 * len * sizeof(float4));
+      cl::Buffer rnb = ro(b.ray_n.data() + base, len * sizeof(float4));
+      peak_bytes_ = std::max(peak_bytes_, fixed + 4 * len * sizeof(float4));
       int a = 0;
       kernel_.setArg(a++, cl_uint(n));
       kernel_.setArg(a++, cl_uint(t.tile_size));
-      for (cl::Buffer* buf : {&vpos, &vnrm, &estart, &entries, &patches, &cbuf, &rob, &rdb, &rwb})
+      for (cl::Buffer* buf : {&vpos, &vnrm, &vclip, &sectors, &sector_dir, &estart, &entries, &patches, &cbuf,
+                              &rob, &rdb, &rwb, &rnb})
         kernel_.setArg(a++, *buf);
       kernel_.setArg(a++, p.radius);
       kernel_.setArg(a++, p.eps);
       kernel_.setArg(a++, cl_int(p.plucker ? 1 : 0));
+      kernel_.setArg(a++, cl_uint(p.flags));
       kernel_.setArg(a++, osum);
       kernel_.setArg(a++, ohits);
       kernel_.setArg(a++, ocand);

@@ -22,11 +22,13 @@ class CpuEstimator final : public Estimator {
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       const size_t v0 = tile * t.tile_size, v1 = std::min(n, v0 + t.tile_size);
       std::vector<TpVertexState> s(v1 - v0);
-      for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], p.radius);
+      for (size_t v = v0; v < v1; ++v)
+        tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vclip[v], t.sectors.data(), p.radius);
       for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e)
         for (size_t v = v0; v < v1; ++v)
           tp_vertex_entry(&s[v - v0], t.entries[e], b.patches.data(), b.cell_start.data(), b.ray_o.data(),
-                          b.ray_d.data(), b.ray_w.data(), p.radius, p.eps, p.plucker ? 1 : 0);
+                          b.ray_d.data(), b.ray_w.data(), b.ray_n.data(), t.sectors.data(), t.sector_dir.data(),
+                          p.radius, p.eps, p.plucker ? 1 : 0, p.flags);
       for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), out.sum.data(), out.hits.data(), out.cand.data());
     });
   }

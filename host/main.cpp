@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   Options o;
   std::string scene_path, output, stats_path;
   bool ascii = false, list = false, quiet = false, no_plucker = false;
+  bool no_concave = false, no_boundary = false, no_crease = false;
   int threads = 0;
   app.add_option("scene", scene_path, "Wavefront OBJ scene (MTL: Kd reflectance, Ke emitted radiance)");
   app.add_option("--device", o.device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
@@ -51,6 +52,9 @@ int main(int argc, char** argv) {
   app.add_option("--stats", stats_path, "Write run statistics as JSON");
   app.add_flag("--ascii", ascii, "Write ASCII PLY instead of binary little-endian");
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
+  app.add_flag("--no-concave-fix", no_concave, "Off: segments whose first hit is on the vertex's mesh count up to the second hit (paper 3.6.1)");
+  app.add_flag("--no-boundary-fix", no_boundary, "Off: divide a segment by the part of the disc its origin can reach (paper 3.6.2)");
+  app.add_flag("--no-crease-fix", no_crease, "Off: clip discs to the free space at creases between surfaces");
   app.add_option("--patches", o.patches_per_face, "Direction patches per cube-face edge (default: from radius and rays)")
       ->check(CLI::Range(1, 64));
   app.add_option("--tile-size", o.tile_size, "Vertices per tile")->capture_default_str()->check(CLI::Range(1, 4096));
@@ -71,6 +75,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.plucker = !no_plucker;
+  o.concave_fix = !no_concave;
+  o.boundary_fix = !no_boundary;
+  o.crease_fix = !no_crease;
 
   auto log = [&](const std::string& s) {
     if (!quiet) std::cerr << "tpde-cl: " << s << "\n";

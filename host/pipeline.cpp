@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "buckets.h"
+#include "disc_clip.h"
+#include "estimate_vertex.h"
 #include "estimator.h"
 #include "tracer.h"
 
@@ -39,10 +41,18 @@ nlohmann::json Stats::to_json() const {
           {"hits", hits},
           {"efficiency", candidates ? double(hits) / double(candidates) : 0.0},
           {"bucket_bytes", bucket_bytes},
-          {"device_bytes", device_bytes}};
+          {"device_bytes", device_bytes},
+          {"corrections", corrections},
+          {"clipped_vertices", clipped_vertices}};
 }
 
 float default_radius(const Scene& s) { return 0.02f * s.radius; }
+
+std::vector<float3> triangle_normals(const Scene& s) {
+  std::vector<float3> n(s.triangles.size());
+  for (uint32_t i = 0; i < n.size(); ++i) n[i] = s.face_normal(i);
+  return n;
+}
 
 std::string resolve_device(const std::string& spec) {
   if (spec == "auto") return pocl_available() ? "pocl" : "cpu";
@@ -74,7 +84,15 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
   auto t0 = Clock::now();
   Tracer tracer(scene);
-  Tiles tiles = make_tiles(sol.mesh, uint32_t(o.tile_size));
+  const DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, sol.mesh, r, o.crease_degrees)
+                                       : whole_discs(sol.mesh, r);
+  st.clipped_vertices = clips.clipped;
+  Tiles tiles = make_tiles(sol.mesh, uint32_t(o.tile_size), clips);
+  const std::vector<float3> tri_normals = triangle_normals(scene);
+  const uint32_t flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u);
+  for (const char* name : {o.concave_fix ? "concave" : "", o.boundary_fix ? "boundary" : "", o.crease_fix ? "crease" : ""})
+    if (*name) st.corrections += (st.corrections.empty() ? "" : ",") + std::string(name);
+  if (st.corrections.empty()) st.corrections = "none";
   st.build_seconds += since(t0);
 
   std::vector<std::array<double, 3>> sum(nv, {0, 0, 0});
@@ -100,14 +118,14 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     bp.radius = r;
     bp.scene_radius = scene.radius;
     bp.patches_per_face = o.patches_per_face;
-    RayBuckets b = build_buckets(segs, bp);
+    RayBuckets b = build_buckets(segs, tri_normals, bp);
     pair_tiles(tiles, b, r);
     st.build_seconds += since(t0);
     st.patches_per_face = b.patches_per_face;
     st.bucket_bytes = std::max<uint64_t>(st.bucket_bytes, b.bytes());
 
     t0 = Clock::now();
-    est->estimate(tiles, b, EstimateParams{r, eps, o.plucker}, out);
+    est->estimate(tiles, b, EstimateParams{r, eps, o.plucker, flags}, out);
     st.estimate_seconds += since(t0);
     for (size_t i = 0; i < nv; ++i) {
       const uint32_t v = tiles.order[i];
@@ -123,11 +141,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   st.passes = o.passes;
   st.device_bytes = est->device_bytes();
 
-  const double inv_area = 1.0 / (M_PI * double(r) * double(r));
   sol.irradiance.resize(nv);
   sol.radiosity.resize(nv);
   for (size_t v = 0; v < nv; ++v) {
     const Material& m = scene.materials[sol.mesh.material[v]];
+    const double inv_area = 1.0 / double(clips.area[v]);
     for (int c = 0; c < 3; ++c) {
       sol.irradiance[v][c] = sum[v][c] * inv_area;
       sol.radiosity[v][c] = M_PI * m.ke[c] + m.kd[c] * sol.irradiance[v][c];

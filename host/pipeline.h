@@ -27,12 +27,16 @@ struct Options {
   int patches_per_face = 0;     // 0: chosen from radius and ray count
   int tile_size = 64;
   uint64_t memory = 0;          // device bytes for rays (0: device limits)
+  bool concave_fix = true;      // paper 3.6.1
+  bool boundary_fix = true;     // paper 3.6.2
+  bool crease_fix = true;       // discs clipped to the free space at creases (disc_clip.h)
 };
 
 struct Stats {
   std::string device;
   uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
-  uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0;
+  uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
+  std::string corrections;
   int passes = 0, patches_per_face = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
@@ -48,6 +52,7 @@ struct Solution {
 };
 
 float default_radius(const Scene& s);
+std::vector<float3> triangle_normals(const Scene& s);
 // Resolves "auto" and checks the spec; the name of the back end that will run.
 std::string resolve_device(const std::string& spec);
 

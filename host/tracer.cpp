@@ -21,6 +21,10 @@ namespace {
 // more than once, and a robust traversal reports both triangles at a shared edge).
 struct TwoHitContext {
   RTCIntersectContext ctx;
+  const Scene* scene;
+  bool probe;          // probe mode: accept only crease blockers (see probe_blocker)
+  float3 dir, n_disc;
+  float cos_crease;
   uint32_t skip_geom, skip_prim;
   float dup_tol;
   Hit h[2];
@@ -31,8 +35,13 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
   auto* c = reinterpret_cast<TwoHitContext*>(const_cast<RTCIntersectContext*>(args->context));
   RTCRay* ray = reinterpret_cast<RTCRay*>(args->ray);
   RTCHit* hit = reinterpret_cast<RTCHit*>(args->hit);
-  args->valid[0] = 0;
   const uint32_t g = hit->geomID, p = hit->primID;
+  if (c->probe) {
+    float3 fn = c->scene->face_normal(c->scene->meshes[g].first_tri + p);
+    if (!(dot(fn, c->dir) < 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[0] = 0;
+    return;  // accepted: Embree keeps the nearest blocker
+  }
+  args->valid[0] = 0;
   if (g == c->skip_geom && p == c->skip_prim) return;
   const float t = ray->tfar;  // the candidate's distance
   for (int k = 0; k < c->count; ++k)
@@ -121,6 +130,8 @@ Tracer::~Tracer() {
 void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const {
   TwoHitContext c;
   rtcInitIntersectContext(&c.ctx);
+  c.scene = &scene_;
+  c.probe = false;
   const Triangle& st = scene_.triangles[skip_tri];
   c.skip_geom = st.mesh;
   c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
@@ -139,6 +150,29 @@ void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hi
   rtcIntersect1(rtc_, &c.ctx, &rh);
   hits[0] = c.count > 0 ? c.h[0] : Hit{};
   hits[1] = c.count > 1 ? c.h[1] : Hit{};
+}
+
+float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc,
+                           float cos_crease) const {
+  TwoHitContext c;
+  rtcInitIntersectContext(&c.ctx);
+  c.scene = &scene_;
+  c.probe = true;
+  c.dir = d;
+  c.n_disc = n_disc;
+  c.cos_crease = cos_crease;
+  RTCRayHit rh;
+  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+  rh.ray.tnear = 0.f;
+  rh.ray.tfar = tmax;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.flags = 0;
+  rh.ray.time = 0.f;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rtc_, &c.ctx, &rh);
+  return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
 }
 
 TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out) const {

@@ -46,6 +46,11 @@ class Tracer {
   // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri.
   void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
 
+  // Distance along o + t d (t <= tmax) to the first face that hides what lies behind it from a
+  // disc of normal n_disc: hit from its front, normal more than the crease angle away from
+  // n_disc (cos_crease). tmax when there is none. Used by the crease correction.
+  float probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc, float cos_crease) const;
+
   double total_power_luminance() const { return total_lum_; }
 
  private:

@@ -6,6 +6,7 @@
 #ifndef __OPENCL_C_VERSION__
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #define __global
 #define __constant const
@@ -26,5 +27,11 @@ static inline float tp_sqrt(float x) { return std::sqrt(x); }
 static inline float tp_fabs(float x) { return std::fabs(x); }
 static inline float tp_floor(float x) { return std::floor(x); }
 static inline float tp_fmax(float a, float b) { return a > b ? a : b; }
+static inline float tp_acos(float x) { return std::acos(x); }
+static inline uint tp_as_uint(float x) {
+  uint u;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
 #endif
 #endif

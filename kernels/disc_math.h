@@ -21,6 +21,8 @@
 #define tp_fabs(x) fabs(x)
 #define tp_floor(x) floor(x)
 #define tp_fmax(a, b) fmax((a), (b))
+#define tp_acos(x) acos(x)
+#define tp_as_uint(x) as_uint(x)
 #else
 #include "cl_compat.h"
 #endif
@@ -91,17 +93,49 @@ TP_FN int tp_plucker_pretest(const TpDiscTriangle* t, float3 oc, float3 d) {
   return (s0 >= 0.0f && s1 >= 0.0f && s2 >= 0.0f) || (s0 <= 0.0f && s1 <= 0.0f && s2 <= 0.0f);
 }
 
-/* Exact test: does the segment oc + t d, 0 <= t <= t1, cross the disc (normal n, radius^2 r2,
- * centred at the origin of oc) from its front side? */
-TP_FN int tp_disc_crossing(float3 oc, float3 d, float t1, float3 n, float r2, float eps) {
+/* Exact test: does the segment oc + t d, 0 <= t <= t_end, cross the disc (normal n, radius^2 r2,
+ * centred at the origin of oc) from its front side? On a crossing, *q is the crossing point
+ * relative to the disc centre. */
+TP_FN int tp_disc_crossing_at(float3 oc, float3 d, float t_end, float3 n, float r2, float eps, float3* q) {
   float dn = tp_dot(d, n);
   if (!(dn < 0.0f)) return 0;
   float so = tp_dot(oc, n); /* height of the origin over the disc plane */
   if (!(so > eps)) return 0;
-  if (so + t1 * dn > eps) return 0; /* the first hit is still in front: no crossing */
+  if (so + t_end * dn > eps) return 0; /* the segment ends in front: no crossing */
   float t = so / -dn;
-  float3 q = tp_add(oc, tp_scale(d, t));
-  return tp_dot(q, q) < r2;
+  *q = tp_add(oc, tp_scale(d, t));
+  return tp_dot(*q, *q) < r2;
+}
+
+TP_FN int tp_disc_crossing(float3 oc, float3 d, float t_end, float3 n, float r2, float eps) {
+  float3 q;
+  return tp_disc_crossing_at(oc, d, t_end, n, r2, eps, &q);
+}
+
+/* Area of the part of a disc of radius r on the positive side of a line at signed distance
+ * delta from its centre (delta > 0: the centre is on the kept side): a circular segment. */
+TP_FN float tp_disc_part_area(float r, float delta) {
+  if (delta >= r) return 3.14159265358979f * r * r;
+  if (delta <= -r) return 0.0f;
+  float x = delta / r;
+  return r * r * (tp_acos(-x) + x * tp_sqrt(1.0f - x * x));
+}
+
+/* Sectors of a clipped disc (the crease correction): TP_SECTORS sectors of equal "diamond
+ * angle", a pseudo-angle in [0, 4) computed with additions and one division only, so that both
+ * compilations assign a point to the same sector. */
+#define TP_SECTORS 64
+
+TP_FN int tp_sector(float qu, float qv) {
+  float a = tp_fabs(qu) + tp_fabs(qv);
+  if (!(a > 0.0f)) return 0;
+  float p;
+  if (qv >= 0.0f)
+    p = qu >= 0.0f ? qv / a : 1.0f - qu / a;
+  else
+    p = qu < 0.0f ? 2.0f - qv / a : 3.0f + qu / a;
+  int k = (int)(p * (TP_SECTORS / 4.0f));
+  return k < 0 ? 0 : (k > TP_SECTORS - 1 ? TP_SECTORS - 1 : k);
 }
 
 /* A direction patch (paper 3.5): rays whose directions lie within angle theta of the patch's

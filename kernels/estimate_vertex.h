@@ -24,17 +24,27 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
   a->s[k] = t;
 }
 
-/* One sample vertex's running state: its disc and its sums. */
+/* Corrections, as bits of the `flags` argument. */
+#define TP_CONCAVE_FIX 1u  /* paper 3.6.1: same-mesh first hits count up to the second hit */
+#define TP_BOUNDARY_FIX 2u /* paper 3.6.2: divide by the part of the disc the origin can reach */
+#define TP_NO_CLIP 0xFFFFFFFFu
+
+/* One sample vertex's running state: its disc, its free region and its sums.
+ * vpos.w carries the vertex's mesh id (bits), vnrm.w the area of its free region; clip is the
+ * offset of its TP_SECTORS free radii in the sector table, or TP_NO_CLIP for a whole disc. */
 typedef struct {
-  float3 c, n;
+  float3 c, n, u, v;
   TpDiscTriangle tri;
   TpSum sum;
-  uint hits, cand;
+  uint hits, cand, mesh, clip;
+  float area, rmax;
 } TpVertexState;
 
-TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, float r) {
+TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip,
+                           __global const float* sectors, float r) {
   s->c = tp_make3(pos.x, pos.y, pos.z);
   s->n = tp_make3(nrm.x, nrm.y, nrm.z);
+  tp_basis(s->n, &s->u, &s->v);
   s->tri = tp_disc_triangle(s->n, r);
   for (int k = 0; k < 3; ++k) {
     s->sum.s[k] = 0.0f;
@@ -42,17 +52,61 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, float r) {
   }
   s->hits = 0;
   s->cand = 0;
+  s->mesh = tp_as_uint(pos.w);
+  s->area = nrm.w;
+  s->clip = clip;
+  s->rmax = r;
+  if (clip != TP_NO_CLIP) {
+    float m = 0.0f;
+    for (int k = 0; k < TP_SECTORS; ++k) m = tp_fmax(m, sectors[clip + (uint)k]);
+    s->rmax = m;
+  }
+}
+
+/* The area of the vertex's free region on the positive side of the origin plane of a segment
+ * (unit normal no, oriented along the segment), for the boundary correction. */
+TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, float r,
+                              __global const float* sectors, __global const float4* sector_dir) {
+  const float sc = -tp_dot(oc, no); /* height of the disc centre over the origin plane */
+  const float nn = tp_dot(no, s->n);
+  const float3 g = tp_sub(no, tp_scale(s->n, nn));
+  const float gl = tp_sqrt(tp_dot(g, g));
+  if (!(gl > 1e-4f)) return s->area; /* planes (nearly) parallel: the plane does not cut the disc */
+  const float delta = sc / gl;
+  if (delta >= s->rmax) return s->area;
+  if (s->clip == TP_NO_CLIP) return tp_disc_part_area(r, delta);
+  float area = 0.0f;
+  for (int k = 0; k < TP_SECTORS; ++k) {
+    const float4 sd = sector_dir[k];
+    const float rho = sectors[s->clip + (uint)k];
+    const float a = tp_dot(tp_add(tp_scale(s->u, sd.x), tp_scale(s->v, sd.y)), no);
+    float lo = 0.0f, hi = rho;
+    if (a > 0.0f) {
+      lo = tp_fmax(0.0f, -sc / a);
+    } else if (a < 0.0f) {
+      float t = -sc / a;
+      hi = t < hi ? t : hi;
+    } else if (!(sc > 0.0f)) {
+      hi = 0.0f;
+    }
+    if (hi > lo) area += 0.5f * (hi * hi - lo * lo) * sd.z;
+  }
+  return area;
 }
 
 /* One vertex against one of its tile's entries. An entry pairs the tile with a patch: the cell
  * rectangle covering the footprints of all the tile's discs, packed as
  * (patch, u0 << 16 | u1, v0 << 16 | v1, unused). The vertex clips it to its own footprint, then
- * runs the Plücker pre-test and the exact test on every ray of the covered cells. Callers visit a
- * vertex's entries in their stored order, so its sum is the same on every back end. */
+ * runs the Plücker pre-test and the exact test on every ray of the covered cells, and applies
+ * the corrections. Callers visit a vertex's entries in their stored order, so its sum is the same
+ * on every back end. Rays: ray_o = (origin, t1), ray_d = (direction, t2),
+ * ray_w = (RGB power, first-hit mesh bits), ray_n = (origin plane normal along the ray, 0). */
 TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* patches,
                            __global const uint* cell_start, __global const float4* ray_o,
-                           __global const float4* ray_d, __global const float4* ray_w, float r,
-                           float eps, int use_plucker) {
+                           __global const float4* ray_d, __global const float4* ray_w,
+                           __global const float4* ray_n, __global const float* sectors,
+                           __global const float4* sector_dir, float r, float eps, int use_plucker,
+                           uint flags) {
   const TpPatch p = patches[en.x];
   int u0, u1, v0, v1;
   if (!tp_patch_cells(&p, s->c, s->n, r, &u0, &u1, &v0, &v1)) return;
@@ -72,11 +126,24 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
       const float3 oc = tp_sub(tp_make3(o4.x, o4.y, o4.z), s->c);
       const float3 d = tp_make3(d4.x, d4.y, d4.z);
       if (use_plucker && !tp_plucker_pretest(&s->tri, oc, d)) continue;
-      if (!tp_disc_crossing(oc, d, o4.w, s->n, r2, eps)) continue;
+      float t_end = o4.w;
+      if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_w[i].w) == s->mesh) t_end = d4.w;
+      float3 q;
+      if (!tp_disc_crossing_at(oc, d, t_end, s->n, r2, eps, &q)) continue;
+      if (s->clip != TP_NO_CLIP) { /* crossing in the part of the disc hidden behind a crease */
+        const float rho = sectors[s->clip + (uint)tp_sector(tp_dot(q, s->u), tp_dot(q, s->v))];
+        if (!(tp_dot(q, q) < rho * rho)) continue;
+      }
+      float f = 1.0f;
+      if (flags & TP_BOUNDARY_FIX) {
+        const float4 n4 = ray_n[i];
+        const float a = tp_reachable_area(s, oc, tp_make3(n4.x, n4.y, n4.z), r, sectors, sector_dir);
+        f = s->area / tp_fmax(a, 1e-3f * s->area);
+      }
       const float4 w = ray_w[i];
-      tp_sum_add(&s->sum, 0, w.x);
-      tp_sum_add(&s->sum, 1, w.y);
-      tp_sum_add(&s->sum, 2, w.z);
+      tp_sum_add(&s->sum, 0, w.x * f);
+      tp_sum_add(&s->sum, 1, w.y * f);
+      tp_sum_add(&s->sum, 2, w.z * f);
       ++s->hits;
     }
   }

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "buckets.h"
+#include "disc_clip.h"
+#include "pipeline.h"
 #include "estimator.h"
 #include "oracle.h"
 #include "sample_mesh.h"
@@ -18,18 +20,20 @@ struct PerVertex {
   std::vector<std::array<double, 3>> sum;
 };
 
-inline PerVertex run_backend(Estimator& est, const SampleMesh& m, const std::vector<Segment>& segs, float r,
-                             float eps, float scene_radius, int patches_per_face = 0, int tile_size = 64,
-                             bool plucker = true) {
+// The plain estimator (flags 0, whole discs) unless flags/clips say otherwise.
+inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const std::vector<Segment>& segs,
+                             float r, float eps, int patches_per_face = 0, int tile_size = 64, bool plucker = true,
+                             uint32_t flags = 0, const DiscClips* clips = nullptr) {
   BucketParams bp;
   bp.radius = r;
-  bp.scene_radius = scene_radius;
+  bp.scene_radius = s.radius;
   bp.patches_per_face = patches_per_face;
-  RayBuckets b = build_buckets(segs, bp);
-  Tiles t = make_tiles(m, tile_size);
+  RayBuckets b = build_buckets(segs, triangle_normals(s), bp);
+  DiscClips whole = whole_discs(m, r);
+  Tiles t = make_tiles(m, tile_size, clips ? *clips : whole);
   pair_tiles(t, b, r);
   EstimateOutput out;
-  est.estimate(t, b, EstimateParams{r, eps, plucker}, out);
+  est.estimate(t, b, EstimateParams{r, eps, plucker, flags}, out);
   PerVertex pv;
   pv.hits.resize(m.size());
   pv.cand.resize(m.size());

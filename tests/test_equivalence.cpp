@@ -84,8 +84,8 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   const float r = c.radius_fraction * s.radius, eps = std::max(1e-3f * r, 64 * FLT_EPSILON * s.radius);
   auto cpu = make_cpu_estimator();
   auto cl = make_cl_estimator("pocl");
-  test::PerVertex a = test::run_backend(*cpu, m, segs, r, eps, s.radius);
-  test::PerVertex b = test::run_backend(*cl, m, segs, r, eps, s.radius);
+  test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, eps);
+  test::PerVertex b = test::run_backend(*cl, s, m, segs, r, eps);
   long hits = 0;
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]) << "vertex " << v;
@@ -121,8 +121,8 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   auto whole = make_cl_estimator("pocl");
   // A budget that leaves room for only a few thousand rays per chunk.
   auto chunked = make_cl_estimator("pocl", 400000);
-  test::PerVertex a = test::run_backend(*whole, m, segs, r, eps, lr.scene.radius);
-  test::PerVertex b = test::run_backend(*chunked, m, segs, r, eps, lr.scene.radius);
+  test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r, eps);
+  test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r, eps);
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]);
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
