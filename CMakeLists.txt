@@ -18,6 +18,7 @@ find_package(CLI11 REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(nanoflann REQUIRED)
 find_package(OpenCL REQUIRED)
 
 # The shared math must round the same way on the host as in the kernels: no fused multiply-adds.
@@ -47,6 +48,7 @@ add_library(tpde STATIC
   host/estimator_cpu.cpp
   host/estimator_cl.cpp
   host/pipeline.cpp
+  host/photon_map.cpp
   host/ply_writer.cpp
   host/atomic_file.cpp
   host/tonemap.cpp
@@ -55,7 +57,7 @@ target_include_directories(tpde PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_D
 target_compile_definitions(tpde PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(tpde PUBLIC embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
-  PNG::PNG OpenCL::OpenCL)
+  PNG::PNG OpenCL::OpenCL nanoflann::nanoflann)
 
 add_executable(tpde-cl host/main.cpp)
 target_link_libraries(tpde-cl PRIVATE tpde CLI11::CLI11)
@@ -71,3 +73,5 @@ endif()
 # Benchmarks (bench/): built, never run as tests.
 add_executable(tpde-bench-estimate bench/estimate_bench.cpp)
 target_link_libraries(tpde-bench-estimate PRIVATE tpde CLI11::CLI11)
+add_executable(tpde-bench-accuracy bench/accuracy_bench.cpp)
+target_link_libraries(tpde-bench-accuracy PRIVATE tpde CLI11::CLI11)

@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   app.add_option("--device", o.device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
       ->capture_default_str();
   app.add_flag("--list-devices", list, "List OpenCL platforms and devices, then exit");
+  app.add_option("--estimator", o.estimator, "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)")
+      ->capture_default_str()->check(CLI::IsMember({"tpde", "photonmap"}));
   app.add_option("--photons", o.photons, "Photons to trace")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--radius", o.radius, "Disc radius in scene units (default: 2% of the bounding-sphere radius)")
       ->check(CLI::PositiveNumber);

@@ -10,6 +10,7 @@
 #include "disc_clip.h"
 #include "estimate_vertex.h"
 #include "estimator.h"
+#include "photon_map.h"
 #include "tracer.h"
 
 namespace tpde {
@@ -77,22 +78,25 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   st.vertices = nv;
   st.triangles = sol.mesh.tris.size();
 
-  const std::string dev = resolve_device(o.device);
+  if (o.estimator != "tpde" && o.estimator != "photonmap")
+    throw std::invalid_argument("--estimator: expected tpde or photonmap, got '" + o.estimator + "'");
+  const bool photonmap = o.estimator == "photonmap";
+  const std::string dev = photonmap ? "cpu" : resolve_device(o.device);
   std::unique_ptr<Estimator> est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(dev, o.memory);
-  st.device = est->name();
+  st.device = photonmap ? "cpu (photon map)" : est->name();
   if (log) log("device: " + st.device);
 
   auto t0 = Clock::now();
   Tracer tracer(scene);
-  const DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, sol.mesh, r, o.crease_degrees)
-                                       : whole_discs(sol.mesh, r);
+  const DiscClips clips = o.crease_fix && !photonmap ? compute_disc_clips(tracer, sol.mesh, r, o.crease_degrees)
+                                                     : whole_discs(sol.mesh, r);
   st.clipped_vertices = clips.clipped;
   Tiles tiles = make_tiles(sol.mesh, uint32_t(o.tile_size), clips);
   const std::vector<float3> tri_normals = triangle_normals(scene);
   const uint32_t flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u);
   for (const char* name : {o.concave_fix ? "concave" : "", o.boundary_fix ? "boundary" : "", o.crease_fix ? "crease" : ""})
     if (*name) st.corrections += (st.corrections.empty() ? "" : ",") + std::string(name);
-  if (st.corrections.empty()) st.corrections = "none";
+  if (st.corrections.empty() || photonmap) st.corrections = "none";
   st.build_seconds += since(t0);
 
   std::vector<std::array<double, 3>> sum(nv, {0, 0, 0});
@@ -113,6 +117,18 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
 
+    if (photonmap) {
+      PhotonMapResult pm = photon_map_estimate(segs, sol.mesh, r);
+      st.build_seconds += pm.build_seconds;
+      st.estimate_seconds += pm.query_seconds;
+      for (size_t v = 0; v < nv; ++v) {
+        for (int c = 0; c < 3; ++c) sum[v][c] += pm.sum[v][c];
+        sol.hits[v] += pm.hits[v];
+        st.hits += pm.hits[v];
+        st.candidates += pm.cand[v];
+      }
+      continue;
+    }
     t0 = Clock::now();
     BucketParams bp;
     bp.radius = r;
@@ -143,6 +159,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
   sol.irradiance.resize(nv);
   sol.radiosity.resize(nv);
+  sol.disc_area = clips.area;
   for (size_t v = 0; v < nv; ++v) {
     const Material& m = scene.materials[sol.mesh.material[v]];
     const double inv_area = 1.0 / double(clips.area[v]);

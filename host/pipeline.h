@@ -16,6 +16,7 @@ namespace tpde {
 
 struct Options {
   std::string device = "auto";  // cpu, pocl, opencl, opencl:P:D, auto (PoCL when present)
+  std::string estimator = "tpde";  // tpde | photonmap
   uint64_t photons = 1000000;
   float radius = 0.f;           // 0: 2% of the bounding-sphere radius
   uint64_t seed = 1;
@@ -48,6 +49,7 @@ struct Solution {
   std::vector<std::array<double, 3>> irradiance;  // W/m^2 per channel, per sample vertex
   std::vector<std::array<double, 3>> radiosity;
   std::vector<uint64_t> hits;                     // crossings counted per vertex
+  std::vector<float> disc_area;                   // area each vertex's sum was divided by
   Stats stats;
 };
 

@@ -67,6 +67,31 @@ void ObjBuilder::quad_facing(P3 a, P3 b, P3 c, P3 d, int nu, int nv, P3 toward, 
     quad(a, d, c, b, nv, nu);
 }
 
+void ObjBuilder::triangle_facing(P3 a, P3 b, P3 c, P3 toward) {
+  P3 n = cross(sub(b, a), sub(c, a));
+  P3 centre = mul(add(add(a, b), c), 1.0 / 3);
+  if (dot(n, sub(toward, centre)) < 0) std::swap(b, c);
+  for (P3 p : {a, b, c}) body_.push_back(fmt3("v", p));
+  body_.push_back("f -3 -2 -1");
+  vertices_ += 3;
+}
+
+void ObjBuilder::mesh(const std::vector<P3>& pos, const std::vector<P3>& nrm, std::vector<std::array<int, 3>> tris,
+                      P3 toward) {
+  const size_t base = vertices_ + 1, nbase = normals_ + 1;
+  for (const P3& q : pos) body_.push_back(fmt3("v", q));
+  for (const P3& q : nrm) body_.push_back(fmt3("vn", q));
+  vertices_ += pos.size();
+  normals_ += nrm.size();
+  for (auto& t : tris) {
+    P3 n = cross(sub(pos[t[1]], pos[t[0]]), sub(pos[t[2]], pos[t[0]]));
+    if (dot(n, sub(toward, pos[t[0]])) < 0) std::swap(t[1], t[2]);
+    std::string f = "f";
+    for (int k : t) f += " " + std::to_string(base + k) + "//" + std::to_string(nbase + k);
+    body_.push_back(f);
+  }
+}
+
 void ObjBuilder::write(const std::string& obj_path) const {
   namespace fs = std::filesystem;
   fs::path p(obj_path);
@@ -154,6 +179,117 @@ void write_furnace_box(const std::string& obj_path, const FurnaceBox& p) {
     b.quad_facing(c[f[k][0]], c[f[k][1]], c[f[k][2]], c[f[k][3]], p.res, p.res, o);
   }
   b.write(obj_path);
+}
+
+void write_l_room(const std::string& obj_path, const LRoom& p) {
+  ObjBuilder b;
+  b.material("wall", {p.reflectance, p.reflectance, p.reflectance}, {p.radiance, p.radiance, p.radiance});
+  const int n = p.res;
+  // Floor and ceiling: unit squares [0,1]x[0,1], [1,2]x[0,1], [0,1]x[1,2] (x, z).
+  const double sq[3][2] = {{0, 0}, {1, 0}, {0, 1}};
+  int k = 0;
+  auto group = [&](const std::string& name) {
+    if (p.many_meshes || k == 0) b.group(p.many_meshes ? name : "room", "wall");
+    ++k;
+  };
+  for (int i = 0; i < 3; ++i) {
+    double x = sq[i][0], z = sq[i][1];
+    group("floor" + std::to_string(i));
+    b.quad_facing({x, 0, z}, {x + 1, 0, z}, {x + 1, 0, z + 1}, {x, 0, z + 1}, n, n, {x + 0.5, 1, z + 0.5});
+    group("ceiling" + std::to_string(i));
+    b.quad_facing({x, 1, z}, {x + 1, 1, z}, {x + 1, 1, z + 1}, {x, 1, z + 1}, n, n, {x + 0.5, 0, z + 0.5});
+  }
+  // Walls along the boundary, counter-clockwise seen from above (+y): interior on the left.
+  const double poly[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  for (int i = 0; i < 6; ++i) {
+    const double* a = poly[i];
+    const double* c = poly[(i + 1) % 6];
+    double dx = c[0] - a[0], dz = c[1] - a[1], len = std::sqrt(dx * dx + dz * dz);
+    // Left of (dx, dz) in the x-z plane seen from +y is (dz, -dx)... choose by the L's interior.
+    P3 mid{0.5 * (a[0] + c[0]), 0.5, 0.5 * (a[1] + c[1])};
+    P3 in1{mid[0] - dz / len * 0.1, 0.5, mid[2] + dx / len * 0.1};
+    P3 in2{mid[0] + dz / len * 0.1, 0.5, mid[2] - dx / len * 0.1};
+    auto inside = [](P3 q) {
+      return (q[0] > 0 && q[0] < 2 && q[2] > 0 && q[2] < 1) || (q[0] > 0 && q[0] < 1 && q[2] > 0 && q[2] < 2);
+    };
+    P3 toward = inside(in1) ? in1 : in2;
+    group("wall" + std::to_string(i));
+    int m = std::max(1, int(std::lround(len * n)));
+    b.quad_facing({a[0], 0, a[1]}, {c[0], 0, c[1]}, {c[0], 1, c[1]}, {a[0], 1, a[1]}, m, n, toward);
+  }
+  b.write(obj_path);
+}
+
+void write_sphere_furnace(const std::string& obj_path, const SphereFurnace& p) {
+  ObjBuilder b;
+  b.material("wall", {p.reflectance, p.reflectance, p.reflectance}, {p.radiance, p.radiance, p.radiance});
+  b.group("sphere", "wall");
+  // Shared vertices with exact inward normals: poles, then rings 1 .. rings-1.
+  std::vector<P3> pos{{0, 1, 0}, {0, -1, 0}};
+  for (int i = 1; i < p.rings; ++i)
+    for (int j = 0; j < p.segments; ++j) {
+      double th = M_PI * i / p.rings, ph = 2 * M_PI * j / p.segments;
+      pos.push_back({std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)});
+    }
+  auto ring = [&](int i, int j) { return 2 + (i - 1) * p.segments + (j % p.segments); };
+  std::vector<std::array<int, 3>> tris;
+  // Inward-facing: counter-clockwise seen from the centre.
+  for (int j = 0; j < p.segments; ++j) {
+    tris.push_back({0, ring(1, j), ring(1, j + 1)});
+    tris.push_back({1, ring(p.rings - 1, j + 1), ring(p.rings - 1, j)});
+    for (int i = 1; i + 1 < p.rings; ++i) {
+      tris.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      tris.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+  }
+  std::vector<P3> nrm;
+  for (const P3& q : pos) nrm.push_back(mul(q, -1.0));
+  b.mesh(pos, nrm, tris, {0, 0, 0});
+  b.write(obj_path);
+}
+
+void write_small_squares(const std::string& obj_path, const SmallSquares& p) {
+  ObjBuilder b;
+  b.material("black", {0, 0, 0});
+  b.material("light", {0, 0, 0}, {p.radiance, p.radiance, p.radiance});
+  const double h = p.square / 2, o = (p.n - 1) * p.spacing / 2;
+  for (int i = 0; i < p.n; ++i)
+    for (int j = 0; j < p.n; ++j) {
+      double x = i * p.spacing - o, z = j * p.spacing - o;
+      b.group("square_" + std::to_string(i) + "_" + std::to_string(j), "black");
+      b.quad_facing({x - h, 0, z - h}, {x + h, 0, z - h}, {x + h, 0, z + h}, {x - h, 0, z + h}, 1, 1, {x, 1, z});
+    }
+  b.group("light", "light");
+  b.quad_facing({-0.5, 1, -0.5}, {0.5, 1, -0.5}, {0.5, 1, 0.5}, {-0.5, 1, 0.5}, 1, 1, {0, 0, 0});
+  b.write(obj_path);
+}
+
+void write_low_occluder(const std::string& obj_path, const LowOccluder& p) {
+  ObjBuilder b;
+  b.material("black", {0, 0, 0});
+  b.material("light", {0, 0, 0}, {p.radiance, p.radiance, p.radiance});
+  const double F = p.floor / 2, a = p.light / 2, o = p.occluder / 2;
+  b.group("floor", "black");
+  b.quad_facing({-F, 0, -F}, {F, 0, -F}, {F, 0, F}, {-F, 0, F}, p.res, p.res, {0, 1, 0});
+  b.group("occluder", "black");
+  b.quad_facing({-o, p.gap, -o}, {o, p.gap, -o}, {o, p.gap, o}, {-o, p.gap, o}, 4, 4, {0, 1, 0});
+  b.group("light", "light");
+  b.quad_facing({-a, p.height, -a}, {a, p.height, -a}, {a, p.height, a}, {-a, p.height, a}, 1, 1, {0, 0, 0});
+  b.write(obj_path);
+}
+
+double low_occluder_irradiance(const LowOccluder& p, double x, double z) {
+  auto rect = [&](double x0, double x1, double z0, double z1) {
+    if (!(x1 > x0 && z1 > z0)) return 0.0;
+    return lambert_irradiance({{x0, p.height, z0}, {x0, p.height, z1}, {x1, p.height, z1}, {x1, p.height, z0}},
+                              {x, 0, z}, {0, 1, 0}, p.radiance);
+  };
+  const double a = p.light / 2, o = p.occluder / 2, s = p.height / p.gap;  // central projection from x
+  // The occluder seen from (x, 0, z), projected onto the light's plane, is a square scaled by s.
+  double px0 = x + (-o - x) * s, px1 = x + (o - x) * s, pz0 = z + (-o - z) * s, pz1 = z + (o - z) * s;
+  double full = rect(-a, a, -a, a);
+  double hidden = rect(std::max(-a, px0), std::min(a, px1), std::max(-a, pz0), std::min(a, pz1));
+  return std::max(0.0, full - hidden);
 }
 
 double lambert_irradiance(const std::vector<P3>& polygon, P3 x, P3 n, double L) {

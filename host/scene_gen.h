@@ -18,11 +18,14 @@ class ObjBuilder {
   void quad(P3 a, P3 b, P3 c, P3 d, int nu, int nv);
   // The same quad, wound so that its front faces `toward` (a point), or away from it.
   void quad_facing(P3 a, P3 b, P3 c, P3 d, int nu, int nv, P3 toward, bool away = false);
+  void triangle_facing(P3 a, P3 b, P3 c, P3 toward);
+  // An indexed triangle mesh with per-vertex normals, each face wound to face `toward`.
+  void mesh(const std::vector<P3>& pos, const std::vector<P3>& nrm, std::vector<std::array<int, 3>> tris, P3 toward);
   void write(const std::string& obj_path) const;  // MTL beside it, same stem
 
  private:
   std::vector<std::string> mtl_, body_;
-  size_t vertices_ = 0;
+  size_t vertices_ = 0, normals_ = 0;
 };
 
 // The Cornell box of ../shared/facts/cornell-box.md (mm, y up), light lowered to y = 548.0 so that
@@ -45,6 +48,43 @@ struct FurnaceBox {
   bool six_meshes = false;
 };
 void write_furnace_box(const std::string& obj_path, const FurnaceBox& p);
+
+// An L-shaped room (three unit squares of floor, height 1) with every surface emitting Le with
+// reflectance rho, fronts inward; its inner vertical edge is convex. One mesh or one per surface.
+// Exact: E = pi Le / (1 - rho) everywhere.
+struct LRoom {
+  double radiance = 1.0, reflectance = 0.5;
+  int res = 10;  // quads per unit length
+  bool many_meshes = false;
+};
+void write_l_room(const std::string& obj_path, const LRoom& p);
+
+// The inside of a sphere (radius 1, UV-tessellated, fronts inward) with uniform emission and
+// reflectance: a smooth concave mesh (paper 3.6.1). Exact: E = pi Le / (1 - rho).
+struct SphereFurnace {
+  double radiance = 1.0, reflectance = 0.5;
+  int rings = 24, segments = 48;
+};
+void write_sphere_furnace(const std::string& obj_path, const SphereFurnace& p);
+
+// Small black squares (side `square`, grid n x n at spacing `spacing`, facing up, one mesh each)
+// under a square light of side 1 at height 1 facing down (paper figure 19). Exact: Lambert.
+struct SmallSquares {
+  double square = 0.04, spacing = 0.25, radiance = 1.0;
+  int n = 5;
+};
+void write_small_squares(const std::string& obj_path, const SmallSquares& p);
+
+// A black floor (2 x 2, res x res quads) under a square light (side 0.5 at height 1) with a black
+// square occluder (side `occluder`) hovering at `gap` above the floor (paper figures 17-18).
+// Exact: Lambert's formula for the part of the light the occluder does not hide.
+struct LowOccluder {
+  double occluder = 0.6, gap = 0.01, radiance = 1.0, light = 0.5, height = 1.0, floor = 2.0;
+  int res = 40;
+};
+void write_low_occluder(const std::string& obj_path, const LowOccluder& p);
+// Exact irradiance at floor point (x, 0, z) of that scene.
+double low_occluder_irradiance(const LowOccluder& p, double x, double z);
 
 // Exact direct irradiance at x (normal n) from a Lambertian polygon of radiance L (Lambert's
 // formula, polygon clipped to the half-space above x's tangent plane). Double precision.

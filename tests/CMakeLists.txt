@@ -10,7 +10,8 @@ add_executable(tpde-tests
   test_buckets.cpp
   test_accuracy.cpp
   test_equivalence.cpp
-  test_cli.cpp)
+  test_cli.cpp
+  test_corrections.cpp)
 target_link_libraries(tpde-tests PRIVATE tpde GTest::gtest_main)
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -1,18 +1,14 @@
 // Accuracy against closed-form answers, through the whole pipeline (loader, tracer, buckets,
 // CPU estimator).
 //
-// Tolerances come from photon counts. In both scenes every segment carries the same power phi
-// (grey emitters; the floor is black; in the furnace rho/S = 1), so a vertex's estimate is
-// E = phi K / (pi r^2) with K the number of crossings: a sum of N nearly independent photon
-// contributions, Poisson-like with mean lambda = E_ref pi r^2 / phi. Each vertex must satisfy
-// |K - lambda| <= 5 sqrt(lambda) + 3 (5 sigma, plus a little for the discreteness of small
-// counts), and the mean of the standardised errors over n vertices must lie within 5 / sqrt(n)
-// of zero, which would expose a bias of a fraction of a sigma.
+// Tolerances come from photon counts (tests/accuracy_check.h): in both scenes every segment
+// carries the same power phi (grey emitters; the floor is black; in the furnace rho/S = 1).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include "accuracy_check.h"
 #include "pipeline.h"
 #include "scene_gen.h"
 #include "test_util.h"
@@ -39,21 +35,7 @@ double disc_average_lambert(const std::vector<P3>& light, P3 x, double r, double
   return sum / (M_PI * r * r);
 }
 
-struct Check {
-  double max_z = 0, sum_z = 0;
-  int n = 0;
-  void add(double k, double lambda) {
-    double z = (k - lambda) / std::sqrt(std::max(lambda, 1.0));
-    EXPECT_LE(std::fabs(k - lambda), 5 * std::sqrt(lambda) + 3) << "count " << k << " expected " << lambda;
-    max_z = std::max(max_z, std::fabs(z));
-    sum_z += z;
-    ++n;
-  }
-  void finish() {
-    ASSERT_GT(n, 20);
-    EXPECT_LT(std::fabs(sum_z / n), 5.0 / std::sqrt(double(n))) << "mean standardised error " << sum_z / n;
-  }
-};
+using Check = test::PoissonCheck;
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "estimate_helper.h"
+#include "estimate_vertex.h"
 #include "scene_gen.h"
 #include "tracer.h"
 
@@ -159,5 +160,37 @@ TEST(Devices, KernelBuildFailurePrintsTheBuildLog) {
     std::string msg = e.what();
     EXPECT_NE(msg.find("kernel build failed"), std::string::npos) << msg;
     EXPECT_NE(msg.find("undeclared_name"), std::string::npos) << "the log names the culprit: " << msg;
+  }
+}
+
+TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
+  SKIP_WITHOUT_POCL();
+  auto dir = test::scratch_dir("equiv-corr");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "b.obj").string(), fb);
+  write_sphere_furnace((dir / "s.obj").string(), SphereFurnace{});
+  for (const char* name : {"b.obj", "s.obj"}) {
+    LoadResult lr = load_obj((dir / name).string());
+    Tracer tracer(lr.scene);
+    TraceConfig tc;
+    tc.count = tc.total_photons = 50000;
+    std::vector<Segment> segs;
+    tracer.trace(tc, segs);
+    SampleMesh m = build_sample_mesh(lr.scene);
+    const float r = 0.1f, eps = 1e-3f * r;
+    DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
+    const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
+    auto cpu = make_cpu_estimator();
+    auto cl = make_cl_estimator("pocl");
+    test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, eps, 0, 64, true, flags, &clips);
+    test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, eps, 0, 64, true, flags, &clips);
+    long hits = 0;
+    for (size_t v = 0; v < m.size(); ++v) {
+      ASSERT_EQ(a.hits[v], b.hits[v]) << name << " vertex " << v;
+      for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
+      hits += a.hits[v];
+    }
+    EXPECT_GT(hits, 10000) << name;
   }
 }

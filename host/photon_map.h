@@ -1,0 +1,23 @@
+// The photon-map estimator (paper 5), for comparison: the same traced photons, their surface
+// impacts in a kd-tree (nanoflann), and at each vertex the power of every impact within a sphere
+// of radius r whose incoming direction faces the vertex normal, divided by pi r^2. As in the
+// paper, the search keeps all photons in the sphere (no k-nearest cut-off).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "sample_mesh.h"
+#include "segment.h"
+
+namespace tpde {
+
+struct PhotonMapResult {
+  std::vector<std::array<double, 3>> sum;  // per sample vertex
+  std::vector<uint32_t> hits, cand;        // impacts counted / impacts in the sphere
+  double build_seconds = 0, query_seconds = 0;
+};
+
+PhotonMapResult photon_map_estimate(const std::vector<Segment>& segs, const SampleMesh& m, float r);
+
+}  // namespace tpde

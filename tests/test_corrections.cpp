@@ -1,0 +1,191 @@
+// Each correction matters: with it off the bias the paper describes (or the crease bias beyond
+// it) shows; with it on the estimate is unbiased within the photon-count tolerance of
+// tests/accuracy_check.h, at every vertex (edges and corners included). Also the photon map on
+// the scenes where the paper compares it: small squares and a low occluder.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "accuracy_check.h"
+#include "pipeline.h"
+#include "scene_gen.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+Solution solve_file(const std::string& obj, uint64_t photons, float r, void (*tweak)(Options&) = nullptr) {
+  LoadResult lr = load_obj(obj);
+  Options o;
+  o.device = "cpu";
+  o.photons = photons;
+  o.radius = r;
+  if (tweak) tweak(o);
+  return solve(lr.scene, o);
+}
+
+// Gap of a furnace-box vertex (positions are relative to the box centre) to the walls, sorted.
+std::array<float, 3> gaps(float3 p) {
+  std::array<float, 3> g{1 - std::fabs(p.x), 1 - std::fabs(p.y), 1 - std::fabs(p.z)};
+  std::sort(g.begin(), g.end());
+  return g;
+}
+
+// Mean relative error of channel 0 over the vertices `pick` accepts.
+template <class F>
+double mean_bias(const Solution& s, double exact, F pick) {
+  double sum = 0;
+  int n = 0;
+  for (size_t v = 0; v < s.mesh.size(); ++v)
+    if (pick(v)) sum += s.irradiance[v][0] / exact - 1, ++n;
+  EXPECT_GT(n, 0);
+  return sum / std::max(n, 1);
+}
+
+const double kFurnace = 2 * M_PI;  // pi Le / (1 - rho) with Le = 1, rho = 0.5
+
+}  // namespace
+
+class ClosedBox : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
+  auto dir = test::scratch_dir("box");
+  FurnaceBox fb;
+  fb.six_meshes = GetParam();
+  fb.res = 10;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  const uint64_t N = 1000000;
+  const float r = 0.1f;
+  const double phi = M_PI * 24 / double(N);  // pi Le * area / N, every segment alike
+  Solution on = solve_file((dir / "box.obj").string(), N, r);
+  test::PoissonCheck check;
+  for (size_t v = 0; v < on.mesh.size(); ++v) check.add(double(on.hits[v]), kFurnace * on.disc_area[v] / phi);
+  check.finish(400);
+  EXPECT_GT(on.stats.clipped_vertices, 0u);
+
+  auto edge = [&](const Solution& s) {
+    return [&s](size_t v) { auto g = gaps(s.mesh.pos[v]); return g[1] < 1e-4f && g[2] > 0.15f; };
+  };
+  auto corner = [&](const Solution& s) { return [&s](size_t v) { return gaps(s.mesh.pos[v])[2] < 1e-4f; }; };
+  // Without any correction, half of an edge disc and three quarters of a corner disc are hidden.
+  Solution off = solve_file((dir / "box.obj").string(), N, r, [](Options& o) {
+    o.crease_fix = o.concave_fix = o.boundary_fix = false;
+  });
+  EXPECT_NEAR(mean_bias(off, kFurnace, edge(off)), -0.5, 0.05);
+  EXPECT_NEAR(mean_bias(off, kFurnace, corner(off)), -0.75, 0.05);
+  // The paper's two corrections alone: they repair a one-mesh box's edges but not its corners,
+  // and nothing at the creases between separate meshes.
+  Solution paper = solve_file((dir / "box.obj").string(), N, r, [](Options& o) { o.crease_fix = false; });
+  if (fb.six_meshes) {
+    EXPECT_LT(mean_bias(paper, kFurnace, edge(paper)), -0.15);
+  } else {
+    EXPECT_NEAR(mean_bias(paper, kFurnace, edge(paper)), 0.0, 0.05);
+    EXPECT_LT(mean_bias(paper, kFurnace, corner(paper)), -0.15);
+    // 3.6.1 alone: photons leaving the wall next to an edge cannot reach the part of the floor's
+    // disc below the wall's plane, yet are divided by the whole disc (the paper's figure 13).
+    Solution concave = solve_file((dir / "box.obj").string(), N, r, [](Options& o) {
+      o.crease_fix = o.boundary_fix = false;
+    });
+    EXPECT_LT(mean_bias(concave, kFurnace, edge(concave)), -0.15);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, ClosedBox, ::testing::Values(false, true));
+
+TEST(Corrections, LShapedRoomWithAConvexEdgeIsUnbiasedEverywhere) {
+  auto dir = test::scratch_dir("lroom");
+  LRoom L;
+  L.many_meshes = true;
+  L.res = 8;
+  write_l_room((dir / "l.obj").string(), L);
+  const uint64_t N = 1000000;
+  const double phi = M_PI * (3 + 3 + 8) / double(N);  // floor, ceiling, 8 unit-high wall lengths
+  Solution s = solve_file((dir / "l.obj").string(), N, 0.08f);
+  test::PoissonCheck check;
+  for (size_t v = 0; v < s.mesh.size(); ++v) check.add(double(s.hits[v]), kFurnace * s.disc_area[v] / phi);
+  check.finish(400);
+}
+
+TEST(Corrections, ConcaveMeshNeedsTheConcaveCorrection) {
+  // Inside a sphere every surface point lies above the tangent plane of every other: without
+  // 3.6.1 no photon reaches a disc before landing on the sphere.
+  auto dir = test::scratch_dir("sphere");
+  write_sphere_furnace((dir / "s.obj").string(), SphereFurnace{});
+  const uint64_t N = 200000;
+  Solution plain = solve_file((dir / "s.obj").string(), N, 0.15f, [](Options& o) {
+    o.concave_fix = o.boundary_fix = false;
+  });
+  EXPECT_LT(mean_bias(plain, kFurnace, [](size_t) { return true; }), -0.9);
+  // With it: unbiased up to the tessellation (a 24 x 48 UV sphere: flat facets lie up to 0.9%
+  // inside the sphere while discs use its exact normals), for which 3% is allowed. The mean over
+  // 1,100 vertices has a statistical error far below that.
+  Solution fixed = solve_file((dir / "s.obj").string(), N, 0.15f);
+  EXPECT_LT(std::fabs(mean_bias(fixed, kFurnace, [](size_t) { return true; })), 0.03);
+}
+
+TEST(PhotonMap, SmallSquaresAreRightWithPathsAndDarkWithImpacts) {
+  auto dir = test::scratch_dir("squares");
+  SmallSquares sq;  // 4 cm squares, the disc (r = 4 cm) larger than a square
+  write_small_squares((dir / "sq.obj").string(), sq);
+  const uint64_t N = 1000000;
+  const float r = 0.04f;
+  const double phi = M_PI * sq.radiance / double(N);
+  const std::vector<P3> light{{-0.5, 1, -0.5}, {-0.5, 1, 0.5}, {0.5, 1, 0.5}, {0.5, 1, -0.5}};
+  LoadResult lr = load_obj((dir / "sq.obj").string());
+  Options o;
+  o.device = "cpu";
+  o.photons = N;
+  o.radius = r;
+  Solution tp = solve(lr.scene, o);
+  o.estimator = "photonmap";
+  Solution pm = solve(lr.scene, o);
+  test::PoissonCheck check;
+  double pm_ratio = 0;
+  int n = 0;
+  for (size_t v = 0; v < tp.mesh.size(); ++v) {
+    P3 x{tp.mesh.pos[v].x + lr.scene.offset[0], tp.mesh.pos[v].y + lr.scene.offset[1],
+         tp.mesh.pos[v].z + lr.scene.offset[2]};
+    if (x[1] > 0.5) continue;
+    // The disc is flat and larger than the square, so it measures the mean of Lambert over it;
+    // E varies by under 0.1% across 4 cm here, so the centre value stands for the mean.
+    double ref = lambert_irradiance(light, x, {0, 1, 0}, sq.radiance);
+    check.add(double(tp.hits[v]), ref * tp.disc_area[v] / phi);
+    pm_ratio += pm.irradiance[v][0] / ref, ++n;
+  }
+  check.finish(100);
+  // Impacts only land on the square (its area / the disc's ~ 0.3): the photon map reads far low.
+  EXPECT_LT(pm_ratio / n, 0.5);
+}
+
+TEST(PhotonMap, LowOccluderUmbraStaysDarkWithPathsNotWithImpacts) {
+  auto dir = test::scratch_dir("occluder");
+  LowOccluder lo;  // a 0.6 square 1 cm above the floor; r = 3 cm
+  write_low_occluder((dir / "oc.obj").string(), lo);
+  LoadResult lr = load_obj((dir / "oc.obj").string());
+  Options o;
+  o.device = "cpu";
+  o.photons = 500000;
+  o.radius = 0.03f;
+  Solution tp = solve(lr.scene, o);
+  o.estimator = "photonmap";
+  Solution pm = solve(lr.scene, o);
+  int umbra = 0;
+  uint64_t tp_hits = 0, pm_hits = 0;
+  for (size_t v = 0; v < tp.mesh.size(); ++v) {
+    P3 x{tp.mesh.pos[v].x + lr.scene.offset[0], tp.mesh.pos[v].y + lr.scene.offset[1],
+         tp.mesh.pos[v].z + lr.scene.offset[2]};
+    if (std::fabs(x[1]) > 1e-4 || tp.mesh.nrm[v].y < 0.99f) continue;
+    if (std::fabs(x[0]) < 0.2 && std::fabs(x[2]) < 0.2) {
+      ASSERT_EQ(low_occluder_irradiance(lo, x[0], x[2]), 0.0);
+      ++umbra;
+      tp_hits += tp.hits[v];
+      pm_hits += pm.hits[v];
+    }
+  }
+  ASSERT_GT(umbra, 10);
+  EXPECT_EQ(tp_hits, 0u) << "no photon path reaches the umbra";
+  EXPECT_GT(pm_hits, 1000u) << "the photon map counts the occluder's impacts";
+}
