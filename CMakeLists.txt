@@ -52,6 +52,7 @@ add_library(tpde STATIC
   host/ply_writer.cpp
   host/atomic_file.cpp
   host/tonemap.cpp
+  host/render.cpp
   ${CMAKE_BINARY_DIR}/embedded_kernels.cpp)
 target_include_directories(tpde PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/kernels)
 target_compile_definitions(tpde PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120

@@ -14,6 +14,7 @@
 #include "obj_loader.h"
 #include "pipeline.h"
 #include "ply_writer.h"
+#include "render.h"
 
 #ifndef TPDE_VERSION
 #define TPDE_VERSION "0.1.0"
@@ -53,6 +54,12 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "Output PLY (default: SCENE's name with .ply, in the current folder)");
   app.add_option("--stats", stats_path, "Write run statistics as JSON");
   app.add_flag("--ascii", ascii, "Write ASCII PLY instead of binary little-endian");
+  std::string image, camera, size = "640x480";
+  double exposure = 0;
+  app.add_option("--image", image, "Also render the solution to a PNG");
+  app.add_option("--camera", camera, "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: the scene's tpde-camera comment, else framing it)");
+  app.add_option("--size", size, "Image size WxH")->capture_default_str();
+  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image (default: automatic)")->check(CLI::PositiveNumber);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
   app.add_flag("--no-concave-fix", no_concave, "Off: segments whose first hit is on the vertex's mesh count up to the second hit (paper 3.6.1)");
   app.add_flag("--no-boundary-fix", no_boundary, "Off: divide a segment by the part of the disc its origin can reach (paper 3.6.2)");
@@ -104,6 +111,24 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (output.empty()) output = std::filesystem::path(scene_path).stem().string() + ".ply";
+    RenderOptions ro;
+    ro.exposure = exposure;
+    {
+      char x = 0, tail = 0;
+      if (std::sscanf(size.c_str(), "%d%c%d%c", &ro.width, &x, &ro.height, &tail) != 3 || (x != 'x' && x != 'X') ||
+          ro.width < 1 || ro.height < 1 || ro.width > 16384 || ro.height > 16384) {
+        std::cerr << "tpde-cl: --size: expected WxH (1..16384), got '" << size << "'\n";
+        return 2;
+      }
+    }
+    if (!camera.empty()) {
+      try {
+        ro.camera = parse_camera(camera);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "tpde-cl: " << e.what() << "\n";
+        return 2;
+      }
+    }
     install_interrupt_cleanup();
     std::unique_ptr<tbb::global_control> limit;
     if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
@@ -112,6 +137,8 @@ int main(int argc, char** argv) {
     for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
     Solution sol = solve(lr.scene, o, log);
     write_ply(output, lr.scene, sol, ascii);
+    double used_exposure = 0;
+    if (!image.empty()) used_exposure = render_png(image, lr.scene, sol, ro);
     if (!stats_path.empty())
       write_atomically(stats_path, [&](std::ostream& f) { f << sol.stats.to_json().dump(2) << "\n"; });
     const Stats& s = sol.stats;
@@ -124,7 +151,9 @@ int main(int argc, char** argv) {
                   s.total_seconds, (unsigned long long)s.candidates, (unsigned long long)s.hits);
     log(line);
     if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");
-    log("wrote " + output + (stats_path.empty() ? "" : " and " + stats_path));
+    log("wrote " + output + (stats_path.empty() ? "" : ", " + stats_path) +
+        (image.empty() ? "" : ", " + image + " (" + std::to_string(ro.width) + "x" + std::to_string(ro.height) +
+                                  ", exposure " + std::to_string(used_exposure) + ")"));
     return 0;
   } catch (const InputError& e) {
     std::cerr << "tpde-cl: " << e.what() << "\n";

@@ -35,6 +35,8 @@ void ObjBuilder::material(const std::string& name, P3 kd, P3 ke) {
   mtl_.push_back("");
 }
 
+void ObjBuilder::comment(const std::string& text) { header_.push_back("# " + text); }
+
 void ObjBuilder::group(const std::string& name, const std::string& material) {
   body_.push_back("g " + name);
   body_.push_back("usemtl " + material);
@@ -102,7 +104,9 @@ void ObjBuilder::write(const std::string& obj_path) const {
     for (const auto& l : mtl_) o << l << "\n";
   });
   write_atomically(p.string(), [&](std::ostream& o) {
-    o << "# written by tpde-scene\nmtllib " << mtl.filename().string() << "\n";
+    o << "# written by tpde-scene\n";
+    for (const auto& l : header_) o << l << "\n";
+    o << "mtllib " << mtl.filename().string() << "\n";
     for (const auto& l : body_) o << l << "\n";
   });
 }
@@ -148,6 +152,7 @@ void write_cornell_box(const std::string& obj_path, double cell) {
   };
   block("short_block", {{130, 65}, {82, 225}, {240, 272}, {290, 114}}, 165);
   block("tall_block", {{423, 247}, {265, 296}, {314, 456}, {472, 406}}, 330);
+  b.comment("tpde-camera eye 278 273 -800 target 278 273 0 up 0 1 0 fov 39.3");
   b.write(obj_path);
 }
 

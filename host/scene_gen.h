@@ -14,6 +14,7 @@ class ObjBuilder {
  public:
   void material(const std::string& name, P3 kd, P3 ke = {0, 0, 0});
   void group(const std::string& name, const std::string& material);
+  void comment(const std::string& text);  // a header comment line
   // Planar quad a b c d (counter-clockwise seen from its front) as an nu x nv grid of quads.
   void quad(P3 a, P3 b, P3 c, P3 d, int nu, int nv);
   // The same quad, wound so that its front faces `toward` (a point), or away from it.
@@ -24,7 +25,7 @@ class ObjBuilder {
   void write(const std::string& obj_path) const;  // MTL beside it, same stem
 
  private:
-  std::vector<std::string> mtl_, body_;
+  std::vector<std::string> mtl_, body_, header_;
   size_t vertices_ = 0, normals_ = 0;
 };
 
