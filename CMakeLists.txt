@@ -52,6 +52,7 @@ add_library(tpde STATIC
   host/ply_writer.cpp
   host/atomic_file.cpp
   host/tonemap.cpp
+  host/progress.cpp
   host/render.cpp
   ${CMAKE_BINARY_DIR}/embedded_kernels.cpp)
 target_include_directories(tpde PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/kernels)

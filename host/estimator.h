@@ -10,11 +10,14 @@
 
 namespace tpde {
 
+class Progress;
+
 struct EstimateParams {
   float radius = 0.f;
   float eps = 0.f;         // plane tolerance, see kernels/disc_math.h
   bool plucker = true;     // run the Plücker pre-test before the exact disc test
   uint32_t flags = 0;      // TP_CONCAVE_FIX | TP_BOUNDARY_FIX (kernels/estimate_vertex.h)
+  Progress* progress = nullptr;  // counts tiles
 };
 
 // Per vertex, in tile order.

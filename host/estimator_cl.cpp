@@ -10,6 +10,7 @@
 
 #include "embedded_kernels.h"
 #include "estimator.h"
+#include "progress.h"
 
 namespace tpde {
 namespace {
@@ -170,6 +171,7 @@ class ClEstimator final : public Estimator {
         out.cand[v] += ccand[v];
       }
       ++chunks_;
+      if (p.progress) p.progress->add(std::max<size_t>(1, t.tile_count() * len / std::max<size_t>(total, 1)));
     }
   }
 

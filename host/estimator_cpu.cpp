@@ -7,6 +7,7 @@
 
 #include "estimate_vertex.h"
 #include "estimator.h"
+#include "progress.h"
 
 namespace tpde {
 namespace {
@@ -30,6 +31,7 @@ class CpuEstimator final : public Estimator {
                           b.ray_d.data(), b.ray_w.data(), b.ray_n.data(), t.sectors.data(), t.sector_dir.data(),
                           p.radius, p.eps, p.plucker ? 1 : 0, p.flags);
       for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), out.sum.data(), out.hits.data(), out.cand.data());
+      if (p.progress) p.progress->add(1);
     });
   }
 };

@@ -84,6 +84,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   o.plucker = !no_plucker;
+  o.progress = !quiet;
   o.concave_fix = !no_concave;
   o.boundary_fix = !no_boundary;
   o.crease_fix = !no_crease;
@@ -113,6 +114,7 @@ int main(int argc, char** argv) {
     if (output.empty()) output = std::filesystem::path(scene_path).stem().string() + ".ply";
     RenderOptions ro;
     ro.exposure = exposure;
+    ro.progress = !quiet;
     {
       char x = 0, tail = 0;
       if (std::sscanf(size.c_str(), "%d%c%d%c", &ro.width, &x, &ro.height, &tail) != 3 || (x != 'x' && x != 'X') ||

@@ -11,6 +11,7 @@
 #include "estimate_vertex.h"
 #include "estimator.h"
 #include "photon_map.h"
+#include "progress.h"
 #include "tracer.h"
 
 namespace tpde {
@@ -18,6 +19,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string pass_label(const char* phase, int pass, int passes) {
+  return passes > 1 ? std::string(phase) + " " + std::to_string(pass + 1) + "/" + std::to_string(passes) : phase;
+}
 
 }  // namespace
 
@@ -112,7 +117,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     tc.max_bounces = o.max_bounces;
     segs.clear();
     t0 = Clock::now();
-    TraceStats ts = tracer.trace(tc, segs);
+    TraceStats ts;
+    {
+      Progress prog(pass_label("tracing", pass, o.passes), tc.count, o.progress, "photons");
+      ts = tracer.trace(tc, segs, &prog);
+    }
     st.trace_seconds += since(t0);
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
@@ -141,7 +150,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     st.bucket_bytes = std::max<uint64_t>(st.bucket_bytes, b.bytes());
 
     t0 = Clock::now();
-    est->estimate(tiles, b, EstimateParams{r, eps, o.plucker, flags}, out);
+    {
+      Progress prog(pass_label("estimating", pass, o.passes), tiles.tile_count(), o.progress, "tiles");
+      EstimateParams ep{r, eps, o.plucker, flags, &prog};
+      est->estimate(tiles, b, ep, out);
+    }
     st.estimate_seconds += since(t0);
     for (size_t i = 0; i < nv; ++i) {
       const uint32_t v = tiles.order[i];

@@ -31,6 +31,7 @@ struct Options {
   bool concave_fix = true;      // paper 3.6.1
   bool boundary_fix = true;     // paper 3.6.2
   bool crease_fix = true;       // discs clipped to the free space at creases (disc_clip.h)
+  bool progress = false;        // progress lines on stderr
 };
 
 struct Stats {

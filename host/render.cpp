@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "atomic_file.h"
+#include "progress.h"
 #include "tonemap.h"
 #include "vec.h"
 
@@ -108,6 +109,7 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
   const float th = std::tan(0.5f * cam.fov_degrees * float(M_PI) / 180.f), aspect = float(o.width) / o.height;
 
   std::vector<uint8_t> rgb(size_t(o.width) * o.height * 3);
+  Progress prog("rendering", uint64_t(o.height), o.progress, "rows");
   tbb::parallel_for(0, o.height, [&](int y) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -132,6 +134,7 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
       }
       for (int ch = 0; ch < 3; ++ch) rgb[(size_t(y) * o.width + x) * 3 + ch] = srgb8(acc[ch] * exposure);
     }
+    prog.add(1);
   });
   rtcReleaseScene(rs);
   rtcReleaseDevice(dev);

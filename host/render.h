@@ -24,6 +24,7 @@ struct RenderOptions {
   int width = 640, height = 480;
   double exposure = 0;  // multiplies radiance B/pi; 0: automatic
   std::optional<Camera> camera;
+  bool progress = false;
 };
 
 // Renders and writes `path` atomically. Returns the exposure used.

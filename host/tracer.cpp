@@ -10,6 +10,7 @@
 #include <string>
 
 #include "disc_math.h"
+#include "progress.h"
 #include "rng.h"
 #include "vec.h"
 
@@ -175,7 +176,7 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
 }
 
-TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out) const {
+TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Progress* progress) const {
   constexpr uint64_t kBlock = 1024;
   const uint64_t nblocks = (cfg.count + kBlock - 1) / kBlock;
   std::vector<std::vector<Segment>> blocks(nblocks);
@@ -244,6 +245,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out) cons
         }
       }
       st.segments = segs.size();
+      if (progress) progress->add(end - b * kBlock);
     }
   });
 

@@ -12,6 +12,8 @@
 
 namespace tpde {
 
+class Progress;
+
 struct TraceConfig {
   uint64_t seed = 1;
   uint64_t first_photon = 0;   // photons [first_photon, first_photon + count) of total_photons
@@ -41,7 +43,7 @@ class Tracer {
   Tracer& operator=(const Tracer&) = delete;
 
   // Traces the photons of cfg; segments are appended in photon order (deterministic).
-  TraceStats trace(const TraceConfig& cfg, std::vector<Segment>& out) const;
+  TraceStats trace(const TraceConfig& cfg, std::vector<Segment>& out, Progress* progress = nullptr) const;
 
   // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri.
   void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
