@@ -55,7 +55,9 @@ add_library(tpde STATIC
   host/progress.cpp
   host/render.cpp
   ${CMAKE_BINARY_DIR}/embedded_kernels.cpp)
-target_include_directories(tpde PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/kernels)
+target_include_directories(tpde PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/host> $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/kernels>
+  $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/tpde>)
 target_compile_definitions(tpde PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(tpde PUBLIC embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
@@ -71,6 +73,22 @@ if(TPDE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Installation: the tool, the library, its headers and a CMake package (find_package(tpde)).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS tpde tpde-cl tpde-scene EXPORT tpdeTargets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+file(GLOB TPDE_PUBLIC_HEADERS ${CMAKE_SOURCE_DIR}/host/*.h ${CMAKE_SOURCE_DIR}/kernels/*.h)
+install(FILES ${TPDE_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tpde)
+install(EXPORT tpdeTargets NAMESPACE tpde:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tpde)
+configure_package_config_file(cmake/tpdeConfig.cmake.in ${CMAKE_BINARY_DIR}/tpdeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tpde)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/tpdeConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/tpdeConfig.cmake ${CMAKE_BINARY_DIR}/tpdeConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tpde)
 
 # Benchmarks (bench/): built, never run as tests.
 add_executable(tpde-bench-estimate bench/estimate_bench.cpp)

@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
   app.add_option("--image", image, "Also render the solution to a PNG");
   app.add_option("--camera", camera, "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: the scene's tpde-camera comment, else framing it)");
   app.add_option("--size", size, "Image size WxH")->capture_default_str();
+  std::string quantity = "radiosity";
+  app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
+      ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
   app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image (default: automatic)")->check(CLI::PositiveNumber);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
   app.add_flag("--no-concave-fix", no_concave, "Off: segments whose first hit is on the vertex's mesh count up to the second hit (paper 3.6.1)");
@@ -115,6 +118,7 @@ int main(int argc, char** argv) {
     RenderOptions ro;
     ro.exposure = exposure;
     ro.progress = !quiet;
+    ro.irradiance = quantity == "irradiance";
     {
       char x = 0, tail = 0;
       if (std::sscanf(size.c_str(), "%d%c%d%c", &ro.width, &x, &ro.height, &tail) != 3 || (x != 'x' && x != 'X') ||

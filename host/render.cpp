@@ -95,12 +95,13 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
   rtcCommitScene(rs);
 
   // Exposure: as for the PLY colours (95th percentile of non-emitting vertices), on B/pi.
+  const auto& value = o.irradiance ? sol.irradiance : sol.radiosity;
   double exposure = o.exposure;
   if (!(exposure > 0)) {
     std::vector<std::array<double, 3>> lit;
     for (size_t v = 0; v < m.size(); ++v)
-      if (!scene.materials[m.material[v]].emits()) lit.push_back(sol.radiosity[v]);
-    exposure = auto_exposure(lit.empty() ? sol.radiosity : lit) * M_PI;
+      if (!scene.materials[m.material[v]].emits()) lit.push_back(value[v]);
+    exposure = auto_exposure(lit.empty() ? value : lit) * M_PI;
   }
   Camera cam = o.camera ? *o.camera : default_camera(scene);
   const float3 off{float(scene.offset[0]), float(scene.offset[1]), float(scene.offset[2])};
@@ -130,7 +131,7 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
         if (dot(cross(b - a, c - a), d) > 0) continue;  // back face
         double w[3] = {1.0 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
         for (int k = 0; k < 3; ++k)
-          for (int ch = 0; ch < 3; ++ch) acc[ch] += 0.25 * w[k] * sol.radiosity[t[k]][ch] / M_PI;
+          for (int ch = 0; ch < 3; ++ch) acc[ch] += 0.25 * w[k] * value[t[k]][ch] / M_PI;
       }
       for (int ch = 0; ch < 3; ++ch) rgb[(size_t(y) * o.width + x) * 3 + ch] = srgb8(acc[ch] * exposure);
     }

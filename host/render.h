@@ -25,6 +25,7 @@ struct RenderOptions {
   double exposure = 0;  // multiplies radiance B/pi; 0: automatic
   std::optional<Camera> camera;
   bool progress = false;
+  bool irradiance = false;  // show E/pi instead of B/pi (black surfaces stay visible)
 };
 
 // Renders and writes `path` atomically. Returns the exposure used.

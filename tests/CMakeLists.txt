@@ -19,3 +19,9 @@ target_compile_definitions(tpde-tests PRIVATE
   TPDE_CLI="$<TARGET_FILE:tpde-cl>")
 add_dependencies(tpde-tests tpde-cl)
 gtest_discover_tests(tpde-tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+
+# The install works and a consumer builds against it with find_package(tpde).
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR}/tests/consumer
+          -DGEN=${CMAKE_GENERATOR} -P ${CMAKE_SOURCE_DIR}/tests/consumer/run.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
