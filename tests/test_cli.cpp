@@ -109,3 +109,23 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   ASSERT_EQ(a.status, 0) << a.output;
   EXPECT_EQ(slurp(dir / "a.ply").rfind("ply\nformat ascii 1.0\n", 0), 0u);
 }
+
+TEST(Cli, RendersAPngAndRejectsBadViewOptions) {
+  auto dir = test::scratch_dir("cli-png");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  const std::string base = "--device cpu --photons 20000 -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string();
+  auto png = dir / "a.png";
+  Outcome r = run(base + " --image " + png.string() + " --size 64x48 --camera \"0,2,2;0,0,0;0,1,0;50\"");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::string p = slurp(png);
+  ASSERT_GT(p.size(), 33u);
+  EXPECT_EQ(p.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  // IHDR: width and height, big-endian, at bytes 16..23.
+  auto be32 = [&](size_t o) { return (uint8_t(p[o]) << 24) | (uint8_t(p[o + 1]) << 16) | (uint8_t(p[o + 2]) << 8) | uint8_t(p[o + 3]); };
+  EXPECT_EQ(be32(16), 64u);
+  EXPECT_EQ(be32(20), 48u);
+  EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --size 64by48").status, 2);
+  EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --camera \"0,2,2;0,0,0;0,1,0\"").status, 2);
+  EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --camera \"0,2,2;0,0,0;0,1,1;50\"").status, 2);  // up along the view
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.png"));
+}
