@@ -53,8 +53,25 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
   tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
     float3 n = m.nrm[v], u, w;
     tp_basis(n, &u, &w);
-    // Start a hair above the surface so that faces coplanar with the disc are never grazed.
-    const float3 o = m.pos[v] + n * (1e-3f * r);
+    // Probes start a hair above the surface (faces coplanar with the disc are never grazed) and a
+    // hair in front of every blocking face that passes through or next to the vertex (a vertex on
+    // a crease or in a corner): otherwise rounding alone would put the start in front of or
+    // behind such a face, and decide whether it blocks.
+    const float hair = 1e-3f * r;
+    float3 o = m.pos[v] + n * hair;
+    std::vector<uint32_t> near;
+    tracer.faces_near(m.pos[v], 4 * hair, near);
+    std::vector<float3> pushed;
+    for (uint32_t f : near) {
+      const float3 fn = tracer.scene().face_normal(f);
+      if (!(dot(fn, fn) > 0.f) || dot(fn, n) > cos_crease) continue;
+      if (dot(m.pos[v] - tracer.scene().positions[tracer.scene().triangles[f].v[0]], fn) < -4 * hair) continue;
+      bool seen = false;
+      for (const float3& q : pushed) seen |= dot(q, fn) > 0.9999f;
+      if (seen) continue;
+      pushed.push_back(fn);
+      o = o + fn * hair;
+    }
     std::vector<float> rho(TP_SECTORS);
     bool clipped = false;
     for (int k = 0; k < TP_SECTORS; ++k) {

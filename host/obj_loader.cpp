@@ -72,7 +72,10 @@ void check_index(const std::string& path, long line, const std::string& tok, lon
   }
 }
 
-void prescan_obj(const std::string& path) {
+// Returns the `v` coordinates in double precision: tinyobjloader keeps floats, which would lose a
+// scene placed far from the origin before it can be recentred.
+std::vector<double> prescan_obj(const std::string& path) {
+  std::vector<double> xyz;
   std::ifstream in(path, std::ios::binary);
   std::string line;
   long lineno = 0, nv = 0, nvt = 0, nvn = 0;
@@ -88,6 +91,7 @@ void prescan_obj(const std::string& path) {
         double x;
         if (!parse_finite(t[i], &x))
           throw InputError(path, lineno, "'" + k + "' has a non-finite or unreadable number '" + t[i] + "'");
+        if (k == "v") xyz.push_back(x);
       }
       (k == "v" ? nv : k == "vt" ? nvt : nvn)++;
     } else if (k == "f") {
@@ -108,6 +112,7 @@ void prescan_obj(const std::string& path) {
       }
     }
   }
+  return xyz;
 }
 
 // Line of each `newmtl` in the MTL files the OBJ names, for messages about a material.
@@ -140,10 +145,12 @@ bool nonzero3(const tinyobj::real_t* v) { return v[0] != 0 || v[1] != 0 || v[2] 
 
 LoadResult load_obj(const std::string& path) {
   check_readable(path);
-  prescan_obj(path);
+  const std::vector<double> xyz = prescan_obj(path);
 
   tinyobj::ObjReaderConfig cfg;
-  cfg.triangulate = true;
+  // Polygons are fanned here, from their indices alone: tinyobjloader's triangulation looks at
+  // float coordinates and could split a quad differently once the scene is moved or scaled.
+  cfg.triangulate = false;
   cfg.vertex_color = false;
   cfg.mtl_search_path = fs::path(path).parent_path().string();
   tinyobj::ObjReader reader;
@@ -202,18 +209,19 @@ LoadResult load_obj(const std::string& path) {
   // Positions, recentred on the bounding-box centre in double precision.
   const auto& a = reader.GetAttrib();
   const size_t nv = a.vertices.size() / 3;
+  if (xyz.size() != 3 * nv) throw InputError(path, 0, "vertex count disagrees with the OBJ parser");
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < nv; ++i)
     for (int c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], double(a.vertices[3 * i + c]));
-      hi[c] = std::max(hi[c], double(a.vertices[3 * i + c]));
+      lo[c] = std::min(lo[c], xyz[3 * i + c]);
+      hi[c] = std::max(hi[c], xyz[3 * i + c]);
     }
   for (int c = 0; c < 3; ++c) s.offset[c] = nv ? 0.5 * (lo[c] + hi[c]) : 0.0;
   s.positions.resize(nv);
   double r2 = 0;
   for (size_t i = 0; i < nv; ++i) {
     double p[3];
-    for (int c = 0; c < 3; ++c) p[c] = double(a.vertices[3 * i + c]) - s.offset[c];
+    for (int c = 0; c < 3; ++c) p[c] = xyz[3 * i + c] - s.offset[c];
     s.positions[i] = float3{float(p[0]), float(p[1]), float(p[2])};
     r2 = std::max(r2, p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
   }
@@ -225,12 +233,25 @@ LoadResult load_obj(const std::string& path) {
   // One mesh per OBJ object/group (tinyobjloader's shape) and material: files such as the
   // McGuire Cornell box mark objects by `usemtl` and put `g` after the faces it names.
   for (const tinyobj::shape_t& sh : reader.GetShapes()) {
-    const auto& idx = sh.mesh.indices;
+    // Fan each polygon (v0, vk, vk+1); one material per resulting triangle.
+    std::vector<tinyobj::index_t> idx;
+    std::vector<int> poly_mat;
+    size_t at = 0;
+    for (size_t f = 0; f < sh.mesh.num_face_vertices.size(); ++f) {
+      const size_t nv_f = sh.mesh.num_face_vertices[f];
+      for (size_t k = 1; k + 1 < nv_f; ++k) {
+        idx.push_back(sh.mesh.indices[at]);
+        idx.push_back(sh.mesh.indices[at + k]);
+        idx.push_back(sh.mesh.indices[at + k + 1]);
+        poly_mat.push_back(f < sh.mesh.material_ids.size() ? sh.mesh.material_ids[f] : -1);
+      }
+      at += nv_f;
+    }
     const size_t nf = idx.size() / 3;
     std::vector<uint32_t> mat_of(nf);
     std::vector<uint32_t> order;  // materials in order of first appearance
     for (size_t f = 0; f < nf; ++f) {
-      int mid = f < sh.mesh.material_ids.size() ? sh.mesh.material_ids[f] : -1;
+      int mid = poly_mat[f];
       if (mid < 0 || mid >= int(default_mat)) mid = int(default_mat), used_default = true;
       mat_of[f] = uint32_t(mid);
       if (std::find(order.begin(), order.end(), mat_of[f]) == order.end()) order.push_back(mat_of[f]);

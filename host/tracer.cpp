@@ -153,6 +153,58 @@ void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hi
   hits[1] = c.count > 1 ? c.h[1] : Hit{};
 }
 
+namespace {
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+float3 closest_on_triangle(float3 p, float3 a, float3 b, float3 c) {
+  float3 ab = b - a, ac = c - a, ap = p - a;
+  float d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  float3 bp = p - b;
+  float d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  float3 cp = p - c;
+  float d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  float denom = va + vb + vc;
+  if (!(denom != 0)) return a;  // degenerate triangle
+  float v = vb / denom, w = vc / denom;
+  return a + ab * v + ac * w;
+}
+
+struct NearQuery {
+  const Scene* scene;
+  float3 p;
+  std::vector<uint32_t>* out;
+};
+
+bool near_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<NearQuery*>(args->userPtr);
+  const uint32_t tri = q->scene->meshes[args->geomID].first_tri + args->primID;
+  const Triangle& t = q->scene->triangles[tri];
+  float3 c = closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]],
+                                 q->scene->positions[t.v[2]]);
+  if (length(c - q->p) <= args->query->radius) q->out->push_back(tri);
+  return false;
+}
+
+}  // namespace
+
+void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const {
+  RTCPointQuery q;
+  q.x = p.x, q.y = p.y, q.z = p.z, q.time = 0.f, q.radius = radius;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  NearQuery nq{&scene_, p, &out};
+  rtcPointQuery(rtc_, &q, &ctx, near_callback, &nq);
+}
+
 float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc,
                            float cos_crease) const {
   TwoHitContext c;

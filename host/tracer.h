@@ -53,7 +53,11 @@ class Tracer {
   // n_disc (cos_crease). tmax when there is none. Used by the crease correction.
   float probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc, float cos_crease) const;
 
+  // Scene triangles within `radius` of p (exact point-triangle distance), appended to out.
+  void faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const;
+
   double total_power_luminance() const { return total_lum_; }
+  const Scene& scene() const { return scene_; }
 
  private:
   const Scene& scene_;
