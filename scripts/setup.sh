@@ -9,6 +9,7 @@ PKGS=(
   pocl-opencl-icd ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers clinfo
   libnanoflann-dev nlohmann-json3-dev libpng-dev
   python3 python3-matplotlib python3-numpy
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${PKGS[@]}"; do
