@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
   app.add_option("--patches", o.patches_per_face, "Direction patches per cube-face edge (default: from radius and rays)")
       ->check(CLI::Range(1, 64));
   app.add_option("--tile-size", o.tile_size, "Vertices per tile")->capture_default_str()->check(CLI::Range(1, 4096));
-  app.add_option("--memory", o.memory, "Device memory budget for rays, bytes (default: the device's limits)");
+  app.add_option("--memory", o.memory, "Memory budget in bytes: passes are chosen so one pass's rays fit, and OpenCL rays go in chunks within it")
+      ->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
 
@@ -142,6 +143,7 @@ int main(int argc, char** argv) {
     LoadResult lr = load_obj(scene_path);
     for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
     Solution sol = solve(lr.scene, o, log);
+    for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
     write_ply(output, lr.scene, sol, ascii);
     double used_exposure = 0;
     if (!image.empty()) used_exposure = render_png(image, lr.scene, sol, ro);

@@ -141,6 +141,25 @@ std::map<std::string, std::pair<std::string, long>> material_lines(const std::st
 
 bool nonzero3(const tinyobj::real_t* v) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
 
+// The `mtllib` files the OBJ names that do not exist, as "name (line N)".
+std::vector<std::string> missing_mtllibs(const std::string& obj_path) {
+  std::vector<std::string> out;
+  std::ifstream in(obj_path, std::ios::binary);
+  std::string line;
+  long n = 0;
+  fs::path dir = fs::path(obj_path).parent_path();
+  while (std::getline(in, line)) {
+    ++n;
+    std::vector<std::string> t = tokens(line);
+    if (t.size() < 2 || t[0] != "mtllib") continue;
+    for (size_t i = 1; i < t.size(); ++i) {
+      std::error_code ec;
+      if (!fs::is_regular_file(dir / t[i], ec)) out.push_back("'" + t[i] + "' (line " + std::to_string(n) + ")");
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 LoadResult load_obj(const std::string& path) {
@@ -289,8 +308,12 @@ LoadResult load_obj(const std::string& path) {
   double emitted = 0;
   for (uint32_t i = 0; i < s.triangles.size(); ++i)
     if (s.materials[s.triangles[i].material].emits()) emitted += s.area(i);
-  if (!(emitted > 0))
-    throw InputError(path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area");
+  if (!(emitted > 0)) {
+    std::string hint;
+    for (const std::string& m : missing_mtllibs(path)) hint += (hint.empty() ? " (material file " : ", ") + m;
+    if (!hint.empty()) hint += " not found)";
+    throw InputError(path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area" + hint);
+  }
   return res;
 }
 

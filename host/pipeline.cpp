@@ -20,6 +20,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// Host bytes a traced segment costs while its pass is alive: the record, the bucketed copy (four
+// float4) and the bucket build's per-ray scratch (patch, two plane coordinates, cell, slot).
+constexpr double kBytesPerRay = sizeof(Segment) + 4 * 16 + 5 * 4;
+
 std::string pass_label(const char* phase, int pass, int passes) {
   return passes > 1 ? std::string(phase) + " " + std::to_string(pass + 1) + "/" + std::to_string(passes) : phase;
 }
@@ -34,6 +38,7 @@ nlohmann::json Stats::to_json() const {
           {"triangles", triangles},
           {"bytes_per_segment", sizeof(Segment)},
           {"passes", passes},
+          {"memory_passes", memory_passes},
           {"radius", radius},
           {"plane_tolerance", eps},
           {"patches_per_face", patches_per_face},
@@ -104,27 +109,53 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   if (st.corrections.empty() || photonmap) st.corrections = "none";
   st.build_seconds += since(t0);
 
+  // --memory: choose the passes so that one pass's rays fit (a pilot of the first photons gives
+  // the segments per photon), or refuse before any work.
+  int passes = o.passes;
+  if (o.memory > 0) {
+    const uint64_t pilot_n = std::min<uint64_t>(o.photons, 4096);
+    std::vector<Segment> pilot;
+    TraceConfig pc;
+    pc.seed = o.seed;
+    pc.count = pc.total_photons = pilot_n;
+    pc.max_bounces = o.max_bounces;
+    tracer.trace(pc, pilot);
+    const double per_photon = 1.25 * double(pilot.size()) / double(pilot_n) + 0.5;  // margin for the sample
+    const uint64_t fixed = uint64_t(nv) * 96 + tiles.entries.capacity() * 16 + 64ull * 1024 * 1024;
+    if (o.memory <= fixed + uint64_t(per_photon * kBytesPerRay * 1024))
+      throw std::invalid_argument("--memory " + std::to_string(o.memory) + " is too small for this scene: it needs " +
+                                  std::to_string(fixed + uint64_t(per_photon * kBytesPerRay * 1024)) +
+                                  " bytes or more");
+    const double per_pass = double(o.memory - fixed) / (per_photon * kBytesPerRay);
+    passes = std::max(passes, int(std::min<double>(double(o.photons), std::ceil(double(o.photons) / per_pass))));
+    st.memory_passes = passes;
+    if (log && passes != o.passes) log("--memory: " + std::to_string(passes) + " passes");
+  }
+
   std::vector<std::array<double, 3>> sum(nv, {0, 0, 0});
   sol.hits.assign(nv, 0);
   std::vector<Segment> segs;
   EstimateOutput out;
-  for (int pass = 0; pass < o.passes; ++pass) {
+  for (int pass = 0; pass < passes; ++pass) {
     TraceConfig tc;
     tc.seed = o.seed;
-    tc.first_photon = o.photons * pass / o.passes;
-    tc.count = o.photons * (pass + 1) / o.passes - tc.first_photon;
+    tc.first_photon = o.photons * pass / passes;
+    tc.count = o.photons * (pass + 1) / passes - tc.first_photon;
     tc.total_photons = o.photons;
     tc.max_bounces = o.max_bounces;
     segs.clear();
     t0 = Clock::now();
     TraceStats ts;
     {
-      Progress prog(pass_label("tracing", pass, o.passes), tc.count, o.progress, "photons");
+      Progress prog(pass_label("tracing", pass, passes), tc.count, o.progress, "photons");
       ts = tracer.trace(tc, segs, &prog);
     }
     st.trace_seconds += since(t0);
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
+    if (pass == 0 && ts.photons > 0 && ts.lost == ts.photons)
+      sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
+                             "geometry? (Ke is emitted along the counter-clockwise normal)");
 
     if (photonmap) {
       PhotonMapResult pm = photon_map_estimate(segs, sol.mesh, r);
@@ -151,7 +182,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
     t0 = Clock::now();
     {
-      Progress prog(pass_label("estimating", pass, o.passes), tiles.tile_count(), o.progress, "tiles");
+      Progress prog(pass_label("estimating", pass, passes), tiles.tile_count(), o.progress, "tiles");
       EstimateParams ep{r, eps, o.plucker, flags, &prog};
       est->estimate(tiles, b, ep, out);
     }
@@ -163,11 +194,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
       st.hits += out.hits[i];
       st.candidates += out.cand[i];
     }
-    if (log && o.passes > 1)
-      log("pass " + std::to_string(pass + 1) + "/" + std::to_string(o.passes) + ": " +
+    if (log && passes > 1)
+      log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " +
           std::to_string(ts.segments) + " segments");
   }
-  st.passes = o.passes;
+  st.passes = passes;
   st.device_bytes = est->device_bytes();
 
   sol.irradiance.resize(nv);

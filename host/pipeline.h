@@ -39,7 +39,7 @@ struct Stats {
   uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
   std::string corrections;
-  int passes = 0, patches_per_face = 0;
+  int passes = 0, patches_per_face = 0, memory_passes = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
   nlohmann::json to_json() const;
@@ -51,6 +51,7 @@ struct Solution {
   std::vector<std::array<double, 3>> radiosity;
   std::vector<uint64_t> hits;                     // crossings counted per vertex
   std::vector<float> disc_area;                   // area each vertex's sum was divided by
+  std::vector<std::string> warnings;              // one line each, for the user
   Stats stats;
 };
 

@@ -277,6 +277,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Prog
           segs.push_back(s);
           if (h[0].mesh == kNoMesh) {
             ++st.escaped;
+            st.lost += bounce == 0;
             break;
           }
           // Diffuse bounce with Russian roulette on luminance (paper 3.3.3).
@@ -305,7 +306,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Prog
   size_t n = 0;
   for (const auto& s : bstats) {
     total.photons += s.photons, total.segments += s.segments;
-    total.escaped += s.escaped, total.capped += s.capped;
+    total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
     n += s.segments;
   }
   const size_t base = out.size();

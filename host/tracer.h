@@ -27,6 +27,7 @@ struct TraceStats {
   uint64_t segments = 0;
   uint64_t escaped = 0;  // segments that left the scene
   uint64_t capped = 0;   // photons stopped by the bounce cap while still alive
+  uint64_t lost = 0;     // photons whose first segment hit nothing
 };
 
 struct Hit {

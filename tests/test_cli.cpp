@@ -129,3 +129,34 @@ TEST(Cli, RendersAPngAndRejectsBadViewOptions) {
   EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --camera \"0,2,2;0,0,0;0,1,1;50\"").status, 2);  // up along the view
   EXPECT_FALSE(std::filesystem::exists(dir / "b.png"));
 }
+
+TEST(Cli, WarnsWhenEmittersFaceAwayAndWhenTheMtlIsMissing) {
+  auto dir = test::scratch_dir("cli-warn");
+  test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nnewmtl w\nKd 0.5 0.5 0.5\n");
+  // The light faces up (+y, counter-clockwise from above), away from the floor below it.
+  std::string obj = test::write_file(dir / "away.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl w\nf 1 4 3 2\n"
+                                                      "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\nf 5 8 7 6\n");
+  Outcome r = run("--device cpu --photons 2000 -q " + obj + " -o " + (dir / "a.ply").string());
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("emitters face away"), std::string::npos) << r.output;
+  // A missing MTL: a warning from the parser, then no emitter, so an error and no output.
+  std::string nomtl = test::write_file(dir / "nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n");
+  Outcome m = run("--device cpu -q " + nomtl + " -o " + (dir / "b.ply").string());
+  EXPECT_EQ(m.status, 1);
+  EXPECT_NE(m.output.find("gone.mtl"), std::string::npos) << m.output;
+  EXPECT_NE(m.output.find("no emitter"), std::string::npos) << m.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.ply"));
+  // A file name that is not UTF-8 loads like any other.
+  std::string odd = (dir / "sc\xff\xfe.obj").string();
+  std::filesystem::copy_file(obj, odd);
+  EXPECT_EQ(run("--device cpu --photons 2000 -q '" + odd + "' -o " + (dir / "c.ply").string()).status, 0);
+  // --memory: a budget too small is refused before any work; a tight one splits into passes.
+  Outcome tiny = run("--device cpu -q --memory 1000 " + obj + " -o " + (dir / "d.ply").string());
+  EXPECT_EQ(tiny.status, 1);
+  EXPECT_NE(tiny.output.find("too small"), std::string::npos) << tiny.output;
+  Outcome tight = run("--device cpu --photons 400000 --memory 90000000 " + obj + " -o " + (dir / "e.ply").string() +
+                      " --stats " + (dir / "e.json").string());
+  EXPECT_EQ(tight.status, 0) << tight.output;
+  EXPECT_NE(slurp(dir / "e.json").find("\"memory_passes\": "), std::string::npos);
+  EXPECT_EQ(slurp(dir / "e.json").find("\"memory_passes\": 1,"), std::string::npos) << "expected several passes";
+}
