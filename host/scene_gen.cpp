@@ -297,6 +297,52 @@ double low_occluder_irradiance(const LowOccluder& p, double x, double z) {
   return std::max(0.0, full - hidden);
 }
 
+void write_big_room(const std::string& obj_path, const BigRoom& p) {
+  ObjBuilder b;
+  b.material("white", {0.7, 0.7, 0.7});
+  b.material("red", {0.6, 0.1, 0.1});
+  b.material("blue", {0.1, 0.2, 0.6});
+  b.material("light", {0.5, 0.5, 0.5}, {40, 38, 34});
+  const double W = 10, H = 8;
+  const P3 in{0, 4, 0};
+  auto wall = [&](const char* name, const char* mat, P3 a, P3 c, P3 d, P3 e, int nu, int nv) {
+    b.group(name, mat);
+    b.quad_facing(a, c, d, e, nu, nv, in);
+  };
+  wall("floor", "white", {-W, 0, -W}, {W, 0, -W}, {W, 0, W}, {-W, 0, W}, 50, 50);
+  wall("ceiling", "white", {-W, H, -W}, {W, H, -W}, {W, H, W}, {-W, H, W}, 40, 40);
+  wall("wall_n", "red", {-W, 0, W}, {W, 0, W}, {W, H, W}, {-W, H, W}, 40, 16);
+  wall("wall_s", "white", {-W, 0, -W}, {W, 0, -W}, {W, H, -W}, {-W, H, -W}, 40, 16);
+  wall("wall_e", "blue", {W, 0, -W}, {W, 0, W}, {W, H, W}, {W, H, -W}, 40, 16);
+  wall("wall_w", "white", {-W, 0, -W}, {-W, 0, W}, {-W, H, W}, {-W, H, -W}, 40, 16);
+  for (int i = 0; i < 4; ++i) {
+    double x = (i & 1) ? 4 : -4, z = (i & 2) ? 4 : -4;
+    b.group("panel" + std::to_string(i), "light");
+    b.quad_facing({x - 1, H - 0.01, z - 1}, {x + 1, H - 0.01, z - 1}, {x + 1, H - 0.01, z + 1}, {x - 1, H - 0.01, z + 1},
+                  2, 2, {x, 0, z});
+  }
+  uint64_t state = p.seed;
+  auto U = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  const char* mats[3] = {"white", "red", "blue"};
+  for (int k = 0; k < p.boxes; ++k) {
+    double s = 0.05 * std::pow(60.0, U());  // 0.05 .. 3
+    double x = (U() * 2 - 1) * (W - 2), z = (U() * 2 - 1) * (W - 2), y = U() < 0.3 ? U() * 5 : 0;  // some float
+    double h = s * (0.5 + U());
+    int n = std::max(1, int(std::lround(1.5 * std::sqrt(s / 0.05))));  // finer grids on bigger boxes
+    n = std::min(n, 6);
+    b.group("box" + std::to_string(k), mats[k % 3]);
+    P3 c{x, y + h / 2, z};
+    P3 v[8] = {{x - s / 2, y, z - s / 2}, {x + s / 2, y, z - s / 2}, {x + s / 2, y + h, z - s / 2}, {x - s / 2, y + h, z - s / 2},
+               {x - s / 2, y, z + s / 2}, {x + s / 2, y, z + s / 2}, {x + s / 2, y + h, z + s / 2}, {x - s / 2, y + h, z + s / 2}};
+    const int f[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 2, 6, 7}, {0, 3, 7, 4}, {1, 2, 6, 5}};
+    for (auto& q : f) b.quad_facing(v[q[0]], v[q[1]], v[q[2]], v[q[3]], n, n, c, true);
+  }
+  b.write(obj_path);
+}
+
 double lambert_irradiance(const std::vector<P3>& polygon, P3 x, P3 n, double L) {
   // Clip the polygon to the half-space above the tangent plane (Sutherland-Hodgman on one plane).
   std::vector<P3> q;

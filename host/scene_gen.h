@@ -87,6 +87,15 @@ void write_low_occluder(const std::string& obj_path, const LowOccluder& p);
 // Exact irradiance at floor point (x, 0, z) of that scene.
 double low_occluder_irradiance(const LowOccluder& p, double x, double z);
 
+// The throughput scene at the paper's figure-15 scale: a 20 x 8 x 20 room lit by four ceiling
+// panels, holding `boxes` boxes of sizes spread log-uniformly over 0.05 .. 3 units (each its own
+// mesh, gridded in proportion to its size), about 47,000 sample vertices with the defaults.
+struct BigRoom {
+  int boxes = 240;
+  unsigned seed = 7;
+};
+void write_big_room(const std::string& obj_path, const BigRoom& p);
+
 // Exact direct irradiance at x (normal n) from a Lambertian polygon of radiance L (Lambert's
 // formula, polygon clipped to the half-space above x's tangent plane). Double precision.
 double lambert_irradiance(const std::vector<P3>& polygon, P3 x, P3 n, double L);

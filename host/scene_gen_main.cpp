@@ -28,6 +28,11 @@ int main(int argc, char** argv) {
   fu->add_option("--rho", fb.reflectance, "Reflectance")->capture_default_str();
   fu->add_option("--res", fb.res, "Quads per wall side")->capture_default_str();
   fu->add_flag("--six", fb.six_meshes, "One mesh per wall");
+  BigRoom br;
+  auto* big = app.add_subcommand("big-room", "The throughput scene: a 20-unit room with boxes of very different sizes");
+  big->add_option("output", out, "OBJ to write")->required();
+  big->add_option("--boxes", br.boxes, "Number of boxes")->capture_default_str();
+  big->add_option("--seed", br.seed, "Placement seed")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -38,6 +43,7 @@ int main(int argc, char** argv) {
     if (*cb) write_cornell_box(out, cell);
     if (*lo) write_light_over_floor(out, lf);
     if (*fu) write_furnace_box(out, fb);
+    if (*big) write_big_room(out, br);
   } catch (const std::exception& e) {
     std::cerr << "tpde-scene: " << e.what() << "\n";
     return 1;

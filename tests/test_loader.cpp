@@ -59,7 +59,9 @@ TEST(Loader, McGuireCornellBoxOriginal) {
       EXPECT_EQ(s.triangles[m.first_tri + i].material, s.triangles[m.first_tri].material) << m.name;
   // The light faces down, into the box.
   for (uint32_t i = 0; i < s.triangles.size(); ++i)
-    if (s.materials[s.triangles[i].material].emits()) EXPECT_LT(s.face_normal(i).y, -0.99f);
+    if (s.materials[s.triangles[i].material].emits()) {
+      EXPECT_LT(s.face_normal(i).y, -0.99f);
+    }
   // Ks 0, but Ka/Ni/Ns/illum are present: nothing with an effect is ignored, so no warning.
   for (const auto& w : lr.warnings) EXPECT_EQ(w.find("ignoring MTL"), std::string::npos) << w;
   // Flat faces, no vn: normals from the crease rule; 4 vertices per quad wall.
