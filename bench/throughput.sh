@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Throughput benchmark (issue #5) at the paper's figure-15 scale: tpde-scene big-room (a 20-unit
+# room, 240 boxes of very different sizes, ~46,000 vertices), 4.5 M photons in 3 passes, r = 0.2,
+# on the CPU path, PoCL and the photon map. Prints a Markdown table of per-phase throughput.
+# Usage: bench/throughput.sh [photons]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/build.sh >/dev/null
+export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
+mkdir -p "$POCL_CACHE_DIR" build/bench
+photons="${1:-4500000}"
+./build/tpde-scene big-room build/bench/big-room.obj
+run() {  # name, extra options
+  ./build/tpde-cl build/bench/big-room.obj -q --photons "$photons" --passes 3 --radius 0.2 \
+    -o build/bench/tp-$1.ply --stats build/bench/tp-$1.json "${@:2}"
+}
+run cpu --device cpu
+run pocl --device pocl
+run photonmap --estimator photonmap
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
+/usr/bin/python3 - <<'PY'
+import json
+print("| run | vertices | segments | traced seg/s | B/segment | build s | estimate s | candidates/s | hits/s | efficiency | total s |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
+for name in ["cpu", "pocl", "photonmap"]:
+    s = json.load(open(f"build/bench/tp-{name}.json"))
+    print(f"| {name} | {s['vertices']} | {s['segments']:.3g} | {s['segments']/s['trace_seconds']:.3g} | {s['bytes_per_segment']} | "
+          f"{s['build_seconds']:.2f} | {s['estimate_seconds']:.2f} | {s['candidates']/s['estimate_seconds']:.3g} | "
+          f"{s['hits']/s['estimate_seconds']:.3g} | {s['efficiency']:.3f} | {s['total_seconds']:.2f} |")
+PY
