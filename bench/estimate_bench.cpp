@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--devices", devices, "comma-separated back ends")->capture_default_str();
   app.add_option("--repeat", repeat)->capture_default_str();
   app.add_option("--patches", patches);
+  int slabs = 0;
+  app.add_option("--slabs", slabs);
   app.add_option("--tile-size", tile)->capture_default_str();
   app.add_flag("!--no-plucker", plucker);
   CLI11_PARSE(app, argc, argv);
@@ -50,15 +52,19 @@ int main(int argc, char** argv) {
   tracer.trace(tc, segs);
   double trace_s = std::chrono::duration<double>(Clock::now() - t0).count();
   t0 = Clock::now();
-  BucketParams bp{r, s.radius, patches, tile};
+  BucketParams bp;
+  bp.radius = r;
+  bp.scene_radius = s.radius;
+  bp.patches_per_face = patches;
+  bp.slabs = slabs;
   RayBuckets b = build_buckets(segs, triangle_normals(s), bp);
   DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
   Tiles t = make_tiles(m, tile, clips);
   const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
   pair_tiles(t, b, r);
   double build_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("scene %s: %zu vertices, %zu segments, r = %g, patches/face %d, tile %d, %zu entries\n",
-              scene_path.c_str(), m.size(), segs.size(), r, b.patches_per_face, tile, t.entries.size());
+  std::printf("scene %s: %zu vertices, %zu segments (%zu binned copies), r = %g, patches/face %d, slabs %d, tile %d, %zu entries\n",
+              scene_path.c_str(), m.size(), segs.size(), b.ray_count(), r, b.patches_per_face, b.slabs, tile, t.entries.size());
   std::printf("trace %.3f s (%.2f M segments/s), build %.3f s\n", trace_s, segs.size() / trace_s * 1e-6, build_s);
   std::printf("%-60s %10s %14s %12s %10s\n", "device", "estimate_s", "candidates/s", "hits/s", "efficiency");
   const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);

@@ -59,6 +59,14 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   return int(std::clamp(std::min(by_radius, by_rays), 1.0, 64.0));
 }
 
+int choose_slabs(float radius, float scene_radius) {
+  // Slabs about a fifth of the scene's diameter: the widening's depth term drops from up to R to
+  // R/5, while a segment (a few tenths of the diameter on average) lands in two or three.
+  (void)radius;
+  (void)scene_radius;
+  return 5;
+}
+
 RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<float3>& tri_normals,
                          const BucketParams& bp) {
   constexpr float kCellsPerRay = 8.0f;  // bounds the cell table at 32 bytes per ray
@@ -66,16 +74,29 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
   const size_t n = segs.size();
   const int m = bp.patches_per_face > 0 ? bp.patches_per_face
                                         : choose_patches_per_face(bp.radius, bp.scene_radius, n);
+  const int S = bp.slabs > 0 ? bp.slabs : choose_slabs(bp.radius, bp.scene_radius);
   B.patches_per_face = m;
-  const int P = 6 * m * m;
-  B.patches.resize(P);
+  B.slabs = S;
+  const int P = 6 * m * m, PS = P * S;
+  B.patches.resize(PS);
+
+  // Slab bounds along each direction: shared floats, so adjacent slabs meet exactly.
+  const float R = bp.scene_radius * 1.001f, thick = 2.f * R / float(S);
+  std::vector<float> bound(S + 1);
+  for (int j = 0; j <= S; ++j) bound[j] = -R + thick * float(j);
+  auto slab_of = [&](float z) {
+    int j = std::clamp(int(std::floor((z + R) / thick)), 0, S - 1);
+    while (j > 0 && z < bound[j]) --j;
+    while (j < S - 1 && z >= bound[j + 1]) ++j;
+    return j;
+  };
 
   // Patch frames: representative direction at the cell centre, theta from the corners (the
   // farthest point of a spherical quadrilateral from an interior point is a vertex).
   for (int face = 0; face < 6; ++face)
     for (int j = 0; j < m; ++j)
       for (int i = 0; i < m; ++i) {
-        TpPatch& p = B.patches[(face * m + j) * m + i];
+        const int k = (face * m + j) * m + i;
         float a0 = -1.f + 2.f * i / m, a1 = -1.f + 2.f * (i + 1) / m;
         float b0 = -1.f + 2.f * j / m, b1 = -1.f + 2.f * (j + 1) / m;
         float3 D = cube_dir(face, 0.5f * (a0 + a1), 0.5f * (b0 + b1));
@@ -85,43 +106,69 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
         float theta = std::acos(std::clamp(cmin, -1.f, 1.f)) * 1.001f + 1e-6f;
         float3 U, V;
         tp_basis(D, &U, &V);
-        p.D = float4{D.x, D.y, D.z, std::tan(theta)};
-        p.U = float4{U.x, U.y, U.z, 0.f};
-        p.V = float4{V.x, V.y, V.z, 0.f};
-        p.G = float4{1.f, std::sin(theta), 0.f, 0.f};
-        p.grid = int4{1, 1, 0, 0};
+        for (int sl = 0; sl < S; ++sl) {
+          TpPatch& p = B.patches[k * S + sl];
+          p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+          p.U = float4{U.x, U.y, U.z, 0.f};
+          p.V = float4{V.x, V.y, V.z, 0.f};
+          p.G = float4{1.f, std::sin(theta), 0.f, 0.f};
+          p.Z = float4{0.5f * (bound[sl] + bound[sl + 1]), sl == 0 ? -1e30f : bound[sl], sl == S - 1 ? 1e30f : bound[sl + 1], 0.f};
+          p.grid = int4{1, 1, 0, 0};
+        }
       }
 
-  // Patch of every ray and its binning-plane coordinates (unit cell, origin 0 for now).
-  std::vector<uint32_t> patch(n);
-  std::vector<float> pu(n), pv(n);
+  // Each segment goes into every slab whose discs it can reach: those overlapping its depth
+  // range (up to its second hit, or where it leaves the bounding sphere), widened by r.
+  std::vector<uint32_t> first(n + 1, 0), base_patch(n), first_slab(n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
-    int k = patch_of(d, m);
-    patch[i] = k;
-    tp_patch_point(&B.patches[k], o, d, &pu[i], &pv[i]);
+    const int k = patch_of(d, m);
+    const float3 D{B.patches[k * S].D.x, B.patches[k * S].D.y, B.patches[k * S].D.z};
+    float od = dot(o, d), disc = od * od - (dot(o, o) - R * R);
+    float t_exit = -od + std::sqrt(std::max(0.f, disc));
+    float t_end = s.t2 < kNoHit ? std::min(s.t2, t_exit) : t_exit;
+    t_end = std::max(t_end, std::min(s.t1, t_exit));
+    float za = dot(o, D), zb = dot(o + d * t_end, D);
+    int j0 = slab_of(std::min(za, zb) - bp.radius), j1 = slab_of(std::max(za, zb) + bp.radius);
+    base_patch[i] = uint32_t(k);
+    first_slab[i] = uint32_t(j0);
+    first[i + 1] = uint32_t(j1 - j0 + 1);
   });
-  std::vector<uint32_t> count(P, 0);
-  std::vector<float> lo_u(P, INFINITY), hi_u(P, -INFINITY), lo_v(P, INFINITY), hi_v(P, -INFINITY);
-  for (size_t i = 0; i < n; ++i) {
-    int k = patch[i];
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  const size_t ni = first[n];
+  std::vector<uint32_t> patch(ni), ray(ni);
+  std::vector<float> pu(ni), pv(ni);
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const Segment& s = segs[i];
+    float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
+    for (uint32_t q = first[i]; q < first[i + 1]; ++q) {
+      const uint32_t sp = base_patch[i] * S + first_slab[i] + (q - first[i]);
+      patch[q] = sp;
+      ray[q] = uint32_t(i);
+      tp_patch_point(&B.patches[sp], o, d, &pu[q], &pv[q]);
+    }
+  });
+  std::vector<uint32_t> count(PS, 0);
+  std::vector<float> lo_u(PS, INFINITY), hi_u(PS, -INFINITY), lo_v(PS, INFINITY), hi_v(PS, -INFINITY);
+  for (size_t q = 0; q < ni; ++q) {
+    const uint32_t k = patch[q];
     ++count[k];
-    lo_u[k] = std::min(lo_u[k], pu[i]), hi_u[k] = std::max(hi_u[k], pu[i]);
-    lo_v[k] = std::min(lo_v[k], pv[i]), hi_v[k] = std::max(hi_v[k], pv[i]);
+    lo_u[k] = std::min(lo_u[k], pu[q]), hi_u[k] = std::max(hi_u[k], pu[q]);
+    lo_v[k] = std::min(lo_v[k], pv[q]), hi_v[k] = std::max(hi_v[k], pv[q]);
   }
 
-  // Grid per patch: cells about half the typical widened footprint, no more cells than rays.
+  // Grid per sub-patch: cells about half the typical widened footprint, at most 8 per ray.
   int cells = 0;
-  for (int k = 0; k < P; ++k) {
+  for (int k = 0; k < PS; ++k) {
     TpPatch& p = B.patches[k];
     if (count[k] == 0) {
       p.grid = int4{1, 1, cells, 0};
-      p.U.w = p.V.w = 0.f;
       ++cells;
       continue;
     }
-    float rho = bp.radius + (0.5f * bp.scene_radius + bp.radius) * p.D.w;
+    const float half = 0.5f * (bound[k % S + 1] - bound[k % S]);
+    float rho = bp.radius + (0.5f * half + bp.radius) * p.D.w;
     float h = 0.5f * rho;
     float eu = std::max(hi_u[k] - lo_u[k], 1e-7f * bp.scene_radius);
     float ev = std::max(hi_v[k] - lo_v[k], 1e-7f * bp.scene_radius);
@@ -135,27 +182,28 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
     cells += nu * nv;
   }
 
-  // Stable counting sort of the rays by cell: ray order within a cell follows segment order.
-  std::vector<uint32_t> cell(n);
-  tbb::parallel_for(size_t(0), n, [&](size_t i) {
-    const TpPatch& p = B.patches[patch[i]];
-    cell[i] = tp_cell_index(&p, (pu[i] - p.U.w) * p.G.x, (pv[i] - p.V.w) * p.G.x);
+  // Stable counting sort of the instances by cell: order within a cell follows segment order.
+  std::vector<uint32_t> cell(ni);
+  tbb::parallel_for(size_t(0), ni, [&](size_t q) {
+    const TpPatch& p = B.patches[patch[q]];
+    cell[q] = tp_cell_index(&p, (pu[q] - p.U.w) * p.G.x, (pv[q] - p.V.w) * p.G.x);
   });
   B.cell_start.assign(size_t(cells) + 1, 0);
-  for (size_t i = 0; i < n; ++i) ++B.cell_start[cell[i] + 1];
+  for (size_t q = 0; q < ni; ++q) ++B.cell_start[cell[q] + 1];
   std::partial_sum(B.cell_start.begin(), B.cell_start.end(), B.cell_start.begin());
-  std::vector<uint32_t> dest(n);
+  std::vector<uint32_t> dest(ni);
   {
     std::vector<uint32_t> next(B.cell_start.begin(), B.cell_start.end() - 1);
-    for (size_t i = 0; i < n; ++i) dest[i] = next[cell[i]]++;
+    for (size_t q = 0; q < ni; ++q) dest[q] = next[cell[q]]++;
   }
-  B.ray_o.resize(n);
-  B.ray_d.resize(n);
-  B.ray_w.resize(n);
-  B.ray_n.resize(n);
-  tbb::parallel_for(size_t(0), n, [&](size_t i) {
-    const Segment& s = segs[i];
-    uint32_t j = dest[i];
+  B.ray_o.resize(ni);
+  B.ray_d.resize(ni);
+  B.ray_w.resize(ni);
+  B.ray_n.resize(ni);
+  B.segments = n;
+  tbb::parallel_for(size_t(0), ni, [&](size_t q) {
+    const Segment& s = segs[ray[q]];
+    uint32_t j = dest[q];
     B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
     B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], s.t2};
     B.ray_w[j] = float4{s.w[0], s.w[1], s.w[2], std::bit_cast<float>(s.hit_mesh)};
@@ -211,22 +259,42 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
 void pair_tiles(Tiles& T, const RayBuckets& B, float radius) {
   const size_t n = T.vpos.size();
   const size_t ntiles = (n + T.tile_size - 1) / T.tile_size;
+  const int S = B.slabs;
+  const size_t P = B.patches.size() / size_t(S);
   std::vector<std::vector<uint4>> per(ntiles);
   tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
     const size_t first = t * T.tile_size, last = std::min(n, first + T.tile_size);
-    for (size_t k = 0; k < B.patches.size(); ++k) {
-      const TpPatch& p = B.patches[k];
-      const uint32_t c0 = p.grid.z, c1 = c0 + p.grid.x * p.grid.y;
-      if (B.cell_start[c1] == B.cell_start[c0]) continue;  // empty patch
-      int U0 = 1 << 30, U1 = -1, V0 = 1 << 30, V1 = -1;
+    std::vector<int> U0(S), U1(S), V0(S), V1(S);
+    for (size_t k = 0; k < P; ++k) {
+      const TpPatch& p0 = B.patches[k * S];
+      const float3 D{p0.D.x, p0.D.y, p0.D.z};
+      std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
+      std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
       for (size_t v = first; v < last; ++v) {
-        int u0, u1, v0, v1;
         float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
-        if (!tp_patch_cells(&p, c, nn, radius, &u0, &u1, &v0, &v1)) continue;
-        U0 = std::min(U0, u0), U1 = std::max(U1, u1), V0 = std::min(V0, v0), V1 = std::max(V1, v1);
+        // The one slab whose sub-patch serves this disc (the same test as tp_patch_cells).
+        const float cd = tp_dot(c, D);
+        int j = 0;
+        while (j < S && !(cd >= B.patches[k * S + j].Z.y && cd < B.patches[k * S + j].Z.z)) ++j;
+        if (j == S) continue;
+        int u0, u1, v0, v1;
+        if (!tp_patch_cells(&B.patches[k * S + j], c, nn, radius, &u0, &u1, &v0, &v1)) continue;
+        U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
       }
-      if (U1 < 0) continue;
-      per[t].push_back(uint4{uint32_t(k), uint32_t(U0) << 16 | uint32_t(U1), uint32_t(V0) << 16 | uint32_t(V1), 0u});
+      for (int j = 0; j < S; ++j) {
+        if (U1[j] < 0) continue;
+        const TpPatch& p = B.patches[k * S + j];
+        // Skip the pair when no ray lies in the rectangle: an empty entry would still cost every
+        // vertex of the tile a footprint computation.
+        bool any = false;
+        for (int row = V0[j]; row <= V1[j] && !any; ++row) {
+          const uint32_t base = uint32_t(p.grid.z) + uint32_t(row) * uint32_t(p.grid.x);
+          any = B.cell_start[base + uint32_t(U1[j]) + 1] > B.cell_start[base + uint32_t(U0[j])];
+        }
+        if (!any) continue;
+        per[t].push_back(uint4{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]),
+                               uint32_t(V0[j]) << 16 | uint32_t(V1[j]), 0u});
+      }
     }
   });
   T.entry_start.assign(ntiles + 1, 0);

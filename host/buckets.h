@@ -18,11 +18,13 @@ struct BucketParams {
   float radius = 0.f;      // disc radius
   float scene_radius = 1.f;
   int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
+  int slabs = 0;             // depth slabs per direction patch; 0 chooses
   int tile_size = 64;        // vertices per tile
 };
 
 struct RayBuckets {
-  int patches_per_face = 0;
+  int patches_per_face = 0, slabs = 1;
+  size_t segments = 0;  // segments binned; ray_count() counts their copies, one per slab reached
   std::vector<TpPatch> patches;
   std::vector<uint32_t> cell_start;  // per cell, first ray; one extra entry at the end
   std::vector<float4> ray_o;         // xyz origin, w: distance to the first hit
@@ -46,6 +48,7 @@ struct Tiles {
 };
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
+int choose_slabs(float radius, float scene_radius);
 struct DiscClips;
 // tri_normals: unit normal of every scene triangle (for the origin planes).
 RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<float3>& tri_normals,

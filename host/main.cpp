@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-crease-fix", no_crease, "Off: clip discs to the free space at creases between surfaces");
   app.add_option("--patches", o.patches_per_face, "Direction patches per cube-face edge (default: from radius and rays)")
       ->check(CLI::Range(1, 64));
+  app.add_option("--slabs", o.slabs, "Depth slabs per direction patch (default: chosen)")->check(CLI::Range(1, 64));
   app.add_option("--tile-size", o.tile_size, "Vertices per tile")->capture_default_str()->check(CLI::Range(1, 4096));
   app.add_option("--memory", o.memory, "Memory budget in bytes: passes are chosen so one pass's rays fit, and OpenCL rays go in chunks within it")
       ->check(CLI::PositiveNumber);

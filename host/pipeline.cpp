@@ -42,6 +42,8 @@ nlohmann::json Stats::to_json() const {
           {"radius", radius},
           {"plane_tolerance", eps},
           {"patches_per_face", patches_per_face},
+          {"slabs", slabs},
+          {"binned_rays", binned_rays},
           {"capped_photons", capped_photons},
           {"escaped_segments", escaped_segments},
           {"trace_seconds", trace_seconds},
@@ -174,10 +176,13 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     bp.radius = r;
     bp.scene_radius = scene.radius;
     bp.patches_per_face = o.patches_per_face;
+    bp.slabs = o.slabs;
     RayBuckets b = build_buckets(segs, tri_normals, bp);
     pair_tiles(tiles, b, r);
     st.build_seconds += since(t0);
     st.patches_per_face = b.patches_per_face;
+    st.slabs = b.slabs;
+    st.binned_rays += b.ray_count();
     st.bucket_bytes = std::max<uint64_t>(st.bucket_bytes, b.bytes());
 
     t0 = Clock::now();

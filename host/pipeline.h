@@ -26,6 +26,7 @@ struct Options {
   int max_bounces = 64;
   bool plucker = true;
   int patches_per_face = 0;     // 0: chosen from radius and ray count
+  int slabs = 0;                // depth slabs per patch (0: chosen)
   int tile_size = 64;
   uint64_t memory = 0;          // device bytes for rays (0: device limits)
   bool concave_fix = true;      // paper 3.6.1
@@ -39,7 +40,8 @@ struct Stats {
   uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
   std::string corrections;
-  int passes = 0, patches_per_face = 0, memory_passes = 0;
+  int passes = 0, patches_per_face = 0, slabs = 0, memory_passes = 0;
+  uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
   nlohmann::json to_json() const;

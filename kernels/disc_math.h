@@ -139,35 +139,42 @@ TP_FN int tp_sector(float qu, float qv) {
 }
 
 /* A direction patch (paper 3.5): rays whose directions lie within angle theta of the patch's
- * representative direction D are binned by where their line meets the plane through the scene
- * centre normal to D, in 2D coordinates (x U, x V), on a uniform grid. */
+ * representative direction D are binned by where their line meets a plane normal to D, in 2D
+ * coordinates (x U, x V), on a uniform grid. Each direction patch is cut into depth slabs along D
+ * (beyond the paper): the sub-patch of slab j serves the discs whose centres lie at depths
+ * [lo, hi) and bins every segment that can reach such a disc at the plane in the middle of the
+ * slab, so the widening grows with the slab's half-thickness instead of the scene's radius. */
 typedef struct {
   float4 D;    /* xyz: representative direction; w: tan(theta) */
   float4 U;    /* xyz: first in-plane axis; w: grid origin along U */
   float4 V;    /* xyz: second in-plane axis; w: grid origin along V */
   float4 G;    /* x: 1 / cell size; y: sin(theta); zw unused */
+  float4 Z;    /* x: depth of the binning plane along D; y, z: the slab [lo, hi) of disc depths */
   int4 grid;   /* x: cells along U; y: cells along V; z: index of the patch's first cell */
 } TpPatch;
 
 /* Grid coordinates of a ray's line in a patch. */
 TP_FN void tp_patch_point(const TpPatch* p, float3 o, float3 d, float* u, float* v) {
   float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
-  float s = -tp_dot(o, D) / tp_dot(d, D);
+  float s = (p->Z.x - tp_dot(o, D)) / tp_dot(d, D);
   float3 q = tp_add(o, tp_scale(d, s));
   *u = (tp_dot(q, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
   *v = (tp_dot(q, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.x;
 }
 
 /* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
- * inclusive range; returns 0 when no ray of the patch can cross the disc from its front.
- * A ray meeting the disc at x (|x - c| <= r) with direction within theta of D meets the binning
- * plane within r + (|c.D| + r) tan(theta) of c's projection: that widened footprint is covered. */
+ * inclusive range; returns 0 when no ray of the patch can cross the disc from its front, or when
+ * the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
+ * within theta of D meets the binning plane (depth z) within r + (|c.D - z| + r) tan(theta) of
+ * c's projection: that widened footprint is covered. */
 TP_FN int tp_patch_cells(const TpPatch* p, float3 c, float3 n, float r, int* u0, int* u1, int* v0,
                          int* v1) {
   float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
   /* Every direction of the patch leaves the disc's front (d.n >= 0): nothing can cross it. */
   if (tp_dot(D, n) > p->G.y * 1.0001f + 1e-6f) return 0;
-  float h = tp_fabs(tp_dot(c, D)) + r;
+  const float cd = tp_dot(c, D);
+  if (!(cd >= p->Z.y && cd < p->Z.z)) return 0; /* slabs partition depth: one sub-patch per disc */
+  float h = tp_fabs(cd - p->Z.x) + r;
   float rho = (r + h * p->D.w) * 1.0001f + 1e-6f * h;
   float cu = (tp_dot(c, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
   float cv = (tp_dot(c, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.x;

@@ -135,6 +135,7 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
   p.U = float4{Uu.x, Uu.y, Uu.z, -3.f};
   p.V = float4{Vv.x, Vv.y, Vv.z, -3.f};
   p.G = float4{1.f / 0.05f, std::sin(theta), 0, 0};
+  p.Z = float4{0.4f, -1e30f, 1e30f, 0};  // one slab, binning plane off the origin
   p.grid = int4{120, 120, 0, 0};
   int checked = 0;
   for (int i = 0; i < 200000; ++i) {

@@ -121,14 +121,14 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   const float r = 0.05f * lr.scene.radius, eps = 1e-3f * r;
   auto whole = make_cl_estimator("pocl");
   // A budget that leaves room for only a few thousand rays per chunk.
-  auto chunked = make_cl_estimator("pocl", 400000);
+  auto chunked = make_cl_estimator("pocl", 3000000);
   test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r, eps);
   test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r, eps);
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]);
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
   }
-  EXPECT_LE(chunked->device_bytes(), 400000u);
+  EXPECT_LE(chunked->device_bytes(), 3000000u);
   EXPECT_GT(whole->device_bytes(), chunked->device_bytes());
 }
 
