@@ -57,11 +57,22 @@ int main(int argc, char** argv) {
   bp.scene_radius = s.radius;
   bp.patches_per_face = patches;
   bp.slabs = slabs;
+  auto lap = [t_prev = Clock::now()]() mutable {
+    auto now = Clock::now();
+    double d = std::chrono::duration<double>(now - t_prev).count();
+    t_prev = now;
+    return d;
+  };
   RayBuckets b = build_buckets(segs, triangle_normals(s), bp);
+  const double t_buckets = lap();
   DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
+  const double t_clips = lap();
   Tiles t = make_tiles(m, tile, clips);
   const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
   pair_tiles(t, b, r);
+  const double t_pair = lap();
+  std::printf("build: buckets %.3f s, disc clips %.3f s (%zu clipped), tiles and pairing %.3f s\n", t_buckets, t_clips,
+              clips.clipped, t_pair);
   double build_s = std::chrono::duration<double>(Clock::now() - t0).count();
   std::printf("scene %s: %zu vertices, %zu segments (%zu binned copies), r = %g, patches/face %d, slabs %d, tile %d, %zu entries\n",
               scene_path.c_str(), m.size(), segs.size(), b.ray_count(), r, b.patches_per_face, b.slabs, tile, t.entries.size());

@@ -119,7 +119,9 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
 
   // Each segment goes into every slab whose discs it can reach: those overlapping its depth
   // range (up to its second hit, or where it leaves the bounding sphere), widened by r.
-  std::vector<uint32_t> first(n + 1, 0), base_patch(n), first_slab(n);
+  using U32 = std::vector<uint32_t, HugeAlloc<uint32_t>>;
+  using F32 = std::vector<float, HugeAlloc<float>>;
+  U32 first(n + 1, 0), base_patch(n), first_slab(n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
@@ -137,8 +139,8 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
   });
   std::partial_sum(first.begin(), first.end(), first.begin());
   const size_t ni = first[n];
-  std::vector<uint32_t> patch(ni), ray(ni);
-  std::vector<float> pu(ni), pv(ni);
+  U32 patch(ni), ray(ni);
+  F32 pu(ni), pv(ni);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
@@ -183,7 +185,7 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
   }
 
   // Stable counting sort of the instances by cell: order within a cell follows segment order.
-  std::vector<uint32_t> cell(ni);
+  U32 cell(ni);
   tbb::parallel_for(size_t(0), ni, [&](size_t q) {
     const TpPatch& p = B.patches[patch[q]];
     cell[q] = tp_cell_index(&p, (pu[q] - p.U.w) * p.G.x, (pv[q] - p.V.w) * p.G.x);
@@ -191,9 +193,9 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
   B.cell_start.assign(size_t(cells) + 1, 0);
   for (size_t q = 0; q < ni; ++q) ++B.cell_start[cell[q] + 1];
   std::partial_sum(B.cell_start.begin(), B.cell_start.end(), B.cell_start.begin());
-  std::vector<uint32_t> dest(ni);
+  U32 dest(ni);
   {
-    std::vector<uint32_t> next(B.cell_start.begin(), B.cell_start.end() - 1);
+    U32 next(B.cell_start.begin(), B.cell_start.end() - 1);
     for (size_t q = 0; q < ni; ++q) dest[q] = next[cell[q]]++;
   }
   B.ray_o.resize(ni);
@@ -265,9 +267,20 @@ void pair_tiles(Tiles& T, const RayBuckets& B, float radius) {
   tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
     const size_t first = t * T.tile_size, last = std::min(n, first + T.tile_size);
     std::vector<int> U0(S), U1(S), V0(S), V1(S);
+    // The tile's cone of normals: a patch every direction of which leaves the front of every disc
+    // of the tile is skipped without visiting its vertices (a flat tile skips half the patches).
+    float3 axis{0, 0, 0};
+    for (size_t v = first; v < last; ++v) axis = axis + float3{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
+    axis = normalize(axis);
+    float cos_alpha = dot(axis, axis) > 0.5f ? 1.f : -1.f;
+    for (size_t v = first; v < last; ++v)
+      cos_alpha = std::min(cos_alpha, dot(axis, float3{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z}));
+    const float alpha = cos_alpha > 0.f ? std::acos(std::min(1.f, cos_alpha)) * 1.001f + 1e-4f : 4.f;
     for (size_t k = 0; k < P; ++k) {
       const TpPatch& p0 = B.patches[k * S];
       const float3 D{p0.D.x, p0.D.y, p0.D.z};
+      const float theta = std::atan(p0.D.w);
+      if (theta + alpha < 1.5f && dot(D, axis) > std::sin(theta + alpha) + 1e-4f) continue;
       std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
       std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
       for (size_t v = first; v < last; ++v) {

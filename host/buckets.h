@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "disc_math.h"
+#include "huge_alloc.h"
 #include "sample_mesh.h"
 #include "segment.h"
 
@@ -26,11 +27,11 @@ struct RayBuckets {
   int patches_per_face = 0, slabs = 1;
   size_t segments = 0;  // segments binned; ray_count() counts their copies, one per slab reached
   std::vector<TpPatch> patches;
-  std::vector<uint32_t> cell_start;  // per cell, first ray; one extra entry at the end
-  std::vector<float4> ray_o;         // xyz origin, w: distance to the first hit
-  std::vector<float4> ray_d;         // xyz direction, w: distance to the second surface
-  std::vector<float4> ray_w;         // xyz RGB power, w: first-hit mesh (bits of a uint)
-  std::vector<float4> ray_n;         // xyz normal of the origin's plane, pointing along the ray
+  std::vector<uint32_t, HugeAlloc<uint32_t>> cell_start;  // per cell, first ray; one extra at the end
+  std::vector<float4, HugeAlloc<float4>> ray_o;  // xyz origin, w: distance to the first hit
+  std::vector<float4, HugeAlloc<float4>> ray_d;  // xyz direction, w: distance to the second surface
+  std::vector<float4, HugeAlloc<float4>> ray_w;  // xyz RGB power, w: first-hit mesh (bits of a uint)
+  std::vector<float4, HugeAlloc<float4>> ray_n;  // xyz normal of the origin's plane, along the ray
   size_t ray_count() const { return ray_o.size(); }
   size_t bytes() const;
 };
