@@ -136,6 +136,12 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
                "no geometry");
   expect_error(test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n"),
                "no emitter");
+  test::write_file(dir / "neg.mtl", "newmtl cold\nKd 0.5 -0.1 0.2\nKe 1 1 1\n");
+  expect_error(test::write_file(dir / "negkd.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl cold\nf 1 2 3\n"),
+               "Kd must lie in [0, 1]", 1);
+  test::write_file(dir / "hotke.mtl", "newmtl sun\nKd 0.5 0.5 0.5\nKe 1 -2 1\n");
+  expect_error(test::write_file(dir / "negke.obj", "mtllib hotke.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl sun\nf 1 2 3\n"),
+               "Ke must be finite and >= 0", 1);
   test::write_file(dir / "bad.mtl", "newmtl hot\nKd 1.5 0.2 0.2\nKe 1 1 1\n");
   expect_error(test::write_file(dir / "kd.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n"),
                "Kd must lie in [0, 1]", 1);
