@@ -15,9 +15,13 @@ class InputError : public std::runtime_error {
 
  private:
   static std::string format(const std::string& file, long line, const std::string& what) {
-    std::string s = file;
-    if (line > 0) s += ":" + std::to_string(line);
-    return s.empty() ? what : s + ": " + what;
+    if (file.empty()) return what;
+    std::string s;
+    s.reserve(file.size() + what.size() + 24);
+    s.append(file);
+    if (line > 0) s.append(1, ':').append(std::to_string(line));
+    s.append(": ").append(what);
+    return s;
   }
   std::string file_;
   long line_;

@@ -44,6 +44,8 @@ nlohmann::json Stats::to_json() const {
           {"patches_per_face", patches_per_face},
           {"slabs", slabs},
           {"binned_rays", binned_rays},
+          {"convex_meshes", convex_meshes},
+          {"second_hits_skipped", second_hits_skipped},
           {"capped_photons", capped_photons},
           {"escaped_segments", escaped_segments},
           {"trace_seconds", trace_seconds},
@@ -100,6 +102,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
   auto t0 = Clock::now();
   Tracer tracer(scene);
+  tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
   const DiscClips clips = o.crease_fix && !photonmap ? compute_disc_clips(tracer, sol.mesh, r, o.crease_degrees)
                                                      : whole_discs(sol.mesh, r);
   st.clipped_vertices = clips.clipped;
@@ -155,6 +158,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     st.trace_seconds += since(t0);
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
+    st.second_hits_skipped += ts.convex_first_hits;
     if (pass == 0 && ts.photons > 0 && ts.lost == ts.photons)
       sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
                              "geometry? (Ke is emitted along the counter-clockwise normal)");
@@ -204,6 +208,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
           std::to_string(ts.segments) + " segments");
   }
   st.passes = passes;
+  st.convex_meshes = tracer.convex_meshes();
   st.device_bytes = est->device_bytes();
 
   sol.irradiance.resize(nv);

@@ -33,6 +33,7 @@ struct Options {
   bool boundary_fix = true;     // paper 3.6.2
   bool crease_fix = true;       // discs clipped to the free space at creases (disc_clip.h)
   bool progress = false;        // progress lines on stderr
+  bool skip_convex_second_hits = true;  // do not search second hits after convex meshes (tracer.h)
 };
 
 struct Stats {
@@ -42,6 +43,7 @@ struct Stats {
   std::string corrections;
   int passes = 0, patches_per_face = 0, slabs = 0, memory_passes = 0;
   uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
+  uint64_t convex_meshes = 0, second_hits_skipped = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
   nlohmann::json to_json() const;

@@ -28,6 +28,7 @@ struct TwoHitContext {
   float cos_crease;
   uint32_t skip_geom, skip_prim;
   float dup_tol;
+  const char* convex;  // per mesh: 1 when no segment can need a second hit after hitting it
   Hit h[2];
   int count;
 };
@@ -64,8 +65,12 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
     return;
   }
   // Accepting a candidate sets tfar to its distance. When it is now the second of two, that is
-  // exactly the bound we want: nothing farther can matter.
-  if (c->count == 2 && c->h[1].mesh == g && c->h[1].prim == p && c->h[1].t == t) args->valid[0] = -1;
+  // exactly the bound we want: nothing farther can matter. When it is the nearest so far and on a
+  // convex mesh, its second hit will never be needed, so nothing beyond it matters either.
+  const bool nearest = c->h[0].mesh == g && c->h[0].prim == p && c->h[0].t == t;
+  if ((c->count == 2 && c->h[1].mesh == g && c->h[1].prim == p && c->h[1].t == t) ||
+      (nearest && c->convex && c->convex[g]))
+    args->valid[0] = -1;
 }
 
 float3 cosine_direction(float3 n, float u1, float u2) {
@@ -120,6 +125,28 @@ Tracer::Tracer(const Scene& scene) : scene_(scene) {
     cdf_.push_back(total_lum_);
   }
   if (emitters_.empty()) throw std::runtime_error("the scene has no emitter with positive power");
+
+  // A mesh is convex when all its vertices lie on or behind the plane of each of its faces (a
+  // flat wall, a box). A photon that hits such a mesh from the front then travels behind every
+  // one of its tangent planes, so it cannot cross the front of any of its discs: the concave
+  // correction never needs its second hit. Meshes over 4,096 faces are not tested (kept general).
+  convex_.assign(scene.meshes.size(), 0);
+  const float tol = 1e-5f * scene.radius;
+  for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    if (mesh.tri_count > 4096) continue;
+    bool convex = true;
+    for (uint32_t i = 0; i < mesh.tri_count && convex; ++i) {
+      const uint32_t f = mesh.first_tri + i;
+      const float3 n = scene.face_normal(f), a = scene.positions[scene.triangles[f].v[0]];
+      if (!(dot(n, n) > 0.f)) continue;
+      for (uint32_t j = 0; j < mesh.tri_count && convex; ++j)
+        for (int k = 0; k < 3 && convex; ++k)
+          convex = dot(scene.positions[scene.triangles[mesh.first_tri + j].v[k]] - a, n) <= tol;
+    }
+    convex_[m] = convex;
+    convex_count_ += convex;
+  }
   tnear_ = 1e-6f * scene.radius;
 }
 
@@ -137,6 +164,7 @@ void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hi
   c.skip_geom = st.mesh;
   c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
   c.dup_tol = 1e-6f * scene_.radius;
+  c.convex = skip_convex_ ? convex_.data() : nullptr;
   c.count = 0;
   RTCRayHit rh;
   rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
@@ -211,6 +239,7 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   rtcInitIntersectContext(&c.ctx);
   c.scene = &scene_;
   c.probe = true;
+  c.convex = nullptr;
   c.dir = d;
   c.n_disc = n_disc;
   c.cos_crease = cos_crease;
@@ -270,7 +299,10 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Prog
           s.o[0] = pos.x, s.o[1] = pos.y, s.o[2] = pos.z;
           s.d[0] = dir.x, s.d[1] = dir.y, s.d[2] = dir.z;
           s.t1 = h[0].t;
-          s.t2 = h[1].t;
+          // After a convex mesh, the second surface is never needed (see convex_): the segment
+          // ends at its first hit for every purpose, including the bucket slabs.
+          s.t2 = (h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh]) ? h[0].t : h[1].t;
+          st.convex_first_hits += h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh];
           s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
           s.origin_tri = tri;
           s.hit_mesh = h[0].mesh;
@@ -307,6 +339,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Prog
   for (const auto& s : bstats) {
     total.photons += s.photons, total.segments += s.segments;
     total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
+    total.convex_first_hits += s.convex_first_hits;
     n += s.segments;
   }
   const size_t base = out.size();

@@ -28,6 +28,7 @@ struct TraceStats {
   uint64_t escaped = 0;  // segments that left the scene
   uint64_t capped = 0;   // photons stopped by the bounce cap while still alive
   uint64_t lost = 0;     // photons whose first segment hit nothing
+  uint64_t convex_first_hits = 0;  // segments whose second hit was not searched (convex first hit)
 };
 
 struct Hit {
@@ -59,6 +60,9 @@ class Tracer {
 
   double total_power_luminance() const { return total_lum_; }
   const Scene& scene() const { return scene_; }
+  size_t convex_meshes() const { return convex_count_; }
+  // Off: search every segment's second hit (the tests compare both ways).
+  void set_skip_convex_second_hits(bool on) { skip_convex_ = on; }
 
  private:
   const Scene& scene_;
@@ -67,6 +71,9 @@ class Tracer {
   std::vector<float> vertices_;                 // padded copy for Embree
   std::vector<std::vector<uint32_t>> indices_;  // per mesh
   std::vector<uint32_t> emitters_;              // emitting triangles
+  std::vector<char> convex_;                    // per mesh
+  size_t convex_count_ = 0;
+  bool skip_convex_ = true;
   std::vector<double> cdf_;                     // cumulative luminance power
   double total_lum_ = 0;
   float tnear_ = 0;

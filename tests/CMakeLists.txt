@@ -12,7 +12,8 @@ add_executable(tpde-tests
   test_equivalence.cpp
   test_cli.cpp
   test_corrections.cpp
-  test_stability.cpp)
+  test_stability.cpp
+  test_skips.cpp)
 target_link_libraries(tpde-tests PRIVATE tpde GTest::gtest_main)
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -101,7 +101,9 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
     oracle::VertexResult ref = test::oracle_at(m, v, segs, r, eps, 1e-6 * s.radius);
     ASSERT_LE(std::abs(int(a.hits[v]) - ref.hits), ref.ambiguous) << "vertex " << v << " oracle " << ref.hits;
     for (int k = 0; k < 3; ++k)
-      if (ref.ambiguous == 0) ASSERT_NEAR(a.sum[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
+      if (ref.ambiguous == 0) {
+        ASSERT_NEAR(a.sum[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
+      }
   }
 }
 
