@@ -117,21 +117,29 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
   v0 = v0 > ev0 ? v0 : ev0;
   v1 = v1 < ev1 ? v1 : ev1;
   const float r2 = r * r;
+  /* The hot loop works on local copies of the vertex's disc and sums: through the state pointer,
+   * every store to the sums would make the compiler reload the disc after it (it cannot tell the
+   * state from the ray arrays), and PoCL keeps the state in per-work-item memory. */
+  const float3 c = s->c, n = s->n;
+  const TpDiscTriangle tri = s->tri;
+  const uint mesh = s->mesh, clip = s->clip;
+  TpSum sum = s->sum;
+  uint hits = s->hits, cand = s->cand;
   for (int row = v0; row <= v1; ++row) {
     const uint base = (uint)(p.grid.z + row * p.grid.x);
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
-    s->cand += last > first ? last - first : 0u;
+    cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; ++i) {
       const float4 o4 = ray_o[i], d4 = ray_d[i];
-      const float3 oc = tp_sub(tp_make3(o4.x, o4.y, o4.z), s->c);
+      const float3 oc = tp_sub(tp_make3(o4.x, o4.y, o4.z), c);
       const float3 d = tp_make3(d4.x, d4.y, d4.z);
-      if (use_plucker && !tp_plucker_pretest(&s->tri, oc, d)) continue;
+      if (use_plucker && !tp_plucker_pretest(&tri, oc, d)) continue;
       float t_end = o4.w;
-      if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_w[i].w) == s->mesh) t_end = d4.w;
+      if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_w[i].w) == mesh) t_end = d4.w;
       float3 q;
-      if (!tp_disc_crossing_at(oc, d, t_end, s->n, r2, eps, &q)) continue;
-      if (s->clip != TP_NO_CLIP) { /* crossing in the part of the disc hidden behind a crease */
-        const float rho = sectors[s->clip + (uint)tp_sector(tp_dot(q, s->u), tp_dot(q, s->v))];
+      if (!tp_disc_crossing_at(oc, d, t_end, n, r2, eps, &q)) continue;
+      if (clip != TP_NO_CLIP) { /* crossing in the part of the disc hidden behind a crease */
+        const float rho = sectors[clip + (uint)tp_sector(tp_dot(q, s->u), tp_dot(q, s->v))];
         if (!(tp_dot(q, q) < rho * rho)) continue;
       }
       float f = 1.0f;
@@ -141,12 +149,15 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
         f = s->area / tp_fmax(a, 1e-3f * s->area);
       }
       const float4 w = ray_w[i];
-      tp_sum_add(&s->sum, 0, w.x * f);
-      tp_sum_add(&s->sum, 1, w.y * f);
-      tp_sum_add(&s->sum, 2, w.z * f);
-      ++s->hits;
+      tp_sum_add(&sum, 0, w.x * f);
+      tp_sum_add(&sum, 1, w.y * f);
+      tp_sum_add(&sum, 2, w.z * f);
+      ++hits;
     }
   }
+  s->sum = sum;
+  s->hits = hits;
+  s->cand = cand;
 }
 
 TP_FN void tp_vertex_end(const TpVertexState* s, uint v, __global float4* out_sum,
