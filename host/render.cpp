@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "atomic_file.h"
+#include "embree_ray.h"
 #include "progress.h"
 #include "tonemap.h"
 #include "vec.h"
@@ -119,11 +120,7 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
       for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling
         float sx = (x + 0.25f + 0.5f * (s & 1)) / o.width * 2 - 1, sy = 1 - (y + 0.25f + 0.5f * (s >> 1)) / o.height * 2;
         float3 d = normalize(fwd + right * (sx * th * aspect) + up * (sy * th));
-        RTCRayHit rh;
-        rh.ray.org_x = eye.x, rh.ray.org_y = eye.y, rh.ray.org_z = eye.z;
-        rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-        rh.ray.tnear = 0.f, rh.ray.tfar = INFINITY, rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        RTCRayHit rh = make_rayhit(eye, d, 0.f, INFINITY);
         rtcIntersect1(rs, &ctx, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
         const auto& t = m.tris[rh.hit.primID];

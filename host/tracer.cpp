@@ -10,6 +10,7 @@
 #include <string>
 
 #include "disc_math.h"
+#include "embree_ray.h"
 #include "progress.h"
 #include "rng.h"
 #include "vec.h"
@@ -166,16 +167,7 @@ void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hi
   c.dup_tol = 1e-6f * scene_.radius;
   c.convex = skip_convex_ ? convex_.data() : nullptr;
   c.count = 0;
-  RTCRayHit rh;
-  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
-  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-  rh.ray.tnear = tnear_;
-  rh.ray.tfar = INFINITY;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.flags = 0;
-  rh.ray.time = 0.f;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = make_rayhit(o, d, tnear_, INFINITY);
   rtcIntersect1(rtc_, &c.ctx, &rh);
   hits[0] = c.count > 0 ? c.h[0] : Hit{};
   hits[1] = c.count > 1 ? c.h[1] : Hit{};
@@ -243,16 +235,7 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   c.dir = d;
   c.n_disc = n_disc;
   c.cos_crease = cos_crease;
-  RTCRayHit rh;
-  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
-  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-  rh.ray.tnear = 0.f;
-  rh.ray.tfar = tmax;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.flags = 0;
-  rh.ray.time = 0.f;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
   rtcIntersect1(rtc_, &c.ctx, &rh);
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
 }
