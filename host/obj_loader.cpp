@@ -286,8 +286,12 @@ LoadResult load_obj(const std::string& path) {
         if (mat_of[f] != mat) continue;
         Triangle t;
         for (int k = 0; k < 3; ++k) {
-          t.v[k] = static_cast<uint32_t>(idx[3 * f + k].vertex_index);
-          t.n[k] = idx[3 * f + k].normal_index;
+          const int vi = idx[3 * f + k].vertex_index, ni = idx[3 * f + k].normal_index;
+          // The pre-scan checked every index; this guards against what the parser makes of
+          // corners it half-understands (a fuzzed "2//" gave a normal index with no normals).
+          if (vi < 0 || size_t(vi) >= nv) throw InputError(path, 0, "a face refers to a vertex that does not exist");
+          t.v[k] = static_cast<uint32_t>(vi);
+          t.n[k] = ni >= 0 && size_t(ni) < s.normals.size() ? ni : -1;
         }
         t.material = mat;
         t.mesh = mesh_id;

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <tuple>
 
 #include "errors.h"
 #include "obj_loader.h"
+#include "pipeline.h"
 #include "sample_mesh.h"
 #include "test_util.h"
 
@@ -162,4 +164,28 @@ TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
       EXPECT_NE(w.find("texture maps"), std::string::npos);
     }
   EXPECT_EQ(n, 1);
+}
+
+// Fuzzer finds, kept as regressions: each file of fuzz/corpus/regression_* loads (or fails with
+// an InputError) and solves without crashing, next to the harness's MTL.
+TEST(Loader, FuzzRegressionsLoadAndSolve) {
+  auto dir = test::scratch_dir("fuzzreg");
+  test::write_file(dir / "f.mtl", "newmtl lamp\nKd 0.2 0.2 0.2\nKe 3 3 3\nnewmtl w\nKd 0.7 0.6 0.5\n");
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(test::source_dir() + "/fuzz/corpus")) {
+    if (e.path().filename().string().rfind("regression_", 0) != 0) continue;
+    ++n;
+    auto obj = dir / e.path().filename();
+    std::filesystem::copy_file(e.path(), obj);
+    try {
+      LoadResult lr = load_obj(obj.string());
+      Options o;
+      o.device = "cpu";
+      o.photons = 200;
+      Solution s = solve(lr.scene, o);
+      for (const auto& v : s.irradiance) ASSERT_TRUE(std::isfinite(v[0]));
+    } catch (const InputError&) {
+    }
+  }
+  EXPECT_GE(n, 1);
 }
