@@ -46,10 +46,9 @@ TEST(Accuracy, PolygonLightOverBlackFloorMatchesLambert) {
   write_light_over_floor((dir / "lf.obj").string(), lf);
   LoadResult lr = load_obj((dir / "lf.obj").string());
   Options o;
-  o.device = "cpu";
   o.photons = 1000000;
   o.radius = 0.05f;
-  Solution sol = solve(lr.scene, o);
+  Solution sol = test::solve_obj((dir / "lf.obj").string(), o.photons, o.radius);
   const double a = lf.light_size / 2, L = lf.radiance;
   const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
   const double phi = M_PI * L * lf.light_size * lf.light_size / double(o.photons);
@@ -75,12 +74,10 @@ TEST_P(Furnace, InteriorIrradianceIsPiLeOverOneMinusRho) {
   FurnaceBox fb;  // side 2, Le 1, rho 0.5, 8 x 8 quads per wall
   fb.six_meshes = GetParam();
   write_furnace_box((dir / "box.obj").string(), fb);
-  LoadResult lr = load_obj((dir / "box.obj").string());
   Options o;
-  o.device = "cpu";
   o.photons = 1000000;
   o.radius = 0.1f;
-  Solution sol = solve(lr.scene, o);
+  Solution sol = test::solve_obj((dir / "box.obj").string(), o.photons, o.radius);
   const double exact = M_PI * fb.radiance / (1 - fb.reflectance);
   const double phi = M_PI * fb.radiance * 6 * fb.size * fb.size / double(o.photons);
   const double disc = M_PI * double(o.radius) * o.radius;

@@ -17,16 +17,6 @@ using namespace tpde;
 
 namespace {
 
-Solution solve_file(const std::string& obj, uint64_t photons, float r, void (*tweak)(Options&) = nullptr) {
-  LoadResult lr = load_obj(obj);
-  Options o;
-  o.device = "cpu";
-  o.photons = photons;
-  o.radius = r;
-  if (tweak) tweak(o);
-  return solve(lr.scene, o);
-}
-
 // Gap of a furnace-box vertex (positions are relative to the box centre) to the walls, sorted.
 std::array<float, 3> gaps(float3 p) {
   std::array<float, 3> g{1 - std::fabs(p.x), 1 - std::fabs(p.y), 1 - std::fabs(p.z)};
@@ -60,7 +50,7 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   const uint64_t N = 1000000;
   const float r = 0.1f;
   const double phi = M_PI * 24 / double(N);  // pi Le * area / N, every segment alike
-  Solution on = solve_file((dir / "box.obj").string(), N, r);
+  Solution on = test::solve_obj((dir / "box.obj").string(), N, r);
   test::PoissonCheck check;
   for (size_t v = 0; v < on.mesh.size(); ++v) check.add(double(on.hits[v]), kFurnace * on.disc_area[v] / phi);
   check.finish(400);
@@ -71,14 +61,14 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   };
   auto corner = [&](const Solution& s) { return [&s](size_t v) { return gaps(s.mesh.pos[v])[2] < 1e-4f; }; };
   // Without any correction, half of an edge disc and three quarters of a corner disc are hidden.
-  Solution off = solve_file((dir / "box.obj").string(), N, r, [](Options& o) {
+  Solution off = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) {
     o.crease_fix = o.concave_fix = o.boundary_fix = false;
   });
   EXPECT_NEAR(mean_bias(off, kFurnace, edge(off)), -0.5, 0.05);
   EXPECT_NEAR(mean_bias(off, kFurnace, corner(off)), -0.75, 0.05);
   // The paper's two corrections alone: they repair a one-mesh box's edges but not its corners,
   // and nothing at the creases between separate meshes.
-  Solution paper = solve_file((dir / "box.obj").string(), N, r, [](Options& o) { o.crease_fix = false; });
+  Solution paper = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) { o.crease_fix = false; });
   if (fb.six_meshes) {
     EXPECT_LT(mean_bias(paper, kFurnace, edge(paper)), -0.15);
   } else {
@@ -86,7 +76,7 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
     EXPECT_LT(mean_bias(paper, kFurnace, corner(paper)), -0.15);
     // 3.6.1 alone: photons leaving the wall next to an edge cannot reach the part of the floor's
     // disc below the wall's plane, yet are divided by the whole disc (the paper's figure 13).
-    Solution concave = solve_file((dir / "box.obj").string(), N, r, [](Options& o) {
+    Solution concave = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) {
       o.crease_fix = o.boundary_fix = false;
     });
     EXPECT_LT(mean_bias(concave, kFurnace, edge(concave)), -0.15);
@@ -103,7 +93,7 @@ TEST(Corrections, LShapedRoomWithAConvexEdgeIsUnbiasedEverywhere) {
   write_l_room((dir / "l.obj").string(), L);
   const uint64_t N = 1000000;
   const double phi = M_PI * (3 + 3 + 8) / double(N);  // floor, ceiling, 8 unit-high wall lengths
-  Solution s = solve_file((dir / "l.obj").string(), N, 0.08f);
+  Solution s = test::solve_obj((dir / "l.obj").string(), N, 0.08f);
   test::PoissonCheck check;
   for (size_t v = 0; v < s.mesh.size(); ++v) check.add(double(s.hits[v]), kFurnace * s.disc_area[v] / phi);
   check.finish(400);
@@ -115,14 +105,14 @@ TEST(Corrections, ConcaveMeshNeedsTheConcaveCorrection) {
   auto dir = test::scratch_dir("sphere");
   write_sphere_furnace((dir / "s.obj").string(), SphereFurnace{});
   const uint64_t N = 200000;
-  Solution plain = solve_file((dir / "s.obj").string(), N, 0.15f, [](Options& o) {
+  Solution plain = test::solve_obj((dir / "s.obj").string(), N, 0.15f, [](Options& o) {
     o.concave_fix = o.boundary_fix = false;
   });
   EXPECT_LT(mean_bias(plain, kFurnace, [](size_t) { return true; }), -0.9);
   // With it: unbiased up to the tessellation (a 24 x 48 UV sphere: flat facets lie up to 0.9%
   // inside the sphere while discs use its exact normals), for which 3% is allowed. The mean over
   // 1,100 vertices has a statistical error far below that.
-  Solution fixed = solve_file((dir / "s.obj").string(), N, 0.15f);
+  Solution fixed = test::solve_obj((dir / "s.obj").string(), N, 0.15f);
   EXPECT_LT(std::fabs(mean_bias(fixed, kFurnace, [](size_t) { return true; })), 0.03);
 }
 

@@ -47,16 +47,6 @@ std::string transformed(const std::filesystem::path& dir, const std::string& src
   return test::write_file(dir / name, text);
 }
 
-Solution solve_path(const std::string& obj, float r, uint64_t photons, int passes = 1) {
-  LoadResult lr = load_obj(obj);
-  Options o;
-  o.device = "cpu";
-  o.photons = photons;
-  o.radius = r;
-  o.passes = passes;
-  return solve(lr.scene, o);
-}
-
 }  // namespace
 
 // Ke is a radiance, so scaling the scene scales the emitted power with the area and leaves the
@@ -68,11 +58,11 @@ TEST(Stability, TranslationAndScaleChangeNothingButUnits) {
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   const float r = 10.f;
   const uint64_t N = 200000;
-  Solution ref = solve_path(cb, r, N);
+  Solution ref = test::solve_obj(cb, N, r);
   double emax = 0;
   for (const auto& e : ref.irradiance) emax = std::max(emax, e[0]);
   for (auto [s, t] : {std::pair{1.0, 1e6}, std::pair{1e-3, 0.0}, std::pair{1e3, 0.0}, std::pair{1e-3, 1e3}}) {
-    Solution got = solve_path(transformed(dir, cb, s, t), float(r * s), N);
+    Solution got = test::solve_obj(transformed(dir, cb, s, t), N, float(r * s));
     ASSERT_EQ(got.mesh.size(), ref.mesh.size());
     double worst = 0;
     for (size_t v = 0; v < ref.mesh.size(); ++v)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "obj_loader.h"
+#include "pipeline.h"
 
 namespace tpde::test {
 
@@ -23,6 +24,20 @@ inline std::string write_file(const std::filesystem::path& p, const std::string&
 }
 
 inline std::string shared_dir() { return TPDE_SHARED_DIR; }
+
+// Loads an OBJ and solves it on the CPU with the given photons and radius (tweak adjusts the
+// other options).
+inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius, void (*tweak)(Options&) = nullptr,
+                          int passes = 1) {
+  LoadResult lr = load_obj(obj);
+  Options o;
+  o.device = "cpu";
+  o.photons = photons;
+  o.radius = radius;
+  o.passes = passes;
+  if (tweak) tweak(o);
+  return solve(lr.scene, o);
+}
 inline std::string source_dir() { return TPDE_SOURCE_DIR; }
 
 }  // namespace tpde::test
