@@ -12,6 +12,7 @@
 #include "oracle.h"
 #include "sample_mesh.h"
 #include "test_util.h"
+#include "tracer.h"
 
 namespace tpde::test {
 
@@ -19,6 +20,16 @@ struct PerVertex {
   std::vector<uint32_t> hits, cand;
   std::vector<std::array<double, 3>> sum;
 };
+
+// The segments of `photons` photons traced with `seed` (one pass).
+inline std::vector<Segment> trace_photons(const Tracer& tracer, uint64_t photons, uint64_t seed = 1) {
+  TraceConfig tc;
+  tc.seed = seed;
+  tc.count = tc.total_photons = photons;
+  std::vector<Segment> segs;
+  tracer.trace(tc, segs);
+  return segs;
+}
 
 // The plain estimator (flags 0, whole discs) unless flags/clips say otherwise.
 inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const std::vector<Segment>& segs,
