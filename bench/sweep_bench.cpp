@@ -1,12 +1,17 @@
-// tpde-bench-sweep: run time against error. For scenes with exact answers (a polygon light over a
-// black floor: Lambert at each vertex; the six-mesh furnace box: pi Le / (1 - rho)), a sweep of
-// photon counts, disc radii, estimators and seeds; one CSV row per run with trace, build and
-// estimate seconds, relative RMS error, bias (mean relative error) and the error on edge
-// vertices. bench/sweep.sh plots it.
+// tpde-bench-sweep: run time against error. For the scenes with exact answers (a polygon light over
+// a black floor, the six-mesh furnace box, small squares under a light, a low occluder over a
+// floor), a sweep of photon counts, disc radii, estimators and seeds; one CSV row per run with
+// trace, build and estimate seconds, relative RMS error, bias and the error on edge vertices.
+// Radius "auto" (rule column) runs tpde-cl's default radius for the photon count. bench/sweep.sh plots it.
+//   rel_rms = sqrt(sum e^2 / sum ref^2), bias = sum e / sum ref, edge_rel_err = the same ratio
+//   over the edge vertices (box edges and corners, floor rim, square corners, shadow outline).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <sstream>
 
 #include "estimator.h"
@@ -16,38 +21,90 @@
 
 using namespace tpde;
 
-int main(int argc, char** argv) {
-  CLI::App app{"Run time against error on exact scenes; CSV on stdout", "tpde-bench-sweep"};
-  std::string dir = "build/bench/sweep", photons_s = "100000,300000,1000000", radii_s = "0.005,0.01,0.02,0.04,0.08";
-  std::string estimators_s = "cpu,pocl,photonmap";
-  int seeds = 2;
-  app.add_option("--dir", dir)->capture_default_str();
-  app.add_option("--photons", photons_s, "comma-separated")->capture_default_str();
-  app.add_option("--radii", radii_s, "comma-separated, as fractions of the bounding-sphere radius")->capture_default_str();
-  app.add_option("--estimators", estimators_s, "cpu, pocl, photonmap")->capture_default_str();
-  app.add_option("--seeds", seeds)->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  auto split = [](const std::string& s) {
-    std::vector<std::string> out;
-    std::stringstream ss(s);
-    std::string x;
-    while (std::getline(ss, x, ',')) out.push_back(x);
-    return out;
-  };
-  std::filesystem::create_directories(dir);
+namespace {
+
+struct Reference {
+  double value;
+  bool edge;
+};
+// The exact irradiance at a sample vertex (world position, normal), or nothing where the scene
+// has no reference (lights, the occluder itself).
+using ReferenceFn = std::function<std::optional<Reference>(P3 x, P3 n)>;
+
+struct SweepScene {
+  std::string name, path;
+  ReferenceFn ref;
+};
+
+std::vector<SweepScene> make_scenes(const std::string& dir) {
+  std::vector<SweepScene> out;
   LightOverFloor lf;
   lf.res = 24;
   write_light_over_floor(dir + "/lf.obj", lf);
+  const double a = lf.light_size / 2;
+  const std::vector<P3> lf_light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  out.push_back({"light_over_floor", dir + "/lf.obj", [=](P3 x, P3) -> std::optional<Reference> {
+                   if (std::fabs(x[1]) > 1e-6) return std::nullopt;
+                   bool rim = std::fabs(std::fabs(x[0]) - 1) < 1e-6 || std::fabs(std::fabs(x[2]) - 1) < 1e-6;
+                   return Reference{lambert_irradiance(lf_light, x, {0, 1, 0}, lf.radiance), rim};
+                 }});
   FurnaceBox fb;
   fb.six_meshes = true;
   fb.res = 12;
   write_furnace_box(dir + "/box.obj", fb);
-  const double a = lf.light_size / 2;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  out.push_back({"furnace_box", dir + "/box.obj", [=](P3 x, P3) -> std::optional<Reference> {
+                   int on = 0;
+                   for (int k = 0; k < 3; ++k) on += std::fabs(std::fabs(x[k]) - 1) < 1e-6;
+                   return Reference{M_PI * fb.radiance / (1 - fb.reflectance), on >= 2};
+                 }});
+  SmallSquares sq;
+  write_small_squares(dir + "/squares.obj", sq);
+  const std::vector<P3> sq_light{{-0.5, 1, -0.5}, {-0.5, 1, 0.5}, {0.5, 1, 0.5}, {0.5, 1, -0.5}};
+  out.push_back({"small_squares", dir + "/squares.obj", [=](P3 x, P3) -> std::optional<Reference> {
+                   if (x[1] > 0.5) return std::nullopt;
+                   return Reference{lambert_irradiance(sq_light, x, {0, 1, 0}, sq.radiance), true};
+                 }});
+  LowOccluder lo;
+  write_low_occluder(dir + "/occluder.obj", lo);
+  out.push_back({"low_occluder", dir + "/occluder.obj", [=](P3 x, P3 n) -> std::optional<Reference> {
+                   if (std::fabs(x[1]) > 1e-6 || n[1] < 0.99) return std::nullopt;
+                   const double d = std::max(std::fabs(x[0]), std::fabs(x[2]));
+                   return Reference{low_occluder_irradiance(lo, x[0], x[2]), std::fabs(d - lo.occluder / 2) < 0.06};
+                 }});
+  return out;
+}
 
-  std::printf("scene,estimator,photons,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err\n");
-  for (const char* scene : {"light_over_floor", "furnace_box"}) {
-    LoadResult lr = load_obj(dir + (scene[0] == 'l' ? "/lf.obj" : "/box.obj"));
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string x;
+  while (std::getline(ss, x, ',')) out.push_back(x);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Run time against error on exact scenes; CSV on stdout", "tpde-bench-sweep"};
+  std::string dir = "build/bench/sweep", photons_s = "100000,300000,1000000";
+  std::string radii_s = "0.01,0.014,0.02,0.028,0.04,0.057,0.08,0.113,auto";
+  std::string estimators_s = "cpu,pocl,photonmap", scenes_s = "light_over_floor,furnace_box,small_squares,low_occluder";
+  int seeds = 2;
+  app.add_option("--dir", dir)->capture_default_str();
+  app.add_option("--scenes", scenes_s, "comma-separated")->capture_default_str();
+  app.add_option("--photons", photons_s, "comma-separated")->capture_default_str();
+  app.add_option("--radii", radii_s, "comma-separated fractions of the bounding-sphere radius, or auto")
+      ->capture_default_str();
+  app.add_option("--estimators", estimators_s, "cpu, pocl, photonmap")->capture_default_str();
+  app.add_option("--seeds", seeds)->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  std::filesystem::create_directories(dir);
+  const std::vector<std::string> wanted = split(scenes_s);
+
+  std::printf("scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err\n");
+  for (const SweepScene& sc : make_scenes(dir)) {
+    if (std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
+    LoadResult lr = load_obj(sc.path);
     const Scene& s = lr.scene;
     for (const std::string& est : split(estimators_s)) {
       if (est == "pocl" && !pocl_available()) continue;
@@ -58,33 +115,23 @@ int main(int argc, char** argv) {
             o.device = est == "pocl" ? "pocl" : "cpu";
             o.estimator = est == "photonmap" ? "photonmap" : "tpde";
             o.photons = std::stoull(np);
-            o.radius = std::stof(rf) * s.radius;
+            o.radius = rf == "auto" ? 0.f : std::stof(rf) * s.radius;
             o.seed = uint64_t(seed);
             Solution sol = solve(s, o);
-            double se = 0, ref2 = 0, bias = 0, edge = 0;
-            int n = 0, ne = 0;
+            double se = 0, ref2 = 0, esum = 0, rsum = 0, edge_e = 0, edge_r = 0;
             for (size_t v = 0; v < sol.mesh.size(); ++v) {
               P3 x{sol.mesh.pos[v].x + s.offset[0], sol.mesh.pos[v].y + s.offset[1], sol.mesh.pos[v].z + s.offset[2]};
-              double ref;
-              bool is_edge;
-              if (scene[0] == 'l') {
-                if (std::fabs(x[1]) > 1e-6) continue;  // light vertices
-                ref = lambert_irradiance(light, x, {0, 1, 0}, lf.radiance);
-                is_edge = std::fabs(std::fabs(x[0]) - 1) < 1e-6 || std::fabs(std::fabs(x[2]) - 1) < 1e-6;
-              } else {
-                ref = M_PI * fb.radiance / (1 - fb.reflectance);
-                int on = 0;
-                for (int k = 0; k < 3; ++k) on += std::fabs(std::fabs(x[k]) - 1) < 1e-6;
-                is_edge = on >= 2;
-              }
-              const double e = sol.irradiance[v][0] - ref;
-              se += e * e, ref2 += ref * ref, bias += e / std::max(ref, 1e-12), ++n;
-              if (is_edge) edge += e / std::max(ref, 1e-12), ++ne;
+              auto ref = sc.ref(x, {sol.mesh.nrm[v].x, sol.mesh.nrm[v].y, sol.mesh.nrm[v].z});
+              if (!ref) continue;
+              const double e = sol.irradiance[v][0] - ref->value;
+              se += e * e, ref2 += ref->value * ref->value, esum += e, rsum += ref->value;
+              if (ref->edge) edge_e += e, edge_r += ref->value;
             }
             const Stats& st = sol.stats;
-            std::printf("%s,%s,%llu,%s,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f\n", scene, est.c_str(),
-                        (unsigned long long)o.photons, rf.c_str(), o.radius, seed, st.trace_seconds, st.build_seconds,
-                        st.estimate_seconds, st.total_seconds, std::sqrt(se / ref2), bias / n, ne ? edge / ne : 0.0);
+            std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f\n", sc.name.c_str(), est.c_str(),
+                        (unsigned long long)o.photons, rf == "auto" ? "auto" : "fixed", st.radius / s.radius, st.radius, seed, st.trace_seconds,
+                        st.build_seconds, st.estimate_seconds, st.total_seconds, std::sqrt(se / ref2), esum / rsum,
+                        edge_r > 0 ? edge_e / edge_r : 0.0);
             std::fflush(stdout);
           }
     }
