@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   bool plucker = true;
   app.add_option("scene", scene_path)->required();
   app.add_option("--photons", photons)->capture_default_str();
-  app.add_option("--radius", radius, "default: 2% of the bounding-sphere radius");
+  app.add_option("--radius", radius, "default: tpde-cl's default for the photon count");
   app.add_option("--max-edge", max_edge, "refine the sample mesh");
   app.add_option("--devices", devices, "comma-separated back ends")->capture_default_str();
   app.add_option("--repeat", repeat)->capture_default_str();
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
 
   LoadResult lr = load_obj(scene_path);
   const Scene& s = lr.scene;
-  const float r = radius > 0 ? radius : default_radius(s);
+  const float r = radius > 0 ? radius : default_radius(s, photons);
   SampleMesh m = build_sample_mesh(s);
   if (max_edge > 0) refine_max_edge(m, max_edge);
   Tracer tracer(s);

@@ -47,7 +47,7 @@ int patch_of(float3 d, int m) {
 
 size_t RayBuckets::bytes() const {
   return patches.size() * sizeof(TpPatch) + cell_start.size() * sizeof(uint32_t) +
-         ray_o.size() * 4 * sizeof(float4);
+         ray_o.size() * 3 * sizeof(float4) + ray_w.size() * sizeof(float);
 }
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
@@ -77,6 +77,8 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
   const int S = bp.slabs > 0 ? bp.slabs : choose_slabs(bp.radius, bp.scene_radius);
   B.patches_per_face = m;
   B.slabs = S;
+  B.channels = bp.channels == 1 ? 1 : 3;
+  const int C = B.channels;
   const int P = 6 * m * m, PS = P * S;
   B.patches.resize(PS);
 
@@ -200,7 +202,7 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
   }
   B.ray_o.resize(ni);
   B.ray_d.resize(ni);
-  B.ray_w.resize(ni);
+  B.ray_w.resize(ni * size_t(C));
   B.ray_n.resize(ni);
   B.segments = n;
   tbb::parallel_for(size_t(0), ni, [&](size_t q) {
@@ -208,10 +210,10 @@ RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<flo
     uint32_t j = dest[q];
     B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
     B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], s.t2};
-    B.ray_w[j] = float4{s.w[0], s.w[1], s.w[2], std::bit_cast<float>(s.hit_mesh)};
+    for (int k = 0; k < C; ++k) B.ray_w[size_t(j) * C + k] = s.w[k];
     float3 on = tri_normals[s.origin_tri];
     if (on.x * s.d[0] + on.y * s.d[1] + on.z * s.d[2] < 0.f) on = on * -1.f;
-    B.ray_n[j] = float4{on.x, on.y, on.z, 0.f};
+    B.ray_n[j] = float4{on.x, on.y, on.z, std::bit_cast<float>(s.hit_mesh)};
   });
   return B;
 }

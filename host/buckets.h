@@ -21,17 +21,19 @@ struct BucketParams {
   int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
   int slabs = 0;             // depth slabs per direction patch; 0 chooses
   int tile_size = 64;        // vertices per tile
+  int channels = 3;          // power floats per ray: 3 (RGB), or 1 when every material is grey
 };
 
 struct RayBuckets {
-  int patches_per_face = 0, slabs = 1;
+  int patches_per_face = 0, slabs = 1, channels = 3;
   size_t segments = 0;  // segments binned; ray_count() counts their copies, one per slab reached
   std::vector<TpPatch> patches;
   std::vector<uint32_t, HugeAlloc<uint32_t>> cell_start;  // per cell, first ray; one extra at the end
   std::vector<float4, HugeAlloc<float4>> ray_o;  // xyz origin, w: distance to the first hit
   std::vector<float4, HugeAlloc<float4>> ray_d;  // xyz direction, w: distance to the second surface
-  std::vector<float4, HugeAlloc<float4>> ray_w;  // xyz RGB power, w: first-hit mesh (bits of a uint)
-  std::vector<float4, HugeAlloc<float4>> ray_n;  // xyz normal of the origin's plane, along the ray
+  std::vector<float4, HugeAlloc<float4>> ray_n;  // xyz normal of the origin's plane, along the ray;
+                                                 // w: first-hit mesh (bits of a uint)
+  std::vector<float, HugeAlloc<float>> ray_w;    // `channels` floats of power per ray (RGB or grey)
   size_t ray_count() const { return ray_o.size(); }
   size_t bytes() const;
 };

@@ -25,6 +25,7 @@ struct EstimateOutput {
   std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
   std::vector<uint32_t> hits;   // crossings counted
   std::vector<uint32_t> cand;   // segments tested after bucketing
+  std::vector<uint32_t> corrected;  // crossings whose origin plane cut the disc (boundary correction)
 };
 
 class Estimator {

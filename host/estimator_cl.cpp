@@ -99,6 +99,7 @@ class ClEstimator final : public Estimator {
     out.sum.assign(n, float4{0, 0, 0, 0});
     out.hits.assign(n, 0);
     out.cand.assign(n, 0);
+    out.corrected.assign(n, 0);
     if (n == 0) return;
     if (t.tile_size > max_group_)
       throw std::invalid_argument("--tile-size " + std::to_string(t.tile_size) + " exceeds the device's work-group limit (" +
@@ -118,24 +119,25 @@ class ClEstimator final : public Estimator {
     cl::Buffer osum(context_, CL_MEM_WRITE_ONLY, n * sizeof(float4));
     cl::Buffer ohits(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
     cl::Buffer ocand(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
-    size_t fixed = n * (2 * sizeof(float4) + sizeof(float4) + 3 * sizeof(uint32_t)) +
+    cl::Buffer ocorr(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
+    size_t fixed = n * (2 * sizeof(float4) + sizeof(float4) + 4 * sizeof(uint32_t)) +
                    t.sectors.size() * sizeof(float) + t.sector_dir.size() * sizeof(float4) +
                    t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
                    b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4;
 
-    // Rays per chunk: each of the four ray arrays must fit one allocation and all of them the budget.
-    const size_t total = b.ray_count();
+    // Rays per chunk: each ray array must fit one allocation and all of them the budget.
+    const size_t total = b.ray_count(), ray_bytes = 3 * sizeof(float4) + size_t(b.channels) * sizeof(float);
     size_t per_chunk = std::max<size_t>(1, max_alloc_ / sizeof(float4));
     if (budget_ > 0) {
-      if (budget_ <= fixed + 4 * sizeof(float4) * 1024)
+      if (budget_ <= fixed + ray_bytes * 1024)
         throw std::runtime_error("--memory " + std::to_string(budget_) + " is too small for the device data (" +
                                  std::to_string(fixed) + " bytes before any ray)");
-      per_chunk = std::min(per_chunk, size_t((budget_ - fixed) / (4 * sizeof(float4))));
+      per_chunk = std::min(per_chunk, size_t((budget_ - fixed) / ray_bytes));
     }
     per_chunk = std::min(per_chunk, std::max<size_t>(total, 1));
     chunks_ = 0;
     std::vector<float4> csum(n);
-    std::vector<uint32_t> chits(n), ccand(n), cells(b.cell_start.size());
+    std::vector<uint32_t> chits(n), ccand(n), ccorr(n), cells(b.cell_start.size());
     for (size_t base = 0; base < std::max<size_t>(total, 1); base += per_chunk) {
       const size_t len = std::min(per_chunk, total - std::min(total, base));
       for (size_t i = 0; i < cells.size(); ++i)
@@ -143,15 +145,16 @@ class ClEstimator final : public Estimator {
       cl::Buffer cbuf = ro(cells.data(), cells.size() * sizeof(uint32_t));
       cl::Buffer rob = ro(b.ray_o.data() + base, len * sizeof(float4));
       cl::Buffer rdb = ro(b.ray_d.data() + base, len * sizeof(float4));
-      cl::Buffer rwb = ro(b.ray_w.data() + base, len * sizeof(float4));
+      cl::Buffer rwb = ro(b.ray_w.data() + base * size_t(b.channels), len * size_t(b.channels) * sizeof(float));
       cl::Buffer rnb = ro(b.ray_n.data() + base, len * sizeof(float4));
-      peak_bytes_ = std::max(peak_bytes_, fixed + 4 * len * sizeof(float4));
+      peak_bytes_ = std::max(peak_bytes_, fixed + len * ray_bytes);
       int a = 0;
       kernel_.setArg(a++, cl_uint(n));
       kernel_.setArg(a++, cl_uint(t.tile_size));
       for (cl::Buffer* buf : {&vpos, &vnrm, &vclip, &sectors, &sector_dir, &estart, &entries, &patches, &cbuf,
                               &rob, &rdb, &rwb, &rnb})
         kernel_.setArg(a++, *buf);
+      kernel_.setArg(a++, cl_uint(b.channels));
       kernel_.setArg(a++, p.radius);
       kernel_.setArg(a++, p.eps);
       kernel_.setArg(a++, cl_int(p.plucker ? 1 : 0));
@@ -159,16 +162,19 @@ class ClEstimator final : public Estimator {
       kernel_.setArg(a++, osum);
       kernel_.setArg(a++, ohits);
       kernel_.setArg(a++, ocand);
+      kernel_.setArg(a++, ocorr);
       // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
       queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
                                   cl::NDRange(t.tile_size));
       queue_.enqueueReadBuffer(osum, CL_FALSE, 0, n * sizeof(float4), csum.data());
       queue_.enqueueReadBuffer(ohits, CL_FALSE, 0, n * sizeof(uint32_t), chits.data());
-      queue_.enqueueReadBuffer(ocand, CL_TRUE, 0, n * sizeof(uint32_t), ccand.data());
+      queue_.enqueueReadBuffer(ocand, CL_FALSE, 0, n * sizeof(uint32_t), ccand.data());
+      queue_.enqueueReadBuffer(ocorr, CL_TRUE, 0, n * sizeof(uint32_t), ccorr.data());
       for (size_t v = 0; v < n; ++v) {
         out.sum[v].x += csum[v].x, out.sum[v].y += csum[v].y, out.sum[v].z += csum[v].z;
         out.hits[v] += chits[v];
         out.cand[v] += ccand[v];
+        out.corrected[v] += ccorr[v];
       }
       ++chunks_;
       if (p.progress) p.progress->add(std::max<size_t>(1, t.tile_count() * len / std::max<size_t>(total, 1)));

@@ -20,6 +20,7 @@ class CpuEstimator final : public Estimator {
     out.sum.assign(n, float4{0, 0, 0, 0});
     out.hits.assign(n, 0);
     out.cand.assign(n, 0);
+    out.corrected.assign(n, 0);
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       const size_t v0 = tile * t.tile_size, v1 = std::min(n, v0 + t.tile_size);
       std::vector<TpVertexState> s(v1 - v0);
@@ -28,9 +29,12 @@ class CpuEstimator final : public Estimator {
       for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e)
         for (size_t v = v0; v < v1; ++v)
           tp_vertex_entry(&s[v - v0], t.entries[e], b.patches.data(), b.cell_start.data(), b.ray_o.data(),
-                          b.ray_d.data(), b.ray_w.data(), b.ray_n.data(), t.sectors.data(), t.sector_dir.data(),
+                          b.ray_d.data(), b.ray_w.data(), b.ray_n.data(), uint(b.channels), t.sectors.data(),
+                          t.sector_dir.data(),
                           p.radius, p.eps, p.plucker ? 1 : 0, p.flags);
-      for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), out.sum.data(), out.hits.data(), out.cand.data());
+      for (size_t v = v0; v < v1; ++v)
+        tp_vertex_end(&s[v - v0], uint(v), uint(b.channels), out.sum.data(), out.hits.data(), out.cand.data(),
+                      out.corrected.data());
       if (p.progress) p.progress->add(1);
     });
   }

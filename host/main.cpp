@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--estimator", o.estimator, "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)")
       ->capture_default_str()->check(CLI::IsMember({"tpde", "photonmap"}));
   app.add_option("--photons", o.photons, "Photons to trace")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--radius", o.radius, "Disc radius in scene units (default: 2% of the bounding-sphere radius)")
+  app.add_option("--radius", o.radius, "Disc radius in scene units (default: 0.038 R (photons / 1e6)^(-1/6), R the bounding-sphere radius)")
       ->check(CLI::PositiveNumber);
   app.add_option("--seed", o.seed, "Random seed; the same seed gives the same output")->capture_default_str();
   app.add_option("--passes", o.passes, "Trace and estimate in K passes whose sums add up (bounds memory)")

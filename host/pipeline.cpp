@@ -20,9 +20,18 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Host bytes a traced segment costs while its pass is alive: the record, the bucketed copy (four
-// float4) and the bucket build's per-ray scratch (patch, two plane coordinates, cell, slot).
-constexpr double kBytesPerRay = sizeof(Segment) + 4 * 16 + 5 * 4;
+// Host bytes a traced segment costs while its pass is alive: the record, the bucketed copy (three
+// float4 and the power channels) and the bucket build's per-ray scratch (patch, two plane
+// coordinates, cell, slot).
+constexpr double bytes_per_ray(int channels) { return sizeof(Segment) + 3 * 16 + 4 * channels + 5 * 4; }
+
+// A scene whose every reflectance and emission is grey carries one power channel: its photons'
+// three channels stay equal through every bounce (survival and reflection scale them alike).
+bool all_grey(const Scene& s) {
+  for (const Material& m : s.materials)
+    if (m.kd[0] != m.kd[1] || m.kd[0] != m.kd[2] || m.ke[0] != m.ke[1] || m.ke[0] != m.ke[2]) return false;
+  return true;
+}
 
 std::string pass_label(const char* phase, int pass, int passes) {
   return passes > 1 ? std::string(phase) + " " + std::to_string(pass + 1) + "/" + std::to_string(passes) : phase;
@@ -43,6 +52,7 @@ nlohmann::json Stats::to_json() const {
           {"plane_tolerance", eps},
           {"patches_per_face", patches_per_face},
           {"slabs", slabs},
+          {"channels", channels},
           {"binned_rays", binned_rays},
           {"convex_meshes", convex_meshes},
           {"second_hits_skipped", second_hits_skipped},
@@ -54,6 +64,7 @@ nlohmann::json Stats::to_json() const {
           {"total_seconds", total_seconds},
           {"candidates", candidates},
           {"hits", hits},
+          {"boundary_corrected_hits", boundary_corrected},
           {"efficiency", candidates ? double(hits) / double(candidates) : 0.0},
           {"bucket_bytes", bucket_bytes},
           {"device_bytes", device_bytes},
@@ -61,7 +72,13 @@ nlohmann::json Stats::to_json() const {
           {"clipped_vertices", clipped_vertices}};
 }
 
-float default_radius(const Scene& s) { return 0.02f * s.radius; }
+// The radius rule fitted by bench/sweep.sh (bench/plot_sweep.py; README "Choosing the radius"):
+// r / R = 0.038 (N / 1e6)^(-1/6). Bias grows as r^2 and noise as 1 / (r sqrt(N)), so the squared
+// error is least at r ~ N^(-1/6); the constant is the fit to the best radii of the exact scenes
+// with a bias term (light over a floor, low occluder).
+float default_radius(const Scene& s, uint64_t photons) {
+  return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
+}
 
 std::vector<float3> triangle_normals(const Scene& s) {
   std::vector<float3> n(s.triangles.size());
@@ -81,10 +98,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   if (o.passes < 1 || uint64_t(o.passes) > o.photons) throw std::invalid_argument("--passes must be between 1 and --photons");
   Solution sol;
   Stats& st = sol.stats;
-  const float r = o.radius > 0.f ? o.radius : default_radius(scene);
+  const float r = o.radius > 0.f ? o.radius : default_radius(scene, o.photons);
   const float eps = std::max(1e-3f * r, 64.f * FLT_EPSILON * scene.radius);
   st.radius = r;
   st.eps = eps;
+  st.channels = o.grey_one_channel && all_grey(scene) ? 1 : 3;
 
   sol.mesh = build_sample_mesh(scene, o.crease_degrees);
   if (o.max_edge > 0.f) refine_max_edge(sol.mesh, o.max_edge);
@@ -127,11 +145,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     tracer.trace(pc, pilot);
     const double per_photon = 1.25 * double(pilot.size()) / double(pilot_n) + 0.5;  // margin for the sample
     const uint64_t fixed = uint64_t(nv) * 96 + tiles.entries.capacity() * 16 + 64ull * 1024 * 1024;
-    if (o.memory <= fixed + uint64_t(per_photon * kBytesPerRay * 1024))
+    if (o.memory <= fixed + uint64_t(per_photon * bytes_per_ray(st.channels) * 1024))
       throw std::invalid_argument("--memory " + std::to_string(o.memory) + " is too small for this scene: it needs " +
-                                  std::to_string(fixed + uint64_t(per_photon * kBytesPerRay * 1024)) +
+                                  std::to_string(fixed + uint64_t(per_photon * bytes_per_ray(st.channels) * 1024)) +
                                   " bytes or more");
-    const double per_pass = double(o.memory - fixed) / (per_photon * kBytesPerRay);
+    const double per_pass = double(o.memory - fixed) / (per_photon * bytes_per_ray(st.channels));
     passes = std::max(passes, int(std::min<double>(double(o.photons), std::ceil(double(o.photons) / per_pass))));
     st.memory_passes = passes;
     if (log && passes != o.passes) log("--memory: " + std::to_string(passes) + " passes");
@@ -181,6 +199,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     bp.scene_radius = scene.radius;
     bp.patches_per_face = o.patches_per_face;
     bp.slabs = o.slabs;
+    bp.channels = st.channels;
     RayBuckets b = build_buckets(segs, tri_normals, bp);
     pair_tiles(tiles, b, r);
     st.build_seconds += since(t0);
@@ -202,6 +221,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
       sol.hits[v] += out.hits[i];
       st.hits += out.hits[i];
       st.candidates += out.cand[i];
+      st.boundary_corrected += out.corrected[i];
     }
     if (log && passes > 1)
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " +

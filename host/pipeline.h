@@ -18,7 +18,7 @@ struct Options {
   std::string device = "auto";  // cpu, pocl, opencl, opencl:P:D, auto (PoCL when present)
   std::string estimator = "tpde";  // tpde | photonmap
   uint64_t photons = 1000000;
-  float radius = 0.f;           // 0: 2% of the bounding-sphere radius
+  float radius = 0.f;           // 0: default_radius(scene, photons)
   uint64_t seed = 1;
   int passes = 1;
   float max_edge = 0.f;         // 0: no refinement
@@ -34,6 +34,7 @@ struct Options {
   bool crease_fix = true;       // discs clipped to the free space at creases (disc_clip.h)
   bool progress = false;        // progress lines on stderr
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes (tracer.h)
+  bool grey_one_channel = true;  // carry one power channel when every material is grey
 };
 
 struct Stats {
@@ -42,6 +43,8 @@ struct Stats {
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
   std::string corrections;
   int passes = 0, patches_per_face = 0, slabs = 0, memory_passes = 0;
+  int channels = 3;                 // power channels carried: 1 when every material is grey
+  uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
   uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
   uint64_t convex_meshes = 0, second_hits_skipped = 0;
   double radius = 0, eps = 0;
@@ -59,7 +62,8 @@ struct Solution {
   Stats stats;
 };
 
-float default_radius(const Scene& s);
+// The default disc radius for a photon count: 0.038 R (N / 1e6)^(-1/6), R the bounding-sphere radius.
+float default_radius(const Scene& s, uint64_t photons);
 std::vector<float3> triangle_normals(const Scene& s);
 // Resolves "auto" and checks the spec; the name of the back end that will run.
 std::string resolve_device(const std::string& spec);

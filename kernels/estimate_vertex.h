@@ -36,7 +36,7 @@ typedef struct {
   float3 c, n, u, v;
   TpDiscTriangle tri;
   TpSum sum;
-  uint hits, cand, mesh, clip;
+  uint hits, cand, corrected, mesh, clip;
   float area, rmax;
 } TpVertexState;
 
@@ -52,6 +52,7 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip,
   }
   s->hits = 0;
   s->cand = 0;
+  s->corrected = 0;
   s->mesh = tp_as_uint(pos.w);
   s->area = nrm.w;
   s->clip = clip;
@@ -64,16 +65,19 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip,
 }
 
 /* The area of the vertex's free region on the positive side of the origin plane of a segment
- * (unit normal no, oriented along the segment), for the boundary correction. */
+ * (unit normal no, oriented along the segment), for the boundary correction; -1 when the plane
+ * does not cut the free region (it is parallel to the disc, or passes farther than the free
+ * region's largest radius from the centre): the segment then takes the plain disc area, with no
+ * area computed. */
 TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, float r,
                               __global const float* sectors, __global const float4* sector_dir) {
   const float sc = -tp_dot(oc, no); /* height of the disc centre over the origin plane */
   const float nn = tp_dot(no, s->n);
   const float3 g = tp_sub(no, tp_scale(s->n, nn));
   const float gl = tp_sqrt(tp_dot(g, g));
-  if (!(gl > 1e-4f)) return s->area; /* planes (nearly) parallel: the plane does not cut the disc */
+  if (!(gl > 1e-4f)) return -1.0f; /* planes (nearly) parallel: the plane does not cut the disc */
   const float delta = sc / gl;
-  if (delta >= s->rmax) return s->area;
+  if (delta >= s->rmax) return -1.0f;
   if (s->clip == TP_NO_CLIP) return tp_disc_part_area(r, delta);
   float area = 0.0f;
   for (int k = 0; k < TP_SECTORS; ++k) {
@@ -100,11 +104,12 @@ TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, floa
  * runs the Plücker pre-test and the exact test on every ray of the covered cells, and applies
  * the corrections. Callers visit a vertex's entries in their stored order, so its sum is the same
  * on every back end. Rays: ray_o = (origin, t1), ray_d = (direction, t2),
- * ray_w = (RGB power, first-hit mesh bits), ray_n = (origin plane normal along the ray, 0). */
+ * ray_n = (origin plane normal along the ray, first-hit mesh bits), ray_w: `channels` floats of
+ * power per ray (3: RGB; 1: grey scenes, summed into the first channel only). */
 TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* patches,
                            __global const uint* cell_start, __global const float4* ray_o,
-                           __global const float4* ray_d, __global const float4* ray_w,
-                           __global const float4* ray_n, __global const float* sectors,
+                           __global const float4* ray_d, __global const float* ray_w,
+                           __global const float4* ray_n, uint channels, __global const float* sectors,
                            __global const float4* sector_dir, float r, float eps, int use_plucker,
                            uint flags) {
   const TpPatch p = patches[en.x];
@@ -124,7 +129,7 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
   const TpDiscTriangle tri = s->tri;
   const uint mesh = s->mesh, clip = s->clip;
   TpSum sum = s->sum;
-  uint hits = s->hits, cand = s->cand;
+  uint hits = s->hits, cand = s->cand, corrected = s->corrected;
   for (int row = v0; row <= v1; ++row) {
     const uint base = (uint)(p.grid.z + row * p.grid.x);
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
@@ -135,7 +140,7 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
       const float3 d = tp_make3(d4.x, d4.y, d4.z);
       if (use_plucker && !tp_plucker_pretest(&tri, oc, d)) continue;
       float t_end = o4.w;
-      if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_w[i].w) == mesh) t_end = d4.w;
+      if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_n[i].w) == mesh) t_end = d4.w;
       float3 q;
       if (!tp_disc_crossing_at(oc, d, t_end, n, r2, eps, &q)) continue;
       if (clip != TP_NO_CLIP) { /* crossing in the part of the disc hidden behind a crease */
@@ -146,30 +151,34 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
       if (flags & TP_BOUNDARY_FIX) {
         const float4 n4 = ray_n[i];
         const float a = tp_reachable_area(s, oc, tp_make3(n4.x, n4.y, n4.z), r, sectors, sector_dir);
-        f = s->area / tp_fmax(a, 1e-3f * s->area);
+        if (a >= 0.0f) {
+          f = s->area / tp_fmax(a, 1e-3f * s->area);
+          ++corrected;
+        }
       }
-      const float4 w = ray_w[i];
-      tp_sum_add(&sum, 0, w.x * f);
-      tp_sum_add(&sum, 1, w.y * f);
-      tp_sum_add(&sum, 2, w.z * f);
+      for (uint k = 0; k < channels; ++k) tp_sum_add(&sum, (int)k, ray_w[i * channels + k] * f);
       ++hits;
     }
   }
   s->sum = sum;
   s->hits = hits;
   s->cand = cand;
+  s->corrected = corrected;
 }
 
-TP_FN void tp_vertex_end(const TpVertexState* s, uint v, __global float4* out_sum,
-                         __global uint* out_hits, __global uint* out_cand) {
+/* Writes the vertex's sums (a one-channel sum goes to all three), its crossings, the segments it
+ * tested and the crossings that took the boundary correction's computed area. */
+TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, __global float4* out_sum,
+                         __global uint* out_hits, __global uint* out_cand, __global uint* out_corrected) {
   float4 out;
   out.x = s->sum.s[0];
-  out.y = s->sum.s[1];
-  out.z = s->sum.s[2];
+  out.y = channels == 1u ? s->sum.s[0] : s->sum.s[1];
+  out.z = channels == 1u ? s->sum.s[0] : s->sum.s[2];
   out.w = 0.0f;
   out_sum[v] = out;
   out_hits[v] = s->hits;
   out_cand[v] = s->cand;
+  out_corrected[v] = s->corrected;
 }
 
 #endif

@@ -1,10 +1,13 @@
 // Unit tests of the shared ray-disc math (kernels/disc_math.h) against the double-precision oracle:
-// the Plücker side test, the pre-test's conservativeness, the exact disc test and its edge cases.
+// the Plücker side test, the pre-test's conservativeness, the exact disc test and its edge cases, and the boundary correction's reachable area.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "disc_math.h"
+#include "estimate_vertex.h"
 #include "oracle.h"
 #include "vec.h"
 
@@ -162,4 +165,44 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
     ++checked;
   }
   EXPECT_GT(checked, 10000);
+}
+
+// The boundary correction (paper 3.6.2) computes the reachable part of a disc only where the
+// crossing segment's origin plane cuts it; elsewhere the segment takes the whole disc. Over random
+// discs and origin planes (each with a crossing point on the plane's positive side, as a real
+// crossing has), the skipped cases must be exactly those whose reachable part is the whole disc,
+// and the computed ones must match the circular segment in double precision.
+TEST(BoundaryCorrection, AreaIsComputedOnlyWhereTheOriginPlaneCutsTheDisc) {
+  std::mt19937 g(11);
+  std::uniform_real_distribution<float> U(-1.f, 1.f);
+  const float r = 0.3f;
+  int skipped = 0, computed = 0;
+  for (int it = 0; it < 20000; ++it) {
+    const float3 n = random_unit(g), no = random_unit(g);
+    const float3 oc = float3{U(g), U(g), U(g)} * 0.6f;  // a point of the origin plane, from the centre
+    float3 u, v;
+    tp_basis(n, &u, &v);
+    const float a = std::sqrt(std::fabs(U(g))) * r, phi = 3.14159265f * U(g);
+    const float3 q = u * (a * std::cos(phi)) + v * (a * std::sin(phi));  // the crossing point
+    if (!(dot(q - oc, no) > 0.f)) continue;
+    TpVertexState s;
+    tp_vertex_begin(&s, float4{0, 0, 0, 0}, float4{n.x, n.y, n.z, float(M_PI) * r * r}, TP_NO_CLIP, nullptr, r);
+    const float got = tp_reachable_area(&s, oc, no, r, nullptr, nullptr);
+    // Double-precision reference: the disc's part on the positive side of the line where the
+    // planes meet, at signed distance delta from the centre.
+    const double sc = -(double(oc.x) * no.x + double(oc.y) * no.y + double(oc.z) * no.z);
+    const double nn = double(no.x) * n.x + double(no.y) * n.y + double(no.z) * n.z;
+    const double gl = std::sqrt(std::max(0.0, 1.0 - nn * nn));
+    const double delta = sc / gl, x = std::clamp(delta / r, -1.0, 1.0);
+    const double ref = double(r) * r * (std::acos(-x) + x * std::sqrt(1 - x * x));
+    if (got < 0.f) {
+      ++skipped;
+      ASSERT_NEAR(ref, M_PI * r * r, 1e-4 * r * r) << "skipped a plane that cuts the disc, it " << it;
+    } else {
+      ++computed;
+      ASSERT_NEAR(got, ref, 2e-4 * r * r) << "it " << it;
+    }
+  }
+  EXPECT_GT(skipped, 1000);
+  EXPECT_GT(computed, 1000);
 }
