@@ -56,6 +56,16 @@ int main(int argc, char** argv) {
   const int auto_m = choose_patches_per_face(r, s.radius, segs.size()), auto_s = choose_slabs(r, s.radius);
   const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);
   auto cpu = make_cpu_estimator();
+  {  // warm-up: the first build faults in its pages and the first estimate its code
+    BucketParams bp;
+    bp.radius = r;
+    bp.scene_radius = s.radius;
+    RayBuckets b = build_buckets(segs, normals, bp);
+    Tiles t = make_tiles(m, 64, clips);
+    pair_tiles(t, b, r);
+    EstimateOutput out;
+    cpu->estimate(t, b, EstimateParams{r, eps, true, TP_CONCAVE_FIX | TP_BOUNDARY_FIX}, out);
+  }
   std::printf("# %s: %zu vertices, %zu segments, r = %g, scene radius %g; chosen: %d patches/face, %d slabs\n",
               scene_path.c_str(), m.size(), segs.size(), r, s.radius, auto_m, auto_s);
   std::printf("patches,slabs,tile,auto,binned_rays,bucket_bytes,entries,buckets_s,pair_s,estimate_s,total_s,candidates,hits,efficiency\n");
