@@ -51,17 +51,21 @@ size_t RayBuckets::bytes() const {
 }
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
-  // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal
-  // but at least ~64 rays per patch so that the per-patch work stays small against the rays.
+  // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal, but
+  // at least ~64 rays per patch and at most 8 patches per face edge. The cap is measured
+  // (bench/buckets.sh): a vertex-entry pair costs as much as ~6 candidate rays, and the fastest
+  // patch count was 8-9 on the Cornell box (r/R = 0.038) and 6-8 on the throughput room
+  // (r/R = 0.014), where the widening rule alone gave 26 and ran 2.3x slower.
   double x = std::max(1e-6, double(radius) / double(scene_radius));
   double by_radius = 0.36 / x;
   double by_rays = std::sqrt(double(rays) / (6.0 * 64.0));
-  return int(std::clamp(std::min(by_radius, by_rays), 1.0, 64.0));
+  return int(std::clamp(std::min({by_radius, by_rays, 8.0}), 1.0, 64.0));
 }
 
 int choose_slabs(float radius, float scene_radius) {
   // Slabs about a fifth of the scene's diameter: the widening's depth term drops from up to R to
-  // R/5, while a segment (a few tenths of the diameter on average) lands in two or three.
+  // R/5, while a segment (a few tenths of the diameter on average) lands in two or three. With 8
+  // patches per face, 5 and 8 slabs measured the same (bench/buckets.sh), 3 or fewer slower.
   (void)radius;
   (void)scene_radius;
   return 5;
