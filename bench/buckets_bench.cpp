@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   Tracer tracer(s);
   TraceConfig tc;
   tc.count = tc.total_photons = photons;
-  std::vector<Segment> segs;
+  Segments segs;
   tracer.trace(tc, segs);
   const DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
   const std::vector<float3> normals = triangle_normals(s);

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   Tracer tracer(s);
   TraceConfig tc;
   tc.count = tc.total_photons = photons;
-  std::vector<Segment> segs;
+  Segments segs;
   auto t0 = Clock::now();
   tracer.trace(tc, segs);
   double trace_s = std::chrono::duration<double>(Clock::now() - t0).count();

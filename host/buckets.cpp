@@ -71,7 +71,7 @@ int choose_slabs(float radius, float scene_radius) {
   return 5;
 }
 
-RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<float3>& tri_normals,
+RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
                          const BucketParams& bp) {
   constexpr float kCellsPerRay = 8.0f;  // bounds the cell table at 32 bytes per ray
   RayBuckets B;

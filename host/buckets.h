@@ -54,7 +54,7 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays);
 int choose_slabs(float radius, float scene_radius);
 struct DiscClips;
 // tri_normals: unit normal of every scene triangle (for the origin planes).
-RayBuckets build_buckets(const std::vector<Segment>& segs, const std::vector<float3>& tri_normals,
+RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
                          const BucketParams& p);
 // Vertex order depends on the mesh only; the pairing on the buckets.
 Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips);

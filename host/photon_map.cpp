@@ -49,7 +49,7 @@ struct Accumulator {
 
 }  // namespace
 
-PhotonMapResult photon_map_estimate(const std::vector<Segment>& segs, const SampleMesh& m, float r) {
+PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r) {
   using Clock = std::chrono::steady_clock;
   PhotonMapResult res;
   auto t0 = Clock::now();

@@ -18,6 +18,6 @@ struct PhotonMapResult {
   double build_seconds = 0, query_seconds = 0;
 };
 
-PhotonMapResult photon_map_estimate(const std::vector<Segment>& segs, const SampleMesh& m, float r);
+PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r);
 
 }  // namespace tpde

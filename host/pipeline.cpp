@@ -137,7 +137,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   int passes = o.passes;
   if (o.memory > 0) {
     const uint64_t pilot_n = std::min<uint64_t>(o.photons, 4096);
-    std::vector<Segment> pilot;
+    Segments pilot;
     TraceConfig pc;
     pc.seed = o.seed;
     pc.count = pc.total_photons = pilot_n;
@@ -157,7 +157,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
   std::vector<std::array<double, 3>> sum(nv, {0, 0, 0});
   sol.hits.assign(nv, 0);
-  std::vector<Segment> segs;
+  Segments segs;
   EstimateOutput out;
   for (int pass = 0; pass < passes; ++pass) {
     TraceConfig tc;

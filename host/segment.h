@@ -1,6 +1,9 @@
 // The record of one straight photon-path segment, as traced (paper 3.3): 52 bytes.
 #pragma once
 #include <cstdint>
+#include <vector>
+
+#include "huge_alloc.h"
 
 namespace tpde {
 
@@ -17,5 +20,8 @@ struct Segment {
   uint32_t hit_mesh;     // mesh of the first hit, or kNoMesh
 };
 static_assert(sizeof(Segment) == 52, "the segment record is part of the reported memory figures");
+
+// A pass's segments: hundreds of MiB, so on transparent huge pages (huge_alloc.h).
+using Segments = std::vector<Segment, HugeAlloc<Segment>>;
 
 }  // namespace tpde

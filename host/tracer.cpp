@@ -5,12 +5,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "disc_math.h"
 #include "embree_ray.h"
+#include "huge_alloc.h"
 #include "progress.h"
 #include "rng.h"
 #include "vec.h"
@@ -149,6 +151,11 @@ Tracer::Tracer(const Scene& scene) : scene_(scene) {
     convex_count_ += convex;
   }
   tnear_ = 1e-6f * scene.radius;
+  tri_nm_.resize(scene.triangles.size());
+  for (uint32_t i = 0; i < tri_nm_.size(); ++i) {
+    const float3 n = scene.face_normal(i);
+    tri_nm_[i] = float4{n.x, n.y, n.z, std::bit_cast<float>(scene.triangles[i].material)};
+  }
 }
 
 Tracer::~Tracer() {
@@ -240,17 +247,20 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
 }
 
-TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Progress* progress) const {
-  constexpr uint64_t kBlock = 1024;
+TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progress) const {
+  // Blocks of photons in index order, each traced into its own array; the arrays are reserved at
+  // 4 MiB or more so that they get transparent huge pages (huge_alloc.h): with 4 KiB pages the
+  // first-touch faults of the segment records took over half of the tracing time.
+  constexpr uint64_t kBlock = 16384;
   const uint64_t nblocks = (cfg.count + kBlock - 1) / kBlock;
-  std::vector<std::vector<Segment>> blocks(nblocks);
+  std::vector<Segments> blocks(nblocks);
   std::vector<TraceStats> bstats(nblocks);
   const double photon_lum = total_lum_ / double(cfg.total_photons);
 
   tbb::parallel_for(tbb::blocked_range<uint64_t>(0, nblocks), [&](const tbb::blocked_range<uint64_t>& br) {
     for (uint64_t b = br.begin(); b != br.end(); ++b) {
       auto& segs = blocks[b];
-      segs.reserve(kBlock * 4);
+      segs.reserve(std::max<size_t>(kBlock * 4, Segments::allocator_type::kHuge / sizeof(Segment) + 1));
       TraceStats& st = bstats[b];
       const uint64_t end = std::min(cfg.count, (b + 1) * kBlock);
       for (uint64_t k = b * kBlock; k < end; ++k) {
@@ -297,7 +307,8 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Prog
           }
           // Diffuse bounce with Russian roulette on luminance (paper 3.3.3).
           tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
-          const Material& m = scene_.materials[scene_.triangles[tri].material];
+          const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
+          const Material& m = scene_.materials[std::bit_cast<uint32_t>(nm.w)];
           std::array<float, 3> fr{phi[0] * m.kd[0], phi[1] * m.kd[1], phi[2] * m.kd[2]};
           float S = luminance(fr) / luminance({phi[0], phi[1], phi[2]});
           if (!(S > 0.f) || rng.next_float() >= S) break;
@@ -307,7 +318,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, std::vector<Segment>& out, Prog
           }
           for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
           pos = pos + dir * h[0].t;
-          float3 hn = scene_.face_normal(tri);
+          float3 hn{nm.x, nm.y, nm.z};
           if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
           dir = cosine_direction(hn, rng.next_float(), rng.next_float());
         }

@@ -45,7 +45,7 @@ class Tracer {
   Tracer& operator=(const Tracer&) = delete;
 
   // Traces the photons of cfg; segments are appended in photon order (deterministic).
-  TraceStats trace(const TraceConfig& cfg, std::vector<Segment>& out, Progress* progress = nullptr) const;
+  TraceStats trace(const TraceConfig& cfg, Segments& out, Progress* progress = nullptr) const;
 
   // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri.
   void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
@@ -72,6 +72,7 @@ class Tracer {
   std::vector<std::vector<uint32_t>> indices_;  // per mesh
   std::vector<uint32_t> emitters_;              // emitting triangles
   std::vector<char> convex_;                    // per mesh
+  std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
   size_t convex_count_ = 0;
   bool skip_convex_ = true;
   std::vector<double> cdf_;                     // cumulative luminance power

@@ -22,17 +22,17 @@ struct PerVertex {
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
-inline std::vector<Segment> trace_photons(const Tracer& tracer, uint64_t photons, uint64_t seed = 1) {
+inline Segments trace_photons(const Tracer& tracer, uint64_t photons, uint64_t seed = 1) {
   TraceConfig tc;
   tc.seed = seed;
   tc.count = tc.total_photons = photons;
-  std::vector<Segment> segs;
+  Segments segs;
   tracer.trace(tc, segs);
   return segs;
 }
 
 // The plain estimator (flags 0, whole discs) unless flags/clips say otherwise.
-inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const std::vector<Segment>& segs,
+inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const Segments& segs,
                              float r, float eps, int patches_per_face = 0, int tile_size = 64, bool plucker = true,
                              uint32_t flags = 0, const DiscClips* clips = nullptr) {
   BucketParams bp;
@@ -92,7 +92,7 @@ inline SampleMesh random_points(int n, unsigned seed, float extent) {
   return m;
 }
 
-inline oracle::VertexResult oracle_at(const SampleMesh& m, size_t v, const std::vector<Segment>& segs, double r,
+inline oracle::VertexResult oracle_at(const SampleMesh& m, size_t v, const Segments& segs, double r,
                                       double eps, double tie) {
   return oracle::estimate(segs, {m.pos[v].x, m.pos[v].y, m.pos[v].z}, {m.nrm[v].x, m.nrm[v].y, m.nrm[v].z}, r,
                           eps, tie);

@@ -43,7 +43,7 @@ struct VertexResult {
   double sum[3] = {0, 0, 0};
 };
 
-inline VertexResult estimate(const std::vector<Segment>& segs, D3 c, D3 n, double r, double eps, double tie) {
+inline VertexResult estimate(const Segments& segs, D3 c, D3 n, double r, double eps, double tie) {
   VertexResult v;
   for (const Segment& s : segs) {
     Crossing x = crossing(s, c, n, r, eps);

@@ -26,7 +26,7 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
   LoadResult lr = load_obj(test::write_soup(dir, 40, 3));
   const Scene& s = lr.scene;
   Tracer tracer(s);
-  const std::vector<Segment> segs = test::trace_photons(tracer, 20000, 5);
+  const Segments segs = test::trace_photons(tracer, 20000, 5);
   SampleMesh pts = test::random_points(300, 8, 1.f);
   SampleMesh mesh = build_sample_mesh(s);
   const float r = c.radius_fraction * s.radius, eps = std::max(1e-3f * r, 64 * FLT_EPSILON * s.radius);

@@ -76,7 +76,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   LoadResult lr = load_obj(path);
   const Scene& s = lr.scene;
   Tracer tracer(s);
-  const std::vector<Segment> segs = test::trace_photons(tracer, c.photons, 3);
+  const Segments segs = test::trace_photons(tracer, c.photons, 3);
   SampleMesh m = build_sample_mesh(s);
   const float r = c.radius_fraction * s.radius, eps = std::max(1e-3f * r, 64 * FLT_EPSILON * s.radius);
   auto cpu = make_cpu_estimator();
@@ -111,7 +111,7 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   auto dir = test::scratch_dir("chunks");
   LoadResult lr = load_obj(test::write_soup(dir, 30, 5));
   Tracer tracer(lr.scene);
-  const std::vector<Segment> segs = test::trace_photons(tracer, 20000);
+  const Segments segs = test::trace_photons(tracer, 20000);
   SampleMesh m = build_sample_mesh(lr.scene);
   const float r = 0.05f * lr.scene.radius, eps = 1e-3f * r;
   auto whole = make_cl_estimator("pocl");
@@ -168,7 +168,7 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
   for (const char* name : {"b.obj", "s.obj"}) {
     LoadResult lr = load_obj((dir / name).string());
     Tracer tracer(lr.scene);
-    const std::vector<Segment> segs = test::trace_photons(tracer, 50000);
+    const Segments segs = test::trace_photons(tracer, 50000);
     SampleMesh m = build_sample_mesh(lr.scene);
     const float r = 0.1f, eps = 1e-3f * r;
     DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);

@@ -48,7 +48,7 @@ TEST(Tracer, BitwiseIdenticalForOneAndTwoThreads) {
   TraceConfig cfg;
   cfg.seed = 9;
   cfg.count = cfg.total_photons = 20000;
-  std::vector<Segment> one, two;
+  Segments one, two;
   {
     tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
     tracer.trace(cfg, one);
@@ -60,7 +60,7 @@ TEST(Tracer, BitwiseIdenticalForOneAndTwoThreads) {
   ASSERT_EQ(one.size(), two.size());
   EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(Segment)));
   // Splitting the photons into two passes gives the same segments, in the same order.
-  std::vector<Segment> split;
+  Segments split;
   TraceConfig a = cfg, b = cfg;
   a.count = 7000;
   b.first_photon = 7000;

@@ -102,7 +102,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
       }
     // The plain estimator's counts against the oracle (ties within a few ulps of the scene).
     Tracer tracer(s);
-    const std::vector<Segment> segs = test::trace_photons(tracer, 20000);
+    const Segments segs = test::trace_photons(tracer, 20000);
     for (const Segment& g : segs) ASSERT_TRUE(std::isfinite(g.o[0] + g.d[0] + g.w[0])) << "NaN in a segment";
     auto cpu = make_cpu_estimator();
     const float r = o.radius, eps = std::max(1e-3f * r, 64.f * FLT_EPSILON * s.radius);
