@@ -71,10 +71,9 @@ int choose_slabs(float radius, float scene_radius) {
   return 5;
 }
 
-RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
-                         const BucketParams& bp) {
+void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketParams& bp,
+                   RayBuckets& B, BucketScratch& scratch) {
   constexpr float kCellsPerRay = 8.0f;  // bounds the cell table at 32 bytes per ray
-  RayBuckets B;
   const size_t n = segs.size();
   const int m = bp.patches_per_face > 0 ? bp.patches_per_face
                                         : choose_patches_per_face(bp.radius, bp.scene_radius, n);
@@ -125,9 +124,14 @@ RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_no
 
   // Each segment goes into every slab whose discs it can reach: those overlapping its depth
   // range (up to its second hit, or where it leaves the bounding sphere), widened by r.
-  using U32 = std::vector<uint32_t, HugeAlloc<uint32_t>>;
-  using F32 = std::vector<float, HugeAlloc<float>>;
-  U32 first(n + 1, 0), base_patch(n), first_slab(n);
+  // Scratch and output arrays keep their capacity from the previous pass: the memory is already
+  // faulted in (a pass of the throughput room touches ~0.7 GB, at ~0.9 s per GiB even on huge pages).
+  auto& first = scratch.first;
+  auto& base_patch = scratch.base_patch;
+  auto& first_slab = scratch.first_slab;
+  first.assign(n + 1, 0);
+  base_patch.resize(n);
+  first_slab.resize(n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
@@ -145,8 +149,11 @@ RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_no
   });
   std::partial_sum(first.begin(), first.end(), first.begin());
   const size_t ni = first[n];
-  U32 patch(ni), ray(ni);
-  F32 pu(ni), pv(ni);
+  auto& patch = scratch.patch;
+  auto& ray = scratch.ray;
+  auto& pu = scratch.pu;
+  auto& pv = scratch.pv;
+  patch.resize(ni), ray.resize(ni), pu.resize(ni), pv.resize(ni);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
@@ -191,7 +198,8 @@ RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_no
   }
 
   // Stable counting sort of the instances by cell: order within a cell follows segment order.
-  U32 cell(ni);
+  auto& cell = scratch.cell;
+  cell.resize(ni);
   tbb::parallel_for(size_t(0), ni, [&](size_t q) {
     const TpPatch& p = B.patches[patch[q]];
     cell[q] = tp_cell_index(&p, (pu[q] - p.U.w) * p.G.x, (pv[q] - p.V.w) * p.G.x);
@@ -199,9 +207,11 @@ RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_no
   B.cell_start.assign(size_t(cells) + 1, 0);
   for (size_t q = 0; q < ni; ++q) ++B.cell_start[cell[q] + 1];
   std::partial_sum(B.cell_start.begin(), B.cell_start.end(), B.cell_start.begin());
-  U32 dest(ni);
+  auto& dest = scratch.dest;
+  dest.resize(ni);
   {
-    U32 next(B.cell_start.begin(), B.cell_start.end() - 1);
+    auto& next = scratch.next;
+    next.assign(B.cell_start.begin(), B.cell_start.end() - 1);
     for (size_t q = 0; q < ni; ++q) dest[q] = next[cell[q]]++;
   }
   B.ray_o.resize(ni);
@@ -219,6 +229,12 @@ RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_no
     if (on.x * s.d[0] + on.y * s.d[1] + on.z * s.d[2] < 0.f) on = on * -1.f;
     B.ray_n[j] = float4{on.x, on.y, on.z, std::bit_cast<float>(s.hit_mesh)};
   });
+}
+
+RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketParams& bp) {
+  RayBuckets B;
+  BucketScratch scratch;
+  build_buckets(segs, tri_normals, bp, B, scratch);
   return B;
 }
 

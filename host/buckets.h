@@ -53,7 +53,15 @@ struct Tiles {
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
 int choose_slabs(float radius, float scene_radius);
 struct DiscClips;
-// tri_normals: unit normal of every scene triangle (for the origin planes).
+// The bucket build's per-ray working arrays, kept by the caller from pass to pass.
+struct BucketScratch {
+  std::vector<uint32_t, HugeAlloc<uint32_t>> first, base_patch, first_slab, patch, ray, cell, dest, next;
+  std::vector<float, HugeAlloc<float>> pu, pv;
+};
+// tri_normals: unit normal of every scene triangle (for the origin planes). The first form fills
+// `out` reusing its arrays' and the scratch's memory (passes); the second builds afresh.
+void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketParams& p,
+                   RayBuckets& out, BucketScratch& scratch);
 RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
                          const BucketParams& p);
 // Vertex order depends on the mesh only; the pairing on the buckets.

@@ -158,6 +158,8 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   std::vector<std::array<double, 3>> sum(nv, {0, 0, 0});
   sol.hits.assign(nv, 0);
   Segments segs;
+  RayBuckets b;                 // reused from pass to pass, with the build's scratch
+  BucketScratch bucket_scratch;
   EstimateOutput out;
   for (int pass = 0; pass < passes; ++pass) {
     TraceConfig tc;
@@ -200,7 +202,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     bp.patches_per_face = o.patches_per_face;
     bp.slabs = o.slabs;
     bp.channels = st.channels;
-    RayBuckets b = build_buckets(segs, tri_normals, bp);
+    build_buckets(segs, tri_normals, bp, b, bucket_scratch);
     pair_tiles(tiles, b, r);
     st.build_seconds += since(t0);
     st.patches_per_face = b.patches_per_face;
