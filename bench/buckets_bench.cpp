@@ -1,5 +1,5 @@
 // tpde-bench-buckets: the bucket parameters against build and estimate time (issue #5). Traces a
-// scene once, then for every (patches per face, slabs, tile size) of the grid builds the buckets,
+// scene once, then for every (cell scale, tile size, patches per face, slabs) of the grid builds the buckets,
 // pairs the tiles and runs the CPU estimator, one CSV row each. The row whose parameters are the
 // ones build_buckets would choose (0 = chosen) is marked `auto`. bench/buckets.sh runs it.
 #include <CLI/CLI.hpp>
@@ -19,6 +19,13 @@ using namespace tpde;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+std::vector<float> floats(const std::string& s) {
+  std::vector<float> out;
+  std::stringstream ss(s);
+  std::string x;
+  while (std::getline(ss, x, ',')) out.push_back(std::stof(x));
+  return out;
+}
 std::vector<int> ints(const std::string& s) {
   std::vector<int> out;
   std::stringstream ss(s);
@@ -32,6 +39,7 @@ double seconds_since(Clock::time_point t) { return std::chrono::duration<double>
 int main(int argc, char** argv) {
   CLI::App app{"Bucket parameters against build and estimate time; CSV on stdout", "tpde-bench-buckets"};
   std::string scene_path, patches_s = "0,8,12,16,24,32,48", slabs_s = "0,1,2,3,5,8,12", tiles_s = "64";
+  std::string cells_s = "0.5";
   uint64_t photons = 1000000;
   float radius = 0;
   app.add_option("scene", scene_path)->required();
@@ -40,6 +48,7 @@ int main(int argc, char** argv) {
   app.add_option("--patches", patches_s, "patches per cube-face edge, comma-separated (0: chosen)")->capture_default_str();
   app.add_option("--slabs", slabs_s, "depth slabs, comma-separated (0: chosen)")->capture_default_str();
   app.add_option("--tile-sizes", tiles_s, "vertices per tile, comma-separated")->capture_default_str();
+  app.add_option("--cell-scales", cells_s, "grid cell side / footprint radius, comma-separated")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   LoadResult lr = load_obj(scene_path);
@@ -68,7 +77,8 @@ int main(int argc, char** argv) {
   }
   std::printf("# %s: %zu vertices, %zu segments, r = %g, scene radius %g; chosen: %d patches/face, %d slabs\n",
               scene_path.c_str(), m.size(), segs.size(), r, s.radius, auto_m, auto_s);
-  std::printf("patches,slabs,tile,auto,binned_rays,bucket_bytes,entries,buckets_s,pair_s,estimate_s,total_s,candidates,hits,efficiency\n");
+  std::printf("patches,slabs,tile,cell_scale,auto,binned_rays,bucket_bytes,entries,buckets_s,pair_s,estimate_s,total_s,candidates,hits,efficiency\n");
+  for (float cs : floats(cells_s))
   for (int tile : ints(tiles_s))
     for (int pm : ints(patches_s))
       for (int sl : ints(slabs_s)) {
@@ -79,6 +89,7 @@ int main(int argc, char** argv) {
         bp.scene_radius = s.radius;
         bp.patches_per_face = pm_eff;
         bp.slabs = sl_eff;
+        bp.cell_scale = cs;
         auto t0 = Clock::now();
         RayBuckets b = build_buckets(segs, normals, bp);
         const double t_b = seconds_since(t0);
@@ -92,7 +103,7 @@ int main(int argc, char** argv) {
         const double t_e = seconds_since(t0);
         uint64_t cand = 0, hits = 0;
         for (size_t i = 0; i < out.hits.size(); ++i) cand += out.cand[i], hits += out.hits[i];
-        std::printf("%d,%d,%d,%d,%zu,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%llu,%llu,%.4f\n", pm_eff, sl_eff, tile, pm == 0 ? 1 : 0,
+        std::printf("%d,%d,%d,%g,%d,%zu,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%llu,%llu,%.4f\n", pm_eff, sl_eff, tile, cs, pm == 0 ? 1 : 0,
                     b.ray_count(), b.bytes(), t.entries.size(), t_b, t_p, t_e, t_b + t_p + t_e,
                     (unsigned long long)cand, (unsigned long long)hits, double(hits) / double(std::max<uint64_t>(cand, 1)));
         std::fflush(stdout);

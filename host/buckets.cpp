@@ -173,7 +173,8 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
     lo_v[k] = std::min(lo_v[k], pv[q]), hi_v[k] = std::max(hi_v[k], pv[q]);
   }
 
-  // Grid per sub-patch: cells about half the typical widened footprint, at most 8 per ray.
+  // Grid per sub-patch: cells about half the typical widened footprint radius (cell_scale; 0.35
+  // to 0.5 measured fastest, bench/buckets.sh), at most 8 per ray.
   int cells = 0;
   for (int k = 0; k < PS; ++k) {
     TpPatch& p = B.patches[k];
@@ -184,7 +185,7 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
     }
     const float half = 0.5f * (bound[k % S + 1] - bound[k % S]);
     float rho = bp.radius + (0.5f * half + bp.radius) * p.D.w;
-    float h = 0.5f * rho;
+    float h = bp.cell_scale * rho;
     float eu = std::max(hi_u[k] - lo_u[k], 1e-7f * bp.scene_radius);
     float ev = std::max(hi_v[k] - lo_v[k], 1e-7f * bp.scene_radius);
     h = std::max(h, std::sqrt(eu * ev / (kCellsPerRay * count[k])));

@@ -22,6 +22,7 @@ struct BucketParams {
   int slabs = 0;             // depth slabs per direction patch; 0 chooses
   int tile_size = 64;        // vertices per tile
   int channels = 3;          // power floats per ray: 3 (RGB), or 1 when every material is grey
+  float cell_scale = 0.5f;   // grid cell side / a typical widened footprint radius (bench/buckets.sh)
 };
 
 struct RayBuckets {
