@@ -19,18 +19,13 @@ using namespace tpde;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-std::vector<float> floats(const std::string& s) {
-  std::vector<float> out;
+// A comma-separated list of numbers.
+template <class T>
+std::vector<T> list(const std::string& s) {
+  std::vector<T> out;
   std::stringstream ss(s);
   std::string x;
-  while (std::getline(ss, x, ',')) out.push_back(std::stof(x));
-  return out;
-}
-std::vector<int> ints(const std::string& s) {
-  std::vector<int> out;
-  std::stringstream ss(s);
-  std::string x;
-  while (std::getline(ss, x, ',')) out.push_back(std::stoi(x));
+  while (std::getline(ss, x, ',')) out.push_back(T(std::stod(x)));
   return out;
 }
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -78,10 +73,10 @@ int main(int argc, char** argv) {
   std::printf("# %s: %zu vertices, %zu segments, r = %g, scene radius %g; chosen: %d patches/face, %d slabs\n",
               scene_path.c_str(), m.size(), segs.size(), r, s.radius, auto_m, auto_s);
   std::printf("patches,slabs,tile,cell_scale,auto,binned_rays,bucket_bytes,entries,buckets_s,pair_s,estimate_s,total_s,candidates,hits,efficiency\n");
-  for (float cs : floats(cells_s))
-  for (int tile : ints(tiles_s))
-    for (int pm : ints(patches_s))
-      for (int sl : ints(slabs_s)) {
+  for (float cs : list<float>(cells_s))
+  for (int tile : list<int>(tiles_s))
+    for (int pm : list<int>(patches_s))
+      for (int sl : list<int>(slabs_s)) {
         const int pm_eff = pm > 0 ? pm : auto_m, sl_eff = sl > 0 ? sl : auto_s;
         if ((pm == 0) != (sl == 0)) continue;  // the chosen pair, or an explicit grid point
         BucketParams bp;

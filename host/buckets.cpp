@@ -55,7 +55,7 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // at least ~64 rays per patch and at most 8 patches per face edge. The cap is measured
   // (bench/buckets.sh): a vertex-entry pair costs as much as ~6 candidate rays, and the fastest
   // patch count was 8-9 on the Cornell box (r/R = 0.038) and 6-8 on the throughput room
-  // (r/R = 0.014), where the widening rule alone gave 26 and ran 2.3x slower.
+  // (r/R = 0.014), where the widening rule alone gave 26 and ran 2.3-2.5x slower.
   double x = std::max(1e-6, double(radius) / double(scene_radius));
   double by_radius = 0.36 / x;
   double by_rays = std::sqrt(double(rays) / (6.0 * 64.0));
