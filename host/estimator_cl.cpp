@@ -104,9 +104,13 @@ class ClEstimator final : public Estimator {
     if (t.tile_size > max_group_)
       throw std::invalid_argument("--tile-size " + std::to_string(t.tile_size) + " exceeds the device's work-group limit (" +
                                   std::to_string(max_group_) + ")");
+    // Large inputs are used in place (CL_MEM_USE_HOST_PTR: a CPU device such as PoCL reads the
+    // host arrays directly instead of copying hundreds of MB into fresh pages first; a GPU copies
+    // as before). The host arrays outlive every launch that reads them. Small ones are copied.
     auto ro = [&](const void* data, size_t bytes) {
-      return cl::Buffer(context_, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, std::max<size_t>(bytes, 16),
-                        const_cast<void*>(data));
+      const bool in_place = bytes >= 4096;
+      return cl::Buffer(context_, CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                        std::max<size_t>(bytes, 16), const_cast<void*>(data));
     };
     cl::Buffer vpos = ro(t.vpos.data(), n * sizeof(float4));
     cl::Buffer vnrm = ro(t.vnrm.data(), n * sizeof(float4));
