@@ -5,7 +5,6 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <sstream>
 
 #include "buckets.h"
 #include "disc_clip.h"
@@ -19,31 +18,25 @@ using namespace tpde;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-// A comma-separated list of numbers.
-template <class T>
-std::vector<T> list(const std::string& s) {
-  std::vector<T> out;
-  std::stringstream ss(s);
-  std::string x;
-  while (std::getline(ss, x, ',')) out.push_back(T(std::stod(x)));
-  return out;
-}
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Bucket parameters against build and estimate time; CSV on stdout", "tpde-bench-buckets"};
-  std::string scene_path, patches_s = "0,8,12,16,24,32,48", slabs_s = "0,1,2,3,5,8,12", tiles_s = "64";
-  std::string cells_s = "0.5";
+  std::string scene_path;
+  std::vector<int> patches{0, 8, 12, 16, 24, 32, 48}, slabs{0, 1, 2, 3, 5, 8, 12}, tiles{64};
+  std::vector<float> cell_scales{0.5f};
   uint64_t photons = 1000000;
   float radius = 0;
   app.add_option("scene", scene_path)->required();
   app.add_option("--photons", photons)->capture_default_str();
   app.add_option("--radius", radius, "default: tpde-cl's default for the photon count");
-  app.add_option("--patches", patches_s, "patches per cube-face edge, comma-separated (0: chosen)")->capture_default_str();
-  app.add_option("--slabs", slabs_s, "depth slabs, comma-separated (0: chosen)")->capture_default_str();
-  app.add_option("--tile-sizes", tiles_s, "vertices per tile, comma-separated")->capture_default_str();
-  app.add_option("--cell-scales", cells_s, "grid cell side / footprint radius, comma-separated")->capture_default_str();
+  app.add_option("--patches", patches, "patches per cube-face edge, comma-separated (0: chosen)")
+      ->delimiter(',')->capture_default_str();
+  app.add_option("--slabs", slabs, "depth slabs, comma-separated (0: chosen)")->delimiter(',')->capture_default_str();
+  app.add_option("--tile-sizes", tiles, "vertices per tile, comma-separated")->delimiter(',')->capture_default_str();
+  app.add_option("--cell-scales", cell_scales, "grid cell side / footprint radius, comma-separated")
+      ->delimiter(',')->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   LoadResult lr = load_obj(scene_path);
@@ -73,10 +66,10 @@ int main(int argc, char** argv) {
   std::printf("# %s: %zu vertices, %zu segments, r = %g, scene radius %g; chosen: %d patches/face, %d slabs\n",
               scene_path.c_str(), m.size(), segs.size(), r, s.radius, auto_m, auto_s);
   std::printf("patches,slabs,tile,cell_scale,auto,binned_rays,bucket_bytes,entries,buckets_s,pair_s,estimate_s,total_s,candidates,hits,efficiency\n");
-  for (float cs : list<float>(cells_s))
-  for (int tile : list<int>(tiles_s))
-    for (int pm : list<int>(patches_s))
-      for (int sl : list<int>(slabs_s)) {
+  for (float cs : cell_scales)
+  for (int tile : tiles)
+    for (int pm : patches)
+      for (int sl : slabs) {
         const int pm_eff = pm > 0 ? pm : auto_m, sl_eff = sl > 0 ? sl : auto_s;
         if ((pm == 0) != (sl == 0)) continue;  // the chosen pair, or an explicit grid point
         BucketParams bp;

@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <sstream>
 
 #include "buckets.h"
 #include "disc_clip.h"
@@ -21,7 +20,8 @@ using Clock = std::chrono::steady_clock;
 
 int main(int argc, char** argv) {
   CLI::App app{"Times CPU and OpenCL estimation on the same rays", "tpde-bench-estimate"};
-  std::string scene_path, devices = "cpu,pocl";
+  std::string scene_path;
+  std::vector<std::string> devices{"cpu", "pocl"};
   uint64_t photons = 1000000;
   float radius = 0, max_edge = 0;
   int repeat = 3, patches = 0, tile = 64;
@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
   app.add_option("--photons", photons)->capture_default_str();
   app.add_option("--radius", radius, "default: tpde-cl's default for the photon count");
   app.add_option("--max-edge", max_edge, "refine the sample mesh");
-  app.add_option("--devices", devices, "comma-separated back ends")->capture_default_str();
+  app.add_option("--devices", devices, "comma-separated back ends")->delimiter(',')->capture_default_str();
   app.add_option("--repeat", repeat)->capture_default_str();
   app.add_option("--patches", patches);
   int slabs = 0;
@@ -79,9 +79,7 @@ int main(int argc, char** argv) {
   std::printf("trace %.3f s (%.2f M segments/s), build %.3f s\n", trace_s, segs.size() / trace_s * 1e-6, build_s);
   std::printf("%-60s %10s %14s %12s %10s\n", "device", "estimate_s", "candidates/s", "hits/s", "efficiency");
   const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);
-  std::stringstream list(devices);
-  std::string dev;
-  while (std::getline(list, dev, ',')) {
+  for (const std::string& dev : devices) {
     auto est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(dev);
     EstimateOutput out;
     double best = 1e30;

@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
-#include <sstream>
 
 #include "estimator.h"
 #include "obj_loader.h"
@@ -74,42 +73,36 @@ std::vector<SweepScene> make_scenes(const std::string& dir) {
   return out;
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string x;
-  while (std::getline(ss, x, ',')) out.push_back(x);
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Run time against error on exact scenes; CSV on stdout", "tpde-bench-sweep"};
-  std::string dir = "build/bench/sweep", photons_s = "100000,300000,1000000";
-  std::string radii_s = "0.01,0.014,0.02,0.028,0.04,0.057,0.08,0.113,auto";
-  std::string estimators_s = "cpu,pocl,photonmap", scenes_s = "light_over_floor,furnace_box,small_squares,low_occluder";
+  std::string dir = "build/bench/sweep";
+  std::vector<std::string> photons{"100000", "300000", "1000000"};
+  std::vector<std::string> radii{"0.01", "0.014", "0.02", "0.028", "0.04", "0.057", "0.08", "0.113", "auto"};
+  std::vector<std::string> estimators{"cpu", "pocl", "photonmap"};
+  std::vector<std::string> wanted{"light_over_floor", "furnace_box", "small_squares", "low_occluder"};
   int seeds = 2;
   app.add_option("--dir", dir)->capture_default_str();
-  app.add_option("--scenes", scenes_s, "comma-separated")->capture_default_str();
-  app.add_option("--photons", photons_s, "comma-separated")->capture_default_str();
-  app.add_option("--radii", radii_s, "comma-separated fractions of the bounding-sphere radius, or auto")
+  app.add_option("--scenes", wanted, "comma-separated")->delimiter(',')->capture_default_str();
+  app.add_option("--photons", photons, "comma-separated")->delimiter(',')->capture_default_str();
+  app.add_option("--radii", radii, "comma-separated fractions of the bounding-sphere radius, or auto")
+      ->delimiter(',')
       ->capture_default_str();
-  app.add_option("--estimators", estimators_s, "cpu, pocl, photonmap")->capture_default_str();
+  app.add_option("--estimators", estimators, "cpu, pocl, photonmap")->delimiter(',')->capture_default_str();
   app.add_option("--seeds", seeds)->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
-  const std::vector<std::string> wanted = split(scenes_s);
 
   std::printf("scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err\n");
   for (const SweepScene& sc : make_scenes(dir)) {
     if (std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
     LoadResult lr = load_obj(sc.path);
     const Scene& s = lr.scene;
-    for (const std::string& est : split(estimators_s)) {
+    for (const std::string& est : estimators) {
       if (est == "pocl" && !pocl_available()) continue;
-      for (const std::string& np : split(photons_s))
-        for (const std::string& rf : split(radii_s))
+      for (const std::string& np : photons)
+        for (const std::string& rf : radii)
           for (int seed = 1; seed <= seeds; ++seed) {
             Options o;
             o.device = est == "pocl" ? "pocl" : "cpu";

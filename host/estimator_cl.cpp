@@ -141,17 +141,15 @@ class ClEstimator final : public Estimator {
     per_chunk = std::min(per_chunk, std::max<size_t>(total, 1));
     chunks_ = 0;
     std::vector<float4> csum(n);
-    std::vector<uint32_t> chits(n), ccand(n), ccorr(n), cells;
-    if (per_chunk < total) cells.resize(b.cell_start.size());
+    // One chunk reads the cell table as it is; several each read a copy clamped to their range.
+    const bool chunked = per_chunk < total;
+    std::vector<uint32_t> chits(n), ccand(n), ccorr(n), cells(chunked ? b.cell_start.size() : 0);
     for (size_t base = 0; base < std::max<size_t>(total, 1); base += per_chunk) {
       const size_t len = std::min(per_chunk, total - std::min(total, base));
-      // One chunk reads the cell table as it is; several each read a copy clamped to their range.
-      const bool one_chunk = base == 0 && len == total;
-      if (!one_chunk)
-        for (size_t i = 0; i < cells.size(); ++i)
-          cells[i] = uint32_t(std::min<size_t>(len, b.cell_start[i] - std::min<size_t>(b.cell_start[i], base)));
-      cl::Buffer cbuf = one_chunk ? ro(b.cell_start.data(), b.cell_start.size() * sizeof(uint32_t))
-                                  : ro(cells.data(), cells.size() * sizeof(uint32_t));
+      for (size_t i = 0; i < cells.size(); ++i)
+        cells[i] = uint32_t(std::min<size_t>(len, b.cell_start[i] - std::min<size_t>(b.cell_start[i], base)));
+      cl::Buffer cbuf = chunked ? ro(cells.data(), cells.size() * sizeof(uint32_t))
+                                : ro(b.cell_start.data(), b.cell_start.size() * sizeof(uint32_t));
       cl::Buffer rob = ro(b.ray_o.data() + base, len * sizeof(float4));
       cl::Buffer rdb = ro(b.ray_d.data() + base, len * sizeof(float4));
       cl::Buffer rwb = ro(b.ray_w.data() + base * size_t(b.channels), len * size_t(b.channels) * sizeof(float));

@@ -145,11 +145,12 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     tracer.trace(pc, pilot);
     const double per_photon = 1.25 * double(pilot.size()) / double(pilot_n) + 0.5;  // margin for the sample
     const uint64_t fixed = uint64_t(nv) * 96 + tiles.entries.capacity() * 16 + 64ull * 1024 * 1024;
-    if (o.memory <= fixed + uint64_t(per_photon * bytes_per_ray(st.channels) * 1024))
+    const double per_photon_bytes = per_photon * bytes_per_ray(st.channels);
+    const uint64_t least = fixed + uint64_t(per_photon_bytes * 1024);
+    if (o.memory <= least)
       throw std::invalid_argument("--memory " + std::to_string(o.memory) + " is too small for this scene: it needs " +
-                                  std::to_string(fixed + uint64_t(per_photon * bytes_per_ray(st.channels) * 1024)) +
-                                  " bytes or more");
-    const double per_pass = double(o.memory - fixed) / (per_photon * bytes_per_ray(st.channels));
+                                  std::to_string(least) + " bytes or more");
+    const double per_pass = double(o.memory - fixed) / per_photon_bytes;
     passes = std::max(passes, int(std::min<double>(double(o.photons), std::ceil(double(o.photons) / per_pass))));
     st.memory_passes = passes;
     if (log && passes != o.passes) log("--memory: " + std::to_string(passes) + " passes");

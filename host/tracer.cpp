@@ -294,8 +294,9 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
           s.t1 = h[0].t;
           // After a convex mesh, the second surface is never needed (see convex_): the segment
           // ends at its first hit for every purpose, including the bucket slabs.
-          s.t2 = (h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh]) ? h[0].t : h[1].t;
-          st.convex_first_hits += h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh];
+          const bool convex_hit = h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh];
+          s.t2 = convex_hit ? h[0].t : h[1].t;
+          st.convex_first_hits += convex_hit;
           s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
           s.origin_tri = tri;
           s.hit_mesh = h[0].mesh;
