@@ -1,16 +1,18 @@
 # tpde-cl: radiosity by density estimation on the tangent plane, with OpenCL-accelerated estimation.
+# Targets: tpde (the library, public headers in include/tpde), tpde_testkit (scene generators with
+# exact answers, the Lambert formula and the brute-force oracle), the apps tpde-cl and tpde-scene,
+# the tests (TPDE_BUILD_TESTS) and the benchmarks (TPDE_BUILD_BENCH).
 cmake_minimum_required(VERSION 3.22)
-project(tpde-cl VERSION 0.1.0 LANGUAGES CXX)
+project(tpde-cl VERSION 0.2.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TPDE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TPDE_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+option(TPDE_WERROR "Treat warnings as errors (CI)" OFF)
 option(TPDE_FUZZ "Build the libFuzzer harness (clang; instruments the library)" OFF)
 option(TPDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(TPDE_FUZZ)
@@ -30,86 +32,119 @@ find_package(PNG REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(OpenCL REQUIRED)
 
-# The shared math must round the same way on the host as in the kernels: no fused multiply-adds.
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+# Warnings for every target of the project (opt-in -Werror for CI). GCC 12's -Wrestrict reports
+# std::string concatenations that cannot overlap (GCC bug 105329), so it is left out there.
+add_library(tpde_warnings INTERFACE)
+target_compile_options(tpde_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TPDE_WERROR}>:-Werror>
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+
+# The shared estimator math (kernels/*.h) compiled as C++: it must round as the kernels do, so no
+# fused multiply-adds in any target that compiles it.
+add_library(tpde_devmath INTERFACE)
+target_include_directories(tpde_devmath INTERFACE ${PROJECT_SOURCE_DIR}/kernels)
+target_compile_options(tpde_devmath INTERFACE -ffp-contract=off)
+
+configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/tpde/version.h @ONLY)
 
 # kernels/*.cl (with the shared headers they include) become one C++ source of string literals.
-set(TPDE_KERNEL_HEADERS ${CMAKE_SOURCE_DIR}/kernels/disc_math.h ${CMAKE_SOURCE_DIR}/kernels/estimate_vertex.h)
-set(TPDE_KERNEL_PROGRAMS ${CMAKE_SOURCE_DIR}/kernels/estimate.cl)
+set(TPDE_KERNEL_HEADERS ${PROJECT_SOURCE_DIR}/kernels/tp_platform.h ${PROJECT_SOURCE_DIR}/kernels/disc_math.h
+                        ${PROJECT_SOURCE_DIR}/kernels/estimate_vertex.h)
+set(TPDE_KERNEL_PROGRAMS ${PROJECT_SOURCE_DIR}/kernels/estimate.cl)
 string(REPLACE ";" "|" TPDE_KERNEL_HEADERS_ARG "${TPDE_KERNEL_HEADERS}")
 string(REPLACE ";" "|" TPDE_KERNEL_PROGRAMS_ARG "${TPDE_KERNEL_PROGRAMS}")
 add_custom_command(
-  OUTPUT ${CMAKE_BINARY_DIR}/embedded_kernels.cpp
-  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_BINARY_DIR}/embedded_kernels.cpp
-          "-DHEADERS=${TPDE_KERNEL_HEADERS_ARG}" "-DPROGRAMS=${TPDE_KERNEL_PROGRAMS_ARG}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
-  DEPENDS ${TPDE_KERNEL_HEADERS} ${TPDE_KERNEL_PROGRAMS} ${CMAKE_SOURCE_DIR}/cmake/embed_kernels.cmake
+  OUTPUT ${PROJECT_BINARY_DIR}/embedded_kernels.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUT=${PROJECT_BINARY_DIR}/embedded_kernels.cpp -DROOT=${PROJECT_SOURCE_DIR}
+          "-DHEADERS=${TPDE_KERNEL_HEADERS_ARG}" "-DPROGRAMS=${TPDE_KERNEL_PROGRAMS_ARG}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${TPDE_KERNEL_HEADERS} ${TPDE_KERNEL_PROGRAMS} ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels" VERBATIM)
 
+# The library, by stage: scene/ (loading, sample mesh), trace/ (Embree photon paths), estimate/
+# (buckets, disc clips, the CPU and OpenCL back ends, the photon map), solve/ (options and the
+# passes), output/ (PLY, renders, atomic files).
 add_library(tpde STATIC
-  host/obj_loader.cpp
-  host/scene.cpp
-  host/sample_mesh.cpp
-  host/refine.cpp
-  host/scene_gen.cpp
-  host/tracer.cpp
-  host/buckets.cpp
-  host/disc_clip.cpp
-  host/estimator_cpu.cpp
-  host/estimator_cl.cpp
-  host/pipeline.cpp
-  host/photon_map.cpp
-  host/ply_writer.cpp
-  host/atomic_file.cpp
-  host/tonemap.cpp
-  host/progress.cpp
-  host/render.cpp
-  ${CMAKE_BINARY_DIR}/embedded_kernels.cpp)
-target_include_directories(tpde PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/host> $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/kernels>
-  $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/tpde>)
-target_compile_definitions(tpde PUBLIC CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
+  host/common/progress.cpp
+  host/scene/input_error.cpp
+  host/scene/text_file.cpp
+  host/scene/obj_loader.cpp
+  host/scene/scene.cpp
+  host/scene/sample_mesh.cpp
+  host/scene/refine.cpp
+  host/trace/tracer.cpp
+  host/estimate/buckets.cpp
+  host/estimate/tiles.cpp
+  host/estimate/disc_clip.cpp
+  host/estimate/estimator_cpu.cpp
+  host/estimate/cl_devices.cpp
+  host/estimate/estimator_cl.cpp
+  host/estimate/disc_estimator.cpp
+  host/estimate/photon_map.cpp
+  host/solve/options.cpp
+  host/solve/memory_plan.cpp
+  host/solve/stats.cpp
+  host/solve/solve.cpp
+  host/output/atomic_file.cpp
+  host/output/tonemap.cpp
+  host/output/ply_writer.cpp
+  host/output/camera.cpp
+  host/output/render.cpp
+  ${PROJECT_BINARY_DIR}/embedded_kernels.cpp)
+add_library(tpde::tpde ALIAS tpde)
+target_compile_features(tpde PUBLIC cxx_std_20)
+set_target_properties(tpde PROPERTIES CXX_EXTENSIONS OFF)
+target_include_directories(tpde
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+         $<INSTALL_INTERFACE:include>
+  PRIVATE ${PROJECT_SOURCE_DIR}/host)
+target_compile_definitions(tpde PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS)
-target_link_libraries(tpde PUBLIC embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json
-  PNG::PNG OpenCL::OpenCL nanoflann::nanoflann)
+target_link_libraries(tpde
+  PRIVATE $<BUILD_INTERFACE:tpde_warnings> $<BUILD_INTERFACE:tpde_devmath>
+          embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json PNG::PNG OpenCL::OpenCL
+          nanoflann::nanoflann)
 
-add_executable(tpde-cl host/main.cpp)
-target_link_libraries(tpde-cl PRIVATE tpde CLI11::CLI11)
+# The library's internal headers, for the project's own apps, tests and benchmarks.
+add_library(tpde_internal INTERFACE)
+target_include_directories(tpde_internal INTERFACE ${PROJECT_SOURCE_DIR}/host)
+target_link_libraries(tpde_internal INTERFACE tpde tpde_devmath tpde_warnings embree TBB::tbb)
 
-add_executable(tpde-scene host/scene_gen_main.cpp)
-target_link_libraries(tpde-scene PRIVATE tpde CLI11::CLI11)
+# Scenes with exact answers, Lambert's formula and the brute-force oracle (tests, benches, tpde-scene).
+add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp)
+target_link_libraries(tpde_testkit PUBLIC tpde_internal)
+
+add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp)
+target_link_libraries(tpde-cl PRIVATE tpde_internal CLI11::CLI11)
+
+add_executable(tpde-scene host/apps/tpde_scene.cpp)
+target_link_libraries(tpde-scene PRIVATE tpde_testkit CLI11::CLI11)
 
 if(TPDE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+if(TPDE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 if(TPDE_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# Installation: the tool, the library, its headers and a CMake package (find_package(tpde)).
+# Installation: the tools, the library, its public headers and a CMake package (find_package(tpde)).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+set(TPDE_PUBLIC_HEADERS
+  include/tpde/tpde.h include/tpde/types.h include/tpde/scene.h include/tpde/load.h
+  include/tpde/sample_mesh.h include/tpde/options.h include/tpde/solution.h include/tpde/output.h
+  include/tpde/devices.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
 install(TARGETS tpde tpde-cl tpde-scene EXPORT tpdeTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-file(GLOB TPDE_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.h ${CMAKE_SOURCE_DIR}/kernels/*.h)
 install(FILES ${TPDE_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tpde)
 install(EXPORT tpdeTargets NAMESPACE tpde:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tpde)
-configure_package_config_file(cmake/tpdeConfig.cmake.in ${CMAKE_BINARY_DIR}/tpdeConfig.cmake
+configure_package_config_file(cmake/tpdeConfig.cmake.in ${PROJECT_BINARY_DIR}/tpdeConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tpde)
-write_basic_package_version_file(${CMAKE_BINARY_DIR}/tpdeConfigVersion.cmake COMPATIBILITY SameMajorVersion)
-install(FILES ${CMAKE_BINARY_DIR}/tpdeConfig.cmake ${CMAKE_BINARY_DIR}/tpdeConfigVersion.cmake
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/tpdeConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/tpdeConfig.cmake ${PROJECT_BINARY_DIR}/tpdeConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tpde)
-
-# Benchmarks (bench/): built, never run as tests.
-add_executable(tpde-bench-estimate bench/estimate_bench.cpp)
-target_link_libraries(tpde-bench-estimate PRIVATE tpde CLI11::CLI11)
-add_executable(tpde-bench-accuracy bench/accuracy_bench.cpp)
-target_link_libraries(tpde-bench-accuracy PRIVATE tpde CLI11::CLI11)
-add_executable(tpde-bench-sweep bench/sweep_bench.cpp)
-target_link_libraries(tpde-bench-sweep PRIVATE tpde CLI11::CLI11)
-add_executable(tpde-bench-trace bench/trace_bench.cpp)
-target_link_libraries(tpde-bench-trace PRIVATE tpde CLI11::CLI11)
-add_executable(tpde-bench-buckets bench/buckets_bench.cpp)
-target_link_libraries(tpde-bench-buckets PRIVATE tpde CLI11::CLI11)

@@ -9,9 +9,9 @@
 #include <functional>
 #include <map>
 
-#include "obj_loader.h"
-#include "pipeline.h"
-#include "scene_gen.h"
+#include <tpde/load.h>
+#include <tpde/solution.h>
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 namespace fs = std::filesystem;
@@ -58,12 +58,12 @@ int main(int argc, char** argv) {
       {"tpde, paper corrections only", [](Options& o) { o.crease_fix = false; }},
       {"tpde, no corrections",
        [](Options& o) { o.crease_fix = o.concave_fix = o.boundary_fix = false; }},
-      {"photon map", [](Options& o) { o.estimator = "photonmap"; }},
+      {"photon map", [](Options& o) { o.estimator = EstimatorKind::PhotonMap; }},
   };
   auto run = [&](const std::string& obj, float r, const Variant& var) {
     LoadResult lr = load_obj(obj);
     Options o;
-    o.device = "cpu";
+    o.device = DeviceSpec::parse("cpu");
     o.photons = photons;
     o.radius = r;
     var.set(o);

@@ -6,13 +6,13 @@
 #include <chrono>
 #include <cstdio>
 
-#include "buckets.h"
-#include "disc_clip.h"
+#include "estimate/buckets.h"
+#include "estimate/disc_clip.h"
 #include "estimate_vertex.h"
-#include "estimator.h"
-#include "obj_loader.h"
-#include "pipeline.h"
-#include "tracer.h"
+#include "estimate/estimator.h"
+#include <tpde/load.h>
+#include <tpde/solution.h>
+#include "trace/tracer.h"
 
 using namespace tpde;
 using Clock = std::chrono::steady_clock;
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   Segments segs;
   tracer.trace(tc, segs);
   const DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
-  const std::vector<float3> normals = triangle_normals(s);
+  const std::vector<float3> normals = s.face_normals();
   const int auto_m = choose_patches_per_face(r, s.radius, segs.size()), auto_s = choose_slabs(r, s.radius);
   const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);
   auto cpu = make_cpu_estimator();
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     Tiles t = make_tiles(m, 64, clips);
     pair_tiles(t, b, r);
     EstimateOutput out;
-    cpu->estimate(t, b, EstimateParams{r, eps, true, TP_CONCAVE_FIX | TP_BOUNDARY_FIX}, out);
+    cpu->estimate(t, b, EstimateParams{r, eps, TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER}, out);
   }
   std::printf("# %s: %zu vertices, %zu segments, r = %g, scene radius %g; chosen: %d patches/face, %d slabs\n",
               scene_path.c_str(), m.size(), segs.size(), r, s.radius, auto_m, auto_s);
@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
         const double t_p = seconds_since(t0);
         EstimateOutput out;
         t0 = Clock::now();
-        cpu->estimate(t, b, EstimateParams{r, eps, true, TP_CONCAVE_FIX | TP_BOUNDARY_FIX}, out);
+        cpu->estimate(t, b, EstimateParams{r, eps, TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER}, out);
         const double t_e = seconds_since(t0);
         uint64_t cand = 0, hits = 0;
         for (size_t i = 0; i < out.hits.size(); ++i) cand += out.cand[i], hits += out.hits[i];

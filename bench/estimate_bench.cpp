@@ -7,13 +7,13 @@
 #include <chrono>
 #include <cstdio>
 
-#include "buckets.h"
-#include "disc_clip.h"
+#include "estimate/buckets.h"
+#include "estimate/disc_clip.h"
 #include "estimate_vertex.h"
-#include "estimator.h"
-#include "obj_loader.h"
-#include "pipeline.h"
-#include "tracer.h"
+#include "estimate/estimator.h"
+#include <tpde/load.h>
+#include <tpde/solution.h>
+#include "trace/tracer.h"
 
 using namespace tpde;
 using Clock = std::chrono::steady_clock;
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     t_prev = now;
     return d;
   };
-  RayBuckets b = build_buckets(segs, triangle_normals(s), bp);
+  RayBuckets b = build_buckets(segs, s.face_normals(), bp);
   const double t_buckets = lap();
   DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
   const double t_clips = lap();
@@ -80,12 +80,12 @@ int main(int argc, char** argv) {
   std::printf("%-60s %10s %14s %12s %10s\n", "device", "estimate_s", "candidates/s", "hits/s", "efficiency");
   const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);
   for (const std::string& dev : devices) {
-    auto est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(dev);
+    auto est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(DeviceSpec::parse(dev));
     EstimateOutput out;
     double best = 1e30;
     for (int k = 0; k <= repeat; ++k) {
       auto a = Clock::now();
-      est->estimate(t, b, EstimateParams{r, eps, plucker, flags}, out);
+      est->estimate(t, b, EstimateParams{r, eps, flags | (plucker ? TP_PLUCKER : 0u)}, out);
       double dt = std::chrono::duration<double>(Clock::now() - a).count();
       if (k > 0) best = std::min(best, dt);  // run 0 warms up
     }

@@ -6,6 +6,7 @@
 //   rel_rms = sqrt(sum e^2 / sum ref^2), bias = sum e / sum ref, edge_rel_err = the same ratio
 //   over the edge vertices (box edges and corners, floor rim, square corners, shadow outline).
 #include <CLI/CLI.hpp>
+#include <tpde/devices.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,10 +14,10 @@
 #include <functional>
 #include <optional>
 
-#include "estimator.h"
-#include "obj_loader.h"
-#include "pipeline.h"
-#include "scene_gen.h"
+#include "estimate/estimator.h"
+#include <tpde/load.h>
+#include <tpde/solution.h>
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -105,8 +106,8 @@ int main(int argc, char** argv) {
         for (const std::string& rf : radii)
           for (int seed = 1; seed <= seeds; ++seed) {
             Options o;
-            o.device = est == "pocl" ? "pocl" : "cpu";
-            o.estimator = est == "photonmap" ? "photonmap" : "tpde";
+            o.device = DeviceSpec::parse(est == "pocl" ? "pocl" : "cpu");
+            o.estimator = est == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
             o.photons = std::stoull(np);
             o.radius = rf == "auto" ? 0.f : std::stof(rf) * s.radius;
             o.seed = uint64_t(seed);

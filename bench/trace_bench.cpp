@@ -11,9 +11,9 @@
 #include <chrono>
 #include <cstdio>
 
-#include "embree_ray.h"
-#include "obj_loader.h"
-#include "tracer.h"
+#include "trace/embree_ray.h"
+#include <tpde/load.h>
+#include "trace/tracer.h"
 
 using namespace tpde;
 using Clock = std::chrono::steady_clock;

@@ -10,9 +10,9 @@
 #include <fstream>
 #include <string>
 
-#include "errors.h"
-#include "obj_loader.h"
-#include "pipeline.h"
+#include <tpde/load.h>
+#include <tpde/load.h>
+#include <tpde/solution.h>
 
 namespace {
 std::string dir() {
@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     tpde::LoadResult lr = tpde::load_obj(path);
     if (lr.scene.triangles.size() > 2000) return 0;  // keep each input fast
     tpde::Options o;
-    o.device = "cpu";
+    o.device = DeviceSpec::parse("cpu");
     o.photons = 200;
     tpde::Solution s = tpde::solve(lr.scene, o);
     for (const auto& e : s.irradiance)

@@ -1,5 +1,5 @@
 /* The estimator's geometry, written once and compiled both as OpenCL C (kernels/estimate.cl)
- * and as C++ (the CPU path, through cl_compat.h): the Plücker pre-test against a triangle that
+ * and as C++ (the CPU path; kernels/tp_platform.h bridges the two): the Plücker pre-test against a triangle that
  * circumscribes the disc (paper 3.4.1), the exact front-side disc crossing test (paper 3), and the
  * direction-patch footprint of a disc (paper 3.5).
  *
@@ -14,18 +14,11 @@
 #ifndef TPDE_DISC_MATH_H
 #define TPDE_DISC_MATH_H
 
-#ifdef __OPENCL_C_VERSION__
-#define TP_FN static inline
-#define tp_make3(a, b, c) ((float3)((a), (b), (c)))
-#define tp_sqrt(x) sqrt(x)
-#define tp_fabs(x) fabs(x)
-#define tp_floor(x) floor(x)
-#define tp_fmax(a, b) fmax((a), (b))
-#define tp_acos(x) acos(x)
-#define tp_as_uint(x) as_uint(x)
-#else
-#include "cl_compat.h"
+#ifndef TPDE_EMBEDDED
+#include "tp_platform.h"
 #endif
+
+TP_NAMESPACE_BEGIN
 
 #define TP_PLUCKER_MARGIN 1.00390625f /* 1 + 2^-8 */
 
@@ -199,4 +192,5 @@ TP_FN int tp_cell_index(const TpPatch* p, float u, float v) {
   return p->grid.z + (int)fv * p->grid.x + (int)fu;
 }
 
+TP_NAMESPACE_END
 #endif

@@ -1,33 +1,58 @@
-/* OpenCL entry point of the estimator: one work-group per tile, one work item per sample vertex,
- * each running the shared functions of estimate_vertex.h. The barrier after each entry keeps the
- * group on one entry at a time (the loop bounds are the tile's, the same for every work item, so
- * the barrier is in uniform control flow): the entry's rays stay in cache for the whole tile. */
+/* OpenCL entry points of the estimator.
+ *
+ * estimate: one work-group per tile, one work item per sample vertex, each running the shared
+ * functions of estimate_vertex.h. The barrier after each entry keeps the group on one entry at a
+ * time (the loop bounds are the tile's, the same for every work item, so the barrier is in uniform
+ * control flow): the entry's rays stay in cache for the whole tile. The host matches its argument
+ * list by name (host/estimate/estimator_cl.cpp checks CL_KERNEL_ARG_NAME before the first launch).
+ *
+ * tp_abi_probe: writes the device's view of the host/device struct layouts (tp_abi_layout), which
+ * the host compares with its own. */
 #ifndef TPDE_EMBEDDED
 #include "estimate_vertex.h"
 #endif
 
-__kernel void estimate(uint vertex_count, uint tile_size, __global const float4* vpos,
-                       __global const float4* vnrm, __global const uint* vclip,
-                       __global const float* sectors, __global const float4* sector_dir,
-                       __global const uint* tile_entry_start, __global const uint4* entries,
-                       __global const TpPatch* patches, __global const uint* cell_start,
-                       __global const float4* ray_o, __global const float4* ray_d,
-                       __global const float* ray_w, __global const float4* ray_n, uint channels,
-                       float r, float eps, int use_plucker, uint flags, __global float4* out_sum,
-                       __global uint* out_hits, __global uint* out_cand,
-                       __global uint* out_corrected) {
+__kernel void estimate(TpEstimateParams params, __global const float4* vpos, __global const float4* vnrm,
+                       __global const uint* vclip, __global const float* sectors,
+                       __global const float4* sector_dir, __global const uint* tile_entry_start,
+                       __global const uint4* entries, __global const TpPatch* patches,
+                       __global const uint* cell_start, __global const float4* ray_o,
+                       __global const float4* ray_d, __global const float* ray_w,
+                       __global const float4* ray_n, __global float4* out_sum, __global uint* out_hits,
+                       __global uint* out_cand, __global uint* out_corrected) {
   const uint tile = (uint)get_group_id(0);
-  const uint v = tile * tile_size + (uint)get_local_id(0);
-  const int active = v < vertex_count;
+  const uint v = tile * params.tile_size + (uint)get_local_id(0);
+  const int active = v < params.vertex_count;
+  TpRays rays;
+  rays.patches = patches;
+  rays.cell_start = cell_start;
+  rays.o = ray_o;
+  rays.d = ray_d;
+  rays.n = ray_n;
+  rays.w = ray_w;
+  TpSectors sec;
+  sec.radii = sectors;
+  sec.dir = sector_dir;
   TpVertexState s;
   const uint vv = active ? v : 0u;
-  tp_vertex_begin(&s, vpos[vv], vnrm[vv], vclip[vv], sectors, r);
+  tp_vertex_begin(&s, vpos[vv], vnrm[vv], vclip[vv], &sec, &params);
   const uint e0 = tile_entry_start[tile], e1 = tile_entry_start[tile + 1];
   for (uint e = e0; e < e1; ++e) {
-    if (active)
-      tp_vertex_entry(&s, entries[e], patches, cell_start, ray_o, ray_d, ray_w, ray_n, channels,
-                      sectors, sector_dir, r, eps, use_plucker, flags);
+    if (active) tp_vertex_entry(&s, entries[e], &rays, &sec, &params);
     barrier(CLK_GLOBAL_MEM_FENCE);
   }
-  if (active) tp_vertex_end(&s, v, channels, out_sum, out_hits, out_cand, out_corrected);
+  if (active) {
+    TpOutputs out;
+    out.sum = out_sum;
+    out.hits = out_hits;
+    out.cand = out_cand;
+    out.corrected = out_corrected;
+    tp_vertex_end(&s, v, params.channels, &out);
+  }
+}
+
+__kernel void tp_abi_probe(__global uint* out) {
+  uint w[TP_ABI_WORDS];
+  tp_abi_layout(w);
+  for (int k = 0; k < TP_ABI_WORDS; ++k) out[k] = w[k];
 }

@@ -11,6 +11,8 @@
 #include "disc_math.h"
 #endif
 
+TP_NAMESPACE_BEGIN
+
 /* Compensated (Kahan) float accumulation: three channels of a vertex's sum. */
 typedef struct {
   float s[3];
@@ -24,10 +26,75 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
   a->s[k] = t;
 }
 
-/* Corrections, as bits of the `flags` argument. */
+/* Corrections and switches, as bits of TpEstimateParams.flags. */
 #define TP_CONCAVE_FIX 1u  /* paper 3.6.1: same-mesh first hits count up to the second hit */
 #define TP_BOUNDARY_FIX 2u /* paper 3.6.2: divide by the part of the disc the origin can reach */
+#define TP_PLUCKER 4u      /* run the Plücker pre-test before the exact disc test */
 #define TP_NO_CLIP 0xFFFFFFFFu
+
+/* The estimator's scalar settings: passed by value to the kernel and by pointer to the shared
+ * functions. Its layout is part of the host/device ABI: tp_abi_layout() lists it, and the host
+ * compares its own list with the device's before the first launch (host/estimate/estimator_cl.cpp). */
+typedef struct {
+  float r;            /* disc radius */
+  float eps;          /* plane tolerance, see disc_math.h */
+  uint flags;         /* TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER */
+  uint channels;      /* power floats per ray: 3 (RGB) or 1 (grey scenes) */
+  uint vertex_count;  /* vertices in tile order; the last tile may be partial */
+  uint tile_size;     /* vertices per tile = work-group size */
+  uint pad0, pad1;
+} TpEstimateParams;
+
+/* The bucketed rays of a pass (host/estimate/buckets.h): ray_o = (origin, t1), ray_d = (direction,
+ * t2), ray_n = (origin plane normal along the ray, first-hit mesh bits), ray_w: `channels` floats
+ * of power per ray. */
+typedef struct {
+  TP_GLOBAL const TpPatch* patches;
+  TP_GLOBAL const uint* cell_start;
+  TP_GLOBAL const float4* o;
+  TP_GLOBAL const float4* d;
+  TP_GLOBAL const float4* n;
+  TP_GLOBAL const float* w;
+} TpRays;
+
+/* The free regions of clipped discs (host/estimate/disc_clip.h): TP_SECTORS radii per clipped
+ * vertex, and the sectors' mid-lines and widths. */
+typedef struct {
+  TP_GLOBAL const float* radii;
+  TP_GLOBAL const float4* dir;
+} TpSectors;
+
+/* Where tp_vertex_end writes a vertex's results (indexed by tile-order position). */
+typedef struct {
+  TP_GLOBAL float4* sum;
+  TP_GLOBAL uint* hits;
+  TP_GLOBAL uint* cand;
+  TP_GLOBAL uint* corrected;
+} TpOutputs;
+
+/* The ABI check: sizes and field offsets of the structs that cross from host to device, in a
+ * fixed order. Both compilations run this same function; the lists must be equal. */
+#define TP_ABI_WORDS 16
+TP_FN void tp_abi_layout(uint* out) {
+  TpEstimateParams p;
+  TpPatch q;
+  out[0] = (uint)sizeof(TpEstimateParams);
+  out[1] = (uint)((char*)&p.eps - (char*)&p);
+  out[2] = (uint)((char*)&p.flags - (char*)&p);
+  out[3] = (uint)((char*)&p.channels - (char*)&p);
+  out[4] = (uint)((char*)&p.vertex_count - (char*)&p);
+  out[5] = (uint)((char*)&p.tile_size - (char*)&p);
+  out[6] = (uint)sizeof(TpPatch);
+  out[7] = (uint)((char*)&q.U - (char*)&q);
+  out[8] = (uint)((char*)&q.V - (char*)&q);
+  out[9] = (uint)((char*)&q.G - (char*)&q);
+  out[10] = (uint)((char*)&q.Z - (char*)&q);
+  out[11] = (uint)((char*)&q.grid - (char*)&q);
+  out[12] = (uint)sizeof(float4);
+  out[13] = (uint)sizeof(uint4);
+  out[14] = (uint)sizeof(int4);
+  out[15] = 0x7064u; /* "tp": a marker, so an unwritten buffer never passes */
+}
 
 /* One sample vertex's running state: its disc, its free region and its sums.
  * vpos.w carries the vertex's mesh id (bits), vnrm.w the area of its free region; clip is the
@@ -40,8 +107,9 @@ typedef struct {
   float area, rmax;
 } TpVertexState;
 
-TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip,
-                           __global const float* sectors, float r) {
+TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip, const TpSectors* sec,
+                           const TpEstimateParams* prm) {
+  const float r = prm->r;
   s->c = tp_make3(pos.x, pos.y, pos.z);
   s->n = tp_make3(nrm.x, nrm.y, nrm.z);
   tp_basis(s->n, &s->u, &s->v);
@@ -59,7 +127,7 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip,
   s->rmax = r;
   if (clip != TP_NO_CLIP) {
     float m = 0.0f;
-    for (int k = 0; k < TP_SECTORS; ++k) m = tp_fmax(m, sectors[clip + (uint)k]);
+    for (int k = 0; k < TP_SECTORS; ++k) m = tp_fmax(m, sec->radii[clip + (uint)k]);
     s->rmax = m;
   }
 }
@@ -69,8 +137,7 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip,
  * does not cut the free region (it is parallel to the disc, or passes farther than the free
  * region's largest radius from the centre): the segment then takes the plain disc area, with no
  * area computed. */
-TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, float r,
-                              __global const float* sectors, __global const float4* sector_dir) {
+TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, float r, const TpSectors* sec) {
   const float sc = -tp_dot(oc, no); /* height of the disc centre over the origin plane */
   const float nn = tp_dot(no, s->n);
   const float3 g = tp_sub(no, tp_scale(s->n, nn));
@@ -81,8 +148,8 @@ TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, floa
   if (s->clip == TP_NO_CLIP) return tp_disc_part_area(r, delta);
   float area = 0.0f;
   for (int k = 0; k < TP_SECTORS; ++k) {
-    const float4 sd = sector_dir[k];
-    const float rho = sectors[s->clip + (uint)k];
+    const float4 sd = sec->dir[k];
+    const float rho = sec->radii[s->clip + (uint)k];
     const float a = tp_dot(tp_add(tp_scale(s->u, sd.x), tp_scale(s->v, sd.y)), no);
     float lo = 0.0f, hi = rho;
     if (a > 0.0f) {
@@ -103,16 +170,19 @@ TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, floa
  * (patch, u0 << 16 | u1, v0 << 16 | v1, unused). The vertex clips it to its own footprint, then
  * runs the Plücker pre-test and the exact test on every ray of the covered cells, and applies
  * the corrections. Callers visit a vertex's entries in their stored order, so its sum is the same
- * on every back end. Rays: ray_o = (origin, t1), ray_d = (direction, t2),
- * ray_n = (origin plane normal along the ray, first-hit mesh bits), ray_w: `channels` floats of
- * power per ray (3: RGB; 1: grey scenes, summed into the first channel only). */
-TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* patches,
-                           __global const uint* cell_start, __global const float4* ray_o,
-                           __global const float4* ray_d, __global const float* ray_w,
-                           __global const float4* ray_n, uint channels, __global const float* sectors,
-                           __global const float4* sector_dir, float r, float eps, int use_plucker,
-                           uint flags) {
-  const TpPatch p = patches[en.x];
+ * on every back end. A one-channel (grey) ray sums into the first channel only. */
+TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
+                           const TpEstimateParams* prm) {
+  const float r = prm->r, eps = prm->eps;
+  const uint flags = prm->flags, channels = prm->channels;
+  const int use_plucker = (flags & TP_PLUCKER) != 0u;
+  TP_GLOBAL const uint* cell_start = rays->cell_start;
+  TP_GLOBAL const float4* ray_o = rays->o;
+  TP_GLOBAL const float4* ray_d = rays->d;
+  TP_GLOBAL const float4* ray_n = rays->n;
+  TP_GLOBAL const float* ray_w = rays->w;
+  TP_GLOBAL const float* sectors = sec->radii;
+  const TpPatch p = rays->patches[en.x];
   int u0, u1, v0, v1;
   if (!tp_patch_cells(&p, s->c, s->n, r, &u0, &u1, &v0, &v1)) return;
   const int eu0 = (int)(en.y >> 16), eu1 = (int)(en.y & 0xFFFFu);
@@ -150,7 +220,7 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
       float f = 1.0f;
       if (flags & TP_BOUNDARY_FIX) {
         const float4 n4 = ray_n[i];
-        const float a = tp_reachable_area(s, oc, tp_make3(n4.x, n4.y, n4.z), r, sectors, sector_dir);
+        const float a = tp_reachable_area(s, oc, tp_make3(n4.x, n4.y, n4.z), r, sec);
         if (a >= 0.0f) {
           f = s->area / tp_fmax(a, 1e-3f * s->area);
           ++corrected;
@@ -168,17 +238,13 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, __global const TpPatch* p
 
 /* Writes the vertex's sums (a one-channel sum goes to all three), its crossings, the segments it
  * tested and the crossings that took the boundary correction's computed area. */
-TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, __global float4* out_sum,
-                         __global uint* out_hits, __global uint* out_cand, __global uint* out_corrected) {
-  float4 out;
-  out.x = s->sum.s[0];
-  out.y = channels == 1u ? s->sum.s[0] : s->sum.s[1];
-  out.z = channels == 1u ? s->sum.s[0] : s->sum.s[2];
-  out.w = 0.0f;
-  out_sum[v] = out;
-  out_hits[v] = s->hits;
-  out_cand[v] = s->cand;
-  out_corrected[v] = s->corrected;
+TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
+  out->sum[v] = tp_make4(s->sum.s[0], channels == 1u ? s->sum.s[0] : s->sum.s[1],
+                        channels == 1u ? s->sum.s[0] : s->sum.s[2], 0.0f);
+  out->hits[v] = s->hits;
+  out->cand[v] = s->cand;
+  out->corrected[v] = s->corrected;
 }
 
+TP_NAMESPACE_END
 #endif

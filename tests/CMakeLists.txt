@@ -1,5 +1,5 @@
 # GoogleTest suite: unit tests of the shared math, buckets and loader; accuracy against exact
-# answers; CLI behaviour; CPU/OpenCL equivalence.
+# answers; CLI behaviour; CPU/OpenCL equivalence. tests/README.md lists what each file checks.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -14,16 +14,17 @@ add_executable(tpde-tests
   test_corrections.cpp
   test_stability.cpp
   test_skips.cpp)
-target_link_libraries(tpde-tests PRIVATE tpde GTest::gtest_main)
+target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main)
 target_compile_definitions(tpde-tests PRIVATE
-  TPDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  TPDE_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+  TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   TPDE_CLI="$<TARGET_FILE:tpde-cl>")
 add_dependencies(tpde-tests tpde-cl)
-gtest_discover_tests(tpde-tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache")
+gtest_discover_tests(tpde-tests DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
+  PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
 
 # The install works and a consumer builds against it with find_package(tpde).
 add_test(NAME install_and_consume
-  COMMAND ${CMAKE_COMMAND} -DBUILD=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR}/tests/consumer
-          -DGEN=${CMAKE_GENERATOR} -P ${CMAKE_SOURCE_DIR}/tests/consumer/run.cmake)
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}/tests/consumer
+          -DGEN=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/tests/consumer/run.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)

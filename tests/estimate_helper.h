@@ -5,16 +5,18 @@
 #include <functional>
 #include <sstream>
 
-#include "buckets.h"
-#include "disc_clip.h"
-#include "pipeline.h"
-#include "estimator.h"
-#include "oracle.h"
-#include "sample_mesh.h"
+#include <tpde/sample_mesh.h>
+#include <tpde/solution.h>
+
+#include "estimate/disc_clip.h"
+#include "estimate/disc_estimator.h"
+#include "estimate/estimator.h"
 #include "test_util.h"
-#include "tracer.h"
+#include "testkit/oracle.h"
+#include "trace/tracer.h"
 
 namespace tpde::test {
+using namespace tpde::dev;
 
 struct PerVertex {
   std::vector<uint32_t> hits, cand;
@@ -31,30 +33,27 @@ inline Segments trace_photons(const Tracer& tracer, uint64_t photons, uint64_t s
   return segs;
 }
 
-// The plain estimator (flags 0, whole discs) unless flags/clips say otherwise.
+// One pass of the tpde estimator through `est`, as the solve runs it (DiscEstimator): the plain
+// estimator (flags 0, whole discs) unless flags/clips say otherwise.
 inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const Segments& segs,
                              float r, float eps, int patches_per_face = 0, int tile_size = 64, bool plucker = true,
                              uint32_t flags = 0, const DiscClips* clips = nullptr) {
-  BucketParams bp;
-  bp.radius = r;
-  bp.scene_radius = s.radius;
-  bp.patches_per_face = patches_per_face;
-  RayBuckets b = build_buckets(segs, triangle_normals(s), bp);
-  DiscClips whole = whole_discs(m, r);
-  Tiles t = make_tiles(m, tile_size, clips ? *clips : whole);
-  pair_tiles(t, b, r);
-  EstimateOutput out;
-  est.estimate(t, b, EstimateParams{r, eps, plucker, flags}, out);
+  DiscSetup ds;
+  ds.radius = r;
+  ds.eps = eps;
+  ds.flags = flags | (plucker ? TP_PLUCKER : 0u);
+  ds.buckets.radius = r;
+  ds.buckets.scene_radius = s.radius;
+  ds.buckets.patches_per_face = patches_per_face;
+  ds.tile_size = uint32_t(tile_size);
+  DiscEstimator de(est, m, clips ? *clips : whole_discs(m, r), s.face_normals(), ds);
+  VertexSums sums(m.size());
+  PassCounters pc;
+  de.add_pass(segs, sums, pc, "", false);
   PerVertex pv;
-  pv.hits.resize(m.size());
-  pv.cand.resize(m.size());
-  pv.sum.resize(m.size());
-  for (size_t i = 0; i < m.size(); ++i) {
-    uint32_t v = t.order[i];
-    pv.hits[v] = out.hits[i];
-    pv.cand[v] = out.cand[i];
-    pv.sum[v] = {out.sum[i].x, out.sum[i].y, out.sum[i].z};
-  }
+  pv.hits.assign(sums.hits.begin(), sums.hits.end());
+  pv.cand.assign(sums.cand.begin(), sums.cand.end());
+  pv.sum = sums.sum;
   return pv;
 }
 

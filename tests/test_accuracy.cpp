@@ -9,8 +9,8 @@
 #include <cmath>
 
 #include "accuracy_check.h"
-#include "pipeline.h"
-#include "scene_gen.h"
+#include <tpde/solution.h>
+#include "testkit/scene_gen.h"
 #include "test_util.h"
 
 using namespace tpde;

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "estimate_helper.h"
-#include "tracer.h"
+#include "trace/tracer.h"
 
 using namespace tpde;
 

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "scene_gen.h"
+#include "testkit/scene_gen.h"
 #include "test_util.h"
 
 using namespace tpde;

@@ -9,8 +9,8 @@
 #include <map>
 
 #include "accuracy_check.h"
-#include "pipeline.h"
-#include "scene_gen.h"
+#include <tpde/solution.h>
+#include "testkit/scene_gen.h"
 #include "test_util.h"
 
 using namespace tpde;
@@ -126,11 +126,11 @@ TEST(PhotonMap, SmallSquaresAreRightWithPathsAndDarkWithImpacts) {
   const std::vector<P3> light{{-0.5, 1, -0.5}, {-0.5, 1, 0.5}, {0.5, 1, 0.5}, {0.5, 1, -0.5}};
   LoadResult lr = load_obj((dir / "sq.obj").string());
   Options o;
-  o.device = "cpu";
+  o.device = DeviceSpec::parse("cpu");
   o.photons = N;
   o.radius = r;
   Solution tp = solve(lr.scene, o);
-  o.estimator = "photonmap";
+  o.estimator = EstimatorKind::PhotonMap;
   Solution pm = solve(lr.scene, o);
   test::PoissonCheck check;
   double pm_ratio = 0;
@@ -156,11 +156,11 @@ TEST(PhotonMap, LowOccluderUmbraStaysDarkWithPathsNotWithImpacts) {
   write_low_occluder((dir / "oc.obj").string(), lo);
   LoadResult lr = load_obj((dir / "oc.obj").string());
   Options o;
-  o.device = "cpu";
+  o.device = DeviceSpec::parse("cpu");
   o.photons = 500000;
   o.radius = 0.03f;
   Solution tp = solve(lr.scene, o);
-  o.estimator = "photonmap";
+  o.estimator = EstimatorKind::PhotonMap;
   Solution pm = solve(lr.scene, o);
   int umbra = 0;
   uint64_t tp_hits = 0, pm_hits = 0;

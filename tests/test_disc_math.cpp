@@ -8,10 +8,11 @@
 
 #include "disc_math.h"
 #include "estimate_vertex.h"
-#include "oracle.h"
-#include "vec.h"
+#include "testkit/oracle.h"
+#include "common/vec.h"
 
 using namespace tpde;
+using namespace tpde::dev;
 
 namespace {
 
@@ -186,8 +187,11 @@ TEST(BoundaryCorrection, AreaIsComputedOnlyWhereTheOriginPlaneCutsTheDisc) {
     const float3 q = u * (a * std::cos(phi)) + v * (a * std::sin(phi));  // the crossing point
     if (!(dot(q - oc, no) > 0.f)) continue;
     TpVertexState s;
-    tp_vertex_begin(&s, float4{0, 0, 0, 0}, float4{n.x, n.y, n.z, float(M_PI) * r * r}, TP_NO_CLIP, nullptr, r);
-    const float got = tp_reachable_area(&s, oc, no, r, nullptr, nullptr);
+    const TpSectors none{nullptr, nullptr};
+    TpEstimateParams prm{};
+    prm.r = r;
+    tp_vertex_begin(&s, float4{0, 0, 0, 0}, float4{n.x, n.y, n.z, float(M_PI) * r * r}, TP_NO_CLIP, &none, &prm);
+    const float got = tp_reachable_area(&s, oc, no, r, &none);
     // Double-precision reference: the disc's part on the positive side of the line where the
     // planes meet, at signed distance delta from the centre.
     const double sc = -(double(oc.x) * no.x + double(oc.y) * no.y + double(oc.z) * no.z);

@@ -10,22 +10,12 @@
 
 #include "estimate_helper.h"
 #include "estimate_vertex.h"
-#include "scene_gen.h"
-#include "tracer.h"
+#include "testkit/scene_gen.h"
+#include "trace/tracer.h"
 
 using namespace tpde;
 
 namespace {
-
-bool require_opencl() { return std::getenv("TPDE_REQUIRE_OPENCL") != nullptr; }
-
-#define SKIP_WITHOUT_POCL()                                                            \
-  do {                                                                                 \
-    if (!pocl_available()) {                                                           \
-      if (require_opencl()) FAIL() << "TPDE_REQUIRE_OPENCL is set but PoCL is absent"; \
-      GTEST_SKIP() << "no PoCL platform";                                              \
-    }                                                                                  \
-  } while (0)
 
 struct SceneCase {
   std::string name;
@@ -68,7 +58,7 @@ class Equivalence : public ::testing::TestWithParam<SceneCase> {};
 }  // namespace
 
 TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
-  SKIP_WITHOUT_POCL();
+  TPDE_SKIP_WITHOUT_POCL();
   const SceneCase& c = GetParam();
   auto dir = test::scratch_dir("equiv-" + c.name);
   std::string path = c.make(dir);
@@ -80,7 +70,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   SampleMesh m = build_sample_mesh(s);
   const float r = c.radius_fraction * s.radius, eps = std::max(1e-3f * r, 64 * FLT_EPSILON * s.radius);
   auto cpu = make_cpu_estimator();
-  auto cl = make_cl_estimator("pocl");
+  auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
   test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, eps);
   test::PerVertex b = test::run_backend(*cl, s, m, segs, r, eps);
   long hits = 0;
@@ -107,16 +97,16 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Equivalence, ::testing::ValuesIn(cases()),
                          [](const auto& info) { return info.param.name; });
 
 TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
-  SKIP_WITHOUT_POCL();
+  TPDE_SKIP_WITHOUT_POCL();
   auto dir = test::scratch_dir("chunks");
   LoadResult lr = load_obj(test::write_soup(dir, 30, 5));
   Tracer tracer(lr.scene);
   const Segments segs = test::trace_photons(tracer, 20000);
   SampleMesh m = build_sample_mesh(lr.scene);
   const float r = 0.05f * lr.scene.radius, eps = 1e-3f * r;
-  auto whole = make_cl_estimator("pocl");
+  auto whole = make_cl_estimator(DeviceSpec::parse("pocl"));
   // A budget that leaves room for only a few thousand rays per chunk.
-  auto chunked = make_cl_estimator("pocl", 3000000);
+  auto chunked = make_cl_estimator(DeviceSpec::parse("pocl"), 3000000);
   test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r, eps);
   test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r, eps);
   for (size_t v = 0; v < m.size(); ++v) {
@@ -128,28 +118,28 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
 }
 
 TEST(Devices, SelectionAndErrors) {
-  SKIP_WITHOUT_POCL();
+  TPDE_SKIP_WITHOUT_POCL();
   auto list = list_cl_devices();
   ASSERT_FALSE(list.empty());
   EXPECT_GT(list[0].compute_units, 0u);
-  EXPECT_NE(make_cl_estimator("pocl")->name().find("Portable Computing Language"), std::string::npos);
-  EXPECT_NO_THROW(make_cl_estimator("opencl"));
-  EXPECT_NO_THROW(make_cl_estimator("opencl:0:0"));
+  EXPECT_NE(make_cl_estimator(DeviceSpec::parse("pocl"))->name().find("Portable Computing Language"), std::string::npos);
+  EXPECT_NO_THROW(make_cl_estimator(DeviceSpec::parse("opencl")));
+  EXPECT_NO_THROW(make_cl_estimator(DeviceSpec::parse("opencl:0:0")));
   for (const char* bad : {"opencl:7:0", "opencl:0:9"}) {
     try {
-      make_cl_estimator(bad);
+      make_cl_estimator(DeviceSpec::parse(bad));
       FAIL() << bad;
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find("available: opencl:0:0"), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(make_cl_estimator("opencl:x"), std::invalid_argument);
+  EXPECT_THROW(make_cl_estimator(DeviceSpec::parse("opencl:x")), std::invalid_argument);
 }
 
 TEST(Devices, KernelBuildFailurePrintsTheBuildLog) {
-  SKIP_WITHOUT_POCL();
+  TPDE_SKIP_WITHOUT_POCL();
   try {
-    make_cl_estimator("pocl", 0, "__kernel void estimate(__global float* x) { x[0] = undeclared_name; }");
+    make_cl_estimator(DeviceSpec::parse("pocl"), 0, "__kernel void estimate(__global float* x) { x[0] = undeclared_name; }");
     FAIL() << "a broken kernel built";
   } catch (const std::runtime_error& e) {
     std::string msg = e.what();
@@ -159,7 +149,7 @@ TEST(Devices, KernelBuildFailurePrintsTheBuildLog) {
 }
 
 TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
-  SKIP_WITHOUT_POCL();
+  TPDE_SKIP_WITHOUT_POCL();
   auto dir = test::scratch_dir("equiv-corr");
   FurnaceBox fb;
   fb.six_meshes = true;
@@ -174,7 +164,7 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
     const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
     auto cpu = make_cpu_estimator();
-    auto cl = make_cl_estimator("pocl");
+    auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
     test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, eps, 0, 64, true, flags, &clips);
     test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, eps, 0, 64, true, flags, &clips);
     long hits = 0;

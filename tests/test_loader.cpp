@@ -8,10 +8,10 @@
 #include <set>
 #include <tuple>
 
-#include "errors.h"
-#include "obj_loader.h"
-#include "pipeline.h"
-#include "sample_mesh.h"
+#include <tpde/load.h>
+#include <tpde/load.h>
+#include <tpde/solution.h>
+#include <tpde/sample_mesh.h>
 #include "test_util.h"
 
 using namespace tpde;
@@ -180,7 +180,7 @@ TEST(Loader, FuzzRegressionsLoadAndSolve) {
     try {
       LoadResult lr = load_obj(obj.string());
       Options o;
-      o.device = "cpu";
+      o.device = DeviceSpec::parse("cpu");
       o.photons = 200;
       Solution s = solve(lr.scene, o);
       for (const auto& v : s.irradiance) ASSERT_TRUE(std::isfinite(v[0]));

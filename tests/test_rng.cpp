@@ -1,14 +1,16 @@
 // The RNG is a pure function of (seed, photon index), and tracing is bitwise deterministic for
 // any thread count.
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <tbb/global_control.h>
 
 #include <cstring>
 
-#include "rng.h"
-#include "scene_gen.h"
+#include "common/rng.h"
+#include "testkit/scene_gen.h"
 #include "test_util.h"
-#include "tracer.h"
+#include "trace/tracer.h"
 
 using namespace tpde;
 

@@ -4,9 +4,9 @@
 // exercised by every run; the oracle tests cover them). The same crossings with and without.
 #include <gtest/gtest.h>
 
-#include "estimator.h"
-#include "pipeline.h"
-#include "scene_gen.h"
+#include "estimate/estimator.h"
+#include <tpde/solution.h>
+#include "testkit/scene_gen.h"
 #include "test_util.h"
 
 using namespace tpde;
@@ -21,7 +21,7 @@ TEST(Skips, ConvexSecondHitsLeaveResultsUnchanged) {
                                  (dir / "s.obj").string()}) {
     LoadResult lr = load_obj(obj);
     Options o;
-    o.device = "cpu";
+    o.device = DeviceSpec::parse("cpu");
     o.photons = 100000;
     Solution with = solve(lr.scene, o);
     o.skip_convex_second_hits = false;
@@ -53,9 +53,12 @@ TEST(Skips, GreyScenesCarryOneChannelWithTheSameResult) {
   write_furnace_box((dir / "box.obj").string(), fb);
   LoadResult lr = load_obj((dir / "box.obj").string());
   for (const std::string device : {"cpu", "pocl"}) {
-    if (device == "pocl" && !pocl_available()) continue;  // the equivalence tests require it in CI
+    if (device == "pocl" && !pocl_available()) {
+      if (test::opencl_required()) ADD_FAILURE() << "TPDE_REQUIRE_OPENCL is set but PoCL is absent";
+      continue;
+    }
     Options o;
-    o.device = device;
+    o.device = DeviceSpec::parse(device);
     o.photons = 50000;
     Solution one = solve(lr.scene, o);
     o.grey_one_channel = false;
@@ -71,7 +74,7 @@ TEST(Skips, GreyScenesCarryOneChannelWithTheSameResult) {
   }
   LoadResult box = load_obj(test::source_dir() + "/scenes/cornell-box.obj");
   Options o;
-  o.device = "cpu";
+  o.device = DeviceSpec::parse("cpu");
   o.photons = 10000;
   EXPECT_EQ(solve(box.scene, o).stats.channels, 3) << "the Cornell box has coloured walls";
 }
@@ -84,7 +87,7 @@ TEST(Skips, BoundaryCorrectionIsCountedWhereItApplies) {
   write_furnace_box((dir / "box1.obj").string(), fb);
   LoadResult lr = load_obj((dir / "box1.obj").string());
   Options o;
-  o.device = "cpu";
+  o.device = DeviceSpec::parse("cpu");
   o.photons = 50000;
   Solution with = solve(lr.scene, o);
   EXPECT_GT(with.stats.boundary_corrected, 0u) << "segments leaving a neighbouring wall cut edge discs";

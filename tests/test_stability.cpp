@@ -15,12 +15,13 @@
 
 #include "estimate_helper.h"
 #include "estimate_vertex.h"
-#include "pipeline.h"
-#include "ply_writer.h"
-#include "scene_gen.h"
-#include "tracer.h"
+#include <tpde/solution.h>
+#include <tpde/output.h>
+#include "testkit/scene_gen.h"
+#include "trace/tracer.h"
 
 using namespace tpde;
+using namespace tpde::dev;
 
 namespace {
 
@@ -91,7 +92,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
   const Scene& s = lr.scene;
   for (float frac : {1e-6f, 0.02f, 2.0f}) {
     Options o;
-    o.device = "cpu";
+    o.device = DeviceSpec::parse("cpu");
     o.photons = 20000;
     o.radius = frac * s.radius;
     Solution sol = solve(s, o);
@@ -127,7 +128,7 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   LoadResult lr = load_obj(cb);
   Options o;
-  o.device = "cpu";
+  o.device = DeviceSpec::parse("cpu");
   o.photons = 100000;
   auto ply = [&](int threads, int passes) {
     tbb::global_control g(tbb::global_control::max_allowed_parallelism, threads);

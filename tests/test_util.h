@@ -2,12 +2,24 @@
 #pragma once
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
-#include "obj_loader.h"
-#include "pipeline.h"
+#include <tpde/devices.h>
+#include <tpde/load.h>
+#include <tpde/solution.h>
+
+// Skips an OpenCL test where PoCL is absent, except under TPDE_REQUIRE_OPENCL (set by
+// scripts/test.sh, which installs PoCL), where its absence is a failure.
+#define TPDE_SKIP_WITHOUT_POCL()                                                                   \
+  do {                                                                                             \
+    if (!::tpde::pocl_available()) {                                                               \
+      if (::tpde::test::opencl_required()) FAIL() << "TPDE_REQUIRE_OPENCL is set but PoCL is absent"; \
+      GTEST_SKIP() << "no PoCL platform";                                                          \
+    }                                                                                              \
+  } while (0)
 
 namespace tpde::test {
 
@@ -25,13 +37,15 @@ inline std::string write_file(const std::filesystem::path& p, const std::string&
 
 inline std::string shared_dir() { return TPDE_SHARED_DIR; }
 
+inline bool opencl_required() { return std::getenv("TPDE_REQUIRE_OPENCL") != nullptr; }
+
 // Loads an OBJ and solves it on the CPU with the given photons and radius (tweak adjusts the
 // other options).
 inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius, void (*tweak)(Options&) = nullptr,
                           int passes = 1) {
   LoadResult lr = load_obj(obj);
   Options o;
-  o.device = "cpu";
+  o.device = DeviceSpec::parse("cpu");
   o.photons = photons;
   o.radius = radius;
   o.passes = passes;

@@ -1,0 +1,26 @@
+// The tpde-cl command line: every flag, its help text and its mapping onto the library's
+// settings (Options, RenderOptions), and the flag that names a library setting in messages.
+#pragma once
+#include <string>
+
+#include <tpde/options.h>
+#include <tpde/output.h>
+
+namespace tpde::cli {
+
+struct Command {
+  std::string scene, output, stats, image;
+  bool ascii = false, list_devices = false, quiet = false;
+  int threads = 0;
+  Options solve;
+  RenderOptions render;
+};
+
+// Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop
+// (0 after --help or --version, 2 after a usage error, reported on stderr).
+int parse(int argc, char** argv, Command& cmd);
+
+// The command-line flag of a library setting ("photons" -> "--photons").
+std::string flag_of(const std::string& setting);
+
+}  // namespace tpde::cli

@@ -1,0 +1,91 @@
+// tpde-cl: the command-line front end. Parses the command line, loads the scene, solves it and
+// writes the PLY (and the PNG render and JSON statistics when asked), then prints a summary.
+// Exit status: 0 success, 1 bad input or run-time failure, 2 usage error.
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <tpde/tpde.h>
+
+#include "apps/cli_options.h"
+#include "output/atomic_file.h"
+
+using namespace tpde;
+
+namespace {
+
+void list_devices() {
+  const auto devs = list_cl_devices();
+  if (devs.empty()) std::cout << "no OpenCL platforms found\n";
+  for (const auto& d : devs)
+    std::cout << "opencl:" << d.platform << ":" << d.device << "  " << d.platform_name << ": " << d.device_name << "  ("
+              << d.compute_units << " compute units, " << (d.global_mem >> 20) << " MiB, max allocation "
+              << (d.max_alloc >> 20) << " MiB)\n";
+}
+
+// The outputs the command asked for; returns the exposure of the render (0 without one).
+double write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
+  write_ply(cmd.output, scene, sol, cmd.ascii);
+  double exposure = 0;
+  if (!cmd.image.empty()) exposure = render_png(cmd.image, scene, sol, cmd.render);
+  if (!cmd.stats.empty()) write_atomically(cmd.stats, [&](std::ostream& f) { f << sol.stats.to_json(); });
+  return exposure;
+}
+
+void print_summary(const cli::Command& cmd, const Stats& s, double exposure, const Logger& log) {
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%llu photons, %llu segments (%llu B each), %llu vertices, r = %g; trace %.3f s, build %.3f s, "
+                "estimate %.3f s, total %.3f s; %llu candidates, %llu hits",
+                (unsigned long long)s.photons, (unsigned long long)s.segments,
+                (unsigned long long)s.bytes_per_segment, (unsigned long long)s.vertices, s.radius, s.trace_seconds,
+                s.build_seconds, s.estimate_seconds, s.total_seconds, (unsigned long long)s.candidates,
+                (unsigned long long)s.hits);
+  log(line);
+  if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");
+  log("wrote " + cmd.output + (cmd.stats.empty() ? "" : ", " + cmd.stats) +
+      (cmd.image.empty() ? ""
+                         : ", " + cmd.image + " (" + std::to_string(cmd.render.width) + "x" +
+                               std::to_string(cmd.render.height) + ", exposure " + std::to_string(exposure) + ")"));
+}
+
+int run(cli::Command& cmd) {
+  auto log = [&](const std::string& s) {
+    if (!cmd.quiet) std::cerr << "tpde-cl: " << s << "\n";
+  };
+  if (cmd.list_devices) return list_devices(), 0;
+  if (cmd.output.empty()) cmd.output = std::filesystem::path(cmd.scene).stem().string() + ".ply";
+  install_interrupt_cleanup();
+  std::unique_ptr<tbb::global_control> limit;
+  if (cmd.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, cmd.threads);
+  const LoadResult lr = load_obj(cmd.scene);
+  for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
+  const Solution sol = solve(lr.scene, cmd.solve, log);
+  for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
+  const double exposure = write_outputs(cmd, lr.scene, sol);
+  print_summary(cmd, sol.stats, exposure, log);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cli::Command cmd;
+  if (const int status = cli::parse(argc, argv, cmd); status >= 0) return status;
+  try {
+    return run(cmd);
+  } catch (const OptionError& e) {
+    std::cerr << "tpde-cl: " << cli::flag_of(e.setting()) << ": " << e.what() << "\nRun with --help for usage.\n";
+    return 2;
+  } catch (const InputError& e) {
+    std::cerr << "tpde-cl: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "tpde-cl: error: " << e.what() << "\n";
+    return 1;
+  }
+}

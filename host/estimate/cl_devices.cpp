@@ -1,0 +1,83 @@
+// Listing OpenCL devices and selecting one.
+#include "estimate/cl_devices.h"
+
+#include <sstream>
+
+namespace tpde {
+namespace {
+
+bool is_pocl(const cl::Platform& p) {
+  std::string name = p.getInfo<CL_PLATFORM_NAME>(), vendor = p.getInfo<CL_PLATFORM_VENDOR>();
+  return name.find("Portable Computing Language") != std::string::npos || vendor.find("pocl") != std::string::npos;
+}
+
+std::vector<cl::Platform> platforms() {
+  std::vector<cl::Platform> ps;
+  try {
+    cl::Platform::get(&ps);
+  } catch (const cl::Error&) {
+    ps.clear();  // no ICD installed: CL_PLATFORM_NOT_FOUND_KHR
+  }
+  return ps;
+}
+
+std::vector<cl::Device> devices_of(const cl::Platform& p) {
+  std::vector<cl::Device> ds;
+  try {
+    p.getDevices(CL_DEVICE_TYPE_ALL, &ds);
+  } catch (const cl::Error&) {
+    ds.clear();
+  }
+  return ds;
+}
+
+std::string describe_devices() {
+  std::ostringstream s;
+  auto list = list_cl_devices();
+  if (list.empty()) return "no OpenCL devices found (is an ICD such as pocl-opencl-icd installed?)";
+  s << "available:";
+  for (const auto& d : list)
+    s << " opencl:" << d.platform << ":" << d.device << " (" << d.platform_name << ": " << d.device_name << ")";
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<ClDeviceInfo> list_cl_devices() {
+  std::vector<ClDeviceInfo> out;
+  auto ps = platforms();
+  for (size_t i = 0; i < ps.size(); ++i) {
+    auto ds = devices_of(ps[i]);
+    for (size_t j = 0; j < ds.size(); ++j)
+      out.push_back({int(i), int(j), ps[i].getInfo<CL_PLATFORM_NAME>(), ds[j].getInfo<CL_DEVICE_NAME>(),
+                     ds[j].getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>(), ds[j].getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>(),
+                     ds[j].getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>()});
+  }
+  return out;
+}
+
+bool pocl_available() {
+  for (auto& p : platforms())
+    if (is_pocl(p) && !devices_of(p).empty()) return true;
+  return false;
+}
+
+cl::Device select_cl_device(const DeviceSpec& spec) {
+  auto ps = platforms();
+  if (spec.kind == DeviceSpec::Kind::Pocl) {
+    for (auto& p : ps)
+      if (is_pocl(p)) {
+        auto ds = devices_of(p);
+        if (!ds.empty()) return ds[0];
+      }
+    throw OptionError("device", "no PoCL platform; " + describe_devices());
+  }
+  if (spec.kind != DeviceSpec::Kind::OpenCL) throw OptionError("device", spec.str() + " is not an OpenCL device");
+  const int pi = std::max(spec.platform, 0), di = std::max(spec.device, 0);
+  if (size_t(pi) >= ps.size()) throw OptionError("device", spec.str() + ": no such platform; " + describe_devices());
+  auto ds = devices_of(ps[pi]);
+  if (size_t(di) >= ds.size()) throw OptionError("device", spec.str() + ": no such device; " + describe_devices());
+  return ds[di];
+}
+
+}  // namespace tpde

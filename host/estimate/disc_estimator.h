@@ -1,0 +1,49 @@
+// The tpde estimator of a solve (paper 3): per pass, the segments are bucketed (buckets.h), the
+// vertex tiles paired with the buckets (tiles.h) and a back end (estimator.h: the CPU loop or an
+// OpenCL device) counts the crossings of every disc; the tile-order results are added to the
+// per-vertex sums. Buckets and their scratch are reused from pass to pass.
+#pragma once
+#include <memory>
+
+#include <tpde/sample_mesh.h>
+
+#include "estimate/buckets.h"
+#include "estimate/disc_clip.h"
+#include "estimate/estimator.h"
+#include "estimate/pass_estimator.h"
+#include "estimate/tiles.h"
+
+namespace tpde {
+
+struct DiscSetup {
+  float radius = 0.f, eps = 0.f;
+  uint32_t flags = 0;        // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER
+  BucketParams buckets;      // radius and scene radius, patches, slabs, channels
+  uint32_t tile_size = 64;
+};
+
+class DiscEstimator final : public PassEstimator {
+ public:
+  // `backend` must outlive the estimator; tri_normals are the scene triangles' unit normals.
+  DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscClips clips, std::vector<float3> tri_normals,
+                const DiscSetup& setup);
+  std::string name() const override { return backend_.name(); }
+  void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
+                bool progress) override;
+  const std::vector<float>& disc_area() const override { return clips_.area; }
+  size_t device_bytes() const override { return backend_.device_bytes(); }
+  const Tiles& tiles() const { return tiles_; }
+  const RayBuckets& buckets() const { return buckets_; }
+
+ private:
+  Estimator& backend_;
+  DiscClips clips_;
+  std::vector<float3> tri_normals_;
+  DiscSetup setup_;
+  Tiles tiles_;
+  RayBuckets buckets_;
+  BucketScratch scratch_;
+  EstimateOutput out_;
+};
+
+}  // namespace tpde

@@ -1,0 +1,64 @@
+// The estimation back ends: the CPU loop and the OpenCL launch both run the shared per-vertex
+// function of kernels/estimate_vertex.h over the same tiles and buckets.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <tpde/options.h>
+
+#include "estimate/buckets.h"
+#include "estimate/tiles.h"
+#include "estimate_vertex.h"
+
+namespace tpde {
+
+class Progress;
+
+struct EstimateParams {
+  float radius = 0.f;
+  float eps = 0.f;         // plane tolerance, see kernels/disc_math.h
+  uint32_t flags = 0;      // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER (kernels/estimate_vertex.h)
+  Progress* progress = nullptr;  // counts tiles
+};
+
+// The kernel's scalar parameters for one launch over `t` and `b`.
+inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles& t, const RayBuckets& b) {
+  dev::TpEstimateParams d{};
+  d.r = p.radius;
+  d.eps = p.eps;
+  d.flags = p.flags;
+  d.channels = uint32_t(b.channels);
+  d.vertex_count = uint32_t(t.vpos.size());
+  d.tile_size = t.tile_size;
+  return d;
+}
+
+// Per vertex, in tile order.
+struct EstimateOutput {
+  std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
+  std::vector<uint32_t> hits;   // crossings counted
+  std::vector<uint32_t> cand;   // segments tested after bucketing
+  std::vector<uint32_t> corrected;  // crossings whose origin plane cut the disc (boundary correction)
+  void reset(size_t n);
+};
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  virtual std::string name() const = 0;
+  virtual void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) = 0;
+  virtual size_t device_bytes() const { return 0; }  // peak device memory used so far
+};
+
+std::unique_ptr<Estimator> make_cpu_estimator();
+// An OpenCL device (spec.kind Pocl or OpenCL). memory_budget: bytes of device memory the rays may
+// use (0: the device's limits decide). source_override replaces the embedded kernel (tests use it
+// to check build-error reporting).
+std::unique_ptr<Estimator> make_cl_estimator(const DeviceSpec& spec, uint64_t memory_budget = 0,
+                                             const std::string& source_override = "");
+// Auto resolves to PoCL when it is installed, else the CPU.
+std::unique_ptr<Estimator> make_estimator(const DeviceSpec& spec, uint64_t memory_budget = 0);
+
+}  // namespace tpde

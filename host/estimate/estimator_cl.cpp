@@ -1,0 +1,227 @@
+// The OpenCL path: the embedded kernel's build (with its log on failure) and two interface
+// checks before the first launch (the kernel's arguments by name, and the struct layouts the
+// device sees), then one work item per vertex. Rays go to the device once per pass, in chunks when
+// they exceed the device's largest allocation or the --memory budget: each chunk sees a copy of
+// the cell table clamped to its ray range, so the kernel itself never knows about chunks.
+#include <CL/opencl.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <stdexcept>
+
+#include "common/progress.h"
+#include "estimate/cl_devices.h"
+#include "estimate/embedded_kernels.h"
+#include "estimate/estimator.h"
+
+namespace tpde {
+using namespace dev;
+namespace {
+
+// The estimate kernel's arguments, in order, as kernels/estimate.cl names them.
+enum Arg {
+  kParams, kVpos, kVnrm, kVclip, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
+  kRayO, kRayD, kRayW, kRayN, kOutSum, kOutHits, kOutCand, kOutCorrected, kArgCount
+};
+constexpr std::array<const char*, kArgCount> kArgNames = {
+    "params", "vpos", "vnrm", "vclip", "sectors", "sector_dir", "tile_entry_start", "entries", "patches", "cell_start",
+    "ray_o", "ray_d", "ray_w", "ray_n", "out_sum", "out_hits", "out_cand", "out_corrected"};
+
+static_assert(sizeof(TpEstimateParams) == 32 && alignof(TpEstimateParams) == 4, "TpEstimateParams is ABI");
+static_assert(sizeof(TpPatch) == 96 && alignof(TpPatch) == 16, "TpPatch is ABI");
+static_assert(sizeof(float4) == 16 && sizeof(uint4) == 16 && sizeof(int4) == 16, "vector types are ABI");
+
+class ClEstimator final : public Estimator {
+ public:
+  ClEstimator(const DeviceSpec& spec, uint64_t budget, const std::string& source) : budget_(budget) {
+    device_ = select_cl_device(spec);
+    context_ = cl::Context(device_);
+    queue_ = cl::CommandQueue(context_, device_);
+    build(source.empty() ? std::string(embedded_kernel("estimate.cl")) : source);
+    kernel_ = cl::Kernel(program_, "estimate");
+    check_arguments();
+    check_layouts();
+    name_ = "opencl (" + cl::Platform(device_.getInfo<CL_DEVICE_PLATFORM>()).getInfo<CL_PLATFORM_NAME>() + ": " +
+            device_.getInfo<CL_DEVICE_NAME>() + ")";
+    max_alloc_ = device_.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
+    max_group_ = kernel_.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_);
+  }
+
+  std::string name() const override { return name_; }
+  size_t device_bytes() const override { return peak_bytes_; }
+
+  void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
+    const size_t n = t.vpos.size();
+    out.reset(n);
+    if (n == 0) return;
+    if (t.tile_size > max_group_)
+      throw OptionError("tile_size", "tiles of " + std::to_string(t.tile_size) +
+                                         " vertices exceed the device's work-group limit (" + std::to_string(max_group_) + ")");
+    set_vertex_inputs(t, b);
+    const size_t total = b.ray_count(), per_chunk = rays_per_chunk(t, b);
+    const bool chunked = per_chunk < total;
+    kernel_.setArg(kParams, device_params(p, t, b));
+    ChunkOutput co(n);
+    std::vector<uint32_t> cells(chunked ? b.cell_start.size() : 0);
+    for (size_t base = 0; base < std::max<size_t>(total, 1); base += per_chunk) {
+      const size_t len = std::min(per_chunk, total - std::min(total, base));
+      // One chunk reads the cell table as it is; several each read a copy clamped to their range.
+      for (size_t i = 0; i < cells.size(); ++i)
+        cells[i] = uint32_t(std::min<size_t>(len, b.cell_start[i] - std::min<size_t>(b.cell_start[i], base)));
+      launch_chunk(t, b, base, len, chunked ? cells.data() : b.cell_start.data(), co);
+      for (size_t v = 0; v < n; ++v) {
+        out.sum[v].x += co.sum[v].x, out.sum[v].y += co.sum[v].y, out.sum[v].z += co.sum[v].z;
+        out.hits[v] += co.hits[v];
+        out.cand[v] += co.cand[v];
+        out.corrected[v] += co.corrected[v];
+      }
+      if (p.progress) p.progress->add(std::max<size_t>(1, t.tile_count() * len / std::max<size_t>(total, 1)));
+    }
+    inputs_.clear();  // the in-place buffers must not outlive the host arrays they point into
+  }
+
+ private:
+  struct ChunkOutput {
+    explicit ChunkOutput(size_t n) : sum(n), hits(n), cand(n), corrected(n) {}
+    std::vector<float4> sum;
+    std::vector<uint32_t> hits, cand, corrected;
+  };
+
+  void build(const std::string& source) {
+    program_ = cl::Program(context_, source);
+    try {
+      program_.build({device_}, "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt -cl-kernel-arg-info");
+    } catch (const cl::Error&) {
+      std::string log = program_.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device_);
+      throw std::runtime_error("OpenCL kernel build failed on " + device_.getInfo<CL_DEVICE_NAME>() + ":\n" + log);
+    }
+  }
+
+  // The host sets arguments by position: the kernel must name them in the same order.
+  void check_arguments() {
+    const cl_uint count = kernel_.getInfo<CL_KERNEL_NUM_ARGS>();
+    if (count != kArgCount)
+      throw std::runtime_error("OpenCL kernel 'estimate' takes " + std::to_string(count) + " arguments, the host passes " +
+                               std::to_string(kArgCount));
+    for (cl_uint a = 0; a < count; ++a) {
+      std::string name = kernel_.getArgInfo<CL_KERNEL_ARG_NAME>(a);
+      name.erase(std::find(name.begin(), name.end(), '\0'), name.end());
+      if (name != kArgNames[a])
+        throw std::runtime_error("OpenCL kernel 'estimate': argument " + std::to_string(a) + " is '" + name +
+                                 "', the host passes '" + kArgNames[a] + "'");
+    }
+  }
+
+  // The structs that cross to the device must have the same layout there (tp_abi_layout).
+  void check_layouts() {
+    uint32_t host[TP_ABI_WORDS], device[TP_ABI_WORDS] = {};
+    tp_abi_layout(host);
+    cl::Kernel probe(program_, "tp_abi_probe");
+    cl::Buffer buf(context_, CL_MEM_WRITE_ONLY, sizeof device);
+    probe.setArg(0, buf);
+    queue_.enqueueNDRangeKernel(probe, cl::NullRange, cl::NDRange(1), cl::NullRange);
+    queue_.enqueueReadBuffer(buf, CL_TRUE, 0, sizeof device, device);
+    for (int k = 0; k < TP_ABI_WORDS; ++k)
+      if (host[k] != device[k])
+        throw std::runtime_error("OpenCL device " + device_.getInfo<CL_DEVICE_NAME>() + " lays out the kernel's structs "
+                                 "differently from the host (word " + std::to_string(k) + ": " + std::to_string(device[k]) +
+                                 " against " + std::to_string(host[k]) + ")");
+  }
+
+  // A read-only buffer over `bytes` of host data. Large inputs are used in place
+  // (CL_MEM_USE_HOST_PTR: a CPU device such as PoCL reads the host arrays directly instead of
+  // copying hundreds of MB into fresh pages; a GPU copies as before); the host arrays outlive
+  // every launch that reads them. Small ones (and empty ones) get a buffer of their own of at
+  // least 16 bytes, into which exactly `bytes` are copied: nothing past the host array is read.
+  cl::Buffer input(const void* data, size_t bytes) {
+    if (bytes >= 4096)
+      return cl::Buffer(context_, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, bytes, const_cast<void*>(data));
+    cl::Buffer buf(context_, CL_MEM_READ_ONLY, std::max<size_t>(bytes, 16));
+    if (bytes > 0) queue_.enqueueWriteBuffer(buf, CL_TRUE, 0, bytes, data);
+    return buf;
+  }
+
+  void set_input(Arg a, const void* data, size_t bytes) {
+    inputs_.push_back(input(data, bytes));
+    kernel_.setArg(a, inputs_.back());
+  }
+
+  void set_vertex_inputs(const Tiles& t, const RayBuckets& b) {
+    const size_t n = t.vpos.size();
+    inputs_.clear();
+    set_input(kVpos, t.vpos.data(), n * sizeof(float4));
+    set_input(kVnrm, t.vnrm.data(), n * sizeof(float4));
+    set_input(kVclip, t.vclip.data(), n * sizeof(uint32_t));
+    set_input(kSectors, t.sectors.data(), t.sectors.size() * sizeof(float));
+    set_input(kSectorDir, t.sector_dir.data(), t.sector_dir.size() * sizeof(float4));
+    set_input(kTileEntryStart, t.entry_start.data(), t.entry_start.size() * sizeof(uint32_t));
+    set_input(kEntries, t.entries.data(), t.entries.size() * sizeof(uint4));
+    set_input(kPatches, b.patches.data(), b.patches.size() * sizeof(TpPatch));
+    out_sum_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(float4));
+    out_hits_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
+    out_cand_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
+    out_corrected_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
+    kernel_.setArg(kOutSum, out_sum_);
+    kernel_.setArg(kOutHits, out_hits_);
+    kernel_.setArg(kOutCand, out_cand_);
+    kernel_.setArg(kOutCorrected, out_corrected_);
+  }
+
+  // Bytes that do not depend on the rays, and the rays per chunk: each ray array must fit one
+  // allocation and all of them the budget.
+  size_t rays_per_chunk(const Tiles& t, const RayBuckets& b) {
+    const size_t n = t.vpos.size();
+    fixed_bytes_ = n * (3 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
+                   t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
+                   b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4;
+    ray_bytes_ = 3 * sizeof(float4) + size_t(b.channels) * sizeof(float);
+    size_t per_chunk = std::max<size_t>(1, max_alloc_ / sizeof(float4));
+    if (budget_ > 0) {
+      if (budget_ <= fixed_bytes_ + ray_bytes_ * 1024)
+        throw std::runtime_error("the memory budget of " + std::to_string(budget_) + " bytes is too small for the device data (" +
+                                 std::to_string(fixed_bytes_) + " bytes before any ray)");
+      per_chunk = std::min(per_chunk, size_t((budget_ - fixed_bytes_) / ray_bytes_));
+    }
+    return std::min(per_chunk, std::max<size_t>(b.ray_count(), 1));
+  }
+
+  void launch_chunk(const Tiles& t, const RayBuckets& b, size_t base, size_t len, const uint32_t* cells, ChunkOutput& co) {
+    const size_t n = t.vpos.size(), C = size_t(b.channels);
+    const size_t keep = inputs_.size();
+    set_input(kCellStart, cells, b.cell_start.size() * sizeof(uint32_t));
+    set_input(kRayO, b.ray_o.data() + base, len * sizeof(float4));
+    set_input(kRayD, b.ray_d.data() + base, len * sizeof(float4));
+    set_input(kRayW, b.ray_w.data() + base * C, len * C * sizeof(float));
+    set_input(kRayN, b.ray_n.data() + base, len * sizeof(float4));
+    peak_bytes_ = std::max(peak_bytes_, fixed_bytes_ + len * ray_bytes_);
+    // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
+    queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
+                                cl::NDRange(t.tile_size));
+    queue_.enqueueReadBuffer(out_sum_, CL_FALSE, 0, n * sizeof(float4), co.sum.data());
+    queue_.enqueueReadBuffer(out_hits_, CL_FALSE, 0, n * sizeof(uint32_t), co.hits.data());
+    queue_.enqueueReadBuffer(out_cand_, CL_FALSE, 0, n * sizeof(uint32_t), co.cand.data());
+    queue_.enqueueReadBuffer(out_corrected_, CL_TRUE, 0, n * sizeof(uint32_t), co.corrected.data());
+    inputs_.resize(keep);  // this chunk's ray buffers
+  }
+
+  cl::Device device_;
+  cl::Context context_;
+  cl::CommandQueue queue_;
+  cl::Program program_;
+  cl::Kernel kernel_;
+  std::vector<cl::Buffer> inputs_;
+  cl::Buffer out_sum_, out_hits_, out_cand_, out_corrected_;
+  std::string name_;
+  uint64_t budget_ = 0, max_alloc_ = 0;
+  size_t max_group_ = 0, fixed_bytes_ = 0, ray_bytes_ = 0, peak_bytes_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Estimator> make_cl_estimator(const DeviceSpec& spec, uint64_t memory_budget,
+                                             const std::string& source_override) {
+  return std::make_unique<ClEstimator>(spec, memory_budget, source_override);
+}
+
+}  // namespace tpde

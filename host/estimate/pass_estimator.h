@@ -1,0 +1,44 @@
+// The estimators as the solve sees them: each pass's segments go in, per-vertex sums accumulate
+// (in sample-mesh order) over the passes. Two implementations: DiscEstimator (tpde: discs
+// crossed by the paths, disc_estimator.h) and PhotonMapEstimator (impacts in a sphere,
+// photon_map.h).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "trace/segment.h"
+
+namespace tpde {
+
+// Sums over the passes, per sample vertex.
+struct VertexSums {
+  std::vector<std::array<double, 3>> sum;  // power of the counted segments (or impacts), per channel
+  std::vector<uint64_t> hits;              // crossings (impacts) counted
+  std::vector<uint64_t> cand;              // segments (impacts) tested
+  std::vector<uint64_t> corrected;         // crossings that took the boundary correction's area
+  explicit VertexSums(size_t n = 0) : sum(n, {0, 0, 0}), hits(n, 0), cand(n, 0), corrected(n, 0) {}
+  size_t size() const { return sum.size(); }
+};
+
+// What a pass cost and what it built.
+struct PassCounters {
+  double build_seconds = 0, estimate_seconds = 0;
+  uint64_t binned_rays = 0, bucket_bytes = 0;
+  int patches_per_face = 0, slabs = 0;
+};
+
+class PassEstimator {
+ public:
+  virtual ~PassEstimator() = default;
+  virtual std::string name() const = 0;  // the device, as --stats reports it
+  // Adds one pass's estimate to `sums`. `label` names the pass in progress lines.
+  virtual void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
+                        bool progress) = 0;
+  // The area each vertex's sum is divided by.
+  virtual const std::vector<float>& disc_area() const = 0;
+  virtual size_t device_bytes() const { return 0; }
+};
+
+}  // namespace tpde

@@ -1,0 +1,107 @@
+// Photon map: impacts into a nanoflann kd-tree; one fixed-radius query per vertex, accumulating
+// straight from the traversal (no result vector).
+#include "estimate/photon_map.h"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <nanoflann.hpp>
+
+namespace tpde {
+namespace {
+
+struct Impacts {
+  std::vector<float> xyz;   // positions
+  std::vector<float> dir;   // incoming directions
+  std::vector<float> w;     // RGB power
+  size_t kdtree_get_point_count() const { return xyz.size() / 3; }
+  float kdtree_get_pt(size_t i, size_t d) const { return xyz[3 * i + d]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Impacts>, Impacts, 3, uint32_t>;
+
+// nanoflann result set that sums the impacts arriving on the front of the vertex's surface.
+struct Accumulator {
+  const Impacts& imp;
+  float radius2, nx, ny, nz;
+  double sum[3] = {0, 0, 0};
+  uint32_t hits = 0, found = 0;
+  void init() {}
+  void clear() {}
+  size_t size() const { return found; }
+  bool full() const { return true; }
+  float worstDist() const { return radius2; }
+  bool addPoint(float dist, uint32_t i) {
+    if (!(dist < radius2)) return true;
+    ++found;
+    const float* d = &imp.dir[3 * i];
+    if (d[0] * nx + d[1] * ny + d[2] * nz < 0.f) {
+      for (int k = 0; k < 3; ++k) sum[k] += imp.w[3 * i + k];
+      ++hits;
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r) {
+  using Clock = std::chrono::steady_clock;
+  PhotonMapResult res;
+  auto t0 = Clock::now();
+  Impacts imp;
+  size_t n = 0;
+  for (const Segment& s : segs) n += s.hit_mesh != kNoMesh;
+  imp.xyz.resize(3 * n);
+  imp.dir.resize(3 * n);
+  imp.w.resize(3 * n);
+  size_t j = 0;
+  for (const Segment& s : segs) {
+    if (s.hit_mesh == kNoMesh) continue;
+    for (int k = 0; k < 3; ++k) {
+      imp.xyz[3 * j + k] = s.o[k] + s.t1 * s.d[k];
+      imp.dir[3 * j + k] = s.d[k];
+      imp.w[3 * j + k] = s.w[k];
+    }
+    ++j;
+  }
+  Tree tree(3, imp, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  auto t1 = Clock::now();
+  res.build_seconds = std::chrono::duration<double>(t1 - t0).count();
+
+  res.sum.assign(m.size(), {0, 0, 0});
+  res.hits.assign(m.size(), 0);
+  res.cand.assign(m.size(), 0);
+  tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
+    Accumulator acc{imp, r * r, m.nrm[v].x, m.nrm[v].y, m.nrm[v].z};
+    const float q[3] = {m.pos[v].x, m.pos[v].y, m.pos[v].z};
+    tree.radiusSearchCustomCallback(q, acc, nanoflann::SearchParams(32, 0.f, false));
+    res.sum[v] = {acc.sum[0], acc.sum[1], acc.sum[2]};
+    res.hits[v] = acc.hits;
+    res.cand[v] = acc.found;
+  });
+  res.query_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  return res;
+}
+
+PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, float r)
+    : mesh_(mesh), r_(r), area_(mesh.size(), float(M_PI) * r * r) {}
+
+void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, bool) {
+  const PhotonMapResult pm = photon_map_estimate(segs, mesh_, r_);
+  c.build_seconds += pm.build_seconds;
+  c.estimate_seconds += pm.query_seconds;
+  for (size_t v = 0; v < mesh_.size(); ++v) {
+    for (int k = 0; k < 3; ++k) sums.sum[v][k] += pm.sum[v][k];
+    sums.hits[v] += pm.hits[v];
+    sums.cand[v] += pm.cand[v];
+  }
+}
+
+}  // namespace tpde

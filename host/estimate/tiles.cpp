@@ -1,0 +1,145 @@
+// The tiles: vertices in Morton order, cut into groups of tile_size, and their pairing with the
+// buckets of a pass (for each direction patch, the cell rectangle covering the footprints of the
+// tile's discs).
+#include "estimate/tiles.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "common/vec.h"
+#include "estimate/disc_clip.h"
+
+namespace tpde {
+using namespace dev;
+namespace {
+
+// A Morton key of 10 bits per axis over the bounding box of the points.
+std::vector<std::pair<uint64_t, uint32_t>> morton_keys(const std::vector<float3>& pos) {
+  float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (const float3& p : pos) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const float ext = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-30f});
+  auto spread = [](uint32_t x) {  // 10 bits -> every third bit
+    uint64_t v = x & 0x3FF;
+    v = (v | (v << 16)) & 0x030000FF;
+    v = (v | (v << 8)) & 0x0300F00F;
+    v = (v | (v << 4)) & 0x030C30C3;
+    v = (v | (v << 2)) & 0x09249249;
+    return v;
+  };
+  auto q = [&](float x, float l) { return uint32_t(std::clamp((x - l) / ext * 1023.f, 0.f, 1023.f)); };
+  std::vector<std::pair<uint64_t, uint32_t>> key(pos.size());
+  for (size_t i = 0; i < pos.size(); ++i) {
+    const float3& p = pos[i];
+    key[i] = {spread(q(p.x, lo.x)) | spread(q(p.y, lo.y)) << 1 | spread(q(p.z, lo.z)) << 2, uint32_t(i)};
+  }
+  return key;
+}
+
+// The cone of a tile's normals: its axis and half-angle (4 when the normals span more than a
+// hemisphere, so that no patch is skipped).
+struct NormalCone {
+  float3 axis;
+  float alpha;
+};
+
+NormalCone normal_cone(const Tiles& T, size_t first, size_t last) {
+  float3 axis{0, 0, 0};
+  for (size_t v = first; v < last; ++v) axis = axis + float3{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
+  axis = normalize(axis);
+  float cos_alpha = dot(axis, axis) > 0.5f ? 1.f : -1.f;
+  for (size_t v = first; v < last; ++v)
+    cos_alpha = std::min(cos_alpha, dot(axis, float3{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z}));
+  return {axis, cos_alpha > 0.f ? std::acos(std::min(1.f, cos_alpha)) * 1.001f + 1e-4f : 4.f};
+}
+
+// Whether any ray lies in a cell rectangle: an empty entry would still cost every vertex of the
+// tile a footprint computation.
+bool any_ray_in(const RayBuckets& B, const TpPatch& p, int u0, int u1, int v0, int v1) {
+  for (int row = v0; row <= v1; ++row) {
+    const uint32_t base = uint32_t(p.grid.z) + uint32_t(row) * uint32_t(p.grid.x);
+    if (B.cell_start[base + uint32_t(u1) + 1] > B.cell_start[base + uint32_t(u0)]) return true;
+  }
+  return false;
+}
+
+// The entries of one tile: for each patch, per slab, the rectangle covering the footprints of
+// the tile's discs that live in that slab.
+void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t first, size_t last,
+                  std::vector<uint4>& out) {
+  const int S = B.slabs;
+  const size_t P = B.patches.size() / size_t(S);
+  std::vector<int> U0(S), U1(S), V0(S), V1(S);
+  // A patch every direction of which leaves the front of every disc of the tile is skipped
+  // without visiting its vertices (a flat tile skips half the patches).
+  const NormalCone cone = normal_cone(T, first, last);
+  for (size_t k = 0; k < P; ++k) {
+    const TpPatch& p0 = B.patches[k * S];
+    const float3 D{p0.D.x, p0.D.y, p0.D.z};
+    const float theta = std::atan(p0.D.w);
+    if (theta + cone.alpha < 1.5f && dot(D, cone.axis) > std::sin(theta + cone.alpha) + 1e-4f) continue;
+    std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
+    std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
+    for (size_t v = first; v < last; ++v) {
+      float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
+      // The one slab whose sub-patch serves this disc (the same test as tp_patch_cells).
+      const float cd = tp_dot(c, D);
+      int j = 0;
+      while (j < S && !(cd >= B.patches[k * S + j].Z.y && cd < B.patches[k * S + j].Z.z)) ++j;
+      if (j == S) continue;
+      int u0, u1, v0, v1;
+      if (!tp_patch_cells(&B.patches[k * S + j], c, nn, radius, &u0, &u1, &v0, &v1)) continue;
+      U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
+    }
+    for (int j = 0; j < S; ++j) {
+      if (U1[j] < 0 || !any_ray_in(B, B.patches[k * S + j], U0[j], U1[j], V0[j], V1[j])) continue;
+      out.push_back(uint4{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]),
+                          uint32_t(V0[j]) << 16 | uint32_t(V1[j]), 0u});
+    }
+  }
+}
+
+}  // namespace
+
+Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips) {
+  Tiles T;
+  T.tile_size = std::max(1u, tile_size);
+  const size_t n = m.size();
+  std::vector<std::pair<uint64_t, uint32_t>> key = morton_keys(m.pos);
+  std::sort(key.begin(), key.end());
+  T.order.resize(n);
+  T.vpos.resize(n);
+  T.vnrm.resize(n);
+  T.vclip.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t v = key[i].second;
+    T.order[i] = v;
+    T.vpos[i] = float4{m.pos[v].x, m.pos[v].y, m.pos[v].z, std::bit_cast<float>(m.mesh[v])};
+    T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, clips.area[v]};
+    T.vclip[i] = clips.offset[v];
+  }
+  T.sectors = clips.radii;
+  if (T.sectors.empty()) T.sectors.push_back(0.f);  // never read; keeps device buffers non-empty
+  T.sector_dir = sector_directions();
+  return T;
+}
+
+void pair_tiles(Tiles& T, const RayBuckets& B, float radius) {
+  const size_t n = T.vpos.size();
+  const size_t ntiles = (n + T.tile_size - 1) / T.tile_size;
+  std::vector<std::vector<uint4>> per(ntiles);
+  tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
+    tile_entries(T, B, radius, t * T.tile_size, std::min(n, (t + 1) * T.tile_size), per[t]);
+  });
+  T.entry_start.assign(ntiles + 1, 0);
+  for (size_t t = 0; t < ntiles; ++t) T.entry_start[t + 1] = T.entry_start[t] + uint32_t(per[t].size());
+  T.entries.resize(T.entry_start[ntiles]);
+  for (size_t t = 0; t < ntiles; ++t) std::copy(per[t].begin(), per[t].end(), T.entries.begin() + T.entry_start[t]);
+}
+
+}  // namespace tpde

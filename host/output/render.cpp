@@ -1,0 +1,110 @@
+// PNG renders of a solution: Embree primary rays against the sample mesh, outgoing radiance
+// B/pi interpolated from the vertices with barycentric weights, an exposure (automatic or given)
+// and sRGB encoding through libpng. Back faces show black: radiosity is one-sided.
+#include <tpde/options.h>
+#include <tpde/output.h>
+
+#include <embree3/rtcore.h>
+#include <png.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "output/atomic_file.h"
+#include "trace/embree_ray.h"
+#include "common/progress.h"
+#include "output/tonemap.h"
+#include "common/vec.h"
+
+namespace tpde {
+namespace {
+
+void png_write_to_stream(png_structp png, png_bytep data, png_size_t len) {
+  static_cast<std::ostream*>(png_get_io_ptr(png))->write(reinterpret_cast<const char*>(data), std::streamsize(len));
+}
+void png_flush_stream(png_structp png) { static_cast<std::ostream*>(png_get_io_ptr(png))->flush(); }
+
+}  // namespace
+
+double render_png(const std::string& path, const Scene& scene, const Solution& sol, const RenderOptions& o) {
+  if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
+    throw OptionError("size", "width and height must lie between 1 and 16384 pixels");
+  const SampleMesh& m = sol.mesh;
+  RTCDevice dev = rtcNewDevice(nullptr);
+  RTCScene rs = rtcNewScene(dev);
+  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                         3 * sizeof(float), m.size()));
+  for (size_t i = 0; i < m.size(); ++i) vb[3 * i] = m.pos[i].x, vb[3 * i + 1] = m.pos[i].y, vb[3 * i + 2] = m.pos[i].z;
+  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(uint32_t), m.tris.size()));
+  for (size_t i = 0; i < m.tris.size(); ++i)
+    for (int k = 0; k < 3; ++k) ib[3 * i + k] = m.tris[i][k];
+  rtcCommitGeometry(g);
+  rtcAttachGeometry(rs, g);
+  rtcReleaseGeometry(g);
+  rtcCommitScene(rs);
+
+  // Exposure: as for the PLY colours (95th percentile of non-emitting vertices), on B/pi.
+  const auto& value = o.irradiance ? sol.irradiance : sol.radiosity;
+  double exposure = o.exposure;
+  if (!(exposure > 0)) {
+    std::vector<std::array<double, 3>> lit;
+    for (size_t v = 0; v < m.size(); ++v)
+      if (!scene.materials[m.material[v]].emits()) lit.push_back(value[v]);
+    exposure = auto_exposure(lit.empty() ? value : lit) * M_PI;
+  }
+  Camera cam = o.camera ? *o.camera : default_camera(scene);
+  const float3 off{float(scene.offset[0]), float(scene.offset[1]), float(scene.offset[2])};
+  const float3 eye = cam.eye - off, fwd = normalize(cam.target - cam.eye);
+  const float3 right = normalize(cross(fwd, cam.up)), up = cross(right, fwd);
+  const float th = std::tan(0.5f * cam.fov_degrees * float(M_PI) / 180.f), aspect = float(o.width) / o.height;
+
+  std::vector<uint8_t> rgb(size_t(o.width) * o.height * 3);
+  Progress prog("rendering", uint64_t(o.height), o.progress, "rows");
+  tbb::parallel_for(0, o.height, [&](int y) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int x = 0; x < o.width; ++x) {
+      double acc[3] = {0, 0, 0};
+      for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling
+        float sx = (x + 0.25f + 0.5f * (s & 1)) / o.width * 2 - 1, sy = 1 - (y + 0.25f + 0.5f * (s >> 1)) / o.height * 2;
+        float3 d = normalize(fwd + right * (sx * th * aspect) + up * (sy * th));
+        RTCRayHit rh = make_rayhit(eye, d, 0.f, INFINITY);
+        rtcIntersect1(rs, &ctx, &rh);
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+        const auto& t = m.tris[rh.hit.primID];
+        float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
+        if (dot(cross(b - a, c - a), d) > 0) continue;  // back face
+        double w[3] = {1.0 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
+        for (int k = 0; k < 3; ++k)
+          for (int ch = 0; ch < 3; ++ch) acc[ch] += 0.25 * w[k] * value[t[k]][ch] / M_PI;
+      }
+      for (int ch = 0; ch < 3; ++ch) rgb[(size_t(y) * o.width + x) * 3 + ch] = srgb8(acc[ch] * exposure);
+    }
+    prog.add(1);
+  });
+  rtcReleaseScene(rs);
+  rtcReleaseDevice(dev);
+
+  write_atomically(path, [&](std::ostream& out) {
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+    png_infop info = png_create_info_struct(png);
+    if (setjmp(png_jmpbuf(png))) {
+      png_destroy_write_struct(&png, &info);
+      throw std::runtime_error(path + ": PNG encoding failed");
+    }
+    png_set_write_fn(png, &out, png_write_to_stream, png_flush_stream);
+    png_set_IHDR(png, info, o.width, o.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                 PNG_FILTER_TYPE_DEFAULT);
+    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_write_info(png, info);
+    for (int y = 0; y < o.height; ++y) png_write_row(png, &rgb[size_t(y) * o.width * 3]);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+  });
+  return exposure;
+}
+
+}  // namespace tpde

@@ -1,0 +1,201 @@
+// The solve as a sequence of named stages: check the options, choose the radius and tolerance,
+// build the sample mesh, set up the tracer and the estimator (device, disc clips, tiles), plan
+// the passes, run them (trace, then estimate), and turn the sums into irradiance and radiosity.
+#include <cfloat>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include <tpde/solution.h>
+
+#include "common/progress.h"
+#include "estimate/disc_estimator.h"
+#include "estimate/photon_map.h"
+#include "solve/memory_plan.h"
+#include "trace/tracer.h"
+
+namespace tpde {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// A scene whose every reflectance and emission is grey carries one power channel: its photons'
+// three channels stay equal through every bounce (survival and reflection scale them alike).
+bool all_grey(const Scene& s) {
+  for (const Material& m : s.materials)
+    if (m.kd[0] != m.kd[1] || m.kd[0] != m.kd[2] || m.ke[0] != m.ke[1] || m.ke[0] != m.ke[2]) return false;
+  return true;
+}
+
+std::string pass_label(const char* phase, int pass, int passes) {
+  return passes > 1 ? std::string(phase) + " " + std::to_string(pass + 1) + "/" + std::to_string(passes) : phase;
+}
+
+// Stage: the disc radius, the plane tolerance (kernels/disc_math.h), the channels and the
+// corrections, as the statistics report them.
+void choose_disc(const Scene& scene, const Options& o, Stats& st) {
+  const float r = o.radius > 0.f ? o.radius : default_radius(scene, o.photons);
+  st.radius = r;
+  st.eps = std::max(1e-3f * r, 64.f * FLT_EPSILON * scene.radius);
+  st.channels = o.grey_one_channel && all_grey(scene) ? 1 : 3;
+  st.bytes_per_segment = sizeof(Segment);
+  const bool pm = o.estimator == EstimatorKind::PhotonMap;
+  for (const char* name : {o.concave_fix ? "concave" : "", o.boundary_fix ? "boundary" : "", o.crease_fix ? "crease" : ""})
+    if (*name && !pm) st.corrections += (st.corrections.empty() ? "" : ",") + std::string(name);
+  if (st.corrections.empty()) st.corrections = "none";
+}
+
+// Stage: the sample points (the mesh vertices, refined to --max-edge).
+SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
+  SampleMesh m = build_sample_mesh(scene, o.crease_degrees);
+  if (o.max_edge > 0.f) refine_max_edge(m, o.max_edge);
+  st.vertices = m.size();
+  st.triangles = m.tris.size();
+  return m;
+}
+
+// The estimator of a solve and what it runs on.
+struct EstimatorSetup {
+  std::unique_ptr<Estimator> backend;  // tpde only
+  std::unique_ptr<PassEstimator> pass;
+};
+
+// Stage: the device and the estimator (for tpde: the disc clips, found with the tracer, and tiles).
+EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, const Tracer& tracer, const Options& o,
+                                   Stats& st) {
+  EstimatorSetup e;
+  const float r = float(st.radius);
+  if (o.estimator == EstimatorKind::PhotonMap) {
+    e.pass = std::make_unique<PhotonMapEstimator>(mesh, r);
+    return e;
+  }
+  e.backend = make_estimator(o.device, o.memory);
+  DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, o.crease_degrees) : whole_discs(mesh, r);
+  st.clipped_vertices = clips.clipped;
+  DiscSetup ds;
+  ds.radius = r;
+  ds.eps = float(st.eps);
+  ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) | (o.plucker ? TP_PLUCKER : 0u);
+  ds.buckets.radius = r;
+  ds.buckets.scene_radius = scene.radius;
+  ds.buckets.patches_per_face = o.patches_per_face;
+  ds.buckets.slabs = o.slabs;
+  ds.buckets.channels = st.channels;
+  ds.tile_size = uint32_t(o.tile_size);
+  e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(), ds);
+  return e;
+}
+
+// Stage: the number of passes (--passes, raised by --memory when one pass would not fit).
+int plan_passes(const Tracer& tracer, const Options& o, size_t vertices, int channels, Stats& st, const Logger& log) {
+  if (o.memory == 0) return o.passes;
+  const MemoryPlan plan = plan_memory(tracer, o, vertices, 0, channels);
+  st.memory_passes = plan.passes;
+  if (log && plan.passes != o.passes) log("--memory: " + std::to_string(plan.passes) + " passes");
+  return plan.passes;
+}
+
+// Stage: one pass's photons, [N pass / passes, N (pass + 1) / passes), into `segs`.
+TraceStats trace_pass(const Tracer& tracer, const Options& o, int pass, int passes, Segments& segs) {
+  TraceConfig tc;
+  tc.seed = o.seed;
+  tc.first_photon = o.photons * uint64_t(pass) / uint64_t(passes);
+  tc.count = o.photons * uint64_t(pass + 1) / uint64_t(passes) - tc.first_photon;
+  tc.total_photons = o.photons;
+  tc.max_bounces = o.max_bounces;
+  segs.clear();
+  Progress prog(pass_label("tracing", pass, passes), tc.count, o.progress, "photons");
+  return tracer.trace(tc, segs, &prog);
+}
+
+// Stage: every pass, traced then estimated; the sums add up over the passes.
+VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, int passes, size_t vertices,
+                      Solution& sol, const Logger& log) {
+  Stats& st = sol.stats;
+  VertexSums sums(vertices);
+  Segments segs;
+  PassCounters pc;
+  for (int pass = 0; pass < passes; ++pass) {
+    const auto t0 = Clock::now();
+    const TraceStats ts = trace_pass(tracer, o, pass, passes, segs);
+    st.trace_seconds += since(t0);
+    st.photons += ts.photons, st.segments += ts.segments;
+    st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
+    st.second_hits_skipped += ts.convex_first_hits;
+    if (pass == 0 && ts.photons > 0 && ts.lost == ts.photons)
+      sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
+                             "geometry? (Ke is emitted along the counter-clockwise normal)");
+    est.add_pass(segs, sums, pc, pass_label("estimating", pass, passes), o.progress);
+    if (log && passes > 1)
+      log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
+          " segments");
+  }
+  st.passes = passes;
+  st.build_seconds += pc.build_seconds;
+  st.estimate_seconds += pc.estimate_seconds;
+  st.binned_rays = pc.binned_rays;
+  st.bucket_bytes = pc.bucket_bytes;
+  st.patches_per_face = pc.patches_per_face;
+  st.slabs = pc.slabs;
+  for (size_t v = 0; v < vertices; ++v) {
+    st.hits += sums.hits[v];
+    st.candidates += sums.cand[v];
+    st.boundary_corrected += sums.corrected[v];
+  }
+  return sums;
+}
+
+// Stage: E = sum / disc area, B = pi Le + rho E.
+void finish(const Scene& scene, const VertexSums& sums, const std::vector<float>& area, Solution& sol) {
+  const size_t nv = sol.mesh.size();
+  sol.irradiance.resize(nv);
+  sol.radiosity.resize(nv);
+  sol.hits = sums.hits;
+  sol.disc_area = area;
+  for (size_t v = 0; v < nv; ++v) {
+    const Material& m = scene.materials[sol.mesh.material[v]];
+    const double inv_area = 1.0 / double(area[v]);
+    for (int c = 0; c < 3; ++c) {
+      sol.irradiance[v][c] = sums.sum[v][c] * inv_area;
+      sol.radiosity[v][c] = M_PI * m.ke[c] + m.kd[c] * sol.irradiance[v][c];
+    }
+  }
+}
+
+}  // namespace
+
+// The radius rule fitted by bench/sweep.sh (bench/plot_sweep.py; docs/accuracy.md):
+// r / R = 0.038 (N / 1e6)^(-1/6). Bias grows as r^2 and noise as 1 / (r sqrt(N)), so the squared
+// error is least at r ~ N^(-1/6); the constant is the fit to the best radii of the exact scenes
+// with a bias term (light over a floor, low occluder).
+float default_radius(const Scene& s, uint64_t photons) {
+  return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
+}
+
+Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+  const auto t_start = Clock::now();
+  validate(o);
+  Solution sol;
+  Stats& st = sol.stats;
+  choose_disc(scene, o, st);
+  sol.mesh = sample_points(scene, o, st);
+
+  auto t0 = Clock::now();
+  Tracer tracer(scene);
+  tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
+  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, st);
+  st.device = est.pass->name();
+  if (log) log("device: " + st.device);
+  st.build_seconds += since(t0);
+
+  const int passes = plan_passes(tracer, o, sol.mesh.size(), st.channels, st, log);
+  const VertexSums sums = run_passes(tracer, *est.pass, o, passes, sol.mesh.size(), sol, log);
+  st.convex_meshes = tracer.convex_meshes();
+  st.device_bytes = est.pass->device_bytes();
+  finish(scene, sums, est.pass->disc_area(), sol);
+  st.total_seconds = since(t_start);
+  return sol;
+}
+
+}  // namespace tpde

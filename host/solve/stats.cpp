@@ -1,0 +1,42 @@
+// The --stats document: every field of Stats as JSON (README lists them).
+#include <nlohmann/json.hpp>
+
+#include <tpde/solution.h>
+
+namespace tpde {
+
+std::string Stats::to_json() const {
+  const nlohmann::json j = {{"device", device},
+                            {"photons", photons},
+                            {"segments", segments},
+                            {"vertices", vertices},
+                            {"triangles", triangles},
+                            {"bytes_per_segment", bytes_per_segment},
+                            {"passes", passes},
+                            {"memory_passes", memory_passes},
+                            {"radius", radius},
+                            {"plane_tolerance", eps},
+                            {"patches_per_face", patches_per_face},
+                            {"slabs", slabs},
+                            {"channels", channels},
+                            {"binned_rays", binned_rays},
+                            {"convex_meshes", convex_meshes},
+                            {"second_hits_skipped", second_hits_skipped},
+                            {"capped_photons", capped_photons},
+                            {"escaped_segments", escaped_segments},
+                            {"trace_seconds", trace_seconds},
+                            {"build_seconds", build_seconds},
+                            {"estimate_seconds", estimate_seconds},
+                            {"total_seconds", total_seconds},
+                            {"candidates", candidates},
+                            {"hits", hits},
+                            {"boundary_corrected_hits", boundary_corrected},
+                            {"efficiency", candidates ? double(hits) / double(candidates) : 0.0},
+                            {"bucket_bytes", bucket_bytes},
+                            {"device_bytes", device_bytes},
+                            {"corrections", corrections},
+                            {"clipped_vertices", clipped_vertices}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace tpde

@@ -1,0 +1,351 @@
+// Embree scene construction, the two-nearest-hits filter and the photon random walk.
+#include "trace/tracer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "disc_math.h"
+#include "trace/embree_ray.h"
+#include "common/huge_alloc.h"
+#include "common/progress.h"
+#include "common/rng.h"
+#include "common/vec.h"
+
+namespace tpde {
+using namespace dev;
+namespace {
+
+// Intersect context carrying the two-nearest state; the filter rejects every candidate so that
+// traversal goes on, and keeps the two nearest distinct surfaces (Embree may report a triangle
+// more than once, and a robust traversal reports both triangles at a shared edge).
+struct TwoHitContext {
+  RTCIntersectContext ctx;
+  const Scene* scene;
+  bool probe;          // probe mode: accept only crease blockers (see probe_blocker)
+  float3 dir, n_disc;
+  float cos_crease;
+  uint32_t skip_geom, skip_prim;
+  float dup_tol;
+  const char* convex;  // per mesh: 1 when no segment can need a second hit after hitting it
+  Hit h[2];
+  int count;
+};
+
+void two_hit_filter(const RTCFilterFunctionNArguments* args) {
+  auto* c = reinterpret_cast<TwoHitContext*>(const_cast<RTCIntersectContext*>(args->context));
+  RTCRay* ray = reinterpret_cast<RTCRay*>(args->ray);
+  RTCHit* hit = reinterpret_cast<RTCHit*>(args->hit);
+  const uint32_t g = hit->geomID, p = hit->primID;
+  if (c->probe) {
+    float3 fn = c->scene->face_normal(c->scene->meshes[g].first_tri + p);
+    if (!(dot(fn, c->dir) < 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[0] = 0;
+    return;  // accepted: Embree keeps the nearest blocker
+  }
+  args->valid[0] = 0;
+  if (g == c->skip_geom && p == c->skip_prim) return;
+  const float t = ray->tfar;  // the candidate's distance
+  for (int k = 0; k < c->count; ++k)
+    if (c->h[k].mesh == g && (c->h[k].prim == p || std::fabs(c->h[k].t - t) <= c->dup_tol)) {
+      if (t < c->h[k].t) c->h[k].t = t, c->h[k].prim = p;  // keep the nearer report
+      return;
+    }
+  Hit nh{t, g, p};
+  auto before = [](const Hit& a, const Hit& b) {
+    return a.t < b.t || (a.t == b.t && (a.mesh < b.mesh || (a.mesh == b.mesh && a.prim < b.prim)));
+  };
+  if (c->count < 2) {
+    c->h[c->count++] = nh;
+    if (c->count == 2 && before(c->h[1], c->h[0])) std::swap(c->h[0], c->h[1]);
+  } else if (before(nh, c->h[1])) {
+    c->h[1] = nh;
+    if (before(c->h[1], c->h[0])) std::swap(c->h[0], c->h[1]);
+  } else {
+    return;
+  }
+  // Accepting a candidate sets tfar to its distance. When it is now the second of two, that is
+  // exactly the bound we want: nothing farther can matter. When it is the nearest so far and on a
+  // convex mesh, its second hit will never be needed, so nothing beyond it matters either.
+  const bool nearest = c->h[0].mesh == g && c->h[0].prim == p && c->h[0].t == t;
+  if ((c->count == 2 && c->h[1].mesh == g && c->h[1].prim == p && c->h[1].t == t) ||
+      (nearest && c->convex && c->convex[g]))
+    args->valid[0] = -1;
+}
+
+float3 cosine_direction(float3 n, float u1, float u2) {
+  float3 t, b;
+  tp_basis(n, &t, &b);
+  float r = std::sqrt(u1), phi = 2.f * float(M_PI) * u2;
+  float z = std::sqrt(std::max(0.f, 1.f - u1));
+  return normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
+}
+
+}  // namespace
+
+Tracer::Tracer(const Scene& scene) : scene_(scene) {
+  device_ = rtcNewDevice(nullptr);
+  if (!device_) throw std::runtime_error("Embree: cannot create a device");
+  rtc_ = rtcNewScene(device_);
+  rtcSetSceneFlags(rtc_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(rtc_, RTC_BUILD_QUALITY_HIGH);
+  vertices_.resize(scene.positions.size() * 3 + 4);  // Embree reads 16 bytes past the last vertex
+  for (size_t i = 0; i < scene.positions.size(); ++i) {
+    vertices_[3 * i] = scene.positions[i].x;
+    vertices_[3 * i + 1] = scene.positions[i].y;
+    vertices_[3 * i + 2] = scene.positions[i].z;
+  }
+  indices_.resize(scene.meshes.size());
+  for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    auto& idx = indices_[m];
+    idx.resize(size_t(mesh.tri_count) * 3);
+    for (uint32_t i = 0; i < mesh.tri_count; ++i)
+      for (int k = 0; k < 3; ++k) idx[3 * i + k] = scene.triangles[mesh.first_tri + i].v[k];
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices_.data(), 0,
+                               3 * sizeof(float), scene.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
+                               3 * sizeof(uint32_t), mesh.tri_count);
+    rtcSetGeometryIntersectFilterFunction(g, two_hit_filter);
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(rtc_, g, m);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(rtc_);
+  if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene build failed");
+
+  for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
+    const Material& m = scene.materials[scene.triangles[i].material];
+    if (!m.emits()) continue;
+    double lum = double(luminance(m.ke)) * M_PI * scene.area(i);
+    if (!(lum > 0)) continue;
+    total_lum_ += lum;
+    emitters_.push_back(i);
+    cdf_.push_back(total_lum_);
+  }
+  if (emitters_.empty()) throw std::runtime_error("the scene has no emitter with positive power");
+
+  // A mesh is convex when all its vertices lie on or behind the plane of each of its faces (a
+  // flat wall, a box). A photon that hits such a mesh from the front then travels behind every
+  // one of its tangent planes, so it cannot cross the front of any of its discs: the concave
+  // correction never needs its second hit. Meshes over 4,096 faces are not tested (kept general).
+  convex_.assign(scene.meshes.size(), 0);
+  const float tol = 1e-5f * scene.radius;
+  for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    if (mesh.tri_count > 4096) continue;
+    bool convex = true;
+    for (uint32_t i = 0; i < mesh.tri_count && convex; ++i) {
+      const uint32_t f = mesh.first_tri + i;
+      const float3 n = scene.face_normal(f), a = scene.positions[scene.triangles[f].v[0]];
+      if (!(dot(n, n) > 0.f)) continue;
+      for (uint32_t j = 0; j < mesh.tri_count && convex; ++j)
+        for (int k = 0; k < 3 && convex; ++k)
+          convex = dot(scene.positions[scene.triangles[mesh.first_tri + j].v[k]] - a, n) <= tol;
+    }
+    convex_[m] = convex;
+    convex_count_ += convex;
+  }
+  tnear_ = 1e-6f * scene.radius;
+  tri_nm_.resize(scene.triangles.size());
+  for (uint32_t i = 0; i < tri_nm_.size(); ++i) {
+    const float3 n = scene.face_normal(i);
+    tri_nm_[i] = float4{n.x, n.y, n.z, std::bit_cast<float>(scene.triangles[i].material)};
+  }
+}
+
+Tracer::~Tracer() {
+  if (rtc_) rtcReleaseScene(rtc_);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const {
+  TwoHitContext c;
+  rtcInitIntersectContext(&c.ctx);
+  c.scene = &scene_;
+  c.probe = false;
+  const Triangle& st = scene_.triangles[skip_tri];
+  c.skip_geom = st.mesh;
+  c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
+  c.dup_tol = 1e-6f * scene_.radius;
+  c.convex = skip_convex_ ? convex_.data() : nullptr;
+  c.count = 0;
+  RTCRayHit rh = make_rayhit(o, d, tnear_, INFINITY);
+  rtcIntersect1(rtc_, &c.ctx, &rh);
+  hits[0] = c.count > 0 ? c.h[0] : Hit{};
+  hits[1] = c.count > 1 ? c.h[1] : Hit{};
+}
+
+namespace {
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
+float3 closest_on_triangle(float3 p, float3 a, float3 b, float3 c) {
+  float3 ab = b - a, ac = c - a, ap = p - a;
+  float d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  float3 bp = p - b;
+  float d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  float3 cp = p - c;
+  float d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  float denom = va + vb + vc;
+  if (!(denom != 0)) return a;  // degenerate triangle
+  float v = vb / denom, w = vc / denom;
+  return a + ab * v + ac * w;
+}
+
+struct NearQuery {
+  const Scene* scene;
+  float3 p;
+  std::vector<uint32_t>* out;
+};
+
+bool near_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<NearQuery*>(args->userPtr);
+  const uint32_t tri = q->scene->meshes[args->geomID].first_tri + args->primID;
+  const Triangle& t = q->scene->triangles[tri];
+  float3 c = closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]],
+                                 q->scene->positions[t.v[2]]);
+  if (length(c - q->p) <= args->query->radius) q->out->push_back(tri);
+  return false;
+}
+
+}  // namespace
+
+void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const {
+  RTCPointQuery q;
+  q.x = p.x, q.y = p.y, q.z = p.z, q.time = 0.f, q.radius = radius;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  NearQuery nq{&scene_, p, &out};
+  rtcPointQuery(rtc_, &q, &ctx, near_callback, &nq);
+}
+
+float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc,
+                           float cos_crease) const {
+  TwoHitContext c;
+  rtcInitIntersectContext(&c.ctx);
+  c.scene = &scene_;
+  c.probe = true;
+  c.convex = nullptr;
+  c.dir = d;
+  c.n_disc = n_disc;
+  c.cos_crease = cos_crease;
+  RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
+  rtcIntersect1(rtc_, &c.ctx, &rh);
+  return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
+}
+
+TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progress) const {
+  // Blocks of photons in index order, each traced into its own array; the arrays are reserved at
+  // 4 MiB or more so that they get transparent huge pages (huge_alloc.h): with 4 KiB pages the
+  // first-touch faults of the segment records took over half of the tracing time.
+  constexpr uint64_t kBlock = 16384;
+  const uint64_t nblocks = (cfg.count + kBlock - 1) / kBlock;
+  std::vector<Segments> blocks(nblocks);
+  std::vector<TraceStats> bstats(nblocks);
+  const double photon_lum = total_lum_ / double(cfg.total_photons);
+
+  tbb::parallel_for(tbb::blocked_range<uint64_t>(0, nblocks), [&](const tbb::blocked_range<uint64_t>& br) {
+    for (uint64_t b = br.begin(); b != br.end(); ++b) {
+      auto& segs = blocks[b];
+      segs.reserve(std::max<size_t>(kBlock * 4, Segments::allocator_type::kHuge / sizeof(Segment) + 1));
+      TraceStats& st = bstats[b];
+      const uint64_t end = std::min(cfg.count, (b + 1) * kBlock);
+      for (uint64_t k = b * kBlock; k < end; ++k) {
+        const uint64_t index = cfg.first_photon + k;
+        Rng rng(cfg.seed, index);
+        // Emitter in proportion to its power, uniform point, cosine direction about its normal.
+        double u = double(rng.next_u64() >> 11) * 0x1.0p-53 * total_lum_;
+        size_t e = std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()),
+                            emitters_.size() - 1);
+        uint32_t tri = emitters_[e];
+        const Triangle& T = scene_.triangles[tri];
+        const Material& em = scene_.materials[T.material];
+        double p_lum = cdf_[e] - (e ? cdf_[e - 1] : 0.0);
+        float su = std::sqrt(rng.next_float()), u2 = rng.next_float();
+        float3 a = scene_.positions[T.v[0]], bb = scene_.positions[T.v[1]], cc = scene_.positions[T.v[2]];
+        float3 pos = a * (1.f - su) + bb * (su * (1.f - u2)) + cc * (su * u2);
+        float3 n = scene_.face_normal(tri);
+        float3 dir = cosine_direction(n, rng.next_float(), rng.next_float());
+        // Power carried: this emitter's power / (probability of picking it * photon count).
+        float phi[3];
+        double area = scene_.area(tri);
+        for (int ch = 0; ch < 3; ++ch)
+          phi[ch] = float(M_PI * em.ke[ch] * area / p_lum * photon_lum);
+        ++st.photons;
+        for (int bounce = 0;; ++bounce) {
+          Hit h[2];
+          nearest_two(pos, dir, tri, h);
+          Segment s;
+          s.o[0] = pos.x, s.o[1] = pos.y, s.o[2] = pos.z;
+          s.d[0] = dir.x, s.d[1] = dir.y, s.d[2] = dir.z;
+          s.t1 = h[0].t;
+          // After a convex mesh, the second surface is never needed (see convex_): the segment
+          // ends at its first hit for every purpose, including the bucket slabs.
+          const bool convex_hit = h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh];
+          s.t2 = convex_hit ? h[0].t : h[1].t;
+          st.convex_first_hits += convex_hit;
+          s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
+          s.origin_tri = tri;
+          s.hit_mesh = h[0].mesh;
+          segs.push_back(s);
+          if (h[0].mesh == kNoMesh) {
+            ++st.escaped;
+            st.lost += bounce == 0;
+            break;
+          }
+          // Diffuse bounce with Russian roulette on luminance (paper 3.3.3).
+          tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
+          const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
+          const Material& m = scene_.materials[std::bit_cast<uint32_t>(nm.w)];
+          std::array<float, 3> fr{phi[0] * m.kd[0], phi[1] * m.kd[1], phi[2] * m.kd[2]};
+          float S = luminance(fr) / luminance({phi[0], phi[1], phi[2]});
+          if (!(S > 0.f) || rng.next_float() >= S) break;
+          if (bounce + 1 >= cfg.max_bounces) {
+            ++st.capped;
+            break;
+          }
+          for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
+          pos = pos + dir * h[0].t;
+          float3 hn{nm.x, nm.y, nm.z};
+          if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
+          dir = cosine_direction(hn, rng.next_float(), rng.next_float());
+        }
+      }
+      st.segments = segs.size();
+      if (progress) progress->add(end - b * kBlock);
+    }
+  });
+
+  TraceStats total;
+  size_t n = 0;
+  for (const auto& s : bstats) {
+    total.photons += s.photons, total.segments += s.segments;
+    total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
+    total.convex_first_hits += s.convex_first_hits;
+    n += s.segments;
+  }
+  const size_t base = out.size();
+  out.resize(base + n);
+  std::vector<size_t> offs(nblocks + 1, base);
+  for (uint64_t b = 0; b < nblocks; ++b) offs[b + 1] = offs[b] + blocks[b].size();
+  tbb::parallel_for(uint64_t(0), nblocks, [&](uint64_t b) {
+    std::copy(blocks[b].begin(), blocks[b].end(), out.begin() + offs[b]);
+  });
+  return total;
+}
+
+}  // namespace tpde

@@ -1,0 +1,83 @@
+// Photon tracing with Embree 3 (paper 3.3): photons leave emitters chosen in proportion to their
+// power, bounce diffusely with survival probability S = lum(phi rho) / lum(phi), and every
+// segment is stored with its first and second surface hits found in one traversal.
+#pragma once
+#include <embree3/rtcore.h>
+
+#include <cstdint>
+#include <vector>
+
+#include <tpde/scene.h>
+#include "trace/segment.h"
+
+namespace tpde {
+
+class Progress;
+
+struct TraceConfig {
+  uint64_t seed = 1;
+  uint64_t first_photon = 0;   // photons [first_photon, first_photon + count) of total_photons
+  uint64_t count = 0;
+  uint64_t total_photons = 0;  // normalises the power each photon carries
+  int max_bounces = 64;
+};
+
+struct TraceStats {
+  uint64_t photons = 0;
+  uint64_t segments = 0;
+  uint64_t escaped = 0;  // segments that left the scene
+  uint64_t capped = 0;   // photons stopped by the bounce cap while still alive
+  uint64_t lost = 0;     // photons whose first segment hit nothing
+  uint64_t convex_first_hits = 0;  // segments whose second hit was not searched (convex first hit)
+};
+
+struct Hit {
+  float t = kNoHit;
+  uint32_t mesh = kNoMesh;
+  uint32_t prim = 0;  // triangle index within the mesh
+};
+
+class Tracer {
+ public:
+  explicit Tracer(const Scene& scene);
+  ~Tracer();
+  Tracer(const Tracer&) = delete;
+  Tracer& operator=(const Tracer&) = delete;
+
+  // Traces the photons of cfg; segments are appended in photon order (deterministic).
+  TraceStats trace(const TraceConfig& cfg, Segments& out, Progress* progress = nullptr) const;
+
+  // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri.
+  void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
+
+  // Distance along o + t d (t <= tmax) to the first face that hides what lies behind it from a
+  // disc of normal n_disc: hit from its front, normal more than the crease angle away from
+  // n_disc (cos_crease). tmax when there is none. Used by the crease correction.
+  float probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc, float cos_crease) const;
+
+  // Scene triangles within `radius` of p (exact point-triangle distance), appended to out.
+  void faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const;
+
+  double total_power_luminance() const { return total_lum_; }
+  const Scene& scene() const { return scene_; }
+  size_t convex_meshes() const { return convex_count_; }
+  // Off: search every segment's second hit (the tests compare both ways).
+  void set_skip_convex_second_hits(bool on) { skip_convex_ = on; }
+
+ private:
+  const Scene& scene_;
+  RTCDevice device_ = nullptr;
+  RTCScene rtc_ = nullptr;
+  std::vector<float> vertices_;                 // padded copy for Embree
+  std::vector<std::vector<uint32_t>> indices_;  // per mesh
+  std::vector<uint32_t> emitters_;              // emitting triangles
+  std::vector<char> convex_;                    // per mesh
+  std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
+  size_t convex_count_ = 0;
+  bool skip_convex_ = true;
+  std::vector<double> cdf_;                     // cumulative luminance power
+  double total_lum_ = 0;
+  float tnear_ = 0;
+};
+
+}  // namespace tpde

@@ -1,0 +1,31 @@
+// Loading a scene: a Wavefront OBJ and its MTL materials (through tinyobjloader) into a Scene.
+// Anything that would make the result wrong throws InputError, naming the file and line.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace tpde {
+
+// A bad scene file: the message reads "file:line: what" (the line is left out when unknown).
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, long line, const std::string& what);
+  const std::string& file() const { return file_; }
+  long line() const { return line_; }
+
+ private:
+  std::string file_;
+  long line_;
+};
+
+struct LoadResult {
+  Scene scene;
+  std::vector<std::string> warnings;  // each one line, for the user
+};
+
+LoadResult load_obj(const std::string& path);
+
+}  // namespace tpde

@@ -1,0 +1,61 @@
+// What a solve is asked to do: every setting of the computation, the device it runs on, and the
+// error raised for a setting out of range. validate() checks every field; solve() calls it.
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace tpde {
+
+// A setting out of range or malformed. setting() is the Options field it concerns ("photons",
+// "device", ...); what() says the accepted range in words.
+class OptionError : public std::invalid_argument {
+ public:
+  OptionError(std::string setting, const std::string& what)
+      : std::invalid_argument(what), setting_(std::move(setting)) {}
+  const std::string& setting() const { return setting_; }
+
+ private:
+  std::string setting_;
+};
+
+// Where the disc tests run. Text forms: "auto" (PoCL when present, else the CPU), "cpu", "pocl",
+// "opencl" (the first OpenCL device), "opencl:P:D" (platform P, device D).
+struct DeviceSpec {
+  enum class Kind { Auto, Cpu, Pocl, OpenCL };
+  Kind kind = Kind::Auto;
+  int platform = 0, device = 0;  // for OpenCL; -1 in both: the first device
+  static DeviceSpec parse(const std::string& text);  // throws OptionError("device", ...)
+  std::string str() const;
+  bool operator==(const DeviceSpec&) const = default;
+};
+
+enum class EstimatorKind { Tpde, PhotonMap };
+
+struct Options {
+  DeviceSpec device;                         // default: auto
+  EstimatorKind estimator = EstimatorKind::Tpde;
+  uint64_t photons = 1000000;
+  float radius = 0.f;           // 0: default_radius(scene, photons)
+  uint64_t seed = 1;
+  int passes = 1;
+  float max_edge = 0.f;         // 0: no refinement
+  float crease_degrees = 30.f;
+  int max_bounces = 64;
+  bool plucker = true;
+  int patches_per_face = 0;     // 0: chosen from radius and ray count
+  int slabs = 0;                // depth slabs per patch (0: chosen)
+  int tile_size = 64;
+  uint64_t memory = 0;          // bytes for one pass's rays (0: device limits)
+  bool concave_fix = true;      // paper 3.6.1
+  bool boundary_fix = true;     // paper 3.6.2
+  bool crease_fix = true;       // discs clipped to the free space at creases
+  bool progress = false;        // progress lines on stderr
+  bool skip_convex_second_hits = true;  // do not search second hits after convex meshes
+  bool grey_one_channel = true;  // carry one power channel when every material is grey
+};
+
+// Throws OptionError for the first setting that is not finite and in range.
+void validate(const Options& o);
+
+}  // namespace tpde

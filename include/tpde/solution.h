@@ -1,0 +1,51 @@
+// The whole computation and its result: sample mesh, photon tracing, bucketing and estimation in
+// passes whose sums add up, then irradiance E = sum(phi) / (pi r^2) and radiosity
+// B = pi Le + rho E per vertex, with the run's statistics.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "options.h"
+#include "sample_mesh.h"
+#include "scene.h"
+
+namespace tpde {
+
+struct Stats {
+  std::string device;
+  uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
+  uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
+  std::string corrections;
+  int passes = 0, patches_per_face = 0, slabs = 0, memory_passes = 0;
+  int channels = 3;                 // power channels carried: 1 when every material is grey
+  uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
+  uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
+  uint64_t convex_meshes = 0, second_hits_skipped = 0;
+  uint64_t bytes_per_segment = 0;
+  double radius = 0, eps = 0;
+  double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
+  std::string to_json() const;  // the --stats document (README lists the fields)
+};
+
+struct Solution {
+  SampleMesh mesh;
+  std::vector<std::array<double, 3>> irradiance;  // W/m^2 per channel, per sample vertex
+  std::vector<std::array<double, 3>> radiosity;
+  std::vector<uint64_t> hits;                     // crossings counted per vertex
+  std::vector<float> disc_area;                   // area each vertex's sum was divided by
+  std::vector<std::string> warnings;              // one line each, for the user
+  Stats stats;
+};
+
+// The default disc radius for a photon count: 0.038 R (N / 1e6)^(-1/6), R the bounding-sphere radius.
+float default_radius(const Scene& s, uint64_t photons);
+
+using Logger = std::function<void(const std::string&)>;
+// Validates the options (OptionError), then runs the passes. Throws std::runtime_error for what
+// the scene and options cannot do together (a memory budget too small for the scene, no device).
+Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr);
+
+}  // namespace tpde
