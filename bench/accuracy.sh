@@ -3,5 +3,5 @@
 # with its corrections on and off and for the photon map. Usage: bench/accuracy.sh [--photons N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh >/dev/null
+bash scripts/build.sh -DTPDE_BUILD_BENCH=ON >/dev/null
 ./build/tpde-bench-accuracy "$@"

@@ -6,7 +6,7 @@
 # the fastest grid point next to the chosen one. Usage: bench/buckets.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh >/dev/null
+bash scripts/build.sh -DTPDE_BUILD_BENCH=ON >/dev/null
 mkdir -p build/bench
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 ./build/tpde-scene cornell-box build/bench/cornell-50k.obj --cell 6.3

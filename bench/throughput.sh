@@ -5,7 +5,7 @@
 # Usage: bench/throughput.sh [photons]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh >/dev/null
+bash scripts/build.sh -DTPDE_BUILD_BENCH=ON >/dev/null
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
 mkdir -p "$POCL_CACHE_DIR" build/bench
 photons="${1:-4500000}"

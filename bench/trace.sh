@@ -5,7 +5,7 @@
 # Usage: bench/trace.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh >/dev/null
+bash scripts/build.sh -DTPDE_BUILD_BENCH=ON >/dev/null
 mkdir -p build/bench
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 ./build/tpde-scene big-room build/bench/big-room.obj

@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
-# Runs the CPU-path tests under AddressSanitizer and UndefinedBehaviorSanitizer (a separate
-# build in build-asan/). OpenCL tests are left out: PoCL's JIT is noisy under sanitizers.
+# Runs the tests under AddressSanitizer and UndefinedBehaviorSanitizer (a separate build in
+# build-asan/): every CPU-path test, then the OpenCL path on PoCL for two equivalence tests (a small
+# scene and chunked rays), which is where host arrays are handed to the device. The rest of the
+# OpenCL tests are left out for time: PoCL's JIT compiles slowly under the sanitizers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTPDE_SANITIZE=ON >/dev/null
 cmake --build build-asan --target tpde-tests tpde-cl --parallel
+export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build-asan/pocl-cache}"
+mkdir -p "$POCL_CACHE_DIR"
 cd build-asan
-ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ./tests/tpde-tests --gtest_filter='-*Equivalence*:Devices.*:Scenes/*'
+export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
+./tests/tpde-tests --gtest_filter='-*Equivalence*:Devices.*'
+TPDE_REQUIRE_OPENCL=1 ./tests/tpde-tests \
+  --gtest_filter='Scenes/Equivalence.CpuAndPoclAgreeAndMatchTheOracle/soup_a:Equivalence.ChunkedRaysGiveTheSameCounts'

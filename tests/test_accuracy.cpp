@@ -95,4 +95,5 @@ TEST_P(Furnace, InteriorIrradianceIsPiLeOverOneMinusRho) {
   EXPECT_EQ(sol.stats.capped_photons, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, Furnace, ::testing::Values(false, true));
+INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, Furnace, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "six_meshes" : "one_mesh"; });

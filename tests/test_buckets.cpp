@@ -16,6 +16,14 @@ struct Case {
   float radius_fraction;
 };
 
+// "patches3_tile1_plucker_r5pct": readable test names and failure messages.
+std::string describe(const Case& c) {
+  return "patches" + (c.patches_per_face ? std::to_string(c.patches_per_face) : std::string("Auto")) + "_tile" +
+         std::to_string(c.tile_size) + (c.plucker ? "_plucker" : "_exact") + "_r" +
+         std::to_string(int(c.radius_fraction * 1000 + 0.5f)) + "permille";
+}
+void PrintTo(const Case& c, std::ostream* os) { *os << describe(c); }
+
 class BucketConservative : public ::testing::TestWithParam<Case> {};
 
 }  // namespace
@@ -51,4 +59,5 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
 INSTANTIATE_TEST_SUITE_P(Resolutions, BucketConservative,
                          ::testing::Values(Case{1, 64, true, 0.05f}, Case{3, 1, true, 0.05f},
                                            Case{0, 64, true, 0.02f}, Case{0, 17, false, 0.02f},
-                                           Case{16, 256, true, 0.01f}, Case{40, 64, true, 0.1f}));
+                                           Case{16, 256, true, 0.01f}, Case{40, 64, true, 0.1f}),
+                         [](const auto& info) { return describe(info.param); });

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "testkit/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -87,18 +88,29 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   Outcome r = run("--device cpu --photons 20000 " + (dir / "lf.obj").string() + " -o " + ply.string() + " --stats " +
               json.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  std::string p = slurp(ply);
-  const std::string header =
-      "property float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-      "property float nz\nproperty float irradiance_r\nproperty float irradiance_g\nproperty float irradiance_b\n"
-      "property float radiosity_r\nproperty float radiosity_g\nproperty float radiosity_b\n"
-      "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  EXPECT_EQ(p.rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
-  EXPECT_NE(p.find(header), std::string::npos);
-  EXPECT_NE(p.find("property list uchar int vertex_indices\nend_header\n"), std::string::npos);
-  // Size: header + 293 vertices * (12 floats + 3 bytes) + faces * 13 bytes.
-  size_t hdr = p.find("end_header\n") + 11;
-  EXPECT_EQ(p.size() - hdr, 293u * 51u + 514u * 13u);
+  const test::PlyFile p = test::read_ply(ply.string());
+  EXPECT_EQ(p.format, "binary_little_endian");
+  const test::PlyElement* v = p.element("vertex");
+  const test::PlyElement* f = p.element("face");
+  ASSERT_TRUE(v && f);
+  const std::vector<std::string> props = {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
+                                          "radiosity_r", "radiosity_g", "radiosity_b", "red", "green", "blue"};
+  ASSERT_EQ(v->properties.size(), props.size());
+  for (size_t i = 0; i < props.size(); ++i) {
+    EXPECT_EQ(v->properties[i].name, props[i]);
+    EXPECT_EQ(v->properties[i].type, i < 12 ? "float" : "uchar") << props[i];
+  }
+  ASSERT_EQ(f->properties.size(), 1u);
+  EXPECT_EQ(f->properties[0].name, "vertex_indices");
+  EXPECT_EQ(f->properties[0].count_type, "uchar");
+  EXPECT_EQ(f->properties[0].type, "int");
+  // 17 x 17 floor vertices and the light's 4; the floor's 16 x 16 quads and the light, as triangles.
+  EXPECT_EQ(v->count, 293u);
+  EXPECT_EQ(p.faces.size(), 514u);
+  for (const auto& face : p.faces) {
+    ASSERT_EQ(face.size(), 3u);
+    for (int64_t i : face) ASSERT_LT(size_t(i), v->count);
+  }
   std::string s = slurp(json);
   for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
                         "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
@@ -107,7 +119,9 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   // ASCII output has the same header with the ascii format line.
   Outcome a = run("--device cpu --photons 20000 --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
   ASSERT_EQ(a.status, 0) << a.output;
-  EXPECT_EQ(slurp(dir / "a.ply").rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  const test::PlyFile pa = test::read_ply((dir / "a.ply").string());
+  EXPECT_EQ(pa.format, "ascii");
+  EXPECT_EQ(pa.vertex.at("irradiance_r").size(), 293u);
 }
 
 TEST(Cli, RendersAPngAndRejectsBadViewOptions) {

@@ -83,7 +83,8 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, ClosedBox, ::testing::Values(false, true));
+INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, ClosedBox, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "six_meshes" : "one_mesh"; });
 
 TEST(Corrections, LShapedRoomWithAConvexEdgeIsUnbiasedEverywhere) {
   auto dir = test::scratch_dir("lroom");

@@ -1,5 +1,5 @@
 // CPU and OpenCL (PoCL in CI) run the same per-vertex function: they must agree on every
-// vertex's hit count exactly and on its irradiance within 1e-5 relative, on analytic scenes,
+// vertex's hit count exactly and on its irradiance within kClRelTol relative, on analytic scenes,
 // the bundled and the shared Cornell boxes and random triangle soups; and both must agree with
 // the brute-force oracle up to ties at the disc rim. Also: device selection and its errors,
 // and the kernel build log on a broken kernel.
@@ -17,12 +17,23 @@ using namespace tpde;
 
 namespace {
 
+// The two compilations round alike everywhere but in acos (the boundary correction), whose last
+// bit OpenCL leaves to the device: a crossing's weight may differ by an ulp or two, and the sum of
+// a vertex by as much relative to it.
+constexpr double kClRelTol = 1e-7;
+// Chunked rays sum each chunk in float and the chunks in float: the rounding of one more float
+// addition per chunk, a few float epsilons relative.
+constexpr double kChunkRelTol = 4 * FLT_EPSILON;
+
 struct SceneCase {
   std::string name;
   std::function<std::string(const std::filesystem::path&)> make;  // returns OBJ path, "" to skip
   uint64_t photons;
   float radius_fraction;
 };
+void PrintTo(const SceneCase& c, std::ostream* os) {
+  *os << c.name << " (" << c.photons << " photons, r = " << c.radius_fraction << " R)";
+}
 
 std::vector<SceneCase> cases() {
   return {
@@ -77,7 +88,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]) << "vertex " << v;
     ASSERT_EQ(a.cand[v], b.cand[v]) << "vertex " << v;
-    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
     hits += a.hits[v];
   }
   EXPECT_GT(hits, 1000);
@@ -111,7 +122,7 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r, eps);
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]);
-    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kChunkRelTol * std::fabs(a.sum[v][k]) + 1e-30);
   }
   EXPECT_LE(chunked->device_bytes(), 3000000u);
   EXPECT_GT(whole->device_bytes(), chunked->device_bytes());
@@ -170,7 +181,7 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     long hits = 0;
     for (size_t v = 0; v < m.size(); ++v) {
       ASSERT_EQ(a.hits[v], b.hits[v]) << name << " vertex " << v;
-      for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], 1e-5 * std::fabs(a.sum[v][k]) + 1e-30);
+      for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
       hits += a.hits[v];
     }
     EXPECT_GT(hits, 10000) << name;

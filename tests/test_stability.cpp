@@ -52,8 +52,8 @@ std::string transformed(const std::filesystem::path& dir, const std::string& src
 
 // Ke is a radiance, so scaling the scene scales the emitted power with the area and leaves the
 // irradiance unchanged (for a fixed power it would scale as 1 / s^2). Within 1% of the largest
-// value at every vertex; translation by 10^6 gives exactly the same numbers (positions are read in
-// double precision and recentred before they become floats).
+// value at every vertex; translation by 10^6 alone gives exactly the same numbers (positions are
+// read in double precision and recentred before they become floats).
 TEST(Stability, TranslationAndScaleChangeNothingButUnits) {
   auto dir = test::scratch_dir("transform");
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
@@ -71,7 +71,10 @@ TEST(Stability, TranslationAndScaleChangeNothingButUnits) {
         ASSERT_TRUE(std::isfinite(got.irradiance[v][c]));
         worst = std::max(worst, std::fabs(got.irradiance[v][c] - ref.irradiance[v][c]));
       }
-    EXPECT_LE(worst, 0.01 * emax) << "scale " << s << " translation " << t;
+    if (s == 1.0)
+      EXPECT_EQ(worst, 0.0) << "translation " << t;
+    else
+      EXPECT_LE(worst, 0.01 * emax) << "scale " << s << " translation " << t;
   }
 }
 
