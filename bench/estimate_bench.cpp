@@ -1,16 +1,15 @@
-// tpde-bench-estimate: times the estimation back ends on the same traced photons and buckets.
-// Prints, per device, the best-of-N estimate seconds, candidates/s, hits/s and the efficiency.
-// The first run of each device is a warm-up (PoCL compiles its work-group function then).
+// tpde-bench-estimate: times the estimation back ends on the same traced photons, through the
+// solve's own pass estimator (DiscEstimator: buckets, pairing, back end). Prints, per device, the
+// best-of-N build and estimate seconds, candidates/s, hits/s and the efficiency. The first pass of
+// each device is a warm-up (PoCL compiles its work-group function then).
 #include <tbb/global_control.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 
-#include "estimate/buckets.h"
 #include "estimate/disc_clip.h"
-#include "estimate_vertex.h"
-#include "estimate/estimator.h"
+#include "estimate/disc_estimator.h"
 #include <tpde/load.h>
 #include <tpde/solution.h>
 #include "trace/tracer.h"
@@ -50,49 +49,43 @@ int main(int argc, char** argv) {
   Segments segs;
   auto t0 = Clock::now();
   tracer.trace(tc, segs);
-  double trace_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double trace_s = std::chrono::duration<double>(Clock::now() - t0).count();
   t0 = Clock::now();
-  BucketParams bp;
-  bp.radius = r;
-  bp.scene_radius = s.radius;
-  bp.patches_per_face = patches;
-  bp.slabs = slabs;
-  auto lap = [t_prev = Clock::now()]() mutable {
-    auto now = Clock::now();
-    double d = std::chrono::duration<double>(now - t_prev).count();
-    t_prev = now;
-    return d;
-  };
-  RayBuckets b = build_buckets(segs, s.face_normals(), bp);
-  const double t_buckets = lap();
-  DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
-  const double t_clips = lap();
-  Tiles t = make_tiles(m, tile, clips);
-  const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
-  pair_tiles(t, b, r);
-  const double t_pair = lap();
-  std::printf("build: buckets %.3f s, disc clips %.3f s (%zu clipped), tiles and pairing %.3f s\n", t_buckets, t_clips,
-              clips.clipped, t_pair);
-  double build_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("scene %s: %zu vertices, %zu segments (%zu binned copies), r = %g, patches/face %d, slabs %d, tile %d, %zu entries\n",
-              scene_path.c_str(), m.size(), segs.size(), b.ray_count(), r, b.patches_per_face, b.slabs, tile, t.entries.size());
-  std::printf("trace %.3f s (%.2f M segments/s), build %.3f s\n", trace_s, segs.size() / trace_s * 1e-6, build_s);
-  std::printf("%-60s %10s %14s %12s %10s\n", "device", "estimate_s", "candidates/s", "hits/s", "efficiency");
-  const float eps = std::max(1e-3f * r, 64.f * 1.1920929e-7f * s.radius);
+  const DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
+  const double clips_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  Options o;
+  o.patches_per_face = patches;
+  o.slabs = slabs;
+  o.tile_size = tile;
+  o.plucker = plucker;
+  const DiscSetup ds = disc_setup(o, r, s.radius, 3);
+  const std::vector<float3> normals = s.face_normals();
+  bool described = false;
   for (const std::string& dev : devices) {
-    auto est = dev == "cpu" ? make_cpu_estimator() : make_cl_estimator(DeviceSpec::parse(dev));
-    EstimateOutput out;
-    double best = 1e30;
-    for (int k = 0; k <= repeat; ++k) {
-      auto a = Clock::now();
-      est->estimate(t, b, EstimateParams{r, eps, flags | (plucker ? TP_PLUCKER : 0u)}, out);
-      double dt = std::chrono::duration<double>(Clock::now() - a).count();
-      if (k > 0) best = std::min(best, dt);  // run 0 warms up
+    auto backend = make_estimator(DeviceSpec::parse(dev));
+    DiscEstimator est(*backend, m, clips, normals, ds);
+    double best = 1e30, build = 1e30;
+    VertexSums sums(m.size());
+    for (int k = 0; k <= repeat; ++k) {  // run 0 warms up (PoCL compiles its work-group function then)
+      sums = VertexSums(m.size());
+      PassCounters pc;
+      est.add_pass(segs, sums, pc, "", false);
+      if (k > 0) best = std::min(best, pc.estimate_seconds), build = std::min(build, pc.build_seconds());
+    }
+    if (!described) {
+      std::printf("# scene %s: %zu vertices, %zu segments (%zu binned copies), r = %g, patches/face %d, slabs %d, "
+                  "tile %d, %zu entries; trace %.3f s (%.2f M segments/s), disc clips %.3f s (%zu clipped)\n",
+                  scene_path.c_str(), m.size(), segs.size(), est.buckets().ray_count(), r,
+                  est.buckets().patches_per_face, est.buckets().slabs, tile, est.tiles().entries.size(), trace_s,
+                  segs.size() / trace_s * 1e-6, clips_s, clips.clipped);
+      std::printf("%-60s %10s %10s %14s %12s %10s\n", "device", "build_s", "estimate_s", "candidates/s", "hits/s",
+                  "efficiency");
+      described = true;
     }
     uint64_t cand = 0, hits = 0;
-    for (size_t i = 0; i < out.hits.size(); ++i) cand += out.cand[i], hits += out.hits[i];
-    std::printf("%-60s %10.3f %14.3e %12.3e %10.4f\n", est->name().c_str(), best, cand / best, hits / best,
-                double(hits) / double(cand));
+    for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.hits[v];
+    std::printf("%-60s %10.3f %10.3f %14.3e %12.3e %10.4f\n", backend->name().c_str(), build, best, cand / best,
+                hits / best, double(hits) / double(cand));
   }
   return 0;
 }

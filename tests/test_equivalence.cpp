@@ -79,7 +79,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   Tracer tracer(s);
   const Segments segs = test::trace_photons(tracer, c.photons, 3);
   SampleMesh m = build_sample_mesh(s);
-  const float r = c.radius_fraction * s.radius, eps = std::max(1e-3f * r, 64 * FLT_EPSILON * s.radius);
+  const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r, s.radius);
   auto cpu = make_cpu_estimator();
   auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
   test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, eps);

@@ -109,7 +109,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
     const Segments segs = test::trace_photons(tracer, 20000);
     for (const Segment& g : segs) ASSERT_TRUE(std::isfinite(g.o[0] + g.d[0] + g.w[0])) << "NaN in a segment";
     auto cpu = make_cpu_estimator();
-    const float r = o.radius, eps = std::max(1e-3f * r, 64.f * FLT_EPSILON * s.radius);
+    const float r = o.radius, eps = plane_tolerance(r, s.radius);
     SampleMesh m = build_sample_mesh(s);
     test::PerVertex got = test::run_backend(*cpu, s, m, segs, r, eps);
     for (size_t v = 0; v < m.size(); ++v) {

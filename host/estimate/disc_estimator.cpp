@@ -1,6 +1,7 @@
 // One pass of the tpde estimator: buckets, pairing, the back end, and the sums in mesh order.
 #include "estimate/disc_estimator.h"
 
+#include <cfloat>
 #include <chrono>
 
 #include "common/progress.h"
@@ -10,6 +11,25 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
+
+float plane_tolerance(float radius, float scene_radius) {
+  return std::max(1e-3f * radius, 64.f * FLT_EPSILON * scene_radius);
+}
+
+DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels) {
+  DiscSetup ds;
+  ds.radius = radius;
+  ds.eps = plane_tolerance(radius, scene_radius);
+  ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) |
+             (o.plucker ? TP_PLUCKER : 0u);
+  ds.buckets.radius = radius;
+  ds.buckets.scene_radius = scene_radius;
+  ds.buckets.patches_per_face = o.patches_per_face;
+  ds.buckets.slabs = o.slabs;
+  ds.buckets.channels = channels;
+  ds.tile_size = uint32_t(o.tile_size);
+  return ds;
+}
 
 DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscClips clips,
                              std::vector<float3> tri_normals, const DiscSetup& setup)
@@ -23,8 +43,10 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
                              bool progress) {
   auto t0 = Clock::now();
   build_buckets(segs, tri_normals_, setup_.buckets, buckets_, scratch_);
+  c.bucket_seconds += since(t0);
+  t0 = Clock::now();
   pair_tiles(tiles_, buckets_, setup_.radius);
-  c.build_seconds += since(t0);
+  c.pair_seconds += since(t0);
   c.patches_per_face = buckets_.patches_per_face;
   c.slabs = buckets_.slabs;
   c.binned_rays += buckets_.ray_count();

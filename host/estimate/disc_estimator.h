@@ -5,6 +5,7 @@
 #pragma once
 #include <memory>
 
+#include <tpde/options.h>
 #include <tpde/sample_mesh.h>
 
 #include "estimate/buckets.h"
@@ -21,6 +22,11 @@ struct DiscSetup {
   BucketParams buckets;      // radius and scene radius, patches, slabs, channels
   uint32_t tile_size = 64;
 };
+
+// The plane tolerance of kernels/disc_math.h: max(1e-3 r, 64 FLT_EPSILON R_scene).
+float plane_tolerance(float radius, float scene_radius);
+// The setup a solve with options `o` uses for discs of `radius` (corrections, Plücker, buckets).
+DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels);
 
 class DiscEstimator final : public PassEstimator {
  public:

@@ -24,7 +24,8 @@ struct VertexSums {
 
 // What a pass cost and what it built.
 struct PassCounters {
-  double build_seconds = 0, estimate_seconds = 0;
+  double bucket_seconds = 0, pair_seconds = 0, estimate_seconds = 0;  // building buckets, pairing tiles
+  double build_seconds() const { return bucket_seconds + pair_seconds; }
   uint64_t binned_rays = 0, bucket_bytes = 0;
   int patches_per_face = 0, slabs = 0;
 };

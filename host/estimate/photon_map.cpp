@@ -95,7 +95,7 @@ PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, float r)
 
 void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, bool) {
   const PhotonMapResult pm = photon_map_estimate(segs, mesh_, r_);
-  c.build_seconds += pm.build_seconds;
+  c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;
   for (size_t v = 0; v < mesh_.size(); ++v) {
     for (int k = 0; k < 3; ++k) sums.sum[v][k] += pm.sum[v][k];

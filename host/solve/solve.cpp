@@ -1,7 +1,6 @@
 // The solve as a sequence of named stages: check the options, choose the radius and tolerance,
 // build the sample mesh, set up the tracer and the estimator (device, disc clips, tiles), plan
 // the passes, run them (trace, then estimate), and turn the sums into irradiance and radiosity.
-#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -37,7 +36,7 @@ std::string pass_label(const char* phase, int pass, int passes) {
 void choose_disc(const Scene& scene, const Options& o, Stats& st) {
   const float r = o.radius > 0.f ? o.radius : default_radius(scene, o.photons);
   st.radius = r;
-  st.eps = std::max(1e-3f * r, 64.f * FLT_EPSILON * scene.radius);
+  st.eps = plane_tolerance(r, scene.radius);
   st.channels = o.grey_one_channel && all_grey(scene) ? 1 : 3;
   st.bytes_per_segment = sizeof(Segment);
   const bool pm = o.estimator == EstimatorKind::PhotonMap;
@@ -73,17 +72,8 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
   e.backend = make_estimator(o.device, o.memory);
   DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, o.crease_degrees) : whole_discs(mesh, r);
   st.clipped_vertices = clips.clipped;
-  DiscSetup ds;
-  ds.radius = r;
-  ds.eps = float(st.eps);
-  ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) | (o.plucker ? TP_PLUCKER : 0u);
-  ds.buckets.radius = r;
-  ds.buckets.scene_radius = scene.radius;
-  ds.buckets.patches_per_face = o.patches_per_face;
-  ds.buckets.slabs = o.slabs;
-  ds.buckets.channels = st.channels;
-  ds.tile_size = uint32_t(o.tile_size);
-  e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(), ds);
+  e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
+                                           disc_setup(o, r, scene.radius, st.channels));
   return e;
 }
 
@@ -132,7 +122,7 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
           " segments");
   }
   st.passes = passes;
-  st.build_seconds += pc.build_seconds;
+  st.build_seconds += pc.build_seconds();
   st.estimate_seconds += pc.estimate_seconds;
   st.binned_rays = pc.binned_rays;
   st.bucket_bytes = pc.bucket_bytes;
