@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
                   "tile %d, %zu entries; trace %.3f s (%.2f M segments/s), disc clips %.3f s (%zu clipped)\n",
                   scene_path.c_str(), m.size(), segs.size(), est.buckets().ray_count(), r,
                   est.buckets().patches_per_face, est.buckets().slabs, tile, est.tiles().entries.size(), trace_s,
-                  segs.size() / trace_s * 1e-6, clips_s, clips.clipped);
+                  segs.size() / trace_s * 1e-6, clips_s, clips.clipped());
       std::printf("%-60s %10s %10s %14s %12s %10s\n", "device", "build_s", "estimate_s", "candidates/s", "hits/s",
                   "efficiency");
       described = true;

@@ -86,18 +86,27 @@ TP_FN int tp_plucker_pretest(const TpDiscTriangle* t, float3 oc, float3 d) {
   return (s0 >= 0.0f && s1 >= 0.0f && s2 >= 0.0f) || (s0 <= 0.0f && s1 <= 0.0f && s2 <= 0.0f);
 }
 
-/* Exact test: does the segment oc + t d, 0 <= t <= t_end, cross the disc (normal n, radius^2 r2,
- * centred at the origin of oc) from its front side? On a crossing, *q is the crossing point
- * relative to the disc centre. */
-TP_FN int tp_disc_crossing_at(float3 oc, float3 d, float t_end, float3 n, float r2, float eps, float3* q) {
-  float dn = tp_dot(d, n);
+/* Exact test from one side: does the segment oc + t d, 0 <= t <= t_end, cross the disc (normal n,
+ * radius^2 r2, centred at the origin of oc) from the side sgn * n points to (sgn = 1: the front,
+ * -1: the back)? Multiplying by sgn = +-1 is exact, so the back test rounds exactly as the front
+ * test with -n would. On a crossing, *q is the crossing point relative to the disc centre. */
+TP_FN int tp_disc_crossing_side(float3 oc, float3 d, float t_end, float3 n, float sgn, float r2, float eps,
+                                float3* q) {
+  float dn = sgn * tp_dot(d, n);
   if (!(dn < 0.0f)) return 0;
-  float so = tp_dot(oc, n); /* height of the origin over the disc plane */
+  float so = sgn * tp_dot(oc, n); /* height of the origin over the disc plane, on that side */
   if (!(so > eps)) return 0;
   if (so + t_end * dn > eps) return 0; /* the segment ends in front: no crossing */
   float t = so / -dn;
   *q = tp_add(oc, tp_scale(d, t));
   return tp_dot(*q, *q) < r2;
+}
+
+/* Exact test: does the segment oc + t d, 0 <= t <= t_end, cross the disc (normal n, radius^2 r2,
+ * centred at the origin of oc) from its front side? On a crossing, *q is the crossing point
+ * relative to the disc centre. */
+TP_FN int tp_disc_crossing_at(float3 oc, float3 d, float t_end, float3 n, float r2, float eps, float3* q) {
+  return tp_disc_crossing_side(oc, d, t_end, n, 1.0f, r2, eps, q);
 }
 
 TP_FN int tp_disc_crossing(float3 oc, float3 d, float t_end, float3 n, float r2, float eps) {
@@ -156,15 +165,17 @@ TP_FN void tp_patch_point(const TpPatch* p, float3 o, float3 d, float* u, float*
 }
 
 /* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
- * inclusive range; returns 0 when no ray of the patch can cross the disc from its front, or when
- * the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
+ * inclusive range; returns 0 when no ray of the patch can cross the disc from its front (nor, for
+ * a two-sided disc, from its back), or when the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
  * within theta of D meets the binning plane (depth z) within r + (|c.D - z| + r) tan(theta) of
  * c's projection: that widened footprint is covered. */
-TP_FN int tp_patch_cells(const TpPatch* p, float3 c, float3 n, float r, int* u0, int* u1, int* v0,
-                         int* v1) {
+TP_FN int tp_patch_cells(const TpPatch* p, float3 c, float3 n, int two_sided, float r, int* u0, int* u1,
+                         int* v0, int* v1) {
   float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
-  /* Every direction of the patch leaves the disc's front (d.n >= 0): nothing can cross it. */
-  if (tp_dot(D, n) > p->G.y * 1.0001f + 1e-6f) return 0;
+  /* Every direction of the patch leaves the disc's front (d.n >= 0): nothing can cross it there.
+   * A two-sided disc is never skipped for its orientation: directions that cannot cross its front
+   * cross its back. */
+  if (!two_sided && tp_dot(D, n) > p->G.y * 1.0001f + 1e-6f) return 0;
   const float cd = tp_dot(c, D);
   if (!(cd >= p->Z.y && cd < p->Z.z)) return 0; /* slabs partition depth: one sub-patch per disc */
   float h = tp_fabs(cd - p->Z.x) + r;

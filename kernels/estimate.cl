@@ -13,13 +13,14 @@
 #endif
 
 __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __global const float4* vnrm,
-                       __global const uint* vclip, __global const float* sectors,
+                       __global const uint4* vside, __global const float* sectors,
                        __global const float4* sector_dir, __global const uint* tile_entry_start,
                        __global const uint4* entries, __global const TpPatch* patches,
                        __global const uint* cell_start, __global const float4* ray_o,
                        __global const float4* ray_d, __global const float* ray_w,
-                       __global const float4* ray_n, __global float4* out_sum, __global uint* out_hits,
-                       __global uint* out_cand, __global uint* out_corrected) {
+                       __global const float4* ray_n, __global float4* out_sum, __global float4* out_sum_back,
+                       __global uint* out_hits, __global uint* out_hits_back, __global uint* out_cand,
+                       __global uint* out_corrected) {
   const uint tile = (uint)get_group_id(0);
   const uint v = tile * params.tile_size + (uint)get_local_id(0);
   const int active = v < params.vertex_count;
@@ -35,7 +36,7 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
   sec.dir = sector_dir;
   TpVertexState s;
   const uint vv = active ? v : 0u;
-  tp_vertex_begin(&s, vpos[vv], vnrm[vv], vclip[vv], &sec, &params);
+  tp_vertex_begin(&s, vpos[vv], vnrm[vv], vside[vv], &sec, &params);
   const uint e0 = tile_entry_start[tile], e1 = tile_entry_start[tile + 1];
   for (uint e = e0; e < e1; ++e) {
     if (active) tp_vertex_entry(&s, entries[e], &rays, &sec, &params);
@@ -44,7 +45,9 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
   if (active) {
     TpOutputs out;
     out.sum = out_sum;
+    out.sum_back = out_sum_back;
     out.hits = out_hits;
+    out.hits_back = out_hits_back;
     out.cand = out_cand;
     out.corrected = out_corrected;
     tp_vertex_end(&s, v, params.channels, &out);

@@ -66,10 +66,12 @@ typedef struct {
 
 /* Where tp_vertex_end writes a vertex's results (indexed by tile-order position). */
 typedef struct {
-  TP_GLOBAL float4* sum;
-  TP_GLOBAL uint* hits;
+  TP_GLOBAL float4* sum;       /* front */
+  TP_GLOBAL float4* sum_back;
+  TP_GLOBAL uint* hits;        /* front */
+  TP_GLOBAL uint* hits_back;
   TP_GLOBAL uint* cand;
-  TP_GLOBAL uint* corrected;
+  TP_GLOBAL uint* corrected;   /* both sides */
 } TpOutputs;
 
 /* The ABI check: sizes and field offsets of the structs that cross from host to device, in a
@@ -96,61 +98,80 @@ TP_FN void tp_abi_layout(uint* out) {
   out[15] = 0x7064u; /* "tp": a marker, so an unwritten buffer never passes */
 }
 
-/* One sample vertex's running state: its disc, its free region and its sums.
- * vpos.w carries the vertex's mesh id (bits), vnrm.w the area of its free region; clip is the
- * offset of its TP_SECTORS free radii in the sector table, or TP_NO_CLIP for a whole disc. */
+/* Per-vertex inputs beyond position and normal (Tiles::vside): the free regions of both sides and
+ * whether the back is estimated. x: offset of the front's TP_SECTORS free radii in the sector
+ * table, or TP_NO_CLIP for a whole disc; y: the same for the back; z: the back's free area (float
+ * bits); w: TP_TWO_SIDED when crossings from the back are counted. vnrm.w holds the front's area. */
+#define TP_TWO_SIDED 1u
+
+/* One side of a vertex's disc: its free region and its sums. */
+typedef struct {
+  TpSum sum;
+  uint hits, corrected, clip;
+  float area, rmax;
+} TpSide;
+
+/* One sample vertex's running state: its disc, and its front (along n) and back sides.
+ * vpos.w carries the vertex's mesh id (bits). */
 typedef struct {
   float3 c, n, u, v;
   TpDiscTriangle tri;
-  TpSum sum;
-  uint hits, cand, corrected, mesh, clip;
-  float area, rmax;
+  TpSide front, back;
+  uint cand, mesh, two_sided;
 } TpVertexState;
 
-TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip, const TpSectors* sec,
+TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSectors* sec) {
+  for (int k = 0; k < 3; ++k) {
+    d->sum.s[k] = 0.0f;
+    d->sum.c[k] = 0.0f;
+  }
+  d->hits = 0;
+  d->corrected = 0;
+  d->clip = clip;
+  d->area = area;
+  d->rmax = r;
+  if (clip != TP_NO_CLIP) {
+    float m = 0.0f;
+    for (int k = 0; k < TP_SECTORS; ++k) m = tp_fmax(m, sec->radii[clip + (uint)k]);
+    d->rmax = m;
+  }
+}
+
+TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side, const TpSectors* sec,
                            const TpEstimateParams* prm) {
   const float r = prm->r;
   s->c = tp_make3(pos.x, pos.y, pos.z);
   s->n = tp_make3(nrm.x, nrm.y, nrm.z);
   tp_basis(s->n, &s->u, &s->v);
   s->tri = tp_disc_triangle(s->n, r);
-  for (int k = 0; k < 3; ++k) {
-    s->sum.s[k] = 0.0f;
-    s->sum.c[k] = 0.0f;
-  }
-  s->hits = 0;
   s->cand = 0;
-  s->corrected = 0;
   s->mesh = tp_as_uint(pos.w);
-  s->area = nrm.w;
-  s->clip = clip;
-  s->rmax = r;
-  if (clip != TP_NO_CLIP) {
-    float m = 0.0f;
-    for (int k = 0; k < TP_SECTORS; ++k) m = tp_fmax(m, sec->radii[clip + (uint)k]);
-    s->rmax = m;
-  }
+  s->two_sided = (side.w & TP_TWO_SIDED) != 0u;
+  tp_side_begin(&s->front, side.x, nrm.w, r, sec);
+  tp_side_begin(&s->back, s->two_sided ? side.y : TP_NO_CLIP, tp_as_float(side.z), r, sec);
 }
 
-/* The area of the vertex's free region on the positive side of the origin plane of a segment
- * (unit normal no, oriented along the segment), for the boundary correction; -1 when the plane
- * does not cut the free region (it is parallel to the disc, or passes farther than the free
- * region's largest radius from the centre): the segment then takes the plain disc area, with no
- * area computed. */
-TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, float r, const TpSectors* sec) {
+/* The area of a side's free region (clip, rmax; u, v the disc basis, n its normal) on the positive
+ * side of the origin plane of a segment (unit normal no, oriented along the segment), for the
+ * boundary correction; -1 when the plane does not cut the free region (it is parallel to the
+ * disc, or passes farther than the free region's largest radius from the centre): the segment
+ * then takes the plain disc area, with no area computed. The free regions of both sides lie in
+ * the same plane, so the geometry is the same for both; only the region differs. */
+TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rmax, float3 oc, float3 no, float r,
+                              const TpSectors* sec) {
   const float sc = -tp_dot(oc, no); /* height of the disc centre over the origin plane */
-  const float nn = tp_dot(no, s->n);
-  const float3 g = tp_sub(no, tp_scale(s->n, nn));
+  const float nn = tp_dot(no, n);
+  const float3 g = tp_sub(no, tp_scale(n, nn));
   const float gl = tp_sqrt(tp_dot(g, g));
   if (!(gl > 1e-4f)) return -1.0f; /* planes (nearly) parallel: the plane does not cut the disc */
   const float delta = sc / gl;
-  if (delta >= s->rmax) return -1.0f;
-  if (s->clip == TP_NO_CLIP) return tp_disc_part_area(r, delta);
+  if (delta >= rmax) return -1.0f;
+  if (clip == TP_NO_CLIP) return tp_disc_part_area(r, delta);
   float area = 0.0f;
   for (int k = 0; k < TP_SECTORS; ++k) {
     const float4 sd = sec->dir[k];
-    const float rho = sec->radii[s->clip + (uint)k];
-    const float a = tp_dot(tp_add(tp_scale(s->u, sd.x), tp_scale(s->v, sd.y)), no);
+    const float rho = sec->radii[clip + (uint)k];
+    const float a = tp_dot(tp_add(tp_scale(u, sd.x), tp_scale(v, sd.y)), no);
     float lo = 0.0f, hi = rho;
     if (a > 0.0f) {
       lo = tp_fmax(0.0f, -sc / a);
@@ -165,12 +186,34 @@ TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, floa
   return area;
 }
 
+/* One crossing, on one side: dropped when it lies in the part of the disc hidden behind a crease,
+ * else its power times (free area / reachable area) when the boundary correction applies. */
+TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
+                       const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
+  if (d->clip != TP_NO_CLIP) {
+    const float rho = sec->radii[d->clip + (uint)tp_sector(tp_dot(q, u), tp_dot(q, v))];
+    if (!(tp_dot(q, q) < rho * rho)) return;
+  }
+  float f = 1.0f;
+  if (flags & TP_BOUNDARY_FIX) {
+    const float4 n4 = rays->n[i];
+    const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, tp_make3(n4.x, n4.y, n4.z), r, sec);
+    if (a >= 0.0f) {
+      f = d->area / tp_fmax(a, 1e-3f * d->area);
+      ++d->corrected;
+    }
+  }
+  for (uint k = 0; k < channels; ++k) tp_sum_add(&d->sum, (int)k, rays->w[i * channels + k] * f);
+  ++d->hits;
+}
+
 /* One vertex against one of its tile's entries. An entry pairs the tile with a patch: the cell
  * rectangle covering the footprints of all the tile's discs, packed as
  * (patch, u0 << 16 | u1, v0 << 16 | v1, unused). The vertex clips it to its own footprint, then
- * runs the Plücker pre-test and the exact test on every ray of the covered cells, and applies
- * the corrections. Callers visit a vertex's entries in their stored order, so its sum is the same
- * on every back end. A one-channel (grey) ray sums into the first channel only. */
+ * runs the Plücker pre-test and the exact test on every ray of the covered cells, on the side the
+ * ray comes from (the back only for two-sided vertices), and applies the corrections. Callers visit
+ * a vertex's entries in their stored order, so its sums are the same on every back end. A
+ * one-channel (grey) ray sums into the first channel only. */
 TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
                            const TpEstimateParams* prm) {
   const float r = prm->r, eps = prm->eps;
@@ -180,11 +223,9 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   TP_GLOBAL const float4* ray_o = rays->o;
   TP_GLOBAL const float4* ray_d = rays->d;
   TP_GLOBAL const float4* ray_n = rays->n;
-  TP_GLOBAL const float* ray_w = rays->w;
-  TP_GLOBAL const float* sectors = sec->radii;
   const TpPatch p = rays->patches[en.x];
   int u0, u1, v0, v1;
-  if (!tp_patch_cells(&p, s->c, s->n, r, &u0, &u1, &v0, &v1)) return;
+  if (!tp_patch_cells(&p, s->c, s->n, (int)s->two_sided, r, &u0, &u1, &v0, &v1)) return;
   const int eu0 = (int)(en.y >> 16), eu1 = (int)(en.y & 0xFFFFu);
   const int ev0 = (int)(en.z >> 16), ev1 = (int)(en.z & 0xFFFFu);
   u0 = u0 > eu0 ? u0 : eu0;
@@ -195,55 +236,52 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   /* The hot loop works on local copies of the vertex's disc and sums: through the state pointer,
    * every store to the sums would make the compiler reload the disc after it (it cannot tell the
    * state from the ray arrays), and PoCL keeps the state in per-work-item memory. */
-  const float3 c = s->c, n = s->n;
+  const float3 c = s->c, n = s->n, u = s->u, v = s->v;
   const TpDiscTriangle tri = s->tri;
-  const uint mesh = s->mesh, clip = s->clip;
-  TpSum sum = s->sum;
-  uint hits = s->hits, cand = s->cand, corrected = s->corrected;
+  const uint mesh = s->mesh, two_sided = s->two_sided;
+  TpSide front = s->front, back = s->back;
+  uint cand = s->cand;
   for (int row = v0; row <= v1; ++row) {
     const uint base = (uint)(p.grid.z + row * p.grid.x);
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; ++i) {
-      const float4 o4 = ray_o[i], d4 = ray_d[i];
-      const float3 oc = tp_sub(tp_make3(o4.x, o4.y, o4.z), c);
+      const float4 d4 = ray_d[i];
       const float3 d = tp_make3(d4.x, d4.y, d4.z);
+      /* The side the ray can cross from: the front when it runs against n, else the back. */
+      const int from_back = tp_dot(d, n) > 0.0f;
+      if (from_back && !two_sided) continue;
+      const float4 o4 = ray_o[i];
+      const float3 oc = tp_sub(tp_make3(o4.x, o4.y, o4.z), c);
       if (use_plucker && !tp_plucker_pretest(&tri, oc, d)) continue;
       float t_end = o4.w;
       if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_n[i].w) == mesh) t_end = d4.w;
       float3 q;
-      if (!tp_disc_crossing_at(oc, d, t_end, n, r2, eps, &q)) continue;
-      if (clip != TP_NO_CLIP) { /* crossing in the part of the disc hidden behind a crease */
-        const float rho = sectors[clip + (uint)tp_sector(tp_dot(q, s->u), tp_dot(q, s->v))];
-        if (!(tp_dot(q, q) < rho * rho)) continue;
-      }
-      float f = 1.0f;
-      if (flags & TP_BOUNDARY_FIX) {
-        const float4 n4 = ray_n[i];
-        const float a = tp_reachable_area(s, oc, tp_make3(n4.x, n4.y, n4.z), r, sec);
-        if (a >= 0.0f) {
-          f = s->area / tp_fmax(a, 1e-3f * s->area);
-          ++corrected;
-        }
-      }
-      for (uint k = 0; k < channels; ++k) tp_sum_add(&sum, (int)k, ray_w[i * channels + k] * f);
-      ++hits;
+      if (!tp_disc_crossing_side(oc, d, t_end, n, from_back ? -1.0f : 1.0f, r2, eps, &q)) continue;
+      if (from_back)
+        tp_side_add(&back, q, oc, i, n, u, v, r, rays, sec, flags, channels);
+      else
+        tp_side_add(&front, q, oc, i, n, u, v, r, rays, sec, flags, channels);
     }
   }
-  s->sum = sum;
-  s->hits = hits;
+  s->front = front;
+  s->back = back;
   s->cand = cand;
-  s->corrected = corrected;
 }
 
-/* Writes the vertex's sums (a one-channel sum goes to all three), its crossings, the segments it
- * tested and the crossings that took the boundary correction's computed area. */
+/* Writes the vertex's sums of both sides (a one-channel sum goes to all three channels), its
+ * crossings per side, the segments it tested and the crossings that took the boundary
+ * correction's computed area. */
 TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
-  out->sum[v] = tp_make4(s->sum.s[0], channels == 1u ? s->sum.s[0] : s->sum.s[1],
-                        channels == 1u ? s->sum.s[0] : s->sum.s[2], 0.0f);
-  out->hits[v] = s->hits;
+  const int grey = channels == 1u;
+  out->sum[v] = tp_make4(s->front.sum.s[0], grey ? s->front.sum.s[0] : s->front.sum.s[1],
+                         grey ? s->front.sum.s[0] : s->front.sum.s[2], 0.0f);
+  out->sum_back[v] = tp_make4(s->back.sum.s[0], grey ? s->back.sum.s[0] : s->back.sum.s[1],
+                              grey ? s->back.sum.s[0] : s->back.sum.s[2], 0.0f);
+  out->hits[v] = s->front.hits;
+  out->hits_back[v] = s->back.hits;
   out->cand[v] = s->cand;
-  out->corrected[v] = s->corrected;
+  out->corrected[v] = s->front.corrected + s->back.corrected;
 }
 
 TP_NAMESPACE_END

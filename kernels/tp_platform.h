@@ -23,6 +23,7 @@
 #define tp_fmax(a, b) fmax((a), (b))
 #define tp_acos(x) acos(x)
 #define tp_as_uint(x) as_uint(x)
+#define tp_as_float(x) as_float(x)
 
 #else
 
@@ -64,6 +65,11 @@ inline uint tp_as_uint(float x) {
   uint u;
   std::memcpy(&u, &x, sizeof u);
   return u;
+}
+inline float tp_as_float(uint x) {
+  float f;
+  std::memcpy(&f, &x, sizeof f);
+  return f;
 }
 
 }  // namespace tpde::dev

@@ -19,8 +19,17 @@ namespace tpde::test {
 using namespace tpde::dev;
 
 struct PerVertex {
-  std::vector<uint32_t> hits, cand;
-  std::vector<std::array<double, 3>> sum;
+  std::vector<uint32_t> hits, hits_back, cand;
+  std::vector<std::array<double, 3>> sum, sum_back;
+};
+
+// How run_backend sets the estimator up: the plain estimator (flags 0, whole discs) by default.
+struct BackendRun {
+  int patches_per_face = 0, tile_size = 64;
+  bool plucker = true;
+  uint32_t flags = 0;                 // TP_CONCAVE_FIX | TP_BOUNDARY_FIX
+  const DiscClips* clips = nullptr;   // null: whole discs
+  bool two_sided = false;             // with whole discs: estimate the back of every vertex too
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
@@ -33,27 +42,28 @@ inline Segments trace_photons(const Tracer& tracer, uint64_t photons, uint64_t s
   return segs;
 }
 
-// One pass of the tpde estimator through `est`, as the solve runs it (DiscEstimator): the plain
-// estimator (flags 0, whole discs) unless flags/clips say otherwise.
-inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const Segments& segs,
-                             float r, float eps, int patches_per_face = 0, int tile_size = 64, bool plucker = true,
-                             uint32_t flags = 0, const DiscClips* clips = nullptr) {
+// One pass of the tpde estimator through `est`, as the solve runs it (DiscEstimator).
+inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const Segments& segs, float r,
+                             float eps, const BackendRun& run = {}) {
   DiscSetup ds;
   ds.radius = r;
   ds.eps = eps;
-  ds.flags = flags | (plucker ? TP_PLUCKER : 0u);
+  ds.flags = run.flags | (run.plucker ? TP_PLUCKER : 0u);
   ds.buckets.radius = r;
   ds.buckets.scene_radius = s.radius;
-  ds.buckets.patches_per_face = patches_per_face;
-  ds.tile_size = uint32_t(tile_size);
-  DiscEstimator de(est, m, clips ? *clips : whole_discs(m, r), s.face_normals(), ds);
+  ds.buckets.patches_per_face = run.patches_per_face;
+  ds.tile_size = uint32_t(run.tile_size);
+  DiscClips clips = run.clips ? *run.clips : whole_discs(m, r, std::vector<uint8_t>(m.size(), run.two_sided));
+  DiscEstimator de(est, m, std::move(clips), s.face_normals(), ds);
   VertexSums sums(m.size());
   PassCounters pc;
   de.add_pass(segs, sums, pc, "", false);
   PerVertex pv;
   pv.hits.assign(sums.hits.begin(), sums.hits.end());
+  pv.hits_back.assign(sums.hits_back.begin(), sums.hits_back.end());
   pv.cand.assign(sums.cand.begin(), sums.cand.end());
   pv.sum = sums.sum;
+  pv.sum_back = sums.sum_back;
   return pv;
 }
 
@@ -91,10 +101,12 @@ inline SampleMesh random_points(int n, unsigned seed, float extent) {
   return m;
 }
 
+// The oracle's crossings of vertex v's disc from its front, or with back = true from its back.
 inline oracle::VertexResult oracle_at(const SampleMesh& m, size_t v, const Segments& segs, double r,
-                                      double eps, double tie) {
-  return oracle::estimate(segs, {m.pos[v].x, m.pos[v].y, m.pos[v].z}, {m.nrm[v].x, m.nrm[v].y, m.nrm[v].z}, r,
-                          eps, tie);
+                                      double eps, double tie, bool back = false) {
+  const double s = back ? -1.0 : 1.0;
+  return oracle::estimate(segs, {m.pos[v].x, m.pos[v].y, m.pos[v].z},
+                          {s * m.nrm[v].x, s * m.nrm[v].y, s * m.nrm[v].z}, r, eps, tie);
 }
 
 }  // namespace tpde::test

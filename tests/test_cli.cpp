@@ -93,12 +93,15 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   const test::PlyElement* v = p.element("vertex");
   const test::PlyElement* f = p.element("face");
   ASSERT_TRUE(v && f);
-  const std::vector<std::string> props = {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
-                                          "radiosity_r", "radiosity_g", "radiosity_b", "red", "green", "blue"};
+  const std::vector<std::string> props = {
+      "x",           "y",           "z",           "nx",          "ny",          "nz",
+      "irradiance_r", "irradiance_g", "irradiance_b", "radiosity_r", "radiosity_g", "radiosity_b",
+      "back_irradiance_r", "back_irradiance_g", "back_irradiance_b", "back_radiosity_r", "back_radiosity_g",
+      "back_radiosity_b", "red", "green", "blue"};
   ASSERT_EQ(v->properties.size(), props.size());
   for (size_t i = 0; i < props.size(); ++i) {
     EXPECT_EQ(v->properties[i].name, props[i]);
-    EXPECT_EQ(v->properties[i].type, i < 12 ? "float" : "uchar") << props[i];
+    EXPECT_EQ(v->properties[i].type, i < 18 ? "float" : "uchar") << props[i];
   }
   ASSERT_EQ(f->properties.size(), 1u);
   EXPECT_EQ(f->properties[0].name, "vertex_indices");

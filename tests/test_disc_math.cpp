@@ -155,7 +155,7 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
     if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
     float3 o = x - d * 2.f;
     int u0, u1, v0, v1;
-    ASSERT_TRUE(tp_patch_cells(&p, c, n, r, &u0, &u1, &v0, &v1));
+    ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
     float pu, pv;
     tp_patch_point(&p, o, d, &pu, &pv);
     int cell = tp_cell_index(&p, pu, pv), cu = cell % 120, cv = cell / 120;
@@ -186,12 +186,8 @@ TEST(BoundaryCorrection, AreaIsComputedOnlyWhereTheOriginPlaneCutsTheDisc) {
     const float a = std::sqrt(std::fabs(U(g))) * r, phi = 3.14159265f * U(g);
     const float3 q = u * (a * std::cos(phi)) + v * (a * std::sin(phi));  // the crossing point
     if (!(dot(q - oc, no) > 0.f)) continue;
-    TpVertexState s;
     const TpSectors none{nullptr, nullptr};
-    TpEstimateParams prm{};
-    prm.r = r;
-    tp_vertex_begin(&s, float4{0, 0, 0, 0}, float4{n.x, n.y, n.z, float(M_PI) * r * r}, TP_NO_CLIP, &none, &prm);
-    const float got = tp_reachable_area(&s, oc, no, r, &none);
+    const float got = tp_reachable_area(n, u, v, TP_NO_CLIP, r, oc, no, r, &none);
     // Double-precision reference: the disc's part on the positive side of the line where the
     // planes meet, at signed distance delta from the centre.
     const double sc = -(double(oc.x) * no.x + double(oc.y) * no.y + double(oc.z) * no.z);

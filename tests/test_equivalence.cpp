@@ -30,9 +30,11 @@ struct SceneCase {
   std::function<std::string(const std::filesystem::path&)> make;  // returns OBJ path, "" to skip
   uint64_t photons;
   float radius_fraction;
+  bool two_sided = false;  // estimate the back of every vertex too
 };
 void PrintTo(const SceneCase& c, std::ostream* os) {
-  *os << c.name << " (" << c.photons << " photons, r = " << c.radius_fraction << " R)";
+  *os << c.name << " (" << c.photons << " photons, r = " << c.radius_fraction << " R"
+      << (c.two_sided ? ", two-sided" : "") << ")";
 }
 
 std::vector<SceneCase> cases() {
@@ -60,6 +62,18 @@ std::vector<SceneCase> cases() {
        },
        50000, 0.02f},
       {"soup_a", [](const std::filesystem::path& d) { return test::write_soup(d, 60, 21); }, 30000, 0.03f},
+      {"soup_a_two_sided", [](const std::filesystem::path& d) { return test::write_soup(d, 60, 21); }, 30000, 0.03f,
+       true},
+      {"reversed_floor_two_sided",
+       [](const std::filesystem::path& d) {
+         LightOverFloor lf;
+         lf.floor_faces_down = true;
+         write_light_over_floor((d / "lf.obj").string(), lf);
+         return (d / "lf.obj").string();
+       },
+       100000, 0.02f, true},
+      {"bundled_cornell_box_two_sided",
+       [](const std::filesystem::path&) { return test::source_dir() + "/scenes/cornell-box.obj"; }, 50000, 0.02f, true},
       {"soup_b", [](const std::filesystem::path& d) { return test::write_soup(d, 25, 22); }, 30000, 0.08f},
   };
 }
@@ -82,26 +96,36 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r, s.radius);
   auto cpu = make_cpu_estimator();
   auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
-  test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, eps);
-  test::PerVertex b = test::run_backend(*cl, s, m, segs, r, eps);
-  long hits = 0;
+  test::BackendRun run;
+  run.two_sided = c.two_sided;
+  test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, eps, run);
+  test::PerVertex b = test::run_backend(*cl, s, m, segs, r, eps, run);
+  long hits = 0, hits_back = 0;
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]) << "vertex " << v;
+    ASSERT_EQ(a.hits_back[v], b.hits_back[v]) << "vertex " << v;
     ASSERT_EQ(a.cand[v], b.cand[v]) << "vertex " << v;
-    for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+      ASSERT_NEAR(a.sum_back[v][k], b.sum_back[v][k], kClRelTol * std::fabs(a.sum_back[v][k]) + 1e-30);
+    }
     hits += a.hits[v];
+    hits_back += a.hits_back[v];
   }
-  EXPECT_GT(hits, 1000);
-  // Both against the oracle, on up to 400 vertices spread over the mesh.
+  EXPECT_GT(hits + hits_back, 1000);
+  if (c.two_sided) EXPECT_GT(hits_back, 100) << "the back path must be exercised";
+  else EXPECT_EQ(hits_back, 0);
+  // Both against the oracle, on up to 400 vertices spread over the mesh, on each side estimated.
   const size_t step = std::max<size_t>(1, m.size() / 400);
-  for (size_t v = 0; v < m.size(); v += step) {
-    oracle::VertexResult ref = test::oracle_at(m, v, segs, r, eps, 1e-6 * s.radius);
-    ASSERT_LE(std::abs(int(a.hits[v]) - ref.hits), ref.ambiguous) << "vertex " << v << " oracle " << ref.hits;
-    for (int k = 0; k < 3; ++k)
-      if (ref.ambiguous == 0) {
-        ASSERT_NEAR(a.sum[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
-      }
-  }
+  for (size_t v = 0; v < m.size(); v += step)
+    for (bool back : {false, true}) {
+      if (back && !c.two_sided) continue;
+      const oracle::VertexResult ref = test::oracle_at(m, v, segs, r, eps, 1e-6 * s.radius, back);
+      const uint32_t got = back ? a.hits_back[v] : a.hits[v];
+      ASSERT_LE(std::abs(int(got) - ref.hits), ref.ambiguous) << "vertex " << v << (back ? " back" : "") << " oracle " << ref.hits;
+      for (int k = 0; k < 3; ++k)
+        if (ref.ambiguous == 0) ASSERT_NEAR((back ? a.sum_back : a.sum)[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Equivalence, ::testing::ValuesIn(cases()),
@@ -176,8 +200,8 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
     auto cpu = make_cpu_estimator();
     auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
-    test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, eps, 0, 64, true, flags, &clips);
-    test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, eps, 0, 64, true, flags, &clips);
+    test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, eps, {0, 64, true, flags, &clips});
+    test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, eps, {0, 64, true, flags, &clips});
     long hits = 0;
     for (size_t v = 0; v < m.size(); ++v) {
       ASSERT_EQ(a.hits[v], b.hits[v]) << name << " vertex " << v;

@@ -64,6 +64,11 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_flag("--no-boundary-fix", no_boundary,
                "Off: divide a segment by the part of the disc its origin can reach (paper 3.6.2)");
   app.add_flag("--no-crease-fix", no_crease, "Off: clip discs to the free space at creases between surfaces");
+  app.add_flag("--one-sided", o.one_sided,
+               "Count crossings from the front of each disc only, as the paper (default: both sides of every mesh "
+               "photons reach from behind)");
+  app.add_flag("--two-sided-emitters", o.two_sided_emitters,
+               "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", o.patches_per_face, "Direction patches per cube-face edge (default: from radius and rays)")
       ->check(CLI::Range(1, 64));
   app.add_option("--slabs", o.slabs, "Depth slabs per direction patch (default: chosen)")->check(CLI::Range(1, 64));

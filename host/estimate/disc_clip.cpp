@@ -39,59 +39,124 @@ std::vector<float4> sector_directions() {
   return out;
 }
 
-DiscClips whole_discs(const SampleMesh& m, float r) {
+DiscClips whole_discs(const SampleMesh& m, float r, std::vector<uint8_t> two_sided) {
   DiscClips c;
-  c.area.assign(m.size(), float(M_PI) * r * r);
-  c.offset.assign(m.size(), TP_NO_CLIP);
+  for (ClipSide* side : {&c.front, &c.back}) {
+    side->area.assign(m.size(), float(M_PI) * r * r);
+    side->offset.assign(m.size(), TP_NO_CLIP);
+  }
+  c.two_sided = two_sided.empty() ? std::vector<uint8_t>(m.size(), 0) : std::move(two_sided);
   return c;
 }
 
-DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees) {
-  DiscClips c = whole_discs(m, r);
+namespace {
+
+// The probes' start for the side of a vertex that `n` points to: a hair off the surface (faces
+// coplanar with the disc are never grazed) and a hair away from every blocking face that passes
+// through or next to the vertex (a vertex on a crease or in a corner), on the side where the
+// free region lies: otherwise rounding alone would put the start on one side or the other of such
+// a face, and decide whether it blocks. That side is the one the wedge between the vertex's own
+// surface and the face opens to: `inward` (the direction from the vertex into its own faces, in
+// the disc plane; zero inside a surface) plus n. Where that does not tell (a face at right angles
+// through the middle of a surface), the faces are taken as wound like the vertex's: the front
+// side's region lies in front of them, the back side's behind. Each near face is visited once
+// (twice over) and pushes the start only as far as it needs, a projection onto the half-spaces a
+// hair off the faces: linear in the faces around the vertex, whatever their number (a fan of
+// thousands of faces meeting at one point), and a face in the plane of one already handled
+// pushes nothing.
+float3 probe_start(const Tracer& tracer, const std::vector<uint32_t>& near, float3 p, float3 n, bool front,
+                   float3 inward, float hair, float cos_crease) {
+  const Scene& sc = tracer.scene();
+  float3 o = p + n * hair;
+  const float3 wedge = n + inward;
+  for (int sweep = 0; sweep < 2; ++sweep)
+    for (uint32_t f : near) {
+      float3 fn = sc.face_normal(f);
+      if (!(dot(fn, fn) > 0.f) || std::fabs(dot(fn, n)) > cos_crease) continue;  // (anti)parallel: never grazed
+      const float side = dot(wedge, fn);
+      if (side < -1e-3f || (!(side > 1e-3f) && !front)) fn = fn * -1.f;
+      const float3 a = sc.positions[sc.triangles[f].v[0]];
+      if (dot(p - a, fn) < -4 * hair) continue;  // the vertex lies well on the other side of this face
+      const float dist = dot(o - a, fn);
+      if (dist < hair) o = o + fn * (hair - dist);
+    }
+  return o;
+}
+
+// Per vertex, the unit direction from it into its own triangles, in its disc plane (zero for a
+// vertex inside a surface, whose triangles surround it).
+std::vector<float3> inward_directions(const SampleMesh& m) {
+  std::vector<float3> in(m.size(), float3{0, 0, 0});
+  std::vector<float> weight(m.size(), 0.f);
+  for (const auto& t : m.tris) {
+    const float3 c = (m.pos[t[0]] + m.pos[t[1]] + m.pos[t[2]]) * (1.f / 3.f);
+    const float w = length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]]));  // by area
+    for (uint32_t v : t) {
+      const float3 d = c - m.pos[v];
+      const float l = length(d);
+      if (!(l > 0.f)) continue;
+      in[v] = in[v] + d * (w / l);
+      weight[v] += w;
+    }
+  }
+  for (size_t v = 0; v < m.size(); ++v) {
+    const float3 d = in[v] - m.nrm[v] * dot(in[v], m.nrm[v]);
+    // Triangles all around (a vertex inside a surface) cancel out: no direction.
+    in[v] = length(d) > 0.25f * weight[v] ? normalize(d) : float3{0, 0, 0};
+  }
+  return in;
+}
+
+// The free radius of every sector of one side (`n` the side's normal, u and w the disc basis of
+// the vertex), or an empty vector when nothing clips that side.
+std::vector<float> probe_side(const Tracer& tracer, const std::vector<uint32_t>& near, float3 p, float3 n, bool front,
+                              float3 inward, float3 u, float3 w, float r, float cos_crease,
+                              const std::vector<float4>& dirs) {
+  const float3 o = probe_start(tracer, near, p, n, front, inward, 1e-3f * r, cos_crease);
+  std::vector<float> rho(TP_SECTORS);
+  bool clipped = false;
+  for (int k = 0; k < TP_SECTORS; ++k) {
+    const float3 d = normalize(u * dirs[k].x + w * dirs[k].y);
+    rho[k] = tracer.probe_blocker(o, d, r, n, cos_crease);
+    clipped |= rho[k] < r;
+  }
+  if (!clipped) rho.clear();
+  return rho;
+}
+
+float free_area(const std::vector<float>& rho, const std::vector<float4>& dirs, float r) {
+  double area = 0;
+  for (int k = 0; k < TP_SECTORS; ++k) area += 0.5 * double(rho[k]) * rho[k] * dirs[k].z;
+  return float(std::max(area, 1e-6 * M_PI * double(r) * r));  // enclosed: E = 0, not 0/0
+}
+
+}  // namespace
+
+DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
+                             std::vector<uint8_t> two_sided) {
+  DiscClips c = whole_discs(m, r, std::move(two_sided));
   const std::vector<float4> dirs = sector_directions();
   const float cos_crease = std::cos(crease_degrees * float(M_PI) / 180.f);
-  std::vector<std::vector<float>> radii(m.size());
+  std::vector<std::vector<float>> front(m.size()), back(m.size());
+  const std::vector<float3> inward = inward_directions(m);
   tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
-    float3 n = m.nrm[v], u, w;
+    const float3 n = m.nrm[v];
+    float3 u, w;
     tp_basis(n, &u, &w);
-    // Probes start a hair above the surface (faces coplanar with the disc are never grazed) and a
-    // hair in front of every blocking face that passes through or next to the vertex (a vertex on
-    // a crease or in a corner): otherwise rounding alone would put the start in front of or
-    // behind such a face, and decide whether it blocks.
-    const float hair = 1e-3f * r;
-    float3 o = m.pos[v] + n * hair;
     std::vector<uint32_t> near;
-    tracer.faces_near(m.pos[v], 4 * hair, near);
-    std::vector<float3> pushed;
-    for (uint32_t f : near) {
-      const float3 fn = tracer.scene().face_normal(f);
-      if (!(dot(fn, fn) > 0.f) || dot(fn, n) > cos_crease) continue;
-      if (dot(m.pos[v] - tracer.scene().positions[tracer.scene().triangles[f].v[0]], fn) < -4 * hair) continue;
-      bool seen = false;
-      for (const float3& q : pushed) seen |= dot(q, fn) > 0.9999f;
-      if (seen) continue;
-      pushed.push_back(fn);
-      o = o + fn * hair;
-    }
-    std::vector<float> rho(TP_SECTORS);
-    bool clipped = false;
-    for (int k = 0; k < TP_SECTORS; ++k) {
-      float3 d = normalize(u * dirs[k].x + w * dirs[k].y);
-      rho[k] = tracer.probe_blocker(o, d, r, n, cos_crease);
-      clipped |= rho[k] < r;
-    }
-    if (!clipped) return;
-    double area = 0;
-    for (int k = 0; k < TP_SECTORS; ++k) area += 0.5 * double(rho[k]) * rho[k] * dirs[k].z;
-    c.area[v] = float(std::max(area, 1e-6 * M_PI * double(r) * r));  // enclosed: E = 0, not 0/0
-    radii[v] = std::move(rho);
+    tracer.faces_near(m.pos[v], 4e-3f * r, near);
+    front[v] = probe_side(tracer, near, m.pos[v], n, true, inward[v], u, w, r, cos_crease, dirs);
+    if (c.two_sided[v])
+      back[v] = probe_side(tracer, near, m.pos[v], n * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
   });
-  for (size_t v = 0; v < m.size(); ++v) {
-    if (radii[v].empty()) continue;
-    c.offset[v] = uint32_t(c.radii.size());
-    c.radii.insert(c.radii.end(), radii[v].begin(), radii[v].end());
-    ++c.clipped;
-  }
+  for (size_t v = 0; v < m.size(); ++v)
+    for (auto [side, rho] : {std::pair{&c.front, &front[v]}, std::pair{&c.back, &back[v]}}) {
+      if (rho->empty()) continue;
+      side->area[v] = free_area(*rho, dirs, r);
+      side->offset[v] = uint32_t(c.radii.size());
+      c.radii.insert(c.radii.end(), rho->begin(), rho->end());
+      ++side->clipped;
+    }
   return c;
 }
 

@@ -18,18 +18,30 @@ namespace tpde {
 
 class Tracer;
 
-struct DiscClips {
+// The free region of one side of every disc.
+struct ClipSide {
   std::vector<float> area;       // per sample vertex: area of the free region
   std::vector<uint32_t> offset;  // per sample vertex: first of its TP_SECTORS radii, or TP_NO_CLIP
-  std::vector<float> radii;      // free radius per sector, for clipped vertices
-  size_t clipped = 0;
+  size_t clipped = 0;            // vertices whose disc this side is clipped
+};
+
+struct DiscClips {
+  ClipSide front, back;            // back: whole discs except for two-sided vertices
+  std::vector<uint8_t> two_sided;  // per sample vertex: 1 when its back side is estimated
+  std::vector<float> radii;        // free radius per sector, for clipped sides
+  size_t clipped() const { return front.clipped + back.clipped; }
 };
 
 // Per sector: (cos, sin) of its mid-line in the disc basis (tp_basis), its angular width, 0.
 std::vector<float4> sector_directions();
 
-// Whole discs for every vertex (the correction off).
-DiscClips whole_discs(const SampleMesh& m, float r);
-DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees);
+// Whole discs on both sides of every vertex (the correction off); two_sided per vertex, or empty
+// for none.
+DiscClips whole_discs(const SampleMesh& m, float r, std::vector<uint8_t> two_sided = {});
+// The free regions: the front of every vertex, the back of the two-sided ones. A side is probed
+// from a point a hair off the surface on that side, along the same sector mid-lines (so that one
+// sector index serves both sides).
+DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
+                             std::vector<uint8_t> two_sided = {});
 
 }  // namespace tpde

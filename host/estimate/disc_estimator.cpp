@@ -61,7 +61,10 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
   for (size_t i = 0; i < tiles_.order.size(); ++i) {
     const uint32_t v = tiles_.order[i];
     sums.sum[v][0] += out_.sum[i].x, sums.sum[v][1] += out_.sum[i].y, sums.sum[v][2] += out_.sum[i].z;
+    sums.sum_back[v][0] += out_.sum_back[i].x, sums.sum_back[v][1] += out_.sum_back[i].y;
+    sums.sum_back[v][2] += out_.sum_back[i].z;
     sums.hits[v] += out_.hits[i];
+    sums.hits_back[v] += out_.hits_back[i];
     sums.cand[v] += out_.cand[i];
     sums.corrected[v] += out_.corrected[i];
   }

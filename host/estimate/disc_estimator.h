@@ -36,7 +36,8 @@ class DiscEstimator final : public PassEstimator {
   std::string name() const override { return backend_.name(); }
   void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                 bool progress) override;
-  const std::vector<float>& disc_area() const override { return clips_.area; }
+  const std::vector<float>& disc_area() const override { return clips_.front.area; }
+  const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
   size_t device_bytes() const override { return backend_.device_bytes(); }
   const Tiles& tiles() const { return tiles_; }
   const RayBuckets& buckets() const { return buckets_; }

@@ -38,7 +38,9 @@ inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles&
 // Per vertex, in tile order.
 struct EstimateOutput {
   std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
-  std::vector<uint32_t> hits;   // crossings counted
+  std::vector<float4> sum_back; // the same for crossings from the back (two-sided vertices)
+  std::vector<uint32_t> hits;   // crossings counted, front
+  std::vector<uint32_t> hits_back;
   std::vector<uint32_t> cand;   // segments tested after bucketing
   std::vector<uint32_t> corrected;  // crossings whose origin plane cut the disc (boundary correction)
   void reset(size_t n);

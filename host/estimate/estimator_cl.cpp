@@ -21,12 +21,13 @@ namespace {
 
 // The estimate kernel's arguments, in order, as kernels/estimate.cl names them.
 enum Arg {
-  kParams, kVpos, kVnrm, kVclip, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
-  kRayO, kRayD, kRayW, kRayN, kOutSum, kOutHits, kOutCand, kOutCorrected, kArgCount
+  kParams, kVpos, kVnrm, kVside, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
+  kRayO, kRayD, kRayW, kRayN, kOutSum, kOutSumBack, kOutHits, kOutHitsBack, kOutCand, kOutCorrected, kArgCount
 };
 constexpr std::array<const char*, kArgCount> kArgNames = {
-    "params", "vpos", "vnrm", "vclip", "sectors", "sector_dir", "tile_entry_start", "entries", "patches", "cell_start",
-    "ray_o", "ray_d", "ray_w", "ray_n", "out_sum", "out_hits", "out_cand", "out_corrected"};
+    "params",  "vpos",  "vnrm",  "vside",   "sectors",      "sector_dir", "tile_entry_start", "entries",
+    "patches", "cell_start", "ray_o", "ray_d", "ray_w", "ray_n", "out_sum", "out_sum_back", "out_hits",
+    "out_hits_back", "out_cand", "out_corrected"};
 
 static_assert(sizeof(TpEstimateParams) == 32 && alignof(TpEstimateParams) == 4, "TpEstimateParams is ABI");
 static_assert(sizeof(TpPatch) == 96 && alignof(TpPatch) == 16, "TpPatch is ABI");
@@ -62,7 +63,8 @@ class ClEstimator final : public Estimator {
     const size_t total = b.ray_count(), per_chunk = rays_per_chunk(t, b);
     const bool chunked = per_chunk < total;
     kernel_.setArg(kParams, device_params(p, t, b));
-    ChunkOutput co(n);
+    EstimateOutput co;
+    co.reset(n);
     std::vector<uint32_t> cells(chunked ? b.cell_start.size() : 0);
     for (size_t base = 0; base < std::max<size_t>(total, 1); base += per_chunk) {
       const size_t len = std::min(per_chunk, total - std::min(total, base));
@@ -72,7 +74,10 @@ class ClEstimator final : public Estimator {
       launch_chunk(t, b, base, len, chunked ? cells.data() : b.cell_start.data(), co);
       for (size_t v = 0; v < n; ++v) {
         out.sum[v].x += co.sum[v].x, out.sum[v].y += co.sum[v].y, out.sum[v].z += co.sum[v].z;
+        out.sum_back[v].x += co.sum_back[v].x, out.sum_back[v].y += co.sum_back[v].y;
+        out.sum_back[v].z += co.sum_back[v].z;
         out.hits[v] += co.hits[v];
+        out.hits_back[v] += co.hits_back[v];
         out.cand[v] += co.cand[v];
         out.corrected[v] += co.corrected[v];
       }
@@ -82,12 +87,6 @@ class ClEstimator final : public Estimator {
   }
 
  private:
-  struct ChunkOutput {
-    explicit ChunkOutput(size_t n) : sum(n), hits(n), cand(n), corrected(n) {}
-    std::vector<float4> sum;
-    std::vector<uint32_t> hits, cand, corrected;
-  };
-
   void build(const std::string& source) {
     program_ = cl::Program(context_, source);
     try {
@@ -129,6 +128,9 @@ class ClEstimator final : public Estimator {
                                  " against " + std::to_string(host[k]) + ")");
   }
 
+  // Bytes per vertex of an output argument (out_sum .. out_corrected, in EstimateOutput's order).
+  static size_t output_size(Arg a) { return a == kOutSum || a == kOutSumBack ? sizeof(float4) : sizeof(uint32_t); }
+
   // A read-only buffer over `bytes` of host data. Large inputs are used in place
   // (CL_MEM_USE_HOST_PTR: a CPU device such as PoCL reads the host arrays directly instead of
   // copying hundreds of MB into fresh pages; a GPU copies as before); the host arrays outlive
@@ -152,27 +154,23 @@ class ClEstimator final : public Estimator {
     inputs_.clear();
     set_input(kVpos, t.vpos.data(), n * sizeof(float4));
     set_input(kVnrm, t.vnrm.data(), n * sizeof(float4));
-    set_input(kVclip, t.vclip.data(), n * sizeof(uint32_t));
+    set_input(kVside, t.vside.data(), n * sizeof(uint4));
     set_input(kSectors, t.sectors.data(), t.sectors.size() * sizeof(float));
     set_input(kSectorDir, t.sector_dir.data(), t.sector_dir.size() * sizeof(float4));
     set_input(kTileEntryStart, t.entry_start.data(), t.entry_start.size() * sizeof(uint32_t));
     set_input(kEntries, t.entries.data(), t.entries.size() * sizeof(uint4));
     set_input(kPatches, b.patches.data(), b.patches.size() * sizeof(TpPatch));
-    out_sum_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(float4));
-    out_hits_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
-    out_cand_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
-    out_corrected_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * sizeof(uint32_t));
-    kernel_.setArg(kOutSum, out_sum_);
-    kernel_.setArg(kOutHits, out_hits_);
-    kernel_.setArg(kOutCand, out_cand_);
-    kernel_.setArg(kOutCorrected, out_corrected_);
+    for (int a = kOutSum; a <= kOutCorrected; ++a) {
+      outputs_[a - kOutSum] = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * output_size(Arg(a)));
+      kernel_.setArg(a, outputs_[a - kOutSum]);
+    }
   }
 
   // Bytes that do not depend on the rays, and the rays per chunk: each ray array must fit one
   // allocation and all of them the budget.
   size_t rays_per_chunk(const Tiles& t, const RayBuckets& b) {
     const size_t n = t.vpos.size();
-    fixed_bytes_ = n * (3 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
+    fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + 2 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
                    t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
                    b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4;
     ray_bytes_ = 3 * sizeof(float4) + size_t(b.channels) * sizeof(float);
@@ -186,7 +184,8 @@ class ClEstimator final : public Estimator {
     return std::min(per_chunk, std::max<size_t>(b.ray_count(), 1));
   }
 
-  void launch_chunk(const Tiles& t, const RayBuckets& b, size_t base, size_t len, const uint32_t* cells, ChunkOutput& co) {
+  void launch_chunk(const Tiles& t, const RayBuckets& b, size_t base, size_t len, const uint32_t* cells,
+                    EstimateOutput& co) {
     const size_t n = t.vpos.size(), C = size_t(b.channels);
     const size_t keep = inputs_.size();
     set_input(kCellStart, cells, b.cell_start.size() * sizeof(uint32_t));
@@ -198,10 +197,11 @@ class ClEstimator final : public Estimator {
     // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
     queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
                                 cl::NDRange(t.tile_size));
-    queue_.enqueueReadBuffer(out_sum_, CL_FALSE, 0, n * sizeof(float4), co.sum.data());
-    queue_.enqueueReadBuffer(out_hits_, CL_FALSE, 0, n * sizeof(uint32_t), co.hits.data());
-    queue_.enqueueReadBuffer(out_cand_, CL_FALSE, 0, n * sizeof(uint32_t), co.cand.data());
-    queue_.enqueueReadBuffer(out_corrected_, CL_TRUE, 0, n * sizeof(uint32_t), co.corrected.data());
+    void* host[] = {co.sum.data(), co.sum_back.data(), co.hits.data(), co.hits_back.data(), co.cand.data(),
+                    co.corrected.data()};
+    for (int a = kOutSum; a <= kOutCorrected; ++a)
+      queue_.enqueueReadBuffer(outputs_[a - kOutSum], a == kOutCorrected ? CL_TRUE : CL_FALSE, 0, n * output_size(Arg(a)),
+                               host[a - kOutSum]);
     inputs_.resize(keep);  // this chunk's ray buffers
   }
 
@@ -211,7 +211,7 @@ class ClEstimator final : public Estimator {
   cl::Program program_;
   cl::Kernel kernel_;
   std::vector<cl::Buffer> inputs_;
-  cl::Buffer out_sum_, out_hits_, out_cand_, out_corrected_;
+  cl::Buffer outputs_[kOutCorrected - kOutSum + 1];
   std::string name_;
   uint64_t budget_ = 0, max_alloc_ = 0;
   size_t max_group_ = 0, fixed_bytes_ = 0, ray_bytes_ = 0, peak_bytes_ = 0;

@@ -24,11 +24,12 @@ class CpuEstimator final : public Estimator {
     const TpRays rays{b.patches.data(), b.cell_start.data(), b.ray_o.data(), b.ray_d.data(), b.ray_n.data(),
                       b.ray_w.data()};
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
-    const TpOutputs dst{out.sum.data(), out.hits.data(), out.cand.data(), out.corrected.data()};
+    const TpOutputs dst{out.sum.data(),  out.sum_back.data(), out.hits.data(),
+                        out.hits_back.data(), out.cand.data(), out.corrected.data()};
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       const size_t v0 = tile * t.tile_size, v1 = std::min(n, v0 + t.tile_size);
       std::vector<TpVertexState> s(v1 - v0);
-      for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vclip[v], &sec, &prm);
+      for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vside[v], &sec, &prm);
       for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e)
         for (size_t v = v0; v < v1; ++v) tp_vertex_entry(&s[v - v0], t.entries[e], &rays, &sec, &prm);
       for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), prm.channels, &dst);
@@ -41,7 +42,9 @@ class CpuEstimator final : public Estimator {
 
 void EstimateOutput::reset(size_t n) {
   sum.assign(n, float4{0, 0, 0, 0});
+  sum_back.assign(n, float4{0, 0, 0, 0});
   hits.assign(n, 0);
+  hits_back.assign(n, 0);
   cand.assign(n, 0);
   corrected.assign(n, 0);
 }

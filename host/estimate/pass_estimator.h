@@ -14,11 +14,13 @@ namespace tpde {
 
 // Sums over the passes, per sample vertex.
 struct VertexSums {
-  std::vector<std::array<double, 3>> sum;  // power of the counted segments (or impacts), per channel
-  std::vector<uint64_t> hits;              // crossings (impacts) counted
-  std::vector<uint64_t> cand;              // segments (impacts) tested
-  std::vector<uint64_t> corrected;         // crossings that took the boundary correction's area
-  explicit VertexSums(size_t n = 0) : sum(n, {0, 0, 0}), hits(n, 0), cand(n, 0), corrected(n, 0) {}
+  std::vector<std::array<double, 3>> sum;       // power of the counted segments (or impacts), per channel
+  std::vector<std::array<double, 3>> sum_back;  // the same from the back (two-sided vertices)
+  std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
+  std::vector<uint64_t> cand;                   // segments (impacts) tested
+  std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
+  explicit VertexSums(size_t n = 0)
+      : sum(n, {0, 0, 0}), sum_back(n, {0, 0, 0}), hits(n, 0), hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
   size_t size() const { return sum.size(); }
 };
 
@@ -37,8 +39,9 @@ class PassEstimator {
   // Adds one pass's estimate to `sums`. `label` names the pass in progress lines.
   virtual void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                         bool progress) = 0;
-  // The area each vertex's sum is divided by.
+  // The area each vertex's sum is divided by, front and back.
   virtual const std::vector<float>& disc_area() const = 0;
+  virtual const std::vector<float>& disc_area_back() const = 0;
   virtual size_t device_bytes() const { return 0; }
 };
 

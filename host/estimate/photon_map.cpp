@@ -29,8 +29,9 @@ using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<fl
 struct Accumulator {
   const Impacts& imp;
   float radius2, nx, ny, nz;
-  double sum[3] = {0, 0, 0};
-  uint32_t hits = 0, found = 0;
+  bool two_sided;
+  double sum[3] = {0, 0, 0}, sum_back[3] = {0, 0, 0};
+  uint32_t hits = 0, hits_back = 0, found = 0;
   void init() {}
   void clear() {}
   size_t size() const { return found; }
@@ -40,9 +41,13 @@ struct Accumulator {
     if (!(dist < radius2)) return true;
     ++found;
     const float* d = &imp.dir[3 * i];
-    if (d[0] * nx + d[1] * ny + d[2] * nz < 0.f) {
+    const float dn = d[0] * nx + d[1] * ny + d[2] * nz;
+    if (dn < 0.f) {
       for (int k = 0; k < 3; ++k) sum[k] += imp.w[3 * i + k];
       ++hits;
+    } else if (dn > 0.f && two_sided) {
+      for (int k = 0; k < 3; ++k) sum_back[k] += imp.w[3 * i + k];
+      ++hits_back;
     }
     return true;
   }
@@ -50,7 +55,8 @@ struct Accumulator {
 
 }  // namespace
 
-PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r) {
+PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r,
+                                    const std::vector<uint8_t>& two_sided) {
   using Clock = std::chrono::steady_clock;
   PhotonMapResult res;
   auto t0 = Clock::now();
@@ -76,30 +82,35 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, f
   res.build_seconds = std::chrono::duration<double>(t1 - t0).count();
 
   res.sum.assign(m.size(), {0, 0, 0});
+  res.sum_back.assign(m.size(), {0, 0, 0});
   res.hits.assign(m.size(), 0);
+  res.hits_back.assign(m.size(), 0);
   res.cand.assign(m.size(), 0);
   tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
-    Accumulator acc{imp, r * r, m.nrm[v].x, m.nrm[v].y, m.nrm[v].z};
+    Accumulator acc{imp, r * r, m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, !two_sided.empty() && two_sided[v] != 0};
     const float q[3] = {m.pos[v].x, m.pos[v].y, m.pos[v].z};
     tree.radiusSearchCustomCallback(q, acc, nanoflann::SearchParams(32, 0.f, false));
     res.sum[v] = {acc.sum[0], acc.sum[1], acc.sum[2]};
+    res.sum_back[v] = {acc.sum_back[0], acc.sum_back[1], acc.sum_back[2]};
     res.hits[v] = acc.hits;
+    res.hits_back[v] = acc.hits_back;
     res.cand[v] = acc.found;
   });
   res.query_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   return res;
 }
 
-PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, float r)
-    : mesh_(mesh), r_(r), area_(mesh.size(), float(M_PI) * r * r) {}
+PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, float r, std::vector<uint8_t> two_sided)
+    : mesh_(mesh), r_(r), two_sided_(std::move(two_sided)), area_(mesh.size(), float(M_PI) * r * r) {}
 
 void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, bool) {
-  const PhotonMapResult pm = photon_map_estimate(segs, mesh_, r_);
+  const PhotonMapResult pm = photon_map_estimate(segs, mesh_, r_, two_sided_);
   c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;
   for (size_t v = 0; v < mesh_.size(); ++v) {
-    for (int k = 0; k < 3; ++k) sums.sum[v][k] += pm.sum[v][k];
+    for (int k = 0; k < 3; ++k) sums.sum[v][k] += pm.sum[v][k], sums.sum_back[v][k] += pm.sum_back[v][k];
     sums.hits[v] += pm.hits[v];
+    sums.hits_back[v] += pm.hits_back[v];
     sums.cand[v] += pm.cand[v];
   }
 }

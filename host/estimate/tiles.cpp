@@ -11,6 +11,7 @@
 
 #include "common/vec.h"
 #include "estimate/disc_clip.h"
+#include "estimate_vertex.h"
 
 namespace tpde {
 using namespace dev;
@@ -49,6 +50,9 @@ struct NormalCone {
 };
 
 NormalCone normal_cone(const Tiles& T, size_t first, size_t last) {
+  // A two-sided disc takes rays from both half-spaces: no patch can be skipped for it.
+  for (size_t v = first; v < last; ++v)
+    if (T.vside[v].w & TP_TWO_SIDED) return {{0, 0, 1}, 4.f};
   float3 axis{0, 0, 0};
   for (size_t v = first; v < last; ++v) axis = axis + float3{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
   axis = normalize(axis);
@@ -93,7 +97,8 @@ void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t firs
       while (j < S && !(cd >= B.patches[k * S + j].Z.y && cd < B.patches[k * S + j].Z.z)) ++j;
       if (j == S) continue;
       int u0, u1, v0, v1;
-      if (!tp_patch_cells(&B.patches[k * S + j], c, nn, radius, &u0, &u1, &v0, &v1)) continue;
+      const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
+      if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, radius, &u0, &u1, &v0, &v1)) continue;
       U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
     }
     for (int j = 0; j < S; ++j) {
@@ -115,13 +120,14 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
   T.order.resize(n);
   T.vpos.resize(n);
   T.vnrm.resize(n);
-  T.vclip.resize(n);
+  T.vside.resize(n);
   for (size_t i = 0; i < n; ++i) {
     uint32_t v = key[i].second;
     T.order[i] = v;
     T.vpos[i] = float4{m.pos[v].x, m.pos[v].y, m.pos[v].z, std::bit_cast<float>(m.mesh[v])};
-    T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, clips.area[v]};
-    T.vclip[i] = clips.offset[v];
+    T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, clips.front.area[v]};
+    T.vside[i] = uint4{clips.front.offset[v], clips.back.offset[v], std::bit_cast<uint32_t>(clips.back.area[v]),
+                       clips.two_sided[v] ? TP_TWO_SIDED : 0u};
   }
   T.sectors = clips.radii;
   if (T.sectors.empty()) T.sectors.push_back(0.f);  // never read; keeps device buffers non-empty

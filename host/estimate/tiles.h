@@ -16,8 +16,8 @@ struct DiscClips;
 struct Tiles {
   uint32_t tile_size = 64;
   std::vector<uint32_t> order;       // tile-order position -> sample vertex
-  std::vector<float4> vpos, vnrm;    // in tile order; vpos.w: mesh id (bits), vnrm.w: free area
-  std::vector<uint32_t> vclip;       // in tile order: offset into sectors, or TP_NO_CLIP
+  std::vector<float4> vpos, vnrm;    // in tile order; vpos.w: mesh id (bits), vnrm.w: front free area
+  std::vector<dev::uint4> vside;     // in tile order: clips, back area, TP_TWO_SIDED (estimate_vertex.h)
   std::vector<float> sectors;        // free radii of clipped discs (see disc_clip.h)
   std::vector<float4> sector_dir;    // sector mid-lines and widths
   std::vector<uint32_t> entry_start; // per tile, first entry; one extra at the end

@@ -1,5 +1,6 @@
-// PLY output: per vertex position, normal, irradiance and radiosity (W/m^2 per channel) and a
-// tone-mapped sRGB colour; faces as vertex_indices; written atomically (README lists every field).
+// PLY output: per vertex position, normal, irradiance and radiosity (W/m^2 per channel) of the side
+// the normal points to and of the other side, and a tone-mapped sRGB colour of the lit side; faces
+// as vertex_indices; written atomically (README lists every field).
 #include <tpde/output.h>
 
 #include <bit>
@@ -22,14 +23,25 @@ void put(std::ostream& o, T v) {
   o.write(b, sizeof(T));
 }
 
+// The radiosity of a vertex's lit side: the side with the larger luminance (a floor whose normals
+// point down shows the light it receives on its back).
+std::array<double, 3> lit_side(const Solution& sol, size_t v) {
+  const auto& f = sol.radiosity[v];
+  const auto& b = sol.radiosity_back[v];
+  auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
+  return lum(b) > lum(f) ? b : f;
+}
+
 }  // namespace
 
 void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii) {
   const SampleMesh& m = sol.mesh;
-  std::vector<std::array<double, 3>> lit;  // non-emitting vertices set the exposure
-  for (size_t v = 0; v < m.size(); ++v)
-    if (!scene.materials[m.material[v]].emits()) lit.push_back(sol.radiosity[v]);
-  const double exposure = auto_exposure(lit.empty() ? sol.radiosity : lit);
+  std::vector<std::array<double, 3>> shown(m.size()), lit;  // non-emitting vertices set the exposure
+  for (size_t v = 0; v < m.size(); ++v) {
+    shown[v] = lit_side(sol, v);
+    if (!scene.materials[m.material[v]].emits()) lit.push_back(shown[v]);
+  }
+  const double exposure = auto_exposure(lit.empty() ? shown : lit);
 
   write_atomically(path, [&](std::ostream& o) {
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
@@ -37,19 +49,21 @@ void write_ply(const std::string& path, const Scene& scene, const Solution& sol,
       << "comment radius " << sol.stats.radius << " photons " << sol.stats.photons << "\n"
       << "element vertex " << m.size() << "\n";
     for (const char* p : {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
-                          "radiosity_r", "radiosity_g", "radiosity_b"})
+                          "radiosity_r", "radiosity_g", "radiosity_b", "back_irradiance_r", "back_irradiance_g",
+                          "back_irradiance_b", "back_radiosity_r", "back_radiosity_g", "back_radiosity_b"})
       o << "property float " << p << "\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
       << "element face " << m.tris.size() << "\n"
       << "property list uchar int vertex_indices\nend_header\n";
     if (ascii) o << std::setprecision(9);
     for (size_t v = 0; v < m.size(); ++v) {
-      float f[12] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
-                     float(m.pos[v].z + scene.offset[2]), m.nrm[v].x, m.nrm[v].y, m.nrm[v].z,
-                     float(sol.irradiance[v][0]), float(sol.irradiance[v][1]), float(sol.irradiance[v][2]),
-                     float(sol.radiosity[v][0]), float(sol.radiosity[v][1]), float(sol.radiosity[v][2])};
+      const auto &e = sol.irradiance[v], &b = sol.radiosity[v], &eb = sol.irradiance_back[v], &bb = sol.radiosity_back[v];
+      const float f[18] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
+                           float(m.pos[v].z + scene.offset[2]), m.nrm[v].x, m.nrm[v].y, m.nrm[v].z,
+                           float(e[0]), float(e[1]), float(e[2]), float(b[0]), float(b[1]), float(b[2]),
+                           float(eb[0]), float(eb[1]), float(eb[2]), float(bb[0]), float(bb[1]), float(bb[2])};
       uint8_t c[3];
-      for (int k = 0; k < 3; ++k) c[k] = srgb8(sol.radiosity[v][k] * exposure);
+      for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * exposure);
       if (ascii) {
         for (float x : f) o << x << ' ';
         o << int(c[0]) << ' ' << int(c[1]) << ' ' << int(c[2]) << '\n';

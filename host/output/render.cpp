@@ -1,6 +1,6 @@
 // PNG renders of a solution: Embree primary rays against the sample mesh, outgoing radiance
 // B/pi interpolated from the vertices with barycentric weights, an exposure (automatic or given)
-// and sRGB encoding through libpng. Back faces show black: radiosity is one-sided.
+// and sRGB encoding through libpng. Each vertex shows the side of its disc that faces the camera.
 #include <tpde/options.h>
 #include <tpde/output.h>
 
@@ -46,14 +46,19 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
   rtcReleaseGeometry(g);
   rtcCommitScene(rs);
 
-  // Exposure: as for the PLY colours (95th percentile of non-emitting vertices), on B/pi.
-  const auto& value = o.irradiance ? sol.irradiance : sol.radiosity;
+  // Exposure: as for the PLY colours (95th percentile of the lit side of non-emitting vertices),
+  // on B/pi.
+  const auto& front = o.irradiance ? sol.irradiance : sol.radiosity;
+  const auto& back = o.irradiance ? sol.irradiance_back : sol.radiosity_back;
   double exposure = o.exposure;
   if (!(exposure > 0)) {
-    std::vector<std::array<double, 3>> lit;
-    for (size_t v = 0; v < m.size(); ++v)
-      if (!scene.materials[m.material[v]].emits()) lit.push_back(value[v]);
-    exposure = auto_exposure(lit.empty() ? value : lit) * M_PI;
+    auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
+    std::vector<std::array<double, 3>> lit, all;
+    for (size_t v = 0; v < m.size(); ++v) {
+      all.push_back(lum(back[v]) > lum(front[v]) ? back[v] : front[v]);
+      if (!scene.materials[m.material[v]].emits()) lit.push_back(all.back());
+    }
+    exposure = auto_exposure(lit.empty() ? all : lit) * M_PI;
   }
   Camera cam = o.camera ? *o.camera : default_camera(scene);
   const float3 off{float(scene.offset[0]), float(scene.offset[1]), float(scene.offset[2])};
@@ -75,11 +80,11 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
         rtcIntersect1(rs, &ctx, &rh);
         if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
         const auto& t = m.tris[rh.hit.primID];
-        float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
-        if (dot(cross(b - a, c - a), d) > 0) continue;  // back face
         double w[3] = {1.0 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
-        for (int k = 0; k < 3; ++k)
-          for (int ch = 0; ch < 3; ++ch) acc[ch] += 0.25 * w[k] * value[t[k]][ch] / M_PI;
+        for (int k = 0; k < 3; ++k) {  // each vertex shows the side of its disc that faces the camera
+          const auto& value = dot(m.nrm[t[k]], d) <= 0.f ? front[t[k]] : back[t[k]];
+          for (int ch = 0; ch < 3; ++ch) acc[ch] += 0.25 * w[k] * value[ch] / M_PI;
+        }
       }
       for (int ch = 0; ch < 3; ++ch) rgb[(size_t(y) * o.width + x) * 3 + ch] = srgb8(acc[ch] * exposure);
     }

@@ -57,4 +57,13 @@ SampleMesh build_sample_mesh(const Scene& s, float crease_degrees) {
   return out;
 }
 
+std::vector<float3> SampleMesh::winding_normals() const {
+  std::vector<float3> n(pos.size(), float3{0, 0, 0});
+  for (const auto& t : tris) {
+    const float3 a = cross(pos[t[1]] - pos[t[0]], pos[t[2]] - pos[t[0]]);
+    for (uint32_t v : t) n[v] = n[v] + a;
+  }
+  return n;
+}
+
 }  // namespace tpde

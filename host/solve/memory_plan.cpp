@@ -8,12 +8,11 @@
 
 #include <tpde/options.h>
 
-#include "trace/tracer.h"
+#include "trace/segment.h"
 
 namespace tpde {
 namespace {
 
-constexpr uint64_t kPilotPhotons = 4096;
 constexpr double kPilotMargin = 1.25;           // the pilot is a sample: allow 25% more segments
 constexpr uint64_t kBytesPerVertex = 96;        // tile-order position, normal, clip, outputs, sums
 constexpr uint64_t kBytesPerEntry = 16;         // one vertex-bucket pair
@@ -27,15 +26,9 @@ constexpr double bytes_per_segment(int channels) { return sizeof(Segment) + 3 * 
 
 }  // namespace
 
-MemoryPlan plan_memory(const Tracer& tracer, const Options& o, size_t vertices, size_t tile_entries, int channels) {
-  const uint64_t pilot_n = std::min<uint64_t>(o.photons, kPilotPhotons);
-  Segments pilot;
-  TraceConfig pc;
-  pc.seed = o.seed;
-  pc.count = pc.total_photons = pilot_n;
-  pc.max_bounces = o.max_bounces;
-  tracer.trace(pc, pilot);
-  const double per_photon = kPilotMargin * double(pilot.size()) / double(pilot_n) + 0.5;
+MemoryPlan plan_memory(double segments_per_photon, const Options& o, size_t vertices, size_t tile_entries,
+                       int channels) {
+  const double per_photon = kPilotMargin * segments_per_photon + 0.5;
   const uint64_t fixed = uint64_t(vertices) * kBytesPerVertex + tile_entries * kBytesPerEntry + kFixedBytes;
   const double per_photon_bytes = per_photon * bytes_per_segment(channels);
   MemoryPlan plan;

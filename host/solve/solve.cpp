@@ -1,6 +1,7 @@
 // The solve as a sequence of named stages: check the options, choose the radius and tolerance,
-// build the sample mesh, set up the tracer and the estimator (device, disc clips, tiles), plan
-// the passes, run them (trace, then estimate), and turn the sums into irradiance and radiosity.
+// build the sample mesh, set up the tracer, trace a pilot (segments per photon; the meshes photons
+// reach from behind), set up the estimator (device, disc clips of both sides, tiles), plan the
+// passes, run them (trace, then estimate), and turn the sums into irradiance and radiosity.
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -8,6 +9,7 @@
 #include <tpde/solution.h>
 
 #include "common/progress.h"
+#include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "estimate/photon_map.h"
 #include "solve/memory_plan.h"
@@ -54,6 +56,40 @@ SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
   return m;
 }
 
+constexpr uint64_t kPilotPhotons = 65536;
+
+// What the first photons of the run tell before it starts.
+struct Pilot {
+  double segments_per_photon = 0;
+  std::vector<uint8_t> two_sided;  // per sample vertex: its mesh is hit from behind
+};
+
+// Stage: the pilot, photons [0, min(N, kPilotPhotons)) of the run itself (the same whatever the
+// passes, so the back sides chosen do not depend on them). A mesh no pilot photon hits from behind
+// gets no back-side estimate: in a consistently wound room that is every wall, whose back faces
+// the outside.
+Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o, Stats& st) {
+  Pilot p;
+  p.two_sided.assign(mesh.size(), 0);
+  if (o.one_sided && o.memory == 0) return p;
+  TraceConfig pc;
+  pc.seed = o.seed;
+  pc.count = std::min<uint64_t>(o.photons, kPilotPhotons);
+  pc.total_photons = o.photons;
+  pc.max_bounces = o.max_bounces;
+  pc.count_back_hits = !o.one_sided;
+  Segments segs;
+  const TraceStats ts = tracer.trace(pc, segs);
+  p.segments_per_photon = double(ts.segments) / double(pc.count);
+  if (o.one_sided) return p;
+  for (uint64_t h : ts.back_hits) st.two_sided_meshes += h > 0;
+  for (size_t v = 0; v < mesh.size(); ++v) {
+    p.two_sided[v] = ts.back_hits[mesh.mesh[v]] > 0;
+    st.two_sided_vertices += p.two_sided[v];
+  }
+  return p;
+}
+
 // The estimator of a solve and what it runs on.
 struct EstimatorSetup {
   std::unique_ptr<Estimator> backend;  // tpde only
@@ -62,25 +98,26 @@ struct EstimatorSetup {
 
 // Stage: the device and the estimator (for tpde: the disc clips, found with the tracer, and tiles).
 EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, const Tracer& tracer, const Options& o,
-                                   Stats& st) {
+                                   const Pilot& pilot, Stats& st) {
   EstimatorSetup e;
   const float r = float(st.radius);
   if (o.estimator == EstimatorKind::PhotonMap) {
-    e.pass = std::make_unique<PhotonMapEstimator>(mesh, r);
+    e.pass = std::make_unique<PhotonMapEstimator>(mesh, r, pilot.two_sided);
     return e;
   }
   e.backend = make_estimator(o.device, o.memory);
-  DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, o.crease_degrees) : whole_discs(mesh, r);
-  st.clipped_vertices = clips.clipped;
+  DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, o.crease_degrees, pilot.two_sided)
+                                 : whole_discs(mesh, r, pilot.two_sided);
+  st.clipped_vertices = clips.clipped();
   e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
                                            disc_setup(o, r, scene.radius, st.channels));
   return e;
 }
 
 // Stage: the number of passes (--passes, raised by --memory when one pass would not fit).
-int plan_passes(const Tracer& tracer, const Options& o, size_t vertices, int channels, Stats& st, const Logger& log) {
+int plan_passes(const Pilot& pilot, const Options& o, size_t vertices, int channels, Stats& st, const Logger& log) {
   if (o.memory == 0) return o.passes;
-  const MemoryPlan plan = plan_memory(tracer, o, vertices, 0, channels);
+  const MemoryPlan plan = plan_memory(pilot.segments_per_photon, o, vertices, 0, channels);
   st.memory_passes = plan.passes;
   if (log && plan.passes != o.passes) log("--memory: " + std::to_string(plan.passes) + " passes");
   return plan.passes;
@@ -129,26 +166,36 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
   st.patches_per_face = pc.patches_per_face;
   st.slabs = pc.slabs;
   for (size_t v = 0; v < vertices; ++v) {
-    st.hits += sums.hits[v];
+    st.hits += sums.hits[v] + sums.hits_back[v];
+    st.back_hits += sums.hits_back[v];
     st.candidates += sums.cand[v];
     st.boundary_corrected += sums.corrected[v];
   }
   return sums;
 }
 
-// Stage: E = sum / disc area, B = pi Le + rho E.
-void finish(const Scene& scene, const VertexSums& sums, const std::vector<float>& area, Solution& sol) {
-  const size_t nv = sol.mesh.size();
-  sol.irradiance.resize(nv);
-  sol.radiosity.resize(nv);
+// Stage: E = sum / disc area, B = pi Le + rho E, on both sides. Emitters emit along the
+// counter-clockwise normal of their faces (or both ways with two_sided_emitters): pi Le goes to
+// the side whose normal agrees with that of the vertex's faces.
+void finish(const Scene& scene, const Options& o, const VertexSums& sums, const PassEstimator& est, Solution& sol) {
+  const SampleMesh& m = sol.mesh;
+  const size_t nv = m.size();
+  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back}) q->resize(nv);
   sol.hits = sums.hits;
-  sol.disc_area = area;
+  sol.hits_back = sums.hits_back;
+  sol.disc_area = est.disc_area();
+  sol.disc_area_back = est.disc_area_back();
+  const std::vector<float3> fn = m.winding_normals();
   for (size_t v = 0; v < nv; ++v) {
-    const Material& m = scene.materials[sol.mesh.material[v]];
-    const double inv_area = 1.0 / double(area[v]);
+    const Material& mat = scene.materials[m.material[v]];
+    const bool front_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) >= 0.f;
+    const bool back_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) < 0.f;
+    const double inv_front = 1.0 / double(sol.disc_area[v]), inv_back = 1.0 / double(sol.disc_area_back[v]);
     for (int c = 0; c < 3; ++c) {
-      sol.irradiance[v][c] = sums.sum[v][c] * inv_area;
-      sol.radiosity[v][c] = M_PI * m.ke[c] + m.kd[c] * sol.irradiance[v][c];
+      sol.irradiance[v][c] = sums.sum[v][c] * inv_front;
+      sol.irradiance_back[v][c] = sums.sum_back[v][c] * inv_back;
+      sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + mat.kd[c] * sol.irradiance[v][c];
+      sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + mat.kd[c] * sol.irradiance_back[v][c];
     }
   }
 }
@@ -172,18 +219,20 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   sol.mesh = sample_points(scene, o, st);
 
   auto t0 = Clock::now();
-  Tracer tracer(scene);
+  Tracer tracer(scene, o.two_sided_emitters);
   tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
-  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, st);
+  const Pilot pilot = trace_pilot(tracer, sol.mesh, o, st);
+  sol.two_sided = pilot.two_sided;
+  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, pilot, st);
   st.device = est.pass->name();
   if (log) log("device: " + st.device);
   st.build_seconds += since(t0);
 
-  const int passes = plan_passes(tracer, o, sol.mesh.size(), st.channels, st, log);
+  const int passes = plan_passes(pilot, o, sol.mesh.size(), st.channels, st, log);
   const VertexSums sums = run_passes(tracer, *est.pass, o, passes, sol.mesh.size(), sol, log);
   st.convex_meshes = tracer.convex_meshes();
   st.device_bytes = est.pass->device_bytes();
-  finish(scene, sums, est.pass->disc_area(), sol);
+  finish(scene, o, sums, *est.pass, sol);
   st.total_seconds = since(t_start);
   return sol;
 }

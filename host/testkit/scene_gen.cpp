@@ -162,7 +162,7 @@ void write_light_over_floor(const std::string& obj_path, const LightOverFloor& p
   b.material("light", {0, 0, 0}, {p.radiance, p.radiance, p.radiance});
   const double F = p.floor_size / 2, a = p.light_size / 2, h = p.height;
   b.group("floor", "black");
-  b.quad_facing({-F, 0, -F}, {F, 0, -F}, {F, 0, F}, {-F, 0, F}, p.res, p.res, {0, 1, 0});
+  b.quad_facing({-F, 0, -F}, {F, 0, -F}, {F, 0, F}, {-F, 0, F}, p.res, p.res, {0, 1, 0}, p.floor_faces_down);
   b.group("light", "light");
   b.quad_facing({-a, h, -a}, {a, h, -a}, {a, h, a}, {-a, h, a}, 1, 1, {0, 0, 0});
   b.write(obj_path);
@@ -181,7 +181,8 @@ void write_furnace_box(const std::string& obj_path, const FurnaceBox& p) {
   if (!p.six_meshes) b.group("box", "wall");
   for (int k = 0; k < 6; ++k) {
     if (p.six_meshes) b.group(names[k], "wall");
-    b.quad_facing(c[f[k][0]], c[f[k][1]], c[f[k][2]], c[f[k][3]], p.res, p.res, o);
+    b.quad_facing(c[f[k][0]], c[f[k][1]], c[f[k][2]], c[f[k][3]], p.res, p.res, o,
+                  p.fronts_outward != bool(p.reversed_walls >> k & 1u));
   }
   b.write(obj_path);
 }
@@ -363,6 +364,22 @@ double lambert_irradiance(const std::vector<P3>& polygon, P3 x, P3 n, double L) 
     if (gl > 0) sum += theta * dot(mul(g, 1.0 / gl), n);
   }
   return 0.5 * L * std::fabs(sum);
+}
+
+double lambert_floor_disc_average(const std::vector<P3>& polygon, P3 x, double r, double L) {
+  // Gauss-Legendre, 8 nodes on [0, 1] for the radius (weight r), 32 angles.
+  const double gx[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
+                        0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
+  const double gw[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
+                        0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
+  double sum = 0;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 32; ++j) {
+      const double rho = gx[i] * r, a = 2 * M_PI * (j + 0.5) / 32;
+      const P3 p{x[0] + rho * std::cos(a), 0, x[2] + rho * std::sin(a)};
+      sum += gw[i] * r * rho * (2 * M_PI / 32) * lambert_irradiance(polygon, p, {0, 1, 0}, L);
+    }
+  return sum / (M_PI * r * r);
 }
 
 }  // namespace tpde

@@ -38,6 +38,7 @@ void write_cornell_box(const std::string& obj_path, double cell = 20.0);
 struct LightOverFloor {
   double floor_size = 2.0, light_size = 0.5, height = 0.5, radiance = 1.0;
   int res = 16;
+  bool floor_faces_down = false;  // the floor wound the wrong way (its front faces away from the light)
 };
 void write_light_over_floor(const std::string& obj_path, const LightOverFloor& p);
 
@@ -47,6 +48,8 @@ struct FurnaceBox {
   double size = 2.0, radiance = 1.0, reflectance = 0.5;
   int res = 8;
   bool six_meshes = false;
+  bool fronts_outward = false;  // wound inside out: the inside is every wall's back
+  unsigned reversed_walls = 0;   // bit k: wall k wound the other way (mixed winding)
 };
 void write_furnace_box(const std::string& obj_path, const FurnaceBox& p);
 
@@ -99,5 +102,9 @@ void write_big_room(const std::string& obj_path, const BigRoom& p);
 // Exact direct irradiance at x (normal n) from a Lambertian polygon of radiance L (Lambert's
 // formula, polygon clipped to the half-space above x's tangent plane). Double precision.
 double lambert_irradiance(const std::vector<P3>& polygon, P3 x, P3 n, double L);
+
+// The mean of Lambert's formula over a disc of radius r in the floor plane y = 0 (centre x, normal
+// +y): what the disc estimator measures exactly, so no smoothing bias enters a comparison.
+double lambert_floor_disc_average(const std::vector<P3>& polygon, P3 x, double r, double L);
 
 }  // namespace tpde

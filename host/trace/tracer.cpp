@@ -43,8 +43,12 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
   RTCHit* hit = reinterpret_cast<RTCHit*>(args->hit);
   const uint32_t g = hit->geomID, p = hit->primID;
   if (c->probe) {
+    // Photons reflect on the side they arrive from, so a face blocks from either side; its normal
+    // is taken on the side that faces the probe.
     float3 fn = c->scene->face_normal(c->scene->meshes[g].first_tri + p);
-    if (!(dot(fn, c->dir) < 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[0] = 0;
+    const float fd = dot(fn, c->dir);
+    if (fd > 0.f) fn = fn * -1.f;
+    if (!(fd != 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[0] = 0;
     return;  // accepted: Embree keeps the nearest blocker
   }
   args->valid[0] = 0;
@@ -87,7 +91,7 @@ float3 cosine_direction(float3 n, float u1, float u2) {
 
 }  // namespace
 
-Tracer::Tracer(const Scene& scene) : scene_(scene) {
+Tracer::Tracer(const Scene& scene, bool two_sided_emitters) : scene_(scene), two_sided_emitters_(two_sided_emitters) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("Embree: cannot create a device");
   rtc_ = rtcNewScene(device_);
@@ -122,7 +126,7 @@ Tracer::Tracer(const Scene& scene) : scene_(scene) {
   for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
     const Material& m = scene.materials[scene.triangles[i].material];
     if (!m.emits()) continue;
-    double lum = double(luminance(m.ke)) * M_PI * scene.area(i);
+    double lum = double(luminance(m.ke)) * M_PI * scene.area(i) * (two_sided_emitters ? 2.0 : 1.0);
     if (!(lum > 0)) continue;
     total_lum_ += lum;
     emitters_.push_back(i);
@@ -263,6 +267,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
       auto& segs = blocks[b];
       segs.reserve(std::max<size_t>(kBlock * 4, Segments::allocator_type::kHuge / sizeof(Segment) + 1));
       TraceStats& st = bstats[b];
+      if (cfg.count_back_hits) st.back_hits.assign(scene_.meshes.size(), 0);
       const uint64_t end = std::min(cfg.count, (b + 1) * kBlock);
       for (uint64_t k = b * kBlock; k < end; ++k) {
         const uint64_t index = cfg.first_photon + k;
@@ -279,10 +284,11 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
         float3 a = scene_.positions[T.v[0]], bb = scene_.positions[T.v[1]], cc = scene_.positions[T.v[2]];
         float3 pos = a * (1.f - su) + bb * (su * (1.f - u2)) + cc * (su * u2);
         float3 n = scene_.face_normal(tri);
+        if (two_sided_emitters_ && rng.next_float() < 0.5f) n = n * -1.f;
         float3 dir = cosine_direction(n, rng.next_float(), rng.next_float());
         // Power carried: this emitter's power / (probability of picking it * photon count).
         float phi[3];
-        double area = scene_.area(tri);
+        const double area = scene_.area(tri) * (two_sided_emitters_ ? 2.0 : 1.0);
         for (int ch = 0; ch < 3; ++ch)
           phi[ch] = float(M_PI * em.ke[ch] * area / p_lum * photon_lum);
         ++st.photons;
@@ -310,6 +316,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
           // Diffuse bounce with Russian roulette on luminance (paper 3.3.3).
           tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
           const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
+          if (cfg.count_back_hits && nm.x * dir.x + nm.y * dir.y + nm.z * dir.z > 0.f) ++st.back_hits[h[0].mesh];
           const Material& m = scene_.materials[std::bit_cast<uint32_t>(nm.w)];
           std::array<float, 3> fr{phi[0] * m.kd[0], phi[1] * m.kd[1], phi[2] * m.kd[2]};
           float S = luminance(fr) / luminance({phi[0], phi[1], phi[2]});
@@ -331,8 +338,10 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
   });
 
   TraceStats total;
+  if (cfg.count_back_hits) total.back_hits.assign(scene_.meshes.size(), 0);
   size_t n = 0;
   for (const auto& s : bstats) {
+    for (size_t m = 0; m < s.back_hits.size(); ++m) total.back_hits[m] += s.back_hits[m];
     total.photons += s.photons, total.segments += s.segments;
     total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
     total.convex_first_hits += s.convex_first_hits;

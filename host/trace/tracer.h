@@ -20,6 +20,7 @@ struct TraceConfig {
   uint64_t count = 0;
   uint64_t total_photons = 0;  // normalises the power each photon carries
   int max_bounces = 64;
+  bool count_back_hits = false;  // count, per mesh, the segments that hit it from behind
 };
 
 struct TraceStats {
@@ -29,6 +30,7 @@ struct TraceStats {
   uint64_t capped = 0;   // photons stopped by the bounce cap while still alive
   uint64_t lost = 0;     // photons whose first segment hit nothing
   uint64_t convex_first_hits = 0;  // segments whose second hit was not searched (convex first hit)
+  std::vector<uint64_t> back_hits;  // per mesh, with TraceConfig::count_back_hits: hits on its back side
 };
 
 struct Hit {
@@ -39,7 +41,9 @@ struct Hit {
 
 class Tracer {
  public:
-  explicit Tracer(const Scene& scene);
+  // two_sided_emitters: emitters emit from both sides (power doubled), not only along the
+  // counter-clockwise normal.
+  explicit Tracer(const Scene& scene, bool two_sided_emitters = false);
   ~Tracer();
   Tracer(const Tracer&) = delete;
   Tracer& operator=(const Tracer&) = delete;
@@ -51,8 +55,8 @@ class Tracer {
   void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
 
   // Distance along o + t d (t <= tmax) to the first face that hides what lies behind it from a
-  // disc of normal n_disc: hit from its front, normal more than the crease angle away from
-  // n_disc (cos_crease). tmax when there is none. Used by the crease correction.
+  // disc of normal n_disc: its normal, on the side facing the probe, more than the crease angle
+  // away from n_disc (cos_crease). tmax when there is none. Used by the crease correction.
   float probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc, float cos_crease) const;
 
   // Scene triangles within `radius` of p (exact point-triangle distance), appended to out.
@@ -75,6 +79,7 @@ class Tracer {
   std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
   size_t convex_count_ = 0;
   bool skip_convex_ = true;
+  bool two_sided_emitters_ = false;
   std::vector<double> cdf_;                     // cumulative luminance power
   double total_lum_ = 0;
   float tnear_ = 0;

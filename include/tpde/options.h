@@ -50,6 +50,9 @@ struct Options {
   bool concave_fix = true;      // paper 3.6.1
   bool boundary_fix = true;     // paper 3.6.2
   bool crease_fix = true;       // discs clipped to the free space at creases
+  bool one_sided = false;       // only crossings from the front count (the paper); else both sides of
+                                // every mesh that photons reach from behind
+  bool two_sided_emitters = false;  // emitters emit from both sides, not only along the CCW normal
   bool progress = false;        // progress lines on stderr
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes
   bool grey_one_channel = true;  // carry one power channel when every material is grey

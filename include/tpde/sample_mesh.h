@@ -17,6 +17,9 @@ struct SampleMesh {
   std::vector<uint32_t> material;  // material of each vertex
   std::vector<std::array<uint32_t, 3>> tris;  // counter-clockwise
   size_t size() const { return pos.size(); }
+  // Per vertex: the sum of its triangles' counter-clockwise normals, weighted by area (the side
+  // the winding calls the front; nrm may disagree where the file's vn does).
+  std::vector<float3> winding_normals() const;
 };
 
 SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f);

@@ -24,18 +24,22 @@ struct Stats {
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
   uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
   uint64_t convex_meshes = 0, second_hits_skipped = 0;
+  uint64_t two_sided_meshes = 0, two_sided_vertices = 0, back_hits = 0;  // the back sides estimated
   uint64_t bytes_per_segment = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
   std::string to_json() const;  // the --stats document (README lists the fields)
 };
 
+// Per sample vertex, both sides: the front is the side the vertex normal points to, the back the
+// other (zero where the back was not estimated: --one-sided, or meshes no photon reaches from behind).
 struct Solution {
   SampleMesh mesh;
-  std::vector<std::array<double, 3>> irradiance;  // W/m^2 per channel, per sample vertex
-  std::vector<std::array<double, 3>> radiosity;
-  std::vector<uint64_t> hits;                     // crossings counted per vertex
-  std::vector<float> disc_area;                   // area each vertex's sum was divided by
+  std::vector<std::array<double, 3>> irradiance, irradiance_back;  // W/m^2 per channel
+  std::vector<std::array<double, 3>> radiosity, radiosity_back;    // B = pi Le + rho E
+  std::vector<uint64_t> hits, hits_back;          // crossings counted per vertex
+  std::vector<float> disc_area, disc_area_back;   // area each vertex's sum was divided by
+  std::vector<uint8_t> two_sided;                 // 1 where the back side was estimated
   std::vector<std::string> warnings;              // one line each, for the user
   Stats stats;
 };
