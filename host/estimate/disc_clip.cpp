@@ -4,7 +4,10 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <numeric>
 
 #include "disc_math.h"
 #include "estimate_vertex.h"
@@ -64,14 +67,13 @@ namespace {
 // hair off the faces: linear in the faces around the vertex, whatever their number (a fan of
 // thousands of faces meeting at one point), and a face in the plane of one already handled
 // pushes nothing.
-float3 probe_start(const Tracer& tracer, const std::vector<uint32_t>& near, float3 p, float3 n, bool front,
-                   float3 inward, float hair, float cos_crease) {
-  const Scene& sc = tracer.scene();
+float3 probe_start(const Scene& sc, const std::vector<float3>& face_n, const std::vector<uint32_t>& near, float3 p,
+                   float3 n, bool front, float3 inward, float hair, float cos_crease) {
   float3 o = p + n * hair;
   const float3 wedge = n + inward;
   for (int sweep = 0; sweep < 2; ++sweep)
     for (uint32_t f : near) {
-      float3 fn = sc.face_normal(f);
+      float3 fn = face_n[f];
       if (!(dot(fn, fn) > 0.f) || std::fabs(dot(fn, n)) > cos_crease) continue;  // (anti)parallel: never grazed
       const float side = dot(wedge, fn);
       if (side < -1e-3f || (!(side > 1e-3f) && !front)) fn = fn * -1.f;
@@ -107,12 +109,30 @@ std::vector<float3> inward_directions(const SampleMesh& m) {
   return in;
 }
 
+// Sample vertices sorted by position (`order`) and the runs of equal positions in that order.
+std::vector<std::pair<size_t, size_t>> same_position_groups(const SampleMesh& m, std::vector<uint32_t>& order) {
+  auto key = [&](uint32_t v) {
+    return std::array<uint32_t, 3>{std::bit_cast<uint32_t>(m.pos[v].x), std::bit_cast<uint32_t>(m.pos[v].y),
+                                   std::bit_cast<uint32_t>(m.pos[v].z)};
+  };
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
+  std::vector<std::pair<size_t, size_t>> groups;
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i + 1;
+    while (j < order.size() && key(order[j]) == key(order[i])) ++j;
+    groups.emplace_back(i, j);
+    i = j;
+  }
+  return groups;
+}
+
 // The free radius of every sector of one side (`n` the side's normal, u and w the disc basis of
 // the vertex), or an empty vector when nothing clips that side.
-std::vector<float> probe_side(const Tracer& tracer, const std::vector<uint32_t>& near, float3 p, float3 n, bool front,
-                              float3 inward, float3 u, float3 w, float r, float cos_crease,
-                              const std::vector<float4>& dirs) {
-  const float3 o = probe_start(tracer, near, p, n, front, inward, 1e-3f * r, cos_crease);
+std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& face_n, const std::vector<uint32_t>& near,
+                              float3 p, float3 n, bool front, float3 inward, float3 u, float3 w, float r,
+                              float cos_crease, const std::vector<float4>& dirs) {
+  const float3 o = probe_start(tracer.scene(), face_n, near, p, n, front, inward, 1e-3f * r, cos_crease);
   std::vector<float> rho(TP_SECTORS);
   bool clipped = false;
   for (int k = 0; k < TP_SECTORS; ++k) {
@@ -139,15 +159,25 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
   const float cos_crease = std::cos(crease_degrees * float(M_PI) / 180.f);
   std::vector<std::vector<float>> front(m.size()), back(m.size());
   const std::vector<float3> inward = inward_directions(m);
+  // Sample vertices that share a position (one per normal at a crease or a cone's tip: thousands at
+  // the apex of a finely divided cone) share the query for the faces around it.
+  std::vector<uint32_t> by_position(m.size());
+  const std::vector<std::pair<size_t, size_t>> groups = same_position_groups(m, by_position);
+  std::vector<std::vector<uint32_t>> near(groups.size());
+  std::vector<uint32_t> group_of(m.size());
+  tbb::parallel_for(size_t(0), groups.size(), [&](size_t gi) {
+    tracer.faces_near(m.pos[by_position[groups[gi].first]], 4e-3f * r, near[gi]);
+    for (size_t k = groups[gi].first; k < groups[gi].second; ++k) group_of[by_position[k]] = uint32_t(gi);
+  });
+  const std::vector<float3> face_n = tracer.scene().face_normals();
   tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
     const float3 n = m.nrm[v];
     float3 u, w;
     tp_basis(n, &u, &w);
-    std::vector<uint32_t> near;
-    tracer.faces_near(m.pos[v], 4e-3f * r, near);
-    front[v] = probe_side(tracer, near, m.pos[v], n, true, inward[v], u, w, r, cos_crease, dirs);
+    const std::vector<uint32_t>& nv = near[group_of[v]];
+    front[v] = probe_side(tracer, face_n, nv, m.pos[v], n, true, inward[v], u, w, r, cos_crease, dirs);
     if (c.two_sided[v])
-      back[v] = probe_side(tracer, near, m.pos[v], n * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
+      back[v] = probe_side(tracer, face_n, nv, m.pos[v], n * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
   });
   for (size_t v = 0; v < m.size(); ++v)
     for (auto [side, rho] : {std::pair{&c.front, &front[v]}, std::pair{&c.back, &back[v]}}) {

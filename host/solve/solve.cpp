@@ -106,9 +106,11 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
     return e;
   }
   e.backend = make_estimator(o.device, o.memory);
+  const auto t0 = Clock::now();
   DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, o.crease_degrees, pilot.two_sided)
                                  : whole_discs(mesh, r, pilot.two_sided);
   st.clipped_vertices = clips.clipped();
+  st.clip_seconds = since(t0);
   e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
                                            disc_setup(o, r, scene.radius, st.channels));
   return e;
@@ -160,6 +162,8 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
   }
   st.passes = passes;
   st.build_seconds += pc.build_seconds();
+  st.bucket_seconds = pc.bucket_seconds;
+  st.pair_seconds = pc.pair_seconds;
   st.estimate_seconds += pc.estimate_seconds;
   st.binned_rays = pc.binned_rays;
   st.bucket_bytes = pc.bucket_bytes;
@@ -221,7 +225,10 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   auto t0 = Clock::now();
   Tracer tracer(scene, o.two_sided_emitters);
   tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
+  st.embree_seconds = since(t0);
+  const auto t_pilot = Clock::now();
   const Pilot pilot = trace_pilot(tracer, sol.mesh, o, st);
+  st.pilot_seconds = since(t_pilot);
   sol.two_sided = pilot.two_sided;
   EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, pilot, st);
   st.device = est.pass->name();

@@ -28,6 +28,9 @@ struct Stats {
   uint64_t bytes_per_segment = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
+  // Parts of build_seconds: the Embree scene, the pilot trace, the crease probes, the buckets and
+  // the tile pairing (of every pass).
+  double embree_seconds = 0, pilot_seconds = 0, clip_seconds = 0, bucket_seconds = 0, pair_seconds = 0;
   std::string to_json() const;  // the --stats document (README lists the fields)
 };
 
