@@ -67,6 +67,20 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   return pv;
 }
 
+// How many ray copies a pass of run_backend stores (the plain estimator, whole discs).
+inline size_t stored_rays(const Scene& s, const SampleMesh& m, const Segments& segs, float r) {
+  auto cpu = make_cpu_estimator();
+  DiscSetup ds;
+  ds.radius = r;
+  ds.buckets.radius = r;
+  ds.buckets.scene_radius = s.radius;
+  DiscEstimator de(*cpu, m, whole_discs(m, r), s.face_normals(), ds);
+  VertexSums sums(m.size());
+  PassCounters pc;
+  de.add_pass(segs, sums, pc, "", false);
+  return de.buckets().ray_count();
+}
+
 // A random soup of triangles in [-1, 1]^3, some emitting, all grey-ish reflectors.
 inline std::string write_soup(const std::filesystem::path& dir, int tris, unsigned seed) {
   std::mt19937 g(seed);

@@ -140,15 +140,18 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   SampleMesh m = build_sample_mesh(lr.scene);
   const float r = 0.05f * lr.scene.radius, eps = 1e-3f * r;
   auto whole = make_cl_estimator(DeviceSpec::parse("pocl"));
-  // A budget that leaves room for only a few thousand rays per chunk.
-  auto chunked = make_cl_estimator(DeviceSpec::parse("pocl"), 3000000);
   test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r, eps);
+  // A budget that holds the vertex data and about a third of the rays: three chunks or more.
+  const size_t per_ray = 3 * sizeof(float4) + 3 * sizeof(float);
+  const size_t fixed = whole->device_bytes() - test::stored_rays(lr.scene, m, segs, r) * per_ray;
+  const size_t budget = fixed + (whole->device_bytes() - fixed) / 3;
+  auto chunked = make_cl_estimator(DeviceSpec::parse("pocl"), budget);
   test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r, eps);
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]);
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kChunkRelTol * std::fabs(a.sum[v][k]) + 1e-30);
   }
-  EXPECT_LE(chunked->device_bytes(), 3000000u);
+  EXPECT_LE(chunked->device_bytes(), budget);
   EXPECT_GT(whole->device_bytes(), chunked->device_bytes());
 }
 

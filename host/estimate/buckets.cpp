@@ -1,6 +1,7 @@
 // Building the direction-patch / slab / grid buckets of a pass's segments, as a sequence of
 // stages: patch frames, the slabs each segment reaches, its point on each slab's binning plane,
-// the grid of each sub-patch, a stable counting sort by cell, and the gather of the ray records.
+// the grid of each sub-patch, the cells some disc reads (a caller's selector), a stable counting
+// sort of the copies in those cells, and the gather of their ray records.
 #include "estimate/buckets.h"
 
 #include <tbb/parallel_for.h>
@@ -179,33 +180,45 @@ uint32_t size_grids(const BucketScratch& sc, const Slabs& sl, const BucketParams
   return cells;
 }
 
-// Stage 5. Stable counting sort of the copies by cell (order within a cell follows segment
-// order): the cell table and each copy's destination slot.
-void sort_by_cell(uint32_t cells, const std::vector<TpPatch>& patches, BucketScratch& sc, RayBuckets& B) {
+constexpr uint32_t kDropped = 0xFFFFFFFFu;
+
+// Stage 5. Each copy's cell, or kDropped when no disc reads that cell (`mask`, when given); then a
+// stable counting sort of the kept copies by cell (order within a cell follows segment order):
+// the cell table and each kept copy's destination slot.
+void sort_by_cell(uint32_t cells, const std::vector<TpPatch>& patches, const CellMask* mask, BucketScratch& sc,
+                  RayBuckets& B) {
   const size_t ni = sc.patch.size();
   sc.cell.resize(ni);
   tbb::parallel_for(size_t(0), ni, [&](size_t q) {
     const TpPatch& p = patches[sc.patch[q]];
-    sc.cell[q] = uint32_t(tp_cell_index(&p, (sc.pu[q] - p.U.w) * p.G.x, (sc.pv[q] - p.V.w) * p.G.x));
+    const uint32_t c = uint32_t(tp_cell_index(&p, (sc.pu[q] - p.U.w) * p.G.x, (sc.pv[q] - p.V.w) * p.G.x));
+    sc.cell[q] = !mask || cell_marked(*mask, c) ? c : kDropped;
   });
   B.cell_start.assign(size_t(cells) + 1, 0);
-  for (size_t q = 0; q < ni; ++q) ++B.cell_start[sc.cell[q] + 1];
+  size_t dropped = 0;
+  for (size_t q = 0; q < ni; ++q) {
+    if (sc.cell[q] == kDropped) ++dropped;
+    else ++B.cell_start[sc.cell[q] + 1];
+  }
+  B.dropped = dropped;
   std::partial_sum(B.cell_start.begin(), B.cell_start.end(), B.cell_start.begin());
   sc.dest.resize(ni);
   sc.next.assign(B.cell_start.begin(), B.cell_start.end() - 1);
-  for (size_t q = 0; q < ni; ++q) sc.dest[q] = sc.next[sc.cell[q]]++;
+  for (size_t q = 0; q < ni; ++q)
+    if (sc.cell[q] != kDropped) sc.dest[q] = sc.next[sc.cell[q]]++;
 }
 
 // Stage 6. The ray records in cell order: origin and t1, direction and t2, the origin plane's
 // normal (oriented along the ray) with the first-hit mesh, and the power channels.
 void gather_rays(const Segments& segs, const std::vector<float3>& tri_normals, const BucketScratch& sc, RayBuckets& B) {
-  const size_t ni = sc.patch.size();
+  const size_t ni = sc.patch.size(), kept = B.cell_start.back();
   const int C = B.channels;
-  B.ray_o.resize(ni);
-  B.ray_d.resize(ni);
-  B.ray_w.resize(ni * size_t(C));
-  B.ray_n.resize(ni);
+  B.ray_o.resize(kept);
+  B.ray_d.resize(kept);
+  B.ray_w.resize(kept * size_t(C));
+  B.ray_n.resize(kept);
   tbb::parallel_for(size_t(0), ni, [&](size_t q) {
+    if (sc.cell[q] == kDropped) return;
     const Segment& s = segs[sc.ray[q]];
     const uint32_t j = sc.dest[q];
     B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
@@ -246,7 +259,7 @@ int choose_slabs(float radius, float scene_radius) {
 }
 
 void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketParams& bp,
-                   RayBuckets& B, BucketScratch& scratch) {
+                   RayBuckets& B, BucketScratch& scratch, const CellSelector& select) {
   // Scratch and output arrays keep their capacity from the previous pass: the memory is already
   // faulted in (a pass of the throughput room touches ~0.7 GB, at ~0.9 s per GiB even on huge pages).
   const int m = bp.patches_per_face > 0 ? bp.patches_per_face
@@ -260,7 +273,11 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
   assign_slabs(segs, m, slabs, bp.radius, B.patches, scratch);
   bin_points(segs, slabs.count, B.patches, scratch);
   const uint32_t cells = size_grids(scratch, slabs, bp, B.patches);
-  sort_by_cell(cells, B.patches, scratch, B);
+  if (select) {
+    scratch.mask.assign((size_t(cells) + 63) / 64, 0);
+    select(B, cells, scratch.mask);
+  }
+  sort_by_cell(cells, B.patches, select ? &scratch.mask : nullptr, scratch, B);
   gather_rays(segs, tri_normals, scratch, B);
 }
 

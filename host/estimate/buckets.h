@@ -3,6 +3,7 @@
 // cross the slab's middle plane normal to the patch direction. tiles.h pairs vertices with them.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "common/huge_alloc.h"
@@ -23,6 +24,7 @@ struct BucketParams {
 struct RayBuckets {
   int patches_per_face = 0, slabs = 1, channels = 3;
   size_t segments = 0;  // segments binned; ray_count() counts their copies, one per slab reached
+  size_t dropped = 0;   // copies not stored: their cell is read by no disc
   std::vector<dev::TpPatch> patches;
   std::vector<uint32_t, HugeAlloc<uint32_t>> cell_start;  // per cell, first ray; one extra at the end
   std::vector<float4, HugeAlloc<float4>> ray_o;  // xyz origin, w: distance to the first hit
@@ -35,17 +37,26 @@ struct RayBuckets {
 };
 
 
+// One bit per cell of a bucket build: the cells some disc can read (tiles.h marks them).
+using CellMask = std::vector<uint64_t>;
+inline bool cell_marked(const CellMask& m, uint32_t c) { return m[c >> 6] >> (c & 63) & 1u; }
+inline void mark_cell(CellMask& m, uint32_t c) { m[c >> 6] |= uint64_t(1) << (c & 63); }
+
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
 int choose_slabs(float radius, float scene_radius);
 // The bucket build's per-ray working arrays, kept by the caller from pass to pass.
 struct BucketScratch {
   std::vector<uint32_t, HugeAlloc<uint32_t>> first, base_patch, first_slab, patch, ray, cell, dest, next;
   std::vector<float, HugeAlloc<float>> pu, pv;
+  CellMask mask;
 };
+using CellSelector = std::function<void(const RayBuckets& frames, uint32_t cells, CellMask& mask)>;
+
 // tri_normals: unit normal of every scene triangle (for the origin planes). The first form fills
-// `out` reusing its arrays' and the scratch's memory (passes); the second builds afresh.
+// `out` reusing its arrays' and the scratch's memory (passes), keeping only the cells `select`
+// marks (all when it is empty); the second builds afresh, keeping every cell.
 void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketParams& p,
-                   RayBuckets& out, BucketScratch& scratch);
+                   RayBuckets& out, BucketScratch& scratch, const CellSelector& select = {});
 RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
                          const BucketParams& p);
 

@@ -41,12 +41,22 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
 
 void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string& label,
                              bool progress) {
+  // The tiles are paired with the patch frames before any ray is stored, so that only copies in
+  // cells some disc reads are kept.
   auto t0 = Clock::now();
-  build_buckets(segs, tri_normals_, setup_.buckets, buckets_, scratch_);
-  c.bucket_seconds += since(t0);
-  t0 = Clock::now();
-  pair_tiles(tiles_, buckets_, setup_.radius);
-  c.pair_seconds += since(t0);
+  double pairing = 0;
+  build_buckets(segs, tri_normals_, setup_.buckets, buckets_, scratch_,
+                [&](const RayBuckets& frames, uint32_t, CellMask& mask) {
+                  const auto tp = Clock::now();
+                  pair_tiles_with_frames(tiles_, frames, setup_.radius, &mask);
+                  pairing += since(tp);
+                });
+  const auto td = Clock::now();
+  drop_empty_entries(tiles_, buckets_);
+  pairing += since(td);
+  c.bucket_seconds += since(t0) - pairing;
+  c.pair_seconds += pairing;
+  c.dropped_copies += buckets_.dropped;
   c.patches_per_face = buckets_.patches_per_face;
   c.slabs = buckets_.slabs;
   c.binned_rays += buckets_.ray_count();

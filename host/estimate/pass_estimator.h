@@ -28,7 +28,7 @@ struct VertexSums {
 struct PassCounters {
   double bucket_seconds = 0, pair_seconds = 0, estimate_seconds = 0;  // building buckets, pairing tiles
   double build_seconds() const { return bucket_seconds + pair_seconds; }
-  uint64_t binned_rays = 0, bucket_bytes = 0;
+  uint64_t binned_rays = 0, bucket_bytes = 0, dropped_copies = 0;
   int patches_per_face = 0, slabs = 0;
 };
 

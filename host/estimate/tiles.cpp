@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 
@@ -62,23 +63,64 @@ NormalCone normal_cone(const Tiles& T, size_t first, size_t last) {
   return {axis, cos_alpha > 0.f ? std::acos(std::min(1.f, cos_alpha)) * 1.001f + 1e-4f : 4.f};
 }
 
-// Whether any ray lies in a cell rectangle: an empty entry would still cost every vertex of the
-// tile a footprint computation.
-bool any_ray_in(const RayBuckets& B, const TpPatch& p, int u0, int u1, int v0, int v1) {
-  for (int row = v0; row <= v1; ++row) {
+// The cell rectangle of an entry: (patch, u0 << 16 | u1, v0 << 16 | v1, 0).
+struct Rect {
+  int u0, u1, v0, v1;
+  Rect(int a, int b, int c, int d) : u0(a), u1(b), v0(c), v1(d) {}
+  explicit Rect(const uint4& e)
+      : u0(int(e.y >> 16)), u1(int(e.y & 0xFFFFu)), v0(int(e.z >> 16)), v1(int(e.z & 0xFFFFu)) {}
+};
+
+// Whether any ray lies in an entry's cell rectangle: an empty entry would still cost every vertex
+// of the tile a footprint computation.
+bool any_ray_in(const RayBuckets& B, const uint4& e) {
+  const TpPatch& p = B.patches[e.x];
+  const Rect r(e);
+  for (int row = r.v0; row <= r.v1; ++row) {
     const uint32_t base = uint32_t(p.grid.z) + uint32_t(row) * uint32_t(p.grid.x);
-    if (B.cell_start[base + uint32_t(u1) + 1] > B.cell_start[base + uint32_t(u0)]) return true;
+    if (B.cell_start[base + uint32_t(r.u1) + 1] > B.cell_start[base + uint32_t(r.u0)]) return true;
   }
   return false;
 }
 
+// Sets, in the build's cell mask, the cells of the footprints `fp` (each inside rectangle r of
+// patch p): a small local bitmap of the rectangle first, then one atomic OR per word of each row,
+// so that many overlapping footprints cost little.
+void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& fp, CellMask& mask,
+                     std::vector<uint8_t>& local) {
+  const int w = r.u1 - r.u0 + 1, h = r.v1 - r.v0 + 1;
+  local.assign(size_t(w) * size_t(h), 0);
+  for (const Rect& f : fp)
+    for (int row = f.v0; row <= f.v1; ++row)
+      std::fill_n(local.begin() + size_t(row - r.v0) * w + (f.u0 - r.u0), f.u1 - f.u0 + 1, uint8_t(1));
+  for (int row = 0; row < h; ++row) {
+    const uint32_t base = uint32_t(p.grid.z) + uint32_t(r.v0 + row) * uint32_t(p.grid.x) + uint32_t(r.u0);
+    uint64_t word = 0;
+    uint32_t word_index = base >> 6;
+    for (int u = 0; u <= w; ++u) {
+      const uint32_t c = base + uint32_t(u);
+      if (u == w || (c >> 6) != word_index) {
+        if (word) std::atomic_ref<uint64_t>(mask[word_index]).fetch_or(word, std::memory_order_relaxed);
+        if (u == w) break;
+        word = 0;
+        word_index = c >> 6;
+      }
+      if (local[size_t(row) * w + u]) word |= uint64_t(1) << (c & 63);
+    }
+  }
+}
+
 // The entries of one tile: for each patch, per slab, the rectangle covering the footprints of
-// the tile's discs that live in that slab.
+// the tile's discs that live in that slab. Needs the patch frames and grids only, not the rays.
+// With a mask, also marks the cells of the discs' own footprints: the only cells the estimator
+// reads (each vertex clips its tile's rectangle to its own footprint).
 void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t first, size_t last,
-                  std::vector<uint4>& out) {
+                  std::vector<uint4>& out, CellMask* mask) {
   const int S = B.slabs;
   const size_t P = B.patches.size() / size_t(S);
   std::vector<int> U0(S), U1(S), V0(S), V1(S);
+  std::vector<std::vector<Rect>> fp(S);
+  std::vector<uint8_t> local;
   // A patch every direction of which leaves the front of every disc of the tile is skipped
   // without visiting its vertices (a flat tile skips half the patches).
   const NormalCone cone = normal_cone(T, first, last);
@@ -89,6 +131,7 @@ void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t firs
     if (theta + cone.alpha < 1.5f && dot(D, cone.axis) > std::sin(theta + cone.alpha) + 1e-4f) continue;
     std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
     std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
+    for (auto& f : fp) f.clear();
     for (size_t v = first; v < last; ++v) {
       float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
       // The one slab whose sub-patch serves this disc (the same test as tp_patch_cells).
@@ -100,11 +143,14 @@ void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t firs
       const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
       if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, radius, &u0, &u1, &v0, &v1)) continue;
       U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
+      if (mask) fp[j].push_back(Rect{u0, u1, v0, v1});
     }
     for (int j = 0; j < S; ++j) {
-      if (U1[j] < 0 || !any_ray_in(B, B.patches[k * S + j], U0[j], U1[j], V0[j], V1[j])) continue;
-      out.push_back(uint4{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]),
-                          uint32_t(V0[j]) << 16 | uint32_t(V1[j]), 0u});
+      if (U1[j] < 0) continue;
+      const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
+                    0u};
+      out.push_back(e);
+      if (mask) mark_footprints(B.patches[k * S + j], Rect(e), fp[j], *mask, local);
     }
   }
 }
@@ -136,11 +182,28 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
 }
 
 void pair_tiles(Tiles& T, const RayBuckets& B, float radius) {
+  pair_tiles_with_frames(T, B, radius, nullptr);
+  drop_empty_entries(T, B);
+}
+
+void drop_empty_entries(Tiles& T, const RayBuckets& B) {
+  size_t out = 0, e = 0;
+  for (size_t t = 0; t < T.tile_count(); ++t) {
+    const uint32_t first = T.entry_start[t], last = T.entry_start[t + 1];
+    T.entry_start[t] = uint32_t(out);
+    for (e = first; e < last; ++e)
+      if (any_ray_in(B, T.entries[e])) T.entries[out++] = T.entries[e];
+  }
+  T.entry_start[T.tile_count()] = uint32_t(out);
+  T.entries.resize(out);
+}
+
+void pair_tiles_with_frames(Tiles& T, const RayBuckets& B, float radius, CellMask* mask) {
   const size_t n = T.vpos.size();
   const size_t ntiles = (n + T.tile_size - 1) / T.tile_size;
   std::vector<std::vector<uint4>> per(ntiles);
   tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
-    tile_entries(T, B, radius, t * T.tile_size, std::min(n, (t + 1) * T.tile_size), per[t]);
+    tile_entries(T, B, radius, t * T.tile_size, std::min(n, (t + 1) * T.tile_size), per[t], mask);
   });
   T.entry_start.assign(ntiles + 1, 0);
   for (size_t t = 0; t < ntiles; ++t) T.entry_start[t + 1] = T.entry_start[t] + uint32_t(per[t].size());

@@ -27,6 +27,13 @@ struct Tiles {
 
 // Vertex order depends on the mesh only; the pairing on the buckets.
 Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips);
+// The pairing in one step, on built buckets.
 void pair_tiles(Tiles& t, const RayBuckets& b, float radius);
+// The pairing in the steps a bucket build interleaves with: entries from the patch frames and
+// grids alone (before any ray is stored), marking in `mask` (when given) the cells the discs'
+// footprints cover, the only ones the estimator reads (buckets.h CellSelector); and, once the rays
+// are stored, dropping the entries whose cells hold none.
+void pair_tiles_with_frames(Tiles& t, const RayBuckets& frames, float radius, CellMask* mask);
+void drop_empty_entries(Tiles& t, const RayBuckets& b);
 
 }  // namespace tpde

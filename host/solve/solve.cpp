@@ -166,6 +166,7 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
   st.pair_seconds = pc.pair_seconds;
   st.estimate_seconds += pc.estimate_seconds;
   st.binned_rays = pc.binned_rays;
+  st.dropped_copies = pc.dropped_copies;
   st.bucket_bytes = pc.bucket_bytes;
   st.patches_per_face = pc.patches_per_face;
   st.slabs = pc.slabs;

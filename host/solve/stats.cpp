@@ -20,6 +20,7 @@ std::string Stats::to_json() const {
                             {"slabs", slabs},
                             {"channels", channels},
                             {"binned_rays", binned_rays},
+                            {"dropped_copies", dropped_copies},
                             {"convex_meshes", convex_meshes},
                             {"second_hits_skipped", second_hits_skipped},
                             {"two_sided_meshes", two_sided_meshes},

@@ -23,6 +23,7 @@ struct Stats {
   int channels = 3;                 // power channels carried: 1 when every material is grey
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
   uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
+  uint64_t dropped_copies = 0;  // copies not stored: in cells no disc reads
   uint64_t convex_meshes = 0, second_hits_skipped = 0;
   uint64_t two_sided_meshes = 0, two_sided_vertices = 0, back_hits = 0;  // the back sides estimated
   uint64_t bytes_per_segment = 0;
