@@ -42,7 +42,9 @@ target_compile_options(tpde_warnings INTERFACE -Wall -Wextra $<$<BOOL:${TPDE_WER
 # fused multiply-adds in any target that compiles it.
 add_library(tpde_devmath INTERFACE)
 target_include_directories(tpde_devmath INTERFACE ${PROJECT_SOURCE_DIR}/kernels)
-target_compile_options(tpde_devmath INTERFACE -ffp-contract=off)
+# -Wno-psabi: GCC notes that 32-byte vector arguments pass differently with and without AVX; the
+# shared vector helpers are inline and never cross a compiled interface.
+target_compile_options(tpde_devmath INTERFACE -ffp-contract=off $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)
 
 configure_file(cmake/version.h.in ${PROJECT_BINARY_DIR}/include/tpde/version.h @ONLY)
 
@@ -59,6 +61,17 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
   DEPENDS ${TPDE_KERNEL_HEADERS} ${TPDE_KERNEL_PROGRAMS} ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
   COMMENT "Embedding OpenCL kernels" VERBATIM)
+
+# The CPU estimator's per-tile loop, compiled for the baseline and for AVX2 (chosen at run time).
+foreach(isa baseline avx2)
+  add_library(tpde_cpu_tiles_${isa} OBJECT host/estimate/cpu_tiles.cpp)
+  target_compile_definitions(tpde_cpu_tiles_${isa} PRIVATE TPDE_TILE_FN=estimate_tile_${isa})
+  target_include_directories(tpde_cpu_tiles_${isa} PRIVATE ${PROJECT_SOURCE_DIR}/host ${PROJECT_SOURCE_DIR}/include
+                                                            ${PROJECT_BINARY_DIR}/include)
+  target_link_libraries(tpde_cpu_tiles_${isa} PRIVATE tpde_warnings tpde_devmath)
+  target_compile_features(tpde_cpu_tiles_${isa} PRIVATE cxx_std_20)
+endforeach()
+target_compile_options(tpde_cpu_tiles_avx2 PRIVATE -mavx2)
 
 # The library, by stage: scene/ (loading, sample mesh), trace/ (Embree photon paths), estimate/
 # (buckets, disc clips, the CPU and OpenCL back ends, the photon map), solve/ (options and the
@@ -89,6 +102,7 @@ add_library(tpde STATIC
   host/output/ply_writer.cpp
   host/output/camera.cpp
   host/output/render.cpp
+  $<TARGET_OBJECTS:tpde_cpu_tiles_baseline> $<TARGET_OBJECTS:tpde_cpu_tiles_avx2>
   ${PROJECT_BINARY_DIR}/embedded_kernels.cpp)
 add_library(tpde::tpde ALIAS tpde)
 target_compile_features(tpde PUBLIC cxx_std_20)

@@ -16,9 +16,12 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
                        __global const uint4* vside, __global const float* sectors,
                        __global const float4* sector_dir, __global const uint* tile_entry_start,
                        __global const uint4* entries, __global const TpPatch* patches,
-                       __global const uint* cell_start, __global const float4* ray_o,
-                       __global const float4* ray_d, __global const float* ray_w,
-                       __global const float4* ray_n, __global float4* out_sum, __global float4* out_sum_back,
+                       __global const uint* cell_start, __global const float* ray_ox,
+                       __global const float* ray_oy, __global const float* ray_oz, __global const float* ray_dx,
+                       __global const float* ray_dy, __global const float* ray_dz, __global const float* ray_t1,
+                       __global const float* ray_t2, __global const uint* ray_mesh, __global const uint* ray_origin,
+                       __global const float4* tri_n, __global const float* ray_w,
+                       __global float4* out_sum, __global float4* out_sum_back,
                        __global uint* out_hits, __global uint* out_hits_back, __global uint* out_cand,
                        __global uint* out_corrected) {
   const uint tile = (uint)get_group_id(0);
@@ -27,9 +30,17 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
   TpRays rays;
   rays.patches = patches;
   rays.cell_start = cell_start;
-  rays.o = ray_o;
-  rays.d = ray_d;
-  rays.n = ray_n;
+  rays.ox = ray_ox;
+  rays.oy = ray_oy;
+  rays.oz = ray_oz;
+  rays.dx = ray_dx;
+  rays.dy = ray_dy;
+  rays.dz = ray_dz;
+  rays.t1 = ray_t1;
+  rays.t2 = ray_t2;
+  rays.mesh = ray_mesh;
+  rays.origin = ray_origin;
+  rays.tri_n = tri_n;
   rays.w = ray_w;
   TpSectors sec;
   sec.radii = sectors;

@@ -45,15 +45,27 @@ typedef struct {
   uint pad0, pad1;
 } TpEstimateParams;
 
-/* The bucketed rays of a pass (host/estimate/buckets.h): ray_o = (origin, t1), ray_d = (direction,
- * t2), ray_n = (origin plane normal along the ray, first-hit mesh bits), ray_w: `channels` floats
- * of power per ray. */
+/* The bucketed rays of a pass (host/estimate/buckets.h), as structure-of-arrays so that the
+ * exact test runs on TP_LANES rays at once: origin (ox, oy, oz), unit direction (dx, dy, dz), the
+ * distances to the first hit (t1) and to the second surface along the line (t2), the first-hit
+ * mesh, the scene triangle the segment leaves (its plane is the boundary correction's origin
+ * plane; tri_n holds every triangle's unit normal), and `channels` floats of power per ray. The
+ * per-ray arrays hold TP_LANES padding entries past the last ray, so a vector load never reads
+ * outside them. */
 typedef struct {
   TP_GLOBAL const TpPatch* patches;
   TP_GLOBAL const uint* cell_start;
-  TP_GLOBAL const float4* o;
-  TP_GLOBAL const float4* d;
-  TP_GLOBAL const float4* n;
+  TP_GLOBAL const float* ox;
+  TP_GLOBAL const float* oy;
+  TP_GLOBAL const float* oz;
+  TP_GLOBAL const float* dx;
+  TP_GLOBAL const float* dy;
+  TP_GLOBAL const float* dz;
+  TP_GLOBAL const float* t1;
+  TP_GLOBAL const float* t2;
+  TP_GLOBAL const uint* mesh;
+  TP_GLOBAL const uint* origin;
+  TP_GLOBAL const float4* tri_n;
   TP_GLOBAL const float* w;
 } TpRays;
 
@@ -115,7 +127,6 @@ typedef struct {
  * vpos.w carries the vertex's mesh id (bits). */
 typedef struct {
   float3 c, n, u, v;
-  TpDiscTriangle tri;
   TpSide front, back;
   uint cand, mesh, two_sided;
 } TpVertexState;
@@ -143,7 +154,6 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side,
   s->c = tp_make3(pos.x, pos.y, pos.z);
   s->n = tp_make3(nrm.x, nrm.y, nrm.z);
   tp_basis(s->n, &s->u, &s->v);
-  s->tri = tp_disc_triangle(s->n, r);
   s->cand = 0;
   s->mesh = tp_as_uint(pos.w);
   s->two_sided = (side.w & TP_TWO_SIDED) != 0u;
@@ -196,8 +206,11 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
   }
   float f = 1.0f;
   if (flags & TP_BOUNDARY_FIX) {
-    const float4 n4 = rays->n[i];
-    const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, tp_make3(n4.x, n4.y, n4.z), r, sec);
+    /* The origin plane's normal, oriented along the ray. */
+    const float4 n4 = rays->tri_n[rays->origin[i]];
+    float3 no = tp_make3(n4.x, n4.y, n4.z);
+    if (no.x * rays->dx[i] + no.y * rays->dy[i] + no.z * rays->dz[i] < 0.0f) no = tp_make3(-no.x, -no.y, -no.z);
+    const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, no, r, sec);
     if (a >= 0.0f) {
       f = d->area / tp_fmax(a, 1e-3f * d->area);
       ++d->corrected;
@@ -207,22 +220,48 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
   ++d->hits;
 }
 
+/* The exact test on TP_LANES rays at once, rays i .. i + TP_LANES - 1 (those before `last`): the
+ * lanes whose segment crosses the disc (centre c, normal n) from the side it comes from, the back
+ * only for a two-sided vertex. Lane by lane these are exactly the float operations, in the same
+ * order, of the side test tp_disc_crossing_side with sgn = -1 for rays running along n; so the
+ * vector and scalar forms, and the two compilations, decide every ray alike. With the concave
+ * correction a segment whose first hit is on the vertex's own mesh counts up to its second hit. */
+TP_FN tp_i8 tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n, uint mesh, int two_sided,
+                       int concave, float r2, float eps) {
+  const tp_f8 dx = tp_load8(rays->dx, i), dy = tp_load8(rays->dy, i), dz = tp_load8(rays->dz, i);
+  const tp_f8 nx = tp_splat8(n.x), ny = tp_splat8(n.y), nz = tp_splat8(n.z);
+  const tp_f8 dn = dx * nx + dy * ny + dz * nz;
+  const tp_i8 from_back = dn > tp_splat8(0.0f);
+  const tp_f8 sgn = tp_select8(tp_splat8(1.0f), tp_splat8(-1.0f), from_back);
+  const tp_f8 ocx = tp_load8(rays->ox, i) - tp_splat8(c.x), ocy = tp_load8(rays->oy, i) - tp_splat8(c.y),
+              ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
+  const tp_f8 dns = sgn * dn;
+  const tp_f8 so = sgn * (ocx * nx + ocy * ny + ocz * nz);
+  tp_f8 t_end = tp_load8(rays->t1, i);
+  if (concave) t_end = tp_select8(t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
+  const tp_f8 veps = tp_splat8(eps);
+  tp_i8 m = (dns < tp_splat8(0.0f)) & (so > veps) & ~(so + t_end * dns > veps);
+  if (!two_sided) m = m & ~from_back;
+  m = m & (tp_iota8() < tp_splati8((int)(last - i)));
+  const tp_f8 t = so / -dns;
+  const tp_f8 qx = ocx + dx * t, qy = ocy + dy * t, qz = ocz + dz * t;
+  return m & (qx * qx + qy * qy + qz * qz < tp_splat8(r2));
+}
+
 /* One vertex against one of its tile's entries. An entry pairs the tile with a patch: the cell
  * rectangle covering the footprints of all the tile's discs, packed as
  * (patch, u0 << 16 | u1, v0 << 16 | v1, unused). The vertex clips it to its own footprint, then
- * runs the Plücker pre-test and the exact test on every ray of the covered cells, on the side the
- * ray comes from (the back only for two-sided vertices), and applies the corrections. Callers visit
- * a vertex's entries in their stored order, so its sums are the same on every back end. A
- * one-channel (grey) ray sums into the first channel only. */
+ * screens the rays of each covered row TP_LANES at a time (tp_screen8), and for each crossing
+ * repeats the scalar test for the crossing point, applies the corrections and adds its power on
+ * its side. Callers visit a vertex's entries in their stored order, so its sums are the same on
+ * every back end. A one-channel (grey) ray sums into the first channel only. The Plücker pre-test
+ * of the paper (3.4.1, disc_math.h) is not run here: on TP_LANES rays at once the exact test costs
+ * less than the pre-test would save (docs/performance.md). */
 TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
                            const TpEstimateParams* prm) {
   const float r = prm->r, eps = prm->eps;
   const uint flags = prm->flags, channels = prm->channels;
-  const int use_plucker = (flags & TP_PLUCKER) != 0u;
   TP_GLOBAL const uint* cell_start = rays->cell_start;
-  TP_GLOBAL const float4* ray_o = rays->o;
-  TP_GLOBAL const float4* ray_d = rays->d;
-  TP_GLOBAL const float4* ray_n = rays->n;
   const TpPatch p = rays->patches[en.x];
   int u0, u1, v0, v1;
   if (!tp_patch_cells(&p, s->c, s->n, (int)s->two_sided, r, &u0, &u1, &v0, &v1)) return;
@@ -237,31 +276,31 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
    * every store to the sums would make the compiler reload the disc after it (it cannot tell the
    * state from the ray arrays), and PoCL keeps the state in per-work-item memory. */
   const float3 c = s->c, n = s->n, u = s->u, v = s->v;
-  const TpDiscTriangle tri = s->tri;
-  const uint mesh = s->mesh, two_sided = s->two_sided;
+  const uint mesh = s->mesh;
+  const int two_sided = (int)s->two_sided, concave = (flags & TP_CONCAVE_FIX) != 0u;
   TpSide front = s->front, back = s->back;
   uint cand = s->cand;
   for (int row = v0; row <= v1; ++row) {
     const uint base = (uint)(p.grid.z + row * p.grid.x);
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
-    for (uint i = first; i < last; ++i) {
-      const float4 d4 = ray_d[i];
-      const float3 d = tp_make3(d4.x, d4.y, d4.z);
-      /* The side the ray can cross from: the front when it runs against n, else the back. */
-      const int from_back = tp_dot(d, n) > 0.0f;
-      if (from_back && !two_sided) continue;
-      const float4 o4 = ray_o[i];
-      const float3 oc = tp_sub(tp_make3(o4.x, o4.y, o4.z), c);
-      if (use_plucker && !tp_plucker_pretest(&tri, oc, d)) continue;
-      float t_end = o4.w;
-      if ((flags & TP_CONCAVE_FIX) && tp_as_uint(ray_n[i].w) == mesh) t_end = d4.w;
-      float3 q;
-      if (!tp_disc_crossing_side(oc, d, t_end, n, from_back ? -1.0f : 1.0f, r2, eps, &q)) continue;
-      if (from_back)
-        tp_side_add(&back, q, oc, i, n, u, v, r, rays, sec, flags, channels);
-      else
-        tp_side_add(&front, q, oc, i, n, u, v, r, rays, sec, flags, channels);
+    for (uint i = first; i < last; i += TP_LANES) {
+      const tp_i8 m = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps);
+      if (!tp_any8(m)) continue;
+      for (int k = 0; k < TP_LANES; ++k) {
+        if (!tp_lane8(m, k)) continue;
+        const uint j = i + (uint)k;
+        const float3 d = tp_make3(rays->dx[j], rays->dy[j], rays->dz[j]);
+        const float3 oc = tp_sub(tp_make3(rays->ox[j], rays->oy[j], rays->oz[j]), c);
+        const int from_back = tp_dot(d, n) > 0.0f;
+        const float t_end = concave && rays->mesh[j] == mesh ? rays->t2[j] : rays->t1[j];
+        float3 q = tp_make3(0.0f, 0.0f, 0.0f);
+        tp_disc_crossing_side(oc, d, t_end, n, from_back ? -1.0f : 1.0f, r2, eps, &q);
+        if (from_back)
+          tp_side_add(&back, q, oc, j, n, u, v, r, rays, sec, flags, channels);
+        else
+          tp_side_add(&front, q, oc, j, n, u, v, r, rays, sec, flags, channels);
+      }
     }
   }
   s->front = front;

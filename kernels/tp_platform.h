@@ -4,6 +4,10 @@
  *  - TP_NAMESPACE_BEGIN/END put everything in namespace tpde::dev on the C++ side, so that the
  *    OpenCL ABI types (uint4, int4, uint) never reach the global namespace; in OpenCL they vanish.
  *  - tp_make3 / tp_sqrt / ... are the few built-ins the math needs, spelled once for both.
+ *  - tp_f8 / tp_i8 are vectors of TP_LANES floats / ints with elementwise arithmetic and
+ *    comparisons that yield -1 (true) or 0 per lane: OpenCL's float8 / int8 in the kernels, GCC's
+ *    vector extensions in C++ (the same operators, the same IEEE rounding per lane). tp_load8,
+ *    tp_splat8, tp_select8, tp_any8 and tp_lane8 are the operations the two spell differently.
  * On the C++ side, float3 and float4 are tpde's public vector types (include/tpde/types.h), which
  * have OpenCL's layouts. */
 #ifndef TPDE_TP_PLATFORM_H
@@ -25,6 +29,20 @@
 #define tp_as_uint(x) as_uint(x)
 #define tp_as_float(x) as_float(x)
 
+#define TP_LANES 8
+typedef float8 tp_f8;
+typedef int8 tp_i8;
+typedef uint8 tp_u8;
+#define tp_load8(p, i) vload8(0, (p) + (i))
+#define tp_loadu8(p, i) vload8(0, (p) + (i))
+#define tp_splat8(x) ((float8)(x))
+#define tp_splati8(x) ((int8)(x))
+#define tp_splatu8(x) ((uint8)(x))
+#define tp_select8(a, b, m) select((a), (b), (m))
+#define tp_any8(m) any(m)
+#define tp_iota8() ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
+TP_FN int tp_lane8(tp_i8 m, int k) { return ((int*)&m)[k]; }
+
 #else
 
 #include <tpde/types.h>
@@ -33,7 +51,9 @@
 #include <cstdint>
 #include <cstring>
 
-#define TP_FN inline
+/* static: each C++ translation unit keeps its own copies, so that one compiled for AVX2 (the CPU
+ * estimator's vector path) never lends its instructions to one compiled for the baseline. */
+#define TP_FN static inline
 #define TP_GLOBAL
 #define TP_NAMESPACE_BEGIN namespace tpde::dev {
 #define TP_NAMESPACE_END }
@@ -54,23 +74,49 @@ struct alignas(16) int4 {
   int x, y, z, w;
 };
 
-inline float3 tp_make3(float x, float y, float z) { return float3{x, y, z}; }
-inline float4 tp_make4(float x, float y, float z, float w) { return float4{x, y, z, w}; }
-inline float tp_sqrt(float x) { return std::sqrt(x); }
-inline float tp_fabs(float x) { return std::fabs(x); }
-inline float tp_floor(float x) { return std::floor(x); }
-inline float tp_fmax(float a, float b) { return a > b ? a : b; }
-inline float tp_acos(float x) { return std::acos(x); }
-inline uint tp_as_uint(float x) {
+static inline float3 tp_make3(float x, float y, float z) { return float3{x, y, z}; }
+static inline float4 tp_make4(float x, float y, float z, float w) { return float4{x, y, z, w}; }
+static inline float tp_sqrt(float x) { return std::sqrt(x); }
+static inline float tp_fabs(float x) { return std::fabs(x); }
+static inline float tp_floor(float x) { return std::floor(x); }
+static inline float tp_fmax(float a, float b) { return a > b ? a : b; }
+static inline float tp_acos(float x) { return std::acos(x); }
+static inline uint tp_as_uint(float x) {
   uint u;
   std::memcpy(&u, &x, sizeof u);
   return u;
 }
-inline float tp_as_float(uint x) {
+static inline float tp_as_float(uint x) {
   float f;
   std::memcpy(&f, &x, sizeof f);
   return f;
 }
+
+#define TP_LANES 8
+typedef float tp_f8 __attribute__((vector_size(32)));
+typedef int tp_i8 __attribute__((vector_size(32)));
+typedef uint tp_u8 __attribute__((vector_size(32)));
+static inline tp_f8 tp_load8(const float* p, uint i) {
+  tp_f8 v;
+  std::memcpy(&v, p + i, sizeof v);
+  return v;
+}
+static inline tp_u8 tp_loadu8(const uint* p, uint i) {
+  tp_u8 v;
+  std::memcpy(&v, p + i, sizeof v);
+  return v;
+}
+static inline tp_f8 tp_splat8(float x) { return tp_f8{x, x, x, x, x, x, x, x}; }
+static inline tp_i8 tp_splati8(int x) { return tp_i8{x, x, x, x, x, x, x, x}; }
+static inline tp_u8 tp_splatu8(uint x) { return tp_u8{x, x, x, x, x, x, x, x}; }
+static inline tp_f8 tp_select8(tp_f8 a, tp_f8 b, tp_i8 m) { return m ? b : a; }
+static inline int tp_any8(tp_i8 m) {
+  int a = 0;
+  for (int k = 0; k < TP_LANES; ++k) a |= m[k];
+  return a != 0;
+}
+static inline tp_i8 tp_iota8() { return tp_i8{0, 1, 2, 3, 4, 5, 6, 7}; }
+static inline int tp_lane8(tp_i8 m, int k) { return m[k]; }
 
 }  // namespace tpde::dev
 

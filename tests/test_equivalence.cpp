@@ -124,7 +124,9 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
       const uint32_t got = back ? a.hits_back[v] : a.hits[v];
       ASSERT_LE(std::abs(int(got) - ref.hits), ref.ambiguous) << "vertex " << v << (back ? " back" : "") << " oracle " << ref.hits;
       for (int k = 0; k < 3; ++k)
-        if (ref.ambiguous == 0) ASSERT_NEAR((back ? a.sum_back : a.sum)[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
+        if (ref.ambiguous == 0) {
+          ASSERT_NEAR((back ? a.sum_back : a.sum)[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
+        }
     }
 }
 

@@ -100,7 +100,9 @@ TEST(TwoSided, OneSidedGivesThePapersBehaviour) {
   EXPECT_EQ(s.stats.back_hits, 0u);
   for (size_t v = 0; v < s.mesh.size(); ++v) {
     EXPECT_EQ(s.hits_back[v], 0u);
-    if (s.mesh.material[v] == 0) EXPECT_EQ(s.hits[v], 0u) << "the floor faces away from the light";
+    if (s.mesh.material[v] == 0) {
+      EXPECT_EQ(s.hits[v], 0u) << "the floor faces away from the light";
+    }
   }
 }
 

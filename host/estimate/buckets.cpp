@@ -12,6 +12,7 @@
 #include <numeric>
 
 #include "common/vec.h"
+#include "estimate_vertex.h"
 
 namespace tpde {
 using namespace dev;
@@ -208,33 +209,41 @@ void sort_by_cell(uint32_t cells, const std::vector<TpPatch>& patches, const Cel
     if (sc.cell[q] != kDropped) sc.dest[q] = sc.next[sc.cell[q]]++;
 }
 
-// Stage 6. The ray records in cell order: origin and t1, direction and t2, the origin plane's
-// normal (oriented along the ray) with the first-hit mesh, and the power channels.
-void gather_rays(const Segments& segs, const std::vector<float3>& tri_normals, const BucketScratch& sc, RayBuckets& B) {
-  const size_t ni = sc.patch.size(), kept = B.cell_start.back();
+// Stage 6. The ray records in cell order, structure-of-arrays: origin, direction, t1, t2, the
+// first-hit mesh, the origin triangle and the power channels; then TP_LANES zeros of padding.
+void gather_rays(const Segments& segs, const BucketScratch& sc, RayBuckets& B) {
+  const size_t ni = sc.patch.size(), kept = B.cell_start.back(), padded = kept + TP_LANES;
   const int C = B.channels;
-  B.ray_o.resize(kept);
-  B.ray_d.resize(kept);
-  B.ray_w.resize(kept * size_t(C));
-  B.ray_n.resize(kept);
+  for (auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2}) a->resize(padded);
+  B.mesh.resize(padded);
+  B.origin.resize(padded);
+  B.w.resize(padded * size_t(C));
+  B.count = kept;
   tbb::parallel_for(size_t(0), ni, [&](size_t q) {
     if (sc.cell[q] == kDropped) return;
     const Segment& s = segs[sc.ray[q]];
     const uint32_t j = sc.dest[q];
-    B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
-    B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], s.t2};
-    for (int k = 0; k < C; ++k) B.ray_w[size_t(j) * C + k] = s.w[k];
-    float3 on = tri_normals[s.origin_tri];
-    if (on.x * s.d[0] + on.y * s.d[1] + on.z * s.d[2] < 0.f) on = on * -1.f;
-    B.ray_n[j] = float4{on.x, on.y, on.z, std::bit_cast<float>(s.hit_mesh)};
+    B.ox[j] = s.o[0], B.oy[j] = s.o[1], B.oz[j] = s.o[2];
+    B.dx[j] = s.d[0], B.dy[j] = s.d[1], B.dz[j] = s.d[2];
+    B.t1[j] = s.t1, B.t2[j] = s.t2;
+    B.mesh[j] = s.hit_mesh;
+    B.origin[j] = s.origin_tri;
+    for (int k = 0; k < C; ++k) B.w[size_t(j) * C + k] = s.w[k];
   });
+  for (size_t j = kept; j < padded; ++j) {
+    B.ox[j] = B.oy[j] = B.oz[j] = B.dx[j] = B.dy[j] = B.dz[j] = B.t1[j] = B.t2[j] = 0.f;
+    B.mesh[j] = kNoMesh;
+    B.origin[j] = 0;
+    for (int k = 0; k < C; ++k) B.w[j * C + k] = 0.f;
+  }
 }
 
 }  // namespace
 
 size_t RayBuckets::bytes() const {
   return patches.size() * sizeof(TpPatch) + cell_start.size() * sizeof(uint32_t) +
-         ray_o.size() * 3 * sizeof(float4) + ray_w.size() * sizeof(float);
+         ox.size() * (8 * sizeof(float) + 2 * sizeof(uint32_t)) + w.size() * sizeof(float) +
+         tri_n.size() * sizeof(float4);
 }
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
@@ -278,7 +287,12 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
     select(B, cells, scratch.mask);
   }
   sort_by_cell(cells, B.patches, select ? &scratch.mask : nullptr, scratch, B);
-  gather_rays(segs, tri_normals, scratch, B);
+  gather_rays(segs, scratch, B);
+  if (B.tri_n.size() != tri_normals.size()) {
+    B.tri_n.resize(tri_normals.size());
+    for (size_t t = 0; t < tri_normals.size(); ++t)
+      B.tri_n[t] = float4{tri_normals[t].x, tri_normals[t].y, tri_normals[t].z, 0.f};
+  }
 }
 
 RayBuckets build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketParams& bp) {

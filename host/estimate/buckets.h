@@ -21,18 +21,23 @@ struct BucketParams {
   float cell_scale = 0.5f;   // grid cell side / a typical widened footprint radius (bench/buckets.sh)
 };
 
+// The stored copies, structure-of-arrays (kernels/estimate_vertex.h TpRays): every per-copy array
+// holds ray_count() + TP_LANES entries, the last TP_LANES zero padding for vector loads.
 struct RayBuckets {
+  template <class T>
+  using Array = std::vector<T, HugeAlloc<T>>;
   int patches_per_face = 0, slabs = 1, channels = 3;
   size_t segments = 0;  // segments binned; ray_count() counts their copies, one per slab reached
   size_t dropped = 0;   // copies not stored: their cell is read by no disc
+  size_t count = 0;     // copies stored
   std::vector<dev::TpPatch> patches;
-  std::vector<uint32_t, HugeAlloc<uint32_t>> cell_start;  // per cell, first ray; one extra at the end
-  std::vector<float4, HugeAlloc<float4>> ray_o;  // xyz origin, w: distance to the first hit
-  std::vector<float4, HugeAlloc<float4>> ray_d;  // xyz direction, w: distance to the second surface
-  std::vector<float4, HugeAlloc<float4>> ray_n;  // xyz normal of the origin's plane, along the ray;
-                                                 // w: first-hit mesh (bits of a uint)
-  std::vector<float, HugeAlloc<float>> ray_w;    // `channels` floats of power per ray (RGB or grey)
-  size_t ray_count() const { return ray_o.size(); }
+  Array<uint32_t> cell_start;                 // per cell, first copy; one extra at the end
+  Array<float> ox, oy, oz, dx, dy, dz, t1, t2;  // origin, unit direction, first hit, second surface
+  Array<uint32_t> mesh;                       // first-hit mesh (kNoMesh: none)
+  Array<uint32_t> origin;                     // scene triangle the segment leaves
+  Array<float> w;                             // `channels` floats of power per copy (RGB or grey)
+  std::vector<float4> tri_n;                  // unit normal of every scene triangle
+  size_t ray_count() const { return count; }
   size_t bytes() const;
 };
 

@@ -22,12 +22,14 @@ namespace {
 // The estimate kernel's arguments, in order, as kernels/estimate.cl names them.
 enum Arg {
   kParams, kVpos, kVnrm, kVside, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
-  kRayO, kRayD, kRayW, kRayN, kOutSum, kOutSumBack, kOutHits, kOutHitsBack, kOutCand, kOutCorrected, kArgCount
+  kRayOx, kRayOy, kRayOz, kRayDx, kRayDy, kRayDz, kRayT1, kRayT2, kRayMesh, kRayOrigin, kTriN, kRayW,
+  kOutSum, kOutSumBack, kOutHits, kOutHitsBack, kOutCand, kOutCorrected, kArgCount
 };
 constexpr std::array<const char*, kArgCount> kArgNames = {
     "params",  "vpos",  "vnrm",  "vside",   "sectors",      "sector_dir", "tile_entry_start", "entries",
-    "patches", "cell_start", "ray_o", "ray_d", "ray_w", "ray_n", "out_sum", "out_sum_back", "out_hits",
-    "out_hits_back", "out_cand", "out_corrected"};
+    "patches", "cell_start", "ray_ox", "ray_oy", "ray_oz", "ray_dx", "ray_dy", "ray_dz", "ray_t1", "ray_t2",
+    "ray_mesh", "ray_origin", "tri_n", "ray_w", "out_sum", "out_sum_back", "out_hits", "out_hits_back", "out_cand",
+    "out_corrected"};
 
 static_assert(sizeof(TpEstimateParams) == 32 && alignof(TpEstimateParams) == 4, "TpEstimateParams is ABI");
 static_assert(sizeof(TpPatch) == 96 && alignof(TpPatch) == 16, "TpPatch is ABI");
@@ -160,6 +162,7 @@ class ClEstimator final : public Estimator {
     set_input(kTileEntryStart, t.entry_start.data(), t.entry_start.size() * sizeof(uint32_t));
     set_input(kEntries, t.entries.data(), t.entries.size() * sizeof(uint4));
     set_input(kPatches, b.patches.data(), b.patches.size() * sizeof(TpPatch));
+    set_input(kTriN, b.tri_n.data(), b.tri_n.size() * sizeof(float4));
     for (int a = kOutSum; a <= kOutCorrected; ++a) {
       outputs_[a - kOutSum] = cl::Buffer(context_, CL_MEM_WRITE_ONLY, n * output_size(Arg(a)));
       kernel_.setArg(a, outputs_[a - kOutSum]);
@@ -172,14 +175,16 @@ class ClEstimator final : public Estimator {
     const size_t n = t.vpos.size();
     fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + 2 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
                    t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
-                   b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4;
-    ray_bytes_ = 3 * sizeof(float4) + size_t(b.channels) * sizeof(float);
-    size_t per_chunk = std::max<size_t>(1, max_alloc_ / sizeof(float4));
+                   b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4 + b.tri_n.size() * sizeof(float4);
+    ray_bytes_ = 8 * sizeof(float) + 2 * sizeof(uint32_t) + size_t(b.channels) * sizeof(float);
+    // The largest per-ray array is the power (channels floats), and each chunk carries TP_LANES
+    // rays of padding.
+    size_t per_chunk = std::max<size_t>(1, max_alloc_ / (size_t(b.channels) * sizeof(float)) - TP_LANES);
     if (budget_ > 0) {
       if (budget_ <= fixed_bytes_ + ray_bytes_ * 1024)
         throw std::runtime_error("the memory budget of " + std::to_string(budget_) + " bytes is too small for the device data (" +
                                  std::to_string(fixed_bytes_) + " bytes before any ray)");
-      per_chunk = std::min(per_chunk, size_t((budget_ - fixed_bytes_) / ray_bytes_));
+      per_chunk = std::min(per_chunk, size_t((budget_ - fixed_bytes_) / ray_bytes_) - TP_LANES);
     }
     return std::min(per_chunk, std::max<size_t>(b.ray_count(), 1));
   }
@@ -189,11 +194,16 @@ class ClEstimator final : public Estimator {
     const size_t n = t.vpos.size(), C = size_t(b.channels);
     const size_t keep = inputs_.size();
     set_input(kCellStart, cells, b.cell_start.size() * sizeof(uint32_t));
-    set_input(kRayO, b.ray_o.data() + base, len * sizeof(float4));
-    set_input(kRayD, b.ray_d.data() + base, len * sizeof(float4));
-    set_input(kRayW, b.ray_w.data() + base * C, len * C * sizeof(float));
-    set_input(kRayN, b.ray_n.data() + base, len * sizeof(float4));
-    peak_bytes_ = std::max(peak_bytes_, fixed_bytes_ + len * ray_bytes_);
+    // Each chunk's arrays run TP_LANES past its last ray (the next chunk's rays, or the padding).
+    const size_t padded = len + TP_LANES;
+    const Arg float_args[] = {kRayOx, kRayOy, kRayOz, kRayDx, kRayDy, kRayDz, kRayT1, kRayT2};
+    const float* float_arrays[] = {b.ox.data(), b.oy.data(), b.oz.data(), b.dx.data(),
+                                   b.dy.data(), b.dz.data(), b.t1.data(), b.t2.data()};
+    for (int k = 0; k < 8; ++k) set_input(float_args[k], float_arrays[k] + base, padded * sizeof(float));
+    set_input(kRayMesh, b.mesh.data() + base, padded * sizeof(uint32_t));
+    set_input(kRayOrigin, b.origin.data() + base, padded * sizeof(uint32_t));
+    set_input(kRayW, b.w.data() + base * C, padded * C * sizeof(float));
+    peak_bytes_ = std::max(peak_bytes_, fixed_bytes_ + padded * ray_bytes_);
     // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
     queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
                                 cl::NDRange(t.tile_size));

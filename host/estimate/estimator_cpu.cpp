@@ -12,27 +12,30 @@
 
 namespace tpde {
 using namespace dev;
+
+// One tile, compiled for the baseline and for AVX2 (cpu_tiles.cpp).
+void estimate_tile_baseline(const Tiles&, size_t, const TpRays&, const TpSectors&, const TpEstimateParams&,
+                            const TpOutputs&);
+void estimate_tile_avx2(const Tiles&, size_t, const TpRays&, const TpSectors&, const TpEstimateParams&,
+                        const TpOutputs&);
+
 namespace {
 
 class CpuEstimator final : public Estimator {
  public:
   std::string name() const override { return "cpu"; }
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
-    const size_t n = t.vpos.size();
-    out.reset(n);
+    out.reset(t.vpos.size());
     const TpEstimateParams prm = device_params(p, t, b);
-    const TpRays rays{b.patches.data(), b.cell_start.data(), b.ray_o.data(), b.ray_d.data(), b.ray_n.data(),
-                      b.ray_w.data()};
+    const TpRays rays{b.patches.data(), b.cell_start.data(), b.ox.data(),   b.oy.data(),     b.oz.data(),
+                      b.dx.data(),      b.dy.data(),         b.dz.data(),   b.t1.data(),     b.t2.data(),
+                      b.mesh.data(),    b.origin.data(),     b.tri_n.data(), b.w.data()};
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
     const TpOutputs dst{out.sum.data(),  out.sum_back.data(), out.hits.data(),
                         out.hits_back.data(), out.cand.data(), out.corrected.data()};
+    static const auto tile_fn = __builtin_cpu_supports("avx2") ? estimate_tile_avx2 : estimate_tile_baseline;
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
-      const size_t v0 = tile * t.tile_size, v1 = std::min(n, v0 + t.tile_size);
-      std::vector<TpVertexState> s(v1 - v0);
-      for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vside[v], &sec, &prm);
-      for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e)
-        for (size_t v = v0; v < v1; ++v) tp_vertex_entry(&s[v - v0], t.entries[e], &rays, &sec, &prm);
-      for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), prm.channels, &dst);
+      tile_fn(t, tile, rays, sec, prm, dst);
       if (p.progress) p.progress->add(1);
     });
   }
