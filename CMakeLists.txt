@@ -31,6 +31,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(OpenCL REQUIRED)
+# stb_image (Debian's libstb-dev ships no CMake or usable pkg-config target: found by path).
+find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
+find_library(STB_LIBRARY stb REQUIRED)
 
 # Warnings for every target of the project (opt-in -Werror for CI). GCC 12's -Wrestrict reports
 # std::string concatenations that cannot overlap (GCC bug 105329), so it is left out there.
@@ -69,8 +72,10 @@ add_library(tpde STATIC
   host/scene/text_file.cpp
   host/scene/obj_loader.cpp
   host/scene/scene.cpp
+  host/scene/texture.cpp
   host/scene/sample_mesh.cpp
   host/scene/refine.cpp
+  host/trace/emitters.cpp
   host/trace/tracer.cpp
   host/estimate/buckets.cpp
   host/estimate/tiles.cpp
@@ -96,13 +101,13 @@ set_target_properties(tpde PROPERTIES CXX_EXTENSIONS OFF)
 target_include_directories(tpde
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
          $<INSTALL_INTERFACE:include>
-  PRIVATE ${PROJECT_SOURCE_DIR}/host)
+  PRIVATE ${PROJECT_SOURCE_DIR}/host ${STB_INCLUDE_DIR})
 target_compile_definitions(tpde PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(tpde
   PRIVATE $<BUILD_INTERFACE:tpde_warnings> $<BUILD_INTERFACE:tpde_devmath>
           embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json PNG::PNG OpenCL::OpenCL
-          nanoflann::nanoflann)
+          nanoflann::nanoflann ${STB_LIBRARY})
 
 # The library's internal headers, for the project's own apps, tests and benchmarks.
 add_library(tpde_internal INTERFACE)

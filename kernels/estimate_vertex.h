@@ -135,8 +135,8 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint clip, 
 /* The area of the vertex's free region on the positive side of the origin plane of a segment
  * (unit normal no, oriented along the segment), for the boundary correction; -1 when the plane
  * does not cut the free region (it is parallel to the disc, or passes farther than the free
- * region's largest radius from the centre): the segment then takes the plain disc area, with no
- * area computed. */
+ * region's largest radius from the centre, or there is none: a segment from a distant light has
+ * a zero origin normal): the segment then takes the plain disc area, with no area computed. */
 TP_FN float tp_reachable_area(const TpVertexState* s, float3 oc, float3 no, float r, const TpSectors* sec) {
   const float sc = -tp_dot(oc, no); /* height of the disc centre over the origin plane */
   const float nn = tp_dot(no, s->n);

@@ -136,8 +136,21 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   expect_error(test::write_file(dir / "empty.obj", ""), "no geometry");
   expect_error(test::write_file(dir / "garbage.obj", std::string("\x7f\x45\x4c\x46\x01\x02\x00\xff\xfe", 9)),
                "no geometry");
-  expect_error(test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n"),
-               "no emitter");
+  // A scene without emitters loads (a sky, a sun or set_emission may light it), but a solve
+  // without any light is refused, naming the file.
+  const std::string dark = test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n");
+  LoadResult unlit = load_obj(dark);
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 100;
+  try {
+    solve(unlit.scene, o);
+    FAIL() << "solved a scene without light";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("dark.obj: no emitter"), std::string::npos) << e.what();
+  }
+  o.sky = {1.f, 1.f, 1.f};
+  EXPECT_EQ(solve(unlit.scene, o).stats.photons, 100u);
   test::write_file(dir / "neg.mtl", "newmtl cold\nKd 0.5 -0.1 0.2\nKe 1 1 1\n");
   expect_error(test::write_file(dir / "negkd.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl cold\nf 1 2 3\n"),
                "Kd must lie in [0, 1]", 1);
@@ -151,19 +164,30 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
 
 TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
   auto dir = test::scratch_dir("warn");
-  test::write_file(dir / "s.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nKs 0.5 0.5 0.5\nmap_Kd tex.png\n"
-                                  "newmtl shiny\nKd 0.2 0.2 0.2\nKs 1 1 1\nTf 0.5 0.5 0.5\n");
+  // Tf without a transparent illum model does nothing (MTL specification), so it is not named;
+  // a missing map_Kd is its own warning, naming the file.
+  test::write_file(dir / "s.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nKs 0.5 0.5 0.5\nmap_Kd tex.png\nmap_bump b.png\n"
+                                  "newmtl shiny\nKd 0.2 0.2 0.2\nKs 1 1 1\nTf 0.5 0.5 0.5\nmap_Kd tex.png\n");
   LoadResult lr = load_obj(test::write_file(dir / "s.obj", "mtllib s.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"
                                                          "usemtl shiny\nf 1 3 2\n"));
-  int n = 0;
-  for (const auto& w : lr.warnings)
+  int n = 0, missing = 0;
+  for (const auto& w : lr.warnings) {
     if (w.find("ignoring MTL terms") != std::string::npos) {
       ++n;
       EXPECT_NE(w.find("Ks"), std::string::npos);
-      EXPECT_NE(w.find("Tf"), std::string::npos);
-      EXPECT_NE(w.find("texture maps"), std::string::npos);
+      EXPECT_NE(w.find("map_bump"), std::string::npos);
+      EXPECT_EQ(w.find("Tf"), std::string::npos) << w;
+      EXPECT_EQ(w.find("map_Kd"), std::string::npos) << w;
     }
+    if (w.find("texture 'tex.png' not found") != std::string::npos) ++missing;
+  }
   EXPECT_EQ(n, 1);
+  EXPECT_EQ(missing, 1) << "one warning per missing texture";
+  EXPECT_EQ(lr.scene.textures.size(), 0u);
+  for (const Material& m : lr.scene.materials) {
+    EXPECT_EQ(m.kd_map, -1) << m.name << ": Kd is used";
+    EXPECT_FALSE(m.transmits()) << m.name;
+  }
 }
 
 // Fuzzer finds, kept as regressions: each file of fuzz/corpus/regression_* loads (or fails with

@@ -2,6 +2,8 @@
 #include "apps/cli_options.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -13,10 +15,33 @@ namespace tpde::cli {
 std::string flag_of(const std::string& setting) {
   static const std::map<std::string, std::string> flags = {
       {"crease_degrees", "--crease-angle"}, {"max_edge", "--max-edge"}, {"max_bounces", "--max-bounces"},
-      {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"}};
+      {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},     {"sun_diameter", "--sun-diameter"}};
   const auto it = flags.find(setting);
   return it != flags.end() ? it->second : "--" + setting;
 }
+
+namespace {
+
+// "A" or "A,B,C": one value for all three, or three; false when malformed or not finite.
+bool parse_triple(const std::string& text, std::array<float, 3>& out) {
+  float v[3];
+  char tail = 0;
+  const int n = std::sscanf(text.c_str(), "%f,%f,%f%c", &v[0], &v[1], &v[2], &tail);
+  if (n == 3 && text.find_first_of(" \t") == std::string::npos) {
+    out = {v[0], v[1], v[2]};
+  } else if (std::sscanf(text.c_str(), "%f%c", &v[0], &tail) == 1 && text.find_first_of(" \t,") == std::string::npos) {
+    out = {v[0], v[0], v[0]};
+  } else {
+    return false;
+  }
+  return std::isfinite(out[0] + out[1] + out[2]);
+}
+
+bool parse_direction(const std::string& text, std::array<float, 3>& out) {
+  return std::count(text.begin(), text.end(), ',') == 2 && parse_triple(text, out);
+}
+
+}  // namespace
 
 int parse(int argc, char** argv, Command& cmd) {
   CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane\n"
@@ -25,6 +50,9 @@ int parse(int argc, char** argv, Command& cmd) {
                "tpde-cl"};
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", camera, size = "640x480", quantity = "radiosity";
+  std::string sky, up, sun;
+  std::vector<std::string> emit;
+  float sun_diameter = 0.53f;
   bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false;
   app.add_option("scene", cmd.scene, "Wavefront OBJ scene (MTL: Kd reflectance, Ke emitted radiance)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
@@ -58,6 +86,13 @@ int parse(int argc, char** argv, Command& cmd) {
       ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
   app.add_option("--exposure", cmd.render.exposure, "Multiplier of radiance B/pi for the image (default: automatic)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--sky", sky, "Uniform sky radiance R,G,B (or one value) over the hemisphere around --up, W/(m^2 sr)");
+  app.add_option("--up", up, "X,Y,Z: the zenith of --sky (default 0,1,0)");
+  app.add_option("--sun", sun, "X,Y,Z:R,G,B: direction toward the sun, and its irradiance on a surface facing it (W/m^2)");
+  app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, degrees")
+      ->capture_default_str()->check(CLI::Range(0.0, 89.9));
+  app.add_option("--emit", emit, "NAME=R,G,B (or one value): material NAME emits this radiance, W/(m^2 sr) (repeatable)")
+      ->allow_extra_args(false);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
   app.add_flag("--no-concave-fix", no_concave,
                "Off: segments whose first hit is on the vertex's mesh count up to the second hit (paper 3.6.1)");
@@ -108,6 +143,31 @@ int parse(int argc, char** argv, Command& cmd) {
       (x != 'x' && x != 'X') || cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 ||
       cmd.render.height > 16384)
     return usage_error("--size: expected WxH, each between 1 and 16384, got '" + size + "'");
+  if (!sky.empty() && !parse_triple(sky, o.sky)) return usage_error("--sky: expected R,G,B or one value, got '" + sky + "'");
+  if (!up.empty() && !parse_direction(up, o.up)) return usage_error("--up: expected X,Y,Z, got '" + up + "'");
+  if (!sun.empty()) {
+    Sun s;
+    const size_t colon = sun.find(':');
+    if (colon == std::string::npos || !parse_direction(sun.substr(0, colon), s.direction) ||
+        !parse_triple(sun.substr(colon + 1), s.irradiance))
+      return usage_error("--sun: expected X,Y,Z:R,G,B (direction toward the sun, irradiance), got '" + sun + "'");
+    s.diameter_degrees = sun_diameter;
+    o.sun = s;
+  }
+  for (const std::string& e : emit) {
+    const size_t eq = e.rfind('=');
+    std::array<float, 3> ke;
+    if (eq == std::string::npos || eq == 0 || !parse_triple(e.substr(eq + 1), ke))
+      return usage_error("--emit: expected NAME=R,G,B or NAME=V, got '" + e + "'");
+    cmd.emit.emplace_back(e.substr(0, eq), ke);
+  }
+  cmd.render.sky = o.sky;
+  cmd.render.up = o.up;
+  try {
+    validate(o);  // the light settings' ranges, in the library's words, before any work
+  } catch (const OptionError& e) {
+    return usage_error(flag_of(e.setting()) + ": " + e.what());
+  }
   if (!cmd.list_devices && cmd.scene.empty()) return usage_error("a scene file is required");
   return -1;
 }

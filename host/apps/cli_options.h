@@ -1,7 +1,10 @@
 // The tpde-cl command line: every flag, its help text and its mapping onto the library's
 // settings (Options, RenderOptions), and the flag that names a library setting in messages.
 #pragma once
+#include <array>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <tpde/options.h>
 #include <tpde/output.h>
@@ -14,6 +17,7 @@ struct Command {
   int threads = 0;
   Options solve;
   RenderOptions render;
+  std::vector<std::pair<std::string, std::array<float, 3>>> emit;  // --emit NAME=R,G,B, in order
 };
 
 // Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop

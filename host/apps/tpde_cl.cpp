@@ -62,8 +62,9 @@ int run(cli::Command& cmd) {
   std::unique_ptr<tbb::global_control> limit;
   if (cmd.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, cmd.threads);
-  const LoadResult lr = load_obj(cmd.scene);
+  LoadResult lr = load_obj(cmd.scene);
   for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
+  for (const auto& [name, ke] : cmd.emit) lr.scene.set_emission(name, ke);
   const Solution sol = solve(lr.scene, cmd.solve, log);
   for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
   const double exposure = write_outputs(cmd, lr.scene, sol);

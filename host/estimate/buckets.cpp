@@ -211,7 +211,9 @@ void gather_rays(const Segments& segs, const std::vector<float3>& tri_normals, c
     B.ray_o[j] = float4{s.o[0], s.o[1], s.o[2], s.t1};
     B.ray_d[j] = float4{s.d[0], s.d[1], s.d[2], s.t2};
     for (int k = 0; k < C; ++k) B.ray_w[size_t(j) * C + k] = s.w[k];
-    float3 on = tri_normals[s.origin_tri];
+    // A segment from a distant light starts outside the scene: no origin plane can cut a disc,
+    // and a zero normal tells the boundary correction so (kernels/estimate_vertex.h).
+    float3 on = s.origin_tri == kNoTri ? float3{0.f, 0.f, 0.f} : tri_normals[s.origin_tri];
     if (on.x * s.d[0] + on.y * s.d[1] + on.z * s.d[2] < 0.f) on = on * -1.f;
     B.ray_n[j] = float4{on.x, on.y, on.z, std::bit_cast<float>(s.hit_mesh)};
   });

@@ -1,6 +1,9 @@
 // PNG renders of a solution: Embree primary rays against the sample mesh, outgoing radiance
-// B/pi interpolated from the vertices with barycentric weights, an exposure (automatic or given)
-// and sRGB encoding through libpng. Back faces show black: radiosity is one-sided.
+// B/pi interpolated from the vertices with barycentric weights (on a textured material,
+// pi Le + rho(uv) E with rho from the texture at the pixel, so textures show), an exposure
+// (automatic or given) and sRGB encoding through libpng. Back faces show black: radiosity is
+// one-sided. Thin glass adds what lies behind it times its transmitted fraction; rays that leave
+// the scene see the sky above the horizon.
 #include <tpde/options.h>
 #include <tpde/output.h>
 
@@ -12,6 +15,7 @@
 #include <stdexcept>
 
 #include "output/atomic_file.h"
+#include "scene/texture.h"
 #include "trace/embree_ray.h"
 #include "common/progress.h"
 #include "output/tonemap.h"
@@ -61,6 +65,27 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
   const float3 right = normalize(cross(fwd, cam.up)), up = cross(right, fwd);
   const float th = std::tan(0.5f * cam.fov_degrees * float(M_PI) / 180.f), aspect = float(o.width) / o.height;
 
+  const float3 up_dir = normalize(float3{o.up[0], o.up[1], o.up[2]});
+  const float step = 1e-5f * std::max(scene.radius, 1e-30f);  // past the surface, to what lies behind glass
+  // Outgoing radiance at a hit of triangle f, barycentric (bu, bv), seen from its front.
+  auto radiance_at = [&](uint32_t f, float bu, float bv, double out[3]) {
+    const auto& t = m.tris[f];
+    const Material& mat = scene.materials[m.material[t[0]]];
+    const double w[3] = {1.0 - bu - bv, bu, bv};
+    if (o.irradiance || mat.kd_map < 0) {
+      for (int ch = 0; ch < 3; ++ch) out[ch] = (w[0] * value[t[0]][ch] + w[1] * value[t[1]][ch] + w[2] * value[t[2]][ch]) / M_PI;
+      return;
+    }
+    const auto& uv = m.uv[f];
+    const std::array<float, 3> rho =
+        sample_texture(scene.textures[size_t(mat.kd_map)], float(w[0] * uv[0].x + w[1] * uv[1].x + w[2] * uv[2].x),
+                       float(w[0] * uv[0].y + w[1] * uv[1].y + w[2] * uv[2].y));
+    for (int ch = 0; ch < 3; ++ch) {
+      const double e = w[0] * sol.irradiance[t[0]][ch] + w[1] * sol.irradiance[t[1]][ch] + w[2] * sol.irradiance[t[2]][ch];
+      out[ch] = (M_PI * mat.ke[ch] + (1.0 - mat.transmit[ch]) * rho[ch] * e) / M_PI;
+    }
+  };
+
   std::vector<uint8_t> rgb(size_t(o.width) * o.height * 3);
   Progress prog("rendering", uint64_t(o.height), o.progress, "rows");
   tbb::parallel_for(0, o.height, [&](int y) {
@@ -71,15 +96,28 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
       for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling
         float sx = (x + 0.25f + 0.5f * (s & 1)) / o.width * 2 - 1, sy = 1 - (y + 0.25f + 0.5f * (s >> 1)) / o.height * 2;
         float3 d = normalize(fwd + right * (sx * th * aspect) + up * (sy * th));
-        RTCRayHit rh = make_rayhit(eye, d, 0.f, INFINITY);
-        rtcIntersect1(rs, &ctx, &rh);
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-        const auto& t = m.tris[rh.hit.primID];
-        float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
-        if (dot(cross(b - a, c - a), d) > 0) continue;  // back face
-        double w[3] = {1.0 - rh.hit.u - rh.hit.v, rh.hit.u, rh.hit.v};
-        for (int k = 0; k < 3; ++k)
-          for (int ch = 0; ch < 3; ++ch) acc[ch] += 0.25 * w[k] * value[t[k]][ch] / M_PI;
+        float3 org = eye;
+        double through[3] = {0.25, 0.25, 0.25};  // this sample's weight, times the glass passed
+        for (int layer = 0; layer < 16; ++layer) {
+          RTCRayHit rh = make_rayhit(org, d, 0.f, INFINITY);
+          rtcIntersect1(rs, &ctx, &rh);
+          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+            if (!o.irradiance && dot(d, up_dir) > 0.f)
+              for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * o.sky[ch];
+            break;
+          }
+          const auto& t = m.tris[rh.hit.primID];
+          float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
+          if (dot(cross(b - a, c - a), d) <= 0) {  // front face
+            double l[3];
+            radiance_at(rh.hit.primID, rh.hit.u, rh.hit.v, l);
+            for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * l[ch];
+          }
+          const Material& mat = scene.materials[m.material[t[0]]];
+          if (!mat.transmits()) break;
+          for (int ch = 0; ch < 3; ++ch) through[ch] *= mat.transmit[ch];
+          org = org + d * (rh.ray.tfar + step);
+        }
       }
       for (int ch = 0; ch < 3; ++ch) rgb[(size_t(y) * o.width + x) * 3 + ch] = srgb8(acc[ch] * exposure);
     }

@@ -17,6 +17,7 @@
 #include <tpde/load.h>
 
 #include "scene/text_file.h"
+#include "scene/texture.h"
 
 namespace tpde {
 namespace {
@@ -66,7 +67,6 @@ bool parse_long(std::string_view s, long* out) {
 
 struct ObjPrescan {
   std::vector<double> xyz;                // `v` coordinates in double precision
-  std::map<std::string, long> mtllibs;    // each MTL file named, with its first line
   std::optional<Camera> camera;           // a `# tpde-camera` comment
 };
 
@@ -130,8 +130,6 @@ ObjPrescan prescan_obj(const std::string& path, const std::string& text) {
         if (!parts[1].empty()) check_index(path, lineno, parts[1], nvt, "texture coordinate");
         if (!parts[2].empty()) check_index(path, lineno, parts[2], nvn, "normal");
       }
-    } else if (k == "mtllib") {
-      for (size_t i = 1; i < t.size(); ++i) pre.mtllibs.emplace(std::string(t[i]), lineno);
     }
   });
   return pre;
@@ -149,7 +147,6 @@ class MtlReader final : public tinyobj::MaterialReader {
     const std::string file = (dir_ / name).string();
     std::error_code ec;
     if (!fs::exists(file, ec) || fs::is_directory(file, ec)) {
-      missing.insert(name);
       if (warn) *warn += "material file '" + name + "' not found\n";
       return false;
     }
@@ -164,7 +161,6 @@ class MtlReader final : public tinyobj::MaterialReader {
     return true;
   }
   std::map<std::string, std::pair<std::string, long>> defined_at;  // material -> (MTL file, line)
-  std::set<std::string> missing;
 
  private:
   fs::path dir_;
@@ -201,34 +197,78 @@ ParsedObj parse_obj(const std::string& path, const std::string& text, MtlReader&
 
 bool nonzero3(const tinyobj::real_t* v) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
 
-// Kd must be a reflectance, Ke a non-negative radiance; terms a diffuse solver does not use are
-// named once in a warning.
+// The illumination models under which Tf filters the light passing through (MTL specification).
+bool transparent_illum(int illum) { return illum == 4 || illum == 6 || illum == 7 || illum == 9; }
+
+// The map_Kd textures of the materials, each file read once; a texture that cannot be found or
+// decoded is one warning naming it, and its materials keep Kd.
+class TextureTable {
+ public:
+  TextureTable(Scene& s, std::vector<std::string>& warnings) : s_(s), warnings_(warnings) {}
+  int32_t get(const std::string& mtl_file, const std::string& name) {
+    const std::string key = mtl_file + "\n" + name;
+    if (auto it = by_name_.find(key); it != by_name_.end()) return it->second;
+    int32_t id = -1;
+    const std::string file = resolve_texture_path(fs::path(mtl_file).parent_path(), name);
+    if (file.empty()) {
+      warnings_.push_back(mtl_file + ": texture '" + name + "' not found: its materials use Kd");
+    } else if (auto it = by_file_.find(file); it != by_file_.end()) {
+      id = it->second;
+    } else {
+      try {
+        s_.textures.push_back(load_texture(file));
+        id = int32_t(s_.textures.size() - 1);
+        by_file_.emplace(file, id);
+      } catch (const std::exception& e) {
+        warnings_.push_back(file + ": texture " + e.what() + ": its materials use Kd");
+      }
+    }
+    by_name_.emplace(key, id);
+    return id;
+  }
+
+ private:
+  Scene& s_;
+  std::vector<std::string>& warnings_;
+  std::map<std::string, int32_t> by_name_, by_file_;
+};
+
+// Kd must be a reflectance, Ke a non-negative radiance, d and Tf fractions. Thin transparency:
+// a fraction 1 - d passes (dissolve), and of the rest, Tf passes where illum says transparent;
+// what does not pass reflects by Kd (or map_Kd, which replaces Kd). Terms a diffuse solver does
+// not use are named once in a warning.
 void convert_materials(const std::string& path, const ParsedObj& p, const MtlReader& mtl, Scene& s,
                        std::vector<std::string>& warnings) {
   std::set<std::string> ignored;
+  TextureTable textures(s, warnings);
   for (const tinyobj::material_t& m : p.materials) {
     Material mat;
     mat.name = m.name;
     const auto it = mtl.defined_at.find(m.name);
     const auto where = it != mtl.defined_at.end() ? it->second : std::make_pair(path, 0L);
+    auto bad = [&](const std::string& what) { return InputError(where.first, where.second, "material '" + m.name + "': " + what); };
+    if (!(m.dissolve >= 0 && m.dissolve <= 1)) throw bad("d must lie in [0, 1] (1 is opaque)");
+    const bool filter = transparent_illum(m.illum);
     for (int c = 0; c < 3; ++c) {
       mat.kd[c] = static_cast<float>(m.diffuse[c]);
       mat.ke[c] = static_cast<float>(m.emission[c]);
-      if (!(m.diffuse[c] >= 0 && m.diffuse[c] <= 1))
-        throw InputError(where.first, where.second,
-                         "material '" + m.name + "': Kd must lie in [0, 1] (it is a reflectance)");
-      if (!(m.emission[c] >= 0) || !std::isfinite(m.emission[c]))
-        throw InputError(where.first, where.second, "material '" + m.name + "': Ke must be finite and >= 0");
+      if (!(m.diffuse[c] >= 0 && m.diffuse[c] <= 1)) throw bad("Kd must lie in [0, 1] (it is a reflectance)");
+      if (!(m.emission[c] >= 0) || !std::isfinite(m.emission[c])) throw bad("Ke must be finite and >= 0");
+      if (filter && !(m.transmittance[c] >= 0 && m.transmittance[c] <= 1))
+        throw bad("Tf must lie in [0, 1] (it is the fraction passing through)");
+      const double tf = filter ? m.transmittance[c] : 0.0;
+      mat.transmit[c] = static_cast<float>((1.0 - m.dissolve) + m.dissolve * tf);
     }
+    if (!m.diffuse_texname.empty()) mat.kd_map = textures.get(where.first, m.diffuse_texname);
     if (nonzero3(m.specular)) ignored.insert("Ks");
-    if (nonzero3(m.transmittance)) ignored.insert("Tf");
-    if (m.dissolve < 1) ignored.insert("d");
     if (m.roughness != 0 || m.metallic != 0 || m.sheen != 0) ignored.insert("PBR terms");
-    for (const std::string* tex : {&m.ambient_texname, &m.diffuse_texname, &m.specular_texname,
-                                   &m.specular_highlight_texname, &m.bump_texname, &m.displacement_texname,
-                                   &m.alpha_texname, &m.reflection_texname, &m.emissive_texname,
-                                   &m.normal_texname, &m.roughness_texname, &m.metallic_texname})
-      if (!tex->empty()) ignored.insert("texture maps");
+    const std::pair<const std::string*, const char*> maps[] = {
+        {&m.ambient_texname, "map_Ka"},  {&m.specular_texname, "map_Ks"}, {&m.specular_highlight_texname, "map_Ns"},
+        {&m.bump_texname, "map_bump"},   {&m.displacement_texname, "disp"}, {&m.alpha_texname, "map_d"},
+        {&m.reflection_texname, "refl"}, {&m.emissive_texname, "map_Ke"}, {&m.normal_texname, "norm"},
+        {&m.roughness_texname, "map_Pr"}, {&m.metallic_texname, "map_Pm"}};
+    for (const auto& [tex, key] : maps)
+      if (!tex->empty()) ignored.insert(key);
     s.materials.push_back(mat);
   }
   if (!ignored.empty()) {
@@ -263,6 +303,9 @@ void recentre_positions(const std::string& path, const std::vector<double>& xyz,
   s.normals.resize(a.normals.size() / 3);
   for (size_t i = 0; i < s.normals.size(); ++i)
     s.normals[i] = float3{float(a.normals[3 * i]), float(a.normals[3 * i + 1]), float(a.normals[3 * i + 2])};
+  s.texcoords.resize(a.texcoords.size() / 2);
+  for (size_t i = 0; i < s.texcoords.size(); ++i)
+    s.texcoords[i] = float2{float(a.texcoords[2 * i]), float(a.texcoords[2 * i + 1])};
 }
 
 // ---- stage 5: meshes ------------------------------------------------------------------------
@@ -304,11 +347,13 @@ void build_meshes(const std::string& path, const ParsedObj& p, Scene& s, std::ve
         Triangle t;
         for (int k = 0; k < 3; ++k) {
           const int vi = idx[3 * f + k].vertex_index, ni = idx[3 * f + k].normal_index;
+          const int ti = idx[3 * f + k].texcoord_index;
           // The pre-scan checked every index; this guards against what the parser makes of
           // corners it half-understands (a fuzzed "2//" gave a normal index with no normals).
           if (vi < 0 || size_t(vi) >= nv) throw InputError(path, 0, "a face refers to a vertex that does not exist");
           t.v[k] = static_cast<uint32_t>(vi);
           t.n[k] = ni >= 0 && size_t(ni) < s.normals.size() ? ni : -1;
+          t.t[k] = ti >= 0 && size_t(ti) < s.texcoords.size() ? ti : -1;
         }
         t.material = mat;
         t.mesh = mesh_id;
@@ -327,21 +372,32 @@ void build_meshes(const std::string& path, const ParsedObj& p, Scene& s, std::ve
   }
 }
 
-// ---- stage 6: something to trace ------------------------------------------------------------
+// ---- stage 6: textured faces without texture coordinates ------------------------------------
 
-void check_geometry_and_emitters(const std::string& path, const ObjPrescan& pre, const MtlReader& mtl,
-                                 const Scene& s) {
+// A face of a textured material without `vt` on every corner has no place in its texture: it
+// gets a copy of its material with the texture's mean as Kd (one warning per material).
+void untextured_faces(const std::string& path, Scene& s, std::vector<std::string>& warnings) {
+  std::map<uint32_t, uint32_t> twin;
+  for (Triangle& t : s.triangles) {
+    const Material& m = s.materials[t.material];
+    if (m.kd_map < 0 || (t.t[0] >= 0 && t.t[1] >= 0 && t.t[2] >= 0)) continue;
+    auto it = twin.find(t.material);
+    if (it == twin.end()) {
+      Material c = m;
+      c.name = m.name + " (no vt)";
+      c.kd = s.textures[size_t(m.kd_map)].mean;
+      c.kd_map = -1;
+      warnings.push_back(path + ": faces of material '" + m.name +
+                         "' have no texture coordinates: they use the mean of its texture");
+      s.materials.push_back(c);
+      it = twin.emplace(t.material, uint32_t(s.materials.size() - 1)).first;
+    }
+    t.material = it->second;
+  }
+}
+
+void check_geometry(const std::string& path, const Scene& s) {
   if (s.triangles.empty()) throw InputError(path, 0, "no geometry: the file has no faces");
-  double emitted = 0;
-  for (uint32_t i = 0; i < s.triangles.size(); ++i)
-    if (s.materials[s.triangles[i].material].emits()) emitted += s.area(i);
-  if (emitted > 0) return;
-  std::string hint;
-  for (const auto& [name, line] : pre.mtllibs)
-    if (mtl.missing.count(name))
-      hint += (hint.empty() ? " (material file " : ", ") + ("'" + name + "' (line " + std::to_string(line) + ")");
-  if (!hint.empty()) hint += " not found)";
-  throw InputError(path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area" + hint);
 }
 
 }  // namespace
@@ -357,7 +413,8 @@ LoadResult load_obj(const std::string& path) {
   convert_materials(path, parsed, mtl, s, res.warnings);
   recentre_positions(path, pre.xyz, parsed, s);
   build_meshes(path, parsed, s, res.warnings);
-  check_geometry_and_emitters(path, pre, mtl, s);
+  untextured_faces(path, s, res.warnings);
+  check_geometry(path, s);
   s.camera = pre.camera;
   return res;
 }

@@ -31,39 +31,60 @@ void refine_max_edge(SampleMesh& m, float max_edge) {
       return v;
     };
     std::vector<std::array<uint32_t, 3>> next;
+    std::vector<std::array<float2, 3>> next_uv;
     next.reserve(m.tris.size() * 2);
-    for (const auto& t : m.tris) {
+    next_uv.reserve(m.tris.size() * 2);
+    for (size_t f = 0; f < m.tris.size(); ++f) {
+      const auto& t = m.tris[f];
+      // Corners of the children by code: 0-2 the parent's corners, 3-5 the midpoints of its edges
+      // (0,1), (1,2), (2,0); each child gets its vertices and interpolated texture coordinates.
+      const std::array<float2, 3>& puv = m.uv[f];
       int64_t s[3] = {split(t[0], t[1]), split(t[1], t[2]), split(t[2], t[0])};
+      auto child = [&](int c0, int c1, int c2) {
+        std::array<uint32_t, 3> tri;
+        std::array<float2, 3> uv;
+        const int codes[3] = {c0, c1, c2};
+        for (int k = 0; k < 3; ++k) {
+          const int c = codes[k];
+          if (c < 3) {
+            tri[k] = t[c], uv[k] = puv[c];
+          } else {
+            const int e = c - 3;
+            tri[k] = uint32_t(s[e]);
+            uv[k] = float2{0.5f * (puv[e].x + puv[(e + 1) % 3].x), 0.5f * (puv[e].y + puv[(e + 1) % 3].y)};
+          }
+        }
+        next.push_back(tri);
+        next_uv.push_back(uv);
+      };
       int n = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
       if (n == 0) {
-        next.push_back(t);
+        child(0, 1, 2);
       } else if (n == 3) {
-        uint32_t ab = s[0], bc = s[1], ca = s[2];
-        next.push_back({t[0], ab, ca});
-        next.push_back({ab, t[1], bc});
-        next.push_back({ca, bc, t[2]});
-        next.push_back({ab, bc, ca});
+        child(0, 3, 5);
+        child(3, 1, 4);
+        child(5, 4, 2);
+        child(3, 4, 5);
       } else if (n == 1) {
         int i = s[0] >= 0 ? 0 : s[1] >= 0 ? 1 : 2;  // split edge (t[i], t[i+1])
-        uint32_t a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3], mm = uint32_t(s[i]);
-        next.push_back({a, mm, c});
-        next.push_back({mm, b, c});
+        child(i, 3 + i, (i + 2) % 3);
+        child(3 + i, (i + 1) % 3, (i + 2) % 3);
       } else {
         int i = s[0] < 0 ? 1 : s[1] < 0 ? 2 : 0;  // edges i and i+1 split, edge i+2 not
-        uint32_t a = t[i], b = t[(i + 1) % 3], c = t[(i + 2) % 3];
-        uint32_t m0 = uint32_t(s[i]), m1 = uint32_t(s[(i + 1) % 3]);
-        next.push_back({m0, b, m1});
-        float3 d0 = m.pos[a] - m.pos[m1], d1 = m.pos[m0] - m.pos[c];
+        const int a = i, b = (i + 1) % 3, c = (i + 2) % 3, m0 = 3 + i, m1 = 3 + (i + 1) % 3;
+        child(m0, b, m1);
+        float3 d0 = m.pos[t[a]] - m.pos[uint32_t(s[(i + 1) % 3])], d1 = m.pos[uint32_t(s[i])] - m.pos[t[c]];
         if (dot(d0, d0) <= dot(d1, d1)) {
-          next.push_back({a, m0, m1});
-          next.push_back({a, m1, c});
+          child(a, m0, m1);
+          child(a, m1, c);
         } else {
-          next.push_back({a, m0, c});
-          next.push_back({m0, m1, c});
+          child(a, m0, c);
+          child(m0, m1, c);
         }
       }
     }
     m.tris.swap(next);
+    m.uv.swap(next_uv);
     if (mid.empty()) return;
   }
   throw std::runtime_error("--max-edge: refinement did not converge in 64 rounds");

@@ -32,7 +32,9 @@ SampleMesh build_sample_mesh(const Scene& s, float crease_degrees) {
       const float3 fn = normalize(area_normal[i]);
       if (dot(area_normal[i], area_normal[i]) <= 0.f) continue;  // degenerate: nothing to sample
       std::array<uint32_t, 3> tri;
+      std::array<float2, 3> uv{};
       for (int k = 0; k < 3; ++k) {
+        if (t.t[k] >= 0 && size_t(t.t[k]) < s.texcoords.size()) uv[k] = s.texcoords[size_t(t.t[k])];
         float3 n{0, 0, 0};
         if (t.n[k] >= 0) n = normalize(s.normals[t.n[k]]);
         if (dot(n, n) == 0.f) {
@@ -52,6 +54,7 @@ SampleMesh build_sample_mesh(const Scene& s, float crease_degrees) {
         tri[k] = it->second;
       }
       out.tris.push_back(tri);
+      out.uv.push_back(uv);
     }
   }
   return out;

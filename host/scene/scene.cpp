@@ -1,5 +1,8 @@
-// Geometric queries on the loaded scene.
+// Geometric queries on the loaded scene, and material emission set by name.
+#include <tpde/options.h>
 #include <tpde/scene.h>
+
+#include <cmath>
 
 #include "common/vec.h"
 
@@ -27,6 +30,19 @@ size_t Scene::emitter_count() const {
   size_t n = 0;
   for (const Triangle& t : triangles) n += materials[t.material].emits() ? 1 : 0;
   return n;
+}
+
+void Scene::set_emission(const std::string& name, const std::array<float, 3>& ke) {
+  if (!(ke[0] >= 0.f && ke[1] >= 0.f && ke[2] >= 0.f) || !std::isfinite(ke[0] + ke[1] + ke[2]))
+    throw OptionError("emit", "the radiance of '" + name + "' must be finite and >= 0 in every channel");
+  bool found = false;
+  for (Material& m : materials)
+    if (m.name == name || m.name == name + " (no vt)") m.ke = ke, found = true;
+  if (found) return;
+  std::string known;
+  for (const Material& m : materials)
+    if (m.name != "(default)" && m.name.find(" (no vt)") == std::string::npos) known += (known.empty() ? "" : ", ") + m.name;
+  throw OptionError("emit", "no material '" + name + "' in the scene; its materials: " + (known.empty() ? "(none)" : known));
 }
 
 }  // namespace tpde

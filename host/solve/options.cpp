@@ -48,6 +48,21 @@ void validate(const Options& o) {
     throw OptionError("patches_per_face", "must lie between 1 and 64 (0: chosen)");
   if (o.slabs < 0 || o.slabs > 64) throw OptionError("slabs", "must lie between 1 and 64 (0: chosen)");
   if (o.tile_size < 1 || o.tile_size > 4096) throw OptionError("tile_size", "must lie between 1 and 4096");
+  auto finite_nonneg = [](const std::array<float, 3>& c) {
+    return c[0] >= 0.f && c[1] >= 0.f && c[2] >= 0.f && std::isfinite(c[0] + c[1] + c[2]);
+  };
+  auto direction = [](const std::array<float, 3>& d) {
+    return std::isfinite(d[0] + d[1] + d[2]) && d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 0.f;
+  };
+  if (!finite_nonneg(o.sky)) throw OptionError("sky", "the sky radiance must be finite and >= 0 in every channel");
+  if (!direction(o.up)) throw OptionError("up", "must be a finite, non-zero direction");
+  if (o.sun) {
+    if (!direction(o.sun->direction)) throw OptionError("sun", "the direction toward the sun must be finite and non-zero");
+    if (!finite_nonneg(o.sun->irradiance))
+      throw OptionError("sun", "the sun's irradiance must be finite and >= 0 in every channel");
+    if (!(o.sun->diameter_degrees >= 0.f && o.sun->diameter_degrees < 90.f))
+      throw OptionError("sun_diameter", "must lie in [0, 90) degrees");
+  }
 }
 
 }  // namespace tpde

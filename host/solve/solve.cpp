@@ -3,13 +3,16 @@
 // the passes, run them (trace, then estimate), and turn the sums into irradiance and radiosity.
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
+#include <tpde/load.h>
 #include <tpde/solution.h>
 
 #include "common/progress.h"
 #include "estimate/disc_estimator.h"
 #include "estimate/photon_map.h"
+#include "scene/texture.h"
 #include "solve/memory_plan.h"
 #include "trace/tracer.h"
 
@@ -19,12 +22,26 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// A scene whose every reflectance and emission is grey carries one power channel: its photons'
-// three channels stay equal through every bounce (survival and reflection scale them alike).
-bool all_grey(const Scene& s) {
-  for (const Material& m : s.materials)
-    if (m.kd[0] != m.kd[1] || m.kd[0] != m.kd[2] || m.ke[0] != m.ke[1] || m.ke[0] != m.ke[2]) return false;
-  return true;
+bool grey(const std::array<float, 3>& c) { return c[0] == c[1] && c[0] == c[2]; }
+
+// A scene whose every reflectance, texture, transmission and emission (the sky and sun's
+// included) is grey carries one power channel: its photons' three channels stay equal through
+// every bounce (survival, reflection and transmission scale them alike).
+bool all_grey(const Scene& s, const Options& o) {
+  for (const Material& m : s.materials) {
+    if (!grey(m.kd) || !grey(m.ke) || !grey(m.transmit)) return false;
+    if (m.kd_map >= 0 && !s.textures[size_t(m.kd_map)].grey) return false;
+  }
+  return grey(o.sky) && (!o.sun || grey(o.sun->irradiance));
+}
+
+// Stage: something must emit; InputError names the scene file, as the loader would.
+void check_lights(const Scene& scene, const Options& o) {
+  const DistantLights d = distant_lights(o);
+  if (d.any()) return;
+  for (uint32_t i = 0; i < scene.triangles.size(); ++i)
+    if (scene.materials[scene.triangles[i].material].emits() && scene.area(i) > 0.f) return;
+  throw InputError(scene.path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area, and there is no sky or sun");
 }
 
 std::string pass_label(const char* phase, int pass, int passes) {
@@ -37,7 +54,7 @@ void choose_disc(const Scene& scene, const Options& o, Stats& st) {
   const float r = o.radius > 0.f ? o.radius : default_radius(scene, o.photons);
   st.radius = r;
   st.eps = plane_tolerance(r, scene.radius);
-  st.channels = o.grey_one_channel && all_grey(scene) ? 1 : 3;
+  st.channels = o.grey_one_channel && all_grey(scene, o) ? 1 : 3;
   st.bytes_per_segment = sizeof(Segment);
   const bool pm = o.estimator == EstimatorKind::PhotonMap;
   for (const char* name : {o.concave_fix ? "concave" : "", o.boundary_fix ? "boundary" : "", o.crease_fix ? "crease" : ""})
@@ -112,8 +129,10 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
     st.trace_seconds += since(t0);
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
+    st.local_segments += ts.local_segments, st.local_escaped_segments += ts.local_escaped;
+    st.distant_photons += ts.distant_photons, st.distant_missed_photons += ts.distant_missed;
     st.second_hits_skipped += ts.convex_first_hits;
-    if (pass == 0 && ts.photons > 0 && ts.lost == ts.photons)
+    if (pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
       sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
                              "geometry? (Ke is emitted along the counter-clockwise normal)");
     est.add_pass(segs, sums, pc, pass_label("estimating", pass, passes), o.progress);
@@ -136,19 +155,37 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
   return sums;
 }
 
-// Stage: E = sum / disc area, B = pi Le + rho E.
+// Stage: a leak is light of the scene's own emitters leaving a scene that looks closed from its
+// centre (a gap, an emitter poking through a wall). Distant lights are left out: their photons
+// start outside the scene, and light reflected off its outside leaves it as it should.
+void check_leak(const Tracer& tracer, Solution& sol) {
+  Stats& st = sol.stats;
+  st.open_fraction = tracer.open_fraction();
+  if (st.local_segments == 0 || st.open_fraction > 0.01) return;
+  const double leak = double(st.local_escaped_segments) / double(st.local_segments);
+  if (leak <= 0.03) return;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "%.1f%% of the photon segments from the scene's emitters leave it, although it looks closed from its "
+                "centre: a leak (a gap between surfaces, or an emitter poking through a wall?)",
+                100.0 * leak);
+  sol.warnings.push_back(line);
+}
+
+// Stage: E = sum / disc area, B = pi Le + rho E, rho from Kd or the texture around the vertex.
 void finish(const Scene& scene, const VertexSums& sums, const std::vector<float>& area, Solution& sol) {
   const size_t nv = sol.mesh.size();
   sol.irradiance.resize(nv);
   sol.radiosity.resize(nv);
   sol.hits = sums.hits;
   sol.disc_area = area;
+  const std::vector<std::array<float, 3>> rho = vertex_reflectance(scene, sol.mesh);
   for (size_t v = 0; v < nv; ++v) {
     const Material& m = scene.materials[sol.mesh.material[v]];
     const double inv_area = 1.0 / double(area[v]);
     for (int c = 0; c < 3; ++c) {
       sol.irradiance[v][c] = sums.sum[v][c] * inv_area;
-      sol.radiosity[v][c] = M_PI * m.ke[c] + m.kd[c] * sol.irradiance[v][c];
+      sol.radiosity[v][c] = M_PI * m.ke[c] + rho[v][c] * sol.irradiance[v][c];
     }
   }
 }
@@ -166,13 +203,14 @@ float default_radius(const Scene& s, uint64_t photons) {
 Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   const auto t_start = Clock::now();
   validate(o);
+  check_lights(scene, o);
   Solution sol;
   Stats& st = sol.stats;
   choose_disc(scene, o, st);
   sol.mesh = sample_points(scene, o, st);
 
   auto t0 = Clock::now();
-  Tracer tracer(scene);
+  Tracer tracer(scene, distant_lights(o));
   tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
   EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, st);
   st.device = est.pass->name();
@@ -182,6 +220,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   const int passes = plan_passes(tracer, o, sol.mesh.size(), st.channels, st, log);
   const VertexSums sums = run_passes(tracer, *est.pass, o, passes, sol.mesh.size(), sol, log);
   st.convex_meshes = tracer.convex_meshes();
+  check_leak(tracer, sol);
   st.device_bytes = est.pass->device_bytes();
   finish(scene, sums, est.pass->disc_area(), sol);
   st.total_seconds = since(t_start);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "disc_math.h"
+#include "scene/texture.h"
 #include "trace/embree_ray.h"
 #include "common/huge_alloc.h"
 #include "common/progress.h"
@@ -52,10 +53,10 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
   const float t = ray->tfar;  // the candidate's distance
   for (int k = 0; k < c->count; ++k)
     if (c->h[k].mesh == g && (c->h[k].prim == p || std::fabs(c->h[k].t - t) <= c->dup_tol)) {
-      if (t < c->h[k].t) c->h[k].t = t, c->h[k].prim = p;  // keep the nearer report
+      if (t < c->h[k].t) c->h[k] = Hit{t, g, p, hit->u, hit->v};  // keep the nearer report
       return;
     }
-  Hit nh{t, g, p};
+  Hit nh{t, g, p, hit->u, hit->v};
   auto before = [](const Hit& a, const Hit& b) {
     return a.t < b.t || (a.t == b.t && (a.mesh < b.mesh || (a.mesh == b.mesh && a.prim < b.prim)));
   };
@@ -77,17 +78,9 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
     args->valid[0] = -1;
 }
 
-float3 cosine_direction(float3 n, float u1, float u2) {
-  float3 t, b;
-  tp_basis(n, &t, &b);
-  float r = std::sqrt(u1), phi = 2.f * float(M_PI) * u2;
-  float z = std::sqrt(std::max(0.f, 1.f - u1));
-  return normalize(t * (r * std::cos(phi)) + b * (r * std::sin(phi)) + n * z);
-}
-
 }  // namespace
 
-Tracer::Tracer(const Scene& scene) : scene_(scene) {
+Tracer::Tracer(const Scene& scene, const DistantLights& lights) : scene_(scene), emitters_(scene, lights) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("Embree: cannot create a device");
   rtc_ = rtcNewScene(device_);
@@ -119,16 +112,7 @@ Tracer::Tracer(const Scene& scene) : scene_(scene) {
   rtcCommitScene(rtc_);
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene build failed");
 
-  for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
-    const Material& m = scene.materials[scene.triangles[i].material];
-    if (!m.emits()) continue;
-    double lum = double(luminance(m.ke)) * M_PI * scene.area(i);
-    if (!(lum > 0)) continue;
-    total_lum_ += lum;
-    emitters_.push_back(i);
-    cdf_.push_back(total_lum_);
-  }
-  if (emitters_.empty()) throw std::runtime_error("the scene has no emitter with positive power");
+  if (emitters_.empty()) throw std::runtime_error("the scene has no emitter with positive power, and no sky or sun");
 
   // A mesh is convex when all its vertices lie on or behind the plane of each of its faces (a
   // flat wall, a box). A photon that hits such a mesh from the front then travels behind every
@@ -169,9 +153,13 @@ void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hi
   rtcInitIntersectContext(&c.ctx);
   c.scene = &scene_;
   c.probe = false;
-  const Triangle& st = scene_.triangles[skip_tri];
-  c.skip_geom = st.mesh;
-  c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
+  if (skip_tri == kNoTri) {
+    c.skip_geom = RTC_INVALID_GEOMETRY_ID, c.skip_prim = 0;
+  } else {
+    const Triangle& st = scene_.triangles[skip_tri];
+    c.skip_geom = st.mesh;
+    c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
+  }
   c.dup_tol = 1e-6f * scene_.radius;
   c.convex = skip_convex_ ? convex_.data() : nullptr;
   c.count = 0;
@@ -248,6 +236,41 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
 }
 
+double Tracer::open_fraction() const {
+  constexpr int kRays = 1024;
+  int open = 0;
+  for (int i = 0; i < kRays; ++i) {  // a Fibonacci spiral: evenly spread, deterministic
+    const float z = 1.f - (2.f * float(i) + 1.f) / float(kRays), rho = std::sqrt(std::max(0.f, 1.f - z * z));
+    const float phi = float(i) * 2.39996323f;
+    Hit h[2];
+    nearest_two(float3{0.f, 0.f, 0.f}, float3{rho * std::cos(phi), rho * std::sin(phi), z}, kNoTri, h);
+    open += h[0].mesh == kNoMesh;
+  }
+  return double(open) / kRays;
+}
+
+namespace {
+
+// What a surface does to a photon: the fraction passing straight through, and the diffuse
+// reflectance (1 - T) Kd, or (1 - T) times the texture at the hit.
+struct Surface {
+  std::array<float, 3> transmit, rho, opaque;  // opaque = 1 - transmit
+  const Texture* texture;
+};
+
+std::array<float, 3> reflectance_at(const Surface& sf, const Scene& s, uint32_t tri, float bu, float bv) {
+  if (!sf.texture) return sf.rho;
+  const Triangle& T = s.triangles[tri];
+  float2 uv[3];
+  for (int k = 0; k < 3; ++k) uv[k] = T.t[k] >= 0 ? s.texcoords[size_t(T.t[k])] : float2{0.f, 0.f};
+  const float w0 = 1.f - bu - bv;
+  const std::array<float, 3> x = sample_texture(*sf.texture, w0 * uv[0].x + bu * uv[1].x + bv * uv[2].x,
+                                                w0 * uv[0].y + bu * uv[1].y + bv * uv[2].y);
+  return {sf.opaque[0] * x[0], sf.opaque[1] * x[1], sf.opaque[2] * x[2]};
+}
+
+}  // namespace
+
 TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progress) const {
   // Blocks of photons in index order, each traced into its own array; the arrays are reserved at
   // 4 MiB or more so that they get transparent huge pages (huge_alloc.h): with 4 KiB pages the
@@ -256,7 +279,14 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
   const uint64_t nblocks = (cfg.count + kBlock - 1) / kBlock;
   std::vector<Segments> blocks(nblocks);
   std::vector<TraceStats> bstats(nblocks);
-  const double photon_lum = total_lum_ / double(cfg.total_photons);
+  std::vector<Surface> surfaces(scene_.materials.size());
+  for (size_t i = 0; i < surfaces.size(); ++i) {
+    const Material& m = scene_.materials[i];
+    surfaces[i].transmit = m.transmit;
+    surfaces[i].rho = m.reflectance();
+    for (int c = 0; c < 3; ++c) surfaces[i].opaque[c] = 1.f - m.transmit[c];
+    surfaces[i].texture = m.kd_map >= 0 ? &scene_.textures[size_t(m.kd_map)] : nullptr;
+  }
 
   tbb::parallel_for(tbb::blocked_range<uint64_t>(0, nblocks), [&](const tbb::blocked_range<uint64_t>& br) {
     for (uint64_t b = br.begin(); b != br.end(); ++b) {
@@ -267,25 +297,14 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
       for (uint64_t k = b * kBlock; k < end; ++k) {
         const uint64_t index = cfg.first_photon + k;
         Rng rng(cfg.seed, index);
-        // Emitter in proportion to its power, uniform point, cosine direction about its normal.
-        double u = double(rng.next_u64() >> 11) * 0x1.0p-53 * total_lum_;
-        size_t e = std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()),
-                            emitters_.size() - 1);
-        uint32_t tri = emitters_[e];
-        const Triangle& T = scene_.triangles[tri];
-        const Material& em = scene_.materials[T.material];
-        double p_lum = cdf_[e] - (e ? cdf_[e - 1] : 0.0);
-        float su = std::sqrt(rng.next_float()), u2 = rng.next_float();
-        float3 a = scene_.positions[T.v[0]], bb = scene_.positions[T.v[1]], cc = scene_.positions[T.v[2]];
-        float3 pos = a * (1.f - su) + bb * (su * (1.f - u2)) + cc * (su * u2);
-        float3 n = scene_.face_normal(tri);
-        float3 dir = cosine_direction(n, rng.next_float(), rng.next_float());
-        // Power carried: this emitter's power / (probability of picking it * photon count).
-        float phi[3];
-        double area = scene_.area(tri);
-        for (int ch = 0; ch < 3; ++ch)
-          phi[ch] = float(M_PI * em.ke[ch] * area / p_lum * photon_lum);
+        const Emission em = emitters_.sample(rng, cfg.total_photons);
+        float3 pos = em.pos, dir = em.dir;
+        float phi[3] = {em.phi[0], em.phi[1], em.phi[2]};
+        uint32_t tri = em.tri;
+        const bool local = em.tri != kNoTri;
+        const size_t first_segment = segs.size();
         ++st.photons;
+        (local ? st.local_photons : st.distant_photons) += 1;
         for (int bounce = 0;; ++bounce) {
           Hit h[2];
           nearest_two(pos, dir, tri, h);
@@ -304,26 +323,38 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
           segs.push_back(s);
           if (h[0].mesh == kNoMesh) {
             ++st.escaped;
-            st.lost += bounce == 0;
+            st.local_escaped += local;
+            if (bounce == 0) (local ? st.lost : st.distant_missed) += 1;
             break;
           }
-          // Diffuse bounce with Russian roulette on luminance (paper 3.3.3).
+          // Through the glass, a diffuse bounce, or absorbed: Russian roulette on luminance
+          // (paper 3.3.3), so that a surviving photon's power keeps its luminance.
           tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
           const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
-          const Material& m = scene_.materials[std::bit_cast<uint32_t>(nm.w)];
-          std::array<float, 3> fr{phi[0] * m.kd[0], phi[1] * m.kd[1], phi[2] * m.kd[2]};
-          float S = luminance(fr) / luminance({phi[0], phi[1], phi[2]});
-          if (!(S > 0.f) || rng.next_float() >= S) break;
+          const Surface& sf = surfaces[std::bit_cast<uint32_t>(nm.w)];
+          const std::array<float, 3> rho = reflectance_at(sf, scene_, tri, h[0].u, h[0].v);
+          const std::array<float, 3> ft{phi[0] * sf.transmit[0], phi[1] * sf.transmit[1], phi[2] * sf.transmit[2]};
+          const std::array<float, 3> fr{phi[0] * rho[0], phi[1] * rho[1], phi[2] * rho[2]};
+          const float lum = luminance({phi[0], phi[1], phi[2]});
+          const float Pt = luminance(ft) / lum, S = luminance(fr) / lum;
+          const float u = Pt > 0.f || S > 0.f ? rng.next_float() : 1.f;
+          const bool through = u < Pt;
+          if (!through && !(u < Pt + S)) break;
           if (bounce + 1 >= cfg.max_bounces) {
             ++st.capped;
             break;
           }
-          for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
           pos = pos + dir * h[0].t;
+          if (through) {  // straight on, from the pane: a new segment that leaves the glass triangle
+            for (int ch = 0; ch < 3; ++ch) phi[ch] = ft[ch] / Pt;
+            continue;
+          }
+          for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
           float3 hn{nm.x, nm.y, nm.z};
           if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
           dir = cosine_direction(hn, rng.next_float(), rng.next_float());
         }
+        if (local) st.local_segments += segs.size() - first_segment;
       }
       st.segments = segs.size();
       if (progress) progress->add(end - b * kBlock);
@@ -335,6 +366,9 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
   for (const auto& s : bstats) {
     total.photons += s.photons, total.segments += s.segments;
     total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
+    total.local_photons += s.local_photons, total.local_segments += s.local_segments;
+    total.local_escaped += s.local_escaped;
+    total.distant_photons += s.distant_photons, total.distant_missed += s.distant_missed;
     total.convex_first_hits += s.convex_first_hits;
     n += s.segments;
   }

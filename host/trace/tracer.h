@@ -1,6 +1,8 @@
-// Photon tracing with Embree 3 (paper 3.3): photons leave emitters chosen in proportion to their
-// power, bounce diffusely with survival probability S = lum(phi rho) / lum(phi), and every
-// segment is stored with its first and second surface hits found in one traversal.
+// Photon tracing with Embree 3 (paper 3.3): photons leave the emitters (emitters.h) chosen in
+// proportion to their power; at a surface they pass straight through thin glass with probability
+// lum(phi T) / lum(phi) or bounce diffusely with probability lum(phi rho) / lum(phi) (rho from Kd
+// or the texture at the hit), and every segment is stored with its first and second surface hits
+// found in one traversal. A photon that passes through glass starts a new segment at the pane.
 #pragma once
 #include <embree3/rtcore.h>
 
@@ -8,6 +10,7 @@
 #include <vector>
 
 #include <tpde/scene.h>
+#include "trace/emitters.h"
 #include "trace/segment.h"
 
 namespace tpde {
@@ -27,19 +30,23 @@ struct TraceStats {
   uint64_t segments = 0;
   uint64_t escaped = 0;  // segments that left the scene
   uint64_t capped = 0;   // photons stopped by the bounce cap while still alive
-  uint64_t lost = 0;     // photons whose first segment hit nothing
+  // Photons of the scene's own emitters (triangles): their count, those whose first segment hit
+  // nothing, their segments and those of their segments that left the scene (the leak figure).
+  uint64_t local_photons = 0, lost = 0, local_segments = 0, local_escaped = 0;
+  uint64_t distant_photons = 0, distant_missed = 0;  // sky and sun photons; those that missed the scene
   uint64_t convex_first_hits = 0;  // segments whose second hit was not searched (convex first hit)
 };
 
 struct Hit {
   float t = kNoHit;
   uint32_t mesh = kNoMesh;
-  uint32_t prim = 0;  // triangle index within the mesh
+  uint32_t prim = 0;   // triangle index within the mesh
+  float u = 0, v = 0;  // barycentric coordinates of the hit (Embree's: weights of corners 1 and 2)
 };
 
 class Tracer {
  public:
-  explicit Tracer(const Scene& scene);
+  explicit Tracer(const Scene& scene, const DistantLights& lights = {});
   ~Tracer();
   Tracer(const Tracer&) = delete;
   Tracer& operator=(const Tracer&) = delete;
@@ -47,7 +54,8 @@ class Tracer {
   // Traces the photons of cfg; segments are appended in photon order (deterministic).
   TraceStats trace(const TraceConfig& cfg, Segments& out, Progress* progress = nullptr) const;
 
-  // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri.
+  // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri
+  // (kNoTri: none).
   void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
 
   // Distance along o + t d (t <= tmax) to the first face that hides what lies behind it from a
@@ -58,7 +66,11 @@ class Tracer {
   // Scene triangles within `radius` of p (exact point-triangle distance), appended to out.
   void faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const;
 
-  double total_power_luminance() const { return total_lum_; }
+  // The fraction of 1,024 rays from the scene centre (evenly spread over the sphere of
+  // directions) that hit nothing: 0 for a scene that looks closed from its centre.
+  double open_fraction() const;
+
+  double total_power_luminance() const { return emitters_.total_luminance(); }
   const Scene& scene() const { return scene_; }
   size_t convex_meshes() const { return convex_count_; }
   // Off: search every segment's second hit (the tests compare both ways).
@@ -70,13 +82,11 @@ class Tracer {
   RTCScene rtc_ = nullptr;
   std::vector<float> vertices_;                 // padded copy for Embree
   std::vector<std::vector<uint32_t>> indices_;  // per mesh
-  std::vector<uint32_t> emitters_;              // emitting triangles
+  Emitters emitters_;
   std::vector<char> convex_;                    // per mesh
   std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
   size_t convex_count_ = 0;
   bool skip_convex_ = true;
-  std::vector<double> cdf_;                     // cumulative luminance power
-  double total_lum_ = 0;
   float tnear_ = 0;
 };
 

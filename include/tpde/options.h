@@ -1,7 +1,9 @@
 // What a solve is asked to do: every setting of the computation, the device it runs on, and the
 // error raised for a setting out of range. validate() checks every field; solve() calls it.
 #pragma once
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -32,6 +34,14 @@ struct DeviceSpec {
 
 enum class EstimatorKind { Tpde, PhotonMap };
 
+// A sun: the direction toward it (any length), the irradiance it gives a surface facing it
+// (W/m^2 per channel) and its angular diameter; its radiance is uniform over that cone.
+struct Sun {
+  std::array<float, 3> direction{0.f, 1.f, 0.f};
+  std::array<float, 3> irradiance{0.f, 0.f, 0.f};
+  float diameter_degrees = 0.53f;
+};
+
 struct Options {
   DeviceSpec device;                         // default: auto
   EstimatorKind estimator = EstimatorKind::Tpde;
@@ -53,6 +63,12 @@ struct Options {
   bool progress = false;        // progress lines on stderr
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes
   bool grey_one_channel = true;  // carry one power channel when every material is grey
+  // Distant lights (photons start on a disc outside the bounding sphere, so the scene shadows
+  // them): a uniform sky of radiance `sky` (W/(m^2 sr) per channel) over the hemisphere around
+  // `up`, and a sun.
+  std::array<float, 3> sky{0.f, 0.f, 0.f};
+  std::array<float, 3> up{0.f, 1.f, 0.f};
+  std::optional<Sun> sun;
 };
 
 // Throws OptionError for the first setting that is not finite and in range.

@@ -2,6 +2,7 @@
 // and PNG renders. Every file is written to a temporary beside its target and renamed into place
 // only when complete.
 #pragma once
+#include <array>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,10 @@ struct RenderOptions {
   std::optional<Camera> camera;
   bool progress = false;
   bool irradiance = false;  // show E/pi instead of B/pi (black surfaces stay visible)
+  // What rays that leave the scene see: the sky's radiance above the horizon of `up` (as
+  // Options::sky), black below it and without a sky.
+  std::array<float, 3> sky{0.f, 0.f, 0.f};
+  std::array<float, 3> up{0.f, 1.f, 0.f};
 };
 
 // Renders and writes `path` atomically. Returns the exposure used.

@@ -16,12 +16,14 @@ struct SampleMesh {
   std::vector<uint32_t> mesh;      // scene mesh of each vertex
   std::vector<uint32_t> material;  // material of each vertex
   std::vector<std::array<uint32_t, 3>> tris;  // counter-clockwise
+  std::vector<std::array<float2, 3>> uv;      // per triangle, its corners' texture coordinates (0 without vt)
   size_t size() const { return pos.size(); }
 };
 
 SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f);
 
-// Splits edges at their midpoints (conformingly) until no edge is longer than max_edge.
+// Splits edges at their midpoints (conformingly) until no edge is longer than max_edge; texture
+// coordinates are interpolated within each triangle.
 void refine_max_edge(SampleMesh& m, float max_edge);
 
 }  // namespace tpde

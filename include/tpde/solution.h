@@ -24,6 +24,10 @@ struct Stats {
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
   uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
   uint64_t convex_meshes = 0, second_hits_skipped = 0;
+  // Photon segments from the scene's own emitters, and those that left the scene (the leak
+  // figure); sky and sun photons, and those that missed the scene altogether.
+  uint64_t local_segments = 0, local_escaped_segments = 0, distant_photons = 0, distant_missed_photons = 0;
+  double open_fraction = 0;  // rays from the scene centre that hit nothing (0: looks closed)
   uint64_t bytes_per_segment = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;

@@ -4,6 +4,9 @@
 
 namespace tpde {
 
+struct float2 {
+  float x, y;
+};
 struct float3 {
   float x, y, z;
 };

@@ -1,0 +1,173 @@
+// Texture reading (stb_image), name resolution, sRGB decoding, bilinear sampling, and the
+// per-vertex texture average used for radiosity.
+#include "scene/texture.h"
+
+#include <stb/stb_image.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/vec.h"
+
+namespace tpde {
+namespace fs = std::filesystem;
+
+float srgb_to_linear(uint8_t code) {
+  static const std::array<float, 256> lut = [] {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      t[i] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    return t;
+  }();
+  return lut[code];
+}
+
+Texture make_texture(int width, int height, std::vector<uint8_t> srgb, std::string path) {
+  if (width < 1 || height < 1 || srgb.size() != size_t(width) * size_t(height) * 3)
+    throw std::runtime_error(path + ": texture size does not match its texels");
+  Texture t;
+  t.path = std::move(path);
+  t.width = width, t.height = height;
+  t.texels = std::move(srgb);
+  double sum[3] = {0, 0, 0};
+  const size_t n = size_t(width) * size_t(height);
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t* p = &t.texels[3 * i];
+    for (int c = 0; c < 3; ++c) sum[c] += srgb_to_linear(p[c]);
+    t.grey = t.grey && p[0] == p[1] && p[0] == p[2];
+  }
+  for (int c = 0; c < 3; ++c) t.mean[c] = float(sum[c] / double(n));
+  return t;
+}
+
+Texture load_texture(const std::string& path) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+  if (!data) {
+    const char* why = stbi_failure_reason();
+    throw std::runtime_error(std::string("cannot decode (") + (why ? why : "unknown reason") + ")");
+  }
+  std::vector<uint8_t> texels(data, data + size_t(w) * size_t(h) * 3);
+  stbi_image_free(data);
+  return make_texture(w, h, std::move(texels), path);
+}
+
+namespace {
+
+bool same_ignoring_case(const std::string& a, const std::string& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+         });
+}
+
+bool is_file(const fs::path& p) {
+  std::error_code ec;
+  return fs::is_regular_file(p, ec);
+}
+
+}  // namespace
+
+std::string resolve_texture_path(const fs::path& mtl_dir, const std::string& name) {
+  std::string n = name;
+  std::replace(n.begin(), n.end(), '\\', '/');
+  const fs::path rel(n);
+  if (rel.empty()) return {};
+  const fs::path exact = rel.is_absolute() ? rel : mtl_dir / rel;
+  if (is_file(exact)) return exact.string();
+  fs::path at = rel.is_absolute() ? rel.root_path() : (mtl_dir.empty() ? fs::path(".") : mtl_dir);
+  for (const fs::path& part : rel.relative_path()) {
+    const std::string want = part.string();
+    if (want == "." || want.empty()) continue;
+    std::error_code ec;
+    if (fs::exists(at / part, ec)) {
+      at /= part;
+      continue;
+    }
+    fs::path found;
+    for (fs::directory_iterator it(at, ec), end; !ec && it != end; it.increment(ec))
+      if (same_ignoring_case(it->path().filename().string(), want)) {
+        found = it->path();
+        break;
+      }
+    if (found.empty()) return {};
+    at = found;
+  }
+  return is_file(at) ? at.string() : std::string();
+}
+
+std::array<float, 3> sample_texture(const Texture& t, float u, float v) {
+  if (!std::isfinite(u)) u = 0.f;
+  if (!std::isfinite(v)) v = 0.f;
+  u -= std::floor(u);
+  v -= std::floor(v);
+  const float x = u * float(t.width) - 0.5f, y = (1.f - v) * float(t.height) - 0.5f;
+  const float fx = std::floor(x), fy = std::floor(y), ax = x - fx, ay = y - fy;
+  auto wrap = [](int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); };
+  const int x0 = wrap(int(fx), t.width), x1 = wrap(x0 + 1, t.width);
+  const int y0 = wrap(int(fy), t.height), y1 = wrap(y0 + 1, t.height);
+  const uint8_t* p00 = &t.texels[(size_t(y0) * t.width + x0) * 3];
+  const uint8_t* p10 = &t.texels[(size_t(y0) * t.width + x1) * 3];
+  const uint8_t* p01 = &t.texels[(size_t(y1) * t.width + x0) * 3];
+  const uint8_t* p11 = &t.texels[(size_t(y1) * t.width + x1) * 3];
+  std::array<float, 3> out;
+  for (int c = 0; c < 3; ++c) {
+    const float top = srgb_to_linear(p00[c]) * (1.f - ax) + srgb_to_linear(p10[c]) * ax;
+    const float bottom = srgb_to_linear(p01[c]) * (1.f - ax) + srgb_to_linear(p11[c]) * ax;
+    out[c] = top * (1.f - ay) + bottom * ay;
+  }
+  return out;
+}
+
+std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& m) {
+  std::vector<std::array<float, 3>> rho(m.size());
+  for (size_t v = 0; v < m.size(); ++v) rho[v] = scene.materials[m.material[v]].reflectance();
+  // Textured vertices: sum over the triangles around each vertex of the integral of the texture
+  // times the vertex's barycentric weight, by the midpoint rule on a regular subdivision of the
+  // triangle into k^2 similar triangles, k chosen for about one sample per texel (at most 64^2).
+  std::vector<std::array<double, 4>> acc(m.size(), {0, 0, 0, 0});
+  for (size_t f = 0; f < m.tris.size(); ++f) {
+    const auto& tri = m.tris[f];
+    const Material& mat = scene.materials[m.material[tri[0]]];
+    if (mat.kd_map < 0) continue;
+    const Texture& tex = scene.textures[size_t(mat.kd_map)];
+    const float3 a = m.pos[tri[0]], b = m.pos[tri[1]], c = m.pos[tri[2]];
+    const double area = 0.5 * double(length(cross(b - a, c - a)));
+    if (!(area > 0)) continue;
+    const std::array<float2, 3>& uv = m.uv[f];
+    const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
+    const double texels = 0.5 * std::fabs(du1 * dv2 - dv1 * du2) * tex.width * tex.height;
+    const int k = int(std::clamp(std::ceil(std::sqrt(texels)), 1.0, 64.0));
+    const double w = area / (double(k) * k);
+    auto add = [&](double s, double t) {  // a sub-triangle centred at s (b1) and t (b2)
+      const double bary[3] = {1.0 - s - t, s, t};
+      const float u = float(uv[0].x + s * du1 + t * du2), v = float(uv[0].y + s * dv1 + t * dv2);
+      const std::array<float, 3> x = sample_texture(tex, u, v);
+      for (int q = 0; q < 3; ++q) {
+        auto& A = acc[tri[q]];
+        for (int ch = 0; ch < 3; ++ch) A[ch] += w * bary[q] * x[ch];
+        A[3] += w * bary[q];
+      }
+    };
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; i + j < k; ++j) {
+        add((i + 1.0 / 3) / k, (j + 1.0 / 3) / k);
+        if (i + j < k - 1) add((i + 2.0 / 3) / k, (j + 2.0 / 3) / k);
+      }
+  }
+  for (size_t v = 0; v < m.size(); ++v) {
+    const Material& mat = scene.materials[m.material[v]];
+    if (mat.kd_map < 0) continue;
+    const Texture& tex = scene.textures[size_t(mat.kd_map)];
+    for (int ch = 0; ch < 3; ++ch) {
+      const double avg = acc[v][3] > 0 ? acc[v][ch] / acc[v][3] : double(tex.mean[ch]);
+      rho[v][ch] = float((1.0 - mat.transmit[ch]) * avg);
+    }
+  }
+  return rho;
+}
+
+}  // namespace tpde

@@ -1,0 +1,64 @@
+// Where photons start: emitting triangles (Ke, one-sided along the counter-clockwise normal), a
+// uniform sky over the hemisphere around `up`, and a sun (uniform radiance over a small cone).
+// Sources are chosen in proportion to their power (luminance). The distant ones start their
+// photons on a disc of the bounding sphere's radius outside the sphere, perpendicular to the
+// sampled direction (pbrt-v3's InfiniteAreaLight::Sample_Le, Jensen's photon maps), so that the
+// scene shadows them; such a photon carries radiance x pi R^2 x the solid angle sampled.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <tpde/options.h>
+#include <tpde/scene.h>
+
+#include "common/rng.h"
+
+namespace tpde {
+
+struct DistantLights {
+  std::array<float, 3> sky{0.f, 0.f, 0.f};  // radiance, W/(m^2 sr) per channel
+  float3 up{0.f, 1.f, 0.f};                 // unit
+  bool sun = false;
+  float3 sun_dir{0.f, 1.f, 0.f};            // unit, toward the sun
+  std::array<float, 3> sun_irradiance{0.f, 0.f, 0.f};  // on a surface facing the sun
+  float sun_half_angle = 0.f;               // radians
+  bool any() const;
+};
+DistantLights distant_lights(const Options& o);
+
+// A cosine-distributed direction about unit n from two uniform numbers (also the diffuse bounce).
+float3 cosine_direction(float3 n, float u1, float u2);
+
+struct Emission {
+  float3 pos, dir;
+  float phi[3];  // power carried, W per channel
+  uint32_t tri;  // the emitting triangle, or kNoTri for a distant light
+};
+
+class Emitters {
+ public:
+  Emitters(const Scene& scene, const DistantLights& lights);
+  // The start of one photon of `photons`, drawn from rng: its power is its source's divided by
+  // (the source's probability x photons).
+  Emission sample(Rng& rng, uint64_t photons) const;
+  double total_luminance() const { return total_lum_; }  // W
+  bool empty() const { return sources_.empty(); }
+
+ private:
+  enum class Kind { Triangle, Sky, Sun };
+  struct Source {
+    Kind kind;
+    uint32_t tri;  // Triangle only
+  };
+  const Scene& scene_;
+  DistantLights lights_;
+  std::vector<Source> sources_;
+  std::vector<double> cdf_;  // cumulative luminance power
+  double total_lum_ = 0;
+  float disc_radius_ = 0.f, disc_distance_ = 0.f;  // of the distant lights' start discs
+  std::array<double, 3> sky_power_{}, sun_power_{};
+  float cos_sun_ = 1.f;
+};
+
+}  // namespace tpde
