@@ -13,7 +13,9 @@ add_executable(tpde-tests
   test_cli.cpp
   test_corrections.cpp
   test_stability.cpp
-  test_skips.cpp)
+  test_skips.cpp
+  test_distant_lights.cpp
+  test_glass.cpp)
 target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main)
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -17,24 +17,6 @@ using namespace tpde;
 
 namespace {
 
-// Mean of Lambert's formula over the disc (centre x in the floor plane y = 0, normal +y):
-// what the disc estimator measures exactly, so no smoothing bias enters the comparison.
-double disc_average_lambert(const std::vector<P3>& light, P3 x, double r, double L) {
-  // Gauss-Legendre, 8 nodes on [0, 1] for the radius (weight r), 32 angles.
-  const double gx[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
-                        0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
-  const double gw[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
-                        0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
-  double sum = 0;
-  for (int i = 0; i < 8; ++i)
-    for (int j = 0; j < 32; ++j) {
-      double rho = gx[i] * r, a = 2 * M_PI * (j + 0.5) / 32;
-      P3 p{x[0] + rho * std::cos(a), 0, x[2] + rho * std::sin(a)};
-      sum += gw[i] * r * rho * (2 * M_PI / 32) * lambert_irradiance(light, p, {0, 1, 0}, L);
-    }
-  return sum / (M_PI * r * r);
-}
-
 using Check = test::PoissonCheck;
 
 }  // namespace

@@ -210,7 +210,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   sol.mesh = sample_points(scene, o, st);
 
   auto t0 = Clock::now();
-  Tracer tracer(scene, distant_lights(o));
+  Tracer tracer(scene, distant_lights(o, float(st.radius)));
   tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
   EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, st);
   st.device = est.pass->name();

@@ -35,6 +35,10 @@ void ObjBuilder::material(const std::string& name, P3 kd, P3 ke) {
   mtl_.push_back("");
 }
 
+void ObjBuilder::material_line(const std::string& line) {
+  mtl_.insert(mtl_.end() - 1, line);  // before the blank line that ends the material
+}
+
 void ObjBuilder::comment(const std::string& text) { header_.push_back("# " + text); }
 
 void ObjBuilder::group(const std::string& name, const std::string& material) {
@@ -43,19 +47,27 @@ void ObjBuilder::group(const std::string& name, const std::string& material) {
 }
 
 void ObjBuilder::quad(P3 a, P3 b, P3 c, P3 d, int nu, int nv) {
-  const size_t base = vertices_ + 1;
+  const size_t base = vertices_ + 1, tbase = texcoords_ + 1;
   for (int j = 0; j <= nv; ++j)
     for (int i = 0; i <= nu; ++i) {
       double s = double(i) / nu, t = double(j) / nv;
       P3 p = add(add(mul(a, (1 - s) * (1 - t)), mul(b, s * (1 - t))), add(mul(c, s * t), mul(d, (1 - s) * t)));
       body_.push_back(fmt3("v", p));
       ++vertices_;
+      if (uv_repeats_ > 0) {
+        std::ostringstream vt;
+        vt << std::setprecision(10) << "vt " << s * uv_repeats_ << ' ' << t * uv_repeats_;
+        body_.push_back(vt.str());
+        ++texcoords_;
+      }
     }
+  auto corner = [&](size_t k) {
+    return uv_repeats_ > 0 ? std::to_string(base + k) + "/" + std::to_string(tbase + k) : std::to_string(base + k);
+  };
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
-      size_t v00 = base + j * (nu + 1) + i, v10 = v00 + 1, v01 = v00 + nu + 1, v11 = v01 + 1;
-      body_.push_back("f " + std::to_string(v00) + " " + std::to_string(v10) + " " + std::to_string(v11) + " " +
-                      std::to_string(v01));
+      size_t v00 = j * (nu + 1) + i, v10 = v00 + 1, v01 = v00 + nu + 1, v11 = v01 + 1;
+      body_.push_back("f " + corner(v00) + " " + corner(v10) + " " + corner(v11) + " " + corner(v01));
     }
 }
 
@@ -172,6 +184,8 @@ void write_furnace_box(const std::string& obj_path, const FurnaceBox& p) {
   ObjBuilder b;
   const double L = p.radiance;
   b.material("wall", {p.reflectance, p.reflectance, p.reflectance}, {L, L, L});
+  if (!p.mtl_extra.empty()) b.material_line(p.mtl_extra);
+  b.texcoords(p.uv_repeats);
   const double s = p.size / 2;
   const P3 o{0, 0, 0};
   // Six faces of the cube, each given by its four corners.
@@ -281,6 +295,57 @@ void write_low_occluder(const std::string& obj_path, const LowOccluder& p) {
   b.group("light", "light");
   b.quad_facing({-a, p.height, -a}, {a, p.height, -a}, {a, p.height, a}, {-a, p.height, a}, 1, 1, {0, 0, 0});
   b.write(obj_path);
+}
+
+void write_square_over_floor(const std::string& obj_path, const SquareOverFloor& p) {
+  ObjBuilder b;
+  b.material("black", {0, 0, 0});
+  b.material("square", {0, 0, 0});
+  const double F = p.floor_size / 2, a = p.square / 2, h = p.height;
+  b.group("floor", "black");
+  b.quad_facing({-F, 0, -F}, {F, 0, -F}, {F, 0, F}, {-F, 0, F}, p.res, p.res, {0, 1, 0});
+  b.group("square", "square");
+  b.quad_facing({-a, h, -a}, {a, h, -a}, {a, h, a}, {-a, h, a}, 1, 1, {0, 0, 0});
+  b.write(obj_path);
+}
+
+void write_pane_under_light(const std::string& obj_path, const PaneUnderLight& p) {
+  ObjBuilder b;
+  b.material("black", {0, 0, 0});
+  b.material("light", {0, 0, 0}, {p.radiance, p.radiance, p.radiance});
+  b.material("glass", {0, 0, 0});
+  for (size_t at = 0; at <= p.pane_mtl.size();) {
+    size_t e = p.pane_mtl.find('\n', at);
+    if (e == std::string::npos) e = p.pane_mtl.size();
+    if (e > at) b.material_line(p.pane_mtl.substr(at, e - at));
+    at = e + 1;
+  }
+  const double F = p.floor_size / 2, a = p.light_size / 2, g = p.pane / 2;
+  b.group("floor", "black");
+  b.quad_facing({-F, 0, -F}, {F, 0, -F}, {F, 0, F}, {-F, 0, F}, p.res, p.res, {0, 1, 0});
+  b.group("pane", "glass");
+  b.quad_facing({-g, p.pane_height, -g}, {g, p.pane_height, -g}, {g, p.pane_height, g}, {-g, p.pane_height, g},
+                p.pane_res, p.pane_res, {0, p.light_height, 0}, !p.pane_faces_light);
+  b.group("light", "light");
+  b.quad_facing({-a, p.light_height, -a}, {a, p.light_height, -a}, {a, p.light_height, a}, {-a, p.light_height, a},
+                1, 1, {0, 0, 0});
+  b.write(obj_path);
+}
+
+double disc_average_lambert(const std::vector<P3>& polygon, P3 x, double r, double L) {
+  // Gauss-Legendre, 8 nodes on [0, 1] for the radius (weight r), 32 angles.
+  const double gx[8] = {0.0198550717512319, 0.1016667612931866, 0.2372337950418355, 0.4082826787521751,
+                        0.5917173212478249, 0.7627662049581645, 0.8983332387068134, 0.9801449282487681};
+  const double gw[8] = {0.0506142681451881, 0.1111905172266872, 0.1568533229389436, 0.1813418916891810,
+                        0.1813418916891810, 0.1568533229389436, 0.1111905172266872, 0.0506142681451881};
+  double sum = 0;
+  for (int i = 0; i < 8; ++i)
+    for (int j = 0; j < 32; ++j) {
+      double rho = gx[i] * r, a = 2 * M_PI * (j + 0.5) / 32;
+      P3 q{x[0] + rho * std::cos(a), x[1], x[2] + rho * std::sin(a)};
+      sum += gw[i] * r * rho * (2 * M_PI / 32) * lambert_irradiance(polygon, q, {0, 1, 0}, L);
+    }
+  return sum / (M_PI * r * r);
 }
 
 double low_occluder_irradiance(const LowOccluder& p, double x, double z) {

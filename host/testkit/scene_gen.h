@@ -13,6 +13,9 @@ using P3 = std::array<double, 3>;
 class ObjBuilder {
  public:
   void material(const std::string& name, P3 kd, P3 ke = {0, 0, 0});
+  void material_line(const std::string& line);  // appended to the last material (Tf, d, map_Kd, ...)
+  // From now on, quads get texture coordinates (0..repeats across each quad); 0 turns them off.
+  void texcoords(double repeats) { uv_repeats_ = repeats; }
   void group(const std::string& name, const std::string& material);
   void comment(const std::string& text);  // a header comment line
   // Planar quad a b c d (counter-clockwise seen from its front) as an nu x nv grid of quads.
@@ -26,7 +29,8 @@ class ObjBuilder {
 
  private:
   std::vector<std::string> mtl_, body_, header_;
-  size_t vertices_ = 0, normals_ = 0;
+  size_t vertices_ = 0, normals_ = 0, texcoords_ = 0;
+  double uv_repeats_ = 0;
 };
 
 // The Cornell box of ../shared/facts/cornell-box.md (mm, y up), light lowered to y = 548.0 so that
@@ -47,6 +51,8 @@ struct FurnaceBox {
   double size = 2.0, radiance = 1.0, reflectance = 0.5;
   int res = 8;
   bool six_meshes = false;
+  std::string mtl_extra;   // more MTL lines for the walls' material (e.g. "map_Kd t.png")
+  double uv_repeats = 0;   // > 0: texture coordinates, the texture repeated this often per wall
 };
 void write_furnace_box(const std::string& obj_path, const FurnaceBox& p);
 
@@ -95,6 +101,32 @@ struct BigRoom {
   unsigned seed = 7;
 };
 void write_big_room(const std::string& obj_path, const BigRoom& p);
+
+// Open scenes for the distant lights: a black floor [-F/2, F/2]^2 at y = 0 (res x res quads,
+// facing up) and a black square of side `square` hovering at `height`, facing down, no emitter.
+// Under a sky of radiance L the floor's exact irradiance is pi L minus Lambert's formula for the
+// square (the sky it hides); under a sun, E_sun cos(theta) outside the square's shadow, 0 in its umbra.
+struct SquareOverFloor {
+  double floor_size = 2.0, square = 0.5, height = 0.5;
+  int res = 20;
+};
+void write_square_over_floor(const std::string& obj_path, const SquareOverFloor& p);
+
+// Light over a black floor (as LightOverFloor, light at `light_height`) with a pane of glass of
+// side `pane` at `pane_height` between them, facing up, its material from `pane_mtl` (MTL lines
+// after newmtl, e.g. "Kd 0 0 0\nTf 0.5 0.5 0.5\nillum 6"). The pane covers every line from the
+// light to the floor's discs: the floor sees Lambert's formula times the pane's transmission.
+struct PaneUnderLight {
+  double floor_size = 2.0, light_size = 0.5, light_height = 1.0, pane = 1.6, pane_height = 0.5, radiance = 1.0;
+  int res = 16, pane_res = 8;
+  bool pane_faces_light = true;  // false: its front faces the floor
+  std::string pane_mtl = "Kd 0 0 0\nTf 0.5 0.5 0.5\nillum 6";
+};
+void write_pane_under_light(const std::string& obj_path, const PaneUnderLight& p);
+
+// The mean of Lambert's formula over a horizontal disc facing up (centre x, radius r): what the
+// disc estimator measures exactly, so no smoothing bias enters a comparison with it.
+double disc_average_lambert(const std::vector<P3>& polygon, P3 x, double r, double L);
 
 // Exact direct irradiance at x (normal n) from a Lambertian polygon of radiance L (Lambert's
 // formula, polygon clipped to the half-space above x's tangent plane). Double precision.

@@ -29,8 +29,9 @@ bool DistantLights::any() const {
          (sun && (sun_irradiance[0] > 0.f || sun_irradiance[1] > 0.f || sun_irradiance[2] > 0.f));
 }
 
-DistantLights distant_lights(const Options& o) {
+DistantLights distant_lights(const Options& o, float disc_radius) {
   DistantLights d;
+  d.reach = disc_radius;
   d.sky = o.sky;
   d.up = unit3(o.up);
   if (o.sun) {
@@ -60,9 +61,9 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights) : scene_(sce
     sources_.push_back({Kind::Triangle, i});
     cdf_.push_back(total_lum_);
   }
-  // Start discs: radius just over the bounding sphere's (every line that can meet the scene
-  // crosses it), placed outside the sphere.
-  disc_radius_ = std::max(scene.radius, 1e-30f) * 1.0001f;
+  // Start discs: radius just over the bounding sphere's and the estimator's discs (every line
+  // that can meet the scene or cross a disc crosses it), placed outside the sphere.
+  disc_radius_ = (std::max(scene.radius, 1e-30f) + std::max(lights.reach, 0.f)) * 1.0001f;
   disc_distance_ = 1.05f * disc_radius_;
   const double disc_area = M_PI * double(disc_radius_) * double(disc_radius_);
   auto add = [&](Kind k, const std::array<double, 3>& power) {

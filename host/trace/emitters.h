@@ -3,7 +3,9 @@
 // Sources are chosen in proportion to their power (luminance). The distant ones start their
 // photons on a disc of the bounding sphere's radius outside the sphere, perpendicular to the
 // sampled direction (pbrt-v3's InfiniteAreaLight::Sample_Le, Jensen's photon maps), so that the
-// scene shadows them; such a photon carries radiance x pi R^2 x the solid angle sampled.
+// scene shadows them; such a photon carries radiance x pi R^2 x the solid angle sampled. R is
+// the bounding sphere's radius plus `reach`: the estimator's discs stick out of the sphere by
+// their radius at the outermost vertices, and the light must cross all of them.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -23,9 +25,11 @@ struct DistantLights {
   float3 sun_dir{0.f, 1.f, 0.f};            // unit, toward the sun
   std::array<float, 3> sun_irradiance{0.f, 0.f, 0.f};  // on a surface facing the sun
   float sun_half_angle = 0.f;               // radians
+  float reach = 0.f;                        // how far past the bounding sphere the start discs reach
   bool any() const;
 };
-DistantLights distant_lights(const Options& o);
+// The distant lights of a solve whose discs have radius `disc_radius`.
+DistantLights distant_lights(const Options& o, float disc_radius = 0.f);
 
 // A cosine-distributed direction about unit n from two uniform numbers (also the diffuse bounce).
 float3 cosine_direction(float3 n, float u1, float u2);
