@@ -15,8 +15,9 @@ add_executable(tpde-tests
   test_stability.cpp
   test_skips.cpp
   test_distant_lights.cpp
-  test_glass.cpp)
-target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main)
+  test_glass.cpp
+  test_textures.cpp)
+target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main ${STB_LIBRARY})  # stb: tests write PNG/JPEG textures
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

@@ -174,3 +174,88 @@ TEST(Cli, WarnsWhenEmittersFaceAwayAndWhenTheMtlIsMissing) {
   EXPECT_NE(slurp(dir / "e.json").find("\"memory_passes\": "), std::string::npos);
   EXPECT_EQ(slurp(dir / "e.json").find("\"memory_passes\": 1,"), std::string::npos) << "expected several passes";
 }
+
+namespace {
+
+// A closed grey box (side 2) lit by a square lamp facing +z; `poke` moves the lamp so that half of
+// it lies outside the wall x = 1.
+std::string lamp_in_box(const std::filesystem::path& dir, bool poke) {
+  ObjBuilder b;
+  b.material("grey", {0.5, 0.5, 0.5});
+  b.material("lamp", {0, 0, 0}, {1, 1, 1});
+  const P3 c[8] = {{-1, -1, -1}, {1, -1, -1}, {1, 1, -1}, {-1, 1, -1}, {-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}};
+  const int f[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 2, 6, 7}, {0, 3, 7, 4}, {1, 2, 6, 5}};
+  b.group("box", "grey");
+  for (const auto& q : f) b.quad_facing(c[q[0]], c[q[1]], c[q[2]], c[q[3]], 4, 4, {0, 0, 0});
+  const double x0 = poke ? 0.6 : -0.4, x1 = x0 + 0.8;
+  b.group("lamp", "lamp");
+  b.quad_facing({x0, -0.4, -0.5}, {x1, -0.4, -0.5}, {x1, 0.4, -0.5}, {x0, 0.4, -0.5}, 1, 1, {0, 0, 1});
+  const std::string path = (dir / (poke ? "poke.obj" : "closed.obj")).string();
+  b.write(path);
+  return path;
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": ");
+  return at == std::string::npos ? -1 : std::stod(json.substr(at + key.size() + 4));
+}
+
+}  // namespace
+
+// A leak is light of the scene's own emitters leaving a scene that looks closed from its centre:
+// the warning gives the figure the statistics hold; a closed box and the open Cornell box do not
+// warn (the latter is open: its front is missing, as published).
+TEST(Cli, WarnsAboutALeakWithItsFigure) {
+  auto dir = test::scratch_dir("cli-leak");
+  Outcome poke = run("--device cpu --photons 50000 -q " + lamp_in_box(dir, true) + " -o " + (dir / "p.ply").string() +
+                     " --stats " + (dir / "p.json").string());
+  ASSERT_EQ(poke.status, 0) << poke.output;
+  const std::string js = slurp(dir / "p.json");
+  const double leak = json_number(js, "local_escaped_segments") / json_number(js, "local_segments");
+  EXPECT_GT(leak, 0.1);
+  EXPECT_EQ(json_number(js, "open_fraction"), 0.0);
+  char figure[32];
+  std::snprintf(figure, sizeof figure, "%.1f%% of the photon segments", 100 * leak);
+  EXPECT_NE(poke.output.find(figure), std::string::npos) << figure << "\n" << poke.output;
+  Outcome closed = run("--device cpu --photons 50000 -q " + lamp_in_box(dir, false) + " -o " + (dir / "c.ply").string());
+  ASSERT_EQ(closed.status, 0) << closed.output;
+  EXPECT_EQ(closed.output.find("leave it"), std::string::npos) << closed.output;
+  Outcome cb = run("--device cpu --photons 50000 -q " + test::source_dir() + "/scenes/cornell-box.obj -o " +
+                   (dir / "cb.ply").string() + " --stats " + (dir / "cb.json").string());
+  ASSERT_EQ(cb.status, 0) << cb.output;
+  EXPECT_EQ(cb.output.find("leave it"), std::string::npos) << cb.output;
+  EXPECT_GT(json_number(slurp(dir / "cb.json"), "open_fraction"), 0.05);
+}
+
+// --emit lights a material without editing the MTL, exactly as Ke would; --sky and --sun light an
+// emitter-less scene; malformed or unknown values are usage errors naming what is accepted.
+TEST(Cli, EmitSkyAndSunOptions) {
+  auto dir = test::scratch_dir("cli-lights");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});  // materials: black, light (Ke 1)
+  const std::string obj = (dir / "lf.obj").string();
+  Outcome ke = run("--device cpu --photons 20000 -q " + obj + " -o " + (dir / "ke.ply").string());
+  ASSERT_EQ(ke.status, 0) << ke.output;
+  // The same scene with Ke 0 in the MTL and --emit light=1.
+  std::string mtl = slurp(dir / "lf.mtl");
+  mtl.replace(mtl.rfind("Ke 1 1 1"), 8, "Ke 0 0 0");
+  test::write_file(dir / "lf.mtl", mtl);
+  Outcome dark = run("--device cpu --photons 20000 -q " + obj + " -o " + (dir / "dark.ply").string());
+  EXPECT_EQ(dark.status, 1);
+  EXPECT_NE(dark.output.find("no emitter"), std::string::npos) << dark.output;
+  Outcome emit = run("--device cpu --photons 20000 -q --emit light=1 " + obj + " -o " + (dir / "emit.ply").string());
+  ASSERT_EQ(emit.status, 0) << emit.output;
+  EXPECT_EQ(slurp(dir / "ke.ply"), slurp(dir / "emit.ply"));
+  Outcome unknown = run("--device cpu -q --emit lamp=1 " + obj + " -o " + (dir / "u.ply").string());
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.output.find("--emit: no material 'lamp' in the scene; its materials: black, light"), std::string::npos)
+      << unknown.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "u.ply"));
+  Outcome sky = run("--device cpu --photons 20000 -q --sky 1,0.9,0.8 --sun 0.3,1,0.2:3 " + obj + " -o " +
+                    (dir / "sky.ply").string() + " --stats " + (dir / "sky.json").string());
+  ASSERT_EQ(sky.status, 0) << sky.output;
+  EXPECT_EQ(json_number(slurp(dir / "sky.json"), "distant_photons"), 20000);
+  for (const char* bad : {"--sky 1,2", "--sky -1", "--up 0,0,0", "--sun 0,1,0", "--sun 0,1:1", "--sun 0,1,0:1 --sun-diameter 95",
+                          "--emit light", "--emit =1"})
+    EXPECT_EQ(run(std::string("--device cpu -q ") + bad + " " + obj + " -o " + (dir / "b.ply").string()).status, 2) << bad;
+  EXPECT_FALSE(std::filesystem::exists(dir / "b.ply"));
+}

@@ -1,0 +1,206 @@
+// map_Kd textures: sRGB decoding and bilinear, wrapping lookups; names found relative to the MTL
+// and then case-insensitively; a missing texture is one warning and Kd is used; the photon walk
+// reflects by the texture, not by Kd (a furnace whose texture's mean differs from its Kd,
+// against pi Le / (1 - rho) with Poisson tolerances); the radiosity's rho is the texture averaged
+// around each vertex (exact for a texture that varies linearly across a vertex's triangles);
+// one power channel only when textures are grey too; the real scenes' textures all resolve.
+#include <gtest/gtest.h>
+#include <stb/stb_image_write.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "accuracy_check.h"
+#include "scene/texture.h"
+#include "testkit/scene_gen.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+void write_png(const std::filesystem::path& p, int w, int h, const std::vector<uint8_t>& rgb) {
+  ASSERT_NE(stbi_write_png(p.string().c_str(), w, h, 3, rgb.data(), w * 3), 0) << p;
+}
+
+std::string shared_scene(const std::string& rel) {
+  auto p = std::filesystem::path(test::shared_dir()) / "scenes" / rel;
+  return std::filesystem::exists(p) ? p.string() : std::string();
+}
+
+}  // namespace
+
+TEST(Textures, SrgbDecodingAndBilinearWrappingLookups) {
+  EXPECT_FLOAT_EQ(srgb_to_linear(0), 0.f);
+  EXPECT_FLOAT_EQ(srgb_to_linear(255), 1.f);
+  EXPECT_NEAR(srgb_to_linear(128), 0.2158605, 1e-6);  // IEC 61966-2-1
+  EXPECT_NEAR(srgb_to_linear(10), 10 / 255.0 / 12.92, 1e-7);
+  // 2 x 2: row 0 (top, v near 1) black and white, row 1 (bottom) red and 128 grey.
+  const Texture t = make_texture(2, 2, {0, 0, 0, 255, 255, 255, 255, 0, 0, 128, 128, 128});
+  EXPECT_FALSE(t.grey);
+  auto near3 = [](std::array<float, 3> a, std::array<float, 3> b) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1e-6) << c;
+  };
+  near3(sample_texture(t, 0.25f, 0.75f), {0, 0, 0});          // texel centres
+  near3(sample_texture(t, 0.75f, 0.75f), {1, 1, 1});
+  near3(sample_texture(t, 0.25f, 0.25f), {1, 0, 0});
+  near3(sample_texture(t, 0.5f, 0.75f), {0.5f, 0.5f, 0.5f});  // between centres: linear mean
+  near3(sample_texture(t, -0.25f, 0.75f), {1, 1, 1});         // wraps: u = -0.25 is u = 0.75
+  near3(sample_texture(t, 3.25f, -1.25f), sample_texture(t, 0.25f, 0.75f));
+  near3(sample_texture(t, 0.f, 0.75f), {0.5f, 0.5f, 0.5f});   // across the seam
+  const float g = srgb_to_linear(128);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.mean[c], (0 + 1 + (c == 0 ? 1 : 0) + g) / 4, 1e-6);
+}
+
+TEST(Textures, NamesResolveCaseInsensitivelyAndAMissingOneWarnsOnce) {
+  auto dir = test::scratch_dir("tex-names");
+  std::filesystem::create_directories(dir / "maps");
+  write_png(dir / "maps" / "wall.png", 1, 1, {128, 128, 128});
+  write_png(dir / "floor.png", 1, 1, {255, 0, 0});
+  // Windows-style names: another case, backslashes.
+  test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n"
+                                  "newmtl wall\nKd 0.8 0.8 0.8\nmap_Kd MAPS\\WALL.PNG\n"
+                                  "newmtl floor\nKd 0.8 0.8 0.8\nmap_Kd Floor.PNG\n"
+                                  "newmtl gone\nKd 0.7 0.7 0.7\nmap_Kd nowhere.png\n"
+                                  "newmtl gone2\nKd 0.6 0.6 0.6\nmap_Kd nowhere.png\n");
+  std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
+  for (const char* m : {"lamp", "wall", "floor", "gone", "gone2"}) obj += std::string("usemtl ") + m + "\nf 1/1 2/2 3/3\n";
+  LoadResult lr = load_obj(test::write_file(dir / "s.obj", obj));
+  ASSERT_EQ(lr.scene.textures.size(), 2u);
+  EXPECT_NEAR(lr.scene.textures[size_t(lr.scene.materials[1].kd_map)].mean[0], 0.2158605, 1e-6);
+  EXPECT_EQ(lr.scene.textures[size_t(lr.scene.materials[2].kd_map)].mean[1], 0.f);
+  EXPECT_EQ(lr.scene.materials[3].kd_map, -1);
+  EXPECT_EQ(lr.scene.materials[4].kd_map, -1);
+  int missing = 0;
+  for (const auto& w : lr.warnings) missing += w.find("texture 'nowhere.png' not found") != std::string::npos;
+  EXPECT_EQ(missing, 1) << "one warning per missing file";
+  EXPECT_EQ(resolve_texture_path(dir, "MAPS/wall.png"), (dir / "maps" / "wall.png").string());
+  EXPECT_EQ(resolve_texture_path(dir, "maps/none.png"), "");
+  // An unreadable image is a warning too, and Kd is used.
+  test::write_file(dir / "broken.png", "not a png");
+  test::write_file(dir / "b.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nmap_Kd broken.png\n");
+  LoadResult b = load_obj(test::write_file(dir / "b.obj", "mtllib b.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"));
+  EXPECT_EQ(b.scene.materials[0].kd_map, -1);
+  EXPECT_TRUE(std::any_of(b.warnings.begin(), b.warnings.end(),
+                          [](const std::string& w) { return w.find("broken.png: texture cannot decode") != std::string::npos; }));
+}
+
+TEST(Textures, JpegDecodes) {
+  auto dir = test::scratch_dir("tex-jpeg");
+  std::vector<uint8_t> rgb(16 * 16 * 3);
+  for (size_t i = 0; i < rgb.size(); i += 3) rgb[i] = 200, rgb[i + 1] = 100, rgb[i + 2] = 50;
+  ASSERT_NE(stbi_write_jpg((dir / "t.jpg").string().c_str(), 16, 16, 3, rgb.data(), 95), 0);
+  const Texture t = load_texture((dir / "t.jpg").string());
+  EXPECT_EQ(t.width, 16);
+  EXPECT_NEAR(t.mean[0], srgb_to_linear(200), 0.01);  // lossy: within a code or two
+  EXPECT_NEAR(t.mean[1], srgb_to_linear(100), 0.01);
+  EXPECT_NEAR(t.mean[2], srgb_to_linear(50), 0.01);
+}
+
+// Closed box, Le = 1, MTL Kd 0.8 but a grey texture of code 128 (linear 0.2159): the walk must
+// reflect by the texture, E = pi / (1 - 0.2159) (with Kd it would be 5 pi).
+TEST(Textures, FurnaceReflectsByTheTextureNotKd) {
+  auto dir = test::scratch_dir("tex-furnace");
+  write_png(dir / "grey.png", 4, 4, std::vector<uint8_t>(4 * 4 * 3, 128));
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  fb.reflectance = 0.8;
+  fb.mtl_extra = "map_Kd grey.png";
+  fb.uv_repeats = 3;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 1000000;
+  o.radius = 0.1f;
+  LoadResult lr = load_obj((dir / "box.obj").string());
+  ASSERT_EQ(lr.scene.textures.size(), 1u);
+  const Solution sol = solve(lr.scene, o);
+  EXPECT_EQ(sol.stats.channels, 1) << "grey Kd and a grey texture";
+  const double rho = srgb_to_linear(128), exact = M_PI / (1 - rho);
+  const double phi = M_PI * 6 * fb.size * fb.size / double(o.photons);  // rho / S = 1: powers stay equal
+  test::PoissonCheck check;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    float3 p = sol.mesh.pos[v];
+    float g[3] = {1 - std::fabs(p.x), 1 - std::fabs(p.y), 1 - std::fabs(p.z)};
+    std::sort(g, g + 3);
+    if (g[1] <= o.radius * 1.01f) continue;  // disc reaches another wall (as in Accuracy.Furnace)
+    check.add(double(sol.hits[v]), exact * sol.disc_area[v] / phi);
+    EXPECT_NEAR(sol.radiosity[v][0], M_PI + rho * sol.irradiance[v][0], 1e-5 * exact);
+  }
+  check.finish();
+}
+
+// A floor under a lamp, textured once across its width by a 2 x 1 image (black, white): with
+// bilinear wrapping lookups the reflectance is a triangle wave in u, linear between texel
+// centres. Where a vertex's triangles lie within one linear piece, their hat-weighted average is
+// the value at the vertex exactly (the grid's stars are centrally symmetric): B / E = f(u).
+TEST(Textures, RadiosityUsesTheTextureAveragedAroundEachVertex) {
+  auto dir = test::scratch_dir("tex-average");
+  write_png(dir / "ramp.png", 2, 1, {0, 0, 0, 255, 255, 255});
+  ObjBuilder b;
+  b.material("ramp", {0.8, 0.8, 0.8});
+  b.material_line("map_Kd ramp.png");
+  b.material("lamp", {0, 0, 0}, {1, 0.5, 0.25});
+  b.group("floor", "ramp");
+  b.texcoords(1.0);
+  const int res = 16;
+  b.quad_facing({-1, 0, -1}, {1, 0, -1}, {1, 0, 1}, {-1, 0, 1}, res, res, {0, 1, 0});
+  b.texcoords(0);
+  b.group("lamp", "lamp");
+  b.quad_facing({-0.5, 1, -0.5}, {0.5, 1, -0.5}, {0.5, 1, 0.5}, {-0.5, 1, 0.5}, 1, 1, {0, 0, 0});
+  b.write((dir / "f.obj").string());
+  LoadResult lr = load_obj((dir / "f.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 50000;
+  const Solution sol = solve(lr.scene, o);
+  EXPECT_EQ(sol.stats.channels, 3);
+  auto wave = [](double u) {  // linear between the black (u = 0.25) and white (0.75) centres, wrapping
+    u -= std::floor(u);
+    return u < 0.25 ? 0.5 - 2 * u : u < 0.75 ? 2 * (u - 0.25) : 1 - 2 * (u - 0.75);
+  };
+  int checked = 0;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    const float3 p = sol.mesh.pos[v];
+    if (std::fabs(p.y - float(lr.scene.offset[1] * -1)) > 1e-4 || std::fabs(p.x) > 0.99f || std::fabs(p.z) > 0.99f) continue;
+    const double x = p.x + lr.scene.offset[0];
+    // Which u the quad's s maps to depends on its winding; find it from the texture coordinates.
+    double u = 0;
+    for (size_t f = 0; f < sol.mesh.tris.size(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (sol.mesh.tris[f][k] == v) u = sol.mesh.uv[f][k].x;
+    const double h = 1.0 / res;  // the star spans u +- h
+    bool one_piece = true;
+    for (double kink : {0.0, 0.25, 0.75, 1.0}) one_piece = one_piece && std::fabs(u - kink) >= h - 1e-9;
+    if (!one_piece || !(sol.irradiance[v][0] > 0)) continue;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(sol.radiosity[v][c] / sol.irradiance[v][c], wave(u), 2e-5) << "x " << x << " u " << u;
+    ++checked;
+  }
+  EXPECT_GE(checked, 100);
+}
+
+TEST(Textures, RealScenesFindTheirTextures) {
+  for (const auto& [rel, textures] : {std::pair<const char*, size_t>{"sponza/sponza.obj", 12}, {"sibenik/sibenik.obj", 3}}) {
+    const std::string p = shared_scene(rel);
+    if (p.empty()) GTEST_SKIP() << "../shared/scenes not present";
+    LoadResult lr = load_obj(p);
+    for (const auto& w : lr.warnings) EXPECT_EQ(w.find("not found"), std::string::npos) << w;
+    EXPECT_EQ(lr.scene.textures.size(), textures) << rel << ": each map_Kd file read once";
+    EXPECT_EQ(lr.scene.texcoords.empty(), false);
+    if (std::string(rel).find("sibenik") != std::string::npos) {
+      // The floor (`pod`): MTL Kd 0.73, its texture 0.27 on average in linear terms.
+      for (const Material& m : lr.scene.materials)
+        if (m.name == "pod") {
+          ASSERT_GE(m.kd_map, 0);
+          const auto& mean = lr.scene.textures[size_t(m.kd_map)].mean;
+          EXPECT_NEAR(luminance(mean), 0.27, 0.01);
+          EXPECT_NEAR(m.kd[0], 0.734, 0.001);
+        }
+      for (const Material& m : lr.scene.materials)
+        if (m.name == "staklo") {
+          EXPECT_FLOAT_EQ(m.transmit[0], 0.5f);
+        }
+    }
+  }
+}
