@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the README gallery in docs/gallery/: the Cornell box; the corrections on and off
 # (paper figures 10 and 14); small squares, photon map against tpde (figure 19); the radius /
-# photon-count trade-off (figures 2-4). Usage: scripts/gallery.sh (after scripts/build.sh).
+# photon-count trade-off (figures 2-4); Sponza and Sibenik from ../shared/scenes lit by a sky and a
+# sun, from inside (skipped when absent). Usage: scripts/gallery.sh (after scripts/build.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh >/dev/null
@@ -31,4 +32,18 @@ $T $SQ --photons 1000000 --radius 0.04 --estimator photonmap --camera "$CAM" --i
 $T $CB --photons 100000 --radius 5 -o $work/t0.ply --image $out/tradeoff-100k-r5.png
 $T $CB --photons 100000 --radius 30 -o $work/t1.ply --image $out/tradeoff-100k-r30.png
 $T $CB --photons 4000000 --radius 5 -o $work/t2.ply --image $out/tradeoff-4M-r5.png
+# Daylight (issue #14): the real scenes have no emitter. Sponza is lit through its open roof, Sibenik
+# only through its glass windows (staklo: Tf 0.5). The default camera frames a scene from outside,
+# so each gets one inside; Sibenik's nave is dim next to its sunlit outside, hence an exposure.
+S=../shared/scenes
+SKY="--sky 1,1.05,1.15"
+D="./build/tpde-cl --device cpu -q --size 480x320"
+if [ -f $S/sponza/sponza.obj ]; then
+  $D $S/sponza/sponza.obj --photons 2000000 $SKY --sun 0.5,1,0.08:30,28,24 \
+    --camera "-12,2.5,0;8,5,0;0,1,0;70" -o $work/sponza.ply --image $out/sponza-daylight.png
+fi
+if [ -f $S/sibenik/sibenik.obj ]; then
+  $D $S/sibenik/sibenik.obj --photons 4000000 $SKY --sun 0.3,0.6,0.75:40,37,32 \
+    --camera "-17,-11,0;10,-7,0;0,1,0;70" --exposure 1.5 -o $work/sibenik.ply --image $out/sibenik-daylight.png
+fi
 ls -l $out
