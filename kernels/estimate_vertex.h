@@ -31,6 +31,7 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
 #define TP_BOUNDARY_FIX 2u /* paper 3.6.2: divide by the part of the disc the origin can reach */
 #define TP_PLUCKER 4u      /* run the Plücker pre-test before the exact disc test */
 #define TP_NO_CLIP 0xFFFFFFFFu
+#define TP_NO_TRI 0xFFFFFFFFu /* origin of a segment from a distant light: no origin plane */
 
 /* The estimator's scalar settings: passed by value to the kernel and by pointer to the shared
  * functions. Its layout is part of the host/device ABI: tp_abi_layout() lists it, and the host
@@ -164,9 +165,10 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side,
 /* The area of a side's free region (clip, rmax; u, v the disc basis, n its normal) on the positive
  * side of the origin plane of a segment (unit normal no, oriented along the segment), for the
  * boundary correction; -1 when the plane does not cut the free region (it is parallel to the
- * disc, or passes farther than the free region's largest radius from the centre): the segment
- * then takes the plain disc area, with no area computed. The free regions of both sides lie in
- * the same plane, so the geometry is the same for both; only the region differs. */
+ * disc, or passes farther than the free region's largest radius from the centre, or there is
+ * none: a segment from a distant light has a zero origin normal): the segment then takes the
+ * plain disc area, with no area computed. The free regions of both sides lie in the same plane,
+ * so the geometry is the same for both; only the region differs. */
 TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rmax, float3 oc, float3 no, float r,
                               const TpSectors* sec) {
   const float sc = -tp_dot(oc, no); /* height of the disc centre over the origin plane */
@@ -206,8 +208,9 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
   }
   float f = 1.0f;
   if (flags & TP_BOUNDARY_FIX) {
-    /* The origin plane's normal, oriented along the ray. */
-    const float4 n4 = rays->tri_n[rays->origin[i]];
+    /* The origin plane's normal, oriented along the ray; none (zero) for a distant light. */
+    const uint ot = rays->origin[i];
+    const float4 n4 = ot == TP_NO_TRI ? tp_make4(0.0f, 0.0f, 0.0f, 0.0f) : rays->tri_n[ot];
     float3 no = tp_make3(n4.x, n4.y, n4.z);
     if (no.x * rays->dx[i] + no.y * rays->dy[i] + no.z * rays->dz[i] < 0.0f) no = tp_make3(-no.x, -no.y, -no.z);
     const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, no, r, sec);

@@ -26,6 +26,10 @@ struct Stats {
   uint64_t dropped_copies = 0;  // copies not stored: in cells no disc reads
   uint64_t convex_meshes = 0, second_hits_skipped = 0;
   uint64_t two_sided_meshes = 0, two_sided_vertices = 0, back_hits = 0;  // the back sides estimated
+  // Photon segments from the scene's own emitters, and those that left the scene (the leak
+  // figure); sky and sun photons, and those that missed the scene altogether.
+  uint64_t local_segments = 0, local_escaped_segments = 0, distant_photons = 0, distant_missed_photons = 0;
+  double open_fraction = 0;  // rays from the scene centre that hit nothing (0: looks closed)
   uint64_t bytes_per_segment = 0;
   double radius = 0, eps = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
