@@ -225,21 +225,29 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
 
 /* The exact test on TP_LANES rays at once, rays i .. i + TP_LANES - 1 (those before `last`): the
  * lanes whose segment crosses the disc (centre c, normal n) from the side it comes from, the back
- * only for a two-sided vertex. Lane by lane these are exactly the float operations, in the same
- * order, of the side test tp_disc_crossing_side with sgn = -1 for rays running along n; so the
- * vector and scalar forms, and the two compilations, decide every ray alike. With the concave
- * correction a segment whose first hit is on the vertex's own mesh counts up to its second hit. */
-TP_FN tp_i8 tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n, uint mesh, int two_sided,
-                       int concave, float r2, float eps) {
+ * only for a two-sided vertex, as bits (bit k: ray i + k). Lane by lane these are exactly the float
+ * operations, in the same order, of the side test tp_disc_crossing_side with sgn = -1 for rays
+ * running along n; so the vector and scalar forms, and the two compilations, decide every ray
+ * alike. With the concave correction a segment whose first hit is on the vertex's own mesh counts
+ * up to its second hit. For the crossings: the crossing point q and the origin oc relative to c,
+ * and which of them come from the back (bits). */
+typedef struct {
+  tp_f8 qx, qy, qz, ocx, ocy, ocz;
+  uint back;
+} TpCrossings8;
+
+TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n, uint mesh, int two_sided, int concave,
+                      float r2, float eps, TpCrossings8* x) {
   const tp_f8 dx = tp_load8(rays->dx, i), dy = tp_load8(rays->dy, i), dz = tp_load8(rays->dz, i);
   const tp_f8 nx = tp_splat8(n.x), ny = tp_splat8(n.y), nz = tp_splat8(n.z);
   const tp_f8 dn = dx * nx + dy * ny + dz * nz;
   const tp_i8 from_back = dn > tp_splat8(0.0f);
   const tp_f8 sgn = tp_select8(tp_splat8(1.0f), tp_splat8(-1.0f), from_back);
-  const tp_f8 ocx = tp_load8(rays->ox, i) - tp_splat8(c.x), ocy = tp_load8(rays->oy, i) - tp_splat8(c.y),
-              ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
+  x->ocx = tp_load8(rays->ox, i) - tp_splat8(c.x);
+  x->ocy = tp_load8(rays->oy, i) - tp_splat8(c.y);
+  x->ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
   const tp_f8 dns = sgn * dn;
-  const tp_f8 so = sgn * (ocx * nx + ocy * ny + ocz * nz);
+  const tp_f8 so = sgn * (x->ocx * nx + x->ocy * ny + x->ocz * nz);
   tp_f8 t_end = tp_load8(rays->t1, i);
   if (concave) t_end = tp_select8(t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
   const tp_f8 veps = tp_splat8(eps);
@@ -247,16 +255,20 @@ TP_FN tp_i8 tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n
   if (!two_sided) m = m & ~from_back;
   m = m & (tp_iota8() < tp_splati8((int)(last - i)));
   const tp_f8 t = so / -dns;
-  const tp_f8 qx = ocx + dx * t, qy = ocy + dy * t, qz = ocz + dz * t;
-  return m & (qx * qx + qy * qy + qz * qz < tp_splat8(r2));
+  x->qx = x->ocx + dx * t;
+  x->qy = x->ocy + dy * t;
+  x->qz = x->ocz + dz * t;
+  m = m & (x->qx * x->qx + x->qy * x->qy + x->qz * x->qz < tp_splat8(r2));
+  const uint bits = tp_bits8(m);
+  if (bits) x->back = tp_bits8(from_back);
+  return bits;
 }
 
 /* One vertex against one of its tile's entries. An entry pairs the tile with a patch: the cell
  * rectangle covering the footprints of all the tile's discs, packed as
  * (patch, u0 << 16 | u1, v0 << 16 | v1, unused). The vertex clips it to its own footprint, then
  * screens the rays of each covered row TP_LANES at a time (tp_screen8), and for each crossing
- * repeats the scalar test for the crossing point, applies the corrections and adds its power on
- * its side. Callers visit a vertex's entries in their stored order, so its sums are the same on
+ * applies the corrections and adds its power on its side. Callers visit a vertex's entries in their stored order, so its sums are the same on
  * every back end. A one-channel (grey) ray sums into the first channel only. The Plücker pre-test
  * of the paper (3.4.1, disc_math.h) is not run here: on TP_LANES rays at once the exact test costs
  * less than the pre-test would save (docs/performance.md). */
@@ -288,21 +300,17 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; i += TP_LANES) {
-      const tp_i8 m = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps);
-      if (!tp_any8(m)) continue;
-      for (int k = 0; k < TP_LANES; ++k) {
-        if (!tp_lane8(m, k)) continue;
-        const uint j = i + (uint)k;
-        const float3 d = tp_make3(rays->dx[j], rays->dy[j], rays->dz[j]);
-        const float3 oc = tp_sub(tp_make3(rays->ox[j], rays->oy[j], rays->oz[j]), c);
-        const int from_back = tp_dot(d, n) > 0.0f;
-        const float t_end = concave && rays->mesh[j] == mesh ? rays->t2[j] : rays->t1[j];
-        float3 q = tp_make3(0.0f, 0.0f, 0.0f);
-        tp_disc_crossing_side(oc, d, t_end, n, from_back ? -1.0f : 1.0f, r2, eps, &q);
-        if (from_back)
-          tp_side_add(&back, q, oc, j, n, u, v, r, rays, sec, flags, channels);
+      TpCrossings8 x;
+      uint bits = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
+      while (bits) {  /* the crossings, in ray order */
+        const int k = tp_ctz(bits);
+        bits &= bits - 1u;
+        const float3 q = tp_make3(tp_flane8(x.qx, k), tp_flane8(x.qy, k), tp_flane8(x.qz, k));
+        const float3 oc = tp_make3(tp_flane8(x.ocx, k), tp_flane8(x.ocy, k), tp_flane8(x.ocz, k));
+        if (x.back >> k & 1u)
+          tp_side_add(&back, q, oc, i + (uint)k, n, u, v, r, rays, sec, flags, channels);
         else
-          tp_side_add(&front, q, oc, j, n, u, v, r, rays, sec, flags, channels);
+          tp_side_add(&front, q, oc, i + (uint)k, n, u, v, r, rays, sec, flags, channels);
       }
     }
   }

@@ -42,6 +42,15 @@ typedef uint8 tp_u8;
 #define tp_any8(m) any(m)
 #define tp_iota8() ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
 TP_FN int tp_lane8(tp_i8 m, int k) { return ((int*)&m)[k]; }
+TP_FN float tp_flane8(tp_f8 v, int k) { return ((float*)&v)[k]; }
+/* Bit k set where lane k of m is (-1). */
+TP_FN uint tp_bits8(tp_i8 m) {
+  uint b = 0u;
+  for (int k = 0; k < TP_LANES; ++k) b |= (uint)(((int*)&m)[k] & 1) << k;
+  return b;
+}
+/* The index of the lowest set bit of a non-zero x (OpenCL 1.2 has clz, not ctz). */
+TP_FN int tp_ctz(uint x) { return 31 - (int)clz(x & (0u - x)); }
 
 #else
 
@@ -117,6 +126,17 @@ static inline int tp_any8(tp_i8 m) {
 }
 static inline tp_i8 tp_iota8() { return tp_i8{0, 1, 2, 3, 4, 5, 6, 7}; }
 static inline int tp_lane8(tp_i8 m, int k) { return m[k]; }
+static inline float tp_flane8(tp_f8 v, int k) { return v[k]; }
+static inline uint tp_bits8(tp_i8 m) {
+#ifdef __AVX__
+  return uint(__builtin_ia32_movmskps256(reinterpret_cast<tp_f8>(m)));
+#else
+  uint b = 0u;
+  for (int k = 0; k < TP_LANES; ++k) b |= uint(m[k] & 1) << k;
+  return b;
+#endif
+}
+static inline int tp_ctz(uint x) { return __builtin_ctz(x); }
 
 }  // namespace tpde::dev
 
