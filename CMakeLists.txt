@@ -90,6 +90,7 @@ add_library(tpde STATIC
   host/scene/refine.cpp
   host/trace/emitters.cpp
   host/trace/tracer.cpp
+  host/estimate/frames.cpp
   host/estimate/buckets.cpp
   host/estimate/tiles.cpp
   host/estimate/disc_clip.cpp

@@ -16,7 +16,7 @@ float plane_tolerance(float radius, float scene_radius) {
   return std::max(1e-3f * radius, 64.f * FLT_EPSILON * scene_radius);
 }
 
-DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels) {
+DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays) {
   DiscSetup ds;
   ds.radius = radius;
   ds.eps = plane_tolerance(radius, scene_radius);
@@ -27,6 +27,7 @@ DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int cha
   ds.buckets.patches_per_face = o.patches_per_face;
   ds.buckets.slabs = o.slabs;
   ds.buckets.channels = channels;
+  ds.buckets.expected_rays = expected_rays;
   ds.tile_size = uint32_t(o.tile_size);
   return ds;
 }
@@ -37,25 +38,24 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
       clips_(std::move(clips)),
       tri_normals_(std::move(tri_normals)),
       setup_(setup),
-      tiles_(make_tiles(mesh, setup.tile_size, clips_)) {}
+      tiles_(make_tiles(mesh, setup.tile_size, clips_)) {
+  // Frames and pairing depend on the discs only: once for every pass.
+  const auto t0 = Clock::now();
+  frames_ = make_frames(tiles_.vpos, tiles_.vnrm, tiles_.vside, setup_.buckets);
+  pair_tiles(tiles_, frames_, mask_);
+  pair_seconds_ = since(t0);
+}
 
 void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string& label,
                              bool progress) {
-  // The tiles are paired with the patch frames before any ray is stored, so that only copies in
-  // cells some disc reads are kept.
+  // Only copies in cells some disc reads are kept (the mask of the pairing).
   auto t0 = Clock::now();
-  double pairing = 0;
-  build_buckets(segs, tri_normals_, setup_.buckets, buckets_, scratch_,
-                [&](const RayBuckets& frames, uint32_t, CellMask& mask) {
-                  const auto tp = Clock::now();
-                  pair_tiles_with_frames(tiles_, frames, setup_.radius, &mask);
-                  pairing += since(tp);
-                });
-  const auto td = Clock::now();
+  build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, buckets_, scratch_);
+  c.bucket_seconds += since(t0);
+  t0 = Clock::now();
   drop_empty_entries(tiles_, buckets_);
-  pairing += since(td);
-  c.bucket_seconds += since(t0) - pairing;
-  c.pair_seconds += pairing;
+  c.pair_seconds += since(t0) + pair_seconds_;
+  pair_seconds_ = 0;  // the once-per-solve pairing counts in the first pass
   c.dropped_copies += buckets_.dropped;
   c.patches_per_face = buckets_.patches_per_face;
   c.slabs = buckets_.slabs;

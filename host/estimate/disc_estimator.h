@@ -1,7 +1,8 @@
-// The tpde estimator of a solve (paper 3): per pass, the segments are bucketed (buckets.h), the
-// vertex tiles paired with the buckets (tiles.h) and a back end (estimator.h: the CPU loop or an
-// OpenCL device) counts the crossings of every disc; the tile-order results are added to the
-// per-vertex sums. Buckets and their scratch are reused from pass to pass.
+// The tpde estimator of a solve (paper 3): once, the patch frames are sized to the discs
+// (frames.h) and the vertex tiles paired with them (tiles.h); per pass, the segments are bucketed
+// into the cells the discs read (buckets.h) and a back end (estimator.h: the CPU loop or an OpenCL
+// device) counts the crossings of every disc; the tile-order results are added to the per-vertex
+// sums. Buckets and their scratch are reused from pass to pass.
 #pragma once
 #include <memory>
 
@@ -26,7 +27,8 @@ struct DiscSetup {
 // The plane tolerance of kernels/disc_math.h: max(1e-3 r, 64 FLT_EPSILON R_scene).
 float plane_tolerance(float radius, float scene_radius);
 // The setup a solve with options `o` uses for discs of `radius` (corrections, Plücker, buckets).
-DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels);
+// expected_rays: segments per pass (0: unknown), for the patch count and the cell budget.
+DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays = 0);
 
 class DiscEstimator final : public PassEstimator {
  public:
@@ -41,6 +43,7 @@ class DiscEstimator final : public PassEstimator {
   size_t device_bytes() const override { return backend_.device_bytes(); }
   const Tiles& tiles() const { return tiles_; }
   const RayBuckets& buckets() const { return buckets_; }
+  const BucketFrames& frames() const { return frames_; }
 
  private:
   Estimator& backend_;
@@ -48,6 +51,9 @@ class DiscEstimator final : public PassEstimator {
   std::vector<float3> tri_normals_;
   DiscSetup setup_;
   Tiles tiles_;
+  BucketFrames frames_;
+  CellMask mask_;
+  double pair_seconds_ = 0;
   RayBuckets buckets_;
   BucketScratch scratch_;
   EstimateOutput out_;

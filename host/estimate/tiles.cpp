@@ -111,11 +111,12 @@ void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& f
 }
 
 // The entries of one tile: for each patch, per slab, the rectangle covering the footprints of
-// the tile's discs that live in that slab. Needs the patch frames and grids only, not the rays.
-// With a mask, also marks the cells of the discs' own footprints: the only cells the estimator
-// reads (each vertex clips its tile's rectangle to its own footprint).
-void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t first, size_t last,
-                  std::vector<uint4>& out, CellMask* mask) {
+// the tile's discs that live in that slab, from the frames alone; and in the mask, the cells of
+// the discs' own footprints: the only cells the estimator reads (each vertex clips its tile's
+// rectangle to its own footprint).
+void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last, std::vector<uint4>& out,
+                  CellMask& mask) {
+  const float radius = B.radius;
   const int S = B.slabs;
   const size_t P = B.patches.size() / size_t(S);
   std::vector<int> U0(S), U1(S), V0(S), V1(S);
@@ -143,14 +144,14 @@ void tile_entries(const Tiles& T, const RayBuckets& B, float radius, size_t firs
       const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
       if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, radius, &u0, &u1, &v0, &v1)) continue;
       U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
-      if (mask) fp[j].push_back(Rect{u0, u1, v0, v1});
+      fp[j].push_back(Rect{u0, u1, v0, v1});
     }
     for (int j = 0; j < S; ++j) {
       if (U1[j] < 0) continue;
       const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
                     0u};
       out.push_back(e);
-      if (mask) mark_footprints(B.patches[k * S + j], Rect(e), fp[j], *mask, local);
+      mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, local);
     }
   }
 }
@@ -181,34 +182,30 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
   return T;
 }
 
-void pair_tiles(Tiles& T, const RayBuckets& B, float radius) {
-  pair_tiles_with_frames(T, B, radius, nullptr);
-  drop_empty_entries(T, B);
+void pair_tiles(Tiles& T, const BucketFrames& F, CellMask& mask) {
+  const size_t n = T.vpos.size(), ntiles = T.tile_count();
+  mask.assign((size_t(F.cells) + 63) / 64, 0);
+  std::vector<std::vector<uint4>> per(ntiles);
+  tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
+    tile_entries(T, F, t * T.tile_size, std::min(n, (t + 1) * T.tile_size), per[t], mask);
+  });
+  T.all_entry_start.assign(ntiles + 1, 0);
+  for (size_t t = 0; t < ntiles; ++t) T.all_entry_start[t + 1] = T.all_entry_start[t] + uint32_t(per[t].size());
+  T.all_entries.resize(T.all_entry_start[ntiles]);
+  for (size_t t = 0; t < ntiles; ++t)
+    std::copy(per[t].begin(), per[t].end(), T.all_entries.begin() + T.all_entry_start[t]);
 }
 
 void drop_empty_entries(Tiles& T, const RayBuckets& B) {
-  size_t out = 0, e = 0;
-  for (size_t t = 0; t < T.tile_count(); ++t) {
-    const uint32_t first = T.entry_start[t], last = T.entry_start[t + 1];
-    T.entry_start[t] = uint32_t(out);
-    for (e = first; e < last; ++e)
-      if (any_ray_in(B, T.entries[e])) T.entries[out++] = T.entries[e];
-  }
-  T.entry_start[T.tile_count()] = uint32_t(out);
-  T.entries.resize(out);
-}
-
-void pair_tiles_with_frames(Tiles& T, const RayBuckets& B, float radius, CellMask* mask) {
-  const size_t n = T.vpos.size();
-  const size_t ntiles = (n + T.tile_size - 1) / T.tile_size;
-  std::vector<std::vector<uint4>> per(ntiles);
-  tbb::parallel_for(size_t(0), ntiles, [&](size_t t) {
-    tile_entries(T, B, radius, t * T.tile_size, std::min(n, (t + 1) * T.tile_size), per[t], mask);
-  });
+  const size_t ntiles = T.tile_count();
   T.entry_start.assign(ntiles + 1, 0);
-  for (size_t t = 0; t < ntiles; ++t) T.entry_start[t + 1] = T.entry_start[t] + uint32_t(per[t].size());
-  T.entries.resize(T.entry_start[ntiles]);
-  for (size_t t = 0; t < ntiles; ++t) std::copy(per[t].begin(), per[t].end(), T.entries.begin() + T.entry_start[t]);
+  T.entries.clear();
+  for (size_t t = 0; t < ntiles; ++t) {
+    T.entry_start[t] = uint32_t(T.entries.size());
+    for (uint32_t e = T.all_entry_start[t]; e < T.all_entry_start[t + 1]; ++e)
+      if (any_ray_in(B, T.all_entries[e])) T.entries.push_back(T.all_entries[e]);
+  }
+  T.entry_start[ntiles] = uint32_t(T.entries.size());
 }
 
 }  // namespace tpde

@@ -20,20 +20,20 @@ struct Tiles {
   std::vector<dev::uint4> vside;     // in tile order: clips, back area, TP_TWO_SIDED (estimate_vertex.h)
   std::vector<float> sectors;        // free radii of clipped discs (see disc_clip.h)
   std::vector<float4> sector_dir;    // sector mid-lines and widths
-  std::vector<uint32_t> entry_start; // per tile, first entry; one extra at the end
-  std::vector<dev::uint4> entries;   // (patch, u0 << 16 | u1, v0 << 16 | v1, 0)
-  size_t tile_count() const { return entry_start.empty() ? 0 : entry_start.size() - 1; }
+  // The pairing, once per solve (pair_tiles): per tile, its entries (patch, u0 << 16 | u1,
+  // v0 << 16 | v1, 0); and those of this pass, whose cells hold rays (drop_empty_entries).
+  std::vector<uint32_t> all_entry_start, entry_start;  // per tile, first entry; one extra at the end
+  std::vector<dev::uint4> all_entries, entries;
+  size_t tile_count() const { return (vpos.size() + tile_size - 1) / tile_size; }
 };
 
-// Vertex order depends on the mesh only; the pairing on the buckets.
+// Vertex order depends on the mesh only; the pairing on the frames, the pass's entries on the rays.
 Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips);
-// The pairing in one step, on built buckets.
-void pair_tiles(Tiles& t, const RayBuckets& b, float radius);
-// The pairing in the steps a bucket build interleaves with: entries from the patch frames and
-// grids alone (before any ray is stored), marking in `mask` (when given) the cells the discs'
-// footprints cover, the only ones the estimator reads (buckets.h CellSelector); and, once the rays
-// are stored, dropping the entries whose cells hold none.
-void pair_tiles_with_frames(Tiles& t, const RayBuckets& frames, float radius, CellMask* mask);
+// Every tile's entries, from the frames alone, and in `mask` (frames.cells bits, all clear) the
+// cells the discs' own footprints cover: the only cells the estimator reads.
+void pair_tiles(Tiles& t, const BucketFrames& frames, CellMask& mask);
+// This pass's entries: those whose cells hold rays (an empty one would still cost every vertex of
+// the tile a footprint computation).
 void drop_empty_entries(Tiles& t, const RayBuckets& b);
 
 }  // namespace tpde

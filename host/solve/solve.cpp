@@ -88,7 +88,6 @@ struct Pilot {
 Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o, Stats& st) {
   Pilot p;
   p.two_sided.assign(mesh.size(), 0);
-  if (o.one_sided && o.memory == 0) return p;
   TraceConfig pc;
   pc.seed = o.seed;
   pc.count = std::min<uint64_t>(o.photons, kPilotPhotons);
@@ -115,7 +114,7 @@ struct EstimatorSetup {
 
 // Stage: the device and the estimator (for tpde: the disc clips, found with the tracer, and tiles).
 EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, const Tracer& tracer, const Options& o,
-                                   const Pilot& pilot, Stats& st) {
+                                   const Pilot& pilot, int passes, Stats& st) {
   EstimatorSetup e;
   const float r = float(st.radius);
   if (o.estimator == EstimatorKind::PhotonMap) {
@@ -129,7 +128,9 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
   st.clipped_vertices = clips.clipped();
   st.clip_seconds = since(t0);
   e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
-                                           disc_setup(o, r, scene.radius, st.channels));
+                                           disc_setup(o, r, scene.radius, st.channels,
+                                                      size_t(pilot.segments_per_photon * double(o.photons) /
+                                                             double(passes))));
   return e;
 }
 
@@ -269,12 +270,12 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   const Pilot pilot = trace_pilot(tracer, sol.mesh, o, st);
   st.pilot_seconds = since(t_pilot);
   sol.two_sided = pilot.two_sided;
-  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, pilot, st);
+  const int passes = plan_passes(pilot, o, sol.mesh.size(), st.channels, st, log);
+  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, pilot, passes, st);
   st.device = est.pass->name();
   if (log) log("device: " + st.device);
   st.build_seconds += since(t0);
 
-  const int passes = plan_passes(pilot, o, sol.mesh.size(), st.channels, st, log);
   const VertexSums sums = run_passes(tracer, *est.pass, o, passes, sol.mesh.size(), sol, log);
   st.convex_meshes = tracer.convex_meshes();
   check_leak(tracer, sol);

@@ -1,0 +1,200 @@
+// Patch frames from the cube map and grids sized to the discs' footprints (see frames.h).
+#include "estimate/frames.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/vec.h"
+#include "estimate_vertex.h"
+
+namespace tpde {
+using namespace dev;
+namespace {
+
+// Cube-map patch of a direction: face by the dominant axis, then an m x m grid over the face.
+struct CubeCoord {
+  int face;
+  float a, b;  // in [-1, 1]
+};
+
+CubeCoord cube_coord(float3 d) {
+  float ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
+  if (ax >= ay && ax >= az) return {d.x > 0 ? 0 : 1, d.y / ax, d.z / ax};
+  if (ay >= az) return {d.y > 0 ? 2 : 3, d.z / ay, d.x / ay};
+  return {d.z > 0 ? 4 : 5, d.x / az, d.y / az};
+}
+
+float3 cube_dir(int face, float a, float b) {
+  float s = (face & 1) ? -1.f : 1.f;
+  switch (face >> 1) {
+    case 0: return normalize(float3{s, a, b});
+    case 1: return normalize(float3{b, s, a});
+    default: return normalize(float3{a, b, s});
+  }
+}
+
+// Representative direction at the cell centre, theta from the corners (the farthest point of a
+// spherical quadrilateral from an interior point is a vertex); one sub-patch per slab, binning at
+// the slab's middle plane. Grids are sized in size_grids.
+void make_patch_frames(BucketFrames& F) {
+  const int m = F.patches_per_face, S = F.slabs;
+  F.patches.resize(size_t(6 * m * m * S));
+  for (int face = 0; face < 6; ++face)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        const int k = (face * m + j) * m + i;
+        float a0 = -1.f + 2.f * i / m, a1 = -1.f + 2.f * (i + 1) / m;
+        float b0 = -1.f + 2.f * j / m, b1 = -1.f + 2.f * (j + 1) / m;
+        float3 D = cube_dir(face, 0.5f * (a0 + a1), 0.5f * (b0 + b1));
+        float cmin = 1.f;
+        for (float a : {a0, a1})
+          for (float b : {b0, b1}) cmin = std::min(cmin, dot(D, cube_dir(face, a, b)));
+        float theta = std::acos(std::clamp(cmin, -1.f, 1.f)) * 1.001f + 1e-6f;
+        float3 U, V;
+        tp_basis(D, &U, &V);
+        for (int s = 0; s < S; ++s) {
+          TpPatch& p = F.patches[size_t(k * S + s)];
+          p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+          p.U = float4{U.x, U.y, U.z, 0.f};
+          p.V = float4{V.x, V.y, V.z, 0.f};
+          p.G = float4{1.f, std::sin(theta), 0.f, 0.f};
+          p.Z = float4{0.5f * (F.bound[s] + F.bound[s + 1]), s == 0 ? -1e30f : F.bound[s],
+                       s == S - 1 ? 1e30f : F.bound[s + 1], 0.f};
+          p.grid = int4{1, 1, 0, 1};
+        }
+      }
+}
+
+// The extent, on a sub-patch's plane axes, of the footprints of the discs it serves: the same
+// footprint tp_patch_cells covers (kernels/disc_math.h), in world units.
+struct Extent {
+  float lu = INFINITY, hu = -INFINITY, lv = INFINITY, hv = -INFINITY;
+  bool empty() const { return !(hu >= lu); }
+};
+
+std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<float4>& vpos,
+                                      const std::vector<float4>& vnrm, const std::vector<uint4>& vside, float r) {
+  const int S = F.slabs;
+  const size_t P = F.patches.size() / size_t(S);
+  std::vector<Extent> ext(F.patches.size());
+  tbb::parallel_for(size_t(0), P, [&](size_t k) {
+    const TpPatch& p0 = F.patches[k * S];
+    const float3 D{p0.D.x, p0.D.y, p0.D.z}, U{p0.U.x, p0.U.y, p0.U.z}, V{p0.V.x, p0.V.y, p0.V.z};
+    for (size_t v = 0; v < vpos.size(); ++v) {
+      const float3 c{vpos[v].x, vpos[v].y, vpos[v].z}, n{vnrm[v].x, vnrm[v].y, vnrm[v].z};
+      if (!(vside[v].w & TP_TWO_SIDED) && tp_dot(D, n) > p0.G.y * 1.0001f + 1e-6f) continue;
+      const float cd = tp_dot(c, D);
+      int j = 0;
+      while (j < S && !(cd >= F.patches[k * S + j].Z.y && cd < F.patches[k * S + j].Z.z)) ++j;
+      if (j == S) continue;
+      const TpPatch& p = F.patches[k * S + j];
+      const float h = std::fabs(cd - p.Z.x) + r;
+      const float rho = (r + h * p.D.w) * 1.0001f + 1e-6f * h;
+      const float cu = tp_dot(c, U), cv = tp_dot(c, V);
+      Extent& e = ext[k * S + j];
+      e.lu = std::min(e.lu, cu - rho), e.hu = std::max(e.hu, cu + rho);
+      e.lv = std::min(e.lv, cv - rho), e.hv = std::max(e.hv, cv + rho);
+    }
+  });
+  return ext;
+}
+
+// A grid per sub-patch over its footprints' extent plus one cell each side: cells about half
+// the typical widened footprint radius (cell_scale; bench/buckets.sh), at most 4096 per side, and
+// over all grids at most a budget of four cells per expected ray (2^22 at least). Returns the
+// number of cells.
+uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const BucketParams& bp) {
+  const int S = F.slabs;
+  std::vector<float> h(F.patches.size());
+  for (size_t k = 0; k < F.patches.size(); ++k) {
+    const float half = 0.5f * (F.bound[k % S + 1] - F.bound[k % S]);
+    const float rho = bp.radius + (0.5f * half + bp.radius) * F.patches[k].D.w;
+    h[k] = std::max(bp.cell_scale * rho, 1e-7f * bp.scene_radius);
+  }
+  const double budget = std::max(double(1u << 22), 4.0 * double(bp.expected_rays));
+  for (int round = 0; round < 4; ++round) {
+    double total = 0;
+    for (size_t k = 0; k < F.patches.size(); ++k) {
+      if (ext[k].empty()) continue;
+      h[k] = std::max({h[k], (ext[k].hu - ext[k].lu) / 4094.f, (ext[k].hv - ext[k].lv) / 4094.f});
+      total += (std::ceil((ext[k].hu - ext[k].lu) / h[k]) + 2.0) * (std::ceil((ext[k].hv - ext[k].lv) / h[k]) + 2.0);
+    }
+    if (total <= budget) break;
+    for (float& x : h) x *= float(std::sqrt(total / budget)) * 1.01f;
+  }
+  uint32_t cells = 0;
+  for (size_t k = 0; k < F.patches.size(); ++k) {
+    TpPatch& p = F.patches[k];
+    if (ext[k].empty()) {  // no disc in this slab of this patch: nothing is stored there
+      p.grid = int4{1, 1, int(cells), 1};
+      ++cells;
+      continue;
+    }
+    const int nu = int(std::ceil((ext[k].hu - ext[k].lu) / h[k])) + 2;
+    const int nv = int(std::ceil((ext[k].hv - ext[k].lv) / h[k])) + 2;
+    p.U.w = ext[k].lu - h[k];
+    p.V.w = ext[k].lv - h[k];
+    p.G.x = 1.f / h[k];
+    p.grid = int4{nu, nv, int(cells), 0};
+    cells += uint32_t(nu) * uint32_t(nv);
+  }
+  return cells;
+}
+
+}  // namespace
+
+int BucketFrames::slab_of(float z) const {
+  int j = std::clamp(int(std::floor((z + R) / thick)), 0, slabs - 1);
+  while (j > 0 && z < bound[j]) --j;
+  while (j < slabs - 1 && z >= bound[j + 1]) ++j;
+  return j;
+}
+
+int BucketFrames::patch_of(float3 d) const {
+  const int m = patches_per_face;
+  const CubeCoord c = cube_coord(d);
+  const int i = std::clamp(int((c.a + 1.f) * 0.5f * m), 0, m - 1);
+  const int j = std::clamp(int((c.b + 1.f) * 0.5f * m), 0, m - 1);
+  return (c.face * m + j) * m + i;
+}
+
+int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
+  // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal, but
+  // at least ~64 rays per patch and at most 8 patches per face edge. The cap is measured
+  // (bench/buckets.sh): a vertex-entry pair costs as much as ~6 candidate rays, and the fastest
+  // patch count was 8-9 on the Cornell box (r/R = 0.038) and 6-8 on the throughput room
+  // (r/R = 0.014), where the widening rule alone gave 26 and ran 2.3-2.5x slower.
+  double x = std::max(1e-6, double(radius) / double(scene_radius));
+  double by_radius = 0.36 / x;
+  double by_rays = rays ? std::sqrt(double(rays) / (6.0 * 64.0)) : 64.0;
+  return int(std::clamp(std::min({by_radius, by_rays, 8.0}), 1.0, 64.0));
+}
+
+int choose_slabs(float radius, float scene_radius) {
+  // Slabs about a fifth of the scene's diameter: the widening's depth term drops from up to R to
+  // R/5, while a segment (a few tenths of the diameter on average) lands in two or three. With 8
+  // patches per face, 5 and 8 slabs measured the same (bench/buckets.sh), 3 or fewer slower.
+  (void)radius;
+  (void)scene_radius;
+  return 5;
+}
+
+BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<float4>& vnrm,
+                         const std::vector<uint4>& vside, const BucketParams& bp) {
+  BucketFrames F;
+  F.patches_per_face =
+      bp.patches_per_face > 0 ? bp.patches_per_face : choose_patches_per_face(bp.radius, bp.scene_radius, bp.expected_rays);
+  F.slabs = bp.slabs > 0 ? bp.slabs : choose_slabs(bp.radius, bp.scene_radius);
+  F.radius = bp.radius;
+  F.R = bp.scene_radius * 1.001f;
+  F.thick = 2.f * F.R / float(F.slabs);
+  F.bound.resize(size_t(F.slabs) + 1);
+  for (int j = 0; j <= F.slabs; ++j) F.bound[size_t(j)] = -F.R + F.thick * float(j);
+  make_patch_frames(F);
+  F.cells = size_grids(F, footprint_extents(F, vpos, vnrm, vside, bp.radius), bp);
+  return F;
+}
+
+}  // namespace tpde

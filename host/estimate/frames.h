@@ -1,0 +1,52 @@
+// The direction patches of a solve (paper 3.5) and their grids, fixed for every pass: directions
+// split into the 6 M^2 cells of a cube map, each cut into depth slabs along its direction (beyond
+// the paper: the widening of a footprint then grows with a slab's half-thickness, not the scene's
+// radius), each sub-patch with a uniform 2D grid on its binning plane. The grids cover the
+// footprints of the discs (the sample vertices), with one cell of margin: a ray whose point on the
+// plane falls outside can cross no disc of that slab, so it is not stored at all. Because the
+// frames depend on the discs only, the tiles are paired with them once per solve.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <tpde/types.h>
+
+#include "disc_math.h"
+
+namespace tpde {
+
+struct BucketParams {
+  float radius = 0.f;        // disc radius
+  float scene_radius = 1.f;
+  int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
+  int slabs = 0;             // depth slabs per direction patch; 0 chooses
+  int channels = 3;          // power floats per ray: 3 (RGB), or 1 when every material is grey
+  float cell_scale = 0.5f;   // grid cell side / a typical widened footprint radius (bench/buckets.sh)
+  size_t expected_rays = 0;  // segments per pass, for the patch count and the cell budget (0: unknown)
+};
+
+struct BucketFrames {
+  int patches_per_face = 0, slabs = 1;
+  float radius = 0.f;                 // of the discs the grids were sized for
+  std::vector<dev::TpPatch> patches;  // 6 patches_per_face^2 slabs sub-patches; sub-patch k * slabs + j
+  uint32_t cells = 0;                 // over all grids
+  float R = 1.f, thick = 1.f;         // slabs: depths [-R, R] along each direction, in equal parts
+  std::vector<float> bound;           // slabs + 1 bounds, shared by adjacent slabs
+  int slab_of(float z) const;         // the slab holding depth z (clamped)
+  int patch_of(float3 d) const;       // the cube-map patch of direction d
+  // Whether grid point (u, v) of sub-patch k lies inside its grid (u, v in cells).
+  bool on_grid(uint32_t k, float u, float v) const {
+    const dev::TpPatch& p = patches[k];
+    return u >= 0.f && v >= 0.f && u < float(p.grid.x) && v < float(p.grid.y);
+  }
+};
+
+int choose_patches_per_face(float radius, float scene_radius, size_t rays);
+int choose_slabs(float radius, float scene_radius);
+
+// The frames for discs at vpos (xyz) with normals vnrm (xyz), two-sided where vside.w has
+// TP_TWO_SIDED (kernels/estimate_vertex.h).
+BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<float4>& vnrm,
+                         const std::vector<dev::uint4>& vside, const BucketParams& p);
+
+}  // namespace tpde
