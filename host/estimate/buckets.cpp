@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <vector>
 
 #include "common/vec.h"
 #include "estimate_vertex.h"
@@ -46,9 +47,9 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
   std::partial_sum(sc.first.begin(), sc.first.end(), sc.first.begin());
 }
 
-// Stage 2. Every copy's segment and cell: its line's point on the sub-patch's binning plane, in
-// grid cells; kDropped off the grid (no disc of that slab can be crossed there, frames.h) or in a
-// cell the mask leaves clear.
+// Stage 2. Every copy's segment and cell within its sub-patch's grid: its line's point on the
+// binning plane; kDropped off the grid (no disc of that slab can be crossed there, frames.h) or in
+// a cell the mask leaves clear.
 void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {
   const size_t ni = sc.first[segs.size()];
   const uint32_t S = uint32_t(F.slabs);
@@ -61,10 +62,10 @@ void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mas
       const TpPatch& p = F.patches[k];
       float u, v;
       tp_patch_point(&p, o, d, &u, &v);
-      uint32_t c = kDropped;
+      uint32_t c = kDropped;  // else the cell within the sub-patch's grid
       if (p.grid.w == 0 && F.on_grid(k, u, v)) {
-        c = uint32_t(tp_cell_index(&p, u, v));
-        if (mask && !cell_marked(*mask, c)) c = kDropped;
+        const uint32_t g = uint32_t(tp_cell_index(&p, u, v));
+        if (!mask || cell_marked(*mask, g)) c = g - uint32_t(p.grid.z);
       }
       sc.ray[q] = uint32_t(i);
       sc.cell[q] = c;
@@ -72,23 +73,66 @@ void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mas
   });
 }
 
-// Stage 3. A stable counting sort of the kept copies by cell (order within a cell follows segment
-// order): the cell table, and for each slot the segment it holds (src), so that the gather
-// writes every array in order and reads each segment record once.
-void sort_by_cell(uint32_t cells, BucketScratch& sc, RayBuckets& B) {
-  const size_t ni = sc.cell.size();
-  B.cell_start.assign(size_t(cells) + 1, 0);
-  size_t dropped = 0;
-  for (size_t q = 0; q < ni; ++q) {
-    if (sc.cell[q] == kDropped) ++dropped;
-    else ++B.cell_start[sc.cell[q] + 1];
+// Stage 3. A stable sort of the kept copies by cell (order within a cell follows segment order),
+// in two levels so that both run in parallel and touch little memory at a time: by sub-patch
+// (a histogram per chunk of copies, then each chunk scatters its copies in order), then within
+// each sub-patch by cell. Gives the cell table and, for each slot, the segment it holds (dest),
+// so that the gather writes every array in order and reads each segment record once.
+void sort_by_cell(const BucketFrames& F, BucketScratch& sc, RayBuckets& B) {
+  const size_t ni = sc.cell.size(), PS = F.patches.size();
+  const uint32_t S = uint32_t(F.slabs);
+  auto sub_patch = [&](size_t q) {  // from the copy's segment and its place among that segment's copies
+    const uint32_t i = sc.ray[q];
+    return sc.base_patch[i] * S + sc.first_slab[i] + uint32_t(q - sc.first[i]);
+  };
+  const size_t chunks = std::clamp<size_t>((size_t(1) << 24) / std::max<size_t>(PS, 1), 1, 64);
+  const size_t per = (ni + chunks - 1) / chunks;
+  std::vector<uint32_t> hist(chunks * PS, 0);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t t) {
+    uint32_t* h = &hist[t * PS];
+    for (size_t q = t * per, e = std::min(ni, (t + 1) * per); q < e; ++q)
+      if (sc.cell[q] != kDropped) ++h[sub_patch(q)];
+  });
+  std::vector<size_t> sub_start(PS + 1, 0);  // first slot of each sub-patch
+  size_t kept = 0;
+  for (size_t k = 0; k < PS; ++k) {
+    sub_start[k] = kept;
+    for (size_t t = 0; t < chunks; ++t) {
+      const uint32_t n = hist[t * PS + k];
+      hist[t * PS + k] = uint32_t(kept);
+      kept += n;
+    }
   }
-  B.dropped = dropped;
-  std::partial_sum(B.cell_start.begin(), B.cell_start.end(), B.cell_start.begin());
-  sc.dest.resize(ni - dropped);
-  sc.next.assign(B.cell_start.begin(), B.cell_start.end() - 1);
-  for (size_t q = 0; q < ni; ++q)
-    if (sc.cell[q] != kDropped) sc.dest[sc.next[sc.cell[q]]++] = sc.ray[q];
+  sub_start[PS] = kept;
+  B.dropped = ni - kept;
+  sc.part_ray.resize(kept), sc.part_cell.resize(kept);
+  tbb::parallel_for(size_t(0), chunks, [&](size_t t) {
+    uint32_t* h = &hist[t * PS];
+    for (size_t q = t * per, e = std::min(ni, (t + 1) * per); q < e; ++q) {
+      if (sc.cell[q] == kDropped) continue;
+      const uint32_t at = h[sub_patch(q)]++;
+      sc.part_ray[at] = sc.ray[q];
+      sc.part_cell[at] = sc.cell[q];
+    }
+  });
+  B.cell_start.resize(size_t(F.cells) + 1);
+  sc.dest.resize(kept);
+  tbb::parallel_for(size_t(0), PS, [&](size_t k) {
+    const TpPatch& p = F.patches[k];
+    const size_t n_cells = size_t(p.grid.x) * size_t(p.grid.y), lo = sub_start[k], hi = sub_start[k + 1];
+    uint32_t* start = &B.cell_start[size_t(p.grid.z)];
+    std::fill(start, start + n_cells, 0u);
+    for (size_t a = lo; a < hi; ++a) ++start[sc.part_cell[a]];
+    uint32_t run = uint32_t(lo);
+    for (size_t c = 0; c < n_cells; ++c) {
+      const uint32_t n = start[c];
+      start[c] = run;
+      run += n;
+    }
+    std::vector<uint32_t> next(start, start + n_cells);
+    for (size_t a = lo; a < hi; ++a) sc.dest[next[sc.part_cell[a]]++] = sc.part_ray[a];
+  });
+  B.cell_start[F.cells] = uint32_t(kept);
 }
 
 // Stage 4. The ray records in cell order, structure-of-arrays: origin, direction, t1, t2, the
@@ -138,7 +182,7 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
   B.patches = frames.patches;
   assign_slabs(segs, frames, frames.radius, scratch);
   bin_copies(segs, frames, mask, scratch);
-  sort_by_cell(frames.cells, scratch, B);
+  sort_by_cell(frames, scratch, B);
   gather_rays(segs, scratch, B);
   if (B.tri_n.size() != tri_normals.size()) {
     B.tri_n.resize(tri_normals.size());

@@ -40,7 +40,7 @@ inline bool cell_marked(const CellMask& m, uint32_t c) { return m[c >> 6] >> (c 
 // The bucket build's per-segment and per-copy working arrays, kept by the caller from pass to pass
 // (dest: the segment each stored slot holds).
 struct BucketScratch {
-  std::vector<uint32_t, HugeAlloc<uint32_t>> first, base_patch, first_slab, ray, cell, dest, next;
+  std::vector<uint32_t, HugeAlloc<uint32_t>> first, base_patch, first_slab, ray, cell, part_ray, part_cell, dest;
 };
 
 // The pass's copies in the frames' cells: each segment in every slab whose discs it can reach, at
