@@ -81,8 +81,11 @@ target_compile_options(tpde_cpu_tiles_avx2 PRIVATE -mavx2)
 # passes), output/ (PLY, renders, atomic files).
 add_library(tpde STATIC
   host/common/progress.cpp
+  host/common/process_memory.cpp
   host/scene/input_error.cpp
   host/scene/text_file.cpp
+  host/scene/obj_prescan.cpp
+  host/scene/mtl_reader.cpp
   host/scene/obj_loader.cpp
   host/scene/scene.cpp
   host/scene/texture.cpp
@@ -133,7 +136,7 @@ target_link_libraries(tpde_internal INTERFACE tpde tpde_devmath tpde_warnings em
 add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp host/testkit/ply_reader.cpp)
 target_link_libraries(tpde_testkit PUBLIC tpde_internal)
 
-add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp)
+add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp host/apps/output_paths.cpp)
 target_link_libraries(tpde-cl PRIVATE tpde_internal CLI11::CLI11)
 
 add_executable(tpde-scene host/apps/tpde_scene.cpp)

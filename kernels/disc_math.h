@@ -4,11 +4,19 @@
  * direction-patch footprint of a disc (paper 3.5).
  *
  * All positions are relative to the scene centre. Tolerances, and why:
- *  - eps (passed in, = max(1e-3 r, 64 FLT_EPSILON R_scene)): a segment counts when its origin
+ *  - eps, the plane tolerance of a disc (tp_plane_tolerance): a segment counts when its origin
  *    lies more than eps in front of the disc plane and its first hit lies no more than eps in
- *    front. A photon that ends on the surface around the vertex ends on the plane up to Embree's
- *    rounding (a few ulps of the scene size), so it counts; a photon that leaves that surface on
- *    its back side (a thin two-sided wall) starts within eps of the plane and does not.
+ *    front. A photon that ends on the surface around the vertex ends on the plane up to rounding,
+ *    so it counts; a photon that leaves that surface on its back side (a thin two-sided wall)
+ *    starts within eps of the plane and does not. That rounding is a few ulps of the coordinates
+ *    of points near the disc, so eps is the larger of 1e-3 r and 64 FLT_EPSILON times the
+ *    vertex's largest coordinate. It is local on purpose: with the scene's radius in place of
+ *    the vertex's coordinates (as before), a 0.01-unit object over a 1e7-unit ground plane had
+ *    eps = 76 and read 0. With the default radius (up to 1.5e10 photons) the 1e-3 r term is the
+ *    larger at every vertex, as |c| <= R; the other term matters for small discs far from the
+ *    centre. A photon that comes from much farther away carries the rounding of its own,
+ *    larger coordinates and may land up to that far off the plane: detail finer than about 1e-7
+ *    of the coordinates involved cannot be resolved in float.
  *  - The Plücker triangle is widened by TP_PLUCKER_MARGIN so that rounding at the three points
  *    where it touches the disc can never reject a crossing that the exact test accepts. */
 #ifndef TPDE_DISC_MATH_H
@@ -21,6 +29,7 @@
 TP_NAMESPACE_BEGIN
 
 #define TP_PLUCKER_MARGIN 1.00390625f /* 1 + 2^-8 */
+#define TP_PLANE_REL_TOL 7.62939453125e-6f /* 64 FLT_EPSILON = 2^-17 */
 
 /* Explicit component arithmetic, so that OpenCL's built-in dot() (which may fuse or reorder)
  * never makes the two compilations round differently. */
@@ -107,6 +116,14 @@ TP_FN int tp_disc_crossing_side(float3 oc, float3 d, float t_end, float3 n, floa
  * relative to the disc centre. */
 TP_FN int tp_disc_crossing_at(float3 oc, float3 d, float t_end, float3 n, float r2, float eps, float3* q) {
   return tp_disc_crossing_side(oc, d, t_end, n, 1.0f, r2, eps, q);
+}
+
+/* The plane tolerance of a disc centred at c: the larger of eps_disc (1e-3 r) and the rounding
+ * of coordinates as large as c's (see the top of this file). Max-abs, not a length: exact, and
+ * the same in both compilations. */
+TP_FN float tp_plane_tolerance(float eps_disc, float3 c) {
+  float m = tp_fmax(tp_fabs(c.x), tp_fmax(tp_fabs(c.y), tp_fabs(c.z)));
+  return tp_fmax(eps_disc, TP_PLANE_REL_TOL * m);
 }
 
 TP_FN int tp_disc_crossing(float3 oc, float3 d, float t_end, float3 n, float r2, float eps) {

@@ -38,7 +38,7 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
  * compares its own list with the device's before the first launch (host/estimate/estimator_cl.cpp). */
 typedef struct {
   float r;            /* disc radius */
-  float eps;          /* plane tolerance, see disc_math.h */
+  float eps;          /* the disc term of the plane tolerance, 1e-3 r (tp_plane_tolerance adds the vertex's) */
   uint flags;         /* TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER */
   uint channels;      /* power floats per ray: 3 (RGB) or 1 (grey scenes) */
   uint vertex_count;  /* vertices in tile order; the last tile may be partial */
@@ -130,6 +130,7 @@ typedef struct {
   float3 c, n, u, v;
   TpSide front, back;
   uint cand, mesh, two_sided;
+  float eps; /* this disc's plane tolerance */
 } TpVertexState;
 
 TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSectors* sec) {
@@ -158,6 +159,7 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side,
   s->cand = 0;
   s->mesh = tp_as_uint(pos.w);
   s->two_sided = (side.w & TP_TWO_SIDED) != 0u;
+  s->eps = tp_plane_tolerance(prm->eps, s->c);
   tp_side_begin(&s->front, side.x, nrm.w, r, sec);
   tp_side_begin(&s->back, s->two_sided ? side.y : TP_NO_CLIP, tp_as_float(side.z), r, sec);
 }
@@ -274,7 +276,7 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
  * less than the pre-test would save (docs/performance.md). */
 TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
                            const TpEstimateParams* prm) {
-  const float r = prm->r, eps = prm->eps;
+  const float r = prm->r, eps = s->eps;
   const uint flags = prm->flags, channels = prm->channels;
   TP_GLOBAL const uint* cell_start = rays->cell_start;
   const TpPatch p = rays->patches[en.x];

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harness with clang (ASan + UBSan) and fuzzes the scene loader and a tiny
-# pipeline run from fuzz/corpus: a fixed number of runs from a fixed seed, so that a CI run is
-# reproducible (default 30,000 runs, about 25 s). Crashes land in build-fuzz/ as crash-*; each one
-# goes into fuzz/corpus as regression_*, which Loader.FuzzRegressionsLoadAndSolve replays.
+# Builds the libFuzzer harness with clang (ASan + UBSan) and fuzzes, from fuzz/corpus, the scene
+# loader, the MTL reader, tpde-cl's command line and a tiny pipeline run (fuzz/fuzz_scene.cpp: an
+# input may carry an MTL part after a "%%MTL" line and arguments after a "%%ARGS" line): a fixed
+# number of runs from a fixed seed, so that a CI run is reproducible (default 30,000 runs: 28 s
+# on the 2-core VM). Crashes land in build-fuzz/ as crash-*; each one goes into fuzz/corpus as
+# regression_*, which Loader.FuzzRegressionsLoadAndSolve replays.
 # Usage: scripts/fuzz.sh [runs] [seed]
 set -euo pipefail
 cd "$(dirname "$0")/.."

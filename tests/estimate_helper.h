@@ -115,12 +115,13 @@ inline SampleMesh random_points(int n, unsigned seed, float extent) {
   return m;
 }
 
-// The oracle's crossings of vertex v's disc from its front, or with back = true from its back.
+// The oracle's crossings of vertex v's disc from its front, or with back = true from its back,
+// with that vertex's plane tolerance (eps is the disc term).
 inline oracle::VertexResult oracle_at(const SampleMesh& m, size_t v, const Segments& segs, double r,
-                                      double eps, double tie, bool back = false) {
+                                      float eps, double tie, bool back = false) {
   const double s = back ? -1.0 : 1.0;
   return oracle::estimate(segs, {m.pos[v].x, m.pos[v].y, m.pos[v].z},
-                          {s * m.nrm[v].x, s * m.nrm[v].y, s * m.nrm[v].z}, r, eps, tie);
+                          {s * m.nrm[v].x, s * m.nrm[v].y, s * m.nrm[v].z}, r, tp_plane_tolerance(eps, m.pos[v]), tie);
 }
 
 }  // namespace tpde::test

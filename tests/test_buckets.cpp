@@ -37,7 +37,7 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
   const Segments segs = test::trace_photons(tracer, 20000, 5);
   SampleMesh pts = test::random_points(300, 8, 1.f);
   SampleMesh mesh = build_sample_mesh(s);
-  const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r, s.radius);
+  const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r);
   auto cpu = make_cpu_estimator();
   for (const SampleMesh* m : {&pts, &mesh}) {
     test::PerVertex got = test::run_backend(*cpu, s, *m, segs, r, eps, {c.patches_per_face, c.tile_size, c.plucker});

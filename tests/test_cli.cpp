@@ -15,28 +15,9 @@
 using namespace tpde;
 
 namespace {
-
-struct Outcome {
-  int status;
-  std::string output;  // stdout and stderr
-};
-
-Outcome run(const std::string& args) {
-  std::string cmd = std::string(TPDE_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(f), {});
-}
-
+using Outcome = test::CliOutcome;
+Outcome run(const std::string& args) { return test::run_cli(args); }
+std::string slurp(const std::filesystem::path& p) { return test::slurp(p); }
 }  // namespace
 
 TEST(Cli, HelpAndVersion) {
@@ -58,6 +39,59 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("--radius -1 x.obj").status, 2);
   EXPECT_EQ(run("--no-such-option x.obj").status, 2);
   EXPECT_EQ(run("--device gpu7 x.obj").status, 2);
+}
+
+// Every numeric option is finite and in range or a usage error that names the flag and says the
+// range in words, before any file is read (x.obj does not exist). Each of these once slipped
+// through: nan passed CLI11's range checks, 1e39 and 1e-50 became inf and 0 as floats (0 is the
+// default radius), 2^64 wrapped to 2^64 - 1 (and 0 photons were traced), sscanf wrapped device
+// numbers, and CLI11 printed 309-digit bounds.
+TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"--crease-angle nan", "from 0 to 180 degrees"},
+      {"--crease-angle 181", "from 0 to 180 degrees"},
+      {"--radius nan", "from 1e-18 to 1e18"},
+      {"--radius inf", "from 1e-18 to 1e18"},
+      {"--radius 1e39", "from 1e-18 to 1e18"},
+      {"--radius 1e-50", "from 1e-18 to 1e18"},
+      {"--radius 1e400", "from 1e-18 to 1e18"},
+      {"--max-edge 1e-50", "from 1e-18 to 1e18"},
+      {"--max-edge nan", "from 1e-18 to 1e18"},
+      {"--passes 0", "from 1 to the number of photons"},
+      {"--passes 11 --photons 10", "from 1 to the number of photons"},
+      {"--photons 18446744073709551616", "from 1 to 18446744073709551615"},
+      {"--photons 1e6", "from 1 to 18446744073709551615"},
+      {"--photons -1", "from 1 to 18446744073709551615"},
+      {"--seed -1", "from 0 to 18446744073709551615"},
+      {"--seed 18446744073709551616", "from 0 to 18446744073709551615"},
+      {"--max-bounces 0", "from 1 to 18446744073709551615"},
+      {"--max-bounces 18446744073709551616", "from 1 to 18446744073709551615"},
+      {"--patches 0", "from 1 to 64"},
+      {"--patches 65", "from 1 to 64"},
+      {"--slabs 1e3", "from 1 to 64"},
+      {"--tile-size nan", "from 1 to 4096"},
+      {"--threads 0", "from 1 to 4096"},
+      {"--threads 99999999999", "from 1 to 4096"},
+      {"--memory -5", "number of bytes"},
+      {"--memory 1.5", "number of bytes"},
+      {"--exposure nan", "from 1e-30 to 1e30"},
+      {"--exposure 0", "from 1e-30 to 1e30"},
+      {"--size 99999999999x5", "from 1 to 16384"},
+      {"--size 5x", "from 1 to 16384"},
+      {"--device opencl:1", "opencl:P:D"},
+      {"--device opencl:0:0:1", "opencl:P:D"},
+      {"--device opencl:-1:0", "opencl:P:D"},
+      {"--device opencl:99999999999:0", "opencl:P:D"},
+      {"--camera \"0,0,1;0,0,0;0,1,0;nan\"", "field of view"},
+  };
+  for (const auto& [args, words] : cases) {
+    const Outcome r = run(std::string("-q ") + args + " x.obj");
+    EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    const std::string flag = std::string(args).substr(0, std::string(args).find(' '));
+    EXPECT_NE(r.output.find("tpde-cl: " + flag + ": "), std::string::npos) << args << ": " << r.output;
+    EXPECT_NE(r.output.find(words), std::string::npos) << args << ": " << r.output;
+    EXPECT_LT(r.output.size(), 300u) << args << ": " << r.output;
+  }
 }
 
 TEST(Cli, BadInputExitsOneWithFileAndLineAndWritesNothing) {
@@ -167,11 +201,20 @@ TEST(Cli, WarnsWhenEmittersFaceAwayAndWhenTheMtlIsMissing) {
   std::string odd = (dir / "sc\xff\xfe.obj").string();
   std::filesystem::copy_file(obj, odd);
   EXPECT_EQ(run("--device cpu --photons 2000 -q '" + odd + "' -o " + (dir / "c.ply").string()).status, 0);
+}
+
+// In the Memory suite, which the sanitizer run leaves out: under ASan the resident memory is mostly
+// its shadow and allocator, so a tight budget cannot hold there.
+TEST(Memory, CliRefusesATinyBudgetAndSplitsATightOneIntoPasses) {
+  auto dir = test::scratch_dir("cli-memory");
+  test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nnewmtl w\nKd 0.5 0.5 0.5\n");
+  std::string obj = test::write_file(dir / "away.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl w\nf 1 4 3 2\n"
+                                                      "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\nf 5 8 7 6\n");
   // --memory: a budget too small is refused before any work; a tight one splits into passes.
   Outcome tiny = run("--device cpu -q --memory 1000 " + obj + " -o " + (dir / "d.ply").string());
   EXPECT_EQ(tiny.status, 1);
   EXPECT_NE(tiny.output.find("too small"), std::string::npos) << tiny.output;
-  Outcome tight = run("--device cpu --photons 400000 --memory 90000000 " + obj + " -o " + (dir / "e.ply").string() +
+  Outcome tight = run("--device cpu --photons 400000 --memory 45000000 " + obj + " -o " + (dir / "e.ply").string() +
                       " --stats " + (dir / "e.json").string());
   EXPECT_EQ(tight.status, 0) << tight.output;
   EXPECT_NE(slurp(dir / "e.json").find("\"memory_passes\": "), std::string::npos);

@@ -93,7 +93,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   Tracer tracer(s);
   const Segments segs = test::trace_photons(tracer, c.photons, 3);
   SampleMesh m = build_sample_mesh(s);
-  const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r, s.radius);
+  const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r);
   auto cpu = make_cpu_estimator();
   auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
   test::BackendRun run;

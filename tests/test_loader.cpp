@@ -134,8 +134,10 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   expect_error(test::write_file(dir / "short.obj", head + "f 1 2\n"), "at least 3", 6);
   expect_error(test::write_file(dir / "trunc.obj", "mtllib m.mtl\nv 0 0\n"), "needs 3 numbers", 2);
   expect_error(test::write_file(dir / "empty.obj", ""), "no geometry");
-  expect_error(test::write_file(dir / "garbage.obj", std::string("\x7f\x45\x4c\x46\x01\x02\x00\xff\xfe", 9)),
+  expect_error(test::write_file(dir / "garbage.obj", std::string("\x7f\x45\x4c\x46\x01\x02\xff\xfe", 8)),
                "no geometry");
+  expect_error(test::write_file(dir / "nul.obj", std::string("v 0 0 0\nv 1 0 0\0\nv 0 1 0\nf 1 2 3\n", 31)), "NUL byte", 2);
+
   // A scene without emitters loads (a sky, a sun or set_emission may light it), but a solve
   // without any light is refused, naming the file.
   const std::string dark = test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n");
@@ -153,13 +155,13 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   EXPECT_EQ(solve(unlit.scene, o).stats.photons, 100u);
   test::write_file(dir / "neg.mtl", "newmtl cold\nKd 0.5 -0.1 0.2\nKe 1 1 1\n");
   expect_error(test::write_file(dir / "negkd.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl cold\nf 1 2 3\n"),
-               "Kd must lie in [0, 1]", 1);
+               "Kd must lie in [0, 1]", 2);
   test::write_file(dir / "hotke.mtl", "newmtl sun\nKd 0.5 0.5 0.5\nKe 1 -2 1\n");
   expect_error(test::write_file(dir / "negke.obj", "mtllib hotke.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl sun\nf 1 2 3\n"),
-               "Ke must be finite and >= 0", 1);
+               "Ke must be 0 or between", 3);
   test::write_file(dir / "bad.mtl", "newmtl hot\nKd 1.5 0.2 0.2\nKe 1 1 1\n");
   expect_error(test::write_file(dir / "kd.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n"),
-               "Kd must lie in [0, 1]", 1);
+               "Kd must lie in [0, 1]", 2);
 }
 
 TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
@@ -191,18 +193,24 @@ TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
 }
 
 // Fuzzer finds, kept as regressions: each file of fuzz/corpus/regression_* loads (or fails with
-// an InputError) and solves without crashing, next to the harness's MTL.
+// an InputError) and solves without crashing. Files in the harness's split form keep their MTL
+// part (after a line "%%MTL"); the others get the harness's MTL.
 TEST(Loader, FuzzRegressionsLoadAndSolve) {
   auto dir = test::scratch_dir("fuzzreg");
-  test::write_file(dir / "f.mtl", "newmtl lamp\nKd 0.2 0.2 0.2\nKe 3 3 3\nnewmtl w\nKd 0.7 0.6 0.5\n");
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(test::source_dir() + "/fuzz/corpus")) {
     if (e.path().filename().string().rfind("regression_", 0) != 0) continue;
     ++n;
-    auto obj = dir / e.path().filename();
-    std::filesystem::copy_file(e.path(), obj);
+    std::string text = test::slurp(e.path()), mtl = "newmtl lamp\nKd 0.2 0.2 0.2\nKe 3 3 3\nnewmtl w\nKd 0.7 0.6 0.5\n";
+    const size_t at_mtl = text.find("\n%%MTL\n"), at_args = text.find("\n%%ARGS\n");
+    if (at_mtl != std::string::npos) mtl = text.substr(at_mtl + 7, at_args > at_mtl ? at_args - at_mtl - 7 : std::string::npos);
+    text = text.substr(0, std::min(at_mtl, at_args));
+    const auto sub = dir / e.path().filename();
+    std::filesystem::create_directories(sub);
+    test::write_file(sub / "f.mtl", mtl);
+    const std::string obj = test::write_file(sub / "f.obj", text);
     try {
-      LoadResult lr = load_obj(obj.string());
+      LoadResult lr = load_obj(obj);
       Options o;
       o.device = DeviceSpec::parse("cpu");
       o.photons = 200;

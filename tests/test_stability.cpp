@@ -10,6 +10,7 @@
 
 #include <cfloat>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include <tpde/solution.h>
 #include <tpde/output.h>
 #include "testkit/scene_gen.h"
+#include "test_util.h"
 #include "trace/tracer.h"
 
 using namespace tpde;
@@ -109,7 +111,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
     const Segments segs = test::trace_photons(tracer, 20000);
     for (const Segment& g : segs) ASSERT_TRUE(std::isfinite(g.o[0] + g.d[0] + g.w[0])) << "NaN in a segment";
     auto cpu = make_cpu_estimator();
-    const float r = o.radius, eps = plane_tolerance(r, s.radius);
+    const float r = o.radius, eps = plane_tolerance(r);
     SampleMesh m = build_sample_mesh(s);
     test::PerVertex got = test::run_backend(*cpu, s, m, segs, r, eps);
     for (size_t v = 0; v < m.size(); ++v) {
@@ -117,6 +119,103 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
       ASSERT_LE(std::abs(int(got.hits[v]) - ref.hits), ref.ambiguous) << "r/R " << frac << " vertex " << v;
     }
   }
+}
+
+// Tolerances are local (issue 12): a 0.01-unit black square under a 0.01-unit light, over a
+// black ground plane 1e7 units wide. With tolerances relative to the scene's radius (plane
+// tolerance 76 units, tnear 7) every photon skipped the square and it read 0. Its irradiance must
+// match Lambert's formula (about 1000 crossings per vertex: 3% noise).
+TEST(Stability, ASmallObjectOverAHugePlaneIsSeen) {
+  auto dir = test::scratch_dir("huge-plane");
+  test::write_file(dir / "h.mtl", "newmtl black\nKd 0 0 0\nnewmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
+  std::ostringstream o;
+  o << "mtllib h.mtl\ng ground\nusemtl black\nv -5e6 0 -5e6\nv 5e6 0 -5e6\nv 5e6 0 5e6\nv -5e6 0 5e6\nf 1 4 3 2\n"
+    << "g light\nusemtl lamp\nv -0.005 0.011 -0.005\nv 0.005 0.011 -0.005\nv 0.005 0.011 0.005\nv -0.005 0.011 0.005\n"
+    << "f 5 6 7 8\ng square\nusemtl black\n";
+  const int n = 4;  // n x n quads
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) o << "v " << 0.01 * i / n - 0.005 << " 0.001 " << 0.01 * j / n - 0.005 << "\n";
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = 9 + j * (n + 1) + i;
+      o << "f " << a << " " << a + n + 1 << " " << a + n + 2 << " " << a + 1 << "\n";
+    }
+  const LoadResult lr = load_obj(test::write_file(dir / "h.obj", o.str()));
+  Options opt;
+  opt.device = DeviceSpec::parse("cpu");
+  opt.photons = 200000;
+  opt.radius = 0.001;
+  const Solution sol = solve(lr.scene, opt);
+  const std::vector<P3> light = {{-0.005, 0.011, -0.005}, {0.005, 0.011, -0.005}, {0.005, 0.011, 0.005}, {-0.005, 0.011, 0.005}};
+  double got = 0, want = 0;
+  int vertices = 0;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    const P3 x{sol.mesh.pos[v].x + lr.scene.offset[0], sol.mesh.pos[v].y + lr.scene.offset[1],
+               sol.mesh.pos[v].z + lr.scene.offset[2]};
+    if (std::fabs(x[1] - 0.001) > 1e-6) continue;  // the square's vertices
+    got += sol.irradiance[v][0];
+    want += lambert_irradiance(light, x, {0, 1, 0}, 1.0);
+    ++vertices;
+  }
+  ASSERT_EQ(vertices, (n + 1) * (n + 1));
+  EXPECT_NEAR(got, want, 0.05 * want) << "the square's irradiance";
+  // The light faces the ground: a photon that escapes went through the square or the ground.
+  EXPECT_EQ(sol.stats.escaped_segments, 0u);
+}
+
+// Emission is linear: scaling Ke scales every irradiance by exactly as much, from 1e-36 (photon
+// powers once fell into float denormals there) to 1e37 (they once overflowed for large emitters);
+// a radiosity beyond the PLY's floats is refused instead of written as inf.
+TEST(Stability, EmissionScaleChangesOnlyTheUnits) {
+  auto dir = test::scratch_dir("emission");
+  auto irradiance = [&](double ke) {
+    LightOverFloor lf;
+    lf.radiance = ke;
+    lf.floor_size = 2e3;  // large areas: pi Ke A once overflowed a float for Ke near 1e37
+    lf.light_size = 500;
+    lf.height = 500;
+    const std::string obj = (dir / ("k" + std::to_string(std::log10(ke)) + ".obj")).string();
+    write_light_over_floor(obj, lf);
+    const LoadResult lr = load_obj(obj);
+    Options o;
+    o.device = DeviceSpec::parse("cpu");
+    o.photons = 20000;
+    return std::make_pair(solve(lr.scene, o).irradiance, double(lr.scene.materials[1].ke[0]));
+  };
+  const auto [ref, one] = irradiance(1.0);
+  for (double k : {1e-36, 1e37}) {
+    const auto [got, ke] = irradiance(k);
+    ASSERT_EQ(got.size(), ref.size());
+    for (size_t v = 0; v < ref.size(); ++v)
+      ASSERT_NEAR(got[v][0] / ke, ref[v][0] / one, 1e-9 * ref[v][0] + 1e-300) << "Ke " << k << " vertex " << v;
+  }
+  FurnaceBox fb;
+  fb.radiance = 1e38;
+  fb.reflectance = 0.9;  // E = pi Le / (1 - rho) = 3e39: more than a float holds
+  write_furnace_box((dir / "hot.obj").string(), fb);
+  const LoadResult lr = load_obj((dir / "hot.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 2000;
+  const Solution sol = solve(lr.scene, o);
+  std::ostringstream ply;
+  EXPECT_THROW(write_ply(ply, lr.scene, sol, false), std::runtime_error);
+  EXPECT_TRUE(ply.str().empty()) << "nothing is written before the check";
+}
+
+// Convexity (which lets the tracer skip second hits) is judged at each mesh's own scale: a small
+// V-shaped (concave) mesh in a large scene stays concave. Within 1e-5 of the scene's radius, as
+// before, it counted as flat.
+TEST(Stability, ConvexityIsJudgedAtEachMeshsOwnScale) {
+  auto dir = test::scratch_dir("convexity");
+  test::write_file(dir / "c.mtl", "newmtl w\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
+  const std::string obj = "mtllib c.mtl\ng floor\nusemtl w\nv -1e4 0 -1e4\nv 1e4 0 -1e4\nv 1e4 0 1e4\nv -1e4 0 1e4\nf 1 4 3 2\n"
+                          "g vee\nusemtl w\nv 0 0.01 0\nv 0.01 0.0099 0\nv 0 0.01 0.01\nv 0.01 0.0099 0.01\n"
+                          "v 0.02 0.01 0\nv 0.02 0.01 0.01\nf 5 7 8 6\nf 6 8 10 9\n"
+                          "g light\nusemtl lamp\nv 0 1 0\nv 1 1 0\nv 0 1 1\nf 11 12 13\n";
+  const LoadResult lr = load_obj(test::write_file(dir / "c.obj", obj));
+  Tracer tracer(lr.scene);
+  EXPECT_EQ(tracer.convex_meshes(), 2u) << "the floor and the light are flat; the vee is not";
 }
 
 TEST(Stability, CompensatedSumsKeepHundredMillionTinyWeights) {
@@ -153,21 +252,38 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   EXPECT_EQ(s4.hits, s1.hits);
 }
 
+// SIGINT during the write phase: earlier results stay as they were and no temporary is left. The
+// signal is sent when two of the run's temporaries exist at once, i.e. after one output is
+// complete and while the next is being written: the moment a run that renames each output into
+// place as soon as it is written (as tpde-cl once did) has already replaced the earlier PLY.
 TEST(Stability, InterruptedRunLeavesNoOutput) {
   auto dir = test::scratch_dir("interrupt");
-  auto out = dir / "big.ply";
+  const std::map<std::string, std::string> earlier = {{"out.ply", "earlier ply"}, {"out.png", "earlier png"},
+                                                      {"out.json", "earlier json"}};
+  for (const auto& [name, text] : earlier) test::write_file(dir / name, text);
+  auto path = [&](const char* name) { return (dir / name).string(); };
+  const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   pid_t pid = fork();
   if (pid == 0) {
-    execl(TPDE_CLI, TPDE_CLI, "--device", "cpu", "-q", "--photons", "200000000",
-          (test::source_dir() + "/scenes/cornell-box.obj").c_str(), "-o", out.c_str(), (char*)nullptr);
+    execl(TPDE_CLI, TPDE_CLI, "--device", "cpu", "-q", "--photons", "20000", "--ascii", cb.c_str(), "-o",
+          path("out.ply").c_str(), "--image", path("out.png").c_str(), "--size", "1600x1600", "--stats",
+          path("out.json").c_str(), (char*)nullptr);
     _exit(127);
   }
-  usleep(1500 * 1000);
-  kill(pid, SIGINT);
+  auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) n += earlier.count(e.path().filename().string()) == 0;
+    return n;
+  };
   int status = 0;
-  waitpid(pid, &status, 0);
+  bool sent = false;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (!sent && temporaries() >= 2) sent = kill(pid, SIGINT) == 0;
+    usleep(500);
+  }
+  ASSERT_TRUE(sent) << "the run ended without two temporaries existing at once";
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_NE(WEXITSTATUS(status), 0);
-  EXPECT_FALSE(std::filesystem::exists(out));
-  for (const auto& e : std::filesystem::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << e.path();
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
+  for (const auto& [name, text] : earlier) EXPECT_EQ(test::slurp(dir / name), text) << name << " was replaced";
+  EXPECT_EQ(temporaries(), 0) << "a temporary was left behind";
 }

@@ -1,7 +1,10 @@
 // Helpers shared by the tests: scratch folders, writing small files, loading generated scenes.
 #pragma once
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -53,5 +56,27 @@ inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius
   return solve(lr.scene, o);
 }
 inline std::string source_dir() { return TPDE_SOURCE_DIR; }
+
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// tpde-cl run through the shell with `args`: its exit status (-1 when killed) and its stdout and
+// stderr together.
+struct CliOutcome {
+  int status;
+  std::string output;
+};
+inline CliOutcome run_cli(const std::string& args) {
+  const std::string cmd = std::string(TPDE_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
+  const int st = pclose(p);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
 
 }  // namespace tpde::test

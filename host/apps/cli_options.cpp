@@ -3,8 +3,10 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 #include <iostream>
 #include <map>
 
@@ -21,6 +23,30 @@ std::string flag_of(const std::string& setting) {
 }
 
 namespace {
+
+// A usage error: the flag, what went wrong; parse() turns it into exit status 2.
+struct UsageError {
+  std::string what;
+};
+
+// The value of a numeric flag, read whole (from_chars: no trailing text, no wrap-around, no
+// locale); on failure the message says the flag's accepted range in words.
+template <class T>
+T number(const std::string& flag, const std::string& text, const std::string& range) {
+  T v{};
+  const char* b = text.data();
+  const char* e = b + text.size();
+  if (std::is_unsigned_v<T> && b < e && *b == '-') b = e;  // from_chars would refuse it too; be explicit
+  const auto r = std::from_chars(b, e, v);
+  if (b == e || r.ec != std::errc() || r.ptr != e) throw UsageError{flag + ": " + range + ", got '" + text + "'"};
+  return v;
+}
+
+// A numeric flag that sets a library option: the library's words for its range.
+template <class T>
+void set_option(const std::string& flag, const std::string& setting, const std::string& text, T& field) {
+  if (!text.empty()) field = number<T>(flag, text, option_range(setting));
+}
 
 // "A" or "A,B,C": one value for all three, or three; false when malformed or not finite.
 bool parse_triple(const std::string& text, std::array<float, 3>& out) {
@@ -41,6 +67,32 @@ bool parse_direction(const std::string& text, std::array<float, 3>& out) {
   return std::count(text.begin(), text.end(), ',') == 2 && parse_triple(text, out);
 }
 
+// The light flags: --sky, --up, --sun (with --sun-diameter) and --emit.
+void parse_lights(const std::string& sky, const std::string& up, const std::string& sun, const std::string& sun_diameter,
+                  const std::vector<std::string>& emit, Command& cmd) {
+  Options& o = cmd.solve;
+  if (!sky.empty() && !parse_triple(sky, o.sky)) throw UsageError{"--sky: expected R,G,B or one value, got '" + sky + "'"};
+  if (!up.empty() && !parse_direction(up, o.up)) throw UsageError{"--up: expected X,Y,Z, got '" + up + "'"};
+  if (!sun.empty()) {
+    Sun s;
+    const size_t colon = sun.find(':');
+    if (colon == std::string::npos || !parse_direction(sun.substr(0, colon), s.direction) ||
+        !parse_triple(sun.substr(colon + 1), s.irradiance))
+      throw UsageError{"--sun: expected X,Y,Z:R,G,B (direction toward the sun, irradiance), got '" + sun + "'"};
+    s.diameter_degrees = number<float>("--sun-diameter", sun_diameter, "must be a number from 0 to 90 (degrees)");
+    o.sun = s;
+  }
+  for (const std::string& e : emit) {
+    const size_t eq = e.rfind('=');
+    std::array<float, 3> ke;
+    if (eq == std::string::npos || eq == 0 || !parse_triple(e.substr(eq + 1), ke))
+      throw UsageError{"--emit: expected NAME=R,G,B or NAME=V, got '" + e + "'"};
+    cmd.emit.emplace_back(e.substr(0, eq), ke);
+  }
+  cmd.render.sky = o.sky;
+  cmd.render.up = o.up;
+}
+
 }  // namespace
 
 int parse(int argc, char** argv, Command& cmd) {
@@ -50,9 +102,12 @@ int parse(int argc, char** argv, Command& cmd) {
                "tpde-cl"};
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", camera, size = "640x480", quantity = "radiosity";
-  std::string sky, up, sun;
+  // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
+  // lets nan through its range checks.
+  std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
+  std::string threads, patches, slabs, tile = "64", memory, exposure;
+  std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
-  float sun_diameter = 0.53f;
   bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false;
   app.add_option("scene", cmd.scene, "Wavefront OBJ scene (MTL: Kd reflectance, Ke emitted radiance)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
@@ -61,36 +116,32 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--estimator", estimator,
                  "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)")
       ->capture_default_str()->check(CLI::IsMember({"tpde", "photonmap"}));
-  app.add_option("--photons", o.photons, "Photons to trace")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--radius", o.radius,
-                 "Disc radius in scene units (default: 0.038 R (photons / 1e6)^(-1/6), R the bounding-sphere radius)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--seed", o.seed, "Random seed; the same seed gives the same output")->capture_default_str();
-  app.add_option("--passes", o.passes, "Trace and estimate in K passes whose sums add up (bounds memory)")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--max-edge", o.max_edge, "Refine the output mesh until every edge is at most L (scene units)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--crease-angle", o.crease_degrees, "Split vertex normals where faces differ by more (degrees)")
-      ->capture_default_str()->check(CLI::Range(0.0, 180.0));
-  app.add_option("--max-bounces", o.max_bounces, "Safety cap on a photon's bounces")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--threads", cmd.threads, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
+  app.add_option("--photons", photons, "Photons to trace (1 to 2^64 - 1)")->capture_default_str();
+  app.add_option("--radius", radius,
+                 "Disc radius in scene units, 1e-18 to 1e18 (default: 0.038 R (photons / 1e6)^(-1/6), R the "
+                 "bounding-sphere radius)");
+  app.add_option("--seed", seed, "Random seed (0 to 2^64 - 1); the same seed gives the same output")->capture_default_str();
+  app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
+      ->capture_default_str();
+  app.add_option("--max-edge", max_edge, "Refine the output mesh until every edge is at most L (1e-18 to 1e18 scene units)");
+  app.add_option("--crease-angle", crease, "Split vertex normals where faces differ by more (0 to 180 degrees)")
+      ->capture_default_str();
+  app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64 - 1)")->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads, 1 to 4096 (default: all cores)");
   app.add_option("-o,--output", cmd.output, "Output PLY (default: SCENE's name with .ply, in the current folder)");
   app.add_option("--stats", cmd.stats, "Write run statistics as JSON");
   app.add_flag("--ascii", cmd.ascii, "Write ASCII PLY instead of binary little-endian");
   app.add_option("--image", cmd.image, "Also render the solution to a PNG");
   app.add_option("--camera", camera,
                  "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: the scene's tpde-camera comment, else framing it)");
-  app.add_option("--size", size, "Image size WxH")->capture_default_str();
+  app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
   app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
       ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
-  app.add_option("--exposure", cmd.render.exposure, "Multiplier of radiance B/pi for the image (default: automatic)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image, 1e-30 to 1e30 (default: automatic)");
   app.add_option("--sky", sky, "Uniform sky radiance R,G,B (or one value) over the hemisphere around --up, W/(m^2 sr)");
   app.add_option("--up", up, "X,Y,Z: the zenith of --sky (default 0,1,0)");
   app.add_option("--sun", sun, "X,Y,Z:R,G,B: direction toward the sun, and its irradiance on a surface facing it (W/m^2)");
-  app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, degrees")
-      ->capture_default_str()->check(CLI::Range(0.0, 89.9));
+  app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, 0 to 90 degrees")->capture_default_str();
   app.add_option("--emit", emit, "NAME=R,G,B (or one value): material NAME emits this radiance, W/(m^2 sr) (repeatable)")
       ->allow_extra_args(false);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
@@ -104,13 +155,12 @@ int parse(int argc, char** argv, Command& cmd) {
                "photons reach from behind)");
   app.add_flag("--two-sided-emitters", o.two_sided_emitters,
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
-  app.add_option("--patches", o.patches_per_face, "Direction patches per cube-face edge (default: from radius and rays)")
-      ->check(CLI::Range(1, 64));
-  app.add_option("--slabs", o.slabs, "Depth slabs per direction patch (default: chosen)")->check(CLI::Range(1, 64));
-  app.add_option("--tile-size", o.tile_size, "Vertices per tile")->capture_default_str()->check(CLI::Range(1, 4096));
-  app.add_option("--memory", o.memory,
-                 "Memory budget in bytes: passes are chosen so one pass's rays fit, and OpenCL rays go in chunks within it")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
+  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen)");
+  app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096")->capture_default_str();
+  app.add_option("--memory", memory,
+                 "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
+                 "or the run is refused before it starts; OpenCL rays go in chunks within it");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
 
@@ -138,41 +188,53 @@ int parse(int argc, char** argv, Command& cmd) {
   cmd.render.progress = !cmd.quiet;
   cmd.render.irradiance = quantity == "irradiance";
   try {
+    set_option("--photons", "photons", photons, o.photons);
+    set_option("--radius", "radius", radius, o.radius);
+    set_option("--seed", "seed", seed, o.seed);
+    set_option("--passes", "passes", passes, o.passes);
+    set_option("--max-edge", "max_edge", max_edge, o.max_edge);
+    set_option("--crease-angle", "crease_degrees", crease, o.crease_degrees);
+    set_option("--max-bounces", "max_bounces", bounces, o.max_bounces);
+    set_option("--patches", "patches_per_face", patches, o.patches_per_face);
+    set_option("--slabs", "slabs", slabs, o.slabs);
+    set_option("--tile-size", "tile_size", tile, o.tile_size);
+    set_option("--memory", "memory", memory, o.memory);
+    // 0 means "chosen" only when the flag is left out.
+    if (!patches.empty() && o.patches_per_face == 0) throw UsageError{"--patches: must be a whole number from 1 to 64"};
+    if (!slabs.empty() && o.slabs == 0) throw UsageError{"--slabs: must be a whole number from 1 to 64"};
+    if (!radius.empty() && o.radius == 0)
+      throw UsageError{"--radius: must be a length from 1e-18 to 1e18 scene units (leave it out for the default)"};
+    if (!max_edge.empty() && o.max_edge == 0) throw UsageError{"--max-edge: must be a length from 1e-18 to 1e18 scene units"};
+    if (!threads.empty()) {
+      cmd.threads = number<int>("--threads", threads, "must be a whole number from 1 to 4096");
+      if (cmd.threads < 1 || cmd.threads > 4096) throw UsageError{"--threads: must be a whole number from 1 to 4096"};
+    }
+    if (!exposure.empty()) {
+      const std::string words = "must be a number from 1e-30 to 1e30";
+      cmd.render.exposure = number<double>("--exposure", exposure, words);
+      if (!(cmd.render.exposure >= 1e-30 && cmd.render.exposure <= 1e30)) throw UsageError{"--exposure: " + words};
+    }
     o.device = DeviceSpec::parse(device);
     if (!camera.empty()) cmd.render.camera = parse_camera(camera);
+    parse_lights(sky, up, sun, sun_diameter, emit, cmd);
+    validate(o);
+  } catch (const UsageError& e) {
+    return usage_error(e.what);
   } catch (const OptionError& e) {
     return usage_error(flag_of(e.setting()) + ": " + e.what());
   }
-  char x = 0, tail = 0;
-  if (std::sscanf(size.c_str(), "%d%c%d%c", &cmd.render.width, &x, &cmd.render.height, &tail) != 3 ||
-      (x != 'x' && x != 'X') || cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 ||
-      cmd.render.height > 16384)
-    return usage_error("--size: expected WxH, each between 1 and 16384, got '" + size + "'");
-  if (!sky.empty() && !parse_triple(sky, o.sky)) return usage_error("--sky: expected R,G,B or one value, got '" + sky + "'");
-  if (!up.empty() && !parse_direction(up, o.up)) return usage_error("--up: expected X,Y,Z, got '" + up + "'");
-  if (!sun.empty()) {
-    Sun s;
-    const size_t colon = sun.find(':');
-    if (colon == std::string::npos || !parse_direction(sun.substr(0, colon), s.direction) ||
-        !parse_triple(sun.substr(colon + 1), s.irradiance))
-      return usage_error("--sun: expected X,Y,Z:R,G,B (direction toward the sun, irradiance), got '" + sun + "'");
-    s.diameter_degrees = sun_diameter;
-    o.sun = s;
-  }
-  for (const std::string& e : emit) {
-    const size_t eq = e.rfind('=');
-    std::array<float, 3> ke;
-    if (eq == std::string::npos || eq == 0 || !parse_triple(e.substr(eq + 1), ke))
-      return usage_error("--emit: expected NAME=R,G,B or NAME=V, got '" + e + "'");
-    cmd.emit.emplace_back(e.substr(0, eq), ke);
-  }
-  cmd.render.sky = o.sky;
-  cmd.render.up = o.up;
+  const size_t x = size.find_first_of("xX");
+  const std::string size_words = "--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'";
   try {
-    validate(o);  // the light settings' ranges, in the library's words, before any work
-  } catch (const OptionError& e) {
-    return usage_error(flag_of(e.setting()) + ": " + e.what());
+    if (x == std::string::npos) throw UsageError{size_words};
+    cmd.render.width = number<int>("--size", size.substr(0, x), size_words);
+    cmd.render.height = number<int>("--size", size.substr(x + 1), size_words);
+  } catch (const UsageError&) {
+    return usage_error(size_words);
   }
+  if (cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 || cmd.render.height > 16384)
+    return usage_error(size_words);
+  if (!cmd.image.empty()) o.image_pixels = uint64_t(cmd.render.width) * uint64_t(cmd.render.height);
   if (!cmd.list_devices && cmd.scene.empty()) return usage_error("a scene file is required");
   return -1;
 }

@@ -11,6 +11,7 @@
 #include <tpde/tpde.h>
 
 #include "apps/cli_options.h"
+#include "apps/output_paths.h"
 #include "output/atomic_file.h"
 
 using namespace tpde;
@@ -26,13 +27,19 @@ void list_devices() {
               << (d.max_alloc >> 20) << " MiB)\n";
 }
 
-// The outputs the command asked for; returns the exposure of the render (0 without one).
+// The outputs the command asked for, committed together once all are complete (the render comes
+// before any of them replaces an earlier result); returns the exposure of the render (0 without one).
 double write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
-  write_ply(cmd.output, scene, sol, cmd.ascii);
-  double exposure = 0;
-  if (!cmd.image.empty()) exposure = render_png(cmd.image, scene, sol, cmd.render);
-  if (!cmd.stats.empty()) write_atomically(cmd.stats, [&](std::ostream& f) { f << sol.stats.to_json(); });
-  return exposure;
+  OutputBatch batch;
+  batch.add(cmd.output, [&](std::ostream& f) { write_ply(f, scene, sol, cmd.ascii); });
+  Image image;
+  if (!cmd.image.empty()) {
+    image = render_image(scene, sol, cmd.render);
+    batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+  }
+  if (!cmd.stats.empty()) batch.add(cmd.stats, [&](std::ostream& f) { f << sol.stats.to_json(); });
+  batch.commit();
+  return image.exposure;
 }
 
 void print_summary(const cli::Command& cmd, const Stats& s, double exposure, const Logger& log) {
@@ -65,6 +72,9 @@ int run(cli::Command& cmd) {
   LoadResult lr = load_obj(cmd.scene);
   for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
   for (const auto& [name, ke] : cmd.emit) lr.scene.set_emission(name, ke);
+  // Before any work: the outputs are writable and alias nothing, the camera can be traced.
+  cli::check_output_paths({{"--output", cmd.output}, {"--image", cmd.image}, {"--stats", cmd.stats}}, lr.inputs);
+  if (!cmd.image.empty()) check_camera(lr.scene, cmd.render.camera ? *cmd.render.camera : default_camera(lr.scene));
   const Solution sol = solve(lr.scene, cmd.solve, log);
   for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
   const double exposure = write_outputs(cmd, lr.scene, sol);
@@ -81,6 +91,9 @@ int main(int argc, char** argv) {
     return run(cmd);
   } catch (const OptionError& e) {
     std::cerr << "tpde-cl: " << cli::flag_of(e.setting()) << ": " << e.what() << "\nRun with --help for usage.\n";
+    return 2;
+  } catch (const cli::OutputPathError& e) {
+    std::cerr << "tpde-cl: " << e.what() << "\nRun with --help for usage.\n";
     return 2;
   } catch (const InputError& e) {
     std::cerr << "tpde-cl: " << e.what() << "\n";

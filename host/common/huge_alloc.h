@@ -1,12 +1,16 @@
-// An allocator for the large per-pass arrays (bucketed rays, cell tables, scratch): blocks of
-// 4 MiB and more are 2 MiB-aligned and advised to use transparent huge pages. On this project's
-// VMs first-touch page faults cost ~3.5 s per GiB with 4 KiB pages and ~0.9 s with huge pages
-// (../shared/NOTES.md), which dominated bucket building.
+// An allocator for the large per-pass arrays (segments, bucketed rays, cell tables, scratch):
+// blocks of 4 MiB and more are mapped directly (mmap), 2 MiB-aligned, and their whole 2 MiB
+// chunks are advised to use transparent huge pages. On this project's VMs first-touch page
+// faults cost ~3.5 s per GiB with 4 KiB pages and ~0.9 s with huge pages (../shared/NOTES.md),
+// which dominated bucket building. Mapping them directly also returns them to the system when
+// freed (malloc may keep freed blocks below its 32 MiB threshold), so the memory a run holds is
+// what it uses: --memory's accounting (solve/memory_plan.h) relies on it. Only the whole chunks
+// are advised, so that a block's last, partial chunk costs only the pages it touches.
 #pragma once
 #include <sys/mman.h>
 
 #include <cstddef>
-#include <cstdlib>
+#include <cstdint>
 #include <new>
 
 namespace tpde {
@@ -19,22 +23,33 @@ struct HugeAlloc {
   template <class U>
   HugeAlloc(const HugeAlloc<U>&) {}
   T* allocate(size_t n) {
+    if (n > SIZE_MAX / sizeof(T)) throw std::bad_alloc();
     const size_t bytes = n * sizeof(T);
     if (bytes < kHuge) return static_cast<T*>(::operator new(bytes));
-    const size_t len = (bytes + kAlign - 1) / kAlign * kAlign;
-    void* p = std::aligned_alloc(kAlign, len);
-    if (!p) throw std::bad_alloc();
-    madvise(p, len, MADV_HUGEPAGE);
-    return static_cast<T*>(p);
+    const size_t len = mapped_length(bytes);
+    // Map one chunk more than needed, then unmap the slack on both sides of the aligned block.
+    void* raw = mmap(nullptr, len + kAlign, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (raw == MAP_FAILED) throw std::bad_alloc();
+    const uintptr_t base = reinterpret_cast<uintptr_t>(raw);
+    const uintptr_t aligned = (base + kAlign - 1) / kAlign * kAlign;
+    if (aligned > base) munmap(raw, aligned - base);
+    if (base + kAlign > aligned) munmap(reinterpret_cast<void*>(aligned + len), base + kAlign - aligned);
+    const size_t whole = bytes / kAlign * kAlign;
+    if (whole > 0) madvise(reinterpret_cast<void*>(aligned), whole, MADV_HUGEPAGE);
+    return reinterpret_cast<T*>(aligned);
   }
   void deallocate(T* p, size_t n) {
-    if (n * sizeof(T) < kHuge)
+    const size_t bytes = n * sizeof(T);
+    if (bytes < kHuge)
       ::operator delete(p);
     else
-      std::free(p);
+      munmap(p, mapped_length(bytes));
   }
   template <class U>
   bool operator==(const HugeAlloc<U>&) const { return true; }
+
+ private:
+  static size_t mapped_length(size_t bytes) { return (bytes + 4095) / 4096 * 4096; }
 };
 
 }  // namespace tpde

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "common/vec.h"
@@ -19,15 +21,25 @@ namespace {
 
 constexpr uint32_t kDropped = 0xFFFFFFFFu;
 
+// Resizes an array whose contents are about to be overwritten. Arrays keep their capacity from
+// pass to pass; when a pass needs more, the old block is freed first instead of being copied
+// into the new one (resize would hold both at once: the memory plan counts each array once).
+template <class V>
+void refit(V& v, size_t n) {
+  if (n > v.capacity()) V().swap(v);
+  v.resize(n);
+}
+
 // Stage 1. Each segment goes into every slab whose discs it can reach: those overlapping its depth
 // range (up to its second hit, or where it leaves the bounding sphere), widened by r. Fills, per
 // segment, its patch and first slab, and `first` as the prefix sum of the copies.
 void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc) {
   const size_t n = segs.size();
   const int S = F.slabs;
-  sc.first.assign(n + 1, 0);
-  sc.base_patch.resize(n);
-  sc.first_slab.resize(n);
+  refit(sc.first, n + 1);
+  sc.first[0] = 0;
+  refit(sc.base_patch, n);
+  refit(sc.first_slab, n);
   tbb::parallel_for(size_t(0), n, [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
@@ -44,6 +56,11 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
     sc.first_slab[i] = uint32_t(j0);
     sc.first[i + 1] = uint32_t(j1 - j0 + 1);
   });
+  uint64_t copies = 0;  // summed in 64 bits first: the prefix sums are 32-bit
+  for (size_t i = 1; i <= n; ++i) copies += sc.first[i];
+  if (copies >= UINT32_MAX)
+    throw std::runtime_error("a pass of " + std::to_string(n) + " segments makes " + std::to_string(copies) +
+                             " bucketed copies, more than 32-bit indices hold: use more passes");
   std::partial_sum(sc.first.begin(), sc.first.end(), sc.first.begin());
 }
 
@@ -53,7 +70,7 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
 void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {
   const size_t ni = sc.first[segs.size()];
   const uint32_t S = uint32_t(F.slabs);
-  sc.ray.resize(ni), sc.cell.resize(ni);
+  refit(sc.ray, ni), refit(sc.cell, ni);
   tbb::parallel_for(size_t(0), segs.size(), [&](size_t i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
@@ -105,7 +122,7 @@ void sort_by_cell(const BucketFrames& F, BucketScratch& sc, RayBuckets& B) {
   }
   sub_start[PS] = kept;
   B.dropped = ni - kept;
-  sc.part_ray.resize(kept), sc.part_cell.resize(kept);
+  refit(sc.part_ray, kept), refit(sc.part_cell, kept);
   tbb::parallel_for(size_t(0), chunks, [&](size_t t) {
     uint32_t* h = &hist[t * PS];
     for (size_t q = t * per, e = std::min(ni, (t + 1) * per); q < e; ++q) {
@@ -115,8 +132,8 @@ void sort_by_cell(const BucketFrames& F, BucketScratch& sc, RayBuckets& B) {
       sc.part_cell[at] = sc.cell[q];
     }
   });
-  B.cell_start.resize(size_t(F.cells) + 1);
-  sc.dest.resize(kept);
+  refit(B.cell_start, size_t(F.cells) + 1);
+  refit(sc.dest, kept);
   tbb::parallel_for(size_t(0), PS, [&](size_t k) {
     const TpPatch& p = F.patches[k];
     const size_t n_cells = size_t(p.grid.x) * size_t(p.grid.y), lo = sub_start[k], hi = sub_start[k + 1];
@@ -141,10 +158,10 @@ void sort_by_cell(const BucketFrames& F, BucketScratch& sc, RayBuckets& B) {
 void gather_rays(const Segments& segs, const BucketScratch& sc, RayBuckets& B) {
   const size_t kept = B.cell_start.back(), padded = kept + TP_LANES;
   const int C = B.channels;
-  for (auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2}) a->resize(padded);
-  B.mesh.resize(padded);
-  B.origin.resize(padded);
-  B.w.resize(padded * size_t(C));
+  for (auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2}) refit(*a, padded);
+  refit(B.mesh, padded);
+  refit(B.origin, padded);
+  refit(B.w, padded * size_t(C));
   B.count = kept;
   tbb::parallel_for(size_t(0), kept, [&](size_t j) {
     const Segment& s = segs[sc.dest[j]];
@@ -173,6 +190,10 @@ size_t RayBuckets::bytes() const {
 
 void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
                    const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch) {
+  // Ray and slot indices are 32-bit (they go to the device): refuse a pass they cannot index.
+  if (segs.size() >= UINT32_MAX / 4)
+    throw std::runtime_error("a pass of " + std::to_string(segs.size()) + " segments is more than the buckets' 32-bit "
+                             "indices hold: use more passes");
   // Scratch and output arrays keep their capacity from the previous pass: the memory is already
   // faulted in (a pass of the throughput room touches ~0.7 GB, at ~0.9 s per GiB even on huge pages).
   B.patches_per_face = frames.patches_per_face;

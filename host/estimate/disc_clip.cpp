@@ -132,7 +132,10 @@ std::vector<std::pair<size_t, size_t>> same_position_groups(const SampleMesh& m,
 std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& face_n, const std::vector<uint32_t>& near,
                               float3 p, float3 n, bool front, float3 inward, float3 u, float3 w, float r,
                               float cos_crease, const std::vector<float4>& dirs) {
-  const float3 o = probe_start(tracer.scene(), face_n, near, p, n, front, inward, 1e-3f * r, cos_crease);
+  // The hair is the disc's plane tolerance, 1e-3 r or the rounding of the vertex's coordinates if
+  // larger (an offset below that would be lost).
+  const float3 o = probe_start(tracer.scene(), face_n, near, p, n, front, inward, tp_plane_tolerance(1e-3f * r, p),
+                               cos_crease);
   std::vector<float> rho(TP_SECTORS);
   bool clipped = false;
   for (int k = 0; k < TP_SECTORS; ++k) {
@@ -166,7 +169,8 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
   std::vector<std::vector<uint32_t>> near(groups.size());
   std::vector<uint32_t> group_of(m.size());
   tbb::parallel_for(size_t(0), groups.size(), [&](size_t gi) {
-    tracer.faces_near(m.pos[by_position[groups[gi].first]], 4e-3f * r, near[gi]);
+    const float3 p = m.pos[by_position[groups[gi].first]];
+    tracer.faces_near(p, 4 * tp_plane_tolerance(1e-3f * r, p), near[gi]);
     for (size_t k = groups[gi].first; k < groups[gi].second; ++k) group_of[by_position[k]] = uint32_t(gi);
   });
   const std::vector<float3> face_n = tracer.scene().face_normals();

@@ -12,14 +12,12 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
 
-float plane_tolerance(float radius, float scene_radius) {
-  return std::max(1e-3f * radius, 64.f * FLT_EPSILON * scene_radius);
-}
+float plane_tolerance(float radius) { return 1e-3f * radius; }
 
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays) {
   DiscSetup ds;
   ds.radius = radius;
-  ds.eps = plane_tolerance(radius, scene_radius);
+  ds.eps = plane_tolerance(radius);
   ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) |
              (o.plucker ? TP_PLUCKER : 0u);
   ds.buckets.radius = radius;
@@ -44,6 +42,14 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
   frames_ = make_frames(tiles_.vpos, tiles_.vnrm, tiles_.vside, setup_.buckets);
   pair_tiles(tiles_, frames_, mask_);
   pair_seconds_ = since(t0);
+  std::vector<float>().swap(clips_.radii);  // the tiles hold their copy of the free radii
+}
+
+DiscEstimator::CopyCounts DiscEstimator::count_copies(const Segments& segs) const {
+  RayBuckets b;
+  BucketScratch sc;
+  build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, b, sc);
+  return CopyCounts{b.count + b.dropped, b.count};
 }
 
 void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string& label,

@@ -24,8 +24,9 @@ struct DiscSetup {
   uint32_t tile_size = 64;
 };
 
-// The plane tolerance of kernels/disc_math.h: max(1e-3 r, 64 FLT_EPSILON R_scene).
-float plane_tolerance(float radius, float scene_radius);
+// The disc term of the plane tolerance, 1e-3 r: each vertex takes the larger of it and the
+// rounding of its own coordinates (tp_plane_tolerance, kernels/disc_math.h).
+float plane_tolerance(float radius);
 // The setup a solve with options `o` uses for discs of `radius` (corrections, Plücker, buckets).
 // expected_rays: segments per pass (0: unknown), for the patch count and the cell budget.
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays = 0);
@@ -42,8 +43,14 @@ class DiscEstimator final : public PassEstimator {
   const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
   size_t device_bytes() const override { return backend_.device_bytes(); }
   const Tiles& tiles() const { return tiles_; }
+  const DiscSetup& setup() const { return setup_; }
   const RayBuckets& buckets() const { return buckets_; }
   const BucketFrames& frames() const { return frames_; }
+  // The copies a pass of these segments would bin and store (the memory plan's measure).
+  struct CopyCounts {
+    uint64_t binned = 0, stored = 0;
+  };
+  CopyCounts count_copies(const Segments& segs) const;
 
  private:
   Estimator& backend_;

@@ -113,7 +113,8 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
     const float rho = bp.radius + (0.5f * half + bp.radius) * F.patches[k].D.w;
     h[k] = std::max(bp.cell_scale * rho, 1e-7f * bp.scene_radius);
   }
-  const double budget = std::max(double(1u << 22), 4.0 * double(bp.expected_rays));
+  // At most 2^30 cells: the patches' first cells are ints on the device.
+  const double budget = std::min(double(1u << 30), std::max(double(1u << 22), 4.0 * double(bp.expected_rays)));
   for (int round = 0; round < 4; ++round) {
     double total = 0;
     for (size_t k = 0; k < F.patches.size(); ++k) {

@@ -1,9 +1,12 @@
-// Temporary-file-and-rename output, with signal-time cleanup of pending temporaries.
+// Output batches: temporaries, the all-at-once commit, write-through to devices, signal cleanup.
 #include "output/atomic_file.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -11,7 +14,6 @@
 #include <fstream>
 #include <mutex>
 #include <stdexcept>
-#include <vector>
 
 namespace tpde {
 namespace {
@@ -21,13 +23,23 @@ constexpr int kMaxPending = 16;
 char g_pending[kMaxPending][4096];
 std::atomic<bool> g_used[kMaxPending];
 std::mutex g_mutex;
+std::atomic<bool> g_committing{false};
+std::atomic<int> g_deferred{0};  // a signal that arrived during the renames
+std::atomic<unsigned> g_sequence{0};
+
+void say(const char* msg) {
+  const ssize_t ignored = write(2, msg, std::strlen(msg));
+  (void)ignored;
+}
 
 extern "C" void on_signal(int sig) {
+  if (g_committing.load()) {  // renames under way: let them finish (commit() exits after them)
+    g_deferred.store(sig);
+    return;
+  }
   for (int i = 0; i < kMaxPending; ++i)
     if (g_used[i].load()) unlink(g_pending[i]);
-  const char msg[] = "tpde-cl: interrupted; no output written\n";
-  ssize_t ignored = write(2, msg, sizeof msg - 1);
-  (void)ignored;
+  say("tpde-cl: interrupted; no output written\n");
   _exit(128 + sig);
 }
 
@@ -46,6 +58,43 @@ void release(int slot) {
   if (slot >= 0) g_used[slot].store(false);
 }
 
+std::string io_error(const std::string& path, const char* what) {
+  return path + ": " + what + " (" + std::strerror(errno) + ")";
+}
+
+// Runs `fill` into `stream`, then checks that everything reached the file.
+void fill_stream(const std::string& path, std::ofstream& f, const std::function<void(std::ostream&)>& fill) {
+  if (!f) throw std::runtime_error(io_error(path, "cannot write"));
+  fill(f);
+  f.flush();
+  if (!f) throw std::runtime_error(io_error(path, "write failed"));
+  f.close();
+  if (f.fail()) throw std::runtime_error(io_error(path, "write failed"));
+}
+
+// A fresh temporary beside `target`: a short name (a target's name may already be NAME_MAX long),
+// created exclusively so that concurrent runs never share one.
+std::string make_temporary(const std::filesystem::path& target, int* slot) {
+  const std::filesystem::path dir = target.parent_path();
+  for (;;) {
+    const std::string tmp = (dir / (".tpde-" + std::to_string(getpid()) + "-" +
+                                    std::to_string(g_sequence.fetch_add(1)) + ".tmp")).string();
+    *slot = reserve(tmp);  // registered before it exists: an interrupt cannot leave it behind
+    const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd >= 0) {
+      close(fd);
+      return tmp;
+    }
+    const int err = errno;
+    release(*slot);
+    *slot = -1;
+    if (err != EEXIST) {
+      errno = err;
+      throw std::runtime_error(io_error(target.string(), "cannot create a temporary file beside it"));
+    }
+  }
+}
+
 }  // namespace
 
 void install_interrupt_cleanup() {
@@ -53,34 +102,63 @@ void install_interrupt_cleanup() {
   std::memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+OutputBatch::~OutputBatch() {
+  for (const Pending& p : pending_) {
+    if (!p.tmp.empty()) std::remove(p.tmp.c_str());
+    release(p.slot);
+  }
+}
+
+void OutputBatch::add(const std::string& path, std::function<void(std::ostream&)> fill) {
+  struct stat st;
+  if (stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) throw std::runtime_error(path + ": is a directory");
+    if (!S_ISREG(st.st_mode)) {  // a device or a pipe: nothing to keep, nothing to rename onto
+      pending_.push_back(Pending{path, "", std::move(fill), -1});
+      return;
+    }
+  }
+  Pending p{path, "", nullptr, -1};
+  p.tmp = make_temporary(std::filesystem::path(path), &p.slot);
+  pending_.push_back(p);  // from here on, the destructor removes the temporary
+  std::ofstream f(p.tmp, std::ios::binary | std::ios::trunc);
+  fill_stream(path, f, fill);
+}
+
+void OutputBatch::commit() {
+  for (Pending& p : pending_)
+    if (p.tmp.empty()) {
+      std::ofstream f(p.path, std::ios::binary);
+      fill_stream(p.path, f, p.fill);
+      p.fill = nullptr;
+    }
+  g_committing.store(true);
+  std::string failed;
+  for (Pending& p : pending_) {
+    if (p.tmp.empty()) continue;
+    if (failed.empty() && std::rename(p.tmp.c_str(), p.path.c_str()) != 0)
+      failed = io_error(p.path, "cannot rename into place");
+    else if (failed.empty())
+      p.tmp.clear();
+  }
+  g_committing.store(false);
+  if (const int sig = g_deferred.load()) {
+    for (const Pending& p : pending_)
+      if (!p.tmp.empty()) unlink(p.tmp.c_str());
+    say(failed.empty() ? "tpde-cl: interrupted after the outputs were written\n" : "tpde-cl: interrupted\n");
+    _exit(128 + sig);
+  }
+  if (!failed.empty()) throw std::runtime_error(failed);  // the destructor removes what is left
 }
 
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& fill) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  std::error_code ec;
-  if (fs::is_directory(target, ec)) throw std::runtime_error(path + ": is a directory");
-  std::string tmp = (target.parent_path() / ("." + target.filename().string() + ".tmp-" +
-                                             std::to_string(getpid()))).string();
-  int slot = reserve(tmp);
-  try {
-    {
-      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-      if (!f) throw std::runtime_error(path + ": cannot write (" + std::strerror(errno) + ")");
-      fill(f);
-      f.flush();
-      if (!f) throw std::runtime_error(path + ": write failed (" + std::strerror(errno) + ")");
-    }
-    fs::rename(tmp, target, ec);
-    if (ec) throw std::runtime_error(path + ": cannot rename into place (" + ec.message() + ")");
-  } catch (...) {
-    std::remove(tmp.c_str());
-    release(slot);
-    throw;
-  }
-  release(slot);
+  OutputBatch batch;
+  batch.add(path, fill);
+  batch.commit();
 }
 
 }  // namespace tpde

@@ -1,5 +1,6 @@
 // Cameras for the renders: the --camera text form and the default view of a scene.
 #include <cmath>
+#include <string>
 #include <sstream>
 
 #include <tpde/options.h>
@@ -21,6 +22,11 @@ float3 parse3(const std::string& s) {
   return v;
 }
 
+// A world point relative to the scene's centre, subtracted in double precision.
+float3 camera_relative(const Scene& s, const float3& p) {
+  return float3{float(double(p.x) - s.offset[0]), float(double(p.y) - s.offset[1]), float(double(p.z) - s.offset[2])};
+}
+
 }  // namespace
 
 Camera parse_camera(const std::string& text) {
@@ -36,6 +42,22 @@ Camera parse_camera(const std::string& text) {
   if (!(c.fov_degrees > 0 && c.fov_degrees < 180)) throw OptionError("camera", "the field of view must lie between 0 and 180 degrees");
   if (length(cross(c.target - c.eye, c.up)) == 0.f) throw OptionError("camera", "up is parallel to the view");
   return c;
+}
+
+void check_camera(const Scene& s, const Camera& c) {
+  // Embree refuses rays whose origin lies beyond 1.844e18 (its FLT_LARGE); the loader keeps the
+  // geometry within 1e17 of the centre (so the default camera, 3.3 bounding radii out, stays within
+  // 1e18), and the camera is held to 1e18.
+  for (const float3* p : {&c.eye, &c.target}) {
+    const double q[3] = {double(p->x) - s.offset[0], double(p->y) - s.offset[1], double(p->z) - s.offset[2]};
+    for (double x : q)
+      if (!(std::fabs(x) <= 1e18))
+        throw OptionError("camera", std::string(p == &c.eye ? "the eye" : "the target") +
+                                        " must lie within 1e18 of the scene's centre");
+  }
+  const float3 fwd = normalize(camera_relative(s, c.target) - camera_relative(s, c.eye));
+  if (!(dot(fwd, fwd) > 0.f)) throw OptionError("camera", "the eye and the target coincide");
+  if (!(length(cross(fwd, normalize(c.up))) > 1e-6f)) throw OptionError("camera", "up is parallel to the view");
 }
 
 Camera default_camera(const Scene& s) {

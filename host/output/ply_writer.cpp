@@ -4,6 +4,9 @@
 #include <tpde/output.h>
 
 #include <bit>
+#include <cfloat>
+#include <cmath>
+#include <stdexcept>
 #include <cstring>
 #include <iomanip>
 #include <ostream>
@@ -34,8 +37,13 @@ std::array<double, 3> lit_side(const Solution& sol, size_t v) {
 
 }  // namespace
 
-void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii) {
+void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool ascii) {
   const SampleMesh& m = sol.mesh;
+  for (size_t v = 0; v < m.size(); ++v)
+    for (int c = 0; c < 3; ++c)
+      if (!(std::fabs(sol.irradiance[v][c]) <= FLT_MAX && std::fabs(sol.radiosity[v][c]) <= FLT_MAX &&
+            std::fabs(sol.irradiance_back[v][c]) <= FLT_MAX && std::fabs(sol.radiosity_back[v][c]) <= FLT_MAX))
+        throw std::runtime_error("the radiosity at a vertex exceeds the range of the PLY's floats (3.4e38): scale Ke down");
   std::vector<std::array<double, 3>> shown(m.size()), lit;  // non-emitting vertices set the exposure
   for (size_t v = 0; v < m.size(); ++v) {
     shown[v] = lit_side(sol, v);
@@ -43,7 +51,7 @@ void write_ply(const std::string& path, const Scene& scene, const Solution& sol,
   }
   const double exposure = auto_exposure(lit.empty() ? shown : lit);
 
-  write_atomically(path, [&](std::ostream& o) {
+  {
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
       << "comment tpde-cl: irradiance and radiosity in W/m^2 per channel, scene units\n"
       << "comment radius " << sol.stats.radius << " photons " << sol.stats.photons << "\n"
@@ -80,7 +88,11 @@ void write_ply(const std::string& path, const Scene& scene, const Solution& sol,
         for (uint32_t i : t) put(o, int32_t(i));
       }
     }
-  });
+  }
+}
+
+void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii) {
+  write_atomically(path, [&](std::ostream& o) { write_ply(o, scene, sol, ascii); });
 }
 
 }  // namespace tpde

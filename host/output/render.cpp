@@ -31,7 +31,7 @@ void png_flush_stream(png_structp png) { static_cast<std::ostream*>(png_get_io_p
 
 }  // namespace
 
-double render_png(const std::string& path, const Scene& scene, const Solution& sol, const RenderOptions& o) {
+Image render_image(const Scene& scene, const Solution& sol, const RenderOptions& o) {
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     throw OptionError("size", "width and height must lie between 1 and 16384 pixels");
   const SampleMesh& m = sol.mesh;
@@ -64,9 +64,13 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
     }
     exposure = auto_exposure(lit.empty() ? all : lit) * M_PI;
   }
-  Camera cam = o.camera ? *o.camera : default_camera(scene);
-  const float3 off{float(scene.offset[0]), float(scene.offset[1]), float(scene.offset[2])};
-  const float3 eye = cam.eye - off, fwd = normalize(cam.target - cam.eye);
+  const Camera cam = o.camera ? *o.camera : default_camera(scene);
+  check_camera(scene, cam);  // every ray handed to Embree must be valid
+  auto relative = [&](const float3& p) {
+    return float3{float(double(p.x) - scene.offset[0]), float(double(p.y) - scene.offset[1]),
+                  float(double(p.z) - scene.offset[2])};
+  };
+  const float3 eye = relative(cam.eye), fwd = normalize(relative(cam.target) - eye);
   const float3 right = normalize(cross(fwd, cam.up)), up = cross(right, fwd);
   const float th = std::tan(0.5f * cam.fov_degrees * float(M_PI) / 180.f), aspect = float(o.width) / o.height;
 
@@ -138,23 +142,35 @@ double render_png(const std::string& path, const Scene& scene, const Solution& s
   rtcReleaseScene(rs);
   rtcReleaseDevice(dev);
 
-  write_atomically(path, [&](std::ostream& out) {
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png_create_info_struct(png);
-    if (setjmp(png_jmpbuf(png))) {
-      png_destroy_write_struct(&png, &info);
-      throw std::runtime_error(path + ": PNG encoding failed");
-    }
-    png_set_write_fn(png, &out, png_write_to_stream, png_flush_stream);
-    png_set_IHDR(png, info, o.width, o.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
-                 PNG_FILTER_TYPE_DEFAULT);
-    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
-    png_write_info(png, info);
-    for (int y = 0; y < o.height; ++y) png_write_row(png, &rgb[size_t(y) * o.width * 3]);
-    png_write_end(png, info);
+  Image img;
+  img.width = o.width;
+  img.height = o.height;
+  img.rgb = std::move(rgb);
+  img.exposure = exposure;
+  return img;
+}
+
+void write_png(std::ostream& out, const Image& img) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-  });
-  return exposure;
+    throw std::runtime_error("PNG encoding failed");
+  }
+  png_set_write_fn(png, &out, png_write_to_stream, png_flush_stream);
+  png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_write_info(png, info);
+  for (int y = 0; y < img.height; ++y) png_write_row(png, &img.rgb[size_t(y) * img.width * 3]);
+  png_write_end(png, info);
+  png_destroy_write_struct(&png, &info);
+}
+
+double render_png(const std::string& path, const Scene& scene, const Solution& sol, const RenderOptions& o) {
+  const Image img = render_image(scene, sol, o);
+  write_atomically(path, [&](std::ostream& out) { write_png(out, img); });
+  return img.exposure;
 }
 
 }  // namespace tpde

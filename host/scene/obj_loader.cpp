@@ -1,13 +1,14 @@
-// OBJ/MTL loading as a sequence of named stages. Each input is read once (text_file.h); a light
-// pre-scan of the OBJ text finds what tinyobjloader would accept silently but we must not
-// (non-finite or unparsable coordinates, face indices out of range) so that the message can name
-// the line, and keeps the coordinates in double precision; tinyobjloader then parses the same
-// text (CRLF, negative indices, polygons, materials), and the result becomes a Scene.
+// OBJ/MTL loading as a sequence of named stages. Each input is read once (text_file.h); the
+// pre-scans of the OBJ text (obj_prescan.h) and of each MTL text (mtl_reader.h) refuse, naming the
+// line, what tinyobjloader would read silently but wrongly, and keep the coordinates in double
+// precision; tinyobjloader then parses the same text (negative indices, polygons, groups,
+// materials), and the result becomes a Scene holding the vertices its faces use, recentred.
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
-#include <charconv>
+#include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -15,7 +16,10 @@
 #include <string_view>
 
 #include <tpde/load.h>
+#include <tpde/output.h>
 
+#include "scene/mtl_reader.h"
+#include "scene/obj_prescan.h"
 #include "scene/text_file.h"
 #include "scene/texture.h"
 
@@ -24,147 +28,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// ---- tokens and numbers ---------------------------------------------------------------------
+// (stage 1, the pre-scan, is obj_prescan.cpp)
 
-// The whitespace-separated tokens of one line.
-void split_tokens(std::string_view line, std::vector<std::string_view>& out) {
-  out.clear();
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\f' || line[i] == '\v')) ++i;
-    const size_t b = i;
-    while (i < line.size() && !(line[i] == ' ' || line[i] == '\t' || line[i] == '\f' || line[i] == '\v')) ++i;
-    if (i > b) out.push_back(line.substr(b, i - b));
-  }
-}
-
-// Calls f(line_number, line) for every line of an LF-separated text.
-template <class F>
-void for_each_line(const std::string& text, F&& f) {
-  long lineno = 0;
-  size_t at = 0;
-  while (at < text.size()) {
-    size_t end = text.find('\n', at);
-    if (end == std::string::npos) end = text.size();
-    f(++lineno, std::string_view(text).substr(at, end - at));
-    at = end + 1;
-  }
-}
-
-bool parse_double(std::string_view s, double* out) {
-  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
-
-bool parse_long(std::string_view s, long* out) {
-  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
-
-// ---- stage 1: pre-scan of the OBJ text ------------------------------------------------------
-
-struct ObjPrescan {
-  std::vector<double> xyz;                // `v` coordinates in double precision
-  std::optional<Camera> camera;           // a `# tpde-camera` comment
-};
-
-// Checks one index of a face corner against the count of elements declared so far.
-void check_index(const std::string& path, long line, std::string_view tok, long count, const char* what) {
-  long idx = 0;
-  if (!parse_long(tok, &idx))
-    throw InputError(path, line, std::string("bad ") + what + " index '" + std::string(tok) + "'");
-  if (idx == 0 || idx > count || idx < -count)
-    throw InputError(path, line, std::string(what) + " index " + std::to_string(idx) + " out of range (" +
-                                     std::to_string(count) + " defined so far)");
-}
-
-// "# tpde-camera eye X Y Z target X Y Z up X Y Z fov F", as tpde-scene writes for the Cornell box.
-std::optional<Camera> parse_camera_comment(std::string_view line) {
-  std::istringstream l{std::string(line.substr(std::string_view("# tpde-camera ").size()))};
-  std::string k1, k2, k3, k4;
-  Camera c;
-  if (l >> k1 >> c.eye.x >> c.eye.y >> c.eye.z >> k2 >> c.target.x >> c.target.y >> c.target.z >> k3 >> c.up.x >>
-          c.up.y >> c.up.z >> k4 >> c.fov_degrees &&
-      k1 == "eye" && k2 == "target" && k3 == "up" && k4 == "fov")
-    return c;
-  return std::nullopt;
-}
-
-ObjPrescan prescan_obj(const std::string& path, const std::string& text) {
-  ObjPrescan pre;
-  long nv = 0, nvt = 0, nvn = 0;
-  std::vector<std::string_view> t;
-  for_each_line(text, [&](long lineno, std::string_view line) {
-    if (line.rfind("# tpde-camera ", 0) == 0 && !pre.camera) pre.camera = parse_camera_comment(line);
-    split_tokens(line, t);
-    if (t.empty() || t[0][0] == '#') return;
-    const std::string_view k = t[0];
-    if (k == "v" || k == "vn" || k == "vt") {
-      const size_t need = k == "vt" ? 1 : 3;
-      if (t.size() < need + 1)
-        throw InputError(path, lineno, "'" + std::string(k) + "' needs " + std::to_string(need) + " numbers");
-      for (size_t i = 1; i <= need; ++i) {
-        double x;
-        if (!parse_double(t[i], &x) || !std::isfinite(x))
-          throw InputError(path, lineno, "'" + std::string(k) + "' has a non-finite or unreadable number '" +
-                                             std::string(t[i]) + "'");
-        if (k == "v") pre.xyz.push_back(x);
-      }
-      (k == "v" ? nv : k == "vt" ? nvt : nvn)++;
-    } else if (k == "f") {
-      if (t.size() < 4) throw InputError(path, lineno, "a face needs at least 3 vertices");
-      for (size_t i = 1; i < t.size(); ++i) {
-        std::string_view parts[3];
-        int p = 0;
-        size_t b = 0;
-        const std::string_view c = t[i];
-        for (size_t j = 0; j <= c.size(); ++j) {
-          if (j < c.size() && c[j] != '/') continue;
-          if (p > 2) throw InputError(path, lineno, "bad face corner '" + std::string(c) + "'");
-          parts[p++] = c.substr(b, j - b);
-          b = j + 1;
-        }
-        check_index(path, lineno, parts[0], nv, "vertex");
-        if (!parts[1].empty()) check_index(path, lineno, parts[1], nvt, "texture coordinate");
-        if (!parts[2].empty()) check_index(path, lineno, parts[2], nvn, "normal");
-      }
-    }
-  });
-  return pre;
+std::string short_number(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
 }
 
 // ---- stage 2: tinyobjloader over the same text ----------------------------------------------
-
-// Reads each MTL file the OBJ names once (relative to the OBJ's folder), for tinyobjloader, and
-// remembers where each material is defined so that messages can name its line.
-class MtlReader final : public tinyobj::MaterialReader {
- public:
-  explicit MtlReader(fs::path dir) : dir_(std::move(dir)) {}
-  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
-                  std::map<std::string, int>* index, std::string* warn, std::string* err) override {
-    const std::string file = (dir_ / name).string();
-    std::error_code ec;
-    if (!fs::exists(file, ec) || fs::is_directory(file, ec)) {
-      if (warn) *warn += "material file '" + name + "' not found\n";
-      return false;
-    }
-    const std::string text = read_text_file(file);
-    for_each_line(text, [&](long lineno, std::string_view line) {
-      std::vector<std::string_view> t;
-      split_tokens(line, t);
-      if (t.size() >= 2 && t[0] == "newmtl") defined_at.emplace(std::string(t[1]), std::make_pair(file, lineno));
-    });
-    std::istringstream in(text);
-    tinyobj::LoadMtl(index, materials, &in, warn, err);
-    return true;
-  }
-  std::map<std::string, std::pair<std::string, long>> defined_at;  // material -> (MTL file, line)
-
- private:
-  fs::path dir_;
-};
 
 struct ParsedObj {
   tinyobj::attrib_t attrib;
@@ -278,51 +150,32 @@ void convert_materials(const std::string& path, const ParsedObj& p, const MtlRea
   }
 }
 
-// ---- stage 4: positions, recentred in double precision ---------------------------------------
-
-void recentre_positions(const std::string& path, const std::vector<double>& xyz, const ParsedObj& p, Scene& s) {
-  const auto& a = p.attrib;
-  const size_t nv = a.vertices.size() / 3;
-  if (xyz.size() != 3 * nv) throw InputError(path, 0, "vertex count disagrees with the OBJ parser");
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < nv; ++i)
-    for (int c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], xyz[3 * i + c]);
-      hi[c] = std::max(hi[c], xyz[3 * i + c]);
-    }
-  for (int c = 0; c < 3; ++c) s.offset[c] = nv ? 0.5 * (lo[c] + hi[c]) : 0.0;
-  s.positions.resize(nv);
-  double r2 = 0;
-  for (size_t i = 0; i < nv; ++i) {
-    double q[3];
-    for (int c = 0; c < 3; ++c) q[c] = xyz[3 * i + c] - s.offset[c];
-    s.positions[i] = float3{float(q[0]), float(q[1]), float(q[2])};
-    r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-  }
-  s.radius = float(std::sqrt(r2));
-  s.normals.resize(a.normals.size() / 3);
-  for (size_t i = 0; i < s.normals.size(); ++i)
-    s.normals[i] = float3{float(a.normals[3 * i]), float(a.normals[3 * i + 1]), float(a.normals[3 * i + 2])};
-  s.texcoords.resize(a.texcoords.size() / 2);
-  for (size_t i = 0; i < s.texcoords.size(); ++i)
-    s.texcoords[i] = float2{float(a.texcoords[2 * i]), float(a.texcoords[2 * i + 1])};
-}
-
-// ---- stage 5: meshes ------------------------------------------------------------------------
+// ---- stage 4: meshes ------------------------------------------------------------------------
 
 // One mesh per OBJ object/group (tinyobjloader's shape) and material: files such as the McGuire
 // Cornell box mark objects by `usemtl` and put `g` after the faces it names. Each polygon is
-// fanned (v0, vk, vk+1) with its material.
-void build_meshes(const std::string& path, const ParsedObj& p, Scene& s, std::vector<std::string>& warnings) {
+// fanned (v0, vk, vk+1) with its material. A face's corner count comes from the pre-scan when it
+// is 256 or more (tinyobjloader keeps it modulo 256); triangle indices are the OBJ's vertices.
+void build_meshes(const std::string& path, const ObjPrescan& pre, const ParsedObj& p, Scene& s,
+                  std::vector<std::string>& warnings) {
   const uint32_t default_mat = static_cast<uint32_t>(s.materials.size());
-  const size_t nv = s.positions.size();
+  const size_t nv = pre.xyz.size() / 3, nn = pre.nxyz.size() / 3;
+  if (p.attrib.vertices.size() != 3 * nv || p.attrib.normals.size() != 3 * nn)
+    throw InputError(path, 0, "the OBJ parser and the pre-scan disagree about the number of vertices or normals");
+  s.texcoords.resize(p.attrib.texcoords.size() / 2);
+  for (size_t i = 0; i < s.texcoords.size(); ++i)
+    s.texcoords[i] = float2{float(p.attrib.texcoords[2 * i]), float(p.attrib.texcoords[2 * i + 1])};
   bool used_default = false;
+  uint64_t face = 0;  // faces in file order, over all shapes
   for (const tinyobj::shape_t& sh : p.shapes) {
     std::vector<tinyobj::index_t> idx;
     std::vector<uint32_t> mat_of;
     size_t at = 0;
-    for (size_t f = 0; f < sh.mesh.num_face_vertices.size(); ++f) {
-      const size_t nv_f = sh.mesh.num_face_vertices[f];
+    for (size_t f = 0; f < sh.mesh.num_face_vertices.size(); ++f, ++face) {
+      const auto big = pre.big_faces.find(face);
+      const size_t nv_f = big != pre.big_faces.end() ? big->second : sh.mesh.num_face_vertices[f];
+      if (nv_f % 256 != sh.mesh.num_face_vertices[f] || at + nv_f > sh.mesh.indices.size())
+        throw InputError(path, 0, "the OBJ parser and the pre-scan disagree about face " + std::to_string(face + 1));
       int mid = f < sh.mesh.material_ids.size() ? sh.mesh.material_ids[f] : -1;
       if (mid < 0 || mid >= int(default_mat)) mid = int(default_mat), used_default = true;
       for (size_t k = 1; k + 1 < nv_f; ++k) {
@@ -333,6 +186,8 @@ void build_meshes(const std::string& path, const ParsedObj& p, Scene& s, std::ve
       }
       at += nv_f;
     }
+    if (at != sh.mesh.indices.size())
+      throw InputError(path, 0, "the OBJ parser and the pre-scan disagree about the corners of '" + sh.name + "'");
     std::vector<uint32_t> order;  // materials in order of first appearance
     for (uint32_t m : mat_of)
       if (std::find(order.begin(), order.end(), m) == order.end()) order.push_back(m);
@@ -352,7 +207,7 @@ void build_meshes(const std::string& path, const ParsedObj& p, Scene& s, std::ve
           // corners it half-understands (a fuzzed "2//" gave a normal index with no normals).
           if (vi < 0 || size_t(vi) >= nv) throw InputError(path, 0, "a face refers to a vertex that does not exist");
           t.v[k] = static_cast<uint32_t>(vi);
-          t.n[k] = ni >= 0 && size_t(ni) < s.normals.size() ? ni : -1;
+          t.n[k] = ni >= 0 && size_t(ni) < nn ? ni : -1;
           t.t[k] = ti >= 0 && size_t(ti) < s.texcoords.size() ? ti : -1;
         }
         t.material = mat;
@@ -363,12 +218,84 @@ void build_meshes(const std::string& path, const ParsedObj& p, Scene& s, std::ve
       s.meshes.push_back(mesh);
     }
   }
+  if (face != pre.faces)
+    throw InputError(path, 0, "the OBJ parser read " + std::to_string(face) + " faces, the pre-scan " +
+                                  std::to_string(pre.faces));
   if (used_default) {
     Material m;
     m.name = "(default)";
     m.kd = {0.5f, 0.5f, 0.5f};
     s.materials.push_back(m);
     warnings.push_back(path + ": faces without a material get a grey default (Kd 0.5)");
+  }
+}
+
+// ---- stage 5: positions and normals --------------------------------------------------------
+
+// Coordinates relative to the scene centre must stay within this: Embree skips geometry and
+// rejects rays beyond 1.844e18 (its FLT_LARGE), the default camera stands 3.3 bounding radii from
+// the centre, and squared distances must stay far from the float range.
+constexpr double kMaxCoordinate = 1e17;
+// ... and the geometry must span at least this, so that areas and squared radii stay normal floats.
+constexpr double kMinExtent = 1e-18;
+
+// The vertices the faces use become the scene's positions, in order of their OBJ index, relative
+// to the centre of their bounding box; the centre and the bounding radius are theirs, so that a
+// vertex no face names cannot move the scene or its tolerances. Triangles are renumbered.
+void recentre_positions(const std::string& path, const std::string& text, const ObjPrescan& pre, Scene& s) {
+  const size_t nv = pre.xyz.size() / 3;
+  std::vector<uint32_t> remap(nv, UINT32_MAX);
+  for (const Triangle& t : s.triangles)
+    for (uint32_t v : t.v) remap[v] = 0;
+  uint32_t used = 0;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < nv; ++i) {
+    if (remap[i] == UINT32_MAX) continue;
+    remap[i] = used++;
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::min(lo[c], pre.xyz[3 * i + c]);
+      hi[c] = std::max(hi[c], pre.xyz[3 * i + c]);
+    }
+  }
+  for (int c = 0; c < 3; ++c) s.offset[c] = used ? 0.5 * (lo[c] + hi[c]) : 0.0;
+  s.positions.resize(used);
+  double r2 = 0;
+  for (size_t i = 0; i < nv; ++i) {
+    if (remap[i] == UINT32_MAX) continue;
+    double q[3];
+    for (int c = 0; c < 3; ++c) {
+      q[c] = pre.xyz[3 * i + c] - s.offset[c];
+      if (!(std::fabs(q[c]) <= kMaxCoordinate))
+        throw InputError(path, line_of_element(text, "v", i),
+                         "vertex lies " + short_number(std::fabs(q[c])) +
+                             " from the centre of the geometry, beyond the 1e17 that float ray tracing can handle");
+    }
+    s.positions[remap[i]] = float3{float(q[0]), float(q[1]), float(q[2])};
+    r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+  }
+  for (Triangle& t : s.triangles)
+    for (uint32_t& v : t.v) v = remap[v];
+  s.radius = float(std::sqrt(r2));
+  if (used && !(std::sqrt(r2) >= kMinExtent))
+    throw InputError(path, 0, "the faces span less than 1e-18 units: too small for float arithmetic (scale the scene up)");
+  // Normals are directions: normalised in double, so that `vn 1e30 0 0` is (1, 0, 0); a zero
+  // normal stays zero and the sample mesh falls back to the crease rule.
+  s.normals.resize(pre.nxyz.size() / 3);
+  for (size_t i = 0; i < s.normals.size(); ++i) {
+    const double* n = &pre.nxyz[3 * i];
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    s.normals[i] = l > 0 ? float3{float(n[0] / l), float(n[1] / l), float(n[2] / l)} : float3{0, 0, 0};
+  }
+}
+
+// The file's `# tpde-camera` comment, unless it stands where rays cannot start (a warning).
+void adopt_camera(const std::string& path, const ObjPrescan& pre, Scene& s, std::vector<std::string>& warnings) {
+  if (!pre.camera) return;
+  try {
+    check_camera(s, *pre.camera);
+    s.camera = pre.camera;
+  } catch (const std::invalid_argument& e) {
+    warnings.push_back(path + ":" + std::to_string(pre.camera_line) + ": tpde-camera comment ignored: " + e.what());
   }
 }
 
@@ -407,15 +334,17 @@ LoadResult load_obj(const std::string& path) {
   Scene& s = res.scene;
   s.path = path;
   const std::string text = read_text_file(path);
+  res.inputs.push_back(path);
   const ObjPrescan pre = prescan_obj(path, text);
   MtlReader mtl(fs::path(path).parent_path());
   const ParsedObj parsed = parse_obj(path, text, mtl, res.warnings);
+  res.inputs.insert(res.inputs.end(), mtl.read.begin(), mtl.read.end());
   convert_materials(path, parsed, mtl, s, res.warnings);
-  recentre_positions(path, pre.xyz, parsed, s);
-  build_meshes(path, parsed, s, res.warnings);
+  build_meshes(path, pre, parsed, s, res.warnings);
+  recentre_positions(path, text, pre, s);
   untextured_faces(path, s, res.warnings);
   check_geometry(path, s);
-  s.camera = pre.camera;
+  adopt_camera(path, pre, s, res.warnings);
   return res;
 }
 

@@ -2,19 +2,43 @@
 // is split at its midpoint (one new vertex per edge, shared by both faces), and each face is
 // re-triangulated by how many of its edges were split; repeated until every edge fits.
 #include <cmath>
+#include <cstdio>
 #include <algorithm>
 #include <map>
 #include <stdexcept>
+#include <string>
 
 #include <tpde/sample_mesh.h>
 #include "common/vec.h"
 
 namespace tpde {
 
-void refine_max_edge(SampleMesh& m, float max_edge) {
+void refine_max_edge(SampleMesh& m, float max_edge, size_t max_vertices) {
   if (!(max_edge > 0.f)) return;
   const float limit2 = max_edge * max_edge;
+  // A triangle whose edges are at most L has an area of at most (sqrt(3) / 4) L^2, so the refined
+  // mesh has at least area / that triangles, and at least half as many vertices (Euler): refuse at
+  // once what cannot fit, instead of after rounds of work.
+  double area = 0;
+  for (const auto& t : m.tris) area += 0.5 * double(length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]])));
+  const double least_vertices = 0.5 * area / (0.4330127 * double(max_edge) * double(max_edge));
+  auto refuse = [&](double n) {
+    char b[160];
+    std::snprintf(b, sizeof b, "refining to a max_edge of %g would make %s%.3g sample vertices, more than the memory can hold (%zu)",
+                  double(max_edge), n == least_vertices ? "at least " : "more than ", n, max_vertices);
+    throw std::runtime_error(b);
+  };
+  if (least_vertices > double(max_vertices)) refuse(least_vertices);
   for (int round = 0; round < 64; ++round) {
+    // Before the round allocates anything: each face's long edges bound the vertices it adds
+    // (a shared edge counts twice, so this is an upper bound), and each quadruples at most.
+    size_t splits = 0;
+    for (const auto& t : m.tris)
+      for (int k = 0; k < 3; ++k) {
+        const float3 d = m.pos[t[k]] - m.pos[t[(k + 1) % 3]];
+        splits += dot(d, d) > limit2;
+      }
+    if (m.size() + splits > max_vertices) refuse(double(m.size() + splits));
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
     auto split = [&](uint32_t a, uint32_t b) -> int64_t {
       float3 d = m.pos[a] - m.pos[b];

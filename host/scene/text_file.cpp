@@ -45,6 +45,8 @@ std::string read_text_file(const std::string& path, const TextLimits& limits) {
         ++line;
         continue;
       }
+      // A NUL ends a line for tinyobjloader (C strings) but not for the pre-scans: refuse it.
+      if (c == '\0') throw InputError(path, long(line), "contains a NUL byte: not a text scene file");
       out.push_back(c);
       if (++line_len > limits.max_line)
         throw InputError(path, long(line), "line longer than " + std::to_string(limits.max_line) +

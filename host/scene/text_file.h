@@ -1,7 +1,8 @@
 // Reading a scene's text inputs (OBJ, MTL) exactly once, whatever they are: regular files, named
 // pipes or process substitutions. Sizes and line lengths are capped, so that an input that never
 // ends (an MTL named /dev/zero) is an error instead of unbounded memory. Line endings are made
-// uniform (CRLF and lone CR become LF), so every later stage counts the same lines.
+// uniform (CRLF and lone CR become LF), so every later stage counts the same lines; a NUL byte is
+// refused (the parser would end the line there, the pre-scans would not).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -14,7 +15,7 @@ struct TextLimits {
 };
 
 // The whole text of `path`, or InputError (no such file, a directory, unreadable, too large, a
-// line too long).
+// line too long, a NUL byte).
 std::string read_text_file(const std::string& path, const TextLimits& limits = {});
 
 }  // namespace tpde

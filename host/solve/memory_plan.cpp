@@ -1,45 +1,183 @@
-// Pass planning for a memory budget (see memory_plan.h).
+// Pass planning for the memory budget (memory_plan.h). Byte counts per element are the sizes of
+// the arrays named beside them; the two measured figures are marked as such.
 #include "solve/memory_plan.h"
+
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 #include <tpde/options.h>
 
-#include "trace/segment.h"
+#include "common/counts.h"
+#include "common/process_memory.h"
+#include "estimate/disc_estimator.h"
 
 namespace tpde {
 namespace {
 
-constexpr double kPilotMargin = 1.25;           // the pilot is a sample: allow 25% more segments
-constexpr uint64_t kBytesPerVertex = 96;        // tile-order position, normal, clip, outputs, sums
-constexpr uint64_t kBytesPerEntry = 16;         // one vertex-bucket pair
-constexpr uint64_t kFixedBytes = 64ull << 20;   // Embree's scene, code, small tables
+constexpr double kPilotMargin = 1.1;  // the pilot is a sample (up to 65,536 photons): 10% more segments and copies
 constexpr uint64_t kLeastPhotonsPerPass = 1024;
 
-// Host bytes a traced segment costs while its pass is alive: the record, the bucketed copy (three
-// float4 and the power channels) and the bucket build's per-ray scratch (patch, two plane
-// coordinates, cell, slot).
-constexpr double bytes_per_segment(int channels) { return sizeof(Segment) + 3 * 16 + 4 * channels + 5 * 4; }
+// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles, 4 counters: 80) and
+// the back end's output (two float4 and 4 counters: 48); on OpenCL also the chunk's copy of it
+// (48), the device's output buffers (48) and copies of the vertex inputs (two float4, a uint4: 48).
+constexpr uint64_t kPassBytesPerVertex = 80 + 48, kClBytesPerVertex = 48 + 48 + 48;
+// Per sample vertex after the solve: the Solution's irradiance, radiosity, hits and disc area on
+// both sides (2 x (24 + 24 + 8 + 4)) and the two-sided flag, then the PLY's or the render's
+// exposure arrays (2 x 24 + 8), and for the render the Embree vertex buffer (12).
+constexpr uint64_t kSolutionBytesPerVertex = 121, kOutputBytesPerVertex = 56, kRenderBytesPerVertex = 12;
+// The renderer's Embree scene per triangle, buffers included: measured 105-151 bytes at its
+// peak during the build on meshes of 10^3 to 2 10^6 triangles (Embree 3.13's memory monitor).
+constexpr uint64_t kRenderBytesPerTriangle = 160;
+// Per segment: the record (52) and the bucket build's scratch (first copy, patch, slab: 12).
+constexpr uint64_t kBytesPerSegment = 52 + 12;
+// Per copy binned, stored or not: the build's scratch (segment, cell: 8).
+constexpr uint64_t kBytesPerBinnedCopy = 8;
+// Per stored copy: origin, direction, t1, t2 (8 floats: 32), first-hit mesh and origin triangle
+// (8), the power channels (4 each), and the sort's scratch (segment and cell by sub-patch, slot: 12).
+constexpr uint64_t kBytesPerStoredCopy = 32 + 8 + 12;
+// Per cell of the frames: its start in the cell table (4); OpenCL chunks copy it (4).
+constexpr uint64_t kBytesPerCell = 4, kClBytesPerCell = 4;
+// Per sub-patch: the patch record (96), copied into each pass's buckets.
+constexpr uint64_t kBytesPerSubpatch = 96;
+// Per tile entry: the pass's copy of those whose cells hold rays (16).
+constexpr uint64_t kBytesPerEntry = 16;
+// Slack for what no array accounts for: allocator rounding and the last, partial huge page of a
+// few large arrays. With it the measured peaks stayed at 50-80% of budgets of 60 MB to 1 GB
+// (docs/performance.md: the other margins are the pilot's).
+constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
+// Worst case per sample vertex over the whole run (max_sample_vertices): the mesh and its share
+// of triangles (32 + 24), the refinement's edge map (64), tiles (52), clips (8) and, with the
+// crease correction, the free radii of both sides twice over while they are gathered (2 x (2 x 256
+// and a vector, 24), if every disc were clipped), the passes' arrays (128, and 144 on OpenCL), the
+// solution (121) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
+// scene (2 x 160).
+uint64_t worst_bytes_per_sample_vertex(const Options& o) {
+  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 128 + 144 + 121 + (o.image_pixels ? 68 + 320 : 56);
+}
+
+std::string mb(double bytes) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g MB", bytes / 1e6);
+  return b;
+}
+
+// What passes of the pilot's shape cost.
+struct PassShape {
+  double segments_per_photon = 0, binned_per_segment = 0, stored_per_segment = 0;
+  uint64_t per_pass_fixed = 0;  // the cell table, sub-patches, tile entries, the tracer's blocks in flight
+  const PlanInputs* in = nullptr;
+  int channels = 3;
+
+  // Bytes a pass of `photons` photons holds beside what is resident before it.
+  double bytes(double photons) const {
+    const double segments = segments_per_photon * photons;
+    if (!in->disc) return double(per_pass_fixed) + segments * (kBytesPerSegment + 48);  // photon map
+    return double(per_pass_fixed) + segments * (kBytesPerSegment + binned_per_segment * kBytesPerBinnedCopy +
+                                                stored_per_segment * (kBytesPerStoredCopy + 4 * channels));
+  }
+};
+
+PassShape pass_shape(const Options& o, const PlanInputs& in) {
+  PassShape sh;
+  sh.in = &in;
+  const Segments& pilot = *in.pilot;
+  sh.segments_per_photon = kPilotMargin * double(pilot.size()) / double(std::max<uint64_t>(in.pilot_photons, 1));
+  // The tracer keeps up to 4 blocks of 4096 photons per thread in flight, each reserved for 3
+  // segments per photon and grown by doubling (tracer.cpp).
+  const double block_segments = 4096 * std::max(3.0, 2 * sh.segments_per_photon);
+  sh.per_pass_fixed = uint64_t(4 * tbb::this_task_arena::max_concurrency() * block_segments * sizeof(Segment));
+  if (!in.disc) {  // the photon map: the impacts (36) and its kd-tree (about 12) per segment
+    sh.per_pass_fixed += in.vertices * 32;
+    return sh;
+  }
+  // The pilot bucketed into the estimator's frames, as the passes will be: copies per segment.
+  const DiscEstimator::CopyCounts c = in.disc->count_copies(pilot);
+  const double n = std::max<double>(double(pilot.size()), 1.0);
+  sh.binned_per_segment = kPilotMargin * double(c.binned) / n;
+  sh.stored_per_segment = kPilotMargin * double(c.stored) / n;
+  sh.channels = in.disc->setup().buckets.channels;
+  const BucketFrames& f = in.disc->frames();
+  sh.per_pass_fixed += uint64_t(f.cells) * (kBytesPerCell + (in.opencl ? kClBytesPerCell : 0)) +
+                       f.patches.size() * kBytesPerSubpatch + in.disc->tiles().all_entries.size() * kBytesPerEntry;
+  (void)o;
+  return sh;
+}
 
 }  // namespace
 
-MemoryPlan plan_memory(double segments_per_photon, const Options& o, size_t vertices, size_t tile_entries,
-                       int channels) {
-  const double per_photon = kPilotMargin * segments_per_photon + 0.5;
-  const uint64_t fixed = uint64_t(vertices) * kBytesPerVertex + tile_entries * kBytesPerEntry + kFixedBytes;
-  const double per_photon_bytes = per_photon * bytes_per_segment(channels);
+size_t max_sample_vertices(const Options& o) {
+  const uint64_t budget = o.memory ? o.memory : physical_memory_bytes();
+  const uint64_t used = resident_bytes() + kSlackBytes;
+  return budget > used ? size_t((budget - used) / worst_bytes_per_sample_vertex(o)) : 0;
+}
+
+uint64_t least_passes(const Options& o, double segments_per_photon) {
+  const uint64_t budget = o.memory ? o.memory : physical_memory_bytes();
+  const double per_photon = kPilotMargin * segments_per_photon * double(kBytesPerSegment);
+  const double room = double(budget) - double(resident_bytes() + kSlackBytes);
+  const uint64_t per_pass = ceil_div(o.photons, o.passes);
+  if (!o.memory && double(per_pass) * per_photon > room)
+    throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs more than " +
+                             mb(double(per_pass) * per_photon) + " for its segments alone, more than this machine's " +
+                             mb(double(budget)) + ": use more passes or a memory budget");
+  if (room <= per_photon) return o.passes;  // plan_memory says what is too small
+  const double most = std::max(1.0, std::floor(room / per_photon));  // photons per pass
+  return std::max(o.passes, uint64_t(std::min(1e19, std::ceil(double(o.photons) / most))));
+}
+
+MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   MemoryPlan plan;
-  plan.least_bytes = fixed + uint64_t(per_photon_bytes * kLeastPhotonsPerPass);
-  if (o.memory <= plan.least_bytes)
-    throw std::runtime_error("the memory budget of " + std::to_string(o.memory) +
-                             " bytes is too small for this scene: it needs " + std::to_string(plan.least_bytes) +
-                             " bytes or more");
-  const double per_pass = double(o.memory - fixed) / per_photon_bytes;
-  plan.passes = std::max(o.passes, int(std::min<double>(double(o.photons), std::ceil(double(o.photons) / per_pass))));
+  if (!o.memory && ceil_div(o.photons, o.passes) <= in.pilot_photons) {  // no larger than the pilot: run it as it is
+    plan.passes = o.passes;
+    return plan;
+  }
+  plan.budget = o.memory ? o.memory : physical_memory_bytes();
+  const std::string what = o.memory ? "the memory budget of " + mb(double(o.memory)) : "this machine's " + mb(double(plan.budget));
+  const uint64_t base = resident_bytes() + kSlackBytes;
+  const PassShape sh = pass_shape(o, in);
+  const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0)));
+  const double after =
+      double(in.vertices * (kSolutionBytesPerVertex + kOutputBytesPerVertex)) +
+      (o.image_pixels ? 3.0 * double(o.image_pixels) + double(in.vertices * kRenderBytesPerVertex) +
+                            double(in.triangles) * kRenderBytesPerTriangle
+                      : 0.0);
+  auto need = [&](double photons_per_pass) {
+    return double(base) + std::max(during + sh.bytes(photons_per_pass), after);
+  };
+  const double least = need(double(std::min(o.photons, kLeastPhotonsPerPass)));
+  plan.least_bytes = uint64_t(least);
+  const uint64_t peak = peak_resident_bytes();
+  if (o.memory && peak > o.memory)
+    throw std::runtime_error(what + " is too small: loading the scene and setting up already took " + mb(double(peak)));
+  if (double(base) + after > double(plan.budget))
+    throw std::runtime_error(what + " cannot hold the outputs: the solution of " + std::to_string(in.vertices) +
+                             " vertices" + (o.image_pixels ? " and the image" : std::string()) + " need about " +
+                             mb(double(base) + after));
+  if (o.memory) {
+    if (least > double(o.memory))
+      throw std::runtime_error(what + " is too small for this scene: it needs " + mb(least) + " or more");
+    // The most photons a pass may have (need grows with them): bisection.
+    uint64_t lo = std::min(o.photons, kLeastPhotonsPerPass), hi = o.photons;
+    while (lo < hi) {
+      const uint64_t mid = lo + (hi - lo + 1) / 2;
+      if (need(double(mid)) <= double(o.memory)) lo = mid; else hi = mid - 1;
+    }
+    plan.passes = std::max(o.passes, ceil_div(o.photons, lo));
+  } else {
+    plan.passes = o.passes;
+    const uint64_t per_pass = ceil_div(o.photons, o.passes);
+    if (need(double(per_pass)) > double(plan.budget))
+      throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs about " +
+                               mb(need(double(per_pass))) + ", more than " + what + ": use more passes or a memory budget");
+  }
+  plan.segments_per_pass = uint64_t(sh.segments_per_photon * double(ceil_div(o.photons, plan.passes))) + 1024;
   return plan;
 }
 
 }  // namespace tpde
+

@@ -1,21 +1,51 @@
-// --memory: how many passes keep one pass's host memory within a budget. The solve's pilot trace
-// of the first photons gives the segments per photon; each segment costs its record, its bucketed
-// copies and the bucket build's scratch; vertices and tiles cost a fixed amount.
+// --memory: how many passes keep the whole run's peak resident memory within a budget, or why no
+// number can. What is resident when the plan is made (the scene, the Embree scene, the sample
+// mesh, the disc clips, the tiles, the OpenCL runtime) is measured; everything allocated after it
+// is counted from the sizes of its arrays: per pass the segments (with the tracer's blocks in
+// flight), the bucketed copies and the cell table, the bucket build's scratch and the pass's tile
+// entries (the copies per segment come from the solve's pilot trace of the first photons, bucketed
+// into the estimator's frames as the passes will be); per vertex the sums and results; after the
+// solve the solution and the outputs (the PLY's arrays, or the image and the renderer's Embree
+// scene). Without a budget the machine's memory stands in for it, so that a run it cannot hold is
+// refused, not killed; a pass no larger than the pilot is then run as it is, unplanned.
 #pragma once
 #include <cstddef>
 #include <cstdint>
 
+#include "trace/segment.h"
+
 namespace tpde {
 
 struct Options;
+class DiscEstimator;
 
 struct MemoryPlan {
-  int passes = 1;
-  uint64_t least_bytes = 0;  // the smallest budget that could run this scene
+  uint64_t passes = 1;
+  uint64_t budget = 0;             // --memory, or the machine's memory without one
+  uint64_t least_bytes = 0;        // the smallest budget that could run this scene
+  uint64_t segments_per_pass = 0;  // an upper estimate, for the caller to reserve
 };
 
-// Throws std::runtime_error when the budget cannot hold even the fixed part and a minimal pass.
-MemoryPlan plan_memory(double segments_per_photon, const Options& o, size_t vertices, size_t tile_entries,
-                       int channels);
+struct PlanInputs {
+  size_t vertices = 0, triangles = 0;     // of the sample mesh
+  const DiscEstimator* disc = nullptr;    // tpde: its frames bucket the passes; nullptr: the photon map
+  const Segments* pilot = nullptr;        // the pilot's segments, photons [0, pilot_photons)
+  uint64_t pilot_photons = 0;
+  bool opencl = false;
+};
+
+// Before the estimator is set up (its frames are sized for a pass's segments): the fewest passes
+// whose segment records alone fit the budget (or the machine), at `segments_per_photon` from the
+// pilot. Throws, as plan_memory does, when no --memory was given and the passes asked for cannot
+// hold even those records.
+uint64_t least_passes(const Options& o, double segments_per_photon);
+
+// Throws std::runtime_error, saying what does not fit, when the budget (or the machine) cannot
+// hold the run with any number of passes (or, without --memory, with the passes asked for).
+MemoryPlan plan_memory(const Options& o, const PlanInputs& in);
+
+// The most sample vertices --max-edge may make before the memory (budget or machine) is
+// certainly exhausted: checked by the refinement before each of its rounds.
+size_t max_sample_vertices(const Options& o);
 
 }  // namespace tpde

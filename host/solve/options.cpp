@@ -1,11 +1,23 @@
 // Option checks in the library's own terms (OptionError names the setting and says the range in
 // words) and the device grammar, parsed once into a DeviceSpec.
+#include <charconv>
 #include <cmath>
-#include <cstdio>
+#include <map>
 
 #include <tpde/options.h>
 
 namespace tpde {
+
+namespace {
+
+// A whole number from 0 to INT_MAX, the whole token (from_chars: no sign, no spaces, no overflow).
+bool parse_index(const std::string& s, size_t b, size_t e, int* out) {
+  if (b >= e || s[b] == '-' || s[b] == '+') return false;
+  const auto r = std::from_chars(s.data() + b, s.data() + e, *out);
+  return r.ec == std::errc() && r.ptr == s.data() + e;
+}
+
+}  // namespace
 
 DeviceSpec DeviceSpec::parse(const std::string& text) {
   DeviceSpec d;
@@ -14,12 +26,11 @@ DeviceSpec DeviceSpec::parse(const std::string& text) {
   if (text == "pocl") return d.kind = Kind::Pocl, d;
   d.kind = Kind::OpenCL;
   if (text == "opencl") return d.platform = d.device = -1, d;
-  char tail = 0;
-  if (std::sscanf(text.c_str(), "opencl:%d:%d%c", &d.platform, &d.device, &tail) == 2 && d.platform >= 0 &&
-      d.device >= 0 && text.find(' ') == std::string::npos)
+  const size_t colon = text.find(':', 7);
+  if (text.rfind("opencl:", 0) == 0 && colon != std::string::npos &&
+      parse_index(text, 7, colon, &d.platform) && parse_index(text, colon + 1, text.size(), &d.device))
     return d;
-  throw OptionError("device", "expected auto, cpu, pocl, opencl or opencl:P:D (P and D numbers from 0), got '" +
-                                  text + "'");
+  throw OptionError("device", option_range("device") + ", got '" + text + "'");
 }
 
 std::string DeviceSpec::str() const {
@@ -33,21 +44,39 @@ std::string DeviceSpec::str() const {
   return "?";
 }
 
+std::string option_range(const std::string& setting) {
+  static const std::map<std::string, std::string> words = {
+      {"device", "must be auto, cpu, pocl, opencl or opencl:P:D (P and D whole numbers from 0)"},
+      {"photons", "must be a whole number from 1 to 18446744073709551615"},
+      {"radius", "must be 0 (the default, from the scene's size) or a length from 1e-18 to 1e18 scene units"},
+      {"seed", "must be a whole number from 0 to 18446744073709551615"},
+      {"passes", "must be a whole number from 1 to the number of photons"},
+      {"max_edge", "must be 0 (no refinement) or a length from 1e-18 to 1e18 scene units"},
+      {"crease_degrees", "must be an angle from 0 to 180 degrees"},
+      {"max_bounces", "must be a whole number from 1 to 18446744073709551615"},
+      {"patches_per_face", "must be a whole number from 1 to 64 (0: chosen)"},
+      {"slabs", "must be a whole number from 1 to 64 (0: chosen)"},
+      {"tile_size", "must be a whole number from 1 to 4096"},
+      {"memory", "must be a number of bytes from 0 (no budget) to 18446744073709551615"},
+      {"image_pixels", "must be a number of pixels from 0 (no image) to 268435456 (16384 x 16384)"}};
+  const auto it = words.find(setting);
+  return it == words.end() ? std::string() : it->second;
+}
+
 void validate(const Options& o) {
-  if (o.photons == 0) throw OptionError("photons", "must be a positive whole number");
-  if (!(o.radius >= 0.f) || !std::isfinite(o.radius))
-    throw OptionError("radius", "must be a positive finite length in scene units (0: the default)");
-  if (o.passes < 1 || uint64_t(o.passes) > o.photons)
-    throw OptionError("passes", "must lie between 1 and the number of photons");
-  if (!(o.max_edge >= 0.f) || !std::isfinite(o.max_edge))
-    throw OptionError("max_edge", "must be a positive finite length (0: no refinement)");
-  if (!(o.crease_degrees >= 0.f && o.crease_degrees <= 180.f))
-    throw OptionError("crease_degrees", "must lie between 0 and 180 degrees");
-  if (o.max_bounces < 1) throw OptionError("max_bounces", "must be at least 1");
-  if (o.patches_per_face < 0 || o.patches_per_face > 64)
-    throw OptionError("patches_per_face", "must lie between 1 and 64 (0: chosen)");
-  if (o.slabs < 0 || o.slabs > 64) throw OptionError("slabs", "must lie between 1 and 64 (0: chosen)");
-  if (o.tile_size < 1 || o.tile_size > 4096) throw OptionError("tile_size", "must lie between 1 and 4096");
+  // Lengths are used as floats, and squared (r^2, areas): 1e-18 .. 1e18 keeps both normal floats.
+  auto length_ok = [](double x) { return x == 0 || (x >= 1e-18 && x <= 1e18); };
+  auto fail = [](const char* setting) { throw OptionError(setting, option_range(setting)); };
+  if (o.photons == 0) fail("photons");
+  if (!length_ok(o.radius)) fail("radius");
+  if (o.passes < 1 || o.passes > o.photons) fail("passes");
+  if (!length_ok(o.max_edge)) fail("max_edge");
+  if (!(o.crease_degrees >= 0 && o.crease_degrees <= 180)) fail("crease_degrees");
+  if (o.max_bounces < 1) fail("max_bounces");
+  if (o.patches_per_face < 0 || o.patches_per_face > 64) fail("patches_per_face");
+  if (o.slabs < 0 || o.slabs > 64) fail("slabs");
+  if (o.tile_size < 1 || o.tile_size > 4096) fail("tile_size");
+  if (o.image_pixels > uint64_t(16384) * 16384) fail("image_pixels");
   auto finite_nonneg = [](const std::array<float, 3>& c) {
     return c[0] >= 0.f && c[1] >= 0.f && c[2] >= 0.f && std::isfinite(c[0] + c[1] + c[2]);
   };

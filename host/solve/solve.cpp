@@ -1,7 +1,8 @@
 // The solve as a sequence of named stages: check the options, choose the radius and tolerance,
 // build the sample mesh, set up the tracer, trace a pilot (segments per photon; the meshes photons
-// reach from behind), set up the estimator (device, disc clips of both sides, tiles), plan the
-// passes, run them (trace, then estimate), and turn the sums into irradiance and radiosity.
+// reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
+// plan the passes within the memory, run them (trace, then estimate), release what the passes
+// held, and turn the sums into irradiance and radiosity.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <tpde/load.h>
 #include <tpde/solution.h>
 
+#include "common/counts.h"
 #include "common/progress.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
@@ -46,16 +48,16 @@ void check_lights(const Scene& scene, const Options& o) {
   throw InputError(scene.path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area, and there is no sky or sun");
 }
 
-std::string pass_label(const char* phase, int pass, int passes) {
+std::string pass_label(const char* phase, uint64_t pass, uint64_t passes) {
   return passes > 1 ? std::string(phase) + " " + std::to_string(pass + 1) + "/" + std::to_string(passes) : phase;
 }
 
-// Stage: the disc radius, the plane tolerance (kernels/disc_math.h), the channels and the
-// corrections, as the statistics report them.
+// Stage: the disc radius, the plane tolerance (kernels/disc_math.h; its disc term, the vertex's
+// own coordinates add theirs), the channels and the corrections, as the statistics report them.
 void choose_disc(const Scene& scene, const Options& o, Stats& st) {
-  const float r = o.radius > 0.f ? o.radius : default_radius(scene, o.photons);
+  const float r = o.radius > 0 ? float(o.radius) : default_radius(scene, o.photons);
   st.radius = r;
-  st.eps = plane_tolerance(r, scene.radius);
+  st.eps = plane_tolerance(r);
   st.channels = o.grey_one_channel && all_grey(scene, o) ? 1 : 3;
   st.bytes_per_segment = sizeof(Segment);
   const bool pm = o.estimator == EstimatorKind::PhotonMap;
@@ -64,10 +66,10 @@ void choose_disc(const Scene& scene, const Options& o, Stats& st) {
   if (st.corrections.empty()) st.corrections = "none";
 }
 
-// Stage: the sample points (the mesh vertices, refined to --max-edge).
+// Stage: the sample points (the mesh vertices, refined to --max-edge, within what the memory holds).
 SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
-  SampleMesh m = build_sample_mesh(scene, o.crease_degrees);
-  if (o.max_edge > 0.f) refine_max_edge(m, o.max_edge);
+  SampleMesh m = build_sample_mesh(scene, float(o.crease_degrees));
+  if (o.max_edge > 0) refine_max_edge(m, float(o.max_edge), max_sample_vertices(o));
   st.vertices = m.size();
   st.triangles = m.tris.size();
   return m;
@@ -77,6 +79,8 @@ constexpr uint64_t kPilotPhotons = 65536;
 
 // What the first photons of the run tell before it starts.
 struct Pilot {
+  Segments segs;                   // their segments (the memory plan buckets them)
+  uint64_t photons = 0;
   double segments_per_photon = 0;
   std::vector<uint8_t> two_sided;  // per sample vertex: its mesh is hit from behind
 };
@@ -90,12 +94,11 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   p.two_sided.assign(mesh.size(), 0);
   TraceConfig pc;
   pc.seed = o.seed;
-  pc.count = std::min<uint64_t>(o.photons, kPilotPhotons);
+  pc.count = p.photons = std::min<uint64_t>(o.photons, kPilotPhotons);
   pc.total_photons = o.photons;
   pc.max_bounces = o.max_bounces;
   pc.count_back_hits = !o.one_sided;
-  Segments segs;
-  const TraceStats ts = tracer.trace(pc, segs);
+  const TraceStats ts = tracer.trace(pc, p.segs);
   p.segments_per_photon = double(ts.segments) / double(pc.count);
   if (o.one_sided) return p;
   for (uint64_t h : ts.back_hits) st.two_sided_meshes += h > 0;
@@ -110,11 +113,13 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
 struct EstimatorSetup {
   std::unique_ptr<Estimator> backend;  // tpde only
   std::unique_ptr<PassEstimator> pass;
+  const DiscEstimator* disc = nullptr;  // tpde: pass, as what it is (the memory plan reads its frames)
 };
 
-// Stage: the device and the estimator (for tpde: the disc clips, found with the tracer, and tiles).
+// Stage: the device and the estimator (for tpde: the disc clips, found with the tracer, the
+// frames and the tiles, sized for the run's segments in one pass).
 EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, const Tracer& tracer, const Options& o,
-                                   const Pilot& pilot, int passes, Stats& st) {
+                                   const Pilot& pilot, Stats& st) {
   EstimatorSetup e;
   const float r = float(st.radius);
   if (o.estimator == EstimatorKind::PhotonMap) {
@@ -123,32 +128,47 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
   }
   e.backend = make_estimator(o.device, o.memory);
   const auto t0 = Clock::now();
-  DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, o.crease_degrees, pilot.two_sided)
+  DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, float(o.crease_degrees), pilot.two_sided)
                                  : whole_discs(mesh, r, pilot.two_sided);
   st.clipped_vertices = clips.clipped();
   st.clip_seconds = since(t0);
-  e.pass = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
-                                           disc_setup(o, r, scene.radius, st.channels,
-                                                      size_t(pilot.segments_per_photon * double(o.photons) /
-                                                             double(passes))));
+  // The frames' cells are sized for a pass's segments: at least as many passes as the segment
+  // records alone need (the plan, made with these frames, may add more).
+  const uint64_t passes = least_passes(o, pilot.segments_per_photon);
+  const double rays = std::min(1e15, pilot.segments_per_photon * double(ceil_div(o.photons, passes)));
+  auto disc = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
+                                              disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
+  e.disc = disc.get();
+  e.pass = std::move(disc);
   return e;
 }
 
-// Stage: the number of passes (--passes, raised by --memory when one pass would not fit).
-int plan_passes(const Pilot& pilot, const Options& o, size_t vertices, int channels, Stats& st, const Logger& log) {
-  if (o.memory == 0) return o.passes;
-  const MemoryPlan plan = plan_memory(pilot.segments_per_photon, o, vertices, 0, channels);
-  st.memory_passes = plan.passes;
+// Stage: the number of passes (--passes, raised by --memory when one pass would not fit; without
+// a budget, a pass the machine cannot hold is refused before any work).
+MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Options& o, const SampleMesh& mesh,
+                       Stats& st, const Logger& log) {
+  PlanInputs in;
+  in.vertices = mesh.size();
+  in.triangles = mesh.tris.size();
+  in.pilot = &pilot.segs;
+  in.pilot_photons = pilot.photons;
+  if (est.disc) {
+    in.disc = est.disc;
+    in.opencl = est.backend->name() != "cpu";
+  }
+  const MemoryPlan plan = plan_memory(o, in);
+  if (o.memory) st.memory_passes = plan.passes;
   if (log && plan.passes != o.passes) log("--memory: " + std::to_string(plan.passes) + " passes");
-  return plan.passes;
+  return plan;
 }
 
-// Stage: one pass's photons, [N pass / passes, N (pass + 1) / passes), into `segs`.
-TraceStats trace_pass(const Tracer& tracer, const Options& o, int pass, int passes, Segments& segs) {
+// Stage: one pass's photons (common/counts.h pass_photons) into `segs`.
+TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t pass, uint64_t passes, Segments& segs) {
+  const PhotonRange range = pass_photons(o.photons, pass, passes);
   TraceConfig tc;
   tc.seed = o.seed;
-  tc.first_photon = o.photons * uint64_t(pass) / uint64_t(passes);
-  tc.count = o.photons * uint64_t(pass + 1) / uint64_t(passes) - tc.first_photon;
+  tc.first_photon = range.first;
+  tc.count = range.count;
   tc.total_photons = o.photons;
   tc.max_bounces = o.max_bounces;
   segs.clear();
@@ -157,13 +177,15 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, int pass, int pass
 }
 
 // Stage: every pass, traced then estimated; the sums add up over the passes.
-VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, int passes, size_t vertices,
-                      Solution& sol, const Logger& log) {
+VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, const MemoryPlan& plan,
+                      size_t vertices, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
+  const uint64_t passes = plan.passes;
   VertexSums sums(vertices);
   Segments segs;
+  segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
   PassCounters pc;
-  for (int pass = 0; pass < passes; ++pass) {
+  for (uint64_t pass = 0; pass < passes; ++pass) {
     const auto t0 = Clock::now();
     const TraceStats ts = trace_pass(tracer, o, pass, passes, segs);
     st.trace_seconds += since(t0);
@@ -216,27 +238,29 @@ void check_leak(const Tracer& tracer, Solution& sol) {
   sol.warnings.push_back(line);
 }
 
-// Stage: E = sum / disc area, B = pi Le + rho E on both sides, rho from Kd or the texture around
-// the vertex. Emitters emit along the counter-clockwise normal of their faces (or both ways with
-// two_sided_emitters): pi Le goes to the side whose normal agrees with that of the vertex's faces.
-void finish(const Scene& scene, const Options& o, const VertexSums& sums, const PassEstimator& est, Solution& sol) {
+// Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W),
+// B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex. Emitters emit
+// along the counter-clockwise normal of their faces (or both ways with two_sided_emitters): pi Le
+// goes to the side whose normal agrees with that of the vertex's faces.
+void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::vector<float> area,
+            std::vector<float> area_back, double power, Solution& sol) {
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back}) q->resize(nv);
   sol.hits = sums.hits;
   sol.hits_back = sums.hits_back;
-  sol.disc_area = est.disc_area();
-  sol.disc_area_back = est.disc_area_back();
+  sol.disc_area = std::move(area);
+  sol.disc_area_back = std::move(area_back);
   const std::vector<float3> fn = m.winding_normals();
   const std::vector<std::array<float, 3>> rho = vertex_reflectance(scene, m);
   for (size_t v = 0; v < nv; ++v) {
     const Material& mat = scene.materials[m.material[v]];
     const bool front_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) >= 0.f;
     const bool back_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) < 0.f;
-    const double inv_front = 1.0 / double(sol.disc_area[v]), inv_back = 1.0 / double(sol.disc_area_back[v]);
+    const double front = power / double(sol.disc_area[v]), back = power / double(sol.disc_area_back[v]);
     for (int c = 0; c < 3; ++c) {
-      sol.irradiance[v][c] = sums.sum[v][c] * inv_front;
-      sol.irradiance_back[v][c] = sums.sum_back[v][c] * inv_back;
+      sol.irradiance[v][c] = sums.sum[v][c] * front;
+      sol.irradiance_back[v][c] = sums.sum_back[v][c] * back;
       sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance[v][c];
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
@@ -263,24 +287,30 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   sol.mesh = sample_points(scene, o, st);
 
   auto t0 = Clock::now();
-  Tracer tracer(scene, distant_lights(o, float(st.radius)), o.two_sided_emitters);
-  tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
+  auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, float(st.radius)), o.two_sided_emitters);
+  tracer->set_skip_convex_second_hits(o.skip_convex_second_hits);
   st.embree_seconds = since(t0);
   const auto t_pilot = Clock::now();
-  const Pilot pilot = trace_pilot(tracer, sol.mesh, o, st);
+  Pilot pilot = trace_pilot(*tracer, sol.mesh, o, st);
   st.pilot_seconds = since(t_pilot);
   sol.two_sided = pilot.two_sided;
-  const int passes = plan_passes(pilot, o, sol.mesh.size(), st.channels, st, log);
-  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, tracer, o, pilot, passes, st);
+  EstimatorSetup est = make_pass_estimator(scene, sol.mesh, *tracer, o, pilot, st);
   st.device = est.pass->name();
   if (log) log("device: " + st.device);
   st.build_seconds += since(t0);
 
-  const VertexSums sums = run_passes(tracer, *est.pass, o, passes, sol.mesh.size(), sol, log);
-  st.convex_meshes = tracer.convex_meshes();
-  check_leak(tracer, sol);
+  const MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
+  Segments().swap(pilot.segs);
+  const VertexSums sums = run_passes(*tracer, *est.pass, o, plan, sol.mesh.size(), sol, log);
+  st.convex_meshes = tracer->convex_meshes();
+  check_leak(*tracer, sol);
   st.device_bytes = est.pass->device_bytes();
-  finish(scene, o, sums, *est.pass, sol);
+  std::vector<float> area = est.pass->disc_area(), area_back = est.pass->disc_area_back();
+  const double power = tracer->power_scale();
+  est.pass.reset();  // the buckets, tiles and device go before the solution is built
+  est.backend.reset();
+  tracer.reset();
+  finish(scene, o, sums, std::move(area), std::move(area_back), power, sol);
   st.total_seconds = since(t_start);
   return sol;
 }

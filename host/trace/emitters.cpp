@@ -56,7 +56,9 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
   for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
     const Material& m = scene.materials[scene.triangles[i].material];
     if (!m.emits()) continue;
-    double lum = double(luminance(m.ke)) * M_PI * scene.area(i) * (two_sided ? 2.0 : 1.0);
+    // In double: Ke up to 1e38 times any area.
+    const double lum = (0.2126 * m.ke[0] + 0.7152 * m.ke[1] + 0.0722 * m.ke[2]) * M_PI * scene.area(i) *
+                       (two_sided ? 2.0 : 1.0);
     if (!(lum > 0)) continue;
     total_lum_ += lum;
     sources_.push_back({Kind::Triangle, i});
@@ -87,7 +89,9 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
 }
 
 Emission Emitters::sample(Rng& rng, uint64_t photons) const {
-  const double photon_lum = total_lum_ / double(photons);
+  // Powers in units of the total luminance power: a source's share p_lum of it, drawn with that
+  // probability, carries power / p_lum per photon, divided by the photon count.
+  const double photon_lum = 1.0 / double(photons);
   double u = double(rng.next_u64() >> 11) * 0x1.0p-53 * total_lum_;
   const size_t e =
       std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()), sources_.size() - 1);

@@ -37,7 +37,7 @@ float3 cosine_direction(float3 n, float u1, float u2);
 
 struct Emission {
   float3 pos, dir;
-  float phi[3];  // power carried, W per channel
+  float phi[3];  // power carried per channel, in units of the total luminance power
   uint32_t tri;  // the emitting triangle, or kNoTri for a distant light
 };
 
@@ -46,7 +46,7 @@ class Emitters {
   // two_sided: emitting triangles emit from both sides, each with radiance Ke (power doubled).
   Emitters(const Scene& scene, const DistantLights& lights, bool two_sided = false);
   // The start of one photon of `photons`, drawn from rng: its power is its source's divided by
-  // (the source's probability x photons).
+  // (the source's probability x photons), in units of total_luminance().
   Emission sample(Rng& rng, uint64_t photons) const;
   double total_luminance() const { return total_lum_; }  // W
   bool empty() const { return sources_.empty(); }

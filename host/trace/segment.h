@@ -16,7 +16,7 @@ struct Segment {
   float d[3];            // unit direction
   float t1;              // distance to the first surface hit, or kNoHit
   float t2;              // distance to the second surface along the same line, or kNoHit
-  float w[3];            // RGB power carried, W
+  float w[3];            // RGB power carried, in units of the scene's luminance power (Tracer::power_scale())
   uint32_t origin_tri;   // scene triangle the segment leaves (its mesh follows from it), or kNoTri
   uint32_t hit_mesh;     // mesh of the first hit, or kNoMesh
 };

@@ -3,24 +3,39 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
+#include <cfloat>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "disc_math.h"
-#include "scene/texture.h"
 #include "trace/embree_ray.h"
+#include "common/counts.h"
 #include "common/huge_alloc.h"
 #include "common/progress.h"
 #include "common/rng.h"
 #include "common/vec.h"
+#include "scene/texture.h"
 
 namespace tpde {
 using namespace dev;
 namespace {
+
+// Tolerances of the tracer are local: a few ulps of the coordinates and distances involved, so
+// that a huge ground plane does not blind small objects (with 1e-6 of the scene's radius, a
+// photon leaving a 1e7-unit plane skipped everything within 10 units of its origin). 8 ulps:
+// the rounding of a point computed as o + t d is about (|o| + t) FLT_EPSILON, and with the scene
+// radius R for both it is the 1e-6 R used before.
+constexpr float kRoundingTol = 8.f * FLT_EPSILON;
+
+float max_abs(const float3& p) { return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}); }
 
 // Intersect context carrying the two-nearest state; the filter rejects every candidate so that
 // traversal goes on, and keeps the two nearest distinct surfaces (Embree may report a triangle
@@ -32,7 +47,7 @@ struct TwoHitContext {
   float3 dir, n_disc;
   float cos_crease;
   uint32_t skip_geom, skip_prim;
-  float dup_tol;
+  float dup_tol;       // two reports of one mesh closer than dup_tol + kRoundingTol t are one surface
   const char* convex;  // per mesh: 1 when no segment can need a second hit after hitting it
   Hit h[2];
   int count;
@@ -56,7 +71,7 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
   if (g == c->skip_geom && p == c->skip_prim) return;
   const float t = ray->tfar;  // the candidate's distance
   for (int k = 0; k < c->count; ++k)
-    if (c->h[k].mesh == g && (c->h[k].prim == p || std::fabs(c->h[k].t - t) <= c->dup_tol)) {
+    if (c->h[k].mesh == g && (c->h[k].prim == p || std::fabs(c->h[k].t - t) <= c->dup_tol + kRoundingTol * t)) {
       if (t < c->h[k].t) c->h[k] = Hit{t, g, p, hit->u, hit->v};  // keep the nearer report
       return;
     }
@@ -123,11 +138,20 @@ Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_e
   // flat wall, a box). A photon that hits such a mesh from the front then travels behind every
   // one of its tangent planes, so it cannot cross the front of any of its discs: the concave
   // correction never needs its second hit. Meshes over 4,096 faces are not tested (kept general).
+  // "On" is within 1e-5 of the mesh's own size (not the scene's: a small concave object in a
+  // large scene must stay concave) plus the rounding of its coordinates.
   convex_.assign(scene.meshes.size(), 0);
-  const float tol = 1e-5f * scene.radius;
   for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     if (mesh.tri_count > 4096) continue;
+    float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = 0; i < mesh.tri_count; ++i)
+      for (uint32_t v : scene.triangles[mesh.first_tri + i].v) {
+        const float3 p = scene.positions[v];
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+      }
+    const float tol = 1e-5f * length(hi - lo) + kRoundingTol * std::max(max_abs(lo), max_abs(hi));
     bool convex = true;
     for (uint32_t i = 0; i < mesh.tri_count && convex; ++i) {
       const uint32_t f = mesh.first_tri + i;
@@ -140,11 +164,18 @@ Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_e
     convex_[m] = convex;
     convex_count_ += convex;
   }
-  tnear_ = 1e-6f * scene.radius;
   tri_nm_.resize(scene.triangles.size());
   for (uint32_t i = 0; i < tri_nm_.size(); ++i) {
     const float3 n = scene.face_normal(i);
     tri_nm_[i] = float4{n.x, n.y, n.z, std::bit_cast<float>(scene.triangles[i].material)};
+  }
+  surfaces_.resize(scene.materials.size());
+  for (size_t i = 0; i < surfaces_.size(); ++i) {
+    const Material& m = scene.materials[i];
+    surfaces_[i].transmit = m.transmit;
+    surfaces_[i].rho = m.reflectance();
+    for (int c = 0; c < 3; ++c) surfaces_[i].opaque[c] = 1.f - m.transmit[c];
+    surfaces_[i].texture = m.kd_map >= 0 ? &scene.textures[size_t(m.kd_map)] : nullptr;
   }
 }
 
@@ -153,7 +184,7 @@ Tracer::~Tracer() {
   if (device_) rtcReleaseDevice(device_);
 }
 
-void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const {
+void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2], float reach) const {
   TwoHitContext c;
   rtcInitIntersectContext(&c.ctx);
   c.scene = &scene_;
@@ -165,10 +196,11 @@ void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hi
     c.skip_geom = st.mesh;
     c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
   }
-  c.dup_tol = 1e-6f * scene_.radius;
+  const float rounding = kRoundingTol * (max_abs(o) + reach);  // of o itself
+  c.dup_tol = rounding;
   c.convex = skip_convex_ ? convex_.data() : nullptr;
   c.count = 0;
-  RTCRayHit rh = make_rayhit(o, d, tnear_, INFINITY);
+  RTCRayHit rh = make_rayhit(o, d, rounding, INFINITY);
   rtcIntersect1(rtc_, &c.ctx, &rh);
   hits[0] = c.count > 0 ? c.h[0] : Hit{};
   hits[1] = c.count > 1 ? c.h[1] : Hit{};
@@ -256,14 +288,7 @@ double Tracer::open_fraction() const {
 
 namespace {
 
-// What a surface does to a photon: the fraction passing straight through, and the diffuse
-// reflectance (1 - T) Kd, or (1 - T) times the texture at the hit.
-struct Surface {
-  std::array<float, 3> transmit, rho, opaque;  // opaque = 1 - transmit
-  const Texture* texture;
-};
-
-std::array<float, 3> reflectance_at(const Surface& sf, const Scene& s, uint32_t tri, float bu, float bv) {
+std::array<float, 3> reflectance_at(const Tracer::Surface& sf, const Scene& s, uint32_t tri, float bu, float bv) {
   if (!sf.texture) return sf.rho;
   const Triangle& T = s.triangles[tri];
   float2 uv[3];
@@ -276,118 +301,125 @@ std::array<float, 3> reflectance_at(const Surface& sf, const Scene& s, uint32_t 
 
 }  // namespace
 
-TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progress) const {
-  // Blocks of photons in index order, each traced into its own array; the arrays are reserved at
-  // 4 MiB or more so that they get transparent huge pages (huge_alloc.h): with 4 KiB pages the
-  // first-touch faults of the segment records took over half of the tracing time.
-  constexpr uint64_t kBlock = 16384;
-  const uint64_t nblocks = (cfg.count + kBlock - 1) / kBlock;
-  std::vector<Segments> blocks(nblocks);
-  std::vector<TraceStats> bstats(nblocks);
-  std::vector<Surface> surfaces(scene_.materials.size());
-  for (size_t i = 0; i < surfaces.size(); ++i) {
-    const Material& m = scene_.materials[i];
-    surfaces[i].transmit = m.transmit;
-    surfaces[i].rho = m.reflectance();
-    for (int c = 0; c < 3; ++c) surfaces[i].opaque[c] = 1.f - m.transmit[c];
-    surfaces[i].texture = m.kd_map >= 0 ? &scene_.textures[size_t(m.kd_map)] : nullptr;
-  }
-
-  tbb::parallel_for(tbb::blocked_range<uint64_t>(0, nblocks), [&](const tbb::blocked_range<uint64_t>& br) {
-    for (uint64_t b = br.begin(); b != br.end(); ++b) {
-      auto& segs = blocks[b];
-      segs.reserve(std::max<size_t>(kBlock * 4, Segments::allocator_type::kHuge / sizeof(Segment) + 1));
-      TraceStats& st = bstats[b];
-      if (cfg.count_back_hits) st.back_hits.assign(scene_.meshes.size(), 0);
-      const uint64_t end = std::min(cfg.count, (b + 1) * kBlock);
-      for (uint64_t k = b * kBlock; k < end; ++k) {
-        const uint64_t index = cfg.first_photon + k;
-        Rng rng(cfg.seed, index);
-        const Emission em = emitters_.sample(rng, cfg.total_photons);
-        float3 pos = em.pos, dir = em.dir;
-        float phi[3] = {em.phi[0], em.phi[1], em.phi[2]};
-        uint32_t tri = em.tri;
-        const bool local = em.tri != kNoTri;
-        const size_t first_segment = segs.size();
-        ++st.photons;
-        (local ? st.local_photons : st.distant_photons) += 1;
-        for (int bounce = 0;; ++bounce) {
-          Hit h[2];
-          nearest_two(pos, dir, tri, h);
-          Segment s;
-          s.o[0] = pos.x, s.o[1] = pos.y, s.o[2] = pos.z;
-          s.d[0] = dir.x, s.d[1] = dir.y, s.d[2] = dir.z;
-          s.t1 = h[0].t;
-          // After a convex mesh, the second surface is never needed (see convex_): the segment
-          // ends at its first hit for every purpose, including the bucket slabs.
-          const bool convex_hit = h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh];
-          s.t2 = convex_hit ? h[0].t : h[1].t;
-          st.convex_first_hits += convex_hit;
-          s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
-          s.origin_tri = tri;
-          s.hit_mesh = h[0].mesh;
-          segs.push_back(s);
-          if (h[0].mesh == kNoMesh) {
-            ++st.escaped;
-            st.local_escaped += local;
-            if (bounce == 0) (local ? st.lost : st.distant_missed) += 1;
-            break;
-          }
-          // Through the glass, a diffuse bounce, or absorbed: Russian roulette on luminance
-          // (paper 3.3.3), so that a surviving photon's power keeps its luminance.
-          tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
-          const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
-          if (cfg.count_back_hits && nm.x * dir.x + nm.y * dir.y + nm.z * dir.z > 0.f) ++st.back_hits[h[0].mesh];
-          const Surface& sf = surfaces[std::bit_cast<uint32_t>(nm.w)];
-          const std::array<float, 3> rho = reflectance_at(sf, scene_, tri, h[0].u, h[0].v);
-          const std::array<float, 3> ft{phi[0] * sf.transmit[0], phi[1] * sf.transmit[1], phi[2] * sf.transmit[2]};
-          const std::array<float, 3> fr{phi[0] * rho[0], phi[1] * rho[1], phi[2] * rho[2]};
-          const float lum = luminance({phi[0], phi[1], phi[2]});
-          const float Pt = luminance(ft) / lum, S = luminance(fr) / lum;
-          const float u = Pt > 0.f || S > 0.f ? rng.next_float() : 1.f;
-          const bool through = u < Pt;
-          if (!through && !(u < Pt + S)) break;
-          if (bounce + 1 >= cfg.max_bounces) {
-            ++st.capped;
-            break;
-          }
-          pos = pos + dir * h[0].t;
-          if (through) {  // straight on, from the pane: a new segment that leaves the glass triangle
-            for (int ch = 0; ch < 3; ++ch) phi[ch] = ft[ch] / Pt;
-            continue;
-          }
-          for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
-          float3 hn{nm.x, nm.y, nm.z};
-          if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
-          dir = cosine_direction(hn, rng.next_float(), rng.next_float());
-        }
-        if (local) st.local_segments += segs.size() - first_segment;
-      }
-      st.segments = segs.size();
-      if (progress) progress->add(end - b * kBlock);
+void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Segment>& segs, TraceStats& st) const {
+  Rng rng(cfg.seed, index);
+  // The source in proportion to its power, a start point and a direction (emitters.h); the
+  // power carried is in units of the scene's luminance power P (power_scale()): about 1/N
+  // whatever the scene's units, where floats neither overflow nor lose bits to denormals.
+  const Emission em = emitters_.sample(rng, cfg.total_photons);
+  float3 pos = em.pos, dir = em.dir;
+  float phi[3] = {em.phi[0], em.phi[1], em.phi[2]};
+  uint32_t tri = em.tri;
+  const bool local = em.tri != kNoTri;
+  const size_t first_segment = segs.size();
+  ++st.photons;
+  (local ? st.local_photons : st.distant_photons) += 1;
+  float reach = 0.f;  // length of the segment that ended at pos
+  for (uint64_t bounce = 0;; ++bounce) {
+    Hit h[2];
+    nearest_two(pos, dir, tri, h, reach);
+    Segment s;
+    s.o[0] = pos.x, s.o[1] = pos.y, s.o[2] = pos.z;
+    s.d[0] = dir.x, s.d[1] = dir.y, s.d[2] = dir.z;
+    s.t1 = h[0].t;
+    // After a convex mesh, the second surface is never needed (see convex_): the segment
+    // ends at its first hit for every purpose, including the bucket slabs.
+    const bool convex_hit = h[0].mesh != kNoMesh && skip_convex_ && convex_[h[0].mesh];
+    s.t2 = convex_hit ? h[0].t : h[1].t;
+    st.convex_first_hits += convex_hit;
+    s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
+    s.origin_tri = tri;
+    s.hit_mesh = h[0].mesh;
+    segs.push_back(s);
+    if (h[0].mesh == kNoMesh) {
+      ++st.escaped;
+      st.local_escaped += local;
+      if (bounce == 0) (local ? st.lost : st.distant_missed) += 1;
+      break;
     }
-  });
+    // Through the glass, a diffuse bounce, or absorbed: Russian roulette on luminance
+    // (paper 3.3.3), so that a surviving photon's power keeps its luminance.
+    tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
+    const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
+    if (cfg.count_back_hits && nm.x * dir.x + nm.y * dir.y + nm.z * dir.z > 0.f) ++st.back_hits[h[0].mesh];
+    const Surface& sf = surfaces_[std::bit_cast<uint32_t>(nm.w)];
+    const std::array<float, 3> rho = reflectance_at(sf, scene_, tri, h[0].u, h[0].v);
+    const std::array<float, 3> ft{phi[0] * sf.transmit[0], phi[1] * sf.transmit[1], phi[2] * sf.transmit[2]};
+    const std::array<float, 3> fr{phi[0] * rho[0], phi[1] * rho[1], phi[2] * rho[2]};
+    const float lum = luminance({phi[0], phi[1], phi[2]});
+    const float Pt = luminance(ft) / lum, S = luminance(fr) / lum;
+    const float u = Pt > 0.f || S > 0.f ? rng.next_float() : 1.f;
+    const bool through = u < Pt;
+    if (!through && !(u < Pt + S)) break;
+    if (bounce + 1 >= cfg.max_bounces) {
+      ++st.capped;
+      break;
+    }
+    pos = pos + dir * h[0].t;
+    reach = h[0].t;
+    if (through) {  // straight on, from the pane: a new segment that leaves the glass triangle
+      for (int ch = 0; ch < 3; ++ch) phi[ch] = ft[ch] / Pt;
+      continue;
+    }
+    for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
+    float3 hn{nm.x, nm.y, nm.z};
+    if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
+    dir = cosine_direction(hn, rng.next_float(), rng.next_float());
+  }
+  if (local) st.local_segments += segs.size() - first_segment;
+}
 
+TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progress) const {
+  // Blocks of photons in index order, traced in parallel and appended to `out` in order by a
+  // pipeline: at most kTokensPerThread blocks per thread are in flight, so the memory beside `out`
+  // stays a few MiB per thread (tracing every block into its own array first held every segment
+  // twice). Each block's array is freed once appended.
+  constexpr uint64_t kBlock = 4096;
+  constexpr size_t kTokensPerThread = 4;
+  struct Block {
+    uint64_t first = 0, count = 0;
+    std::vector<Segment> segs;
+    TraceStats st;
+  };
+  const uint64_t nblocks = ceil_div(cfg.count, kBlock);
+  uint64_t next = 0;
   TraceStats total;
   if (cfg.count_back_hits) total.back_hits.assign(scene_.meshes.size(), 0);
-  size_t n = 0;
-  for (const auto& s : bstats) {
-    for (size_t m = 0; m < s.back_hits.size(); ++m) total.back_hits[m] += s.back_hits[m];
-    total.photons += s.photons, total.segments += s.segments;
-    total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
-    total.local_photons += s.local_photons, total.local_segments += s.local_segments;
-    total.local_escaped += s.local_escaped;
-    total.distant_photons += s.distant_photons, total.distant_missed += s.distant_missed;
-    total.convex_first_hits += s.convex_first_hits;
-    n += s.segments;
-  }
-  const size_t base = out.size();
-  out.resize(base + n);
-  std::vector<size_t> offs(nblocks + 1, base);
-  for (uint64_t b = 0; b < nblocks; ++b) offs[b + 1] = offs[b] + blocks[b].size();
-  tbb::parallel_for(uint64_t(0), nblocks, [&](uint64_t b) {
-    std::copy(blocks[b].begin(), blocks[b].end(), out.begin() + offs[b]);
-  });
+  tbb::parallel_pipeline(
+      kTokensPerThread * size_t(tbb::this_task_arena::max_concurrency()),
+      tbb::make_filter<void, Block*>(tbb::filter_mode::serial_in_order,
+                                     [&](tbb::flow_control& fc) -> Block* {
+                                       if (next == nblocks) {
+                                         fc.stop();
+                                         return nullptr;
+                                       }
+                                       auto* b = new Block;
+                                       b->first = next * kBlock;
+                                       b->count = std::min(kBlock, cfg.count - b->first);
+                                       ++next;
+                                       return b;
+                                     }) &
+          tbb::make_filter<Block*, Block*>(tbb::filter_mode::parallel,
+                                           [&](Block* b) {
+                                             b->segs.reserve(size_t(3 * b->count));
+                                             if (cfg.count_back_hits) b->st.back_hits.assign(scene_.meshes.size(), 0);
+                                             for (uint64_t k = 0; k < b->count; ++k)
+                                               trace_photon(cfg, cfg.first_photon + b->first + k, b->segs, b->st);
+                                             if (progress) progress->add(b->count);
+                                             return b;
+                                           }) &
+          tbb::make_filter<Block*, void>(tbb::filter_mode::serial_in_order, [&](Block* b) {
+            std::unique_ptr<Block> own(b);
+            out.insert(out.end(), b->segs.begin(), b->segs.end());
+            const TraceStats& s = b->st;
+            total.photons += s.photons, total.segments += b->segs.size();
+            total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
+            total.local_photons += s.local_photons, total.local_segments += s.local_segments;
+            total.local_escaped += s.local_escaped;
+            total.distant_photons += s.distant_photons, total.distant_missed += s.distant_missed;
+            total.convex_first_hits += s.convex_first_hits;
+            for (size_t m = 0; m < s.back_hits.size(); ++m) total.back_hits[m] += s.back_hits[m];
+          }));
   return total;
 }
 

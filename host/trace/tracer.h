@@ -6,6 +6,7 @@
 #pragma once
 #include <embree3/rtcore.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -22,7 +23,7 @@ struct TraceConfig {
   uint64_t first_photon = 0;   // photons [first_photon, first_photon + count) of total_photons
   uint64_t count = 0;
   uint64_t total_photons = 0;  // normalises the power each photon carries
-  int max_bounces = 64;
+  uint64_t max_bounces = 64;
   bool count_back_hits = false;  // count, per mesh, the segments that hit it from behind
 };
 
@@ -58,9 +59,10 @@ class Tracer {
   // Traces the photons of cfg; segments are appended in photon order (deterministic).
   TraceStats trace(const TraceConfig& cfg, Segments& out, Progress* progress = nullptr) const;
 
-  // The two nearest distinct surfaces along o + t d, t > tnear, ignoring triangle skip_tri
-  // (kNoTri: none).
-  void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2]) const;
+  // The two nearest distinct surfaces along o + t d, ignoring triangle skip_tri (kNoTri: none) and
+  // anything nearer than the rounding of o. `reach` is the length of the segment that ended at o
+  // (0 for a point sampled on a triangle or a distant light's disc): o carries its rounding too.
+  void nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2], float reach = 0.f) const;
 
   // Distance along o + t d (t <= tmax) to the first face that hides what lies behind it from a
   // disc of normal n_disc: its normal, on the side facing the probe, more than the crease angle
@@ -74,13 +76,25 @@ class Tracer {
   // directions) that hit nothing: 0 for a scene that looks closed from its centre.
   double open_fraction() const;
 
-  double total_power_luminance() const { return emitters_.total_luminance(); }
+  // The scene's emitted luminance power P in W (triangles, sky and sun): segment powers are in
+  // units of P.
+  double power_scale() const { return emitters_.total_luminance(); }
   const Scene& scene() const { return scene_; }
   size_t convex_meshes() const { return convex_count_; }
   // Off: search every segment's second hit (the tests compare both ways).
   void set_skip_convex_second_hits(bool on) { skip_convex_ = on; }
 
+  // What a surface does to a photon: the fraction passing straight through, and the diffuse
+  // reflectance (1 - T) Kd, or (1 - T) times the texture at the hit.
+  struct Surface {
+    std::array<float, 3> transmit, rho, opaque;  // opaque = 1 - transmit
+    const Texture* texture;
+  };
+
  private:
+  // One photon's random walk (photon `index` of cfg), its segments appended to segs.
+  void trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Segment>& segs, TraceStats& st) const;
+
   const Scene& scene_;
   RTCDevice device_ = nullptr;
   RTCScene rtc_ = nullptr;
@@ -89,9 +103,9 @@ class Tracer {
   Emitters emitters_;
   std::vector<char> convex_;                    // per mesh
   std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
+  std::vector<Surface> surfaces_;               // per material
   size_t convex_count_ = 0;
   bool skip_convex_ = true;
-  float tnear_ = 0;
 };
 
 }  // namespace tpde

@@ -1,5 +1,7 @@
 // Loading a scene: a Wavefront OBJ and its MTL materials (through tinyobjloader) into a Scene.
-// Anything that would make the result wrong throws InputError, naming the file and line.
+// Anything that would make the result wrong throws InputError, naming the file and line. Each file
+// is read once, so named pipes and process substitutions work; the scene keeps the vertices its
+// faces use, relative to their centre.
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -24,6 +26,7 @@ class InputError : public std::runtime_error {
 struct LoadResult {
   Scene scene;
   std::vector<std::string> warnings;  // each one line, for the user
+  std::vector<std::string> inputs;    // the files read: the OBJ, then each MTL (outputs must not name them)
 };
 
 LoadResult load_obj(const std::string& path);

@@ -42,21 +42,25 @@ struct Sun {
   float diameter_degrees = 0.53f;
 };
 
+// Counts are 64-bit (a photon count near 2^64 cannot overflow anything); lengths and angles are
+// doubles, so that validate() can refuse what would not survive the conversion to float (a radius
+// of 1e-50 would become 0, the default).
 struct Options {
   DeviceSpec device;                         // default: auto
   EstimatorKind estimator = EstimatorKind::Tpde;
   uint64_t photons = 1000000;
-  float radius = 0.f;           // 0: default_radius(scene, photons)
+  double radius = 0;            // 0: default_radius(scene, photons)
   uint64_t seed = 1;
-  int passes = 1;
-  float max_edge = 0.f;         // 0: no refinement
-  float crease_degrees = 30.f;
-  int max_bounces = 64;
+  uint64_t passes = 1;
+  double max_edge = 0;          // 0: no refinement
+  double crease_degrees = 30;
+  uint64_t max_bounces = 64;
   bool plucker = true;
   int patches_per_face = 0;     // 0: chosen from radius and ray count
   int slabs = 0;                // depth slabs per patch (0: chosen)
   int tile_size = 64;
-  uint64_t memory = 0;          // bytes for one pass's rays (0: device limits)
+  uint64_t memory = 0;          // bytes the whole run may hold at its peak (0: no budget)
+  uint64_t image_pixels = 0;    // a render the caller makes of the solution: the budget keeps room for it
   bool concave_fix = true;      // paper 3.6.1
   bool boundary_fix = true;     // paper 3.6.2
   bool crease_fix = true;       // discs clipped to the free space at creases
@@ -76,5 +80,9 @@ struct Options {
 
 // Throws OptionError for the first setting that is not finite and in range.
 void validate(const Options& o);
+
+// The accepted range of a setting of Options, in the words validate() uses ("must be a whole
+// number from 1 to 18446744073709551615"); empty for an unknown setting.
+std::string option_range(const std::string& setting);
 
 }  // namespace tpde

@@ -3,6 +3,7 @@
 // otherwise from the faces around the position whose normals lie within the crease angle.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -26,7 +27,8 @@ struct SampleMesh {
 SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f);
 
 // Splits edges at their midpoints (conformingly) until no edge is longer than max_edge; texture
-// coordinates are interpolated within each triangle.
-void refine_max_edge(SampleMesh& m, float max_edge);
+// coordinates are interpolated within each triangle. Throws std::runtime_error, before a round
+// that could make more than max_vertices vertices, instead.
+void refine_max_edge(SampleMesh& m, float max_edge, size_t max_vertices = SIZE_MAX);
 
 }  // namespace tpde

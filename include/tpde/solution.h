@@ -19,7 +19,8 @@ struct Stats {
   uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
   std::string corrections;
-  int passes = 0, patches_per_face = 0, slabs = 0, memory_passes = 0;
+  uint64_t passes = 0, memory_passes = 0;
+  int patches_per_face = 0, slabs = 0;
   int channels = 3;                 // power channels carried: 1 when every material is grey
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
   uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)

@@ -1,0 +1,90 @@
+// Memory (issue 12): with --memory the whole run's peak resident memory, measured by the kernel
+// (the child's ru_maxrss), stays within the budget; what no number of passes can fit (an image, a
+// refinement, a pass of 2^64 - 1 photons) is refused before any work, with or without a budget,
+// instead of dying of bad_alloc or the OOM killer.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+struct Measured {
+  int status = -1;       // exit status, -1 when killed
+  uint64_t peak = 0;     // bytes
+  double seconds = 0;
+};
+
+// tpde-cl with `args` (stdout and stderr to `log`), its exit status and peak resident memory.
+Measured run_measured(const std::vector<std::string>& args, const std::string& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(log.c_str(), "w", stderr) || !freopen(log.c_str(), "a", stdout)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(TPDE_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(TPDE_CLI, argv.data());
+    _exit(127);
+  }
+  int st = 0;
+  struct rusage ru {};
+  Measured r;
+  if (wait4(pid, &st, 0, &ru) == pid) {
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.peak = uint64_t(ru.ru_maxrss) * 1024;
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+// Budgets that force several passes: the peak stays below each (tpde-cl once peaked at 2.3x its
+// budget: the copies of each segment in the buckets, the tracer's second copy of every segment
+// and the bucket build's scratch were not counted).
+TEST(Memory, PeakResidentStaysWithinTheBudget) {
+  auto dir = test::scratch_dir("memory");
+  const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
+  for (uint64_t budget : {uint64_t(80000000), uint64_t(160000000)}) {
+    const std::string stats = (dir / ("s" + std::to_string(budget) + ".json")).string();
+    const Measured r = run_measured({"--device", "cpu", "-q", "--photons", "400000", "--memory", std::to_string(budget), cb,
+                                "-o", (dir / "out.ply").string(), "--stats", stats},
+                               (dir / "log").string());
+    ASSERT_EQ(r.status, 0) << test::slurp(dir / "log");
+    EXPECT_LE(r.peak, budget) << "peak resident memory over the budget";
+    EXPECT_EQ(test::slurp(stats).find("\"memory_passes\": 1,"), std::string::npos) << "the budget should force passes";
+  }
+}
+
+// Refusals that once ran into bad_alloc, the OOM killer or a silent zero: each exits 1 before any
+// work (within seconds, in little memory), names what does not fit and writes nothing.
+TEST(Memory, WhatCannotFitIsRefusedBeforeWork) {
+  auto dir = test::scratch_dir("refuse");
+  const std::string cb = test::source_dir() + "/scenes/cornell-box.obj", out = (dir / "out.ply").string();
+  const std::pair<std::vector<std::string>, const char*> cases[] = {
+      {{"--memory", "100000000", "--image", (dir / "i.png").string(), "--size", "16384x16384"}, "cannot hold the outputs"},
+      {{"--max-edge", "1e-6"}, "more than the memory can hold"},
+      {{"--memory", "100000000", "--max-edge", "0.5"}, "more than the memory can hold"},
+      {{"--photons", "18446744073709551615"}, "one pass of 18446744073709551615 photons"},
+      {{"--memory", "1000"}, "too small"},
+  };
+  for (const auto& [extra, words] : cases) {
+    std::vector<std::string> args = {"--device", "cpu", "-q", cb, "-o", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Measured r = run_measured(args, (dir / "log").string());
+    const std::string log = test::slurp(dir / "log");
+    EXPECT_EQ(r.status, 1) << extra[1] << ": " << log;
+    EXPECT_NE(log.find(words), std::string::npos) << extra[1] << ": " << log;
+    EXPECT_LT(r.peak, uint64_t(200) << 20) << extra[1];
+    EXPECT_FALSE(std::filesystem::exists(out)) << extra[1];
+  }
+}
