@@ -1,7 +1,7 @@
 // Memory (issue 12): with --memory the whole run's peak resident memory, measured by the kernel
 // (the child's ru_maxrss), stays within the budget; what no number of passes can fit (an image, a
 // refinement, a pass of 2^64 - 1 photons) is refused before any work, with or without a budget,
-// instead of dying of bad_alloc or the OOM killer.
+// instead of dying of bad_alloc or the OOM killer; without a budget the passes are planned for 1 GiB.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -11,6 +11,9 @@
 #include <string>
 #include <vector>
 
+#include <tpde/options.h>
+
+#include "solve/memory_plan.h"
 #include "test_util.h"
 
 using namespace tpde;
@@ -87,4 +90,24 @@ TEST(Memory, WhatCannotFitIsRefusedBeforeWork) {
     EXPECT_LT(r.peak, uint64_t(200) << 20) << extra[1];
     EXPECT_FALSE(std::filesystem::exists(out)) << extra[1];
   }
+}
+
+// Without --memory the passes are planned for 1 GiB (issue 19): a billion photons at three
+// segments each (about 200 GB of segment records) are split into passes of at most 1 GiB of
+// records, whereas a budget as large as the machine's memory splits them only as far as that needs.
+TEST(Memory, WithoutABudgetThePassesArePlannedForOneGiB) {
+  Options o;
+  o.photons = 1000000000;
+  const double spp = 3.0, record_bytes = 1.1 * spp * 64.0;  // memory_plan.cpp: the pilot's margin, a record and its scratch
+  const uint64_t passes = least_passes(o, spp);
+  EXPECT_GE(double(passes), double(o.photons) * record_bytes / double(uint64_t(1) << 30));
+  EXPECT_LE(double(passes), 2.0 * double(o.photons) * record_bytes / double(uint64_t(1) << 30));
+  o.memory = uint64_t(1) << 40;
+  EXPECT_EQ(least_passes(o, spp), 1u);
+  // Past 2^16 passes, none are chosen automatically: the run is refused and names the pass.
+  o.memory = 0;
+  o.photons = ~uint64_t(0);
+  EXPECT_THROW(least_passes(o, spp), std::runtime_error);
+  o.passes = uint64_t(1) << 44;  // asked for (2^20 photons each): granted
+  EXPECT_GE(least_passes(o, spp), o.passes);
 }

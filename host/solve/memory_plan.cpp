@@ -21,6 +21,14 @@ namespace {
 
 constexpr double kPilotMargin = 1.1;  // the pilot is a sample (up to 65,536 photons): 10% more segments and copies
 constexpr uint64_t kLeastPhotonsPerPass = 1024;
+// Without --memory the passes are planned to keep the run within 1 GiB where the scene, its
+// outputs and a pass of kLeastPhotonsPerPass fit in it (else within the machine's memory): the
+// passes reuse their buffers, so more of them cost little (docs/performance.md), and a run of
+// many photons no longer holds them all at once (issue 19).
+constexpr uint64_t kDefaultTarget = uint64_t(1) << 30;
+// More passes than this are never chosen without --memory or --passes: a run that would need them
+// (2^64 photons) is refused rather than left to run for years.
+constexpr uint64_t kMostAutomaticPasses = uint64_t(1) << 16;
 
 // Per sample vertex while the passes run: VertexSums (two sides of 3 doubles, 4 counters: 80) and
 // the back end's output (two float4 and 4 counters: 48); on OpenCL also the chunk's copy of it
@@ -117,17 +125,21 @@ size_t max_sample_vertices(const Options& o) {
 }
 
 uint64_t least_passes(const Options& o, double segments_per_photon) {
-  const uint64_t budget = o.memory ? o.memory : physical_memory_bytes();
   const double per_photon = kPilotMargin * segments_per_photon * double(kBytesPerSegment);
-  const double room = double(budget) - double(resident_bytes() + kSlackBytes);
-  const uint64_t per_pass = ceil_div(o.photons, o.passes);
-  if (!o.memory && double(per_pass) * per_photon > room)
-    throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs more than " +
-                             mb(double(per_pass) * per_photon) + " for its segments alone, more than this machine's " +
-                             mb(double(budget)) + ": use more passes or a memory budget");
+  const double resident = double(resident_bytes() + kSlackBytes);
+  uint64_t budget = o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
+  if (!o.memory && double(budget) - resident <= per_photon * double(kLeastPhotonsPerPass)) budget = physical_memory_bytes();
+  const double room = double(budget) - resident;
   if (room <= per_photon) return o.passes;  // plan_memory says what is too small
   const double most = std::max(1.0, std::floor(room / per_photon));  // photons per pass
-  return std::max(o.passes, uint64_t(std::min(1e19, std::ceil(double(o.photons) / most))));
+  const uint64_t passes = std::max(o.passes, uint64_t(std::min(1e19, std::ceil(double(o.photons) / most))));
+  const uint64_t per_pass = ceil_div(o.photons, o.passes);
+  if (!o.memory && passes > o.passes && passes > kMostAutomaticPasses)
+    throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs more than " +
+                             mb(double(per_pass) * per_photon) + " for its segments alone; within " +
+                             mb(double(budget)) + " that takes " + std::to_string(passes) +
+                             " passes, more than are chosen without --passes or --memory");
+  return passes;
 }
 
 MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
@@ -136,8 +148,6 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
     plan.passes = o.passes;
     return plan;
   }
-  plan.budget = o.memory ? o.memory : physical_memory_bytes();
-  const std::string what = o.memory ? "the memory budget of " + mb(double(o.memory)) : "this machine's " + mb(double(plan.budget));
   const uint64_t base = resident_bytes() + kSlackBytes;
   const PassShape sh = pass_shape(o, in);
   const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0)));
@@ -151,6 +161,11 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   };
   const double least = need(double(std::min(o.photons, kLeastPhotonsPerPass)));
   plan.least_bytes = uint64_t(least);
+  // The budget: --memory, else 1 GiB where the scene fits in it with room for passes, else the machine.
+  plan.budget = o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
+  if (!o.memory && (least > double(plan.budget) || double(base) + after > double(plan.budget)))
+    plan.budget = physical_memory_bytes();
+  const std::string what = o.memory ? "the memory budget of " + mb(double(o.memory)) : "this machine's " + mb(double(plan.budget));
   const uint64_t peak = peak_resident_bytes();
   if (o.memory && peak > o.memory)
     throw std::runtime_error(what + " is too small: loading the scene and setting up already took " + mb(double(peak)));
@@ -158,22 +173,20 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
     throw std::runtime_error(what + " cannot hold the outputs: the solution of " + std::to_string(in.vertices) +
                              " vertices" + (o.image_pixels ? " and the image" : std::string()) + " need about " +
                              mb(double(base) + after));
-  if (o.memory) {
-    if (least > double(o.memory))
-      throw std::runtime_error(what + " is too small for this scene: it needs " + mb(least) + " or more");
-    // The most photons a pass may have (need grows with them): bisection.
-    uint64_t lo = std::min(o.photons, kLeastPhotonsPerPass), hi = o.photons;
-    while (lo < hi) {
-      const uint64_t mid = lo + (hi - lo + 1) / 2;
-      if (need(double(mid)) <= double(o.memory)) lo = mid; else hi = mid - 1;
-    }
-    plan.passes = std::max(o.passes, ceil_div(o.photons, lo));
-  } else {
-    plan.passes = o.passes;
+  if (least > double(plan.budget))
+    throw std::runtime_error(what + " is too small for this scene: it needs " + mb(least) + " or more");
+  // The most photons a pass may have (need grows with them): bisection.
+  uint64_t lo = std::min(o.photons, kLeastPhotonsPerPass), hi = o.photons;
+  while (lo < hi) {
+    const uint64_t mid = lo + (hi - lo + 1) / 2;
+    if (need(double(mid)) <= double(plan.budget)) lo = mid; else hi = mid - 1;
+  }
+  plan.passes = std::max(o.passes, ceil_div(o.photons, lo));
+  if (!o.memory && plan.passes > o.passes && plan.passes > kMostAutomaticPasses) {
     const uint64_t per_pass = ceil_div(o.photons, o.passes);
-    if (need(double(per_pass)) > double(plan.budget))
-      throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs about " +
-                               mb(need(double(per_pass))) + ", more than " + what + ": use more passes or a memory budget");
+    throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs about " +
+                             mb(need(double(per_pass))) + "; within " + mb(double(plan.budget)) + " that takes " +
+                             std::to_string(plan.passes) + " passes, more than are chosen without --passes or --memory");
   }
   plan.segments_per_pass = uint64_t(sh.segments_per_photon * double(ceil_div(o.photons, plan.passes))) + 1024;
   return plan;

@@ -6,8 +6,9 @@
 // entries (the copies per segment come from the solve's pilot trace of the first photons, bucketed
 // into the estimator's frames as the passes will be); per vertex the sums and results; after the
 // solve the solution and the outputs (the PLY's arrays, or the image and the renderer's Embree
-// scene). Without a budget the machine's memory stands in for it, so that a run it cannot hold is
-// refused, not killed; a pass no larger than the pilot is then run as it is, unplanned.
+// scene). Without a budget the run is planned for 1 GiB where the scene and its outputs fit in it,
+// else for the machine's memory, so that a run it cannot hold is refused, not killed; a pass no
+// larger than the pilot is then run as it is, unplanned.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -21,7 +22,7 @@ class DiscEstimator;
 
 struct MemoryPlan {
   uint64_t passes = 1;
-  uint64_t budget = 0;             // --memory, or the machine's memory without one
+  uint64_t budget = 0;             // --memory; without it 1 GiB, or the machine's memory when the scene needs more
   uint64_t least_bytes = 0;        // the smallest budget that could run this scene
   uint64_t segments_per_pass = 0;  // an upper estimate, for the caller to reserve
 };
@@ -36,12 +37,13 @@ struct PlanInputs {
 
 // Before the estimator is set up (its frames are sized for a pass's segments): the fewest passes
 // whose segment records alone fit the budget (or the machine), at `segments_per_photon` from the
-// pilot. Throws, as plan_memory does, when no --memory was given and the passes asked for cannot
-// hold even those records.
+// pilot. Throws, as plan_memory does, when no --memory was given and fitting those records would
+// take more passes than are ever chosen automatically.
 uint64_t least_passes(const Options& o, double segments_per_photon);
 
 // Throws std::runtime_error, saying what does not fit, when the budget (or the machine) cannot
-// hold the run with any number of passes (or, without --memory, with the passes asked for).
+// hold the run with any number of passes (or, without --memory, with as many as are chosen
+// automatically).
 MemoryPlan plan_memory(const Options& o, const PlanInputs& in);
 
 // The most sample vertices --max-edge may make before the memory (budget or machine) is

@@ -143,8 +143,8 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
   return e;
 }
 
-// Stage: the number of passes (--passes, raised by --memory when one pass would not fit; without
-// a budget, a pass the machine cannot hold is refused before any work).
+// Stage: the number of passes (--passes, raised when one pass would not fit --memory or, without
+// it, 1 GiB or the machine; what cannot fit is refused before any work).
 MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Options& o, const SampleMesh& mesh,
                        Stats& st, const Logger& log) {
   PlanInputs in;
@@ -157,8 +157,12 @@ MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Opti
     in.opencl = est.backend->name() != "cpu";
   }
   const MemoryPlan plan = plan_memory(o, in);
-  if (o.memory) st.memory_passes = plan.passes;
-  if (log && plan.passes != o.passes) log("--memory: " + std::to_string(plan.passes) + " passes");
+  st.memory_passes = plan.passes;
+  if (log && plan.passes != o.passes) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.0f MB", double(plan.budget) / 1e6);
+    log(std::to_string(plan.passes) + " passes to stay within " + (o.memory ? "--memory " : "") + b);
+  }
   return plan;
 }
 
