@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Throughput benchmark (issue #5) at the paper's figure-15 scale: tpde-scene big-room (a 20-unit
-# room, 240 boxes of very different sizes, ~46,000 vertices), 4.5 M photons in 3 passes, r = 0.2,
-# on the CPU path, PoCL and the photon map. Prints a Markdown table of per-phase throughput.
+# room, 240 boxes of very different sizes, ~46,000 vertices), 4.5 M photons, r = 0.2, with no
+# --passes or --memory (the plan's own passes), on the CPU path, PoCL and the photon map. Prints a
+# Markdown table of per-phase throughput, the passes chosen and the peak resident memory.
 # Usage: bench/throughput.sh [photons]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,8 +12,8 @@ mkdir -p "$POCL_CACHE_DIR" build/bench
 photons="${1:-4500000}"
 ./build/tpde-scene big-room build/bench/big-room.obj
 run() {  # name, extra options
-  ./build/tpde-cl build/bench/big-room.obj -q --photons "$photons" --passes 3 --radius 0.2 \
-    -o build/bench/tp-$1.ply --stats build/bench/tp-$1.json "${@:2}"
+  /usr/bin/time -f %M -o build/bench/tp-$1.rss ./build/tpde-cl build/bench/big-room.obj -q --photons "$photons" \
+    --radius 0.2 -o build/bench/tp-$1.ply --stats build/bench/tp-$1.json "${@:2}"
 }
 run cpu --device cpu
 run pocl --device pocl
@@ -20,11 +21,12 @@ run photonmap --estimator photonmap
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 /usr/bin/python3 - <<'PY'
 import json
-print("| run | vertices | segments | traced seg/s | B/segment | build s | estimate s | candidates/s | hits/s | efficiency | total s |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
+print("| run | vertices | segments | passes | peak MB | traced seg/s | build s | estimate s | candidates/s | hits/s | efficiency | total s |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for name in ["cpu", "pocl", "photonmap"]:
     s = json.load(open(f"build/bench/tp-{name}.json"))
-    print(f"| {name} | {s['vertices']} | {s['segments']:.3g} | {s['segments']/s['trace_seconds']:.3g} | {s['bytes_per_segment']} | "
+    peak = int(open(f"build/bench/tp-{name}.rss").read().split()[-1]) / 1000
+    print(f"| {name} | {s['vertices']} | {s['segments']:.3g} | {s['passes']} | {peak:.0f} | {s['segments']/s['trace_seconds']:.3g} | "
           f"{s['build_seconds']:.2f} | {s['estimate_seconds']:.2f} | {s['candidates']/s['estimate_seconds']:.3g} | "
           f"{s['hits']/s['estimate_seconds']:.3g} | {s['efficiency']:.3f} | {s['total_seconds']:.2f} |")
 PY

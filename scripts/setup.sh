@@ -8,7 +8,7 @@ PKGS=(
   libgtest-dev libgmock-dev
   pocl-opencl-icd ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers clinfo
   libnanoflann-dev nlohmann-json3-dev libpng-dev libstb-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy time
   clang libclang-rt-14-dev
 )
 missing=()
