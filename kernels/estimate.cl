@@ -50,7 +50,8 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
   tp_vertex_begin(&s, vpos[vv], vnrm[vv], vside[vv], &sec, &params);
   const uint e0 = tile_entry_start[tile], e1 = tile_entry_start[tile + 1];
   for (uint e = e0; e < e1; ++e) {
-    if (active) tp_vertex_entry(&s, entries[e], &rays, &sec, &params);
+    const uint4 en = entries[e];
+    if (active && tp_entry_serves(en, (uint)get_local_id(0), params.tile_size)) tp_vertex_entry(&s, en, &rays, &sec, &params);
     barrier(CLK_GLOBAL_MEM_FENCE);
   }
   if (active) {

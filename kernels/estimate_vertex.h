@@ -266,9 +266,18 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
   return bits;
 }
 
+/* Whether a tile's entry (below) can serve the tile's vertex `slot` (0 .. tile_size - 1): the
+ * pairing sets bit slot * 32 / max(tile_size, 32) of en.w for each vertex whose footprint meets
+ * the entry's sub-patch. A clear bit means tp_vertex_entry would find no cell: callers skip the
+ * call, with the same sums (half of the vertex-entry visits of a pass, docs/performance.md). */
+TP_FN int tp_entry_serves(uint4 en, uint slot, uint tile_size) {
+  const uint groups = tile_size > 32u ? tile_size : 32u;
+  return (int)((en.w >> (slot * 32u / groups)) & 1u);
+}
+
 /* One vertex against one of its tile's entries. An entry pairs the tile with a patch: the cell
  * rectangle covering the footprints of all the tile's discs, packed as
- * (patch, u0 << 16 | u1, v0 << 16 | v1, unused). The vertex clips it to its own footprint, then
+ * (patch, u0 << 16 | u1, v0 << 16 | v1, the vertices it serves: tp_entry_serves). The vertex clips it to its own footprint, then
  * screens the rays of each covered row TP_LANES at a time (tp_screen8), and for each crossing
  * applies the corrections and adds its power on its side. Callers visit a vertex's entries in their stored order, so its sums are the same on
  * every back end. A one-channel (grey) ray sums into the first channel only. The Plücker pre-test

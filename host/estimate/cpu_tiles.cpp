@@ -17,8 +17,11 @@ void TPDE_TILE_FN(const Tiles& t, size_t tile, const TpRays& rays, const TpSecto
   thread_local std::vector<TpVertexState> s;
   s.resize(v1 - v0);
   for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vside[v], &sec, &prm);
-  for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e)
-    for (size_t v = v0; v < v1; ++v) tp_vertex_entry(&s[v - v0], t.entries[e], &rays, &sec, &prm);
+  for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e) {
+    const uint4 en = t.entries[e];
+    for (size_t v = v0; v < v1; ++v)
+      if (tp_entry_serves(en, uint(v - v0), t.tile_size)) tp_vertex_entry(&s[v - v0], en, &rays, &sec, &prm);
+  }
   for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), prm.channels, &dst);
 }
 

@@ -63,7 +63,7 @@ NormalCone normal_cone(const Tiles& T, size_t first, size_t last) {
   return {axis, cos_alpha > 0.f ? std::acos(std::min(1.f, cos_alpha)) * 1.001f + 1e-4f : 4.f};
 }
 
-// The cell rectangle of an entry: (patch, u0 << 16 | u1, v0 << 16 | v1, 0).
+// The cell rectangle of an entry: (patch, u0 << 16 | u1, v0 << 16 | v1, the vertices it serves).
 struct Rect {
   int u0, u1, v0, v1;
   Rect(int a, int b, int c, int d) : u0(a), u1(b), v0(c), v1(d) {}
@@ -120,6 +120,8 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
   const int S = B.slabs;
   const size_t P = B.patches.size() / size_t(S);
   std::vector<int> U0(S), U1(S), V0(S), V1(S);
+  std::vector<uint32_t> serves(S);  // tp_entry_serves's bits
+  const uint32_t groups = std::max(T.tile_size, 32u);
   std::vector<std::vector<Rect>> fp(S);
   std::vector<uint8_t> local;
   // A patch every direction of which leaves the front of every disc of the tile is skipped
@@ -132,6 +134,7 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
     if (theta + cone.alpha < 1.5f && dot(D, cone.axis) > std::sin(theta + cone.alpha) + 1e-4f) continue;
     std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
     std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
+    std::fill(serves.begin(), serves.end(), 0u);
     for (auto& f : fp) f.clear();
     for (size_t v = first; v < last; ++v) {
       float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
@@ -145,11 +148,12 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
       if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, radius, &u0, &u1, &v0, &v1)) continue;
       U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
       fp[j].push_back(Rect{u0, u1, v0, v1});
+      serves[j] |= 1u << (uint32_t(v - first) * 32u / groups);
     }
     for (int j = 0; j < S; ++j) {
       if (U1[j] < 0) continue;
       const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
-                    0u};
+                    serves[j]};
       out.push_back(e);
       mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, local);
     }

@@ -21,7 +21,8 @@ struct Tiles {
   std::vector<float> sectors;        // free radii of clipped discs (see disc_clip.h)
   std::vector<float4> sector_dir;    // sector mid-lines and widths
   // The pairing, once per solve (pair_tiles): per tile, its entries (patch, u0 << 16 | u1,
-  // v0 << 16 | v1, 0); and those of this pass, whose cells hold rays (drop_empty_entries).
+  // v0 << 16 | v1, the bits of the vertices it serves: tp_entry_serves); and those of this pass,
+  // whose cells hold rays (drop_empty_entries).
   std::vector<uint32_t> all_entry_start, entry_start;  // per tile, first entry; one extra at the end
   std::vector<dev::uint4> all_entries, entries;
   size_t tile_count() const { return (vpos.size() + tile_size - 1) / tile_size; }
