@@ -137,12 +137,11 @@ std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& f
   const float3 o = probe_start(tracer.scene(), face_n, near, p, n, front, inward, tp_plane_tolerance(1e-3f * r, p),
                                cos_crease);
   std::vector<float> rho(TP_SECTORS);
+  float3 d[TP_SECTORS];
+  for (int k = 0; k < TP_SECTORS; ++k) d[k] = normalize(u * dirs[k].x + w * dirs[k].y);
+  tracer.probe_blockers(o, d, TP_SECTORS, r, n, cos_crease, rho.data());
   bool clipped = false;
-  for (int k = 0; k < TP_SECTORS; ++k) {
-    const float3 d = normalize(u * dirs[k].x + w * dirs[k].y);
-    rho[k] = tracer.probe_blocker(o, d, r, n, cos_crease);
-    clipped |= rho[k] < r;
-  }
+  for (int k = 0; k < TP_SECTORS; ++k) clipped |= rho[k] < r;
   if (!clipped) rho.clear();
   return rho;
 }

@@ -60,11 +60,17 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
   const uint32_t g = hit->geomID, p = hit->primID;
   if (c->probe) {
     // Photons reflect on the side they arrive from, so a face blocks from either side; its normal
-    // is taken on the side that faces the probe.
-    float3 fn = c->scene->face_normal(c->scene->meshes[g].first_tri + p);
-    const float fd = dot(fn, c->dir);
-    if (fd > 0.f) fn = fn * -1.f;
-    if (!(fd != 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[0] = 0;
+    // is taken on the side that faces the probe. Probes come one at a time or in packets (N lanes).
+    for (unsigned i = 0; i < args->N; ++i) {
+      if (args->valid[i] != -1) continue;
+      const uint32_t gi = RTCHitN_geomID(args->hit, args->N, i), pi = RTCHitN_primID(args->hit, args->N, i);
+      const float3 dir{RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                       RTCRayN_dir_z(args->ray, args->N, i)};
+      float3 fn = c->scene->face_normal(c->scene->meshes[gi].first_tri + pi);
+      const float fd = dot(fn, dir);
+      if (fd > 0.f) fn = fn * -1.f;
+      if (!(fd != 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[i] = 0;
+    }
     return;  // accepted: Embree keeps the nearest blocker
   }
   args->valid[0] = 0;
@@ -103,6 +109,10 @@ Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_e
     : scene_(scene), emitters_(scene, lights, two_sided_emitters) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("Embree: cannot create a device");
+  // Embree built with packets reports a native width; a 16-ray packet then runs on any of them.
+  for (RTCDeviceProperty w : {RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED,
+                              RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED})
+    packets16_ = packets16_ || rtcGetDeviceProperty(device_, w) != 0;
   rtc_ = rtcNewScene(device_);
   rtcSetSceneFlags(rtc_, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(rtc_, RTC_BUILD_QUALITY_HIGH);
@@ -271,6 +281,39 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
   rtcIntersect1(rtc_, &c.ctx, &rh);
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
+}
+
+void Tracer::probe_blockers(const float3& o, const float3* d, int count, float tmax, const float3& n_disc,
+                            float cos_crease, float* out) const {
+  if (!packets16_) {
+    for (int k = 0; k < count; ++k) out[k] = probe_blocker(o, d[k], tmax, n_disc, cos_crease);
+    return;
+  }
+  TwoHitContext c;
+  rtcInitIntersectContext(&c.ctx);
+  c.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  c.scene = &scene_;
+  c.probe = true;
+  c.convex = nullptr;
+  c.n_disc = n_disc;
+  c.cos_crease = cos_crease;
+  for (int k0 = 0; k0 < count; k0 += 16) {
+    alignas(64) int valid[16];
+    alignas(64) RTCRayHit16 rh;
+    for (int i = 0; i < 16; ++i) {
+      const int k = k0 + i;
+      valid[i] = k < count ? -1 : 0;
+      const float3 dk = k < count ? d[k] : float3{0.f, 0.f, 1.f};
+      rh.ray.org_x[i] = o.x, rh.ray.org_y[i] = o.y, rh.ray.org_z[i] = o.z;
+      rh.ray.dir_x[i] = dk.x, rh.ray.dir_y[i] = dk.y, rh.ray.dir_z[i] = dk.z;
+      rh.ray.tnear[i] = 0.f, rh.ray.tfar[i] = tmax, rh.ray.time[i] = 0.f;
+      rh.ray.mask[i] = 0xFFFFFFFFu, rh.ray.id[i] = unsigned(i), rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID, rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, rtc_, &c.ctx, &rh);
+    for (int i = 0; i < 16 && k0 + i < count; ++i)
+      out[k0 + i] = rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar[i], tmax);
+  }
 }
 
 double Tracer::open_fraction() const {

@@ -68,6 +68,11 @@ class Tracer {
   // disc of normal n_disc: its normal, on the side facing the probe, more than the crease angle
   // away from n_disc (cos_crease). tmax when there is none. Used by the crease correction.
   float probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc, float cos_crease) const;
+  // probe_blocker along `count` directions from one origin, into tmax_out[k]: Embree packets of 16
+  // (coherent rays from one point traverse together), or one ray at a time where Embree was built
+  // without packets. The same blockers as probe_blocker, to Embree's rounding.
+  void probe_blockers(const float3& o, const float3* d, int count, float tmax, const float3& n_disc, float cos_crease,
+                      float* out) const;
 
   // Scene triangles within `radius` of p (exact point-triangle distance), appended to out.
   void faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const;
@@ -97,6 +102,7 @@ class Tracer {
 
   const Scene& scene_;
   RTCDevice device_ = nullptr;
+  bool packets16_ = false;  // Embree was built with ray packets
   RTCScene rtc_ = nullptr;
   std::vector<float> vertices_;                 // padded copy for Embree
   std::vector<std::vector<uint32_t>> indices_;  // per mesh
