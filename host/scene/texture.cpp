@@ -3,6 +3,7 @@
 #include "scene/texture.h"
 
 #include <stb/stb_image.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cctype>
@@ -128,15 +129,20 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
   // Textured vertices: sum over the triangles around each vertex of the integral of the texture
   // times the vertex's barycentric weight, by the midpoint rule on a regular subdivision of the
   // triangle into k^2 similar triangles, k chosen for about one sample per texel (at most 64^2).
-  std::vector<std::array<double, 4>> acc(m.size(), {0, 0, 0, 0});
-  for (size_t f = 0; f < m.tris.size(); ++f) {
+  // Each triangle's three weighted sums are computed in parallel, then added to its vertices in
+  // triangle order: the same result whatever the thread count.
+  using Sums = std::array<std::array<double, 4>, 3>;  // per corner: weighted r, g, b and the weight
+  std::vector<Sums> per_face(m.tris.size());
+  tbb::parallel_for(size_t(0), m.tris.size(), [&](size_t f) {
+    Sums& S = per_face[f];
+    for (auto& corner : S) corner = {0, 0, 0, 0};
     const auto& tri = m.tris[f];
     const Material& mat = scene.materials[m.material[tri[0]]];
-    if (mat.kd_map < 0) continue;
+    if (mat.kd_map < 0) return;
     const Texture& tex = scene.textures[size_t(mat.kd_map)];
     const float3 a = m.pos[tri[0]], b = m.pos[tri[1]], c = m.pos[tri[2]];
     const double area = 0.5 * double(length(cross(b - a, c - a)));
-    if (!(area > 0)) continue;
+    if (!(area > 0)) return;
     const std::array<float2, 3>& uv = m.uv[f];
     const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
     const double texels = 0.5 * std::fabs(du1 * dv2 - dv1 * du2) * tex.width * tex.height;
@@ -147,9 +153,8 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
       const float u = float(uv[0].x + s * du1 + t * du2), v = float(uv[0].y + s * dv1 + t * dv2);
       const std::array<float, 3> x = sample_texture(tex, u, v);
       for (int q = 0; q < 3; ++q) {
-        auto& A = acc[tri[q]];
-        for (int ch = 0; ch < 3; ++ch) A[ch] += w * bary[q] * x[ch];
-        A[3] += w * bary[q];
+        for (int ch = 0; ch < 3; ++ch) S[q][ch] += w * bary[q] * x[ch];
+        S[q][3] += w * bary[q];
       }
     };
     for (int i = 0; i < k; ++i)
@@ -157,7 +162,11 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
         add((i + 1.0 / 3) / k, (j + 1.0 / 3) / k);
         if (i + j < k - 1) add((i + 2.0 / 3) / k, (j + 2.0 / 3) / k);
       }
-  }
+  });
+  std::vector<std::array<double, 4>> acc(m.size(), {0, 0, 0, 0});
+  for (size_t f = 0; f < m.tris.size(); ++f)
+    for (int q = 0; q < 3; ++q)
+      for (int ch = 0; ch < 4; ++ch) acc[m.tris[f][q]][ch] += per_face[f][q][ch];
   for (size_t v = 0; v < m.size(); ++v) {
     const Material& mat = scene.materials[m.material[v]];
     if (mat.kd_map < 0) continue;
