@@ -105,6 +105,7 @@ add_library(tpde STATIC
   host/solve/options.cpp
   host/solve/memory_plan.cpp
   host/solve/stats.cpp
+  host/solve/error_summary.cpp
   host/solve/solve.cpp
   host/output/atomic_file.cpp
   host/output/tonemap.cpp

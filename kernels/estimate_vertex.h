@@ -81,6 +81,8 @@ typedef struct {
 typedef struct {
   TP_GLOBAL float4* sum;       /* front */
   TP_GLOBAL float4* sum_back;
+  TP_GLOBAL float4* sq;        /* front: the sum of the squared weights, for the standard error */
+  TP_GLOBAL float4* sq_back;
   TP_GLOBAL uint* hits;        /* front */
   TP_GLOBAL uint* hits_back;
   TP_GLOBAL uint* cand;
@@ -117,9 +119,11 @@ TP_FN void tp_abi_layout(uint* out) {
  * bits); w: TP_TWO_SIDED when crossings from the back are counted. vnrm.w holds the front's area. */
 #define TP_TWO_SIDED 1u
 
-/* One side of a vertex's disc: its free region and its sums. */
+/* One side of a vertex's disc: its free region and its sums: of the crossings' weights w f (power
+ * times the boundary correction's factor) and of their squares (w f)^2, from which the host makes
+ * the standard error (host/solve/solve.cpp). */
 typedef struct {
-  TpSum sum;
+  TpSum sum, sq;
   uint hits, corrected, clip;
   float area, rmax;
 } TpSide;
@@ -137,6 +141,8 @@ TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSect
   for (int k = 0; k < 3; ++k) {
     d->sum.s[k] = 0.0f;
     d->sum.c[k] = 0.0f;
+    d->sq.s[k] = 0.0f;
+    d->sq.c[k] = 0.0f;
   }
   d->hits = 0;
   d->corrected = 0;
@@ -221,7 +227,11 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
       ++d->corrected;
     }
   }
-  for (uint k = 0; k < channels; ++k) tp_sum_add(&d->sum, (int)k, rays->w[i * channels + k] * f);
+  for (uint k = 0; k < channels; ++k) {
+    const float x = rays->w[i * channels + k] * f;
+    tp_sum_add(&d->sum, (int)k, x);
+    tp_sum_add(&d->sq, (int)k, x * x);
+  }
   ++d->hits;
 }
 
@@ -321,7 +331,7 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   s->cand = cand;
 }
 
-/* Writes the vertex's sums of both sides (a one-channel sum goes to all three channels), its
+/* Writes the vertex's sums and sums of squares of both sides (a one-channel sum goes to all three channels), its
  * crossings per side, the segments it tested and the crossings that took the boundary
  * correction's computed area. */
 TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
@@ -330,6 +340,10 @@ TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const Tp
                          grey ? s->front.sum.s[0] : s->front.sum.s[2], 0.0f);
   out->sum_back[v] = tp_make4(s->back.sum.s[0], grey ? s->back.sum.s[0] : s->back.sum.s[1],
                               grey ? s->back.sum.s[0] : s->back.sum.s[2], 0.0f);
+  out->sq[v] = tp_make4(s->front.sq.s[0], grey ? s->front.sq.s[0] : s->front.sq.s[1],
+                        grey ? s->front.sq.s[0] : s->front.sq.s[2], 0.0f);
+  out->sq_back[v] = tp_make4(s->back.sq.s[0], grey ? s->back.sq.s[0] : s->back.sq.s[1],
+                             grey ? s->back.sq.s[0] : s->back.sq.s[2], 0.0f);
   out->hits[v] = s->front.hits;
   out->hits_back[v] = s->back.hits;
   out->cand[v] = s->cand;

@@ -20,7 +20,7 @@ using namespace tpde::dev;
 
 struct PerVertex {
   std::vector<uint32_t> hits, hits_back, cand;
-  std::vector<std::array<double, 3>> sum, sum_back;
+  std::vector<std::array<double, 3>> sum, sum_back, sq, sq_back;
 };
 
 // How run_backend sets the estimator up: the plain estimator (flags 0, whole discs) by default.
@@ -64,6 +64,8 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   pv.cand.assign(sums.cand.begin(), sums.cand.end());
   pv.sum = sums.sum;
   pv.sum_back = sums.sum_back;
+  pv.sq = sums.sq;
+  pv.sq_back = sums.sq_back;
   return pv;
 }
 

@@ -131,12 +131,20 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
       "x",           "y",           "z",           "nx",          "ny",          "nz",
       "irradiance_r", "irradiance_g", "irradiance_b", "radiosity_r", "radiosity_g", "radiosity_b",
       "back_irradiance_r", "back_irradiance_g", "back_irradiance_b", "back_radiosity_r", "back_radiosity_g",
-      "back_radiosity_b", "red", "green", "blue"};
+      "back_radiosity_b", "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
+      "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b", "red", "green", "blue"};
   ASSERT_EQ(v->properties.size(), props.size());
   for (size_t i = 0; i < props.size(); ++i) {
     EXPECT_EQ(v->properties[i].name, props[i]);
-    EXPECT_EQ(v->properties[i].type, i < 18 ? "float" : "uchar") << props[i];
+    EXPECT_EQ(v->properties[i].type, i < 24 ? "float" : "uchar") << props[i];
   }
+  // Lit floor vertices carry a standard error below their irradiance; the summary reports them.
+  for (size_t i = 0; i < v->count; ++i)
+    if (p.vertex.at("irradiance_r")[i] > 0) {
+      EXPECT_GT(p.vertex.at("irradiance_stderr_r")[i], 0.0);
+      EXPECT_LT(p.vertex.at("irradiance_stderr_r")[i], p.vertex.at("irradiance_r")[i]);
+    }
+  EXPECT_NE(r.output.find("relative standard error over "), std::string::npos) << r.output;
   ASSERT_EQ(f->properties.size(), 1u);
   EXPECT_EQ(f->properties[0].name, "vertex_indices");
   EXPECT_EQ(f->properties[0].count_type, "uchar");
@@ -151,7 +159,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   std::string s = slurp(json);
   for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
                         "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
-                        "\"device\""})
+                        "\"device\"", "\"relative_stderr\"", "\"p90\""})
     EXPECT_NE(s.find(k), std::string::npos) << k;
   // ASCII output has the same header with the ascii format line.
   Outcome a = run("--device cpu --photons 20000 --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());

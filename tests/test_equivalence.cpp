@@ -108,6 +108,8 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
     for (int k = 0; k < 3; ++k) {
       ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
       ASSERT_NEAR(a.sum_back[v][k], b.sum_back[v][k], kClRelTol * std::fabs(a.sum_back[v][k]) + 1e-30);
+      ASSERT_NEAR(a.sq[v][k], b.sq[v][k], 2 * kClRelTol * std::fabs(a.sq[v][k]) + 1e-30);
+      ASSERT_NEAR(a.sq_back[v][k], b.sq_back[v][k], 2 * kClRelTol * std::fabs(a.sq_back[v][k]) + 1e-30);
     }
     hits += a.hits[v];
     hits_back += a.hits_back[v];

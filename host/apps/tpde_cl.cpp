@@ -52,6 +52,14 @@ void print_summary(const cli::Command& cmd, const Stats& s, double exposure, con
                 s.build_seconds, s.estimate_seconds, s.total_seconds, (unsigned long long)s.candidates,
                 (unsigned long long)s.hits);
   log(line);
+  if (s.error_sides) {
+    std::snprintf(line, sizeof line,
+                  "relative standard error over %llu vertex sides: rms %.3g%%, median %.3g%%, 90%% %.3g%%, 99%% %.3g%%, "
+                  "max %.3g%%",
+                  (unsigned long long)s.error_sides, 100 * s.error_rms, 100 * s.error_p50, 100 * s.error_p90,
+                  100 * s.error_p99, 100 * s.error_max);
+    log(line);
+  }
   if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");
   log("wrote " + cmd.output + (cmd.stats.empty() ? "" : ", " + cmd.stats) +
       (cmd.image.empty() ? ""

@@ -79,6 +79,9 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
     sums.sum[v][0] += out_.sum[i].x, sums.sum[v][1] += out_.sum[i].y, sums.sum[v][2] += out_.sum[i].z;
     sums.sum_back[v][0] += out_.sum_back[i].x, sums.sum_back[v][1] += out_.sum_back[i].y;
     sums.sum_back[v][2] += out_.sum_back[i].z;
+    sums.sq[v][0] += out_.sq[i].x, sums.sq[v][1] += out_.sq[i].y, sums.sq[v][2] += out_.sq[i].z;
+    sums.sq_back[v][0] += out_.sq_back[i].x, sums.sq_back[v][1] += out_.sq_back[i].y;
+    sums.sq_back[v][2] += out_.sq_back[i].z;
     sums.hits[v] += out_.hits[i];
     sums.hits_back[v] += out_.hits_back[i];
     sums.cand[v] += out_.cand[i];

@@ -39,6 +39,7 @@ inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles&
 struct EstimateOutput {
   std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
   std::vector<float4> sum_back; // the same for crossings from the back (two-sided vertices)
+  std::vector<float4> sq, sq_back;  // the sums of the squared weights, front and back
   std::vector<uint32_t> hits;   // crossings counted, front
   std::vector<uint32_t> hits_back;
   std::vector<uint32_t> cand;   // segments tested after bucketing

@@ -31,7 +31,7 @@ class CpuEstimator final : public Estimator {
                       b.dx.data(),      b.dy.data(),         b.dz.data(),   b.t1.data(),     b.t2.data(),
                       b.mesh.data(),    b.origin.data(),     b.tri_n.data(), b.w.data()};
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
-    const TpOutputs dst{out.sum.data(),  out.sum_back.data(), out.hits.data(),
+    const TpOutputs dst{out.sum.data(),  out.sum_back.data(), out.sq.data(), out.sq_back.data(), out.hits.data(),
                         out.hits_back.data(), out.cand.data(), out.corrected.data()};
     static const auto tile_fn = __builtin_cpu_supports("avx2") ? estimate_tile_avx2 : estimate_tile_baseline;
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
@@ -46,6 +46,8 @@ class CpuEstimator final : public Estimator {
 void EstimateOutput::reset(size_t n) {
   sum.assign(n, float4{0, 0, 0, 0});
   sum_back.assign(n, float4{0, 0, 0, 0});
+  sq.assign(n, float4{0, 0, 0, 0});
+  sq_back.assign(n, float4{0, 0, 0, 0});
   hits.assign(n, 0);
   hits_back.assign(n, 0);
   cand.assign(n, 0);

@@ -16,11 +16,13 @@ namespace tpde {
 struct VertexSums {
   std::vector<std::array<double, 3>> sum;       // power of the counted segments (or impacts), per channel
   std::vector<std::array<double, 3>> sum_back;  // the same from the back (two-sided vertices)
+  std::vector<std::array<double, 3>> sq, sq_back;  // the sums of the squares of those powers (standard errors)
   std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
   std::vector<uint64_t> cand;                   // segments (impacts) tested
   std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
   explicit VertexSums(size_t n = 0)
-      : sum(n, {0, 0, 0}), sum_back(n, {0, 0, 0}), hits(n, 0), hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
+      : sum(n, {0, 0, 0}), sum_back(n, {0, 0, 0}), sq(n, {0, 0, 0}), sq_back(n, {0, 0, 0}), hits(n, 0),
+        hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
   size_t size() const { return sum.size(); }
 };
 

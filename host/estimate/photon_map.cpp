@@ -30,7 +30,7 @@ struct Accumulator {
   const Impacts& imp;
   float radius2, nx, ny, nz;
   bool two_sided;
-  double sum[3] = {0, 0, 0}, sum_back[3] = {0, 0, 0};
+  double sum[3] = {0, 0, 0}, sum_back[3] = {0, 0, 0}, sq[3] = {0, 0, 0}, sq_back[3] = {0, 0, 0};
   uint32_t hits = 0, hits_back = 0, found = 0;
   void init() {}
   void clear() {}
@@ -43,10 +43,11 @@ struct Accumulator {
     const float* d = &imp.dir[3 * i];
     const float dn = d[0] * nx + d[1] * ny + d[2] * nz;
     if (dn < 0.f) {
-      for (int k = 0; k < 3; ++k) sum[k] += imp.w[3 * i + k];
+      for (int k = 0; k < 3; ++k) sum[k] += imp.w[3 * i + k], sq[k] += double(imp.w[3 * i + k]) * imp.w[3 * i + k];
       ++hits;
     } else if (dn > 0.f && two_sided) {
-      for (int k = 0; k < 3; ++k) sum_back[k] += imp.w[3 * i + k];
+      for (int k = 0; k < 3; ++k)
+        sum_back[k] += imp.w[3 * i + k], sq_back[k] += double(imp.w[3 * i + k]) * imp.w[3 * i + k];
       ++hits_back;
     }
     return true;
@@ -83,6 +84,8 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, f
 
   res.sum.assign(m.size(), {0, 0, 0});
   res.sum_back.assign(m.size(), {0, 0, 0});
+  res.sq.assign(m.size(), {0, 0, 0});
+  res.sq_back.assign(m.size(), {0, 0, 0});
   res.hits.assign(m.size(), 0);
   res.hits_back.assign(m.size(), 0);
   res.cand.assign(m.size(), 0);
@@ -92,6 +95,8 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, f
     tree.radiusSearchCustomCallback(q, acc, nanoflann::SearchParams(32, 0.f, false));
     res.sum[v] = {acc.sum[0], acc.sum[1], acc.sum[2]};
     res.sum_back[v] = {acc.sum_back[0], acc.sum_back[1], acc.sum_back[2]};
+    res.sq[v] = {acc.sq[0], acc.sq[1], acc.sq[2]};
+    res.sq_back[v] = {acc.sq_back[0], acc.sq_back[1], acc.sq_back[2]};
     res.hits[v] = acc.hits;
     res.hits_back[v] = acc.hits_back;
     res.cand[v] = acc.found;
@@ -108,7 +113,10 @@ void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCo
   c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;
   for (size_t v = 0; v < mesh_.size(); ++v) {
-    for (int k = 0; k < 3; ++k) sums.sum[v][k] += pm.sum[v][k], sums.sum_back[v][k] += pm.sum_back[v][k];
+    for (int k = 0; k < 3; ++k) {
+      sums.sum[v][k] += pm.sum[v][k], sums.sum_back[v][k] += pm.sum_back[v][k];
+      sums.sq[v][k] += pm.sq[v][k], sums.sq_back[v][k] += pm.sq_back[v][k];
+    }
     sums.hits[v] += pm.hits[v];
     sums.hits_back[v] += pm.hits_back[v];
     sums.cand[v] += pm.cand[v];

@@ -17,6 +17,7 @@ namespace tpde {
 
 struct PhotonMapResult {
   std::vector<std::array<double, 3>> sum, sum_back;  // per sample vertex: impacts on the front, on the back
+  std::vector<std::array<double, 3>> sq, sq_back;    // the sums of their squared powers
   std::vector<uint32_t> hits, hits_back, cand;       // impacts counted (front, back) / impacts in the sphere
   double build_seconds = 0, query_seconds = 0;
 };

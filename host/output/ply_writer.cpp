@@ -1,5 +1,5 @@
-// PLY output: per vertex position, normal, irradiance and radiosity (W/m^2 per channel) of the side
-// the normal points to and of the other side, and a tone-mapped sRGB colour of the lit side; faces
+// PLY output: per vertex position, normal, irradiance, radiosity (W/m^2 per channel) and the
+// irradiance's standard error, of the side the normal points to and of the other side, and a tone-mapped sRGB colour of the lit side; faces
 // as vertex_indices; written atomically (README lists every field).
 #include <tpde/output.h>
 
@@ -58,7 +58,9 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
       << "element vertex " << m.size() << "\n";
     for (const char* p : {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
                           "radiosity_r", "radiosity_g", "radiosity_b", "back_irradiance_r", "back_irradiance_g",
-                          "back_irradiance_b", "back_radiosity_r", "back_radiosity_g", "back_radiosity_b"})
+                          "back_irradiance_b", "back_radiosity_r", "back_radiosity_g", "back_radiosity_b",
+                          "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
+                          "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b"})
       o << "property float " << p << "\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
       << "element face " << m.tris.size() << "\n"
@@ -66,10 +68,12 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
     if (ascii) o << std::setprecision(9);
     for (size_t v = 0; v < m.size(); ++v) {
       const auto &e = sol.irradiance[v], &b = sol.radiosity[v], &eb = sol.irradiance_back[v], &bb = sol.radiosity_back[v];
-      const float f[18] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
+      const auto &se = sol.irradiance_stderr[v], &sb = sol.irradiance_stderr_back[v];
+      const float f[24] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
                            float(m.pos[v].z + scene.offset[2]), m.nrm[v].x, m.nrm[v].y, m.nrm[v].z,
                            float(e[0]), float(e[1]), float(e[2]), float(b[0]), float(b[1]), float(b[2]),
-                           float(eb[0]), float(eb[1]), float(eb[2]), float(bb[0]), float(bb[1]), float(bb[2])};
+                           float(eb[0]), float(eb[1]), float(eb[2]), float(bb[0]), float(bb[1]), float(bb[2]),
+                           float(se[0]), float(se[1]), float(se[2]), float(sb[0]), float(sb[1]), float(sb[2])};
       uint8_t c[3];
       for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * exposure);
       if (ascii) {

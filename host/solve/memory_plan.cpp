@@ -22,14 +22,15 @@ namespace {
 constexpr double kPilotMargin = 1.1;  // the pilot is a sample (up to 65,536 photons): 10% more segments and copies
 constexpr uint64_t kLeastPhotonsPerPass = 1024;
 
-// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles, 4 counters: 80) and
-// the back end's output (two float4 and 4 counters: 48); on OpenCL also the chunk's copy of it
-// (48), the device's output buffers (48) and copies of the vertex inputs (two float4, a uint4: 48).
-constexpr uint64_t kPassBytesPerVertex = 80 + 48, kClBytesPerVertex = 48 + 48 + 48;
-// Per sample vertex after the solve: the Solution's irradiance, radiosity, hits and disc area on
-// both sides (2 x (24 + 24 + 8 + 4)) and the two-sided flag, then the PLY's or the render's
-// exposure arrays (2 x 24 + 8), and for the render the Embree vertex buffer (12).
-constexpr uint64_t kSolutionBytesPerVertex = 121, kOutputBytesPerVertex = 56, kRenderBytesPerVertex = 12;
+// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles of sums and 3 of
+// squares, 4 counters: 128) and the back end's output (four float4 and 4 counters: 80); on OpenCL
+// also the chunk's copy of it (80), the device's output buffers (80) and copies of the vertex
+// inputs (two float4, a uint4: 48).
+constexpr uint64_t kPassBytesPerVertex = 128 + 80, kClBytesPerVertex = 80 + 80 + 48;
+// Per sample vertex after the solve: the Solution's irradiance, radiosity, standard error, hits and
+// disc area on both sides (2 x (24 + 24 + 24 + 8 + 4)) and the two-sided flag, then the PLY's or
+// the render's exposure arrays (2 x 24 + 8), and for the render the Embree vertex buffer (12).
+constexpr uint64_t kSolutionBytesPerVertex = 169, kOutputBytesPerVertex = 56, kRenderBytesPerVertex = 12;
 // The renderer's Embree scene per triangle, buffers included: measured 105-151 bytes at its
 // peak during the build on meshes of 10^3 to 2 10^6 triangles (Embree 3.13's memory monitor).
 constexpr uint64_t kRenderBytesPerTriangle = 160;
@@ -53,11 +54,11 @@ constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
 // Worst case per sample vertex over the whole run (max_sample_vertices): the mesh and its share
 // of triangles (32 + 24), the refinement's edge map (64), tiles (52), clips (8) and, with the
 // crease correction, the free radii of both sides twice over while they are gathered (2 x (2 x 256
-// and a vector, 24), if every disc were clipped), the passes' arrays (128, and 144 on OpenCL), the
-// solution (121) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
+// and a vector, 24), if every disc were clipped), the passes' arrays (208, and 208 on OpenCL), the
+// solution (169) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
 // scene (2 x 160).
 uint64_t worst_bytes_per_sample_vertex(const Options& o) {
-  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 128 + 144 + 121 + (o.image_pixels ? 68 + 320 : 56);
+  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 208 + 208 + 169 + (o.image_pixels ? 68 + 320 : 56);
 }
 
 std::string mb(double bytes) {

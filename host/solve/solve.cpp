@@ -3,6 +3,7 @@
 // reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
 // plan the passes within the memory, run them (trace, then estimate), release what the passes
 // held, and turn the sums into irradiance and radiosity.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -239,14 +240,19 @@ void check_leak(const Tracer& tracer, Solution& sol) {
 }
 
 // Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W),
+// its standard error from the sums of squares (photons: the N independent terms of the sums),
 // B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex. Emitters emit
 // along the counter-clockwise normal of their faces (or both ways with two_sided_emitters): pi Le
 // goes to the side whose normal agrees with that of the vertex's faces.
 void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::vector<float> area,
-            std::vector<float> area_back, double power, Solution& sol) {
+            std::vector<float> area_back, double power, uint64_t photons, Solution& sol) {
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
-  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back}) q->resize(nv);
+  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back, &sol.irradiance_stderr,
+                  &sol.irradiance_stderr_back})
+    q->resize(nv);
+  const double n = double(std::max<uint64_t>(photons, 1));
+  auto stderr_of = [n](double sum, double sq, double scale) { return scale * std::sqrt(std::max(0.0, sq - sum * sum / n)); };
   sol.hits = sums.hits;
   sol.hits_back = sums.hits_back;
   sol.disc_area = std::move(area);
@@ -261,6 +267,8 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::v
     for (int c = 0; c < 3; ++c) {
       sol.irradiance[v][c] = sums.sum[v][c] * front;
       sol.irradiance_back[v][c] = sums.sum_back[v][c] * back;
+      sol.irradiance_stderr[v][c] = stderr_of(sums.sum[v][c], sums.sq[v][c], front);
+      sol.irradiance_stderr_back[v][c] = stderr_of(sums.sum_back[v][c], sums.sq_back[v][c], back);
       sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance[v][c];
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
@@ -310,7 +318,10 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   est.pass.reset();  // the buckets, tiles and device go before the solution is built
   est.backend.reset();
   tracer.reset();
-  finish(scene, o, sums, std::move(area), std::move(area_back), power, sol);
+  finish(scene, o, sums, std::move(area), std::move(area_back), power, st.photons, sol);
+  const ErrorSummary es = error_summary(sol);
+  st.error_sides = es.sides;
+  st.error_rms = es.rms, st.error_p50 = es.p50, st.error_p90 = es.p90, st.error_p99 = es.p99, st.error_max = es.max;
   st.total_seconds = since(t_start);
   return sol;
 }

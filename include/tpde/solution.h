@@ -1,6 +1,6 @@
 // The whole computation and its result: sample mesh, photon tracing, bucketing and estimation in
-// passes whose sums add up, then irradiance E = sum(phi) / (pi r^2) and radiosity
-// B = pi Le + rho E per vertex, with the run's statistics.
+// passes whose sums add up, then irradiance E = sum(phi) / (pi r^2), its standard error and
+// radiosity B = pi Le + rho E per vertex, with the run's statistics.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -33,6 +33,9 @@ struct Stats {
   double open_fraction = 0;  // rays from the scene centre that hit nothing (0: looks closed)
   uint64_t bytes_per_segment = 0;
   double radius = 0, eps = 0;
+  // The relative standard errors of the vertex sides counted by error_summary (below).
+  uint64_t error_sides = 0;
+  double error_rms = 0, error_p50 = 0, error_p90 = 0, error_p99 = 0, error_max = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
   // Parts of build_seconds: the Embree scene, the pilot trace, the crease probes, the buckets and
   // the tile pairing (of every pass).
@@ -46,12 +49,26 @@ struct Solution {
   SampleMesh mesh;
   std::vector<std::array<double, 3>> irradiance, irradiance_back;  // W/m^2 per channel
   std::vector<std::array<double, 3>> radiosity, radiosity_back;    // B = pi Le + rho E
+  // The standard error of the irradiance, W/m^2 per channel: each photon adds an independent term
+  // to a vertex's sum, so Var E = (P / A)^2 (sum (w f)^2 - (sum w f)^2 / N) over its crossings'
+  // weights w f, N photons, P the power scale and A the disc area (radiosity's is rho times it).
+  std::vector<std::array<double, 3>> irradiance_stderr, irradiance_stderr_back;
   std::vector<uint64_t> hits, hits_back;          // crossings counted per vertex
   std::vector<float> disc_area, disc_area_back;   // area each vertex's sum was divided by
   std::vector<uint8_t> two_sided;                 // 1 where the back side was estimated
   std::vector<std::string> warnings;              // one line each, for the user
   Stats stats;
 };
+
+// The relative standard error of a solution: per vertex side (the front of every vertex, the back
+// where it was estimated) |sigma| / |E| over the three channels (Euclidean norm; sigma / E on a
+// grey scene), over the sides whose |E| is at least 1% of the mean |E| of all those sides (dark
+// corners do not dominate it, unlit sides do not count). Quantiles are of the sides counted.
+struct ErrorSummary {
+  uint64_t sides = 0;  // vertex sides counted
+  double rms = 0, p50 = 0, p90 = 0, p99 = 0, max = 0;
+};
+ErrorSummary error_summary(const Solution& s);
 
 // The default disc radius for a photon count: 0.038 R (N / 1e6)^(-1/6), R the bounding-sphere radius.
 float default_radius(const Scene& s, uint64_t photons);
