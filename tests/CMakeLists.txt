@@ -22,7 +22,8 @@ add_executable(tpde-tests
   test_counts.cpp
   test_outputs.cpp
   test_memory.cpp
-  test_stderr.cpp)
+  test_stderr.cpp
+  test_rounds.cpp)
 target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main ${STB_LIBRARY})  # stb: tests write PNG/JPEG textures
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -83,6 +83,13 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--device opencl:-1:0", "opencl:P:D"},
       {"--device opencl:99999999999:0", "opencl:P:D"},
       {"--camera \"0,0,1;0,0,0;0,1,0;nan\"", "field of view"},
+      {"--target-error nan", "from 1e-6 to 1"},
+      {"--target-error 0", "from 1e-6 to 1"},
+      {"--target-error 1.5", "from 1e-6 to 1"},
+      {"--target-error -0.01", "from 1e-6 to 1"},
+      {"--time-limit inf", "from 0.001 to 1e9"},
+      {"--time-limit 0", "from 0.001 to 1e9"},
+      {"--time-limit 1e-9", "from 0.001 to 1e9"},
   };
   for (const auto& [args, words] : cases) {
     const Outcome r = run(std::string("-q ") + args + " x.obj");

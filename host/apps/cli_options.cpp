@@ -17,7 +17,8 @@ namespace tpde::cli {
 std::string flag_of(const std::string& setting) {
   static const std::map<std::string, std::string> flags = {
       {"crease_degrees", "--crease-angle"}, {"max_edge", "--max-edge"}, {"max_bounces", "--max-bounces"},
-      {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},     {"sun_diameter", "--sun-diameter"}};
+      {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},     {"sun_diameter", "--sun-diameter"},
+      {"target_error", "--target-error"},   {"time_limit", "--time-limit"}};
   const auto it = flags.find(setting);
   return it != flags.end() ? it->second : "--" + setting;
 }
@@ -105,7 +106,7 @@ int parse(int argc, char** argv, Command& cmd) {
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
-  std::string threads, patches, slabs, tile = "64", memory, exposure;
+  std::string threads, patches, slabs, tile = "64", memory, exposure, target_error, time_limit;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
   bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false;
@@ -123,6 +124,12 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--seed", seed, "Random seed (0 to 2^64 - 1); the same seed gives the same output")->capture_default_str();
   app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
       ->capture_default_str();
+  app.add_option("--target-error", target_error,
+                 "Trace rounds of --photons until the RMS relative standard error per vertex is at most X "
+                 "(1e-6 to 1, e.g. 0.02 for 2%)");
+  app.add_option("--time-limit", time_limit,
+                 "Trace rounds of --photons while another round fits in S seconds (0.001 to 1e9); with "
+                 "--target-error, whichever comes first");
   app.add_option("--max-edge", max_edge, "Refine the output mesh until every edge is at most L (1e-18 to 1e18 scene units)");
   app.add_option("--crease-angle", crease, "Split vertex normals where faces differ by more (0 to 180 degrees)")
       ->capture_default_str();
@@ -192,6 +199,10 @@ int parse(int argc, char** argv, Command& cmd) {
     set_option("--radius", "radius", radius, o.radius);
     set_option("--seed", "seed", seed, o.seed);
     set_option("--passes", "passes", passes, o.passes);
+    set_option("--target-error", "target_error", target_error, o.target_error);
+    set_option("--time-limit", "time_limit", time_limit, o.time_limit);
+    if (!target_error.empty() && o.target_error == 0) throw UsageError{"--target-error: " + option_range("target_error")};
+    if (!time_limit.empty() && o.time_limit == 0) throw UsageError{"--time-limit: " + option_range("time_limit")};
     set_option("--max-edge", "max_edge", max_edge, o.max_edge);
     set_option("--crease-angle", "crease_degrees", crease, o.crease_degrees);
     set_option("--max-bounces", "max_bounces", bounces, o.max_bounces);

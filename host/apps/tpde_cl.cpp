@@ -52,6 +52,15 @@ void print_summary(const cli::Command& cmd, const Stats& s, double exposure, con
                 s.build_seconds, s.estimate_seconds, s.total_seconds, (unsigned long long)s.candidates,
                 (unsigned long long)s.hits);
   log(line);
+  if (!s.stopped_by.empty()) {
+    const char* why = s.stopped_by == "target" ? "target error reached"
+                      : s.stopped_by == "time"  ? "time limit reached"
+                                                : "photon index space used up";
+    std::snprintf(line, sizeof line, "%s after %llu round%s, %llu photons in all: relative standard error %.3g%%", why,
+                  (unsigned long long)s.rounds, s.rounds == 1 ? "" : "s", (unsigned long long)s.photons,
+                  100 * s.error_rms);
+    log(line);
+  }
   if (s.error_sides) {
     std::snprintf(line, sizeof line,
                   "relative standard error over %llu vertex sides: rms %.3g%%, median %.3g%%, 90%% %.3g%%, 99%% %.3g%%, "

@@ -13,6 +13,15 @@ struct PhotonRange {
   uint64_t first = 0, count = 0;
 };
 
+// The power unit of a run of n photons: the least power of two >= n (2^63 at most). Photons carry
+// power in units of 1 / power_unit(n), so two runs' photon powers differ by a power of two, which
+// scales every float sum exactly.
+inline uint64_t power_unit(uint64_t n) {
+  uint64_t u = 1;
+  while (u < n && u < (uint64_t(1) << 63)) u <<= 1;
+  return u;
+}
+
 inline PhotonRange pass_photons(uint64_t photons, uint64_t pass, uint64_t passes) {
   using u128 = unsigned __int128;
   const uint64_t a = uint64_t(u128(photons) * pass / passes);

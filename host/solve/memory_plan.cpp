@@ -1,6 +1,7 @@
 // Pass planning for the memory budget (memory_plan.h). Byte counts per element are the sizes of
 // the arrays named beside them; the two measured figures are marked as such.
 #include "solve/memory_plan.h"
+#include "solve/rounds.h"
 
 #include <tbb/task_arena.h>
 
@@ -27,6 +28,9 @@ constexpr uint64_t kLeastPhotonsPerPass = 1024;
 // also the chunk's copy of it (80), the device's output buffers (80) and copies of the vertex
 // inputs (two float4, a uint4: 48).
 constexpr uint64_t kPassBytesPerVertex = 128 + 80, kClBytesPerVertex = 80 + 80 + 48;
+// In rounds (--target-error, --time-limit), the irradiance and its standard error of both sides
+// (4 x 24), computed after each round for the error reached.
+constexpr uint64_t kRoundBytesPerVertex = 96;
 // Per sample vertex after the solve: the Solution's irradiance, radiosity, standard error, hits and
 // disc area on both sides (2 x (24 + 24 + 24 + 8 + 4)) and the two-sided flag, then the PLY's or
 // the render's exposure arrays (2 x 24 + 8), and for the render the Embree vertex buffer (12).
@@ -55,10 +59,10 @@ constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
 // of triangles (32 + 24), the refinement's edge map (64), tiles (52), clips (8) and, with the
 // crease correction, the free radii of both sides twice over while they are gathered (2 x (2 x 256
 // and a vector, 24), if every disc were clipped), the passes' arrays (208, and 208 on OpenCL), the
-// solution (169) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
+// rounds' irradiance (96), the solution (169) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
 // scene (2 x 160).
 uint64_t worst_bytes_per_sample_vertex(const Options& o) {
-  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 208 + 208 + 169 + (o.image_pixels ? 68 + 320 : 56);
+  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 208 + 208 + (in_rounds(o) ? 96 : 0) + 169 + (o.image_pixels ? 68 + 320 : 56);
 }
 
 std::string mb(double bytes) {
@@ -141,7 +145,8 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   const std::string what = o.memory ? "the memory budget of " + mb(double(o.memory)) : "this machine's " + mb(double(plan.budget));
   const uint64_t base = resident_bytes() + kSlackBytes;
   const PassShape sh = pass_shape(o, in);
-  const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0)));
+  const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0) +
+                                              (in_rounds(o) ? kRoundBytesPerVertex : 0)));
   const double after =
       double(in.vertices * (kSolutionBytesPerVertex + kOutputBytesPerVertex)) +
       (o.image_pixels ? 3.0 * double(o.image_pixels) + double(in.vertices * kRenderBytesPerVertex) +

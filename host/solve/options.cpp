@@ -51,6 +51,8 @@ std::string option_range(const std::string& setting) {
       {"radius", "must be 0 (the default, from the scene's size) or a length from 1e-18 to 1e18 scene units"},
       {"seed", "must be a whole number from 0 to 18446744073709551615"},
       {"passes", "must be a whole number from 1 to the number of photons"},
+      {"target_error", "must be 0 (off) or a relative standard error from 1e-6 to 1"},
+      {"time_limit", "must be 0 (off) or a number of seconds from 0.001 to 1e9"},
       {"max_edge", "must be 0 (no refinement) or a length from 1e-18 to 1e18 scene units"},
       {"crease_degrees", "must be an angle from 0 to 180 degrees"},
       {"max_bounces", "must be a whole number from 1 to 18446744073709551615"},
@@ -70,6 +72,8 @@ void validate(const Options& o) {
   if (o.photons == 0) fail("photons");
   if (!length_ok(o.radius)) fail("radius");
   if (o.passes < 1 || o.passes > o.photons) fail("passes");
+  if (!(o.target_error == 0 || (o.target_error >= 1e-6 && o.target_error <= 1))) fail("target_error");
+  if (!(o.time_limit == 0 || (o.time_limit >= 1e-3 && o.time_limit <= 1e9))) fail("time_limit");
   if (!length_ok(o.max_edge)) fail("max_edge");
   if (!(o.crease_degrees >= 0 && o.crease_degrees <= 180)) fail("crease_degrees");
   if (o.max_bounces < 1) fail("max_bounces");

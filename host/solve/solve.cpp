@@ -1,8 +1,9 @@
 // The solve as a sequence of named stages: check the options, choose the radius and tolerance,
 // build the sample mesh, set up the tracer, trace a pilot (segments per photon; the meshes photons
 // reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
-// plan the passes within the memory, run them (trace, then estimate), release what the passes
-// held, and turn the sums into irradiance and radiosity.
+// plan the passes within the memory, run them (trace, then estimate; in rounds until an error or a
+// time is reached, solve/rounds.h), release what the passes held, and turn the sums into
+// irradiance and radiosity.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include "estimate/photon_map.h"
 #include "scene/texture.h"
 #include "solve/memory_plan.h"
+#include "solve/rounds.h"
 #include "trace/tracer.h"
 
 namespace tpde {
@@ -49,8 +51,11 @@ void check_lights(const Scene& scene, const Options& o) {
   throw InputError(scene.path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area, and there is no sky or sun");
 }
 
-std::string pass_label(const char* phase, uint64_t pass, uint64_t passes) {
-  return passes > 1 ? std::string(phase) + " " + std::to_string(pass + 1) + "/" + std::to_string(passes) : phase;
+std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t pass, uint64_t passes) {
+  std::string s = phase;
+  if (rounds) s += " round " + std::to_string(round + 1);
+  if (passes > 1) s += " " + std::to_string(pass + 1) + "/" + std::to_string(passes);
+  return s;
 }
 
 // Stage: the disc radius, the plane tolerance (kernels/disc_math.h; its disc term, the vertex's
@@ -87,7 +92,8 @@ struct Pilot {
 };
 
 // Stage: the pilot, photons [0, min(N, kPilotPhotons)) of the run itself (the same whatever the
-// passes, so the back sides chosen do not depend on them). A mesh no pilot photon hits from behind
+// passes, so the back sides chosen do not depend on them; in rounds, N is the photons there may
+// be: every round's photons follow the first's). A mesh no pilot photon hits from behind
 // gets no back-side estimate: in a consistently wound room that is every wall, whose back faces
 // the outside.
 Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o, Stats& st) {
@@ -95,8 +101,8 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   p.two_sided.assign(mesh.size(), 0);
   TraceConfig pc;
   pc.seed = o.seed;
-  pc.count = p.photons = std::min<uint64_t>(o.photons, kPilotPhotons);
-  pc.total_photons = o.photons;
+  pc.count = p.photons = std::min<uint64_t>(in_rounds(o) ? kPilotPhotons : o.photons, kPilotPhotons);
+  pc.total_photons = power_unit(o.photons);
   pc.max_bounces = o.max_bounces;
   pc.count_back_hits = !o.one_sided;
   const TraceStats ts = tracer.trace(pc, p.segs);
@@ -163,47 +169,52 @@ MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Opti
   return plan;
 }
 
-// Stage: one pass's photons (common/counts.h pass_photons) into `segs`.
-TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t pass, uint64_t passes, Segments& segs) {
+// Stage: one pass's photons into `segs`: pass p of K of round k traces photons
+// k N + pass_photons(N, p, K) (common/counts.h), N = o.photons; every photon carries power in units
+// of 1 / power_unit(N), a power of two, so that a run's photon powers differ from another's only
+// by a power of two and sums of the same photons agree bit for bit after scaling.
+TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
+                      Segments& segs) {
   const PhotonRange range = pass_photons(o.photons, pass, passes);
   TraceConfig tc;
   tc.seed = o.seed;
-  tc.first_photon = range.first;
+  tc.first_photon = round * o.photons + range.first;
   tc.count = range.count;
-  tc.total_photons = o.photons;
+  tc.total_photons = power_unit(o.photons);
   tc.max_bounces = o.max_bounces;
   segs.clear();
-  Progress prog(pass_label("tracing", pass, passes), tc.count, o.progress, "photons");
+  Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, o.progress, "photons");
   return tracer.trace(tc, segs, &prog);
 }
 
-// Stage: every pass, traced then estimated; the sums add up over the passes.
-VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, const MemoryPlan& plan,
-                      size_t vertices, Solution& sol, const Logger& log) {
+// Stage: one round's passes (a run without --target-error or --time-limit is one round), traced
+// then estimated; the sums add up over the passes and the rounds.
+void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, const MemoryPlan& plan, uint64_t round,
+                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   const uint64_t passes = plan.passes;
-  VertexSums sums(vertices);
-  Segments segs;
-  segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
-  PassCounters pc;
   for (uint64_t pass = 0; pass < passes; ++pass) {
     const auto t0 = Clock::now();
-    const TraceStats ts = trace_pass(tracer, o, pass, passes, segs);
+    const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs);
     st.trace_seconds += since(t0);
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
     st.local_segments += ts.local_segments, st.local_escaped_segments += ts.local_escaped;
     st.distant_photons += ts.distant_photons, st.distant_missed_photons += ts.distant_missed;
     st.second_hits_skipped += ts.convex_first_hits;
-    if (pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
+    if (round == 0 && pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
       sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
                              "geometry? (Ke is emitted along the counter-clockwise normal)");
-    est.add_pass(segs, sums, pc, pass_label("estimating", pass, passes), o.progress);
+    est.add_pass(segs, sums, pc, pass_label("estimating", round, in_rounds(o), pass, passes), o.progress);
     if (log && passes > 1)
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
           " segments");
   }
-  st.passes = passes;
+  st.passes += passes;
+}
+
+// Stage: the counters of all passes, into the statistics.
+void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st) {
   st.build_seconds += pc.build_seconds();
   st.bucket_seconds = pc.bucket_seconds;
   st.pair_seconds = pc.pair_seconds;
@@ -213,13 +224,12 @@ VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o
   st.bucket_bytes = pc.bucket_bytes;
   st.patches_per_face = pc.patches_per_face;
   st.slabs = pc.slabs;
-  for (size_t v = 0; v < vertices; ++v) {
+  for (size_t v = 0; v < sums.size(); ++v) {
     st.hits += sums.hits[v] + sums.hits_back[v];
     st.back_hits += sums.hits_back[v];
     st.candidates += sums.cand[v];
     st.boundary_corrected += sums.corrected[v];
   }
-  return sums;
 }
 
 // Stage: a leak is light of the scene's own emitters leaving a scene that looks closed from its
@@ -239,20 +249,35 @@ void check_leak(const Tracer& tracer, Solution& sol) {
   sol.warnings.push_back(line);
 }
 
-// Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W),
-// its standard error from the sums of squares (photons: the N independent terms of the sums),
-// B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex. Emitters emit
-// along the counter-clockwise normal of their faces (or both ways with two_sided_emitters): pi Le
-// goes to the side whose normal agrees with that of the vertex's faces.
-void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::vector<float> area,
-            std::vector<float> area_back, double power, uint64_t photons, Solution& sol) {
-  const SampleMesh& m = sol.mesh;
-  const size_t nv = m.size();
-  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back, &sol.irradiance_stderr,
-                  &sol.irradiance_stderr_back})
+// Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W per
+// unit), and its standard error from the sums of squares (photons: the N independent terms of the
+// sums), on both sides. Also after each round, for the error reached.
+void set_irradiance(const VertexSums& sums, const std::vector<float>& area, const std::vector<float>& area_back,
+                    double power, uint64_t photons, Solution& sol) {
+  const size_t nv = sums.size();
+  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
   auto stderr_of = [n](double sum, double sq, double scale) { return scale * std::sqrt(std::max(0.0, sq - sum * sum / n)); };
+  for (size_t v = 0; v < nv; ++v) {
+    const double front = power / double(area[v]), back = power / double(area_back[v]);
+    for (int c = 0; c < 3; ++c) {
+      sol.irradiance[v][c] = sums.sum[v][c] * front;
+      sol.irradiance_back[v][c] = sums.sum_back[v][c] * back;
+      sol.irradiance_stderr[v][c] = stderr_of(sums.sum[v][c], sums.sq[v][c], front);
+      sol.irradiance_stderr_back[v][c] = stderr_of(sums.sum_back[v][c], sums.sq_back[v][c], back);
+    }
+  }
+}
+
+// Stage: B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex. Emitters
+// emit along the counter-clockwise normal of their faces (or both ways with two_sided_emitters):
+// pi Le goes to the side whose normal agrees with that of the vertex's faces.
+void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::vector<float> area,
+            std::vector<float> area_back, Solution& sol) {
+  const SampleMesh& m = sol.mesh;
+  const size_t nv = m.size();
+  for (auto* q : {&sol.radiosity, &sol.radiosity_back}) q->resize(nv);
   sol.hits = sums.hits;
   sol.hits_back = sums.hits_back;
   sol.disc_area = std::move(area);
@@ -263,12 +288,7 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::v
     const Material& mat = scene.materials[m.material[v]];
     const bool front_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) >= 0.f;
     const bool back_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) < 0.f;
-    const double front = power / double(sol.disc_area[v]), back = power / double(sol.disc_area_back[v]);
     for (int c = 0; c < 3; ++c) {
-      sol.irradiance[v][c] = sums.sum[v][c] * front;
-      sol.irradiance_back[v][c] = sums.sum_back[v][c] * back;
-      sol.irradiance_stderr[v][c] = stderr_of(sums.sum[v][c], sums.sq[v][c], front);
-      sol.irradiance_stderr_back[v][c] = stderr_of(sums.sum_back[v][c], sums.sq_back[v][c], back);
       sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance[v][c];
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
@@ -309,16 +329,40 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
   const MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
   Segments().swap(pilot.segs);
-  const VertexSums sums = run_passes(*tracer, *est.pass, o, plan, sol.mesh.size(), sol, log);
+  // Rounds of o.photons each until the stop rule says so (one round without a target or limit).
+  VertexSums sums(sol.mesh.size());
+  Segments segs;
+  segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
+  PassCounters pc;
+  RoundStop stop(o);
+  const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
+  for (uint64_t round = 0;; ++round) {
+    const auto t_round = Clock::now();
+    run_passes(*tracer, *est.pass, o, plan, round, sums, segs, pc, sol, log);
+    if (!in_rounds(o)) break;
+    set_irradiance(sums, est.pass->disc_area(), est.pass->disc_area_back(), unit_power / double(st.photons), st.photons,
+                   sol);
+    const double error = error_summary(sol).rms;
+    if (log) {
+      char line[128];
+      std::snprintf(line, sizeof line, "round %llu: %llu photons, relative standard error %.3g%%",
+                    (unsigned long long)(round + 1), (unsigned long long)st.photons, 100 * error);
+      log(line);
+    }
+    if (stop.done(round, error, since(t_round), since(t_start))) break;
+  }
+  Segments().swap(segs);
+  count_passes(pc, sums, st);
+  st.rounds = stop.rounds(), st.stopped_by = stop.reason();
   st.convex_meshes = tracer->convex_meshes();
   check_leak(*tracer, sol);
   st.device_bytes = est.pass->device_bytes();
   std::vector<float> area = est.pass->disc_area(), area_back = est.pass->disc_area_back();
-  const double power = tracer->power_scale();
   est.pass.reset();  // the buckets, tiles and device go before the solution is built
   est.backend.reset();
   tracer.reset();
-  finish(scene, o, sums, std::move(area), std::move(area_back), power, st.photons, sol);
+  set_irradiance(sums, area, area_back, unit_power / double(st.photons), st.photons, sol);
+  finish(scene, o, sums, std::move(area), std::move(area_back), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;
   st.error_rms = es.rms, st.error_p50 = es.p50, st.error_p90 = es.p90, st.error_p99 = es.p99, st.error_max = es.max;

@@ -14,6 +14,8 @@ std::string Stats::to_json() const {
                             {"bytes_per_segment", bytes_per_segment},
                             {"passes", passes},
                             {"memory_passes", memory_passes},
+                            {"rounds", rounds},
+                            {"stopped_by", stopped_by},
                             {"radius", radius},
                             {"plane_tolerance", eps},
                             {"patches_per_face", patches_per_face},

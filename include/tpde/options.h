@@ -52,6 +52,12 @@ struct Options {
   double radius = 0;            // 0: default_radius(scene, photons)
   uint64_t seed = 1;
   uint64_t passes = 1;
+  // Rounds: with either set, photons are traced in rounds of `photons` each (photons k N .. (k+1) N
+  // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)
+  // is at most target_error, or another round would end after time_limit seconds from the start of
+  // the solve, or the photon index would pass 2^64 - 1. 0: off.
+  double target_error = 0;  // relative standard error, 1e-6 to 1
+  double time_limit = 0;    // seconds, 1e-3 to 1e9
   double max_edge = 0;          // 0: no refinement
   double crease_degrees = 30;
   uint64_t max_bounces = 64;

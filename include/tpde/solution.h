@@ -20,6 +20,8 @@ struct Stats {
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
   std::string corrections;
   uint64_t passes = 0, memory_passes = 0;
+  uint64_t rounds = 1;       // rounds of Options::photons traced (1 without a target or a time limit)
+  std::string stopped_by;    // why the rounds stopped: "target", "time", "photons" (index space); "" without rounds
   int patches_per_face = 0, slabs = 0;
   int channels = 3;                 // power channels carried: 1 when every material is grey
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)

@@ -1,0 +1,105 @@
+// Rounds (--target-error, --time-limit) on the six-mesh furnace, whose exact answer is known: a
+// run stops at the first round whose RMS relative standard error is at most the target; it then
+// is bit for bit the run of the same photons in one go (--photons K N --passes K, same radius),
+// standard errors included; its error bars are honest about the exact answer; a time limit
+// shorter than a round stops after the first round. No test depends on how long anything takes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <tpde/solution.h>
+#include "test_util.h"
+#include "testkit/scene_gen.h"
+
+using namespace tpde;
+
+namespace {
+
+constexpr uint64_t kRound = 100000;
+constexpr float kRadius = 0.1f;
+
+Solution solve_furnace(const Scene& s, uint64_t photons, uint64_t passes, double target, double time_limit = 0) {
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = photons;
+  o.passes = passes;
+  o.radius = kRadius;
+  o.target_error = target;
+  o.time_limit = time_limit;
+  return solve(s, o);
+}
+
+Scene furnace(const std::string& name) {
+  auto dir = test::scratch_dir(name);
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  return load_obj((dir / "box.obj").string()).scene;
+}
+
+}  // namespace
+
+TEST(Rounds, TargetErrorStopsAtTheFirstRoundThatReachesItAndEqualsOneRun) {
+  const Scene s = furnace("rounds-target");
+  // The error after one round; a target between the errors of 2 and 3 rounds (error ~ 1 / sqrt(N))
+  // needs about 3.
+  const double e1 = solve_furnace(s, kRound, 1, 0).stats.error_rms;
+  ASSERT_GT(e1, 0.0);
+  const double target = e1 / std::sqrt(2.5);
+  const Solution t = solve_furnace(s, kRound, 1, target);
+  const uint64_t k = t.stats.rounds;
+  EXPECT_EQ(t.stats.stopped_by, "target");
+  EXPECT_GE(k, 2u);
+  EXPECT_EQ(t.stats.photons, k * kRound);
+  EXPECT_LE(t.stats.error_rms, target);
+  // One round fewer had not reached it.
+  EXPECT_GT(solve_furnace(s, (k - 1) * kRound, k - 1, 0).stats.error_rms, target);
+  // The same photons in one run: the same bits.
+  const Solution one = solve_furnace(s, k * kRound, k, 0);
+  ASSERT_EQ(one.irradiance.size(), t.irradiance.size());
+  for (size_t v = 0; v < t.irradiance.size(); ++v) {
+    ASSERT_EQ(one.hits[v], t.hits[v]) << "vertex " << v;
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(one.irradiance[v][c], t.irradiance[v][c]) << "vertex " << v;
+      ASSERT_EQ(one.irradiance_stderr[v][c], t.irradiance_stderr[v][c]) << "vertex " << v;
+      ASSERT_EQ(one.radiosity[v][c], t.radiosity[v][c]) << "vertex " << v;
+    }
+  }
+  EXPECT_EQ(one.stats.error_rms, t.stats.error_rms);
+  // Its error bars are honest: the RMS of (E - exact) / sigma is about 1 (n vertices: within
+  // 4 sqrt(2 / n) of 1 for its square, as in test_stderr.cpp).
+  const double exact = 2 * M_PI;
+  double z2 = 0;
+  for (size_t v = 0; v < t.irradiance.size(); ++v)
+    z2 += std::pow((t.irradiance[v][0] - exact) / t.irradiance_stderr[v][0], 2);
+  const double n = double(t.irradiance.size());
+  EXPECT_NEAR(z2 / n, 1.0, 4 * std::sqrt(2 / n));
+}
+
+TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
+  const Scene s = furnace("rounds-passes");
+  const Solution t = solve_furnace(s, kRound, 3, 1e-6, 1e-3);  // a limit shorter than any round: one round
+  EXPECT_EQ(t.stats.rounds, 1u);
+  EXPECT_EQ(t.stats.stopped_by, "time");
+  EXPECT_EQ(t.stats.photons, kRound);
+  EXPECT_EQ(t.stats.passes, 3u);
+  const Solution one = solve_furnace(s, kRound, 3, 0);
+  EXPECT_EQ(one.stats.rounds, 1u);
+  EXPECT_EQ(one.stats.stopped_by, "");
+  for (size_t v = 0; v < t.irradiance.size(); ++v) ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
+}
+
+TEST(Rounds, CliReportsThePhotonsUsedAndTheErrorReached) {
+  auto dir = test::scratch_dir("rounds-cli");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  const test::CliOutcome r =
+      test::run_cli("--device cpu --photons 50000 --radius 0.1 --target-error 0.5 " + (dir / "box.obj").string() +
+                    " -o " + (dir / "box.ply").string() + " --stats " + (dir / "s.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("target error reached after 1 round, 50000 photons in all"), std::string::npos) << r.output;
+  const std::string json = test::slurp(dir / "s.json");
+  EXPECT_NE(json.find("\"stopped_by\": \"target\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"rounds\": 1"), std::string::npos) << json;
+}
