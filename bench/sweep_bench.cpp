@@ -3,6 +3,7 @@
 // floor), a sweep of photon counts, disc radii, estimators and seeds; one CSV row per run with
 // trace, build and estimate seconds, relative RMS error, bias and the error on edge vertices.
 // Radius "auto" (rule column) runs tpde-cl's default radius for the photon count. bench/sweep.sh plots it.
+// --samplers random,sobol runs each setting with both photon samplers (bench/sampler.sh).
 //   rel_rms = sqrt(sum e^2 / sum ref^2), bias = sum e / sum ref, edge_rel_err = the same ratio
 //   over the edge vertices (box edges and corners, floor rim, square corners, shadow outline).
 #include <CLI/CLI.hpp>
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> radii{"0.01", "0.014", "0.02", "0.028", "0.04", "0.057", "0.08", "0.113", "auto"};
   std::vector<std::string> estimators{"cpu", "pocl", "photonmap"};
   std::vector<std::string> wanted{"light_over_floor", "furnace_box", "small_squares", "low_occluder"};
+  std::vector<std::string> samplers{"random"};
   int seeds = 2;
   app.add_option("--dir", dir)->capture_default_str();
   app.add_option("--scenes", wanted, "comma-separated")->delimiter(',')->capture_default_str();
@@ -92,10 +94,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--estimators", estimators, "cpu, pocl, photonmap")->delimiter(',')->capture_default_str();
   app.add_option("--seeds", seeds)->capture_default_str();
+  app.add_option("--samplers", samplers, "random, sobol")->delimiter(',')->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
 
-  std::printf("scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err\n");
+  std::printf("scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err,"
+              "sampler\n");
   for (const SweepScene& sc : make_scenes(dir)) {
     if (std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
     LoadResult lr = load_obj(sc.path);
@@ -104,8 +108,10 @@ int main(int argc, char** argv) {
       if (est == "pocl" && !pocl_available()) continue;
       for (const std::string& np : photons)
         for (const std::string& rf : radii)
+          for (const std::string& sampler : samplers)
           for (int seed = 1; seed <= seeds; ++seed) {
             Options o;
+            o.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Random;
             o.device = DeviceSpec::parse(est == "pocl" ? "pocl" : "cpu");
             o.estimator = est == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
             o.photons = std::stoull(np);
@@ -122,10 +128,10 @@ int main(int argc, char** argv) {
               if (ref->edge) edge_e += e, edge_r += ref->value;
             }
             const Stats& st = sol.stats;
-            std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f\n", sc.name.c_str(), est.c_str(),
+            std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%s\n", sc.name.c_str(), est.c_str(),
                         (unsigned long long)o.photons, rf == "auto" ? "auto" : "fixed", st.radius / s.radius, st.radius, seed, st.trace_seconds,
                         st.build_seconds, st.estimate_seconds, st.total_seconds, std::sqrt(se / ref2), esum / rsum,
-                        edge_r > 0 ? edge_e / edge_r : 0.0);
+                        edge_r > 0 ? edge_e / edge_r : 0.0, sampler.c_str());
             std::fflush(stdout);
           }
     }

@@ -8,6 +8,8 @@
 #include <cstring>
 
 #include "common/rng.h"
+#include "common/sobol.h"
+#include "trace/photon_sampler.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 #include "trace/tracer.h"
@@ -47,8 +49,11 @@ TEST(Tracer, BitwiseIdenticalForOneAndTwoThreads) {
   write_cornell_box((dir / "cb.obj").string(), 60.0);
   LoadResult lr = load_obj((dir / "cb.obj").string());
   Tracer tracer(lr.scene);
+  for (bool sobol : {false, true}) {
+  SCOPED_TRACE(sobol ? "sobol" : "random");
   TraceConfig cfg;
   cfg.seed = 9;
+  cfg.sobol = sobol;
   cfg.count = cfg.total_photons = 20000;
   Segments one, two;
   {
@@ -71,4 +76,41 @@ TEST(Tracer, BitwiseIdenticalForOneAndTwoThreads) {
   tracer.trace(b, split);
   ASSERT_EQ(split.size(), one.size());
   EXPECT_EQ(0, std::memcmp(split.data(), one.data(), one.size() * sizeof(Segment)));
+  }
+}
+
+// Owen-scrambled Sobol points stay stratified: in every dimension, each block of 2^m consecutive
+// points from index 0 puts exactly one point in each interval [k / 2^m, (k + 1) / 2^m); and
+// dimensions 0 and 1 of the first 2^10 points fill every 2^5 x 2^5 cell once (a (0, 10, 2)-net).
+TEST(Sobol, ScrambledPointsAreStratified) {
+  for (uint32_t seed : {0u, 12345u, 0xDEADBEEFu})
+    for (int d = 0; d < kSobolDims; ++d) {
+      std::vector<int> bins(1024, 0);
+      for (uint32_t i = 0; i < 1024; ++i) ++bins[owen_scramble(sobol32(i, d), seed) >> 22];
+      for (int b : bins) ASSERT_EQ(b, 1) << "dimension " << d << ", seed " << seed;
+    }
+  std::vector<int> cells(1024, 0);
+  for (uint32_t i = 0; i < 1024; ++i)
+    ++cells[(owen_scramble(sobol32(i, 0), 7u) >> 27) * 32 + (owen_scramble(sobol32(i, 1), 99u) >> 27)];
+  for (int c : cells) ASSERT_EQ(c, 1);
+  // Different scrambles give different points.
+  EXPECT_NE(owen_scramble(sobol32(5, 3), 1u), owen_scramble(sobol32(5, 3), 2u));
+}
+
+// The random sampler is the photon's own stream; the Sobol sampler's first draws are the scrambled
+// Sobol dimensions, its later ones that stream again; both depend on (seed, index) alone.
+TEST(Sobol, PhotonSamplerDrawsByIndex) {
+  PhotonSampler random(3, 77, false);
+  Rng rng(3, 77);
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(random.next_float(), rng.next_float());
+  PhotonSampler a(3, 77, true), b(3, 77, true), c(4, 77, true);
+  bool differs = false;
+  for (int k = 0; k < 2 * kSobolDims; ++k) {
+    const float x = a.next_float();
+    ASSERT_EQ(x, b.next_float());
+    ASSERT_GE(x, 0.f);
+    ASSERT_LT(x, 1.f);
+    differs |= x != c.next_float();
+  }
+  EXPECT_TRUE(differs) << "the seed scrambles the points";
 }

@@ -18,8 +18,12 @@ namespace {
 constexpr uint64_t kRound = 100000;
 constexpr float kRadius = 0.1f;
 
-Solution solve_furnace(const Scene& s, uint64_t photons, uint64_t passes, double target, double time_limit = 0) {
+// Random photons (independent: the error bars' honesty is checked); the time-limit test runs the
+// default sampler.
+Solution solve_furnace(const Scene& s, uint64_t photons, uint64_t passes, double target, double time_limit = 0,
+                       Sampler sampler = Sampler::Random) {
   Options o;
+  o.sampler = sampler;
   o.device = DeviceSpec::parse("cpu");
   o.photons = photons;
   o.passes = passes;
@@ -78,12 +82,13 @@ TEST(Rounds, TargetErrorStopsAtTheFirstRoundThatReachesItAndEqualsOneRun) {
 
 TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
   const Scene s = furnace("rounds-passes");
-  const Solution t = solve_furnace(s, kRound, 3, 1e-6, 1e-3);  // a limit shorter than any round: one round
+  // A limit shorter than any round: one round.
+  const Solution t = solve_furnace(s, kRound, 3, 1e-6, 1e-3, Sampler::Sobol);
   EXPECT_EQ(t.stats.rounds, 1u);
   EXPECT_EQ(t.stats.stopped_by, "time");
   EXPECT_EQ(t.stats.photons, kRound);
   EXPECT_EQ(t.stats.passes, 3u);
-  const Solution one = solve_furnace(s, kRound, 3, 0);
+  const Solution one = solve_furnace(s, kRound, 3, 0, 0, Sampler::Sobol);
   EXPECT_EQ(one.stats.rounds, 1u);
   EXPECT_EQ(one.stats.stopped_by, "");
   for (size_t v = 0; v < t.irradiance.size(); ++v) ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;

@@ -1,4 +1,5 @@
-// The per-vertex standard errors are honest: on scenes with exact answers (and no smoothing bias:
+// The per-vertex standard errors are honest for independent photons (--sampler random: the Sobol
+// sampler's photons are not independent, and its errors are smaller than the bars say): on scenes with exact answers (and no smoothing bias:
 // the furnace, and the light over a black floor against Lambert's formula averaged over the disc),
 // about 68.27% of the vertices lie within 1 sigma of the exact answer and 95.45% within 2 sigma,
 // and the mean squared standardised error is 1.
@@ -20,6 +21,8 @@
 using namespace tpde;
 
 namespace {
+
+void random_photons(Options& o) { o.sampler = Sampler::Random; }
 
 struct Honesty {
   int n = 0, within1 = 0, within2 = 0;
@@ -54,7 +57,7 @@ TEST(StandardError, FurnaceEveryVertexIsHonest) {
   write_furnace_box((dir / "box.obj").string(), fb);
   const uint64_t photons = 1000000;
   const float r = 0.1f;
-  const Solution sol = test::solve_obj((dir / "box.obj").string(), photons, r);
+  const Solution sol = test::solve_obj((dir / "box.obj").string(), photons, r, random_photons);
   const double exact = M_PI * fb.radiance / (1 - fb.reflectance);
   const double phi = M_PI * fb.radiance * 6 * fb.size * fb.size / double(photons);
   Honesty h;
@@ -87,7 +90,7 @@ TEST(StandardError, LightOverBlackFloorIsHonestAgainstTheDiscAverage) {
   LoadResult lr = load_obj((dir / "lf.obj").string());
   const uint64_t photons = 1000000;
   const float r = 0.05f;
-  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, r);
+  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, r, random_photons);
   const double a = lf.light_size / 2, L = lf.radiance;
   const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
   const double phi = M_PI * L * lf.light_size * lf.light_size / double(photons);

@@ -102,7 +102,7 @@ int parse(int argc, char** argv, Command& cmd) {
                "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.",
                "tpde-cl"};
   Options& o = cmd.solve;
-  std::string device = "auto", estimator = "tpde", camera, size = "640x480", quantity = "radiosity";
+  std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random", camera, size = "640x480", quantity = "radiosity";
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
@@ -117,6 +117,9 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--estimator", estimator,
                  "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)")
       ->capture_default_str()->check(CLI::IsMember({"tpde", "photonmap"}));
+  app.add_option("--sampler", sampler,
+                 "sobol (the first draws of each photon from a scrambled Sobol sequence) or random (pseudo-random)")
+      ->capture_default_str()->check(CLI::IsMember({"sobol", "random"}));
   app.add_option("--photons", photons, "Photons to trace (1 to 2^64 - 1)")->capture_default_str();
   app.add_option("--radius", radius,
                  "Disc radius in scene units, 1e-18 to 1e18 (default: 0.038 R (photons / 1e6)^(-1/6), R the "
@@ -192,6 +195,7 @@ int parse(int argc, char** argv, Command& cmd) {
   o.boundary_fix = !no_boundary;
   o.crease_fix = !no_crease;
   o.estimator = estimator == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
+  o.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Random;
   cmd.render.progress = !cmd.quiet;
   cmd.render.irradiance = quantity == "irradiance";
   try {

@@ -104,6 +104,7 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   pc.count = p.photons = std::min<uint64_t>(in_rounds(o) ? kPilotPhotons : o.photons, kPilotPhotons);
   pc.total_photons = power_unit(o.photons);
   pc.max_bounces = o.max_bounces;
+  pc.sobol = o.sampler == Sampler::Sobol;
   pc.count_back_hits = !o.one_sided;
   const TraceStats ts = tracer.trace(pc, p.segs);
   p.segments_per_photon = double(ts.segments) / double(pc.count);
@@ -182,6 +183,7 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
   tc.count = range.count;
   tc.total_photons = power_unit(o.photons);
   tc.max_bounces = o.max_bounces;
+  tc.sobol = o.sampler == Sampler::Sobol;
   segs.clear();
   Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, o.progress, "photons");
   return tracer.trace(tc, segs, &prog);

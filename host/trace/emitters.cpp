@@ -88,7 +88,7 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
   }
 }
 
-Emission Emitters::sample(Rng& rng, uint64_t photons) const {
+Emission Emitters::sample(PhotonSampler& rng, uint64_t photons) const {
   // Powers in units of the total luminance power: a source's share p_lum of it, drawn with that
   // probability, carries power / p_lum per photon, divided by the photon count.
   const double photon_lum = 1.0 / double(photons);

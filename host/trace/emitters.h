@@ -15,7 +15,7 @@
 #include <tpde/options.h>
 #include <tpde/scene.h>
 
-#include "common/rng.h"
+#include "trace/photon_sampler.h"
 
 namespace tpde {
 
@@ -47,7 +47,7 @@ class Emitters {
   Emitters(const Scene& scene, const DistantLights& lights, bool two_sided = false);
   // The start of one photon of `photons`, drawn from rng: its power is its source's divided by
   // (the source's probability x photons), in units of total_luminance().
-  Emission sample(Rng& rng, uint64_t photons) const;
+  Emission sample(PhotonSampler& rng, uint64_t photons) const;
   double total_luminance() const { return total_lum_; }  // W
   bool empty() const { return sources_.empty(); }
 

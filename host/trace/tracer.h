@@ -25,6 +25,7 @@ struct TraceConfig {
   uint64_t total_photons = 0;  // normalises the power each photon carries
   uint64_t max_bounces = 64;
   bool count_back_hits = false;  // count, per mesh, the segments that hit it from behind
+  bool sobol = false;            // the first draws of each photon from scrambled Sobol (photon_sampler.h)
 };
 
 struct TraceStats {

@@ -34,6 +34,11 @@ struct DeviceSpec {
 
 enum class EstimatorKind { Tpde, PhotonMap };
 
+// How photons draw their numbers: Sobol (the first draws, emission and first bounce, from a
+// scrambled Sobol sequence indexed by the photon; the rest pseudo-random) or Random (all from the
+// photon's pseudo-random stream). Both depend on the seed and the photon's index alone.
+enum class Sampler { Sobol, Random };
+
 // A sun: the direction toward it (any length), the irradiance it gives a surface facing it
 // (W/m^2 per channel) and its angular diameter; its radiance is uniform over that cone.
 struct Sun {
@@ -51,6 +56,7 @@ struct Options {
   uint64_t photons = 1000000;
   double radius = 0;            // 0: default_radius(scene, photons)
   uint64_t seed = 1;
+  Sampler sampler = Sampler::Sobol;  // bench/sampler.sh: less error at equal photons on the exact scenes
   uint64_t passes = 1;
   // Rounds: with either set, photons are traced in rounds of `photons` each (photons k N .. (k+1) N
   // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)

@@ -1,0 +1,50 @@
+// The numbers one photon draws: with the Sobol sampler its first kSobolDims draws (source choice,
+// start point, direction, then the first bounce's roulette and direction) are the dimensions of
+// point (index mod 2^32) of the scrambled Sobol sequence (common/sobol.h), scrambled per dimension
+// by the seed and index / 2^32; every later draw, and every draw of the random sampler, comes from
+// the photon's own counter-based stream (common/rng.h). Either way the numbers depend on (seed,
+// index) alone.
+#pragma once
+#include <cstdint>
+
+#include "common/rng.h"
+#include "common/sobol.h"
+
+namespace tpde {
+
+class PhotonSampler {
+ public:
+  PhotonSampler(uint64_t seed, uint64_t index, bool sobol)
+      : rng_(seed, index), index_(uint32_t(index)), sobol_(sobol) {
+    if (sobol) scramble_ = splitmix64_mix(seed * 0xD6E8FEB86659FD93ull ^ splitmix64_mix((index >> 32) + 0x5851F42D4C957F2Dull));
+  }
+  // Uniform in [0, 1) with 24 bits: exactly representable as a float.
+  float next_float() {
+    if (sobol_ && dim_ < kSobolDims) return float(next_sobol() >> 8) * (1.0f / 16777216.0f);
+    return rng_.next_float();
+  }
+  // 64 uniform bits: the Sobol dimension's 32 above 32 of the stream (which spread the draw over its
+  // stratum of 2^-32).
+  uint64_t next_u64() {
+    if (sobol_ && dim_ < kSobolDims) {
+      const uint64_t hi = next_sobol();
+      return hi << 32 | (rng_.next_u64() >> 32);
+    }
+    return rng_.next_u64();
+  }
+
+ private:
+  uint32_t next_sobol() {
+    const int d = dim_++;
+    const uint32_t seed = uint32_t(splitmix64_mix(scramble_ + uint64_t(d) * 0x9E3779B97F4A7C15ull) >> 32);
+    return owen_scramble(sobol32(index_, d), seed);
+  }
+
+  Rng rng_;
+  uint64_t scramble_ = 0;
+  uint32_t index_;
+  int dim_ = 0;
+  bool sobol_;
+};
+
+}  // namespace tpde
