@@ -91,12 +91,14 @@ add_library(tpde STATIC
   host/scene/texture.cpp
   host/scene/sample_mesh.cpp
   host/scene/refine.cpp
+  host/scene/adaptive_refine.cpp
   host/trace/emitters.cpp
   host/trace/tracer.cpp
   host/estimate/frames.cpp
   host/estimate/buckets.cpp
   host/estimate/tiles.cpp
   host/estimate/disc_clip.cpp
+  host/estimate/moment_fit.cpp
   host/estimate/estimator_cpu.cpp
   host/estimate/cl_devices.cpp
   host/estimate/estimator_cl.cpp

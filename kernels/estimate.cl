@@ -22,6 +22,8 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
                        __global const float* ray_t2, __global const uint* ray_mesh, __global const uint* ray_origin,
                        __global const float4* tri_n, __global const float* ray_w,
                        __global float4* out_sum, __global float4* out_sum_back,
+                       __global float4* out_mom_u, __global float4* out_mom_v,
+                       __global float4* out_mom_u_back, __global float4* out_mom_v_back,
                        __global uint* out_hits, __global uint* out_hits_back, __global uint* out_cand,
                        __global uint* out_corrected) {
   const uint tile = (uint)get_group_id(0);
@@ -57,6 +59,10 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
     TpOutputs out;
     out.sum = out_sum;
     out.sum_back = out_sum_back;
+    out.mom_u = out_mom_u;
+    out.mom_v = out_mom_v;
+    out.mom_u_back = out_mom_u_back;
+    out.mom_v_back = out_mom_v_back;
     out.hits = out_hits;
     out.hits_back = out_hits_back;
     out.cand = out_cand;

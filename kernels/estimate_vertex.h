@@ -81,6 +81,12 @@ typedef struct {
 typedef struct {
   TP_GLOBAL float4* sum;       /* front */
   TP_GLOBAL float4* sum_back;
+  /* The first moments of a clipped side's sum, per channel: the power times the crossing point's
+   * coordinates along the disc basis (u, v), in units of r (zero for a whole disc). */
+  TP_GLOBAL float4* mom_u;     /* front */
+  TP_GLOBAL float4* mom_v;
+  TP_GLOBAL float4* mom_u_back;
+  TP_GLOBAL float4* mom_v_back;
   TP_GLOBAL uint* hits;        /* front */
   TP_GLOBAL uint* hits_back;
   TP_GLOBAL uint* cand;
@@ -117,9 +123,11 @@ TP_FN void tp_abi_layout(uint* out) {
  * bits); w: TP_TWO_SIDED when crossings from the back are counted. vnrm.w holds the front's area. */
 #define TP_TWO_SIDED 1u
 
-/* One side of a vertex's disc: its free region and its sums. */
+/* One side of a vertex's disc: its free region and its sums. A clipped side also sums the power
+ * times the crossing point (qu, qv, in the disc basis, in units of r): the first moments that the
+ * local-linear fit of the host (host/estimate/moment_fit.h) needs. */
 typedef struct {
-  TpSum sum;
+  TpSum sum, mu, mv;
   uint hits, corrected, clip;
   float area, rmax;
 } TpSide;
@@ -137,6 +145,10 @@ TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSect
   for (int k = 0; k < 3; ++k) {
     d->sum.s[k] = 0.0f;
     d->sum.c[k] = 0.0f;
+    d->mu.s[k] = 0.0f;
+    d->mu.c[k] = 0.0f;
+    d->mv.s[k] = 0.0f;
+    d->mv.c[k] = 0.0f;
   }
   d->hits = 0;
   d->corrected = 0;
@@ -201,11 +213,15 @@ TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rma
 }
 
 /* One crossing, on one side: dropped when it lies in the part of the disc hidden behind a crease,
- * else its power times (free area / reachable area) when the boundary correction applies. */
+ * else its power times (free area / reachable area) when the boundary correction applies; on a
+ * clipped side, also that times the crossing point's coordinates qu / r and qv / r. */
 TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
                        const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
+  float qu = 0.0f, qv = 0.0f;
   if (d->clip != TP_NO_CLIP) {
-    const float rho = sec->radii[d->clip + (uint)tp_sector(tp_dot(q, u), tp_dot(q, v))];
+    qu = tp_dot(q, u);
+    qv = tp_dot(q, v);
+    const float rho = sec->radii[d->clip + (uint)tp_sector(qu, qv)];
     if (!(tp_dot(q, q) < rho * rho)) return;
   }
   float f = 1.0f;
@@ -222,6 +238,14 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
     }
   }
   for (uint k = 0; k < channels; ++k) tp_sum_add(&d->sum, (int)k, rays->w[i * channels + k] * f);
+  if (d->clip != TP_NO_CLIP) {
+    const float su = qu / r, sv = qv / r;
+    for (uint k = 0; k < channels; ++k) {
+      const float wf = rays->w[i * channels + k] * f;
+      tp_sum_add(&d->mu, (int)k, wf * su);
+      tp_sum_add(&d->mv, (int)k, wf * sv);
+    }
+  }
   ++d->hits;
 }
 
@@ -321,15 +345,21 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   s->cand = cand;
 }
 
-/* Writes the vertex's sums of both sides (a one-channel sum goes to all three channels), its
- * crossings per side, the segments it tested and the crossings that took the boundary
- * correction's computed area. */
+/* A sum's three channels (a one-channel sum in all three). */
+TP_FN float4 tp_sum_out(const TpSum* a, int grey) {
+  return tp_make4(a->s[0], grey ? a->s[0] : a->s[1], grey ? a->s[0] : a->s[2], 0.0f);
+}
+
+/* Writes the vertex's sums and first moments of both sides, its crossings per side, the segments
+ * it tested and the crossings that took the boundary correction's computed area. */
 TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
   const int grey = channels == 1u;
-  out->sum[v] = tp_make4(s->front.sum.s[0], grey ? s->front.sum.s[0] : s->front.sum.s[1],
-                         grey ? s->front.sum.s[0] : s->front.sum.s[2], 0.0f);
-  out->sum_back[v] = tp_make4(s->back.sum.s[0], grey ? s->back.sum.s[0] : s->back.sum.s[1],
-                              grey ? s->back.sum.s[0] : s->back.sum.s[2], 0.0f);
+  out->sum[v] = tp_sum_out(&s->front.sum, grey);
+  out->sum_back[v] = tp_sum_out(&s->back.sum, grey);
+  out->mom_u[v] = tp_sum_out(&s->front.mu, grey);
+  out->mom_v[v] = tp_sum_out(&s->front.mv, grey);
+  out->mom_u_back[v] = tp_sum_out(&s->back.mu, grey);
+  out->mom_v_back[v] = tp_sum_out(&s->back.mv, grey);
   out->hits[v] = s->front.hits;
   out->hits_back[v] = s->back.hits;
   out->cand[v] = s->cand;

@@ -12,6 +12,8 @@ add_executable(tpde-tests
   test_equivalence.cpp
   test_cli.cpp
   test_corrections.cpp
+  test_moment_fit.cpp
+  test_refine.cpp
   test_stability.cpp
   test_skips.cpp
   test_two_sided.cpp

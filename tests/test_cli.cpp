@@ -119,8 +119,10 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   auto dir = test::scratch_dir("cli-ok");
   write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
   auto ply = dir / "lf.ply", json = dir / "lf.json";
-  Outcome r = run("--device cpu --photons 20000 " + (dir / "lf.obj").string() + " -o " + ply.string() + " --stats " +
-              json.string());
+  // The mesh as loaded (--refine none), so that its counts are known; the default refinement has
+  // tests of its own (test_refine.cpp).
+  Outcome r = run("--device cpu --photons 20000 --refine none " + (dir / "lf.obj").string() + " -o " + ply.string() +
+                  " --stats " + json.string());
   ASSERT_EQ(r.status, 0) << r.output;
   const test::PlyFile p = test::read_ply(ply.string());
   EXPECT_EQ(p.format, "binary_little_endian");
@@ -151,10 +153,10 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   std::string s = slurp(json);
   for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
                         "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
-                        "\"device\""})
+                        "\"device\"", "\"fitted_vertices\"", "\"refine_rounds\"", "\"refined_vertices\""})
     EXPECT_NE(s.find(k), std::string::npos) << k;
   // ASCII output has the same header with the ascii format line.
-  Outcome a = run("--device cpu --photons 20000 --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
+  Outcome a = run("--device cpu --photons 20000 --refine none --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
   ASSERT_EQ(a.status, 0) << a.output;
   const test::PlyFile pa = test::read_ply((dir / "a.ply").string());
   EXPECT_EQ(pa.format, "ascii");

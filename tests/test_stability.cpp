@@ -14,6 +14,7 @@
 #include <regex>
 #include <sstream>
 
+#include "estimate/moment_fit.h"
 #include "estimate_helper.h"
 #include "estimate_vertex.h"
 #include <tpde/solution.h>
@@ -246,9 +247,15 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   auto [two, s2] = ply(2, 1);
   EXPECT_TRUE(one == two) << "PLY differs between 1 and 2 threads";
   auto [four, s4] = ply(2, 4);
+  // Float sums in another order: 1e-6 relative. A clipped disc's local-linear fit subtracts sums of
+  // similar size (c0 S0 + cu S1u + cv S1v, each term up to about kMaxFitVariance times the result),
+  // which amplifies their rounding up to 2 kMaxFitVariance times.
+  const float whole = float(M_PI) * float(s1.stats.radius) * float(s1.stats.radius);
   for (size_t v = 0; v < s1.mesh.size(); ++v)
-    for (int c = 0; c < 3; ++c)
-      ASSERT_NEAR(s4.irradiance[v][c], s1.irradiance[v][c], 1e-6 * s1.irradiance[v][c] + 1e-30) << "vertex " << v;
+    for (int c = 0; c < 3; ++c) {
+      const double rel = s1.disc_area[v] < whole ? 1e-6 * 2 * kMaxFitVariance : 1e-6;
+      ASSERT_NEAR(s4.irradiance[v][c], s1.irradiance[v][c], rel * s1.irradiance[v][c] + 1e-30) << "vertex " << v;
+    }
   EXPECT_EQ(s4.hits, s1.hits);
 }
 

@@ -105,10 +105,10 @@ int parse(int argc, char** argv, Command& cmd) {
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
-  std::string threads, patches, slabs, tile = "64", memory, exposure;
+  std::string threads, patches, slabs, tile = "64", memory, exposure, refine = "auto", max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
-  bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false;
+  bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false, no_fit = false;
   app.add_option("scene", cmd.scene, "Wavefront OBJ scene (MTL: Kd reflectance, Ke emitted radiance)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
       ->capture_default_str();
@@ -124,6 +124,11 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
       ->capture_default_str();
   app.add_option("--max-edge", max_edge, "Refine the output mesh until every edge is at most L (1e-18 to 1e18 scene units)");
+  app.add_option("--refine", refine,
+                 "auto: after a first estimate, split triangles where the light changes and estimate the new "
+                 "vertices from the same photons; none: keep the mesh as loaded (and --max-edge)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "none"}));
+  app.add_option("--max-vertices", max_vertices, "Budget of sample vertices for --refine auto, 1 to 2^32 - 1 (default 500000)");
   app.add_option("--crease-angle", crease, "Split vertex normals where faces differ by more (0 to 180 degrees)")
       ->capture_default_str();
   app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64 - 1)")->capture_default_str();
@@ -150,6 +155,8 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_flag("--no-boundary-fix", no_boundary,
                "Off: divide a segment by the part of the disc its origin can reach (paper 3.6.2)");
   app.add_flag("--no-crease-fix", no_crease, "Off: clip discs to the free space at creases between surfaces");
+  app.add_flag("--no-moment-fit", no_fit,
+               "Off: a clipped disc reads the local-linear fit at its vertex, not the mean over its free region");
   app.add_flag("--one-sided", o.one_sided,
                "Count crossings from the front of each disc only, as the paper (default: both sides of every mesh "
                "photons reach from behind)");
@@ -184,6 +191,8 @@ int parse(int argc, char** argv, Command& cmd) {
   o.concave_fix = !no_concave;
   o.boundary_fix = !no_boundary;
   o.crease_fix = !no_crease;
+  o.moment_fit = !no_fit;
+  o.refine = refine == "auto" ? Refine::Auto : Refine::None;
   o.estimator = estimator == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
   cmd.render.progress = !cmd.quiet;
   cmd.render.irradiance = quantity == "irradiance";
@@ -199,6 +208,9 @@ int parse(int argc, char** argv, Command& cmd) {
     set_option("--slabs", "slabs", slabs, o.slabs);
     set_option("--tile-size", "tile_size", tile, o.tile_size);
     set_option("--memory", "memory", memory, o.memory);
+    set_option("--max-vertices", "max_vertices", max_vertices, o.max_vertices);
+    if (!max_vertices.empty() && o.max_vertices == 0)
+      throw UsageError{"--max-vertices: must be a whole number from 1 to 4294967295"};
     // 0 means "chosen" only when the flag is left out.
     if (!patches.empty() && o.patches_per_face == 0) throw UsageError{"--patches: must be a whole number from 1 to 64"};
     if (!slabs.empty() && o.slabs == 0) throw UsageError{"--slabs: must be a whole number from 1 to 64"};

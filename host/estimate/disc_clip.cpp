@@ -11,6 +11,7 @@
 
 #include "disc_math.h"
 #include "estimate_vertex.h"
+#include "estimate/moment_fit.h"
 #include "trace/tracer.h"
 #include "common/vec.h"
 
@@ -47,6 +48,7 @@ DiscClips whole_discs(const SampleMesh& m, float r, std::vector<uint8_t> two_sid
   for (ClipSide* side : {&c.front, &c.back}) {
     side->area.assign(m.size(), float(M_PI) * r * r);
     side->offset.assign(m.size(), TP_NO_CLIP);
+    side->fit.assign(m.size(), {0, 0, 0});
   }
   c.two_sided = two_sided.empty() ? std::vector<uint8_t>(m.size(), 0) : std::move(two_sided);
   return c;
@@ -156,38 +158,52 @@ float free_area(const std::vector<float>& rho, const std::vector<float4>& dirs, 
 }  // namespace
 
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
-                             std::vector<uint8_t> two_sided) {
-  DiscClips c = whole_discs(m, r, std::move(two_sided));
+                             std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only) {
+  // The vertices probed (all, or `only`), by position k in the result.
+  const size_t n = only ? only->size() : m.size();
+  auto vertex = [&](size_t k) { return only ? (*only)[k] : uint32_t(k); };
+  DiscClips c;
+  {
+    SampleMesh count;
+    count.pos.resize(n);
+    c = whole_discs(count, r, std::move(two_sided));
+  }
   const std::vector<float4> dirs = sector_directions();
   const float cos_crease = std::cos(crease_degrees * float(M_PI) / 180.f);
-  std::vector<std::vector<float>> front(m.size()), back(m.size());
+  std::vector<std::vector<float>> front(n), back(n);
   const std::vector<float3> inward = inward_directions(m);
   // Sample vertices that share a position (one per normal at a crease or a cone's tip: thousands at
   // the apex of a finely divided cone) share the query for the faces around it.
-  std::vector<uint32_t> by_position(m.size());
-  const std::vector<std::pair<size_t, size_t>> groups = same_position_groups(m, by_position);
+  SampleMesh probed;
+  probed.pos.resize(n);
+  for (size_t k = 0; k < n; ++k) probed.pos[k] = m.pos[vertex(k)];
+  std::vector<uint32_t> by_position(n);
+  const std::vector<std::pair<size_t, size_t>> groups = same_position_groups(probed, by_position);
   std::vector<std::vector<uint32_t>> near(groups.size());
-  std::vector<uint32_t> group_of(m.size());
+  std::vector<uint32_t> group_of(n);
   tbb::parallel_for(size_t(0), groups.size(), [&](size_t gi) {
-    const float3 p = m.pos[by_position[groups[gi].first]];
+    const float3 p = probed.pos[by_position[groups[gi].first]];
     tracer.faces_near(p, 4 * tp_plane_tolerance(1e-3f * r, p), near[gi]);
     for (size_t k = groups[gi].first; k < groups[gi].second; ++k) group_of[by_position[k]] = uint32_t(gi);
   });
   const std::vector<float3> face_n = tracer.scene().face_normals();
-  tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
-    const float3 n = m.nrm[v];
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
+    const uint32_t v = vertex(k);
+    const float3 nrm = m.nrm[v];
     float3 u, w;
-    tp_basis(n, &u, &w);
-    const std::vector<uint32_t>& nv = near[group_of[v]];
-    front[v] = probe_side(tracer, face_n, nv, m.pos[v], n, true, inward[v], u, w, r, cos_crease, dirs);
-    if (c.two_sided[v])
-      back[v] = probe_side(tracer, face_n, nv, m.pos[v], n * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
+    tp_basis(nrm, &u, &w);
+    const std::vector<uint32_t>& nv = near[group_of[k]];
+    front[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm, true, inward[v], u, w, r, cos_crease, dirs);
+    if (c.two_sided[k])
+      back[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
   });
-  for (size_t v = 0; v < m.size(); ++v)
-    for (auto [side, rho] : {std::pair{&c.front, &front[v]}, std::pair{&c.back, &back[v]}}) {
+  for (size_t k = 0; k < n; ++k)
+    for (auto [side, rho] : {std::pair{&c.front, &front[k]}, std::pair{&c.back, &back[k]}}) {
       if (rho->empty()) continue;
-      side->area[v] = free_area(*rho, dirs, r);
-      side->offset[v] = uint32_t(c.radii.size());
+      side->area[k] = free_area(*rho, dirs, r);
+      side->offset[k] = uint32_t(c.radii.size());
+      side->fit[k] = moment_fit_row(*rho, r);
+      side->fitted += side->fit[k][0] > 0;
       c.radii.insert(c.radii.end(), rho->begin(), rho->end());
       ++side->clipped;
     }

@@ -8,6 +8,7 @@
 // is visible from the vertex), so it is exact for convex and concave edges alike. Crossings in
 // the hidden part are not counted, and the sum is divided by the free area.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -22,7 +23,11 @@ class Tracer;
 struct ClipSide {
   std::vector<float> area;       // per sample vertex: area of the free region
   std::vector<uint32_t> offset;  // per sample vertex: first of its TP_SECTORS radii, or TP_NO_CLIP
+  // Per sample vertex: the local-linear fit's row (moment_fit.h), {0, 0, 0} for a whole disc or
+  // one that keeps the plain estimate.
+  std::vector<std::array<double, 3>> fit;
   size_t clipped = 0;            // vertices whose disc this side is clipped
+  size_t fitted = 0;             // of those, the ones that take the fit
 };
 
 struct DiscClips {
@@ -40,8 +45,10 @@ std::vector<float4> sector_directions();
 DiscClips whole_discs(const SampleMesh& m, float r, std::vector<uint8_t> two_sided = {});
 // The free regions: the front of every vertex, the back of the two-sided ones. A side is probed
 // from a point a hair off the surface on that side, along the same sector mid-lines (so that one
-// sector index serves both sides).
+// sector index serves both sides). With `only`, just those vertices of m (the new vertices of a
+// refinement; their probes still see all of m's triangles around them, as a solve on m would):
+// two_sided and the result are then indexed by position in `only`.
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
-                             std::vector<uint8_t> two_sided = {});
+                             std::vector<uint8_t> two_sided = {}, const std::vector<uint32_t>* only = nullptr);
 
 }  // namespace tpde

@@ -79,6 +79,9 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
     sums.sum[v][0] += out_.sum[i].x, sums.sum[v][1] += out_.sum[i].y, sums.sum[v][2] += out_.sum[i].z;
     sums.sum_back[v][0] += out_.sum_back[i].x, sums.sum_back[v][1] += out_.sum_back[i].y;
     sums.sum_back[v][2] += out_.sum_back[i].z;
+    for (auto [dst, src] : {std::pair{&sums.mom_u, &out_.mom_u}, std::pair{&sums.mom_v, &out_.mom_v},
+                            std::pair{&sums.mom_u_back, &out_.mom_u_back}, std::pair{&sums.mom_v_back, &out_.mom_v_back}})
+      (*dst)[v][0] += (*src)[i].x, (*dst)[v][1] += (*src)[i].y, (*dst)[v][2] += (*src)[i].z;
     sums.hits[v] += out_.hits[i];
     sums.hits_back[v] += out_.hits_back[i];
     sums.cand[v] += out_.cand[i];

@@ -41,6 +41,9 @@ class DiscEstimator final : public PassEstimator {
                 bool progress) override;
   const std::vector<float>& disc_area() const override { return clips_.front.area; }
   const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
+  const std::vector<std::array<double, 3>>* fit_rows(bool back) const override {
+    return back ? &clips_.back.fit : &clips_.front.fit;
+  }
   size_t device_bytes() const override { return backend_.device_bytes(); }
   const Tiles& tiles() const { return tiles_; }
   const DiscSetup& setup() const { return setup_; }

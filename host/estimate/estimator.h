@@ -39,6 +39,8 @@ inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles&
 struct EstimateOutput {
   std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
   std::vector<float4> sum_back; // the same for crossings from the back (two-sided vertices)
+  // Clipped sides: the same sums times the crossing point's (u, v) / r, the fit's first moments.
+  std::vector<float4> mom_u, mom_v, mom_u_back, mom_v_back;
   std::vector<uint32_t> hits;   // crossings counted, front
   std::vector<uint32_t> hits_back;
   std::vector<uint32_t> cand;   // segments tested after bucketing

@@ -23,13 +23,14 @@ namespace {
 enum Arg {
   kParams, kVpos, kVnrm, kVside, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
   kRayOx, kRayOy, kRayOz, kRayDx, kRayDy, kRayDz, kRayT1, kRayT2, kRayMesh, kRayOrigin, kTriN, kRayW,
-  kOutSum, kOutSumBack, kOutHits, kOutHitsBack, kOutCand, kOutCorrected, kArgCount
+  kOutSum, kOutSumBack, kOutMomU, kOutMomV, kOutMomUBack, kOutMomVBack, kOutHits, kOutHitsBack, kOutCand,
+  kOutCorrected, kArgCount
 };
 constexpr std::array<const char*, kArgCount> kArgNames = {
     "params",  "vpos",  "vnrm",  "vside",   "sectors",      "sector_dir", "tile_entry_start", "entries",
     "patches", "cell_start", "ray_ox", "ray_oy", "ray_oz", "ray_dx", "ray_dy", "ray_dz", "ray_t1", "ray_t2",
-    "ray_mesh", "ray_origin", "tri_n", "ray_w", "out_sum", "out_sum_back", "out_hits", "out_hits_back", "out_cand",
-    "out_corrected"};
+    "ray_mesh", "ray_origin", "tri_n", "ray_w", "out_sum", "out_sum_back", "out_mom_u", "out_mom_v",
+    "out_mom_u_back", "out_mom_v_back", "out_hits", "out_hits_back", "out_cand", "out_corrected"};
 
 static_assert(sizeof(TpEstimateParams) == 32 && alignof(TpEstimateParams) == 4, "TpEstimateParams is ABI");
 static_assert(sizeof(TpPatch) == 96 && alignof(TpPatch) == 16, "TpPatch is ABI");
@@ -78,6 +79,9 @@ class ClEstimator final : public Estimator {
         out.sum[v].x += co.sum[v].x, out.sum[v].y += co.sum[v].y, out.sum[v].z += co.sum[v].z;
         out.sum_back[v].x += co.sum_back[v].x, out.sum_back[v].y += co.sum_back[v].y;
         out.sum_back[v].z += co.sum_back[v].z;
+        for (auto [o, c] : {std::pair{&out.mom_u, &co.mom_u}, std::pair{&out.mom_v, &co.mom_v},
+                            std::pair{&out.mom_u_back, &co.mom_u_back}, std::pair{&out.mom_v_back, &co.mom_v_back}})
+          (*o)[v].x += (*c)[v].x, (*o)[v].y += (*c)[v].y, (*o)[v].z += (*c)[v].z;
         out.hits[v] += co.hits[v];
         out.hits_back[v] += co.hits_back[v];
         out.cand[v] += co.cand[v];
@@ -131,7 +135,7 @@ class ClEstimator final : public Estimator {
   }
 
   // Bytes per vertex of an output argument (out_sum .. out_corrected, in EstimateOutput's order).
-  static size_t output_size(Arg a) { return a == kOutSum || a == kOutSumBack ? sizeof(float4) : sizeof(uint32_t); }
+  static size_t output_size(Arg a) { return a < kOutHits ? sizeof(float4) : sizeof(uint32_t); }
 
   // A read-only buffer over `bytes` of host data. Large inputs are used in place
   // (CL_MEM_USE_HOST_PTR: a CPU device such as PoCL reads the host arrays directly instead of
@@ -173,7 +177,7 @@ class ClEstimator final : public Estimator {
   // allocation and all of them the budget.
   size_t rays_per_chunk(const Tiles& t, const RayBuckets& b) {
     const size_t n = t.vpos.size();
-    fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + 2 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
+    fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + 6 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
                    t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
                    b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4 + b.tri_n.size() * sizeof(float4);
     ray_bytes_ = 8 * sizeof(float) + 2 * sizeof(uint32_t) + size_t(b.channels) * sizeof(float);
@@ -207,8 +211,9 @@ class ClEstimator final : public Estimator {
     // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
     queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
                                 cl::NDRange(t.tile_size));
-    void* host[] = {co.sum.data(), co.sum_back.data(), co.hits.data(), co.hits_back.data(), co.cand.data(),
-                    co.corrected.data()};
+    void* host[] = {co.sum.data(),   co.sum_back.data(),  co.mom_u.data(), co.mom_v.data(),
+                    co.mom_u_back.data(), co.mom_v_back.data(), co.hits.data(), co.hits_back.data(),
+                    co.cand.data(),  co.corrected.data()};
     for (int a = kOutSum; a <= kOutCorrected; ++a)
       queue_.enqueueReadBuffer(outputs_[a - kOutSum], a == kOutCorrected ? CL_TRUE : CL_FALSE, 0, n * output_size(Arg(a)),
                                host[a - kOutSum]);

@@ -31,8 +31,10 @@ class CpuEstimator final : public Estimator {
                       b.dx.data(),      b.dy.data(),         b.dz.data(),   b.t1.data(),     b.t2.data(),
                       b.mesh.data(),    b.origin.data(),     b.tri_n.data(), b.w.data()};
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
-    const TpOutputs dst{out.sum.data(),  out.sum_back.data(), out.hits.data(),
-                        out.hits_back.data(), out.cand.data(), out.corrected.data()};
+    const TpOutputs dst{out.sum.data(),       out.sum_back.data(),   out.mom_u.data(),
+                        out.mom_v.data(),     out.mom_u_back.data(), out.mom_v_back.data(),
+                        out.hits.data(),      out.hits_back.data(),  out.cand.data(),
+                        out.corrected.data()};
     static const auto tile_fn = __builtin_cpu_supports("avx2") ? estimate_tile_avx2 : estimate_tile_baseline;
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       tile_fn(t, tile, rays, sec, prm, dst);
@@ -46,6 +48,7 @@ class CpuEstimator final : public Estimator {
 void EstimateOutput::reset(size_t n) {
   sum.assign(n, float4{0, 0, 0, 0});
   sum_back.assign(n, float4{0, 0, 0, 0});
+  for (auto* m : {&mom_u, &mom_v, &mom_u_back, &mom_v_back}) m->assign(n, float4{0, 0, 0, 0});
   hits.assign(n, 0);
   hits_back.assign(n, 0);
   cand.assign(n, 0);

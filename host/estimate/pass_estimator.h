@@ -16,11 +16,19 @@ namespace tpde {
 struct VertexSums {
   std::vector<std::array<double, 3>> sum;       // power of the counted segments (or impacts), per channel
   std::vector<std::array<double, 3>> sum_back;  // the same from the back (two-sided vertices)
+  // tpde's clipped sides: the sums times the crossing point's (u, v) / r (moment_fit.h)
+  std::vector<std::array<double, 3>> mom_u, mom_v, mom_u_back, mom_v_back;
   std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
   std::vector<uint64_t> cand;                   // segments (impacts) tested
   std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
   explicit VertexSums(size_t n = 0)
-      : sum(n, {0, 0, 0}), sum_back(n, {0, 0, 0}), hits(n, 0), hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
+      : sum(n, {0, 0, 0}),
+        sum_back(n, {0, 0, 0}),
+        mom_u(n, {0, 0, 0}),
+        mom_v(n, {0, 0, 0}),
+        mom_u_back(n, {0, 0, 0}),
+        mom_v_back(n, {0, 0, 0}),
+        hits(n, 0), hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
   size_t size() const { return sum.size(); }
 };
 
@@ -42,6 +50,9 @@ class PassEstimator {
   // The area each vertex's sum is divided by, front and back.
   virtual const std::vector<float>& disc_area() const = 0;
   virtual const std::vector<float>& disc_area_back() const = 0;
+  // The local-linear fit's rows of the clipped sides (moment_fit.h), front or back; null when the
+  // estimator has none (the photon map).
+  virtual const std::vector<std::array<double, 3>>* fit_rows(bool /*back*/) const { return nullptr; }
   virtual size_t device_bytes() const { return 0; }
 };
 

@@ -22,10 +22,11 @@ namespace {
 constexpr double kPilotMargin = 1.1;  // the pilot is a sample (up to 65,536 photons): 10% more segments and copies
 constexpr uint64_t kLeastPhotonsPerPass = 1024;
 
-// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles, 4 counters: 80) and
-// the back end's output (two float4 and 4 counters: 48); on OpenCL also the chunk's copy of it
-// (48), the device's output buffers (48) and copies of the vertex inputs (two float4, a uint4: 48).
-constexpr uint64_t kPassBytesPerVertex = 80 + 48, kClBytesPerVertex = 48 + 48 + 48;
+// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles and their two first
+// moments, 4 counters: 176) and the back end's output (six float4 and 4 counters: 112); on OpenCL
+// also the chunk's copy of it (112), the device's output buffers (112) and copies of the vertex
+// inputs (two float4, a uint4: 48). With the crease correction, the fit rows of both sides (48).
+constexpr uint64_t kPassBytesPerVertex = 176 + 112 + 48, kClBytesPerVertex = 112 + 112 + 48;
 // Per sample vertex after the solve: the Solution's irradiance, radiosity, hits and disc area on
 // both sides (2 x (24 + 24 + 8 + 4)) and the two-sided flag, then the PLY's or the render's
 // exposure arrays (2 x 24 + 8), and for the render the Embree vertex buffer (12).
@@ -53,11 +54,13 @@ constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
 // Worst case per sample vertex over the whole run (max_sample_vertices): the mesh and its share
 // of triangles (32 + 24), the refinement's edge map (64), tiles (52), clips (8) and, with the
 // crease correction, the free radii of both sides twice over while they are gathered (2 x (2 x 256
-// and a vector, 24), if every disc were clipped), the passes' arrays (128, and 144 on OpenCL), the
+// and a vector, 24), if every disc were clipped), the passes' arrays (kPassBytesPerVertex, and on
+// OpenCL kClBytesPerVertex), the
 // solution (121) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
 // scene (2 x 160).
 uint64_t worst_bytes_per_sample_vertex(const Options& o) {
-  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 128 + 144 + 121 + (o.image_pixels ? 68 + 320 : 56);
+  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + kPassBytesPerVertex + kClBytesPerVertex + 121 +
+         (o.image_pixels ? 68 + 320 : 56);
 }
 
 std::string mb(double bytes) {

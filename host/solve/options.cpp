@@ -52,6 +52,7 @@ std::string option_range(const std::string& setting) {
       {"seed", "must be a whole number from 0 to 18446744073709551615"},
       {"passes", "must be a whole number from 1 to the number of photons"},
       {"max_edge", "must be 0 (no refinement) or a length from 1e-18 to 1e18 scene units"},
+      {"max_vertices", "must be a whole number from 1 to 4294967295 (0: the default)"},
       {"crease_degrees", "must be an angle from 0 to 180 degrees"},
       {"max_bounces", "must be a whole number from 1 to 18446744073709551615"},
       {"patches_per_face", "must be a whole number from 1 to 64 (0: chosen)"},
@@ -71,6 +72,7 @@ void validate(const Options& o) {
   if (!length_ok(o.radius)) fail("radius");
   if (o.passes < 1 || o.passes > o.photons) fail("passes");
   if (!length_ok(o.max_edge)) fail("max_edge");
+  if (o.max_vertices > 0xFFFFFFFFull) fail("max_vertices");
   if (!(o.crease_degrees >= 0 && o.crease_degrees <= 180)) fail("crease_degrees");
   if (o.max_bounces < 1) fail("max_bounces");
   if (o.patches_per_face < 0 || o.patches_per_face > 64) fail("patches_per_face");

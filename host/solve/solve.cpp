@@ -1,8 +1,9 @@
 // The solve as a sequence of named stages: check the options, choose the radius and tolerance,
 // build the sample mesh, set up the tracer, trace a pilot (segments per photon; the meshes photons
 // reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
-// plan the passes within the memory, run them (trace, then estimate), release what the passes
-// held, and turn the sums into irradiance and radiosity.
+// plan the passes within the memory, run them (trace, then estimate), refine the mesh where the
+// light changes (--refine auto: new vertices estimated from the same photons), release what the
+// passes held, and turn the sums into irradiance and radiosity.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,7 +16,9 @@
 #include "common/progress.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
+#include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
+#include "scene/adaptive_refine.h"
 #include "scene/texture.h"
 #include "solve/memory_plan.h"
 #include "trace/tracer.h"
@@ -83,6 +86,7 @@ struct Pilot {
   uint64_t photons = 0;
   double segments_per_photon = 0;
   std::vector<uint8_t> two_sided;  // per sample vertex: its mesh is hit from behind
+  std::vector<uint8_t> mesh_two_sided;  // the same per scene mesh (for vertices added later)
 };
 
 // Stage: the pilot, photons [0, min(N, kPilotPhotons)) of the run itself (the same whatever the
@@ -92,6 +96,7 @@ struct Pilot {
 Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o, Stats& st) {
   Pilot p;
   p.two_sided.assign(mesh.size(), 0);
+  p.mesh_two_sided.assign(tracer.scene().meshes.size(), 0);
   TraceConfig pc;
   pc.seed = o.seed;
   pc.count = p.photons = std::min<uint64_t>(o.photons, kPilotPhotons);
@@ -101,7 +106,10 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   const TraceStats ts = tracer.trace(pc, p.segs);
   p.segments_per_photon = double(ts.segments) / double(pc.count);
   if (o.one_sided) return p;
-  for (uint64_t h : ts.back_hits) st.two_sided_meshes += h > 0;
+  for (size_t k = 0; k < ts.back_hits.size(); ++k) {
+    p.mesh_two_sided[k] = ts.back_hits[k] > 0;
+    st.two_sided_meshes += p.mesh_two_sided[k];
+  }
   for (size_t v = 0; v < mesh.size(); ++v) {
     p.two_sided[v] = ts.back_hits[mesh.mesh[v]] > 0;
     st.two_sided_vertices += p.two_sided[v];
@@ -177,12 +185,13 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t pass, uin
 }
 
 // Stage: every pass, traced then estimated; the sums add up over the passes.
+// `segs` keeps the last pass's segments (all of them when there is one pass: the refinement
+// estimates its new vertices from them).
 VertexSums run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, const MemoryPlan& plan,
-                      size_t vertices, Solution& sol, const Logger& log) {
+                      size_t vertices, Solution& sol, Segments& segs, const Logger& log) {
   Stats& st = sol.stats;
   const uint64_t passes = plan.passes;
   VertexSums sums(vertices);
-  Segments segs;
   segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
   PassCounters pc;
   for (uint64_t pass = 0; pass < passes; ++pass) {
@@ -238,53 +247,179 @@ void check_leak(const Tracer& tracer, Solution& sol) {
   sol.warnings.push_back(line);
 }
 
+// Per sample vertex, what turns its sums into irradiance: the area each side's sum is divided by,
+// and the local-linear fit's rows of clipped sides (moment_fit.h; {0, 0, 0}: the plain estimate).
+struct DiscSides {
+  std::vector<float> area, area_back;
+  std::vector<std::array<double, 3>> fit, fit_back;  // empty without the fit
+  // Appends the sides of an estimator's vertices.
+  void append(const PassEstimator& e, bool moment_fit) {
+    area.insert(area.end(), e.disc_area().begin(), e.disc_area().end());
+    area_back.insert(area_back.end(), e.disc_area_back().begin(), e.disc_area_back().end());
+    if (!moment_fit || !e.fit_rows(false)) return;
+    fit.insert(fit.end(), e.fit_rows(false)->begin(), e.fit_rows(false)->end());
+    fit_back.insert(fit_back.end(), e.fit_rows(true)->begin(), e.fit_rows(true)->end());
+  }
+};
+
+// E at a side from its sums: the fit's a where the side has a fit row (clamped at 0: with few
+// crossings the fitted plane can dip below zero at the vertex), else sum / area.
+double side_irradiance(double sum, double mu, double mv, const std::array<double, 3>* row, double power, float area,
+                       float r) {
+  if (row && (*row)[0] > 0)
+    return std::max(0.0, (*row)[0] * sum + (*row)[1] * mu + (*row)[2] * mv) * power / (double(r) * r);
+  return sum * power / double(area);
+}
+
+// Irradiance of vertex v, both sides, per channel.
+void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power, float r,
+                       std::array<double, 3>& front, std::array<double, 3>& back) {
+  const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
+  const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
+  for (int c = 0; c < 3; ++c) {
+    front[c] = side_irradiance(sums.sum[v][c], sums.mom_u[v][c], sums.mom_v[v][c], fit, power, d.area[v], r);
+    back[c] = side_irradiance(sums.sum_back[v][c], sums.mom_u_back[v][c], sums.mom_v_back[v][c], fit_back, power,
+                              d.area_back[v], r);
+  }
+}
+
 // Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W),
-// B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex. Emitters emit
-// along the counter-clockwise normal of their faces (or both ways with two_sided_emitters): pi Le
-// goes to the side whose normal agrees with that of the vertex's faces.
-void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::vector<float> area,
-            std::vector<float> area_back, double power, Solution& sol) {
+// or the local-linear fit at a clipped disc, B = pi Le + rho E, on both sides, rho from Kd or the
+// texture around the vertex. Emitters emit along the counter-clockwise normal of their faces (or
+// both ways with two_sided_emitters): pi Le goes to the side whose normal agrees with that of the
+// vertex's faces.
+void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSides sides, double power,
+            Solution& sol) {
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back}) q->resize(nv);
   sol.hits = sums.hits;
   sol.hits_back = sums.hits_back;
-  sol.disc_area = std::move(area);
-  sol.disc_area_back = std::move(area_back);
+  for (const auto* f : {&sides.fit, &sides.fit_back})
+    for (const auto& row : *f) sol.stats.fitted_vertices += row[0] > 0;
   const std::vector<float3> fn = m.winding_normals();
   const std::vector<std::array<float, 3>> rho = vertex_reflectance(scene, m);
   for (size_t v = 0; v < nv; ++v) {
     const Material& mat = scene.materials[m.material[v]];
     const bool front_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) >= 0.f;
     const bool back_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) < 0.f;
-    const double front = power / double(sol.disc_area[v]), back = power / double(sol.disc_area_back[v]);
+    vertex_irradiance(sums, sides, v, power, float(sol.stats.radius), sol.irradiance[v], sol.irradiance_back[v]);
     for (int c = 0; c < 3; ++c) {
-      sol.irradiance[v][c] = sums.sum[v][c] * front;
-      sol.irradiance_back[v][c] = sums.sum_back[v][c] * back;
       sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance[v][c];
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
   }
+  sol.disc_area = std::move(sides.area);
+  sol.disc_area_back = std::move(sides.area_back);
 }
 
-}  // namespace
-
-// The radius rule fitted by bench/sweep.sh (bench/plot_sweep.py; docs/accuracy.md):
-// r / R = 0.038 (N / 1e6)^(-1/6). Bias grows as r^2 and noise as 1 / (r sqrt(N)), so the squared
-// error is least at r ~ N^(-1/6); the constant is the fit to the best radii of the exact scenes
-// with a bias term (light over a floor, low occluder).
-float default_radius(const Scene& s, uint64_t photons) {
-  return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
+// Appends the sums of vertices estimated after the first ones.
+void append_sums(VertexSums& all, const VertexSums& more) {
+  auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+  cat(all.sum, more.sum), cat(all.sum_back, more.sum_back);
+  cat(all.mom_u, more.mom_u), cat(all.mom_v, more.mom_v), cat(all.mom_u_back, more.mom_u_back);
+  cat(all.mom_v_back, more.mom_v_back);
+  cat(all.hits, more.hits), cat(all.hits_back, more.hits_back), cat(all.cand, more.cand);
+  cat(all.corrected, more.corrected);
 }
 
-Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+constexpr uint64_t kDefaultMaxVertices = 500000;
+
+// The refinement's criterion from the current estimate: per vertex the luminance of E on its lit
+// side and its standard error, E sqrt(kappa / K) for K crossings (every segment of a pass carries
+// about the same power, so the count is Poisson-like; kappa is the fit's variance factor, 1 for
+// the plain estimate). Triangles are split where vertices disagree by more than 3 combined
+// standard errors (noise alone: about 1 pair in 370), edges longer than 8 r always (light can
+// change unseen inside them), edges up to r never (discs closer than r share most crossings).
+RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, float r, size_t budget) {
+  RefineCriterion c;
+  c.min_edge = r;
+  c.coarse_edge = 8 * r;
+  c.max_vertices = budget;
+  const size_t n = sums.size();
+  c.value.resize(n);
+  c.sigma.resize(n);
+  for (size_t v = 0; v < n; ++v) {
+    std::array<double, 3> f, b;
+    vertex_irradiance(sums, d, v, power, r, f, b);
+    const double lf = luminance({float(f[0]), float(f[1]), float(f[2])});
+    const double lb = luminance({float(b[0]), float(b[1]), float(b[2])});
+    const bool back = lb > lf;
+    const std::array<double, 3>* row = (back ? d.fit_back : d.fit).empty() ? nullptr : &(back ? d.fit_back : d.fit)[v];
+    const double area = double(back ? d.area_back[v] : d.area[v]);
+    const double kappa = row && (*row)[0] > 0 ? (*row)[0] * area / (double(r) * r) : 1.0;
+    const double k = double(std::max<uint64_t>(back ? sums.hits_back[v] : sums.hits[v], 1));
+    c.value[v] = back ? lb : lf;
+    c.sigma[v] = c.value[v] * std::sqrt(kappa / k);
+  }
+  return c;
+}
+
+// Stage (--refine auto): rounds of splitting (adaptive_refine.h), each estimating its new vertices
+// from the same photons: the kept segments of a one-pass run, or each pass traced again (the same
+// photons, bit for bit). A new vertex gets exactly what a solve on the refined mesh would give it:
+// the same crossings (its free region is probed among all triangles of the refined mesh, its back
+// side estimated when its mesh's is), summed in the order of its own buckets.
+void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
+                       const Pilot& pilot, const MemoryPlan& plan, Segments& segs, VertexSums& sums,
+                       DiscSides& sides, double power, Solution& sol, const Logger& log) {
+  Stats& st = sol.stats;
+  SampleMesh& m = sol.mesh;
+  const float r = float(st.radius);
+  const size_t budget = std::min<size_t>(o.max_vertices ? o.max_vertices : kDefaultMaxVertices, max_sample_vertices(o));
+  const double rays = std::min(1e15, pilot.segments_per_photon * double(ceil_div(o.photons, plan.passes)));
+  const std::vector<float3> tri_n = scene.face_normals();
+  const auto t0 = Clock::now();
+  for (int round = 0; round < 64; ++round) {
+    const size_t first = m.size();
+    if (refine_round(m, refine_criterion(sums, sides, power, r, budget)) == 0) break;
+    std::vector<uint32_t> ids(m.size() - first);
+    SampleMesh added;
+    std::vector<uint8_t> two_sided(ids.size());
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const uint32_t v = ids[k] = uint32_t(first + k);
+      added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
+      added.mesh.push_back(m.mesh[v]), added.material.push_back(m.material[v]);
+      two_sided[k] = pilot.mesh_two_sided.empty() ? 0 : pilot.mesh_two_sided[m.mesh[v]];
+    }
+    sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
+    DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, r, float(o.crease_degrees), two_sided, &ids)
+                                   : whole_discs(added, r, two_sided);
+    st.clipped_vertices += clips.clipped();
+    DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
+    VertexSums more(ids.size());
+    PassCounters pc;
+    const std::string label = "estimating round " + std::to_string(round + 1);
+    if (plan.passes == 1) {
+      est.add_pass(segs, more, pc, label, o.progress);
+    } else {
+      for (uint64_t pass = 0; pass < plan.passes; ++pass) {
+        trace_pass(tracer, o, pass, plan.passes, segs);
+        est.add_pass(segs, more, pc, pass_label(label.c_str(), pass, plan.passes), o.progress);
+      }
+    }
+    append_sums(sums, more);
+    sides.append(est, o.moment_fit);
+    ++st.refine_rounds;
+    if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(ids.size()) + " vertices added");
+  }
+  st.refined_vertices = m.size() - st.vertices;
+  st.vertices = m.size();
+  st.triangles = m.tris.size();
+  st.refine_seconds = since(t0);
+}
+
+// The whole solve on sample points `mesh`, refined afterwards when `o.refine` says so.
+Solution solve_points(const Scene& scene, const Options& o, SampleMesh mesh, const Logger& log) {
   const auto t_start = Clock::now();
   validate(o);
   check_lights(scene, o);
   Solution sol;
   Stats& st = sol.stats;
   choose_disc(scene, o, st);
-  sol.mesh = sample_points(scene, o, st);
+  sol.mesh = std::move(mesh);
+  st.vertices = sol.mesh.size();
+  st.triangles = sol.mesh.tris.size();
 
   auto t0 = Clock::now();
   auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, float(st.radius)), o.two_sided_emitters);
@@ -301,18 +436,45 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
 
   const MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
   Segments().swap(pilot.segs);
-  const VertexSums sums = run_passes(*tracer, *est.pass, o, plan, sol.mesh.size(), sol, log);
+  Segments segs;
+  VertexSums sums = run_passes(*tracer, *est.pass, o, plan, sol.mesh.size(), sol, segs, log);
   st.convex_meshes = tracer->convex_meshes();
   check_leak(*tracer, sol);
   st.device_bytes = est.pass->device_bytes();
-  std::vector<float> area = est.pass->disc_area(), area_back = est.pass->disc_area_back();
+  DiscSides sides;
+  sides.append(*est.pass, o.moment_fit);
   const double power = tracer->power_scale();
   est.pass.reset();  // the buckets, tiles and device go before the solution is built
+  if (o.refine == Refine::Auto && est.backend)
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot, plan, segs, sums, sides, power, sol, log);
+  Segments().swap(segs);
   est.backend.reset();
   tracer.reset();
-  finish(scene, o, sums, std::move(area), std::move(area_back), power, sol);
+  finish(scene, o, sums, std::move(sides), power, sol);
   st.total_seconds = since(t_start);
   return sol;
+}
+
+}  // namespace
+
+// The radius rule fitted by bench/sweep.sh (bench/plot_sweep.py; docs/accuracy.md):
+// r / R = 0.038 (N / 1e6)^(-1/6). Bias grows as r^2 and noise as 1 / (r sqrt(N)), so the squared
+// error is least at r ~ N^(-1/6); the constant is the fit to the best radii of the exact scenes
+// with a bias term (light over a floor, low occluder).
+float default_radius(const Scene& s, uint64_t photons) {
+  return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
+}
+
+Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+  validate(o);
+  check_lights(scene, o);
+  Stats st;
+  SampleMesh mesh = sample_points(scene, o, st);
+  return solve_points(scene, o, std::move(mesh), log);
+}
+
+Solution solve_on(const Scene& scene, const Options& o, SampleMesh points, const Logger& log) {
+  return solve_points(scene, o, std::move(points), log);
 }
 
 }  // namespace tpde

@@ -49,7 +49,11 @@ std::string Stats::to_json() const {
                             {"bucket_bytes", bucket_bytes},
                             {"device_bytes", device_bytes},
                             {"corrections", corrections},
-                            {"clipped_vertices", clipped_vertices}};
+                            {"clipped_vertices", clipped_vertices},
+                            {"fitted_vertices", fitted_vertices},
+                            {"refine_rounds", refine_rounds},
+                            {"refined_vertices", refined_vertices},
+                            {"refine_seconds", refine_seconds}};
   return j.dump(2) + "\n";
 }
 

@@ -180,6 +180,26 @@ void write_light_over_floor(const std::string& obj_path, const LightOverFloor& p
   b.write(obj_path);
 }
 
+void write_light_beside_wall(const std::string& obj_path, const LightBesideWall& p) {
+  ObjBuilder b;
+  b.material("black", {0, 0, 0});
+  b.material("light", {0, 0, 0}, {p.radiance, p.radiance, p.radiance});
+  const double F = p.floor_size / 2;
+  b.group("floor", "black");
+  b.quad_facing({-F, 0, -F}, {F, 0, -F}, {F, 0, F}, {-F, 0, F}, p.res, p.res, {0, 1, 0});
+  b.group("wall", "black");
+  b.quad_facing({-F, 0, -F}, {-F, F, -F}, {-F, F, F}, {-F, 0, F}, p.res / 2, p.res, {0, 0, 0});
+  b.group("light", "light");
+  const std::vector<P3> l = light_beside_wall_polygon(p);
+  b.quad_facing(l[0], l[1], l[2], l[3], 1, 1, {p.light_x, 0, 0});
+  b.write(obj_path);
+}
+
+std::vector<P3> light_beside_wall_polygon(const LightBesideWall& p) {
+  const double a = p.light_size / 2, x = p.light_x, h = p.height;
+  return {{x - a, h, -a}, {x - a, h, a}, {x + a, h, a}, {x + a, h, -a}};
+}
+
 void write_furnace_box(const std::string& obj_path, const FurnaceBox& p) {
   ObjBuilder b;
   const double L = p.radiance;

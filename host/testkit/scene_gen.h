@@ -46,6 +46,18 @@ struct LightOverFloor {
 };
 void write_light_over_floor(const std::string& obj_path, const LightOverFloor& p);
 
+// A black floor [-F/2, F/2]^2 at y = 0 and a black wall at x = -F/2 (height F/2, facing +x), one
+// mesh each, gridded at F/res, under a square light of side a at height h centred at x = cx,
+// facing down. Both meet at a crease where the irradiance changes steeply; nothing reflects, so
+// Lambert's formula is exact on both.
+struct LightBesideWall {
+  double floor_size = 2.0, light_size = 0.5, height = 0.5, light_x = -0.5, radiance = 1.0;
+  int res = 20;
+};
+void write_light_beside_wall(const std::string& obj_path, const LightBesideWall& p);
+// Its light, as a polygon for lambert_irradiance.
+std::vector<P3> light_beside_wall_polygon(const LightBesideWall& p);
+
 // A closed cube of side `size` centred at the origin, every wall emitting Le with reflectance rho,
 // fronts inward; one mesh or six. Exact answer: E = pi Le / (1 - rho) everywhere.
 struct FurnaceBox {

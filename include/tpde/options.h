@@ -34,6 +34,10 @@ struct DeviceSpec {
 
 enum class EstimatorKind { Tpde, PhotonMap };
 
+// What happens to the sample mesh after a first estimate: nothing, or split where the estimate
+// says the light changes (host/scene/adaptive_refine.h), re-estimating from the same photons.
+enum class Refine { None, Auto };
+
 // A sun: the direction toward it (any length), the irradiance it gives a surface facing it
 // (W/m^2 per channel) and its angular diameter; its radiance is uniform over that cone.
 struct Sun {
@@ -53,6 +57,8 @@ struct Options {
   uint64_t seed = 1;
   uint64_t passes = 1;
   double max_edge = 0;          // 0: no refinement
+  Refine refine = Refine::None;  // the library keeps the mesh as loaded; tpde-cl defaults to Auto
+  uint64_t max_vertices = 0;     // Auto's budget of sample vertices (0: 500,000, or what the memory holds)
   double crease_degrees = 30;
   uint64_t max_bounces = 64;
   bool plucker = true;
@@ -64,6 +70,7 @@ struct Options {
   bool concave_fix = true;      // paper 3.6.1
   bool boundary_fix = true;     // paper 3.6.2
   bool crease_fix = true;       // discs clipped to the free space at creases
+  bool moment_fit = true;       // clipped discs: the local-linear fit's value at the vertex, not the mean
   bool one_sided = false;       // only crossings from the front count (the paper); else both sides of
                                 // every mesh that photons reach from behind
   bool two_sided_emitters = false;  // emitters emit from both sides, not only along the CCW normal

@@ -18,6 +18,9 @@ struct Stats {
   std::string device;
   uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
+  uint64_t fitted_vertices = 0;  // clipped disc sides that took the local-linear fit
+  uint64_t refine_rounds = 0, refined_vertices = 0;  // --refine auto: rounds run, vertices added
+  double refine_seconds = 0;
   std::string corrections;
   uint64_t passes = 0, memory_passes = 0;
   int patches_per_face = 0, slabs = 0;
@@ -60,5 +63,8 @@ using Logger = std::function<void(const std::string&)>;
 // Validates the options (OptionError), then runs the passes. Throws std::runtime_error for what
 // the scene and options cannot do together (a memory budget too small for the scene, no device).
 Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr);
+// The same at sample points of the caller's (a mesh of the scene's surfaces, such as the refined
+// Solution::mesh of an earlier solve): o.max_edge is not applied, o.refine still is.
+Solution solve_on(const Scene& scene, const Options& o, SampleMesh points, const Logger& log = nullptr);
 
 }  // namespace tpde

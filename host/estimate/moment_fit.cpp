@@ -1,0 +1,57 @@
+// Closed-form moments of a free region made of circular sectors, and the first row of the fit's
+// inverse (moment_fit.h).
+#include "estimate/moment_fit.h"
+
+#include <cmath>
+
+#include "estimate_vertex.h"
+
+namespace tpde {
+namespace {
+
+// The true angle of the boundary at diamond pseudo-angle p in [0, 4] (tp_sector's map inverted):
+// the sector boundaries, where the sectors' moments change.
+double boundary_angle(int k) {
+  const double p = 4.0 * k / TP_SECTORS;
+  double x, y;
+  if (p <= 1) x = 1 - p, y = p;
+  else if (p <= 2) x = -(p - 1), y = 2 - p;
+  else if (p <= 3) x = -(3 - p), y = -(p - 2);
+  else x = p - 3, y = -(4 - p);
+  double a = std::atan2(y, x);
+  if (a < 0 || (p >= 2 && a == 0)) a += 2 * M_PI;
+  return k == TP_SECTORS ? 2 * M_PI : a;
+}
+
+}  // namespace
+
+std::array<double, 3> moment_fit_row(const std::vector<float>& rho, float r) {
+  // M = [A mu mv; mu Suu Suv; mv Suv Svv], summed over the sectors: a sector of radius s between
+  // angles a0 and a1 has A = s^2/2 (a1 - a0), m = s^3/3 (sin a1 - sin a0, cos a0 - cos a1),
+  // S = s^4/4 (integrals of cos^2, cos sin, sin^2 over [a0, a1]).
+  double A = 0, mu = 0, mv = 0, suu = 0, suv = 0, svv = 0;
+  for (int k = 0; k < TP_SECTORS; ++k) {
+    const double a0 = boundary_angle(k), a1 = boundary_angle(k + 1);
+    const double s = double(rho[size_t(k)]) / double(r), s2 = s * s, s3 = s2 * s, s4 = s2 * s2;
+    const double d = a1 - a0, dsin2 = std::sin(2 * a1) - std::sin(2 * a0);
+    A += 0.5 * s2 * d;
+    mu += s3 / 3 * (std::sin(a1) - std::sin(a0));
+    mv += s3 / 3 * (std::cos(a0) - std::cos(a1));
+    suu += s4 / 4 * (d / 2 + dsin2 / 4);
+    svv += s4 / 4 * (d / 2 - dsin2 / 4);
+    suv += s4 / 8 * (std::sin(a1) * std::sin(a1) - std::sin(a0) * std::sin(a0));
+  }
+  // First row of the inverse by cofactors (M is symmetric).
+  const double c00 = suu * svv - suv * suv, c01 = -(mu * svv - suv * mv), c02 = mu * suv - suu * mv;
+  const double det = A * c00 + mu * c01 + mv * c02;
+  if (!(A > 0) || !(det > 0)) return {0, 0, 0};
+  const std::array<double, 3> row{c00 / det, c01 / det, c02 / det};
+  if (!(fit_variance_factor(row, A) <= kMaxFitVariance)) return {0, 0, 0};
+  return row;
+}
+
+double fit_variance_factor(const std::array<double, 3>& row, double area_normalised) {
+  return row[0] * area_normalised;
+}
+
+}  // namespace tpde

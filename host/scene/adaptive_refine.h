@@ -1,0 +1,30 @@
+// The split criterion of --refine auto: one round picks the triangles of the sample mesh where
+// the estimate says the light changes more than the mesh can show, and splits them conformingly
+// (edge_split.h). A triangle is picked when two of its vertices disagree by more than k times
+// their combined standard error, |E_i - E_j| > k sqrt(s_i^2 + s_j^2), or when one of its edges is
+// longer than `coarse_edge` (a shadow or a patch of light can lie wholly inside a large triangle,
+// whose vertices then agree); edges no longer than `min_edge` are never split, since discs closer
+// than their radius see nearly the same crossings. Picked triangles are split on every edge longer
+// than min_edge, the most disagreeing first (ties by index) while the vertex budget lasts; the
+// round is deterministic.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include <tpde/sample_mesh.h>
+
+namespace tpde {
+
+struct RefineCriterion {
+  std::vector<double> value;  // per vertex: the estimate compared (luminance of E, lit side)
+  std::vector<double> sigma;  // per vertex: its standard error
+  double k = 3;               // disagreement threshold in combined standard errors
+  float min_edge = 0.f;       // never split an edge this short or shorter
+  float coarse_edge = 0.f;    // always split an edge longer (0: no such rule)
+  size_t max_vertices = 0;    // budget for the whole mesh
+};
+
+// Splits the picked triangles; returns the number of vertices added (numbered from the old size).
+size_t refine_round(SampleMesh& m, const RefineCriterion& c);
+
+}  // namespace tpde

@@ -1,0 +1,19 @@
+// One round of conforming edge splitting of a sample mesh, shared by --max-edge (refine.cpp) and
+// the adaptive refinement (adaptive_refine.cpp): each edge the predicate picks is split at its
+// midpoint (one new vertex, shared by both faces; normal the normalised sum of its ends', mesh and
+// material of its first end), and every face is re-triangulated by how many of its edges were
+// split (1: two children, 2: three, 3: four), so the mesh stays conforming (no T-junctions).
+// Texture coordinates are interpolated within each face. New vertices are numbered in the order
+// the faces meet their edges: the same mesh and predicate give the same result.
+#pragma once
+#include <cstdint>
+#include <functional>
+
+#include <tpde/sample_mesh.h>
+
+namespace tpde {
+
+// Returns the number of vertices added.
+size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t a, uint32_t b)>& split);
+
+}  // namespace tpde

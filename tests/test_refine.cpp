@@ -1,0 +1,181 @@
+// --refine auto (host/scene/adaptive_refine.h, the refinement stage of host/solve/solve.cpp): the
+// refined mesh is conforming (no T-junctions, every edge in at most two triangles, each mesh's
+// area kept), the same seed gives the same mesh and values whatever the thread count, the new
+// vertices read what a solve on the refined mesh reads (the same crossings at every vertex, the
+// same irradiance up to float summation order), the vertex budget holds, and --refine none keeps
+// the mesh as loaded. tpde-cl refines by default.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
+
+#include <tpde/solution.h>
+#include "common/vec.h"
+#include "estimate/moment_fit.h"
+#include "testkit/ply_reader.h"
+#include "testkit/scene_gen.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+Options refine_options(uint64_t photons = 200000) {
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = photons;
+  o.radius = 0.05;
+  o.refine = Refine::Auto;
+  return o;
+}
+
+// A light beside a wall over a floor whose quads are 0.5 wide: ten times the disc's radius.
+std::string coarse_scene(const std::filesystem::path& dir) {
+  LightBesideWall p;
+  p.res = 4;
+  const std::string obj = (dir / "coarse.obj").string();
+  write_light_beside_wall(obj, p);
+  return obj;
+}
+
+double tri_area(const SampleMesh& m, const std::array<uint32_t, 3>& t) {
+  return 0.5 * double(length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]])));
+}
+
+// Same values bit for bit, and the same mesh.
+void expect_identical(const Solution& a, const Solution& b) {
+  ASSERT_EQ(a.mesh.size(), b.mesh.size());
+  ASSERT_EQ(a.mesh.tris, b.mesh.tris);
+  for (size_t v = 0; v < a.mesh.size(); ++v) {
+    ASSERT_EQ(a.mesh.pos[v].x, b.mesh.pos[v].x);
+    ASSERT_EQ(a.mesh.pos[v].y, b.mesh.pos[v].y);
+    ASSERT_EQ(a.mesh.pos[v].z, b.mesh.pos[v].z);
+    ASSERT_EQ(a.irradiance[v], b.irradiance[v]) << "vertex " << v;
+    ASSERT_EQ(a.irradiance_back[v], b.irradiance_back[v]) << "vertex " << v;
+  }
+}
+
+}  // namespace
+
+TEST(Refine, ConformingMeshThatKeepsEveryMeshsArea) {
+  auto dir = test::scratch_dir("refine-conform");
+  const std::string obj = coarse_scene(dir);
+  const LoadResult lr = load_obj(obj);
+  Options none = refine_options();
+  none.refine = Refine::None;
+  const Solution before = solve(lr.scene, none);
+  const Solution s = solve(lr.scene, refine_options());
+  const SampleMesh& m = s.mesh;
+  EXPECT_GT(m.size(), 4 * before.mesh.size());
+  EXPECT_EQ(s.stats.refined_vertices, m.size() - before.mesh.size());
+  EXPECT_GT(s.stats.refine_rounds, 1u);
+  EXPECT_EQ(s.stats.vertices, m.size());
+  EXPECT_EQ(s.stats.triangles, m.tris.size());
+  // The old vertices come first, unchanged.
+  for (size_t v = 0; v < before.mesh.size(); ++v) {
+    ASSERT_EQ(m.pos[v].x, before.mesh.pos[v].x);
+    ASSERT_EQ(m.pos[v].z, before.mesh.pos[v].z);
+  }
+  // Area per scene mesh, and each triangle wound like the surface it lies in.
+  std::map<uint32_t, double> area0, area1;
+  for (const auto& t : before.mesh.tris) area0[before.mesh.mesh[t[0]]] += tri_area(before.mesh, t);
+  for (const auto& t : m.tris) {
+    area1[m.mesh[t[0]]] += tri_area(m, t);
+    const float3 n = cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]]);
+    EXPECT_GT(dot(n, m.nrm[t[0]]), 0.f);
+    EXPECT_TRUE(m.mesh[t[0]] == m.mesh[t[1]] && m.mesh[t[0]] == m.mesh[t[2]]);
+  }
+  for (const auto& [mesh, a] : area0) EXPECT_NEAR(area1[mesh], a, 1e-5 * a) << "mesh " << mesh;
+  // Every edge in at most two triangles (and interior ones in exactly two: a split edge shared by
+  // a face that was not split would leave a T-junction, found below).
+  std::map<std::pair<uint32_t, uint32_t>, int> uses;
+  for (const auto& t : m.tris)
+    for (int e = 0; e < 3; ++e) ++uses[std::minmax(t[e], t[(e + 1) % 3])];
+  for (const auto& [edge, n] : uses) ASSERT_LE(n, 2);
+  // No T-junction: no vertex of a mesh lies inside an edge of that mesh.
+  for (const auto& [edge, n] : uses) {
+    const float3 a = m.pos[edge.first], b = m.pos[edge.second], ab = b - a;
+    const float l2 = dot(ab, ab);
+    for (uint32_t w = 0; w < m.size(); ++w) {
+      if (w == edge.first || w == edge.second || m.mesh[w] != m.mesh[edge.first]) continue;
+      const float3 aw = m.pos[w] - a;
+      const float t = dot(aw, ab) / l2;
+      if (!(t > 1e-4f && t < 1 - 1e-4f)) continue;
+      const float3 off = aw - ab * t;
+      ASSERT_GT(dot(off, off), 1e-10f * l2) << "vertex " << w << " lies on edge " << edge.first << "-" << edge.second;
+    }
+  }
+}
+
+TEST(Refine, SameSeedSameMeshAndValuesForAnyThreadCount) {
+  auto dir = test::scratch_dir("refine-determinism");
+  const LoadResult lr = load_obj(coarse_scene(dir));
+  auto run = [&](int threads) {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, threads);
+    return solve(lr.scene, refine_options());
+  };
+  const Solution a = run(1), b = run(2), c = run(2);
+  expect_identical(a, b);
+  expect_identical(b, c);
+}
+
+class RefineDirect : public ::testing::TestWithParam<int> {};
+
+// The new vertices are estimated from the segments kept (one pass) or traced again (passes): what a
+// solve on the refined mesh gives them, crossing for crossing.
+TEST_P(RefineDirect, NewVerticesReadWhatASolveOnTheRefinedMeshReads) {
+  auto dir = test::scratch_dir("refine-direct");
+  const LoadResult lr = load_obj(coarse_scene(dir));
+  Options o = refine_options();
+  o.passes = uint64_t(GetParam());
+  const Solution s = solve(lr.scene, o);
+  ASSERT_GT(s.stats.refined_vertices, 0u);
+  Options d = o;
+  d.refine = Refine::None;
+  const Solution direct = solve_on(lr.scene, d, s.mesh);
+  ASSERT_EQ(direct.mesh.size(), s.mesh.size());
+  EXPECT_EQ(direct.hits, s.hits);
+  EXPECT_EQ(direct.hits_back, s.hits_back);
+  EXPECT_EQ(direct.disc_area, s.disc_area);
+  // The sums differ only in order (the buckets of a round hold other vertices than a direct run's,
+  // so a disc reads its rays in other cells): 1e-6, and at clipped discs the fit's amplification
+  // (test_stability.cpp).
+  const float whole = float(M_PI) * float(o.radius * o.radius);
+  for (size_t v = 0; v < s.mesh.size(); ++v)
+    for (int c = 0; c < 3; ++c) {
+      const double rel = s.disc_area[v] < whole ? 2e-6 * kMaxFitVariance : 1e-6;
+      ASSERT_NEAR(direct.irradiance[v][c], s.irradiance[v][c], rel * s.irradiance[v][c] + 1e-30) << "vertex " << v;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Passes, RefineDirect, ::testing::Values(1, 3));
+
+TEST(Refine, BudgetAndNone) {
+  auto dir = test::scratch_dir("refine-budget");
+  const LoadResult lr = load_obj(coarse_scene(dir));
+  Options none = refine_options();
+  none.refine = Refine::None;
+  const Solution kept = solve(lr.scene, none);
+  EXPECT_EQ(kept.stats.refine_rounds, 0u);
+  EXPECT_EQ(kept.mesh.size(), kept.stats.vertices);
+  Options o = refine_options();
+  o.max_vertices = kept.mesh.size() + 40;
+  const Solution s = solve(lr.scene, o);
+  EXPECT_GT(s.mesh.size(), kept.mesh.size());
+  EXPECT_LE(s.mesh.size(), o.max_vertices);
+}
+
+TEST(Refine, TpdeClRefinesByDefault) {
+  auto dir = test::scratch_dir("refine-cli");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  const std::string base = std::string(TPDE_CLI) + " --device cpu --photons 20000 -q " + (dir / "lf.obj").string();
+  ASSERT_EQ(std::system((base + " -o " + (dir / "a.ply").string() + " --stats " + (dir / "a.json").string()).c_str()), 0);
+  ASSERT_EQ(std::system((base + " --refine none -o " + (dir / "b.ply").string()).c_str()), 0);
+  EXPECT_GT(test::read_ply((dir / "a.ply").string()).element("vertex")->count,
+            test::read_ply((dir / "b.ply").string()).element("vertex")->count);
+  EXPECT_NE(test::slurp(dir / "a.json").find("\"refine_rounds\""), std::string::npos);
+  EXPECT_NE(std::system((base + " --refine sometimes -o " + (dir / "c.ply").string() + " 2>/dev/null").c_str()), 0);
+}
