@@ -2,7 +2,9 @@
 // scene once (one seed: the plain and the fitted estimates come from the same crossings), then
 // path-traces the irradiance at every vertex whose disc the crease correction clipped, and prints
 // per category the mean relative error of the plain estimate (the mean over the free region) and
-// of the local-linear fit (moment_fit.h), the RMS relative error of each, and the noise ratio.
+// of the local-linear fit (moment_fit.h), the RMS relative error of each, and each one's noise:
+// the RMS difference between two seeds, / sqrt(2), relative to the reference (photon noise alone,
+// whatever the reference's own error).
 //
 // The reference is a plain path tracer written here on Embree, sharing nothing with tpde but the
 // loaded scene: E(x) = direct + indirect, direct by sampling the emitters' area (one-sided along
@@ -167,6 +169,7 @@ std::vector<float3> inward(const SampleMesh& m) {
 struct Acc {
   int n = 0;
   double plain = 0, fit = 0, plain2 = 0, fit2 = 0, ref_var = 0;
+  double noise_plain = 0, noise_fit = 0;  // squared seed-to-seed differences / 2, relative
 };
 
 }  // namespace
@@ -194,6 +197,10 @@ int main(int argc, char** argv) {
   const Solution fit = solve(lr.scene, o);
   o.moment_fit = false;
   const Solution plain = solve(lr.scene, o);
+  o.seed = seed + 1;
+  const Solution plain2 = solve(lr.scene, o);
+  o.moment_fit = true;
+  const Solution fit2 = solve(lr.scene, o);
   const SampleMesh& m = fit.mesh;
   const float whole = float(M_PI) * float(radius) * float(radius);
   std::vector<size_t> crease;
@@ -251,20 +258,25 @@ int main(int argc, char** argv) {
       ++a.n;
       a.plain += ep, a.fit += ef, a.plain2 += ep * ep, a.fit2 += ef * ef;
       a.ref_var += ref_var[i] / (ref[i] * ref[i]);
+      const double dp = (lum(plain.irradiance[v]) - lum(plain2.irradiance[v])) / ref[i];
+      const double df = (lum(fit.irradiance[v]) - lum(fit2.irradiance[v])) / ref[i];
+      a.noise_plain += dp * dp / 2, a.noise_fit += df * df / 2;
     }
   }
-  std::printf("| crease vertices | n | plain: mean error | fit: mean error | plain: RMS | fit: RMS | noise fit / plain |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("| crease vertices | n | plain: mean error | fit: mean error | plain: RMS error | fit: RMS error | "
+              "plain: noise | fit: noise | noise fit / plain |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (auto& [name, a] : acc) {
-    const double n = a.n, rv = a.ref_var / n;
+    const double n = a.n;
     const double mp = a.plain / n, mf = a.fit / n;
-    // Spread about the mean, less the reference's own variance: the estimator's noise.
-    const double sp = std::sqrt(std::max(0.0, a.plain2 / n - mp * mp - rv));
-    const double sf = std::sqrt(std::max(0.0, a.fit2 / n - mf * mf - rv));
-    std::printf("| %s | %d | %+.2f%% ± %.2f%% | %+.2f%% ± %.2f%% | %.2f%% | %.2f%% | %.2f |\n", name.c_str(), a.n,
-                100 * mp, 100 * std::sqrt(a.plain2 / n - mp * mp) / std::sqrt(n), 100 * mf,
+    const double np = std::sqrt(a.noise_plain / n), nf = std::sqrt(a.noise_fit / n);
+    std::printf("| %s | %d | %+.2f%% ± %.2f%% | %+.2f%% ± %.2f%% | %.2f%% | %.2f%% | %.2f%% | %.2f%% | %.2f |\n", name.c_str(),
+                a.n, 100 * mp, 100 * std::sqrt(a.plain2 / n - mp * mp) / std::sqrt(n), 100 * mf,
                 100 * std::sqrt(a.fit2 / n - mf * mf) / std::sqrt(n), 100 * std::sqrt(a.plain2 / n),
-                100 * std::sqrt(a.fit2 / n), sp > 0 ? sf / sp : 0.0);
+                100 * std::sqrt(a.fit2 / n), 100 * np, 100 * nf, np > 0 ? nf / np : 0.0);
   }
+  const Acc& room = acc["floor, walls and ceiling"];
+  std::printf("\nreference: %llu paths per vertex; its relative standard error, RMS over the room's crease vertices: "
+              "%.2f%%\n", (unsigned long long)paths, room.n ? 100 * std::sqrt(room.ref_var / room.n) : 0.0);
   return 0;
 }
