@@ -24,6 +24,7 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
                        __global float4* out_sum, __global float4* out_sum_back,
                        __global float4* out_mom_u, __global float4* out_mom_v,
                        __global float4* out_mom_u_back, __global float4* out_mom_v_back,
+                       __global float4* out_sq, __global float4* out_sq_back,
                        __global uint* out_hits, __global uint* out_hits_back, __global uint* out_cand,
                        __global uint* out_corrected) {
   const uint tile = (uint)get_group_id(0);
@@ -63,6 +64,8 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
     out.mom_v = out_mom_v;
     out.mom_u_back = out_mom_u_back;
     out.mom_v_back = out_mom_v_back;
+    out.sq = out_sq;
+    out.sq_back = out_sq_back;
     out.hits = out_hits;
     out.hits_back = out_hits_back;
     out.cand = out_cand;

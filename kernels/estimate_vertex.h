@@ -87,6 +87,8 @@ typedef struct {
   TP_GLOBAL float4* mom_v;
   TP_GLOBAL float4* mom_u_back;
   TP_GLOBAL float4* mom_v_back;
+  TP_GLOBAL float4* sq;        /* front: the sum of the squared weights, for the standard error */
+  TP_GLOBAL float4* sq_back;
   TP_GLOBAL uint* hits;        /* front */
   TP_GLOBAL uint* hits_back;
   TP_GLOBAL uint* cand;
@@ -123,11 +125,13 @@ TP_FN void tp_abi_layout(uint* out) {
  * bits); w: TP_TWO_SIDED when crossings from the back are counted. vnrm.w holds the front's area. */
 #define TP_TWO_SIDED 1u
 
-/* One side of a vertex's disc: its free region and its sums. A clipped side also sums the power
- * times the crossing point (qu, qv, in the disc basis, in units of r): the first moments that the
- * local-linear fit of the host (host/estimate/moment_fit.h) needs. */
+/* One side of a vertex's disc: its free region and its sums: of the crossings' weights w f (power
+ * times the boundary correction's factor) and of their squares (w f)^2, from which the host makes
+ * the standard error (host/solve/solve.cpp). A clipped side also sums w f times the crossing point
+ * (qu, qv, in the disc basis, in units of r): the first moments that the local-linear fit of the
+ * host (host/estimate/moment_fit.h) needs. */
 typedef struct {
-  TpSum sum, mu, mv;
+  TpSum sum, sq, mu, mv;
   uint hits, corrected, clip;
   float area, rmax;
 } TpSide;
@@ -149,6 +153,8 @@ TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSect
     d->mu.c[k] = 0.0f;
     d->mv.s[k] = 0.0f;
     d->mv.c[k] = 0.0f;
+    d->sq.s[k] = 0.0f;
+    d->sq.c[k] = 0.0f;
   }
   d->hits = 0;
   d->corrected = 0;
@@ -237,7 +243,11 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
       ++d->corrected;
     }
   }
-  for (uint k = 0; k < channels; ++k) tp_sum_add(&d->sum, (int)k, rays->w[i * channels + k] * f);
+  for (uint k = 0; k < channels; ++k) {
+    const float x = rays->w[i * channels + k] * f;
+    tp_sum_add(&d->sum, (int)k, x);
+    tp_sum_add(&d->sq, (int)k, x * x);
+  }
   if (d->clip != TP_NO_CLIP) {
     const float su = qu / r, sv = qv / r;
     for (uint k = 0; k < channels; ++k) {
@@ -350,7 +360,7 @@ TP_FN float4 tp_sum_out(const TpSum* a, int grey) {
   return tp_make4(a->s[0], grey ? a->s[0] : a->s[1], grey ? a->s[0] : a->s[2], 0.0f);
 }
 
-/* Writes the vertex's sums and first moments of both sides, its crossings per side, the segments
+/* Writes the vertex's sums, sums of squares and first moments of both sides, its crossings per side, the segments
  * it tested and the crossings that took the boundary correction's computed area. */
 TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
   const int grey = channels == 1u;
@@ -360,6 +370,8 @@ TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const Tp
   out->mom_v[v] = tp_sum_out(&s->front.mv, grey);
   out->mom_u_back[v] = tp_sum_out(&s->back.mu, grey);
   out->mom_v_back[v] = tp_sum_out(&s->back.mv, grey);
+  out->sq[v] = tp_sum_out(&s->front.sq, grey);
+  out->sq_back[v] = tp_sum_out(&s->back.sq, grey);
   out->hits[v] = s->front.hits;
   out->hits_back[v] = s->back.hits;
   out->cand[v] = s->cand;

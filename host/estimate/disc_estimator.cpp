@@ -82,6 +82,9 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
     for (auto [dst, src] : {std::pair{&sums.mom_u, &out_.mom_u}, std::pair{&sums.mom_v, &out_.mom_v},
                             std::pair{&sums.mom_u_back, &out_.mom_u_back}, std::pair{&sums.mom_v_back, &out_.mom_v_back}})
       (*dst)[v][0] += (*src)[i].x, (*dst)[v][1] += (*src)[i].y, (*dst)[v][2] += (*src)[i].z;
+    sums.sq[v][0] += out_.sq[i].x, sums.sq[v][1] += out_.sq[i].y, sums.sq[v][2] += out_.sq[i].z;
+    sums.sq_back[v][0] += out_.sq_back[i].x, sums.sq_back[v][1] += out_.sq_back[i].y;
+    sums.sq_back[v][2] += out_.sq_back[i].z;
     sums.hits[v] += out_.hits[i];
     sums.hits_back[v] += out_.hits_back[i];
     sums.cand[v] += out_.cand[i];

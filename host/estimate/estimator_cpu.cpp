@@ -33,8 +33,8 @@ class CpuEstimator final : public Estimator {
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
     const TpOutputs dst{out.sum.data(),       out.sum_back.data(),   out.mom_u.data(),
                         out.mom_v.data(),     out.mom_u_back.data(), out.mom_v_back.data(),
-                        out.hits.data(),      out.hits_back.data(),  out.cand.data(),
-                        out.corrected.data()};
+                        out.sq.data(),        out.sq_back.data(),    out.hits.data(),
+                        out.hits_back.data(), out.cand.data(),       out.corrected.data()};
     static const auto tile_fn = __builtin_cpu_supports("avx2") ? estimate_tile_avx2 : estimate_tile_baseline;
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       tile_fn(t, tile, rays, sec, prm, dst);
@@ -49,6 +49,8 @@ void EstimateOutput::reset(size_t n) {
   sum.assign(n, float4{0, 0, 0, 0});
   sum_back.assign(n, float4{0, 0, 0, 0});
   for (auto* m : {&mom_u, &mom_v, &mom_u_back, &mom_v_back}) m->assign(n, float4{0, 0, 0, 0});
+  sq.assign(n, float4{0, 0, 0, 0});
+  sq_back.assign(n, float4{0, 0, 0, 0});
   hits.assign(n, 0);
   hits_back.assign(n, 0);
   cand.assign(n, 0);

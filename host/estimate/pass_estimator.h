@@ -18,6 +18,7 @@ struct VertexSums {
   std::vector<std::array<double, 3>> sum_back;  // the same from the back (two-sided vertices)
   // tpde's clipped sides: the sums times the crossing point's (u, v) / r (moment_fit.h)
   std::vector<std::array<double, 3>> mom_u, mom_v, mom_u_back, mom_v_back;
+  std::vector<std::array<double, 3>> sq, sq_back;  // the sums of the squares of those powers (standard errors)
   std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
   std::vector<uint64_t> cand;                   // segments (impacts) tested
   std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
@@ -28,6 +29,8 @@ struct VertexSums {
         mom_v(n, {0, 0, 0}),
         mom_u_back(n, {0, 0, 0}),
         mom_v_back(n, {0, 0, 0}),
+        sq(n, {0, 0, 0}),
+        sq_back(n, {0, 0, 0}),
         hits(n, 0), hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
   size_t size() const { return sum.size(); }
 };

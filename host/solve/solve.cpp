@@ -4,6 +4,7 @@
 // plan the passes within the memory, run them (trace, then estimate), refine the mesh where the
 // light changes (--refine auto: new vertices estimated from the same photons), release what the
 // passes held, and turn the sums into irradiance and radiosity.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -271,6 +272,18 @@ double side_irradiance(double sum, double mu, double mv, const std::array<double
   return sum * power / double(area);
 }
 
+// The standard error of a side's E from its sum and sum of squares over N photons (the independent
+// terms of the sums): (P/A) sqrt(sq - sum^2 / N) for the plain estimate (issue 15). The fit's a
+// weighs each crossing by h(q) = c0 + c.q instead, whose mean square over a uniform density is
+// c0 (A/r^2) = kappa times that of 1: its standard error is taken as sqrt(kappa) times the plain
+// one (exact where the crossings spread evenly over the free region).
+double side_stderr(double sum, double sq, const std::array<double, 3>* row, double power, float area, float r,
+                   double n) {
+  const double plain = power / double(area) * std::sqrt(std::max(0.0, sq - sum * sum / n));
+  if (row && (*row)[0] > 0) return plain * std::sqrt((*row)[0] * double(area) / (double(r) * r));
+  return plain;
+}
+
 // Irradiance of vertex v, both sides, per channel.
 void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power, float r,
                        std::array<double, 3>& front, std::array<double, 3>& back) {
@@ -284,15 +297,18 @@ void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, dou
 }
 
 // Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W),
-// or the local-linear fit at a clipped disc, B = pi Le + rho E, on both sides, rho from Kd or the
-// texture around the vertex. Emitters emit along the counter-clockwise normal of their faces (or
-// both ways with two_sided_emitters): pi Le goes to the side whose normal agrees with that of the
-// vertex's faces.
+// or the local-linear fit at a clipped disc, with its standard error (side_stderr), B = pi Le +
+// rho E, on both sides, rho from Kd or the texture around the vertex. Emitters emit along the
+// counter-clockwise normal of their faces (or both ways with two_sided_emitters): pi Le goes to the
+// side whose normal agrees with that of the vertex's faces.
 void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSides sides, double power,
-            Solution& sol) {
+            uint64_t photons, Solution& sol) {
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
-  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back}) q->resize(nv);
+  for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.radiosity, &sol.radiosity_back, &sol.irradiance_stderr,
+                  &sol.irradiance_stderr_back})
+    q->resize(nv);
+  const double n = double(std::max<uint64_t>(photons, 1));
   sol.hits = sums.hits;
   sol.hits_back = sums.hits_back;
   for (const auto* f : {&sides.fit, &sides.fit_back})
@@ -305,6 +321,12 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
     const bool back_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) < 0.f;
     vertex_irradiance(sums, sides, v, power, float(sol.stats.radius), sol.irradiance[v], sol.irradiance_back[v]);
     for (int c = 0; c < 3; ++c) {
+      const std::array<double, 3>* fit = sides.fit.empty() ? nullptr : &sides.fit[v];
+      const std::array<double, 3>* fit_back = sides.fit_back.empty() ? nullptr : &sides.fit_back[v];
+      sol.irradiance_stderr[v][c] =
+          side_stderr(sums.sum[v][c], sums.sq[v][c], fit, power, sides.area[v], float(sol.stats.radius), n);
+      sol.irradiance_stderr_back[v][c] = side_stderr(sums.sum_back[v][c], sums.sq_back[v][c], fit_back, power,
+                                                     sides.area_back[v], float(sol.stats.radius), n);
       sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance[v][c];
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
@@ -319,6 +341,7 @@ void append_sums(VertexSums& all, const VertexSums& more) {
   cat(all.sum, more.sum), cat(all.sum_back, more.sum_back);
   cat(all.mom_u, more.mom_u), cat(all.mom_v, more.mom_v), cat(all.mom_u_back, more.mom_u_back);
   cat(all.mom_v_back, more.mom_v_back);
+  cat(all.sq, more.sq), cat(all.sq_back, more.sq_back);
   cat(all.hits, more.hits), cat(all.hits_back, more.hits_back), cat(all.cand, more.cand);
   cat(all.corrected, more.corrected);
 }
@@ -326,31 +349,34 @@ void append_sums(VertexSums& all, const VertexSums& more) {
 constexpr uint64_t kDefaultMaxVertices = 500000;
 
 // The refinement's criterion from the current estimate: per vertex the luminance of E on its lit
-// side and its standard error, E sqrt(kappa / K) for K crossings (every segment of a pass carries
-// about the same power, so the count is Poisson-like; kappa is the fit's variance factor, 1 for
-// the plain estimate). Triangles are split where vertices disagree by more than 3 combined
-// standard errors (noise alone: about 1 pair in 370), edges longer than 8 r always (light can
-// change unseen inside them), edges up to r never (discs closer than r share most crossings).
-RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, float r, size_t budget) {
+// side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
+// the channels' errors, which bounds the error of the luminance). Triangles are split where
+// vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
+// edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
+// closer than r share most crossings).
+RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, float r, uint64_t photons,
+                                 size_t budget) {
   RefineCriterion c;
   c.min_edge = r;
   c.coarse_edge = 8 * r;
   c.max_vertices = budget;
   const size_t n = sums.size();
+  const double np = double(std::max<uint64_t>(photons, 1));
   c.value.resize(n);
   c.sigma.resize(n);
+  auto lum = [](const std::array<double, 3>& x) { return luminance({float(x[0]), float(x[1]), float(x[2])}); };
   for (size_t v = 0; v < n; ++v) {
     std::array<double, 3> f, b;
     vertex_irradiance(sums, d, v, power, r, f, b);
-    const double lf = luminance({float(f[0]), float(f[1]), float(f[2])});
-    const double lb = luminance({float(b[0]), float(b[1]), float(b[2])});
-    const bool back = lb > lf;
-    const std::array<double, 3>* row = (back ? d.fit_back : d.fit).empty() ? nullptr : &(back ? d.fit_back : d.fit)[v];
-    const double area = double(back ? d.area_back[v] : d.area[v]);
-    const double kappa = row && (*row)[0] > 0 ? (*row)[0] * area / (double(r) * r) : 1.0;
-    const double k = double(std::max<uint64_t>(back ? sums.hits_back[v] : sums.hits[v], 1));
-    c.value[v] = back ? lb : lf;
-    c.sigma[v] = c.value[v] * std::sqrt(kappa / k);
+    const bool back = lum(b) > lum(f);
+    const auto& fits = back ? d.fit_back : d.fit;
+    const std::array<double, 3>* row = fits.empty() ? nullptr : &fits[v];
+    std::array<double, 3> se;
+    for (int k = 0; k < 3; ++k)
+      se[k] = back ? side_stderr(sums.sum_back[v][k], sums.sq_back[v][k], row, power, d.area_back[v], r, np)
+                   : side_stderr(sums.sum[v][k], sums.sq[v][k], row, power, d.area[v], r, np);
+    c.value[v] = lum(back ? b : f);
+    c.sigma[v] = lum(se);
   }
   return c;
 }
@@ -372,7 +398,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   const auto t0 = Clock::now();
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();
-    if (refine_round(m, refine_criterion(sums, sides, power, r, budget)) == 0) break;
+    if (refine_round(m, refine_criterion(sums, sides, power, r, st.photons, budget)) == 0) break;
     std::vector<uint32_t> ids(m.size() - first);
     SampleMesh added;
     std::vector<uint8_t> two_sided(ids.size());
@@ -450,7 +476,10 @@ Solution solve_points(const Scene& scene, const Options& o, SampleMesh mesh, con
   Segments().swap(segs);
   est.backend.reset();
   tracer.reset();
-  finish(scene, o, sums, std::move(sides), power, sol);
+  finish(scene, o, sums, std::move(sides), power, st.photons, sol);
+  const ErrorSummary es = error_summary(sol);
+  st.error_sides = es.sides;
+  st.error_rms = es.rms, st.error_p50 = es.p50, st.error_p90 = es.p90, st.error_p99 = es.p99, st.error_max = es.max;
   st.total_seconds = since(t_start);
   return sol;
 }
