@@ -21,6 +21,7 @@ using namespace tpde::dev;
 struct PerVertex {
   std::vector<uint32_t> hits, hits_back, cand;
   std::vector<std::array<double, 3>> sum, sum_back, sq, sq_back;
+  std::vector<std::array<double, 3>> mom_u, mom_v;  // clipped fronts: the local-linear fit's first moments
 };
 
 // How run_backend sets the estimator up: the plain estimator (flags 0, whole discs) by default.
@@ -66,6 +67,8 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   pv.sum_back = sums.sum_back;
   pv.sq = sums.sq;
   pv.sq_back = sums.sq_back;
+  pv.mom_u = sums.mom_u;
+  pv.mom_v = sums.mom_v;
   return pv;
 }
 

@@ -210,11 +210,22 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, eps, {0, 64, true, flags, &clips});
     test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, eps, {0, 64, true, flags, &clips});
     long hits = 0;
+    double moments = 0;
     for (size_t v = 0; v < m.size(); ++v) {
       ASSERT_EQ(a.hits[v], b.hits[v]) << name << " vertex " << v;
-      for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+      // The fit's first moments: each term is a crossing's weight times |q| / r <= 1, so their
+      // rounding is bounded by the sum's.
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+        ASSERT_NEAR(a.mom_u[v][k], b.mom_u[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+        ASSERT_NEAR(a.mom_v[v][k], b.mom_v[v][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+        moments += std::fabs(a.mom_u[v][k]) + std::fabs(a.mom_v[v][k]);
+      }
       hits += a.hits[v];
     }
     EXPECT_GT(hits, 10000) << name;
+    if (std::string(name) == "b.obj") {
+      EXPECT_GT(moments, 0) << "the box's clipped discs must exercise the moments";
+    }
   }
 }
