@@ -275,6 +275,19 @@ int main(int argc, char** argv) {
                 100 * std::sqrt(a.fit2 / n - mf * mf) / std::sqrt(n), 100 * std::sqrt(a.plain2 / n),
                 100 * std::sqrt(a.fit2 / n), 100 * np, 100 * nf, np > 0 ? nf / np : 0.0);
   }
+  // The worst disagreements with the reference (either estimator), to see what they are.
+  std::vector<std::pair<double, size_t>> worst;
+  for (size_t i = 0; i < crease.size(); ++i)
+    if (ref[i] > 0) worst.emplace_back(std::fabs(lum(plain.irradiance[crease[i]]) / ref[i] - 1), i);
+  std::sort(worst.rbegin(), worst.rend());
+  std::printf("\nworst plain errors: vertex (mesh, position, normal): reference, plain, fit, free area / disc\n");
+  for (size_t k = 0; k < std::min<size_t>(8, worst.size()); ++k) {
+    const size_t i = worst[k].second, v = crease[i];
+    const float3 p = m.pos[v] + float3{float(lr.scene.offset[0]), float(lr.scene.offset[1]), float(lr.scene.offset[2])};
+    std::printf("  %s (%.3f %.3f %.3f) n (%.2f %.2f %.2f): %.4g, %.4g, %.4g, %.3f\n",
+                lr.scene.meshes[m.mesh[v]].name.c_str(), p.x, p.y, p.z, m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, ref[i],
+                lum(plain.irradiance[v]), lum(fit.irradiance[v]), fit.disc_area[v] / whole);
+  }
   const Acc& room = acc["floor, walls and ceiling"];
   std::printf("\nreference: %llu paths per vertex; its relative standard error, RMS over the room's crease vertices: "
               "%.2f%%\n", (unsigned long long)paths, room.n ? 100 * std::sqrt(room.ref_var / room.n) : 0.0);

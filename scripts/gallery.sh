@@ -55,7 +55,7 @@ fi
 CS=$S/cornell-box-sphere/CornellBox-Sphere.obj
 CSCAM="0,1,3.9;0,1,0;0,1,0;37"
 if [ -f $CS ]; then
-  $T $CS --camera "$CSCAM" --exposure 7.62 --refine none -o $work/cs0.ply --stats $work/cs0.json --image $out/cornell-sphere-refine-none.png
+  $T $CS --camera "$CSCAM" --exposure 7.56 --refine none -o $work/cs0.ply --stats $work/cs0.json --image $out/cornell-sphere-refine-none.png
   $T $CS --camera "$CSCAM" -o $work/cs1.ply --stats $work/cs1.json --image $out/cornell-sphere-refine-auto.png
 fi
 if [ -f $S/sponza/sponza.obj ]; then
