@@ -81,6 +81,12 @@ typedef struct {
 typedef struct {
   TP_GLOBAL float4* sum;       /* front */
   TP_GLOBAL float4* sum_back;
+  /* The first moments of a clipped side's sum, per channel: the power times the crossing point's
+   * coordinates along the disc basis (u, v), in units of r (zero for a whole disc). */
+  TP_GLOBAL float4* mom_u;     /* front */
+  TP_GLOBAL float4* mom_v;
+  TP_GLOBAL float4* mom_u_back;
+  TP_GLOBAL float4* mom_v_back;
   TP_GLOBAL float4* sq;        /* front: the sum of the squared weights, for the standard error */
   TP_GLOBAL float4* sq_back;
   TP_GLOBAL uint* hits;        /* front */
@@ -121,9 +127,11 @@ TP_FN void tp_abi_layout(uint* out) {
 
 /* One side of a vertex's disc: its free region and its sums: of the crossings' weights w f (power
  * times the boundary correction's factor) and of their squares (w f)^2, from which the host makes
- * the standard error (host/solve/solve.cpp). */
+ * the standard error (host/solve/solve.cpp). A clipped side also sums w f times the crossing point
+ * (qu, qv, in the disc basis, in units of r): the first moments that the local-linear fit of the
+ * host (host/estimate/moment_fit.h) needs. */
 typedef struct {
-  TpSum sum, sq;
+  TpSum sum, sq, mu, mv;
   uint hits, corrected, clip;
   float area, rmax;
 } TpSide;
@@ -141,6 +149,10 @@ TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSect
   for (int k = 0; k < 3; ++k) {
     d->sum.s[k] = 0.0f;
     d->sum.c[k] = 0.0f;
+    d->mu.s[k] = 0.0f;
+    d->mu.c[k] = 0.0f;
+    d->mv.s[k] = 0.0f;
+    d->mv.c[k] = 0.0f;
     d->sq.s[k] = 0.0f;
     d->sq.c[k] = 0.0f;
   }
@@ -207,11 +219,15 @@ TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rma
 }
 
 /* One crossing, on one side: dropped when it lies in the part of the disc hidden behind a crease,
- * else its power times (free area / reachable area) when the boundary correction applies. */
+ * else its power times (free area / reachable area) when the boundary correction applies; on a
+ * clipped side, also that times the crossing point's coordinates qu / r and qv / r. */
 TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
                        const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
+  float qu = 0.0f, qv = 0.0f;
   if (d->clip != TP_NO_CLIP) {
-    const float rho = sec->radii[d->clip + (uint)tp_sector(tp_dot(q, u), tp_dot(q, v))];
+    qu = tp_dot(q, u);
+    qv = tp_dot(q, v);
+    const float rho = sec->radii[d->clip + (uint)tp_sector(qu, qv)];
     if (!(tp_dot(q, q) < rho * rho)) return;
   }
   float f = 1.0f;
@@ -231,6 +247,14 @@ TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 
     const float x = rays->w[i * channels + k] * f;
     tp_sum_add(&d->sum, (int)k, x);
     tp_sum_add(&d->sq, (int)k, x * x);
+  }
+  if (d->clip != TP_NO_CLIP) {
+    const float su = qu / r, sv = qv / r;
+    for (uint k = 0; k < channels; ++k) {
+      const float wf = rays->w[i * channels + k] * f;
+      tp_sum_add(&d->mu, (int)k, wf * su);
+      tp_sum_add(&d->mv, (int)k, wf * sv);
+    }
   }
   ++d->hits;
 }
@@ -340,19 +364,23 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   s->cand = cand;
 }
 
-/* Writes the vertex's sums and sums of squares of both sides (a one-channel sum goes to all three channels), its
- * crossings per side, the segments it tested and the crossings that took the boundary
- * correction's computed area. */
+/* A sum's three channels (a one-channel sum in all three). */
+TP_FN float4 tp_sum_out(const TpSum* a, int grey) {
+  return tp_make4(a->s[0], grey ? a->s[0] : a->s[1], grey ? a->s[0] : a->s[2], 0.0f);
+}
+
+/* Writes the vertex's sums, sums of squares and first moments of both sides, its crossings per side, the segments
+ * it tested and the crossings that took the boundary correction's computed area. */
 TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
   const int grey = channels == 1u;
-  out->sum[v] = tp_make4(s->front.sum.s[0], grey ? s->front.sum.s[0] : s->front.sum.s[1],
-                         grey ? s->front.sum.s[0] : s->front.sum.s[2], 0.0f);
-  out->sum_back[v] = tp_make4(s->back.sum.s[0], grey ? s->back.sum.s[0] : s->back.sum.s[1],
-                              grey ? s->back.sum.s[0] : s->back.sum.s[2], 0.0f);
-  out->sq[v] = tp_make4(s->front.sq.s[0], grey ? s->front.sq.s[0] : s->front.sq.s[1],
-                        grey ? s->front.sq.s[0] : s->front.sq.s[2], 0.0f);
-  out->sq_back[v] = tp_make4(s->back.sq.s[0], grey ? s->back.sq.s[0] : s->back.sq.s[1],
-                             grey ? s->back.sq.s[0] : s->back.sq.s[2], 0.0f);
+  out->sum[v] = tp_sum_out(&s->front.sum, grey);
+  out->sum_back[v] = tp_sum_out(&s->back.sum, grey);
+  out->mom_u[v] = tp_sum_out(&s->front.mu, grey);
+  out->mom_v[v] = tp_sum_out(&s->front.mv, grey);
+  out->mom_u_back[v] = tp_sum_out(&s->back.mu, grey);
+  out->mom_v_back[v] = tp_sum_out(&s->back.mv, grey);
+  out->sq[v] = tp_sum_out(&s->front.sq, grey);
+  out->sq_back[v] = tp_sum_out(&s->back.sq, grey);
   out->hits[v] = s->front.hits;
   out->hits_back[v] = s->back.hits;
   out->cand[v] = s->cand;

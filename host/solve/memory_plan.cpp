@@ -31,11 +31,12 @@ constexpr uint64_t kDefaultTarget = uint64_t(1) << 30;
 // (2^64 photons) is refused rather than left to run for years.
 constexpr uint64_t kMostAutomaticPasses = uint64_t(1) << 16;
 
-// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles of sums and 3 of
-// squares, 4 counters: 128) and the back end's output (four float4 and 4 counters: 80); on OpenCL
-// also the chunk's copy of it (80), the device's output buffers (80) and copies of the vertex
-// inputs (two float4, a uint4: 48).
-constexpr uint64_t kPassBytesPerVertex = 128 + 80, kClBytesPerVertex = 80 + 80 + 48;
+// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles of sums, 3 of squares
+// and their two first moments, 4 counters: 224) and the back end's output (eight float4 and 4
+// counters: 144); on OpenCL also the chunk's copy of it (144), the device's output buffers (144)
+// and copies of the vertex inputs (two float4, a uint4: 48). With the crease correction, the fit
+// rows of both sides (48).
+constexpr uint64_t kPassBytesPerVertex = 224 + 144 + 48, kClBytesPerVertex = 144 + 144 + 48;
 // In rounds (--target-error, --time-limit), the irradiance and its standard error of both sides
 // (4 x 24), computed after each round for the error reached.
 constexpr uint64_t kRoundBytesPerVertex = 96;
@@ -66,11 +67,13 @@ constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
 // Worst case per sample vertex over the whole run (max_sample_vertices): the mesh and its share
 // of triangles (32 + 24), the refinement's edge map (64), tiles (52), clips (8) and, with the
 // crease correction, the free radii of both sides twice over while they are gathered (2 x (2 x 256
-// and a vector, 24), if every disc were clipped), the passes' arrays (208, and 208 on OpenCL), the
-// rounds' irradiance (96), the solution (169) and the PLY's arrays (56), or the render's (68) with two triangles of its Embree
-// scene (2 x 160).
+// and a vector, 24), if every disc were clipped), the passes' arrays (kPassBytesPerVertex, and on
+// OpenCL kClBytesPerVertex), the rounds' irradiance (kRoundBytesPerVertex), the solution
+// (kSolutionBytesPerVertex) and the PLY's arrays (56), or the render's (68) with two triangles of
+// its Embree scene (2 x 160).
 uint64_t worst_bytes_per_sample_vertex(const Options& o) {
-  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + 208 + 208 + (in_rounds(o) ? 96 : 0) + 169 + (o.image_pixels ? 68 + 320 : 56);
+  return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + kPassBytesPerVertex + kClBytesPerVertex +
+         (in_rounds(o) ? kRoundBytesPerVertex : 0) + kSolutionBytesPerVertex + (o.image_pixels ? 68 + 320 : 56);
 }
 
 std::string mb(double bytes) {

@@ -2,7 +2,8 @@
 // build the sample mesh, set up the tracer, trace a pilot (segments per photon; the meshes photons
 // reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
 // plan the passes within the memory, run them (trace, then estimate; in rounds until an error or a
-// time is reached, solve/rounds.h), release what the passes held, and turn the sums into
+// time is reached, solve/rounds.h), refine the mesh where the light changes (--refine auto: new
+// vertices estimated from the same photons), release what the passes held, and turn the sums into
 // irradiance and radiosity.
 #include <algorithm>
 #include <chrono>
@@ -17,7 +18,9 @@
 #include "common/progress.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
+#include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
+#include "scene/adaptive_refine.h"
 #include "scene/texture.h"
 #include "solve/memory_plan.h"
 #include "solve/rounds.h"
@@ -89,6 +92,7 @@ struct Pilot {
   uint64_t photons = 0;
   double segments_per_photon = 0;
   std::vector<uint8_t> two_sided;  // per sample vertex: its mesh is hit from behind
+  std::vector<uint8_t> mesh_two_sided;  // the same per scene mesh (for vertices added later)
 };
 
 // Stage: the pilot, photons [0, min(N, kPilotPhotons)) of the run itself (the same whatever the
@@ -99,6 +103,7 @@ struct Pilot {
 Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o, Stats& st) {
   Pilot p;
   p.two_sided.assign(mesh.size(), 0);
+  p.mesh_two_sided.assign(tracer.scene().meshes.size(), 0);
   TraceConfig pc;
   pc.seed = o.seed;
   pc.count = p.photons = std::min<uint64_t>(in_rounds(o) ? kPilotPhotons : o.photons, kPilotPhotons);
@@ -109,7 +114,10 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   const TraceStats ts = tracer.trace(pc, p.segs);
   p.segments_per_photon = double(ts.segments) / double(pc.count);
   if (o.one_sided) return p;
-  for (uint64_t h : ts.back_hits) st.two_sided_meshes += h > 0;
+  for (size_t k = 0; k < ts.back_hits.size(); ++k) {
+    p.mesh_two_sided[k] = ts.back_hits[k] > 0;
+    st.two_sided_meshes += p.mesh_two_sided[k];
+  }
   for (size_t v = 0; v < mesh.size(); ++v) {
     p.two_sided[v] = ts.back_hits[mesh.mesh[v]] > 0;
     st.two_sided_vertices += p.two_sided[v];
@@ -194,7 +202,8 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
 }
 
 // Stage: one round's passes (a run without --target-error or --time-limit is one round), traced
-// then estimated; the sums add up over the passes and the rounds.
+// then estimated; the sums add up over the passes and the rounds. `segs` keeps the last pass's
+// segments (all of them in a one-pass, one-round run: the refinement estimates from them).
 void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, const MemoryPlan& plan, uint64_t round,
                 VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
@@ -255,39 +264,88 @@ void check_leak(const Tracer& tracer, Solution& sol) {
   sol.warnings.push_back(line);
 }
 
-// Stage: E = sum * power / disc area (segments carry power in units of the scene's, `power` W per
-// unit), and its standard error from the sums of squares (photons: the N independent terms of the
-// sums), on both sides. Also after each round, for the error reached.
-void set_irradiance(const VertexSums& sums, const std::vector<float>& area, const std::vector<float>& area_back,
-                    double power, uint64_t photons, Solution& sol) {
+// Per sample vertex, what turns its sums into irradiance: the area each side's sum is divided by,
+// and the local-linear fit's rows of clipped sides (moment_fit.h; {0, 0, 0}: the plain estimate).
+struct DiscSides {
+  std::vector<float> area, area_back;
+  std::vector<std::array<double, 3>> fit, fit_back;  // empty without the fit
+  // Appends the sides of an estimator's vertices.
+  void append(const PassEstimator& e, bool moment_fit) {
+    area.insert(area.end(), e.disc_area().begin(), e.disc_area().end());
+    area_back.insert(area_back.end(), e.disc_area_back().begin(), e.disc_area_back().end());
+    if (!moment_fit || !e.fit_rows(false)) return;
+    fit.insert(fit.end(), e.fit_rows(false)->begin(), e.fit_rows(false)->end());
+    fit_back.insert(fit_back.end(), e.fit_rows(true)->begin(), e.fit_rows(true)->end());
+  }
+};
+
+// E at a side from its sums: the fit's a where the side has a fit row (clamped at 0: with few
+// crossings the fitted plane can dip below zero at the vertex), else sum / area.
+double side_irradiance(double sum, double mu, double mv, const std::array<double, 3>* row, double power, float area,
+                       float r) {
+  if (row && (*row)[0] > 0)
+    return std::max(0.0, (*row)[0] * sum + (*row)[1] * mu + (*row)[2] * mv) * power / (double(r) * r);
+  return sum * power / double(area);
+}
+
+// The standard error of a side's E from its sum and sum of squares over N photons (the independent
+// terms of the sums): (P/A) sqrt(sq - sum^2 / N) for the plain estimate (issue 15). The fit's a
+// weighs each crossing by h(q) = c0 + c.q instead, whose mean square over a uniform density is
+// c0 (A/r^2) = kappa times that of 1: its standard error is taken as sqrt(kappa) times the plain
+// one (exact where the crossings spread evenly over the free region).
+double side_stderr(double sum, double sq, const std::array<double, 3>* row, double power, float area, float r,
+                   double n) {
+  const double plain = power / double(area) * std::sqrt(std::max(0.0, sq - sum * sum / n));
+  if (row && (*row)[0] > 0) return plain * std::sqrt((*row)[0] * double(area) / (double(r) * r));
+  return plain;
+}
+
+// Irradiance of vertex v, both sides, per channel.
+void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power, float r,
+                       std::array<double, 3>& front, std::array<double, 3>& back) {
+  const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
+  const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
+  for (int c = 0; c < 3; ++c) {
+    front[c] = side_irradiance(sums.sum[v][c], sums.mom_u[v][c], sums.mom_v[v][c], fit, power, d.area[v], r);
+    back[c] = side_irradiance(sums.sum_back[v][c], sums.mom_u_back[v][c], sums.mom_v_back[v][c], fit_back, power,
+                              d.area_back[v], r);
+  }
+}
+
+// Stage: E at every vertex, both sides, per channel (sum * power / disc area, segments carrying
+// power in units of `power` W, or the local-linear fit at a clipped disc), with its standard error
+// (side_stderr; photons: the N independent terms of the sums). Also after each round, for the
+// error reached.
+void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, float r,
+                    Solution& sol) {
   const size_t nv = sums.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
-  auto stderr_of = [n](double sum, double sq, double scale) { return scale * std::sqrt(std::max(0.0, sq - sum * sum / n)); };
   for (size_t v = 0; v < nv; ++v) {
-    const double front = power / double(area[v]), back = power / double(area_back[v]);
+    vertex_irradiance(sums, sides, v, power, r, sol.irradiance[v], sol.irradiance_back[v]);
+    const std::array<double, 3>* fit = sides.fit.empty() ? nullptr : &sides.fit[v];
+    const std::array<double, 3>* fit_back = sides.fit_back.empty() ? nullptr : &sides.fit_back[v];
     for (int c = 0; c < 3; ++c) {
-      sol.irradiance[v][c] = sums.sum[v][c] * front;
-      sol.irradiance_back[v][c] = sums.sum_back[v][c] * back;
-      sol.irradiance_stderr[v][c] = stderr_of(sums.sum[v][c], sums.sq[v][c], front);
-      sol.irradiance_stderr_back[v][c] = stderr_of(sums.sum_back[v][c], sums.sq_back[v][c], back);
+      sol.irradiance_stderr[v][c] = side_stderr(sums.sum[v][c], sums.sq[v][c], fit, power, sides.area[v], r, n);
+      sol.irradiance_stderr_back[v][c] =
+          side_stderr(sums.sum_back[v][c], sums.sq_back[v][c], fit_back, power, sides.area_back[v], r, n);
     }
   }
 }
 
-// Stage: B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex. Emitters
-// emit along the counter-clockwise normal of their faces (or both ways with two_sided_emitters):
-// pi Le goes to the side whose normal agrees with that of the vertex's faces.
-void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::vector<float> area,
-            std::vector<float> area_back, Solution& sol) {
+// Stage: B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex (E from
+// set_irradiance). Emitters emit along the counter-clockwise normal of their faces (or both ways
+// with two_sided_emitters): pi Le goes to the side whose normal agrees with that of the vertex's
+// faces.
+void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSides sides, Solution& sol) {
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
   for (auto* q : {&sol.radiosity, &sol.radiosity_back}) q->resize(nv);
   sol.hits = sums.hits;
   sol.hits_back = sums.hits_back;
-  sol.disc_area = std::move(area);
-  sol.disc_area_back = std::move(area_back);
+  for (const auto* f : {&sides.fit, &sides.fit_back})
+    for (const auto& row : *f) sol.stats.fitted_vertices += row[0] > 0;
   const std::vector<float3> fn = m.winding_normals();
   const std::vector<std::array<float, 3>> rho = vertex_reflectance(scene, m);
   for (size_t v = 0; v < nv; ++v) {
@@ -299,26 +357,122 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, std::v
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
   }
+  sol.disc_area = std::move(sides.area);
+  sol.disc_area_back = std::move(sides.area_back);
 }
 
-}  // namespace
-
-// The radius rule fitted by bench/sweep.sh (bench/plot_sweep.py; docs/accuracy.md):
-// r / R = 0.038 (N / 1e6)^(-1/6). Bias grows as r^2 and noise as 1 / (r sqrt(N)), so the squared
-// error is least at r ~ N^(-1/6); the constant is the fit to the best radii of the exact scenes
-// with a bias term (light over a floor, low occluder).
-float default_radius(const Scene& s, uint64_t photons) {
-  return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
+// Appends the sums of vertices estimated after the first ones.
+void append_sums(VertexSums& all, const VertexSums& more) {
+  auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+  cat(all.sum, more.sum), cat(all.sum_back, more.sum_back);
+  cat(all.mom_u, more.mom_u), cat(all.mom_v, more.mom_v), cat(all.mom_u_back, more.mom_u_back);
+  cat(all.mom_v_back, more.mom_v_back);
+  cat(all.sq, more.sq), cat(all.sq_back, more.sq_back);
+  cat(all.hits, more.hits), cat(all.hits_back, more.hits_back), cat(all.cand, more.cand);
+  cat(all.corrected, more.corrected);
 }
 
-Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+constexpr uint64_t kDefaultMaxVertices = 500000;
+
+// The refinement's criterion from the current estimate: per vertex the luminance of E on its lit
+// side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
+// the channels' errors, which bounds the error of the luminance). Triangles are split where
+// vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
+// edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
+// closer than r share most crossings).
+RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, float r, uint64_t photons,
+                                 size_t budget) {
+  RefineCriterion c;
+  c.min_edge = r;
+  c.coarse_edge = 8 * r;
+  c.max_vertices = budget;
+  const size_t n = sums.size();
+  const double np = double(std::max<uint64_t>(photons, 1));
+  c.value.resize(n);
+  c.sigma.resize(n);
+  auto lum = [](const std::array<double, 3>& x) { return luminance({float(x[0]), float(x[1]), float(x[2])}); };
+  for (size_t v = 0; v < n; ++v) {
+    std::array<double, 3> f, b;
+    vertex_irradiance(sums, d, v, power, r, f, b);
+    const bool back = lum(b) > lum(f);
+    const auto& fits = back ? d.fit_back : d.fit;
+    const std::array<double, 3>* row = fits.empty() ? nullptr : &fits[v];
+    std::array<double, 3> se;
+    for (int k = 0; k < 3; ++k)
+      se[k] = back ? side_stderr(sums.sum_back[v][k], sums.sq_back[v][k], row, power, d.area_back[v], r, np)
+                   : side_stderr(sums.sum[v][k], sums.sq[v][k], row, power, d.area[v], r, np);
+    c.value[v] = lum(back ? b : f);
+    c.sigma[v] = lum(se);
+  }
+  return c;
+}
+
+// Stage (--refine auto): rounds of splitting (adaptive_refine.h), each estimating its new vertices
+// from the same photons: the kept segments of a one-pass, one-round run, or every pass of every
+// round traced again (the same photons, bit for bit). A new vertex gets exactly what a solve on the refined mesh would give it:
+// the same crossings (its free region is probed among all triangles of the refined mesh, its back
+// side estimated when its mesh's is), summed in the order of its own buckets.
+void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
+                       const Pilot& pilot, const MemoryPlan& plan, uint64_t rounds, Segments& segs,
+                       VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
+  Stats& st = sol.stats;
+  SampleMesh& m = sol.mesh;
+  const float r = float(st.radius);
+  const size_t budget = std::min<size_t>(o.max_vertices ? o.max_vertices : kDefaultMaxVertices, max_sample_vertices(o));
+  const double rays = std::min(1e15, pilot.segments_per_photon * double(ceil_div(o.photons, plan.passes)));
+  const std::vector<float3> tri_n = scene.face_normals();
+  const auto t0 = Clock::now();
+  for (int round = 0; round < 64; ++round) {
+    const size_t first = m.size();
+    if (refine_round(m, refine_criterion(sums, sides, power, r, st.photons, budget)) == 0) break;
+    std::vector<uint32_t> ids(m.size() - first);
+    SampleMesh added;
+    std::vector<uint8_t> two_sided(ids.size());
+    for (size_t k = 0; k < ids.size(); ++k) {
+      const uint32_t v = ids[k] = uint32_t(first + k);
+      added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
+      added.mesh.push_back(m.mesh[v]), added.material.push_back(m.material[v]);
+      two_sided[k] = pilot.mesh_two_sided.empty() ? 0 : pilot.mesh_two_sided[m.mesh[v]];
+    }
+    sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
+    DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, r, float(o.crease_degrees), two_sided, &ids)
+                                   : whole_discs(added, r, two_sided);
+    st.clipped_vertices += clips.clipped();
+    DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
+    VertexSums more(ids.size());
+    PassCounters pc;
+    const std::string label = "estimating round " + std::to_string(round + 1);
+    if (plan.passes == 1 && rounds == 1) {
+      est.add_pass(segs, more, pc, label, o.progress);
+    } else {
+      for (uint64_t k = 0; k < rounds; ++k)
+        for (uint64_t pass = 0; pass < plan.passes; ++pass) {
+          trace_pass(tracer, o, k, pass, plan.passes, segs);
+          est.add_pass(segs, more, pc, pass_label(label.c_str(), k, rounds > 1, pass, plan.passes), o.progress);
+        }
+    }
+    append_sums(sums, more);
+    sides.append(est, o.moment_fit);
+    ++st.refine_rounds;
+    if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(ids.size()) + " vertices added");
+  }
+  st.refined_vertices = m.size() - st.vertices;
+  st.vertices = m.size();
+  st.triangles = m.tris.size();
+  st.refine_seconds = since(t0);
+}
+
+// The whole solve on sample points `mesh`, refined afterwards when `o.refine` says so.
+Solution solve_points(const Scene& scene, const Options& o, SampleMesh mesh, const Logger& log) {
   const auto t_start = Clock::now();
   validate(o);
   check_lights(scene, o);
   Solution sol;
   Stats& st = sol.stats;
   choose_disc(scene, o, st);
-  sol.mesh = sample_points(scene, o, st);
+  sol.mesh = std::move(mesh);
+  st.vertices = sol.mesh.size();
+  st.triangles = sol.mesh.tris.size();
 
   auto t0 = Clock::now();
   auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, float(st.radius)), o.two_sided_emitters);
@@ -341,13 +495,15 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
   PassCounters pc;
   RoundStop stop(o);
+  DiscSides sides;
+  sides.append(*est.pass, o.moment_fit);
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
+  const float r = float(st.radius);
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
     run_passes(*tracer, *est.pass, o, plan, round, sums, segs, pc, sol, log);
     if (!in_rounds(o)) break;
-    set_irradiance(sums, est.pass->disc_area(), est.pass->disc_area_back(), unit_power / double(st.photons), st.photons,
-                   sol);
+    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, r, sol);
     const double error = error_summary(sol).rms;
     if (log) {
       char line[128];
@@ -357,23 +513,47 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
     }
     if (stop.done(round, error, since(t_round), since(t_start))) break;
   }
-  Segments().swap(segs);
   count_passes(pc, sums, st);
   st.rounds = stop.rounds(), st.stopped_by = stop.reason();
   st.convex_meshes = tracer->convex_meshes();
   check_leak(*tracer, sol);
   st.device_bytes = est.pass->device_bytes();
-  std::vector<float> area = est.pass->disc_area(), area_back = est.pass->disc_area_back();
+  const double power = unit_power / double(st.photons);
   est.pass.reset();  // the buckets, tiles and device go before the solution is built
+  if (o.refine == Refine::Auto && est.backend)
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot, plan, st.rounds, segs, sums, sides, power, sol, log);
+  Segments().swap(segs);
   est.backend.reset();
   tracer.reset();
-  set_irradiance(sums, area, area_back, unit_power / double(st.photons), st.photons, sol);
-  finish(scene, o, sums, std::move(area), std::move(area_back), sol);
+  set_irradiance(sums, sides, power, st.photons, r, sol);
+  finish(scene, o, sums, std::move(sides), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;
   st.error_rms = es.rms, st.error_p50 = es.p50, st.error_p90 = es.p90, st.error_p99 = es.p99, st.error_max = es.max;
   st.total_seconds = since(t_start);
   return sol;
+}
+
+}  // namespace
+
+// The radius rule fitted by bench/sweep.sh (bench/plot_sweep.py; docs/accuracy.md):
+// r / R = 0.038 (N / 1e6)^(-1/6). Bias grows as r^2 and noise as 1 / (r sqrt(N)), so the squared
+// error is least at r ~ N^(-1/6); the constant is the fit to the best radii of the exact scenes
+// with a bias term (light over a floor, low occluder).
+float default_radius(const Scene& s, uint64_t photons) {
+  return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
+}
+
+Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+  validate(o);
+  check_lights(scene, o);
+  Stats st;
+  SampleMesh mesh = sample_points(scene, o, st);
+  return solve_points(scene, o, std::move(mesh), log);
+}
+
+Solution solve_on(const Scene& scene, const Options& o, SampleMesh points, const Logger& log) {
+  return solve_points(scene, o, std::move(points), log);
 }
 
 }  // namespace tpde
