@@ -31,6 +31,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PNG REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(OpenCL REQUIRED)
+find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf-dev: a shared library with stb and nlohmann json inside
+find_package(OpenEXR 3 REQUIRED)
 # stb_image (Debian's libstb-dev ships no CMake or usable pkg-config target: found by path).
 find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)
@@ -109,6 +111,8 @@ add_library(tpde STATIC
   host/output/atomic_file.cpp
   host/output/tonemap.cpp
   host/output/ply_writer.cpp
+  host/output/gltf_writer.cpp
+  host/output/exr_writer.cpp
   host/output/camera.cpp
   host/output/render.cpp
   $<TARGET_OBJECTS:tpde_cpu_tiles_baseline> $<TARGET_OBJECTS:tpde_cpu_tiles_avx2>
@@ -125,7 +129,7 @@ target_compile_definitions(tpde PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_
 target_link_libraries(tpde
   PRIVATE $<BUILD_INTERFACE:tpde_warnings> $<BUILD_INTERFACE:tpde_devmath>
           embree TBB::tbb tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json PNG::PNG OpenCL::OpenCL
-          nanoflann::nanoflann ${STB_LIBRARY})
+          nanoflann::nanoflann TinyGLTF::TinyGLTF OpenEXR::OpenEXR ${STB_LIBRARY})
 
 # The library's internal headers, for the project's own apps, tests and benchmarks.
 add_library(tpde_internal INTERFACE)

@@ -138,7 +138,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     tpde::write_ply(ply, lr.scene, s, cmd.ascii);
     if (image) {
       const tpde::Image img = tpde::render_image(lr.scene, s, cmd.render);
-      if (img.rgb.size() != size_t(img.width) * size_t(img.height) * 3) std::abort();
+      const size_t values = size_t(img.width) * size_t(img.height) * 3;
+      if ((cmd.render.linear ? img.linear.size() : img.rgb.size()) != values) std::abort();
     }
   } catch (const tpde::InputError&) {
   } catch (const std::invalid_argument&) {  // OptionError (the camera), output path errors below

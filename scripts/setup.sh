@@ -7,7 +7,7 @@ PKGS=(
   libembree-dev libtbb-dev libcli11-dev libtinyobjloader-dev
   libgtest-dev libgmock-dev
   pocl-opencl-icd ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers clinfo
-  libnanoflann-dev nlohmann-json3-dev libpng-dev libstb-dev
+  libnanoflann-dev nlohmann-json3-dev libpng-dev libstb-dev libtinygltf-dev libopenexr-dev
   python3 python3-matplotlib python3-numpy
   clang libclang-rt-14-dev
 )

@@ -21,8 +21,12 @@ add_executable(tpde-tests
   test_hostile_input.cpp
   test_counts.cpp
   test_outputs.cpp
-  test_memory.cpp)
-target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main ${STB_LIBRARY})  # stb: tests write PNG/JPEG textures
+  test_memory.cpp
+  test_exposure_camera.cpp
+  test_formats_out.cpp)
+# stb: tests write PNG/JPEG textures; tinygltf and OpenEXR: tests read the outputs back.
+target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main ${STB_LIBRARY} TinyGLTF::TinyGLTF OpenEXR::OpenEXR
+                                         nlohmann_json::nlohmann_json)
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"

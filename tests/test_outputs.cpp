@@ -62,19 +62,19 @@ std::string changed(const std::map<std::string, std::string>& a, const std::map<
 TEST(Outputs, AliasesOfInputsOrOfEachOtherAreRefusedBeforeWork) {
   auto dir = test::scratch_dir("alias");
   const std::string base = scene_in(dir);
-  fs::create_symlink(dir / "lf.obj", dir / "link.obj");
-  fs::create_hard_link(dir / "lf.mtl", dir / "hard.mtl");
+  fs::create_symlink(dir / "lf.obj", dir / "link.ply");  // links with a mesh output's extension
+  fs::create_hard_link(dir / "lf.mtl", dir / "hard.ply");
   fs::create_directories(dir / "sub");
   const auto before = snapshot(dir);
   const std::string d = dir.string();
   const std::pair<std::string, std::string> cases[] = {
-      {"-o " + d + "/lf.obj", "is the input"},
-      {"-o " + d + "/lf.mtl", "is the input"},
-      {"-o " + d + "/link.obj", "is the input"},
-      {"-o " + d + "/hard.mtl", "is the input"},
-      {"-o " + d + "/sub/../lf.obj", "is the input"},
+      {"-o " + d + "/lf.obj", "unknown extension"},  // no writer writes .obj or .mtl
+      {"-o " + d + "/lf.mtl", "unknown extension"},
+      {"-o " + d + "/link.ply", "is the input"},
+      {"-o " + d + "/hard.ply", "is the input"},
+      {"-o " + d + "/x.ply --stats " + d + "/sub/../lf.obj", "is the input"},
       {"-o " + d + "/x.ply --stats " + d + "/x.ply", "names the same file as --output"},
-      {"-o " + d + "/x.ply --image " + d + "/sub/../x.ply", "names the same file as --output"},
+      {"-o " + d + "/x --image " + d + "/sub/../x", "names the same file as --output"},
       {"-o " + d + "/a.ply --stats " + d + "/lf.obj", "is the input"},
       {"-o " + d + "/sub", "is a folder"},
       {"-o " + d + "/a.ply --stats " + d + "/missing/s.json", "does not exist"},
@@ -86,7 +86,7 @@ TEST(Outputs, AliasesOfInputsOrOfEachOtherAreRefusedBeforeWork) {
   }
   EXPECT_EQ(changed(snapshot(dir), before), "") << "a refused run changed these files";
   // From another folder, a relative path to the scene is the scene too.
-  const int st = std::system(("cd " + d + "/sub && " + TPDE_CLI + " " + base + " -o ../lf.obj 2>/dev/null").c_str());
+  const int st = std::system(("cd " + d + "/sub && " + TPDE_CLI + " " + base + " --stats ../lf.obj 2>/dev/null").c_str());
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 2) << st;
   EXPECT_EQ(changed(snapshot(dir), before), "");
 }

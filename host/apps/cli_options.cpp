@@ -4,8 +4,11 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 #include <type_traits>
 #include <iostream>
 #include <map>
@@ -20,6 +23,31 @@ std::string flag_of(const std::string& setting) {
       {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},     {"sun_diameter", "--sun-diameter"}};
   const auto it = flags.find(setting);
   return it != flags.end() ? it->second : "--" + setting;
+}
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+}  // namespace
+
+MeshFormat mesh_format_of(const std::string& path) {
+  const std::string e = lower_extension(path);
+  if (e.empty() || e == ".ply") return MeshFormat::Ply;
+  if (e == ".glb") return MeshFormat::Glb;
+  if (e == ".gltf") return MeshFormat::Gltf;
+  throw std::invalid_argument("unknown extension '" + e + "': expected .ply, .glb or .gltf");
+}
+
+ImageFormat image_format_of(const std::string& path) {
+  const std::string e = lower_extension(path);
+  if (e.empty() || e == ".png") return ImageFormat::Png;
+  if (e == ".exr") return ImageFormat::Exr;
+  throw std::invalid_argument("unknown extension '" + e + "': expected .png or .exr");
 }
 
 namespace {
@@ -128,16 +156,18 @@ int parse(int argc, char** argv, Command& cmd) {
       ->capture_default_str();
   app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64 - 1)")->capture_default_str();
   app.add_option("--threads", threads, "Worker threads, 1 to 4096 (default: all cores)");
-  app.add_option("-o,--output", cmd.output, "Output PLY (default: SCENE's name with .ply, in the current folder)");
+  app.add_option("-o,--output", cmd.output,
+                 "Output mesh, by extension: .ply, .glb or .gltf (default: SCENE's name with .ply, in the current folder)");
   app.add_option("--stats", cmd.stats, "Write run statistics as JSON");
   app.add_flag("--ascii", cmd.ascii, "Write ASCII PLY instead of binary little-endian");
-  app.add_option("--image", cmd.image, "Also render the solution to a PNG");
+  app.add_option("--image", cmd.image, "Also render the solution, by extension: .png (8-bit sRGB) or .exr (linear, half floats)");
+  app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
   app.add_option("--camera", camera,
                  "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: the scene's tpde-camera comment, else framing it)");
   app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
   app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
       ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
-  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image, 1e-30 to 1e30 (default: automatic)");
+  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image and the vertex colours, 1e-30 to 1e30 (default: automatic)");
   app.add_option("--sky", sky, "Uniform sky radiance R,G,B (or one value) over the hemisphere around --up, W/(m^2 sr)");
   app.add_option("--up", up, "X,Y,Z: the zenith of --sky (default 0,1,0)");
   app.add_option("--sun", sun, "X,Y,Z:R,G,B: direction toward the sun, and its irradiance on a surface facing it (W/m^2)");
@@ -234,7 +264,22 @@ int parse(int argc, char** argv, Command& cmd) {
   }
   if (cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 || cmd.render.height > 16384)
     return usage_error(size_words);
-  if (!cmd.image.empty()) o.image_pixels = uint64_t(cmd.render.width) * uint64_t(cmd.render.height);
+  try {
+    cmd.mesh_format = mesh_format_of(cmd.output);
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--output: ") + e.what());
+  }
+  try {
+    cmd.image_format = image_format_of(cmd.image);
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--image: ") + e.what());
+  }
+  if (!cmd.image.empty()) {
+    o.image_pixels = uint64_t(cmd.render.width) * uint64_t(cmd.render.height);
+    // EXR: the linear floats, and their encoding (half or float) held whole before the commit.
+    if (cmd.image_format == ImageFormat::Exr) o.image_bytes_per_pixel = 12 + (cmd.exr_float ? 12 : 6);
+    cmd.render.linear = cmd.image_format == ImageFormat::Exr;
+  }
   if (!cmd.list_devices && cmd.scene.empty()) return usage_error("a scene file is required");
   return -1;
 }

@@ -11,9 +11,16 @@
 
 namespace tpde::cli {
 
+// The writers, chosen by the output's extension (a name without one, such as /dev/stdout, takes
+// the first).
+enum class MeshFormat { Ply, Glb, Gltf };
+enum class ImageFormat { Png, Exr };
+
 struct Command {
   std::string scene, output, stats, image;
-  bool ascii = false, list_devices = false, quiet = false;
+  MeshFormat mesh_format = MeshFormat::Ply;
+  ImageFormat image_format = ImageFormat::Png;
+  bool ascii = false, list_devices = false, quiet = false, exr_float = false;
   int threads = 0;
   Options solve;
   RenderOptions render;
@@ -23,6 +30,11 @@ struct Command {
 // Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop
 // (0 after --help or --version, 2 after a usage error, reported on stderr).
 int parse(int argc, char** argv, Command& cmd);
+
+// The writer a path's extension names (case-insensitive); throws std::invalid_argument with the
+// accepted extensions in words for any other.
+MeshFormat mesh_format_of(const std::string& path);
+ImageFormat image_format_of(const std::string& path);
 
 // The command-line flag of a library setting ("photons" -> "--photons").
 std::string flag_of(const std::string& setting);

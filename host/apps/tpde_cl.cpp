@@ -28,21 +28,36 @@ void list_devices() {
 }
 
 // The outputs the command asked for, committed together once all are complete (the render comes
-// before any of them replaces an earlier result); returns the exposure of the render (0 without one).
-double write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
-  OutputBatch batch;
-  batch.add(cmd.output, [&](std::ostream& f) { write_ply(f, scene, sol, cmd.ascii); });
+// before any of them replaces an earlier result). The mesh's colours take --exposure, else the
+// automatic one; the statistics record both exposures and the camera.
+Stats write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
+  Stats st = sol.stats;
+  st.exposure = cmd.render.exposure > 0 ? cmd.render.exposure : auto_exposure(scene, sol);
   Image image;
   if (!cmd.image.empty()) {
     image = render_image(scene, sol, cmd.render);
-    batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+    st.image_exposure = image.exposure;
+    st.camera = format_camera(image.camera);
   }
-  if (!cmd.stats.empty()) batch.add(cmd.stats, [&](std::ostream& f) { f << sol.stats.to_json(); });
+  OutputBatch batch;
+  if (!cmd.image.empty()) {
+    if (cmd.image_format == cli::ImageFormat::Exr)
+      batch.add(cmd.image, [&](std::ostream& f) { write_exr(f, image, cmd.exr_float); });
+    else
+      batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+  }
+  batch.add(cmd.output, [&](std::ostream& f) {
+    if (cmd.mesh_format == cli::MeshFormat::Ply)
+      write_ply(f, scene, sol, cmd.ascii, st.exposure);
+    else
+      write_gltf(f, scene, sol, cmd.mesh_format == cli::MeshFormat::Glb, st.exposure);
+  });
+  if (!cmd.stats.empty()) batch.add(cmd.stats, [&](std::ostream& f) { f << st.to_json(); });
   batch.commit();
-  return image.exposure;
+  return st;
 }
 
-void print_summary(const cli::Command& cmd, const Stats& s, double exposure, const Logger& log) {
+void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   char line[512];
   std::snprintf(line, sizeof line,
                 "%llu photons, %llu segments (%llu B each), %llu vertices, r = %g; trace %.3f s, build %.3f s, "
@@ -53,10 +68,14 @@ void print_summary(const cli::Command& cmd, const Stats& s, double exposure, con
                 (unsigned long long)s.hits);
   log(line);
   if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");
-  log("wrote " + cmd.output + (cmd.stats.empty() ? "" : ", " + cmd.stats) +
-      (cmd.image.empty() ? ""
-                         : ", " + cmd.image + " (" + std::to_string(cmd.render.width) + "x" +
-                               std::to_string(cmd.render.height) + ", exposure " + std::to_string(exposure) + ")"));
+  char exposure[64];
+  std::snprintf(exposure, sizeof exposure, "%.6g", s.exposure);
+  log("wrote " + cmd.output + " (exposure " + exposure + ")" + (cmd.stats.empty() ? "" : ", " + cmd.stats));
+  if (!cmd.image.empty()) {
+    std::snprintf(exposure, sizeof exposure, "%.6g", s.image_exposure);
+    log("wrote " + cmd.image + " (" + std::to_string(cmd.render.width) + "x" + std::to_string(cmd.render.height) +
+        ", exposure " + exposure + ", --camera \"" + s.camera + "\")");
+  }
 }
 
 int run(cli::Command& cmd) {
@@ -74,11 +93,13 @@ int run(cli::Command& cmd) {
   for (const auto& [name, ke] : cmd.emit) lr.scene.set_emission(name, ke);
   // Before any work: the outputs are writable and alias nothing, the camera can be traced.
   cli::check_output_paths({{"--output", cmd.output}, {"--image", cmd.image}, {"--stats", cmd.stats}}, lr.inputs);
-  if (!cmd.image.empty()) check_camera(lr.scene, cmd.render.camera ? *cmd.render.camera : default_camera(lr.scene));
+  if (!cmd.image.empty()) {
+    if (!cmd.render.camera) cmd.render.camera = default_camera(lr.scene);
+    check_camera(lr.scene, *cmd.render.camera);
+  }
   const Solution sol = solve(lr.scene, cmd.solve, log);
   for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
-  const double exposure = write_outputs(cmd, lr.scene, sol);
-  print_summary(cmd, sol.stats, exposure, log);
+  print_summary(cmd, write_outputs(cmd, lr.scene, sol), log);
   return 0;
 }
 

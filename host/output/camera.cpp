@@ -1,5 +1,10 @@
-// Cameras for the renders: the --camera text form and the default view of a scene.
+// Cameras for the renders: the --camera text form (read and written) and the default view of a
+// scene: from inside when the scene encloses its centre, else from outside.
+#include <embree3/rtcore.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <sstream>
 
@@ -7,6 +12,7 @@
 #include <tpde/output.h>
 
 #include "common/vec.h"
+#include "trace/embree_ray.h"
 
 namespace tpde {
 namespace {
@@ -60,8 +66,99 @@ void check_camera(const Scene& s, const Camera& c) {
   if (!(length(cross(fwd, normalize(c.up))) > 1e-6f)) throw OptionError("camera", "up is parallel to the view");
 }
 
+namespace {
+
+// The scene's triangles in an Embree scene, for the few rays that place the default camera.
+class RayProbe {
+ public:
+  explicit RayProbe(const Scene& s) : dev_(rtcNewDevice(nullptr)), scene_(rtcNewScene(dev_)) {
+    RTCGeometry g = rtcNewGeometry(dev_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                           3 * sizeof(float), s.positions.size()));
+    for (size_t i = 0; i < s.positions.size(); ++i)
+      vb[3 * i] = s.positions[i].x, vb[3 * i + 1] = s.positions[i].y, vb[3 * i + 2] = s.positions[i].z;
+    auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                              3 * sizeof(uint32_t), s.triangles.size()));
+    for (size_t i = 0; i < s.triangles.size(); ++i)
+      for (int k = 0; k < 3; ++k) ib[3 * i + k] = s.triangles[i].v[k];
+    rtcCommitGeometry(g);
+    rtcAttachGeometry(scene_, g);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(scene_);
+  }
+  ~RayProbe() {
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(dev_);
+  }
+  RayProbe(const RayProbe&) = delete;
+  RayProbe& operator=(const RayProbe&) = delete;
+  // Distance to the first surface from the scene centre along d (unit), or infinity.
+  float hit(const float3& d) const {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh = make_rayhit(float3{0.f, 0.f, 0.f}, d, 0.f, INFINITY);
+    rtcIntersect1(scene_, &ctx, &rh);
+    return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar;
+  }
+
+ private:
+  RTCDevice dev_;
+  RTCScene scene_;
+};
+
+// Distance from the centre along d to the bounding box of the positions (the centre is inside).
+float to_box(const Scene& s, const float3& d) {
+  float3 lo{0, 0, 0}, hi{0, 0, 0};
+  for (const float3& p : s.positions) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  float t = INFINITY;
+  const float dc[3] = {d.x, d.y, d.z}, l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+  for (int k = 0; k < 3; ++k)
+    if (dc[k] != 0.f) t = std::min(t, (dc[k] > 0 ? h[k] : l[k]) / dc[k]);
+  return t;
+}
+
+// From inside, when at least 3/4 of the rays from the centre hit a surface: the eye on the
+// longest free horizontal axis through the centre (y is up), backed towards the line's end, or
+// in an opening behind it (the Cornell box's open front), looking along the line, 60 degrees wide.
+std::optional<Camera> interior_camera(const Scene& s) {
+  if (s.triangles.empty()) return std::nullopt;
+  const RayProbe probe(s);
+  constexpr int kRays = 1024;
+  int open = 0;
+  for (int i = 0; i < kRays; ++i) {  // a Fibonacci spiral, as the tracer's leak test
+    const float z = 1.f - (2.f * float(i) + 1.f) / float(kRays), rho = std::sqrt(std::max(0.f, 1.f - z * z));
+    const float phi = float(i) * 2.39996323f;
+    open += std::isinf(probe.hit(float3{rho * std::cos(phi), rho * std::sin(phi), z}));
+  }
+  if (open * 4 > kRays) return std::nullopt;
+  // Along the horizontal axes only: rooms are mostly built along them, and a view square to the
+  // walls reads best.
+  float best = -1.f, best_back = 0.f;
+  float3 best_dir{0, 0, 1};
+  for (const float3 d : {float3{1, 0, 0}, float3{-1, 0, 0}, float3{0, 0, 1}, float3{0, 0, -1}}) {
+    const float ahead = std::min(probe.hit(d), to_box(s, d)), behind = probe.hit(d * -1.f);
+    // An opening behind wins (the eye then stands in it, on the bounding box); else the longest line.
+    const float back = std::isinf(behind) ? to_box(s, d * -1.f) : 0.9f * behind;
+    const float score = ahead + back + (std::isinf(behind) ? 4.f * s.radius : 0.f);
+    if (score > best) best = score, best_back = back, best_dir = d;
+  }
+  const float3 off{float(s.offset[0]), float(s.offset[1]), float(s.offset[2])};
+  Camera c;
+  c.fov_degrees = 60.f;
+  c.eye = off + best_dir * -best_back;
+  c.target = off + best_dir * std::max(s.radius, 1e-30f);
+  c.up = {0, 1, 0};
+  return c;
+}
+
+}  // namespace
+
 Camera default_camera(const Scene& s) {
   if (s.camera) return *s.camera;
+  if (const auto inside = interior_camera(s)) return *inside;
   // Frame the bounding sphere from above a front diagonal, a little wider than needed.
   const float3 off{float(s.offset[0]), float(s.offset[1]), float(s.offset[2])};
   Camera c;
@@ -71,6 +168,13 @@ Camera default_camera(const Scene& s) {
   c.eye = off + dir * (1.1f * s.radius / std::sin(0.5f * c.fov_degrees * float(M_PI) / 180.f));
   c.up = {0, 1, 0};
   return c;
+}
+
+std::string format_camera(const Camera& c) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g;%.9g,%.9g,%.9g;%.9g,%.9g,%.9g;%.9g", c.eye.x, c.eye.y, c.eye.z,
+                c.target.x, c.target.y, c.target.z, c.up.x, c.up.y, c.up.z, c.fov_degrees);
+  return buf;
 }
 
 }  // namespace tpde

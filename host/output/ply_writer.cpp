@@ -12,6 +12,7 @@
 #include <ostream>
 
 #include "output/atomic_file.h"
+#include "output/mesh_values.h"
 #include "output/tonemap.h"
 
 namespace tpde {
@@ -26,30 +27,15 @@ void put(std::ostream& o, T v) {
   o.write(b, sizeof(T));
 }
 
-// The radiosity of a vertex's lit side: the side with the larger luminance (a floor whose normals
-// point down shows the light it receives on its back).
-std::array<double, 3> lit_side(const Solution& sol, size_t v) {
-  const auto& f = sol.radiosity[v];
-  const auto& b = sol.radiosity_back[v];
-  auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
-  return lum(b) > lum(f) ? b : f;
-}
-
 }  // namespace
 
-void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool ascii) {
+void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool ascii, double exposure) {
   const SampleMesh& m = sol.mesh;
-  for (size_t v = 0; v < m.size(); ++v)
-    for (int c = 0; c < 3; ++c)
-      if (!(std::fabs(sol.irradiance[v][c]) <= FLT_MAX && std::fabs(sol.radiosity[v][c]) <= FLT_MAX &&
-            std::fabs(sol.irradiance_back[v][c]) <= FLT_MAX && std::fabs(sol.radiosity_back[v][c]) <= FLT_MAX))
-        throw std::runtime_error("the radiosity at a vertex exceeds the range of the PLY's floats (3.4e38): scale Ke down");
-  std::vector<std::array<double, 3>> shown(m.size()), lit;  // non-emitting vertices set the exposure
-  for (size_t v = 0; v < m.size(); ++v) {
-    shown[v] = lit_side(sol, v);
-    if (!scene.materials[m.material[v]].emits()) lit.push_back(shown[v]);
-  }
-  const double exposure = auto_exposure(lit.empty() ? shown : lit);
+  require_float_range(sol, "PLY");
+  std::vector<std::array<double, 3>> shown(m.size());
+  for (size_t v = 0; v < m.size(); ++v) shown[v] = lit_side(sol, v);
+  // Colours show radiance B / pi times the exposure, as the renders do.
+  const double scale = (exposure > 0 ? exposure : auto_exposure(scene, sol)) / M_PI;
 
   {
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
@@ -71,7 +57,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
                            float(e[0]), float(e[1]), float(e[2]), float(b[0]), float(b[1]), float(b[2]),
                            float(eb[0]), float(eb[1]), float(eb[2]), float(bb[0]), float(bb[1]), float(bb[2])};
       uint8_t c[3];
-      for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * exposure);
+      for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * scale);
       if (ascii) {
         for (float x : f) o << x << ' ';
         o << int(c[0]) << ' ' << int(c[1]) << ' ' << int(c[2]) << '\n';
@@ -91,8 +77,8 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
   }
 }
 
-void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii) {
-  write_atomically(path, [&](std::ostream& o) { write_ply(o, scene, sol, ascii); });
+void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii, double exposure) {
+  write_atomically(path, [&](std::ostream& o) { write_ply(o, scene, sol, ascii, exposure); });
 }
 
 }  // namespace tpde

@@ -50,20 +50,10 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
   rtcReleaseGeometry(g);
   rtcCommitScene(rs);
 
-  // Exposure: as for the PLY colours (95th percentile of the lit side of non-emitting vertices),
-  // on B/pi.
+  // Exposure: as for the PLY colours (of the quantity shown), on B/pi.
   const auto& front = o.irradiance ? sol.irradiance : sol.radiosity;
   const auto& back = o.irradiance ? sol.irradiance_back : sol.radiosity_back;
-  double exposure = o.exposure;
-  if (!(exposure > 0)) {
-    auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
-    std::vector<std::array<double, 3>> lit, all;
-    for (size_t v = 0; v < m.size(); ++v) {
-      all.push_back(lum(back[v]) > lum(front[v]) ? back[v] : front[v]);
-      if (!scene.materials[m.material[v]].emits()) lit.push_back(all.back());
-    }
-    exposure = auto_exposure(lit.empty() ? all : lit) * M_PI;
-  }
+  const double exposure = o.exposure > 0 ? o.exposure : auto_exposure(scene, sol, o.irradiance);
   const Camera cam = o.camera ? *o.camera : default_camera(scene);
   check_camera(scene, cam);  // every ray handed to Embree must be valid
   auto relative = [&](const float3& p) {
@@ -105,7 +95,8 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     }
   };
 
-  std::vector<uint8_t> rgb(size_t(o.width) * o.height * 3);
+  std::vector<uint8_t> rgb(o.linear ? 0 : size_t(o.width) * o.height * 3);
+  std::vector<float> linear(o.linear ? size_t(o.width) * o.height * 3 : 0);
   Progress prog("rendering", uint64_t(o.height), o.progress, "rows");
   tbb::parallel_for(0, o.height, [&](int y) {
     RTCIntersectContext ctx;
@@ -135,7 +126,12 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
           org = org + d * (rh.ray.tfar + step);
         }
       }
-      for (int ch = 0; ch < 3; ++ch) rgb[(size_t(y) * o.width + x) * 3 + ch] = srgb8(acc[ch] * exposure);
+      const size_t px = (size_t(y) * o.width + x) * 3;
+      for (int ch = 0; ch < 3; ++ch)
+        if (o.linear)
+          linear[px + ch] = float(acc[ch] * exposure);
+        else
+          rgb[px + ch] = srgb8(acc[ch] * exposure);
     }
     prog.add(1);
   });
@@ -146,11 +142,15 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
   img.width = o.width;
   img.height = o.height;
   img.rgb = std::move(rgb);
+  img.linear = std::move(linear);
   img.exposure = exposure;
+  img.camera = cam;
   return img;
 }
 
 void write_png(std::ostream& out, const Image& img) {
+  if (img.rgb.size() != size_t(img.width) * size_t(img.height) * 3 || img.width < 1)
+    throw std::runtime_error("PNG output needs an 8-bit render (RenderOptions::linear off)");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
   if (setjmp(png_jmpbuf(png))) {

@@ -1,14 +1,19 @@
-// Display colours for the solution: radiosity scaled by an automatic exposure, sRGB-encoded.
+// Display colours for the solution: radiance scaled by an exposure (automatic: an area-weighted
+// percentile, so that densely meshed parts do not decide it), sRGB-encoded.
 #pragma once
 #include <array>
 #include <cstdint>
 #include <vector>
 
+#include <tpde/sample_mesh.h>
+
 namespace tpde {
 
-// Exposure that maps the 95th percentile of the luminance of `values` to 1 (emitters, which the
-// caller leaves out, would otherwise set it). Returns 1 when everything is black.
-double auto_exposure(const std::vector<std::array<double, 3>>& values);
+// Per vertex of `m`, a third of the area of each of its triangles (they sum to the mesh's area).
+std::vector<double> vertex_areas(const SampleMesh& m);
+// Exposure that maps the weighted 95th percentile of the luminance of `values` to 1: the value
+// below which 95% of the total weight lies. Returns 1 when everything is black.
+double auto_exposure(const std::vector<std::array<double, 3>>& values, const std::vector<double>& weights);
 uint8_t srgb8(double linear);  // clamps to [0, 1], sRGB transfer curve, rounds
 
 }  // namespace tpde

@@ -143,7 +143,7 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0)));
   const double after =
       double(in.vertices * (kSolutionBytesPerVertex + kOutputBytesPerVertex)) +
-      (o.image_pixels ? 3.0 * double(o.image_pixels) + double(in.vertices * kRenderBytesPerVertex) +
+      (o.image_pixels ? o.image_bytes_per_pixel * double(o.image_pixels) + double(in.vertices * kRenderBytesPerVertex) +
                             double(in.triangles) * kRenderBytesPerTriangle
                       : 0.0);
   auto need = [&](double photons_per_pass) {

@@ -49,8 +49,11 @@ std::string Stats::to_json() const {
                             {"bucket_bytes", bucket_bytes},
                             {"device_bytes", device_bytes},
                             {"corrections", corrections},
-                            {"clipped_vertices", clipped_vertices}};
-  return j.dump(2) + "\n";
+                            {"clipped_vertices", clipped_vertices},
+                            {"exposure", exposure}};
+  nlohmann::json out = j;
+  if (!camera.empty()) out["camera"] = camera, out["image_exposure"] = image_exposure;
+  return out.dump(2) + "\n";
 }
 
 }  // namespace tpde

@@ -61,6 +61,7 @@ struct Options {
   int tile_size = 64;
   uint64_t memory = 0;          // bytes the whole run may hold at its peak (0: no budget)
   uint64_t image_pixels = 0;    // a render the caller makes of the solution: the budget keeps room for it
+  double image_bytes_per_pixel = 3;  // ... at this many bytes a pixel (PNG 3; EXR its floats and their encoding)
   bool concave_fix = true;      // paper 3.6.1
   bool boundary_fix = true;     // paper 3.6.2
   bool crease_fix = true;       // discs clipped to the free space at creases

@@ -1,5 +1,5 @@
-// Writing a solution: the PLY mesh (positions, normals, irradiance, radiosity, display colours)
-// and PNG renders. The path forms write to a temporary beside the target and rename it into place
+// Writing a solution: the PLY or glTF mesh (positions, normals, irradiance, radiosity, display
+// colours) and PNG or OpenEXR renders. The path forms write to a temporary beside the target and rename it into place
 // only when complete; the stream forms let a caller commit several outputs together.
 #pragma once
 #include <array>
@@ -14,9 +14,21 @@
 
 namespace tpde {
 
+// The automatic exposure: the multiplier of radiance B/pi (E/pi with `irradiance`) that maps the
+// 95th percentile, by surface area, of the lit side of the non-emitting vertices to 1.
+double auto_exposure(const Scene& scene, const Solution& sol, bool irradiance = false);
+
 // Throws std::runtime_error, before writing anything, when a value does not fit the PLY's floats.
-void write_ply(std::ostream& out, const Scene& scene, const Solution& sol, bool ascii);
-void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii);
+// The vertex colours are the lit side's radiance B/pi times `exposure` (0: auto_exposure), sRGB.
+void write_ply(std::ostream& out, const Scene& scene, const Solution& sol, bool ascii, double exposure = 0);
+void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii, double exposure = 0);
+
+// glTF 2.0 (binary .glb, or .gltf with the buffer embedded as a data URI): one triangle mesh with
+// POSITION, NORMAL, COLOR_0 (the lit side's radiance B/pi times `exposure`, 0: auto_exposure,
+// linear as glTF defines its colours, clamped to [0, 1]) and the custom attributes _IRRADIANCE,
+// _RADIOSITY, _BACK_IRRADIANCE and _BACK_RADIOSITY (W/m^2 per channel, float VEC3; the back ones
+// only where some vertex has a back side). Same range check as write_ply.
+void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure = 0);
 
 // Parses "ex,ey,ez;tx,ty,tz;ux,uy,uz;fov"; throws OptionError("camera", ...).
 Camera parse_camera(const std::string& text);
@@ -24,8 +36,13 @@ Camera parse_camera(const std::string& text);
 // target within 1e18 of the scene's centre (Embree refuses rays from beyond 1.8e18), a view
 // direction and an up vector that are not parallel.
 void check_camera(const Scene& scene, const Camera& camera);
-// The scene's own camera (its `# tpde-camera` comment), else one framing the bounding sphere.
+// The scene's own camera (its `# tpde-camera` comment); else, when the scene encloses its centre
+// (at least 3/4 of the rays from it hit a surface), a wide view from inside along its longest
+// free horizontal axis (through an opening where it has one); else one framing the bounding
+// sphere from outside.
 Camera default_camera(const Scene& scene);
+// The --camera text form of a camera ("ex,ey,ez;tx,ty,tz;ux,uy,uz;fov"), which parse_camera reads back.
+std::string format_camera(const Camera& camera);
 
 struct RenderOptions {
   int width = 640, height = 480;
@@ -37,17 +54,23 @@ struct RenderOptions {
   // Options::sky), black below it and without a sky.
   std::array<float, 3> sky{0.f, 0.f, 0.f};
   std::array<float, 3> up{0.f, 1.f, 0.f};
+  bool linear = false;  // fill Image::linear (for EXR) instead of Image::rgb
 };
 
 struct Image {
   int width = 0, height = 0;
-  std::vector<uint8_t> rgb;  // sRGB, row-major from the top
-  double exposure = 0;       // the exposure used
+  std::vector<uint8_t> rgb;   // sRGB, row-major from the top (empty with RenderOptions::linear)
+  std::vector<float> linear;  // linear RGB radiance times the exposure, unclamped (with RenderOptions::linear)
+  double exposure = 0;        // the exposure used
+  Camera camera{};            // the camera used
 };
 
 // Renders the solution (throws OptionError for a size out of range or an unusable camera).
 Image render_image(const Scene& scene, const Solution& sol, const RenderOptions& o);
 void write_png(std::ostream& out, const Image& image);
+// OpenEXR, scanlines, ZIP-compressed, channels R G B: half floats (or 32-bit with full_float) of
+// Image::linear. Throws std::runtime_error where the library fails.
+void write_exr(std::ostream& out, const Image& image, bool full_float = false);
 // Renders and writes `path` atomically. Returns the exposure used.
 double render_png(const std::string& path, const Scene& scene, const Solution& sol, const RenderOptions& o);
 

@@ -37,6 +37,10 @@ struct Stats {
   // Parts of build_seconds: the Embree scene, the pilot trace, the crease probes, the buckets and
   // the tile pairing (of every pass).
   double embree_seconds = 0, pilot_seconds = 0, clip_seconds = 0, bucket_seconds = 0, pair_seconds = 0;
+  // Filled by the caller that writes the outputs: the exposure of the vertex colours, and the
+  // camera (--camera text form) and exposure of the render, if one was made.
+  double exposure = 0, image_exposure = 0;
+  std::string camera;
   std::string to_json() const;  // the --stats document (README lists the fields)
 };
 

@@ -1,0 +1,139 @@
+// glTF 2.0 output: the sample mesh as one triangle primitive whose node carries the scene's
+// centre as its translation (positions stay relative to it, as floats are precise there), with
+// POSITION, NORMAL, COLOR_0 (linear, as glTF colours are: the lit side's exposed radiance, clamped
+// to [0, 1]) and the solution as custom attributes (_IRRADIANCE, _RADIOSITY and, where some
+// vertex has a back side, _BACK_IRRADIANCE and _BACK_RADIOSITY). The material is unlit
+// (KHR_materials_unlit), so that viewers show the bake as it is instead of lighting it again.
+#include <tpde/output.h>
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+
+#include "output/mesh_values.h"
+
+namespace tpde {
+namespace {
+
+// Appends `floats` (count elements of `width` floats) to the buffer as a view and an accessor;
+// returns the accessor.
+int add_floats(tinygltf::Model& g, const std::vector<float>& floats, int width, bool min_max = false) {
+  auto& buf = g.buffers[0].data;
+  const size_t offset = buf.size();
+  buf.resize(offset + floats.size() * sizeof(float));
+  std::memcpy(buf.data() + offset, floats.data(), floats.size() * sizeof(float));
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = offset;
+  view.byteLength = floats.size() * sizeof(float);
+  view.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  g.bufferViews.push_back(view);
+  tinygltf::Accessor acc;
+  acc.bufferView = int(g.bufferViews.size() - 1);
+  acc.byteOffset = 0;
+  acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  acc.count = floats.size() / size_t(width);
+  acc.type = width == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_SCALAR;
+  if (min_max && acc.count > 0) {  // required for POSITION
+    acc.minValues.assign(size_t(width), INFINITY);
+    acc.maxValues.assign(size_t(width), -INFINITY);
+    for (size_t i = 0; i < floats.size(); ++i) {
+      acc.minValues[i % size_t(width)] = std::min(acc.minValues[i % size_t(width)], double(floats[i]));
+      acc.maxValues[i % size_t(width)] = std::max(acc.maxValues[i % size_t(width)], double(floats[i]));
+    }
+  }
+  g.accessors.push_back(acc);
+  return int(g.accessors.size() - 1);
+}
+
+std::vector<float> per_vertex(const std::vector<std::array<double, 3>>& values) {
+  std::vector<float> f;
+  f.reserve(3 * values.size());
+  for (const auto& v : values) f.insert(f.end(), {float(v[0]), float(v[1]), float(v[2])});
+  return f;
+}
+
+}  // namespace
+
+void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure) {
+  const SampleMesh& m = sol.mesh;
+  require_float_range(sol, "glTF");
+  if (m.size() == 0 || m.tris.empty()) throw std::runtime_error("glTF output needs at least one triangle");
+  tinygltf::Model g;
+  g.asset.version = "2.0";
+  g.asset.generator = "tpde-cl";
+  g.buffers.resize(1);
+  g.extensionsUsed.push_back("KHR_materials_unlit");
+
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  std::vector<float> pos, nrm, colour;
+  const double scale = (exposure > 0 ? exposure : auto_exposure(scene, sol)) / M_PI;
+  for (size_t v = 0; v < m.size(); ++v) {
+    pos.insert(pos.end(), {m.pos[v].x, m.pos[v].y, m.pos[v].z});
+    nrm.insert(nrm.end(), {m.nrm[v].x, m.nrm[v].y, m.nrm[v].z});
+    const auto lit = lit_side(sol, v);
+    for (int c = 0; c < 3; ++c) colour.push_back(float(std::clamp(lit[c] * scale, 0.0, 1.0)));
+  }
+  prim.attributes["POSITION"] = add_floats(g, pos, 3, true);
+  prim.attributes["NORMAL"] = add_floats(g, nrm, 3);
+  prim.attributes["COLOR_0"] = add_floats(g, colour, 3);
+  prim.attributes["_IRRADIANCE"] = add_floats(g, per_vertex(sol.irradiance), 3);
+  prim.attributes["_RADIOSITY"] = add_floats(g, per_vertex(sol.radiosity), 3);
+  if (std::find(sol.two_sided.begin(), sol.two_sided.end(), uint8_t(1)) != sol.two_sided.end()) {
+    prim.attributes["_BACK_IRRADIANCE"] = add_floats(g, per_vertex(sol.irradiance_back), 3);
+    prim.attributes["_BACK_RADIOSITY"] = add_floats(g, per_vertex(sol.radiosity_back), 3);
+  }
+
+  {  // indices
+    auto& buf = g.buffers[0].data;
+    const size_t offset = buf.size(), bytes = m.tris.size() * 3 * sizeof(uint32_t);
+    buf.resize(offset + bytes);
+    std::memcpy(buf.data() + offset, m.tris.data(), bytes);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = offset;
+    view.byteLength = bytes;
+    view.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+    g.bufferViews.push_back(view);
+    tinygltf::Accessor acc;
+    acc.bufferView = int(g.bufferViews.size() - 1);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    acc.count = m.tris.size() * 3;
+    acc.type = TINYGLTF_TYPE_SCALAR;
+    g.accessors.push_back(acc);
+    prim.indices = int(g.accessors.size() - 1);
+  }
+
+  tinygltf::Material mat;
+  mat.name = "tpde-bake";
+  mat.doubleSided = true;
+  mat.pbrMetallicRoughness.metallicFactor = 0.0;
+  mat.pbrMetallicRoughness.roughnessFactor = 1.0;
+  mat.extensions["KHR_materials_unlit"] = tinygltf::Value(tinygltf::Value::Object());
+  g.materials.push_back(mat);
+  prim.material = 0;
+
+  tinygltf::Mesh mesh;
+  mesh.name = scene.path.empty() ? std::string("tpde") : std::filesystem::path(scene.path).stem().string();
+  mesh.primitives.push_back(prim);
+  g.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.mesh = 0;
+  node.translation = {scene.offset[0], scene.offset[1], scene.offset[2]};
+  g.nodes.push_back(node);
+  tinygltf::Scene sc;
+  sc.nodes.push_back(0);
+  g.scenes.push_back(sc);
+  g.defaultScene = 0;
+
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&g, out, /*prettyPrint=*/!binary, binary))
+    throw std::runtime_error("glTF encoding failed");
+}
+
+}  // namespace tpde

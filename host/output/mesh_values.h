@@ -1,0 +1,33 @@
+// What the mesh writers (PLY, glTF) share: the range check of the values they store as floats and
+// the side of each vertex that their colours show.
+#pragma once
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <tpde/solution.h>
+
+namespace tpde {
+
+// Throws std::runtime_error, before anything is written, when a value does not fit a float.
+inline void require_float_range(const Solution& sol, const std::string& format) {
+  for (size_t v = 0; v < sol.mesh.size(); ++v)
+    for (int c = 0; c < 3; ++c)
+      if (!(std::fabs(sol.irradiance[v][c]) <= FLT_MAX && std::fabs(sol.radiosity[v][c]) <= FLT_MAX &&
+            std::fabs(sol.irradiance_back[v][c]) <= FLT_MAX && std::fabs(sol.radiosity_back[v][c]) <= FLT_MAX))
+        throw std::runtime_error("the radiosity at a vertex exceeds the range of the " + format +
+                                 "'s floats (3.4e38): scale Ke down");
+}
+
+// The radiosity of a vertex's lit side: the side with the larger luminance (a floor whose normals
+// point down shows the light it receives on its back).
+inline std::array<double, 3> lit_side(const Solution& sol, size_t v) {
+  const auto& f = sol.radiosity[v];
+  const auto& b = sol.radiosity_back[v];
+  auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
+  return lum(b) > lum(f) ? b : f;
+}
+
+}  // namespace tpde
