@@ -89,6 +89,7 @@ add_library(tpde STATIC
   host/scene/obj_prescan.cpp
   host/scene/mtl_reader.cpp
   host/scene/obj_loader.cpp
+  host/scene/gltf_loader.cpp
   host/scene/scene.cpp
   host/scene/texture.cpp
   host/scene/sample_mesh.cpp

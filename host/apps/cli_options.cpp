@@ -137,7 +137,7 @@ int parse(int argc, char** argv, Command& cmd) {
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
   bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false;
-  app.add_option("scene", cmd.scene, "Wavefront OBJ scene (MTL: Kd reflectance, Ke emitted radiance)");
+  app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
       ->capture_default_str();
   app.add_flag("--list-devices", cmd.list_devices, "List OpenCL platforms and devices, then exit");

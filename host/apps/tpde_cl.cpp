@@ -88,7 +88,7 @@ int run(cli::Command& cmd) {
   std::unique_ptr<tbb::global_control> limit;
   if (cmd.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, cmd.threads);
-  LoadResult lr = load_obj(cmd.scene);
+  LoadResult lr = load_scene(cmd.scene);
   for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
   for (const auto& [name, ke] : cmd.emit) lr.scene.set_emission(name, ke);
   // Before any work: the outputs are writable and alias nothing, the camera can be traced.

@@ -1,4 +1,5 @@
-// Loading a scene: a Wavefront OBJ and its MTL materials (through tinyobjloader) into a Scene.
+// Loading a scene: a Wavefront OBJ and its MTL materials (through tinyobjloader), or a glTF 2.0
+// file (through tinygltf), into a Scene.
 // Anything that would make the result wrong throws InputError, naming the file and line. Each file
 // is read once, so named pipes and process substitutions work; the scene keeps the vertices its
 // faces use, relative to their centre.
@@ -30,5 +31,12 @@ struct LoadResult {
 };
 
 LoadResult load_obj(const std::string& path);
+// A glTF 2.0 scene (.gltf, or binary .glb): the default scene's nodes with their transforms, one
+// mesh per triangle primitive; baseColorFactor (times baseColorTexture) is Kd, emissiveFactor
+// times KHR_materials_emissive_strength is Ke; its first perspective camera the default view.
+LoadResult load_gltf(const std::string& path);
+// By extension: .gltf and .glb through load_gltf, a .ply refused (a result, not a scene), anything
+// else through load_obj.
+LoadResult load_scene(const std::string& path);
 
 }  // namespace tpde
