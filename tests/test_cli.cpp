@@ -31,6 +31,33 @@ TEST(Cli, HelpAndVersion) {
   EXPECT_NE(v.output.find("tpde-cl "), std::string::npos);
 }
 
+// Issue 17: counts in scientific notation are read when whole; a misspelt option names the one
+// it meant; tinyobjloader's repeated warning comes once with its count.
+TEST(Cli, CountsInScientificNotationAndSuggestions) {
+  auto dir = test::scratch_dir("cli-sci");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  const auto ok = run("--device cpu --photons 2e3 --stats " + (dir / "s.json").string() + " -q " +
+                      (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string());
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(slurp(dir / "s.json").find("\"photons\": 2000,"), std::string::npos);
+  const auto typo = run("--phtons 5 x.obj");
+  EXPECT_EQ(typo.status, 2);
+  EXPECT_NE(typo.output.find("unknown option '--phtons' (did you mean --photons?)"), std::string::npos) << typo.output;
+  const auto far = run("--zzzzzzzz x.obj");
+  EXPECT_EQ(far.status, 2);
+  EXPECT_NE(far.output.find("unknown option '--zzzzzzzz'"), std::string::npos) << far.output;
+  // Three materials with both d and Tr: one warning.
+  test::write_file(dir / "dt.mtl", "newmtl a\nKd 0.5\nd 1\nTr 0\nnewmtl b\nKd 0.5\nd 1\nTr 0\n"
+                                   "newmtl lamp\nKe 1\nd 1\nTr 0\n");
+  test::write_file(dir / "dt.obj", "mtllib dt.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 1 0\nusemtl a\nf 1 3 2\n"
+                                   "usemtl b\nf 1 2 4\nusemtl lamp\nf 1 4 3\n");
+  const auto dt = run("--device cpu --photons 1000 " + (dir / "dt.obj").string() + " -o " + (dir / "dt.ply").string());
+  EXPECT_EQ(dt.status, 0) << dt.output;
+  EXPECT_NE(dt.output.find("3 materials define both `d` and `Tr`; `d` is used (a, b, lamp)"), std::string::npos)
+      << dt.output;
+  EXPECT_EQ(dt.output.find("Both `d`"), std::string::npos) << dt.output;
+}
+
 TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("").status, 2);
   EXPECT_EQ(run("--photons 0 x.obj").status, 2);
@@ -60,7 +87,8 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--passes 0", "from 1 to the number of photons"},
       {"--passes 11 --photons 10", "from 1 to the number of photons"},
       {"--photons 18446744073709551616", "from 1 to 18446744073709551615"},
-      {"--photons 1e6", "from 1 to 18446744073709551615"},
+      {"--photons 1.5e0", "from 1 to 18446744073709551615"},
+      {"--photons 1e20", "from 1 to 18446744073709551615"},
       {"--photons -1", "from 1 to 18446744073709551615"},
       {"--seed -1", "from 0 to 18446744073709551615"},
       {"--seed 18446744073709551616", "from 0 to 18446744073709551615"},

@@ -11,7 +11,10 @@
 #include <stdexcept>
 #include <type_traits>
 #include <iostream>
+#include <limits>
 #include <map>
+#include <optional>
+#include <vector>
 
 #include <tpde/version.h>
 
@@ -66,6 +69,18 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
   const char* e = b + text.size();
   if (std::is_unsigned_v<T> && b < e && *b == '-') b = e;  // from_chars would refuse it too; be explicit
   const auto r = std::from_chars(b, e, v);
+  if constexpr (std::is_integral_v<T>) {
+    // A count in scientific notation (--photons 1e6, 2.5e5) is fine when it is a whole number
+    // that the type holds.
+    if (b != e && r.ptr != e && text.find_first_of("eE") != std::string::npos) {
+      double d = 0;
+      const auto rd = std::from_chars(b, e, d);
+      const double top = std::is_unsigned_v<T> ? 18446744073709551616.0 : double(std::numeric_limits<T>::max()) + 1.0;
+      if (rd.ec == std::errc() && rd.ptr == e && d >= double(std::numeric_limits<T>::min()) && d < top &&
+          d == std::floor(d))
+        return T(d);
+    }
+  }
   if (b == e || r.ec != std::errc() || r.ptr != e) throw UsageError{flag + ": " + range + ", got '" + text + "'"};
   return v;
 }
@@ -119,6 +134,44 @@ void parse_lights(const std::string& sky, const std::string& up, const std::stri
   }
   cmd.render.sky = o.sky;
   cmd.render.up = o.up;
+}
+
+// Levenshtein distance, for suggesting the option a misspelt one meant.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown option '--phtons' (did you mean --photons?)" for the first argument that looks like
+// a long option and is none; nothing when every one is known.
+std::optional<std::string> suggest_option(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : app.get_options())
+    for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+  names.push_back("--help");
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") break;
+    if (a.rfind("--", 0) != 0) continue;
+    a = a.substr(0, a.find('='));
+    if (std::find(names.begin(), names.end(), a) != names.end()) continue;
+    std::string best;
+    size_t best_d = SIZE_MAX;
+    for (const std::string& n : names)
+      if (const size_t d = edit_distance(a, n); d < best_d) best_d = d, best = n;
+    return "unknown option '" + a + "'" + (best_d <= 2 ? " (did you mean " + best + "?)" : std::string());
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -176,17 +229,20 @@ int parse(int argc, char** argv, Command& cmd) {
       ->allow_extra_args(false);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
   app.add_flag("--no-concave-fix", no_concave,
-               "Off: segments whose first hit is on the vertex's mesh count up to the second hit (paper 3.6.1)");
+               "Turn off the concave-mesh correction (paper 3.6.1): segments then count only up to their first hit, so "
+               "the inside of a concave mesh (a sphere seen from inside) reads dark");
   app.add_flag("--no-boundary-fix", no_boundary,
-               "Off: divide a segment by the part of the disc its origin can reach (paper 3.6.2)");
-  app.add_flag("--no-crease-fix", no_crease, "Off: clip discs to the free space at creases between surfaces");
+               "Turn off the unreachable-region correction (paper 3.6.2): every crossing then takes the whole disc's "
+               "area, so discs cut by a surface read low");
+  app.add_flag("--no-crease-fix", no_crease, "Turn off the crease correction: discs are then not clipped to the free space where surfaces meet, so "
+               "edges and corners read low (paper fig. 14)");
   app.add_flag("--one-sided", o.one_sided,
                "Count crossings from the front of each disc only, as the paper (default: both sides of every mesh "
                "photons reach from behind)");
   app.add_flag("--two-sided-emitters", o.two_sided_emitters,
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
-  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen)");
+  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 5 today)");
   app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096")->capture_default_str();
   app.add_option("--memory", memory,
                  "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
@@ -207,7 +263,7 @@ int parse(int argc, char** argv, Command& cmd) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return usage_error(e.what());
+    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
   }
   o.plucker = !no_plucker;
   o.progress = !cmd.quiet;

@@ -58,10 +58,24 @@ ParsedObj parse_obj(const std::string& path, const std::string& text, MtlReader&
     std::replace(err.begin(), err.end(), '\n', ' ');
     throw InputError(path, 0, err.empty() ? "cannot parse" : err);
   }
+  // tinyobjloader repeats "Both `d` and `Tr` parameters defined for ..." per material: once, with
+  // the count and the materials.
   std::istringstream w(warn);
-  std::string l;
-  while (std::getline(w, l))
-    if (!l.empty()) warnings.push_back(path + ": " + l);
+  std::string l, both;
+  int both_count = 0;
+  while (std::getline(w, l)) {
+    if (l.empty()) continue;
+    const size_t q = l.find("Both `d` and `Tr` parameters defined for \"");
+    if (q == std::string::npos) {
+      warnings.push_back(path + ": " + l);
+      continue;
+    }
+    const size_t b = q + 42, e = l.find('"', b);
+    both += (both_count++ ? ", " : "") + l.substr(b, e == std::string::npos ? std::string::npos : e - b);
+  }
+  if (both_count)
+    warnings.push_back(path + ": " + std::to_string(both_count) + " material" + (both_count > 1 ? "s define" : " defines") +
+                       " both `d` and `Tr`; `d` is used (" + both + ")");
   return p;
 }
 
