@@ -112,6 +112,8 @@ add_library(tpde STATIC
   host/output/atomic_file.cpp
   host/output/tonemap.cpp
   host/output/ply_writer.cpp
+  host/output/ply_reader.cpp
+  host/output/result_reader.cpp
   host/output/gltf_writer.cpp
   host/output/exr_writer.cpp
   host/output/camera.cpp
@@ -138,7 +140,7 @@ target_include_directories(tpde_internal INTERFACE ${PROJECT_SOURCE_DIR}/host)
 target_link_libraries(tpde_internal INTERFACE tpde tpde_devmath tpde_warnings embree TBB::tbb)
 
 # Scenes with exact answers, Lambert's formula and the brute-force oracle (tests, benches, tpde-scene).
-add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp host/testkit/ply_reader.cpp)
+add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp)
 target_link_libraries(tpde_testkit PUBLIC tpde_internal)
 
 add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp host/apps/output_paths.cpp)

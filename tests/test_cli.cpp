@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "testkit/ply_reader.h"
+#include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -150,10 +150,10 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   Outcome r = run("--device cpu --photons 20000 " + (dir / "lf.obj").string() + " -o " + ply.string() + " --stats " +
               json.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  const test::PlyFile p = test::read_ply(ply.string());
+  const PlyFile p = read_ply(ply.string());
   EXPECT_EQ(p.format, "binary_little_endian");
-  const test::PlyElement* v = p.element("vertex");
-  const test::PlyElement* f = p.element("face");
+  const PlyElement* v = p.element("vertex");
+  const PlyElement* f = p.element("face");
   ASSERT_TRUE(v && f);
   const std::vector<std::string> props = {
       "x",           "y",           "z",           "nx",          "ny",          "nz",
@@ -184,7 +184,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   // ASCII output has the same header with the ascii format line.
   Outcome a = run("--device cpu --photons 20000 --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
   ASSERT_EQ(a.status, 0) << a.output;
-  const test::PlyFile pa = test::read_ply((dir / "a.ply").string());
+  const PlyFile pa = read_ply((dir / "a.ply").string());
   EXPECT_EQ(pa.format, "ascii");
   EXPECT_EQ(pa.vertex.at("irradiance_r").size(), 293u);
 }

@@ -11,7 +11,7 @@
 
 #include "output/mesh_values.h"
 #include "output/tonemap.h"
-#include "testkit/ply_reader.h"
+#include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -71,7 +71,7 @@ TEST(Exposure, SetsThePlyColours) {
   ASSERT_EQ(test::run_cli(base + " -o " + (dir / "auto.ply").string()).status, 0);
   const auto r = test::run_cli(base + " --exposure 0.05 -o " + (dir / "x.ply").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  const test::PlyFile a = test::read_ply((dir / "auto.ply").string()), p = test::read_ply((dir / "x.ply").string());
+  const PlyFile a = read_ply((dir / "auto.ply").string()), p = read_ply((dir / "x.ply").string());
   EXPECT_NE(a.vertex.at("red"), p.vertex.at("red"));
   const char* ch[3] = {"r", "g", "b"};
   const char* colour[3] = {"red", "green", "blue"};

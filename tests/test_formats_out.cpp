@@ -15,7 +15,7 @@
 #include <tpde/tpde.h>
 
 #include "output/tonemap.h"
-#include "testkit/ply_reader.h"
+#include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -45,7 +45,7 @@ TEST(Formats, UnknownExtensionsAreUsageErrors) {
 namespace {
 
 // Runs the light over a floor on the CPU with `args` in `dir`; returns the PLY it also writes.
-test::PlyFile solve_with(const std::filesystem::path& dir, const std::string& args, bool floor_faces_down = false) {
+PlyFile solve_with(const std::filesystem::path& dir, const std::string& args, bool floor_faces_down = false) {
   LightOverFloor p;
   p.floor_faces_down = floor_faces_down;
   write_light_over_floor((dir / "lf.obj").string(), p);
@@ -54,7 +54,7 @@ test::PlyFile solve_with(const std::filesystem::path& dir, const std::string& ar
   EXPECT_EQ(r.status, 0) << r.output;
   const auto ply = test::run_cli(base + " -o " + (dir / "same.ply").string());
   EXPECT_EQ(ply.status, 0) << ply.output;
-  return test::read_ply((dir / "same.ply").string());
+  return read_ply((dir / "same.ply").string());
 }
 
 const float* floats(const tinygltf::Model& g, int accessor, size_t& count) {
@@ -67,7 +67,7 @@ const float* floats(const tinygltf::Model& g, int accessor, size_t& count) {
 
 // The glTF file holds the PLY's vertices: positions (plus the node's translation), irradiance and
 // radiosity as the same floats, and COLOR_0 the linear colour the PLY's sRGB bytes encode.
-void expect_gltf_matches_ply(const tinygltf::Model& g, const test::PlyFile& ply, bool back) {
+void expect_gltf_matches_ply(const tinygltf::Model& g, const PlyFile& ply, bool back) {
   ASSERT_EQ(g.meshes.size(), 1u);
   ASSERT_EQ(g.meshes[0].primitives.size(), 1u);
   const auto& attr = g.meshes[0].primitives[0].attributes;
@@ -108,7 +108,7 @@ void expect_gltf_matches_ply(const tinygltf::Model& g, const test::PlyFile& ply,
 
 TEST(Formats, GlbHoldsThePlysVertices) {
   auto dir = test::scratch_dir("formats-glb");
-  const test::PlyFile ply = solve_with(dir, "-o " + (dir / "out.glb").string());
+  const PlyFile ply = solve_with(dir, "-o " + (dir / "out.glb").string());
   const std::string bytes = test::slurp(dir / "out.glb");
   ASSERT_GE(bytes.size(), 12u);
   EXPECT_EQ(bytes.substr(0, 4), "glTF");
@@ -123,7 +123,7 @@ TEST(Formats, GlbHoldsThePlysVertices) {
 TEST(Formats, GltfTextHoldsThePlysVerticesAndBackSides) {
   auto dir = test::scratch_dir("formats-gltf");
   // The floor wound the wrong way: its vertices have a back side, which the file must carry.
-  const test::PlyFile ply = solve_with(dir, "-o " + (dir / "out.gltf").string(), true);
+  const PlyFile ply = solve_with(dir, "-o " + (dir / "out.gltf").string(), true);
   tinygltf::Model g;
   tinygltf::TinyGLTF loader;
   std::string err, warn;

@@ -174,12 +174,76 @@ std::optional<std::string> suggest_option(const CLI::App& app, int argc, char** 
   return std::nullopt;
 }
 
+// --size WxH into r; false when malformed or out of range.
+bool parse_size(const std::string& size, RenderOptions& r) {
+  const size_t x = size.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  try {
+    r.width = number<int>("--size", size.substr(0, x), "");
+    r.height = number<int>("--size", size.substr(x + 1), "");
+  } catch (const UsageError&) {
+    return false;
+  }
+  return r.width >= 1 && r.height >= 1 && r.width <= 16384 && r.height <= 16384;
+}
+
+int usage_error(const std::string& what) {
+  std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
+  return 2;
+}
+
 }  // namespace
+
+int parse_render(int argc, char** argv, RenderCommand& cmd) {
+  CLI::App app{"tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without\n"
+               "solving. Textures and glass are not in the result: the image shows each vertex's radiosity.",
+               "tpde-cl render"};
+  std::string camera, size = "640x480", quantity = "radiosity", exposure;
+  app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->required();
+  app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")->required();
+  app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
+  app.add_option("--camera", camera, "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: as tpde-cl chooses one)");
+  app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
+  app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
+      ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
+  app.add_option("--exposure", exposure,
+                 "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: the exposure the result was saved with)");
+  app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
+  }
+  cmd.render.progress = !cmd.quiet;
+  cmd.render.irradiance = quantity == "irradiance";
+  try {
+    if (!exposure.empty()) {
+      const std::string words = "must be a number from 1e-30 to 1e30";
+      cmd.render.exposure = number<double>("--exposure", exposure, words);
+      if (!(cmd.render.exposure >= 1e-30 && cmd.render.exposure <= 1e30)) throw UsageError{"--exposure: " + words};
+    }
+    if (!camera.empty()) cmd.render.camera = parse_camera(camera);
+    cmd.image_format = image_format_of(cmd.image);
+  } catch (const UsageError& e) {
+    return usage_error(e.what);
+  } catch (const OptionError& e) {
+    return usage_error("--camera: " + std::string(e.what()));
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--image: ") + e.what());
+  }
+  if (!parse_size(size, cmd.render))
+    return usage_error("--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'");
+  cmd.render.linear = cmd.image_format == ImageFormat::Exr;
+  return -1;
+}
 
 int parse(int argc, char** argv, Command& cmd) {
   CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane\n"
                "(photon paths traced with Embree, disc crossings counted per mesh vertex on the CPU\n"
-               "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.",
+               "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.\n"
+               "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
                "tpde-cl"};
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", camera, size = "640x480", quantity = "radiosity";
@@ -250,10 +314,6 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
 
-  auto usage_error = [](const std::string& what) {
-    std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
-    return 2;
-  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -27,6 +27,17 @@ struct Command {
   std::vector<std::pair<std::string, std::array<float, 3>>> emit;  // --emit NAME=R,G,B, in order
 };
 
+// `tpde-cl render RESULT --image F [--camera] [--size] [--exposure] [--image-quantity]
+// [--exr-float] [-q]`: a saved result (PLY or glTF) rendered again without solving.
+struct RenderCommand {
+  std::string result, image;
+  ImageFormat image_format = ImageFormat::Png;
+  bool exr_float = false, quiet = false;
+  RenderOptions render;
+};
+// As parse, for argv after "render" (argv[0] is "render").
+int parse_render(int argc, char** argv, RenderCommand& cmd);
+
 // Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop
 // (0 after --help or --version, 2 after a usage error, reported on stderr).
 int parse(int argc, char** argv, Command& cmd);

@@ -103,13 +103,36 @@ int run(cli::Command& cmd) {
   return 0;
 }
 
-}  // namespace
+// `tpde-cl render`: a saved result rendered again, with the exposure it was saved with unless one
+// is given.
+int run_render(cli::RenderCommand& cmd) {
+  install_interrupt_cleanup();
+  const SavedResult saved = read_result(cmd.result);
+  cli::check_output_paths({{"--image", cmd.image}}, {cmd.result});
+  if (!cmd.render.camera) cmd.render.camera = default_camera(saved.scene);
+  check_camera(saved.scene, *cmd.render.camera);
+  if (!(cmd.render.exposure > 0) && !cmd.render.irradiance) cmd.render.exposure = saved.exposure;
+  const Image image = render_image(saved.scene, saved.solution, cmd.render);
+  OutputBatch batch;
+  if (cmd.image_format == cli::ImageFormat::Exr)
+    batch.add(cmd.image, [&](std::ostream& f) { write_exr(f, image, cmd.exr_float); });
+  else
+    batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+  batch.commit();
+  if (!cmd.quiet) {
+    char exposure[64];
+    std::snprintf(exposure, sizeof exposure, "%.6g", image.exposure);
+    std::cerr << "tpde-cl: wrote " << cmd.image << " (" << image.width << "x" << image.height << ", exposure " << exposure
+              << ", --camera \"" << format_camera(image.camera) << "\")\n";
+  }
+  return 0;
+}
 
-int main(int argc, char** argv) {
-  cli::Command cmd;
-  if (const int status = cli::parse(argc, argv, cmd); status >= 0) return status;
+// Runs `body`, turning the library's and the command line's errors into messages and exit codes.
+template <class F>
+int guarded(F&& body) {
   try {
-    return run(cmd);
+    return body();
   } catch (const OptionError& e) {
     std::cerr << "tpde-cl: " << cli::flag_of(e.setting()) << ": " << e.what() << "\nRun with --help for usage.\n";
     return 2;
@@ -123,4 +146,17 @@ int main(int argc, char** argv) {
     std::cerr << "tpde-cl: error: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "render") {
+    cli::RenderCommand cmd;
+    if (const int status = cli::parse_render(argc - 1, argv + 1, cmd); status >= 0) return status;
+    return guarded([&] { return run_render(cmd); });
+  }
+  cli::Command cmd;
+  if (const int status = cli::parse(argc, argv, cmd); status >= 0) return status;
+  return guarded([&] { return run(cmd); });
 }

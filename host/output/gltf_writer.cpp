@@ -68,6 +68,10 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   g.asset.generator = "tpde-cl";
   g.buffers.resize(1);
   g.extensionsUsed.push_back("KHR_materials_unlit");
+  tinygltf::Value::Object extras;  // read back by `tpde-cl render`
+  extras["tpde_exposure"] = tinygltf::Value((exposure > 0 ? exposure : auto_exposure(scene, sol)));
+  if (scene.camera) extras["tpde_camera"] = tinygltf::Value(format_camera(*scene.camera));  // the file's own view
+  g.asset.extras = tinygltf::Value(extras);
 
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;

@@ -41,6 +41,9 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
       << "comment tpde-cl: irradiance and radiosity in W/m^2 per channel, scene units\n"
       << "comment radius " << sol.stats.radius << " photons " << sol.stats.photons << "\n"
+      << "comment exposure " << std::setprecision(17) << scale * M_PI << std::setprecision(6) << "\n";
+    if (scene.camera) o << "comment camera " << format_camera(*scene.camera) << "\n";  // the file's own view
+    o
       << "element vertex " << m.size() << "\n";
     for (const char* p : {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
                           "radiosity_r", "radiosity_g", "radiosity_b", "back_irradiance_r", "back_irradiance_g",

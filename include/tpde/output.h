@@ -30,6 +30,18 @@ void write_ply(const std::string& path, const Scene& scene, const Solution& sol,
 // only where some vertex has a back side). Same range check as write_ply.
 void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure = 0);
 
+// A result written by write_ply or write_gltf, read back for re-rendering: a scene of one mesh
+// and one non-emitting material over its triangles, the solution of its vertices (irradiance and
+// radiosity, both sides) and the exposure its colours were made with (0 where the file has none).
+// Textures and glass are not in the file: a re-render shows each vertex's radiosity.
+struct SavedResult {
+  Scene scene;
+  Solution solution;
+  double exposure = 0;
+};
+// By extension: .glb and .gltf as write_gltf writes them, anything else as PLY. Throws InputError.
+SavedResult read_result(const std::string& path);
+
 // Parses "ex,ey,ez;tx,ty,tz;ux,uy,uz;fov"; throws OptionError("camera", ...).
 Camera parse_camera(const std::string& text);
 // Throws OptionError("camera", ...) unless the camera's rays can be traced in this scene: eye and

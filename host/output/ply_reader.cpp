@@ -1,11 +1,11 @@
-// The tests' PLY reader (see ply_reader.h).
-#include "testkit/ply_reader.h"
+// The PLY reader (see ply_reader.h).
+#include "output/ply_reader.h"
 
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
-namespace tpde::test {
+namespace tpde {
 namespace {
 
 size_t type_size(const std::string& t) {
@@ -99,7 +99,9 @@ PlyFile parse_ply(const std::string& bytes) {
           if (e.name == "vertex") f.vertex[p.name].push_back(v);
           continue;
         }
-        const size_t n = size_t(c.next(p.count_type));
+        const double count = c.next(p.count_type);
+        if (!(count >= 0 && count <= 65536)) throw std::runtime_error("PLY: a face of " + std::to_string(count) + " corners");
+        const size_t n = size_t(count);
         std::vector<int64_t> items(n);
         for (auto& x : items) x = int64_t(c.next(p.type));
         if (e.name == "face") f.faces.push_back(std::move(items));
@@ -121,4 +123,4 @@ PlyFile read_ply(const std::string& path) {
   return parse_ply(std::string(std::istreambuf_iterator<char>(in), {}));
 }
 
-}  // namespace tpde::test
+}  // namespace tpde

@@ -1,4 +1,4 @@
-// A small PLY reader for the tests: parses the header (format, elements, properties and their
+// A small PLY reader, for `tpde-cl render` and the tests: parses the header (format, elements, properties and their
 // types) and reads the vertex properties by name, so that tests check files by their structure,
 // not by hard-coded byte counts. Reads what write_ply writes: scalar properties and one list
 // property per face element, binary little-endian or ASCII.
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace tpde::test {
+namespace tpde {
 
 struct PlyProperty {
   std::string name, type;      // type: float, uchar, int, ...; for a list, the item type
@@ -38,4 +38,4 @@ struct PlyFile {
 PlyFile parse_ply(const std::string& bytes);
 PlyFile read_ply(const std::string& path);
 
-}  // namespace tpde::test
+}  // namespace tpde
