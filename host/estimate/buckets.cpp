@@ -5,6 +5,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "common/progress.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -189,7 +191,7 @@ size_t RayBuckets::bytes() const {
 }
 
 void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
-                   const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch) {
+                   const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch, Progress* progress) {
   // Ray and slot indices are 32-bit (they go to the device): refuse a pass they cannot index.
   if (segs.size() >= UINT32_MAX / 4)
     throw std::runtime_error("a pass of " + std::to_string(segs.size()) + " segments is more than the buckets' 32-bit "
@@ -201,10 +203,17 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
   B.channels = channels == 1 ? 1 : 3;
   B.segments = segs.size();
   B.patches = frames.patches;
+  auto stage_done = [&] {
+    if (progress) progress->add(1);
+  };
   assign_slabs(segs, frames, frames.radius, scratch);
+  stage_done();
   bin_copies(segs, frames, mask, scratch);
+  stage_done();
   sort_by_cell(frames, scratch, B);
+  stage_done();
   gather_rays(segs, scratch, B);
+  stage_done();
   if (B.tri_n.size() != tri_normals.size()) {
     B.tri_n.resize(tri_normals.size());
     for (size_t t = 0; t < tri_normals.size(); ++t)

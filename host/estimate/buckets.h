@@ -13,6 +13,8 @@
 
 namespace tpde {
 
+class Progress;
+
 // The stored copies, structure-of-arrays (kernels/estimate_vertex.h TpRays): every per-copy array
 // holds ray_count() + TP_LANES entries, the last TP_LANES zero padding for vector loads.
 struct RayBuckets {
@@ -47,7 +49,10 @@ struct BucketScratch {
 // its point on that slab's binning plane; copies off the grid, or in cells `mask` does not mark
 // (null: all are kept), are not stored. tri_normals: the unit normal of every scene triangle (the
 // origin planes). Reuses `out`'s and the scratch's memory from pass to pass.
+// `progress`, when given, advances by one for each of the four stages (slabs, binning, sorting,
+// gathering).
 void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
-                   const CellMask* mask, int channels, RayBuckets& out, BucketScratch& scratch);
+                   const CellMask* mask, int channels, RayBuckets& out, BucketScratch& scratch,
+                   Progress* progress = nullptr);
 
 }  // namespace tpde

@@ -56,7 +56,12 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
                              bool progress) {
   // Only copies in cells some disc reads are kept (the mask of the pairing).
   auto t0 = Clock::now();
-  build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, buckets_, scratch_);
+  {
+    // Progress by stage: the label's pass suffix ("estimating 2/3") kept.
+    Progress prog("bucketing" + label.substr(std::min(label.size(), std::string("estimating").size())), 4, progress,
+                  "stages");
+    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, buckets_, scratch_, &prog);
+  }
   c.bucket_seconds += since(t0);
   t0 = Clock::now();
   drop_empty_entries(tiles_, buckets_);

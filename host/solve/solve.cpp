@@ -294,6 +294,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   Pilot pilot = trace_pilot(*tracer, sol.mesh, o, st);
   st.pilot_seconds = since(t_pilot);
   sol.two_sided = pilot.two_sided;
+  // The estimator's setup can take seconds (crease probes on a large scene, PoCL compiling the
+  // kernels with an empty cache): say so before it starts.
+  if (log && o.estimator == EstimatorKind::Tpde)
+    log(std::string("preparing the estimator: crease probes, bucket frames") +
+        (o.device.kind == DeviceSpec::Kind::Cpu ? "" : ", OpenCL kernels (compiled on first use, then cached)"));
   EstimatorSetup est = make_pass_estimator(scene, sol.mesh, *tracer, o, pilot, st);
   st.device = est.pass->name();
   if (log) log("device: " + st.device);
