@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "testkit/ply_reader.h"
+#include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -29,6 +29,33 @@ TEST(Cli, HelpAndVersion) {
   Outcome v = run("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.output.find("tpde-cl "), std::string::npos);
+}
+
+// Issue 17: counts in scientific notation are read when whole; a misspelt option names the one
+// it meant; tinyobjloader's repeated warning comes once with its count.
+TEST(Cli, CountsInScientificNotationAndSuggestions) {
+  auto dir = test::scratch_dir("cli-sci");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  const auto ok = run("--device cpu --photons 2e3 --stats " + (dir / "s.json").string() + " -q " +
+                      (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string());
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(slurp(dir / "s.json").find("\"photons\": 2000,"), std::string::npos);
+  const auto typo = run("--phtons 5 x.obj");
+  EXPECT_EQ(typo.status, 2);
+  EXPECT_NE(typo.output.find("unknown option '--phtons' (did you mean --photons?)"), std::string::npos) << typo.output;
+  const auto far = run("--zzzzzzzz x.obj");
+  EXPECT_EQ(far.status, 2);
+  EXPECT_NE(far.output.find("unknown option '--zzzzzzzz'"), std::string::npos) << far.output;
+  // Three materials with both d and Tr: one warning.
+  test::write_file(dir / "dt.mtl", "newmtl a\nKd 0.5\nd 1\nTr 0\nnewmtl b\nKd 0.5\nd 1\nTr 0\n"
+                                   "newmtl lamp\nKe 1\nd 1\nTr 0\n");
+  test::write_file(dir / "dt.obj", "mtllib dt.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 1 0\nusemtl a\nf 1 3 2\n"
+                                   "usemtl b\nf 1 2 4\nusemtl lamp\nf 1 4 3\n");
+  const auto dt = run("--device cpu --photons 1000 " + (dir / "dt.obj").string() + " -o " + (dir / "dt.ply").string());
+  EXPECT_EQ(dt.status, 0) << dt.output;
+  EXPECT_NE(dt.output.find("3 materials define both `d` and `Tr`; `d` is used (a, b, lamp)"), std::string::npos)
+      << dt.output;
+  EXPECT_EQ(dt.output.find("Both `d`"), std::string::npos) << dt.output;
 }
 
 TEST(Cli, UsageErrorsExitTwo) {
@@ -60,7 +87,8 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--passes 0", "from 1 to the number of photons"},
       {"--passes 11 --photons 10", "from 1 to the number of photons"},
       {"--photons 18446744073709551616", "from 1 to 18446744073709551615"},
-      {"--photons 1e6", "from 1 to 18446744073709551615"},
+      {"--photons 1.5e0", "from 1 to 18446744073709551615"},
+      {"--photons 1e20", "from 1 to 18446744073709551615"},
       {"--photons -1", "from 1 to 18446744073709551615"},
       {"--seed -1", "from 0 to 18446744073709551615"},
       {"--seed 18446744073709551616", "from 0 to 18446744073709551615"},
@@ -131,10 +159,10 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   Outcome r = run("--device cpu --photons 20000 --refine none " + (dir / "lf.obj").string() + " -o " + ply.string() +
                   " --stats " + json.string());
   ASSERT_EQ(r.status, 0) << r.output;
-  const test::PlyFile p = test::read_ply(ply.string());
+  const PlyFile p = read_ply(ply.string());
   EXPECT_EQ(p.format, "binary_little_endian");
-  const test::PlyElement* v = p.element("vertex");
-  const test::PlyElement* f = p.element("face");
+  const PlyElement* v = p.element("vertex");
+  const PlyElement* f = p.element("face");
   ASSERT_TRUE(v && f);
   const std::vector<std::string> props = {
       "x",           "y",           "z",           "nx",          "ny",          "nz",
@@ -174,7 +202,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   // ASCII output has the same header with the ascii format line.
   Outcome a = run("--device cpu --photons 20000 --refine none --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
   ASSERT_EQ(a.status, 0) << a.output;
-  const test::PlyFile pa = test::read_ply((dir / "a.ply").string());
+  const PlyFile pa = read_ply((dir / "a.ply").string());
   EXPECT_EQ(pa.format, "ascii");
   EXPECT_EQ(pa.vertex.at("irradiance_r").size(), 293u);
 }

@@ -15,7 +15,7 @@
 #include <tpde/solution.h>
 #include "common/vec.h"
 #include "estimate/moment_fit.h"
-#include "testkit/ply_reader.h"
+#include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -174,8 +174,8 @@ TEST(Refine, TpdeClRefinesByDefault) {
   const std::string base = std::string(TPDE_CLI) + " --device cpu --photons 20000 -q " + (dir / "lf.obj").string();
   ASSERT_EQ(std::system((base + " -o " + (dir / "a.ply").string() + " --stats " + (dir / "a.json").string()).c_str()), 0);
   ASSERT_EQ(std::system((base + " --refine none -o " + (dir / "b.ply").string()).c_str()), 0);
-  EXPECT_GT(test::read_ply((dir / "a.ply").string()).element("vertex")->count,
-            test::read_ply((dir / "b.ply").string()).element("vertex")->count);
+  EXPECT_GT(read_ply((dir / "a.ply").string()).element("vertex")->count,
+            read_ply((dir / "b.ply").string()).element("vertex")->count);
   EXPECT_NE(test::slurp(dir / "a.json").find("\"refine_rounds\""), std::string::npos);
   EXPECT_NE(std::system((base + " --refine sometimes -o " + (dir / "c.ply").string() + " 2>/dev/null").c_str()), 0);
 }

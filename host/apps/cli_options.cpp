@@ -4,11 +4,17 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 #include <type_traits>
 #include <iostream>
+#include <limits>
 #include <map>
+#include <optional>
+#include <vector>
 
 #include <tpde/version.h>
 
@@ -21,6 +27,31 @@ std::string flag_of(const std::string& setting) {
       {"target_error", "--target-error"},   {"time_limit", "--time-limit"}};
   const auto it = flags.find(setting);
   return it != flags.end() ? it->second : "--" + setting;
+}
+
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+}  // namespace
+
+MeshFormat mesh_format_of(const std::string& path) {
+  const std::string e = lower_extension(path);
+  if (e.empty() || e == ".ply") return MeshFormat::Ply;
+  if (e == ".glb") return MeshFormat::Glb;
+  if (e == ".gltf") return MeshFormat::Gltf;
+  throw std::invalid_argument("unknown extension '" + e + "': expected .ply, .glb or .gltf");
+}
+
+ImageFormat image_format_of(const std::string& path) {
+  const std::string e = lower_extension(path);
+  if (e.empty() || e == ".png") return ImageFormat::Png;
+  if (e == ".exr") return ImageFormat::Exr;
+  throw std::invalid_argument("unknown extension '" + e + "': expected .png or .exr");
 }
 
 namespace {
@@ -39,6 +70,18 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
   const char* e = b + text.size();
   if (std::is_unsigned_v<T> && b < e && *b == '-') b = e;  // from_chars would refuse it too; be explicit
   const auto r = std::from_chars(b, e, v);
+  if constexpr (std::is_integral_v<T>) {
+    // A count in scientific notation (--photons 1e6, 2.5e5) is fine when it is a whole number
+    // that the type holds.
+    if (b != e && r.ptr != e && text.find_first_of("eE") != std::string::npos) {
+      double d = 0;
+      const auto rd = std::from_chars(b, e, d);
+      const double top = std::is_unsigned_v<T> ? 18446744073709551616.0 : double(std::numeric_limits<T>::max()) + 1.0;
+      if (rd.ec == std::errc() && rd.ptr == e && d >= double(std::numeric_limits<T>::min()) && d < top &&
+          d == std::floor(d))
+        return T(d);
+    }
+  }
   if (b == e || r.ec != std::errc() || r.ptr != e) throw UsageError{flag + ": " + range + ", got '" + text + "'"};
   return v;
 }
@@ -94,12 +137,114 @@ void parse_lights(const std::string& sky, const std::string& up, const std::stri
   cmd.render.up = o.up;
 }
 
+// Levenshtein distance, for suggesting the option a misspelt one meant.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// "unknown option '--phtons' (did you mean --photons?)" for the first argument that looks like
+// a long option and is none; nothing when every one is known.
+std::optional<std::string> suggest_option(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : app.get_options())
+    for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+  names.push_back("--help");
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") break;
+    if (a.rfind("--", 0) != 0) continue;
+    a = a.substr(0, a.find('='));
+    if (std::find(names.begin(), names.end(), a) != names.end()) continue;
+    std::string best;
+    size_t best_d = SIZE_MAX;
+    for (const std::string& n : names)
+      if (const size_t d = edit_distance(a, n); d < best_d) best_d = d, best = n;
+    return "unknown option '" + a + "'" + (best_d <= 2 ? " (did you mean " + best + "?)" : std::string());
+  }
+  return std::nullopt;
+}
+
+// --size WxH into r; false when malformed or out of range.
+bool parse_size(const std::string& size, RenderOptions& r) {
+  const size_t x = size.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  try {
+    r.width = number<int>("--size", size.substr(0, x), "");
+    r.height = number<int>("--size", size.substr(x + 1), "");
+  } catch (const UsageError&) {
+    return false;
+  }
+  return r.width >= 1 && r.height >= 1 && r.width <= 16384 && r.height <= 16384;
+}
+
+int usage_error(const std::string& what) {
+  std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
+  return 2;
+}
+
 }  // namespace
+
+int parse_render(int argc, char** argv, RenderCommand& cmd) {
+  CLI::App app{"tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without\n"
+               "solving. Textures and glass are not in the result: the image shows each vertex's radiosity.",
+               "tpde-cl render"};
+  std::string camera, size = "640x480", quantity = "radiosity", exposure;
+  app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->required();
+  app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")->required();
+  app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
+  app.add_option("--camera", camera, "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: as tpde-cl chooses one)");
+  app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
+  app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
+      ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
+  app.add_option("--exposure", exposure,
+                 "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: the exposure the result was saved with)");
+  app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
+  }
+  cmd.render.progress = !cmd.quiet;
+  cmd.render.irradiance = quantity == "irradiance";
+  try {
+    if (!exposure.empty()) {
+      const std::string words = "must be a number from 1e-30 to 1e30";
+      cmd.render.exposure = number<double>("--exposure", exposure, words);
+      if (!(cmd.render.exposure >= 1e-30 && cmd.render.exposure <= 1e30)) throw UsageError{"--exposure: " + words};
+    }
+    if (!camera.empty()) cmd.render.camera = parse_camera(camera);
+    cmd.image_format = image_format_of(cmd.image);
+  } catch (const UsageError& e) {
+    return usage_error(e.what);
+  } catch (const OptionError& e) {
+    return usage_error("--camera: " + std::string(e.what()));
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--image: ") + e.what());
+  }
+  if (!parse_size(size, cmd.render))
+    return usage_error("--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'");
+  cmd.render.linear = cmd.image_format == ImageFormat::Exr;
+  return -1;
+}
 
 int parse(int argc, char** argv, Command& cmd) {
   CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane\n"
                "(photon paths traced with Embree, disc crossings counted per mesh vertex on the CPU\n"
-               "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.",
+               "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.\n"
+               "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
                "tpde-cl"};
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random", camera, size = "640x480", quantity = "radiosity";
@@ -111,7 +256,7 @@ int parse(int argc, char** argv, Command& cmd) {
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
   bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false, no_fit = false;
-  app.add_option("scene", cmd.scene, "Wavefront OBJ scene (MTL: Kd reflectance, Ke emitted radiance)");
+  app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
       ->capture_default_str();
   app.add_flag("--list-devices", cmd.list_devices, "List OpenCL platforms and devices, then exit");
@@ -144,16 +289,18 @@ int parse(int argc, char** argv, Command& cmd) {
       ->capture_default_str();
   app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64 - 1)")->capture_default_str();
   app.add_option("--threads", threads, "Worker threads, 1 to 4096 (default: all cores)");
-  app.add_option("-o,--output", cmd.output, "Output PLY (default: SCENE's name with .ply, in the current folder)");
+  app.add_option("-o,--output", cmd.output,
+                 "Output mesh, by extension: .ply, .glb or .gltf (default: SCENE's name with .ply, in the current folder)");
   app.add_option("--stats", cmd.stats, "Write run statistics as JSON");
   app.add_flag("--ascii", cmd.ascii, "Write ASCII PLY instead of binary little-endian");
-  app.add_option("--image", cmd.image, "Also render the solution to a PNG");
+  app.add_option("--image", cmd.image, "Also render the solution, by extension: .png (8-bit sRGB) or .exr (linear, half floats)");
+  app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
   app.add_option("--camera", camera,
                  "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: the scene's tpde-camera comment, else framing it)");
   app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
   app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
       ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
-  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image, 1e-30 to 1e30 (default: automatic)");
+  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image and the vertex colours, 1e-30 to 1e30 (default: automatic)");
   app.add_option("--sky", sky, "Uniform sky radiance R,G,B (or one value) over the hemisphere around --up, W/(m^2 sr)");
   app.add_option("--up", up, "X,Y,Z: the zenith of --sky (default 0,1,0)");
   app.add_option("--sun", sun, "X,Y,Z:R,G,B: direction toward the sun, and its irradiance on a surface facing it (W/m^2)");
@@ -162,19 +309,23 @@ int parse(int argc, char** argv, Command& cmd) {
       ->allow_extra_args(false);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
   app.add_flag("--no-concave-fix", no_concave,
-               "Off: segments whose first hit is on the vertex's mesh count up to the second hit (paper 3.6.1)");
+               "Turn off the concave-mesh correction (paper 3.6.1): segments then count only up to their first hit, so "
+               "the inside of a concave mesh (a sphere seen from inside) reads dark");
   app.add_flag("--no-boundary-fix", no_boundary,
-               "Off: divide a segment by the part of the disc its origin can reach (paper 3.6.2)");
-  app.add_flag("--no-crease-fix", no_crease, "Off: clip discs to the free space at creases between surfaces");
+               "Turn off the unreachable-region correction (paper 3.6.2): every crossing then takes the whole disc's "
+               "area, so discs cut by a surface read low");
+  app.add_flag("--no-crease-fix", no_crease, "Turn off the crease correction: discs are then not clipped to the free space where surfaces meet, so "
+               "edges and corners read low (paper fig. 14)");
   app.add_flag("--no-moment-fit", no_fit,
-               "Off: a clipped disc reads the local-linear fit at its vertex, not the mean over its free region");
+               "Turn off the local-linear fit at clipped discs: they then read the mean over their free region, "
+               "not the value at the vertex, so vertices on a crease read high where the light falls off");
   app.add_flag("--one-sided", o.one_sided,
                "Count crossings from the front of each disc only, as the paper (default: both sides of every mesh "
                "photons reach from behind)");
   app.add_flag("--two-sided-emitters", o.two_sided_emitters,
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
-  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen)");
+  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 5 today)");
   app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096")->capture_default_str();
   app.add_option("--memory", memory,
                  "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
@@ -182,10 +333,6 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
 
-  auto usage_error = [](const std::string& what) {
-    std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
-    return 2;
-  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -195,7 +342,7 @@ int parse(int argc, char** argv, Command& cmd) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return usage_error(e.what());
+    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
   }
   o.plucker = !no_plucker;
   o.progress = !cmd.quiet;
@@ -262,7 +409,22 @@ int parse(int argc, char** argv, Command& cmd) {
   }
   if (cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 || cmd.render.height > 16384)
     return usage_error(size_words);
-  if (!cmd.image.empty()) o.image_pixels = uint64_t(cmd.render.width) * uint64_t(cmd.render.height);
+  try {
+    cmd.mesh_format = mesh_format_of(cmd.output);
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--output: ") + e.what());
+  }
+  try {
+    cmd.image_format = image_format_of(cmd.image);
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--image: ") + e.what());
+  }
+  if (!cmd.image.empty()) {
+    o.image_pixels = uint64_t(cmd.render.width) * uint64_t(cmd.render.height);
+    // EXR: the linear floats, and their encoding (half or float) held whole before the commit.
+    if (cmd.image_format == ImageFormat::Exr) o.image_bytes_per_pixel = 12 + (cmd.exr_float ? 12 : 6);
+    cmd.render.linear = cmd.image_format == ImageFormat::Exr;
+  }
   if (!cmd.list_devices && cmd.scene.empty()) return usage_error("a scene file is required");
   return -1;
 }

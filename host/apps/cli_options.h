@@ -11,18 +11,41 @@
 
 namespace tpde::cli {
 
+// The writers, chosen by the output's extension (a name without one, such as /dev/stdout, takes
+// the first).
+enum class MeshFormat { Ply, Glb, Gltf };
+enum class ImageFormat { Png, Exr };
+
 struct Command {
   std::string scene, output, stats, image;
-  bool ascii = false, list_devices = false, quiet = false;
+  MeshFormat mesh_format = MeshFormat::Ply;
+  ImageFormat image_format = ImageFormat::Png;
+  bool ascii = false, list_devices = false, quiet = false, exr_float = false;
   int threads = 0;
   Options solve;
   RenderOptions render;
   std::vector<std::pair<std::string, std::array<float, 3>>> emit;  // --emit NAME=R,G,B, in order
 };
 
+// `tpde-cl render RESULT --image F [--camera] [--size] [--exposure] [--image-quantity]
+// [--exr-float] [-q]`: a saved result (PLY or glTF) rendered again without solving.
+struct RenderCommand {
+  std::string result, image;
+  ImageFormat image_format = ImageFormat::Png;
+  bool exr_float = false, quiet = false;
+  RenderOptions render;
+};
+// As parse, for argv after "render" (argv[0] is "render").
+int parse_render(int argc, char** argv, RenderCommand& cmd);
+
 // Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop
 // (0 after --help or --version, 2 after a usage error, reported on stderr).
 int parse(int argc, char** argv, Command& cmd);
+
+// The writer a path's extension names (case-insensitive); throws std::invalid_argument with the
+// accepted extensions in words for any other.
+MeshFormat mesh_format_of(const std::string& path);
+ImageFormat image_format_of(const std::string& path);
 
 // The command-line flag of a library setting ("photons" -> "--photons").
 std::string flag_of(const std::string& setting);

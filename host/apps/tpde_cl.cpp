@@ -28,21 +28,36 @@ void list_devices() {
 }
 
 // The outputs the command asked for, committed together once all are complete (the render comes
-// before any of them replaces an earlier result); returns the exposure of the render (0 without one).
-double write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
-  OutputBatch batch;
-  batch.add(cmd.output, [&](std::ostream& f) { write_ply(f, scene, sol, cmd.ascii); });
+// before any of them replaces an earlier result). The mesh's colours take --exposure, else the
+// automatic one; the statistics record both exposures and the camera.
+Stats write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
+  Stats st = sol.stats;
+  st.exposure = cmd.render.exposure > 0 ? cmd.render.exposure : auto_exposure(scene, sol);
   Image image;
   if (!cmd.image.empty()) {
     image = render_image(scene, sol, cmd.render);
-    batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+    st.image_exposure = image.exposure;
+    st.camera = format_camera(image.camera);
   }
-  if (!cmd.stats.empty()) batch.add(cmd.stats, [&](std::ostream& f) { f << sol.stats.to_json(); });
+  OutputBatch batch;
+  if (!cmd.image.empty()) {
+    if (cmd.image_format == cli::ImageFormat::Exr)
+      batch.add(cmd.image, [&](std::ostream& f) { write_exr(f, image, cmd.exr_float); });
+    else
+      batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+  }
+  batch.add(cmd.output, [&](std::ostream& f) {
+    if (cmd.mesh_format == cli::MeshFormat::Ply)
+      write_ply(f, scene, sol, cmd.ascii, st.exposure);
+    else
+      write_gltf(f, scene, sol, cmd.mesh_format == cli::MeshFormat::Glb, st.exposure);
+  });
+  if (!cmd.stats.empty()) batch.add(cmd.stats, [&](std::ostream& f) { f << st.to_json(); });
   batch.commit();
-  return image.exposure;
+  return st;
 }
 
-void print_summary(const cli::Command& cmd, const Stats& s, double exposure, const Logger& log) {
+void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   char line[512];
   std::snprintf(line, sizeof line,
                 "%llu photons, %llu segments (%llu B each), %llu vertices, r = %g; trace %.3f s, build %.3f s, "
@@ -70,10 +85,14 @@ void print_summary(const cli::Command& cmd, const Stats& s, double exposure, con
     log(line);
   }
   if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");
-  log("wrote " + cmd.output + (cmd.stats.empty() ? "" : ", " + cmd.stats) +
-      (cmd.image.empty() ? ""
-                         : ", " + cmd.image + " (" + std::to_string(cmd.render.width) + "x" +
-                               std::to_string(cmd.render.height) + ", exposure " + std::to_string(exposure) + ")"));
+  char exposure[64];
+  std::snprintf(exposure, sizeof exposure, "%.6g", s.exposure);
+  log("wrote " + cmd.output + " (exposure " + exposure + ")" + (cmd.stats.empty() ? "" : ", " + cmd.stats));
+  if (!cmd.image.empty()) {
+    std::snprintf(exposure, sizeof exposure, "%.6g", s.image_exposure);
+    log("wrote " + cmd.image + " (" + std::to_string(cmd.render.width) + "x" + std::to_string(cmd.render.height) +
+        ", exposure " + exposure + ", --camera \"" + s.camera + "\")");
+  }
 }
 
 int run(cli::Command& cmd) {
@@ -86,26 +105,51 @@ int run(cli::Command& cmd) {
   std::unique_ptr<tbb::global_control> limit;
   if (cmd.threads > 0)
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, cmd.threads);
-  LoadResult lr = load_obj(cmd.scene);
+  LoadResult lr = load_scene(cmd.scene);
   for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
   for (const auto& [name, ke] : cmd.emit) lr.scene.set_emission(name, ke);
   // Before any work: the outputs are writable and alias nothing, the camera can be traced.
   cli::check_output_paths({{"--output", cmd.output}, {"--image", cmd.image}, {"--stats", cmd.stats}}, lr.inputs);
-  if (!cmd.image.empty()) check_camera(lr.scene, cmd.render.camera ? *cmd.render.camera : default_camera(lr.scene));
+  if (!cmd.image.empty()) {
+    if (!cmd.render.camera) cmd.render.camera = default_camera(lr.scene);
+    check_camera(lr.scene, *cmd.render.camera);
+  }
   const Solution sol = solve(lr.scene, cmd.solve, log);
   for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
-  const double exposure = write_outputs(cmd, lr.scene, sol);
-  print_summary(cmd, sol.stats, exposure, log);
+  print_summary(cmd, write_outputs(cmd, lr.scene, sol), log);
   return 0;
 }
 
-}  // namespace
+// `tpde-cl render`: a saved result rendered again, with the exposure it was saved with unless one
+// is given.
+int run_render(cli::RenderCommand& cmd) {
+  install_interrupt_cleanup();
+  const SavedResult saved = read_result(cmd.result);
+  cli::check_output_paths({{"--image", cmd.image}}, {cmd.result});
+  if (!cmd.render.camera) cmd.render.camera = default_camera(saved.scene);
+  check_camera(saved.scene, *cmd.render.camera);
+  if (!(cmd.render.exposure > 0) && !cmd.render.irradiance) cmd.render.exposure = saved.exposure;
+  const Image image = render_image(saved.scene, saved.solution, cmd.render);
+  OutputBatch batch;
+  if (cmd.image_format == cli::ImageFormat::Exr)
+    batch.add(cmd.image, [&](std::ostream& f) { write_exr(f, image, cmd.exr_float); });
+  else
+    batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+  batch.commit();
+  if (!cmd.quiet) {
+    char exposure[64];
+    std::snprintf(exposure, sizeof exposure, "%.6g", image.exposure);
+    std::cerr << "tpde-cl: wrote " << cmd.image << " (" << image.width << "x" << image.height << ", exposure " << exposure
+              << ", --camera \"" << format_camera(image.camera) << "\")\n";
+  }
+  return 0;
+}
 
-int main(int argc, char** argv) {
-  cli::Command cmd;
-  if (const int status = cli::parse(argc, argv, cmd); status >= 0) return status;
+// Runs `body`, turning the library's and the command line's errors into messages and exit codes.
+template <class F>
+int guarded(F&& body) {
   try {
-    return run(cmd);
+    return body();
   } catch (const OptionError& e) {
     std::cerr << "tpde-cl: " << cli::flag_of(e.setting()) << ": " << e.what() << "\nRun with --help for usage.\n";
     return 2;
@@ -119,4 +163,17 @@ int main(int argc, char** argv) {
     std::cerr << "tpde-cl: error: " << e.what() << "\n";
     return 1;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "render") {
+    cli::RenderCommand cmd;
+    if (const int status = cli::parse_render(argc - 1, argv + 1, cmd); status >= 0) return status;
+    return guarded([&] { return run_render(cmd); });
+  }
+  cli::Command cmd;
+  if (const int status = cli::parse(argc, argv, cmd); status >= 0) return status;
+  return guarded([&] { return run(cmd); });
 }

@@ -62,8 +62,11 @@ std::string Stats::to_json() const {
                             {"fitted_vertices", fitted_vertices},
                             {"refine_rounds", refine_rounds},
                             {"refined_vertices", refined_vertices},
-                            {"refine_seconds", refine_seconds}};
-  return j.dump(2) + "\n";
+                            {"refine_seconds", refine_seconds},
+                            {"exposure", exposure}};
+  nlohmann::json out = j;
+  if (!camera.empty()) out["camera"] = camera, out["image_exposure"] = image_exposure;
+  return out.dump(2) + "\n";
 }
 
 }  // namespace tpde
