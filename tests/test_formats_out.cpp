@@ -84,6 +84,10 @@ void expect_gltf_matches_ply(const tinygltf::Model& g, const PlyFile& ply, bool 
   EXPECT_EQ(attr.count("_BACK_IRRADIANCE") == 1, back);
   EXPECT_EQ(attr.count("_BACK_RADIOSITY") == 1, back);
   const float* birr = back ? floats(g, attr.at("_BACK_IRRADIANCE"), count) : nullptr;
+  const float* err = floats(g, attr.at("_IRRADIANCE_STDERR"), count);
+  ASSERT_EQ(count, n);
+  EXPECT_EQ(attr.count("_BACK_IRRADIANCE_STDERR") == 1, back);
+  const float* berr = back ? floats(g, attr.at("_BACK_IRRADIANCE_STDERR"), count) : nullptr;
   const std::vector<double>& t = g.nodes.at(0).translation;
   ASSERT_EQ(t.size(), 3u);
   const char* axes[3] = {"x", "y", "z"};
@@ -94,8 +98,10 @@ void expect_gltf_matches_ply(const tinygltf::Model& g, const PlyFile& ply, bool 
       ASSERT_NEAR(pos[3 * v + c] + t[size_t(c)], ply.vertex.at(axes[c])[v], 1e-5) << v;
       ASSERT_EQ(irr[3 * v + c], float(ply.vertex.at(std::string("irradiance_") + ch[c])[v])) << v;
       ASSERT_EQ(rad[3 * v + c], float(ply.vertex.at(std::string("radiosity_") + ch[c])[v])) << v;
+      ASSERT_EQ(err[3 * v + c], float(ply.vertex.at(std::string("irradiance_stderr_") + ch[c])[v])) << v;
       if (birr) {
         ASSERT_EQ(birr[3 * v + c], float(ply.vertex.at(std::string("back_irradiance_") + ch[c])[v])) << v;
+        ASSERT_EQ(berr[3 * v + c], float(ply.vertex.at(std::string("back_irradiance_stderr_") + ch[c])[v])) << v;
       }
       ASSERT_GE(col[3 * v + c], 0.f);
       ASSERT_LE(col[3 * v + c], 1.f);
