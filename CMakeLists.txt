@@ -106,6 +106,7 @@ add_library(tpde STATIC
   host/solve/memory_plan.cpp
   host/solve/stats.cpp
   host/solve/error_summary.cpp
+  host/solve/rank_split.cpp
   host/solve/solve.cpp
   host/output/atomic_file.cpp
   host/output/tonemap.cpp
@@ -160,7 +161,7 @@ include(CMakePackageConfigHelpers)
 set(TPDE_PUBLIC_HEADERS
   include/tpde/tpde.h include/tpde/types.h include/tpde/scene.h include/tpde/load.h
   include/tpde/sample_mesh.h include/tpde/options.h include/tpde/solution.h include/tpde/output.h
-  include/tpde/devices.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
+  include/tpde/devices.h include/tpde/ranks.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
 install(TARGETS tpde tpde-cl tpde-scene EXPORT tpdeTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -25,6 +25,11 @@ class RoundStop {
     if (rounds_ >= std::numeric_limits<uint64_t>::max() / o_.photons) return reason_ = "photons", true;
     return false;
   }
+  // A rank other than 0 of a shared solve (solve/rank_split.h) does as rank 0 decided.
+  void follow(uint64_t round, bool done) {
+    rounds_ = round + 1;
+    if (done) reason_ = "ranks";
+  }
   uint64_t rounds() const { return rounds_; }
   const std::string& reason() const { return reason_; }
 

@@ -3,7 +3,8 @@
 // reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
 // plan the passes within the memory, run them (trace, then estimate; in rounds until an error or a
 // time is reached, solve/rounds.h), release what the passes held, and turn the sums into
-// irradiance and radiosity.
+// irradiance and radiosity. Shared by ranks (tpde/ranks.h), each rank runs its passes and rank 0
+// adds their sums in pass order (solve/rank_split.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "estimate/photon_map.h"
 #include "scene/texture.h"
 #include "solve/memory_plan.h"
+#include "solve/rank_split.h"
 #include "solve/rounds.h"
 #include "trace/tracer.h"
 
@@ -194,12 +196,14 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
 }
 
 // Stage: one round's passes (a run without --target-error or --time-limit is one round), traced
-// then estimated; the sums add up over the passes and the rounds.
-void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, const MemoryPlan& plan, uint64_t round,
-                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, const Logger& log) {
+// then estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs
+// its own passes and keeps each one's sums apart; the merge adds them in pass order on rank 0.
+void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
+                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
+                const Logger& log) {
   Stats& st = sol.stats;
-  const uint64_t passes = plan.passes;
   for (uint64_t pass = 0; pass < passes; ++pass) {
+    if (!split.runs(pass)) continue;
     const auto t0 = Clock::now();
     const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs);
     st.trace_seconds += since(t0);
@@ -211,7 +215,14 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, cons
     if (round == 0 && pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
       sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
                              "geometry? (Ke is emitted along the counter-clockwise normal)");
-    est.add_pass(segs, sums, pc, pass_label("estimating", round, in_rounds(o), pass, passes), o.progress);
+    const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
+    if (split.shared()) {
+      VertexSums own(sums.size());
+      est.add_pass(segs, own, pc, label, o.progress);
+      split.keep(pass, std::move(own));
+    } else {
+      est.add_pass(segs, sums, pc, label, o.progress);
+    }
     if (log && passes > 1)
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
           " segments");
@@ -311,8 +322,13 @@ float default_radius(const Scene& s, uint64_t photons) {
   return float(0.038 * double(s.radius) * std::pow(double(std::max<uint64_t>(photons, 1)) / 1e6, -1.0 / 6.0));
 }
 
-Solution solve(const Scene& scene, const Options& o, const Logger& log) {
+Solution solve(const Scene& scene, const Options& options, const Logger& log, Ranks* ranks) {
   const auto t_start = Clock::now();
+  RankSplit split(ranks);
+  // Shared by K ranks, the run has at least K passes, each rank one or more of them; the frames
+  // are sized for them as in a single-process run of that many passes.
+  Options o = options;
+  o.passes = std::max<uint64_t>(o.passes, uint64_t(split.size()));
   validate(o);
   check_lights(scene, o);
   Solution sol;
@@ -333,7 +349,9 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   if (log) log("device: " + st.device);
   st.build_seconds += since(t0);
 
-  const MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
+  MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
+  // The ranks run rank 0's plan (each measures its own resident memory; they must split alike).
+  plan.passes = std::max<uint64_t>(split.agree(plan.passes), uint64_t(split.size()));
   Segments().swap(pilot.segs);
   // Rounds of o.photons each until the stop rule says so (one round without a target or limit).
   VertexSums sums(sol.mesh.size());
@@ -344,8 +362,16 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
-    run_passes(*tracer, *est.pass, o, plan, round, sums, segs, pc, sol, log);
+    run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
+    split.merge_round(plan.passes, sums, st, pc);
     if (!in_rounds(o)) break;
+    // Rank 0 alone holds the run's sums: it decides whether to stop, and the others follow.
+    if (split.rank() != 0) {
+      const bool done = split.agree(0) != 0;
+      stop.follow(round, done);
+      if (done) break;
+      continue;
+    }
     set_irradiance(sums, est.pass->disc_area(), est.pass->disc_area_back(), unit_power / double(st.photons), st.photons,
                    sol);
     const double error = error_summary(sol).rms;
@@ -355,10 +381,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log) {
                     (unsigned long long)(round + 1), (unsigned long long)st.photons, 100 * error);
       log(line);
     }
-    if (stop.done(round, error, since(t_round), since(t_start))) break;
+    if (split.agree(stop.done(round, error, since(t_round), since(t_start)) ? 1 : 0)) break;
   }
   Segments().swap(segs);
   count_passes(pc, sums, st);
+  split.gather_seconds(st);
   st.rounds = stop.rounds(), st.stopped_by = stop.reason();
   st.convex_meshes = tracer->convex_meshes();
   check_leak(*tracer, sol);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "options.h"
+#include "ranks.h"
 #include "sample_mesh.h"
 #include "scene.h"
 
@@ -42,6 +43,10 @@ struct Stats {
   // Parts of build_seconds: the Embree scene, the pilot trace, the crease probes, the buckets and
   // the tile pairing (of every pass).
   double embree_seconds = 0, pilot_seconds = 0, clip_seconds = 0, bucket_seconds = 0, pair_seconds = 0;
+  // Processes that shared the solve (ranks.h) and each one's trace and estimate seconds, in rank
+  // order (the *_seconds above are rank 0's own).
+  uint64_t ranks = 1;
+  std::vector<double> rank_trace_seconds, rank_estimate_seconds;
   std::string to_json() const;  // the --stats document (README lists the fields)
 };
 
@@ -78,6 +83,8 @@ float default_radius(const Scene& s, uint64_t photons);
 using Logger = std::function<void(const std::string&)>;
 // Validates the options (OptionError), then runs the passes. Throws std::runtime_error for what
 // the scene and options cannot do together (a memory budget too small for the scene, no device).
-Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr);
+// With `ranks` (ranks.h), the solve is shared by that many processes; rank 0's solution is the
+// answer.
+Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr, Ranks* ranks = nullptr);
 
 }  // namespace tpde
