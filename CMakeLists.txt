@@ -34,6 +34,11 @@ find_package(OpenCL REQUIRED)
 # stb_image (Debian's libstb-dev ships no CMake or usable pkg-config target: found by path).
 find_path(STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
 find_library(STB_LIBRARY stb REQUIRED)
+# MPI is optional: with it, tpde-cl runs under mpirun as ranks that share one solve
+# (host/apps/mpi_ranks.cpp); without it, or run without mpirun, it is one process as ever.
+find_package(MPI COMPONENTS CXX QUIET)
+include(CMakeDependentOption)
+cmake_dependent_option(TPDE_MPI "Build tpde-cl with MPI (mpirun -np K tpde-cl ...)" ON "MPI_CXX_FOUND" OFF)
 
 # Warnings for every target of the project (opt-in -Werror for CI). GCC 12's -Wrestrict reports
 # std::string concatenations that cannot overlap (GCC bug 105329), so it is left out there.
@@ -138,8 +143,13 @@ target_link_libraries(tpde_internal INTERFACE tpde tpde_devmath tpde_warnings em
 add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp host/testkit/ply_reader.cpp)
 target_link_libraries(tpde_testkit PUBLIC tpde_internal)
 
-add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp host/apps/output_paths.cpp)
+add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp host/apps/output_paths.cpp
+                       host/apps/mpi_ranks.cpp)
 target_link_libraries(tpde-cl PRIVATE tpde_internal CLI11::CLI11)
+if(TPDE_MPI)
+  target_compile_definitions(tpde-cl PRIVATE TPDE_WITH_MPI=1)
+  target_link_libraries(tpde-cl PRIVATE MPI::MPI_CXX)
+endif()
 
 add_executable(tpde-scene host/apps/tpde_scene.cpp)
 target_link_libraries(tpde-scene PRIVATE tpde_testkit CLI11::CLI11)

@@ -10,6 +10,7 @@ PKGS=(
   libnanoflann-dev nlohmann-json3-dev libpng-dev libstb-dev
   python3 python3-matplotlib python3-numpy time
   clang libclang-rt-14-dev
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -1,16 +1,21 @@
 // tpde-cl: the command-line front end. Parses the command line, loads the scene, solves it and
 // writes the PLY (and the PNG render and JSON statistics when asked), then prints a summary.
-// Exit status: 0 success, 1 bad input or run-time failure, 2 usage error.
+// Exit status: 0 success, 1 bad input or run-time failure, 2 usage error. Under mpirun the ranks
+// share the solve (apps/mpi_ranks.h) and rank 0 alone writes and prints.
 #include <tbb/global_control.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <tuple>
+#include <utility>
 
 #include <tpde/tpde.h>
 
 #include "apps/cli_options.h"
+#include "apps/mpi_ranks.h"
 #include "apps/output_paths.h"
 #include "output/atomic_file.h"
 
@@ -76,47 +81,79 @@ void print_summary(const cli::Command& cmd, const Stats& s, double exposure, con
                                std::to_string(cmd.render.height) + ", exposure " + std::to_string(exposure) + ")"));
 }
 
-int run(cli::Command& cmd) {
+// The loaded scene, once the outputs and the camera are checked.
+struct Prepared {
+  LoadResult lr;
+  bool listed = false;  // --list-devices: nothing to solve
+};
+
+// Before any work (on every rank alike): the scene loaded, the outputs writable and aliasing
+// nothing, the camera traceable.
+void prepare(cli::Command& cmd, Prepared& p) {
+  if (cmd.list_devices) return list_devices(), void(p.listed = true);
+  if (cmd.output.empty()) cmd.output = std::filesystem::path(cmd.scene).stem().string() + ".ply";
+  install_interrupt_cleanup();
+  p.lr = load_obj(cmd.scene);
+  for (const auto& w : p.lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
+  for (const auto& [name, ke] : cmd.emit) p.lr.scene.set_emission(name, ke);
+  cli::check_output_paths({{"--output", cmd.output}, {"--image", cmd.image}, {"--stats", cmd.stats}}, p.lr.inputs);
+  const Scene& scene = p.lr.scene;
+  if (!cmd.image.empty()) check_camera(scene, cmd.render.camera ? *cmd.render.camera : default_camera(scene));
+}
+
+// The solve (shared by the ranks under mpirun), then, on rank 0, the outputs and the summary.
+int run(cli::Command& cmd, Prepared& p, cli::RankSession& session) {
+  if (p.listed) return 0;
+  if (session.rank() != 0) cmd.quiet = true, cmd.solve.progress = false;
   auto log = [&](const std::string& s) {
     if (!cmd.quiet) std::cerr << "tpde-cl: " << s << "\n";
   };
-  if (cmd.list_devices) return list_devices(), 0;
-  if (cmd.output.empty()) cmd.output = std::filesystem::path(cmd.scene).stem().string() + ".ply";
-  install_interrupt_cleanup();
-  std::unique_ptr<tbb::global_control> limit;
-  if (cmd.threads > 0)
-    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, cmd.threads);
-  LoadResult lr = load_obj(cmd.scene);
-  for (const auto& w : lr.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
-  for (const auto& [name, ke] : cmd.emit) lr.scene.set_emission(name, ke);
-  // Before any work: the outputs are writable and alias nothing, the camera can be traced.
-  cli::check_output_paths({{"--output", cmd.output}, {"--image", cmd.image}, {"--stats", cmd.stats}}, lr.inputs);
-  if (!cmd.image.empty()) check_camera(lr.scene, cmd.render.camera ? *cmd.render.camera : default_camera(lr.scene));
-  const Solution sol = solve(lr.scene, cmd.solve, log);
+  const Solution sol = solve(p.lr.scene, cmd.solve, log, session.ranks());
+  if (session.rank() != 0) return 0;
   for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
-  const double exposure = write_outputs(cmd, lr.scene, sol);
+  const double exposure = write_outputs(cmd, p.lr.scene, sol);
   print_summary(cmd, sol.stats, exposure, log);
   return 0;
+}
+
+// The exit status and message of the exception being handled.
+std::pair<int, std::string> failure() {
+  try {
+    throw;
+  } catch (const OptionError& e) {
+    return {2, "tpde-cl: " + cli::flag_of(e.setting()) + ": " + e.what() + "\nRun with --help for usage.\n"};
+  } catch (const cli::OutputPathError& e) {
+    return {2, std::string("tpde-cl: ") + e.what() + "\nRun with --help for usage.\n"};
+  } catch (const InputError& e) {
+    return {1, std::string("tpde-cl: ") + e.what() + "\n"};
+  } catch (const std::exception& e) {
+    return {1, std::string("tpde-cl: error: ") + e.what() + "\n"};
+  }
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  cli::RankSession session(argc, argv);
+  if (session.refused()) return 2;
   cli::Command cmd;
   if (const int status = cli::parse(argc, argv, cmd); status >= 0) return status;
+  std::unique_ptr<tbb::global_control> limit;
+  if (cmd.threads > 0)
+    limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, cmd.threads);
+  Prepared p;
+  int status = 0;
+  std::string message;
   try {
-    return run(cmd);
-  } catch (const OptionError& e) {
-    std::cerr << "tpde-cl: " << cli::flag_of(e.setting()) << ": " << e.what() << "\nRun with --help for usage.\n";
-    return 2;
-  } catch (const cli::OutputPathError& e) {
-    std::cerr << "tpde-cl: " << e.what() << "\nRun with --help for usage.\n";
-    return 2;
-  } catch (const InputError& e) {
-    std::cerr << "tpde-cl: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "tpde-cl: error: " << e.what() << "\n";
-    return 1;
+    prepare(cmd, p);
+  } catch (...) {
+    std::tie(status, message) = failure();
+  }
+  if (const int agreed = session.agree_on_start(status, message)) return agreed;
+  try {
+    return run(cmd, p, session);
+  } catch (...) {
+    const auto [st, m] = failure();
+    return session.fail(st, m);
   }
 }
