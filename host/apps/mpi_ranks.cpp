@@ -55,26 +55,25 @@ class MpiRanks final : public Ranks {
     MPI_Bcast(&value, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
     return value;
   }
-  std::vector<std::vector<unsigned char>> gather(const std::vector<unsigned char>& mine) override {
-    std::vector<std::vector<unsigned char>> all;
+  void gather(const std::vector<unsigned char>& mine, const Take& take) override {
     if (rank_ != 0) {
       uint64_t n = mine.size();
       MPI_Send(&n, 1, MPI_UINT64_T, 0, 0, MPI_COMM_WORLD);
       for (size_t at = 0; at < mine.size(); at += kPiece)
         MPI_Send(mine.data() + at, int(std::min(kPiece, mine.size() - at)), MPI_BYTE, 0, 1, MPI_COMM_WORLD);
-      return all;
+      return;
     }
-    all.resize(size_t(size_));
-    all[0] = mine;
+    take(0, mine);
+    std::vector<unsigned char> theirs;
     for (int r = 1; r < size_; ++r) {
       uint64_t n = 0;
       MPI_Recv(&n, 1, MPI_UINT64_T, r, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      all[size_t(r)].resize(n);
+      theirs.resize(n);
       for (size_t at = 0; at < n; at += kPiece)
-        MPI_Recv(all[size_t(r)].data() + at, int(std::min<size_t>(kPiece, n - at)), MPI_BYTE, r, 1, MPI_COMM_WORLD,
+        MPI_Recv(theirs.data() + at, int(std::min<size_t>(kPiece, n - at)), MPI_BYTE, r, 1, MPI_COMM_WORLD,
                  MPI_STATUS_IGNORE);
+      take(r, theirs);
     }
-    return all;
   }
 
  private:
@@ -125,18 +124,14 @@ int RankSession::agree_on_start(int status, const std::string& message) {
   std::vector<unsigned char> mine(sizeof(int) + message.size());
   std::memcpy(mine.data(), &status, sizeof(int));
   std::memcpy(mine.data() + sizeof(int), message.data(), message.size());
-  const auto all = ranks_->gather(mine);
   uint64_t agreed = 0;
-  if (rank_ == 0) {
-    for (size_t r = 0; r < all.size(); ++r) {
-      int s = 0;
-      std::memcpy(&s, all[r].data(), sizeof(int));
-      if (!s) continue;
-      write_all(2, with_rank(int(r), std::string(all[r].begin() + sizeof(int), all[r].end())));
-      agreed = uint64_t(s);
-      break;
-    }
-  }
+  ranks_->gather(mine, [&](int r, const std::vector<unsigned char>& b) {
+    int s = 0;
+    std::memcpy(&s, b.data(), sizeof(int));
+    if (!s || agreed) return;
+    write_all(2, with_rank(r, std::string(b.begin() + sizeof(int), b.end())));
+    agreed = uint64_t(s);
+  });
   return int(ranks_->broadcast(agreed));
 }
 

@@ -3,6 +3,7 @@
 #include "solve/rank_split.h"
 
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 namespace tpde {
@@ -51,58 +52,42 @@ RankSplit::RankSplit(Ranks* ranks) : ranks_(ranks) {
 
 uint64_t RankSplit::agree(uint64_t v) { return shared() ? ranks_->broadcast(v) : v; }
 
-void RankSplit::keep(uint64_t pass, VertexSums&& pass_sums) { kept_.emplace_back(pass, std::move(pass_sums)); }
+void RankSplit::keep(uint64_t pass, VertexSums&& pass_sums) { kept_.emplace(pass, std::move(pass_sums)); }
 
-void RankSplit::merge_round(uint64_t passes, VertexSums& sums, Stats& st, PassCounters& pc) {
+void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
   if (!shared()) return;
   const std::vector<uint64_t*> cs = counters(st, pc);
   if (counted_.empty()) counted_.assign(cs.size(), 0);
-  // The round's counters of this rank, gathered first.
-  std::vector<uint64_t> mine(cs.size());
-  for (size_t i = 0; i < cs.size(); ++i) mine[i] = *cs[i] - counted_[i];
+  // This rank's counters since the last merge, then its pass (index and sums) if it ran one.
+  std::vector<uint64_t> head(cs.size() + 1);
+  for (size_t i = 0; i < cs.size(); ++i) head[i] = *cs[i] - counted_[i];
+  head[cs.size()] = kept_ ? kept_->first + 1 : 0;
   Bytes b;
-  put(b, mine);
-  const auto all = ranks_->gather(b);
-  if (rank_ == 0) {
+  put(b, head);
+  if (kept_) {
+    const VertexSums& d = kept_->second;
+    put(b, d.sum), put(b, d.sum_back), put(b, d.sq), put(b, d.sq_back);
+    put(b, d.hits), put(b, d.hits_back), put(b, d.cand), put(b, d.corrected);
+    kept_.reset();  // its memory goes before the message is sent
+  }
+  if (rank_ == 0)
     for (size_t i = 0; i < cs.size(); ++i) *cs[i] = counted_[i];
-    for (const Bytes& r : all) {
-      std::vector<uint64_t> theirs(cs.size());
-      size_t at = 0;
-      take(r, at, theirs);
-      for (size_t i = 0; i < cs.size(); ++i) *cs[i] += theirs[i];
-    }
-  }
+  std::optional<uint64_t> last;  // the pass added last, on rank 0
+  VertexSums d(rank_ == 0 ? sums.size() : 0);
+  ranks_->gather(b, [&](int, const Bytes& r) {
+    std::vector<uint64_t> theirs(cs.size() + 1);
+    size_t at = 0;
+    take(r, at, theirs);
+    for (size_t i = 0; i < cs.size(); ++i) *cs[i] += theirs[i];
+    if (!theirs[cs.size()]) return;  // the round's last slot: this rank had no pass in it
+    const uint64_t pass = theirs[cs.size()] - 1;
+    if (last && pass <= *last) throw std::runtime_error("ranks: passes arrived out of order");
+    last = pass;
+    take(r, at, d.sum), take(r, at, d.sum_back), take(r, at, d.sq), take(r, at, d.sq_back);
+    take(r, at, d.hits), take(r, at, d.hits_back), take(r, at, d.cand), take(r, at, d.corrected);
+    add(sums, d);
+  });
   for (size_t i = 0; i < cs.size(); ++i) counted_[i] = *cs[i];
-  // Then the sums, one slot of K passes at a time: rank r's j-th pass of the round is pass jK + r,
-  // so rank order within a slot is pass order.
-  const size_t n = sums.size();
-  const uint64_t slots = passes / uint64_t(size_) + (passes % uint64_t(size_) != 0);
-  size_t next = 0;
-  for (uint64_t j = 0; j < slots; ++j) {
-    Bytes mine_sums;
-    if (next < kept_.size() && kept_[next].first == j * uint64_t(size_) + uint64_t(rank_)) {
-      const VertexSums& d = kept_[next].second;
-      put(mine_sums, std::vector<uint64_t>{kept_[next].first});
-      put(mine_sums, d.sum), put(mine_sums, d.sum_back), put(mine_sums, d.sq), put(mine_sums, d.sq_back);
-      put(mine_sums, d.hits), put(mine_sums, d.hits_back), put(mine_sums, d.cand), put(mine_sums, d.corrected);
-      kept_[next].second = VertexSums();  // sent: its memory goes
-      ++next;
-    }
-    const auto got = ranks_->gather(mine_sums);
-    if (rank_ != 0) continue;
-    VertexSums d(n);
-    for (size_t r = 0; r < got.size(); ++r) {
-      if (got[r].empty()) continue;  // the round's last slot: this rank had no pass in it
-      std::vector<uint64_t> pass(1);
-      size_t at = 0;
-      take(got[r], at, pass);
-      if (pass[0] != j * uint64_t(size_) + r) throw std::runtime_error("ranks: passes arrived out of order");
-      take(got[r], at, d.sum), take(got[r], at, d.sum_back), take(got[r], at, d.sq), take(got[r], at, d.sq_back);
-      take(got[r], at, d.hits), take(got[r], at, d.hits_back), take(got[r], at, d.cand), take(got[r], at, d.corrected);
-      add(sums, d);
-    }
-  }
-  kept_.clear();
 }
 
 void RankSplit::gather_seconds(Stats& st) {
@@ -114,15 +99,14 @@ void RankSplit::gather_seconds(Stats& st) {
   }
   Bytes b;
   put(b, std::vector<double>{st.trace_seconds, st.estimate_seconds});
-  const auto all = ranks_->gather(b);
   st.rank_trace_seconds.clear(), st.rank_estimate_seconds.clear();
-  for (const Bytes& r : all) {
+  ranks_->gather(b, [&](int, const Bytes& r) {
     std::vector<double> t(2);
     size_t at = 0;
     take(r, at, t);
     st.rank_trace_seconds.push_back(t[0]);
     st.rank_estimate_seconds.push_back(t[1]);
-  }
+  });
 }
 
 }  // namespace tpde

@@ -197,13 +197,17 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
 
 // Stage: one round's passes (a run without --target-error or --time-limit is one round), traced
 // then estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs
-// its own passes and keeps each one's sums apart; the merge adds them in pass order on rank 0.
+// its own passes and keeps each one's sums apart; after each slot of K passes rank 0 adds them in
+// pass order (solve/rank_split.h).
 void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
                 VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
                 const Logger& log) {
   Stats& st = sol.stats;
   for (uint64_t pass = 0; pass < passes; ++pass) {
-    if (!split.runs(pass)) continue;
+    if (!split.runs(pass)) {
+      if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
+      continue;
+    }
     const auto t0 = Clock::now();
     const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs);
     st.trace_seconds += since(t0);
@@ -223,6 +227,7 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
     } else {
       est.add_pass(segs, sums, pc, label, o.progress);
     }
+    if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
     if (log && passes > 1)
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
           " segments");
@@ -363,7 +368,6 @@ Solution solve(const Scene& scene, const Options& options, const Logger& log, Ra
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
     run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
-    split.merge_round(plan.passes, sums, st, pc);
     if (!in_rounds(o)) break;
     // Rank 0 alone holds the run's sums: it decides whether to stop, and the others follow.
     if (split.rank() != 0) {

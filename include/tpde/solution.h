@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "options.h"
-#include "ranks.h"
 #include "sample_mesh.h"
 #include "scene.h"
 
@@ -83,6 +82,7 @@ float default_radius(const Scene& s, uint64_t photons);
 using Logger = std::function<void(const std::string&)>;
 // Validates the options (OptionError), then runs the passes. Throws std::runtime_error for what
 // the scene and options cannot do together (a memory budget too small for the scene, no device).
+class Ranks;  // ranks.h
 // With `ranks` (ranks.h), the solve is shared by that many processes; rank 0's solution is the
 // answer.
 Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr, Ranks* ranks = nullptr);

@@ -14,6 +14,7 @@
 #include "load.h"
 #include "options.h"
 #include "output.h"
+#include "ranks.h"
 #include "sample_mesh.h"
 #include "scene.h"
 #include "solution.h"
