@@ -30,6 +30,11 @@ target_compile_definitions(tpde-tests PRIVATE
   TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   TPDE_CLI="$<TARGET_FILE:tpde-cl>")
 add_dependencies(tpde-tests tpde-cl)
+# tpde-cl under mpirun (test_mpi.cpp), where it was built with MPI.
+if(TPDE_MPI)
+  target_sources(tpde-tests PRIVATE test_mpi.cpp)
+  target_compile_definitions(tpde-tests PRIVATE TPDE_MPIRUN="${MPIEXEC_EXECUTABLE}")
+endif()
 gtest_discover_tests(tpde-tests DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
   PROPERTIES ENVIRONMENT "POCL_CACHE_DIR=${PROJECT_BINARY_DIR}/pocl-cache")
 
