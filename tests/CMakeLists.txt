@@ -30,8 +30,8 @@ target_compile_definitions(tpde-tests PRIVATE
   TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   TPDE_CLI="$<TARGET_FILE:tpde-cl>")
 add_dependencies(tpde-tests tpde-cl)
-# tpde-cl under mpirun (test_mpi.cpp), where it was built with MPI.
-if(TPDE_MPI)
+# tpde-cl under mpirun (test_mpi.cpp), where it was built with MPI and mpirun is there.
+if(TPDE_MPI AND MPIEXEC_EXECUTABLE)
   target_sources(tpde-tests PRIVATE test_mpi.cpp)
   target_compile_definitions(tpde-tests PRIVATE TPDE_MPIRUN="${MPIEXEC_EXECUTABLE}")
 endif()
