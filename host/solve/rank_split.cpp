@@ -1,5 +1,6 @@
 // The passes of a solve shared by ranks, and their merge on rank 0 in pass order (rank_split.h).
-// A pass's sums travel as raw bytes: the pass index, then its per-vertex arrays.
+// A slot's message from a rank: its counters since the last merge, its pass index + 1 (0: no pass in
+// this slot), then that pass's per-vertex arrays, as raw bytes.
 #include "solve/rank_split.h"
 
 #include <cstring>
