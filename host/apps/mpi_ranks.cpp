@@ -15,6 +15,9 @@
 #include <vector>
 
 #ifdef TPDE_WITH_MPI
+// The C interface only: the C++ bindings of Open MPI and MPICH are deprecated and warn.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #endif
 
