@@ -49,6 +49,10 @@ struct Stats {
   // camera (--camera text form) and exposure of the render, if one was made.
   double exposure = 0, image_exposure = 0;
   std::string camera;
+  // Processes that shared the solve (ranks.h) and each one's trace and estimate seconds, in rank
+  // order (the *_seconds above are rank 0's own).
+  uint64_t ranks = 1;
+  std::vector<double> rank_trace_seconds, rank_estimate_seconds;
   std::string to_json() const;  // the --stats document (README lists the fields)
 };
 
@@ -85,9 +89,13 @@ float default_radius(const Scene& s, uint64_t photons);
 using Logger = std::function<void(const std::string&)>;
 // Validates the options (OptionError), then runs the passes. Throws std::runtime_error for what
 // the scene and options cannot do together (a memory budget too small for the scene, no device).
-Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr);
+class Ranks;  // ranks.h
+// With `ranks` (ranks.h), the solve is shared by that many processes; rank 0's solution is the
+// answer.
+Solution solve(const Scene& scene, const Options& o, const Logger& log = nullptr, Ranks* ranks = nullptr);
 // The same at sample points of the caller's (a mesh of the scene's surfaces, such as the refined
 // Solution::mesh of an earlier solve): o.max_edge is not applied, o.refine still is.
-Solution solve_on(const Scene& scene, const Options& o, SampleMesh points, const Logger& log = nullptr);
+Solution solve_on(const Scene& scene, const Options& o, SampleMesh points, const Logger& log = nullptr,
+                  Ranks* ranks = nullptr);
 
 }  // namespace tpde
