@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Throughput benchmark (issue #5) at the paper's figure-15 scale: tpde-scene big-room (a 20-unit
 # room, 240 boxes of very different sizes, ~46,000 vertices), 4.5 M photons, r = 0.2, with no
-# --passes or --memory (the plan's own passes), on the CPU path, PoCL and the photon map. Prints a
+# --passes or --memory (the plan's own passes) and with --refine none (the paper's fixed mesh: this
+# measures the estimator; --refine auto re-traces every pass per round, docs/performance.md), on
+# the CPU path, PoCL and the photon map. Prints a
 # Markdown table of per-phase throughput, the passes chosen and the peak resident memory.
 # Usage: bench/throughput.sh [photons]
 set -euo pipefail
@@ -13,7 +15,7 @@ photons="${1:-4500000}"
 ./build/tpde-scene big-room build/bench/big-room.obj
 run() {  # name, extra options
   /usr/bin/time -f %M -o build/bench/tp-$1.rss ./build/tpde-cl build/bench/big-room.obj -q --photons "$photons" \
-    --radius 0.2 -o build/bench/tp-$1.ply --stats build/bench/tp-$1.json "${@:2}"
+    --radius 0.2 --refine none -o build/bench/tp-$1.ply --stats build/bench/tp-$1.json "${@:2}"
 }
 run cpu --device cpu
 run pocl --device pocl
