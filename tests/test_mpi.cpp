@@ -24,21 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A command line through the shell: its exit status (-1 when killed) and its output.
-test::CliOutcome shell(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
 // tpde-cl on `ranks` processes under mpirun (root allowed, more ranks than cores allowed; the
 // shared-memory transport without the kernel's cross-memory attach, which containers forbid).
 test::CliOutcome mpirun(int ranks, const std::string& args) {
-  return shell("OMPI_MCA_btl_vader_single_copy_mechanism=none " + std::string(TPDE_MPIRUN) +
+  return test::run_shell("OMPI_MCA_btl_vader_single_copy_mechanism=none " + std::string(TPDE_MPIRUN) +
                " --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " " + TPDE_CLI + " " + args);
 }
 

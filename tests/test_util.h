@@ -62,15 +62,15 @@ inline std::string slurp(const std::filesystem::path& p) {
   return std::string(std::istreambuf_iterator<char>(f), {});
 }
 
-// tpde-cl run through the shell with `args`: its exit status (-1 when killed) and its stdout and
+// What a command run through the shell gave: its exit status (-1 when killed) and its stdout and
 // stderr together.
 struct CliOutcome {
   int status;
   std::string output;
 };
-inline CliOutcome run_cli(const std::string& args) {
-  const std::string cmd = std::string(TPDE_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
+// A command line through the shell: its exit status (-1 when killed) and its output, stderr included.
+inline CliOutcome run_shell(const std::string& command) {
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
   std::string out;
   std::array<char, 4096> buf;
   size_t n;
@@ -78,5 +78,9 @@ inline CliOutcome run_cli(const std::string& args) {
   const int st = pclose(p);
   return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
 }
+
+// tpde-cl run through the shell with `args`.
+// tpde-cl run through the shell with `args`.
+inline CliOutcome run_cli(const std::string& args) { return run_shell(std::string(TPDE_CLI) + " " + args); }
 
 }  // namespace tpde::test

@@ -17,10 +17,8 @@
 
 namespace tpde {
 using namespace dev;
-namespace {
-
-// Angle of the direction at diamond pseudo-angle p in [0, 4] (the inverse of tp_sector's map).
-double pseudo_to_angle(double p) {
+double sector_boundary_angle(int k) {
+  const double p = 4.0 * k / TP_SECTORS;
   double x, y;
   if (p <= 1) x = 1 - p, y = p;
   else if (p <= 2) x = -(p - 1), y = 2 - p;
@@ -30,13 +28,10 @@ double pseudo_to_angle(double p) {
   return a < 0 || (p >= 2 && a == 0) ? a + 2 * M_PI : a;
 }
 
-}  // namespace
-
 std::vector<float4> sector_directions() {
   std::vector<float4> out(TP_SECTORS);
   for (int k = 0; k < TP_SECTORS; ++k) {
-    double a0 = pseudo_to_angle(4.0 * k / TP_SECTORS), a1 = pseudo_to_angle(4.0 * (k + 1) / TP_SECTORS);
-    if (k == TP_SECTORS - 1) a1 = 2 * M_PI;
+    const double a0 = sector_boundary_angle(k), a1 = sector_boundary_angle(k + 1);
     double mid = 0.5 * (a0 + a1);
     out[k] = float4{float(std::cos(mid)), float(std::sin(mid)), float(a1 - a0), 0.f};
   }

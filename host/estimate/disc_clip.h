@@ -37,6 +37,10 @@ struct DiscClips {
   size_t clipped() const { return front.clipped + back.clipped; }
 };
 
+// The angle of the boundary between sectors k - 1 and k, k in [0, TP_SECTORS] (tp_sector's
+// diamond pseudo-angle 4k / TP_SECTORS mapped back to radians; TP_SECTORS gives 2 pi).
+double sector_boundary_angle(int k);
+
 // Per sector: (cos, sin) of its mid-line in the disc basis (tp_basis), its angular width, 0.
 std::vector<float4> sector_directions();
 

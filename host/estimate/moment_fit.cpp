@@ -4,26 +4,10 @@
 
 #include <cmath>
 
+#include "estimate/disc_clip.h"
 #include "estimate_vertex.h"
 
 namespace tpde {
-namespace {
-
-// The true angle of the boundary at diamond pseudo-angle p in [0, 4] (tp_sector's map inverted):
-// the sector boundaries, where the sectors' moments change.
-double boundary_angle(int k) {
-  const double p = 4.0 * k / TP_SECTORS;
-  double x, y;
-  if (p <= 1) x = 1 - p, y = p;
-  else if (p <= 2) x = -(p - 1), y = 2 - p;
-  else if (p <= 3) x = -(3 - p), y = -(p - 2);
-  else x = p - 3, y = -(4 - p);
-  double a = std::atan2(y, x);
-  if (a < 0 || (p >= 2 && a == 0)) a += 2 * M_PI;
-  return k == TP_SECTORS ? 2 * M_PI : a;
-}
-
-}  // namespace
 
 std::array<double, 3> moment_fit_row(const std::vector<float>& rho, float r) {
   // M = [A mu mv; mu Suu Suv; mv Suv Svv], summed over the sectors: a sector of radius s between
@@ -31,7 +15,7 @@ std::array<double, 3> moment_fit_row(const std::vector<float>& rho, float r) {
   // S = s^4/4 (integrals of cos^2, cos sin, sin^2 over [a0, a1]).
   double A = 0, mu = 0, mv = 0, suu = 0, suv = 0, svv = 0;
   for (int k = 0; k < TP_SECTORS; ++k) {
-    const double a0 = boundary_angle(k), a1 = boundary_angle(k + 1);
+    const double a0 = sector_boundary_angle(k), a1 = sector_boundary_angle(k + 1);
     const double s = double(rho[size_t(k)]) / double(r), s2 = s * s, s3 = s2 * s, s4 = s2 * s2;
     const double d = a1 - a0, dsin2 = std::sin(2 * a1) - std::sin(2 * a0);
     A += 0.5 * s2 * d;
