@@ -44,7 +44,7 @@ struct TwoHitContext {
   RTCIntersectContext ctx;
   const Scene* scene;
   bool probe;          // probe mode: accept only crease blockers (see probe_blocker)
-  float3 dir, n_disc;
+  float3 n_disc;
   float cos_crease;
   uint32_t skip_geom, skip_prim;
   float dup_tol;       // two reports of one mesh closer than dup_tol + kRoundingTol t are one surface
@@ -268,16 +268,24 @@ void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& ou
   rtcPointQuery(rtc_, &q, &ctx, near_callback, &nq);
 }
 
+namespace {
+
+// The filter's context for crease probes of a disc of normal n_disc (two_hit_filter, probe mode).
+void init_probe(TwoHitContext& c, const Scene& scene, const float3& n_disc, float cos_crease) {
+  rtcInitIntersectContext(&c.ctx);
+  c.scene = &scene;
+  c.probe = true;
+  c.convex = nullptr;
+  c.n_disc = n_disc;
+  c.cos_crease = cos_crease;
+}
+
+}  // namespace
+
 float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc,
                            float cos_crease) const {
   TwoHitContext c;
-  rtcInitIntersectContext(&c.ctx);
-  c.scene = &scene_;
-  c.probe = true;
-  c.convex = nullptr;
-  c.dir = d;
-  c.n_disc = n_disc;
-  c.cos_crease = cos_crease;
+  init_probe(c, scene_, n_disc, cos_crease);
   RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
   rtcIntersect1(rtc_, &c.ctx, &rh);
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
@@ -290,13 +298,8 @@ void Tracer::probe_blockers(const float3& o, const float3* d, int count, float t
     return;
   }
   TwoHitContext c;
-  rtcInitIntersectContext(&c.ctx);
+  init_probe(c, scene_, n_disc, cos_crease);
   c.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  c.scene = &scene_;
-  c.probe = true;
-  c.convex = nullptr;
-  c.n_disc = n_disc;
-  c.cos_crease = cos_crease;
   for (int k0 = 0; k0 < count; k0 += 16) {
     alignas(64) int valid[16];
     alignas(64) RTCRayHit16 rh;
