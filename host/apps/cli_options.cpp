@@ -329,7 +329,8 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096")->capture_default_str();
   app.add_option("--memory", memory,
                  "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
-                 "or the run is refused before it starts; OpenCL rays go in chunks within it");
+                 "or the run is refused before it starts; OpenCL rays go in chunks within it (default: passes "
+                 "planned for 1 GiB, or the machine's memory for a scene that needs more)");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
 
