@@ -2,7 +2,9 @@
 // a black floor, the six-mesh furnace box, small squares under a light, a low occluder over a
 // floor), a sweep of photon counts, disc radii, estimators and seeds; one CSV row per run with
 // trace, build and estimate seconds, relative RMS error, bias and the error on edge vertices.
-// Radius "auto" (rule column) runs tpde-cl's default radius for the photon count. bench/sweep.sh plots it.
+// Radius "auto" (rule column) runs tpde-cl's default, a radius per vertex from the pilot
+// (host/solve/vertex_radius.h); "sphere" the scene-wide rule 0.038 R (N / 1e6)^(-1/6) (--radius-rule
+// sphere); the radius column is then the median. bench/sweep.sh plots it.
 // --samplers random,sobol runs each setting with both photon samplers (bench/sampler.sh).
 //   rel_rms = sqrt(sum e^2 / sum ref^2), bias = sum e / sum ref, edge_rel_err = the same ratio
 //   over the edge vertices (box edges and corners, floor rim, square corners, shadow outline).
@@ -89,7 +91,7 @@ int main(int argc, char** argv) {
   app.add_option("--dir", dir)->capture_default_str();
   app.add_option("--scenes", wanted, "comma-separated")->delimiter(',')->capture_default_str();
   app.add_option("--photons", photons, "comma-separated")->delimiter(',')->capture_default_str();
-  app.add_option("--radii", radii, "comma-separated fractions of the bounding-sphere radius, or auto")
+  app.add_option("--radii", radii, "comma-separated fractions of the bounding-sphere radius, auto (per vertex) or sphere")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--estimators", estimators, "cpu, pocl, photonmap")->delimiter(',')->capture_default_str();
@@ -115,7 +117,9 @@ int main(int argc, char** argv) {
             o.device = DeviceSpec::parse(est == "pocl" ? "pocl" : "cpu");
             o.estimator = est == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
             o.photons = std::stoull(np);
-            o.radius = rf == "auto" ? 0.f : std::stof(rf) * s.radius;
+            const bool rule = rf == "auto" || rf == "sphere";
+            o.radius = rule ? 0.f : std::stof(rf) * s.radius;
+            o.radius_rule = rf == "sphere" ? RadiusRule::Sphere : RadiusRule::Pilot;
             o.seed = uint64_t(seed);
             Solution sol = solve(s, o);
             double se = 0, ref2 = 0, esum = 0, rsum = 0, edge_e = 0, edge_r = 0;
@@ -129,7 +133,7 @@ int main(int argc, char** argv) {
             }
             const Stats& st = sol.stats;
             std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%s\n", sc.name.c_str(), est.c_str(),
-                        (unsigned long long)o.photons, rf == "auto" ? "auto" : "fixed", st.radius / s.radius, st.radius, seed, st.trace_seconds,
+                        (unsigned long long)o.photons, rule ? rf.c_str() : "fixed", st.radius / s.radius, st.radius, seed, st.trace_seconds,
                         st.build_seconds, st.estimate_seconds, st.total_seconds, std::sqrt(se / ref2), esum / rsum,
                         edge_r > 0 ? edge_e / edge_r : 0.0, sampler.c_str());
             std::fflush(stdout);

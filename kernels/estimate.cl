@@ -13,7 +13,7 @@
 #endif
 
 __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __global const float4* vnrm,
-                       __global const uint4* vside, __global const float* sectors,
+                       __global const uint4* vside, __global const float* vrad, __global const float* sectors,
                        __global const float4* sector_dir, __global const uint* tile_entry_start,
                        __global const uint4* entries, __global const TpPatch* patches,
                        __global const uint* cell_start, __global const float* ray_ox,
@@ -50,7 +50,7 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
   sec.dir = sector_dir;
   TpVertexState s;
   const uint vv = active ? v : 0u;
-  tp_vertex_begin(&s, vpos[vv], vnrm[vv], vside[vv], &sec, &params);
+  tp_vertex_begin(&s, vpos[vv], vnrm[vv], vside[vv], vrad[vv], &sec);
   const uint e0 = tile_entry_start[tile], e1 = tile_entry_start[tile + 1];
   for (uint e = e0; e < e1; ++e) {
     const uint4 en = entries[e];

@@ -37,13 +37,11 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
  * functions. Its layout is part of the host/device ABI: tp_abi_layout() lists it, and the host
  * compares its own list with the device's before the first launch (host/estimate/estimator_cl.cpp). */
 typedef struct {
-  float r;            /* disc radius */
-  float eps;          /* the disc term of the plane tolerance, 1e-3 r (tp_plane_tolerance adds the vertex's) */
   uint flags;         /* TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER */
   uint channels;      /* power floats per ray: 3 (RGB) or 1 (grey scenes) */
   uint vertex_count;  /* vertices in tile order; the last tile may be partial */
   uint tile_size;     /* vertices per tile = work-group size */
-  uint pad0, pad1;
+  uint pad0, pad1, pad2, pad3;
 } TpEstimateParams;
 
 /* The bucketed rays of a pass (host/estimate/buckets.h), as structure-of-arrays so that the
@@ -102,11 +100,11 @@ TP_FN void tp_abi_layout(uint* out) {
   TpEstimateParams p;
   TpPatch q;
   out[0] = (uint)sizeof(TpEstimateParams);
-  out[1] = (uint)((char*)&p.eps - (char*)&p);
-  out[2] = (uint)((char*)&p.flags - (char*)&p);
-  out[3] = (uint)((char*)&p.channels - (char*)&p);
-  out[4] = (uint)((char*)&p.vertex_count - (char*)&p);
-  out[5] = (uint)((char*)&p.tile_size - (char*)&p);
+  out[1] = (uint)((char*)&p.flags - (char*)&p);
+  out[2] = (uint)((char*)&p.channels - (char*)&p);
+  out[3] = (uint)((char*)&p.vertex_count - (char*)&p);
+  out[4] = (uint)((char*)&p.tile_size - (char*)&p);
+  out[5] = (uint)((char*)&p.pad0 - (char*)&p);
   out[6] = (uint)sizeof(TpPatch);
   out[7] = (uint)((char*)&q.U - (char*)&q);
   out[8] = (uint)((char*)&q.V - (char*)&q);
@@ -119,8 +117,9 @@ TP_FN void tp_abi_layout(uint* out) {
   out[15] = 0x7064u; /* "tp": a marker, so an unwritten buffer never passes */
 }
 
-/* Per-vertex inputs beyond position and normal (Tiles::vside): the free regions of both sides and
- * whether the back is estimated. x: offset of the front's TP_SECTORS free radii in the sector
+/* Per-vertex inputs beyond position and normal: the disc's radius (Tiles::vrad; one per vertex,
+ * chosen by the host: host/solve/vertex_radius.h), and (Tiles::vside) the free regions of both
+ * sides and whether the back is estimated. x: offset of the front's TP_SECTORS free radii in the sector
  * table, or TP_NO_CLIP for a whole disc; y: the same for the back; z: the back's free area (float
  * bits); w: TP_TWO_SIDED when crossings from the back are counted. vnrm.w holds the front's area. */
 #define TP_TWO_SIDED 1u
@@ -136,13 +135,14 @@ typedef struct {
   float area, rmax;
 } TpSide;
 
-/* One sample vertex's running state: its disc, and its front (along n) and back sides.
- * vpos.w carries the vertex's mesh id (bits). */
+/* One sample vertex's running state: its disc (centre, normal, basis, radius), and its front (along
+ * n) and back sides. vpos.w carries the vertex's mesh id (bits). */
 typedef struct {
   float3 c, n, u, v;
   TpSide front, back;
   uint cand, mesh, two_sided;
-  float eps; /* this disc's plane tolerance */
+  float r;   /* this disc's radius */
+  float eps; /* this disc's plane tolerance: 1e-3 r, or the rounding of its coordinates if larger */
 } TpVertexState;
 
 TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSectors* sec) {
@@ -168,16 +168,15 @@ TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSect
   }
 }
 
-TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side, const TpSectors* sec,
-                           const TpEstimateParams* prm) {
-  const float r = prm->r;
+TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side, float r, const TpSectors* sec) {
   s->c = tp_make3(pos.x, pos.y, pos.z);
   s->n = tp_make3(nrm.x, nrm.y, nrm.z);
   tp_basis(s->n, &s->u, &s->v);
   s->cand = 0;
   s->mesh = tp_as_uint(pos.w);
   s->two_sided = (side.w & TP_TWO_SIDED) != 0u;
-  s->eps = tp_plane_tolerance(prm->eps, s->c);
+  s->r = r;
+  s->eps = tp_plane_tolerance(1e-3f * r, s->c);
   tp_side_begin(&s->front, side.x, nrm.w, r, sec);
   tp_side_begin(&s->back, s->two_sided ? side.y : TP_NO_CLIP, tp_as_float(side.z), r, sec);
 }
@@ -319,7 +318,7 @@ TP_FN int tp_entry_serves(uint4 en, uint slot, uint tile_size) {
  * less than the pre-test would save (docs/performance.md). */
 TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
                            const TpEstimateParams* prm) {
-  const float r = prm->r, eps = s->eps;
+  const float r = s->r, eps = s->eps;
   const uint flags = prm->flags, channels = prm->channels;
   TP_GLOBAL const uint* cell_start = rays->cell_start;
   const TpPatch p = rays->patches[en.x];

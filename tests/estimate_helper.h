@@ -31,6 +31,7 @@ struct BackendRun {
   uint32_t flags = 0;                 // TP_CONCAVE_FIX | TP_BOUNDARY_FIX
   const DiscClips* clips = nullptr;   // null: whole discs
   bool two_sided = false;             // with whole discs: estimate the back of every vertex too
+  const std::vector<float>* radii = nullptr;  // with whole discs: a radius per vertex (null: r everywhere)
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
@@ -43,18 +44,18 @@ inline Segments trace_photons(const Tracer& tracer, uint64_t photons, uint64_t s
   return segs;
 }
 
-// One pass of the tpde estimator through `est`, as the solve runs it (DiscEstimator).
+// One pass of the tpde estimator through `est`, as the solve runs it (DiscEstimator), with discs
+// of radius r (or run.radii, r their typical size) and their plane tolerances.
 inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m, const Segments& segs, float r,
-                             float eps, const BackendRun& run = {}) {
+                             const BackendRun& run = {}) {
   DiscSetup ds;
-  ds.radius = r;
-  ds.eps = eps;
   ds.flags = run.flags | (run.plucker ? TP_PLUCKER : 0u);
   ds.buckets.radius = r;
   ds.buckets.scene_radius = s.radius;
   ds.buckets.patches_per_face = run.patches_per_face;
   ds.tile_size = uint32_t(run.tile_size);
-  DiscClips clips = run.clips ? *run.clips : whole_discs(m, r, std::vector<uint8_t>(m.size(), run.two_sided));
+  const std::vector<uint8_t> two_sided(m.size(), run.two_sided);
+  DiscClips clips = run.clips ? *run.clips : run.radii ? whole_discs(m, *run.radii, two_sided) : whole_discs(m, r, two_sided);
   DiscEstimator de(est, m, std::move(clips), s.face_normals(), ds);
   VertexSums sums(m.size());
   PassCounters pc;
@@ -76,7 +77,6 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
 inline size_t stored_rays(const Scene& s, const SampleMesh& m, const Segments& segs, float r) {
   auto cpu = make_cpu_estimator();
   DiscSetup ds;
-  ds.radius = r;
   ds.buckets.radius = r;
   ds.buckets.scene_radius = s.radius;
   DiscEstimator de(*cpu, m, whole_discs(m, r), s.face_normals(), ds);

@@ -40,7 +40,7 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
   const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r);
   auto cpu = make_cpu_estimator();
   for (const SampleMesh* m : {&pts, &mesh}) {
-    test::PerVertex got = test::run_backend(*cpu, s, *m, segs, r, eps, {c.patches_per_face, c.tile_size, c.plucker});
+    test::PerVertex got = test::run_backend(*cpu, s, *m, segs, r, {c.patches_per_face, c.tile_size, c.plucker});
     long total = 0, ambiguous = 0;
     for (size_t v = 0; v < m->size(); ++v) {
       // Ties: within a few float ulps of the scene size of flipping (rounding decides those).

@@ -169,11 +169,19 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
       "irradiance_r", "irradiance_g", "irradiance_b", "radiosity_r", "radiosity_g", "radiosity_b",
       "back_irradiance_r", "back_irradiance_g", "back_irradiance_b", "back_radiosity_r", "back_radiosity_g",
       "back_radiosity_b", "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
-      "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b", "red", "green", "blue"};
+      "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b", "disc_radius", "red",
+      "green", "blue"};
   ASSERT_EQ(v->properties.size(), props.size());
   for (size_t i = 0; i < props.size(); ++i) {
     EXPECT_EQ(v->properties[i].name, props[i]);
-    EXPECT_EQ(v->properties[i].type, i < 24 ? "float" : "uchar") << props[i];
+    EXPECT_EQ(v->properties[i].type, i < 25 ? "float" : "uchar") << props[i];
+  }
+  // Each vertex's radius from the pilot, within the documented bounds around the sphere rule's.
+  LoadResult lr = load_obj((dir / "lf.obj").string());
+  const double r0 = default_radius(lr.scene, 20000);
+  for (size_t i = 0; i < v->count; ++i) {
+    EXPECT_GE(p.vertex.at("disc_radius")[i], 0.25 * r0 * (1 - 1e-6));
+    EXPECT_LE(p.vertex.at("disc_radius")[i], 5 * r0 * (1 + 1e-6));
   }
   // Lit floor vertices carry a standard error below their irradiance; the summary reports them.
   for (size_t i = 0; i < v->count; ++i)
@@ -197,7 +205,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
                         "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
                         "\"device\"", "\"relative_stderr\"", "\"p90\"", "\"fitted_vertices\"", "\"refine_rounds\"",
-                        "\"refined_vertices\""})
+                        "\"refined_vertices\"", "\"radius_min\"", "\"radius_max\"", "\"radius_seconds\""})
     EXPECT_NE(s.find(k), std::string::npos) << k;
   // ASCII output has the same header with the ascii format line.
   Outcome a = run("--device cpu --photons 20000 --refine none --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());

@@ -98,8 +98,8 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
   test::BackendRun run;
   run.two_sided = c.two_sided;
-  test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, eps, run);
-  test::PerVertex b = test::run_backend(*cl, s, m, segs, r, eps, run);
+  test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, run);
+  test::PerVertex b = test::run_backend(*cl, s, m, segs, r, run);
   long hits = 0, hits_back = 0;
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]) << "vertex " << v;
@@ -142,15 +142,15 @@ TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   Tracer tracer(lr.scene);
   const Segments segs = test::trace_photons(tracer, 20000);
   SampleMesh m = build_sample_mesh(lr.scene);
-  const float r = 0.05f * lr.scene.radius, eps = 1e-3f * r;
+  const float r = 0.05f * lr.scene.radius;
   auto whole = make_cl_estimator(DeviceSpec::parse("pocl"));
-  test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r, eps);
+  test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r);
   // A budget that holds the vertex data and about a third of the rays: three chunks or more.
   const size_t per_ray = 3 * sizeof(float4) + 3 * sizeof(float);
   const size_t fixed = whole->device_bytes() - test::stored_rays(lr.scene, m, segs, r) * per_ray;
   const size_t budget = fixed + (whole->device_bytes() - fixed) / 3;
   auto chunked = make_cl_estimator(DeviceSpec::parse("pocl"), budget);
-  test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r, eps);
+  test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r);
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]);
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kChunkRelTol * std::fabs(a.sum[v][k]) + 1e-30);
@@ -202,13 +202,13 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     Tracer tracer(lr.scene);
     const Segments segs = test::trace_photons(tracer, 50000);
     SampleMesh m = build_sample_mesh(lr.scene);
-    const float r = 0.1f, eps = 1e-3f * r;
+    const float r = 0.1f;
     DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
     const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
     auto cpu = make_cpu_estimator();
     auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
-    test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, eps, {0, 64, true, flags, &clips});
-    test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, eps, {0, 64, true, flags, &clips});
+    test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, {0, 64, true, flags, &clips});
+    test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, {0, 64, true, flags, &clips});
     long hits = 0;
     double moments = 0;
     for (size_t v = 0; v < m.size(); ++v) {

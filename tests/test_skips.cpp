@@ -89,6 +89,9 @@ TEST(Skips, BoundaryCorrectionIsCountedWhereItApplies) {
   Options o;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 50000;
+  // Discs of the sphere rule's size (a fifth of a wall's width): the pilot's widest, five times
+  // that, would be cut by the neighbouring walls nearly everywhere.
+  o.radius_rule = RadiusRule::Sphere;
   Solution with = solve(lr.scene, o);
   EXPECT_GT(with.stats.boundary_corrected, 0u) << "segments leaving a neighbouring wall cut edge discs";
   EXPECT_LT(with.stats.boundary_corrected, with.stats.hits / 4) << "most crossings come from far walls";

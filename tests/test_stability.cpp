@@ -114,7 +114,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
     auto cpu = make_cpu_estimator();
     const float r = o.radius, eps = plane_tolerance(r);
     SampleMesh m = build_sample_mesh(s);
-    test::PerVertex got = test::run_backend(*cpu, s, m, segs, r, eps);
+    test::PerVertex got = test::run_backend(*cpu, s, m, segs, r);
     for (size_t v = 0; v < m.size(); ++v) {
       oracle::VertexResult ref = test::oracle_at(m, v, segs, r, eps, 1e-6 * s.radius);
       ASSERT_LE(std::abs(int(got.hits[v]) - ref.hits), ref.ambiguous) << "r/R " << frac << " vertex " << v;
@@ -250,9 +250,9 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   // Float sums in another order: 1e-6 relative. A clipped disc's local-linear fit subtracts sums of
   // similar size (c0 S0 + cu S1u + cv S1v, each term up to about kMaxFitVariance times the result),
   // which amplifies their rounding up to 2 kMaxFitVariance times.
-  const float whole = float(M_PI) * float(s1.stats.radius) * float(s1.stats.radius);
   for (size_t v = 0; v < s1.mesh.size(); ++v)
     for (int c = 0; c < 3; ++c) {
+      const float whole = float(M_PI) * s1.disc_radius[v] * s1.disc_radius[v];
       const double rel = s1.disc_area[v] < whole ? 1e-6 * 2 * kMaxFitVariance : 1e-6;
       ASSERT_NEAR(s4.irradiance[v][c], s1.irradiance[v][c], rel * s1.irradiance[v][c] + 1e-30) << "vertex " << v;
     }

@@ -247,7 +247,8 @@ int parse(int argc, char** argv, Command& cmd) {
                "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
                "tpde-cl"};
   Options& o = cmd.solve;
-  std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random", camera, size = "640x480", quantity = "radiosity";
+  std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random",
+              radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere", camera, size = "640x480", quantity = "radiosity";
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
@@ -268,8 +269,13 @@ int parse(int argc, char** argv, Command& cmd) {
       ->capture_default_str()->check(CLI::IsMember({"sobol", "random"}));
   app.add_option("--photons", photons, "Photons to trace (1 to 2^64 - 1)")->capture_default_str();
   app.add_option("--radius", radius,
-                 "Disc radius in scene units, 1e-18 to 1e18 (default: 0.038 R (photons / 1e6)^(-1/6), R the "
-                 "bounding-sphere radius)");
+                 "Disc radius in scene units at every vertex, 1e-18 to 1e18 (default: one per vertex, by "
+                 "--radius-rule)");
+  app.add_option("--radius-rule", radius_rule,
+                 "Without --radius: pilot (each vertex's radius from the first photons: the least noise plus "
+                 "smoothing bias, from 1/4 to 5 times the sphere rule's) or sphere (0.038 R (photons / 1e6)^(-1/6) "
+                 "everywhere, R the bounding-sphere radius)")
+      ->capture_default_str()->check(CLI::IsMember({"pilot", "sphere"}));
   app.add_option("--seed", seed, "Random seed (0 to 2^64 - 1); the same seed gives the same output")->capture_default_str();
   app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
       ->capture_default_str();
@@ -354,6 +360,7 @@ int parse(int argc, char** argv, Command& cmd) {
   o.refine = refine == "auto" ? Refine::Auto : Refine::None;
   o.estimator = estimator == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
   o.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Random;
+  o.radius_rule = radius_rule == "pilot" ? RadiusRule::Pilot : RadiusRule::Sphere;
   cmd.render.progress = !cmd.quiet;
   cmd.render.irradiance = quantity == "irradiance";
   try {

@@ -39,9 +39,15 @@ std::vector<float4> sector_directions() {
 }
 
 DiscClips whole_discs(const SampleMesh& m, float r, std::vector<uint8_t> two_sided) {
+  return whole_discs(m, std::vector<float>(m.size(), r), std::move(two_sided));
+}
+
+DiscClips whole_discs(const SampleMesh& m, std::vector<float> radii, std::vector<uint8_t> two_sided) {
   DiscClips c;
+  c.radius = std::move(radii);
   for (ClipSide* side : {&c.front, &c.back}) {
-    side->area.assign(m.size(), float(M_PI) * r * r);
+    side->area.resize(m.size());
+    for (size_t v = 0; v < m.size(); ++v) side->area[v] = float(M_PI) * c.radius[v] * c.radius[v];
     side->offset.assign(m.size(), TP_NO_CLIP);
     side->fit.assign(m.size(), {0, 0, 0});
   }
@@ -149,10 +155,46 @@ float free_area(const std::vector<float>& rho, const std::vector<float4>& dirs, 
   return float(std::max(area, 1e-6 * M_PI * double(r) * r));  // enclosed: E = 0, not 0/0
 }
 
+// A side's free radii (in c.radii from offset) and radius into the side's fields and c.radii.
+void add_side(DiscClips& c, ClipSide& side, size_t k, const std::vector<float>& rho, const std::vector<float4>& dirs) {
+  side.area[k] = free_area(rho, dirs, c.radius[k]);
+  side.offset[k] = uint32_t(c.radii.size());
+  side.fit[k] = moment_fit_row(rho, c.radius[k]);
+  side.fitted += side.fit[k][0] > 0;
+  c.radii.insert(c.radii.end(), rho.begin(), rho.end());
+  ++side.clipped;
+}
+
 }  // namespace
+
+DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii) {
+  const size_t n = radii.size();
+  SampleMesh count;
+  count.pos.resize(n);
+  DiscClips c = whole_discs(count, radii, wide.two_sided);
+  const std::vector<float4> dirs = sector_directions();
+  std::vector<float> rho(TP_SECTORS);
+  for (size_t k = 0; k < n; ++k)
+    for (auto [from, to] : {std::pair{&wide.front, &c.front}, std::pair{&wide.back, &c.back}}) {
+      if (from->offset[k] == TP_NO_CLIP) continue;
+      bool clipped = false;
+      for (int j = 0; j < TP_SECTORS; ++j) {
+        rho[j] = std::min(wide.radii[from->offset[k] + j], radii[k]);
+        clipped |= rho[j] < radii[k];
+      }
+      if (clipped) add_side(c, *to, k, rho, dirs);
+    }
+  return c;
+}
 
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
                              std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only) {
+  return compute_disc_clips(tracer, m, std::vector<float>(only ? only->size() : m.size(), r), crease_degrees,
+                            std::move(two_sided), only);
+}
+
+DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii,
+                             float crease_degrees, std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only) {
   // The vertices probed (all, or `only`), by position k in the result.
   const size_t n = only ? only->size() : m.size();
   auto vertex = [&](size_t k) { return only ? (*only)[k] : uint32_t(k); };
@@ -160,7 +202,7 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
   {
     SampleMesh count;
     count.pos.resize(n);
-    c = whole_discs(count, r, std::move(two_sided));
+    c = whole_discs(count, std::move(radii), std::move(two_sided));
   }
   const std::vector<float4> dirs = sector_directions();
   const float cos_crease = std::cos(crease_degrees * float(M_PI) / 180.f);
@@ -177,6 +219,8 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
   std::vector<uint32_t> group_of(n);
   tbb::parallel_for(size_t(0), groups.size(), [&](size_t gi) {
     const float3 p = probed.pos[by_position[groups[gi].first]];
+    float r = 0.f;  // the largest radius of the group: its hair is the widest
+    for (size_t k = groups[gi].first; k < groups[gi].second; ++k) r = std::max(r, c.radius[by_position[k]]);
     tracer.faces_near(p, 4 * tp_plane_tolerance(1e-3f * r, p), near[gi]);
     for (size_t k = groups[gi].first; k < groups[gi].second; ++k) group_of[by_position[k]] = uint32_t(gi);
   });
@@ -187,19 +231,14 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
     float3 u, w;
     tp_basis(nrm, &u, &w);
     const std::vector<uint32_t>& nv = near[group_of[k]];
+    const float r = c.radius[k];
     front[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm, true, inward[v], u, w, r, cos_crease, dirs);
     if (c.two_sided[k])
       back[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
   });
   for (size_t k = 0; k < n; ++k)
     for (auto [side, rho] : {std::pair{&c.front, &front[k]}, std::pair{&c.back, &back[k]}}) {
-      if (rho->empty()) continue;
-      side->area[k] = free_area(*rho, dirs, r);
-      side->offset[k] = uint32_t(c.radii.size());
-      side->fit[k] = moment_fit_row(*rho, r);
-      side->fitted += side->fit[k][0] > 0;
-      c.radii.insert(c.radii.end(), rho->begin(), rho->end());
-      ++side->clipped;
+      if (!rho->empty()) add_side(c, *side, k, *rho, dirs);
     }
   return c;
 }

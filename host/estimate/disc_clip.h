@@ -31,6 +31,7 @@ struct ClipSide {
 };
 
 struct DiscClips {
+  std::vector<float> radius;       // per sample vertex: the disc's radius (both sides)
   ClipSide front, back;            // back: whole discs except for two-sided vertices
   std::vector<uint8_t> two_sided;  // per sample vertex: 1 when its back side is estimated
   std::vector<float> radii;        // free radius per sector, for clipped sides
@@ -44,15 +45,26 @@ double sector_boundary_angle(int k);
 // Per sector: (cos, sin) of its mid-line in the disc basis (tp_basis), its angular width, 0.
 std::vector<float4> sector_directions();
 
-// Whole discs on both sides of every vertex (the correction off); two_sided per vertex, or empty
-// for none.
+// Whole discs on both sides of every vertex (the correction off), of radius r or radii[v] (one per
+// vertex); two_sided per vertex, or empty for none.
 DiscClips whole_discs(const SampleMesh& m, float r, std::vector<uint8_t> two_sided = {});
+DiscClips whole_discs(const SampleMesh& m, std::vector<float> radii, std::vector<uint8_t> two_sided = {});
 // The free regions: the front of every vertex, the back of the two-sided ones. A side is probed
 // from a point a hair off the surface on that side, along the same sector mid-lines (so that one
 // sector index serves both sides). With `only`, just those vertices of m (the new vertices of a
 // refinement; their probes still see all of m's triangles around them, as a solve on m would):
-// two_sided and the result are then indexed by position in `only`.
+// two_sided, radii and the result are then indexed by position in `only`. Each disc is probed to
+// its own radius: r, or radii[k].
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
                              std::vector<uint8_t> two_sided = {}, const std::vector<uint32_t>* only = nullptr);
+DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii,
+                             float crease_degrees, std::vector<uint8_t> two_sided = {},
+                             const std::vector<uint32_t>* only = nullptr);
+
+// The clips of `wide` (probed to radii no smaller than `radii`) cut to `radii` (per vertex): each
+// sector's free radius clamped to the vertex's radius, which is what probing to that radius finds
+// (the probes' start differs by the plane tolerance, 1e-3 of the radius); a side no sector of which
+// stops short of it is a whole disc.
+DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii);
 
 }  // namespace tpde

@@ -16,8 +16,6 @@ float plane_tolerance(float radius) { return 1e-3f * radius; }
 
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays) {
   DiscSetup ds;
-  ds.radius = radius;
-  ds.eps = plane_tolerance(radius);
   ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) |
              (o.plucker ? TP_PLUCKER : 0u);
   ds.buckets.radius = radius;
@@ -39,7 +37,7 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
       tiles_(make_tiles(mesh, setup.tile_size, clips_)) {
   // Frames and pairing depend on the discs only: once for every pass.
   const auto t0 = Clock::now();
-  frames_ = make_frames(tiles_.vpos, tiles_.vnrm, tiles_.vside, setup_.buckets);
+  frames_ = make_frames(tiles_.vpos, tiles_.vnrm, tiles_.vside, tiles_.vrad, setup_.buckets);
   pair_tiles(tiles_, frames_, mask_);
   pair_seconds_ = since(t0);
   std::vector<float>().swap(clips_.radii);  // the tiles hold their copy of the free radii
@@ -76,7 +74,7 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
   t0 = Clock::now();
   {
     Progress prog(label, tiles_.tile_count(), progress, "tiles");
-    backend_.estimate(tiles_, buckets_, EstimateParams{setup_.radius, setup_.eps, setup_.flags, &prog}, out_);
+    backend_.estimate(tiles_, buckets_, EstimateParams{setup_.flags, &prog}, out_);
   }
   c.estimate_seconds += since(t0);
   for (size_t i = 0; i < tiles_.order.size(); ++i) {

@@ -17,17 +17,17 @@
 
 namespace tpde {
 
+// The radii are the clips' (DiscClips::radius, one per vertex); buckets.radius is a typical one.
 struct DiscSetup {
-  float radius = 0.f, eps = 0.f;
   uint32_t flags = 0;        // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER
-  BucketParams buckets;      // radius and scene radius, patches, slabs, channels
+  BucketParams buckets;      // typical radius and scene radius, patches, slabs, channels
   uint32_t tile_size = 64;
 };
 
 // The disc term of the plane tolerance, 1e-3 r: each vertex takes the larger of it and the
 // rounding of its own coordinates (tp_plane_tolerance, kernels/disc_math.h).
 float plane_tolerance(float radius);
-// The setup a solve with options `o` uses for discs of `radius` (corrections, Plücker, buckets).
+// The setup a solve with options `o` uses for discs of typical radius `radius` (corrections, Plücker, buckets).
 // expected_rays: segments per pass (0: unknown), for the patch count and the cell budget.
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays = 0);
 
@@ -41,6 +41,7 @@ class DiscEstimator final : public PassEstimator {
                 bool progress) override;
   const std::vector<float>& disc_area() const override { return clips_.front.area; }
   const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
+  const std::vector<float>& disc_radius() const override { return clips_.radius; }
   const std::vector<std::array<double, 3>>* fit_rows(bool back) const override {
     return back ? &clips_.back.fit : &clips_.front.fit;
   }

@@ -16,9 +16,8 @@ namespace tpde {
 
 class Progress;
 
+// The radii and plane tolerances are per vertex (Tiles::vrad).
 struct EstimateParams {
-  float radius = 0.f;
-  float eps = 0.f;         // plane tolerance, see kernels/disc_math.h
   uint32_t flags = 0;      // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER (kernels/estimate_vertex.h)
   Progress* progress = nullptr;  // counts tiles
 };
@@ -26,8 +25,6 @@ struct EstimateParams {
 // The kernel's scalar parameters for one launch over `t` and `b`.
 inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles& t, const RayBuckets& b) {
   dev::TpEstimateParams d{};
-  d.r = p.radius;
-  d.eps = p.eps;
   d.flags = p.flags;
   d.channels = uint32_t(b.channels);
   d.vertex_count = uint32_t(t.vpos.size());

@@ -21,13 +21,13 @@ namespace {
 
 // The estimate kernel's arguments, in order, as kernels/estimate.cl names them.
 enum Arg {
-  kParams, kVpos, kVnrm, kVside, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
+  kParams, kVpos, kVnrm, kVside, kVrad, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
   kRayOx, kRayOy, kRayOz, kRayDx, kRayDy, kRayDz, kRayT1, kRayT2, kRayMesh, kRayOrigin, kTriN, kRayW,
   kOutSum, kOutSumBack, kOutMomU, kOutMomV, kOutMomUBack, kOutMomVBack, kOutSq, kOutSqBack, kOutHits, kOutHitsBack,
   kOutCand, kOutCorrected, kArgCount
 };
 constexpr std::array<const char*, kArgCount> kArgNames = {
-    "params",  "vpos",  "vnrm",  "vside",   "sectors",      "sector_dir", "tile_entry_start", "entries",
+    "params",  "vpos",  "vnrm",  "vside",   "vrad",  "sectors",      "sector_dir", "tile_entry_start", "entries",
     "patches", "cell_start", "ray_ox", "ray_oy", "ray_oz", "ray_dx", "ray_dy", "ray_dz", "ray_t1", "ray_t2",
     "ray_mesh", "ray_origin", "tri_n", "ray_w", "out_sum", "out_sum_back", "out_mom_u", "out_mom_v",
     "out_mom_u_back", "out_mom_v_back", "out_sq", "out_sq_back", "out_hits", "out_hits_back", "out_cand",
@@ -165,6 +165,7 @@ class ClEstimator final : public Estimator {
     set_input(kVpos, t.vpos.data(), n * sizeof(float4));
     set_input(kVnrm, t.vnrm.data(), n * sizeof(float4));
     set_input(kVside, t.vside.data(), n * sizeof(uint4));
+    set_input(kVrad, t.vrad.data(), n * sizeof(float));
     set_input(kSectors, t.sectors.data(), t.sectors.size() * sizeof(float));
     set_input(kSectorDir, t.sector_dir.data(), t.sector_dir.size() * sizeof(float4));
     set_input(kTileEntryStart, t.entry_start.data(), t.entry_start.size() * sizeof(uint32_t));

@@ -75,7 +75,8 @@ struct Extent {
 };
 
 std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<float4>& vpos,
-                                      const std::vector<float4>& vnrm, const std::vector<uint4>& vside, float r) {
+                                      const std::vector<float4>& vnrm, const std::vector<uint4>& vside,
+                                      const std::vector<float>& vrad) {
   const int S = F.slabs;
   const size_t P = F.patches.size() / size_t(S);
   std::vector<Extent> ext(F.patches.size());
@@ -90,6 +91,7 @@ std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<f
       while (j < S && !(cd >= F.patches[k * S + j].Z.y && cd < F.patches[k * S + j].Z.z)) ++j;
       if (j == S) continue;
       const TpPatch& p = F.patches[k * S + j];
+      const float r = vrad[v];
       const float h = std::fabs(cd - p.Z.x) + r;
       const float rho = (r + h * p.D.w) * 1.0001f + 1e-6f * h;
       const float cu = tp_dot(c, U), cv = tp_dot(c, V);
@@ -183,18 +185,19 @@ int choose_slabs(float radius, float scene_radius) {
 }
 
 BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<float4>& vnrm,
-                         const std::vector<uint4>& vside, const BucketParams& bp) {
+                         const std::vector<uint4>& vside, const std::vector<float>& vrad, const BucketParams& bp) {
   BucketFrames F;
   F.patches_per_face =
       bp.patches_per_face > 0 ? bp.patches_per_face : choose_patches_per_face(bp.radius, bp.scene_radius, bp.expected_rays);
   F.slabs = bp.slabs > 0 ? bp.slabs : choose_slabs(bp.radius, bp.scene_radius);
-  F.radius = bp.radius;
+  F.radius = 0.f;
+  for (float r : vrad) F.radius = std::max(F.radius, r);
   F.R = bp.scene_radius * 1.001f;
   F.thick = 2.f * F.R / float(F.slabs);
   F.bound.resize(size_t(F.slabs) + 1);
   for (int j = 0; j <= F.slabs; ++j) F.bound[size_t(j)] = -F.R + F.thick * float(j);
   make_patch_frames(F);
-  F.cells = size_grids(F, footprint_extents(F, vpos, vnrm, vside, bp.radius), bp);
+  F.cells = size_grids(F, footprint_extents(F, vpos, vnrm, vside, vrad), bp);
   return F;
 }
 

@@ -16,7 +16,7 @@
 namespace tpde {
 
 struct BucketParams {
-  float radius = 0.f;        // disc radius
+  float radius = 0.f;        // a typical disc radius (the median), for the patch count and the cells
   float scene_radius = 1.f;
   int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
   int slabs = 0;             // depth slabs per direction patch; 0 chooses
@@ -27,7 +27,7 @@ struct BucketParams {
 
 struct BucketFrames {
   int patches_per_face = 0, slabs = 1;
-  float radius = 0.f;                 // of the discs the grids were sized for
+  float radius = 0.f;                 // the largest of the discs the grids were sized for
   std::vector<dev::TpPatch> patches;  // 6 patches_per_face^2 slabs sub-patches; sub-patch k * slabs + j
   uint32_t cells = 0;                 // over all grids
   float R = 1.f, thick = 1.f;         // slabs: depths [-R, R] along each direction, in equal parts
@@ -44,9 +44,9 @@ struct BucketFrames {
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
 int choose_slabs(float radius, float scene_radius);
 
-// The frames for discs at vpos (xyz) with normals vnrm (xyz), two-sided where vside.w has
-// TP_TWO_SIDED (kernels/estimate_vertex.h).
+// The frames for discs at vpos (xyz) with normals vnrm (xyz) and radii vrad, two-sided where
+// vside.w has TP_TWO_SIDED (kernels/estimate_vertex.h).
 BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<float4>& vnrm,
-                         const std::vector<dev::uint4>& vside, const BucketParams& p);
+                         const std::vector<dev::uint4>& vside, const std::vector<float>& vrad, const BucketParams& p);
 
 }  // namespace tpde

@@ -53,6 +53,8 @@ class PassEstimator {
   // The area each vertex's sum is divided by, front and back.
   virtual const std::vector<float>& disc_area() const = 0;
   virtual const std::vector<float>& disc_area_back() const = 0;
+  // Each vertex's radius (of its disc, or the photon map's sphere).
+  virtual const std::vector<float>& disc_radius() const = 0;
   // The local-linear fit's rows of the clipped sides (moment_fit.h), front or back; null when the
   // estimator has none (the photon map).
   virtual const std::vector<std::array<double, 3>>* fit_rows(bool /*back*/) const { return nullptr; }

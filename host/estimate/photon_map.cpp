@@ -58,6 +58,11 @@ struct Accumulator {
 
 PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r,
                                     const std::vector<uint8_t>& two_sided) {
+  return photon_map_estimate(segs, m, std::vector<float>(m.size(), r), two_sided);
+}
+
+PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, const std::vector<float>& radii,
+                                    const std::vector<uint8_t>& two_sided) {
   using Clock = std::chrono::steady_clock;
   PhotonMapResult res;
   auto t0 = Clock::now();
@@ -90,7 +95,7 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, f
   res.hits_back.assign(m.size(), 0);
   res.cand.assign(m.size(), 0);
   tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
-    Accumulator acc{imp, r * r, m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, !two_sided.empty() && two_sided[v] != 0};
+    Accumulator acc{imp, radii[v] * radii[v], m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, !two_sided.empty() && two_sided[v] != 0};
     const float q[3] = {m.pos[v].x, m.pos[v].y, m.pos[v].z};
     tree.radiusSearchCustomCallback(q, acc, nanoflann::SearchParams(32, 0.f, false));
     res.sum[v] = {acc.sum[0], acc.sum[1], acc.sum[2]};
@@ -105,11 +110,13 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, f
   return res;
 }
 
-PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, float r, std::vector<uint8_t> two_sided)
-    : mesh_(mesh), r_(r), two_sided_(std::move(two_sided)), area_(mesh.size(), float(M_PI) * r * r) {}
+PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, std::vector<float> radii, std::vector<uint8_t> two_sided)
+    : mesh_(mesh), radius_(std::move(radii)), two_sided_(std::move(two_sided)), area_(mesh.size()) {
+  for (size_t v = 0; v < mesh.size(); ++v) area_[v] = float(M_PI) * radius_[v] * radius_[v];
+}
 
 void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, bool) {
-  const PhotonMapResult pm = photon_map_estimate(segs, mesh_, r_, two_sided_);
+  const PhotonMapResult pm = photon_map_estimate(segs, mesh_, radius_, two_sided_);
   c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;
   for (size_t v = 0; v < mesh_.size(); ++v) {

@@ -25,20 +25,24 @@ struct PhotonMapResult {
 // two_sided: per vertex, 1 when impacts arriving on the back are summed too (empty: none).
 PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r,
                                     const std::vector<uint8_t>& two_sided = {});
+// The same with a radius per vertex.
+PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, const std::vector<float>& radii,
+                                    const std::vector<uint8_t>& two_sided = {});
 
 // The photon map as a solve's estimator: each pass's impacts, summed over passes.
 class PhotonMapEstimator final : public PassEstimator {
  public:
-  PhotonMapEstimator(const SampleMesh& mesh, float r, std::vector<uint8_t> two_sided);
+  PhotonMapEstimator(const SampleMesh& mesh, std::vector<float> radii, std::vector<uint8_t> two_sided);
   std::string name() const override { return "cpu (photon map)"; }
   void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                 bool progress) override;
   const std::vector<float>& disc_area() const override { return area_; }
   const std::vector<float>& disc_area_back() const override { return area_; }
+  const std::vector<float>& disc_radius() const override { return radius_; }
 
  private:
   const SampleMesh& mesh_;
-  float r_;
+  std::vector<float> radius_;
   std::vector<uint8_t> two_sided_;
   std::vector<float> area_;
 };

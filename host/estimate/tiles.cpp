@@ -116,7 +116,6 @@ void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& f
 // rectangle to its own footprint).
 void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last, std::vector<uint4>& out,
                   CellMask& mask) {
-  const float radius = B.radius;
   const int S = B.slabs;
   const size_t P = B.patches.size() / size_t(S);
   std::vector<int> U0(S), U1(S), V0(S), V1(S);
@@ -145,7 +144,7 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
       if (j == S) continue;
       int u0, u1, v0, v1;
       const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
-      if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, radius, &u0, &u1, &v0, &v1)) continue;
+      if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, T.vrad[v], &u0, &u1, &v0, &v1)) continue;
       U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
       fp[j].push_back(Rect{u0, u1, v0, v1});
       serves[j] |= 1u << (uint32_t(v - first) * 32u / groups);
@@ -172,6 +171,7 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
   T.vpos.resize(n);
   T.vnrm.resize(n);
   T.vside.resize(n);
+  T.vrad.resize(n);
   for (size_t i = 0; i < n; ++i) {
     uint32_t v = key[i].second;
     T.order[i] = v;
@@ -179,6 +179,7 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
     T.vnrm[i] = float4{m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, clips.front.area[v]};
     T.vside[i] = uint4{clips.front.offset[v], clips.back.offset[v], std::bit_cast<uint32_t>(clips.back.area[v]),
                        clips.two_sided[v] ? TP_TWO_SIDED : 0u};
+    T.vrad[i] = clips.radius[v];
   }
   T.sectors = clips.radii;
   if (T.sectors.empty()) T.sectors.push_back(0.f);  // never read; keeps device buffers non-empty

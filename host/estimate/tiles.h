@@ -18,6 +18,7 @@ struct Tiles {
   std::vector<uint32_t> order;       // tile-order position -> sample vertex
   std::vector<float4> vpos, vnrm;    // in tile order; vpos.w: mesh id (bits), vnrm.w: front free area
   std::vector<dev::uint4> vside;     // in tile order: clips, back area, TP_TWO_SIDED (estimate_vertex.h)
+  std::vector<float> vrad;           // in tile order: disc radius
   std::vector<float> sectors;        // free radii of clipped discs (see disc_clip.h)
   std::vector<float4> sector_dir;    // sector mid-lines and widths
   // The pairing, once per solve (pair_tiles): per tile, its entries (patch, u0 << 16 | u1,

@@ -1,5 +1,6 @@
 // PLY output: per vertex position, normal, irradiance, radiosity (W/m^2 per channel) and the
-// irradiance's standard error, of the side the normal points to and of the other side, and a tone-mapped sRGB colour of the lit side; faces
+// irradiance's standard error, of the side the normal points to and of the other side, the disc
+// radius, and a tone-mapped sRGB colour of the lit side; faces
 // as vertex_indices; written atomically (README lists every field).
 #include <tpde/output.h>
 
@@ -40,7 +41,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
   {
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
       << "comment tpde-cl: irradiance and radiosity in W/m^2 per channel, scene units\n"
-      << "comment radius " << sol.stats.radius << " photons " << sol.stats.photons << "\n"
+      << "comment radius " << sol.stats.radius << " (median; disc_radius per vertex) photons " << sol.stats.photons << "\n"
       << "comment exposure " << std::setprecision(17) << scale * M_PI << std::setprecision(6) << "\n";
     if (scene.camera) o << "comment camera " << format_camera(*scene.camera) << "\n";  // the file's own view
     o
@@ -49,7 +50,8 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
                           "radiosity_r", "radiosity_g", "radiosity_b", "back_irradiance_r", "back_irradiance_g",
                           "back_irradiance_b", "back_radiosity_r", "back_radiosity_g", "back_radiosity_b",
                           "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
-                          "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b"})
+                          "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b",
+                          "disc_radius"})
       o << "property float " << p << "\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
       << "element face " << m.tris.size() << "\n"
@@ -58,11 +60,12 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
     for (size_t v = 0; v < m.size(); ++v) {
       const auto &e = sol.irradiance[v], &b = sol.radiosity[v], &eb = sol.irradiance_back[v], &bb = sol.radiosity_back[v];
       const auto &se = sol.irradiance_stderr[v], &sb = sol.irradiance_stderr_back[v];
-      const float f[24] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
+      const float f[25] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
                            float(m.pos[v].z + scene.offset[2]), m.nrm[v].x, m.nrm[v].y, m.nrm[v].z,
                            float(e[0]), float(e[1]), float(e[2]), float(b[0]), float(b[1]), float(b[2]),
                            float(eb[0]), float(eb[1]), float(eb[2]), float(bb[0]), float(bb[1]), float(bb[2]),
-                           float(se[0]), float(se[1]), float(se[2]), float(sb[0]), float(sb[1]), float(sb[2])};
+                           float(se[0]), float(se[1]), float(se[2]), float(sb[0]), float(sb[1]), float(sb[2]),
+                           sol.disc_radius.empty() ? float(sol.stats.radius) : sol.disc_radius[v]};
       uint8_t c[3];
       for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * scale);
       if (ascii) {

@@ -11,11 +11,14 @@
 
 namespace tpde {
 
-size_t refine_round(SampleMesh& m, const RefineCriterion& c) {
+size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents) {
   const float min2 = c.min_edge * c.min_edge, coarse2 = c.coarse_edge * c.coarse_edge;
+  // The squared length of an edge, in the mean radius of its ends when the criterion has radii.
   auto len2 = [&](uint32_t a, uint32_t b) {
     const float3 d = m.pos[a] - m.pos[b];
-    return dot(d, d);
+    if (c.radius.empty()) return dot(d, d);
+    const float r = 0.5f * (c.radius[a] + c.radius[b]);
+    return dot(d, d) / (r * r);
   };
   // Score of each triangle: how far past its threshold the worst disagreement (or edge) goes.
   std::vector<std::pair<double, uint32_t>> picked;
@@ -55,7 +58,7 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c) {
     vertices += size_t(fresh);
   }
   if (edges.empty()) return 0;
-  return split_edges(m, [&](uint32_t a, uint32_t b) { return edges.count({a, b}) > 0; });
+  return split_edges(m, [&](uint32_t a, uint32_t b) { return edges.count({a, b}) > 0; }, parents);
 }
 
 }  // namespace tpde

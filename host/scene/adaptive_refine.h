@@ -8,7 +8,9 @@
 // than min_edge, the most disagreeing first (ties by index) while the vertex budget lasts; the
 // round is deterministic.
 #pragma once
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <tpde/sample_mesh.h>
@@ -21,10 +23,14 @@ struct RefineCriterion {
   double k = 3;               // disagreement threshold in combined standard errors
   float min_edge = 0.f;       // never split an edge this short or shorter
   float coarse_edge = 0.f;    // always split an edge longer (0: no such rule)
+  // Per vertex, when set: its disc radius, and min_edge and coarse_edge are in units of the mean
+  // radius of an edge's ends.
+  std::vector<float> radius;
   size_t max_vertices = 0;    // budget for the whole mesh
 };
 
-// Splits the picked triangles; returns the number of vertices added (numbered from the old size).
-size_t refine_round(SampleMesh& m, const RefineCriterion& c);
+// Splits the picked triangles; returns the number of vertices added (numbered from the old size),
+// with `parents`, each one's edge ends.
+size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents = nullptr);
 
 }  // namespace tpde

@@ -6,14 +6,17 @@
 // Texture coordinates are interpolated within each face. New vertices are numbered in the order
 // the faces meet their edges: the same mesh and predicate give the same result.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include <tpde/sample_mesh.h>
 
 namespace tpde {
 
-// Returns the number of vertices added.
-size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t a, uint32_t b)>& split);
+// Returns the number of vertices added; with `parents`, appends each new vertex's edge ends.
+size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t a, uint32_t b)>& split,
+                   std::vector<std::array<uint32_t, 2>>* parents = nullptr);
 
 }  // namespace tpde

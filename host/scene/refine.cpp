@@ -13,7 +13,8 @@
 
 namespace tpde {
 
-size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick) {
+size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
+                   std::vector<std::array<uint32_t, 2>>* parents) {
   std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
   auto split = [&](uint32_t a, uint32_t b) -> int64_t {
     const auto key = std::minmax(a, b);
@@ -25,6 +26,7 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
     m.nrm.push_back(normalize(m.nrm[a] + m.nrm[b]));
     m.mesh.push_back(m.mesh[a]);
     m.material.push_back(m.material[a]);
+    if (parents) parents->push_back({key.first, key.second});
     mid.emplace(key, v);
     return v;
   };

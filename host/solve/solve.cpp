@@ -26,6 +26,7 @@
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
 #include "solve/rounds.h"
+#include "solve/vertex_radius.h"
 #include "trace/tracer.h"
 
 namespace tpde {
@@ -63,11 +64,26 @@ std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t 
   return s;
 }
 
-// Stage: the disc radius, the plane tolerance (kernels/disc_math.h; its disc term, the vertex's
-// own coordinates add theirs), the channels and the corrections, as the statistics report them.
+// Whether each vertex's radius comes from the pilot (vertex_radius.h).
+bool pilot_rule(const Options& o) { return o.radius <= 0 && o.radius_rule == RadiusRule::Pilot; }
+
+// The scene-wide radius: --radius, or the bounding-sphere rule (the pilot's radii lie around it).
+float scene_radius_rule(const Scene& scene, const Options& o) {
+  return o.radius > 0 ? float(o.radius) : default_radius(scene, o.photons);
+}
+
+// The largest disc radius of the solve (the distant lights' start discs reach past it).
+float largest_radius(const Scene& scene, const Options& o) {
+  const float r0 = scene_radius_rule(scene, o);
+  return pilot_rule(o) ? radius_bounds(r0).r_max : r0;
+}
+
+// Stage: the scene-wide radius (the pilot may choose a radius per vertex around it), the plane
+// tolerance (kernels/disc_math.h; its disc term, the vertex's own coordinates add theirs), the
+// channels and the corrections, as the statistics report them.
 void choose_disc(const Scene& scene, const Options& o, Stats& st) {
-  const float r = o.radius > 0 ? float(o.radius) : default_radius(scene, o.photons);
-  st.radius = r;
+  const float r = scene_radius_rule(scene, o);
+  st.radius = st.radius_min = st.radius_max = r;
   st.eps = plane_tolerance(r);
   st.channels = o.grey_one_channel && all_grey(scene, o) ? 1 : 3;
   st.bytes_per_segment = sizeof(Segment);
@@ -127,6 +143,34 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   return p;
 }
 
+// Stage: each vertex's radius and its discs' free regions (the crease correction's probes, or
+// whole discs): --radius or the sphere rule everywhere, or from the pilot (vertex_radius.h; on
+// the CPU, the same for every device and rank), on discs probed once to the largest radius and
+// cut to each vertex's.
+DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Options& o, const Pilot& pilot, Stats& st) {
+  const Scene& scene = tracer.scene();
+  const float r0 = scene_radius_rule(scene, o);
+  const float r_probe = largest_radius(scene, o);
+  auto t0 = Clock::now();
+  DiscClips clips = o.crease_fix && o.estimator == EstimatorKind::Tpde
+                        ? compute_disc_clips(tracer, mesh, r_probe, float(o.crease_degrees), pilot.two_sided)
+                        : whole_discs(mesh, r_probe, pilot.two_sided);
+  st.clip_seconds = since(t0);
+  if (!pilot_rule(o)) return clips;
+  t0 = Clock::now();
+  std::vector<float> r = pilot_radii(scene, mesh, pilot.segs, pilot.photons, o.photons, radius_bounds(r0), o,
+                                     st.channels, clips);
+  clips = clamp_clips(clips, r);
+  st.radius_seconds = since(t0);
+  st.radius = median_radius(r);
+  st.eps = plane_tolerance(float(st.radius));
+  if (!r.empty()) {
+    st.radius_min = *std::min_element(r.begin(), r.end());
+    st.radius_max = *std::max_element(r.begin(), r.end());
+  }
+  return clips;
+}
+
 // The estimator of a solve and what it runs on.
 struct EstimatorSetup {
   std::unique_ptr<Estimator> backend;  // tpde only
@@ -139,17 +183,14 @@ struct EstimatorSetup {
 EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, const Tracer& tracer, const Options& o,
                                    const Pilot& pilot, Stats& st) {
   EstimatorSetup e;
-  const float r = float(st.radius);
+  DiscClips clips = choose_discs(mesh, tracer, o, pilot, st);
+  const float r = float(st.radius);  // the median: sizes the bucket cells
   if (o.estimator == EstimatorKind::PhotonMap) {
-    e.pass = std::make_unique<PhotonMapEstimator>(mesh, r, pilot.two_sided);
+    e.pass = std::make_unique<PhotonMapEstimator>(mesh, std::move(clips.radius), pilot.two_sided);
     return e;
   }
   e.backend = make_estimator(o.device, o.memory);
-  const auto t0 = Clock::now();
-  DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, mesh, r, float(o.crease_degrees), pilot.two_sided)
-                                 : whole_discs(mesh, r, pilot.two_sided);
   st.clipped_vertices = clips.clipped();
-  st.clip_seconds = since(t0);
   // The frames' cells are sized for a pass's segments: at least as many passes as the segment
   // records alone need (the plan, made with these frames, may add more).
   const uint64_t passes = least_passes(o, pilot.segments_per_photon);
@@ -282,10 +323,11 @@ void check_leak(const Tracer& tracer, Solution& sol) {
 // Per sample vertex, what turns its sums into irradiance: the area each side's sum is divided by,
 // and the local-linear fit's rows of clipped sides (moment_fit.h; {0, 0, 0}: the plain estimate).
 struct DiscSides {
-  std::vector<float> area, area_back;
+  std::vector<float> radius, area, area_back;
   std::vector<std::array<double, 3>> fit, fit_back;  // empty without the fit
   // Appends the sides of an estimator's vertices.
   void append(const PassEstimator& e, bool moment_fit) {
+    radius.insert(radius.end(), e.disc_radius().begin(), e.disc_radius().end());
     area.insert(area.end(), e.disc_area().begin(), e.disc_area().end());
     area_back.insert(area_back.end(), e.disc_area_back().begin(), e.disc_area_back().end());
     if (!moment_fit || !e.fit_rows(false)) return;
@@ -316,8 +358,9 @@ double side_stderr(double sum, double sq, const std::array<double, 3>* row, doub
 }
 
 // Irradiance of vertex v, both sides, per channel.
-void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power, float r,
+void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power,
                        std::array<double, 3>& front, std::array<double, 3>& back) {
+  const float r = d.radius[v];
   const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
   const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
   for (int c = 0; c < 3; ++c) {
@@ -331,14 +374,14 @@ void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, dou
 // power in units of `power` W, or the local-linear fit at a clipped disc), with its standard error
 // (side_stderr; photons: the N independent terms of the sums). Also after each round, for the
 // error reached.
-void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, float r,
-                    Solution& sol) {
+void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, Solution& sol) {
   const size_t nv = sums.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
   for (size_t v = 0; v < nv; ++v) {
-    vertex_irradiance(sums, sides, v, power, r, sol.irradiance[v], sol.irradiance_back[v]);
+    vertex_irradiance(sums, sides, v, power, sol.irradiance[v], sol.irradiance_back[v]);
+    const float r = sides.radius[v];
     const std::array<double, 3>* fit = sides.fit.empty() ? nullptr : &sides.fit[v];
     const std::array<double, 3>* fit_back = sides.fit_back.empty() ? nullptr : &sides.fit_back[v];
     for (int c = 0; c < 3; ++c) {
@@ -372,6 +415,7 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
     }
   }
+  sol.disc_radius = std::move(sides.radius);
   sol.disc_area = std::move(sides.area);
   sol.disc_area_back = std::move(sides.area_back);
 }
@@ -395,11 +439,12 @@ constexpr uint64_t kDefaultMaxVertices = 500000;
 // vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
 // edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
 // closer than r share most crossings).
-RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, float r, uint64_t photons,
+RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, uint64_t photons,
                                  size_t budget) {
   RefineCriterion c;
-  c.min_edge = r;
-  c.coarse_edge = 8 * r;
+  c.radius = d.radius;  // edges measured in the radii of their ends
+  c.min_edge = 1;
+  c.coarse_edge = 8;
   c.max_vertices = budget;
   const size_t n = sums.size();
   const double np = double(std::max<uint64_t>(photons, 1));
@@ -408,7 +453,8 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
   auto lum = [](const std::array<double, 3>& x) { return luminance({float(x[0]), float(x[1]), float(x[2])}); };
   for (size_t v = 0; v < n; ++v) {
     std::array<double, 3> f, b;
-    vertex_irradiance(sums, d, v, power, r, f, b);
+    vertex_irradiance(sums, d, v, power, f, b);
+    const float r = d.radius[v];
     const bool back = lum(b) > lum(f);
     const auto& fits = back ? d.fit_back : d.fit;
     const std::array<double, 3>* row = fits.empty() ? nullptr : &fits[v];
@@ -432,26 +478,29 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
                        VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
-  const float r = float(st.radius);
+  const float r = float(st.radius);  // the median: sizes the bucket cells
   const size_t budget = std::min<size_t>(o.max_vertices ? o.max_vertices : kDefaultMaxVertices, max_sample_vertices(o));
   const double rays = std::min(1e15, pilot.segments_per_photon * double(ceil_div(o.photons, plan.passes)));
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();
-    if (refine_round(m, refine_criterion(sums, sides, power, r, st.photons, budget)) == 0) break;
+    std::vector<std::array<uint32_t, 2>> parents;
+    if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget), &parents) == 0) break;
     std::vector<uint32_t> ids(m.size() - first);
     SampleMesh added;
     std::vector<uint8_t> two_sided(ids.size());
+    std::vector<float> radii(ids.size());  // a new vertex's: the mean of its edge's ends'
     for (size_t k = 0; k < ids.size(); ++k) {
+      radii[k] = 0.5f * (sides.radius[parents[k][0]] + sides.radius[parents[k][1]]);
       const uint32_t v = ids[k] = uint32_t(first + k);
       added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
       added.mesh.push_back(m.mesh[v]), added.material.push_back(m.material[v]);
       two_sided[k] = pilot.mesh_two_sided.empty() ? 0 : pilot.mesh_two_sided[m.mesh[v]];
     }
     sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
-    DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, r, float(o.crease_degrees), two_sided, &ids)
-                                   : whole_discs(added, r, two_sided);
+    DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, radii, float(o.crease_degrees), two_sided, &ids)
+                                   : whole_discs(added, radii, two_sided);
     st.clipped_vertices += clips.clipped();
     DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
     VertexSums more(ids.size());
@@ -496,7 +545,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   st.triangles = sol.mesh.tris.size();
 
   auto t0 = Clock::now();
-  auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, float(st.radius)), o.two_sided_emitters);
+  auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, largest_radius(scene, o)), o.two_sided_emitters);
   tracer->set_skip_convex_second_hits(o.skip_convex_second_hits);
   st.embree_seconds = since(t0);
   const auto t_pilot = Clock::now();
@@ -526,7 +575,6 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   DiscSides sides;
   sides.append(*est.pass, o.moment_fit);
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
-  const float r = float(st.radius);
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
     run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
@@ -538,7 +586,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       if (done) break;
       continue;
     }
-    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, r, sol);
+    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, sol);
     const double error = error_summary(sol).rms;
     if (log) {
       char line[128];
@@ -561,7 +609,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   Segments().swap(segs);
   est.backend.reset();
   tracer.reset();
-  set_irradiance(sums, sides, power, st.photons, r, sol);
+  set_irradiance(sums, sides, power, st.photons, sol);
   finish(scene, o, sums, std::move(sides), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;

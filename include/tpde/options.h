@@ -39,6 +39,10 @@ enum class EstimatorKind { Tpde, PhotonMap };
 // photon's pseudo-random stream). Both depend on the seed and the photon's index alone.
 enum class Sampler { Sobol, Random };
 
+// Where the disc radius comes from without --radius: Pilot, one per vertex from the pilot photons
+// (host/solve/vertex_radius.h); Sphere, one for the scene, default_radius (the bounding sphere).
+enum class RadiusRule { Pilot, Sphere };
+
 // What happens to the sample mesh after a first estimate: nothing, or split where the estimate
 // says the light changes (host/scene/adaptive_refine.h), re-estimating from the same photons.
 enum class Refine { None, Auto };
@@ -58,7 +62,8 @@ struct Options {
   DeviceSpec device;                         // default: auto
   EstimatorKind estimator = EstimatorKind::Tpde;
   uint64_t photons = 1000000;
-  double radius = 0;            // 0: default_radius(scene, photons)
+  double radius = 0;            // > 0: this radius at every vertex; 0: by radius_rule
+  RadiusRule radius_rule = RadiusRule::Pilot;
   uint64_t seed = 1;
   Sampler sampler = Sampler::Sobol;  // bench/sampler.sh: less error at equal photons on the exact scenes
   uint64_t passes = 1;

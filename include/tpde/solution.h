@@ -37,7 +37,9 @@ struct Stats {
   uint64_t local_segments = 0, local_escaped_segments = 0, distant_photons = 0, distant_missed_photons = 0;
   double open_fraction = 0;  // rays from the scene centre that hit nothing (0: looks closed)
   uint64_t bytes_per_segment = 0;
-  double radius = 0, eps = 0;
+  double radius = 0, eps = 0;  // the median disc radius, and its plane tolerance's disc term
+  double radius_min = 0, radius_max = 0;  // over the vertices (the same as radius with --radius)
+  double radius_seconds = 0;   // choosing the radii from the pilot (part of build_seconds)
   // The relative standard errors of the vertex sides counted by error_summary (below).
   uint64_t error_sides = 0;
   double error_rms = 0, error_p50 = 0, error_p90 = 0, error_p99 = 0, error_max = 0;
@@ -68,6 +70,7 @@ struct Solution {
   std::vector<std::array<double, 3>> irradiance_stderr, irradiance_stderr_back;
   std::vector<uint64_t> hits, hits_back;          // crossings counted per vertex
   std::vector<float> disc_area, disc_area_back;   // area each vertex's sum was divided by
+  std::vector<float> disc_radius;                 // each vertex's disc radius
   std::vector<uint8_t> two_sided;                 // 1 where the back side was estimated
   std::vector<std::string> warnings;              // one line each, for the user
   Stats stats;

@@ -1,0 +1,118 @@
+// The per-vertex radius from the pilot (vertex_radius.h).
+#include "solve/vertex_radius.h"
+
+#include <nanoflann.hpp>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/vec.h"
+#include "estimate/disc_estimator.h"
+
+namespace tpde {
+namespace {
+
+// The pilot's sums on the discs `clips` at every vertex, on the CPU, with the free areas.
+struct PilotSums {
+  VertexSums sums;
+  std::vector<float> area, area_back;
+};
+PilotSums pilot_sums(const Scene& scene, const SampleMesh& mesh, const Segments& pilot, DiscClips clips,
+                     const Options& o, int channels) {
+  auto cpu = make_cpu_estimator();
+  const float r = clips.radius.empty() ? 0.f : clips.radius[0];
+  DiscEstimator est(*cpu, mesh, std::move(clips), scene.face_normals(),
+                    disc_setup(o, r, scene.radius, channels, pilot.size()));
+  PilotSums p{VertexSums(mesh.size()), est.disc_area(), est.disc_area_back()};
+  PassCounters pc;
+  est.add_pass(pilot, p.sums, pc, "", false);
+  return p;
+}
+
+struct Points {
+  const SampleMesh& m;
+  size_t kdtree_get_point_count() const { return m.size(); }
+  float kdtree_get_pt(size_t i, size_t d) const { return d == 0 ? m.pos[i].x : d == 1 ? m.pos[i].y : m.pos[i].z; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Points>, Points, 3, uint32_t>;
+
+// One vertex's ring test: beta = (annulus mean - inner mean) / disc mean, and its variance.
+struct Ring {
+  double beta = 0, var = 0;  // var 0: no crossings, no information
+  double v = 0;              // relative variance of the wide disc's estimate
+};
+
+Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
+  Ring g;
+  // The lit side, and on it the brightest channel.
+  const auto lum = [](const std::array<double, 3>& x) { return 0.2126 * x[0] + 0.7152 * x[1] + 0.0722 * x[2]; };
+  const bool back = lum(wide.sums.sum_back[v]) > lum(wide.sums.sum[v]);
+  const auto& s1 = back ? wide.sums.sum_back[v] : wide.sums.sum[v];
+  const auto& q1 = back ? wide.sums.sq_back[v] : wide.sums.sq[v];
+  const auto& s2 = back ? inner.sums.sum_back[v] : inner.sums.sum[v];
+  const double a1 = back ? wide.area_back[v] : wide.area[v], a2 = back ? inner.area_back[v] : inner.area[v];
+  const int c = int(std::max_element(s1.begin(), s1.end()) - s1.begin());
+  if (!(s1[c] > 0) || !(a1 > a2)) return g;
+  g.v = q1[c] / (s1[c] * s1[c]);
+  // The means of the inner region and of the annulus around it, relative to the whole's.
+  const double e = s1[c] / a1, e_in = s2[c] / a2, e_out = (s1[c] - s2[c]) / (a1 - a2);
+  g.beta = (e_out - e_in) / e;
+  // Var of each part's mean relative to e: v times the whole's area over the part's.
+  g.var = g.v * (a1 / a2 + a1 / (a1 - a2));
+  return g;
+}
+
+}  // namespace
+
+RadiusBounds radius_bounds(float r0) { return RadiusBounds{0.25f * r0, 5.f * r0}; }
+
+float median_radius(std::vector<float> radii) {
+  if (radii.empty()) return 0.f;
+  std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+  return radii[radii.size() / 2];
+}
+
+std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
+                               uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
+                               int channels, const DiscClips& wide_discs) {
+  const size_t n = mesh.size();
+  const float rw = bounds.r_max;
+  const PilotSums wide = pilot_sums(scene, mesh, pilot, wide_discs, o, channels);
+  const PilotSums inner = pilot_sums(scene, mesh, pilot, clamp_clips(wide_discs, std::vector<float>(n, rw / std::sqrt(2.f))),
+                                     o, channels);
+  std::vector<Ring> ring(n);
+  for (size_t v = 0; v < n; ++v) ring[v] = ring_test(wide, inner, v);
+  // Pooled over the vertices within rw on the same mesh whose normals are within the crease angle.
+  Points pts{mesh};
+  Tree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
+  const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
+  std::vector<float> r(n, rw);
+  tbb::parallel_for(size_t(0), n, [&](size_t v) {
+    if (ring[v].var == 0) return;  // no pilot crossing: nothing to average, the widest disc
+    std::vector<std::pair<uint32_t, float>> near;
+    const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
+    tree.radiusSearch(q, rw * rw, near, nanoflann::SearchParams(32, 0.f, false));
+    double wsum = 0, bsum = 0;
+    for (const auto& it : near) {
+      const uint32_t j = it.first;
+      if (mesh.mesh[j] != mesh.mesh[v] || dot(mesh.nrm[j], mesh.nrm[v]) < cos_crease || ring[j].var == 0) continue;
+      wsum += 1.0 / ring[j].var;
+      bsum += ring[j].beta / ring[j].var;
+    }
+    const double beta = bsum / wsum;
+    // beta^2 less the pooled estimate's variance (the mean of its square is beta^2 plus it).
+    const double beta2 = std::max(0.0, beta * beta - 1.0 / wsum);
+    const double a = ring[v].v * share;  // relative variance at rw with the run's photons
+    if (!(beta2 > 0)) return;
+    const double x = std::cbrt(a / (2.0 * beta2));  // (r / rw)^2 at the optimum
+    r[v] = std::clamp(float(double(rw) * std::sqrt(x)), bounds.r_min, bounds.r_max);
+  });
+  return r;
+}
+
+}  // namespace tpde

@@ -1,0 +1,43 @@
+// A disc radius per vertex, chosen from the pilot photons (issue 15): the radius at which the
+// vertex's expected squared error, noise plus smoothing bias, is least. The noise is measured by
+// the pilot's crossings of a wide disc (radius r_max); the bias by a ring test on the same
+// crossings: a disc's mean irradiance exceeds the vertex's by r^2/8 times the Laplacian, so the
+// mean over the outer half of the wide disc (the annulus r_max/sqrt2 .. r_max) differs from the
+// inner half's by r_max^2/8 times it, whatever the gradient. Pooled over the neighbouring vertices
+// of the same surface (the curvature field is smooth, the pilot's noise is not) and squared less
+// its own variance, that gives the relative bias b(r) = beta (r / r_max)^2, and with the relative
+// variance v(r) = v_max (r_max / r)^2 (N_pilot / N) the optimum r^6 = r_max^6 v_max (N_pilot / N)
+// / (2 beta^2), clamped to [r_min, r_max]. A vertex the pilot shows no curvature at gets r_max; a
+// shadow edge, a crease off the centre or a light's falloff shrink it.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <tpde/options.h>
+#include <tpde/sample_mesh.h>
+
+#include "estimate/disc_clip.h"
+#include "trace/segment.h"
+
+namespace tpde {
+
+struct RadiusBounds {
+  float r_min = 0.f, r_max = 0.f;
+};
+
+// The bounds around the scene-wide rule's radius r0 (default_radius): [r0 / 4, 5 r0] (the upper
+// one measured on the exact scenes, docs/accuracy.md: 3 r0 leaves the furnace at 2%).
+RadiusBounds radius_bounds(float r0);
+
+// The radii of mesh's vertices from the pilot's segments (pilot_photons of the run's photons,
+// which are `photons` per round), estimated with the run's corrections on the CPU (so that every
+// device gets the same radii) on the discs `wide` (radius bounds.r_max, clipped by the crease
+// correction or whole; the inner discs are the same cut to r_max / sqrt 2, clamp_clips), the lit side.
+std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
+                               uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
+                               int channels, const DiscClips& wide);
+
+// A radius per vertex's median, for the bucket frames' cells and the statistics.
+float median_radius(std::vector<float> radii);
+
+}  // namespace tpde

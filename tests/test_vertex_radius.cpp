@@ -1,0 +1,148 @@
+// The disc radius per vertex (host/solve/vertex_radius.h): clips cut to a smaller radius are the
+// probes at that radius; both back ends and the oracle agree on discs of different radii; the
+// pilot gives a flat field the widest discs and a light's peak smaller ones; --radius and
+// --radius-rule sphere keep one radius.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include <tpde/load.h>
+#include <tpde/solution.h>
+
+#include "estimate_helper.h"
+#include "solve/vertex_radius.h"
+#include "testkit/scene_gen.h"
+
+using namespace tpde;
+
+namespace {
+
+// A radius per vertex between 0.5 r and 1.5 r, from its index (no pattern the tiles could follow).
+std::vector<float> mixed_radii(size_t n, float r) {
+  std::vector<float> out(n);
+  for (size_t v = 0; v < n; ++v) out[v] = r * (0.5f + float((v * 2654435761u) % 1000u) / 1000.f);
+  return out;
+}
+
+}  // namespace
+
+TEST(VertexRadius, ClipsCutToASmallerRadiusAreTheProbesAtThatRadius) {
+  auto dir = test::scratch_dir("vr-clamp");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  LoadResult lr = load_obj((dir / "box.obj").string());
+  Tracer tracer(lr.scene);
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
+  const DiscClips wide = compute_disc_clips(tracer, m, 0.6f, 30.f);
+  const DiscClips cut = clamp_clips(wide, radii);
+  const DiscClips probed = compute_disc_clips(tracer, m, radii, 30.f);
+  ASSERT_EQ(cut.front.clipped, probed.front.clipped);
+  EXPECT_GT(cut.front.clipped, m.size() / 4);  // the box's edges and corners
+  for (size_t v = 0; v < m.size(); ++v) {
+    ASSERT_EQ(cut.front.offset[v] == TP_NO_CLIP, probed.front.offset[v] == TP_NO_CLIP) << v;
+    // The probes start 1e-3 of the radius off the surface: the free radii agree to that.
+    EXPECT_NEAR(cut.front.area[v], probed.front.area[v], 4e-3 * probed.front.area[v]) << v;
+    EXPECT_EQ(cut.radius[v], radii[v]);
+  }
+}
+
+TEST(VertexRadius, BackEndsAndOracleAgreeOnDiscsOfDifferentRadii) {
+  auto dir = test::scratch_dir("vr-equiv");
+  LoadResult lr = load_obj(test::write_soup(dir, 40, 7));
+  const Scene& s = lr.scene;
+  Tracer tracer(s);
+  const Segments segs = test::trace_photons(tracer, 20000, 3);
+  const SampleMesh m = build_sample_mesh(s);
+  const float r = 0.05f * s.radius;
+  const std::vector<float> radii = mixed_radii(m.size(), r);
+  test::BackendRun run;
+  run.radii = &radii;
+  run.two_sided = true;
+  auto cpu = make_cpu_estimator();
+  const test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, run);
+  const bool pocl = pocl_available();
+  test::PerVertex b;
+  if (pocl) {
+    auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
+    b = test::run_backend(*cl, s, m, segs, r, run);
+  }
+  long hits = 0;
+  for (size_t v = 0; v < m.size(); ++v) {
+    if (pocl) {
+      ASSERT_EQ(a.hits[v], b.hits[v]) << v;
+      ASSERT_EQ(a.hits_back[v], b.hits_back[v]) << v;
+      ASSERT_EQ(a.cand[v], b.cand[v]) << v;
+    }
+    for (bool back : {false, true}) {
+      const oracle::VertexResult ref = test::oracle_at(m, v, segs, radii[v], 1e-3f * radii[v], 1e-6 * s.radius, back);
+      const uint32_t got = back ? a.hits_back[v] : a.hits[v];
+      ASSERT_LE(std::abs(int(got) - ref.hits), ref.ambiguous) << "vertex " << v << " radius " << radii[v];
+    }
+    hits += a.hits[v] + a.hits_back[v];
+  }
+  EXPECT_GT(hits, 1000);
+}
+
+TEST(VertexRadius, AFlatFieldGetsTheWidestDiscsAndALightsPeakSmallerOnes) {
+  auto dir = test::scratch_dir("vr-pilot");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  fb.res = 12;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  LightOverFloor lf;
+  lf.res = 24;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 300000;
+  o.refine = Refine::None;
+  {
+    // Irradiance is the same everywhere: nothing but noise to trade against, at any radius.
+    LoadResult lr = load_obj((dir / "box.obj").string());
+    const Solution sol = solve(lr.scene, o);
+    const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
+    const size_t widest = size_t(std::count_if(sol.disc_radius.begin(), sol.disc_radius.end(),
+                                               [&](float r) { return r >= 0.999f * r_max; }));
+    EXPECT_GT(widest, sol.mesh.size() * 8 / 10) << "of " << sol.mesh.size();
+    EXPECT_NEAR(sol.stats.radius_max, r_max, 1e-6 * r_max);
+  }
+  {
+    // Under the light's centre E curves fastest: the pilot shrinks the disc there.
+    LoadResult lr = load_obj((dir / "lf.obj").string());
+    const Solution sol = solve(lr.scene, o);
+    const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
+    size_t centre = 0;
+    double best = 1e30;
+    for (size_t v = 0; v < sol.mesh.size(); ++v) {
+      const double x = sol.mesh.pos[v].x + lr.scene.offset[0], y = sol.mesh.pos[v].y + lr.scene.offset[1];
+      const double z = sol.mesh.pos[v].z + lr.scene.offset[2];
+      const double d = std::hypot(x, z) + std::fabs(y) * 10;  // on the floor, nearest the centre
+      if (d < best) best = d, centre = v;
+    }
+    EXPECT_LT(sol.disc_radius[centre], 0.5f * r_max);
+    EXPECT_LT(sol.stats.radius_min, sol.stats.radius_max);
+  }
+}
+
+TEST(VertexRadius, FixedRadiusAndTheSphereRuleKeepOneRadius) {
+  auto dir = test::scratch_dir("vr-fixed");
+  LightOverFloor lf;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  LoadResult lr = load_obj((dir / "lf.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 20000;
+  o.refine = Refine::None;
+  o.radius_rule = RadiusRule::Sphere;
+  const Solution sphere = solve(lr.scene, o);
+  o.radius_rule = RadiusRule::Pilot;
+  o.radius = 0.07;
+  const Solution fixed = solve(lr.scene, o);
+  for (size_t v = 0; v < sphere.mesh.size(); ++v) {
+    EXPECT_EQ(sphere.disc_radius[v], default_radius(lr.scene, o.photons));
+    EXPECT_EQ(fixed.disc_radius[v], 0.07f);
+  }
+}
