@@ -2,8 +2,8 @@
 """Plots bench/sweep.sh's CSV and fits the radius rule (issue #5).
 
 Per scene: relative RMS error against total run time (log-log, one curve per estimator, each point
-the best fixed radius for its photon count, plus tpde's default radius), and the best radius per
-photon count. The best radius of a (scene, photon count) is the vertex of a parabola through the
+the best fixed radius for its photon count, plus tpde's default, a radius per vertex from the
+pilot ("auto"), and the scene-wide rule ("sphere")), and the best radius per photon count. The best radius of a (scene, photon count) is the vertex of a parabola through the
 lowest mean error (over seeds) and its two neighbours on the log-log grid; at the end of the grid
 it is that end (marked as a bound). The rule r/R = c (N / 1e6)^(-1/6) (bias ~ r^2, noise ~
 1 / (r sqrt(N)), so the mean squared error is least at r ~ N^(-1/6)) is fitted to the best radii
@@ -53,17 +53,20 @@ use = interior if interior else fit
 c = math.exp(sum(math.log(f[2]) + math.log(f[1] / 1e6) / 6 for f in use) / len(use)) if use else float("nan")
 print(f"radius rule fit: r/R = {c:.4f} (N / 1e6)^(-1/6) from {len(use)} interior optima (tpde cpu; furnace excluded)")
 print()
-print("| scene | photons | best r/R | error at best | default r/R | error at default | default / best error |")
-print("|---|---|---|---|---|---|---|")
+print("| scene | photons | best fixed r/R | error at best | per vertex: median r/R, error, / best | sphere rule: r/R, error, / best |")
+print("|---|---|---|---|---|---|")
 for s in scenes:
     for n in sorted({k[2] for k in mean if k[0] == s and k[1] == "cpu"}):
         br, be, _, bound = best_radius(s, "cpu", n)
-        auto = [(k[4], v) for k, v in mean.items() if k[:4] == (s, "cpu", n, "auto")]
-        if auto:
-            ar, (_, ae) = auto[0]
-            print(f"| {s} | {n:.0e} | {bound}{br:.3f} | {100 * be:.2f}% | {ar:.3f} | {100 * ae:.2f}% | {ae / be:.2f} |")
-        else:
-            print(f"| {s} | {n:.0e} | {bound}{br:.3f} | {100 * be:.2f}% | - | - | - |")
+        cells = []
+        for rule in ("auto", "sphere"):
+            got = [(k[4], v) for k, v in mean.items() if k[:4] == (s, "cpu", n, rule)]
+            if got:
+                ar, (_, ae) = got[0]
+                cells.append(f"{ar:.3f}, {100 * ae:.2f}%, {ae / be:.2f}")
+            else:
+                cells.append("-")
+        print(f"| {s} | {n:.0e} | {bound}{br:.3f} | {100 * be:.2f}% | {cells[0]} | {cells[1]} |")
 
 fig, axes = plt.subplots(2, len(scenes), figsize=(5 * len(scenes), 8.5), squeeze=False)
 for j, scene in enumerate(scenes):
@@ -72,12 +75,13 @@ for j, scene in enumerate(scenes):
         best = [best_radius(scene, est, n) for n in ns]
         axes[0][j].loglog([b[2] for b in best], [b[1] for b in best], "o-", label=f"{est}, best radius")
         axes[1][j].loglog(ns, [b[0] for b in best], "o-", label=est)
-        auto = sorted((k[2], v) for k, v in mean.items() if k[:2] == (scene, est) and k[3] == "auto")
-        if auto and est != "photonmap":
-            axes[0][j].loglog([v[0] for _, v in auto], [v[1] for _, v in auto], "x--", label=f"{est}, default radius")
+        for rule, mark, what in (("auto", "x--", "radius per vertex (default)"), ("sphere", "+:", "sphere rule")):
+            got = sorted((k[2], v) for k, v in mean.items() if k[:2] == (scene, est) and k[3] == rule)
+            if got and est != "photonmap":
+                axes[0][j].loglog([v[0] for _, v in got], [v[1] for _, v in got], mark, label=f"{est}, {what}")
     if not math.isnan(c):
         ns = sorted({k[2] for k in mean if k[0] == scene})
-        axes[1][j].loglog(ns, [c * (n / 1e6) ** (-1 / 6) for n in ns], "k--", label="rule (default)")
+        axes[1][j].loglog(ns, [c * (n / 1e6) ** (-1 / 6) for n in ns], "k--", label="sphere rule")
     axes[0][j].set(title=f"{scene}: error against time", xlabel="total seconds", ylabel="relative RMS error")
     axes[1][j].set(title=f"{scene}: best radius", xlabel="photons", ylabel="radius / bounding-sphere radius")
     for ax in (axes[0][j], axes[1][j]):
