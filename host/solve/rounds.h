@@ -1,3 +1,7 @@
+// A solve's rounds and their passes. The passes (rounds.cpp): one pass's photons traced into
+// segments, a round's passes traced then estimated (shared by ranks), their counters into the
+// statistics.
+//
 // When a solve in rounds stops (--target-error, --time-limit; Options says what a round is): after
 // a round, when the error reached is at most the target; or when another round, taking as long as
 // the last, would end after the time limit; or when another round's photon indices would pass
@@ -9,6 +13,11 @@
 #include <string>
 
 #include <tpde/options.h>
+#include <tpde/solution.h>
+
+#include "estimate/pass_estimator.h"
+#include "solve/rank_split.h"
+#include "trace/tracer.h"
 
 namespace tpde {
 
@@ -38,5 +47,26 @@ class RoundStop {
   uint64_t rounds_ = 1;
   std::string reason_;
 };
+
+// A progress label: the phase, then the round (in rounds) and the pass of several ("tracing round 2 1/3").
+std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t pass, uint64_t passes);
+
+// One pass's photons into `segs`: pass p of K of round k traces photons
+// k N + pass_photons(N, p, K) (common/counts.h), N = o.photons; every photon carries power in units
+// of 1 / power_unit(N), a power of two, so that a run's photon powers differ from another's only
+// by a power of two and sums of the same photons agree bit for bit after scaling.
+TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
+                      Segments& segs);
+
+// One round's passes (a run without --target-error or --time-limit is one round), traced then
+// estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs its
+// own passes and keeps each one's sums apart; after each slot of K passes rank 0 adds them in
+// pass order (solve/rank_split.h).
+void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
+                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
+                const Logger& log);
+
+// The counters of all passes, into the statistics.
+void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st);
 
 }  // namespace tpde

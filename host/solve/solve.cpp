@@ -2,9 +2,9 @@
 // build the sample mesh, set up the tracer, trace a pilot (segments per photon; the meshes photons
 // reach from behind), set up the estimator (device, disc clips of both sides, frames and tiles),
 // plan the passes within the memory, run them (trace, then estimate; in rounds until an error or a
-// time is reached, solve/rounds.h), refine the mesh where the light changes (--refine auto: new
-// vertices estimated from the same photons), release what the passes held, and turn the sums into
-// irradiance and radiosity. Shared by ranks (tpde/ranks.h), each rank runs its passes and rank 0
+// time is reached: solve/rounds.h, rounds.cpp), refine the mesh where the light changes (--refine
+// auto: new vertices estimated from the same photons, refinement.cpp), release what the passes
+// held, and turn the sums into irradiance and radiosity. Shared by ranks (tpde/ranks.h), each rank runs its passes and rank 0
 // adds their sums in pass order (solve/rank_split.h), then refines alone.
 #include <algorithm>
 #include <chrono>
@@ -21,11 +21,12 @@
 #include "estimate/disc_estimator.h"
 #include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
-#include "scene/adaptive_refine.h"
 #include "scene/texture.h"
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
+#include "solve/refinement.h"
 #include "solve/rounds.h"
+#include "solve/sides.h"
 #include "trace/tracer.h"
 
 namespace tpde {
@@ -54,13 +55,6 @@ void check_lights(const Scene& scene, const Options& o) {
   for (uint32_t i = 0; i < scene.triangles.size(); ++i)
     if (scene.materials[scene.triangles[i].material].emits() && scene.area(i) > 0.f) return;
   throw InputError(scene.path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area, and there is no sky or sun");
-}
-
-std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t pass, uint64_t passes) {
-  std::string s = phase;
-  if (rounds) s += " round " + std::to_string(round + 1);
-  if (passes > 1) s += " " + std::to_string(pass + 1) + "/" + std::to_string(passes);
-  return s;
 }
 
 // Stage: the disc radius, the plane tolerance (kernels/disc_math.h; its disc term, the vertex's
@@ -184,84 +178,6 @@ MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Opti
   return plan;
 }
 
-// Stage: one pass's photons into `segs`: pass p of K of round k traces photons
-// k N + pass_photons(N, p, K) (common/counts.h), N = o.photons; every photon carries power in units
-// of 1 / power_unit(N), a power of two, so that a run's photon powers differ from another's only
-// by a power of two and sums of the same photons agree bit for bit after scaling.
-TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
-                      Segments& segs) {
-  const PhotonRange range = pass_photons(o.photons, pass, passes);
-  TraceConfig tc;
-  tc.seed = o.seed;
-  tc.first_photon = round * o.photons + range.first;
-  tc.count = range.count;
-  tc.total_photons = power_unit(o.photons);
-  tc.max_bounces = o.max_bounces;
-  tc.sobol = o.sampler == Sampler::Sobol;
-  segs.clear();
-  Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, o.progress, "photons");
-  return tracer.trace(tc, segs, &prog);
-}
-
-// Stage: one round's passes (a run without --target-error or --time-limit is one round), traced
-// then estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs
-// its own passes and keeps each one's sums apart; after each slot of K passes rank 0 adds them in
-// pass order (solve/rank_split.h).
-void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
-                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
-                const Logger& log) {
-  Stats& st = sol.stats;
-  for (uint64_t pass = 0; pass < passes; ++pass) {
-    if (!split.runs(pass)) {
-      if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
-      continue;
-    }
-    const auto t0 = Clock::now();
-    const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs);
-    st.trace_seconds += since(t0);
-    st.photons += ts.photons, st.segments += ts.segments;
-    st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
-    st.local_segments += ts.local_segments, st.local_escaped_segments += ts.local_escaped;
-    st.distant_photons += ts.distant_photons, st.distant_missed_photons += ts.distant_missed;
-    st.second_hits_skipped += ts.convex_first_hits;
-    if (round == 0 && pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
-      sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
-                             "geometry? (Ke is emitted along the counter-clockwise normal)");
-    const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
-    if (split.shared()) {
-      VertexSums own(sums.size());
-      est.add_pass(segs, own, pc, label, o.progress);
-      split.keep(pass, std::move(own));
-    } else {
-      est.add_pass(segs, sums, pc, label, o.progress);
-    }
-    if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
-    if (log && passes > 1)
-      log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
-          " segments");
-  }
-  st.passes += passes;
-}
-
-// Stage: the counters of all passes, into the statistics.
-void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st) {
-  st.build_seconds += pc.build_seconds();
-  st.bucket_seconds = pc.bucket_seconds;
-  st.pair_seconds = pc.pair_seconds;
-  st.estimate_seconds += pc.estimate_seconds;
-  st.binned_rays = pc.binned_rays;
-  st.dropped_copies = pc.dropped_copies;
-  st.bucket_bytes = pc.bucket_bytes;
-  st.patches_per_face = pc.patches_per_face;
-  st.slabs = pc.slabs;
-  for (size_t v = 0; v < sums.size(); ++v) {
-    st.hits += sums.hits[v] + sums.hits_back[v];
-    st.back_hits += sums.hits_back[v];
-    st.candidates += sums.cand[v];
-    st.boundary_corrected += sums.corrected[v];
-  }
-}
-
 // Stage: a leak is light of the scene's own emitters leaving a scene that looks closed from its
 // centre (a gap, an emitter poking through a wall). Distant lights are left out: their photons
 // start outside the scene, and light reflected off its outside leaves it as it should.
@@ -277,54 +193,6 @@ void check_leak(const Tracer& tracer, Solution& sol) {
                 "centre: a leak (a gap between surfaces, or an emitter poking through a wall?)",
                 100.0 * leak);
   sol.warnings.push_back(line);
-}
-
-// Per sample vertex, what turns its sums into irradiance: the area each side's sum is divided by,
-// and the local-linear fit's rows of clipped sides (moment_fit.h; {0, 0, 0}: the plain estimate).
-struct DiscSides {
-  std::vector<float> area, area_back;
-  std::vector<std::array<double, 3>> fit, fit_back;  // empty without the fit
-  // Appends the sides of an estimator's vertices.
-  void append(const PassEstimator& e, bool moment_fit) {
-    area.insert(area.end(), e.disc_area().begin(), e.disc_area().end());
-    area_back.insert(area_back.end(), e.disc_area_back().begin(), e.disc_area_back().end());
-    if (!moment_fit || !e.fit_rows(false)) return;
-    fit.insert(fit.end(), e.fit_rows(false)->begin(), e.fit_rows(false)->end());
-    fit_back.insert(fit_back.end(), e.fit_rows(true)->begin(), e.fit_rows(true)->end());
-  }
-};
-
-// E at a side from its sums: the fit's a where the side has a fit row (clamped at 0: with few
-// crossings the fitted plane can dip below zero at the vertex), else sum / area.
-double side_irradiance(double sum, double mu, double mv, const std::array<double, 3>* row, double power, float area,
-                       float r) {
-  if (row && (*row)[0] > 0)
-    return std::max(0.0, (*row)[0] * sum + (*row)[1] * mu + (*row)[2] * mv) * power / (double(r) * r);
-  return sum * power / double(area);
-}
-
-// The standard error of a side's E from its sum and sum of squares over N photons (the independent
-// terms of the sums): (P/A) sqrt(sq - sum^2 / N) for the plain estimate (issue 15). The fit's a
-// weighs each crossing by h(q) = c0 + c.q instead, whose mean square over a uniform density is
-// c0 (A/r^2) = kappa times that of 1: its standard error is taken as sqrt(kappa) times the plain
-// one (exact where the crossings spread evenly over the free region).
-double side_stderr(double sum, double sq, const std::array<double, 3>* row, double power, float area, float r,
-                   double n) {
-  const double plain = power / double(area) * std::sqrt(std::max(0.0, sq - sum * sum / n));
-  if (row && (*row)[0] > 0) return plain * std::sqrt((*row)[0] * double(area) / (double(r) * r));
-  return plain;
-}
-
-// Irradiance of vertex v, both sides, per channel.
-void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power, float r,
-                       std::array<double, 3>& front, std::array<double, 3>& back) {
-  const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
-  const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
-  for (int c = 0; c < 3; ++c) {
-    front[c] = side_irradiance(sums.sum[v][c], sums.mom_u[v][c], sums.mom_v[v][c], fit, power, d.area[v], r);
-    back[c] = side_irradiance(sums.sum_back[v][c], sums.mom_u_back[v][c], sums.mom_v_back[v][c], fit_back, power,
-                              d.area_back[v], r);
-  }
 }
 
 // Stage: E at every vertex, both sides, per channel (sum * power / disc area, segments carrying
@@ -374,107 +242,6 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
   }
   sol.disc_area = std::move(sides.area);
   sol.disc_area_back = std::move(sides.area_back);
-}
-
-// Appends the sums of vertices estimated after the first ones.
-void append_sums(VertexSums& all, const VertexSums& more) {
-  auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
-  cat(all.sum, more.sum), cat(all.sum_back, more.sum_back);
-  cat(all.mom_u, more.mom_u), cat(all.mom_v, more.mom_v), cat(all.mom_u_back, more.mom_u_back);
-  cat(all.mom_v_back, more.mom_v_back);
-  cat(all.sq, more.sq), cat(all.sq_back, more.sq_back);
-  cat(all.hits, more.hits), cat(all.hits_back, more.hits_back), cat(all.cand, more.cand);
-  cat(all.corrected, more.corrected);
-}
-
-constexpr uint64_t kDefaultMaxVertices = 500000;
-
-// The refinement's criterion from the current estimate: per vertex the luminance of E on its lit
-// side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
-// the channels' errors, which bounds the error of the luminance). Triangles are split where
-// vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
-// edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
-// closer than r share most crossings).
-RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, float r, uint64_t photons,
-                                 size_t budget) {
-  RefineCriterion c;
-  c.min_edge = r;
-  c.coarse_edge = 8 * r;
-  c.max_vertices = budget;
-  const size_t n = sums.size();
-  const double np = double(std::max<uint64_t>(photons, 1));
-  c.value.resize(n);
-  c.sigma.resize(n);
-  auto lum = [](const std::array<double, 3>& x) { return luminance({float(x[0]), float(x[1]), float(x[2])}); };
-  for (size_t v = 0; v < n; ++v) {
-    std::array<double, 3> f, b;
-    vertex_irradiance(sums, d, v, power, r, f, b);
-    const bool back = lum(b) > lum(f);
-    const auto& fits = back ? d.fit_back : d.fit;
-    const std::array<double, 3>* row = fits.empty() ? nullptr : &fits[v];
-    std::array<double, 3> se;
-    for (int k = 0; k < 3; ++k)
-      se[k] = back ? side_stderr(sums.sum_back[v][k], sums.sq_back[v][k], row, power, d.area_back[v], r, np)
-                   : side_stderr(sums.sum[v][k], sums.sq[v][k], row, power, d.area[v], r, np);
-    c.value[v] = lum(back ? b : f);
-    c.sigma[v] = lum(se);
-  }
-  return c;
-}
-
-// Stage (--refine auto): rounds of splitting (adaptive_refine.h), each estimating its new vertices
-// from the same photons: the kept segments of a one-pass, one-round run, or every pass of every
-// round traced again (the same photons, bit for bit). A new vertex gets exactly what a solve on the refined mesh would give it:
-// the same crossings (its free region is probed among all triangles of the refined mesh, its back
-// side estimated when its mesh's is), summed in the order of its own buckets.
-void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const Pilot& pilot, const MemoryPlan& plan, uint64_t rounds, Segments& segs,
-                       VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
-  Stats& st = sol.stats;
-  SampleMesh& m = sol.mesh;
-  const float r = float(st.radius);
-  const size_t budget = std::min<size_t>(o.max_vertices ? o.max_vertices : kDefaultMaxVertices, max_sample_vertices(o));
-  const double rays = std::min(1e15, pilot.segments_per_photon * double(ceil_div(o.photons, plan.passes)));
-  const std::vector<float3> tri_n = scene.face_normals();
-  const auto t0 = Clock::now();
-  for (int round = 0; round < 64; ++round) {
-    const size_t first = m.size();
-    if (refine_round(m, refine_criterion(sums, sides, power, r, st.photons, budget)) == 0) break;
-    std::vector<uint32_t> ids(m.size() - first);
-    SampleMesh added;
-    std::vector<uint8_t> two_sided(ids.size());
-    for (size_t k = 0; k < ids.size(); ++k) {
-      const uint32_t v = ids[k] = uint32_t(first + k);
-      added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
-      added.mesh.push_back(m.mesh[v]), added.material.push_back(m.material[v]);
-      two_sided[k] = pilot.mesh_two_sided.empty() ? 0 : pilot.mesh_two_sided[m.mesh[v]];
-    }
-    sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
-    DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, r, float(o.crease_degrees), two_sided, &ids)
-                                   : whole_discs(added, r, two_sided);
-    st.clipped_vertices += clips.clipped();
-    DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
-    VertexSums more(ids.size());
-    PassCounters pc;
-    const std::string label = "estimating round " + std::to_string(round + 1);
-    if (plan.passes == 1 && rounds == 1) {
-      est.add_pass(segs, more, pc, label, o.progress);
-    } else {
-      for (uint64_t k = 0; k < rounds; ++k)
-        for (uint64_t pass = 0; pass < plan.passes; ++pass) {
-          trace_pass(tracer, o, k, pass, plan.passes, segs);
-          est.add_pass(segs, more, pc, pass_label(label.c_str(), k, rounds > 1, pass, plan.passes), o.progress);
-        }
-    }
-    append_sums(sums, more);
-    sides.append(est, o.moment_fit);
-    ++st.refine_rounds;
-    if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(ids.size()) + " vertices added");
-  }
-  st.refined_vertices = m.size() - st.vertices;
-  st.vertices = m.size();
-  st.triangles = m.tris.size();
-  st.refine_seconds = since(t0);
 }
 
 // The whole solve on sample points `mesh`, refined afterwards when `o.refine` says so (on rank 0
@@ -557,7 +324,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   const double power = unit_power / double(st.photons);
   est.pass.reset();  // the buckets, tiles and device go before the solution is built
   if (o.refine == Refine::Auto && est.backend && split.rank() == 0)
-    refine_adaptively(scene, o, *tracer, *est.backend, pilot, plan, st.rounds, segs, sums, sides, power, sol, log);
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot.mesh_two_sided, pilot.segments_per_photon, plan, st.rounds, segs, sums, sides, power, sol, log);
   Segments().swap(segs);
   est.backend.reset();
   tracer.reset();

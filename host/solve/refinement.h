@@ -1,0 +1,30 @@
+// The adaptive refinement of a solve (--refine auto): after the passes, rounds of splitting the
+// sample mesh where the light changes (scene/adaptive_refine.h), each round's new vertices
+// estimated from the same photons, so that each gets exactly what a solve on the refined mesh
+// would give it.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include <tpde/options.h>
+#include <tpde/scene.h>
+#include <tpde/solution.h>
+
+#include "estimate/estimator.h"
+#include "estimate/pass_estimator.h"
+#include "solve/memory_plan.h"
+#include "solve/sides.h"
+#include "trace/tracer.h"
+
+namespace tpde {
+
+// Refines sol.mesh, appending the new vertices' sums to `sums` and their sides to `sides`.
+// mesh_two_sided: per scene mesh, whether its vertices get a back-side estimate (the pilot's);
+// segments_per_photon: the pilot's, for the frames. `segs` holds the last pass's segments (reused
+// when the run is one pass of one round) and is overwritten.
+void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
+                       const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
+                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, VertexSums& sums, DiscSides& sides,
+                       double power, Solution& sol, const Logger& log);
+
+}  // namespace tpde

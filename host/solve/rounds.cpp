@@ -1,0 +1,98 @@
+// The passes of a solve's rounds: one pass's photons traced into segments (trace_pass), a round's
+// passes traced then estimated into the sums, shared by ranks (run_passes), and the passes'
+// counters into the statistics (count_passes). When the rounds stop is solve/rounds.h's RoundStop.
+#include "solve/rounds.h"
+
+#include <chrono>
+
+#include "common/counts.h"
+#include "common/progress.h"
+
+namespace tpde {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t pass, uint64_t passes) {
+  std::string s = phase;
+  if (rounds) s += " round " + std::to_string(round + 1);
+  if (passes > 1) s += " " + std::to_string(pass + 1) + "/" + std::to_string(passes);
+  return s;
+}
+
+// Stage: one pass's photons into `segs` (rounds.h).
+TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
+                      Segments& segs) {
+  const PhotonRange range = pass_photons(o.photons, pass, passes);
+  TraceConfig tc;
+  tc.seed = o.seed;
+  tc.first_photon = round * o.photons + range.first;
+  tc.count = range.count;
+  tc.total_photons = power_unit(o.photons);
+  tc.max_bounces = o.max_bounces;
+  tc.sobol = o.sampler == Sampler::Sobol;
+  segs.clear();
+  Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, o.progress, "photons");
+  return tracer.trace(tc, segs, &prog);
+}
+
+// Stage: one round's passes, traced then estimated (rounds.h).
+void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
+                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
+                const Logger& log) {
+  Stats& st = sol.stats;
+  for (uint64_t pass = 0; pass < passes; ++pass) {
+    if (!split.runs(pass)) {
+      if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
+      continue;
+    }
+    const auto t0 = Clock::now();
+    const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs);
+    st.trace_seconds += since(t0);
+    st.photons += ts.photons, st.segments += ts.segments;
+    st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
+    st.local_segments += ts.local_segments, st.local_escaped_segments += ts.local_escaped;
+    st.distant_photons += ts.distant_photons, st.distant_missed_photons += ts.distant_missed;
+    st.second_hits_skipped += ts.convex_first_hits;
+    if (round == 0 && pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
+      sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
+                             "geometry? (Ke is emitted along the counter-clockwise normal)");
+    const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
+    if (split.shared()) {
+      VertexSums own(sums.size());
+      est.add_pass(segs, own, pc, label, o.progress);
+      split.keep(pass, std::move(own));
+    } else {
+      est.add_pass(segs, sums, pc, label, o.progress);
+    }
+    if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
+    if (log && passes > 1)
+      log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
+          " segments");
+  }
+  st.passes += passes;
+}
+
+// Stage: the counters of all passes, into the statistics.
+void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st) {
+  st.build_seconds += pc.build_seconds();
+  st.bucket_seconds = pc.bucket_seconds;
+  st.pair_seconds = pc.pair_seconds;
+  st.estimate_seconds += pc.estimate_seconds;
+  st.binned_rays = pc.binned_rays;
+  st.dropped_copies = pc.dropped_copies;
+  st.bucket_bytes = pc.bucket_bytes;
+  st.patches_per_face = pc.patches_per_face;
+  st.slabs = pc.slabs;
+  for (size_t v = 0; v < sums.size(); ++v) {
+    st.hits += sums.hits[v] + sums.hits_back[v];
+    st.back_hits += sums.hits_back[v];
+    st.candidates += sums.cand[v];
+    st.boundary_corrected += sums.corrected[v];
+  }
+}
+
+}  // namespace tpde

@@ -1,0 +1,62 @@
+// Per sample vertex, the disc sides that turn its sums into irradiance (the area of each side,
+// the local-linear fit's rows) and the irradiance and standard error they give: shared by the
+// solve's results (solve.cpp) and the refinement's criterion (refinement.cpp).
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "estimate/pass_estimator.h"
+
+namespace tpde {
+
+// Per sample vertex, what turns its sums into irradiance: the area each side's sum is divided by,
+// and the local-linear fit's rows of clipped sides (moment_fit.h; {0, 0, 0}: the plain estimate).
+struct DiscSides {
+  std::vector<float> area, area_back;
+  std::vector<std::array<double, 3>> fit, fit_back;  // empty without the fit
+  // Appends the sides of an estimator's vertices.
+  void append(const PassEstimator& e, bool moment_fit) {
+    area.insert(area.end(), e.disc_area().begin(), e.disc_area().end());
+    area_back.insert(area_back.end(), e.disc_area_back().begin(), e.disc_area_back().end());
+    if (!moment_fit || !e.fit_rows(false)) return;
+    fit.insert(fit.end(), e.fit_rows(false)->begin(), e.fit_rows(false)->end());
+    fit_back.insert(fit_back.end(), e.fit_rows(true)->begin(), e.fit_rows(true)->end());
+  }
+};
+
+// E at a side from its sums: the fit's a where the side has a fit row (clamped at 0: with few
+// crossings the fitted plane can dip below zero at the vertex), else sum / area.
+inline double side_irradiance(double sum, double mu, double mv, const std::array<double, 3>* row, double power, float area,
+                       float r) {
+  if (row && (*row)[0] > 0)
+    return std::max(0.0, (*row)[0] * sum + (*row)[1] * mu + (*row)[2] * mv) * power / (double(r) * r);
+  return sum * power / double(area);
+}
+
+// The standard error of a side's E from its sum and sum of squares over N photons (the independent
+// terms of the sums): (P/A) sqrt(sq - sum^2 / N) for the plain estimate (issue 15). The fit's a
+// weighs each crossing by h(q) = c0 + c.q instead, whose mean square over a uniform density is
+// c0 (A/r^2) = kappa times that of 1: its standard error is taken as sqrt(kappa) times the plain
+// one (exact where the crossings spread evenly over the free region).
+inline double side_stderr(double sum, double sq, const std::array<double, 3>* row, double power, float area, float r,
+                   double n) {
+  const double plain = power / double(area) * std::sqrt(std::max(0.0, sq - sum * sum / n));
+  if (row && (*row)[0] > 0) return plain * std::sqrt((*row)[0] * double(area) / (double(r) * r));
+  return plain;
+}
+
+// Irradiance of vertex v, both sides, per channel.
+inline void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power, float r,
+                       std::array<double, 3>& front, std::array<double, 3>& back) {
+  const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
+  const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
+  for (int c = 0; c < 3; ++c) {
+    front[c] = side_irradiance(sums.sum[v][c], sums.mom_u[v][c], sums.mom_v[v][c], fit, power, d.area[v], r);
+    back[c] = side_irradiance(sums.sum_back[v][c], sums.mom_u_back[v][c], sums.mom_v_back[v][c], fit_back, power,
+                              d.area_back[v], r);
+  }
+}
+
+}  // namespace tpde
