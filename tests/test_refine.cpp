@@ -16,6 +16,7 @@
 #include "common/vec.h"
 #include "estimate/moment_fit.h"
 #include "output/ply_reader.h"
+#include "solve/refinement.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -152,6 +153,46 @@ TEST_P(RefineDirect, NewVerticesReadWhatASolveOnTheRefinedMeshReads) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Passes, RefineDirect, ::testing::Values(1, 3));
+
+// A run of several passes (and of rounds) keeps the passes' segments for the refinement's rounds
+// (issue 19): the same mesh and values bit for bit as tracing every pass again for every round, as
+// the refinement did before, whatever the thread count; and only the passes not left in memory by
+// the solve are traced again, once.
+TEST(Refine, PassesKeptForTheRoundsGiveWhatTracingThemAgainGives) {
+  auto dir = test::scratch_dir("refine-kept");
+  const LoadResult lr = load_obj(coarse_scene(dir));
+  auto run = [&](const Options& o, bool keep, int threads) {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, threads);
+    set_refine_keeps_segments(keep);
+    Solution s = solve(lr.scene, o);
+    set_refine_keeps_segments(true);
+    return s;
+  };
+  Options o = refine_options();
+  o.passes = 3;
+  const Solution again = run(o, false, 1), kept = run(o, true, 2);
+  ASSERT_GT(kept.stats.refine_rounds, 1u);
+  EXPECT_EQ(kept.stats.refine_traced_passes, 2u);
+  EXPECT_EQ(kept.stats.refine_kept_passes, 3u);
+  EXPECT_EQ(again.stats.refine_traced_passes, 3 * again.stats.refine_rounds);
+  EXPECT_EQ(again.stats.refine_kept_passes, 0u);
+  expect_identical(again, kept);
+  EXPECT_EQ(again.hits, kept.hits);
+  EXPECT_EQ(again.irradiance_stderr, kept.irradiance_stderr);
+  // In rounds: a target the first round misses (its error, at N photons, over 0.85 of one round's)
+  // and the second meets; slots in round-then-pass order.
+  Options one = o;
+  one.refine = Refine::None;
+  Options r = o;
+  r.target_error = 0.85 * solve(lr.scene, one).stats.error_rms;
+  const Solution again_r = run(r, false, 2), kept_r = run(r, true, 1);
+  ASSERT_GE(kept_r.stats.rounds, 2u);
+  ASSERT_GT(kept_r.stats.refine_rounds, 0u);
+  EXPECT_EQ(kept_r.stats.refine_traced_passes, 3 * kept_r.stats.rounds - 1);
+  EXPECT_EQ(kept_r.stats.refine_kept_passes, 3 * kept_r.stats.rounds);
+  expect_identical(again_r, kept_r);
+  EXPECT_EQ(again_r.hits, kept_r.hits);
+}
 
 TEST(Refine, BudgetAndNone) {
   auto dir = test::scratch_dir("refine-budget");

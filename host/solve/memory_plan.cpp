@@ -86,6 +86,7 @@ std::string mb(double bytes) {
 struct PassShape {
   double segments_per_photon = 0, binned_per_segment = 0, stored_per_segment = 0;
   uint64_t per_pass_fixed = 0;  // the cell table, sub-patches, tile entries, the tracer's blocks in flight
+  uint64_t tracer_bytes = 0;    // the last of those
   const PlanInputs* in = nullptr;
   int channels = 3;
 
@@ -106,7 +107,8 @@ PassShape pass_shape(const Options& o, const PlanInputs& in) {
   // The tracer keeps up to 4 blocks of 4096 photons per thread in flight, each reserved for 3
   // segments per photon and grown by doubling (tracer.cpp).
   const double block_segments = 4096 * std::max(3.0, 2 * sh.segments_per_photon);
-  sh.per_pass_fixed = uint64_t(4 * tbb::this_task_arena::max_concurrency() * block_segments * sizeof(Segment));
+  sh.tracer_bytes = uint64_t(4 * tbb::this_task_arena::max_concurrency() * block_segments * sizeof(Segment));
+  sh.per_pass_fixed = sh.tracer_bytes;
   if (!in.disc) {  // the photon map: the impacts (36) and its kd-tree (about 12) per segment
     sh.per_pass_fixed += in.vertices * 32;
     return sh;
@@ -130,6 +132,28 @@ size_t max_sample_vertices(const Options& o) {
   const uint64_t budget = o.memory ? o.memory : physical_memory_bytes();
   const uint64_t used = resident_bytes() + kSlackBytes;
   return budget > used ? size_t((budget - used) / worst_bytes_per_sample_vertex(o)) : 0;
+}
+
+uint64_t refine_room(const Options& o, const MemoryPlan& plan) {
+  // An unplanned run (passes no larger than the pilot) is held to the budget it would have had.
+  const uint64_t budget =
+      plan.budget ? plan.budget : o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
+  const uint64_t used = resident_bytes() + kSlackBytes;
+  return budget > used ? budget - used : 0;
+}
+
+uint64_t refine_round_bytes(const Options& o, const MemoryPlan& plan, uint64_t segments, size_t vertices,
+                            size_t plan_vertices) {
+  // Unmeasured copies (an unplanned run of small passes): taken as 8 of each per segment.
+  const double binned = plan.binned_per_segment > 0 ? plan.binned_per_segment : 8.0;
+  const double stored = plan.stored_per_segment > 0 ? plan.stored_per_segment : 8.0;
+  // The new vertices' discs store about their share of the passes' copies: twice it, at most all.
+  const double share = std::min(1.0, 2.0 * double(vertices) / double(std::max<size_t>(plan_vertices, 1)));
+  const double per_segment = double(kBytesPerSegment - sizeof(Segment)) + binned * kBytesPerBinnedCopy +
+                             share * stored * (kBytesPerStoredCopy + 4 * 3);
+  // The tracer's blocks, while a pass is traced: unplanned, as for 4 segments per photon on 16 threads.
+  const uint64_t tracer = plan.tracer_bytes ? plan.tracer_bytes : uint64_t(4 * 16 * 4096 * 8) * sizeof(Segment);
+  return uint64_t(double(segments) * per_segment) + uint64_t(vertices) * worst_bytes_per_sample_vertex(o) + tracer;
 }
 
 uint64_t least_passes(const Options& o, double segments_per_photon) {
@@ -198,6 +222,8 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
                              std::to_string(plan.passes) + " passes, more than are chosen without --passes or --memory");
   }
   plan.segments_per_pass = uint64_t(sh.segments_per_photon * double(ceil_div(o.photons, plan.passes))) + 1024;
+  plan.binned_per_segment = sh.binned_per_segment, plan.stored_per_segment = sh.stored_per_segment;
+  plan.tracer_bytes = sh.tracer_bytes;
   return plan;
 }
 

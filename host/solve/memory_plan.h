@@ -25,6 +25,10 @@ struct MemoryPlan {
   uint64_t budget = 0;             // --memory; without it 1 GiB, or the machine's memory when the scene needs more
   uint64_t least_bytes = 0;        // the smallest budget that could run this scene
   uint64_t segments_per_pass = 0;  // an upper estimate, for the caller to reserve
+  // The pilot's copies per segment in the estimator's frames, binned and stored (0: not measured,
+  // the run unplanned): the refinement's rounds are sized with them (refine_round_bytes).
+  double binned_per_segment = 0, stored_per_segment = 0;
+  uint64_t tracer_bytes = 0;  // the tracer's blocks in flight while a pass is traced
 };
 
 struct PlanInputs {
@@ -45,6 +49,15 @@ uint64_t least_passes(const Options& o, double segments_per_photon);
 // hold the run with any number of passes (or, without --memory, with as many as are chosen
 // automatically).
 MemoryPlan plan_memory(const Options& o, const PlanInputs& in);
+
+// The refinement (--refine auto) after the passes keeps the passes' segments for its rounds where
+// they fit (solve/refinement.cpp): the bytes of the plan's budget not resident now (less the
+// slack), and what one of its rounds needs beside what is resident: bucketing a pass of
+// `segments` (the records themselves already held) for `vertices` new vertices of the
+// `plan_vertices` the passes estimated, and those vertices' arrays while the round runs.
+uint64_t refine_room(const Options& o, const MemoryPlan& plan);
+uint64_t refine_round_bytes(const Options& o, const MemoryPlan& plan, uint64_t segments, size_t vertices,
+                            size_t plan_vertices);
 
 // The most sample vertices --max-edge may make before the memory (budget or machine) is
 // certainly exhausted: checked by the refinement before each of its rounds.

@@ -1,12 +1,16 @@
 // The adaptive refinement (--refine auto, after the passes): rounds of splitting the sample mesh
 // where neighbouring vertices' irradiance disagrees beyond their noise (refine_criterion,
 // scene/adaptive_refine.h), each round's new vertices estimated from the same photons as the
-// others (refine_adaptively).
+// others (refine_adaptively): the passes' segments kept for the rounds where the memory holds them,
+// else traced again (PassSegments).
 #include "solve/refinement.h"
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 
 #include "common/counts.h"
+#include "common/process_memory.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "scene/adaptive_refine.h"
@@ -14,6 +18,8 @@
 
 namespace tpde {
 namespace {
+
+std::atomic<bool> keeps_segments{true};  // set_refine_keeps_segments
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -64,16 +70,105 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
   return c;
 }
 
+// The passes' segments as the refinement's rounds read them, slot s = round * passes + pass in the
+// order the solve ran them. The first refinement round traces each slot once more (the same
+// photons, bit for bit: trace_pass) and keeps it where it fits the memory budget beside what is
+// resident and what a round needs (refine_room, refine_round_bytes); later rounds read the kept
+// slots and trace the others again into `buf`. The slot the passes left in `buf` is kept without
+// tracing. When a round needs more room than is left, kept slots are released, the last first;
+// with too little room for any, this is the refinement as it was: every slot traced for every round.
+class PassSegments {
+ public:
+  PassSegments(const Tracer& tracer, const Options& o, const MemoryPlan& plan, uint64_t rounds, Segments& buf,
+               uint64_t held, size_t plan_vertices)
+      : tracer_(tracer), o_(o), plan_(plan), buf_(buf), kept_(rounds * plan.passes),
+        plan_vertices_(plan_vertices) {
+    // Unplanned (passes no larger than the pilot): the held pass's size, with the pilot's margin.
+    per_pass_ = plan.segments_per_pass ? plan.segments_per_pass : uint64_t(1.1 * double(buf.size())) + 1024;
+    keep_ = keeps_segments;
+    if (keep_ && held < kept_.size() && !buf.empty()) kept_[held].swap(buf);
+  }
+  uint64_t slots() const { return kept_.size(); }
+  uint64_t round_of(uint64_t slot) const { return slot / plan_.passes; }
+  uint64_t pass_of(uint64_t slot) const { return slot % plan_.passes; }
+  uint64_t traced() const { return traced_; }
+  uint64_t kept() const {
+    uint64_t n = 0;
+    for (const Segments& s : kept_) n += !s.empty();
+    return n;
+  }
+
+  // Before a round of `vertices` new vertices: releases kept slots until the round fits beside them.
+  void make_room(size_t vertices) {
+    const uint64_t need = refine_round_bytes(o_, plan_, per_pass_, vertices, plan_vertices_);
+    for (size_t s = kept_.size(); s-- > 0 && refine_room(o_, plan_) < need;) Segments().swap(kept_[s]);
+    round_start_ = resident_bytes(), kept_in_round_ = 0;
+  }
+
+  // Slot `slot`'s segments for a round of `vertices` new vertices (after make_room): kept, or
+  // traced (and kept when its records fit beside the round's needs).
+  const Segments& get(uint64_t slot, size_t vertices) {
+    if (!kept_[slot].empty()) return kept_[slot];
+    const uint64_t round_bytes = refine_round_bytes(o_, plan_, per_pass_, vertices, plan_vertices_);
+    const uint64_t record_bytes = per_pass_ * sizeof(Segment);
+    // What the round's buckets already hold (resident since make_room, less the slots kept since)
+    // is part of round_bytes, not beside it.
+    auto room = [&] {
+      const uint64_t now = resident_bytes(), before = round_start_ + kept_in_round_;
+      const uint64_t grown = now > before ? now - before : 0;
+      return refine_room(o_, plan_) + std::min(grown, round_bytes);
+    };
+    if (keep_ && room() >= record_bytes + round_bytes) {
+      Segments().swap(buf_);  // a buffer of earlier rounds, no longer needed
+      kept_[slot].reserve(per_pass_);  // address space only until written
+      trace(slot, kept_[slot]);
+      kept_in_round_ += kept_[slot].size() * sizeof(Segment);
+      return kept_[slot];
+    }
+    if (buf_.capacity() == 0) {
+      // A buffer is needed: make room for it, releasing kept slots, first those this round has
+      // read (the last first), then those it has yet to read (each of those costs a trace now).
+      for (size_t s = slot; s-- > 0 && room() < record_bytes + round_bytes;) Segments().swap(kept_[s]);
+      for (size_t s = kept_.size(); s-- > slot + 1 && room() < record_bytes + round_bytes;) Segments().swap(kept_[s]);
+      buf_.reserve(per_pass_);
+    }
+    trace(slot, buf_);
+    return buf_;
+  }
+
+  // Frees the kept slots (before the solution is built).
+  void release() { std::vector<Segments>().swap(kept_); }
+
+ private:
+  void trace(uint64_t slot, Segments& into) {
+    trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into);
+    ++traced_;
+  }
+
+  const Tracer& tracer_;
+  const Options& o_;
+  const MemoryPlan& plan_;
+  Segments& buf_;
+  std::vector<Segments> kept_;
+  size_t plan_vertices_;
+  bool keep_ = true;
+  uint64_t per_pass_ = 0, traced_ = 0;
+  uint64_t round_start_ = 0, kept_in_round_ = 0;  // resident at make_room, records kept since
+};
+
 }  // namespace
 
+void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
+
 // Stage (--refine auto): rounds of splitting (adaptive_refine.h), each estimating its new vertices
-// from the same photons: the kept segments of a one-pass, one-round run, or every pass of every
-// round traced again (the same photons, bit for bit). A new vertex gets exactly what a solve on the refined mesh would give it:
+// from the same photons: every pass of every round, in the order the solve ran them, kept after
+// the first refinement round where the memory holds them, else traced again (the same photons,
+// bit for bit; PassSegments). A new vertex gets exactly what a solve on the refined mesh would give it:
 // the same crossings (its free region is probed among all triangles of the refined mesh, its back
 // side estimated when its mesh's is), summed in the order of its own buckets.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, Segments& segs,
+                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held,
                        VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
@@ -82,8 +177,11 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   const double rays = std::min(1e15, segments_per_photon * double(ceil_div(o.photons, plan.passes)));
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
+  PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
+  size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();
+    passes.make_room(2 * added_last);  // room for the round's new mesh and clips, before they are made
     if (refine_round(m, refine_criterion(sums, sides, power, r, st.photons, budget)) == 0) break;
     std::vector<uint32_t> ids(m.size() - first);
     SampleMesh added;
@@ -102,20 +200,24 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     VertexSums more(ids.size());
     PassCounters pc;
     const std::string label = "estimating round " + std::to_string(round + 1);
-    if (plan.passes == 1 && rounds == 1) {
-      est.add_pass(segs, more, pc, label, o.progress);
-    } else {
-      for (uint64_t k = 0; k < rounds; ++k)
-        for (uint64_t pass = 0; pass < plan.passes; ++pass) {
-          trace_pass(tracer, o, k, pass, plan.passes, segs);
-          est.add_pass(segs, more, pc, pass_label(label.c_str(), k, rounds > 1, pass, plan.passes), o.progress);
-        }
+    passes.make_room(ids.size());
+    added_last = ids.size();
+    for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
+      const Segments& slot_segs = passes.get(slot, ids.size());
+      const std::string pass_name =
+          passes.slots() == 1 ? label
+                              : pass_label(label.c_str(), passes.round_of(slot), rounds > 1, passes.pass_of(slot),
+                                           plan.passes);
+      est.add_pass(slot_segs, more, pc, pass_name, o.progress);
     }
     append_sums(sums, more);
     sides.append(est, o.moment_fit);
     ++st.refine_rounds;
     if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(ids.size()) + " vertices added");
   }
+  st.refine_traced_passes = passes.traced();
+  st.refine_kept_passes = passes.kept();
+  passes.release();
   st.refined_vertices = m.size() - st.vertices;
   st.vertices = m.size();
   st.triangles = m.tris.size();

@@ -20,11 +20,16 @@ namespace tpde {
 
 // Refines sol.mesh, appending the new vertices' sums to `sums` and their sides to `sides`.
 // mesh_two_sided: per scene mesh, whether its vertices get a back-side estimate (the pilot's);
-// segments_per_photon: the pilot's, for the frames. `segs` holds the last pass's segments (reused
-// when the run is one pass of one round) and is overwritten.
+// segments_per_photon: the pilot's, for the frames. `segs` holds the segments of pass slot `held`
+// (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, VertexSums& sums, DiscSides& sides,
-                       double power, Solution& sol, const Logger& log);
+                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, VertexSums& sums,
+                       DiscSides& sides, double power, Solution& sol, const Logger& log);
+
+// For tests: whether the refinement may keep the passes' segments (it may unless told otherwise);
+// without, it traces every pass again for every round, as before issue 19's change, so that the two
+// can be compared bit for bit.
+void set_refine_keeps_segments(bool keep);
 
 }  // namespace tpde

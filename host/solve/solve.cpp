@@ -4,8 +4,8 @@
 // plan the passes within the memory, run them (trace, then estimate; in rounds until an error or a
 // time is reached: solve/rounds.h, rounds.cpp), refine the mesh where the light changes (--refine
 // auto: new vertices estimated from the same photons, refinement.cpp), release what the passes
-// held, and turn the sums into irradiance and radiosity. Shared by ranks (tpde/ranks.h), each rank runs its passes and rank 0
-// adds their sums in pass order (solve/rank_split.h), then refines alone.
+// held, and turn the sums into irradiance and radiosity. Shared by ranks (tpde/ranks.h), each rank
+// runs its passes and rank 0 adds their sums in pass order (solve/rank_split.h), then refines alone.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -323,8 +323,14 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   st.device_bytes = est.pass->device_bytes();
   const double power = unit_power / double(st.photons);
   est.pass.reset();  // the buckets, tiles and device go before the solution is built
-  if (o.refine == Refine::Auto && est.backend && split.rank() == 0)
-    refine_adaptively(scene, o, *tracer, *est.backend, pilot.mesh_two_sided, pilot.segments_per_photon, plan, st.rounds, segs, sums, sides, power, sol, log);
+  if (o.refine == Refine::Auto && est.backend && split.rank() == 0) {
+    // `segs` holds the last pass this rank traced, of the last round: the refinement reuses it.
+    uint64_t last = plan.passes - 1;
+    while (last > 0 && !split.runs(last)) --last;
+    const uint64_t held = (st.rounds - 1) * plan.passes + last;
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot.mesh_two_sided, pilot.segments_per_photon, plan,
+                      st.rounds, segs, held, sums, sides, power, sol, log);
+  }
   Segments().swap(segs);
   est.backend.reset();
   tracer.reset();

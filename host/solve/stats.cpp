@@ -66,6 +66,8 @@ std::string Stats::to_json() const {
                             {"refine_rounds", refine_rounds},
                             {"refined_vertices", refined_vertices},
                             {"refine_seconds", refine_seconds},
+                            {"refine_traced_passes", refine_traced_passes},
+                            {"refine_kept_passes", refine_kept_passes},
                             {"exposure", exposure}};
   nlohmann::json out = j;
   if (!camera.empty()) out["camera"] = camera, out["image_exposure"] = image_exposure;

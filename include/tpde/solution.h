@@ -21,6 +21,8 @@ struct Stats {
   uint64_t fitted_vertices = 0;  // clipped disc sides that took the local-linear fit
   uint64_t refine_rounds = 0, refined_vertices = 0;  // --refine auto: rounds run, vertices added
   double refine_seconds = 0;
+  // --refine auto: passes it traced again, passes' segments it kept for its rounds (solve/refinement.cpp)
+  uint64_t refine_traced_passes = 0, refine_kept_passes = 0;
   std::string corrections;
   uint64_t passes = 0, memory_passes = 0;
   uint64_t rounds = 1;       // rounds of Options::photons traced (1 without a target or a time limit)
