@@ -181,7 +181,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();
-    passes.make_room(2 * added_last);  // room for the round's new mesh and clips, before they are made
+    passes.make_room(added_last);  // room for the round's new mesh and clips (as many as the last's)
     if (refine_round(m, refine_criterion(sums, sides, power, r, st.photons, budget)) == 0) break;
     std::vector<uint32_t> ids(m.size() - first);
     SampleMesh added;
