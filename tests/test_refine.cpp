@@ -1,9 +1,10 @@
-// --refine auto (host/scene/adaptive_refine.h, the refinement stage of host/solve/solve.cpp): the
+// --refine auto (host/scene/adaptive_refine.h, host/solve/refinement.cpp): the
 // refined mesh is conforming (no T-junctions, every edge in at most two triangles, each mesh's
 // area kept), the same seed gives the same mesh and values whatever the thread count, the new
 // vertices read what a solve on the refined mesh reads (the same crossings at every vertex, the
-// same irradiance up to float summation order), the vertex budget holds, and --refine none keeps
-// the mesh as loaded. tpde-cl refines by default.
+// same irradiance up to float summation order), the passes kept for its rounds give what tracing
+// them again gives, bit for bit, the vertex budget holds, and --refine none keeps the mesh as
+// loaded. tpde-cl refines by default.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 

@@ -8,7 +8,8 @@
 // solve the solution and the outputs (the PLY's arrays, or the image and the renderer's Embree
 // scene). Without a budget the run is planned for 1 GiB where the scene and its outputs fit in it,
 // else for the machine's memory, so that a run it cannot hold is refused, not killed; a pass no
-// larger than the pilot is then run as it is, unplanned.
+// larger than the pilot is then run as it is, unplanned. The refinement after the passes keeps
+// their segments only in what room the budget has left then (refine_room), measured as it goes.
 #pragma once
 #include <cstddef>
 #include <cstdint>
