@@ -118,6 +118,8 @@ add_library(tpde STATIC
   host/solve/error_summary.cpp
   host/solve/rank_split.cpp
   host/solve/vertex_radius.cpp
+  host/solve/rounds.cpp
+  host/solve/refinement.cpp
   host/solve/solve.cpp
   host/output/atomic_file.cpp
   host/output/tonemap.cpp
