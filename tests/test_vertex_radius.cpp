@@ -1,7 +1,7 @@
 // The disc radius per vertex (host/solve/vertex_radius.h): clips cut to a smaller radius are the
 // probes at that radius; both back ends and the oracle agree on discs of different radii; the
-// pilot gives a flat field the widest discs and a light's peak smaller ones; --radius and
-// --radius-rule sphere keep one radius.
+// pilot gives a flat field the widest discs and a light's peak smaller ones, a curved surface
+// discs a fraction of its radius of curvature; --radius and --radius-rule sphere keep one radius.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -125,6 +125,34 @@ TEST(VertexRadius, AFlatFieldGetsTheWidestDiscsAndALightsPeakSmallerOnes) {
     EXPECT_LT(sol.disc_radius[centre], 0.5f * r_max);
     EXPECT_LT(sol.stats.radius_min, sol.stats.radius_max);
   }
+}
+
+TEST(VertexRadius, ACurvedSurfaceKeepsItsDiscsAFractionOfItsRadiusOfCurvature) {
+  // The inside of a unit sphere is lit uniformly, as the flat furnace is, but a tangent disc there
+  // leaves the surface: its curvature bounds the discs (0.8 (k r)^2 of bias, vertex_radius.h).
+  auto dir = test::scratch_dir("vr-sphere");
+  write_sphere_furnace((dir / "sphere.obj").string(), SphereFurnace{});
+  LoadResult lr = load_obj((dir / "sphere.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 300000;
+  o.refine = Refine::None;
+  const Solution sol = solve(lr.scene, o);
+  const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
+  EXPECT_LT(sol.stats.radius, 0.5 * r_max);
+  EXPECT_LT(sol.stats.radius, 0.3);  // the sphere's radius of curvature is 1
+  // And the answer stays within the tessellation's residual (-1.8% at r = 0.15, docs/accuracy.md)
+  // plus 4 standard errors of the mean.
+  const double exact = M_PI * 1.0 / (1 - 0.5);
+  double sum = 0, var = 0;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    const double e = std::max(sol.irradiance[v][0], sol.irradiance_back[v][0]);
+    const double se = sol.irradiance[v][0] >= sol.irradiance_back[v][0] ? sol.irradiance_stderr[v][0]
+                                                                         : sol.irradiance_stderr_back[v][0];
+    sum += e, var += se * se;
+  }
+  const double n = double(sol.mesh.size());
+  EXPECT_NEAR(sum / n, exact, 0.03 * exact + 4 * std::sqrt(var) / n);
 }
 
 TEST(VertexRadius, FixedRadiusAndTheSphereRuleKeepOneRadius) {

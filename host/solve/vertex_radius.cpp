@@ -13,6 +13,10 @@
 namespace tpde {
 namespace {
 
+// The relative bias of a tangent disc of radius r on a surface of curvature k is taken as
+// kCurvatureBias (k r)^2: the inside of a sphere reads -1.8% at r k = 0.15 (docs/accuracy.md).
+constexpr double kCurvatureBias = 0.8;
+
 // The pilot's sums on the discs `clips` at every vertex, on the CPU, with the free areas.
 struct PilotSums {
   VertexSums sums;
@@ -65,6 +69,21 @@ Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
   return g;
 }
 
+// Per vertex, the curvature of its surface: the largest |n_a - n_b| / |p_a - p_b| over the mesh
+// edges at it (the angle its normal turns per unit length; 0 on a flat surface).
+std::vector<float> curvature(const SampleMesh& m) {
+  std::vector<float> k(m.size(), 0.f);
+  for (const auto& t : m.tris)
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = t[e], b = t[(e + 1) % 3];
+      const float len = length(m.pos[a] - m.pos[b]);
+      if (!(len > 0.f)) continue;
+      const float c = length(m.nrm[a] - m.nrm[b]) / len;
+      k[a] = std::max(k[a], c), k[b] = std::max(k[b], c);
+    }
+  return k;
+}
+
 }  // namespace
 
 RadiusBounds radius_bounds(float r0) { return RadiusBounds{0.25f * r0, 5.f * r0}; }
@@ -91,9 +110,10 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   tree.buildIndex();
   const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
   const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
+  const std::vector<float> k = curvature(mesh);
   std::vector<float> r(n, rw);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
-    if (ring[v].var == 0) return;  // no pilot crossing: nothing to average, the widest disc
+    if (ring[v].var == 0) return;  // no pilot crossing: nothing to average, the widest disc (bounded below)
     std::vector<std::pair<uint32_t, float>> near;
     const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
     tree.radiusSearch(q, rw * rw, near, nanoflann::SearchParams(32, 0.f, false));
@@ -107,9 +127,13 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     const double beta = bsum / wsum;
     // beta^2 less the pooled estimate's variance (the mean of its square is beta^2 plus it).
     const double beta2 = std::max(0.0, beta * beta - 1.0 / wsum);
+    // The surface's own curvature adds its bias at rw (a knob, a column: the disc counts photons
+    // that pass beside the surface).
+    const double kr = double(k[v]) * rw;
+    const double bias = std::sqrt(beta2) + kCurvatureBias * kr * kr;
     const double a = ring[v].v * share;  // relative variance at rw with the run's photons
-    if (!(beta2 > 0)) return;
-    const double x = std::cbrt(a / (2.0 * beta2));  // (r / rw)^2 at the optimum
+    if (!(bias > 0)) return;
+    const double x = std::cbrt(a / (2.0 * bias * bias));  // (r / rw)^2 at the optimum
     r[v] = std::clamp(float(double(rw) * std::sqrt(x)), bounds.r_min, bounds.r_max);
   });
   return r;

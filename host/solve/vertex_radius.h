@@ -8,7 +8,9 @@
 // its own variance, that gives the relative bias b(r) = beta (r / r_max)^2, and with the relative
 // variance v(r) = v_max (r_max / r)^2 (N_pilot / N) the optimum r^6 = r_max^6 v_max (N_pilot / N)
 // / (2 beta^2), clamped to [r_min, r_max]. A vertex the pilot shows no curvature at gets r_max; a
-// shadow edge, a crease off the centre or a light's falloff shrink it.
+// shadow edge, a crease off the centre or a light's falloff shrink it. A curved surface (curvature
+// k: the normals' turn per unit length along the mesh edges) adds 0.8 (k r)^2 to the bias: a disc
+// on a knob or a column stays a fraction of its radius of curvature.
 #pragma once
 #include <cstdint>
 #include <vector>
