@@ -16,6 +16,9 @@ namespace {
 // The relative bias of a tangent disc of radius r on a surface of curvature k is taken as
 // kCurvatureBias (k r)^2: the inside of a sphere reads -1.8% at r k = 0.15 (docs/accuracy.md).
 constexpr double kCurvatureBias = 0.8;
+// Crossings of the wide disc below which the pilot tells nothing reliable about the vertex (its
+// variance and ring test rest on them): the vertex keeps the scene-wide rule's radius.
+constexpr uint64_t kMinPilotHits = 64;
 
 // The pilot's sums on the discs `clips` at every vertex, on the CPU, with the free areas.
 struct PilotSums {
@@ -47,6 +50,7 @@ using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<fl
 struct Ring {
   double beta = 0, var = 0;  // var 0: no crossings, no information
   double v = 0;              // relative variance of the wide disc's estimate
+  uint64_t hits = 0;         // the wide disc's crossings on the lit side
 };
 
 Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
@@ -61,6 +65,7 @@ Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
   const int c = int(std::max_element(s1.begin(), s1.end()) - s1.begin());
   if (!(s1[c] > 0) || !(a1 > a2)) return g;
   g.v = q1[c] / (s1[c] * s1[c]);
+  g.hits = back ? wide.sums.hits_back[v] : wide.sums.hits[v];
   // The means of the inner region and of the annulus around it, relative to the whole's.
   const double e = s1[c] / a1, e_in = s2[c] / a2, e_out = (s1[c] - s2[c]) / (a1 - a2);
   g.beta = (e_out - e_in) / e;
@@ -86,7 +91,7 @@ std::vector<float> curvature(const SampleMesh& m) {
 
 }  // namespace
 
-RadiusBounds radius_bounds(float r0) { return RadiusBounds{0.25f * r0, 5.f * r0}; }
+RadiusBounds radius_bounds(float r0) { return RadiusBounds{0.25f * r0, 5.f * r0, r0}; }
 
 float median_radius(std::vector<float> radii) {
   if (radii.empty()) return 0.f;
@@ -113,7 +118,12 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   const std::vector<float> k = curvature(mesh);
   std::vector<float> r(n, rw);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
-    if (ring[v].var == 0) return;  // no pilot crossing: nothing to average, the widest disc (bounded below)
+    if (ring[v].var == 0) return;  // no pilot crossing: no light within r_max, the widest disc
+    // Too few crossings to measure the noise or the curvature: the scene-wide rule.
+    if (ring[v].hits < kMinPilotHits) {
+      r[v] = bounds.r_rule;
+      return;
+    }
     std::vector<std::pair<uint32_t, float>> near;
     const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
     tree.radiusSearch(q, rw * rw, near, nanoflann::SearchParams(32, 0.f, false));

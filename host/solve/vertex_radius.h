@@ -10,7 +10,10 @@
 // / (2 beta^2), clamped to [r_min, r_max]. A vertex the pilot shows no curvature at gets r_max; a
 // shadow edge, a crease off the centre or a light's falloff shrink it. A curved surface (curvature
 // k: the normals' turn per unit length along the mesh edges) adds 0.8 (k r)^2 to the bias: a disc
-// on a knob or a column stays a fraction of its radius of curvature.
+// on a knob or a column stays a fraction of its radius of curvature. A vertex whose wide disc
+// the pilot crosses fewer than 64 times (a dim corner of a big scene at a million photons) keeps
+// the scene-wide rule's radius: the pilot cannot tell its noise there, against which any bias
+// would be weighed.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -25,6 +28,7 @@ namespace tpde {
 
 struct RadiusBounds {
   float r_min = 0.f, r_max = 0.f;
+  float r_rule = 0.f;  // the scene-wide rule's, for vertices the pilot barely reaches
 };
 
 // The bounds around the scene-wide rule's radius r0 (default_radius): [r0 / 4, 5 r0] (the upper
