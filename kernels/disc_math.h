@@ -186,7 +186,7 @@ TP_FN void tp_patch_point(const TpPatch* p, float3 o, float3 d, float* u, float*
  * a two-sided disc, from its back), or when the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
  * within theta of D meets the binning plane (depth z) within r + (|c.D - z| + r) tan(theta) of
  * c's projection: that widened footprint is covered. */
-TP_FN int tp_patch_cells(const TpPatch* p, float3 c, float3 n, int two_sided, float r, int* u0, int* u1,
+TP_FN int tp_patch_cells(TP_GLOBAL const TpPatch* p, float3 c, float3 n, int two_sided, float r, int* u0, int* u1,
                          int* v0, int* v1) {
   float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
   /* Every direction of the patch leaves the disc's front (d.n >= 0): nothing can cross it there.

@@ -321,9 +321,9 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   const float r = s->r, eps = s->eps;
   const uint flags = prm->flags, channels = prm->channels;
   TP_GLOBAL const uint* cell_start = rays->cell_start;
-  const TpPatch p = rays->patches[en.x];
+  TP_GLOBAL const TpPatch* p = &rays->patches[en.x];
   int u0, u1, v0, v1;
-  if (!tp_patch_cells(&p, s->c, s->n, (int)s->two_sided, r, &u0, &u1, &v0, &v1)) return;
+  if (!tp_patch_cells(p, s->c, s->n, (int)s->two_sided, r, &u0, &u1, &v0, &v1)) return;
   const int eu0 = (int)(en.y >> 16), eu1 = (int)(en.y & 0xFFFFu);
   const int ev0 = (int)(en.z >> 16), ev1 = (int)(en.z & 0xFFFFu);
   u0 = u0 > eu0 ? u0 : eu0;
@@ -331,16 +331,18 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
   v0 = v0 > ev0 ? v0 : ev0;
   v1 = v1 < ev1 ? v1 : ev1;
   const float r2 = r * r;
-  /* The hot loop works on local copies of the vertex's disc and sums: through the state pointer,
-   * every store to the sums would make the compiler reload the disc after it (it cannot tell the
-   * state from the ray arrays), and PoCL keeps the state in per-work-item memory. */
-  const float3 c = s->c, n = s->n, u = s->u, v = s->v;
+  /* The screens work on local copies of the disc: through the state pointer, every store to the
+   * sums would make the compiler reload the disc after it (it cannot tell the state from the ray
+   * arrays). The sums themselves stay in the state: they change only at a crossing (one screen in
+   * ~25 here), and copying both sides in and out cost more than all the rows of a visit that finds
+   * few rays (docs/performance.md). */
+  const float3 c = s->c, n = s->n;
   const uint mesh = s->mesh;
   const int two_sided = (int)s->two_sided, concave = (flags & TP_CONCAVE_FIX) != 0u;
-  TpSide front = s->front, back = s->back;
+  const uint stride = (uint)p->grid.x;
+  uint base = (uint)(p->grid.z + v0 * p->grid.x);
   uint cand = s->cand;
-  for (int row = v0; row <= v1; ++row) {
-    const uint base = (uint)(p.grid.z + row * p.grid.x);
+  for (int row = v0; row <= v1; ++row, base += stride) {
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; i += TP_LANES) {
@@ -351,15 +353,11 @@ TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const
         bits &= bits - 1u;
         const float3 q = tp_make3(tp_flane8(x.qx, k), tp_flane8(x.qy, k), tp_flane8(x.qz, k));
         const float3 oc = tp_make3(tp_flane8(x.ocx, k), tp_flane8(x.ocy, k), tp_flane8(x.ocz, k));
-        if (x.back >> k & 1u)
-          tp_side_add(&back, q, oc, i + (uint)k, n, u, v, r, rays, sec, flags, channels);
-        else
-          tp_side_add(&front, q, oc, i + (uint)k, n, u, v, r, rays, sec, flags, channels);
+        tp_side_add((x.back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, n, s->u, s->v, r, rays, sec, flags,
+                    channels);
       }
     }
   }
-  s->front = front;
-  s->back = back;
   s->cand = cand;
 }
 
