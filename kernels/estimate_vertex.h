@@ -220,7 +220,7 @@ TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rma
 /* One crossing, on one side: dropped when it lies in the part of the disc hidden behind a crease,
  * else its power times (free area / reachable area) when the boundary correction applies; on a
  * clipped side, also that times the crossing point's coordinates qu / r and qv / r. */
-TP_FN void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
+TP_FN_COLD void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
                        const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
   float qu = 0.0f, qv = 0.0f;
   if (d->clip != TP_NO_CLIP) {
@@ -316,7 +316,7 @@ TP_FN int tp_entry_serves(uint4 en, uint slot, uint tile_size) {
  * every back end. A one-channel (grey) ray sums into the first channel only. The Plücker pre-test
  * of the paper (3.4.1, disc_math.h) is not run here: on TP_LANES rays at once the exact test costs
  * less than the pre-test would save (docs/performance.md). */
-TP_FN void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
+TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
                            const TpEstimateParams* prm) {
   const float r = s->r, eps = s->eps;
   const uint flags = prm->flags, channels = prm->channels;

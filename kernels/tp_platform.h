@@ -16,6 +16,8 @@
 #ifdef __OPENCL_C_VERSION__
 
 #define TP_FN static inline
+#define TP_FN_INLINE static inline
+#define TP_FN_COLD static inline
 #define TP_GLOBAL __global
 #define TP_NAMESPACE_BEGIN
 #define TP_NAMESPACE_END
@@ -63,6 +65,11 @@ TP_FN int tp_ctz(uint x) { return 31 - (int)clz(x & (0u - x)); }
 /* static: each C++ translation unit keeps its own copies, so that one compiled for AVX2 (the CPU
  * estimator's vector path) never lends its instructions to one compiled for the baseline. */
 #define TP_FN static inline
+/* Inlining hints for the C++ compilers (the OpenCL side leaves it to its compiler): the visit of
+ * a tile entry goes into the tile loop (one call per vertex and entry costs a prologue that
+ * saves many registers), the rare crossing's bookkeeping stays out of the screening loop. */
+#define TP_FN_INLINE static inline __attribute__((always_inline))
+#define TP_FN_COLD static __attribute__((noinline, cold))
 #define TP_GLOBAL
 #define TP_NAMESPACE_BEGIN namespace tpde::dev {
 #define TP_NAMESPACE_END }
