@@ -258,67 +258,37 @@ TP_FN_COLD void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, fl
   ++d->hits;
 }
 
-/* TP_LANES rays as the exact test reads them: direction, origin, the distance the segment runs
- * (t1, or with the concave correction t2 when its first hit is on the vertex's own mesh), and
- * each lane's ray index. The lanes may come from several cell rows (tp_vertex_entry). */
-typedef struct {
-  tp_f8 dx, dy, dz, ox, oy, oz, t_end;
-  tp_u8 ray;
-} TpRays8;
-
-/* Rays i .. i + TP_LANES - 1 (the arrays' padding covers the last ones). */
-TP_FN void tp_load_rays8(const TpRays* rays, uint i, uint mesh, int concave, TpRays8* a) {
-  a->dx = tp_load8(rays->dx, i);
-  a->dy = tp_load8(rays->dy, i);
-  a->dz = tp_load8(rays->dz, i);
-  a->ox = tp_load8(rays->ox, i);
-  a->oy = tp_load8(rays->oy, i);
-  a->oz = tp_load8(rays->oz, i);
-  a->t_end = tp_load8(rays->t1, i);
-  if (concave) a->t_end = tp_select8(a->t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
-  a->ray = tp_iotau8() + tp_splatu8(i);
-}
-
-/* a's lanes where m is set replaced by b's. */
-TP_FN void tp_blend_rays8(TpRays8* a, const TpRays8* b, tp_i8 m) {
-  a->dx = tp_select8(a->dx, b->dx, m);
-  a->dy = tp_select8(a->dy, b->dy, m);
-  a->dz = tp_select8(a->dz, b->dz, m);
-  a->ox = tp_select8(a->ox, b->ox, m);
-  a->oy = tp_select8(a->oy, b->oy, m);
-  a->oz = tp_select8(a->oz, b->oz, m);
-  a->t_end = tp_select8(a->t_end, b->t_end, m);
-  a->ray = tp_selectu8(a->ray, b->ray, m);
-}
-
-/* The exact test on the first `lanes` lanes of a: the lanes whose segment crosses the disc (centre
- * c, normal n) from the side it comes from, the back only for a two-sided vertex, as bits (bit k:
- * lane k). Lane by lane these are exactly the float operations, in the same order, of the side
- * test tp_disc_crossing_side with sgn = -1 for rays running along n; so the vector and scalar
- * forms, and the two compilations, decide every ray alike. For the crossings: the crossing point q
- * and the origin oc relative to c, and which of them come from the back (bits). */
+/* The exact test on TP_LANES rays at once, rays i .. i + TP_LANES - 1 (those before `last`): the
+ * lanes whose segment crosses the disc (centre c, normal n) from the side it comes from, the back
+ * only for a two-sided vertex, as bits (bit k: ray i + k). Lane by lane these are exactly the float
+ * operations, in the same order, of the side test tp_disc_crossing_side with sgn = -1 for rays
+ * running along n; so the vector and scalar forms, and the two compilations, decide every ray
+ * alike. With the concave correction a segment whose first hit is on the vertex's own mesh counts
+ * up to its second hit. For the crossings: the crossing point q and the origin oc relative to c,
+ * and which of them come from the back (bits). */
 typedef struct {
   tp_f8 qx, qy, qz, ocx, ocy, ocz;
   uint back;
 } TpCrossings8;
 
-TP_FN uint tp_screen8(const TpRays8* a, uint lanes, float3 c, float3 n, int two_sided, float r2, float eps,
-                      TpCrossings8* x) {
-  const tp_f8 dx = a->dx, dy = a->dy, dz = a->dz;
+TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n, uint mesh, int two_sided, int concave,
+                      float r2, float eps, TpCrossings8* x) {
+  const tp_f8 dx = tp_load8(rays->dx, i), dy = tp_load8(rays->dy, i), dz = tp_load8(rays->dz, i);
   const tp_f8 nx = tp_splat8(n.x), ny = tp_splat8(n.y), nz = tp_splat8(n.z);
   const tp_f8 dn = dx * nx + dy * ny + dz * nz;
   const tp_i8 from_back = dn > tp_splat8(0.0f);
   const tp_f8 sgn = tp_select8(tp_splat8(1.0f), tp_splat8(-1.0f), from_back);
-  x->ocx = a->ox - tp_splat8(c.x);
-  x->ocy = a->oy - tp_splat8(c.y);
-  x->ocz = a->oz - tp_splat8(c.z);
+  x->ocx = tp_load8(rays->ox, i) - tp_splat8(c.x);
+  x->ocy = tp_load8(rays->oy, i) - tp_splat8(c.y);
+  x->ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
   const tp_f8 dns = sgn * dn;
   const tp_f8 so = sgn * (x->ocx * nx + x->ocy * ny + x->ocz * nz);
-  const tp_f8 t_end = a->t_end;
+  tp_f8 t_end = tp_load8(rays->t1, i);
+  if (concave) t_end = tp_select8(t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
   const tp_f8 veps = tp_splat8(eps);
   tp_i8 m = (dns < tp_splat8(0.0f)) & (so > veps) & ~(so + t_end * dns > veps);
   if (!two_sided) m = m & ~from_back;
-  m = m & (tp_iota8() < tp_splati8((int)lanes));
+  m = m & (tp_iota8() < tp_splati8((int)(last - i)));
   const tp_f8 t = so / -dns;
   x->qx = x->ocx + dx * t;
   x->qy = x->ocy + dy * t;
@@ -327,22 +297,6 @@ TP_FN uint tp_screen8(const TpRays8* a, uint lanes, float3 c, float3 n, int two_
   const uint bits = tp_bits8(m);
   if (bits) x->back = tp_bits8(from_back);
   return bits;
-}
-
-/* Screens the first `lanes` lanes of a against the vertex's disc and adds its crossings, in lane
- * (= ray) order, on their sides. */
-TP_FN void tp_screen_add8(TpVertexState* s, const TpRays8* a, uint lanes, float3 c, float3 n, int two_sided, float r2,
-                          float eps, const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
-  TpCrossings8 x;
-  uint bits = tp_screen8(a, lanes, c, n, two_sided, r2, eps, &x);
-  while (bits) {
-    const int k = tp_ctz(bits);
-    bits &= bits - 1u;
-    const float3 q = tp_make3(tp_flane8(x.qx, k), tp_flane8(x.qy, k), tp_flane8(x.qz, k));
-    const float3 oc = tp_make3(tp_flane8(x.ocx, k), tp_flane8(x.ocy, k), tp_flane8(x.ocz, k));
-    tp_side_add((x.back >> k & 1u) ? &s->back : &s->front, q, oc, tp_ulane8(a->ray, k), n, s->u, s->v, s->r, rays, sec,
-                flags, channels);
-  }
 }
 
 /* Whether a tile's entry (below) can serve the tile's vertex `slot` (0 .. tile_size - 1): the
@@ -388,34 +342,22 @@ TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays
   const uint stride = (uint)p->grid.x;
   uint base = (uint)(p->grid.z + v0 * p->grid.x);
   uint cand = s->cand;
-  /* The rays of the covered rows go through the screen as one sequence, TP_LANES at a time: a
-   * row's last few rays share their vector with the next rows' first ones (a blend of two
-   * loads), so that short rows (most hold one to three rays when a pass has few of them) do not
-   * each take a vector of their own. Lanes keep ray order, so the crossings are summed in the
-   * same order as row by row. */
-  TpRays8 pend;
-  uint np = 0; /* lanes of pend in use */
   for (int row = v0; row <= v1; ++row, base += stride) {
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
-    for (uint i = first; i < last;) {
-      const uint left = last - i, take = left < TP_LANES - np ? left : TP_LANES - np;
-      if (np == 0u) {
-        tp_load_rays8(rays, i, mesh, concave, &pend);
-      } else { /* lane k >= np takes ray i + k - np: earlier lanes hold np rays before i */
-        TpRays8 b;
-        tp_load_rays8(rays, i - np, mesh, concave, &b);
-        tp_blend_rays8(&pend, &b, tp_iota8() >= tp_splati8((int)np));
-      }
-      np += take;
-      i += take;
-      if (np == TP_LANES) {
-        tp_screen_add8(s, &pend, TP_LANES, c, n, two_sided, r2, eps, rays, sec, flags, channels);
-        np = 0u;
+    for (uint i = first; i < last; i += TP_LANES) {
+      TpCrossings8 x;
+      uint bits = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
+      while (bits) {  /* the crossings, in ray order */
+        const int k = tp_ctz(bits);
+        bits &= bits - 1u;
+        const float3 q = tp_make3(tp_flane8(x.qx, k), tp_flane8(x.qy, k), tp_flane8(x.qz, k));
+        const float3 oc = tp_make3(tp_flane8(x.ocx, k), tp_flane8(x.ocy, k), tp_flane8(x.ocz, k));
+        tp_side_add((x.back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, n, s->u, s->v, r, rays, sec, flags,
+                    channels);
       }
     }
   }
-  if (np) tp_screen_add8(s, &pend, np, c, n, two_sided, r2, eps, rays, sec, flags, channels);
   s->cand = cand;
 }
 

@@ -43,9 +43,6 @@ typedef uint8 tp_u8;
 #define tp_select8(a, b, m) select((a), (b), (m))
 #define tp_any8(m) any(m)
 #define tp_iota8() ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
-#define tp_iotau8() ((uint8)(0u, 1u, 2u, 3u, 4u, 5u, 6u, 7u))
-#define tp_selectu8(a, b, m) select((a), (b), (m))
-TP_FN uint tp_ulane8(tp_u8 v, int k) { return ((uint*)&v)[k]; }
 TP_FN int tp_lane8(tp_i8 m, int k) { return ((int*)&m)[k]; }
 TP_FN float tp_flane8(tp_f8 v, int k) { return ((float*)&v)[k]; }
 /* Bit k set where lane k of m is (-1). */
@@ -135,9 +132,6 @@ static inline int tp_any8(tp_i8 m) {
   return a != 0;
 }
 static inline tp_i8 tp_iota8() { return tp_i8{0, 1, 2, 3, 4, 5, 6, 7}; }
-static inline tp_u8 tp_iotau8() { return tp_u8{0, 1, 2, 3, 4, 5, 6, 7}; }
-static inline tp_u8 tp_selectu8(tp_u8 a, tp_u8 b, tp_i8 m) { return m ? b : a; }
-static inline uint tp_ulane8(tp_u8 v, int k) { return v[k]; }
 static inline int tp_lane8(tp_i8 m, int k) { return m[k]; }
 static inline float tp_flane8(tp_f8 v, int k) { return v[k]; }
 static inline uint tp_bits8(tp_i8 m) {
