@@ -58,7 +58,7 @@ TEST(Exposure, FewSurfacesSaturateOnTheSphereBox) {
     if (lr.scene.materials[sol.mesh.material[v]].emits()) continue;
     const auto b = lit_side(sol, v);
     total += area[v];
-    if (luminance({float(b[0]), float(b[1]), float(b[2])}) * x > 1.0 + 1e-6) saturated += area[v];
+    if (luminance(std::array<float, 3>{float(b[0]), float(b[1]), float(b[2])}) * x > 1.0 + 1e-6) saturated += area[v];
   }
   EXPECT_LE(saturated / total, 0.05);
 }

@@ -26,8 +26,7 @@ inline void require_float_range(const Solution& sol, const std::string& format) 
 inline std::array<double, 3> lit_side(const Solution& sol, size_t v) {
   const auto& f = sol.radiosity[v];
   const auto& b = sol.radiosity_back[v];
-  auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
-  return lum(b) > lum(f) ? b : f;
+  return luminance(b) > luminance(f) ? b : f;
 }
 
 }  // namespace tpde

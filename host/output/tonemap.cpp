@@ -24,7 +24,7 @@ double auto_exposure(const std::vector<std::array<double, 3>>& values, const std
   if (values.empty()) return 1.0;
   std::vector<double> lum(values.size());
   for (size_t i = 0; i < values.size(); ++i)
-    lum[i] = 0.2126 * values[i][0] + 0.7152 * values[i][1] + 0.0722 * values[i][2];
+    lum[i] = luminance(values[i]);
   std::vector<size_t> order(values.size());
   std::iota(order.begin(), order.end(), size_t(0));
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return lum[a] < lum[b]; });
@@ -47,11 +47,10 @@ double auto_exposure(const Scene& scene, const Solution& sol, bool irradiance) {
   const auto& front = irradiance ? sol.irradiance : sol.radiosity;
   const auto& back = irradiance ? sol.irradiance_back : sol.radiosity_back;
   const std::vector<double> area = vertex_areas(m);
-  auto lum = [](const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
   std::vector<std::array<double, 3>> lit, all;  // non-emitting vertices set the exposure
   std::vector<double> lit_w, all_w;
   for (size_t v = 0; v < m.size(); ++v) {
-    all.push_back(lum(back[v]) > lum(front[v]) ? back[v] : front[v]);
+    all.push_back(luminance(back[v]) > luminance(front[v]) ? back[v] : front[v]);
     all_w.push_back(area[v]);
     if (!scene.materials[m.material[v]].emits()) lit.push_back(all.back()), lit_w.push_back(area[v]);
   }

@@ -54,7 +54,7 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
   const double np = double(std::max<uint64_t>(photons, 1));
   c.value.resize(n);
   c.sigma.resize(n);
-  auto lum = [](const std::array<double, 3>& x) { return luminance({float(x[0]), float(x[1]), float(x[2])}); };
+  auto lum = [](const std::array<double, 3>& x) { return luminance(std::array<float, 3>{float(x[0]), float(x[1]), float(x[2])}); };
   for (size_t v = 0; v < n; ++v) {
     std::array<double, 3> f, b;
     vertex_irradiance(sums, d, v, power, f, b);
@@ -165,9 +165,10 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 // Stage (--refine auto): rounds of splitting (adaptive_refine.h), each estimating its new vertices
 // from the same photons: every pass of every round, in the order the solve ran them, kept after
 // the first refinement round where the memory holds them, else traced again (the same photons,
-// bit for bit; PassSegments). A new vertex gets exactly what a solve on the refined mesh would give it:
-// the same crossings (its free region is probed among all triangles of the refined mesh, its back
-// side estimated when its mesh's is), summed in the order of its own buckets.
+// bit for bit; PassSegments). A new vertex takes the mean radius of its edge's ends, and gets exactly
+// what a solve on the refined mesh at those radii would give it: the same crossings (its free region
+// is probed among all triangles of the refined mesh, its back side estimated when its mesh's is),
+// summed in the order of its own buckets.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held,

@@ -56,8 +56,7 @@ struct Ring {
 Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
   Ring g;
   // The lit side, and on it the brightest channel.
-  const auto lum = [](const std::array<double, 3>& x) { return 0.2126 * x[0] + 0.7152 * x[1] + 0.0722 * x[2]; };
-  const bool back = lum(wide.sums.sum_back[v]) > lum(wide.sums.sum[v]);
+  const bool back = luminance(wide.sums.sum_back[v]) > luminance(wide.sums.sum[v]);
   const auto& s1 = back ? wide.sums.sum_back[v] : wide.sums.sum[v];
   const auto& q1 = back ? wide.sums.sq_back[v] : wide.sums.sq[v];
   const auto& s2 = back ? inner.sums.sum_back[v] : inner.sums.sum[v];

@@ -392,7 +392,7 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
     const std::array<float, 3> rho = reflectance_at(sf, scene_, tri, h[0].u, h[0].v);
     const std::array<float, 3> ft{phi[0] * sf.transmit[0], phi[1] * sf.transmit[1], phi[2] * sf.transmit[2]};
     const std::array<float, 3> fr{phi[0] * rho[0], phi[1] * rho[1], phi[2] * rho[2]};
-    const float lum = luminance({phi[0], phi[1], phi[2]});
+    const float lum = luminance(std::array<float, 3>{phi[0], phi[1], phi[2]});
     const float Pt = luminance(ft) / lum, S = luminance(fr) / lum;
     const float u = Pt > 0.f || S > 0.f ? rng.next_float() : 1.f;
     const bool through = u < Pt;

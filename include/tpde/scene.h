@@ -84,5 +84,7 @@ struct Scene {
 inline float luminance(const std::array<float, 3>& c) {
   return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
 }
+// The same in double precision (irradiance and radiosity values).
+inline double luminance(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 
 }  // namespace tpde
