@@ -97,6 +97,20 @@ TEST(Sobol, ScrambledPointsAreStratified) {
   EXPECT_NE(owen_scramble(sobol32(5, 3), 1u), owen_scramble(sobol32(5, 3), 2u));
 }
 
+// The all-dimensions form the sampler uses is the per-dimension definition, bit for bit, over
+// small indices, every single bit and a spread of large ones.
+TEST(Sobol, PointFormMatchesEachDimension) {
+  std::vector<uint32_t> idx;
+  for (uint32_t i = 0; i < 4096; ++i) idx.push_back(i);
+  for (int b = 0; b < 32; ++b) idx.push_back(1u << b);
+  for (uint32_t i = 0; i < 4096; ++i) idx.push_back(i * 0x9E3779B9u);
+  idx.push_back(0xFFFFFFFFu);
+  for (uint32_t i : idx) {
+    const auto p = sobol32_point(i);
+    for (int d = 0; d < kSobolDims; ++d) ASSERT_EQ(p[size_t(d)], sobol32(i, d)) << "index " << i << ", dim " << d;
+  }
+}
+
 // The random sampler is the photon's own stream; the Sobol sampler's first draws are the scrambled
 // Sobol dimensions, its later ones that stream again; both depend on (seed, index) alone.
 TEST(Sobol, PhotonSamplerDrawsByIndex) {

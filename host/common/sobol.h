@@ -65,6 +65,19 @@ constexpr uint32_t sobol32(uint32_t index, int dim) {
   return x;
 }
 
+// All kSobolDims dimensions of point `index` at once: sobol32(index, d) for every d. One pass over
+// the index's bits with a mask instead of a branch, the dimensions side by side (the compiler
+// makes this one vector xor per bit); photon tracing draws every photon's point, and the
+// branchy per-dimension loop above was 9% of a whole run's cycles.
+inline std::array<uint32_t, kSobolDims> sobol32_point(uint32_t index) {
+  std::array<uint32_t, kSobolDims> x{};
+  for (int k = 0; index; ++k, index >>= 1) {
+    const uint32_t mask = 0u - (index & 1u);
+    for (int d = 0; d < kSobolDims; ++d) x[size_t(d)] ^= sobol_detail::kTable[size_t(d)][size_t(k)] & mask;
+  }
+  return x;
+}
+
 // Nested uniform (Owen) scrambling of a 32-bit fraction by `seed`.
 constexpr uint32_t owen_scramble(uint32_t x, uint32_t seed) {
   x = sobol_detail::reverse_bits(x);

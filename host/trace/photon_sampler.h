@@ -15,8 +15,11 @@ namespace tpde {
 class PhotonSampler {
  public:
   PhotonSampler(uint64_t seed, uint64_t index, bool sobol)
-      : rng_(seed, index), index_(uint32_t(index)), sobol_(sobol) {
-    if (sobol) scramble_ = splitmix64_mix(seed * 0xD6E8FEB86659FD93ull ^ splitmix64_mix((index >> 32) + 0x5851F42D4C957F2Dull));
+      : rng_(seed, index), sobol_(sobol) {
+    if (sobol) {
+      scramble_ = splitmix64_mix(seed * 0xD6E8FEB86659FD93ull ^ splitmix64_mix((index >> 32) + 0x5851F42D4C957F2Dull));
+      point_ = sobol32_point(uint32_t(index));
+    }
   }
   // Uniform in [0, 1) with 24 bits: exactly representable as a float.
   float next_float() {
@@ -37,12 +40,12 @@ class PhotonSampler {
   uint32_t next_sobol() {
     const int d = dim_++;
     const uint32_t seed = uint32_t(splitmix64_mix(scramble_ + uint64_t(d) * 0x9E3779B97F4A7C15ull) >> 32);
-    return owen_scramble(sobol32(index_, d), seed);
+    return owen_scramble(point_[size_t(d)], seed);
   }
 
   Rng rng_;
   uint64_t scramble_ = 0;
-  uint32_t index_;
+  std::array<uint32_t, kSobolDims> point_{};  // the unscrambled Sobol point (index mod 2^32)
   int dim_ = 0;
   bool sobol_;
 };
