@@ -6,12 +6,16 @@
 // freed (malloc may keep freed blocks below its 32 MiB threshold), so the memory a run holds is
 // what it uses: --memory's accounting (solve/memory_plan.h) relies on it. Only the whole chunks
 // are advised, so that a block's last, partial chunk costs only the pages it touches.
+// resize() default-initializes (no zeroing): these arrays are always written before they are read,
+// and zeroing fresh pages in the resizing thread made the first touch of a pass's ~0.7 GB serial
+// (and wrote every page twice, after the kernel's own zeroing).
 #pragma once
 #include <sys/mman.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <new>
+#include <utility>
 
 namespace tpde {
 
@@ -44,6 +48,14 @@ struct HugeAlloc {
       ::operator delete(p);
     else
       munmap(p, mapped_length(bytes));
+  }
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... A>
+  void construct(U* p, A&&... a) {
+    ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
   }
   template <class U>
   bool operator==(const HugeAlloc<U>&) const { return true; }
