@@ -169,8 +169,11 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // (bench/buckets.sh): a vertex-entry pair costs as much as ~6 candidate rays, and the fastest
   // patch count was 8-9 on the Cornell box (r/R = 0.038) and 6-8 on the throughput room
   // (r/R = 0.014), where the widening rule alone gave 26 and ran 2.3-2.5x slower.
+  // At least 2 by the radius: the pilot's wide discs (r/R ~ 0.2) asked for 1, where a footprint
+  // covered a third of its patch's rays; 2 took 30% less CPU time on Sponza's and the Mori knob's
+  // pilots (docs/performance.md).
   double x = std::max(1e-6, double(radius) / double(scene_radius));
-  double by_radius = 0.36 / x;
+  double by_radius = std::max(2.0, 0.36 / x);
   double by_rays = rays ? std::sqrt(double(rays) / (6.0 * 64.0)) : 64.0;
   return int(std::clamp(std::min({by_radius, by_rays, 8.0}), 1.0, 64.0));
 }
