@@ -97,6 +97,7 @@ add_library(tpde STATIC
   host/scene/gltf_loader.cpp
   host/scene/scene.cpp
   host/scene/texture.cpp
+  host/scene/texture_mips.cpp
   host/scene/sample_mesh.cpp
   host/scene/refine.cpp
   host/scene/adaptive_refine.cpp

@@ -3,7 +3,8 @@
 // reflects by the texture, not by Kd (a furnace whose texture's mean differs from its Kd,
 // against pi Le / (1 - rho) with Poisson tolerances); the radiosity's rho is the texture averaged
 // around each vertex (exact for a texture that varies linearly across a vertex's triangles);
-// one power channel only when textures are grey too; the real scenes' textures all resolve.
+// one power channel only when textures are grey too; the real scenes' textures all resolve; the
+// mip levels keep the mean.
 #include <gtest/gtest.h>
 #include <stb/stb_image_write.h>
 
@@ -12,6 +13,7 @@
 
 #include "accuracy_check.h"
 #include "scene/texture.h"
+#include "scene/texture_mips.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
 
@@ -203,4 +205,49 @@ TEST(Textures, RealScenesFindTheirTextures) {
         }
     }
   }
+}
+
+namespace {
+
+// 96 x 80 (levels 48 x 40, 24 x 20, 12 x 10, 6 x 5, 3 x 2, 1 x 1: odd sizes too): red a ramp
+// across (wrapping from white back to black), green a ramp down, blue 6 x 5-texel blocks;
+// asymmetric, so a flipped, shifted or mis-wrapped level shows.
+Texture pattern_texture() {
+  const int w = 96, h = 80;
+  std::vector<uint8_t> t(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = &t[(size_t(y) * w + x) * 3];
+      p[0] = uint8_t(x * 255 / (w - 1));
+      p[1] = uint8_t(y * 255 / (h - 1));
+      p[2] = ((x / 6 + y / 5) % 2) ? 230 : 20;
+    }
+  return make_texture(w, h, std::move(t));
+}
+
+}  // namespace
+
+// Every level of the pyramid keeps the texture's mean (odd sizes included), level 0 is
+// sample_texture, and the last level is one texel.
+TEST(Textures, MipLevelsKeepTheMean) {
+  const Texture t = pattern_texture();
+  const TextureMips mips(t);
+  ASSERT_EQ(mips.width(mips.levels() - 1) * mips.height(mips.levels() - 1), 1);
+  EXPECT_EQ(mips.width(1), 48);
+  EXPECT_EQ(mips.height(5), 2);
+  for (int l = 0; l < mips.levels(); ++l) {
+    const int w = mips.width(l), h = mips.height(l);
+    double sum[3] = {0, 0, 0};
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const auto s = mips.sample(l, (x + 0.5f) / w, 1.f - (y + 0.5f) / h);
+        for (int c = 0; c < 3; ++c) sum[c] += s[c];
+      }
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / (double(w) * h), t.mean[c], 2e-6) << "level " << l;
+  }
+  for (float u : {0.f, 0.013f, 0.5f, 0.999f, 3.7f})
+    EXPECT_EQ(mips.sample(0, u, 0.3f), sample_texture(t, u, 0.3f));
+  // Level 1 of the red ramp: texel (x, y) is the mean of level-0 texels 2x and 2x + 1.
+  const auto s = mips.sample(1, (7 + 0.5f) / 48, 0.5f);
+  EXPECT_NEAR(s[0], 0.5 * (srgb_to_linear(uint8_t(14 * 255 / 95)) + srgb_to_linear(uint8_t(15 * 255 / 95))), 1e-6);
 }
