@@ -4,7 +4,8 @@
 // against pi Le / (1 - rho) with Poisson tolerances); the radiosity's rho is the texture averaged
 // around each vertex (exact for a texture that varies linearly across a vertex's triangles);
 // one power channel only when textures are grey too; the real scenes' textures all resolve; the
-// mip levels keep the mean.
+// mip levels keep the mean, and the per-vertex averages of triangles covering thousands of texels
+// match dense sampling of level 0.
 #include <gtest/gtest.h>
 #include <stb/stb_image_write.h>
 
@@ -225,6 +226,21 @@ Texture pattern_texture() {
   return make_texture(w, h, std::move(t));
 }
 
+// Bilinear with wrapping in double (the definition sample_texture implements).
+std::array<double, 3> bilinear(const Texture& t, double u, double v) {
+  const double x = (u - std::floor(u)) * t.width - 0.5, y = (1 - (v - std::floor(v))) * t.height - 0.5;
+  const double fx = std::floor(x), fy = std::floor(y), ax = x - fx, ay = y - fy;
+  auto at = [&](int i, int j, int c) {
+    i = ((i % t.width) + t.width) % t.width, j = ((j % t.height) + t.height) % t.height;
+    return double(srgb_to_linear(t.texels[(size_t(j) * t.width + i) * 3 + c]));
+  };
+  std::array<double, 3> out;
+  for (int c = 0; c < 3; ++c)
+    out[c] = (at(int(fx), int(fy), c) * (1 - ax) + at(int(fx) + 1, int(fy), c) * ax) * (1 - ay) +
+             (at(int(fx), int(fy) + 1, c) * (1 - ax) + at(int(fx) + 1, int(fy) + 1, c) * ax) * ay;
+  return out;
+}
+
 }  // namespace
 
 // Every level of the pyramid keeps the texture's mean (odd sizes included), level 0 is
@@ -250,4 +266,72 @@ TEST(Textures, MipLevelsKeepTheMean) {
   // Level 1 of the red ramp: texel (x, y) is the mean of level-0 texels 2x and 2x + 1.
   const auto s = mips.sample(1, (7 + 0.5f) / 48, 0.5f);
   EXPECT_NEAR(s[0], 0.5 * (srgb_to_linear(uint8_t(14 * 255 / 95)) + srgb_to_linear(uint8_t(15 * 255 / 95))), 1e-6);
+}
+
+// vertex_reflectance on a grid whose triangles each cover ~6500 texels of the pattern (mapped
+// rotated and repeating, so the fast path samples mip level 2), against the hat-weighted averages
+// computed directly from level 0: 2 * 400^2 midpoint samples per triangle of the double-precision
+// bilinear texture (~25 per texel). Level 2 blurs the texture by ~4 level-0 texels; across the
+// edges inside a vertex's star that is second order (the hat is continuous there), at the rim of
+// the grid first order. Measured: 7e-5 inside, 6e-4 at the rim (reflectances 0.1 to 0.6); the
+// tolerances are ~7 times that, and a level shifted by half a texel (1.5e-3, 1.5e-2) or flipped
+// (8e-3, 0.16) fails.
+TEST(Textures, VertexReflectanceOfLargeTrianglesMatchesDenseSampling) {
+  Scene scene;
+  scene.textures.push_back(pattern_texture());
+  const Texture& tex = scene.textures[0];
+  Material mat;
+  mat.kd_map = 0;
+  scene.materials.push_back(mat);
+  SampleMesh m;
+  const int n = 5;  // vertices per side
+  const double ca = std::cos(0.4), sa = std::sin(0.4), step = 1.3;  // uv per grid step, rotated
+  auto uv_of = [&](int i, int j) { return float2{float(0.1 + step * (ca * i - sa * j)), float(0.2 + step * (sa * i + ca * j))}; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.pos.push_back({float(i), float(j), 0.f});
+      m.nrm.push_back({0.f, 0.f, 1.f});
+      m.mesh.push_back(0);
+      m.material.push_back(0);
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const uint32_t a = uint32_t(j * n + i), b = a + 1, c = a + uint32_t(n) + 1, d = a + uint32_t(n);
+      m.tris.push_back({a, b, c});
+      m.uv.push_back({uv_of(i, j), uv_of(i + 1, j), uv_of(i + 1, j + 1)});
+      m.tris.push_back({a, c, d});
+      m.uv.push_back({uv_of(i, j), uv_of(i + 1, j + 1), uv_of(i, j + 1)});
+    }
+  const auto rho = vertex_reflectance(scene, m);
+  std::vector<std::array<double, 4>> ref(m.size(), {0, 0, 0, 0});
+  const int k = 400;
+  for (size_t f = 0; f < m.tris.size(); ++f) {
+    const auto& uv = m.uv[f];
+    auto add = [&](double s, double t) {
+      const double bary[3] = {1 - s - t, s, t};
+      const auto x = bilinear(tex, uv[0].x + s * (uv[1].x - uv[0].x) + t * (uv[2].x - uv[0].x),
+                              uv[0].y + s * (uv[1].y - uv[0].y) + t * (uv[2].y - uv[0].y));
+      for (int q = 0; q < 3; ++q) {
+        for (int c = 0; c < 3; ++c) ref[m.tris[f][q]][c] += bary[q] * x[c];
+        ref[m.tris[f][q]][3] += bary[q];
+      }
+    };
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; i + j < k; ++j) {
+        add((i + 1.0 / 3) / k, (j + 1.0 / 3) / k);
+        if (i + j < k - 1) add((i + 2.0 / 3) / k, (j + 2.0 / 3) / k);
+      }
+  }
+  double worst_inner = 0, worst_rim = 0;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const size_t v = size_t(j * n + i);
+      const bool rim = i == 0 || j == 0 || i == n - 1 || j == n - 1;
+      for (int c = 0; c < 3; ++c) {
+        const double want = ref[v][c] / ref[v][3], err = std::fabs(rho[v][c] - want);
+        (rim ? worst_rim : worst_inner) = std::max(rim ? worst_rim : worst_inner, err);
+        EXPECT_NEAR(rho[v][c], want, rim ? 5e-3 : 5e-4) << "vertex " << i << "," << j << " channel " << c;
+      }
+    }
+  std::printf("worst |fast - dense|: inner %.2e, rim %.2e\n", worst_inner, worst_rim);
 }

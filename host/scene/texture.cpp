@@ -1,5 +1,5 @@
 // Texture reading (stb_image), name resolution, sRGB decoding, bilinear sampling, and the
-// per-vertex texture average used for radiosity.
+// per-vertex texture average used for radiosity (on mip levels where triangles cover many texels).
 #include "scene/texture.h"
 
 #include <stb/stb_image.h>
@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "common/vec.h"
+#include "scene/texture_mips.h"
 
 namespace tpde {
 namespace fs = std::filesystem;
@@ -126,11 +128,26 @@ std::array<float, 3> sample_texture(const Texture& t, float u, float v) {
 std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& m) {
   std::vector<std::array<float, 3>> rho(m.size());
   for (size_t v = 0; v < m.size(); ++v) rho[v] = scene.materials[m.material[v]].reflectance();
+  // Mip pyramids of the textures some face uses, freed on return.
+  std::vector<char> used(scene.textures.size(), 0);
+  for (const auto& tri : m.tris)
+    if (const int32_t map = scene.materials[m.material[tri[0]]].kd_map; map >= 0) used[size_t(map)] = 1;
+  std::vector<std::unique_ptr<TextureMips>> mips(scene.textures.size());
+  tbb::parallel_for(size_t(0), mips.size(), [&](size_t i) {
+    if (used[i]) mips[i] = std::make_unique<TextureMips>(scene.textures[i]);
+  });
   // Textured vertices: sum over the triangles around each vertex of the integral of the texture
   // times the vertex's barycentric weight, by the midpoint rule on a regular subdivision of the
-  // triangle into k^2 similar triangles, k chosen for about one sample per texel (at most 64^2).
+  // triangle into k^2 similar triangles, about one sample per texel of the finest mip level on
+  // which the triangle covers at most kMaxK^2 texels. Box-filtered levels keep the mean; the blur
+  // they add moves weight across the edges between a vertex's triangles, where the hat function
+  // is continuous (a second-order change), and first-order only where the vertex's star ends (at
+  // a mesh's edge, a crease, a material change). On plain Sponza, against kMaxK 64, the vertices'
+  // rho differ at the 99th percentile by 31% with kMaxK 8, 9% with 16 and 1.7% with 32 (the old
+  // rule, level 0 only with at most 64^2 samples: 0.4%).
   // Each triangle's three weighted sums are computed in parallel, then added to its vertices in
   // triangle order: the same result whatever the thread count.
+  constexpr int kMaxK = 32;
   using Sums = std::array<std::array<double, 4>, 3>;  // per corner: weighted r, g, b and the weight
   std::vector<Sums> per_face(m.tris.size());
   tbb::parallel_for(size_t(0), m.tris.size(), [&](size_t f) {
@@ -139,22 +156,29 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
     const auto& tri = m.tris[f];
     const Material& mat = scene.materials[m.material[tri[0]]];
     if (mat.kd_map < 0) return;
-    const Texture& tex = scene.textures[size_t(mat.kd_map)];
+    const TextureMips& mip = *mips[size_t(mat.kd_map)];
     const float3 a = m.pos[tri[0]], b = m.pos[tri[1]], c = m.pos[tri[2]];
     const double area = 0.5 * double(length(cross(b - a, c - a)));
     if (!(area > 0)) return;
     const std::array<float2, 3>& uv = m.uv[f];
     const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
-    const double texels = 0.5 * std::fabs(du1 * dv2 - dv1 * du2) * tex.width * tex.height;
-    const int k = int(std::clamp(std::ceil(std::sqrt(texels)), 1.0, 64.0));
-    const double w = area / (double(k) * k);
+    const double uv_area = 0.5 * std::fabs(du1 * dv2 - dv1 * du2);
+    int level = 0;
+    auto texels = [&](int l) { return uv_area * mip.width(l) * mip.height(l); };
+    while (level + 1 < mip.levels() && texels(level) > double(kMaxK) * kMaxK) ++level;
+    const double covered = texels(level);
+    const int k = std::isfinite(covered) ? int(std::clamp(std::ceil(std::sqrt(covered)), 1.0, double(kMaxK))) : kMaxK;
+    // Sums of x, s x and t x over the samples (s, t: the barycentrics of corners 1 and 2); the
+    // corners' weighted sums follow, and their weights are area / 3 each (the rule is exact for
+    // linear functions).
+    double sum[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     auto add = [&](double s, double t) {  // a sub-triangle centred at s (b1) and t (b2)
-      const double bary[3] = {1.0 - s - t, s, t};
       const float u = float(uv[0].x + s * du1 + t * du2), v = float(uv[0].y + s * dv1 + t * dv2);
-      const std::array<float, 3> x = sample_texture(tex, u, v);
-      for (int q = 0; q < 3; ++q) {
-        for (int ch = 0; ch < 3; ++ch) S[q][ch] += w * bary[q] * x[ch];
-        S[q][3] += w * bary[q];
+      const std::array<float, 3> x = mip.sample(level, u, v);
+      for (int ch = 0; ch < 3; ++ch) {
+        sum[0][ch] += x[ch];
+        sum[1][ch] += s * x[ch];
+        sum[2][ch] += t * x[ch];
       }
     };
     for (int i = 0; i < k; ++i)
@@ -162,6 +186,13 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
         add((i + 1.0 / 3) / k, (j + 1.0 / 3) / k);
         if (i + j < k - 1) add((i + 2.0 / 3) / k, (j + 2.0 / 3) / k);
       }
+    const double w = area / (double(k) * k);
+    for (int ch = 0; ch < 3; ++ch) {
+      S[0][ch] = w * (sum[0][ch] - sum[1][ch] - sum[2][ch]);
+      S[1][ch] = w * sum[1][ch];
+      S[2][ch] = w * sum[2][ch];
+    }
+    for (int q = 0; q < 3; ++q) S[q][3] = area / 3;
   });
   std::vector<std::array<double, 4>> acc(m.size(), {0, 0, 0, 0});
   for (size_t f = 0; f < m.tris.size(); ++f)

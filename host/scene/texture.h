@@ -33,7 +33,8 @@ std::array<float, 3> sample_texture(const Texture& t, float u, float v);
 
 // The reflectance rho of each sample vertex for B = pi Le + rho E: the material's (1 - transmit)
 // times Kd, or for a textured material times the texture averaged over the sample triangles
-// around the vertex, weighted by the vertex's linear hat function (its barycentric weight).
+// around the vertex, weighted by the vertex's linear hat function (its barycentric weight); a
+// triangle covering many texels is sampled on a coarser mip level (at most 32^2 samples).
 std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& mesh);
 
 }  // namespace tpde
