@@ -1,6 +1,6 @@
-// The linear-float mip pyramid: each level from the one below by an area-weighted box filter
-// (2 x 2 for even sizes; an odd size's spans take fractions of the texels they straddle), so the
-// mean is kept exactly; bilinear, wrapping lookups on a level as sample_texture does on level 0.
+// Building the linear-float mip pyramid: each level from the one below by an area-weighted box
+// filter (2 x 2 for even sizes; an odd size's spans take fractions of the texels they straddle),
+// so the mean is kept exactly. (The lookups are inline in the header: the per-sample cost.)
 #include "scene/texture_mips.h"
 
 #include <algorithm>
@@ -35,6 +35,7 @@ std::vector<std::vector<Tap>> spans(int n) {
 }  // namespace
 
 TextureMips::TextureMips(const Texture& t) : tex_(&t) {
+  for (int i = 0; i < 256; ++i) lut_[size_t(i)] = srgb_to_linear(uint8_t(i));
   int w = t.width, h = t.height;
   const float* below = nullptr;  // the level below as floats; null for level 0 (sRGB bytes)
   while (w > 1 || h > 1) {
@@ -59,31 +60,6 @@ TextureMips::TextureMips(const Texture& t) : tex_(&t) {
     levels_.push_back(std::move(L));
     below = levels_.back().rgb.data();
   }
-}
-
-std::array<float, 3> TextureMips::sample(int level, float u, float v) const {
-  if (level == 0) return sample_texture(*tex_, u, v);
-  const Level& L = levels_[size_t(level) - 1];
-  if (!std::isfinite(u)) u = 0.f;
-  if (!std::isfinite(v)) v = 0.f;
-  u -= std::floor(u);
-  v -= std::floor(v);
-  const float x = u * float(L.w) - 0.5f, y = (1.f - v) * float(L.h) - 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y), ax = x - fx, ay = y - fy;
-  auto wrap = [](int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); };
-  const int x0 = wrap(int(fx), L.w), x1 = wrap(x0 + 1, L.w);
-  const int y0 = wrap(int(fy), L.h), y1 = wrap(y0 + 1, L.h);
-  const float* p00 = &L.rgb[(size_t(y0) * L.w + x0) * 3];
-  const float* p10 = &L.rgb[(size_t(y0) * L.w + x1) * 3];
-  const float* p01 = &L.rgb[(size_t(y1) * L.w + x0) * 3];
-  const float* p11 = &L.rgb[(size_t(y1) * L.w + x1) * 3];
-  std::array<float, 3> out;
-  for (int c = 0; c < 3; ++c) {
-    const float top = p00[c] * (1.f - ax) + p10[c] * ax;
-    const float bottom = p01[c] * (1.f - ax) + p11[c] * ax;
-    out[c] = top * (1.f - ay) + bottom * ay;
-  }
-  return out;
 }
 
 }  // namespace tpde
