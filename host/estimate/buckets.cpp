@@ -165,7 +165,10 @@ void gather_rays(const Segments& segs, const BucketScratch& sc, RayBuckets& B) {
   refit(B.origin, padded);
   refit(B.w, padded * size_t(C));
   B.count = kept;
+  // The segments are read in cell order, at random: prefetching a few slots ahead hides the misses.
+  constexpr size_t kAhead = 16;
   tbb::parallel_for(size_t(0), kept, [&](size_t j) {
+    if (j + kAhead < kept) __builtin_prefetch(&segs[sc.dest[j + kAhead]]);
     const Segment& s = segs[sc.dest[j]];
     B.ox[j] = s.o[0], B.oy[j] = s.o[1], B.oz[j] = s.o[2];
     B.dx[j] = s.d[0], B.dy[j] = s.d[1], B.dz[j] = s.d[2];
