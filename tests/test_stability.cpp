@@ -8,7 +8,9 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -247,14 +249,20 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   auto [two, s2] = ply(2, 1);
   EXPECT_TRUE(one == two) << "PLY differs between 1 and 2 threads";
   auto [four, s4] = ply(2, 4);
-  // Float sums in another order: 1e-6 relative. A clipped disc's local-linear fit subtracts sums of
-  // similar size (c0 S0 + cu S1u + cv S1v, each term up to about kMaxFitVariance times the result),
-  // which amplifies their rounding up to 2 kMaxFitVariance times.
+  // Float sums in another order: 1e-6 relative to the sums. A clipped disc's local-linear fit adds
+  // terms of the plain mean's size (c0 S0 + cu S1u + cv S1v, each up to about kMaxFitVariance
+  // times S0's share), which amplifies their rounding up to 2 kMaxFitVariance times the plain
+  // mean; where the terms cancel (a fit near zero) that is far more than the result. The plain
+  // mean is at most sqrt(hits) times its standard error (Cauchy-Schwarz; equal for equal
+  // weights), and the fit's standard error is at least the plain one's.
   for (size_t v = 0; v < s1.mesh.size(); ++v)
     for (int c = 0; c < 3; ++c) {
       const float whole = float(M_PI) * s1.disc_radius[v] * s1.disc_radius[v];
-      const double rel = s1.disc_area[v] < whole ? 1e-6 * 2 * kMaxFitVariance : 1e-6;
-      ASSERT_NEAR(s4.irradiance[v][c], s1.irradiance[v][c], rel * s1.irradiance[v][c] + 1e-30) << "vertex " << v;
+      const double e = std::fabs(s1.irradiance[v][c]);
+      const double scale = s1.disc_area[v] < whole
+                               ? 2 * kMaxFitVariance * std::max(e, std::sqrt(double(s1.hits[v])) * s1.irradiance_stderr[v][c])
+                               : e;
+      ASSERT_NEAR(s4.irradiance[v][c], s1.irradiance[v][c], 1e-6 * scale + 1e-30) << "vertex " << v;
     }
   EXPECT_EQ(s4.hits, s1.hits);
 }
