@@ -11,7 +11,9 @@
 // eps from the disc plane on the side the segment comes from, the first hit no more than eps past
 // it (a photon landing on the vertex's own surface crosses its disc at t = t1 up to rounding, and
 // one leaving that surface crosses it at t = 0). The ray runs to t1 + 64 eps so that such landings
-// reach the filter; every disc Embree reports is also counted raw. Both counts are printed, and
+// reach the filter (at grazing incidence, |d.n| < 1/64, a landing just past a disc's plane can lie
+// beyond that and is missed: a slight undercount of fronts); every disc Embree reports is also
+// counted raw. Both counts are printed, and
 // the crossings on the sides tpde estimates (every front; the back where the pilot finds the mesh
 // hit from behind), the count to hold against tpde-cl's `hits`.
 //
@@ -128,11 +130,19 @@ int main(int argc, char** argv) {
       for (size_t v = 0; v < m.size(); ++v) two_sided[v] = ts.back_hits[m.mesh[v]] > 0;
   }
 
+  if (m.size() == 0) {
+    std::fprintf(stderr, "no sample vertices: nothing to splat\n");
+    return 1;
+  }
   Discs discs{&m.pos, &m.nrm, {}};
   for (const float3& p : m.pos) discs.eps.push_back(dev::tp_plane_tolerance(plane_tolerance(radius), p));
   const float eps_max = *std::max_element(discs.eps.begin(), discs.eps.end());
 
   RTCDevice dev = rtcNewDevice(nullptr);
+  if (!dev) {
+    std::fprintf(stderr, "Embree: no device\n");
+    return 1;
+  }
   if (!rtcGetDeviceProperty(dev, RTC_DEVICE_PROPERTY_POINT_GEOMETRY_SUPPORTED) ||
       !rtcGetDeviceProperty(dev, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED)) {
     std::fprintf(stderr, "tpde-bench-splat: this Embree has no point geometry or no filter functions\n");

@@ -253,8 +253,9 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   // terms of the plain mean's size (c0 S0 + cu S1u + cv S1v, each up to about kMaxFitVariance
   // times S0's share), which amplifies their rounding up to 2 kMaxFitVariance times the plain
   // mean; where the terms cancel (a fit near zero) that is far more than the result. The plain
-  // mean is at most sqrt(hits) times its standard error (Cauchy-Schwarz; equal for equal
-  // weights), and the fit's standard error is at least the plain one's.
+  // mean is at most sqrt(hits) times its standard error (Cauchy-Schwarz, up to the factor
+  // sqrt(1 - hits / photons) of the error's sq - sum^2 / N, negligible here), and the fit's
+  // standard error is at least the plain one's (its variance factor is at least 1).
   for (size_t v = 0; v < s1.mesh.size(); ++v)
     for (int c = 0; c < 3; ++c) {
       const float whole = float(M_PI) * s1.disc_radius[v] * s1.disc_radius[v];

@@ -1,6 +1,7 @@
 // A mip pyramid of a texture in linear float, for integrating the texture over triangles that
-// cover many texels with few samples. Each level halves the size (area-weighted box filter with
-// repeat wrap, so every level keeps the texture's mean); level 0 is the Texture's own sRGB bytes.
+// cover many texels with few samples. Each level halves the size (an area-weighted box filter,
+// odd sizes included, so every level keeps the texture's mean; lookups wrap, the filter needs
+// not); level 0 is the Texture's own sRGB bytes.
 #pragma once
 #include <array>
 #include <cmath>
