@@ -32,6 +32,7 @@ struct BackendRun {
   const DiscClips* clips = nullptr;   // null: whole discs
   bool two_sided = false;             // with whole discs: estimate the back of every vertex too
   const std::vector<float>* radii = nullptr;  // with whole discs: a radius per vertex (null: r everywhere)
+  BucketStorage* storage = nullptr;   // buckets shared with other estimators (null: the estimator's own)
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
@@ -56,7 +57,7 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   ds.tile_size = uint32_t(run.tile_size);
   const std::vector<uint8_t> two_sided(m.size(), run.two_sided);
   DiscClips clips = run.clips ? *run.clips : run.radii ? whole_discs(m, *run.radii, two_sided) : whole_discs(m, r, two_sided);
-  DiscEstimator de(est, m, std::move(clips), s.face_normals(), ds);
+  DiscEstimator de(est, m, std::move(clips), s.face_normals(), ds, run.storage);
   VertexSums sums(m.size());
   PassCounters pc;
   de.add_pass(segs, sums, pc, "", false);

@@ -193,6 +193,19 @@ size_t RayBuckets::bytes() const {
          tri_n.size() * sizeof(float4);
 }
 
+size_t BucketStorage::capacity_bytes() const {
+  size_t n = 0;
+  auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
+  const RayBuckets& B = buckets;
+  for (const auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2, &B.w}) add(*a);
+  for (const auto* a : {&B.cell_start, &B.mesh, &B.origin}) add(*a);
+  add(B.patches), add(B.tri_n);
+  const BucketScratch& S = scratch;
+  for (const auto* a : {&S.first, &S.base_patch, &S.first_slab, &S.ray, &S.cell, &S.part_ray, &S.part_cell, &S.dest})
+    add(*a);
+  return n;
+}
+
 void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
                    const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch, Progress* progress) {
   // Ray and slot indices are 32-bit (they go to the device): refuse a pass they cannot index.

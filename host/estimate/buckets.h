@@ -45,6 +45,15 @@ struct BucketScratch {
   std::vector<uint32_t, HugeAlloc<uint32_t>> first, base_patch, first_slab, ray, cell, part_ray, part_cell, dest;
 };
 
+// A pass's buckets and the build's scratch, which keep their memory from one build to the next:
+// an estimator owns one, or shares one its caller keeps across estimators (the refinement's rounds,
+// so that each round does not fault fresh pages in again).
+struct BucketStorage {
+  RayBuckets buckets;
+  BucketScratch scratch;
+  size_t capacity_bytes() const;  // what the arrays hold allocated
+};
+
 // The pass's copies in the frames' cells: each segment in every slab whose discs it can reach, at
 // its point on that slab's binning plane; copies off the grid, or in cells `mask` does not mark
 // (null: all are kept), are not stored. tri_normals: the unit normal of every scene triangle (the

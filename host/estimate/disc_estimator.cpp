@@ -29,12 +29,13 @@ DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int cha
 }
 
 DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscClips clips,
-                             std::vector<float3> tri_normals, const DiscSetup& setup)
+                             std::vector<float3> tri_normals, const DiscSetup& setup, BucketStorage* storage)
     : backend_(backend),
       clips_(std::move(clips)),
       tri_normals_(std::move(tri_normals)),
       setup_(setup),
-      tiles_(make_tiles(mesh, setup.tile_size, clips_)) {
+      tiles_(make_tiles(mesh, setup.tile_size, clips_)),
+      store_(storage ? storage : &own_) {
   // Frames and pairing depend on the discs only: once for every pass.
   const auto t0 = Clock::now();
   frames_ = make_frames(tiles_.vpos, tiles_.vnrm, tiles_.vside, tiles_.vrad, setup_.buckets);
@@ -53,28 +54,29 @@ DiscEstimator::CopyCounts DiscEstimator::count_copies(const Segments& segs) cons
 void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string& label,
                              bool progress) {
   // Only copies in cells some disc reads are kept (the mask of the pairing).
+  RayBuckets& B = store_->buckets;
   auto t0 = Clock::now();
   {
     // Progress by stage: the label's pass suffix ("estimating 2/3") kept.
     Progress prog("bucketing" + label.substr(std::min(label.size(), std::string("estimating").size())), 4, progress,
                   "stages");
-    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, buckets_, scratch_, &prog);
+    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, B, store_->scratch, &prog);
   }
   c.bucket_seconds += since(t0);
   t0 = Clock::now();
-  drop_empty_entries(tiles_, buckets_);
+  drop_empty_entries(tiles_, B);
   c.pair_seconds += since(t0) + pair_seconds_;
   pair_seconds_ = 0;  // the once-per-solve pairing counts in the first pass
-  c.dropped_copies += buckets_.dropped;
-  c.patches_per_face = buckets_.patches_per_face;
-  c.slabs = buckets_.slabs;
-  c.binned_rays += buckets_.ray_count();
-  c.bucket_bytes = std::max<uint64_t>(c.bucket_bytes, buckets_.bytes());
+  c.dropped_copies += B.dropped;
+  c.patches_per_face = B.patches_per_face;
+  c.slabs = B.slabs;
+  c.binned_rays += B.ray_count();
+  c.bucket_bytes = std::max<uint64_t>(c.bucket_bytes, B.bytes());
 
   t0 = Clock::now();
   {
     Progress prog(label, tiles_.tile_count(), progress, "tiles");
-    backend_.estimate(tiles_, buckets_, EstimateParams{setup_.flags, &prog}, out_);
+    backend_.estimate(tiles_, B, EstimateParams{setup_.flags, &prog}, out_);
   }
   c.estimate_seconds += since(t0);
   for (size_t i = 0; i < tiles_.order.size(); ++i) {

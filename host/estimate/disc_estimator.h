@@ -34,8 +34,9 @@ DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int cha
 class DiscEstimator final : public PassEstimator {
  public:
   // `backend` must outlive the estimator; tri_normals are the scene triangles' unit normals.
+  // `storage`, when given, holds the buckets (and must outlive the estimator); else it owns its own.
   DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscClips clips, std::vector<float3> tri_normals,
-                const DiscSetup& setup);
+                const DiscSetup& setup, BucketStorage* storage = nullptr);
   std::string name() const override { return backend_.name(); }
   void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                 bool progress) override;
@@ -48,7 +49,7 @@ class DiscEstimator final : public PassEstimator {
   size_t device_bytes() const override { return backend_.device_bytes(); }
   const Tiles& tiles() const { return tiles_; }
   const DiscSetup& setup() const { return setup_; }
-  const RayBuckets& buckets() const { return buckets_; }
+  const RayBuckets& buckets() const { return store_->buckets; }
   const BucketFrames& frames() const { return frames_; }
   // The copies a pass of these segments would bin and store (the memory plan's measure).
   struct CopyCounts {
@@ -65,8 +66,8 @@ class DiscEstimator final : public PassEstimator {
   BucketFrames frames_;
   CellMask mask_;
   double pair_seconds_ = 0;
-  RayBuckets buckets_;
-  BucketScratch scratch_;
+  BucketStorage own_;
+  BucketStorage* store_;
   EstimateOutput out_;
 };
 

@@ -101,17 +101,18 @@ class PassSegments {
   }
 
   // Before a round of `vertices` new vertices: releases kept slots until the round fits beside them.
-  void make_room(size_t vertices) {
-    const uint64_t need = refine_round_bytes(o_, plan_, per_pass_, vertices, plan_vertices_);
+  // `reused`: bytes the rounds' shared buckets already hold, resident and part of what a round needs.
+  void make_room(size_t vertices, uint64_t reused) {
+    const uint64_t need = round_bytes(vertices, reused);
     for (size_t s = kept_.size(); s-- > 0 && refine_room(o_, plan_) < need;) Segments().swap(kept_[s]);
     round_start_ = resident_bytes(), kept_in_round_ = 0;
   }
 
   // Slot `slot`'s segments for a round of `vertices` new vertices (after make_room): kept, or
   // traced (and kept when its records fit beside the round's needs).
-  const Segments& get(uint64_t slot, size_t vertices) {
+  const Segments& get(uint64_t slot, size_t vertices, uint64_t reused) {
     if (!kept_[slot].empty()) return kept_[slot];
-    const uint64_t round_bytes = refine_round_bytes(o_, plan_, per_pass_, vertices, plan_vertices_);
+    const uint64_t round_bytes = this->round_bytes(vertices, reused);
     const uint64_t record_bytes = per_pass_ * sizeof(Segment);
     // What the round's buckets already hold (resident since make_room, less the slots kept since)
     // is part of round_bytes, not beside it.
@@ -142,6 +143,13 @@ class PassSegments {
   void release() { std::vector<Segments>().swap(kept_); }
 
  private:
+  // What a round of `vertices` needs beyond what is resident: the plan's figure, less the shared
+  // buckets' memory it reuses (their arrays grow by freeing first, never holding both).
+  uint64_t round_bytes(size_t vertices, uint64_t reused) const {
+    const uint64_t need = refine_round_bytes(o_, plan_, per_pass_, vertices, plan_vertices_);
+    return need - std::min(need, reused);
+  }
+
   void trace(uint64_t slot, Segments& into) {
     trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into);
     ++traced_;
@@ -181,10 +189,11 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
   PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
+  BucketStorage storage;  // every round's buckets: their pages faulted in once, not per round
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();
-    passes.make_room(added_last);  // room for the round's new mesh and clips (as many as the last's)
+    passes.make_room(added_last, storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
     std::vector<std::array<uint32_t, 2>> parents;
     if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget), &parents) == 0) break;
     std::vector<uint32_t> ids(m.size() - first);
@@ -202,14 +211,15 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, radii, float(o.crease_degrees), two_sided, &ids)
                                    : whole_discs(added, radii, two_sided);
     st.clipped_vertices += clips.clipped();
-    DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
+    DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)),
+                      &storage);
     VertexSums more(ids.size());
     PassCounters pc;
     const std::string label = "estimating round " + std::to_string(round + 1);
-    passes.make_room(ids.size());
+    passes.make_room(ids.size(), storage.capacity_bytes());
     added_last = ids.size();
     for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
-      const Segments& slot_segs = passes.get(slot, ids.size());
+      const Segments& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
       const std::string pass_name =
           passes.slots() == 1 ? label
                               : pass_label(label.c_str(), passes.round_of(slot), rounds > 1, passes.pass_of(slot),
