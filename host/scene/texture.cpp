@@ -103,26 +103,7 @@ std::string resolve_texture_path(const fs::path& mtl_dir, const std::string& nam
 }
 
 std::array<float, 3> sample_texture(const Texture& t, float u, float v) {
-  if (!std::isfinite(u)) u = 0.f;
-  if (!std::isfinite(v)) v = 0.f;
-  u -= std::floor(u);
-  v -= std::floor(v);
-  const float x = u * float(t.width) - 0.5f, y = (1.f - v) * float(t.height) - 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y), ax = x - fx, ay = y - fy;
-  auto wrap = [](int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); };
-  const int x0 = wrap(int(fx), t.width), x1 = wrap(x0 + 1, t.width);
-  const int y0 = wrap(int(fy), t.height), y1 = wrap(y0 + 1, t.height);
-  const uint8_t* p00 = &t.texels[(size_t(y0) * t.width + x0) * 3];
-  const uint8_t* p10 = &t.texels[(size_t(y0) * t.width + x1) * 3];
-  const uint8_t* p01 = &t.texels[(size_t(y1) * t.width + x0) * 3];
-  const uint8_t* p11 = &t.texels[(size_t(y1) * t.width + x1) * 3];
-  std::array<float, 3> out;
-  for (int c = 0; c < 3; ++c) {
-    const float top = srgb_to_linear(p00[c]) * (1.f - ax) + srgb_to_linear(p10[c]) * ax;
-    const float bottom = srgb_to_linear(p01[c]) * (1.f - ax) + srgb_to_linear(p11[c]) * ax;
-    out[c] = top * (1.f - ay) + bottom * ay;
-  }
-  return out;
+  return bilinear_wrapped(t.width, t.height, t.texels.data(), u, v, srgb_to_linear);
 }
 
 std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& m) {

@@ -49,7 +49,7 @@ TextureMips::TextureMips(const Texture& t) : tex_(&t) {
       for (const Tap& ty : ys[size_t(y)])
         for (size_t i = 0; i < row.size(); ++i) {
           const size_t at = size_t(ty.src) * w * 3 + i;
-          row[i] += ty.w * (below ? below[at] : srgb_to_linear(t.texels[at]));
+          row[i] += ty.w * (below ? below[at] : lut_[t.texels[at]]);
         }
       float* out = &L.rgb[size_t(y) * L.w * 3];
       for (int x = 0; x < L.w; ++x)
