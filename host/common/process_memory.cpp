@@ -1,6 +1,9 @@
 // Resident and physical memory from the kernel (process_memory.h).
 #include "common/process_memory.h"
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -9,6 +12,9 @@
 namespace tpde {
 
 uint64_t resident_bytes() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
   unsigned long long size = 0, resident = 0;
   FILE* f = std::fopen("/proc/self/statm", "r");
   if (!f) return 0;
