@@ -118,6 +118,7 @@ add_library(tpde STATIC
   host/solve/stats.cpp
   host/solve/error_summary.cpp
   host/solve/rank_split.cpp
+  host/solve/pilot_reps.cpp
   host/solve/vertex_radius.cpp
   host/solve/rounds.cpp
   host/solve/refinement.cpp

@@ -26,6 +26,7 @@ add_executable(tpde-tests
   test_memory.cpp
   test_stderr.cpp
   test_rounds.cpp
+  test_pilot_reps.cpp
   test_vertex_radius.cpp
   test_exposure_camera.cpp
   test_formats_out.cpp

@@ -167,19 +167,23 @@ void add_side(DiscClips& c, ClipSide& side, size_t k, const std::vector<float>& 
 
 }  // namespace
 
-DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii) {
+DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii, const std::vector<uint32_t>* only) {
   const size_t n = radii.size();
+  auto vertex = [&](size_t k) { return only ? (*only)[k] : k; };
   SampleMesh count;
   count.pos.resize(n);
-  DiscClips c = whole_discs(count, radii, wide.two_sided);
+  std::vector<uint8_t> two_sided(n);
+  for (size_t k = 0; k < n; ++k) two_sided[k] = wide.two_sided[vertex(k)];
+  DiscClips c = whole_discs(count, radii, std::move(two_sided));
   const std::vector<float4> dirs = sector_directions();
   std::vector<float> rho(TP_SECTORS);
   for (size_t k = 0; k < n; ++k)
     for (auto [from, to] : {std::pair{&wide.front, &c.front}, std::pair{&wide.back, &c.back}}) {
-      if (from->offset[k] == TP_NO_CLIP) continue;
+      const uint32_t off = from->offset[vertex(k)];
+      if (off == TP_NO_CLIP) continue;
       bool clipped = false;
       for (int j = 0; j < TP_SECTORS; ++j) {
-        rho[j] = std::min(wide.radii[from->offset[k] + j], radii[k]);
+        rho[j] = std::min(wide.radii[off + j], radii[k]);
         clipped |= rho[j] < radii[k];
       }
       if (clipped) add_side(c, *to, k, rho, dirs);

@@ -64,7 +64,9 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
 // The clips of `wide` (probed to radii no smaller than `radii`) cut to `radii` (per vertex): each
 // sector's free radius clamped to the vertex's radius, which is what probing to that radius finds
 // (the probes' start differs by the plane tolerance, 1e-3 of the radius); a side no sector of which
-// stops short of it is a whole disc.
-DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii);
+// stops short of it is a whole disc. With `only`, just those vertices of `wide`, by position in
+// `only` (radii too).
+DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii,
+                      const std::vector<uint32_t>* only = nullptr);
 
 }  // namespace tpde

@@ -9,6 +9,7 @@
 
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
+#include "solve/pilot_reps.h"
 
 namespace tpde {
 namespace {
@@ -100,47 +101,63 @@ float median_radius(std::vector<float> radii) {
 
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
-                               int channels, const DiscClips& wide_discs) {
+                               int channels, const DiscClips& wide_discs, float rep_spacing) {
   const size_t n = mesh.size();
   const float rw = bounds.r_max;
-  const PilotSums wide = pilot_sums(scene, mesh, pilot, wide_discs, o, channels);
-  const PilotSums inner = pilot_sums(scene, mesh, pilot, clamp_clips(wide_discs, std::vector<float>(n, rw / std::sqrt(2.f))),
-                                     o, channels);
-  std::vector<Ring> ring(n);
-  for (size_t v = 0; v < n; ++v) ring[v] = ring_test(wide, inner, v);
-  // Pooled over the vertices within rw on the same mesh whose normals are within the crease angle.
-  Points pts{mesh};
+  const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
+  // The pilot's estimates, ring tests and pooling run on the representatives alone (pilot_reps.h).
+  const PilotReps reps = choose_pilot_reps(mesh, rep_spacing * rw);
+  const size_t nr = reps.ids.size();
+  SampleMesh sub;
+  for (const uint32_t v : reps.ids) {
+    sub.pos.push_back(mesh.pos[v]), sub.nrm.push_back(mesh.nrm[v]);
+    sub.mesh.push_back(mesh.mesh[v]), sub.material.push_back(mesh.material[v]);
+  }
+  std::vector<float> wide_r(nr);
+  for (size_t k = 0; k < nr; ++k) wide_r[k] = wide_discs.radius[reps.ids[k]];
+  const PilotSums wide = pilot_sums(scene, sub, pilot, clamp_clips(wide_discs, wide_r, &reps.ids), o, channels);
+  const PilotSums inner =
+      pilot_sums(scene, sub, pilot, clamp_clips(wide_discs, std::vector<float>(nr, rw / std::sqrt(2.f)), &reps.ids), o,
+                 channels);
+  std::vector<Ring> ring(nr);
+  for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, inner, k);
+  // Pooled over the representatives within rw on the same mesh whose normals are within the crease angle.
+  Points pts{sub};
   Tree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
-  const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
-  const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
-  const std::vector<float> k = curvature(mesh);
-  std::vector<float> r(n, rw);
-  tbb::parallel_for(size_t(0), n, [&](size_t v) {
-    if (ring[v].var == 0) return;  // no pilot crossing: no light within r_max, the widest disc
-    // Too few crossings to measure the noise or the curvature: the scene-wide rule.
-    if (ring[v].hits < kMinPilotHits) {
-      r[v] = bounds.r_rule;
-      return;
-    }
+  std::vector<double> beta2(nr, 0.0);
+  tbb::parallel_for(size_t(0), nr, [&](size_t v) {
+    if (ring[v].var == 0 || ring[v].hits < kMinPilotHits) return;
     std::vector<std::pair<uint32_t, float>> near;
-    const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
+    const float q[3] = {sub.pos[v].x, sub.pos[v].y, sub.pos[v].z};
     tree.radiusSearch(q, rw * rw, near, nanoflann::SearchParams(32, 0.f, false));
     double wsum = 0, bsum = 0;
     for (const auto& it : near) {
       const uint32_t j = it.first;
-      if (mesh.mesh[j] != mesh.mesh[v] || dot(mesh.nrm[j], mesh.nrm[v]) < cos_crease || ring[j].var == 0) continue;
+      if (sub.mesh[j] != sub.mesh[v] || dot(sub.nrm[j], sub.nrm[v]) < cos_crease || ring[j].var == 0) continue;
       wsum += 1.0 / ring[j].var;
       bsum += ring[j].beta / ring[j].var;
     }
     const double beta = bsum / wsum;
     // beta^2 less the pooled estimate's variance (the mean of its square is beta^2 plus it).
-    const double beta2 = std::max(0.0, beta * beta - 1.0 / wsum);
+    beta2[v] = std::max(0.0, beta * beta - 1.0 / wsum);
+  });
+  const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
+  const std::vector<float> k = curvature(mesh);
+  std::vector<float> r(n, rw);
+  tbb::parallel_for(size_t(0), n, [&](size_t v) {
+    const uint32_t p = reps.of[v];  // the vertex's representative: its noise and its pooled bias
+    if (ring[p].var == 0) return;   // no pilot crossing: no light within r_max, the widest disc
+    // Too few crossings to measure the noise or the curvature: the scene-wide rule.
+    if (ring[p].hits < kMinPilotHits) {
+      r[v] = bounds.r_rule;
+      return;
+    }
     // The surface's own curvature adds its bias at rw (a knob, a column: the disc counts photons
     // that pass beside the surface).
     const double kr = double(k[v]) * rw;
-    const double bias = std::sqrt(beta2) + kCurvatureBias * kr * kr;
-    const double a = ring[v].v * share;  // relative variance at rw with the run's photons
+    const double bias = std::sqrt(beta2[p]) + kCurvatureBias * kr * kr;
+    const double a = ring[p].v * share;  // relative variance at rw with the run's photons
     if (!(bias > 0)) return;
     const double x = std::cbrt(a / (2.0 * bias * bias));  // (r / rw)^2 at the optimum
     r[v] = std::clamp(float(double(rw) * std::sqrt(x)), bounds.r_min, bounds.r_max);

@@ -39,9 +39,12 @@ RadiusBounds radius_bounds(float r0);
 // which are `photons` per round), estimated with the run's corrections on the CPU (so that every
 // device gets the same radii) on the discs `wide` (radius bounds.r_max, clipped by the crease
 // correction or whole; the inner discs are the same cut to r_max / sqrt 2, clamp_clips), the lit side.
+// The pilot estimates representatives at most rep_spacing r_max from every vertex (pilot_reps.h);
+// each vertex takes its representative's noise and pooled bias, and its own curvature.
+constexpr float kPilotRepSpacing = 0.25f;
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
-                               int channels, const DiscClips& wide);
+                               int channels, const DiscClips& wide, float rep_spacing = kPilotRepSpacing);
 
 // A radius per vertex's median, for the bucket frames' cells and the statistics.
 float median_radius(std::vector<float> radii);

@@ -1,0 +1,182 @@
+// The pilot's representatives (host/solve/pilot_reps.h): every vertex lies within the spacing of
+// its own on the same surface and the greedy choice leaves no two compatible representatives that
+// close; a mesh coarser than the spacing keeps every vertex and the very radii of a pilot on every
+// vertex; on a mesh much finer than the wide disc the radii, and the error they give against
+// Lambert's exact answer, are those of the full pilot.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <optional>
+
+#include <tpde/load.h>
+
+#include "common/vec.h"
+#include "estimate_helper.h"
+#include "solve/pilot_reps.h"
+#include "solve/vertex_radius.h"
+#include "testkit/scene_gen.h"
+
+using namespace tpde;
+
+namespace {
+
+const float kCosTilt = float(std::cos(kRepMaxTiltDegrees * M_PI / 180.0));
+
+bool compatible(const SampleMesh& m, uint32_t a, uint32_t b) {
+  return m.mesh[a] == m.mesh[b] && dot(m.nrm[a], m.nrm[b]) >= kCosTilt;
+}
+
+// The pilot's radii on `m` (the run's first 65,536 photons of `photons`), with representatives
+// `spacing` r_max apart (0: every vertex).
+std::vector<float> radii_of(const Scene& s, const SampleMesh& m, const Segments& pilot, uint64_t photons,
+                            float spacing) {
+  Options o;
+  const RadiusBounds b = radius_bounds(default_radius(s, photons));
+  return pilot_radii(s, m, pilot, 65536, photons, b, o, 3, whole_discs(m, b.r_max), spacing);
+}
+
+}  // namespace
+
+TEST(PilotReps, EveryVertexIsNearItsRepresentativeOnItsOwnSurface) {
+  auto dir = test::scratch_dir("reps-near");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  fb.res = 40;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  const LoadResult lr = load_obj((dir / "box.obj").string());
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  const float spacing = 0.12f;  // 2.4 grid steps of 0.05
+  const PilotReps p = choose_pilot_reps(m, spacing, kCosTilt);
+  ASSERT_EQ(p.of.size(), m.size());
+  EXPECT_LT(p.ids.size(), m.size() / 3);
+  EXPECT_GT(p.ids.size(), m.size() / 20);
+  for (size_t k = 0; k < p.ids.size(); ++k) {
+    ASSERT_EQ(p.of[p.ids[k]], k);  // a representative stands for itself
+    if (k > 0) {
+      ASSERT_LT(p.ids[k - 1], p.ids[k]);  // in vertex order
+    }
+  }
+  for (size_t v = 0; v < m.size(); ++v) {
+    const uint32_t j = p.ids[p.of[v]];
+    ASSERT_TRUE(compatible(m, uint32_t(v), j)) << v;  // the box's faces are six meshes, its corners creases
+    ASSERT_LT(length(m.pos[v] - m.pos[j]), spacing) << v;
+  }
+  // Greedy: a representative had no compatible one within the spacing before it.
+  for (size_t a = 0; a < p.ids.size(); ++a)
+    for (size_t b = 0; b < a; ++b)
+      ASSERT_FALSE(compatible(m, p.ids[a], p.ids[b]) && length(m.pos[p.ids[a]] - m.pos[p.ids[b]]) < spacing)
+          << p.ids[a] << " " << p.ids[b];
+  // No spacing, or one below the mesh's step: every vertex its own.
+  for (float s : {0.f, 0.04f}) {
+    const PilotReps all = choose_pilot_reps(m, s, kCosTilt);
+    ASSERT_EQ(all.ids.size(), m.size()) << s;
+    for (size_t v = 0; v < m.size(); ++v) ASSERT_EQ(all.of[v], v);
+  }
+}
+
+TEST(PilotReps, ACoarseMeshKeepsThePilotOnEveryVertex) {
+  auto dir = test::scratch_dir("reps-coarse");
+  LightOverFloor lf;
+  lf.res = 24;  // steps of 0.083; the wide disc at 1 M photons is ~0.2, its quarter 0.05
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  const LoadResult lr = load_obj((dir / "lf.obj").string());
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  Tracer tracer(lr.scene);
+  const Segments pilot = test::trace_photons(tracer, 65536, 5);
+  const uint64_t photons = 1000000;
+  const float rw = radius_bounds(default_radius(lr.scene, photons)).r_max;
+  ASSERT_EQ(choose_pilot_reps(m, kPilotRepSpacing * rw, kCosTilt).ids.size(), m.size());
+  const std::vector<float> reps = radii_of(lr.scene, m, pilot, photons, kPilotRepSpacing);
+  const std::vector<float> all = radii_of(lr.scene, m, pilot, photons, 0.f);
+  EXPECT_LT(*std::min_element(all.begin(), all.end()), 0.9f * rw);  // the light's peak: not all r_max
+  for (size_t v = 0; v < m.size(); ++v) ASSERT_EQ(reps[v], all[v]) << v;
+}
+
+namespace {
+
+// On a fine mesh: the radii with and without representatives, and the RMS error of the
+// irradiance on each set of (crease-clipped) discs from the same photons against Lambert's exact
+// answer at the vertices `ref` gives one for.
+void expect_fine_mesh_matches_full_pilot(const std::string& obj, double light_power,
+                                         const std::function<std::optional<double>(P3, P3)>& ref) {
+  const LoadResult lr = load_obj(obj);
+  const Scene& s = lr.scene;
+  const SampleMesh m = build_sample_mesh(s);
+  Tracer tracer(s);
+  const uint64_t photons = 200000;
+  const Segments pilot = test::trace_photons(tracer, 65536, 5);
+  const RadiusBounds b = radius_bounds(default_radius(s, photons));
+  const DiscClips wide = compute_disc_clips(tracer, m, b.r_max, 30.f);
+  const size_t nreps = choose_pilot_reps(m, kPilotRepSpacing * b.r_max).ids.size();
+  EXPECT_LT(nreps, m.size() / 4);
+  Options o;
+  const std::vector<float> reps = pilot_radii(s, m, pilot, 65536, photons, b, o, 3, wide, kPilotRepSpacing);
+  const std::vector<float> all = pilot_radii(s, m, pilot, 65536, photons, b, o, 3, wide, 0.f);
+  const Segments segs = test::trace_photons(tracer, photons, 9);  // each photon: 1 / photons of the power
+  auto cpu = make_cpu_estimator();
+  auto rms_error = [&](const std::vector<float>& radii) {
+    const DiscClips clips = clamp_clips(wide, radii);
+    test::BackendRun run;
+    run.clips = &clips;
+    run.flags = TP_BOUNDARY_FIX;
+    const test::PerVertex pv = test::run_backend(*cpu, s, m, segs, b.r_max, run);
+    double se = 0, ref2 = 0;
+    for (size_t v = 0; v < m.size(); ++v) {
+      const P3 x{m.pos[v].x + s.offset[0], m.pos[v].y + s.offset[1], m.pos[v].z + s.offset[2]};
+      const auto e_ref = ref(x, {m.nrm[v].x, m.nrm[v].y, m.nrm[v].z});
+      if (!e_ref) continue;
+      const double e = pv.sum[v][0] * light_power / double(clips.front.area[v]);
+      se += (e - *e_ref) * (e - *e_ref), ref2 += *e_ref * *e_ref;
+    }
+    return std::sqrt(se / ref2);
+  };
+  double log_ratio = 0;
+  for (size_t v = 0; v < m.size(); ++v) log_ratio += std::fabs(std::log(reps[v] / all[v]));
+  const double e_reps = rms_error(reps), e_all = rms_error(all);
+  std::printf("r_max %.3f, %zu vertices, %zu representatives: radii %.1f%% apart (mean |log ratio|), RMS error %.2f%% "
+              "against %.2f%% with the pilot on every vertex\n",
+              b.r_max, m.size(), nreps, 100 * log_ratio / double(m.size()), 100 * e_reps, 100 * e_all);
+  // A representative's wide disc shares at least 84% of its vertex's: the radii differ by the
+  // pilot noise of the rest.
+  EXPECT_LT(log_ratio / double(m.size()), 0.15);
+  // Near its optimum the squared error grows by 4 d^2 for radii d off in log (vertex_radius.h's
+  // v / x + B^2 x^2, x = (r / r_max)^2): radii 15% off cost 4.5% of RMS error; 7% leaves room for
+  // the noise both estimates share.
+  EXPECT_LT(e_reps, 1.07 * e_all) << "all " << e_all;
+}
+
+}  // namespace
+
+TEST(PilotReps, AFineMeshGetsTheFullPilotsRadiiAndError) {
+  auto dir = test::scratch_dir("reps-fine");
+  {
+    LightOverFloor lf;
+    lf.res = 80;  // steps of 0.025: the wide disc's quarter (0.09 at 200k photons) spans several
+    write_light_over_floor((dir / "lf.obj").string(), lf);
+    const double a = lf.light_size / 2;
+    const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+    expect_fine_mesh_matches_full_pilot((dir / "lf.obj").string(), M_PI * lf.radiance * lf.light_size * lf.light_size,
+                                        [&](P3 x, P3) -> std::optional<double> {
+                                          if (std::fabs(x[1]) > 1e-6 || std::max(std::fabs(x[0]), std::fabs(x[2])) > 0.8)
+                                            return std::nullopt;  // the floor, off its rim
+                                          return lambert_irradiance(light, x, {0, 1, 0}, lf.radiance);
+                                        });
+  }
+  {
+    // A floor and a wall at a crease, where the wide discs are clipped.
+    LightBesideWall lw;
+    lw.res = 80;
+    write_light_beside_wall((dir / "lw.obj").string(), lw);
+    const std::vector<P3> light = light_beside_wall_polygon(lw);
+    expect_fine_mesh_matches_full_pilot((dir / "lw.obj").string(), M_PI * lw.radiance * lw.light_size * lw.light_size,
+                                        [&](P3 x, P3 n) -> std::optional<double> {
+                                          // A disc's width off the crease (x = -1, y = 0) and the rims.
+                                          const bool floor = x[1] < 1e-6, off = floor ? x[0] > -0.6 : x[1] > 0.4;
+                                          if (!off || std::fabs(x[2]) > 0.6 || x[0] > 0.6 || x[1] > 0.6)
+                                            return std::nullopt;
+                                          return lambert_irradiance(light, x, n, lw.radiance);
+                                        });
+  }
+}
