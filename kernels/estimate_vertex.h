@@ -220,7 +220,7 @@ TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rma
 /* One crossing, on one side: dropped when it lies in the part of the disc hidden behind a crease,
  * else its power times (free area / reachable area) when the boundary correction applies; on a
  * clipped side, also that times the crossing point's coordinates qu / r and qv / r. */
-TP_FN_COLD void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
+TP_FN_INLINE void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
                        const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
   float qu = 0.0f, qv = 0.0f;
   if (d->clip != TP_NO_CLIP) {
@@ -299,6 +299,22 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
   return bits;
 }
 
+/* The crossings of one screen (bits: its lanes that cross, x: their points), in ray order, each
+ * on its side. One call per screen that finds any: on the C++ side it stays out of the screening
+ * loop (TP_FN_COLD), which then keeps its registers, and each crossing's bookkeeping is inlined
+ * here (docs/performance.md, the fourth round). */
+TP_FN_COLD void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
+                               const TpSectors* sec, uint flags, uint channels) {
+  while (bits) { /* the crossings, in ray order */
+    const int k = tp_ctz(bits);
+    bits &= bits - 1u;
+    const float3 q = tp_make3(tp_flane8(x->qx, k), tp_flane8(x->qy, k), tp_flane8(x->qz, k));
+    const float3 oc = tp_make3(tp_flane8(x->ocx, k), tp_flane8(x->ocy, k), tp_flane8(x->ocz, k));
+    tp_side_add((x->back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, s->n, s->u, s->v, s->r, rays, sec, flags,
+                channels);
+  }
+}
+
 /* Whether a tile's entry (below) can serve the tile's vertex `slot` (0 .. tile_size - 1): the
  * pairing sets bit slot * 32 / max(tile_size, 32) of en.w for each vertex whose footprint meets
  * the entry's sub-patch. A clear bit means tp_vertex_entry would find no cell: callers skip the
@@ -347,15 +363,8 @@ TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays
     cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; i += TP_LANES) {
       TpCrossings8 x;
-      uint bits = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
-      while (bits) {  /* the crossings, in ray order */
-        const int k = tp_ctz(bits);
-        bits &= bits - 1u;
-        const float3 q = tp_make3(tp_flane8(x.qx, k), tp_flane8(x.qy, k), tp_flane8(x.qz, k));
-        const float3 oc = tp_make3(tp_flane8(x.ocx, k), tp_flane8(x.ocy, k), tp_flane8(x.ocz, k));
-        tp_side_add((x.back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, n, s->u, s->v, r, rays, sec, flags,
-                    channels);
-      }
+      const uint bits = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
+      if (bits) tp_screen_hits(s, bits, &x, i, rays, sec, flags, channels);
     }
   }
   s->cand = cand;
