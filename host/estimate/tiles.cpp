@@ -84,19 +84,27 @@ bool any_ray_in(const RayBuckets& B, const uint4& e) {
 }
 
 // Sets, in the build's cell mask, the cells of the footprints `fp` (each inside rectangle r of
-// patch p): a small local bitmap of the rectangle first, then one atomic OR per word of each row,
-// so that many overlapping footprints cost little.
+// patch p): per row of the rectangle, where each footprint starts (+1) and ends (-1), so that a
+// footprint costs two writes per row whatever its width (a tile's 64 wide discs overlap almost
+// entirely: filling each one's cells was ~3% of a 254k-vertex Sponza run); then one running sum
+// along each row and one atomic OR per word.
 void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& fp, CellMask& mask,
-                     std::vector<uint8_t>& local) {
+                     std::vector<int16_t>& edges) {
   const int w = r.u1 - r.u0 + 1, h = r.v1 - r.v0 + 1;
-  local.assign(size_t(w) * size_t(h), 0);
+  const size_t stride = size_t(w) + 1;
+  edges.assign(stride * size_t(h), 0);
   for (const Rect& f : fp)
-    for (int row = f.v0; row <= f.v1; ++row)
-      std::fill_n(local.begin() + size_t(row - r.v0) * w + (f.u0 - r.u0), f.u1 - f.u0 + 1, uint8_t(1));
+    for (int row = f.v0; row <= f.v1; ++row) {
+      int16_t* e = &edges[size_t(row - r.v0) * stride];
+      ++e[f.u0 - r.u0];
+      --e[f.u1 - r.u0 + 1];
+    }
   for (int row = 0; row < h; ++row) {
     const uint32_t base = uint32_t(p.grid.z) + uint32_t(r.v0 + row) * uint32_t(p.grid.x) + uint32_t(r.u0);
+    const int16_t* e = &edges[size_t(row) * stride];
     uint64_t word = 0;
     uint32_t word_index = base >> 6;
+    int covering = 0;  // footprints over cell u
     for (int u = 0; u <= w; ++u) {
       const uint32_t c = base + uint32_t(u);
       if (u == w || (c >> 6) != word_index) {
@@ -105,7 +113,8 @@ void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& f
         word = 0;
         word_index = c >> 6;
       }
-      if (local[size_t(row) * w + u]) word |= uint64_t(1) << (c & 63);
+      covering += e[u];
+      if (covering > 0) word |= uint64_t(1) << (c & 63);
     }
   }
 }
@@ -122,7 +131,7 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
   std::vector<uint32_t> serves(S);  // tp_entry_serves's bits
   const uint32_t groups = std::max(T.tile_size, 32u);
   std::vector<std::vector<Rect>> fp(S);
-  std::vector<uint8_t> local;
+  std::vector<int16_t> local;
   // A patch every direction of which leaves the front of every disc of the tile is skipped
   // without visiting its vertices (a flat tile skips half the patches).
   const NormalCone cone = normal_cone(T, first, last);
