@@ -305,13 +305,16 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
  * here (docs/performance.md, the fourth round). */
 TP_FN_COLD void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
                                const TpSectors* sec, uint flags, uint channels) {
+  /* The disc in locals: through the state, every store to the sums would make the compiler
+   * reload it. */
+  const float3 n = s->n, u = s->u, v = s->v;
+  const float r = s->r;
   while (bits) { /* the crossings, in ray order */
     const int k = tp_ctz(bits);
     bits &= bits - 1u;
     const float3 q = tp_make3(tp_flane8(x->qx, k), tp_flane8(x->qy, k), tp_flane8(x->qz, k));
     const float3 oc = tp_make3(tp_flane8(x->ocx, k), tp_flane8(x->ocy, k), tp_flane8(x->ocz, k));
-    tp_side_add((x->back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, s->n, s->u, s->v, s->r, rays, sec, flags,
-                channels);
+    tp_side_add((x->back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, n, u, v, r, rays, sec, flags, channels);
   }
 }
 

@@ -49,6 +49,46 @@ TEST(VertexRadius, ClipsCutToASmallerRadiusAreTheProbesAtThatRadius) {
   }
 }
 
+TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {
+  // clamp_clips on a subset (the pilot's representatives): the clips of vertex only[k] of the whole
+  // mesh, bit for bit, front and back (whole outside the box), at a crease-clipped box whose every
+  // other vertex is two-sided.
+  auto dir = test::scratch_dir("vr-subset");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  LoadResult lr = load_obj((dir / "box.obj").string());
+  Tracer tracer(lr.scene);
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  std::vector<uint8_t> two_sided(m.size());
+  for (size_t v = 0; v < m.size(); ++v) two_sided[v] = v % 2;
+  const DiscClips wide = compute_disc_clips(tracer, m, 0.6f, 30.f, two_sided);
+  const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
+  std::vector<uint32_t> only;
+  std::vector<float> sub_radii;
+  for (uint32_t v = m.size() - 1; v < m.size(); v = v >= 3 ? v - 3 : uint32_t(m.size())) {
+    only.push_back(v);  // every third vertex, in reverse order
+    sub_radii.push_back(radii[v]);
+  }
+  const DiscClips all = clamp_clips(wide, radii), sub = clamp_clips(wide, sub_radii, &only);
+  ASSERT_EQ(sub.radius.size(), only.size());
+  size_t clipped = 0;
+  for (size_t k = 0; k < only.size(); ++k) {
+    const uint32_t v = only[k];
+    ASSERT_EQ(sub.radius[k], all.radius[v]);
+    ASSERT_EQ(sub.two_sided[k], all.two_sided[v]);
+    for (auto [a, b] : {std::pair{&sub.front, &all.front}, std::pair{&sub.back, &all.back}}) {
+      ASSERT_EQ(a->area[k], b->area[v]) << v;
+      ASSERT_EQ(a->fit[k], b->fit[v]) << v;
+      ASSERT_EQ(a->offset[k] == TP_NO_CLIP, b->offset[v] == TP_NO_CLIP) << v;
+      if (a->offset[k] == TP_NO_CLIP) continue;
+      ++clipped;
+      for (int j = 0; j < TP_SECTORS; ++j) ASSERT_EQ(sub.radii[a->offset[k] + j], all.radii[b->offset[v] + j]) << v;
+    }
+  }
+  EXPECT_GT(clipped, only.size() / 4);  // the box's edges and corners
+}
+
 TEST(VertexRadius, BackEndsAndOracleAgreeOnDiscsOfDifferentRadii) {
   auto dir = test::scratch_dir("vr-equiv");
   LoadResult lr = load_obj(test::write_soup(dir, 40, 7));

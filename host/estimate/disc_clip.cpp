@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <numeric>
 
@@ -169,6 +170,7 @@ void add_side(DiscClips& c, ClipSide& side, size_t k, const std::vector<float>& 
 
 DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii, const std::vector<uint32_t>* only) {
   const size_t n = radii.size();
+  assert(!only || only->size() == n);
   auto vertex = [&](size_t k) { return only ? (*only)[k] : k; };
   SampleMesh count;
   count.pos.resize(n);

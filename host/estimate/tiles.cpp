@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <cassert>
 #include <cmath>
 
 #include "common/vec.h"
@@ -88,8 +89,11 @@ bool any_ray_in(const RayBuckets& B, const uint4& e) {
 // footprint costs two writes per row whatever its width (a tile's 64 wide discs overlap almost
 // entirely: filling each one's cells was ~3% of a 254k-vertex Sponza run); then one running sum
 // along each row and one atomic OR per word.
+// A cell is covered by at most one footprint per vertex of the tile: the counts fit int16 for
+// tiles of up to 4,096 vertices (the largest --tile-size, options.cpp).
 void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& fp, CellMask& mask,
                      std::vector<int16_t>& edges) {
+  assert(fp.size() <= 4096);
   const int w = r.u1 - r.u0 + 1, h = r.v1 - r.v0 + 1;
   const size_t stride = size_t(w) + 1;
   edges.assign(stride * size_t(h), 0);

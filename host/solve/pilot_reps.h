@@ -1,7 +1,7 @@
 // The pilot's representative vertices (issue 19): on a mesh much finer than the pilot's wide disc
 // (radius r_max), neighbouring vertices' wide discs nearly coincide (two discs a quarter radius
 // apart share 84% of their area), so their pilot estimates say the same thing at many times the
-// cost: a 254k-vertex Sponza spent 8 s of a 26 s run on the pilot. The pilot therefore estimates
+// cost: a 254k-vertex Sponza spent 9-11 s of a 30-36 s run on the pilot. The pilot therefore estimates
 // only representatives: every vertex lies within `spacing` of its own, on the same scene mesh,
 // with a normal within kRepMaxTiltDegrees of its own. The tilt is what makes two wide discs
 // differ most: on a curved surface (the Mori knob, whose wide discs are 2.5 units against its

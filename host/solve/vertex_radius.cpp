@@ -147,7 +147,9 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   std::vector<float> r(n, rw);
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
     const uint32_t p = reps.of[v];  // the vertex's representative: its noise and its pooled bias
-    if (ring[p].var == 0) return;   // no pilot crossing: no light within r_max, the widest disc
+    // No pilot crossing (no light within r_max) or no annulus (a free region within r_max / sqrt 2):
+    // the widest disc.
+    if (ring[p].var == 0) return;
     // Too few crossings to measure the noise or the curvature: the scene-wide rule.
     if (ring[p].hits < kMinPilotHits) {
       r[v] = bounds.r_rule;

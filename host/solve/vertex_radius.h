@@ -4,14 +4,15 @@
 // crossings: a disc's mean irradiance exceeds the vertex's by r^2/8 times the Laplacian, so the
 // mean over the outer half of the wide disc (the annulus r_max/sqrt2 .. r_max) differs from the
 // inner half's by r_max^2/8 times it, whatever the gradient. Pooled over the neighbouring vertices
-// of the same surface (the curvature field is smooth, the pilot's noise is not) and squared less
+// of the same surface (the curvature field is smooth, the pilot's noise is not; on a mesh finer
+// than the wide disc, over representatives only: pilot_reps.h) and squared less
 // its own variance, that gives the relative bias b(r) = beta (r / r_max)^2, and with the relative
 // variance v(r) = v_max (r_max / r)^2 (N_pilot / N) the optimum r^6 = r_max^6 v_max (N_pilot / N)
 // / (2 beta^2), clamped to [r_min, r_max]. A vertex the pilot shows no curvature at gets r_max; a
 // shadow edge, a crease off the centre or a light's falloff shrink it. A curved surface (curvature
 // k: the normals' turn per unit length along the mesh edges) adds 0.8 (k r)^2 to the bias: a disc
 // on a knob or a column stays a fraction of its radius of curvature. A vertex whose wide disc
-// the pilot crosses fewer than 64 times (a dim corner of a big scene at a million photons) keeps
+// (its representative's) the pilot crosses fewer than 64 times (a dim corner of a big scene at a million photons) keeps
 // the scene-wide rule's radius: the pilot cannot tell its noise there, against which any bias
 // would be weighed.
 #pragma once
