@@ -1,8 +1,8 @@
 // The pilot's representatives (host/solve/pilot_reps.h): every vertex lies within the spacing of
 // its own on the same surface and the greedy choice leaves no two compatible representatives that
-// close; a mesh coarser than the spacing keeps every vertex and the very radii of a pilot on every
-// vertex; on a mesh much finer than the wide disc the radii, and the error they give against
-// Lambert's exact answer, are those of the full pilot.
+// close; a mesh coarser than the spacing keeps every vertex; on a mesh much finer than the wide
+// disc the radii, and the error they give against Lambert's exact answer, are those of the full
+// pilot.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -138,13 +138,15 @@ void expect_fine_mesh_matches_full_pilot(const std::string& obj, double light_po
   std::printf("r_max %.3f, %zu vertices, %zu representatives: radii %.1f%% apart (mean |log ratio|), RMS error %.2f%% "
               "against %.2f%% with the pilot on every vertex\n",
               b.r_max, m.size(), nreps, 100 * log_ratio / double(m.size()), 100 * e_reps, 100 * e_all);
-  // A representative's wide disc shares at least 84% of its vertex's: the radii differ by the
-  // pilot noise of the rest.
-  EXPECT_LT(log_ratio / double(m.size()), 0.15);
+  // A vertex's noise is interpolated from the representatives around it and its ring test pooled
+  // over them; their wide discs share at least 84% of their neighbours': the radii differ by the
+  // pilot noise of the rest (measured 1.7% and 5.1%; copying its own representative's noise,
+  // 5.6% and 9.0%, drew representative-sized patches on a finely meshed floor).
+  EXPECT_LT(log_ratio / double(m.size()), 0.07);
   // Near its optimum the squared error grows by 4 d^2 for radii d off in log (vertex_radius.h's
-  // v / x + B^2 x^2, x = (r / r_max)^2): radii 15% off cost 4.5% of RMS error; 7% leaves room for
+  // v / x + B^2 x^2, x = (r / r_max)^2): radii 7% off cost 1% of RMS error; 5% leaves room for
   // the noise both estimates share.
-  EXPECT_LT(e_reps, 1.07 * e_all) << "all " << e_all;
+  EXPECT_LT(e_reps, 1.05 * e_all) << "all " << e_all;
 }
 
 }  // namespace

@@ -10,6 +10,9 @@
 // radius. So the flat parts of a finely meshed scene (its subdivided walls and floors) share
 // representatives, a curved one mostly keeps every vertex, and on a mesh coarser than the spacing
 // every vertex is its own representative: the radii are exactly those of a pilot on every vertex.
+// How the other vertices use them (vertex_radius.cpp): each interpolates the noise of the
+// representatives around it and pools their ring tests; copying its own representative's values
+// instead drew representative-sized patches on a finely meshed floor.
 #pragma once
 #include <cmath>
 #include <cstdint>

@@ -47,25 +47,26 @@ struct Points {
 };
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Points>, Points, 3, uint32_t>;
 
-// One vertex's ring test: beta = (annulus mean - inner mean) / disc mean, and its variance.
+// One vertex's ring test: beta = (annulus mean - inner mean) / disc mean, and its variance; from
+// its wide disc (vertex w of `wide`) and its inner disc (vertex v of `inner`).
 struct Ring {
   double beta = 0, var = 0;  // var 0: no crossings, no information
   double v = 0;              // relative variance of the wide disc's estimate
   uint64_t hits = 0;         // the wide disc's crossings on the lit side
 };
 
-Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
+Ring ring_test(const PilotSums& wide, size_t w, const PilotSums& inner, size_t v) {
   Ring g;
   // The lit side, and on it the brightest channel.
-  const bool back = luminance(wide.sums.sum_back[v]) > luminance(wide.sums.sum[v]);
-  const auto& s1 = back ? wide.sums.sum_back[v] : wide.sums.sum[v];
-  const auto& q1 = back ? wide.sums.sq_back[v] : wide.sums.sq[v];
+  const bool back = luminance(wide.sums.sum_back[w]) > luminance(wide.sums.sum[w]);
+  const auto& s1 = back ? wide.sums.sum_back[w] : wide.sums.sum[w];
+  const auto& q1 = back ? wide.sums.sq_back[w] : wide.sums.sq[w];
   const auto& s2 = back ? inner.sums.sum_back[v] : inner.sums.sum[v];
-  const double a1 = back ? wide.area_back[v] : wide.area[v], a2 = back ? inner.area_back[v] : inner.area[v];
+  const double a1 = back ? wide.area_back[w] : wide.area[w], a2 = back ? inner.area_back[v] : inner.area[v];
   const int c = int(std::max_element(s1.begin(), s1.end()) - s1.begin());
   if (!(s1[c] > 0) || !(a1 > a2)) return g;
   g.v = q1[c] / (s1[c] * s1[c]);
-  g.hits = back ? wide.sums.hits_back[v] : wide.sums.hits[v];
+  g.hits = back ? wide.sums.hits_back[w] : wide.sums.hits[w];
   // The means of the inner region and of the annulus around it, relative to the whole's.
   const double e = s1[c] / a1, e_in = s2[c] / a2, e_out = (s1[c] - s2[c]) / (a1 - a2);
   g.beta = (e_out - e_in) / e;
@@ -105,7 +106,8 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   const size_t n = mesh.size();
   const float rw = bounds.r_max;
   const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
-  // The pilot's estimates, ring tests and pooling run on the representatives alone (pilot_reps.h).
+  // Every vertex's wide disc gives its noise; the ring tests, whose field is smooth at the scale
+  // of the wide disc, run on the representatives alone (pilot_reps.h).
   const PilotReps reps = choose_pilot_reps(mesh, rep_spacing * rw);
   const size_t nr = reps.ids.size();
   SampleMesh sub;
@@ -120,46 +122,71 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
       pilot_sums(scene, sub, pilot, clamp_clips(wide_discs, std::vector<float>(nr, rw / std::sqrt(2.f)), &reps.ids), o,
                  channels);
   std::vector<Ring> ring(nr);
-  for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, inner, k);
-  // Pooled over the representatives within rw on the same mesh whose normals are within the crease angle.
+  for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, k, inner, k);
+  // Each vertex pools the ring tests of the representatives within rw on its mesh whose normals
+  // are within the crease angle of its own.
   Points pts{sub};
   Tree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   tree.buildIndex();
-  std::vector<double> beta2(nr, 0.0);
-  tbb::parallel_for(size_t(0), nr, [&](size_t v) {
-    if (ring[v].var == 0 || ring[v].hits < kMinPilotHits) return;
+  const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
+  const std::vector<float> k = curvature(mesh);
+  // A vertex that is no representative: the noise and crossings of the representatives within
+  // rw / 2 that it could have joined (pilot_reps.h), weighted by 1 - d / (rw / 2): a field as
+  // smooth as their wide discs' overlap, where its representative's alone would draw patches.
+  const float rn = 0.5f * rw, cos_tilt = float(std::cos(kRepMaxTiltDegrees * M_PI / 180.0));
+  auto interpolated_noise = [&](size_t v) {
     std::vector<std::pair<uint32_t, float>> near;
-    const float q[3] = {sub.pos[v].x, sub.pos[v].y, sub.pos[v].z};
+    const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
+    tree.radiusSearch(q, rn * rn, near, nanoflann::SearchParams(32, 0.f, false));
+    double wsum = 0, wlit = 0, hits = 0, var = 0;
+    for (const auto& it : near) {
+      const uint32_t j = it.first;
+      if (sub.mesh[j] != mesh.mesh[v] || dot(sub.nrm[j], mesh.nrm[v]) < cos_tilt) continue;
+      const double w = 1.0 - std::sqrt(double(it.second)) / rn;
+      wsum += w;
+      hits += w * double(ring[j].hits);
+      if (ring[j].var == 0) continue;
+      wlit += w;
+      var += w * ring[j].v;
+    }
+    Ring g;
+    if (!(wlit > 0.5 * wsum)) return g;  // mostly unlit around: as no crossing
+    g.v = var / wlit;
+    g.hits = uint64_t(hits / wsum);
+    g.var = 1;
+    return g;
+  };
+  std::vector<float> r(n, rw);
+  tbb::parallel_for(size_t(0), n, [&](size_t v) {
+    const bool is_rep = reps.ids[reps.of[v]] == v;
+    const Ring own = is_rep ? ring[reps.of[v]] : interpolated_noise(v);
+    // No pilot crossing (no light within r_max), or for a representative no annulus (a free
+    // region within r_max / sqrt 2): the widest disc.
+    if (own.var == 0) return;
+    // Too few crossings to measure the noise or the curvature: the scene-wide rule.
+    if (own.hits < kMinPilotHits) {
+      r[v] = bounds.r_rule;
+      return;
+    }
+    std::vector<std::pair<uint32_t, float>> near;
+    const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
     tree.radiusSearch(q, rw * rw, near, nanoflann::SearchParams(32, 0.f, false));
     double wsum = 0, bsum = 0;
     for (const auto& it : near) {
       const uint32_t j = it.first;
-      if (sub.mesh[j] != sub.mesh[v] || dot(sub.nrm[j], sub.nrm[v]) < cos_crease || ring[j].var == 0) continue;
+      if (sub.mesh[j] != mesh.mesh[v] || dot(sub.nrm[j], mesh.nrm[v]) < cos_crease || ring[j].var == 0) continue;
       wsum += 1.0 / ring[j].var;
       bsum += ring[j].beta / ring[j].var;
     }
-    const double beta = bsum / wsum;
-    // beta^2 less the pooled estimate's variance (the mean of its square is beta^2 plus it).
-    beta2[v] = std::max(0.0, beta * beta - 1.0 / wsum);
-  });
-  const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
-  const std::vector<float> k = curvature(mesh);
-  std::vector<float> r(n, rw);
-  tbb::parallel_for(size_t(0), n, [&](size_t v) {
-    const uint32_t p = reps.of[v];  // the vertex's representative: its noise and its pooled bias
-    // No pilot crossing (no light within r_max) or no annulus (a free region within r_max / sqrt 2):
-    // the widest disc.
-    if (ring[p].var == 0) return;
-    // Too few crossings to measure the noise or the curvature: the scene-wide rule.
-    if (ring[p].hits < kMinPilotHits) {
-      r[v] = bounds.r_rule;
-      return;
-    }
+    // beta^2 less the pooled estimate's variance (the mean of its square is beta^2 plus it);
+    // none when no representative around has a ring test (then only the curvature counts).
+    const double beta = wsum > 0 ? bsum / wsum : 0.0;
+    const double beta2 = wsum > 0 ? std::max(0.0, beta * beta - 1.0 / wsum) : 0.0;
     // The surface's own curvature adds its bias at rw (a knob, a column: the disc counts photons
     // that pass beside the surface).
     const double kr = double(k[v]) * rw;
-    const double bias = std::sqrt(beta2[p]) + kCurvatureBias * kr * kr;
-    const double a = ring[p].v * share;  // relative variance at rw with the run's photons
+    const double bias = std::sqrt(beta2) + kCurvatureBias * kr * kr;
+    const double a = own.v * share;  // relative variance at rw with the run's photons
     if (!(bias > 0)) return;
     const double x = std::cbrt(a / (2.0 * bias * bias));  // (r / rw)^2 at the optimum
     r[v] = std::clamp(float(double(rw) * std::sqrt(x)), bounds.r_min, bounds.r_max);

@@ -41,7 +41,9 @@ RadiusBounds radius_bounds(float r0);
 // device gets the same radii) on the discs `wide` (radius bounds.r_max, clipped by the crease
 // correction or whole; the inner discs are the same cut to r_max / sqrt 2, clamp_clips), the lit side.
 // The pilot estimates representatives at most rep_spacing r_max from every vertex (pilot_reps.h);
-// each vertex takes its representative's noise and pooled bias, and its own curvature.
+// a representative keeps its own noise and crossings, any other vertex interpolates those of the
+// representatives within r_max / 2; each pools the ring tests of the representatives within r_max
+// around it, and keeps its own curvature.
 constexpr float kPilotRepSpacing = 0.25f;
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
