@@ -1,8 +1,8 @@
 // The pilot's representatives (host/solve/pilot_reps.h): every vertex lies within the spacing of
 // its own on the same surface and the greedy choice leaves no two compatible representatives that
-// close; a mesh coarser than the spacing keeps every vertex; on a mesh much finer than the wide
-// disc the radii, and the error they give against Lambert's exact answer, are those of the full
-// pilot.
+// close; a mesh coarser than the spacing keeps every vertex (so the pilot's radii are those with
+// no representatives); on a mesh much finer than the wide disc the radii, and the error they give
+// against Lambert's exact answer, are those of the full pilot.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -140,7 +140,7 @@ void expect_fine_mesh_matches_full_pilot(const std::string& obj, double light_po
               b.r_max, m.size(), nreps, 100 * log_ratio / double(m.size()), 100 * e_reps, 100 * e_all);
   // A vertex's noise is interpolated from the representatives around it and its ring test pooled
   // over them; their wide discs share at least 84% of their neighbours': the radii differ by the
-  // pilot noise of the rest (measured 1.7% and 5.1%; copying its own representative's noise,
+  // pilot noise of the rest (measured 1.6% and 4.5%; copying its own representative's noise,
   // 5.6% and 9.0%, drew representative-sized patches on a finely meshed floor).
   EXPECT_LT(log_ratio / double(m.size()), 0.07);
   // Near its optimum the squared error grows by 4 d^2 for radii d off in log (vertex_radius.h's

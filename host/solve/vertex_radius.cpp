@@ -5,6 +5,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 #include "common/vec.h"
@@ -106,8 +107,9 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   const size_t n = mesh.size();
   const float rw = bounds.r_max;
   const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
-  // Every vertex's wide disc gives its noise; the ring tests, whose field is smooth at the scale
-  // of the wide disc, run on the representatives alone (pilot_reps.h).
+  // The wide and inner estimates and the ring tests run on the representatives alone
+  // (pilot_reps.h): at the scale of the wide disc their fields are smooth.
+  assert(rep_spacing < 0.5f);  // a vertex's interpolation reaches its representative
   const PilotReps reps = choose_pilot_reps(mesh, rep_spacing * rw);
   const size_t nr = reps.ids.size();
   SampleMesh sub;
@@ -130,10 +132,11 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   tree.buildIndex();
   const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
   const std::vector<float> k = curvature(mesh);
-  // A vertex that is no representative: the noise and crossings of the representatives within
-  // rw / 2 that it could have joined (pilot_reps.h), weighted by 1 - d / (rw / 2): a field as
-  // smooth as their wide discs' overlap, where its representative's alone would draw patches.
-  const float rn = 0.5f * rw, cos_tilt = float(std::cos(kRepMaxTiltDegrees * M_PI / 180.0));
+  // A vertex that is no representative: the noise and crossings of the lit representatives within
+  // twice the spacing that it could have joined (pilot_reps.h; its own is among them), weighted by
+  // (1 - d / rn) / d^2: a field that is continuous, and equal to a representative's own at it,
+  // where the representative's alone drew patches; and the share of the weight that is lit.
+  const float rn = 2.f * rep_spacing * rw, cos_tilt = float(std::cos(kRepMaxTiltDegrees * M_PI / 180.0));
   auto interpolated_noise = [&](size_t v) {
     std::vector<std::pair<uint32_t, float>> near;
     const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
@@ -142,17 +145,18 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     for (const auto& it : near) {
       const uint32_t j = it.first;
       if (sub.mesh[j] != mesh.mesh[v] || dot(sub.nrm[j], mesh.nrm[v]) < cos_tilt) continue;
-      const double w = 1.0 - std::sqrt(double(it.second)) / rn;
+      const double d2 = std::max(double(it.second), 1e-6 * double(rn) * double(rn));
+      const double w = std::max(0.0, 1.0 - std::sqrt(d2) / double(rn)) / d2;
       wsum += w;
-      hits += w * double(ring[j].hits);
       if (ring[j].var == 0) continue;
       wlit += w;
       var += w * ring[j].v;
+      hits += w * double(ring[j].hits);
     }
     Ring g;
-    if (!(wlit > 0.5 * wsum)) return g;  // mostly unlit around: as no crossing
+    if (!(wlit > 0.5 * wsum)) return g;  // mostly unlit (or no annulus) around: as no crossing
     g.v = var / wlit;
-    g.hits = uint64_t(hits / wsum);
+    g.hits = uint64_t(hits / wlit);
     g.var = 1;
     return g;
   };
@@ -160,8 +164,8 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   tbb::parallel_for(size_t(0), n, [&](size_t v) {
     const bool is_rep = reps.ids[reps.of[v]] == v;
     const Ring own = is_rep ? ring[reps.of[v]] : interpolated_noise(v);
-    // No pilot crossing (no light within r_max), or for a representative no annulus (a free
-    // region within r_max / sqrt 2): the widest disc.
+    // No pilot crossing (no light within r_max), or no annulus (a free region within r_max /
+    // sqrt 2), at a representative or for most of the weight around a vertex: the widest disc.
     if (own.var == 0) return;
     // Too few crossings to measure the noise or the curvature: the scene-wide rule.
     if (own.hits < kMinPilotHits) {

@@ -12,7 +12,7 @@
 // shadow edge, a crease off the centre or a light's falloff shrink it. A curved surface (curvature
 // k: the normals' turn per unit length along the mesh edges) adds 0.8 (k r)^2 to the bias: a disc
 // on a knob or a column stays a fraction of its radius of curvature. A vertex whose wide disc
-// (its representative's) the pilot crosses fewer than 64 times (a dim corner of a big scene at a million photons) keeps
+// (or, on a fine mesh, the representatives' around it) the pilot crosses fewer than 64 times (a dim corner of a big scene at a million photons) keeps
 // the scene-wide rule's radius: the pilot cannot tell its noise there, against which any bias
 // would be weighed.
 #pragma once
@@ -42,7 +42,7 @@ RadiusBounds radius_bounds(float r0);
 // correction or whole; the inner discs are the same cut to r_max / sqrt 2, clamp_clips), the lit side.
 // The pilot estimates representatives at most rep_spacing r_max from every vertex (pilot_reps.h);
 // a representative keeps its own noise and crossings, any other vertex interpolates those of the
-// representatives within r_max / 2; each pools the ring tests of the representatives within r_max
+// representatives within twice the spacing (rep_spacing < 0.5); each pools the ring tests of the representatives within r_max
 // around it, and keeps its own curvature.
 constexpr float kPilotRepSpacing = 0.25f;
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
