@@ -25,14 +25,19 @@ std::vector<float> mixed_radii(size_t n, float r) {
   return out;
 }
 
-}  // namespace
-
-TEST(VertexRadius, ClipsCutToASmallerRadiusAreTheProbesAtThatRadius) {
-  auto dir = test::scratch_dir("vr-clamp");
+// The six-mesh furnace box (crease-clipped discs at its edges and corners), loaded from `dir`.
+LoadResult six_mesh_box(const char* dir_name) {
+  auto dir = test::scratch_dir(dir_name);
   FurnaceBox fb;
   fb.six_meshes = true;
   write_furnace_box((dir / "box.obj").string(), fb);
-  LoadResult lr = load_obj((dir / "box.obj").string());
+  return load_obj((dir / "box.obj").string());
+}
+
+}  // namespace
+
+TEST(VertexRadius, ClipsCutToASmallerRadiusAreTheProbesAtThatRadius) {
+  const LoadResult lr = six_mesh_box("vr-clamp");
   Tracer tracer(lr.scene);
   const SampleMesh m = build_sample_mesh(lr.scene);
   const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
@@ -53,11 +58,7 @@ TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {
   // clamp_clips on a subset (the pilot's representatives): the clips of vertex only[k] of the whole
   // mesh, bit for bit, front and back (whole outside the box), at a crease-clipped box whose every
   // other vertex is two-sided.
-  auto dir = test::scratch_dir("vr-subset");
-  FurnaceBox fb;
-  fb.six_meshes = true;
-  write_furnace_box((dir / "box.obj").string(), fb);
-  LoadResult lr = load_obj((dir / "box.obj").string());
+  const LoadResult lr = six_mesh_box("vr-subset");
   Tracer tracer(lr.scene);
   const SampleMesh m = build_sample_mesh(lr.scene);
   std::vector<uint8_t> two_sided(m.size());

@@ -135,7 +135,7 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
   std::vector<uint32_t> serves(S);  // tp_entry_serves's bits
   const uint32_t groups = std::max(T.tile_size, 32u);
   std::vector<std::vector<Rect>> fp(S);
-  std::vector<int16_t> local;
+  std::vector<int16_t> edges;  // mark_footprints' scratch
   // A patch every direction of which leaves the front of every disc of the tile is skipped
   // without visiting its vertices (a flat tile skips half the patches).
   const NormalCone cone = normal_cone(T, first, last);
@@ -167,7 +167,7 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
       const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
                     serves[j]};
       out.push_back(e);
-      mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, local);
+      mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, edges);
     }
   }
 }

@@ -48,26 +48,25 @@ struct Points {
 };
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Points>, Points, 3, uint32_t>;
 
-// One vertex's ring test: beta = (annulus mean - inner mean) / disc mean, and its variance; from
-// its wide disc (vertex w of `wide`) and its inner disc (vertex v of `inner`).
+// One vertex's ring test: beta = (annulus mean - inner mean) / disc mean, and its variance.
 struct Ring {
   double beta = 0, var = 0;  // var 0: no crossings, no information
   double v = 0;              // relative variance of the wide disc's estimate
   uint64_t hits = 0;         // the wide disc's crossings on the lit side
 };
 
-Ring ring_test(const PilotSums& wide, size_t w, const PilotSums& inner, size_t v) {
+Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
   Ring g;
   // The lit side, and on it the brightest channel.
-  const bool back = luminance(wide.sums.sum_back[w]) > luminance(wide.sums.sum[w]);
-  const auto& s1 = back ? wide.sums.sum_back[w] : wide.sums.sum[w];
-  const auto& q1 = back ? wide.sums.sq_back[w] : wide.sums.sq[w];
+  const bool back = luminance(wide.sums.sum_back[v]) > luminance(wide.sums.sum[v]);
+  const auto& s1 = back ? wide.sums.sum_back[v] : wide.sums.sum[v];
+  const auto& q1 = back ? wide.sums.sq_back[v] : wide.sums.sq[v];
   const auto& s2 = back ? inner.sums.sum_back[v] : inner.sums.sum[v];
-  const double a1 = back ? wide.area_back[w] : wide.area[w], a2 = back ? inner.area_back[v] : inner.area[v];
+  const double a1 = back ? wide.area_back[v] : wide.area[v], a2 = back ? inner.area_back[v] : inner.area[v];
   const int c = int(std::max_element(s1.begin(), s1.end()) - s1.begin());
   if (!(s1[c] > 0) || !(a1 > a2)) return g;
   g.v = q1[c] / (s1[c] * s1[c]);
-  g.hits = back ? wide.sums.hits_back[w] : wide.sums.hits[w];
+  g.hits = back ? wide.sums.hits_back[v] : wide.sums.hits[v];
   // The means of the inner region and of the annulus around it, relative to the whole's.
   const double e = s1[c] / a1, e_in = s2[c] / a2, e_out = (s1[c] - s2[c]) / (a1 - a2);
   g.beta = (e_out - e_in) / e;
@@ -124,7 +123,7 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
       pilot_sums(scene, sub, pilot, clamp_clips(wide_discs, std::vector<float>(nr, rw / std::sqrt(2.f)), &reps.ids), o,
                  channels);
   std::vector<Ring> ring(nr);
-  for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, k, inner, k);
+  for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, inner, k);
   // Each vertex pools the ring tests of the representatives within rw on its mesh whose normals
   // are within the crease angle of its own.
   Points pts{sub};

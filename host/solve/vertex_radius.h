@@ -5,16 +5,16 @@
 // mean over the outer half of the wide disc (the annulus r_max/sqrt2 .. r_max) differs from the
 // inner half's by r_max^2/8 times it, whatever the gradient. Pooled over the neighbouring vertices
 // of the same surface (the curvature field is smooth, the pilot's noise is not; on a mesh finer
-// than the wide disc, over representatives only: pilot_reps.h) and squared less
-// its own variance, that gives the relative bias b(r) = beta (r / r_max)^2, and with the relative
+// than the wide disc, over representatives only: pilot_reps.h) and squared less its own
+// variance, that gives the relative bias b(r) = beta (r / r_max)^2, and with the relative
 // variance v(r) = v_max (r_max / r)^2 (N_pilot / N) the optimum r^6 = r_max^6 v_max (N_pilot / N)
 // / (2 beta^2), clamped to [r_min, r_max]. A vertex the pilot shows no curvature at gets r_max; a
 // shadow edge, a crease off the centre or a light's falloff shrink it. A curved surface (curvature
 // k: the normals' turn per unit length along the mesh edges) adds 0.8 (k r)^2 to the bias: a disc
 // on a knob or a column stays a fraction of its radius of curvature. A vertex whose wide disc
-// (or, on a fine mesh, the representatives' around it) the pilot crosses fewer than 64 times (a dim corner of a big scene at a million photons) keeps
-// the scene-wide rule's radius: the pilot cannot tell its noise there, against which any bias
-// would be weighed.
+// (or, on a fine mesh, the representatives' around it) the pilot crosses fewer than 64 times (a
+// dim corner of a big scene at a million photons) keeps the scene-wide rule's radius: the pilot
+// cannot tell its noise there, against which any bias would be weighed.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -42,8 +42,8 @@ RadiusBounds radius_bounds(float r0);
 // correction or whole; the inner discs are the same cut to r_max / sqrt 2, clamp_clips), the lit side.
 // The pilot estimates representatives at most rep_spacing r_max from every vertex (pilot_reps.h);
 // a representative keeps its own noise and crossings, any other vertex interpolates those of the
-// representatives within twice the spacing (rep_spacing < 0.5); each pools the ring tests of the representatives within r_max
-// around it, and keeps its own curvature.
+// representatives within twice the spacing (rep_spacing < 0.5); each pools the ring tests of the
+// representatives within r_max around it, and keeps its own curvature.
 constexpr float kPilotRepSpacing = 0.25f;
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
