@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bucket parameters against time (issue #5): tpde-bench-buckets over patches per cube-face edge x
-# depth slabs (and tile sizes and grid cell sizes at the chosen pair) on the Cornell box at 6.3 mm (51,199 vertices,
+# depth slabs (and tile sizes, grid cell sizes and cell aspects at the chosen pair) on the Cornell box at 6.3 mm (51,199 vertices,
 # 1 M photons, default radius) and on the throughput room (46,100 vertices, 1.5 M photons = one of
 # bench/throughput.sh's passes, r = 0.2). CSVs in build/bench/buckets-*.csv; prints, per scene,
 # the fastest grid point next to the chosen one. Usage: bench/buckets.sh
@@ -19,20 +19,21 @@ grid=(--patches 0,6,8,12,16,20,26,32 --slabs 0,1,2,3,5,8)
 for s in cornell room; do  # grid cell side against the footprint radius, at the chosen setting
   if [ $s = cornell ]; then a=(build/bench/cornell-50k.obj --photons 1000000); else a=(build/bench/big-room.obj --photons 1500000 --radius 0.2); fi
   ./build/tpde-bench-buckets "${a[@]}" --patches 0 --slabs 0 --cell-scales 0.25,0.35,0.5,0.75,1 > build/bench/buckets-$s-cells.csv
+  ./build/tpde-bench-buckets "${a[@]}" --patches 0 --slabs 0 --cell-aspects 0,1,2,3,4,6 > build/bench/buckets-$s-aspects.csv
 done
 /usr/bin/python3 - <<'PY'
 import csv
 for name in ["cornell", "room"]:
-    for kind in ["", "-tiles", "-cells"]:
+    for kind in ["", "-tiles", "-cells", "-aspects"]:
         f = f"build/bench/buckets-{name}{kind}.csv"
         lines = open(f).read().splitlines()
         print(lines[0])
         rows = list(csv.DictReader(l for l in lines if not l.startswith("#")))
         best = min(rows, key=lambda r: float(r["total_s"]))
         chosen = [r for r in rows if r["auto"] == "1"]
-        print("| | patches | slabs | tile | cell scale | entries | buckets s | pair s | estimate s | total s | efficiency |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|")
+        print("| | patches | slabs | tile | cell scale | cell aspect | entries | buckets s | pair s | estimate s | total s | efficiency |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|")
         for label, r in [("fastest", best)] + [("chosen", c) for c in chosen]:
             print(f"| {label} | {r['patches']} | {r['slabs']} | {r['tile']} | {r['cell_scale']} | {r['entries']} | "
-                  f"{r['buckets_s']} | {r['pair_s']} | {r['estimate_s']} | {r['total_s']} | {r['efficiency']} |")
+                  f"{r['cell_aspect']} | {r['buckets_s']} | {r['pair_s']} | {r['estimate_s']} | {r['total_s']} | {r['efficiency']} |")
 PY

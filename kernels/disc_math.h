@@ -162,12 +162,14 @@ TP_FN int tp_sector(float qu, float qv) {
  * coordinates (x U, x V), on a uniform grid. Each direction patch is cut into depth slabs along D
  * (beyond the paper): the sub-patch of slab j serves the discs whose centres lie at depths
  * [lo, hi) and bins every segment that can reach such a disc at the plane in the middle of the
- * slab, so the widening grows with the slab's half-thickness instead of the scene's radius. */
+ * slab, so the widening grows with the slab's half-thickness instead of the scene's radius. The
+ * cells may be taller (along V) than wide: fewer, fuller rows where rays are sparse
+ * (host/estimate/frames.cpp). */
 typedef struct {
   float4 D;    /* xyz: representative direction; w: tan(theta) */
   float4 U;    /* xyz: first in-plane axis; w: grid origin along U */
   float4 V;    /* xyz: second in-plane axis; w: grid origin along V */
-  float4 G;    /* x: 1 / cell size; y: sin(theta); zw unused */
+  float4 G;    /* x: 1 / cell size along U; y: sin(theta); z: 1 / cell size along V; w unused */
   float4 Z;    /* x: depth of the binning plane along D; y, z: the slab [lo, hi) of disc depths */
   int4 grid;   /* x: cells along U; y: cells along V; z: index of the patch's first cell */
 } TpPatch;
@@ -178,7 +180,7 @@ TP_FN void tp_patch_point(const TpPatch* p, float3 o, float3 d, float* u, float*
   float s = (p->Z.x - tp_dot(o, D)) / tp_dot(d, D);
   float3 q = tp_add(o, tp_scale(d, s));
   *u = (tp_dot(q, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
-  *v = (tp_dot(q, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.x;
+  *v = (tp_dot(q, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.z;
 }
 
 /* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
@@ -198,9 +200,9 @@ TP_FN int tp_patch_cells(TP_GLOBAL const TpPatch* p, float3 c, float3 n, int two
   float h = tp_fabs(cd - p->Z.x) + r;
   float rho = (r + h * p->D.w) * 1.0001f + 1e-6f * h;
   float cu = (tp_dot(c, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
-  float cv = (tp_dot(c, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.x;
-  float w = rho * p->G.x;
-  float fu0 = tp_floor(cu - w), fu1 = tp_floor(cu + w), fv0 = tp_floor(cv - w), fv1 = tp_floor(cv + w);
+  float cv = (tp_dot(c, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.z;
+  float wu = rho * p->G.x, wv = rho * p->G.z;
+  float fu0 = tp_floor(cu - wu), fu1 = tp_floor(cu + wu), fv0 = tp_floor(cv - wv), fv1 = tp_floor(cv + wv);
   int nu = p->grid.x, nv = p->grid.y;
   if (fu1 < 0.0f || fv1 < 0.0f || fu0 > (float)(nu - 1) || fv0 > (float)(nv - 1)) return 0;
   *u0 = fu0 < 0.0f ? 0 : (int)fu0;

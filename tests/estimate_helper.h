@@ -33,6 +33,7 @@ struct BackendRun {
   bool two_sided = false;             // with whole discs: estimate the back of every vertex too
   const std::vector<float>* radii = nullptr;  // with whole discs: a radius per vertex (null: r everywhere)
   BucketStorage* storage = nullptr;   // buckets shared with other estimators (null: the estimator's own)
+  float cell_aspect = 0.f;            // the cells' height / width (0: square, no expected ray count)
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
@@ -54,6 +55,7 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   ds.buckets.radius = r;
   ds.buckets.scene_radius = s.radius;
   ds.buckets.patches_per_face = run.patches_per_face;
+  ds.buckets.cell_aspect = run.cell_aspect;
   ds.tile_size = uint32_t(run.tile_size);
   const std::vector<uint8_t> two_sided(m.size(), run.two_sided);
   DiscClips clips = run.clips ? *run.clips : run.radii ? whole_discs(m, *run.radii, two_sided) : whole_discs(m, r, two_sided);

@@ -1,6 +1,7 @@
 // The ray discretization is conservative: the bucketed CPU path counts exactly the crossings the
 // brute-force double oracle finds (up to ties within rounding of the disc rim or plane), on random
-// scenes, for several patch resolutions and tile sizes, with and without the Plücker pre-test; and
+// scenes, for several patch resolutions, tile sizes and cell shapes, with and without the Plücker
+// pre-test; cells are taller than wide only where square ones would hold few rays; and
 // buckets shared between estimators (the refinement's rounds) give each the same bits as its own.
 #include <gtest/gtest.h>
 
@@ -15,13 +16,15 @@ struct Case {
   int patches_per_face, tile_size;
   bool plucker;
   float radius_fraction;
+  float cell_aspect = 0.f;  // 0: square cells
 };
 
 // "patches3_tile1_plucker_r5pct": readable test names and failure messages.
 std::string describe(const Case& c) {
   return "patches" + (c.patches_per_face ? std::to_string(c.patches_per_face) : std::string("Auto")) + "_tile" +
          std::to_string(c.tile_size) + (c.plucker ? "_plucker" : "_exact") + "_r" +
-         std::to_string(int(c.radius_fraction * 1000 + 0.5f)) + "permille";
+         std::to_string(int(c.radius_fraction * 1000 + 0.5f)) + "permille" +
+         (c.cell_aspect > 0.f ? "_tall" + std::to_string(int(c.cell_aspect * 10 + 0.5f)) : std::string());
 }
 void PrintTo(const Case& c, std::ostream* os) { *os << describe(c); }
 
@@ -40,8 +43,10 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
   SampleMesh mesh = build_sample_mesh(s);
   const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r);
   auto cpu = make_cpu_estimator();
+  test::BackendRun run{c.patches_per_face, c.tile_size, c.plucker};
+  run.cell_aspect = c.cell_aspect;
   for (const SampleMesh* m : {&pts, &mesh}) {
-    test::PerVertex got = test::run_backend(*cpu, s, *m, segs, r, {c.patches_per_face, c.tile_size, c.plucker});
+    test::PerVertex got = test::run_backend(*cpu, s, *m, segs, r, run);
     long total = 0, ambiguous = 0;
     for (size_t v = 0; v < m->size(); ++v) {
       // Ties: within a few float ulps of the scene size of flipping (rounding decides those).
@@ -60,8 +65,39 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
 INSTANTIATE_TEST_SUITE_P(Resolutions, BucketConservative,
                          ::testing::Values(Case{1, 64, true, 0.05f}, Case{3, 1, true, 0.05f},
                                            Case{0, 64, true, 0.02f}, Case{0, 17, false, 0.02f},
-                                           Case{16, 256, true, 0.01f}, Case{40, 64, true, 0.1f}),
+                                           Case{16, 256, true, 0.01f}, Case{40, 64, true, 0.1f},
+                                           Case{0, 64, true, 0.02f, 4.f}, Case{3, 17, false, 0.05f, 2.5f}),
                          [](const auto& info) { return describe(info.param); });
+
+TEST(Frames, CellsAreTallerOnlyWhereSquareOnesHoldFewRays) {
+  EXPECT_EQ(choose_cell_aspect(0.0), 1.f);  // unknown: square
+  EXPECT_EQ(choose_cell_aspect(100.0), 1.f);
+  EXPECT_EQ(choose_cell_aspect(4.0), 1.f);
+  EXPECT_FLOAT_EQ(choose_cell_aspect(2.0), 2.f);
+  EXPECT_EQ(choose_cell_aspect(0.1), 4.f);  // at most 4 times
+  // In the frames: rays expected at 0.25 per square cell make cells 4 times taller, with a
+  // quarter of the rows; none expected keeps them square.
+  const std::vector<float4> pos{{0, 0, 0, 0}, {0.6f, 0.4f, 0.1f, 0}}, nrm{{0, 0, 1, 0}, {0, 0, 1, 0}};
+  const std::vector<dev::uint4> side(2, dev::uint4{TP_NO_CLIP, TP_NO_CLIP, 0, 0});
+  const std::vector<float> rad(2, 0.05f);
+  BucketParams bp;
+  bp.radius = 0.05f;
+  bp.patches_per_face = 2, bp.slabs = 1;
+  const BucketFrames square = make_frames(pos, nrm, side, rad, bp);
+  EXPECT_EQ(square.cell_aspect, 1.f);
+  bp.expected_rays = size_t(0.25 * double(square.cells) / 1.5);
+  const BucketFrames tall = make_frames(pos, nrm, side, rad, bp);
+  EXPECT_NEAR(tall.cell_aspect, 4.f, 0.05f);
+  for (size_t k = 0; k < square.patches.size(); ++k) {
+    const dev::TpPatch &a = square.patches[k], &b = tall.patches[k];
+    EXPECT_EQ(a.grid.x, b.grid.x) << k;
+    if (a.grid.w) continue;  // an empty sub-patch
+    EXPECT_EQ(a.G.x, a.G.z) << k;
+    EXPECT_FLOAT_EQ(b.G.x, b.G.z * tall.cell_aspect) << k;
+    EXPECT_LE(b.grid.y - 2, (a.grid.y - 2 + 3) / 4 + 1) << k;  // ceil(extent / 4h), within rounding
+  }
+  EXPECT_LT(tall.cells, square.cells);
+}
 
 // The refinement's rounds share one BucketStorage: an estimator whose buckets were last built by
 // another (more vertices, other frames and cells, more copies) must count and sum exactly as with

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "disc_math.h"
 #include "estimate_vertex.h"
@@ -128,44 +129,51 @@ TEST(DiscTest, EdgeCases) {
 
 TEST(Patches, FootprintCoversEveryCrossingRay) {
   // A patch of half-angle theta around D; rays with directions inside it crossing a disc must be
-  // binned inside the disc's widened cell range.
-  std::mt19937 g(5);
-  std::uniform_real_distribution<float> U(-1.f, 1.f);
-  TpPatch p;
-  float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
-  tp_basis(D, &Uu, &Vv);
-  const float theta = 0.2f;
-  p.D = float4{D.x, D.y, D.z, std::tan(theta)};
-  p.U = float4{Uu.x, Uu.y, Uu.z, -3.f};
-  p.V = float4{Vv.x, Vv.y, Vv.z, -3.f};
-  p.G = float4{1.f / 0.05f, std::sin(theta), 0, 0};
-  p.Z = float4{0.4f, -1e30f, 1e30f, 0};  // one slab, binning plane off the origin
-  p.grid = int4{120, 120, 0, 0};
-  int checked = 0;
-  for (int i = 0; i < 200000; ++i) {
-    float3 c{U(g), U(g), U(g)}, n = random_unit(g);
-    if (dot(n, D) > 0) n = n * -1.f;
-    float r = 0.05f;
-    float3 u, v;
-    tp_basis(n, &u, &v);
-    float a = 3.14159265f * U(g), rad = r * std::sqrt(std::fabs(U(g)));
-    float3 x = c + (u * std::cos(a) + v * std::sin(a)) * rad;
-    // A direction within theta of D (rejection sampling on the cone).
-    float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
-    if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
-    float3 o = x - d * 2.f;
-    int u0, u1, v0, v1;
-    ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
-    float pu, pv;
-    tp_patch_point(&p, o, d, &pu, &pv);
-    int cell = tp_cell_index(&p, pu, pv), cu = cell % 120, cv = cell / 120;
-    ASSERT_GE(cu, u0);
-    ASSERT_LE(cu, u1);
-    ASSERT_GE(cv, v0);
-    ASSERT_LE(cv, v1);
-    ++checked;
+  // binned inside the disc's widened cell range, with square cells and with cells 4 times taller
+  // than wide (choose_cell_aspect's largest).
+  for (const int aspect : {1, 4}) {
+    SCOPED_TRACE("cell aspect " + std::to_string(aspect));
+    std::mt19937 g(5);
+    std::uniform_real_distribution<float> U(-1.f, 1.f);
+    TpPatch p;
+    float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
+    tp_basis(D, &Uu, &Vv);
+    const float theta = 0.2f;
+    const int nu = 120, nv = 120 / aspect;
+    p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+    p.U = float4{Uu.x, Uu.y, Uu.z, -3.f};
+    p.V = float4{Vv.x, Vv.y, Vv.z, -3.f};
+    p.G = float4{1.f / 0.05f, std::sin(theta), 1.f / (0.05f * float(aspect)), 0};
+    p.Z = float4{0.4f, -1e30f, 1e30f, 0};  // one slab, binning plane off the origin
+    p.grid = int4{nu, nv, 0, 0};
+    int checked = 0;
+    for (int i = 0; i < 200000; ++i) {
+      float3 c{U(g), U(g), U(g)}, n = random_unit(g);
+      if (dot(n, D) > 0) n = n * -1.f;
+      float r = 0.05f;
+      float3 u, v;
+      tp_basis(n, &u, &v);
+      float a = 3.14159265f * U(g), rad = r * std::sqrt(std::fabs(U(g)));
+      float3 x = c + (u * std::cos(a) + v * std::sin(a)) * rad;
+      // A direction within theta of D (rejection sampling on the cone).
+      float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
+      if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
+      float3 o = x - d * 2.f;
+      int u0, u1, v0, v1;
+      ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
+      float pu, pv;
+      tp_patch_point(&p, o, d, &pu, &pv);
+      int cell = tp_cell_index(&p, pu, pv), cu = cell % nu, cv = cell / nu;
+      ASSERT_GE(cu, u0);
+      ASSERT_LE(cu, u1);
+      ASSERT_GE(cv, v0);
+      ASSERT_LE(cv, v1);
+      // The range is the footprint's, not the grid's: a taller cell covers fewer rows.
+      ASSERT_LE(v1 - v0, (u1 - u0) / aspect + 1);
+      ++checked;
+    }
+    EXPECT_GT(checked, 10000);
   }
-  EXPECT_GT(checked, 10000);
 }
 
 // The boundary correction (paper 3.6.2) computes the reachable part of a disc only where the

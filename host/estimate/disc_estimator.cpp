@@ -70,6 +70,7 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
   c.dropped_copies += B.dropped;
   c.patches_per_face = B.patches_per_face;
   c.slabs = B.slabs;
+  c.cell_aspect = frames_.cell_aspect;
   c.binned_rays += B.ray_count();
   c.bucket_bytes = std::max<uint64_t>(c.bucket_bytes, B.bytes());
 

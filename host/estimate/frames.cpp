@@ -59,7 +59,7 @@ void make_patch_frames(BucketFrames& F) {
           p.D = float4{D.x, D.y, D.z, std::tan(theta)};
           p.U = float4{U.x, U.y, U.z, 0.f};
           p.V = float4{V.x, V.y, V.z, 0.f};
-          p.G = float4{1.f, std::sin(theta), 0.f, 0.f};
+          p.G = float4{1.f, std::sin(theta), 1.f, 0.f};
           p.Z = float4{0.5f * (F.bound[s] + F.bound[s + 1]), s == 0 ? -1e30f : F.bound[s],
                        s == S - 1 ? 1e30f : F.bound[s + 1], 0.f};
           p.grid = int4{1, 1, 0, 1};
@@ -103,10 +103,15 @@ std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<f
   return ext;
 }
 
+// Kept copies per segment, for the expected rays per cell: 1.5-1.8 on the throughput room, Sponza
+// and Sibenik, 0.9 on the Mori knob, 2-3 in the Cornell boxes (their --stats binned_rays /
+// segments).
+constexpr double kCopiesPerSegment = 1.5;
+
 // A grid per sub-patch over its footprints' extent plus one cell each side: cells about half
-// the typical widened footprint radius (cell_scale; bench/buckets.sh), at most 4096 per side, and
-// over all grids at most a budget of four cells per expected ray (2^22 at least). Returns the
-// number of cells.
+// the typical widened footprint radius wide (cell_scale; bench/buckets.sh), at most 4096 per side,
+// and over all grids at most a budget of four cells per expected ray (2^22 at least); then taller
+// by choose_cell_aspect. Returns the number of cells.
 uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const BucketParams& bp) {
   const int S = F.slabs;
   std::vector<float> h(F.patches.size());
@@ -127,6 +132,13 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
     if (total <= budget) break;
     for (float& x : h) x *= float(std::sqrt(total / budget)) * 1.01f;
   }
+  double square = 0;  // cells of square grids
+  for (size_t k = 0; k < F.patches.size(); ++k)
+    if (!ext[k].empty())
+      square += (std::ceil((ext[k].hu - ext[k].lu) / h[k]) + 2.0) * (std::ceil((ext[k].hv - ext[k].lv) / h[k]) + 2.0);
+  F.cell_aspect = bp.cell_aspect > 0.f ? bp.cell_aspect
+                                       : choose_cell_aspect(double(bp.expected_rays) * kCopiesPerSegment /
+                                                            std::max(square, 1.0));
   uint32_t cells = 0;
   for (size_t k = 0; k < F.patches.size(); ++k) {
     TpPatch& p = F.patches[k];
@@ -135,11 +147,13 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
       ++cells;
       continue;
     }
+    const float hv = h[k] * F.cell_aspect;
     const int nu = int(std::ceil((ext[k].hu - ext[k].lu) / h[k])) + 2;
-    const int nv = int(std::ceil((ext[k].hv - ext[k].lv) / h[k])) + 2;
+    const int nv = int(std::ceil((ext[k].hv - ext[k].lv) / hv)) + 2;
     p.U.w = ext[k].lu - h[k];
-    p.V.w = ext[k].lv - h[k];
+    p.V.w = ext[k].lv - hv;
     p.G.x = 1.f / h[k];
+    p.G.z = 1.f / hv;
     p.grid = int4{nu, nv, int(cells), 0};
     cells += uint32_t(nu) * uint32_t(nv);
   }
@@ -185,6 +199,18 @@ int choose_slabs(float radius, float scene_radius) {
   (void)radius;
   (void)scene_radius;
   return 5;
+}
+
+float choose_cell_aspect(double rays_per_cell) {
+  // A vertex's visit reads a footprint's rows, each about five cells wide, in screens of 8 rays
+  // (estimate_vertex.h); where a square cell holds under one ray most rows are empty or a
+  // fraction of a screen, and each row costs its two cell-table reads and a loop. Cells as tall
+  // as it takes for about 4 rays each (at most 4 times their width) fill the rows; where rays are
+  // dense, taller cells would only add candidates. Measured (docs/performance.md, the fifth
+  // round): the throughput room (0.4 rays per square cell per pass) estimates 20% faster at 3-6
+  // times, the bundled Cornell box (61 per cell) 17% slower at 4 times.
+  if (!(rays_per_cell > 0.0)) return 1.f;
+  return float(std::clamp(4.0 / rays_per_cell, 1.0, 4.0));
 }
 
 BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<float4>& vnrm,

@@ -21,7 +21,8 @@ struct BucketParams {
   int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
   int slabs = 0;             // depth slabs per direction patch; 0 chooses
   int channels = 3;          // power floats per ray: 3 (RGB), or 1 when every material is grey
-  float cell_scale = 0.5f;   // grid cell side / a typical widened footprint radius (bench/buckets.sh)
+  float cell_scale = 0.5f;   // grid cell width / a typical widened footprint radius (bench/buckets.sh)
+  float cell_aspect = 0.f;   // grid cell height (along V) / width; 0 chooses from the expected rays per cell
   size_t expected_rays = 0;  // segments per pass, for the patch count and the cell budget (0: unknown)
 };
 
@@ -30,6 +31,7 @@ struct BucketFrames {
   float radius = 0.f;                 // the largest of the discs the grids were sized for
   std::vector<dev::TpPatch> patches;  // 6 patches_per_face^2 slabs sub-patches; sub-patch k * slabs + j
   uint32_t cells = 0;                 // over all grids
+  float cell_aspect = 1.f;            // the cells' height / width (choose_cell_aspect)
   float R = 1.f, thick = 1.f;         // slabs: depths [-R, R] along each direction, in equal parts
   std::vector<float> bound;           // slabs + 1 bounds, shared by adjacent slabs
   int slab_of(float z) const;         // the slab holding depth z (clamped)
@@ -43,6 +45,9 @@ struct BucketFrames {
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
 int choose_slabs(float radius, float scene_radius);
+// Cells `aspect` times taller than wide where square ones would hold few rays: `rays_per_cell`,
+// the expected copies per square cell of a pass (0: unknown, square cells).
+float choose_cell_aspect(double rays_per_cell);
 
 // The frames for discs at vpos (xyz) with normals vnrm (xyz) and radii vrad, two-sided where
 // vside.w has TP_TWO_SIDED (kernels/estimate_vertex.h).

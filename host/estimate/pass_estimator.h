@@ -41,6 +41,7 @@ struct PassCounters {
   double build_seconds() const { return bucket_seconds + pair_seconds; }
   uint64_t binned_rays = 0, bucket_bytes = 0, dropped_copies = 0;
   int patches_per_face = 0, slabs = 0;
+  float cell_aspect = 0.f;  // the grid cells' height / width (frames.h)
 };
 
 class PassEstimator {

@@ -87,6 +87,7 @@ void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st) {
   st.bucket_bytes = pc.bucket_bytes;
   st.patches_per_face = pc.patches_per_face;
   st.slabs = pc.slabs;
+  st.cell_aspect = pc.cell_aspect;
   for (size_t v = 0; v < sums.size(); ++v) {
     st.hits += sums.hits[v] + sums.hits_back[v];
     st.back_hits += sums.hits_back[v];

@@ -22,6 +22,7 @@ std::string Stats::to_json() const {
                             {"plane_tolerance", eps},
                             {"patches_per_face", patches_per_face},
                             {"slabs", slabs},
+                            {"cell_aspect", cell_aspect},
                             {"channels", channels},
                             {"binned_rays", binned_rays},
                             {"dropped_copies", dropped_copies},
