@@ -28,9 +28,9 @@ int main(int argc, char** argv) {
       ->delimiter(',')->capture_default_str();
   app.add_option("--slabs", slabs, "depth slabs, comma-separated (0: chosen)")->delimiter(',')->capture_default_str();
   app.add_option("--tile-sizes", tiles, "vertices per tile, comma-separated")->delimiter(',')->capture_default_str();
-  app.add_option("--cell-scales", cell_scales, "grid cell side / footprint radius, comma-separated")
+  app.add_option("--cell-scales", cell_scales, "grid cell width / footprint radius, comma-separated")
       ->delimiter(',')->capture_default_str();
-  app.add_option("--cell-aspects", cell_aspects, "grid cell height / width, comma-separated (0: chosen)")
+  app.add_option("--cell-aspects", cell_aspects, "grid cell height / width, 1 or more, comma-separated (0: chosen)")
       ->delimiter(',')->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 

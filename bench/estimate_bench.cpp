@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   o.slabs = slabs;
   o.tile_size = tile;
   o.plucker = plucker;
-  const DiscSetup ds = disc_setup(o, r, s.radius, 3);
+  const DiscSetup ds = disc_setup(o, r, s.radius, 3, segs.size());  // as the solve sizes one pass
   const std::vector<float3> normals = s.face_normals();
   bool described = false;
   for (const std::string& dev : devices) {

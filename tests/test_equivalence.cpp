@@ -1,8 +1,8 @@
 // CPU and OpenCL (PoCL in CI) run the same per-vertex function: they must agree on every
 // vertex's hit count exactly and on its irradiance within kClRelTol relative, on analytic scenes,
-// the bundled and the shared Cornell boxes and random triangle soups; and both must agree with
-// the brute-force oracle up to ties at the disc rim. Also: device selection and its errors,
-// and the kernel build log on a broken kernel.
+// the bundled and the shared Cornell boxes and random triangle soups (one with cells taller than
+// wide, frames.h); and both must agree with the brute-force oracle up to ties at the disc rim.
+// Also: device selection and its errors, and the kernel build log on a broken kernel.
 #include <gtest/gtest.h>
 
 #include <cfloat>
@@ -31,6 +31,7 @@ struct SceneCase {
   uint64_t photons;
   float radius_fraction;
   bool two_sided = false;  // estimate the back of every vertex too
+  float cell_aspect = 0.f;  // the bucket cells' height / width (0: square)
 };
 void PrintTo(const SceneCase& c, std::ostream* os) {
   *os << c.name << " (" << c.photons << " photons, r = " << c.radius_fraction << " R"
@@ -75,6 +76,8 @@ std::vector<SceneCase> cases() {
       {"bundled_cornell_box_two_sided",
        [](const std::filesystem::path&) { return test::source_dir() + "/scenes/cornell-box.obj"; }, 50000, 0.02f, true},
       {"soup_b", [](const std::filesystem::path& d) { return test::write_soup(d, 25, 22); }, 30000, 0.08f},
+      {"soup_a_two_sided_tall_cells", [](const std::filesystem::path& d) { return test::write_soup(d, 60, 21); }, 30000,
+       0.03f, true, 3.f},
   };
 }
 
@@ -98,6 +101,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
   test::BackendRun run;
   run.two_sided = c.two_sided;
+  run.cell_aspect = c.cell_aspect;
   test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, run);
   test::PerVertex b = test::run_backend(*cl, s, m, segs, r, run);
   long hits = 0, hits_back = 0;

@@ -136,7 +136,8 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
   for (size_t k = 0; k < F.patches.size(); ++k)
     if (!ext[k].empty())
       square += (std::ceil((ext[k].hu - ext[k].lu) / h[k]) + 2.0) * (std::ceil((ext[k].hv - ext[k].lv) / h[k]) + 2.0);
-  F.cell_aspect = bp.cell_aspect > 0.f ? bp.cell_aspect
+  // Never below 1: shorter cells would break the per-side and total cell limits above.
+  F.cell_aspect = bp.cell_aspect > 0.f ? std::max(1.f, bp.cell_aspect)
                                        : choose_cell_aspect(double(bp.expected_rays) * kCopiesPerSegment /
                                                             std::max(square, 1.0));
   uint32_t cells = 0;

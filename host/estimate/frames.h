@@ -22,7 +22,7 @@ struct BucketParams {
   int slabs = 0;             // depth slabs per direction patch; 0 chooses
   int channels = 3;          // power floats per ray: 3 (RGB), or 1 when every material is grey
   float cell_scale = 0.5f;   // grid cell width / a typical widened footprint radius (bench/buckets.sh)
-  float cell_aspect = 0.f;   // grid cell height (along V) / width; 0 chooses from the expected rays per cell
+  float cell_aspect = 0.f;   // grid cell height (along V) / width, at least 1; 0 chooses from the expected rays per cell
   size_t expected_rays = 0;  // segments per pass, for the patch count and the cell budget (0: unknown)
 };
 

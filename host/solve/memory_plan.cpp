@@ -156,9 +156,11 @@ uint64_t refine_round_bytes(const Options& o, const MemoryPlan& plan, uint64_t s
   return uint64_t(double(segments) * per_segment) + uint64_t(vertices) * worst_bytes_per_sample_vertex(o) + tracer;
 }
 
-uint64_t least_passes(const Options& o, double segments_per_photon) {
+namespace {
+
+uint64_t least_passes_beside(const Options& o, double segments_per_photon, uint64_t resident_now) {
   const double per_photon = kPilotMargin * segments_per_photon * double(kBytesPerSegment);
-  const double resident = double(resident_bytes() + kSlackBytes);
+  const double resident = double(resident_now + kSlackBytes);
   uint64_t budget = o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
   if (!o.memory && double(budget) - resident <= per_photon * double(kLeastPhotonsPerPass)) budget = physical_memory_bytes();
   const double room = double(budget) - resident;
@@ -172,6 +174,16 @@ uint64_t least_passes(const Options& o, double segments_per_photon) {
                              mb(double(budget)) + " that takes " + std::to_string(passes) +
                              " passes, more than are chosen without --passes or --memory");
   return passes;
+}
+
+}  // namespace
+
+uint64_t least_passes(const Options& o, double segments_per_photon) {
+  return least_passes_beside(o, segments_per_photon, resident_bytes());
+}
+
+uint64_t frame_passes(const Options& o, double segments_per_photon) {
+  return least_passes_beside(o, segments_per_photon, 0);
 }
 
 MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {

@@ -45,6 +45,10 @@ struct PlanInputs {
 // pilot. Throws, as plan_memory does, when no --memory was given and fitting those records would
 // take more passes than are ever chosen automatically.
 uint64_t least_passes(const Options& o, double segments_per_photon);
+// The passes the frames are sized for (the rays per pass that choose the patch count, the cell
+// budget and the cells' aspect, frames.h): least_passes without this process's resident memory,
+// so that every rank, and every run of the same options and pilot, sizes the same frames.
+uint64_t frame_passes(const Options& o, double segments_per_photon);
 
 // Throws std::runtime_error, saying what does not fit, when the budget (or the machine) cannot
 // hold the run with any number of passes (or, without --memory, with as many as are chosen

@@ -186,8 +186,10 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
   e.backend = make_estimator(o.device, o.memory);
   st.clipped_vertices = clips.clipped();
   // The frames' cells are sized for a pass's segments: at least as many passes as the segment
-  // records alone need (the plan, made with these frames, may add more).
-  const uint64_t passes = least_passes(o, pilot.segments_per_photon);
+  // records alone need (the plan, made with these frames, may add more), counted without this
+  // process's resident memory so that every rank sizes the same frames (frame_passes).
+  (void)least_passes(o, pilot.segments_per_photon);  // refuses what cannot fit, before the setup's work
+  const uint64_t passes = frame_passes(o, pilot.segments_per_photon);
   const double rays = std::min(1e15, pilot.segments_per_photon * double(ceil_div(o.photons, passes)));
   auto disc = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
                                               disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
