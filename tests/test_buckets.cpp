@@ -1,7 +1,8 @@
 // The ray discretization is conservative: the bucketed CPU path counts exactly the crossings the
 // brute-force double oracle finds (up to ties within rounding of the disc rim or plane), on random
 // scenes, for several patch resolutions, tile sizes and cell shapes, with and without the Plücker
-// pre-test; cells are taller than wide only where square ones would hold few rays; and
+// pre-test; cells are taller than wide only where square ones would hold few rays; the tile size
+// changes no bit; and
 // buckets shared between estimators (the refinement's rounds) give each the same bits as its own.
 #include <gtest/gtest.h>
 
@@ -97,6 +98,42 @@ TEST(Frames, CellsAreTallerOnlyWhereSquareOnesHoldFewRays) {
     EXPECT_LE(b.grid.y - 2, (a.grid.y - 2 + 3) / 4 + 1) << k;  // ceil(extent / 4h), within rounding
   }
   EXPECT_LT(tall.cells, square.cells);
+}
+
+// A vertex reads its own footprint's rows of each entry, in the entries' patch order, whatever tile
+// it is in: the tile size changes no bit of any sum, crossing or candidate count (so the CPU path
+// can take larger tiles than an OpenCL work-group, Estimator::preferred_tile_size).
+TEST(Tiles, TheirSizeChangesNoBit) {
+  auto dir = test::scratch_dir("tile-sizes");
+  LoadResult lr = load_obj(test::write_soup(dir, 40, 7));
+  const Scene& s = lr.scene;
+  Tracer tracer(s);
+  const Segments segs = test::trace_photons(tracer, 40000, 9);
+  const SampleMesh m = build_sample_mesh(s);
+  auto cpu = make_cpu_estimator();
+  EXPECT_EQ(cpu->preferred_tile_size(), 256u);
+  test::BackendRun run;
+  run.flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
+  run.two_sided = true;
+  run.tile_size = 64;
+  const test::PerVertex a = test::run_backend(*cpu, s, m, segs, 0.05f * s.radius, run);
+  long hits = 0;
+  for (int tile : {1, 256, 1000}) {
+    run.tile_size = tile;
+    const test::PerVertex b = test::run_backend(*cpu, s, m, segs, 0.05f * s.radius, run);
+    for (size_t v = 0; v < m.size(); ++v) {
+      ASSERT_EQ(a.hits[v], b.hits[v]) << tile << " " << v;
+      ASSERT_EQ(a.hits_back[v], b.hits_back[v]) << tile << " " << v;
+      ASSERT_EQ(a.cand[v], b.cand[v]) << tile << " " << v;
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(a.sum[v][k], b.sum[v][k]) << tile << " " << v;
+        ASSERT_EQ(a.sum_back[v][k], b.sum_back[v][k]) << tile << " " << v;
+        ASSERT_EQ(a.sq[v][k], b.sq[v][k]) << tile << " " << v;
+      }
+    }
+  }
+  for (size_t v = 0; v < m.size(); ++v) hits += a.hits[v] + a.hits_back[v];
+  EXPECT_GT(hits, 1000);
 }
 
 // The refinement's rounds share one BucketStorage: an estimator whose buckets were last built by

@@ -252,7 +252,7 @@ int parse(int argc, char** argv, Command& cmd) {
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
-  std::string threads, patches, slabs, tile = "64", memory, exposure, target_error, time_limit, refine = "auto",
+  std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto",
       max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
@@ -332,7 +332,7 @@ int parse(int argc, char** argv, Command& cmd) {
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
   app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 5 today)");
-  app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096")->capture_default_str();
+  app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096 (default: 256 on the CPU path, 64 on an OpenCL device; the results are the same)");
   app.add_option("--memory", memory,
                  "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
                  "or the run is refused before it starts; OpenCL rays go in chunks within it (default: passes "

@@ -24,6 +24,7 @@ namespace {
 class CpuEstimator final : public Estimator {
  public:
   std::string name() const override { return "cpu"; }
+  uint32_t preferred_tile_size() const override { return 256; }
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
     out.reset(t.vpos.size());
     const TpEstimateParams prm = device_params(p, t, b);

@@ -59,7 +59,7 @@ std::string option_range(const std::string& setting) {
       {"max_bounces", "must be a whole number from 1 to 18446744073709551615"},
       {"patches_per_face", "must be a whole number from 1 to 64 (0: chosen)"},
       {"slabs", "must be a whole number from 1 to 64 (0: chosen)"},
-      {"tile_size", "must be a whole number from 1 to 4096"},
+      {"tile_size", "must be a whole number from 1 to 4096 (0: chosen)"},
       {"memory", "must be a number of bytes from 0 (no budget) to 18446744073709551615"},
       {"image_pixels", "must be a number of pixels from 0 (no image) to 268435456 (16384 x 16384)"}};
   const auto it = words.find(setting);
@@ -81,7 +81,7 @@ void validate(const Options& o) {
   if (o.max_bounces < 1) fail("max_bounces");
   if (o.patches_per_face < 0 || o.patches_per_face > 64) fail("patches_per_face");
   if (o.slabs < 0 || o.slabs > 64) fail("slabs");
-  if (o.tile_size < 1 || o.tile_size > 4096) fail("tile_size");
+  if (o.tile_size < 0 || o.tile_size > 4096) fail("tile_size");
   if (o.image_pixels > uint64_t(16384) * 16384) fail("image_pixels");
   auto finite_nonneg = [](const std::array<float, 3>& c) {
     return c[0] >= 0.f && c[1] >= 0.f && c[2] >= 0.f && std::isfinite(c[0] + c[1] + c[2]);

@@ -194,6 +194,7 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
   auto disc = std::make_unique<DiscEstimator>(*e.backend, mesh, std::move(clips), scene.face_normals(),
                                               disc_setup(o, r, scene.radius, st.channels, size_t(rays)));
   e.disc = disc.get();
+  st.tile_size = disc->tiles().tile_size;
   e.pass = std::move(disc);
   return e;
 }

@@ -23,6 +23,7 @@ std::string Stats::to_json() const {
                             {"patches_per_face", patches_per_face},
                             {"slabs", slabs},
                             {"cell_aspect", cell_aspect},
+                            {"tile_size", tile_size},
                             {"channels", channels},
                             {"binned_rays", binned_rays},
                             {"dropped_copies", dropped_copies},

@@ -28,6 +28,7 @@ struct Stats {
   uint64_t rounds = 1;       // rounds of Options::photons traced (1 without a target or a time limit)
   std::string stopped_by;    // why the rounds stopped: "target", "time", "photons" (index space); "" without rounds
   int patches_per_face = 0, slabs = 0;
+  uint32_t tile_size = 0;    // vertices per tile of tpde's estimator (0: photon map)
   double cell_aspect = 0;    // tpde's bucket grid cells, height / width (1: square, more where rays are sparse; 0: photon map)
   int channels = 3;                 // power channels carried: 1 when every material is grey
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
