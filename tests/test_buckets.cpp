@@ -6,6 +6,8 @@
 // buckets shared between estimators (the refinement's rounds) give each the same bits as its own.
 #include <gtest/gtest.h>
 
+#include <tbb/global_control.h>
+
 #include "estimate_helper.h"
 #include "trace/tracer.h"
 
@@ -111,7 +113,11 @@ TEST(Tiles, TheirSizeChangesNoBit) {
   const Segments segs = test::trace_photons(tracer, 40000, 9);
   const SampleMesh m = build_sample_mesh(s);
   auto cpu = make_cpu_estimator();
-  EXPECT_EQ(cpu->preferred_tile_size(), 256u);
+  // 256 where every thread has 8 tiles of them, else fewer, down to 64.
+  const size_t threads = std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  EXPECT_EQ(cpu->preferred_tile_size(256 * 8 * threads), 256u);
+  EXPECT_EQ(cpu->preferred_tile_size(100 * 8 * threads), 64u);
+  EXPECT_EQ(cpu->preferred_tile_size(0), 64u);
   test::BackendRun run;
   run.flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
   run.two_sided = true;

@@ -34,7 +34,7 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
       clips_(std::move(clips)),
       tri_normals_(std::move(tri_normals)),
       setup_(setup),
-      tiles_(make_tiles(mesh, setup.tile_size ? setup.tile_size : backend.preferred_tile_size(), clips_)),
+      tiles_(make_tiles(mesh, setup.tile_size ? setup.tile_size : backend.preferred_tile_size(mesh.size()), clips_)),
       store_(storage ? storage : &own_) {
   // Frames and pairing depend on the discs only: once for every pass.
   const auto t0 = Clock::now();

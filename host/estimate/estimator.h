@@ -52,11 +52,15 @@ class Estimator {
   virtual std::string name() const = 0;
   virtual void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) = 0;
   virtual size_t device_bytes() const { return 0; }  // peak device memory used so far
-  // Vertices per tile when the options leave it open. A vertex's sums do not depend on its tile
-  // (it reads its own footprint's rows of each entry, in the entries' patch order), so back ends
-  // may differ: an OpenCL work-group is a tile, and 64 suits GPUs; the CPU path reuses an entry's
-  // rays over more vertices with larger tiles (docs/performance.md, the fifth round).
-  virtual uint32_t preferred_tile_size() const { return 64; }
+  // Vertices per tile for `vertices` sample vertices when the options leave it open. A vertex's
+  // sums do not depend on its tile (it reads its own footprint's rows of each entry, in the
+  // entries' patch order), so back ends may differ: an OpenCL work-group is a tile, and 64 suits
+  // GPUs; the CPU path reuses an entry's rays over more vertices with larger tiles
+  // (docs/performance.md, the fifth round), as long as every thread has tiles to share.
+  virtual uint32_t preferred_tile_size(size_t vertices) const {
+    (void)vertices;
+    return 64;
+  }
 };
 
 std::unique_ptr<Estimator> make_cpu_estimator();

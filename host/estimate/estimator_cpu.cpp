@@ -1,8 +1,10 @@
 // The CPU path: a TBB loop over tiles; within a tile, entry by entry over its vertices, running
 // the shared per-vertex functions (the same order of work per vertex as the OpenCL kernel).
 #include <tbb/parallel_for.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
+#include <bit>
 #include <vector>
 
 #include "common/progress.h"
@@ -24,7 +26,11 @@ namespace {
 class CpuEstimator final : public Estimator {
  public:
   std::string name() const override { return "cpu"; }
-  uint32_t preferred_tile_size() const override { return 256; }
+  // 256, or fewer down to 64 while there would be under 8 tiles per thread.
+  uint32_t preferred_tile_size(size_t vertices) const override {
+    const size_t per = vertices / (8 * std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
+    return uint32_t(std::clamp<size_t>(std::bit_floor(std::max<size_t>(per, 1)), 64, 256));
+  }
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
     out.reset(t.vpos.size());
     const TpEstimateParams prm = device_params(p, t, b);
