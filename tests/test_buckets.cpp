@@ -111,35 +111,41 @@ TEST(Tiles, TheirSizeChangesNoBit) {
   const Scene& s = lr.scene;
   Tracer tracer(s);
   const Segments segs = test::trace_photons(tracer, 40000, 9);
-  const SampleMesh m = build_sample_mesh(s);
   auto cpu = make_cpu_estimator();
   // 256 where every thread has 8 tiles of them, else fewer, down to 64.
   const size_t threads = std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   EXPECT_EQ(cpu->preferred_tile_size(256 * 8 * threads), 256u);
   EXPECT_EQ(cpu->preferred_tile_size(100 * 8 * threads), 64u);
   EXPECT_EQ(cpu->preferred_tile_size(0), 64u);
-  test::BackendRun run;
-  run.flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
-  run.two_sided = true;
-  run.tile_size = 64;
-  const test::PerVertex a = test::run_backend(*cpu, s, m, segs, 0.05f * s.radius, run);
-  long hits = 0;
-  for (int tile : {1, 256, 1000}) {
-    run.tile_size = tile;
-    const test::PerVertex b = test::run_backend(*cpu, s, m, segs, 0.05f * s.radius, run);
-    for (size_t v = 0; v < m.size(); ++v) {
-      ASSERT_EQ(a.hits[v], b.hits[v]) << tile << " " << v;
-      ASSERT_EQ(a.hits_back[v], b.hits_back[v]) << tile << " " << v;
-      ASSERT_EQ(a.cand[v], b.cand[v]) << tile << " " << v;
-      for (int k = 0; k < 3; ++k) {
-        ASSERT_EQ(a.sum[v][k], b.sum[v][k]) << tile << " " << v;
-        ASSERT_EQ(a.sum_back[v][k], b.sum_back[v][k]) << tile << " " << v;
-        ASSERT_EQ(a.sq[v][k], b.sq[v][k]) << tile << " " << v;
+  // The soup's own mesh, and 2,000 points in several tiles of every size (one-sided: the tiles'
+  // normal cones skip patches; two-sided: none are skipped).
+  const SampleMesh soup = build_sample_mesh(s), points = test::random_points(2000, 12, 1.f);
+  for (const SampleMesh* m : {&soup, &points})
+    for (bool two_sided : {false, true}) {
+      SCOPED_TRACE(std::to_string(m->size()) + (two_sided ? " vertices, two-sided" : " vertices, one-sided"));
+      test::BackendRun run;
+      run.flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
+      run.two_sided = two_sided;
+      run.tile_size = 64;
+      const test::PerVertex a = test::run_backend(*cpu, s, *m, segs, 0.05f * s.radius, run);
+      for (int tile : {1, 256, 1000}) {
+        run.tile_size = tile;
+        const test::PerVertex b = test::run_backend(*cpu, s, *m, segs, 0.05f * s.radius, run);
+        for (size_t v = 0; v < m->size(); ++v) {
+          ASSERT_EQ(a.hits[v], b.hits[v]) << tile << " " << v;
+          ASSERT_EQ(a.hits_back[v], b.hits_back[v]) << tile << " " << v;
+          ASSERT_EQ(a.cand[v], b.cand[v]) << tile << " " << v;
+          for (int k = 0; k < 3; ++k) {
+            ASSERT_EQ(a.sum[v][k], b.sum[v][k]) << tile << " " << v;
+            ASSERT_EQ(a.sum_back[v][k], b.sum_back[v][k]) << tile << " " << v;
+            ASSERT_EQ(a.sq[v][k], b.sq[v][k]) << tile << " " << v;
+          }
+        }
       }
+      long hits = 0;
+      for (size_t v = 0; v < m->size(); ++v) hits += a.hits[v] + a.hits_back[v];
+      EXPECT_GT(hits, 1000);
     }
-  }
-  for (size_t v = 0; v < m.size(); ++v) hits += a.hits[v] + a.hits_back[v];
-  EXPECT_GT(hits, 1000);
 }
 
 // The refinement's rounds share one BucketStorage: an estimator whose buckets were last built by

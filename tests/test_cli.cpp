@@ -98,6 +98,7 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--patches 65", "from 1 to 64"},
       {"--slabs 1e3", "from 1 to 64"},
       {"--tile-size nan", "from 1 to 4096"},
+      {"--tile-size 0", "from 1 to 4096"},
       {"--threads 0", "from 1 to 4096"},
       {"--threads 99999999999", "from 1 to 4096"},
       {"--memory -5", "number of bytes"},

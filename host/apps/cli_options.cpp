@@ -332,7 +332,7 @@ int parse(int argc, char** argv, Command& cmd) {
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
   app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 5 today)");
-  app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096 (default: 256 on the CPU path, 64 on an OpenCL device; the results are the same)");
+  app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096 (default: 256 on the CPU path, fewer where a thread would get under 8 tiles; 64 on an OpenCL device). A vertex's sums do not depend on its tile");
   app.add_option("--memory", memory,
                  "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
                  "or the run is refused before it starts; OpenCL rays go in chunks within it (default: passes "
@@ -385,6 +385,7 @@ int parse(int argc, char** argv, Command& cmd) {
     // 0 means "chosen" only when the flag is left out.
     if (!patches.empty() && o.patches_per_face == 0) throw UsageError{"--patches: must be a whole number from 1 to 64"};
     if (!slabs.empty() && o.slabs == 0) throw UsageError{"--slabs: must be a whole number from 1 to 64"};
+    if (!tile.empty() && o.tile_size == 0) throw UsageError{"--tile-size: must be a whole number from 1 to 4096"};
     if (!radius.empty() && o.radius == 0)
       throw UsageError{"--radius: must be a length from 1e-18 to 1e18 scene units (leave it out for the default)"};
     if (!max_edge.empty() && o.max_edge == 0) throw UsageError{"--max-edge: must be a length from 1e-18 to 1e18 scene units"};

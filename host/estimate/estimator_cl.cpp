@@ -54,6 +54,8 @@ class ClEstimator final : public Estimator {
   }
 
   std::string name() const override { return name_; }
+  // A work-group is a tile: 64 suits GPUs, or the kernel's limit on this device if lower.
+  uint32_t preferred_tile_size(size_t) const override { return uint32_t(std::min<size_t>(64, std::max<size_t>(1, max_group_))); }
   size_t device_bytes() const override { return peak_bytes_; }
 
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {

@@ -81,7 +81,7 @@ struct Options {
   bool plucker = true;
   int patches_per_face = 0;     // 0: chosen from radius and ray count
   int slabs = 0;                // depth slabs per patch (0: chosen)
-  int tile_size = 0;            // vertices per tile (0: the back end's: 256 on the CPU path, 64 on OpenCL)
+  int tile_size = 0;            // vertices per tile (0: the back end's, Estimator::preferred_tile_size)
   uint64_t memory = 0;          // bytes the whole run may hold at its peak (0: no budget)
   uint64_t image_pixels = 0;    // a render the caller makes of the solution: the budget keeps room for it
   double image_bytes_per_pixel = 3;  // ... at this many bytes a pixel (PNG 3; EXR its floats and their encoding)
