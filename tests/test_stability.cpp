@@ -271,7 +271,10 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
 // SIGINT during the write phase: earlier results stay as they were and no temporary is left. The
 // signal is sent when two of the run's temporaries exist at once, i.e. after one output is
 // complete and while the next is being written: the moment a run that renames each output into
-// place as soon as it is written (as tpde-cl once did) has already replaced the earlier PLY.
+// place as soon as it is written (as tpde-cl once did) has already replaced the earlier PLY. The
+// mesh is refined to 21 k vertices so that that moment (the ASCII PLY's writing, after the PNG's)
+// lasts long enough to be seen by a poll every 0.5 ms even under the sanitizers: with the plain
+// mesh's 1.3 MB it was missed once in a loaded ASan run.
 TEST(Stability, InterruptedRunLeavesNoOutput) {
   auto dir = test::scratch_dir("interrupt");
   const std::map<std::string, std::string> earlier = {{"out.ply", "earlier ply"}, {"out.png", "earlier png"},
@@ -281,7 +284,7 @@ TEST(Stability, InterruptedRunLeavesNoOutput) {
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   pid_t pid = fork();
   if (pid == 0) {
-    execl(TPDE_CLI, TPDE_CLI, "--device", "cpu", "-q", "--photons", "20000", "--ascii", cb.c_str(), "-o",
+    execl(TPDE_CLI, TPDE_CLI, "--device", "cpu", "-q", "--photons", "20000", "--ascii", "--max-edge", "16", cb.c_str(), "-o",
           path("out.ply").c_str(), "--image", path("out.png").c_str(), "--size", "1600x1600", "--stats",
           path("out.json").c_str(), (char*)nullptr);
     _exit(127);
