@@ -120,6 +120,9 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
     const float rho = bp.radius + (0.5f * half + bp.radius) * F.patches[k].D.w;
     h[k] = std::max(bp.cell_scale * rho, 1e-7f * bp.scene_radius);
   }
+  // Cells of side `side` along an axis over [lo, hi], with one cell of margin each side.
+  auto along = [](float lo, float hi, float side) { return double(std::ceil((hi - lo) / side)) + 2.0; };
+  auto square_cells = [&](size_t k) { return along(ext[k].lu, ext[k].hu, h[k]) * along(ext[k].lv, ext[k].hv, h[k]); };
   // At most 2^30 cells: the patches' first cells are ints on the device.
   const double budget = std::min(double(1u << 30), std::max(double(1u << 22), 4.0 * double(bp.expected_rays)));
   for (int round = 0; round < 4; ++round) {
@@ -127,15 +130,14 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
     for (size_t k = 0; k < F.patches.size(); ++k) {
       if (ext[k].empty()) continue;
       h[k] = std::max({h[k], (ext[k].hu - ext[k].lu) / 4094.f, (ext[k].hv - ext[k].lv) / 4094.f});
-      total += (std::ceil((ext[k].hu - ext[k].lu) / h[k]) + 2.0) * (std::ceil((ext[k].hv - ext[k].lv) / h[k]) + 2.0);
+      total += square_cells(k);
     }
     if (total <= budget) break;
     for (float& x : h) x *= float(std::sqrt(total / budget)) * 1.01f;
   }
-  double square = 0;  // cells of square grids
+  double square = 0;  // cells of square grids (the budget loop's last total, unless its last round scaled h)
   for (size_t k = 0; k < F.patches.size(); ++k)
-    if (!ext[k].empty())
-      square += (std::ceil((ext[k].hu - ext[k].lu) / h[k]) + 2.0) * (std::ceil((ext[k].hv - ext[k].lv) / h[k]) + 2.0);
+    if (!ext[k].empty()) square += square_cells(k);
   // Never below 1: shorter cells would break the per-side and total cell limits above.
   F.cell_aspect = bp.cell_aspect > 0.f ? std::max(1.f, bp.cell_aspect)
                                        : choose_cell_aspect(double(bp.expected_rays) * kCopiesPerSegment /
@@ -149,8 +151,7 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
       continue;
     }
     const float hv = h[k] * F.cell_aspect;
-    const int nu = int(std::ceil((ext[k].hu - ext[k].lu) / h[k])) + 2;
-    const int nv = int(std::ceil((ext[k].hv - ext[k].lv) / hv)) + 2;
+    const int nu = int(along(ext[k].lu, ext[k].hu, h[k])), nv = int(along(ext[k].lv, ext[k].hv, hv));
     p.U.w = ext[k].lu - h[k];
     p.V.w = ext[k].lv - hv;
     p.G.x = 1.f / h[k];
