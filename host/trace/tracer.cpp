@@ -49,6 +49,7 @@ struct TwoHitContext {
   uint32_t skip_geom, skip_prim;
   float dup_tol;       // two reports of one mesh closer than dup_tol + kRoundingTol t are one surface
   const char* convex;  // per mesh: 1 when no segment can need a second hit after hitting it
+  const float4* tri_nm;  // Tracer::tri_nm_, prefetched for the nearest hit so far (its first use follows the query)
   Hit h[2];
   int count;
 };
@@ -85,6 +86,11 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
   auto before = [](const Hit& a, const Hit& b) {
     return a.t < b.t || (a.t == b.t && (a.mesh < b.mesh || (a.mesh == b.mesh && a.prim < b.prim)));
   };
+  // The photon's next step reads the nearest hit's normal and material: fetching them now overlaps
+  // that cache miss (the table is 16 B a triangle, Embree's leaves hold their own copies) with the
+  // rest of the traversal.
+  if (c->tri_nm && (c->count == 0 || before(nh, c->h[0])))
+    __builtin_prefetch(c->tri_nm + c->scene->meshes[g].first_tri + p);
   if (c->count < 2) {
     c->h[c->count++] = nh;
     if (c->count == 2 && before(c->h[1], c->h[0])) std::swap(c->h[0], c->h[1]);
@@ -195,20 +201,22 @@ Tracer::~Tracer() {
 }
 
 void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2], float reach) const {
+  if (skip_tri == kNoTri) return nearest_two_after(o, d, RTC_INVALID_GEOMETRY_ID, 0, hits, reach);
+  const uint32_t m = scene_.triangles[skip_tri].mesh;
+  nearest_two_after(o, d, m, skip_tri - scene_.meshes[m].first_tri, hits, reach);
+}
+
+void Tracer::nearest_two_after(const float3& o, const float3& d, uint32_t skip_geom, uint32_t skip_prim, Hit hits[2],
+                               float reach) const {
   TwoHitContext c;
   rtcInitIntersectContext(&c.ctx);
   c.scene = &scene_;
   c.probe = false;
-  if (skip_tri == kNoTri) {
-    c.skip_geom = RTC_INVALID_GEOMETRY_ID, c.skip_prim = 0;
-  } else {
-    const Triangle& st = scene_.triangles[skip_tri];
-    c.skip_geom = st.mesh;
-    c.skip_prim = skip_tri - scene_.meshes[st.mesh].first_tri;
-  }
+  c.skip_geom = skip_geom, c.skip_prim = skip_prim;
   const float rounding = kRoundingTol * (max_abs(o) + reach);  // of o itself
   c.dup_tol = rounding;
   c.convex = skip_convex_ ? convex_.data() : nullptr;
+  c.tri_nm = tri_nm_.data();
   c.count = 0;
   RTCRayHit rh = make_rayhit(o, d, rounding, INFINITY);
   rtcIntersect1(rtc_, &c.ctx, &rh);
@@ -276,6 +284,7 @@ void init_probe(TwoHitContext& c, const Scene& scene, const float3& n_disc, floa
   c.scene = &scene;
   c.probe = true;
   c.convex = nullptr;
+  c.tri_nm = nullptr;
   c.n_disc = n_disc;
   c.cos_crease = cos_crease;
 }
@@ -356,6 +365,13 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
   float3 pos = em.pos, dir = em.dir;
   float phi[3] = {em.phi[0], em.phi[1], em.phi[2]};
   uint32_t tri = em.tri;
+  // The triangle the segment leaves, as Embree names it: the hit's own (mesh, prim) after a bounce,
+  // so that the next query needs no look-up in the scene's triangle table (a cache miss a segment).
+  uint32_t skip_geom = RTC_INVALID_GEOMETRY_ID, skip_prim = 0;
+  if (tri != kNoTri) {
+    skip_geom = scene_.triangles[tri].mesh;
+    skip_prim = tri - scene_.meshes[skip_geom].first_tri;
+  }
   const bool local = em.tri != kNoTri;
   const size_t first_segment = segs.size();
   ++st.photons;
@@ -363,7 +379,7 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
   float reach = 0.f;  // length of the segment that ended at pos
   for (uint64_t bounce = 0;; ++bounce) {
     Hit h[2];
-    nearest_two(pos, dir, tri, h, reach);
+    nearest_two_after(pos, dir, skip_geom, skip_prim, h, reach);
     Segment s;
     s.o[0] = pos.x, s.o[1] = pos.y, s.o[2] = pos.z;
     s.d[0] = dir.x, s.d[1] = dir.y, s.d[2] = dir.z;
@@ -386,6 +402,7 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
     // Through the glass, a diffuse bounce, or absorbed: Russian roulette on luminance
     // (paper 3.3.3), so that a surviving photon's power keeps its luminance.
     tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
+    skip_geom = h[0].mesh, skip_prim = h[0].prim;
     const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
     if (cfg.count_back_hits && nm.x * dir.x + nm.y * dir.y + nm.z * dir.z > 0.f) ++st.back_hits[h[0].mesh];
     const Surface& sf = surfaces_[std::bit_cast<uint32_t>(nm.w)];

@@ -98,6 +98,9 @@ class Tracer {
   };
 
  private:
+  // nearest_two, skipping triangle skip_prim of mesh skip_geom (RTC_INVALID_GEOMETRY_ID: none).
+  void nearest_two_after(const float3& o, const float3& d, uint32_t skip_geom, uint32_t skip_prim, Hit hits[2],
+                         float reach) const;
   // One photon's random walk (photon `index` of cfg), its segments appended to segs.
   void trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Segment>& segs, TraceStats& st) const;
 
