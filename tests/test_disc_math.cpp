@@ -176,6 +176,62 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
   }
 }
 
+TEST(Patches, FootprintCoversCrossingsOfRaysFromFarAway) {
+  // The binning point of a ray that starts far from its patch's plane carries the rounding of its
+  // origin's coordinates and of the distance travelled: a few ulps of the scene's radius, which on
+  // a 500-unit scene is more than the footprint's relative slack (1e-4) for a small disc near its
+  // binning plane. The float disc test's crossing point rounds the same way, from the same origin
+  // and nearly the same distance, so every crossing it accepts (rays aimed within 1e-3 r of the
+  // rim, from origins up to 2.5 scene radii away, discs of 0.1 to 20 units within 2 units of the
+  // plane) still bins inside the disc's cell range, with no absolute slack.
+  const float R = 480.f;  // the scene radius (the bundled Cornell box's)
+  std::mt19937 g(23);
+  std::uniform_real_distribution<float> U(-1.f, 1.f), U01(0.f, 1.f);
+  float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
+  tp_basis(D, &Uu, &Vv);
+  const float theta = 0.2f;
+  int checked = 0;
+  for (const float cell : {0.05f, 1.f, 8.f})
+    for (const float aspect : {1.f, 4.f}) {
+      SCOPED_TRACE("cell " + std::to_string(cell) + ", aspect " + std::to_string(aspect));
+      TpPatch p;
+      const int nu = int(std::ceil(2.f * R / cell)) + 2, nv = int(std::ceil(2.f * R / (cell * aspect))) + 2;
+      p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+      p.U = float4{Uu.x, Uu.y, Uu.z, -R - cell};
+      p.V = float4{Vv.x, Vv.y, Vv.z, -R - cell * aspect};
+      p.G = float4{1.f / cell, std::sin(theta), 1.f / (cell * aspect), 0};
+      p.Z = float4{0.3f * R, -1e30f, 1e30f, 0};
+      p.grid = int4{nu, nv, 0, 0};
+      for (int i = 0; i < 100000; ++i) {
+        // Centres near the binning plane, where the widening (and with it the relative slack) is least.
+        float3 c = float3{U(g), U(g), U(g)} * (0.5f * R);
+        c = c + D * (0.3f * R + 2.f * U(g) - dot(c, D));
+        float3 n = random_unit(g);
+        if (dot(n, D) > 0) n = n * -1.f;
+        const float r = 0.1f * std::pow(200.f, U01(g));
+        float3 u, v;
+        tp_basis(n, &u, &v);
+        const float a = 3.14159265f * U(g), rad = r * (1.f + 1e-3f * U(g));
+        const float3 x = c + (u * std::cos(a) + v * std::sin(a)) * rad;
+        const float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
+        if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
+        const float back = R * 2.5f * U01(g);
+        const float3 o = x - d * back;
+        if (!tp_disc_crossing(o - c, d, 2.f * back + r, n, r * r, tp_plane_tolerance(1e-3f * r, c))) continue;
+        int u0, u1, v0, v1;
+        ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
+        float pu, pv;
+        tp_patch_point(&p, o, d, &pu, &pv);
+        const int k = tp_cell_index(&p, pu, pv), cu = k % nu, cv = k / nu;
+        ASSERT_TRUE(cu >= u0 && cu <= u1 && cv >= v0 && cv <= v1)
+            << "i=" << i << " r=" << r << " back=" << back << " cell (" << cu << ", " << cv << ") range [" << u0
+            << ", " << u1 << "] x [" << v0 << ", " << v1 << "] point (" << pu << ", " << pv << ")";
+        ++checked;
+      }
+    }
+  EXPECT_GT(checked, 100000);
+}
+
 // The boundary correction (paper 3.6.2) computes the reachable part of a disc only where the
 // crossing segment's origin plane cuts it; elsewhere the segment takes the whole disc. Over random
 // discs and origin planes (each with a crossing point on the plane's positive side, as a real
