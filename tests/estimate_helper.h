@@ -5,6 +5,7 @@
 #include <functional>
 #include <sstream>
 
+#include <tpde/load.h>
 #include <tpde/sample_mesh.h>
 #include <tpde/solution.h>
 
@@ -104,6 +105,21 @@ inline std::string write_soup(const std::filesystem::path& dir, int tris, unsign
   write_file(dir / "soup.mtl", mtl.str());
   return write_file(dir / "soup.obj", obj.str());
 }
+
+// A random soup (write_soup(tris, soup_seed)) in scratch folder `name`, loaded, with its tracer and
+// `photons` of its photons traced with `seed` (one pass): the set-up of the tests that run the
+// estimators on soups. Built in place (the tracer keeps a reference to the scene).
+struct TracedSoup {
+  TracedSoup(const std::string& name, int tris, unsigned soup_seed, uint64_t photons, uint64_t seed)
+      : lr(load_obj(write_soup(scratch_dir(name), tris, soup_seed))), tracer(lr.scene),
+        segs(trace_photons(tracer, photons, seed)) {}
+  TracedSoup(const TracedSoup&) = delete;
+  TracedSoup& operator=(const TracedSoup&) = delete;
+  const Scene& scene() const { return lr.scene; }
+  LoadResult lr;
+  Tracer tracer;
+  Segments segs;
+};
 
 // Random sample points in the box, with random normals (not on any surface: a harder test of
 // the buckets than mesh vertices).

@@ -37,11 +37,9 @@ class BucketConservative : public ::testing::TestWithParam<Case> {};
 
 TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
   const Case c = GetParam();
-  auto dir = test::scratch_dir("buckets");
-  LoadResult lr = load_obj(test::write_soup(dir, 40, 3));
-  const Scene& s = lr.scene;
-  Tracer tracer(s);
-  const Segments segs = test::trace_photons(tracer, 20000, 5);
+  const test::TracedSoup soup("buckets", 40, 3, 20000, 5);
+  const Scene& s = soup.scene();
+  const Segments& segs = soup.segs;
   SampleMesh pts = test::random_points(300, 8, 1.f);
   SampleMesh mesh = build_sample_mesh(s);
   const float r = c.radius_fraction * s.radius, eps = plane_tolerance(r);
@@ -106,11 +104,9 @@ TEST(Frames, CellsAreTallerOnlyWhereSquareOnesHoldFewRays) {
 // it is in: the tile size changes no bit of any sum, crossing or candidate count (so the CPU path
 // can take larger tiles than an OpenCL work-group, Estimator::preferred_tile_size).
 TEST(Tiles, TheirSizeChangesNoBit) {
-  auto dir = test::scratch_dir("tile-sizes");
-  LoadResult lr = load_obj(test::write_soup(dir, 40, 7));
-  const Scene& s = lr.scene;
-  Tracer tracer(s);
-  const Segments segs = test::trace_photons(tracer, 40000, 9);
+  const test::TracedSoup traced("tile-sizes", 40, 7, 40000, 9);
+  const Scene& s = traced.scene();
+  const Segments& segs = traced.segs;
   auto cpu = make_cpu_estimator();
   // 256 where every thread has 8 tiles of them, else fewer, down to 64.
   const size_t threads = std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
@@ -152,11 +148,9 @@ TEST(Tiles, TheirSizeChangesNoBit) {
 // another (more vertices, other frames and cells, more copies) must count and sum exactly as with
 // fresh buckets of its own, and a smaller build must not leave the larger one's copies behind.
 TEST(BucketStorage, SharedBucketsGiveEachEstimatorItsOwnBits) {
-  auto dir = test::scratch_dir("bucket-storage");
-  LoadResult lr = load_obj(test::write_soup(dir, 40, 3));
-  const Scene& s = lr.scene;
-  Tracer tracer(s);
-  const Segments segs = test::trace_photons(tracer, 20000, 5);
+  const test::TracedSoup soup("bucket-storage", 40, 3, 20000, 5);
+  const Scene& s = soup.scene();
+  const Segments& segs = soup.segs;
   const SampleMesh big = build_sample_mesh(s), few = test::random_points(40, 8, 1.f);
   auto cpu = make_cpu_estimator();
   const float r = 0.05f * s.radius;

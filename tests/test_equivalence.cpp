@@ -141,20 +141,18 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Equivalence, ::testing::ValuesIn(cases()),
 
 TEST(Equivalence, ChunkedRaysGiveTheSameCounts) {
   TPDE_SKIP_WITHOUT_POCL();
-  auto dir = test::scratch_dir("chunks");
-  LoadResult lr = load_obj(test::write_soup(dir, 30, 5));
-  Tracer tracer(lr.scene);
-  const Segments segs = test::trace_photons(tracer, 20000);
-  SampleMesh m = build_sample_mesh(lr.scene);
-  const float r = 0.05f * lr.scene.radius;
+  const test::TracedSoup soup("chunks", 30, 5, 20000, 1);
+  const Segments& segs = soup.segs;
+  SampleMesh m = build_sample_mesh(soup.scene());
+  const float r = 0.05f * soup.scene().radius;
   auto whole = make_cl_estimator(DeviceSpec::parse("pocl"));
-  test::PerVertex a = test::run_backend(*whole, lr.scene, m, segs, r);
+  test::PerVertex a = test::run_backend(*whole, soup.scene(), m, segs, r);
   // A budget that holds the vertex data and about a third of the rays: three chunks or more.
   const size_t per_ray = 3 * sizeof(float4) + 3 * sizeof(float);
-  const size_t fixed = whole->device_bytes() - test::stored_rays(lr.scene, m, segs, r) * per_ray;
+  const size_t fixed = whole->device_bytes() - test::stored_rays(soup.scene(), m, segs, r) * per_ray;
   const size_t budget = fixed + (whole->device_bytes() - fixed) / 3;
   auto chunked = make_cl_estimator(DeviceSpec::parse("pocl"), budget);
-  test::PerVertex b = test::run_backend(*chunked, lr.scene, m, segs, r);
+  test::PerVertex b = test::run_backend(*chunked, soup.scene(), m, segs, r);
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_EQ(a.hits[v], b.hits[v]);
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(a.sum[v][k], b.sum[v][k], kChunkRelTol * std::fabs(a.sum[v][k]) + 1e-30);

@@ -91,11 +91,9 @@ TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {
 }
 
 TEST(VertexRadius, BackEndsAndOracleAgreeOnDiscsOfDifferentRadii) {
-  auto dir = test::scratch_dir("vr-equiv");
-  LoadResult lr = load_obj(test::write_soup(dir, 40, 7));
-  const Scene& s = lr.scene;
-  Tracer tracer(s);
-  const Segments segs = test::trace_photons(tracer, 20000, 3);
+  const test::TracedSoup soup("vr-equiv", 40, 7, 20000, 3);
+  const Scene& s = soup.scene();
+  const Segments& segs = soup.segs;
   const SampleMesh m = build_sample_mesh(s);
   const float r = 0.05f * s.radius;
   const std::vector<float> radii = mixed_radii(m.size(), r);
