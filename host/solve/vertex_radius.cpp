@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <memory>
 
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
@@ -39,14 +40,47 @@ PilotSums pilot_sums(const Scene& scene, const SampleMesh& mesh, const Segments&
   return p;
 }
 
-struct Points {
+// The representatives of one mesh (indices into the representatives' sub-mesh), for a kd-tree:
+// a vertex pools and interpolates only its own mesh's, so each mesh has its own tree (on a scene
+// of many meshes, a tree of all of them returned mostly neighbours of other meshes).
+struct MeshPoints {
   const SampleMesh& m;
-  size_t kdtree_get_point_count() const { return m.size(); }
-  float kdtree_get_pt(size_t i, size_t d) const { return d == 0 ? m.pos[i].x : d == 1 ? m.pos[i].y : m.pos[i].z; }
+  std::vector<uint32_t> ids;
+  size_t kdtree_get_point_count() const { return ids.size(); }
+  float kdtree_get_pt(size_t i, size_t d) const {
+    const float3& p = m.pos[ids[i]];
+    return d == 0 ? p.x : d == 1 ? p.y : p.z;
+  }
   template <class B>
   bool kdtree_get_bbox(B&) const { return false; }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Points>, Points, 3, uint32_t>;
+using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, MeshPoints>, MeshPoints, 3, uint32_t>;
+
+// Per mesh, its representatives' kd-tree (null for a mesh without any).
+struct MeshTrees {
+  std::vector<std::unique_ptr<MeshPoints>> points;
+  std::vector<std::unique_ptr<Tree>> trees;
+  MeshTrees(const SampleMesh& sub, size_t meshes) : points(meshes), trees(meshes) {
+    for (size_t j = 0; j < sub.size(); ++j) {
+      auto& p = points[sub.mesh[j]];
+      if (!p) p = std::make_unique<MeshPoints>(MeshPoints{sub, {}});
+      p->ids.push_back(uint32_t(j));
+    }
+    for (size_t m = 0; m < meshes; ++m)
+      if (points[m]) {
+        trees[m] = std::make_unique<Tree>(3, *points[m], nanoflann::KDTreeSingleIndexAdaptorParams(16));
+        trees[m]->buildIndex();
+      }
+  }
+  // The representatives of mesh m within sqrt(r2) of q, as (index into the sub-mesh, squared
+  // distance), in the tree's order (unsorted; the same on every run).
+  void near(uint32_t m, const float q[3], float r2, std::vector<std::pair<uint32_t, float>>& out) const {
+    out.clear();
+    if (m >= trees.size() || !trees[m]) return;
+    trees[m]->radiusSearch(q, r2, out, nanoflann::SearchParams(32, 0.f, false));
+    for (auto& it : out) it.first = points[m]->ids[it.first];
+  }
+};
 
 // One vertex's ring test: beta = (annulus mean - inner mean) / disc mean, and its variance.
 struct Ring {
@@ -126,9 +160,9 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, inner, k);
   // Each vertex pools the ring tests of the representatives within rw on its mesh whose normals
   // are within the crease angle of its own.
-  Points pts{sub};
-  Tree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
+  uint32_t meshes = 0;
+  for (const uint32_t m : mesh.mesh) meshes = std::max(meshes, m + 1);
+  const MeshTrees trees(sub, meshes);
   const double share = double(std::max<uint64_t>(pilot_photons, 1)) / double(std::max<uint64_t>(photons, 1));
   const std::vector<float> k = curvature(mesh);
   // A vertex that is no representative: the noise and crossings of the lit representatives within
@@ -137,9 +171,9 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
   // where the representative's alone drew patches; and the share of the weight that is lit.
   const float rn = 2.f * rep_spacing * rw, cos_tilt = float(std::cos(kRepMaxTiltDegrees * M_PI / 180.0));
   auto interpolated_noise = [&](size_t v) {
-    std::vector<std::pair<uint32_t, float>> near;
+    thread_local std::vector<std::pair<uint32_t, float>> near;
     const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
-    tree.radiusSearch(q, rn * rn, near, nanoflann::SearchParams(32, 0.f, false));
+    trees.near(mesh.mesh[v], q, rn * rn, near);
     double wsum = 0, wlit = 0, hits = 0, var = 0;
     for (const auto& it : near) {
       const uint32_t j = it.first;
@@ -171,9 +205,9 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
       r[v] = bounds.r_rule;
       return;
     }
-    std::vector<std::pair<uint32_t, float>> near;
+    thread_local std::vector<std::pair<uint32_t, float>> near;
     const float q[3] = {mesh.pos[v].x, mesh.pos[v].y, mesh.pos[v].z};
-    tree.radiusSearch(q, rw * rw, near, nanoflann::SearchParams(32, 0.f, false));
+    trees.near(mesh.mesh[v], q, rw * rw, near);
     double wsum = 0, bsum = 0;
     for (const auto& it : near) {
       const uint32_t j = it.first;
