@@ -17,6 +17,7 @@
 #include "common/vec.h"
 #include "estimate/moment_fit.h"
 #include "output/ply_reader.h"
+#include "scene/adaptive_refine.h"
 #include "solve/refinement.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
@@ -61,6 +62,38 @@ void expect_identical(const Solution& a, const Solution& b) {
 }
 
 }  // namespace
+
+// A zero-area triangle (three collinear vertices, as real files and conforming splits make) shows
+// nothing and must not be split for its vertices' disagreement: its halves are collinear again,
+// with their middles where vertices already are, and on Sibenik such a sliver fan took a new
+// round of 3-4 vertices at the same places until the 64-round cap (7.3 s of a 16.8 s run).
+// Refining a strip of two real triangles and one collinear sliver beside them must stop, with no
+// two vertices at one position.
+TEST(Refine, ZeroAreaTrianglesAreNotSplit) {
+  SampleMesh m;
+  auto add = [&](float x, float y) {
+    m.pos.push_back(float3{x, y, 0.f});
+    m.nrm.push_back(float3{0.f, 0.f, 1.f});
+    m.mesh.push_back(0), m.material.push_back(0);
+    return uint32_t(m.pos.size() - 1);
+  };
+  const uint32_t a = add(0, 0), b = add(1, 0), c = add(2, 0), d = add(0, 1), e = add(2, 1);
+  m.tris = {{a, c, b}, {a, b, d}, {b, e, d}};  // a, c, b collinear: zero area
+  m.uv.assign(m.tris.size(), {});
+  RefineCriterion crit;
+  crit.min_edge = 0.3f;
+  crit.max_vertices = 10000;
+  for (int round = 0; round < 64; ++round) {
+    // Every vertex disagrees with every other: only the edge length limits the splits.
+    crit.value.resize(m.size());
+    crit.sigma.assign(m.size(), 1e-3);
+    for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
+    if (refine_round(m, crit) == 0) break;
+    ASSERT_LT(round, 20) << "the refinement does not stop";
+  }
+  std::set<std::array<float, 3>> at;
+  for (const float3& p : m.pos) EXPECT_TRUE(at.insert({p.x, p.y, p.z}).second) << p.x << " " << p.y;
+}
 
 TEST(Refine, ConformingMeshThatKeepsEveryMeshsArea) {
   auto dir = test::scratch_dir("refine-conform");

@@ -20,10 +20,22 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
     const float r = 0.5f * (c.radius[a] + c.radius[b]);
     return dot(d, d) / (r * r);
   };
+  // A triangle with no area (its corners on one line, up to rounding: real files have them, and a
+  // split keeps them collinear) shows nothing, and splitting it makes collinear halves whose
+  // midpoints fall where vertices already are: on Sibenik such a fan was split again every round,
+  // 3-4 vertices at the same places each time, until the round cap. It is never picked; a
+  // neighbour's split still splits a shared edge (the mesh stays conforming).
+  auto flat = [&](const std::array<uint32_t, 3>& t) {
+    const float3 e0 = m.pos[t[1]] - m.pos[t[0]], e1 = m.pos[t[2]] - m.pos[t[0]], e2 = m.pos[t[2]] - m.pos[t[1]];
+    const float longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
+    const float3 n = cross(e0, e1);
+    return !(dot(n, n) > 1e-12f * longest2 * longest2);  // height under 1e-6 of the longest edge
+  };
   // Score of each triangle: how far past its threshold the worst disagreement (or edge) goes.
   std::vector<std::pair<double, uint32_t>> picked;
   for (uint32_t f = 0; f < m.tris.size(); ++f) {
     const auto& t = m.tris[f];
+    if (flat(t)) continue;
     double score = 0;
     bool splittable = false;
     for (int e = 0; e < 3; ++e) {
