@@ -15,11 +15,6 @@
 
 #ifdef __OPENCL_C_VERSION__
 
-/* No fused multiply-adds: OpenCL C allows a compiler to contract a * b + c by default (GPU
- * compilers do), which rounds once where the CPU path, built with -ffp-contract=off, rounds twice,
- * and would let a ray at a disc's rim count on one back end and not on the other. */
-#pragma OPENCL FP_CONTRACT OFF
-
 #define TP_FN static inline
 #define TP_FN_INLINE static inline
 #define TP_FN_COLD static inline
