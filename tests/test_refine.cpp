@@ -70,29 +70,45 @@ void expect_identical(const Solution& a, const Solution& b) {
 // Refining a strip of two real triangles and one collinear sliver beside them must stop, with no
 // two vertices at one position.
 TEST(Refine, ZeroAreaTrianglesAreNotSplit) {
-  SampleMesh m;
-  auto add = [&](float x, float y) {
-    m.pos.push_back(float3{x, y, 0.f});
+  // On exact binary coordinates at the origin, and rotated and moved to (100.3, -47.1, 3.7), where
+  // the collinear corner (a float midpoint) is off its line by the coordinates' rounding.
+  for (const bool moved : {false, true}) {
+    SCOPED_TRACE(moved ? "moved" : "at the origin");
+    const float cs = std::cos(0.7f), sn = std::sin(0.7f);
+    SampleMesh m;
+    auto add = [&](float x, float y) {
+      m.pos.push_back(moved ? float3{100.3f + 0.37f * (cs * x - sn * y), -47.1f + 0.37f * (sn * x + cs * y), 3.7f}
+                            : float3{x, y, 0.f});
+      m.nrm.push_back(float3{0.f, 0.f, 1.f});
+      m.mesh.push_back(0), m.material.push_back(0);
+      return uint32_t(m.pos.size() - 1);
+    };
+    const uint32_t a = add(0, 0), c = add(2, 0), d = add(0, 1), e = add(2, 1);
+    m.pos.push_back((m.pos[a] + m.pos[c]) * 0.5f);  // b, the midpoint of a and c, in float
     m.nrm.push_back(float3{0.f, 0.f, 1.f});
     m.mesh.push_back(0), m.material.push_back(0);
-    return uint32_t(m.pos.size() - 1);
-  };
-  const uint32_t a = add(0, 0), b = add(1, 0), c = add(2, 0), d = add(0, 1), e = add(2, 1);
-  m.tris = {{a, c, b}, {a, b, d}, {b, e, d}};  // a, c, b collinear: zero area
-  m.uv.assign(m.tris.size(), {});
-  RefineCriterion crit;
-  crit.min_edge = 0.3f;
-  crit.max_vertices = 10000;
-  for (int round = 0; round < 64; ++round) {
-    // Every vertex disagrees with every other: only the edge length limits the splits.
-    crit.value.resize(m.size());
-    crit.sigma.assign(m.size(), 1e-3);
-    for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
-    if (refine_round(m, crit) == 0) break;
-    ASSERT_LT(round, 20) << "the refinement does not stop";
+    const uint32_t b = uint32_t(m.pos.size() - 1);
+    m.tris = {{a, c, b}, {a, b, d}, {b, e, d}};  // a, c, b collinear: zero area
+    m.uv.assign(m.tris.size(), {});
+    RefineCriterion crit;
+    crit.min_edge = moved ? 0.3f * 0.37f : 0.3f;
+    crit.max_vertices = 10000;
+    for (int round = 0; round < 64; ++round) {
+      // Every vertex disagrees with every other: only the edge length limits the splits.
+      crit.value.resize(m.size());
+      crit.sigma.assign(m.size(), 1e-3);
+      for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
+      if (refine_round(m, crit) == 0) break;
+      ASSERT_LT(round, 20) << "the refinement does not stop";
+    }
+    // No two vertices at one position, nor within 1e-5 of the strip's size of each other.
+    const float tol = (moved ? 0.37f : 1.f) * 1e-5f;
+    for (size_t i = 0; i < m.size(); ++i)
+      for (size_t j = 0; j < i; ++j) {
+        const float3 dd = m.pos[i] - m.pos[j];
+        EXPECT_GT(dot(dd, dd), tol * tol) << i << " " << j << " at " << m.pos[i].x << " " << m.pos[i].y;
+      }
   }
-  std::set<std::array<float, 3>> at;
-  for (const float3& p : m.pos) EXPECT_TRUE(at.insert({p.x, p.y, p.z}).second) << p.x << " " << p.y;
 }
 
 TEST(Refine, ConformingMeshThatKeepsEveryMeshsArea) {

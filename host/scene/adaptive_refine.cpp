@@ -2,6 +2,7 @@
 #include "scene/adaptive_refine.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -25,11 +26,18 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
   // midpoints fall where vertices already are: on Sibenik such a fan was split again every round,
   // 3-4 vertices at the same places each time, until the round cap. It is never picked; a
   // neighbour's split still splits a shared edge (the mesh stays conforming).
+  // Flat: a height over the longest edge under 1e-6 of its length, or under the rounding of the
+  // corners' coordinates (8 ulps of the largest; a collinear midpoint away from the origin is off
+  // its line by that much).
   auto flat = [&](const std::array<uint32_t, 3>& t) {
-    const float3 e0 = m.pos[t[1]] - m.pos[t[0]], e1 = m.pos[t[2]] - m.pos[t[0]], e2 = m.pos[t[2]] - m.pos[t[1]];
+    const float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
+    const float3 e0 = b - a, e1 = c - a, e2 = c - b;
     const float longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
-    const float3 n = cross(e0, e1);
-    return !(dot(n, n) > 1e-12f * longest2 * longest2);  // height under 1e-6 of the longest edge
+    float big = 0.f;
+    for (const float3& p : {a, b, c}) big = std::max({big, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+    const float htol = std::max(1e-6f * std::sqrt(longest2), 8.f * FLT_EPSILON * big);
+    const float3 n = cross(e0, e1);  // |n| = longest edge x the height over it
+    return !(dot(n, n) > longest2 * htol * htol);
   };
   // Score of each triangle: how far past its threshold the worst disagreement (or edge) goes.
   std::vector<std::pair<double, uint32_t>> picked;
