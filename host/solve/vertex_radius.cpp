@@ -67,10 +67,8 @@ struct MeshTrees {
       p->ids.push_back(uint32_t(j));
     }
     for (size_t m = 0; m < meshes; ++m)
-      if (points[m]) {
+      if (points[m])  // nanoflann builds the index in the constructor
         trees[m] = std::make_unique<Tree>(3, *points[m], nanoflann::KDTreeSingleIndexAdaptorParams(16));
-        trees[m]->buildIndex();
-      }
   }
   // The representatives of mesh m within sqrt(r2) of q, as (index into the sub-mesh, squared
   // distance), in the tree's order (unsorted; the same on every run).
