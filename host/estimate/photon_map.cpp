@@ -82,8 +82,7 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, c
     }
     ++j;
   }
-  Tree tree(3, imp, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
+  Tree tree(3, imp, nanoflann::KDTreeSingleIndexAdaptorParams(16));  // nanoflann 1.4 builds it here
   auto t1 = Clock::now();
   res.build_seconds = std::chrono::duration<double>(t1 - t0).count();
 
