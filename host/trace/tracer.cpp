@@ -49,7 +49,9 @@ struct TwoHitContext {
   uint32_t skip_geom, skip_prim;
   float dup_tol;       // two reports of one mesh closer than dup_tol + kRoundingTol t are one surface
   const char* convex;  // per mesh: 1 when no segment can need a second hit after hitting it
-  const float4* tri_nm;  // Tracer::tri_nm_, prefetched for the nearest hit so far (its first use follows the query)
+  // Tracer::tri_nm_: in two-hit queries, prefetched for the nearest hit so far (its first use
+  // follows the query); in probes, the candidates' normals.
+  const float4* tri_nm;
   Hit h[2];
   int count;
 };
@@ -67,7 +69,8 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
       const uint32_t gi = RTCHitN_geomID(args->hit, args->N, i), pi = RTCHitN_primID(args->hit, args->N, i);
       const float3 dir{RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
                        RTCRayN_dir_z(args->ray, args->N, i)};
-      float3 fn = c->scene->face_normal(c->scene->meshes[gi].first_tri + pi);
+      const float4 nm = c->tri_nm[c->scene->meshes[gi].first_tri + pi];  // face_normal, precomputed
+      float3 fn{nm.x, nm.y, nm.z};
       const float fd = dot(fn, dir);
       if (fd > 0.f) fn = fn * -1.f;
       if (!(fd != 0.f) || dot(fn, c->n_disc) > c->cos_crease) args->valid[i] = 0;
@@ -278,13 +281,14 @@ void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& ou
 
 namespace {
 
-// The filter's context for crease probes of a disc of normal n_disc (two_hit_filter, probe mode).
-void init_probe(TwoHitContext& c, const Scene& scene, const float3& n_disc, float cos_crease) {
+// The filter's context for crease probes of a disc of normal n_disc (two_hit_filter, probe mode);
+// tri_nm: the tracer's per-triangle normals.
+void init_probe(TwoHitContext& c, const Scene& scene, const float4* tri_nm, const float3& n_disc, float cos_crease) {
   rtcInitIntersectContext(&c.ctx);
   c.scene = &scene;
   c.probe = true;
   c.convex = nullptr;
-  c.tri_nm = nullptr;
+  c.tri_nm = tri_nm;
   c.n_disc = n_disc;
   c.cos_crease = cos_crease;
 }
@@ -294,7 +298,7 @@ void init_probe(TwoHitContext& c, const Scene& scene, const float3& n_disc, floa
 float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc,
                            float cos_crease) const {
   TwoHitContext c;
-  init_probe(c, scene_, n_disc, cos_crease);
+  init_probe(c, scene_, tri_nm_.data(), n_disc, cos_crease);
   RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
   rtcIntersect1(rtc_, &c.ctx, &rh);
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
@@ -307,7 +311,7 @@ void Tracer::probe_blockers(const float3& o, const float3* d, int count, float t
     return;
   }
   TwoHitContext c;
-  init_probe(c, scene_, n_disc, cos_crease);
+  init_probe(c, scene_, tri_nm_.data(), n_disc, cos_crease);
   c.ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   for (int k0 = 0; k0 < count; k0 += 16) {
     alignas(64) int valid[16];
