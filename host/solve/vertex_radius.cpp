@@ -175,7 +175,7 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     double wsum = 0, wlit = 0, hits = 0, var = 0;
     for (const auto& it : near) {
       const uint32_t j = it.first;
-      if (sub.mesh[j] != mesh.mesh[v] || dot(sub.nrm[j], mesh.nrm[v]) < cos_tilt) continue;
+      if (dot(sub.nrm[j], mesh.nrm[v]) < cos_tilt) continue;  // its own mesh's (MeshTrees)
       const double d2 = std::max(double(it.second), 1e-6 * double(rn) * double(rn));
       const double w = std::max(0.0, 1.0 - std::sqrt(d2) / double(rn)) / d2;
       wsum += w;
@@ -209,7 +209,7 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     double wsum = 0, bsum = 0;
     for (const auto& it : near) {
       const uint32_t j = it.first;
-      if (sub.mesh[j] != mesh.mesh[v] || dot(sub.nrm[j], mesh.nrm[v]) < cos_crease || ring[j].var == 0) continue;
+      if (dot(sub.nrm[j], mesh.nrm[v]) < cos_crease || ring[j].var == 0) continue;  // its own mesh's
       wsum += 1.0 / ring[j].var;
       bsum += ring[j].beta / ring[j].var;
     }

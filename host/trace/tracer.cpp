@@ -203,10 +203,15 @@ Tracer::~Tracer() {
   if (device_) rtcReleaseDevice(device_);
 }
 
+std::array<uint32_t, 2> Tracer::embree_id(uint32_t tri) const {
+  if (tri == kNoTri) return {RTC_INVALID_GEOMETRY_ID, 0};
+  const uint32_t m = scene_.triangles[tri].mesh;
+  return {m, tri - scene_.meshes[m].first_tri};
+}
+
 void Tracer::nearest_two(const float3& o, const float3& d, uint32_t skip_tri, Hit hits[2], float reach) const {
-  if (skip_tri == kNoTri) return nearest_two_after(o, d, RTC_INVALID_GEOMETRY_ID, 0, hits, reach);
-  const uint32_t m = scene_.triangles[skip_tri].mesh;
-  nearest_two_after(o, d, m, skip_tri - scene_.meshes[m].first_tri, hits, reach);
+  const std::array<uint32_t, 2> skip = embree_id(skip_tri);
+  nearest_two_after(o, d, skip[0], skip[1], hits, reach);
 }
 
 void Tracer::nearest_two_after(const float3& o, const float3& d, uint32_t skip_geom, uint32_t skip_prim, Hit hits[2],
@@ -371,11 +376,7 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
   uint32_t tri = em.tri;
   // The triangle the segment leaves, as Embree names it: the hit's own (mesh, prim) after a bounce,
   // so that the next query needs no look-up in the scene's triangle table (a cache miss a segment).
-  uint32_t skip_geom = RTC_INVALID_GEOMETRY_ID, skip_prim = 0;
-  if (tri != kNoTri) {
-    skip_geom = scene_.triangles[tri].mesh;
-    skip_prim = tri - scene_.meshes[skip_geom].first_tri;
-  }
+  auto [skip_geom, skip_prim] = embree_id(tri);
   const bool local = em.tri != kNoTri;
   const size_t first_segment = segs.size();
   ++st.photons;

@@ -98,6 +98,9 @@ class Tracer {
   };
 
  private:
+  // Scene triangle tri (kNoTri: none) as Embree names it: (mesh, triangle within the mesh), or
+  // (RTC_INVALID_GEOMETRY_ID, 0).
+  std::array<uint32_t, 2> embree_id(uint32_t tri) const;
   // nearest_two, skipping triangle skip_prim of mesh skip_geom (RTC_INVALID_GEOMETRY_ID: none).
   void nearest_two_after(const float3& o, const float3& d, uint32_t skip_geom, uint32_t skip_prim, Hit hits[2],
                          float reach) const;
