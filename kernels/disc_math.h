@@ -183,11 +183,35 @@ TP_FN void tp_patch_point(const TpPatch* p, float3 o, float3 d, float* u, float*
   *v = (tp_dot(q, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.z;
 }
 
+/* An upper bound of sqrt(1 - x^2) (the sine of the angle whose cosine is x) for |x| <= 1 + 1e-6,
+ * with room for the rounding of unit vectors (|n|^2 within 1e-6 of 1): 1 - x^2 / 2 >= sqrt(1 - x^2),
+ * and the 1e-6 covers sqrt(1 - x^2 + 1e-6). No square root: the pairing and the estimator call it
+ * for every disc and patch. */
+TP_FN float tp_sine_bound(float x) { return 1.0f - 0.5f * x * x + 1e-6f; }
+
+/* The half-widths, along a patch's axes U and V (unit, normal to D and to each other), of the
+ * region where a ray that crosses a disc (normal n, radius r) with direction within theta of D
+ * (tan_theta) meets a plane normal to D at depth distance `gap` from the disc's centre, around the
+ * centre's projection. A disc point c + a (a normal to n, |a| <= r) projects along D to U.a within
+ * r sqrt(1 - (n.U)^2) of the centre's, and lies at most r sqrt(1 - (n.D)^2) deeper or shallower; a
+ * ray within theta of D moves tan(theta) sideways per unit of depth. So the half-width along U is
+ * r sqrt(1 - (n.U)^2) + (gap + r sqrt(1 - (n.D)^2)) tan(theta), likewise along V, with the sines
+ * bounded by tp_sine_bound and a margin for the float rounding of the projections. A disc seen
+ * edge-on along U covers a slit, not a square: on a wall of the throughput room or of Sponza this
+ * removes 15-30% of the candidates of a circular footprint (docs/performance.md, the seventh round). */
+TP_FN void tp_footprint_radii(float3 D, float3 U, float3 V, float tan_theta, float gap, float3 n, float r, float* ru,
+                              float* rv) {
+  const float h = gap + r * tp_sine_bound(tp_dot(n, D));
+  const float spread = h * tan_theta, margin = 1e-6f * (h + r);
+  *ru = (r * tp_sine_bound(tp_dot(n, U)) + spread) * 1.0001f + margin;
+  *rv = (r * tp_sine_bound(tp_dot(n, V)) + spread) * 1.0001f + margin;
+}
+
 /* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
  * inclusive range; returns 0 when no ray of the patch can cross the disc from its front (nor, for
  * a two-sided disc, from its back), or when the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
- * within theta of D meets the binning plane (depth z) within r + (|c.D - z| + r) tan(theta) of
- * c's projection: that widened footprint is covered. */
+ * within theta of D meets the binning plane (depth z) within tp_footprint_radii of c's projection:
+ * that widened footprint is covered. */
 TP_FN int tp_patch_cells(TP_GLOBAL const TpPatch* p, float3 c, float3 n, int two_sided, float r, int* u0, int* u1,
                          int* v0, int* v1) {
   float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
@@ -197,11 +221,12 @@ TP_FN int tp_patch_cells(TP_GLOBAL const TpPatch* p, float3 c, float3 n, int two
   if (!two_sided && tp_dot(D, n) > p->G.y * 1.0001f + 1e-6f) return 0;
   const float cd = tp_dot(c, D);
   if (!(cd >= p->Z.y && cd < p->Z.z)) return 0; /* slabs partition depth: one sub-patch per disc */
-  float h = tp_fabs(cd - p->Z.x) + r;
-  float rho = (r + h * p->D.w) * 1.0001f + 1e-6f * h;
-  float cu = (tp_dot(c, tp_make3(p->U.x, p->U.y, p->U.z)) - p->U.w) * p->G.x;
-  float cv = (tp_dot(c, tp_make3(p->V.x, p->V.y, p->V.z)) - p->V.w) * p->G.z;
-  float wu = rho * p->G.x, wv = rho * p->G.z;
+  const float3 U = tp_make3(p->U.x, p->U.y, p->U.z), V = tp_make3(p->V.x, p->V.y, p->V.z);
+  float ru, rv;
+  tp_footprint_radii(D, U, V, p->D.w, tp_fabs(cd - p->Z.x), n, r, &ru, &rv);
+  float cu = (tp_dot(c, U) - p->U.w) * p->G.x;
+  float cv = (tp_dot(c, V) - p->V.w) * p->G.z;
+  float wu = ru * p->G.x, wv = rv * p->G.z;
   float fu0 = tp_floor(cu - wu), fu1 = tp_floor(cu + wu), fv0 = tp_floor(cv - wv), fv1 = tp_floor(cv + wv);
   int nu = p->grid.x, nv = p->grid.y;
   if (fu1 < 0.0f || fv1 < 0.0f || fu0 > (float)(nu - 1) || fv0 > (float)(nv - 1)) return 0;

@@ -169,11 +169,65 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
       ASSERT_GE(cv, v0);
       ASSERT_LE(cv, v1);
       // The range is the footprint's, not the grid's: a taller cell covers fewer rows.
-      ASSERT_LE(v1 - v0, (u1 - u0) / aspect + 1);
+      float ru, rv;
+      tp_footprint_radii(D, Uu, Vv, p.D.w, std::fabs(dot(c, D) - p.Z.x), n, r, &ru, &rv);
+      ASSERT_LE(u1 - u0, int(std::ceil(2.f * ru * p.G.x)) + 1);
+      ASSERT_LE(v1 - v0, int(std::ceil(2.f * rv * p.G.z)) + 1);
       ++checked;
     }
     EXPECT_GT(checked, 10000);
   }
+}
+
+TEST(Patches, FootprintOfADiscSeenEdgeOnIsASlit) {
+  // tp_footprint_radii narrows a disc's footprint along an axis it is seen edge-on from: on cells
+  // 40 times finer than the disc, every ray crossing it (aimed within 1e-3 r of the rim, from up to
+  // 3 units away, directions anywhere in the cone) must still bin inside the range, for normals
+  // within a few degrees of each patch axis, where the bound is tightest; and a disc whose normal
+  // is U covers about half as many columns as rows.
+  std::mt19937 g(31);
+  std::uniform_real_distribution<float> U(-1.f, 1.f), U01(0.f, 1.f);
+  float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
+  tp_basis(D, &Uu, &Vv);
+  const float theta = 0.15f, r = 0.2f, cell = r / 40.f;
+  TpPatch p;
+  const int nu = 2000, nv = 2000;
+  p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+  p.U = float4{Uu.x, Uu.y, Uu.z, -0.5f * float(nu) * cell};
+  p.V = float4{Vv.x, Vv.y, Vv.z, -0.5f * float(nv) * cell};
+  p.G = float4{1.f / cell, std::sin(theta), 1.f / cell, 0};
+  p.Z = float4{0.1f, -1e30f, 1e30f, 0};
+  p.grid = int4{nu, nv, 0, 0};
+  int checked = 0;
+  for (const float3 axis : {Uu, Vv, D * -1.f})
+    for (int i = 0; i < 100000; ++i) {
+      const float3 c = float3{U(g), U(g), U(g)} * 1.5f;
+      float3 n = normalize(axis + float3{U(g), U(g), U(g)} * 0.05f);
+      if (dot(n, D) > 0) n = n * -1.f;
+      float3 u, v;
+      tp_basis(n, &u, &v);
+      const float a = 3.14159265f * U(g), rad = r * (1.f - 1e-3f * U01(g));
+      const float3 x = c + (u * std::cos(a) + v * std::sin(a)) * rad;
+      const float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
+      if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
+      const float3 o = x - d * (3.f * U01(g) + 1e-2f);
+      int u0, u1, v0, v1;
+      ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
+      float pu, pv;
+      tp_patch_point(&p, o, d, &pu, &pv);
+      const int k = tp_cell_index(&p, pu, pv), cu = k % nu, cv = k / nu;
+      ASSERT_TRUE(cu >= u0 && cu <= u1 && cv >= v0 && cv <= v1)
+          << "i=" << i << " n=(" << n.x << ", " << n.y << ", " << n.z << ") cell (" << cu << ", " << cv << ") range ["
+          << u0 << ", " << u1 << "] x [" << v0 << ", " << v1 << "]";
+      ++checked;
+    }
+  EXPECT_GT(checked, 100000);
+  // Edge-on along U, on the binning plane: r/2 (the bound of a zero sine) plus the spread of the
+  // disc's depth, against the full r along V.
+  const float3 c = D * p.Z.x;
+  int u0, u1, v0, v1;
+  ASSERT_TRUE(tp_patch_cells(&p, c, Uu, 1, r, &u0, &u1, &v0, &v1));
+  EXPECT_LT(double(u1 - u0), 0.65 * double(v1 - v0));
 }
 
 TEST(Patches, FootprintCoversCrossingsOfRaysFromFarAway) {

@@ -91,13 +91,12 @@ std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<f
       while (j < S && !(cd >= F.patches[k * S + j].Z.y && cd < F.patches[k * S + j].Z.z)) ++j;
       if (j == S) continue;
       const TpPatch& p = F.patches[k * S + j];
-      const float r = vrad[v];
-      const float h = std::fabs(cd - p.Z.x) + r;
-      const float rho = (r + h * p.D.w) * 1.0001f + 1e-6f * h;
+      float ru, rv;
+      tp_footprint_radii(D, U, V, p.D.w, std::fabs(cd - p.Z.x), n, vrad[v], &ru, &rv);
       const float cu = tp_dot(c, U), cv = tp_dot(c, V);
       Extent& e = ext[k * S + j];
-      e.lu = std::min(e.lu, cu - rho), e.hu = std::max(e.hu, cu + rho);
-      e.lv = std::min(e.lv, cv - rho), e.hv = std::max(e.hv, cv + rho);
+      e.lu = std::min(e.lu, cu - ru), e.hu = std::max(e.hu, cu + ru);
+      e.lv = std::min(e.lv, cv - rv), e.hv = std::max(e.hv, cv + rv);
     }
   });
   return ext;
