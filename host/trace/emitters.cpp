@@ -53,6 +53,7 @@ float3 cosine_direction(float3 n, float u1, float u2) {
 
 Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sided)
     : scene_(scene), lights_(lights), two_sided_(two_sided) {
+  std::vector<double> cdf;  // cumulative luminance power of the sources so far
   for (uint32_t i = 0; i < scene.triangles.size(); ++i) {
     const Material& m = scene.materials[scene.triangles[i].material];
     if (!m.emits()) continue;
@@ -62,7 +63,7 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
     if (!(lum > 0)) continue;
     total_lum_ += lum;
     sources_.push_back({Kind::Triangle, i});
-    cdf_.push_back(total_lum_);
+    cdf.push_back(total_lum_);
   }
   // Start discs: radius just over the bounding sphere's and the estimator's discs (every line
   // that can meet the scene or cross a disc crosses it), placed outside the sphere.
@@ -74,7 +75,7 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
     if (!(lum > 0)) return;
     total_lum_ += lum;
     sources_.push_back({k, kNoTri});
-    cdf_.push_back(total_lum_);
+    cdf.push_back(total_lum_);
   };
   // Sky: radiance L from every direction of the hemisphere (2 pi sr) through the disc.
   for (int c = 0; c < 3; ++c) sky_power_[c] = double(lights.sky[c]) * disc_area * 2.0 * M_PI;
@@ -86,6 +87,7 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
     for (int c = 0; c < 3; ++c) sun_power_[c] = double(lights.sun_irradiance[c]) * disc_area * 2.0 / (1.0 + cos_sun_);
     add(Kind::Sun, sun_power_);
   }
+  pick_ = CdfSearch(std::move(cdf));
 }
 
 Emission Emitters::sample(PhotonSampler& rng, uint64_t photons) const {
@@ -94,8 +96,9 @@ Emission Emitters::sample(PhotonSampler& rng, uint64_t photons) const {
   const double photon_lum = 1.0 / double(photons);
   double u = double(rng.next_u64() >> 11) * 0x1.0p-53 * total_lum_;
   const size_t e =
-      std::min(size_t(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()), sources_.size() - 1);
-  const double p_lum = cdf_[e] - (e ? cdf_[e - 1] : 0.0);
+      std::min(pick_.upper_bound(u), sources_.size() - 1);
+  const std::vector<double>& cdf = pick_.cdf();
+  const double p_lum = cdf[e] - (e ? cdf[e - 1] : 0.0);
   const Source& src = sources_[e];
   Emission em;
   em.tri = src.tri;

@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/cdf_search.h"
+
 #include <tpde/options.h>
 #include <tpde/scene.h>
 
@@ -60,7 +62,7 @@ class Emitters {
   const Scene& scene_;
   DistantLights lights_;
   std::vector<Source> sources_;
-  std::vector<double> cdf_;  // cumulative luminance power
+  CdfSearch pick_;  // a draw's source, by the sources' cumulative luminance power
   double total_lum_ = 0;
   float disc_radius_ = 0.f, disc_distance_ = 0.f;  // of the distant lights' start discs
   std::array<double, 3> sky_power_{}, sun_power_{};
