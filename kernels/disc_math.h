@@ -197,8 +197,8 @@ TP_FN float tp_sine_bound(float x) { return 1.0f - 0.5f * x * x + 1e-6f; }
  * ray within theta of D moves tan(theta) sideways per unit of depth. So the half-width along U is
  * r sqrt(1 - (n.U)^2) + (gap + r sqrt(1 - (n.D)^2)) tan(theta), likewise along V, with the sines
  * bounded by tp_sine_bound and a margin for the float rounding of the projections. A disc seen
- * edge-on along U covers a slit, not a square: on a wall of the throughput room or of Sponza this
- * removes 15-30% of the candidates of a circular footprint (docs/performance.md, the seventh round). */
+ * edge-on along U covers a slit, not a square: 11% fewer candidates on the throughput room, 22-24%
+ * on Sponza (docs/performance.md, the seventh round). */
 TP_FN void tp_footprint_radii(float3 D, float3 U, float3 V, float tan_theta, float gap, float3 n, float r, float* ru,
                               float* rv) {
   const float h = gap + r * tp_sine_bound(tp_dot(n, D));

@@ -57,6 +57,32 @@ TEST(CdfSearch, EntriesOnTheCellEdges) {
     }
 }
 
+TEST(CdfSearch, DrawsAtTheTotalAndBeyondTheTable) {
+  // A draw equal to the total lands in the last cell, whose upper entry does not exceed it: the
+  // answer is past the end (a review's counterexample, for a search that trusted the cell).
+  const std::vector<double> one{0x1.e96f2badfb109p+18};
+  EXPECT_EQ(CdfSearch(one).upper_bound(one.back()), 1u);
+  EXPECT_EQ(CdfSearch(one).upper_bound(std::nextafter(one.back(), 0.0)), 0u);
+  // NaN, infinities and a total whose cells overflow take the plain search.
+  EXPECT_EQ(CdfSearch(one).upper_bound(std::nan("")), plain(one, std::nan("")));
+  EXPECT_EQ(CdfSearch(one).upper_bound(INFINITY), 1u);
+  const std::vector<double> tiny{1e-320, 2e-320}, huge{1.0, INFINITY};
+  for (const double u : {0.0, 1e-320, 1.5e-320, 3e-320}) EXPECT_EQ(CdfSearch(tiny).upper_bound(u), plain(tiny, u));
+  for (const double u : {0.0, 1.0, 2.0, double(INFINITY)}) EXPECT_EQ(CdfSearch(huge).upper_bound(u), plain(huge, u));
+  // More sources than the table's 2^22 cells.
+  std::vector<double> many;
+  for (size_t i = 0; i < (size_t(1) << 22) + 12345; ++i) many.push_back(double(i / 3 + 1));
+  const CdfSearch s(many);
+  std::mt19937_64 g(11);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int i = 0; i < 20000; ++i) {
+    const double u = U(g) * many.back();
+    ASSERT_EQ(s.upper_bound(u), plain(many, u)) << "u " << u;
+  }
+  for (const double e : {many[0], many[1000000], many.back()})
+    for (const double u : {std::nextafter(e, 0.0), e}) ASSERT_EQ(s.upper_bound(u), plain(many, u)) << "u " << u;
+}
+
 TEST(CdfSearch, EmptyAndZeroTotal) {
   EXPECT_EQ(CdfSearch().upper_bound(0.5), 0u);
   const std::vector<double> zero{0, 0, 0};

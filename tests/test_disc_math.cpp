@@ -183,8 +183,8 @@ TEST(Patches, FootprintOfADiscSeenEdgeOnIsASlit) {
   // tp_footprint_radii narrows a disc's footprint along an axis it is seen edge-on from: on cells
   // 40 times finer than the disc, every ray crossing it (aimed within 1e-3 r of the rim, from up to
   // 3 units away, directions anywhere in the cone) must still bin inside the range, for normals
-  // within a few degrees of each patch axis, where the bound is tightest; and a disc whose normal
-  // is U covers about half as many columns as rows.
+  // within a few degrees of each patch axis; and a disc whose normal is U covers about half as
+  // many columns as rows. (Where the bound is tightest: the next test.)
   std::mt19937 g(31);
   std::uniform_real_distribution<float> U(-1.f, 1.f), U01(0.f, 1.f);
   float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
@@ -228,6 +228,53 @@ TEST(Patches, FootprintOfADiscSeenEdgeOnIsASlit) {
   int u0, u1, v0, v1;
   ASSERT_TRUE(tp_patch_cells(&p, c, Uu, 1, r, &u0, &u1, &v0, &v1));
   EXPECT_LT(double(u1 - u0), 0.65 * double(v1 - v0));
+}
+
+TEST(Patches, FootprintHoldsWhereItsBoundIsTightest) {
+  // tp_footprint_radii has least room to spare for a normal n = a A + b D between a patch axis A
+  // and D (|a| about 0.4-0.55), a crossing at the rim point along b A - a D, and a direction on the
+  // cone's edge toward +-A: the projection, the depth spread and the slant all add up along A
+  // (a review measured 0.006 r to spare at theta = 0.02). On cells 400 times finer than the disc,
+  // every such crossing must bin inside the range; a bound 3% short misses by about 30 cells.
+  std::mt19937 g(37);
+  std::uniform_real_distribution<float> U(-1.f, 1.f), U01(0.f, 1.f);
+  float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
+  tp_basis(D, &Uu, &Vv);
+  const float r = 0.2f, cell = r / 400.f;
+  const int nu = 16000, nv = 16000;
+  int checked = 0;
+  for (const float theta : {0.02f, 0.07f, 0.15f}) {
+    SCOPED_TRACE("theta " + std::to_string(theta));
+    TpPatch p;
+    p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+    p.U = float4{Uu.x, Uu.y, Uu.z, -0.5f * float(nu) * cell};
+    p.V = float4{Vv.x, Vv.y, Vv.z, -0.5f * float(nv) * cell};
+    p.G = float4{1.f / cell, std::sin(theta), 1.f / cell, 0};
+    p.Z = float4{0.1f, -1e30f, 1e30f, 0};
+    p.grid = int4{nu, nv, 0, 0};
+    for (int i = 0; i < 30000; ++i) {
+      const float3 A = i % 2 ? Uu : Vv;
+      const float a = (0.3f + 0.35f * U01(g)) * (U(g) < 0 ? -1.f : 1.f), b = -std::sqrt(1.f - a * a);
+      const float3 n = normalize(A * a + D * b);
+      const float3 c = D * (p.Z.x + 1.5f * U(g)) + (Uu * U(g) + Vv * U(g)) * 1.5f;
+      const float3 rim = normalize(A * b - D * a) * (U(g) < 0 ? -1.f : 1.f);
+      const float3 x = c + rim * (r * (1.f - 1e-4f * U01(g)));
+      const float slant = theta * 0.9999f;
+      const float3 d = normalize(D * std::cos(slant) + A * (std::sin(slant) * (U(g) < 0 ? -1.f : 1.f)));
+      if (dot(d, n) >= 0) continue;
+      const float3 o = x - d * (0.01f + 2.f * U01(g));
+      int u0, u1, v0, v1;
+      ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
+      float pu, pv;
+      tp_patch_point(&p, o, d, &pu, &pv);
+      const int k = tp_cell_index(&p, pu, pv), cu = k % nu, cv = k / nu;
+      ASSERT_TRUE(cu >= u0 && cu <= u1 && cv >= v0 && cv <= v1)
+          << "i=" << i << " a=" << a << " cell (" << cu << ", " << cv << ") range [" << u0 << ", " << u1 << "] x ["
+          << v0 << ", " << v1 << "]";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40000);
 }
 
 TEST(Patches, FootprintCoversCrossingsOfRaysFromFarAway) {

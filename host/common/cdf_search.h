@@ -2,10 +2,10 @@
 // std::upper_bound, in about one probe instead of log2(n) cache misses (Chen and Asau's guide
 // table). The photons choose their emitting triangle this way (trace/emitters.cpp): on the
 // throughput room's ceiling the binary search was 1-2% of a run.
-#ifndef TPDE_CDF_SEARCH_H
-#define TPDE_CDF_SEARCH_H
+#pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -21,6 +21,7 @@ class CdfSearch {
     if (cdf_.empty() || !(cdf_.back() > 0)) return;
     const size_t g = std::min<size_t>(cdf_.size(), size_t(1) << 22);
     scale_ = double(g) / cdf_.back();
+    if (!std::isfinite(scale_) || !std::isfinite(cdf_.back())) return;  // the plain search
     guide_.resize(g + 1);
     // guide_[k]: the first index whose entry exceeds the cell's lower edge k * total / g.
     for (size_t k = 0; k <= g; ++k)
@@ -28,9 +29,10 @@ class CdfSearch {
   }
   // The first index i with cdf[i] > u (cdf.size() if none): std::upper_bound's answer, exactly.
   size_t upper_bound(double u) const {
-    if (!guide_.empty() && u >= 0) {
+    const double x = u * scale_;
+    if (!guide_.empty() && x >= 0) {  // not NaN nor negative
       const size_t g = guide_.size() - 1;
-      const size_t k = std::min(g - 1, size_t(std::min(u * scale_, double(g))));
+      const size_t k = std::min(g - 1, size_t(std::min(x, double(g))));
       const size_t lo = guide_[k], hi = guide_[k + 1];
       // The answer lies in [lo, hi] when every entry before lo is at most u and entry hi (if any)
       // exceeds it: so it does unless the cell's edges rounded against u, left to the plain search.
@@ -48,5 +50,3 @@ class CdfSearch {
 };
 
 }  // namespace tpde
-
-#endif

@@ -95,8 +95,7 @@ Emission Emitters::sample(PhotonSampler& rng, uint64_t photons) const {
   // probability, carries power / p_lum per photon, divided by the photon count.
   const double photon_lum = 1.0 / double(photons);
   double u = double(rng.next_u64() >> 11) * 0x1.0p-53 * total_lum_;
-  const size_t e =
-      std::min(pick_.upper_bound(u), sources_.size() - 1);
+  const size_t e = std::min(pick_.upper_bound(u), sources_.size() - 1);
   const std::vector<double>& cdf = pick_.cdf();
   const double p_lum = cdf[e] - (e ? cdf[e - 1] : 0.0);
   const Source& src = sources_[e];
