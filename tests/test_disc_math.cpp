@@ -31,6 +31,39 @@ Segment make_seg(float3 o, float3 d, float t1) {
   return s;
 }
 
+// A one-slab patch of half-angle theta around D, with axes U and V: nu x nv cells of cell_u by
+// cell_v, the grid's corner at (u_origin, v_origin) on the axes, its binning plane at depth z.
+TpPatch one_slab_patch(float3 D, float3 U, float3 V, float theta, float u_origin, float v_origin, float cell_u,
+                       float cell_v, int nu, int nv, float z) {
+  TpPatch p;
+  p.D = float4{D.x, D.y, D.z, std::tan(theta)};
+  p.U = float4{U.x, U.y, U.z, u_origin};
+  p.V = float4{V.x, V.y, V.z, v_origin};
+  p.G = float4{1.f / cell_u, std::sin(theta), 1.f / cell_v, 0};
+  p.Z = float4{z, -1e30f, 1e30f, 0};
+  p.grid = int4{nu, nv, 0, 0};
+  return p;
+}
+
+struct CellRange {
+  int u0 = 0, u1 = 0, v0 = 0, v1 = 0;
+};
+
+// Whether the ray (o, d), which crosses the one-sided disc (c, n, r), bins inside the disc's cell
+// range in patch p (its range in `range`, when given).
+testing::AssertionResult bins_in_footprint(const TpPatch& p, float3 c, float3 n, float r, float3 o, float3 d,
+                                           CellRange* range = nullptr) {
+  CellRange q;
+  if (!tp_patch_cells(&p, c, n, 0, r, &q.u0, &q.u1, &q.v0, &q.v1)) return testing::AssertionFailure() << "no cells";
+  if (range) *range = q;
+  float pu, pv;
+  tp_patch_point(&p, o, d, &pu, &pv);
+  const int k = tp_cell_index(&p, pu, pv), cu = k % p.grid.x, cv = k / p.grid.x;
+  if (cu >= q.u0 && cu <= q.u1 && cv >= q.v0 && cv <= q.v1) return testing::AssertionSuccess();
+  return testing::AssertionFailure() << "cell (" << cu << ", " << cv << ") range [" << q.u0 << ", " << q.u1 << "] x ["
+                                     << q.v0 << ", " << q.v1 << "] point (" << pu << ", " << pv << ")";
+}
+
 }  // namespace
 
 TEST(Plucker, SideSignTellsWhichWayALinePasses) {
@@ -135,17 +168,12 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
     SCOPED_TRACE("cell aspect " + std::to_string(aspect));
     std::mt19937 g(5);
     std::uniform_real_distribution<float> U(-1.f, 1.f);
-    TpPatch p;
     float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
     tp_basis(D, &Uu, &Vv);
     const float theta = 0.2f;
-    const int nu = 120, nv = 120 / aspect;
-    p.D = float4{D.x, D.y, D.z, std::tan(theta)};
-    p.U = float4{Uu.x, Uu.y, Uu.z, -3.f};
-    p.V = float4{Vv.x, Vv.y, Vv.z, -3.f};
-    p.G = float4{1.f / 0.05f, std::sin(theta), 1.f / (0.05f * float(aspect)), 0};
-    p.Z = float4{0.4f, -1e30f, 1e30f, 0};  // one slab, binning plane off the origin
-    p.grid = int4{nu, nv, 0, 0};
+    // Binning plane off the origin.
+    const TpPatch p =
+        one_slab_patch(D, Uu, Vv, theta, -3.f, -3.f, 0.05f, 0.05f * float(aspect), 120, 120 / aspect, 0.4f);
     int checked = 0;
     for (int i = 0; i < 200000; ++i) {
       float3 c{U(g), U(g), U(g)}, n = random_unit(g);
@@ -159,20 +187,13 @@ TEST(Patches, FootprintCoversEveryCrossingRay) {
       float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
       if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
       float3 o = x - d * 2.f;
-      int u0, u1, v0, v1;
-      ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
-      float pu, pv;
-      tp_patch_point(&p, o, d, &pu, &pv);
-      int cell = tp_cell_index(&p, pu, pv), cu = cell % nu, cv = cell / nu;
-      ASSERT_GE(cu, u0);
-      ASSERT_LE(cu, u1);
-      ASSERT_GE(cv, v0);
-      ASSERT_LE(cv, v1);
+      CellRange q;
+      ASSERT_TRUE(bins_in_footprint(p, c, n, r, o, d, &q)) << "i=" << i;
       // The range is the footprint's, not the grid's: a taller cell covers fewer rows.
       float ru, rv;
       tp_footprint_radii(D, Uu, Vv, p.D.w, std::fabs(dot(c, D) - p.Z.x), n, r, &ru, &rv);
-      ASSERT_LE(u1 - u0, int(std::ceil(2.f * ru * p.G.x)) + 1);
-      ASSERT_LE(v1 - v0, int(std::ceil(2.f * rv * p.G.z)) + 1);
+      ASSERT_LE(q.u1 - q.u0, int(std::ceil(2.f * ru * p.G.x)) + 1);
+      ASSERT_LE(q.v1 - q.v0, int(std::ceil(2.f * rv * p.G.z)) + 1);
       ++checked;
     }
     EXPECT_GT(checked, 10000);
@@ -190,14 +211,9 @@ TEST(Patches, FootprintOfADiscSeenEdgeOnIsASlit) {
   float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
   tp_basis(D, &Uu, &Vv);
   const float theta = 0.15f, r = 0.2f, cell = r / 40.f;
-  TpPatch p;
-  const int nu = 2000, nv = 2000;
-  p.D = float4{D.x, D.y, D.z, std::tan(theta)};
-  p.U = float4{Uu.x, Uu.y, Uu.z, -0.5f * float(nu) * cell};
-  p.V = float4{Vv.x, Vv.y, Vv.z, -0.5f * float(nv) * cell};
-  p.G = float4{1.f / cell, std::sin(theta), 1.f / cell, 0};
-  p.Z = float4{0.1f, -1e30f, 1e30f, 0};
-  p.grid = int4{nu, nv, 0, 0};
+  const int cells = 2000;
+  const float corner = -0.5f * float(cells) * cell;
+  const TpPatch p = one_slab_patch(D, Uu, Vv, theta, corner, corner, cell, cell, cells, cells, 0.1f);
   int checked = 0;
   for (const float3 axis : {Uu, Vv, D * -1.f})
     for (int i = 0; i < 100000; ++i) {
@@ -211,14 +227,8 @@ TEST(Patches, FootprintOfADiscSeenEdgeOnIsASlit) {
       const float3 d = normalize(D + float3{U(g), U(g), U(g)} * std::tan(theta));
       if (std::acos(std::min(1.f, dot(d, D))) > theta * 0.999f || dot(d, n) >= 0) continue;
       const float3 o = x - d * (3.f * U01(g) + 1e-2f);
-      int u0, u1, v0, v1;
-      ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
-      float pu, pv;
-      tp_patch_point(&p, o, d, &pu, &pv);
-      const int k = tp_cell_index(&p, pu, pv), cu = k % nu, cv = k / nu;
-      ASSERT_TRUE(cu >= u0 && cu <= u1 && cv >= v0 && cv <= v1)
-          << "i=" << i << " n=(" << n.x << ", " << n.y << ", " << n.z << ") cell (" << cu << ", " << cv << ") range ["
-          << u0 << ", " << u1 << "] x [" << v0 << ", " << v1 << "]";
+      ASSERT_TRUE(bins_in_footprint(p, c, n, r, o, d))
+          << "i=" << i << " n=(" << n.x << ", " << n.y << ", " << n.z << ")";
       ++checked;
     }
   EXPECT_GT(checked, 100000);
@@ -241,17 +251,12 @@ TEST(Patches, FootprintHoldsWhereItsBoundIsTightest) {
   float3 D = normalize(float3{0.3f, -0.2f, 1.f}), Uu, Vv;
   tp_basis(D, &Uu, &Vv);
   const float r = 0.2f, cell = r / 400.f;
-  const int nu = 16000, nv = 16000;
+  const int cells = 16000;
+  const float corner = -0.5f * float(cells) * cell;
   int checked = 0;
   for (const float theta : {0.02f, 0.07f, 0.15f}) {
     SCOPED_TRACE("theta " + std::to_string(theta));
-    TpPatch p;
-    p.D = float4{D.x, D.y, D.z, std::tan(theta)};
-    p.U = float4{Uu.x, Uu.y, Uu.z, -0.5f * float(nu) * cell};
-    p.V = float4{Vv.x, Vv.y, Vv.z, -0.5f * float(nv) * cell};
-    p.G = float4{1.f / cell, std::sin(theta), 1.f / cell, 0};
-    p.Z = float4{0.1f, -1e30f, 1e30f, 0};
-    p.grid = int4{nu, nv, 0, 0};
+    const TpPatch p = one_slab_patch(D, Uu, Vv, theta, corner, corner, cell, cell, cells, cells, 0.1f);
     for (int i = 0; i < 30000; ++i) {
       const float3 A = i % 2 ? Uu : Vv;
       const float a = (0.3f + 0.35f * U01(g)) * (U(g) < 0 ? -1.f : 1.f), b = -std::sqrt(1.f - a * a);
@@ -263,14 +268,7 @@ TEST(Patches, FootprintHoldsWhereItsBoundIsTightest) {
       const float3 d = normalize(D * std::cos(slant) + A * (std::sin(slant) * (U(g) < 0 ? -1.f : 1.f)));
       if (dot(d, n) >= 0) continue;
       const float3 o = x - d * (0.01f + 2.f * U01(g));
-      int u0, u1, v0, v1;
-      ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
-      float pu, pv;
-      tp_patch_point(&p, o, d, &pu, &pv);
-      const int k = tp_cell_index(&p, pu, pv), cu = k % nu, cv = k / nu;
-      ASSERT_TRUE(cu >= u0 && cu <= u1 && cv >= v0 && cv <= v1)
-          << "i=" << i << " a=" << a << " cell (" << cu << ", " << cv << ") range [" << u0 << ", " << u1 << "] x ["
-          << v0 << ", " << v1 << "]";
+      ASSERT_TRUE(bins_in_footprint(p, c, n, r, o, d)) << "i=" << i << " a=" << a;
       ++checked;
     }
   }
@@ -295,14 +293,9 @@ TEST(Patches, FootprintCoversCrossingsOfRaysFromFarAway) {
   for (const float cell : {0.05f, 1.f, 8.f})
     for (const float aspect : {1.f, 4.f}) {
       SCOPED_TRACE("cell " + std::to_string(cell) + ", aspect " + std::to_string(aspect));
-      TpPatch p;
       const int nu = int(std::ceil(2.f * R / cell)) + 2, nv = int(std::ceil(2.f * R / (cell * aspect))) + 2;
-      p.D = float4{D.x, D.y, D.z, std::tan(theta)};
-      p.U = float4{Uu.x, Uu.y, Uu.z, -R - cell};
-      p.V = float4{Vv.x, Vv.y, Vv.z, -R - cell * aspect};
-      p.G = float4{1.f / cell, std::sin(theta), 1.f / (cell * aspect), 0};
-      p.Z = float4{0.3f * R, -1e30f, 1e30f, 0};
-      p.grid = int4{nu, nv, 0, 0};
+      const TpPatch p =
+          one_slab_patch(D, Uu, Vv, theta, -R - cell, -R - cell * aspect, cell, cell * aspect, nu, nv, 0.3f * R);
       for (int i = 0; i < 100000; ++i) {
         // Centres near the binning plane, where the widening (and with it the relative slack) is least.
         float3 c = float3{U(g), U(g), U(g)} * (0.5f * R);
@@ -319,14 +312,7 @@ TEST(Patches, FootprintCoversCrossingsOfRaysFromFarAway) {
         const float back = R * 2.5f * U01(g);
         const float3 o = x - d * back;
         if (!tp_disc_crossing(o - c, d, 2.f * back + r, n, r * r, tp_plane_tolerance(1e-3f * r, c))) continue;
-        int u0, u1, v0, v1;
-        ASSERT_TRUE(tp_patch_cells(&p, c, n, 0, r, &u0, &u1, &v0, &v1));
-        float pu, pv;
-        tp_patch_point(&p, o, d, &pu, &pv);
-        const int k = tp_cell_index(&p, pu, pv), cu = k % nu, cv = k / nu;
-        ASSERT_TRUE(cu >= u0 && cu <= u1 && cv >= v0 && cv <= v1)
-            << "i=" << i << " r=" << r << " back=" << back << " cell (" << cu << ", " << cv << ") range [" << u0
-            << ", " << u1 << "] x [" << v0 << ", " << v1 << "] point (" << pu << ", " << pv << ")";
+        ASSERT_TRUE(bins_in_footprint(p, c, n, r, o, d)) << "i=" << i << " r=" << r << " back=" << back;
         ++checked;
       }
     }
