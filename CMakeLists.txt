@@ -82,6 +82,9 @@ foreach(isa baseline avx2)
   target_compile_features(tpde_cpu_tiles_${isa} PRIVATE cxx_std_20)
 endforeach()
 target_compile_options(tpde_cpu_tiles_avx2 PRIVATE -mavx2)
+foreach(isa baseline avx2)
+  target_compile_options(tpde_cpu_tiles_${isa} PRIVATE -fno-math-errno)
+endforeach()
 
 # The library, by stage: scene/ (loading, sample mesh), trace/ (Embree photon paths), estimate/
 # (buckets, disc clips, the CPU and OpenCL back ends, the photon map), solve/ (options and the

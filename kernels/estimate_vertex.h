@@ -217,31 +217,10 @@ TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rma
   return area;
 }
 
-/* One crossing, on one side: dropped when it lies in the part of the disc hidden behind a crease,
- * else its power times (free area / reachable area) when the boundary correction applies; on a
- * clipped side, also that times the crossing point's coordinates qu / r and qv / r. */
-TP_FN_INLINE void tp_side_add(TpSide* d, float3 q, float3 oc, uint i, float3 n, float3 u, float3 v, float r,
-                       const TpRays* rays, const TpSectors* sec, uint flags, uint channels) {
-  float qu = 0.0f, qv = 0.0f;
-  if (d->clip != TP_NO_CLIP) {
-    qu = tp_dot(q, u);
-    qv = tp_dot(q, v);
-    const float rho = sec->radii[d->clip + (uint)tp_sector(qu, qv)];
-    if (!(tp_dot(q, q) < rho * rho)) return;
-  }
-  float f = 1.0f;
-  if (flags & TP_BOUNDARY_FIX) {
-    /* The origin plane's normal, oriented along the ray; none (zero) for a distant light. */
-    const uint ot = rays->origin[i];
-    const float4 n4 = ot == TP_NO_TRI ? tp_make4(0.0f, 0.0f, 0.0f, 0.0f) : rays->tri_n[ot];
-    float3 no = tp_make3(n4.x, n4.y, n4.z);
-    if (no.x * rays->dx[i] + no.y * rays->dy[i] + no.z * rays->dz[i] < 0.0f) no = tp_make3(-no.x, -no.y, -no.z);
-    const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, no, r, sec);
-    if (a >= 0.0f) {
-      f = d->area / tp_fmax(a, 1e-3f * d->area);
-      ++d->corrected;
-    }
-  }
+/* One crossing, on one side: its power times f (the boundary correction's factor, 1 without it)
+ * and, on a clipped side, that times the crossing point's coordinates qu / r and qv / r. */
+TP_FN_INLINE void tp_side_add(TpSide* d, float f, float qu, float qv, uint i, float r, const TpRays* rays,
+                              uint channels) {
   for (uint k = 0; k < channels; ++k) {
     const float x = rays->w[i * channels + k] * f;
     tp_sum_add(&d->sum, (int)k, x);
@@ -300,21 +279,85 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
 }
 
 /* The crossings of one screen (bits: its lanes that cross, x: their points), in ray order, each
- * on its side. One call per screen that finds any: on the C++ side it stays out of the screening
- * loop (TP_FN_COLD), which then keeps its registers, and each crossing's bookkeeping is inlined
- * here (docs/performance.md, the fourth round). */
-TP_FN_COLD void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
+ * on its side: dropped when it lies in the part of the disc hidden behind a crease, else its power
+ * times (free area / reachable area) when the boundary correction applies. The tests run on all
+ * TP_LANES lanes at once, lane by lane the float operations of the scalar forms (tp_sector, the
+ * first steps of tp_reachable_area), so that no crossing's sector, sign or side costs a branch;
+ * only the rare crossing whose origin plane cuts its side's free region computes that area, with
+ * tp_reachable_area itself. The sums then take the crossings one by one, in ray order, as before
+ * (docs/performance.md, the eighth round). On the C++ side this stays out of the screening loop
+ * (TP_FN_NOINLINE), which then keeps its registers (the fourth round). */
+TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
                                const TpSectors* sec, uint flags, uint channels) {
   /* The disc in locals: through the state, every store to the sums would make the compiler
    * reload it. */
   const float3 n = s->n, u = s->u, v = s->v;
   const float r = s->r;
-  while (bits) { /* the crossings, in ray order */
-    const int k = tp_ctz(bits);
-    bits &= bits - 1u;
-    const float3 q = tp_make3(tp_flane8(x->qx, k), tp_flane8(x->qy, k), tp_flane8(x->qz, k));
-    const float3 oc = tp_make3(tp_flane8(x->ocx, k), tp_flane8(x->ocy, k), tp_flane8(x->ocz, k));
-    tp_side_add((x->back >> k & 1u) ? &s->back : &s->front, q, oc, i + (uint)k, n, u, v, r, rays, sec, flags, channels);
+  const tp_i8 lanes = tp_mask8(bits), back = tp_mask8(x->back);
+  const tp_f8 qu = x->qx * tp_splat8(u.x) + x->qy * tp_splat8(u.y) + x->qz * tp_splat8(u.z);
+  const tp_f8 qv = x->qx * tp_splat8(v.x) + x->qy * tp_splat8(v.y) + x->qz * tp_splat8(v.z);
+  const uint fclip = s->front.clip, bclip = s->back.clip;
+  /* The crease: a clipped side keeps the crossings inside its free radius of their sector. */
+  const uint clipped = bits & ((fclip != TP_NO_CLIP ? ~x->back : 0u) | (bclip != TP_NO_CLIP ? x->back : 0u));
+  uint keep = bits;
+  if (clipped) {
+    const tp_i8 sector = tp_sector8(qu, qv, lanes);
+    float rho[TP_LANES];
+    for (int k = 0; k < TP_LANES; ++k) rho[k] = 0.0f;
+    for (uint b = clipped; b; b &= b - 1u) {
+      const int k = tp_ctz(b);
+      rho[k] = sec->radii[((x->back >> k & 1u) ? bclip : fclip) + (uint)tp_lane8(sector, k)];
+    }
+    const tp_f8 rv = tp_load8(rho, 0u);
+    const tp_f8 qq = x->qx * x->qx + x->qy * x->qy + x->qz * x->qz;
+    keep &= ~clipped | tp_bits8(qq < rv * rv);
+  }
+  /* The boundary correction: the origin plane's normal, oriented along the ray (none, zero, for a
+   * distant light), and whether that plane cuts the side's free region. */
+  uint cut = 0u;
+  tp_f8 nox = tp_splat8(0.0f), noy = nox, noz = nox;
+  if ((flags & TP_BOUNDARY_FIX) && keep) {
+    float ax[TP_LANES], ay[TP_LANES], az[TP_LANES];
+    for (int k = 0; k < TP_LANES; ++k) ax[k] = ay[k] = az[k] = 0.0f;
+    for (uint b = keep; b; b &= b - 1u) {
+      const int k = tp_ctz(b);
+      const uint ot = rays->origin[i + (uint)k];
+      if (ot == TP_NO_TRI) continue;
+      const float4 n4 = rays->tri_n[ot];
+      ax[k] = n4.x;
+      ay[k] = n4.y;
+      az[k] = n4.z;
+    }
+    nox = tp_load8(ax, 0u);
+    noy = tp_load8(ay, 0u);
+    noz = tp_load8(az, 0u);
+    const tp_f8 zero = tp_splat8(0.0f);
+    const tp_i8 flip = nox * tp_load8(rays->dx, i) + noy * tp_load8(rays->dy, i) + noz * tp_load8(rays->dz, i) < zero;
+    nox = tp_select8(nox, -nox, flip);
+    noy = tp_select8(noy, -noy, flip);
+    noz = tp_select8(noz, -noz, flip);
+    const tp_f8 sc = -(x->ocx * nox + x->ocy * noy + x->ocz * noz);
+    const tp_f8 nn = nox * tp_splat8(n.x) + noy * tp_splat8(n.y) + noz * tp_splat8(n.z);
+    const tp_f8 gx = nox - tp_splat8(n.x) * nn, gy = noy - tp_splat8(n.y) * nn, gz = noz - tp_splat8(n.z) * nn;
+    const tp_f8 gl = tp_sqrt8(gx * gx + gy * gy + gz * gz);
+    const tp_f8 rmax = tp_select8(tp_splat8(s->front.rmax), tp_splat8(s->back.rmax), back);
+    cut = keep & tp_bits8((gl > tp_splat8(1e-4f)) & ~(sc / gl >= rmax));
+  }
+  while (keep) { /* the crossings, in ray order */
+    const int k = tp_ctz(keep);
+    keep &= keep - 1u;
+    TpSide* d = (x->back >> k & 1u) ? &s->back : &s->front;
+    float f = 1.0f;
+    if (cut >> k & 1u) {
+      const float3 oc = tp_make3(tp_flane8(x->ocx, k), tp_flane8(x->ocy, k), tp_flane8(x->ocz, k));
+      const float3 no = tp_make3(tp_flane8(nox, k), tp_flane8(noy, k), tp_flane8(noz, k));
+      const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, no, r, sec);
+      if (a >= 0.0f) {
+        f = d->area / tp_fmax(a, 1e-3f * d->area);
+        ++d->corrected;
+      }
+    }
+    tp_side_add(d, f, tp_flane8(qu, k), tp_flane8(qv, k), i + (uint)k, r, rays, channels);
   }
 }
 

@@ -7,7 +7,8 @@
  *  - tp_f8 / tp_i8 are vectors of TP_LANES floats / ints with elementwise arithmetic and
  *    comparisons that yield -1 (true) or 0 per lane: OpenCL's float8 / int8 in the kernels, GCC's
  *    vector extensions in C++ (the same operators, the same IEEE rounding per lane). tp_load8,
- *    tp_splat8, tp_select8, tp_any8 and tp_lane8 are the operations the two spell differently.
+ *    tp_splat8, tp_select8, tp_sqrt8, tp_trunc8, tp_mask8, tp_any8, tp_lane8 and a few more are
+ *    the operations the two spell differently.
  * On the C++ side, float3 and float4 are tpde's public vector types (include/tpde/types.h), which
  * have OpenCL's layouts. */
 #ifndef TPDE_TP_PLATFORM_H
@@ -17,7 +18,7 @@
 
 #define TP_FN static inline
 #define TP_FN_INLINE static inline
-#define TP_FN_COLD static inline
+#define TP_FN_NOINLINE static __attribute__((noinline))
 #define TP_GLOBAL __global
 #define TP_NAMESPACE_BEGIN
 #define TP_NAMESPACE_END
@@ -41,6 +42,10 @@ typedef uint8 tp_u8;
 #define tp_splati8(x) ((int8)(x))
 #define tp_splatu8(x) ((uint8)(x))
 #define tp_select8(a, b, m) select((a), (b), (m))
+#define tp_selecti8(a, b, m) select((a), (b), (m))
+#define tp_fabs8(x) fabs(x)
+#define tp_sqrt8(x) sqrt(x)
+#define tp_trunc8(x) convert_int8(x)
 #define tp_any8(m) any(m)
 #define tp_iota8() ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
 TP_FN int tp_lane8(tp_i8 m, int k) { return ((int*)&m)[k]; }
@@ -51,6 +56,8 @@ TP_FN uint tp_bits8(tp_i8 m) {
   for (int k = 0; k < TP_LANES; ++k) b |= (uint)(((int*)&m)[k] & 1) << k;
   return b;
 }
+/* Lane k is -1 where bit k of b is set, else 0 (tp_bits8's inverse). */
+TP_FN tp_i8 tp_mask8(uint b) { return ((tp_splati8((int)b) >> tp_iota8()) & tp_splati8(1)) != tp_splati8(0); }
 /* The index of the lowest set bit of a non-zero x (OpenCL 1.2 has clz, not ctz). */
 TP_FN int tp_ctz(uint x) { return 31 - (int)clz(x & (0u - x)); }
 
@@ -67,9 +74,11 @@ TP_FN int tp_ctz(uint x) { return 31 - (int)clz(x & (0u - x)); }
 #define TP_FN static inline
 /* Inlining hints for the C++ compilers (the OpenCL side leaves it to its compiler): the visit of
  * a tile entry goes into the tile loop (one call per vertex and entry costs a prologue that
- * saves many registers), the rare crossing's bookkeeping stays out of the screening loop. */
+ * saves many registers), a screen's crossings' bookkeeping stays out of the screening loop. Not
+ * `cold`: on a fine interior one screen in five crosses (docs/performance.md, the eighth round),
+ * and a cold function is compiled for size. */
 #define TP_FN_INLINE static inline __attribute__((always_inline))
-#define TP_FN_COLD static __attribute__((noinline, cold))
+#define TP_FN_NOINLINE static __attribute__((noinline))
 #define TP_GLOBAL
 #define TP_NAMESPACE_BEGIN namespace tpde::dev {
 #define TP_NAMESPACE_END }
@@ -126,6 +135,16 @@ static inline tp_f8 tp_splat8(float x) { return tp_f8{x, x, x, x, x, x, x, x}; }
 static inline tp_i8 tp_splati8(int x) { return tp_i8{x, x, x, x, x, x, x, x}; }
 static inline tp_u8 tp_splatu8(uint x) { return tp_u8{x, x, x, x, x, x, x, x}; }
 static inline tp_f8 tp_select8(tp_f8 a, tp_f8 b, tp_i8 m) { return m ? b : a; }
+static inline tp_i8 tp_selecti8(tp_i8 a, tp_i8 b, tp_i8 m) { return m ? b : a; }
+static inline tp_f8 tp_fabs8(tp_f8 x) { return reinterpret_cast<tp_f8>(reinterpret_cast<tp_i8>(x) & 0x7FFFFFFF); }
+// Correctly rounded per lane, as std::sqrt (vsqrtps with AVX; GCC vectorizes the loop without errno).
+static inline tp_f8 tp_sqrt8(tp_f8 x) {
+  tp_f8 r;
+  for (int k = 0; k < 8; ++k) r[k] = __builtin_sqrtf(x[k]);
+  return r;
+}
+// Truncation toward zero, as a (int) cast per lane; callers keep the lanes in range.
+static inline tp_i8 tp_trunc8(tp_f8 x) { return __builtin_convertvector(x, tp_i8); }
 static inline int tp_any8(tp_i8 m) {
   int a = 0;
   for (int k = 0; k < TP_LANES; ++k) a |= m[k];
@@ -143,6 +162,7 @@ static inline uint tp_bits8(tp_i8 m) {
   return b;
 #endif
 }
+static inline tp_i8 tp_mask8(uint b) { return ((tp_splati8(int(b)) >> tp_iota8()) & 1) != 0; }
 static inline int tp_ctz(uint x) { return __builtin_ctz(x); }
 
 }  // namespace tpde::dev
