@@ -223,6 +223,26 @@ TP_FN void tp_footprint_radii(float3 D, float3 U, float3 V, float tan_theta, flo
   *rv = (r * tp_sine_bound(tp_dot(n, V)) + spread) * 1.0001f + margin;
 }
 
+/* Whether every direction of patch p leaves the front of a disc with normal n (d.n >= 0 for all
+ * directions within theta of D), so that none can cross it. A two-sided disc is never skipped for
+ * its orientation: directions that cannot cross its front cross its back. The same test for every
+ * sub-patch of a direction patch (they share D and theta). */
+TP_FN int tp_patch_faces_away(TP_GLOBAL const TpPatch* p, float3 n, int two_sided) {
+  return !two_sided && tp_dot(tp_make3(p->D.x, p->D.y, p->D.z), n) > p->G.y * 1.0001f + 1e-6f;
+}
+
+/* Whether sub-patch p's slab [lo, hi) holds depth cd (a disc centre's, along D). */
+TP_FN int tp_slab_holds(TP_GLOBAL const TpPatch* p, float cd) { return cd >= p->Z.y && cd < p->Z.z; }
+
+/* The slab (0 .. slabs - 1) whose sub-patch serves a disc centred at depth cd along D, among a
+ * direction patch's sub-patches first[0 .. slabs - 1]; slabs when none does (the disc lies outside
+ * every slab). Slabs partition depth, so at most one does: the one tp_patch_cells accepts. */
+TP_FN int tp_serving_slab(TP_GLOBAL const TpPatch* first, int slabs, float cd) {
+  int j = 0;
+  while (j < slabs && !tp_slab_holds(&first[j], cd)) ++j;
+  return j;
+}
+
 /* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
  * inclusive range; returns 0 when no ray of the patch can cross the disc from its front (nor, for
  * a two-sided disc, from its back), or when the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
@@ -231,12 +251,9 @@ TP_FN void tp_footprint_radii(float3 D, float3 U, float3 V, float tan_theta, flo
 TP_FN int tp_patch_cells(TP_GLOBAL const TpPatch* p, float3 c, float3 n, int two_sided, float r, int* u0, int* u1,
                          int* v0, int* v1) {
   float3 D = tp_make3(p->D.x, p->D.y, p->D.z);
-  /* Every direction of the patch leaves the disc's front (d.n >= 0): nothing can cross it there.
-   * A two-sided disc is never skipped for its orientation: directions that cannot cross its front
-   * cross its back. */
-  if (!two_sided && tp_dot(D, n) > p->G.y * 1.0001f + 1e-6f) return 0;
+  if (tp_patch_faces_away(p, n, two_sided)) return 0;
   const float cd = tp_dot(c, D);
-  if (!(cd >= p->Z.y && cd < p->Z.z)) return 0; /* slabs partition depth: one sub-patch per disc */
+  if (!tp_slab_holds(p, cd)) return 0; /* slabs partition depth: one sub-patch per disc */
   const float3 U = tp_make3(p->U.x, p->U.y, p->U.z), V = tp_make3(p->V.x, p->V.y, p->V.z);
   float ru, rv;
   tp_footprint_radii(D, U, V, p->D.w, tp_fabs(cd - p->Z.x), n, r, &ru, &rv);

@@ -85,10 +85,9 @@ std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<f
     const float3 D{p0.D.x, p0.D.y, p0.D.z}, U{p0.U.x, p0.U.y, p0.U.z}, V{p0.V.x, p0.V.y, p0.V.z};
     for (size_t v = 0; v < vpos.size(); ++v) {
       const float3 c{vpos[v].x, vpos[v].y, vpos[v].z}, n{vnrm[v].x, vnrm[v].y, vnrm[v].z};
-      if (!(vside[v].w & TP_TWO_SIDED) && tp_dot(D, n) > p0.G.y * 1.0001f + 1e-6f) continue;
+      if (tp_patch_faces_away(&p0, n, (vside[v].w & TP_TWO_SIDED) != 0u)) continue;
       const float cd = tp_dot(c, D);
-      int j = 0;
-      while (j < S && !(cd >= F.patches[k * S + j].Z.y && cd < F.patches[k * S + j].Z.z)) ++j;
+      const int j = tp_serving_slab(&p0, S, cd);
       if (j == S) continue;
       const TpPatch& p = F.patches[k * S + j];
       float ru, rv;

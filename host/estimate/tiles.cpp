@@ -150,10 +150,7 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
     for (auto& f : fp) f.clear();
     for (size_t v = first; v < last; ++v) {
       float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
-      // The one slab whose sub-patch serves this disc (the same test as tp_patch_cells).
-      const float cd = tp_dot(c, D);
-      int j = 0;
-      while (j < S && !(cd >= B.patches[k * S + j].Z.y && cd < B.patches[k * S + j].Z.z)) ++j;
+      const int j = tp_serving_slab(&B.patches[k * S], S, tp_dot(c, D));
       if (j == S) continue;
       int u0, u1, v0, v1;
       const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
