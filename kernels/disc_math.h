@@ -158,8 +158,9 @@ TP_FN int tp_sector(float qu, float qv) {
 }
 
 /* tp_sector on TP_LANES points at once, lane by lane the same float operations (each branch's
- * value is computed and the sign tests select one), for the lanes of `lanes`; the others get 0,
- * whatever their coordinates hold. */
+ * value is computed and the sign tests select one), for the lanes of `lanes`, which must hold
+ * finite points (a crossing's lies within r of the centre); the others get 0, whatever their
+ * coordinates hold. */
 TP_FN tp_i8 tp_sector8(tp_f8 qu, tp_f8 qv, tp_i8 lanes) {
   const tp_f8 zero = tp_splat8(0.0f);
   const tp_f8 a = tp_fabs8(qu) + tp_fabs8(qv);
@@ -167,7 +168,7 @@ TP_FN tp_i8 tp_sector8(tp_f8 qu, tp_f8 qv, tp_i8 lanes) {
   const tp_f8 upper = tp_select8(tp_splat8(1.0f) - du, dv, qu >= zero);
   const tp_f8 lower = tp_select8(tp_splat8(3.0f) + du, tp_splat8(2.0f) - dv, qu < zero);
   tp_f8 p = tp_select8(lower, upper, qv >= zero);
-  p = tp_select8(zero, p, lanes & (a > zero)); /* no NaN reaches the conversion */
+  p = tp_select8(zero, p, lanes & (a > zero)); /* so p is in [0, 4]: no NaN reaches the conversion */
   const tp_i8 k = tp_trunc8(p * tp_splat8(TP_SECTORS / 4.0f));
   const tp_i8 lo = tp_selecti8(k, tp_splati8(0), k < tp_splati8(0));
   return tp_selecti8(lo, tp_splati8(TP_SECTORS - 1), lo > tp_splati8(TP_SECTORS - 1));

@@ -285,10 +285,10 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
  * first steps of tp_reachable_area), so that no crossing's sector, sign or side costs a branch;
  * only the rare crossing whose origin plane cuts its side's free region computes that area, with
  * tp_reachable_area itself. The sums then take the crossings one by one, in ray order, as before
- * (docs/performance.md, the eighth round). On the C++ side this stays out of the screening loop
- * (TP_FN_NOINLINE), which then keeps its registers (the fourth round). */
+ * (docs/performance.md, the eighth round). It stays out of the screening loop (TP_FN_NOINLINE),
+ * which then keeps its registers (the fourth round; on both sides since the eighth). */
 TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
-                               const TpSectors* sec, uint flags, uint channels) {
+                                   const TpSectors* sec, uint flags, uint channels) {
   /* The disc in locals: through the state, every store to the sums would make the compiler
    * reload it. */
   const float3 n = s->n, u = s->u, v = s->v;

@@ -18,6 +18,8 @@
 
 #define TP_FN static inline
 #define TP_FN_INLINE static inline
+/* A screen's crossings out of the screening loop: inlined, the bigger loop body cost PoCL 8% of the
+ * room's estimate (docs/performance.md, the eighth round). */
 #define TP_FN_NOINLINE static __attribute__((noinline))
 #define TP_GLOBAL __global
 #define TP_NAMESPACE_BEGIN
@@ -72,11 +74,11 @@ TP_FN int tp_ctz(uint x) { return 31 - (int)clz(x & (0u - x)); }
 /* static: each C++ translation unit keeps its own copies, so that one compiled for AVX2 (the CPU
  * estimator's vector path) never lends its instructions to one compiled for the baseline. */
 #define TP_FN static inline
-/* Inlining hints for the C++ compilers (the OpenCL side leaves it to its compiler): the visit of
- * a tile entry goes into the tile loop (one call per vertex and entry costs a prologue that
- * saves many registers), a screen's crossings' bookkeeping stays out of the screening loop. Not
- * `cold`: on a fine interior one screen in five crosses (docs/performance.md, the eighth round),
- * and a cold function is compiled for size. */
+/* Inlining hints for the C++ compilers: the visit of a tile entry goes into the tile loop (one
+ * call per vertex and entry costs a prologue that saves many registers), a screen's crossings'
+ * bookkeeping stays out of the screening loop (as on the OpenCL side, above). Not `cold`: on a
+ * fine interior one screen in five crosses (docs/performance.md, the eighth round), and a cold
+ * function is compiled for size. */
 #define TP_FN_INLINE static inline __attribute__((always_inline))
 #define TP_FN_NOINLINE static __attribute__((noinline))
 #define TP_GLOBAL

@@ -112,10 +112,18 @@ struct Counts {
   uint hits = 0, corrected = 0, dropped = 0;
 };
 
-// A two-sided disc (clipped as `front_clip` / `back_clip` say) and rays that cross it from both
-// sides, some outside its free region, with origins close enough that their planes often cut it,
-// some from a distant light (no origin plane); screens summed both ways must agree bit for bit.
-Counts compare_on_random_rays(uint seed, bool front_clip, bool back_clip, uint channels) {
+struct Case {
+  bool front_clip = true, back_clip = true, two_sided = true;
+  uint flags = TP_BOUNDARY_FIX | TP_CONCAVE_FIX, channels = 3;
+};
+
+// A disc (clipped and two-sided as the case says) and rays that cross it from both sides, some
+// outside its free region, with origins close enough that their planes often cut it, some from a
+// distant light (no origin plane); the last screen is partial and the padding lanes past it hold
+// NaNs and an origin triangle far out of range. Screens summed both ways must agree bit for bit.
+Counts compare_on_random_rays(uint seed, Case cs) {
+  const bool front_clip = cs.front_clip, back_clip = cs.back_clip;
+  const uint channels = cs.channels;
   std::mt19937 g(seed);
   std::uniform_real_distribution<float> U(-1.f, 1.f), P(0.f, 1.f);
   const float r = 0.5f;
@@ -131,10 +139,11 @@ Counts compare_on_random_rays(uint seed, bool front_clip, bool back_clip, uint c
     const float3 m = random_unit(g);
     t = float4{m.x, m.y, m.z, 0.f};
   }
-  const uint rays_n = 8 * 400, pad = TP_LANES;
-  std::vector<float> ox(rays_n + pad), oy(rays_n + pad), oz(rays_n + pad), dx(rays_n + pad), dy(rays_n + pad),
-      dz(rays_n + pad), t1(rays_n + pad, 0.f), w((rays_n + pad) * channels, 0.f);
-  std::vector<uint> mesh(rays_n + pad, 7u), origin(rays_n + pad, TP_NO_TRI);
+  const uint rays_n = 8 * 400 + 5, pad = TP_LANES;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> ox(rays_n + pad, nan), oy(rays_n + pad, nan), oz(rays_n + pad, nan), dx(rays_n + pad, nan),
+      dy(rays_n + pad, nan), dz(rays_n + pad, nan), t1(rays_n + pad, nan), w((rays_n + pad) * channels, nan);
+  std::vector<uint> mesh(rays_n + pad, 7u), origin(rays_n + pad, 0xDEADBEEFu);
   for (uint j = 0; j < rays_n; ++j) {
     const float side = P(g) < 0.5f ? 1.f : -1.f, a = 1.3f * r * std::sqrt(P(g)), phi = 6.2831853f * P(g);
     const float3 target = c + u * (a * std::cos(phi)) + v * (a * std::sin(phi));
@@ -149,16 +158,16 @@ Counts compare_on_random_rays(uint seed, bool front_clip, bool back_clip, uint c
               dx.data(), dy.data(), dz.data(),   t1.data(),     t1.data(),
               mesh.data(), origin.data(), tri_n.data(), w.data()};
   const uint4 side{front_clip ? 0u : TP_NO_CLIP, back_clip ? uint(TP_SECTORS) : TP_NO_CLIP, std::bit_cast<uint>(0.7f),
-                   TP_TWO_SIDED};
+                   cs.two_sided ? TP_TWO_SIDED : 0u};
   const float4 pos{c.x, c.y, c.z, std::bit_cast<float>(3u)}, nrm{n.x, n.y, n.z, 0.8f};
   TpVertexState a, b;
   tp_vertex_begin(&a, pos, nrm, side, r, &sec);
   tp_vertex_begin(&b, pos, nrm, side, r, &sec);
-  const uint flags = TP_BOUNDARY_FIX | TP_CONCAVE_FIX;
+  const uint flags = cs.flags;
   Counts k;
   for (uint i = 0; i < rays_n; i += TP_LANES) {
     TpCrossings8 x;
-    const uint bits = tp_screen8(&rays, i, rays_n, a.c, a.n, a.mesh, 1, 1, r * r, a.eps, &x);
+    const uint bits = tp_screen8(&rays, i, rays_n, a.c, a.n, a.mesh, int(cs.two_sided), 1, r * r, a.eps, &x);
     if (!bits) continue;
     const uint before = a.front.hits + a.back.hits;
     tp_screen_hits(&a, bits, &x, i, &rays, &sec, flags, channels);
@@ -170,7 +179,10 @@ Counts compare_on_random_rays(uint seed, bool front_clip, bool back_clip, uint c
   k.hits = a.front.hits + a.back.hits;
   k.corrected = a.front.corrected + a.back.corrected;
   EXPECT_GT(a.front.hits, 100u);
-  EXPECT_GT(a.back.hits, 100u);
+  if (cs.two_sided)
+    EXPECT_GT(a.back.hits, 100u);
+  else
+    EXPECT_EQ(a.back.hits, 0u);
   return k;
 }
 
@@ -178,12 +190,16 @@ Counts compare_on_random_rays(uint seed, bool front_clip, bool back_clip, uint c
 
 TEST(ScreenHits, SumsAreThoseOfOneCrossingAtATime) {
   for (uint seed = 1; seed <= 4; ++seed) {
-    const Counts both = compare_on_random_rays(seed, true, true, 3);
+    const Counts both = compare_on_random_rays(seed, Case{});
     EXPECT_GT(both.dropped, 100u) << "the crease dropped too few crossings to test it";
     EXPECT_GT(both.corrected, 100u) << "too few origin planes cut the disc to test the correction";
-    compare_on_random_rays(seed + 10, true, false, 3);
-    const Counts whole = compare_on_random_rays(seed + 20, false, false, 1);
+    compare_on_random_rays(seed + 10, Case{true, false});
+    compare_on_random_rays(seed + 20, Case{false, true});
+    const Counts whole = compare_on_random_rays(seed + 30, Case{false, false, true, TP_BOUNDARY_FIX | TP_CONCAVE_FIX, 1});
     EXPECT_EQ(whole.dropped, 0u);
     EXPECT_GT(whole.corrected, 100u);
+    const Counts plain = compare_on_random_rays(seed + 40, Case{true, true, true, TP_CONCAVE_FIX});
+    EXPECT_EQ(plain.corrected, 0u);
+    compare_on_random_rays(seed + 50, Case{true, true, false});  // one-sided: no back crossings
   }
 }
