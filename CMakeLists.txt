@@ -79,12 +79,11 @@ foreach(isa baseline avx2)
   target_include_directories(tpde_cpu_tiles_${isa} PRIVATE ${PROJECT_SOURCE_DIR}/host ${PROJECT_SOURCE_DIR}/include
                                                             ${PROJECT_BINARY_DIR}/include)
   target_link_libraries(tpde_cpu_tiles_${isa} PRIVATE tpde_warnings tpde_devmath)
+  # No errno from sqrt: it compiles to one instruction (docs/performance.md, the eighth round).
+  target_compile_options(tpde_cpu_tiles_${isa} PRIVATE -fno-math-errno)
   target_compile_features(tpde_cpu_tiles_${isa} PRIVATE cxx_std_20)
 endforeach()
 target_compile_options(tpde_cpu_tiles_avx2 PRIVATE -mavx2)
-foreach(isa baseline avx2)
-  target_compile_options(tpde_cpu_tiles_${isa} PRIVATE -fno-math-errno)
-endforeach()
 
 # The library, by stage: scene/ (loading, sample mesh), trace/ (Embree photon paths), estimate/
 # (buckets, disc clips, the CPU and OpenCL back ends, the photon map), solve/ (options and the

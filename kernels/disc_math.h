@@ -34,6 +34,12 @@ TP_NAMESPACE_BEGIN
 /* Explicit component arithmetic, so that OpenCL's built-in dot() (which may fuse or reorder)
  * never makes the two compilations round differently. */
 TP_FN float tp_dot(float3 a, float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+/* tp_dot on TP_LANES vectors at once, (ax, ay, az) . (bx, by, bz) lane by lane in tp_dot's order;
+ * tp_dot8s against one vector b in every lane. */
+TP_FN tp_f8 tp_dot8(tp_f8 ax, tp_f8 ay, tp_f8 az, tp_f8 bx, tp_f8 by, tp_f8 bz) { return ax * bx + ay * by + az * bz; }
+TP_FN tp_f8 tp_dot8s(tp_f8 ax, tp_f8 ay, tp_f8 az, float3 b) {
+  return tp_dot8(ax, ay, az, tp_splat8(b.x), tp_splat8(b.y), tp_splat8(b.z));
+}
 TP_FN float3 tp_sub(float3 a, float3 b) { return tp_make3(a.x - b.x, a.y - b.y, a.z - b.z); }
 TP_FN float3 tp_add(float3 a, float3 b) { return tp_make3(a.x + b.x, a.y + b.y, a.z + b.z); }
 TP_FN float3 tp_scale(float3 a, float s) { return tp_make3(a.x * s, a.y * s, a.z * s); }

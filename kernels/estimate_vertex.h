@@ -253,15 +253,14 @@ typedef struct {
 TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n, uint mesh, int two_sided, int concave,
                       float r2, float eps, TpCrossings8* x) {
   const tp_f8 dx = tp_load8(rays->dx, i), dy = tp_load8(rays->dy, i), dz = tp_load8(rays->dz, i);
-  const tp_f8 nx = tp_splat8(n.x), ny = tp_splat8(n.y), nz = tp_splat8(n.z);
-  const tp_f8 dn = dx * nx + dy * ny + dz * nz;
+  const tp_f8 dn = tp_dot8s(dx, dy, dz, n);
   const tp_i8 from_back = dn > tp_splat8(0.0f);
   const tp_f8 sgn = tp_select8(tp_splat8(1.0f), tp_splat8(-1.0f), from_back);
   x->ocx = tp_load8(rays->ox, i) - tp_splat8(c.x);
   x->ocy = tp_load8(rays->oy, i) - tp_splat8(c.y);
   x->ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
   const tp_f8 dns = sgn * dn;
-  const tp_f8 so = sgn * (x->ocx * nx + x->ocy * ny + x->ocz * nz);
+  const tp_f8 so = sgn * tp_dot8s(x->ocx, x->ocy, x->ocz, n);
   tp_f8 t_end = tp_load8(rays->t1, i);
   if (concave) t_end = tp_select8(t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
   const tp_f8 veps = tp_splat8(eps);
@@ -294,8 +293,7 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
   const float3 n = s->n, u = s->u, v = s->v;
   const float r = s->r;
   const tp_i8 lanes = tp_mask8(bits), back = tp_mask8(x->back);
-  const tp_f8 qu = x->qx * tp_splat8(u.x) + x->qy * tp_splat8(u.y) + x->qz * tp_splat8(u.z);
-  const tp_f8 qv = x->qx * tp_splat8(v.x) + x->qy * tp_splat8(v.y) + x->qz * tp_splat8(v.z);
+  const tp_f8 qu = tp_dot8s(x->qx, x->qy, x->qz, u), qv = tp_dot8s(x->qx, x->qy, x->qz, v);
   const uint fclip = s->front.clip, bclip = s->back.clip;
   /* The crease: a clipped side keeps the crossings inside its free radius of their sector. */
   const uint clipped = bits & ((fclip != TP_NO_CLIP ? ~x->back : 0u) | (bclip != TP_NO_CLIP ? x->back : 0u));
@@ -309,7 +307,7 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
       rho[k] = sec->radii[((x->back >> k & 1u) ? bclip : fclip) + (uint)tp_lane8(sector, k)];
     }
     const tp_f8 rv = tp_load8(rho, 0u);
-    const tp_f8 qq = x->qx * x->qx + x->qy * x->qy + x->qz * x->qz;
+    const tp_f8 qq = tp_dot8(x->qx, x->qy, x->qz, x->qx, x->qy, x->qz);
     keep &= ~clipped | tp_bits8(qq < rv * rv);
   }
   /* The boundary correction: the origin plane's normal, oriented along the ray (none, zero, for a
@@ -332,14 +330,13 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
     noy = tp_load8(ay, 0u);
     noz = tp_load8(az, 0u);
     const tp_f8 zero = tp_splat8(0.0f);
-    const tp_i8 flip = nox * tp_load8(rays->dx, i) + noy * tp_load8(rays->dy, i) + noz * tp_load8(rays->dz, i) < zero;
+    const tp_i8 flip = tp_dot8(nox, noy, noz, tp_load8(rays->dx, i), tp_load8(rays->dy, i), tp_load8(rays->dz, i)) < zero;
     nox = tp_select8(nox, -nox, flip);
     noy = tp_select8(noy, -noy, flip);
     noz = tp_select8(noz, -noz, flip);
-    const tp_f8 sc = -(x->ocx * nox + x->ocy * noy + x->ocz * noz);
-    const tp_f8 nn = nox * tp_splat8(n.x) + noy * tp_splat8(n.y) + noz * tp_splat8(n.z);
+    const tp_f8 sc = -tp_dot8(x->ocx, x->ocy, x->ocz, nox, noy, noz), nn = tp_dot8s(nox, noy, noz, n);
     const tp_f8 gx = nox - tp_splat8(n.x) * nn, gy = noy - tp_splat8(n.y) * nn, gz = noz - tp_splat8(n.z) * nn;
-    const tp_f8 gl = tp_sqrt8(gx * gx + gy * gy + gz * gz);
+    const tp_f8 gl = tp_sqrt8(tp_dot8(gx, gy, gz, gx, gy, gz));
     const tp_f8 rmax = tp_select8(tp_splat8(s->front.rmax), tp_splat8(s->back.rmax), back);
     cut = keep & tp_bits8((gl > tp_splat8(1e-4f)) & ~(sc / gl >= rmax));
   }
