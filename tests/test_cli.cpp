@@ -206,7 +206,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
                         "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
                         "\"device\"", "\"relative_stderr\"", "\"p90\"", "\"fitted_vertices\"", "\"refine_rounds\"",
-                        "\"refined_vertices\"", "\"radius_min\"", "\"radius_max\"", "\"radius_seconds\""})
+                        "\"refined_vertices\"", "\"radius_min\"", "\"radius_max\"", "\"radius_seconds\"", "\"reflectance_seconds\""})
     EXPECT_NE(s.find(k), std::string::npos) << k;
   // ASCII output has the same header with the ascii format line.
   Outcome a = run("--device cpu --photons 20000 --refine none --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());

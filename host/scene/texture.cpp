@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 #include <cmath>
 #include <memory>
@@ -106,6 +107,46 @@ std::array<float, 3> sample_texture(const Texture& t, float u, float v) {
   return bilinear_wrapped(t.width, t.height, t.texels.data(), u, v, srgb_to_linear);
 }
 
+namespace {
+
+constexpr int kMaxK = 32;  // at most kMaxK^2 samples per face (vertex_reflectance)
+
+// The midpoint rule on the k^2 similar sub-triangles of a face (texture coordinates uv) on one
+// mip level: sum[0] adds the texture x at each sub-triangle's centre, sum[1] s x and sum[2] t x
+// (s, t: the barycentrics of corners 1 and 2), per channel. The per-sample cost of
+// vertex_reflectance, so the level's lookup is inlined (TextureMips::on_level) and the function is
+// compiled twice, for AVX2 too (GCC picks one at load time); either does the same float and double
+// operations in the same order (no contraction: -ffp-contract=off), with the same result.
+__attribute__((target_clones("avx2", "default"))) void midpoint_sums(const TextureMips& mip, int level,
+                                                                      const std::array<float2, 3>& uv, int k,
+                                                                      double sum[3][3]) {
+  assert(k >= 1 && k <= kMaxK);
+  const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
+  double third[kMaxK], two_thirds[kMaxK];  // the centres' barycentrics, (i + 1/3) / k and (i + 2/3) / k
+  for (int i = 0; i < k; ++i) {
+    third[i] = (i + 1.0 / 3) / k;
+    two_thirds[i] = (i + 2.0 / 3) / k;
+  }
+  mip.on_level(level, [&](auto lookup) {
+    auto add = [&](double s, double t) {  // a sub-triangle centred at s (b1) and t (b2)
+      const float u = float(uv[0].x + s * du1 + t * du2), v = float(uv[0].y + s * dv1 + t * dv2);
+      const std::array<float, 3> x = lookup(u, v);
+      for (int ch = 0; ch < 3; ++ch) {
+        sum[0][ch] += x[ch];
+        sum[1][ch] += s * x[ch];
+        sum[2][ch] += t * x[ch];
+      }
+    };
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; i + j < k; ++j) {
+        add(third[i], third[j]);
+        if (i + j < k - 1) add(two_thirds[i], two_thirds[j]);
+      }
+  });
+}
+
+}  // namespace
+
 std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& m) {
   std::vector<std::array<float, 3>> rho(m.size());
   for (size_t v = 0; v < m.size(); ++v) rho[v] = scene.materials[m.material[v]].reflectance();
@@ -128,7 +169,6 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
   // rule, level 0 only with at most 64^2 samples: 0.4%).
   // Each triangle's three weighted sums are computed in parallel, then added to its vertices in
   // triangle order: the same result whatever the thread count.
-  constexpr int kMaxK = 32;
   using Sums = std::array<std::array<double, 4>, 3>;  // per corner: weighted r, g, b and the weight
   std::vector<Sums> per_face(m.tris.size());
   tbb::parallel_for(size_t(0), m.tris.size(), [&](size_t f) {
@@ -153,20 +193,7 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
     // corners' weighted sums follow, and their weights are area / 3 each (the rule is exact for
     // linear functions).
     double sum[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-    auto add = [&](double s, double t) {  // a sub-triangle centred at s (b1) and t (b2)
-      const float u = float(uv[0].x + s * du1 + t * du2), v = float(uv[0].y + s * dv1 + t * dv2);
-      const std::array<float, 3> x = mip.sample(level, u, v);
-      for (int ch = 0; ch < 3; ++ch) {
-        sum[0][ch] += x[ch];
-        sum[1][ch] += s * x[ch];
-        sum[2][ch] += t * x[ch];
-      }
-    };
-    for (int i = 0; i < k; ++i)
-      for (int j = 0; i + j < k; ++j) {
-        add((i + 1.0 / 3) / k, (j + 1.0 / 3) / k);
-        if (i + j < k - 1) add((i + 2.0 / 3) / k, (j + 2.0 / 3) / k);
-      }
+    midpoint_sums(mip, level, uv, k, sum);
     const double w = area / (double(k) * k);
     for (int ch = 0; ch < 3; ++ch) {
       S[0][ch] = w * (sum[0][ch] - sum[1][ch] - sum[2][ch]);

@@ -274,7 +274,9 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
   for (const auto* f : {&sides.fit, &sides.fit_back})
     for (const auto& row : *f) sol.stats.fitted_vertices += row[0] > 0;
   const std::vector<float3> fn = m.winding_normals();
+  const auto t0 = Clock::now();
   const std::vector<std::array<float, 3>> rho = vertex_reflectance(scene, m);
+  sol.stats.reflectance_seconds = since(t0);
   for (size_t v = 0; v < nv; ++v) {
     const Material& mat = scene.materials[m.material[v]];
     const bool front_emits = o.two_sided_emitters || dot(fn[v], m.nrm[v]) >= 0.f;

@@ -48,6 +48,7 @@ std::string Stats::to_json() const {
                             {"bucket_seconds", bucket_seconds},
                             {"pair_seconds", pair_seconds},
                             {"estimate_seconds", estimate_seconds},
+                            {"reflectance_seconds", reflectance_seconds},
                             {"total_seconds", total_seconds},
                             {"ranks", ranks},
                             {"rank_trace_seconds", rank_trace_seconds},

@@ -44,6 +44,7 @@ struct Stats {
   double radius = 0, eps = 0;  // the median disc radius, and its plane tolerance's disc term
   double radius_min = 0, radius_max = 0;  // over the vertices (the same as radius with --radius)
   double radius_seconds = 0;   // choosing the radii from the pilot (part of build_seconds)
+  double reflectance_seconds = 0;  // the vertices' texture averages (vertex_reflectance; after the estimate)
   // The relative standard errors of the vertex sides counted by error_summary (below).
   uint64_t error_sides = 0;
   double error_rms = 0, error_p50 = 0, error_p90 = 0, error_p99 = 0, error_max = 0;
