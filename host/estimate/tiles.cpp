@@ -11,6 +11,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "common/isa_clones.h"
 #include "common/vec.h"
 #include "estimate/disc_clip.h"
 #include "estimate_vertex.h"
@@ -126,9 +127,11 @@ void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& f
 // The entries of one tile: for each patch, per slab, the rectangle covering the footprints of
 // the tile's discs that live in that slab, from the frames alone; and in the mask, the cells of
 // the discs' own footprints: the only cells the estimator reads (each vertex clips its tile's
-// rectangle to its own footprint).
-void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last, std::vector<uint4>& out,
-                  CellMask& mask) {
+// rectangle to its own footprint). Its loop over the vertices and patches (tp_patch_cells, inlined)
+// is the pairing's cost, so it is compiled for AVX2 too (common/isa_clones.h; mark_footprints and
+// normal_cone are not inlined and stay baseline).
+TPDE_AVX2_CLONES void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last,
+                                   std::vector<uint4>& out, CellMask& mask) {
   const int S = B.slabs;
   const size_t P = B.patches.size() / size_t(S);
   std::vector<int> U0(S), U1(S), V0(S), V1(S);

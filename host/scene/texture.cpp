@@ -12,6 +12,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "common/isa_clones.h"
 #include "common/vec.h"
 #include "scene/texture_mips.h"
 
@@ -115,11 +116,9 @@ constexpr int kMaxK = 32;  // at most kMaxK^2 samples per face (vertex_reflectan
 // mip level: sum[0] adds the texture x at each sub-triangle's centre, sum[1] s x and sum[2] t x
 // (s, t: the barycentrics of corners 1 and 2), per channel. The per-sample cost of
 // vertex_reflectance, so the level's lookup is inlined (TextureMips::on_level) and the function is
-// compiled twice, for AVX2 too (GCC picks one at load time); either does the same float and double
-// operations in the same order (no contraction: -ffp-contract=off), with the same result.
-__attribute__((target_clones("avx2", "default"))) void midpoint_sums(const TextureMips& mip, int level,
-                                                                      const std::array<float2, 3>& uv, int k,
-                                                                      double sum[3][3]) {
+// compiled for AVX2 too (common/isa_clones.h), with the same result.
+TPDE_AVX2_CLONES void midpoint_sums(const TextureMips& mip, int level, const std::array<float2, 3>& uv, int k,
+                                    double sum[3][3]) {
   assert(k >= 1 && k <= kMaxK);
   const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
   double third[kMaxK], two_thirds[kMaxK];  // the centres' barycentrics, (i + 1/3) / k and (i + 2/3) / k

@@ -20,8 +20,9 @@ class TextureMips {
   int levels() const { return int(levels_.size()) + 1; }  // level 0 included; the last is 1 x 1
   int width(int level) const { return level == 0 ? tex_->width : levels_[size_t(level) - 1].w; }
   int height(int level) const { return level == 0 ? tex_->height : levels_[size_t(level) - 1].h; }
-  // f(lookup) with lookup(u, v) = sample(level, u, v): for many lookups on one level, the level's
-  // choice made once and the lookup inlined into f's loop.
+  // f(lookup), lookup(u, v) the bilinear lookup with wrapping at (u, v) on `level` (the same
+  // arithmetic as sample_texture on level 0): for many lookups on one level, the level chosen once
+  // and the lookup inlined into f's loop.
   template <class F>
   decltype(auto) on_level(int level, F&& f) const {
     if (level == 0)
@@ -31,7 +32,7 @@ class TextureMips {
     const Level& L = levels_[size_t(level) - 1];
     return f([&L](float u, float v) { return bilinear_wrapped(L.w, L.h, L.rgb.data(), u, v, [](float x) { return x; }); });
   }
-  // Bilinear with wrapping at (u, v) on `level`, as sample_texture (the same arithmetic) on level 0.
+  // One such lookup.
   std::array<float, 3> sample(int level, float u, float v) const {
     return on_level(level, [&](auto lookup) { return lookup(u, v); });
   }
