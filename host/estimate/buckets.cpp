@@ -3,8 +3,10 @@
 // of the kept copies by cell, and the gather of their ray records (structure-of-arrays).
 #include "estimate/buckets.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "common/isa_clones.h"
 #include "common/progress.h"
 
 #include <algorithm>
@@ -34,15 +36,12 @@ void refit(V& v, size_t n) {
 
 // Stage 1. Each segment goes into every slab whose discs it can reach: those overlapping its depth
 // range (up to its second hit, or where it leaves the bounding sphere), widened by r. Fills, per
-// segment, its patch and first slab, and `first` as the prefix sum of the copies.
-void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc) {
-  const size_t n = segs.size();
+// segment, its patch and first slab, and `first` as the prefix sum of the copies. The per-segment
+// loop (with the frames' lookups, inlined) is compiled for AVX2 too (common/isa_clones.h).
+TPDE_AVX2_CLONES void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,
+                                        size_t lo, size_t hi) {
   const int S = F.slabs;
-  refit(sc.first, n + 1);
-  sc.first[0] = 0;
-  refit(sc.base_patch, n);
-  refit(sc.first_slab, n);
-  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+  for (size_t i = lo; i < hi; ++i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
     const int k = F.patch_of(d);
@@ -57,6 +56,17 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
     sc.base_patch[i] = uint32_t(k);
     sc.first_slab[i] = uint32_t(j0);
     sc.first[i + 1] = uint32_t(j1 - j0 + 1);
+  }
+}
+
+void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc) {
+  const size_t n = segs.size();
+  refit(sc.first, n + 1);
+  sc.first[0] = 0;
+  refit(sc.base_patch, n);
+  refit(sc.first_slab, n);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& r) {
+    slabs_of_segments(segs, F, radius, sc, r.begin(), r.end());
   });
   uint64_t copies = 0;  // summed in 64 bits first: the prefix sums are 32-bit
   for (size_t i = 1; i <= n; ++i) copies += sc.first[i];
@@ -68,12 +78,11 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
 
 // Stage 2. Every copy's segment and cell within its sub-patch's grid: its line's point on the
 // binning plane; kDropped off the grid (no disc of that slab can be crossed there, frames.h) or in
-// a cell the mask leaves clear.
-void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {
-  const size_t ni = sc.first[segs.size()];
+// a cell the mask leaves clear. Compiled for AVX2 too, as stage 1.
+TPDE_AVX2_CLONES void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask,
+                                      BucketScratch& sc, size_t lo, size_t hi) {
   const uint32_t S = uint32_t(F.slabs);
-  refit(sc.ray, ni), refit(sc.cell, ni);
-  tbb::parallel_for(size_t(0), segs.size(), [&](size_t i) {
+  for (size_t i = lo; i < hi; ++i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
     for (uint32_t q = sc.first[i]; q < sc.first[i + 1]; ++q) {
@@ -89,6 +98,14 @@ void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mas
       sc.ray[q] = uint32_t(i);
       sc.cell[q] = c;
     }
+  }
+}
+
+void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {
+  const size_t ni = sc.first[segs.size()];
+  refit(sc.ray, ni), refit(sc.cell, ni);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, segs.size()), [&](const tbb::blocked_range<size_t>& r) {
+    cells_of_copies(segs, F, mask, sc, r.begin(), r.end());
   });
 }
 

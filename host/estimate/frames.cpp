@@ -14,19 +14,6 @@ namespace tpde {
 using namespace dev;
 namespace {
 
-// Cube-map patch of a direction: face by the dominant axis, then an m x m grid over the face.
-struct CubeCoord {
-  int face;
-  float a, b;  // in [-1, 1]
-};
-
-CubeCoord cube_coord(float3 d) {
-  float ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
-  if (ax >= ay && ax >= az) return {d.x > 0 ? 0 : 1, d.y / ax, d.z / ax};
-  if (ay >= az) return {d.y > 0 ? 2 : 3, d.z / ay, d.x / ay};
-  return {d.z > 0 ? 4 : 5, d.x / az, d.y / az};
-}
-
 float3 cube_dir(int face, float a, float b) {
   float s = (face & 1) ? -1.f : 1.f;
   switch (face >> 1) {
@@ -168,21 +155,6 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
 }
 
 }  // namespace
-
-int BucketFrames::slab_of(float z) const {
-  int j = std::clamp(int(std::floor((z + R) / thick)), 0, slabs - 1);
-  while (j > 0 && z < bound[j]) --j;
-  while (j < slabs - 1 && z >= bound[j + 1]) ++j;
-  return j;
-}
-
-int BucketFrames::patch_of(float3 d) const {
-  const int m = patches_per_face;
-  const CubeCoord c = cube_coord(d);
-  const int i = std::clamp(int((c.a + 1.f) * 0.5f * m), 0, m - 1);
-  const int j = std::clamp(int((c.b + 1.f) * 0.5f * m), 0, m - 1);
-  return (c.face * m + j) * m + i;
-}
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal, but

@@ -6,6 +6,8 @@
 // plane falls outside can cross no disc of that slab, so it is not stored at all. Because the
 // frames depend on the discs only, the tiles are paired with them once per solve.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -34,8 +36,30 @@ struct BucketFrames {
   float cell_aspect = 1.f;            // the cells' height / width (choose_cell_aspect)
   float R = 1.f, thick = 1.f;         // slabs: depths [-R, R] along each direction, in equal parts
   std::vector<float> bound;           // slabs + 1 bounds, shared by adjacent slabs
-  int slab_of(float z) const;         // the slab holding depth z (clamped)
-  int patch_of(float3 d) const;       // the cube-map patch of direction d
+  // The lookups of every segment's copies, inline so that the bucket build's loops, compiled for
+  // AVX2 too, compile them with it (buckets.cpp).
+  int slab_of(float z) const {        // the slab holding depth z (clamped)
+    int j = std::clamp(int(std::floor((z + R) / thick)), 0, slabs - 1);
+    while (j > 0 && z < bound[j]) --j;
+    while (j < slabs - 1 && z >= bound[j + 1]) ++j;
+    return j;
+  }
+  // The cube-map patch of direction d: the face by the dominant axis, then the face's m x m grid.
+  int patch_of(float3 d) const {
+    const int m = patches_per_face;
+    const float ax = std::fabs(d.x), ay = std::fabs(d.y), az = std::fabs(d.z);
+    int face;
+    float a, b;  // in [-1, 1]
+    if (ax >= ay && ax >= az)
+      face = d.x > 0 ? 0 : 1, a = d.y / ax, b = d.z / ax;
+    else if (ay >= az)
+      face = d.y > 0 ? 2 : 3, a = d.z / ay, b = d.x / ay;
+    else
+      face = d.z > 0 ? 4 : 5, a = d.x / az, b = d.y / az;
+    const int i = std::clamp(int((a + 1.f) * 0.5f * m), 0, m - 1);
+    const int j = std::clamp(int((b + 1.f) * 0.5f * m), 0, m - 1);
+    return (face * m + j) * m + i;
+  }
   // Whether grid point (u, v) of sub-patch k lies inside its grid (u, v in cells).
   bool on_grid(uint32_t k, float u, float v) const {
     const dev::TpPatch& p = patches[k];
