@@ -112,6 +112,34 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
     args->valid[0] = -1;
 }
 
+// Whether every vertex of the mesh lies on or behind the plane of each of its faces (Tracer's
+// constructor says why). Each vertex once, not once per corner: a 3,200-face mesh tests 1,600
+// points per face instead of 9,600 (the test was 1% of a throughput-room run).
+bool mesh_is_convex(const Scene& scene, const Mesh& mesh) {
+  if (mesh.tri_count > 4096) return false;
+  std::vector<uint32_t> ids;
+  ids.reserve(size_t(mesh.tri_count) * 3);
+  for (uint32_t i = 0; i < mesh.tri_count; ++i)
+    for (uint32_t v : scene.triangles[mesh.first_tri + i].v) ids.push_back(v);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (uint32_t v : ids) {
+    const float3 p = scene.positions[v];
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const float tol = 1e-5f * length(hi - lo) + kRoundingTol * std::max(max_abs(lo), max_abs(hi));
+  for (uint32_t i = 0; i < mesh.tri_count; ++i) {
+    const uint32_t f = mesh.first_tri + i;
+    const float3 n = scene.face_normal(f), a = scene.positions[scene.triangles[f].v[0]];
+    if (!(dot(n, n) > 0.f)) continue;
+    for (uint32_t v : ids)
+      if (!(dot(scene.positions[v] - a, n) <= tol)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_emitters)
@@ -160,29 +188,8 @@ Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_e
   // "On" is within 1e-5 of the mesh's own size (not the scene's: a small concave object in a
   // large scene must stay concave) plus the rounding of its coordinates.
   convex_.assign(scene.meshes.size(), 0);
-  for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
-    const Mesh& mesh = scene.meshes[m];
-    if (mesh.tri_count > 4096) continue;
-    float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < mesh.tri_count; ++i)
-      for (uint32_t v : scene.triangles[mesh.first_tri + i].v) {
-        const float3 p = scene.positions[v];
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-      }
-    const float tol = 1e-5f * length(hi - lo) + kRoundingTol * std::max(max_abs(lo), max_abs(hi));
-    bool convex = true;
-    for (uint32_t i = 0; i < mesh.tri_count && convex; ++i) {
-      const uint32_t f = mesh.first_tri + i;
-      const float3 n = scene.face_normal(f), a = scene.positions[scene.triangles[f].v[0]];
-      if (!(dot(n, n) > 0.f)) continue;
-      for (uint32_t j = 0; j < mesh.tri_count && convex; ++j)
-        for (int k = 0; k < 3 && convex; ++k)
-          convex = dot(scene.positions[scene.triangles[mesh.first_tri + j].v[k]] - a, n) <= tol;
-    }
-    convex_[m] = convex;
-    convex_count_ += convex;
-  }
+  tbb::parallel_for(size_t(0), scene.meshes.size(), [&](size_t m) { convex_[m] = mesh_is_convex(scene, scene.meshes[m]); });
+  for (char c : convex_) convex_count_ += size_t(c);
   tri_nm_.resize(scene.triangles.size());
   for (uint32_t i = 0; i < tri_nm_.size(); ++i) {
     const float3 n = scene.face_normal(i);
