@@ -103,6 +103,10 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--threads 99999999999", "from 1 to 4096"},
       {"--memory -5", "number of bytes"},
       {"--memory 1.5", "number of bytes"},
+      {"--memory 3Q", "with a unit"},
+      {"--memory -1K", "with a unit"},
+      {"--memory nanG", "with a unit"},
+      {"--memory 99999999T", "with a unit"},
       {"--exposure nan", "from 1e-30 to 1e30"},
       {"--exposure 0", "from 1e-30 to 1e30"},
       {"--size 99999999999x5", "from 1 to 16384"},
@@ -269,6 +273,13 @@ TEST(Memory, CliRefusesATinyBudgetAndSplitsATightOneIntoPasses) {
   Outcome tiny = run("--device cpu -q --memory 1000 " + obj + " -o " + (dir / "d.ply").string());
   EXPECT_EQ(tiny.status, 1);
   EXPECT_NE(tiny.output.find("too small"), std::string::npos) << tiny.output;
+  // Units: K is 1024 bytes, kB 1000 (the refusal quotes the budget in MB).
+  Outcome kib = run("--device cpu -q --memory 1.5K " + obj + " -o " + (dir / "d.ply").string());
+  EXPECT_EQ(kib.status, 1);
+  EXPECT_NE(kib.output.find("budget of 0.001536 MB is too small"), std::string::npos) << kib.output;
+  Outcome kb = run("--device cpu -q --memory 2kB " + obj + " -o " + (dir / "d.ply").string());
+  EXPECT_EQ(kb.status, 1);
+  EXPECT_NE(kb.output.find("budget of 0.002 MB is too small"), std::string::npos) << kb.output;
   Outcome tight = run("--device cpu --photons 400000 --memory 45000000 " + obj + " -o " + (dir / "e.ply").string() +
                       " --stats " + (dir / "e.json").string());
   EXPECT_EQ(tight.status, 0) << tight.output;

@@ -86,6 +86,27 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
   return v;
 }
 
+// A byte count: a whole number of bytes, or a number with a unit: K, M, G, T (or KiB .. TiB) are
+// powers of 1024, kB, MB, GB, TB powers of 1000 (--memory 1.5G, 800MB). The bytes are rounded
+// down; a count that 64 bits cannot hold is refused.
+uint64_t byte_count(const std::string& flag, const std::string& text, const std::string& range) {
+  static const std::map<std::string, double> units = {
+      {"B", 1.0},           {"K", 0x1p10},        {"KiB", 0x1p10},      {"M", 0x1p20},  {"MiB", 0x1p20},
+      {"G", 0x1p30},        {"GiB", 0x1p30},      {"T", 0x1p40},        {"TiB", 0x1p40}, {"kB", 1e3},
+      {"KB", 1e3},          {"MB", 1e6},          {"GB", 1e9},          {"TB", 1e12}};
+  size_t cut = text.size();
+  while (cut > 0 && std::isalpha(static_cast<unsigned char>(text[cut - 1]))) --cut;
+  const auto unit = units.find(text.substr(cut));
+  if (cut == text.size() || cut == 0 || unit == units.end()) return number<uint64_t>(flag, text, range);
+  double x = 0;
+  const char *b = text.data(), *e = b + cut;
+  const auto r = std::from_chars(b, e, x);
+  const double bytes = std::floor(x * unit->second);
+  if (r.ec != std::errc() || r.ptr != e || *b == '-' || !(bytes >= 0.0 && bytes < 18446744073709551616.0))
+    throw UsageError{flag + ": " + range + ", got '" + text + "'"};
+  return uint64_t(bytes);
+}
+
 // A numeric flag that sets a library option: the library's words for its range.
 template <class T>
 void set_option(const std::string& flag, const std::string& setting, const std::string& text, T& field) {
@@ -334,7 +355,8 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 5 today)");
   app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096 (default: 256 on the CPU path, fewer where a thread would get under 8 tiles; 64 on an OpenCL device). A vertex's sums do not depend on its tile");
   app.add_option("--memory", memory,
-                 "Memory budget in bytes for the whole run: passes are chosen to fit it (from a pilot trace), "
+                 "Memory budget for the whole run, in bytes or with a unit (1.5G, 800M; K M G T count in 1024s, "
+                 "kB MB GB TB in 1000s): passes are chosen to fit it (from a pilot trace), "
                  "or the run is refused before it starts; OpenCL rays go in chunks within it (default: passes "
                  "planned for 1 GiB, or the machine's memory for a scene that needs more)");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
@@ -378,7 +400,7 @@ int parse(int argc, char** argv, Command& cmd) {
     set_option("--patches", "patches_per_face", patches, o.patches_per_face);
     set_option("--slabs", "slabs", slabs, o.slabs);
     set_option("--tile-size", "tile_size", tile, o.tile_size);
-    set_option("--memory", "memory", memory, o.memory);
+    if (!memory.empty()) o.memory = byte_count("--memory", memory, option_range("memory"));
     set_option("--max-vertices", "max_vertices", max_vertices, o.max_vertices);
     if (!max_vertices.empty() && o.max_vertices == 0)
       throw UsageError{"--max-vertices: must be a whole number from 1 to 4294967295"};
