@@ -8,6 +8,10 @@
 
 #include <tbb/global_control.h>
 
+#include <cmath>
+#include <random>
+
+#include "common/vec.h"
 #include "estimate_helper.h"
 #include "trace/tracer.h"
 
@@ -69,6 +73,41 @@ INSTANTIATE_TEST_SUITE_P(Resolutions, BucketConservative,
                                            Case{16, 256, true, 0.01f}, Case{40, 64, true, 0.1f},
                                            Case{0, 64, true, 0.02f, 4.f}, Case{3, 17, false, 0.05f, 2.5f}),
                          [](const auto& info) { return describe(info.param); });
+
+// Discs centred on the scene's bounding sphere reach out of it, and a grazing segment can cross
+// one well past where it leaves the sphere: its depth range must run to the discs' sphere (the
+// scene's grown by the largest radius), or the copy in the disc's slab is never stored. Sponza's
+// corner vertices each lost one crossing so, and the count changed with the patch count.
+TEST(BucketConservative, DiscsOnTheSceneSphereKeepTheCrossingsPastIt) {
+  const test::TracedSoup soup("buckets-rim", 40, 3, 20000, 5);
+  const Scene& s = soup.scene();
+  std::mt19937 g(11);
+  std::normal_distribution<float> N;
+  SampleMesh rim;
+  auto unit = [&] {
+    float3 d{N(g), N(g), N(g)};
+    return d * (1.f / std::sqrt(dot(d, d)));
+  };
+  for (int i = 0; i < 400; ++i) {
+    rim.pos.push_back(unit() * (0.999f * s.radius));
+    rim.nrm.push_back(unit());
+    rim.mesh.push_back(0);
+    rim.material.push_back(0);
+  }
+  const float r = 0.1f * s.radius, eps = plane_tolerance(r);
+  auto cpu = make_cpu_estimator();
+  for (int patches : {3, 8}) {
+    test::PerVertex got = test::run_backend(*cpu, s, rim, soup.segs, r, test::BackendRun{patches, 64, false});
+    long total = 0;
+    for (size_t v = 0; v < rim.size(); ++v) {
+      oracle::VertexResult ref = test::oracle_at(rim, v, soup.segs, r, eps, 1e-6 * s.radius);
+      total += ref.hits;
+      ASSERT_LE(std::abs(int(got.hits[v]) - ref.hits), ref.ambiguous)
+          << patches << " patches: vertex " << v << " oracle " << ref.hits << " bucketed " << got.hits[v];
+    }
+    EXPECT_GT(total, 100);
+  }
+}
 
 TEST(Frames, CellsAreTallerOnlyWhereSquareOnesHoldFewRays) {
   EXPECT_EQ(choose_cell_aspect(0.0), 1.f);  // unknown: square

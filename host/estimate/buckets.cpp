@@ -35,9 +35,13 @@ void refit(V& v, size_t n) {
 }
 
 // Stage 1. Each segment goes into every slab whose discs it can reach: those overlapping its depth
-// range (up to its second hit, or where it leaves the bounding sphere), widened by r. Fills, per
-// segment, its patch and first slab, and `first` as the prefix sum of the copies. The per-segment
-// loop (with the frames' lookups, inlined) is compiled for AVX2 too (common/isa_clones.h).
+// range (up to its second hit, or where it leaves the discs' bounding sphere), widened by r. The
+// discs' sphere is the scene's grown by the largest radius: a disc centred near the scene's sphere
+// reaches out of it, and a grazing ray can cross it well past its exit from the scene's sphere
+// (up to sqrt(2 R r) farther; cut there, the copy in the disc's slab was missing: one crossing
+// each at seven corner vertices of Sponza). Fills, per segment, its patch and first slab, and
+// `first` as the prefix sum of the copies. The per-segment loop (with the frames' lookups,
+// inlined) is compiled for AVX2 too (common/isa_clones.h).
 TPDE_AVX2_CLONES void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,
                                         size_t lo, size_t hi) {
   const int S = F.slabs;
@@ -47,7 +51,8 @@ TPDE_AVX2_CLONES void slabs_of_segments(const Segments& segs, const BucketFrames
     const int k = F.patch_of(d);
     const TpPatch& p = F.patches[size_t(k * S)];
     const float3 D{p.D.x, p.D.y, p.D.z};
-    float od = dot(o, d), disc = od * od - (dot(o, o) - F.R * F.R);
+    const float reach = F.R + radius;
+    float od = dot(o, d), disc = od * od - (dot(o, o) - reach * reach);
     float t_exit = -od + std::sqrt(std::max(0.f, disc));
     float t_end = s.t2 < kNoHit ? std::min(s.t2, t_exit) : t_exit;
     t_end = std::max(t_end, std::min(s.t1, t_exit));
