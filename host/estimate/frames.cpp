@@ -158,17 +158,20 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal, but
-  // at least ~64 rays per patch and at most 8 patches per face edge. The cap is measured
-  // (bench/buckets.sh): a vertex-entry pair costs as much as ~6 candidate rays, and the fastest
-  // patch count was 8-9 on the Cornell box (r/R = 0.038) and 6-8 on the throughput room
-  // (r/R = 0.014), where the widening rule alone gave 26 and ran 2.3-2.5x slower.
+  // at least ~64 rays per patch and at most 5 patches per face edge. The cap is measured: the
+  // widening rule alone gave 26 on the throughput room (r/R = 0.014) and ran 2.3-2.5x slower; a
+  // cap of 8 was fastest when a candidate cost more (bench/buckets.sh, the first rounds), but
+  // once the screens ran eight rays at once a vertex-entry visit (its footprint, its rows) cost
+  // as much as many more candidates, paid again in every pass: 5 ran the room's three passes in
+  // 3.57 s against 3.99-4.31 s at 8 (PoCL 4.03 against 4.60-4.99), the 254k-vertex Sponza in
+  // 12.5 s against 14.2 s, the Mori knob in 1.36 against 1.44 (docs/performance.md, the tenth round).
   // At least 2 by the radius: the pilot's wide discs (r/R ~ 0.2) asked for 1, where a footprint
   // covered a third of its patch's rays; 2 took 30% less CPU time on Sponza's and the Mori knob's
   // pilots (docs/performance.md).
   double x = std::max(1e-6, double(radius) / double(scene_radius));
   double by_radius = std::max(2.0, 0.36 / x);
   double by_rays = rays ? std::sqrt(double(rays) / (6.0 * 64.0)) : 64.0;
-  return int(std::clamp(std::min({by_radius, by_rays, 8.0}), 1.0, 64.0));
+  return int(std::clamp(std::min({by_radius, by_rays, 5.0}), 1.0, 64.0));
 }
 
 int choose_slabs(float radius, float scene_radius) {
