@@ -11,7 +11,7 @@ mkdir -p build/bench
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 ./build/tpde-scene cornell-box build/bench/cornell-50k.obj --cell 6.3
 ./build/tpde-scene big-room build/bench/big-room.obj
-grid=(--patches 0,6,8,12,16,20,26,32 --slabs 0,1,2,3,5,8)
+grid=(--patches 0,3,4,5,6,8,12,16 --slabs 0,1,2,3,5,8)
 ./build/tpde-bench-buckets build/bench/cornell-50k.obj --photons 1000000 "${grid[@]}" > build/bench/buckets-cornell.csv
 ./build/tpde-bench-buckets build/bench/cornell-50k.obj --photons 1000000 --patches 0 --slabs 0 --tile-sizes 16,32,64,128,256 > build/bench/buckets-cornell-tiles.csv
 ./build/tpde-bench-buckets build/bench/big-room.obj --photons 1500000 --radius 0.2 "${grid[@]}" > build/bench/buckets-room.csv

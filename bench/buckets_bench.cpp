@@ -17,7 +17,7 @@ using namespace tpde;
 int main(int argc, char** argv) {
   CLI::App app{"Bucket parameters against build and estimate time; CSV on stdout", "tpde-bench-buckets"};
   std::string scene_path;
-  std::vector<int> patches{0, 8, 12, 16, 24, 32, 48}, slabs{0, 1, 2, 3, 5, 8, 12}, tiles{64};
+  std::vector<int> patches{0, 3, 4, 5, 6, 8, 12, 16}, slabs{0, 1, 2, 3, 5, 8, 12}, tiles{64};
   std::vector<float> cell_scales{0.5f}, cell_aspects{0.f};
   uint64_t photons = 1000000;
   float radius = 0;

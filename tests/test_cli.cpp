@@ -107,6 +107,10 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--memory -1K", "with a unit"},
       {"--memory nanG", "with a unit"},
       {"--memory 99999999T", "with a unit"},
+      {"--memory 0.5B", "with a unit"},
+      {"--memory 1.5B", "with a unit"},
+      {"--memory 1e-20G", "with a unit"},
+      {"--memory 1gb", "with a unit"},
       {"--exposure nan", "from 1e-30 to 1e30"},
       {"--exposure 0", "from 1e-30 to 1e30"},
       {"--size 99999999999x5", "from 1 to 16384"},
@@ -280,6 +284,10 @@ TEST(Memory, CliRefusesATinyBudgetAndSplitsATightOneIntoPasses) {
   Outcome kb = run("--device cpu -q --memory 2kB " + obj + " -o " + (dir / "d.ply").string());
   EXPECT_EQ(kb.status, 1);
   EXPECT_NE(kb.output.find("budget of 0.002 MB is too small"), std::string::npos) << kb.output;
+  // A decimal whose double product falls just short of the whole number: 2,010 bytes, not 2,009.
+  Outcome dec = run("--device cpu -q --memory 2.01kB " + obj + " -o " + (dir / "d.ply").string());
+  EXPECT_EQ(dec.status, 1);
+  EXPECT_NE(dec.output.find("budget of 0.00201 MB is too small"), std::string::npos) << dec.output;
   Outcome tight = run("--device cpu --photons 400000 --memory 45000000 " + obj + " -o " + (dir / "e.ply").string() +
                       " --stats " + (dir / "e.json").string());
   EXPECT_EQ(tight.status, 0) << tight.output;

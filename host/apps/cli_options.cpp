@@ -86,14 +86,17 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
   return v;
 }
 
-// A byte count: a whole number of bytes, or a number with a unit: K, M, G, T (or KiB .. TiB) are
-// powers of 1024, kB, MB, GB, TB powers of 1000 (--memory 1.5G, 800MB). The bytes are rounded
-// down; a count that 64 bits cannot hold is refused.
+// A byte count: a whole number of bytes, or a number with a unit, case as written: K, M, G, T (or
+// KiB .. TiB) are powers of 1024, kB, MB, GB, TB powers of 1000 (--memory 1.5G, 800MB). The bytes
+// are rounded down, after a product within 1e-9 of a whole number is taken as that number (8.2GB
+// is 8,200,000,000 bytes, not the 8,199,999,999 that the double product would floor to). Refused:
+// a fraction of a byte (1.5B), a count that rounds to no bytes (0.5B would read as "no budget"),
+// one that 64 bits cannot hold.
 uint64_t byte_count(const std::string& flag, const std::string& text, const std::string& range) {
   static const std::map<std::string, double> units = {
       {"B", 1.0},           {"K", 0x1p10},        {"KiB", 0x1p10},      {"M", 0x1p20},  {"MiB", 0x1p20},
       {"G", 0x1p30},        {"GiB", 0x1p30},      {"T", 0x1p40},        {"TiB", 0x1p40}, {"kB", 1e3},
-      {"KB", 1e3},          {"MB", 1e6},          {"GB", 1e9},          {"TB", 1e12}};
+      {"MB", 1e6},          {"GB", 1e9},          {"TB", 1e12}};
   size_t cut = text.size();
   while (cut > 0 && std::isalpha(static_cast<unsigned char>(text[cut - 1]))) --cut;
   const auto unit = units.find(text.substr(cut));
@@ -101,8 +104,11 @@ uint64_t byte_count(const std::string& flag, const std::string& text, const std:
   double x = 0;
   const char *b = text.data(), *e = b + cut;
   const auto r = std::from_chars(b, e, x);
-  const double bytes = std::floor(x * unit->second);
-  if (r.ec != std::errc() || r.ptr != e || *b == '-' || !(bytes >= 0.0 && bytes < 18446744073709551616.0))
+  const double raw = x * unit->second, whole = std::nearbyint(raw);
+  const double bytes = std::fabs(raw - whole) <= 1e-9 * std::max(1.0, whole) ? whole : std::floor(raw);
+  const bool fraction_of_a_byte = unit->second == 1.0 && x != std::floor(x);
+  if (r.ec != std::errc() || r.ptr != e || *b == '-' || !(bytes >= 0.0 && bytes < 18446744073709551616.0) ||
+      (x > 0 && bytes < 1.0) || fraction_of_a_byte)
     throw UsageError{flag + ": " + range + ", got '" + text + "'"};
   return uint64_t(bytes);
 }

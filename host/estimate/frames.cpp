@@ -177,7 +177,9 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
 int choose_slabs(float radius, float scene_radius) {
   // Slabs about a fifth of the scene's diameter: the widening's depth term drops from up to R to
   // R/5, while a segment (a few tenths of the diameter on average) lands in two or three. With 8
-  // patches per face, 5 and 8 slabs measured the same (bench/buckets.sh), 3 or fewer slower.
+  // patches per face, 5 and 8 slabs measured the same (bench/buckets.sh), 3 or fewer slower; with
+  // 5 patches the same again (1.93 s a room run either way, docs/performance.md, the tenth round),
+  // and 8 slabs store 13% more copies (5.44 M against 4.80 M a pass).
   (void)radius;
   (void)scene_radius;
   return 5;

@@ -61,7 +61,7 @@ std::string option_range(const std::string& setting) {
       {"slabs", "must be a whole number from 1 to 64 (0: chosen)"},
       {"tile_size", "must be a whole number from 1 to 4096 (0: chosen)"},
       {"memory", "must be a number of bytes from 0 (no budget) to 18446744073709551615, or a number with a unit "
-                 "(K, M, G, T: 1024-based; kB, MB, GB, TB: 1000-based)"},
+                 "(case as written: K, M, G, T: 1024-based; kB, MB, GB, TB: 1000-based)"},
       {"image_pixels", "must be a number of pixels from 0 (no image) to 268435456 (16384 x 16384)"}};
   const auto it = words.find(setting);
   return it == words.end() ? std::string() : it->second;
