@@ -1,6 +1,8 @@
 // The estimation back ends: the CPU loop and the OpenCL launch both run the shared per-vertex
 // function of kernels/estimate_vertex.h over the same tiles and buckets.
 #pragma once
+#include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -55,13 +57,21 @@ class Estimator {
   // Vertices per tile for `vertices` sample vertices when the options leave it open. A vertex's
   // sums do not depend on its tile (it reads its own footprint's rows of each entry, in the
   // entries' patch order), so back ends may differ: an OpenCL work-group is a tile, and 64 suits
-  // GPUs; the CPU path reuses an entry's rays over more vertices with larger tiles
+  // GPUs; on CPU cores (cpu_tile_size) the CPU path and an OpenCL CPU device reuses an entry's rays over more vertices with larger tiles
   // (docs/performance.md, the fifth round), as long as every thread has tiles to share.
   virtual uint32_t preferred_tile_size(size_t vertices) const {
     (void)vertices;
     return 64;
   }
 };
+
+// The tile size of a back end running on CPU cores (the CPU path; an OpenCL CPU device such as
+// PoCL): 256, or fewer down to 64 while `workers` threads or compute units would get under 8
+// tiles each.
+inline uint32_t cpu_tile_size(size_t vertices, size_t workers) {
+  const size_t per = vertices / (8 * std::max<size_t>(1, workers));
+  return uint32_t(std::clamp<size_t>(std::bit_floor(std::max<size_t>(per, 1)), 64, 256));
+}
 
 std::unique_ptr<Estimator> make_cpu_estimator();
 // An OpenCL device (spec.kind Pocl or OpenCL). memory_budget: bytes of device memory the rays may

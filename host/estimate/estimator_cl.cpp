@@ -51,11 +51,18 @@ class ClEstimator final : public Estimator {
             device_.getInfo<CL_DEVICE_NAME>() + ")";
     max_alloc_ = device_.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
     max_group_ = kernel_.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_);
+    if (device_.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) cpu_units_ = device_.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
   }
 
   std::string name() const override { return name_; }
-  // A work-group is a tile: 64 suits GPUs, or the kernel's limit on this device if lower.
-  uint32_t preferred_tile_size(size_t) const override { return uint32_t(std::min<size_t>(64, std::max<size_t>(1, max_group_))); }
+  // A work-group is a tile: 64 suits GPUs; a CPU device (PoCL) takes the CPU path's larger tiles,
+  // whose entries' rays serve more vertices from cache (the room's estimate 1.47 s against 1.51 s
+  // at 64, its pairing 0.10 against 0.13, docs/performance.md, the tenth round); either within the
+  // kernel's limit on this device.
+  uint32_t preferred_tile_size(size_t vertices) const override {
+    const size_t want = cpu_units_ ? cpu_tile_size(vertices, cpu_units_) : 64;
+    return uint32_t(std::min<size_t>(want, std::max<size_t>(1, max_group_)));
+  }
   size_t device_bytes() const override { return peak_bytes_; }
 
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
@@ -237,6 +244,7 @@ class ClEstimator final : public Estimator {
   std::string name_;
   uint64_t budget_ = 0, max_alloc_ = 0;
   size_t max_group_ = 0, fixed_bytes_ = 0, ray_bytes_ = 0, peak_bytes_ = 0;
+  size_t cpu_units_ = 0;  // compute units of a CPU device; 0 on any other
 };
 
 }  // namespace

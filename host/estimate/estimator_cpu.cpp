@@ -28,8 +28,7 @@ class CpuEstimator final : public Estimator {
   std::string name() const override { return "cpu"; }
   // 256, or fewer down to 64 while there would be under 8 tiles per thread.
   uint32_t preferred_tile_size(size_t vertices) const override {
-    const size_t per = vertices / (8 * std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
-    return uint32_t(std::clamp<size_t>(std::bit_floor(std::max<size_t>(per, 1)), 64, 256));
+    return cpu_tile_size(vertices, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   }
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
     out.reset(t.vpos.size());
