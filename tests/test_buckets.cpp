@@ -95,23 +95,15 @@ TEST(BucketConservative, DiscsOnTheSceneSphereKeepTheCrossingsPastIt) {
     rim.material.push_back(0);
   }
   const float r = 0.1f * s.radius, eps = plane_tolerance(r);
-  // The case this test is for must occur: crossings of rim discs outside the scene's sphere, on
-  // segments that left it (double precision, the segment up to its first hit).
+  // The case this test is for must occur: crossings of rim discs outside the scene's sphere (the
+  // oracle's crossing points).
+  const double beyond = 1.0005 * double(s.radius);
   int outside = 0;
   for (size_t v = 0; v < rim.size(); ++v)
-    for (const Segment& g : soup.segs) {
-      const double o[3] = {g.o[0], g.o[1], g.o[2]}, d[3] = {g.d[0], g.d[1], g.d[2]};
-      const double c[3] = {rim.pos[v].x, rim.pos[v].y, rim.pos[v].z}, n[3] = {rim.nrm[v].x, rim.nrm[v].y, rim.nrm[v].z};
-      const double dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
-      if (dn == 0) continue;
-      const double t = ((c[0] - o[0]) * n[0] + (c[1] - o[1]) * n[1] + (c[2] - o[2]) * n[2]) / dn;
-      if (!(t > 0 && t < double(g.t1))) continue;
-      double q2 = 0, qc2 = 0;
-      for (int k = 0; k < 3; ++k) {
-        const double q = o[k] + t * d[k];
-        q2 += q * q, qc2 += (q - c[k]) * (q - c[k]);
-      }
-      outside += qc2 < double(r) * r && q2 > 1.0005 * 1.0005 * double(s.radius) * s.radius;
+    for (const Segment& seg : soup.segs) {
+      const oracle::Crossing x = oracle::crossing(seg, {rim.pos[v].x, rim.pos[v].y, rim.pos[v].z},
+                                                  {rim.nrm[v].x, rim.nrm[v].y, rim.nrm[v].z}, r, eps);
+      outside += x.hit && oracle::dot(x.point, x.point) > beyond * beyond;
     }
   ASSERT_GT(outside, 10) << "no rim crossings outside the scene's sphere: the test would prove nothing";
   auto cpu = make_cpu_estimator();

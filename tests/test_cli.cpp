@@ -277,17 +277,14 @@ TEST(Memory, CliRefusesATinyBudgetAndSplitsATightOneIntoPasses) {
   Outcome tiny = run("--device cpu -q --memory 1000 " + obj + " -o " + (dir / "d.ply").string());
   EXPECT_EQ(tiny.status, 1);
   EXPECT_NE(tiny.output.find("too small"), std::string::npos) << tiny.output;
-  // Units: K is 1024 bytes, kB 1000 (the refusal quotes the budget in MB).
-  Outcome kib = run("--device cpu -q --memory 1.5K " + obj + " -o " + (dir / "d.ply").string());
-  EXPECT_EQ(kib.status, 1);
-  EXPECT_NE(kib.output.find("budget of 0.001536 MB is too small"), std::string::npos) << kib.output;
-  Outcome kb = run("--device cpu -q --memory 2kB " + obj + " -o " + (dir / "d.ply").string());
-  EXPECT_EQ(kb.status, 1);
-  EXPECT_NE(kb.output.find("budget of 0.002 MB is too small"), std::string::npos) << kb.output;
-  // A decimal whose double product falls just short of the whole number: 2,010 bytes, not 2,009.
-  Outcome dec = run("--device cpu -q --memory 2.01kB " + obj + " -o " + (dir / "d.ply").string());
-  EXPECT_EQ(dec.status, 1);
-  EXPECT_NE(dec.output.find("budget of 0.00201 MB is too small"), std::string::npos) << dec.output;
+  // Units: K is 1024 bytes, kB 1000 (the refusal quotes the budget in MB); 2.01kB is 2,010 bytes,
+  // though its double product falls just short of it (2,009 when floored).
+  for (const auto& [budget, quoted] : {std::pair{"1.5K", "0.001536"}, std::pair{"2kB", "0.002"},
+                                       std::pair{"2.01kB", "0.00201"}}) {
+    Outcome u = run(std::string("--device cpu -q --memory ") + budget + " " + obj + " -o " + (dir / "d.ply").string());
+    EXPECT_EQ(u.status, 1) << budget;
+    EXPECT_NE(u.output.find(std::string("budget of ") + quoted + " MB is too small"), std::string::npos) << u.output;
+  }
   Outcome tight = run("--device cpu --photons 400000 --memory 45000000 " + obj + " -o " + (dir / "e.ply").string() +
                       " --stats " + (dir / "e.json").string());
   EXPECT_EQ(tight.status, 0) << tight.output;

@@ -166,11 +166,12 @@ TEST(Devices, SelectionAndErrors) {
   auto list = list_cl_devices();
   ASSERT_FALSE(list.empty());
   EXPECT_GT(list[0].compute_units, 0u);
-  EXPECT_NE(make_cl_estimator(DeviceSpec::parse("pocl"))->name().find("Portable Computing Language"), std::string::npos);
+  const auto pocl = make_cl_estimator(DeviceSpec::parse("pocl"));
+  EXPECT_NE(pocl->name().find("Portable Computing Language"), std::string::npos);
   // PoCL is a CPU device: it takes the CPU path's tiles (256 where every compute unit gets 8 of
   // them, down to 64), not a GPU's 64.
-  EXPECT_EQ(make_cl_estimator(DeviceSpec::parse("pocl"))->preferred_tile_size(size_t(1) << 30), 256u);
-  EXPECT_EQ(make_cl_estimator(DeviceSpec::parse("pocl"))->preferred_tile_size(0), 64u);
+  EXPECT_EQ(pocl->preferred_tile_size(size_t(1) << 30), 256u);
+  EXPECT_EQ(pocl->preferred_tile_size(0), 64u);
   EXPECT_NO_THROW(make_cl_estimator(DeviceSpec::parse("opencl")));
   EXPECT_NO_THROW(make_cl_estimator(DeviceSpec::parse("opencl:0:0")));
   for (const char* bad : {"opencl:7:0", "opencl:0:9"}) {

@@ -45,13 +45,13 @@ void refit(V& v, size_t n) {
 TPDE_AVX2_CLONES void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,
                                         size_t lo, size_t hi) {
   const int S = F.slabs;
+  const float reach = F.R + radius;  // the discs' sphere
   for (size_t i = lo; i < hi; ++i) {
     const Segment& s = segs[i];
     float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
     const int k = F.patch_of(d);
     const TpPatch& p = F.patches[size_t(k * S)];
     const float3 D{p.D.x, p.D.y, p.D.z};
-    const float reach = F.R + radius;
     float od = dot(o, d), disc = od * od - (dot(o, o) - reach * reach);
     float t_exit = -od + std::sqrt(std::max(0.f, disc));
     float t_end = s.t2 < kNoHit ? std::min(s.t2, t_exit) : t_exit;

@@ -57,8 +57,9 @@ class Estimator {
   // Vertices per tile for `vertices` sample vertices when the options leave it open. A vertex's
   // sums do not depend on its tile (it reads its own footprint's rows of each entry, in the
   // entries' patch order), so back ends may differ: an OpenCL work-group is a tile, and 64 suits
-  // GPUs; on CPU cores (cpu_tile_size) the CPU path and an OpenCL CPU device reuses an entry's rays over more vertices with larger tiles
-  // (docs/performance.md, the fifth round), as long as every thread has tiles to share.
+  // GPUs; on CPU cores (the CPU path, an OpenCL CPU device: cpu_tile_size) larger tiles reuse an
+  // entry's rays over more vertices (docs/performance.md, the fifth round), as long as every
+  // thread has tiles to share.
   virtual uint32_t preferred_tile_size(size_t vertices) const {
     (void)vertices;
     return 64;

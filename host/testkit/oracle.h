@@ -15,10 +15,12 @@ inline D3 sub(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline double dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 
 // Outcome of one segment against one disc, with how far it is from flipping: `margin` is the
-// smallest distance (in scene units) by which any of the conditions holds or fails.
+// smallest distance (in scene units) by which any of the conditions holds or fails; `point`, for a
+// hit, where the segment crosses the disc (scene coordinates).
 struct Crossing {
   bool hit;
   double margin;
+  D3 point{0, 0, 0};
 };
 
 // Front-side crossing between origin and first hit: the definition in kernels/disc_math.h.
@@ -34,7 +36,7 @@ inline Crossing crossing(const Segment& s, D3 c, D3 n, double r, double eps) {
   double t = so / -dn;
   D3 q{oc.x + t * d.x, oc.y + t * d.y, oc.z + t * d.z};
   double dist = std::sqrt(dot(q, q));
-  return {dist < r, std::min(m, std::fabs(dist - r))};
+  return {dist < r, std::min(m, std::fabs(dist - r)), D3{c.x + q.x, c.y + q.y, c.z + q.z}};
 }
 
 struct VertexResult {
