@@ -279,20 +279,22 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
 
 /* The crossings of one screen (bits: its lanes that cross, x: their points), in ray order, each
  * on its side: dropped when it lies in the part of the disc hidden behind a crease, else its power
- * times (free area / reachable area) when the boundary correction applies. The tests run on all
- * TP_LANES lanes at once, lane by lane the float operations of the scalar forms (tp_sector, the
- * first steps of tp_reachable_area), so that no crossing's sector, sign or side costs a branch;
- * only the rare crossing whose origin plane cuts its side's free region computes that area, with
- * tp_reachable_area itself. The sums then take the crossings one by one, in ray order, as before
- * (docs/performance.md, the eighth round). It stays out of the screening loop (TP_FN_NOINLINE),
- * which then keeps its registers (the fourth round; on both sides since the eighth). */
+ * times (free area / reachable area) when the boundary correction applies. The sectors run on all
+ * TP_LANES lanes at once (tp_sector8, lane by lane tp_sector's float operations); each crossing's
+ * free radius and origin plane are then read lane by lane. Gathering them into vectors first (as
+ * until the eleventh round) stored lanes one by one and loaded them back as a vector, which the
+ * CPU cannot forward from its store buffer: on Sponza, where nearly every disc is clipped, that
+ * cost 11% of the estimate (docs/performance.md). Only the rare crossing whose origin plane cuts
+ * its side's free region computes that area (tp_reachable_area returns -1 early otherwise). It
+ * stays out of the screening loop (TP_FN_NOINLINE), which then keeps its registers (the fourth
+ * round; on both sides since the eighth). */
 TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
                                    const TpSectors* sec, uint flags, uint channels) {
   /* The disc in locals: through the state, every store to the sums would make the compiler
    * reload it. */
   const float3 n = s->n, u = s->u, v = s->v;
   const float r = s->r;
-  const tp_i8 lanes = tp_mask8(bits), back = tp_mask8(x->back);
+  const tp_i8 lanes = tp_mask8(bits);
   const tp_f8 qu = tp_dot8s(x->qx, x->qy, x->qz, u), qv = tp_dot8s(x->qx, x->qy, x->qz, v);
   const uint fclip = s->front.clip, bclip = s->back.clip;
   /* The crease: a clipped side keeps the crossings inside its free radius of their sector. */
@@ -300,54 +302,26 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
   uint keep = bits;
   if (clipped) {
     const tp_i8 sector = tp_sector8(qu, qv, lanes);
-    float rho[TP_LANES];
-    for (int k = 0; k < TP_LANES; ++k) rho[k] = 0.0f;
+    const tp_f8 qq = tp_dot8(x->qx, x->qy, x->qz, x->qx, x->qy, x->qz);
     for (uint b = clipped; b; b &= b - 1u) {
       const int k = tp_ctz(b);
-      rho[k] = sec->radii[((x->back >> k & 1u) ? bclip : fclip) + (uint)tp_lane8(sector, k)];
+      const float rho = sec->radii[((x->back >> k & 1u) ? bclip : fclip) + (uint)tp_lane8(sector, k)];
+      if (!(tp_flane8(qq, k) < rho * rho)) keep &= ~(1u << k);
     }
-    const tp_f8 rv = tp_load8(rho, 0u);
-    const tp_f8 qq = tp_dot8(x->qx, x->qy, x->qz, x->qx, x->qy, x->qz);
-    keep &= ~clipped | tp_bits8(qq < rv * rv);
-  }
-  /* The boundary correction: the origin plane's normal, oriented along the ray (none, zero, for a
-   * distant light), and whether that plane cuts the side's free region. */
-  uint cut = 0u;
-  tp_f8 nox = tp_splat8(0.0f), noy = nox, noz = nox;
-  if ((flags & TP_BOUNDARY_FIX) && keep) {
-    float ax[TP_LANES], ay[TP_LANES], az[TP_LANES];
-    for (int k = 0; k < TP_LANES; ++k) ax[k] = ay[k] = az[k] = 0.0f;
-    for (uint b = keep; b; b &= b - 1u) {
-      const int k = tp_ctz(b);
-      const uint ot = rays->origin[i + (uint)k];
-      if (ot == TP_NO_TRI) continue;
-      const float4 n4 = rays->tri_n[ot];
-      ax[k] = n4.x;
-      ay[k] = n4.y;
-      az[k] = n4.z;
-    }
-    nox = tp_load8(ax, 0u);
-    noy = tp_load8(ay, 0u);
-    noz = tp_load8(az, 0u);
-    const tp_f8 zero = tp_splat8(0.0f);
-    const tp_i8 flip = tp_dot8(nox, noy, noz, tp_load8(rays->dx, i), tp_load8(rays->dy, i), tp_load8(rays->dz, i)) < zero;
-    nox = tp_select8(nox, -nox, flip);
-    noy = tp_select8(noy, -noy, flip);
-    noz = tp_select8(noz, -noz, flip);
-    const tp_f8 sc = -tp_dot8(x->ocx, x->ocy, x->ocz, nox, noy, noz), nn = tp_dot8s(nox, noy, noz, n);
-    const tp_f8 gx = nox - tp_splat8(n.x) * nn, gy = noy - tp_splat8(n.y) * nn, gz = noz - tp_splat8(n.z) * nn;
-    const tp_f8 gl = tp_sqrt8(tp_dot8(gx, gy, gz, gx, gy, gz));
-    const tp_f8 rmax = tp_select8(tp_splat8(s->front.rmax), tp_splat8(s->back.rmax), back);
-    cut = keep & tp_bits8((gl > tp_splat8(1e-4f)) & ~(sc / gl >= rmax));
   }
   while (keep) { /* the crossings, in ray order */
     const int k = tp_ctz(keep);
     keep &= keep - 1u;
     TpSide* d = (x->back >> k & 1u) ? &s->back : &s->front;
     float f = 1.0f;
-    if (cut >> k & 1u) {
+    const uint ot = (flags & TP_BOUNDARY_FIX) ? rays->origin[i + (uint)k] : TP_NO_TRI;
+    if (ot != TP_NO_TRI) {
+      /* The origin plane's normal, oriented along the ray. */
+      const float4 n4 = rays->tri_n[ot];
+      float3 no = tp_make3(n4.x, n4.y, n4.z);
+      const float3 dk = tp_make3(rays->dx[i + (uint)k], rays->dy[i + (uint)k], rays->dz[i + (uint)k]);
+      if (tp_dot(no, dk) < 0.0f) no = tp_scale(no, -1.0f);
       const float3 oc = tp_make3(tp_flane8(x->ocx, k), tp_flane8(x->ocy, k), tp_flane8(x->ocz, k));
-      const float3 no = tp_make3(tp_flane8(nox, k), tp_flane8(noy, k), tp_flane8(noz, k));
       const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, no, r, sec);
       if (a >= 0.0f) {
         f = d->area / tp_fmax(a, 1e-3f * d->area);
