@@ -9,6 +9,7 @@
 #include <cassert>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "disc_math.h"
 #include "estimate_vertex.h"
@@ -156,14 +157,39 @@ float free_area(const std::vector<float>& rho, const std::vector<float4>& dirs, 
   return float(std::max(area, 1e-6 * M_PI * double(r) * r));  // enclosed: E = 0, not 0/0
 }
 
-// A side's free radii (in c.radii from offset) and radius into the side's fields and c.radii.
-void add_side(DiscClips& c, ClipSide& side, size_t k, const std::vector<float>& rho, const std::vector<float4>& dirs) {
-  side.area[k] = free_area(rho, dirs, c.radius[k]);
-  side.offset[k] = uint32_t(c.radii.size());
-  side.fit[k] = moment_fit_row(rho, c.radius[k]);
-  side.fitted += side.fit[k][0] > 0;
-  c.radii.insert(c.radii.end(), rho.begin(), rho.end());
-  ++side.clipped;
+// The clipped sides of c's n vertices into their fields and c.radii, in vertex order (front, then
+// back): side 0 (front) or 1 (back) of vertex k is clipped where clipped(k, side), and
+// fill(k, side, rho) writes its TP_SECTORS free radii to rho. The offsets come from a prefix sum
+// over the clipped sides, so the sides are filled in parallel (their fits and areas are a
+// vertex's own) with the same result as in order.
+template <class Clipped, class Fill>
+void add_sides(DiscClips& c, size_t n, const std::vector<float4>& dirs, Clipped clipped, Fill fill) {
+  ClipSide* sides[2] = {&c.front, &c.back};
+  std::vector<uint32_t> first(n + 1, 0);  // the clipped sides before vertex k
+  std::vector<uint8_t> which(n, 0);       // bit s: side s of vertex k is clipped
+  tbb::parallel_for(size_t(0), n, [&](size_t k) { which[k] = uint8_t(clipped(k, 0) | clipped(k, 1) << 1); });
+  for (size_t k = 0; k < n; ++k) first[k + 1] = first[k] + std::popcount(unsigned(which[k]));
+  if (uint64_t(first[n]) * TP_SECTORS >= TP_NO_CLIP) throw std::length_error("too many clipped discs");
+  c.radii.resize(size_t(first[n]) * TP_SECTORS);
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
+    uint32_t at = first[k];
+    for (int s = 0; s < 2; ++s) {
+      if (!(which[k] >> s & 1)) continue;
+      ClipSide& side = *sides[s];
+      const auto rho = c.radii.begin() + ptrdiff_t(at) * TP_SECTORS;
+      fill(k, s, &*rho);
+      const std::vector<float> row(rho, rho + TP_SECTORS);
+      side.area[k] = free_area(row, dirs, c.radius[k]);
+      side.offset[k] = at * TP_SECTORS;
+      side.fit[k] = moment_fit_row(row, c.radius[k]);
+      ++at;
+    }
+  });
+  for (int s = 0; s < 2; ++s)
+    for (size_t k = 0; k < n; ++k) {
+      sides[s]->clipped += which[k] >> s & 1;
+      sides[s]->fitted += sides[s]->fit[k][0] > 0;
+    }
 }
 
 }  // namespace
@@ -177,19 +203,20 @@ DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii, co
   std::vector<uint8_t> two_sided(n);
   for (size_t k = 0; k < n; ++k) two_sided[k] = wide.two_sided[vertex(k)];
   DiscClips c = whole_discs(count, radii, std::move(two_sided));
-  const std::vector<float4> dirs = sector_directions();
-  std::vector<float> rho(TP_SECTORS);
-  for (size_t k = 0; k < n; ++k)
-    for (auto [from, to] : {std::pair{&wide.front, &c.front}, std::pair{&wide.back, &c.back}}) {
-      const uint32_t off = from->offset[vertex(k)];
-      if (off == TP_NO_CLIP) continue;
-      bool clipped = false;
-      for (int j = 0; j < TP_SECTORS; ++j) {
-        rho[j] = std::min(wide.radii[off + j], radii[k]);
-        clipped |= rho[j] < radii[k];
-      }
-      if (clipped) add_side(c, *to, k, rho, dirs);
-    }
+  const ClipSide* from[2] = {&wide.front, &wide.back};
+  add_sides(
+      c, n, sector_directions(),
+      [&](size_t k, int s) {
+        const uint32_t off = from[s]->offset[vertex(k)];
+        if (off == TP_NO_CLIP) return false;
+        for (int j = 0; j < TP_SECTORS; ++j)
+          if (wide.radii[off + j] < radii[k]) return true;
+        return false;
+      },
+      [&](size_t k, int s, float* rho) {
+        const uint32_t off = from[s]->offset[vertex(k)];
+        for (int j = 0; j < TP_SECTORS; ++j) rho[j] = std::min(wide.radii[off + j], radii[k]);
+      });
   return c;
 }
 
@@ -242,10 +269,10 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
     if (c.two_sided[k])
       back[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
   });
-  for (size_t k = 0; k < n; ++k)
-    for (auto [side, rho] : {std::pair{&c.front, &front[k]}, std::pair{&c.back, &back[k]}}) {
-      if (!rho->empty()) add_side(c, *side, k, *rho, dirs);
-    }
+  const std::vector<std::vector<float>>* probed_sides[2] = {&front, &back};
+  add_sides(
+      c, n, dirs, [&](size_t k, int s) { return !(*probed_sides[s])[k].empty(); },
+      [&](size_t k, int s, float* rho) { std::copy_n((*probed_sides[s])[k].begin(), TP_SECTORS, rho); });
   return c;
 }
 
