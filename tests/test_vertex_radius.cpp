@@ -54,6 +54,31 @@ TEST(VertexRadius, ClipsCutToASmallerRadiusAreTheProbesAtThatRadius) {
   }
 }
 
+TEST(VertexRadius, ProbesToTheirOwnRadiusWithTheWideHairAreTheWideProbesCut) {
+  // What the solve does (choose_discs): each disc probed to its own radius from the wide discs'
+  // start point (hair_radius) is, bit for bit, the disc probed to the wide radius and cut, front
+  // and back, at a crease-clipped box whose every other vertex is two-sided.
+  const LoadResult lr = six_mesh_box("vr-hair");
+  Tracer tracer(lr.scene);
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  std::vector<uint8_t> two_sided(m.size());
+  for (size_t v = 0; v < m.size(); ++v) two_sided[v] = v % 2;
+  const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
+  const DiscClips cut = clamp_clips(compute_disc_clips(tracer, m, 0.6f, 30.f, two_sided), radii);
+  const DiscClips own = compute_disc_clips(tracer, m, radii, 30.f, two_sided, nullptr, 0.6f);
+  ASSERT_EQ(own.radii, cut.radii);
+  size_t clipped = 0;
+  for (size_t v = 0; v < m.size(); ++v)
+    for (auto [a, b] : {std::pair{&own.front, &cut.front}, std::pair{&own.back, &cut.back}}) {
+      ASSERT_EQ(a->offset[v], b->offset[v]) << v;
+      ASSERT_EQ(a->area[v], b->area[v]) << v;
+      ASSERT_EQ(a->fit[v], b->fit[v]) << v;
+      clipped += a->offset[v] != TP_NO_CLIP;
+    }
+  EXPECT_EQ(own.front.fitted + own.back.fitted, cut.front.fitted + cut.back.fitted);
+  EXPECT_GT(clipped, m.size() / 4);  // the box's edges and corners
+}
+
 TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {
   // clamp_clips on a subset (the pilot's representatives): the clips of vertex only[k] of the whole
   // mesh, bit for bit, front and back (whole outside the box), at a crease-clipped box whose every

@@ -136,10 +136,10 @@ std::vector<std::pair<size_t, size_t>> same_position_groups(const SampleMesh& m,
 // the vertex), or an empty vector when nothing clips that side.
 std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& face_n, const std::vector<uint32_t>& near,
                               float3 p, float3 n, bool front, float3 inward, float3 u, float3 w, float r,
-                              float cos_crease, const std::vector<float4>& dirs) {
-  // The hair is the disc's plane tolerance, 1e-3 r or the rounding of the vertex's coordinates if
-  // larger (an offset below that would be lost).
-  const float3 o = probe_start(tracer.scene(), face_n, near, p, n, front, inward, tp_plane_tolerance(1e-3f * r, p),
+                              float hair_r, float cos_crease, const std::vector<float4>& dirs) {
+  // The hair is the plane tolerance of a disc of radius hair_r, 1e-3 hair_r or the rounding of the
+  // vertex's coordinates if larger (an offset below that would be lost).
+  const float3 o = probe_start(tracer.scene(), face_n, near, p, n, front, inward, tp_plane_tolerance(1e-3f * hair_r, p),
                                cos_crease);
   std::vector<float> rho(TP_SECTORS);
   float3 d[TP_SECTORS];
@@ -227,7 +227,8 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
 }
 
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii,
-                             float crease_degrees, std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only) {
+                             float crease_degrees, std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only,
+                             float hair_radius) {
   // The vertices probed (all, or `only`), by position k in the result.
   const size_t n = only ? only->size() : m.size();
   auto vertex = [&](size_t k) { return only ? (*only)[k] : uint32_t(k); };
@@ -239,6 +240,7 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
   }
   const std::vector<float4> dirs = sector_directions();
   const float cos_crease = std::cos(crease_degrees * float(M_PI) / 180.f);
+  auto hair = [&](size_t k) { return hair_radius > 0.f ? hair_radius : c.radius[k]; };
   std::vector<std::vector<float>> front(n), back(n);
   const std::vector<float3> inward = inward_directions(m);
   // Sample vertices that share a position (one per normal at a crease or a cone's tip: thousands at
@@ -253,7 +255,7 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
   tbb::parallel_for(size_t(0), groups.size(), [&](size_t gi) {
     const float3 p = probed.pos[by_position[groups[gi].first]];
     float r = 0.f;  // the largest radius of the group: its hair is the widest
-    for (size_t k = groups[gi].first; k < groups[gi].second; ++k) r = std::max(r, c.radius[by_position[k]]);
+    for (size_t k = groups[gi].first; k < groups[gi].second; ++k) r = std::max(r, hair(by_position[k]));
     tracer.faces_near(p, 4 * tp_plane_tolerance(1e-3f * r, p), near[gi]);
     for (size_t k = groups[gi].first; k < groups[gi].second; ++k) group_of[by_position[k]] = uint32_t(gi);
   });
@@ -265,9 +267,10 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
     tp_basis(nrm, &u, &w);
     const std::vector<uint32_t>& nv = near[group_of[k]];
     const float r = c.radius[k];
-    front[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm, true, inward[v], u, w, r, cos_crease, dirs);
+    front[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm, true, inward[v], u, w, r, hair(k), cos_crease, dirs);
     if (c.two_sided[k])
-      back[k] = probe_side(tracer, face_n, nv, m.pos[v], nrm * -1.f, false, inward[v], u, w, r, cos_crease, dirs);
+      back[k] =
+          probe_side(tracer, face_n, nv, m.pos[v], nrm * -1.f, false, inward[v], u, w, r, hair(k), cos_crease, dirs);
   });
   const std::vector<std::vector<float>>* probed_sides[2] = {&front, &back};
   add_sides(

@@ -54,12 +54,14 @@ DiscClips whole_discs(const SampleMesh& m, std::vector<float> radii, std::vector
 // sector index serves both sides). With `only`, just those vertices of m (the new vertices of a
 // refinement; their probes still see all of m's triangles around them, as a solve on m would):
 // two_sided, radii and the result are then indexed by position in `only`. Each disc is probed to
-// its own radius: r, or radii[k].
+// its own radius: r, or radii[k]. The probes start a hair off the surface, the plane tolerance of
+// a disc of that radius, or of hair_radius when it is given (the discs then come out as those
+// probed to hair_radius and cut to their radii: clamp_clips).
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
                              std::vector<uint8_t> two_sided = {}, const std::vector<uint32_t>* only = nullptr);
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii,
                              float crease_degrees, std::vector<uint8_t> two_sided = {},
-                             const std::vector<uint32_t>* only = nullptr);
+                             const std::vector<uint32_t>* only = nullptr, float hair_radius = 0.f);
 
 // The clips of `wide` (probed to radii no smaller than `radii`) cut to `radii` (per vertex): each
 // sector's free radius clamped to the vertex's radius, which is what probing to that radius finds

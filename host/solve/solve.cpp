@@ -139,29 +139,58 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
 
 // Stage: each vertex's radius and its discs' free regions (the crease correction's probes, or
 // whole discs): --radius or the sphere rule everywhere, or from the pilot (vertex_radius.h; on
-// the CPU, the same for every device and rank), on discs probed once to the largest radius and
-// cut to each vertex's.
+// the CPU, the same for every device and rank), which probes its representatives' wide discs
+// (radius r_max); every disc is then probed to its own radius (a probe's cost grows with its
+// length: on Sponza, whose radii are mostly a fifth of r_max, probing every vertex to r_max and
+// cutting the discs took 0.4 s more, docs/performance.md).
 DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Options& o, const Pilot& pilot, Stats& st) {
   const Scene& scene = tracer.scene();
   const float r0 = scene_radius_rule(scene, o);
-  const float r_probe = largest_radius(scene, o);
+  const bool probed = o.crease_fix && o.estimator == EstimatorKind::Tpde;
+  // The discs of radii r at the vertices `only` (all: null), indexed by position in it.
+  auto discs = [&](std::vector<float> r, const std::vector<uint32_t>* only, float hair_radius) {
+    std::vector<uint8_t> two_sided = pilot.two_sided;
+    if (only) {
+      two_sided.resize(only->size());
+      for (size_t k = 0; k < only->size(); ++k) two_sided[k] = pilot.two_sided[(*only)[k]];
+    }
+    if (probed)
+      return compute_disc_clips(tracer, mesh, std::move(r), float(o.crease_degrees), std::move(two_sided), only,
+                                hair_radius);
+    SampleMesh count;
+    count.pos.resize(r.size());
+    return whole_discs(count, std::move(r), std::move(two_sided));
+  };
   auto t0 = Clock::now();
-  DiscClips clips = o.crease_fix && o.estimator == EstimatorKind::Tpde
-                        ? compute_disc_clips(tracer, mesh, r_probe, float(o.crease_degrees), pilot.two_sided)
-                        : whole_discs(mesh, r_probe, pilot.two_sided);
-  st.clip_seconds = since(t0);
-  if (!pilot_rule(o)) return clips;
-  t0 = Clock::now();
+  if (!pilot_rule(o)) {
+    DiscClips clips = discs(std::vector<float>(mesh.size(), r0), nullptr, 0.f);
+    st.clip_seconds = since(t0);
+    return clips;
+  }
+  double wide_seconds = 0;
+  const float r_max = largest_radius(scene, o);
+  const WideDiscs wide = [&](const std::vector<uint32_t>& ids) {
+    const auto t = Clock::now();
+    DiscClips c = discs(std::vector<float>(ids.size(), r_max), &ids, 0.f);
+    wide_seconds += since(t);
+    return c;
+  };
   std::vector<float> r = pilot_radii(scene, mesh, pilot.segs, pilot.photons, o.photons, radius_bounds(r0), o,
-                                     st.channels, clips);
-  clips = clamp_clips(clips, r);
-  st.radius_seconds = since(t0);
+                                     st.channels, wide);
+  st.radius_seconds = since(t0) - wide_seconds;
   st.radius = median_radius(r);
   st.eps = plane_tolerance(float(st.radius));
   if (!r.empty()) {
     st.radius_min = *std::min_element(r.begin(), r.end());
     st.radius_max = *std::max_element(r.begin(), r.end());
   }
+  t0 = Clock::now();
+  // The probes start the wide discs' hair off the surface, as the wide discs' (the same discs as
+  // those probed to r_max and cut; a disc's own hair, 1e-3 of its radius, clipped 2% more of
+  // Sponza's vertices and moved 10% of its vertices by a quarter: a change of estimate, not of
+  // speed, left for its own measurement).
+  DiscClips clips = discs(std::move(r), nullptr, r_max);
+  st.clip_seconds = since(t0) + wide_seconds;
   return clips;
 }
 

@@ -134,7 +134,7 @@ float median_radius(std::vector<float> radii) {
 
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
-                               int channels, const DiscClips& wide_discs, float rep_spacing) {
+                               int channels, const WideDiscs& wide_discs, float rep_spacing) {
   const size_t n = mesh.size();
   const float rw = bounds.r_max;
   const float cos_crease = std::cos(float(o.crease_degrees) * float(M_PI) / 180.f);
@@ -148,12 +148,10 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     sub.pos.push_back(mesh.pos[v]), sub.nrm.push_back(mesh.nrm[v]);
     sub.mesh.push_back(mesh.mesh[v]), sub.material.push_back(mesh.material[v]);
   }
-  std::vector<float> wide_r(nr);
-  for (size_t k = 0; k < nr; ++k) wide_r[k] = wide_discs.radius[reps.ids[k]];
-  const PilotSums wide = pilot_sums(scene, sub, pilot, clamp_clips(wide_discs, wide_r, &reps.ids), o, channels);
+  DiscClips rep_discs = wide_discs(reps.ids);
   const PilotSums inner =
-      pilot_sums(scene, sub, pilot, clamp_clips(wide_discs, std::vector<float>(nr, rw / std::sqrt(2.f)), &reps.ids), o,
-                 channels);
+      pilot_sums(scene, sub, pilot, clamp_clips(rep_discs, std::vector<float>(nr, rw / std::sqrt(2.f))), o, channels);
+  const PilotSums wide = pilot_sums(scene, sub, pilot, std::move(rep_discs), o, channels);
   std::vector<Ring> ring(nr);
   for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, inner, k);
   // Each vertex pools the ring tests of the representatives within rw on its mesh whose normals
@@ -227,6 +225,17 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     r[v] = std::clamp(float(double(rw) * std::sqrt(x)), bounds.r_min, bounds.r_max);
   });
   return r;
+}
+
+std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
+                               uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
+                               int channels, const DiscClips& wide, float rep_spacing) {
+  const WideDiscs of = [&](const std::vector<uint32_t>& ids) {
+    std::vector<float> r(ids.size());
+    for (size_t k = 0; k < ids.size(); ++k) r[k] = wide.radius[ids[k]];
+    return clamp_clips(wide, r, &ids);
+  };
+  return pilot_radii(scene, mesh, pilot, pilot_photons, photons, bounds, o, channels, of, rep_spacing);
 }
 
 }  // namespace tpde

@@ -17,6 +17,7 @@
 // cannot tell its noise there, against which any bias would be weighed.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <tpde/options.h>
@@ -36,15 +37,23 @@ struct RadiusBounds {
 // one measured on the exact scenes, docs/accuracy.md: 3 r0 leaves the furnace at 2%).
 RadiusBounds radius_bounds(float r0);
 
+// The discs of radius r_max at the vertices `ids` of the mesh (clipped by the crease correction or
+// whole), indexed by position in ids: the pilot's wide discs.
+using WideDiscs = std::function<DiscClips(const std::vector<uint32_t>& ids)>;
+
 // The radii of mesh's vertices from the pilot's segments (pilot_photons of the run's photons,
 // which are `photons` per round), estimated with the run's corrections on the CPU (so that every
-// device gets the same radii) on the discs `wide` (radius bounds.r_max, clipped by the crease
-// correction or whole; the inner discs are the same cut to r_max / sqrt 2, clamp_clips), the lit side.
-// The pilot estimates representatives at most rep_spacing r_max from every vertex (pilot_reps.h);
-// a representative keeps its own noise and crossings, any other vertex interpolates those of the
+// device gets the same radii) on the discs `wide` (radius bounds.r_max; the inner discs are the
+// same cut to r_max / sqrt 2, clamp_clips), the lit side. The pilot estimates representatives at
+// most rep_spacing r_max from every vertex (pilot_reps.h), and only theirs are asked of `wide`; a
+// representative keeps its own noise and crossings, any other vertex interpolates those of the
 // representatives within twice the spacing (rep_spacing < 0.5); each pools the ring tests of the
 // representatives within r_max around it, and keeps its own curvature.
 constexpr float kPilotRepSpacing = 0.25f;
+std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
+                               uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
+                               int channels, const WideDiscs& wide, float rep_spacing = kPilotRepSpacing);
+// The same with the wide discs of every vertex at hand (indexed by vertex).
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
                                int channels, const DiscClips& wide, float rep_spacing = kPilotRepSpacing);
