@@ -34,14 +34,15 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
       clips_(std::move(clips)),
       tri_normals_(std::move(tri_normals)),
       setup_(setup),
-      tiles_(make_tiles(mesh, setup.tile_size ? setup.tile_size : backend.preferred_tile_size(mesh.size()), clips_)),
+      tiles_(make_tiles(mesh, setup.tile_size ? setup.tile_size : backend.preferred_tile_size(mesh.size()), clips_,
+                        std::move(clips_.radii))),
       store_(storage ? storage : &own_) {
   // Frames and pairing depend on the discs only: once for every pass.
   const auto t0 = Clock::now();
   frames_ = make_frames(tiles_.vpos, tiles_.vnrm, tiles_.vside, tiles_.vrad, setup_.buckets);
   pair_tiles(tiles_, frames_, mask_);
   pair_seconds_ = since(t0);
-  std::vector<float>().swap(clips_.radii);  // the tiles hold their copy of the free radii
+  std::vector<float>().swap(clips_.radii);  // the tiles hold the free radii
 }
 
 DiscEstimator::CopyCounts DiscEstimator::count_copies(const Segments& segs) const {

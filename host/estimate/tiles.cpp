@@ -174,7 +174,7 @@ TPDE_AVX2_CLONES void tile_entries(const Tiles& T, const BucketFrames& B, size_t
 
 }  // namespace
 
-Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips) {
+Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips, std::vector<float> sectors) {
   Tiles T;
   T.tile_size = std::max(1u, tile_size);
   const size_t n = m.size();
@@ -194,7 +194,7 @@ Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips
                        clips.two_sided[v] ? TP_TWO_SIDED : 0u};
     T.vrad[i] = clips.radius[v];
   }
-  T.sectors = clips.radii;
+  T.sectors = std::move(sectors);
   if (T.sectors.empty()) T.sectors.push_back(0.f);  // never read; keeps device buffers non-empty
   T.sector_dir = sector_directions();
   return T;
