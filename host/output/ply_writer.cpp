@@ -11,6 +11,7 @@
 #include <cstring>
 #include <iomanip>
 #include <ostream>
+#include <vector>
 
 #include "output/atomic_file.h"
 #include "output/mesh_values.h"
@@ -21,12 +22,29 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "binary PLY output assumes a little-endian host");
 
-template <typename T>
-void put(std::ostream& o, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  o.write(b, sizeof(T));
-}
+// Binary records go through a buffer written in blocks: one stream write per value (7 M on a
+// 254k-vertex Sponza) took a tenth of a second.
+class BinaryOut {
+ public:
+  explicit BinaryOut(std::ostream& o) : o_(o) { buf_.reserve(kBlock + 128); }
+  ~BinaryOut() { flush(); }
+  template <typename T>
+  void put(T v) {
+    char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    buf_.insert(buf_.end(), b, b + sizeof(T));
+    if (buf_.size() >= kBlock) flush();
+  }
+  void flush() {
+    o_.write(buf_.data(), std::streamsize(buf_.size()));
+    buf_.clear();
+  }
+
+ private:
+  static constexpr size_t kBlock = size_t(1) << 20;
+  std::ostream& o_;
+  std::vector<char> buf_;
+};
 
 }  // namespace
 
@@ -57,6 +75,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
       << "element face " << m.tris.size() << "\n"
       << "property list uchar int vertex_indices\nend_header\n";
     if (ascii) o << std::setprecision(9);
+    BinaryOut bin(o);
     for (size_t v = 0; v < m.size(); ++v) {
       const auto &e = sol.irradiance[v], &b = sol.radiosity[v], &eb = sol.irradiance_back[v], &bb = sol.radiosity_back[v];
       const auto &se = sol.irradiance_stderr[v], &sb = sol.irradiance_stderr_back[v];
@@ -72,16 +91,16 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
         for (float x : f) o << x << ' ';
         o << int(c[0]) << ' ' << int(c[1]) << ' ' << int(c[2]) << '\n';
       } else {
-        for (float x : f) put(o, x);
-        for (uint8_t x : c) put(o, x);
+        for (float x : f) bin.put(x);
+        for (uint8_t x : c) bin.put(x);
       }
     }
     for (const auto& t : m.tris) {
       if (ascii) {
         o << "3 " << t[0] << ' ' << t[1] << ' ' << t[2] << '\n';
       } else {
-        put(o, uint8_t(3));
-        for (uint32_t i : t) put(o, int32_t(i));
+        bin.put(uint8_t(3));
+        for (uint32_t i : t) bin.put(int32_t(i));
       }
     }
   }

@@ -6,6 +6,8 @@
 // auto: new vertices estimated from the same photons, refinement.cpp), release what the passes
 // held, and turn the sums into irradiance and radiosity. Shared by ranks (tpde/ranks.h), each rank
 // runs its passes and rank 0 adds their sums in pass order (solve/rank_split.h), then refines alone.
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -277,7 +279,7 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
-  for (size_t v = 0; v < nv; ++v) {
+  tbb::parallel_for(size_t(0), nv, [&](size_t v) {  // each vertex its own
     vertex_irradiance(sums, sides, v, power, sol.irradiance[v], sol.irradiance_back[v]);
     const float r = sides.radius[v];
     const std::array<double, 3>* fit = sides.fit.empty() ? nullptr : &sides.fit[v];
@@ -287,7 +289,7 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
       sol.irradiance_stderr_back[v][c] =
           side_stderr(sums.sum_back[v][c], sums.sq_back[v][c], fit_back, power, sides.area_back[v], r, n);
     }
-  }
+  });
 }
 
 // Stage: B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex (E from
