@@ -111,6 +111,40 @@ TEST(Refine, ZeroAreaTrianglesAreNotSplit) {
   }
 }
 
+// The same strip with the sliver's middle corner lifted off the line by 1/30 of min_edge: a sliver
+// of real area whose long edge's midpoint lies beside that corner. Split for its vertices'
+// disagreement, it put new vertices that close to old ones, round after round (Sibenik: 15 rounds
+// of 3-4 vertices). No vertex may come within a tenth of min_edge of another.
+TEST(Refine, SliversWhoseMidpointLiesBesideACornerAreNotSplit) {
+  SampleMesh m;
+  auto add = [&](float x, float y) {
+    m.pos.push_back(float3{x, y, 0.f});
+    m.nrm.push_back(float3{0.f, 0.f, 1.f});
+    m.mesh.push_back(0), m.material.push_back(0);
+    return uint32_t(m.pos.size() - 1);
+  };
+  const float min_edge = 0.3f;
+  const uint32_t a = add(0, 0), c = add(2, 0), d = add(0, 1), e = add(2, 1), b = add(1, min_edge / 30);
+  m.tris = {{a, c, b}, {a, b, d}, {b, e, d}};
+  m.uv.assign(m.tris.size(), {});
+  RefineCriterion crit;
+  crit.min_edge = min_edge;
+  crit.max_vertices = 10000;
+  for (int round = 0; round < 64; ++round) {
+    crit.value.resize(m.size());
+    crit.sigma.assign(m.size(), 1e-3);
+    for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
+    if (refine_round(m, crit) == 0) break;
+    ASSERT_LT(round, 20) << "the refinement does not stop";
+  }
+  EXPECT_GT(m.size(), 20u);  // the strip's two real triangles were refined
+  for (size_t i = 0; i < m.size(); ++i)
+    for (size_t j = 0; j < i; ++j) {
+      const float3 dd = m.pos[i] - m.pos[j];
+      EXPECT_GT(dot(dd, dd), 0.01f * min_edge * min_edge) << i << " " << j << " at " << m.pos[i].x << " " << m.pos[i].y;
+    }
+}
+
 TEST(Refine, ConformingMeshThatKeepsEveryMeshsArea) {
   auto dir = test::scratch_dir("refine-conform");
   const std::string obj = coarse_scene(dir);

@@ -39,11 +39,26 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
     const float3 n = cross(e0, e1);  // |n| = longest edge x the height over it
     return !(dot(n, n) > longest2 * htol * htol);
   };
+  // The same case with a little area: a sliver no taller than a tenth of min_edge (in its
+  // corners' mean radius). Its halves are slivers again, with new vertices beside old ones (within
+  // its height): on Sibenik, once the flat fans were left alone, a fan of such slivers still took
+  // 15 more rounds of 3-4 vertices each, new vertices 0.035 r from old ones (1 s of a 7.3 s run;
+  // docs/performance.md, the eleventh round). It is not picked for its vertices' disagreement
+  // either (a coarse edge still splits it).
+  auto sliver = [&](const std::array<uint32_t, 3>& t) {
+    const float3 a = m.pos[t[0]], b = m.pos[t[1]], p = m.pos[t[2]];
+    const float3 e0 = b - a, e1 = p - a, e2 = p - b;
+    const float longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
+    const float3 n = cross(e0, e1);  // |n| = longest edge x the height over it
+    const float r = c.radius.empty() ? 1.f : (c.radius[t[0]] + c.radius[t[1]] + c.radius[t[2]]) / 3.f;
+    return !(dot(n, n) > longest2 * 0.01f * min2 * r * r);
+  };
   // Score of each triangle: how far past its threshold the worst disagreement (or edge) goes.
   std::vector<std::pair<double, uint32_t>> picked;
   for (uint32_t f = 0; f < m.tris.size(); ++f) {
     const auto& t = m.tris[f];
     if (flat(t)) continue;
+    const bool thin = sliver(t);
     double score = 0;
     bool splittable = false;
     for (int e = 0; e < 3; ++e) {
@@ -53,7 +68,7 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
       splittable = true;
       const double diff = std::fabs(c.value[a] - c.value[b]);
       const double se = c.k * std::sqrt(c.sigma[a] * c.sigma[a] + c.sigma[b] * c.sigma[b]);
-      if (diff > se) score = std::max(score, se > 0 ? diff / se : std::numeric_limits<double>::max());
+      if (diff > se && !thin) score = std::max(score, se > 0 ? diff / se : std::numeric_limits<double>::max());
       if (coarse2 > 0 && l2 > coarse2) score = std::max(score, 1.0 + double(l2 / coarse2));
     }
     if (splittable && score > 1) picked.emplace_back(score, f);

@@ -4,7 +4,9 @@
 // their combined standard error, |E_i - E_j| > k sqrt(s_i^2 + s_j^2), or when one of its edges is
 // longer than `coarse_edge` (a shadow or a patch of light can lie wholly inside a large triangle,
 // whose vertices then agree); edges no longer than `min_edge` are never split, since discs closer
-// than their radius see nearly the same crossings. Picked triangles are split on every edge longer
+// than their radius see nearly the same crossings. A flat triangle, or a sliver no taller than a
+// tenth of min_edge, is not picked for disagreement (its halves are slivers with their new vertices
+// beside old ones; adaptive_refine.cpp). Picked triangles are split on every edge longer
 // than min_edge, the most disagreeing first (ties by index) while the vertex budget lasts; the
 // round is deterministic.
 #pragma once
