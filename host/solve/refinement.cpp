@@ -37,6 +37,21 @@ void append_sums(VertexSums& all, const VertexSums& more) {
 
 constexpr uint64_t kDefaultMaxVertices = 500000;
 
+// The buckets of a round, unless --patches or --slabs say otherwise: a round's discs are few (its
+// new vertices) and every segment is binned again for them, so its cost is the binning. One slab
+// stores one copy per segment where the solve's 8 store three or four; 5 patches per face edge
+// keep the footprints narrow, so the pairing's mask drops most copies (3 made Cornell's rounds
+// 1.00-1.04 s against 0.86). Measured (docs/performance.md, the eleventh round): the Cornell box's
+// refinement 1.62 s at the solve's 3 patches and 8 slabs, 1.35 s at 5 and 5, 0.86 s at 5 and 1;
+// the Cornell sphere 1.13, 0.95, 0.67 s; plain Sponza 0.73, 0.67, 0.52 s; the Mori knob 0.36,
+// 0.39, 0.27 s. The crossings are the same whatever the buckets.
+DiscSetup round_setup(const Options& o, float r, float scene_radius, int channels, double rays) {
+  DiscSetup ds = disc_setup(o, r, scene_radius, channels, size_t(rays));
+  if (o.slabs == 0) ds.buckets.slabs = 1;
+  if (o.patches_per_face == 0) ds.buckets.patches_per_face = 5;
+  return ds;
+}
+
 // The refinement's criterion from the current estimate: per vertex the luminance of E on its lit
 // side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
 // the channels' errors, which bounds the error of the luminance). Triangles are split where
@@ -211,8 +226,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, radii, float(o.crease_degrees), two_sided, &ids)
                                    : whole_discs(added, radii, two_sided);
     st.clipped_vertices += clips.clipped();
-    DiscEstimator est(backend, added, std::move(clips), tri_n, disc_setup(o, r, scene.radius, st.channels, size_t(rays)),
-                      &storage);
+    DiscEstimator est(backend, added, std::move(clips), tri_n, round_setup(o, r, scene.radius, st.channels, rays), &storage);
     VertexSums more(ids.size());
     PassCounters pc;
     const std::string label = "estimating round " + std::to_string(round + 1);
