@@ -53,11 +53,13 @@ Measured run_measured(const std::vector<std::string>& args, const std::string& l
 
 // Budgets that force several passes: the peak stays below each (tpde-cl once peaked at 2.3x its
 // budget: the copies of each segment in the buckets, the tracer's second copy of every segment
-// and the bucket build's scratch were not counted).
+// and the bucket build's scratch were not counted). The smaller budget is a little above what
+// loading and setting up take (81 MB since the frames have 8 slabs, 65 MB with 5), which the run
+// refuses to go under.
 TEST(Memory, PeakResidentStaysWithinTheBudget) {
   auto dir = test::scratch_dir("memory");
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
-  for (uint64_t budget : {uint64_t(80000000), uint64_t(160000000)}) {
+  for (uint64_t budget : {uint64_t(90000000), uint64_t(160000000)}) {
     const std::string stats = (dir / ("s" + std::to_string(budget) + ".json")).string();
     const Measured r = run_measured({"--device", "cpu", "-q", "--photons", "400000", "--memory", std::to_string(budget), cb,
                                 "-o", (dir / "out.ply").string(), "--stats", stats},

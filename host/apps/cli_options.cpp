@@ -358,7 +358,7 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_flag("--two-sided-emitters", o.two_sided_emitters,
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
-  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 5 today)");
+  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 8 today)");
   app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096 (default: 256 on the CPU path and on an OpenCL CPU device such as PoCL, fewer where a thread would get under 8 tiles; 64 on other OpenCL devices). A vertex's sums do not depend on its tile");
   app.add_option("--memory", memory,
                  "Memory budget for the whole run, in bytes or with a unit (1.5G, 800M; K M G T count in 1024s, "

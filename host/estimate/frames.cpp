@@ -158,31 +158,36 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal, but
-  // at least ~64 rays per patch and at most 5 patches per face edge. The cap is measured: the
-  // widening rule alone gave 26 on the throughput room (r/R = 0.014) and ran 2.3-2.5x slower; a
-  // cap of 8 was fastest when a candidate cost more (bench/buckets.sh, the first rounds), but
-  // once the screens ran eight rays at once a vertex-entry visit (its footprint, its rows) cost
-  // as much as many more candidates, paid again in every pass: 5 ran the room's three passes in
-  // 3.57 s against 3.99-4.31 s at 8 (PoCL 4.03 against 4.60-4.99), the 254k-vertex Sponza in
-  // 12.5 s against 14.2 s, the Mori knob in 1.36 against 1.44 (docs/performance.md, the tenth round).
+  // at least ~64 rays per patch and at most 3 patches per face edge. The cap is measured: the
+  // widening rule alone gave 26 on the throughput room (r/R = 0.014) and ran 2.3-2.5x slower. The
+  // depth term of the widening goes as the slab's thickness over m (R / (S m)), and what a vertex
+  // pays per pass goes as m^2 (its visits of the patches' entries, each a footprint and its rows),
+  // what a segment pays as S (its copies): with 8 slabs, 3 patches widen as 5 did with 5 slabs at
+  // 2.8 times fewer visits. Measured together (choose_slabs; docs/performance.md, the eleventh
+  // round), against 5 patches and 5 slabs: the 254k-vertex Sponza 9.88-10.16 s against
+  // 10.76-10.93, plain Sponza 3.80-3.88 against 4.08-4.21, Sibenik 5.12-5.20 against 5.18-5.42,
+  // the throughput room 3.69-3.76 against 3.99-4.01, the Mori knob and the Cornell box the same;
+  // 4 patches or 2 were slower, and 12 slabs (faster on the big scenes) slowed the refinement of
+  // the small ones, which bins every segment again each round. The caps of earlier rounds: 8 (the
+  // first rounds, when a candidate cost three times what it costs now), 5 (the tenth round).
   // At least 2 by the radius: the pilot's wide discs (r/R ~ 0.2) asked for 1, where a footprint
   // covered a third of its patch's rays; 2 took 30% less CPU time on Sponza's and the Mori knob's
   // pilots (docs/performance.md).
   double x = std::max(1e-6, double(radius) / double(scene_radius));
   double by_radius = std::max(2.0, 0.36 / x);
   double by_rays = rays ? std::sqrt(double(rays) / (6.0 * 64.0)) : 64.0;
-  return int(std::clamp(std::min({by_radius, by_rays, 5.0}), 1.0, 64.0));
+  return int(std::clamp(std::min({by_radius, by_rays, 3.0}), 1.0, 64.0));
 }
 
 int choose_slabs(float radius, float scene_radius) {
-  // Slabs about a fifth of the scene's diameter: the widening's depth term drops from up to R to
-  // R/5, while a segment (a few tenths of the diameter on average) lands in two or three. With 8
-  // patches per face, 5 and 8 slabs measured the same (bench/buckets.sh), 3 or fewer slower; with
-  // 5 patches the same again (1.93 s a room run either way, docs/performance.md, the tenth round),
-  // and 8 slabs store 13% more copies (5.44 M against 4.80 M a pass).
+  // Slabs about an eighth of the scene's diameter: the widening's depth term drops from up to R
+  // to R/8, while a segment (a few tenths of the diameter on average) lands in three or four. With
+  // 3 patches per face edge (choose_patches_per_face, which says what was measured) 8 slabs ran
+  // every scene as fast as or faster than 5; the throughput room's peak grew from 0.66 to 0.71 GB.
+  // Earlier: 5 slabs with 5 or 8 patches measured the same as 8 (the tenth round).
   (void)radius;
   (void)scene_radius;
-  return 5;
+  return 8;
 }
 
 float choose_cell_aspect(double rays_per_cell) {
