@@ -50,6 +50,9 @@ class DiscEstimator final : public PassEstimator {
   const Tiles& tiles() const { return tiles_; }
   const DiscSetup& setup() const { return setup_; }
   const RayBuckets& buckets() const { return store_->buckets; }
+  // Its buckets' arrays, their pages already faulted in, for the estimator that follows (the
+  // refinement's rounds); this one then holds none and runs no more passes.
+  BucketStorage take_storage() { return std::move(*store_); }
   const BucketFrames& frames() const { return frames_; }
   // The copies a pass of these segments would bin and store (the memory plan's measure).
   struct CopyCounts {

@@ -115,11 +115,14 @@ class PassSegments {
     return n;
   }
 
-  // Before a round of `vertices` new vertices: releases kept slots until the round fits beside them.
+  // Before a round of `vertices` new vertices: releases kept slots until the round fits beside them,
+  // but not the last one kept: a round reads every slot, and one it does not hold it traces into
+  // the buffer, which takes as much memory (the 254k Sponza's one pass was released before its
+  // first round, whose vertex count is a guess, and traced again: 0.2 s).
   // `reused`: bytes the rounds' shared buckets already hold, resident and part of what a round needs.
   void make_room(size_t vertices, uint64_t reused) {
     const uint64_t need = round_bytes(vertices, reused);
-    for (size_t s = kept_.size(); s-- > 0 && refine_room(o_, plan_) < need;) Segments().swap(kept_[s]);
+    for (size_t s = kept_.size(); s-- > 0 && kept() > 1 && refine_room(o_, plan_) < need;) Segments().swap(kept_[s]);
     round_start_ = resident_bytes(), kept_in_round_ = 0;
   }
 
@@ -194,7 +197,7 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 // summed in the order of its own buckets.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held,
+                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
                        VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
@@ -204,7 +207,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
   PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
-  BucketStorage storage;  // every round's buckets: their pages faulted in once, not per round
+  // `storage`: every round's buckets, their pages faulted in once (by the solve's passes), not per round.
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();

@@ -3,6 +3,7 @@
 // estimated from the same photons, so that each gets exactly what a solve on the refined mesh
 // would give it.
 #pragma once
+#include "estimate/buckets.h"
 #include <cstdint>
 #include <vector>
 
@@ -22,10 +23,11 @@ namespace tpde {
 // mesh_two_sided: per scene mesh, whether its vertices get a back-side estimate (the pilot's);
 // segments_per_photon: the pilot's, for the frames. `segs` holds the segments of pass slot `held`
 // (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
+// `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, VertexSums& sums,
-                       DiscSides& sides, double power, Solution& sol, const Logger& log);
+                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
+                       VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log);
 
 // For tests: whether the refinement may keep the passes' segments (it may unless told otherwise);
 // without, it traces every pass again for every round, as before issue 19's change, so that the two

@@ -200,7 +200,7 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
 struct EstimatorSetup {
   std::unique_ptr<Estimator> backend;  // tpde only
   std::unique_ptr<PassEstimator> pass;
-  const DiscEstimator* disc = nullptr;  // tpde: pass, as what it is (the memory plan reads its frames)
+  DiscEstimator* disc = nullptr;  // tpde: pass, as what it is (the memory plan reads its frames)
 };
 
 // Stage: the device and the estimator (for tpde: the disc clips, found with the tracer, the
@@ -399,14 +399,20 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   check_leak(*tracer, sol);
   st.device_bytes = est.pass->device_bytes();
   const double power = unit_power / double(st.photons);
-  est.pass.reset();  // the buckets, tiles and device go before the solution is built
+  // The buckets' arrays go on to the refinement's rounds, whose first would otherwise fault the
+  // same memory in again (0.2 s of the 254k Sponza's 0.55 s refinement); the tiles and the device
+  // go before the solution is built.
+  BucketStorage storage;
+  if (est.disc && o.refine == Refine::Auto) storage = est.disc->take_storage();
+  est.disc = nullptr;
+  est.pass.reset();
   if (o.refine == Refine::Auto && est.backend && split.rank() == 0) {
     // `segs` holds the last pass this rank traced, of the last round: the refinement reuses it.
     uint64_t last = plan.passes - 1;
     while (last > 0 && !split.runs(last)) --last;
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
     refine_adaptively(scene, o, *tracer, *est.backend, pilot.mesh_two_sided, pilot.segments_per_photon, plan,
-                      st.rounds, segs, held, sums, sides, power, sol, log);
+                      st.rounds, segs, held, std::move(storage), sums, sides, power, sol, log);
   }
   Segments().swap(segs);
   est.backend.reset();
