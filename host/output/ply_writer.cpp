@@ -24,12 +24,14 @@ static_assert(std::endian::native == std::endian::little, "binary PLY output ass
 
 // Binary records go through a buffer written in blocks: one stream write per value (7 M on a
 // 254k-vertex Sponza) took a tenth of a second.
+// The caller flushes the last block (a destructor must not write: a stream that throws would
+// terminate the program).
 class BinaryOut {
  public:
-  explicit BinaryOut(std::ostream& o) : o_(o) { buf_.reserve(kBlock + 128); }
-  ~BinaryOut() { flush(); }
+  explicit BinaryOut(std::ostream& o) : o_(o) {}
   template <typename T>
   void put(T v) {
+    if (buf_.capacity() == 0) buf_.reserve(kBlock + 128);
     char b[sizeof(T)];
     std::memcpy(b, &v, sizeof(T));
     buf_.insert(buf_.end(), b, b + sizeof(T));
@@ -103,6 +105,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
         for (uint32_t i : t) bin.put(int32_t(i));
       }
     }
+    bin.flush();
   }
 }
 

@@ -402,11 +402,12 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   // The buckets' arrays go on to the refinement's rounds, whose first would otherwise fault the
   // same memory in again (0.2 s of the 254k Sponza's 0.55 s refinement); the tiles and the device
   // go before the solution is built.
+  const bool refines = o.refine == Refine::Auto && est.backend && split.rank() == 0;
   BucketStorage storage;
-  if (est.disc && o.refine == Refine::Auto) storage = est.disc->take_storage();
+  if (est.disc && refines) storage = est.disc->take_storage();
   est.disc = nullptr;
   est.pass.reset();
-  if (o.refine == Refine::Auto && est.backend && split.rank() == 0) {
+  if (refines) {
     // `segs` holds the last pass this rank traced, of the last round: the refinement reuses it.
     uint64_t last = plan.passes - 1;
     while (last > 0 && !split.runs(last)) --last;
