@@ -61,6 +61,27 @@ void expect_identical(const Solution& a, const Solution& b) {
   }
 }
 
+// Rounds of refine_round on m in which every vertex disagrees with every other (only the edge
+// length limits the splits), until one splits nothing; fails past 20 rounds.
+void refine_disagreeing(SampleMesh& m, RefineCriterion& crit) {
+  for (int round = 0; round < 64; ++round) {
+    crit.value.resize(m.size());
+    crit.sigma.assign(m.size(), 1e-3);
+    for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
+    if (refine_round(m, crit) == 0) break;
+    ASSERT_LT(round, 20) << "the refinement does not stop";
+  }
+}
+
+// No two vertices of m closer than `tol`.
+void expect_apart(const SampleMesh& m, float tol) {
+  for (size_t i = 0; i < m.size(); ++i)
+    for (size_t j = 0; j < i; ++j) {
+      const float3 dd = m.pos[i] - m.pos[j];
+      EXPECT_GT(dot(dd, dd), tol * tol) << i << " " << j << " at " << m.pos[i].x << " " << m.pos[i].y;
+    }
+}
+
 }  // namespace
 
 // A zero-area triangle (three collinear vertices, as real files and conforming splits make) shows
@@ -93,21 +114,9 @@ TEST(Refine, ZeroAreaTrianglesAreNotSplit) {
     RefineCriterion crit;
     crit.min_edge = moved ? 0.3f * 0.37f : 0.3f;
     crit.max_vertices = 10000;
-    for (int round = 0; round < 64; ++round) {
-      // Every vertex disagrees with every other: only the edge length limits the splits.
-      crit.value.resize(m.size());
-      crit.sigma.assign(m.size(), 1e-3);
-      for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
-      if (refine_round(m, crit) == 0) break;
-      ASSERT_LT(round, 20) << "the refinement does not stop";
-    }
+    ASSERT_NO_FATAL_FAILURE(refine_disagreeing(m, crit));
     // No two vertices at one position, nor within 1e-5 of the strip's size of each other.
-    const float tol = (moved ? 0.37f : 1.f) * 1e-5f;
-    for (size_t i = 0; i < m.size(); ++i)
-      for (size_t j = 0; j < i; ++j) {
-        const float3 dd = m.pos[i] - m.pos[j];
-        EXPECT_GT(dot(dd, dd), tol * tol) << i << " " << j << " at " << m.pos[i].x << " " << m.pos[i].y;
-      }
+    expect_apart(m, (moved ? 0.37f : 1.f) * 1e-5f);
   }
 }
 
@@ -130,19 +139,9 @@ TEST(Refine, SliversWhoseMidpointLiesBesideACornerAreNotSplit) {
   RefineCriterion crit;
   crit.min_edge = min_edge;
   crit.max_vertices = 10000;
-  for (int round = 0; round < 64; ++round) {
-    crit.value.resize(m.size());
-    crit.sigma.assign(m.size(), 1e-3);
-    for (size_t v = 0; v < m.size(); ++v) crit.value[v] = double(v % 2);
-    if (refine_round(m, crit) == 0) break;
-    ASSERT_LT(round, 20) << "the refinement does not stop";
-  }
+  ASSERT_NO_FATAL_FAILURE(refine_disagreeing(m, crit));
   EXPECT_GT(m.size(), 20u);  // the strip's two real triangles were refined
-  for (size_t i = 0; i < m.size(); ++i)
-    for (size_t j = 0; j < i; ++j) {
-      const float3 dd = m.pos[i] - m.pos[j];
-      EXPECT_GT(dot(dd, dd), 0.01f * min_edge * min_edge) << i << " " << j << " at " << m.pos[i].x << " " << m.pos[i].y;
-    }
+  expect_apart(m, 0.1f * min_edge);
 }
 
 TEST(Refine, ConformingMeshThatKeepsEveryMeshsArea) {

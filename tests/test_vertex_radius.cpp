@@ -34,6 +34,13 @@ LoadResult six_mesh_box(const char* dir_name) {
   return load_obj((dir / "box.obj").string());
 }
 
+// Every other vertex of n two-sided.
+std::vector<uint8_t> every_other_two_sided(size_t n) {
+  std::vector<uint8_t> two_sided(n);
+  for (size_t v = 0; v < n; ++v) two_sided[v] = v % 2;
+  return two_sided;
+}
+
 }  // namespace
 
 TEST(VertexRadius, ClipsCutToASmallerRadiusAreTheProbesAtThatRadius) {
@@ -61,8 +68,7 @@ TEST(VertexRadius, ProbesToTheirOwnRadiusWithTheWideHairAreTheWideProbesCut) {
   const LoadResult lr = six_mesh_box("vr-hair");
   Tracer tracer(lr.scene);
   const SampleMesh m = build_sample_mesh(lr.scene);
-  std::vector<uint8_t> two_sided(m.size());
-  for (size_t v = 0; v < m.size(); ++v) two_sided[v] = v % 2;
+  const std::vector<uint8_t> two_sided = every_other_two_sided(m.size());
   const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
   const DiscClips cut = clamp_clips(compute_disc_clips(tracer, m, 0.6f, 30.f, two_sided), radii);
   const DiscClips own = compute_disc_clips(tracer, m, radii, 30.f, two_sided, nullptr, 0.6f);
@@ -86,8 +92,7 @@ TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {
   const LoadResult lr = six_mesh_box("vr-subset");
   Tracer tracer(lr.scene);
   const SampleMesh m = build_sample_mesh(lr.scene);
-  std::vector<uint8_t> two_sided(m.size());
-  for (size_t v = 0; v < m.size(); ++v) two_sided[v] = v % 2;
+  const std::vector<uint8_t> two_sided = every_other_two_sided(m.size());
   const DiscClips wide = compute_disc_clips(tracer, m, 0.6f, 30.f, two_sided);
   const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
   std::vector<uint32_t> only;

@@ -183,7 +183,7 @@ int choose_slabs(float radius, float scene_radius) {
   // Slabs about an eighth of the scene's diameter: the widening's depth term drops from up to R
   // to R/8, while a segment (a few tenths of the diameter on average) lands in three or four. With
   // 3 patches per face edge (choose_patches_per_face, which says what was measured) 8 slabs ran
-  // every scene as fast as or faster than 5; the throughput room's peak grew from 0.66 to 0.71 GB.
+  // every scene as fast as or faster than 5; the throughput room's peak grew from 0.68 to 0.76 GB.
   // Earlier: 5 slabs with 5 or 8 patches measured the same as 8 (the tenth round).
   (void)radius;
   (void)scene_radius;

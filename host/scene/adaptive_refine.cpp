@@ -29,36 +29,33 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
   // Flat: a height over the longest edge under 1e-6 of its length, or under the rounding of the
   // corners' coordinates (8 ulps of the largest; a collinear midpoint away from the origin is off
   // its line by that much).
-  auto flat = [&](const std::array<uint32_t, 3>& t) {
-    const float3 a = m.pos[t[0]], b = m.pos[t[1]], c = m.pos[t[2]];
-    const float3 e0 = b - a, e1 = c - a, e2 = c - b;
-    const float longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
-    float big = 0.f;
-    for (const float3& p : {a, b, c}) big = std::max({big, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-    const float htol = std::max(1e-6f * std::sqrt(longest2), 8.f * FLT_EPSILON * big);
-    const float3 n = cross(e0, e1);  // |n| = longest edge x the height over it
-    return !(dot(n, n) > longest2 * htol * htol);
-  };
-  // The same case with a little area: a sliver no taller than a tenth of min_edge (in its
+  // The same case with a little area, a sliver: no taller than a tenth of min_edge (in its
   // corners' mean radius). Its halves are slivers again, with new vertices beside old ones (within
   // its height): on Sibenik, once the flat fans were left alone, a fan of such slivers still took
   // 15 more rounds of 3-4 vertices each, new vertices 0.035 r from old ones (1 s of a 7.3 s run;
   // docs/performance.md, the eleventh round). It is not picked for its vertices' disagreement
   // either (a coarse edge still splits it).
-  auto sliver = [&](const std::array<uint32_t, 3>& t) {
+  enum class Shape { Flat, Sliver, Fine };
+  auto shape = [&](const std::array<uint32_t, 3>& t) {
     const float3 a = m.pos[t[0]], b = m.pos[t[1]], p = m.pos[t[2]];
     const float3 e0 = b - a, e1 = p - a, e2 = p - b;
     const float longest2 = std::max({dot(e0, e0), dot(e1, e1), dot(e2, e2)});
+    float big = 0.f;
+    for (const float3& q : {a, b, p}) big = std::max({big, std::fabs(q.x), std::fabs(q.y), std::fabs(q.z)});
+    const float htol = std::max(1e-6f * std::sqrt(longest2), 8.f * FLT_EPSILON * big);
     const float3 n = cross(e0, e1);  // |n| = longest edge x the height over it
+    const float n2 = dot(n, n);
+    if (!(n2 > longest2 * htol * htol)) return Shape::Flat;
     const float r = c.radius.empty() ? 1.f : (c.radius[t[0]] + c.radius[t[1]] + c.radius[t[2]]) / 3.f;
-    return !(dot(n, n) > longest2 * 0.01f * min2 * r * r);
+    return n2 > longest2 * 0.01f * min2 * r * r ? Shape::Fine : Shape::Sliver;
   };
   // Score of each triangle: how far past its threshold the worst disagreement (or edge) goes.
   std::vector<std::pair<double, uint32_t>> picked;
   for (uint32_t f = 0; f < m.tris.size(); ++f) {
     const auto& t = m.tris[f];
-    if (flat(t)) continue;
-    const bool thin = sliver(t);
+    const Shape form = shape(t);
+    if (form == Shape::Flat) continue;
+    const bool thin = form == Shape::Sliver;
     double score = 0;
     bool splittable = false;
     for (int e = 0; e < 3; ++e) {
