@@ -1,17 +1,21 @@
 // The OBJ loader on real files (the McGuire Cornell boxes: CRLF, negative indices, quads, groups;
-// skipped when ../shared is absent) and on malformed ones (a clear message with file and line).
+// skipped when ../shared is absent) and on malformed ones (a clear message with file and line);
+// --max-edge's splitting, and split_edges (parallel) against a plain serial one, to the bit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <random>
 #include <set>
 #include <tuple>
 
 #include <tpde/load.h>
-#include <tpde/load.h>
 #include <tpde/solution.h>
 #include <tpde/sample_mesh.h>
+#include "common/vec.h"
+#include "scene/edge_split.h"
 #include "test_util.h"
 
 using namespace tpde;
@@ -117,6 +121,123 @@ TEST(Loader, MaxEdgeRefinesUntilEveryEdgeFits) {
   // Conforming: no two distinct vertices at the same position (the mesh is flat, one normal).
   std::set<std::tuple<float, float, float>> seen;
   for (const float3& p : m.pos) EXPECT_TRUE(seen.insert({p.x, p.y, p.z}).second);
+}
+
+namespace {
+
+// The oracle for split_edges: the same splitting written plainly, in face order, one std::map of
+// midpoints (what split_edges was before it ran in parallel).
+size_t serial_split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
+                          std::vector<std::array<uint32_t, 2>>& parents) {
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
+  auto split = [&](uint32_t a, uint32_t b) -> int64_t {
+    const auto key = std::minmax(a, b);
+    if (!pick(key.first, key.second)) return -1;
+    if (const auto it = mid.find(key); it != mid.end()) return it->second;
+    const uint32_t v = uint32_t(m.pos.size());
+    m.pos.push_back((m.pos[key.first] + m.pos[key.second]) * 0.5f);
+    m.nrm.push_back(normalize(m.nrm[a] + m.nrm[b]));
+    m.mesh.push_back(m.mesh[a]);
+    m.material.push_back(m.material[a]);
+    parents.push_back({key.first, key.second});
+    mid.emplace(key, v);
+    return v;
+  };
+  std::vector<std::array<uint32_t, 3>> tris;
+  std::vector<std::array<float2, 3>> uvs;
+  for (size_t f = 0; f < m.tris.size(); ++f) {
+    const auto t = m.tris[f];
+    const auto puv = m.uv[f];
+    const int64_t s[3] = {split(t[0], t[1]), split(t[1], t[2]), split(t[2], t[0])};
+    auto child = [&](int c0, int c1, int c2) {
+      std::array<uint32_t, 3> tri;
+      std::array<float2, 3> uv;
+      const int codes[3] = {c0, c1, c2};
+      for (int k = 0; k < 3; ++k) {
+        const int c = codes[k], e = c - 3;
+        tri[k] = c < 3 ? t[c] : uint32_t(s[e]);
+        uv[k] = c < 3 ? puv[c] : float2{0.5f * (puv[e].x + puv[(e + 1) % 3].x), 0.5f * (puv[e].y + puv[(e + 1) % 3].y)};
+      }
+      tris.push_back(tri);
+      uvs.push_back(uv);
+    };
+    const int n = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
+    if (n == 0) {
+      child(0, 1, 2);
+    } else if (n == 3) {
+      child(0, 3, 5), child(3, 1, 4), child(5, 4, 2), child(3, 4, 5);
+    } else if (n == 1) {
+      const int i = s[0] >= 0 ? 0 : s[1] >= 0 ? 1 : 2;
+      child(i, 3 + i, (i + 2) % 3), child(3 + i, (i + 1) % 3, (i + 2) % 3);
+    } else {
+      const int i = s[0] < 0 ? 1 : s[1] < 0 ? 2 : 0;
+      const int a = i, b = (i + 1) % 3, c = (i + 2) % 3, m0 = 3 + i, m1 = 3 + (i + 1) % 3;
+      child(m0, b, m1);
+      const float3 d0 = m.pos[t[a]] - m.pos[uint32_t(s[(i + 1) % 3])], d1 = m.pos[uint32_t(s[i])] - m.pos[t[c]];
+      if (dot(d0, d0) <= dot(d1, d1)) {
+        child(a, m0, m1), child(a, m1, c);
+      } else {
+        child(a, m0, c), child(m0, m1, c);
+      }
+    }
+  }
+  m.tris.swap(tris);
+  m.uv.swap(uvs);
+  return mid.size();
+}
+
+}  // namespace
+
+// split_edges on a jittered grid with degenerate and repeated faces, over rounds in which a hash
+// of each edge picks it (so faces see 0, 1, 2 or 3 split edges, shared edges are split once):
+// the same vertices, attributes, faces, texture coordinates and parents as the serial oracle, bit
+// for bit.
+TEST(Loader, EdgeSplitsAreTheSerialSplitsToTheBit) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> jitter(-0.3f, 0.3f);
+  SampleMesh m;
+  const int n = 40;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      m.pos.push_back(float3{i + jitter(rng), j + jitter(rng), jitter(rng)});
+      m.nrm.push_back(normalize(float3{jitter(rng), jitter(rng), 1.f}));
+      m.mesh.push_back(uint32_t(i / 10)), m.material.push_back(uint32_t(j / 13));
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const uint32_t a = uint32_t(j * n + i), b = a + 1, c = a + uint32_t(n), d = c + 1;
+      m.tris.push_back({a, b, d}), m.tris.push_back({a, d, c});
+      if ((i * 7 + j) % 37 == 0) m.tris.push_back({a, a, b});  // degenerate
+      if ((i * 5 + j) % 41 == 0) m.tris.push_back({a, b, d});  // repeated
+    }
+  for (size_t f = 0; f < m.tris.size(); ++f)
+    m.uv.push_back({float2{jitter(rng), jitter(rng)}, float2{jitter(rng), jitter(rng)}, float2{jitter(rng), jitter(rng)}});
+  SampleMesh ref = m;
+  std::vector<std::array<uint32_t, 2>> parents, ref_parents = {{7, 7}};
+  parents = ref_parents;  // appended to
+  for (int round = 0; round < 3; ++round) {
+    auto pick = [round](uint32_t a, uint32_t b) { return (a * 2654435761u ^ b * 40503u ^ uint32_t(round)) % 3 != 0; };
+    const size_t added = split_edges(m, pick, &parents);
+    ASSERT_EQ(added, serial_split_edges(ref, pick, ref_parents)) << "round " << round;
+    ASSERT_GT(added, 0u);
+    ASSERT_EQ(m.tris, ref.tris) << "round " << round;
+    ASSERT_EQ(m.mesh, ref.mesh);
+    ASSERT_EQ(m.material, ref.material);
+    ASSERT_EQ(parents, ref_parents);
+    ASSERT_EQ(m.size(), ref.size());
+    for (size_t v = 0; v < m.size(); ++v)
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ((&m.pos[v].x)[k], (&ref.pos[v].x)[k]) << "vertex " << v;
+        ASSERT_EQ((&m.nrm[v].x)[k], (&ref.nrm[v].x)[k]) << "vertex " << v;
+      }
+    for (size_t f = 0; f < m.tris.size(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(m.uv[f][k].x, ref.uv[f][k].x) << "face " << f;
+        ASSERT_EQ(m.uv[f][k].y, ref.uv[f][k].y) << "face " << f;
+      }
+  }
+  EXPECT_EQ(split_edges(m, [](uint32_t, uint32_t) { return false; }), 0u);
+  EXPECT_EQ(m.tris, ref.tris) << "nothing picked: the faces as they were";
 }
 
 TEST(Loader, MalformedFilesNameFileAndLine) {

@@ -1,11 +1,13 @@
-// Conforming midpoint splitting (edge_split.h), and --max-edge: every edge longer than the limit
-// is split, round after round, until every edge fits.
+// Conforming midpoint splitting (edge_split.h), in parallel with the same result as in face order,
+// and --max-edge: every edge longer than the limit is split, round after round, until every edge fits.
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
-#include <map>
 #include <stdexcept>
 #include <string>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <tpde/sample_mesh.h>
 #include "common/vec.h"
@@ -15,77 +17,121 @@ namespace tpde {
 
 size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
                    std::vector<std::array<uint32_t, 2>>* parents) {
-  std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;
-  auto split = [&](uint32_t a, uint32_t b) -> int64_t {
-    const auto key = std::minmax(a, b);
-    if (!pick(key.first, key.second)) return -1;
-    auto it = mid.find(key);
-    if (it != mid.end()) return it->second;
-    uint32_t v = uint32_t(m.pos.size());
-    m.pos.push_back((m.pos[key.first] + m.pos[key.second]) * 0.5f);
-    m.nrm.push_back(normalize(m.nrm[a] + m.nrm[b]));
-    m.mesh.push_back(m.mesh[a]);
-    m.material.push_back(m.material[a]);
-    if (parents) parents->push_back({key.first, key.second});
-    mid.emplace(key, v);
-    return v;
+  // In four steps, each parallel where it costs (the rounds of --max-edge on a 250k-vertex mesh
+  // took 0.21 s on one core with a std::map of midpoints, 0.15 s so): the predicate on every face edge (slot
+  // 3 f + e, edge (t[e], t[e + 1])); the picked slots sorted by edge, then slot, so that an edge's
+  // first slot in face order numbers its midpoint, as the faces meet their edges; the midpoints'
+  // attributes from their first slots; the children, at offsets from their counts per face.
+  const size_t F = m.tris.size(), base = m.pos.size();
+  std::vector<uint8_t> picked(3 * F);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, F, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t f = r.begin(); f < r.end(); ++f)
+      for (int e = 0; e < 3; ++e) {
+        const auto key = std::minmax(m.tris[f][e], m.tris[f][(e + 1) % 3]);
+        picked[3 * f + e] = pick(key.first, key.second);
+      }
+  });
+  struct Slot {
+    uint64_t edge;  // min end << 32 | max end
+    uint32_t slot;
+    bool operator<(const Slot& o) const { return edge != o.edge ? edge < o.edge : slot < o.slot; }
   };
-  std::vector<std::array<uint32_t, 3>> next;
-  std::vector<std::array<float2, 3>> next_uv;
-  next.reserve(m.tris.size() * 2);
-  next_uv.reserve(m.tris.size() * 2);
-  for (size_t f = 0; f < m.tris.size(); ++f) {
-    const auto& t = m.tris[f];
-    // Corners of the children by code: 0-2 the parent's corners, 3-5 the midpoints of its edges
-    // (0,1), (1,2), (2,0); each child gets its vertices and interpolated texture coordinates.
-    const std::array<float2, 3>& puv = m.uv[f];
-    int64_t s[3] = {split(t[0], t[1]), split(t[1], t[2]), split(t[2], t[0])};
-    auto child = [&](int c0, int c1, int c2) {
-      std::array<uint32_t, 3> tri;
-      std::array<float2, 3> uv;
-      const int codes[3] = {c0, c1, c2};
-      for (int k = 0; k < 3; ++k) {
-        const int c = codes[k];
-        if (c < 3) {
-          tri[k] = t[c], uv[k] = puv[c];
+  std::vector<Slot> slots;
+  for (size_t i = 0; i < 3 * F; ++i)
+    if (picked[i]) {
+      const auto key = std::minmax(m.tris[i / 3][i % 3], m.tris[i / 3][(i % 3 + 1) % 3]);
+      slots.push_back({uint64_t(key.first) << 32 | key.second, uint32_t(i)});
+    }
+  if (slots.empty()) return 0;  // the faces as they are
+  tbb::parallel_sort(slots.begin(), slots.end());
+  // first[i]: whether slot i is its edge's first; then, by a prefix sum in slot order, the new
+  // vertex of every picked slot.
+  std::vector<uint32_t> mid(3 * F, UINT32_MAX);
+  for (size_t k = 0; k < slots.size(); ++k)
+    if (k == 0 || slots[k].edge != slots[k - 1].edge) mid[slots[k].slot] = 0;
+  std::vector<uint32_t> first_slot;  // per new vertex
+  for (size_t i = 0; i < 3 * F; ++i)
+    if (mid[i] == 0) mid[i] = uint32_t(base + first_slot.size()), first_slot.push_back(uint32_t(i));
+  for (size_t k = 1; k < slots.size(); ++k)
+    if (slots[k].edge == slots[k - 1].edge) mid[slots[k].slot] = mid[slots[k - 1].slot];
+  const size_t added = first_slot.size();
+  m.pos.resize(base + added);
+  m.nrm.resize(base + added);
+  m.mesh.resize(base + added);
+  m.material.resize(base + added);
+  if (parents) parents->resize(parents->size() + added);
+  std::array<uint32_t, 2>* par = parents ? parents->data() + parents->size() - added : nullptr;
+  tbb::parallel_for(size_t(0), added, [&](size_t k) {
+    const uint32_t i = first_slot[k];
+    const uint32_t a = m.tris[i / 3][i % 3], b = m.tris[i / 3][(i % 3 + 1) % 3];
+    const size_t v = base + k;
+    m.pos[v] = (m.pos[std::min(a, b)] + m.pos[std::max(a, b)]) * 0.5f;
+    m.nrm[v] = normalize(m.nrm[a] + m.nrm[b]);
+    m.mesh[v] = m.mesh[a];
+    m.material[v] = m.material[a];
+    if (par) par[k] = {std::min(a, b), std::max(a, b)};
+  });
+  // Children per face: 1, 2, 3 or 4 for 0 to 3 split edges.
+  std::vector<uint32_t> offset(F + 1, 0);
+  for (size_t f = 0; f < F; ++f)
+    offset[f + 1] = offset[f] + 1 + uint32_t(picked[3 * f]) + picked[3 * f + 1] + picked[3 * f + 2];
+  std::vector<std::array<uint32_t, 3>> next(offset[F]);
+  std::vector<std::array<float2, 3>> next_uv(offset[F]);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, F, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t f = r.begin(); f < r.end(); ++f) {
+      const auto& t = m.tris[f];
+      // Corners of the children by code: 0-2 the parent's corners, 3-5 the midpoints of its edges
+      // (0,1), (1,2), (2,0); each child gets its vertices and interpolated texture coordinates.
+      const std::array<float2, 3>& puv = m.uv[f];
+      const int64_t s[3] = {picked[3 * f] ? int64_t(mid[3 * f]) : -1, picked[3 * f + 1] ? int64_t(mid[3 * f + 1]) : -1,
+                            picked[3 * f + 2] ? int64_t(mid[3 * f + 2]) : -1};
+      size_t out = offset[f];
+      auto child = [&](int c0, int c1, int c2) {
+        std::array<uint32_t, 3>& tri = next[out];
+        std::array<float2, 3>& uv = next_uv[out];
+        ++out;
+        const int codes[3] = {c0, c1, c2};
+        for (int k = 0; k < 3; ++k) {
+          const int c = codes[k];
+          if (c < 3) {
+            tri[k] = t[c], uv[k] = puv[c];
+          } else {
+            const int e = c - 3;
+            tri[k] = uint32_t(s[e]);
+            uv[k] = float2{0.5f * (puv[e].x + puv[(e + 1) % 3].x), 0.5f * (puv[e].y + puv[(e + 1) % 3].y)};
+          }
+        }
+      };
+      const int n = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
+      if (n == 0) {
+        child(0, 1, 2);
+      } else if (n == 3) {
+        child(0, 3, 5);
+        child(3, 1, 4);
+        child(5, 4, 2);
+        child(3, 4, 5);
+      } else if (n == 1) {
+        const int i = s[0] >= 0 ? 0 : s[1] >= 0 ? 1 : 2;  // split edge (t[i], t[i+1])
+        child(i, 3 + i, (i + 2) % 3);
+        child(3 + i, (i + 1) % 3, (i + 2) % 3);
+      } else {
+        const int i = s[0] < 0 ? 1 : s[1] < 0 ? 2 : 0;  // edges i and i+1 split, edge i+2 not
+        const int a = i, b = (i + 1) % 3, c = (i + 2) % 3, m0 = 3 + i, m1 = 3 + (i + 1) % 3;
+        child(m0, b, m1);
+        const float3 d0 = m.pos[t[a]] - m.pos[uint32_t(s[(i + 1) % 3])], d1 = m.pos[uint32_t(s[i])] - m.pos[t[c]];
+        if (dot(d0, d0) <= dot(d1, d1)) {
+          child(a, m0, m1);
+          child(a, m1, c);
         } else {
-          const int e = c - 3;
-          tri[k] = uint32_t(s[e]);
-          uv[k] = float2{0.5f * (puv[e].x + puv[(e + 1) % 3].x), 0.5f * (puv[e].y + puv[(e + 1) % 3].y)};
+          child(a, m0, c);
+          child(m0, m1, c);
         }
       }
-      next.push_back(tri);
-      next_uv.push_back(uv);
-    };
-    int n = (s[0] >= 0) + (s[1] >= 0) + (s[2] >= 0);
-    if (n == 0) {
-      child(0, 1, 2);
-    } else if (n == 3) {
-      child(0, 3, 5);
-      child(3, 1, 4);
-      child(5, 4, 2);
-      child(3, 4, 5);
-    } else if (n == 1) {
-      int i = s[0] >= 0 ? 0 : s[1] >= 0 ? 1 : 2;  // split edge (t[i], t[i+1])
-      child(i, 3 + i, (i + 2) % 3);
-      child(3 + i, (i + 1) % 3, (i + 2) % 3);
-    } else {
-      int i = s[0] < 0 ? 1 : s[1] < 0 ? 2 : 0;  // edges i and i+1 split, edge i+2 not
-      const int a = i, b = (i + 1) % 3, c = (i + 2) % 3, m0 = 3 + i, m1 = 3 + (i + 1) % 3;
-      child(m0, b, m1);
-      float3 d0 = m.pos[t[a]] - m.pos[uint32_t(s[(i + 1) % 3])], d1 = m.pos[uint32_t(s[i])] - m.pos[t[c]];
-      if (dot(d0, d0) <= dot(d1, d1)) {
-        child(a, m0, m1);
-        child(a, m1, c);
-      } else {
-        child(a, m0, c);
-        child(m0, m1, c);
-      }
     }
-  }
+  });
   m.tris.swap(next);
   m.uv.swap(next_uv);
-  return mid.size();
+  return added;
 }
 
 void refine_max_edge(SampleMesh& m, float max_edge, size_t max_vertices) {
