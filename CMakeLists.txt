@@ -100,6 +100,7 @@ add_library(tpde STATIC
   host/scene/scene.cpp
   host/scene/texture.cpp
   host/scene/texture_mips.cpp
+  host/scene/texture_gather.cpp
   host/scene/sample_mesh.cpp
   host/scene/refine.cpp
   host/scene/adaptive_refine.cpp

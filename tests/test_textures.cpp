@@ -5,15 +5,22 @@
 // around each vertex (exact for a texture that varies linearly across a vertex's triangles);
 // one power channel only when textures are grey too; the real scenes' textures all resolve; the
 // mip levels keep the mean, and the per-vertex averages of triangles covering thousands of texels
-// match dense sampling of level 0.
+// match dense sampling of level 0; the bulk lookups (eight lanes with AVX2 gathers, or one at a
+// time) are bilinear_wrapped's values to the bit.
 #include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <unistd.h>
 #include <stb/stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
 
 #include "accuracy_check.h"
 #include "scene/texture.h"
+#include "scene/texture_gather.h"
 #include "scene/texture_mips.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
@@ -334,4 +341,83 @@ TEST(Textures, VertexReflectanceOfLargeTrianglesMatchesDenseSampling) {
       }
     }
   std::printf("worst |fast - dense|: inner %.2e, rim %.2e\n", worst_inner, worst_rim);
+}
+
+// The bulk lookups of texture_gather.h, both loops, against bilinear_wrapped to the bit: byte and
+// float levels of sizes from 1 x 1 up, coordinates anywhere (negative, past 1, non-finite, on the
+// texel centres and the last texel, where the byte gather falls back to one lane at a time),
+// counts that leave tails of every length.
+TEST(Textures, BulkLookupsAreBilinearWrappedToTheBit) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> any(-3.f, 3.f);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const float special[] = {0.f, -0.f, 1.f, 0.999999f, 1e-9f, -1e-9f, 1e30f, -1e30f, inf, -inf, nan};
+  float lut[256];
+  for (int i = 0; i < 256; ++i) lut[i] = srgb_to_linear(uint8_t(i));
+  int avx2_runs = 0;
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {1, 7}, {5, 1}, {3, 5}, {64, 33}}) {
+    std::vector<uint8_t> bytes(size_t(w) * h * 3);
+    std::vector<float> floats(bytes.size());
+    for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = uint8_t(rng() & 0xFF), floats[i] = any(rng);
+    for (const bool srgb : {true, false}) {
+      const LevelTexels L = srgb ? LevelTexels{w, h, bytes.data(), lut, nullptr} : LevelTexels{w, h, nullptr, nullptr, floats.data()};
+      std::vector<float> u, v;
+      for (float a : special)
+        for (float b : special) u.push_back(a), v.push_back(b);
+      for (int i = 0; i < 300; ++i) u.push_back(any(rng)), v.push_back(any(rng));
+      for (int i = 0; i < 40; ++i)  // texel centres, and the bottom-right texel (the bytes' last)
+        u.push_back((float(i % w) + 0.5f) / float(w)), v.push_back(1.f - (float(i % h) + 0.5f) / float(h));
+      for (int i = 0; i < 9; ++i) u.push_back(1.f - 0.1f / float(w)), v.push_back(0.1f / float(h));
+      for (const size_t n : {size_t(0), size_t(1), size_t(7), size_t(8), size_t(13), u.size()}) {
+        for (int loop = 0; loop < 2; ++loop) {
+          std::vector<float> x[3];
+          for (auto& c : x) c.assign(n, -7.f);
+          float* const out[3] = {x[0].data(), x[1].data(), x[2].data()};
+          if (loop == 0) {
+            bilinear_lookups_scalar(L, u.data(), v.data(), n, out);
+          } else if (!bilinear_lookups_avx2(L, u.data(), v.data(), n, out)) {
+            continue;
+          } else {
+            ++avx2_runs;
+          }
+          for (size_t q = 0; q < n; ++q) {
+            const auto want = srgb ? bilinear_wrapped(w, h, bytes.data(), u[q], v[q], [&](uint8_t c) { return lut[c]; })
+                                   : bilinear_wrapped(w, h, floats.data(), u[q], v[q], [](float f) { return f; });
+            for (int c = 0; c < 3; ++c) {
+              uint32_t a, b;
+              std::memcpy(&a, &x[c][q], 4);
+              std::memcpy(&b, &want[size_t(c)], 4);
+              ASSERT_EQ(a, b) << (loop ? "avx2 " : "scalar ") << w << "x" << h << (srgb ? " sRGB" : " float") << " lookup "
+                              << q << " of " << n << " at (" << u[q] << ", " << v[q] << ") channel " << c;
+            }
+          }
+        }
+      }
+    }
+  }
+  if (__builtin_cpu_supports("avx2")) {
+    EXPECT_GT(avx2_runs, 0);
+  }
+}
+
+// The byte gather reads 4 bytes at a texel: a texture that ends where the readable memory ends
+// (a protected page after it) is looked up at its last texel without a read past it.
+TEST(Textures, BulkLookupsReadNoByteAfterTheTexels) {
+  const size_t page = size_t(sysconf(_SC_PAGESIZE));
+  void* map = mmap(nullptr, 2 * page, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(map, MAP_FAILED);
+  ASSERT_EQ(mprotect(static_cast<char*>(map) + page, page, PROT_NONE), 0);
+  const int w = 5, h = 3;
+  uint8_t* texels = static_cast<uint8_t*>(map) + page - size_t(w) * h * 3;
+  for (int i = 0; i < w * h * 3; ++i) texels[i] = uint8_t(17 * i);
+  float lut[256];
+  for (int i = 0; i < 256; ++i) lut[i] = srgb_to_linear(uint8_t(i));
+  const LevelTexels L{w, h, texels, lut, nullptr};
+  std::vector<float> u(16, 1.f - 0.1f / w), v(16, 0.1f / h), x[3];
+  for (auto& c : x) c.assign(16, 0.f);
+  float* const out[3] = {x[0].data(), x[1].data(), x[2].data()};
+  bilinear_lookups(L, u.data(), v.data(), 16, out);
+  const auto want = bilinear_wrapped(w, h, texels, u[0], v[0], [&](uint8_t c) { return lut[c]; });
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(x[c][15], want[size_t(c)]);
+  munmap(map, 2 * page);
 }

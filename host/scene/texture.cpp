@@ -115,8 +115,9 @@ constexpr int kMaxK = 32;  // at most kMaxK^2 samples per face (vertex_reflectan
 // The midpoint rule on the k^2 similar sub-triangles of a face (texture coordinates uv) on one
 // mip level: sum[0] adds the texture x at each sub-triangle's centre, sum[1] s x and sum[2] t x
 // (s, t: the barycentrics of corners 1 and 2), per channel. The per-sample cost of
-// vertex_reflectance, so the level's lookup is inlined (TextureMips::on_level) and the function is
-// compiled for AVX2 too (common/isa_clones.h), with the same result.
+// vertex_reflectance: the samples' coordinates first, then their lookups in bulk (eight at a time
+// with AVX2 gathers: texture_gather.h), then the sums in the samples' order. The coordinates and
+// sums are compiled for AVX2 too (common/isa_clones.h), with the same result.
 TPDE_AVX2_CLONES void midpoint_sums(const TextureMips& mip, int level, const std::array<float2, 3>& uv, int k,
                                     double sum[3][3]) {
   assert(k >= 1 && k <= kMaxK);
@@ -126,22 +127,27 @@ TPDE_AVX2_CLONES void midpoint_sums(const TextureMips& mip, int level, const std
     third[i] = (i + 1.0 / 3) / k;
     two_thirds[i] = (i + 2.0 / 3) / k;
   }
-  mip.on_level(level, [&](auto lookup) {
-    auto add = [&](double s, double t) {  // a sub-triangle centred at s (b1) and t (b2)
-      const float u = float(uv[0].x + s * du1 + t * du2), v = float(uv[0].y + s * dv1 + t * dv2);
-      const std::array<float, 3> x = lookup(u, v);
-      for (int ch = 0; ch < 3; ++ch) {
-        sum[0][ch] += x[ch];
-        sum[1][ch] += s * x[ch];
-        sum[2][ch] += t * x[ch];
-      }
-    };
-    for (int i = 0; i < k; ++i)
-      for (int j = 0; i + j < k; ++j) {
-        add(third[i], third[j]);
-        if (i + j < k - 1) add(two_thirds[i], two_thirds[j]);
-      }
-  });
+  constexpr size_t kMax = size_t(kMaxK) * kMaxK;
+  double S[kMax], T[kMax];  // the sub-triangles' centres, in the rule's order
+  float U[kMax], V[kMax], X[3][kMax];
+  size_t n = 0;
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; i + j < k; ++j) {
+      S[n] = third[i], T[n] = third[j], ++n;
+      if (i + j < k - 1) S[n] = two_thirds[i], T[n] = two_thirds[j], ++n;
+    }
+  for (size_t q = 0; q < n; ++q) {
+    U[q] = float(uv[0].x + S[q] * du1 + T[q] * du2);
+    V[q] = float(uv[0].y + S[q] * dv1 + T[q] * dv2);
+  }
+  float* const x[3] = {X[0], X[1], X[2]};
+  bilinear_lookups(mip.texels(level), U, V, n, x);
+  for (size_t q = 0; q < n; ++q)
+    for (int ch = 0; ch < 3; ++ch) {
+      sum[0][ch] += X[ch][q];
+      sum[1][ch] += S[q] * X[ch][q];
+      sum[2][ch] += T[q] * X[ch][q];
+    }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <tpde/scene.h>
 
 #include "scene/texture.h"
+#include "scene/texture_gather.h"
 
 namespace tpde {
 
@@ -31,6 +32,12 @@ class TextureMips {
       });
     const Level& L = levels_[size_t(level) - 1];
     return f([&L](float u, float v) { return bilinear_wrapped(L.w, L.h, L.rgb.data(), u, v, [](float x) { return x; }); });
+  }
+  // The level's texels, for lookups in bulk (texture_gather.h).
+  LevelTexels texels(int level) const {
+    if (level == 0) return {tex_->width, tex_->height, tex_->texels.data(), lut_.data(), nullptr};
+    const Level& L = levels_[size_t(level) - 1];
+    return {L.w, L.h, nullptr, nullptr, L.rgb.data()};
   }
   // One such lookup.
   std::array<float, 3> sample(int level, float u, float v) const {
