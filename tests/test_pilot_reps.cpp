@@ -2,13 +2,15 @@
 // its own on the same surface and the greedy choice leaves no two compatible representatives that
 // close; a mesh coarser than the spacing keeps every vertex (so the pilot's radii are those with
 // no representatives); on a mesh much finer than the wide disc the radii, and the error they give
-// against Lambert's exact answer, are those of the full pilot.
+// against Lambert's exact answer, are those of the full pilot; the hash grid's choice is a plain
+// search's over every representative so far.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <random>
 
 #include <tpde/load.h>
 
@@ -74,6 +76,42 @@ TEST(PilotReps, EveryVertexIsNearItsRepresentativeOnItsOwnSurface) {
     ASSERT_EQ(all.ids.size(), m.size()) << s;
     for (size_t v = 0; v < m.size(); ++v) ASSERT_EQ(all.of[v], v);
   }
+}
+
+// The greedy choice against the rule searched plainly (every representative so far, no grid):
+// eight scene meshes over one another, normals a few degrees apart, positions on both sides of
+// the origin and on cell boundaries (multiples of the spacing), repeated positions.
+TEST(PilotReps, TheGridChoosesWhatAPlainSearchChooses) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> at(-1.f, 1.f), tilt(-0.05f, 0.05f);
+  const float spacing = 0.125f;
+  SampleMesh m;
+  for (int i = 0; i < 6000; ++i) {
+    float3 p{at(rng), at(rng), 0.1f * at(rng)};
+    if (i % 7 == 0) p.x = spacing * float(int(8 * p.x));  // on a cell boundary
+    if (i % 11 == 0 && i > 0) p = m.pos[size_t(i / 2)];    // a repeated position
+    m.pos.push_back(p);
+    m.nrm.push_back(normalize(float3{tilt(rng), tilt(rng), 1.f}));
+    m.mesh.push_back(uint32_t(rng() % 8));
+  }
+  const PilotReps got = choose_pilot_reps(m, spacing, kCosTilt);
+  PilotReps want;
+  for (uint32_t v = 0; v < m.size(); ++v) {
+    uint32_t best = UINT32_MAX;
+    float best_d2 = spacing * spacing;
+    for (uint32_t k = 0; k < want.ids.size(); ++k) {
+      const uint32_t j = want.ids[k];
+      if (!compatible(m, j, v)) continue;
+      const float3 d = m.pos[j] - m.pos[v];
+      if (dot(d, d) < best_d2) best = k, best_d2 = dot(d, d);  // ties: the first, the least k
+    }
+    if (best == UINT32_MAX) best = uint32_t(want.ids.size()), want.ids.push_back(v);
+    want.of.push_back(best);
+  }
+  EXPECT_GT(want.ids.size(), 600u);
+  EXPECT_LT(want.ids.size(), 5000u);
+  EXPECT_EQ(got.ids, want.ids);
+  EXPECT_EQ(got.of, want.of);
 }
 
 TEST(PilotReps, ACoarseMeshKeepsThePilotOnEveryVertex) {
