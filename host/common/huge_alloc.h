@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <new>
 #include <utility>
+#include <vector>
 
 namespace tpde {
 
@@ -63,5 +64,26 @@ struct HugeAlloc {
  private:
   static size_t mapped_length(size_t bytes) { return (bytes + 4095) / 4096 * 4096; }
 };
+
+// For a std::vector's storage of `bytes` at p: its whole 2 MiB chunks advised to use transparent
+// huge pages, so that constructing the elements (value-initialising them, in one thread) faults
+// 2 MiB at a time. For the large arrays whose type is a plain std::vector.
+inline void advise_huge_pages(void* p, size_t bytes) {
+  constexpr uintptr_t kChunk = uintptr_t(2) << 20;
+  const uintptr_t lo = (reinterpret_cast<uintptr_t>(p) + kChunk - 1) / kChunk * kChunk;
+  const uintptr_t hi = (reinterpret_cast<uintptr_t>(p) + bytes) / kChunk * kChunk;
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+}
+
+// v.assign(n, value), its storage advised first when it must grow.
+template <class T>
+void assign_huge(std::vector<T>& v, size_t n, const T& value = T()) {
+  if (n > v.capacity()) {
+    std::vector<T>().swap(v);
+    v.reserve(n);
+    advise_huge_pages(v.data(), n * sizeof(T));
+  }
+  v.assign(n, value);
+}
 
 }  // namespace tpde

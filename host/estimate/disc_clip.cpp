@@ -11,6 +11,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "common/huge_alloc.h"
 #include "disc_math.h"
 #include "estimate_vertex.h"
 #include "estimate/moment_fit.h"
@@ -170,7 +171,7 @@ void add_sides(DiscClips& c, size_t n, const std::vector<float4>& dirs, Clipped 
   tbb::parallel_for(size_t(0), n, [&](size_t k) { which[k] = uint8_t(clipped(k, 0) | clipped(k, 1) << 1); });
   for (size_t k = 0; k < n; ++k) first[k + 1] = first[k] + std::popcount(unsigned(which[k]));
   if (uint64_t(first[n]) * TP_SECTORS >= TP_NO_CLIP) throw std::length_error("too many clipped discs");
-  c.radii.resize(size_t(first[n]) * TP_SECTORS);
+  assign_huge(c.radii, size_t(first[n]) * TP_SECTORS);
   tbb::parallel_for(size_t(0), n, [&](size_t k) {
     uint32_t at = first[k];
     for (int s = 0; s < 2; ++s) {

@@ -7,6 +7,7 @@
 #include <bit>
 #include <vector>
 
+#include "common/huge_alloc.h"
 #include "common/progress.h"
 #include "estimate/estimator.h"
 
@@ -52,15 +53,8 @@ class CpuEstimator final : public Estimator {
 }  // namespace
 
 void EstimateOutput::reset(size_t n) {
-  sum.assign(n, float4{0, 0, 0, 0});
-  sum_back.assign(n, float4{0, 0, 0, 0});
-  for (auto* m : {&mom_u, &mom_v, &mom_u_back, &mom_v_back}) m->assign(n, float4{0, 0, 0, 0});
-  sq.assign(n, float4{0, 0, 0, 0});
-  sq_back.assign(n, float4{0, 0, 0, 0});
-  hits.assign(n, 0);
-  hits_back.assign(n, 0);
-  cand.assign(n, 0);
-  corrected.assign(n, 0);
+  for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back}) assign_huge(*a, n, float4{0, 0, 0, 0});
+  for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint32_t(0));
 }
 
 std::unique_ptr<Estimator> make_cpu_estimator() { return std::make_unique<CpuEstimator>(); }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/huge_alloc.h"
 #include "trace/segment.h"
 
 namespace tpde {
@@ -22,16 +23,12 @@ struct VertexSums {
   std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
   std::vector<uint64_t> cand;                   // segments (impacts) tested
   std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
-  explicit VertexSums(size_t n = 0)
-      : sum(n, {0, 0, 0}),
-        sum_back(n, {0, 0, 0}),
-        mom_u(n, {0, 0, 0}),
-        mom_v(n, {0, 0, 0}),
-        mom_u_back(n, {0, 0, 0}),
-        mom_v_back(n, {0, 0, 0}),
-        sq(n, {0, 0, 0}),
-        sq_back(n, {0, 0, 0}),
-        hits(n, 0), hits_back(n, 0), cand(n, 0), corrected(n, 0) {}
+  // The arrays' storage advised to use huge pages (common/huge_alloc.h): zeroing them faulted
+  // 57 MB 4 KiB at a time on one core (0.07 s at 254k vertices).
+  explicit VertexSums(size_t n = 0) {
+    for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back}) assign_huge(*a, n, {0, 0, 0});
+    for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint64_t(0));
+  }
   size_t size() const { return sum.size(); }
 };
 
