@@ -256,11 +256,11 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
   const tp_f8 dn = tp_dot8s(dx, dy, dz, n);
   const tp_i8 from_back = dn > tp_splat8(0.0f);
   const tp_f8 sgn = tp_select8(tp_splat8(1.0f), tp_splat8(-1.0f), from_back);
-  x->ocx = tp_load8(rays->ox, i) - tp_splat8(c.x);
-  x->ocy = tp_load8(rays->oy, i) - tp_splat8(c.y);
-  x->ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
+  const tp_f8 ocx = tp_load8(rays->ox, i) - tp_splat8(c.x);
+  const tp_f8 ocy = tp_load8(rays->oy, i) - tp_splat8(c.y);
+  const tp_f8 ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
   const tp_f8 dns = sgn * dn;
-  const tp_f8 so = sgn * tp_dot8s(x->ocx, x->ocy, x->ocz, n);
+  const tp_f8 so = sgn * tp_dot8s(ocx, ocy, ocz, n);
   tp_f8 t_end = tp_load8(rays->t1, i);
   if (concave) t_end = tp_select8(t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
   const tp_f8 veps = tp_splat8(eps);
@@ -268,12 +268,16 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
   if (!two_sided) m = m & ~from_back;
   m = m & (tp_iota8() < tp_splati8((int)(last - i)));
   const tp_f8 t = so / -dns;
-  x->qx = x->ocx + dx * t;
-  x->qy = x->ocy + dy * t;
-  x->qz = x->ocz + dz * t;
-  m = m & (x->qx * x->qx + x->qy * x->qy + x->qz * x->qz < tp_splat8(r2));
+  const tp_f8 qx = ocx + dx * t, qy = ocy + dy * t, qz = ocz + dz * t;
+  m = m & (qx * qx + qy * qy + qz * qz < tp_splat8(r2));
   const uint bits = tp_bits8(m);
-  if (bits) x->back = tp_bits8(from_back);
+  /* x is written only for a screen that crosses (one in ~25 on the room): written always, the
+   * stores cost PoCL's loop 6 of them per screen. */
+  if (bits) {
+    x->qx = qx, x->qy = qy, x->qz = qz;
+    x->ocx = ocx, x->ocy = ocy, x->ocz = ocz;
+    x->back = tp_bits8(from_back);
+  }
   return bits;
 }
 
@@ -375,12 +379,15 @@ TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays
   const uint stride = (uint)p->grid.x;
   uint base = (uint)(p->grid.z + v0 * p->grid.x);
   uint cand = s->cand;
+  /* The screens read the ray arrays through a copy of their pointers whose address stays here:
+   * `rays` itself goes to tp_screen_hits, after which the compiler would reload them every screen. */
+  const TpRays screen_rays = *rays;
   for (int row = v0; row <= v1; ++row, base += stride) {
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; i += TP_LANES) {
       TpCrossings8 x;
-      const uint bits = tp_screen8(rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
+      const uint bits = tp_screen8(&screen_rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
       if (bits) tp_screen_hits(s, bits, &x, i, rays, sec, flags, channels);
     }
   }

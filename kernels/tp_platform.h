@@ -52,12 +52,19 @@ typedef uint8 tp_u8;
 #define tp_iota8() ((int8)(0, 1, 2, 3, 4, 5, 6, 7))
 TP_FN int tp_lane8(tp_i8 m, int k) { return ((int*)&m)[k]; }
 TP_FN float tp_flane8(tp_f8 v, int k) { return ((float*)&v)[k]; }
-/* Bit k set where lane k of m is (-1). */
+/* Bit k set where lane k of m is (-1). OpenCL C has no movemask; spelled portably it is a
+ * reduction over the lanes (about 8 instructions, a third of the screening loop's time on PoCL),
+ * so on x86 (PoCL's CPU device) clang's movemask builtin does it. */
+#if defined(__x86_64__) && defined(__AVX__)
+typedef float tp_v8sf __attribute__((vector_size(32)));
+TP_FN uint tp_bits8(tp_i8 m) { return (uint)__builtin_ia32_movmskps256(__builtin_astype(m, tp_v8sf)); }
+#else
 TP_FN uint tp_bits8(tp_i8 m) {
   uint b = 0u;
   for (int k = 0; k < TP_LANES; ++k) b |= (uint)(((int*)&m)[k] & 1) << k;
   return b;
 }
+#endif
 /* Lane k is -1 where bit k of b is set, else 0 (tp_bits8's inverse). */
 TP_FN tp_i8 tp_mask8(uint b) { return ((tp_splati8((int)b) >> tp_iota8()) & tp_splati8(1)) != tp_splati8(0); }
 /* The index of the lowest set bit of a non-zero x (OpenCL 1.2 has clz, not ctz). */
