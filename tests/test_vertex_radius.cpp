@@ -1,11 +1,12 @@
 // The disc radius per vertex (host/solve/vertex_radius.h): clips cut to a smaller radius are the
-// probes at that radius; both back ends and the oracle agree on discs of different radii; the
+// probes at that radius, and merged with probes of the other vertices those of all; both back ends and the oracle agree on discs of different radii; the
 // pilot gives a flat field the widest discs and a light's peak smaller ones, a curved surface
 // discs a fraction of its radius of curvature; --radius and --radius-rule sphere keep one radius.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include <tpde/load.h>
 #include <tpde/solution.h>
@@ -83,6 +84,44 @@ TEST(VertexRadius, ProbesToTheirOwnRadiusWithTheWideHairAreTheWideProbesCut) {
     }
   EXPECT_EQ(own.front.fitted + own.back.fitted, cut.front.fitted + cut.back.fitted);
   EXPECT_GT(clipped, m.size() / 4);  // the box's edges and corners
+}
+
+TEST(VertexRadius, RepresentativesCutAndTheRestProbedMergeToTheProbesOfAll) {
+  // What the solve does since the representatives' wide discs are kept (choose_discs): every
+  // third vertex's disc is its wide disc (probed to 0.6 at those vertices alone) cut to its
+  // radius, the others are probed to their radii from the wide hair, and merge_clips puts them in
+  // vertex order: bit for bit the discs of every vertex probed to its radius, front and back.
+  const LoadResult lr = six_mesh_box("vr-merge");
+  Tracer tracer(lr.scene);
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  const std::vector<uint8_t> two_sided = every_other_two_sided(m.size());
+  const std::vector<float> radii = mixed_radii(m.size(), 0.3f);
+  std::vector<uint32_t> reps, rest;
+  std::vector<uint8_t> reps_two_sided, rest_two_sided;
+  std::vector<float> reps_r, rest_r;
+  for (uint32_t v = 0; v < m.size(); ++v) {
+    const bool rep = v % 3 == 0;
+    (rep ? reps : rest).push_back(v);
+    (rep ? reps_two_sided : rest_two_sided).push_back(two_sided[v]);
+    (rep ? reps_r : rest_r).push_back(radii[v]);
+  }
+  const DiscClips wide = compute_disc_clips(tracer, m, std::vector<float>(reps.size(), 0.6f), 30.f, reps_two_sided, &reps);
+  const DiscClips cut = clamp_clips(wide, reps_r);
+  const DiscClips probed = compute_disc_clips(tracer, m, rest_r, 30.f, rest_two_sided, &rest, 0.6f);
+  const DiscClips merged = merge_clips(m.size(), {{&cut, &reps}, {&probed, &rest}});
+  const DiscClips all = compute_disc_clips(tracer, m, radii, 30.f, two_sided, nullptr, 0.6f);
+  ASSERT_EQ(merged.radii, all.radii);
+  ASSERT_EQ(merged.radius, all.radius);
+  ASSERT_EQ(merged.two_sided, all.two_sided);
+  for (auto [a, b] : {std::pair{&merged.front, &all.front}, std::pair{&merged.back, &all.back}}) {
+    ASSERT_EQ(a->offset, b->offset);
+    ASSERT_EQ(a->area, b->area);
+    ASSERT_EQ(a->fit, b->fit);
+    EXPECT_EQ(a->clipped, b->clipped);
+    EXPECT_EQ(a->fitted, b->fitted);
+  }
+  EXPECT_GT(all.clipped(), m.size() / 4);  // the box's edges and corners
+  EXPECT_THROW(merge_clips(m.size(), {{&cut, &reps}}), std::logic_error);  // the rest in no part
 }
 
 TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {

@@ -221,6 +221,36 @@ DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii, co
   return c;
 }
 
+DiscClips merge_clips(size_t n, const std::vector<ClipPart>& parts) {
+  std::vector<uint32_t> part_of(n, UINT32_MAX), at(n, 0);
+  for (size_t p = 0; p < parts.size(); ++p)
+    for (size_t k = 0; k < parts[p].ids->size(); ++k) {
+      const uint32_t v = (*parts[p].ids)[k];
+      if (v >= n || part_of[v] != UINT32_MAX) throw std::logic_error("merge_clips: a vertex in no part or in two");
+      part_of[v] = uint32_t(p), at[v] = uint32_t(k);
+    }
+  std::vector<float> radius(n);
+  std::vector<uint8_t> two_sided(n);
+  for (size_t v = 0; v < n; ++v) {
+    if (part_of[v] == UINT32_MAX) throw std::logic_error("merge_clips: a vertex in no part or in two");
+    radius[v] = parts[part_of[v]].clips->radius[at[v]];
+    two_sided[v] = parts[part_of[v]].clips->two_sided[at[v]];
+  }
+  SampleMesh count;
+  count.pos.resize(n);
+  DiscClips c = whole_discs(count, std::move(radius), std::move(two_sided));
+  auto side = [&](size_t v, int s) -> const ClipSide& {
+    const DiscClips& from = *parts[part_of[v]].clips;
+    return s == 0 ? from.front : from.back;
+  };
+  add_sides(
+      c, n, sector_directions(), [&](size_t v, int s) { return side(v, s).offset[at[v]] != TP_NO_CLIP; },
+      [&](size_t v, int s, float* rho) {
+        std::copy_n(parts[part_of[v]].clips->radii.begin() + side(v, s).offset[at[v]], TP_SECTORS, rho);
+      });
+  return c;
+}
+
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
                              std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only) {
   return compute_disc_clips(tracer, m, std::vector<float>(only ? only->size() : m.size(), r), crease_degrees,

@@ -71,4 +71,12 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
 DiscClips clamp_clips(const DiscClips& wide, const std::vector<float>& radii,
                       const std::vector<uint32_t>* only = nullptr);
 
+// The clips of n vertices put together from parts, each the clips of its vertices `ids` (by
+// position in ids), every vertex in exactly one part: what computing them all at once gives.
+struct ClipPart {
+  const DiscClips* clips;
+  const std::vector<uint32_t>* ids;
+};
+DiscClips merge_clips(size_t n, const std::vector<ClipPart>& parts);
+
 }  // namespace tpde

@@ -171,9 +171,12 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
   }
   double wide_seconds = 0;
   const float r_max = largest_radius(scene, o);
+  DiscClips wide_kept;  // the representatives' wide discs, probed: cut to their radii below
+  std::vector<uint32_t> wide_ids;
   const WideDiscs wide = [&](const std::vector<uint32_t>& ids) {
     const auto t = Clock::now();
     DiscClips c = discs(std::vector<float>(ids.size(), r_max), &ids, 0.f);
+    if (probed) wide_kept = c, wide_ids = ids;
     wide_seconds += since(t);
     return c;
   };
@@ -191,7 +194,26 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
   // those probed to r_max and cut; a disc's own hair, 1e-3 of its radius, clipped 2% more of
   // Sponza's vertices and moved 10% of its vertices by a quarter: a change of estimate, not of
   // speed, left for its own measurement).
-  DiscClips clips = discs(std::move(r), nullptr, r_max);
+  // A representative's disc is its wide disc cut to its radius, which probing it to that radius
+  // from the same hair finds bit for bit (clamp_clips); only the other vertices are probed. On the
+  // 254k-vertex Sponza the representatives are 13% of the vertices; on a mesh coarser than the
+  // pilot's spacing, all of them.
+  DiscClips clips;
+  if (probed && !wide_ids.empty()) {
+    std::vector<uint8_t> is_rep(mesh.size(), 0);
+    for (const uint32_t v : wide_ids) is_rep[v] = 1;
+    std::vector<uint32_t> rest;
+    std::vector<float> r_rest, r_reps(wide_ids.size());
+    for (size_t k = 0; k < wide_ids.size(); ++k) r_reps[k] = r[wide_ids[k]];
+    for (uint32_t v = 0; v < mesh.size(); ++v)
+      if (!is_rep[v]) rest.push_back(v), r_rest.push_back(r[v]);
+    const DiscClips reps = clamp_clips(wide_kept, r_reps);
+    wide_kept = DiscClips{};
+    const DiscClips others = rest.empty() ? DiscClips{} : discs(std::move(r_rest), &rest, r_max);
+    clips = merge_clips(mesh.size(), {{&reps, &wide_ids}, {&others, &rest}});
+  } else {
+    clips = discs(std::move(r), nullptr, r_max);
+  }
   st.clip_seconds = since(t0) + wide_seconds;
   return clips;
 }
