@@ -54,8 +54,8 @@ TP_FN int tp_lane8(tp_i8 m, int k) { return ((int*)&m)[k]; }
 TP_FN float tp_flane8(tp_f8 v, int k) { return ((float*)&v)[k]; }
 /* Bit k set where lane k of m is (-1). OpenCL C has no movemask; spelled portably it is a
  * reduction over the lanes (about 8 instructions, a third of the screening loop's time on PoCL),
- * so on x86 (PoCL's CPU device) clang's movemask builtin does it. */
-#if defined(__x86_64__) && defined(__AVX__)
+ * so where clang compiles for x86 with AVX (PoCL's CPU device) its movemask builtin does it. */
+#if defined(__clang__) && defined(__x86_64__) && defined(__AVX__)
 typedef float tp_v8sf __attribute__((vector_size(32)));
 TP_FN uint tp_bits8(tp_i8 m) { return (uint)__builtin_ia32_movmskps256(__builtin_astype(m, tp_v8sf)); }
 #else

@@ -16,6 +16,8 @@
 namespace tpde {
 
 // Returns the number of vertices added; with `parents`, appends each new vertex's edge ends.
+// `split` is called once per face edge, from several threads at once, before m changes: it must
+// be safe to call concurrently and depend on the edge alone.
 size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t a, uint32_t b)>& split,
                    std::vector<std::array<uint32_t, 2>>* parents = nullptr);
 

@@ -23,6 +23,8 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
   // first slot in face order numbers its midpoint, as the faces meet their edges; the midpoints'
   // attributes from their first slots; the children, at offsets from their counts per face.
   const size_t F = m.tris.size(), base = m.pos.size();
+  // Slots and children are numbered in 32 bits: up to 4 children per face.
+  if (F >= UINT32_MAX / 4) throw std::length_error("split_edges: too many faces (" + std::to_string(F) + ")");
   std::vector<uint8_t> picked(3 * F);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, F, 4096), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t f = r.begin(); f < r.end(); ++f)

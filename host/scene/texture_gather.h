@@ -21,7 +21,8 @@ struct LevelTexels {
 // x[c][q] = bilinear_wrapped(L, u[q], v[q])[c] for q < n.
 void bilinear_lookups(const LevelTexels& L, const float* u, const float* v, size_t n, float* const x[3]);
 // The same one lookup at a time, and eight at a time (false, with nothing written, where the CPU
-// lacks AVX2): for the tests that hold them to bilinear_wrapped.
+// lacks AVX2, off x86, or for a level of 2^31 values or more, beyond 32-bit lane offsets): for the
+// tests that hold them to bilinear_wrapped.
 void bilinear_lookups_scalar(const LevelTexels& L, const float* u, const float* v, size_t n, float* const x[3]);
 bool bilinear_lookups_avx2(const LevelTexels& L, const float* u, const float* v, size_t n, float* const x[3]);
 

@@ -142,9 +142,9 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
 // Stage: each vertex's radius and its discs' free regions (the crease correction's probes, or
 // whole discs): --radius or the sphere rule everywhere, or from the pilot (vertex_radius.h; on
 // the CPU, the same for every device and rank), which probes its representatives' wide discs
-// (radius r_max); every disc is then probed to its own radius (a probe's cost grows with its
-// length: on Sponza, whose radii are mostly a fifth of r_max, probing every vertex to r_max and
-// cutting the discs took 0.4 s more, docs/performance.md).
+// (radius r_max); those are then cut to the representatives' radii and every other disc is probed
+// to its own (a probe's cost grows with its length: on Sponza, whose radii are mostly a fifth of
+// r_max, probing every vertex to r_max and cutting the discs took 0.4 s more, docs/performance.md).
 DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Options& o, const Pilot& pilot, Stats& st) {
   const Scene& scene = tracer.scene();
   const float r0 = scene_radius_rule(scene, o);
@@ -173,12 +173,12 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
   const float r_max = largest_radius(scene, o);
   DiscClips wide_kept;  // the representatives' wide discs, probed: cut to their radii below
   std::vector<uint32_t> wide_ids;
-  const WideDiscs wide = [&](const std::vector<uint32_t>& ids) {
+  const WideDiscs wide = [&](const std::vector<uint32_t>& ids) -> const DiscClips& {
     const auto t = Clock::now();
-    DiscClips c = discs(std::vector<float>(ids.size(), r_max), &ids, 0.f);
-    if (probed) wide_kept = c, wide_ids = ids;
+    wide_kept = discs(std::vector<float>(ids.size(), r_max), &ids, 0.f);
+    wide_ids = ids;
     wide_seconds += since(t);
-    return c;
+    return wide_kept;
   };
   std::vector<float> r = pilot_radii(scene, mesh, pilot.segs, pilot.photons, o.photons, radius_bounds(r0), o,
                                      st.channels, wide);
@@ -212,6 +212,7 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
     const DiscClips others = rest.empty() ? DiscClips{} : discs(std::move(r_rest), &rest, r_max);
     clips = merge_clips(mesh.size(), {{&reps, &wide_ids}, {&others, &rest}});
   } else {
+    wide_kept = DiscClips{};
     clips = discs(std::move(r), nullptr, r_max);
   }
   st.clip_seconds = since(t0) + wide_seconds;

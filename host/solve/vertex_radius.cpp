@@ -148,10 +148,11 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
     sub.pos.push_back(mesh.pos[v]), sub.nrm.push_back(mesh.nrm[v]);
     sub.mesh.push_back(mesh.mesh[v]), sub.material.push_back(mesh.material[v]);
   }
-  DiscClips rep_discs = wide_discs(reps.ids);
+  // Two copies of the wide discs at most: the caller's, and the inner cut or the wide estimate's.
+  const DiscClips& rep_discs = wide_discs(reps.ids);
   const PilotSums inner =
       pilot_sums(scene, sub, pilot, clamp_clips(rep_discs, std::vector<float>(nr, rw / std::sqrt(2.f))), o, channels);
-  const PilotSums wide = pilot_sums(scene, sub, pilot, std::move(rep_discs), o, channels);
+  const PilotSums wide = pilot_sums(scene, sub, pilot, rep_discs, o, channels);
   std::vector<Ring> ring(nr);
   for (size_t k = 0; k < nr; ++k) ring[k] = ring_test(wide, inner, k);
   // Each vertex pools the ring tests of the representatives within rw on its mesh whose normals
@@ -230,10 +231,11 @@ std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const
 std::vector<float> pilot_radii(const Scene& scene, const SampleMesh& mesh, const Segments& pilot,
                                uint64_t pilot_photons, uint64_t photons, RadiusBounds bounds, const Options& o,
                                int channels, const DiscClips& wide, float rep_spacing) {
-  const WideDiscs of = [&](const std::vector<uint32_t>& ids) {
+  DiscClips held;
+  const WideDiscs of = [&](const std::vector<uint32_t>& ids) -> const DiscClips& {
     std::vector<float> r(ids.size());
     for (size_t k = 0; k < ids.size(); ++k) r[k] = wide.radius[ids[k]];
-    return clamp_clips(wide, r, &ids);
+    return held = clamp_clips(wide, r, &ids);
   };
   return pilot_radii(scene, mesh, pilot, pilot_photons, photons, bounds, o, channels, of, rep_spacing);
 }

@@ -38,8 +38,9 @@ struct RadiusBounds {
 RadiusBounds radius_bounds(float r0);
 
 // The discs of radius r_max at the vertices `ids` of the mesh (clipped by the crease correction or
-// whole), indexed by position in ids: the pilot's wide discs.
-using WideDiscs = std::function<DiscClips(const std::vector<uint32_t>& ids)>;
+// whole), indexed by position in ids: the pilot's wide discs, held by the caller (the solve cuts
+// them to the representatives' radii afterwards), so that the pilot holds no second copy.
+using WideDiscs = std::function<const DiscClips&(const std::vector<uint32_t>& ids)>;
 
 // The radii of mesh's vertices from the pilot's segments (pilot_photons of the run's photons,
 // which are `photons` per round), estimated with the run's corrections on the CPU (so that every
