@@ -124,6 +124,41 @@ TEST(VertexRadius, RepresentativesCutAndTheRestProbedMergeToTheProbesOfAll) {
   EXPECT_THROW(merge_clips(m.size(), {{&cut, &reps}}), std::logic_error);  // the rest in no part
 }
 
+TEST(VertexRadius, TheSolvesDiscsAreEachDiscProbedToItsRadius) {
+  // The solve end to end (choose_discs: the representatives' wide discs cut, the other discs
+  // probed, merged): on a box meshed finer than the representatives' spacing, the free areas it
+  // divides by are, bit for bit, those of every disc probed to its chosen radius from the wide
+  // discs' hair, front and back (probing the others from their own hair fails it). The radii are
+  // read from the solution, so a representative given another's radius would pass here: the
+  // real-scene PLYs compared with cmp against the version that probed every disc pinned that.
+  auto dir = test::scratch_dir("vr-solve-discs");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  fb.res = 40;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  const LoadResult lr = load_obj((dir / "box.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 20000;
+  o.refine = Refine::None;
+  const Solution sol = solve(lr.scene, o);
+  const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
+  ASSERT_GT(kPilotRepSpacing * r_max, 0.05f * 1.5f) << "the mesh (step 0.05) must be finer than the spacing";
+  Tracer tracer(lr.scene);
+  const DiscClips all = compute_disc_clips(tracer, sol.mesh, sol.disc_radius, float(o.crease_degrees), sol.two_sided,
+                                           nullptr, r_max);
+  ASSERT_EQ(sol.disc_area.size(), all.front.area.size());
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    ASSERT_EQ(sol.disc_area[v], all.front.area[v]) << v;
+    if (sol.two_sided[v]) {
+      ASSERT_EQ(sol.disc_area_back[v], all.back.area[v]) << v;
+    }
+  }
+  EXPECT_GT(all.front.clipped, sol.mesh.size() / 10);  // the box's edges and corners
+  EXPECT_LT(*std::min_element(sol.disc_radius.begin(), sol.disc_radius.end()),
+            *std::max_element(sol.disc_radius.begin(), sol.disc_radius.end()));
+}
+
 TEST(VertexRadius, ClipsOfSomeVerticesAreThoseOfTheWholeMesh) {
   // clamp_clips on a subset (the pilot's representatives): the clips of vertex only[k] of the whole
   // mesh, bit for bit, front and back (whole outside the box), at a crease-clipped box whose every
