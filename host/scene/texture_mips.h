@@ -21,19 +21,8 @@ class TextureMips {
   int levels() const { return int(levels_.size()) + 1; }  // level 0 included; the last is 1 x 1
   int width(int level) const { return level == 0 ? tex_->width : levels_[size_t(level) - 1].w; }
   int height(int level) const { return level == 0 ? tex_->height : levels_[size_t(level) - 1].h; }
-  // f(lookup), lookup(u, v) the bilinear lookup with wrapping at (u, v) on `level` (the same
-  // arithmetic as sample_texture on level 0): for many lookups on one level, the level chosen once
-  // and the lookup inlined into f's loop.
-  template <class F>
-  decltype(auto) on_level(int level, F&& f) const {
-    if (level == 0)
-      return f([this](float u, float v) {
-        return bilinear_wrapped(tex_->width, tex_->height, tex_->texels.data(), u, v, [this](uint8_t c) { return lut_[c]; });
-      });
-    const Level& L = levels_[size_t(level) - 1];
-    return f([&L](float u, float v) { return bilinear_wrapped(L.w, L.h, L.rgb.data(), u, v, [](float x) { return x; }); });
-  }
-  // The level's texels, for lookups in bulk (texture_gather.h).
+  // The level's texels, for lookups in bulk (texture_gather.h: the bilinear lookup with wrapping,
+  // the same arithmetic as sample_texture on level 0).
   LevelTexels texels(int level) const {
     if (level == 0) return {tex_->width, tex_->height, tex_->texels.data(), lut_.data(), nullptr};
     const Level& L = levels_[size_t(level) - 1];
@@ -41,7 +30,10 @@ class TextureMips {
   }
   // One such lookup.
   std::array<float, 3> sample(int level, float u, float v) const {
-    return on_level(level, [&](auto lookup) { return lookup(u, v); });
+    std::array<float, 3> out;
+    float* const x[3] = {&out[0], &out[1], &out[2]};
+    bilinear_lookups_scalar(texels(level), &u, &v, 1, x);
+    return out;
   }
 
  private:
