@@ -25,13 +25,14 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
   const size_t F = m.tris.size(), base = m.pos.size();
   // Slots and children are numbered in 32 bits: up to 4 children per face.
   if (F >= UINT32_MAX / 4) throw std::length_error("split_edges: too many faces (" + std::to_string(F) + ")");
+  // Slot i's edge, its ends in the face's order.
+  auto ends = [&](size_t i) { return std::pair{m.tris[i / 3][i % 3], m.tris[i / 3][(i % 3 + 1) % 3]}; };
   std::vector<uint8_t> picked(3 * F);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, F, 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t f = r.begin(); f < r.end(); ++f)
-      for (int e = 0; e < 3; ++e) {
-        const auto key = std::minmax(m.tris[f][e], m.tris[f][(e + 1) % 3]);
-        picked[3 * f + e] = pick(key.first, key.second);
-      }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, 3 * F, 3 * 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) {
+      const auto [a, b] = ends(i);
+      picked[i] = pick(std::min(a, b), std::max(a, b));
+    }
   });
   struct Slot {
     uint64_t edge;  // min end << 32 | max end
@@ -41,8 +42,8 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
   std::vector<Slot> slots;
   for (size_t i = 0; i < 3 * F; ++i)
     if (picked[i]) {
-      const auto key = std::minmax(m.tris[i / 3][i % 3], m.tris[i / 3][(i % 3 + 1) % 3]);
-      slots.push_back({uint64_t(key.first) << 32 | key.second, uint32_t(i)});
+      const auto [a, b] = ends(i);
+      slots.push_back({uint64_t(std::min(a, b)) << 32 | std::max(a, b), uint32_t(i)});
     }
   if (slots.empty()) return 0;  // the faces as they are
   tbb::parallel_sort(slots.begin(), slots.end());
@@ -64,8 +65,7 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
   if (parents) parents->resize(parents->size() + added);
   std::array<uint32_t, 2>* par = parents ? parents->data() + parents->size() - added : nullptr;
   tbb::parallel_for(size_t(0), added, [&](size_t k) {
-    const uint32_t i = first_slot[k];
-    const uint32_t a = m.tris[i / 3][i % 3], b = m.tris[i / 3][(i % 3 + 1) % 3];
+    const auto [a, b] = ends(first_slot[k]);
     const size_t v = base + k;
     m.pos[v] = (m.pos[std::min(a, b)] + m.pos[std::max(a, b)]) * 0.5f;
     m.nrm[v] = normalize(m.nrm[a] + m.nrm[b]);
