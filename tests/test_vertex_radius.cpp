@@ -26,11 +26,13 @@ std::vector<float> mixed_radii(size_t n, float r) {
   return out;
 }
 
-// The six-mesh furnace box (crease-clipped discs at its edges and corners), loaded from `dir`.
-LoadResult six_mesh_box(const char* dir_name) {
+// The six-mesh furnace box (crease-clipped discs at its edges and corners), loaded from `dir`;
+// res: its faces' grid, the generator's default unless given.
+LoadResult six_mesh_box(const char* dir_name, int res = 0) {
   auto dir = test::scratch_dir(dir_name);
   FurnaceBox fb;
   fb.six_meshes = true;
+  if (res > 0) fb.res = res;
   write_furnace_box((dir / "box.obj").string(), fb);
   return load_obj((dir / "box.obj").string());
 }
@@ -131,12 +133,7 @@ TEST(VertexRadius, TheSolvesDiscsAreEachDiscProbedToItsRadius) {
   // discs' hair, front and back (probing the others from their own hair fails it). The radii are
   // read from the solution, so a representative given another's radius would pass here: the
   // real-scene PLYs compared with cmp against the version that probed every disc pinned that.
-  auto dir = test::scratch_dir("vr-solve-discs");
-  FurnaceBox fb;
-  fb.six_meshes = true;
-  fb.res = 40;
-  write_furnace_box((dir / "box.obj").string(), fb);
-  const LoadResult lr = load_obj((dir / "box.obj").string());
+  const LoadResult lr = six_mesh_box("vr-solve-discs", 40);
   Options o;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 20000;
