@@ -106,6 +106,9 @@ add_library(tpde STATIC
   host/scene/adaptive_refine.cpp
   host/trace/emitters.cpp
   host/trace/tracer.cpp
+  host/trace/embree_scene.cpp
+  host/reference/path_tracer.cpp
+  host/reference/surface_points.cpp
   host/estimate/frames.cpp
   host/estimate/buckets.cpp
   host/estimate/tiles.cpp
@@ -125,6 +128,7 @@ add_library(tpde STATIC
   host/solve/vertex_radius.cpp
   host/solve/rounds.cpp
   host/solve/refinement.cpp
+  host/solve/back_sides.cpp
   host/solve/solve.cpp
   host/output/atomic_file.cpp
   host/output/tonemap.cpp

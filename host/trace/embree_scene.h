@@ -1,0 +1,30 @@
+// An Embree device and scene holding every triangle of a Scene as one geometry (primitive id =
+// scene triangle index), released with the object: for the tools that need plain nearest-hit
+// queries (the reference path tracer, the direct-light rays) rather than the photon tracer's
+// two-hit traversal.
+#pragma once
+#include <embree3/rtcore.h>
+
+#include <vector>
+
+#include <tpde/scene.h>
+
+namespace tpde {
+
+class EmbreeScene {
+ public:
+  // Throws std::runtime_error when Embree cannot build it.
+  explicit EmbreeScene(const Scene& scene);
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+  RTCScene get() const { return scene_; }
+
+ private:
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  std::vector<float> vertices_;    // padded: Embree reads 16 bytes past the last vertex
+  std::vector<uint32_t> indices_;
+};
+
+}  // namespace tpde
