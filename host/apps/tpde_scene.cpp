@@ -33,6 +33,12 @@ int main(int argc, char** argv) {
   big->add_option("output", out, "OBJ to write")->required();
   big->add_option("--boxes", br.boxes, "Number of boxes")->capture_default_str();
   big->add_option("--seed", br.seed, "Placement seed")->capture_default_str();
+  FurnishedRoom fr;
+  auto* fur = app.add_subcommand("furnished-room", "A meeting room with tables and chairs of many small parts, two ceiling lamps");
+  fur->add_option("output", out, "OBJ to write")->required();
+  fur->add_option("--tables", fr.tables, "Tables in a row")->capture_default_str();
+  fur->add_option("--chairs-per-side", fr.chairs_per_side, "Chairs along each long side of a table")->capture_default_str();
+  fur->add_option("--segments", fr.segments, "Sides of each leg's cylinder")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -44,6 +50,7 @@ int main(int argc, char** argv) {
     if (*lo) write_light_over_floor(out, lf);
     if (*fu) write_furnace_box(out, fb);
     if (*big) write_big_room(out, br);
+    if (*fur) write_furnished_room(out, fr);
   } catch (const std::exception& e) {
     std::cerr << "tpde-scene: " << e.what() << "\n";
     return 1;

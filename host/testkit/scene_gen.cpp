@@ -429,6 +429,82 @@ void write_big_room(const std::string& obj_path, const BigRoom& p) {
   b.write(obj_path);
 }
 
+namespace {
+
+// A closed box [lo, hi], faces outward, one quad each.
+void add_box(ObjBuilder& b, P3 lo, P3 hi) {
+  const P3 c = mul(add(lo, hi), 0.5);
+  const P3 v[8] = {{lo[0], lo[1], lo[2]}, {hi[0], lo[1], lo[2]}, {hi[0], hi[1], lo[2]}, {lo[0], hi[1], lo[2]},
+                   {lo[0], lo[1], hi[2]}, {hi[0], lo[1], hi[2]}, {hi[0], hi[1], hi[2]}, {lo[0], hi[1], hi[2]}};
+  const int f[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 2, 6, 7}, {0, 3, 7, 4}, {1, 2, 6, 5}};
+  for (auto& q : f) b.quad_facing(v[q[0]], v[q[1]], v[q[2]], v[q[3]], 1, 1, c, true);
+}
+
+// A closed vertical cylinder standing on (x, y0, z), faces outward: its bottom cap lies in the
+// plane y = y0 facing down.
+void add_leg(ObjBuilder& b, double x, double y0, double z, double r, double h, int segments) {
+  auto rim = [&](int k, double y) {
+    const double a = 2 * M_PI * double(k % segments) / segments;
+    return P3{x + r * std::cos(a), y, z + r * std::sin(a)};
+  };
+  for (int k = 0; k < segments; ++k) {
+    b.quad_facing(rim(k, y0), rim(k + 1, y0), rim(k + 1, y0 + h), rim(k, y0 + h), 1, 1, {x, y0 + h / 2, z}, true);
+    b.triangle_facing({x, y0, z}, rim(k, y0), rim(k + 1, y0), {x, y0 - 1, z});
+    b.triangle_facing({x, y0 + h, z}, rim(k, y0 + h), rim(k + 1, y0 + h), {x, y0 + h + 1, z});
+  }
+}
+
+}  // namespace
+
+void write_furnished_room(const std::string& obj_path, const FurnishedRoom& p) {
+  ObjBuilder b;
+  b.comment("tpde-camera eye 0 170 -480 target 0 40 0 up 0 1 0 fov 65");
+  b.material("floor", {0.35, 0.32, 0.28});
+  b.material("wall", {0.75, 0.74, 0.7});
+  b.material("ceiling", {0.8, 0.8, 0.8});
+  b.material("wood", {0.45, 0.3, 0.18});
+  b.material("fabric", {0.12, 0.16, 0.3});
+  b.material("lamp", {0.8, 0.8, 0.8}, {12, 11.5, 10.5});
+  const double W = 700, D = 500, H = 300;
+  const P3 in{0, 150, 0};
+  auto surface = [&](const char* name, const char* mat, P3 a, P3 c, P3 d, P3 e) {
+    b.group(name, mat);
+    b.quad_facing(a, c, d, e, 1, 1, in);
+  };
+  surface("floor", "floor", {-W, 0, -D}, {W, 0, -D}, {W, 0, D}, {-W, 0, D});
+  surface("ceiling", "ceiling", {-W, H, -D}, {W, H, -D}, {W, H, D}, {-W, H, D});
+  surface("wall_north", "wall", {-W, 0, D}, {W, 0, D}, {W, H, D}, {-W, H, D});
+  surface("wall_south", "wall", {-W, 0, -D}, {W, 0, -D}, {W, H, -D}, {-W, H, -D});
+  surface("wall_east", "wall", {W, 0, -D}, {W, 0, D}, {W, H, D}, {W, H, -D});
+  surface("wall_west", "wall", {-W, 0, -D}, {-W, 0, D}, {-W, H, D}, {-W, H, -D});
+  for (int i = 0; i < 2; ++i) {
+    const double x = i == 0 ? -300 : 300, y = H - 1;
+    b.group("lamp" + std::to_string(i), "lamp");
+    b.quad_facing({x - 150, y, -150}, {x + 150, y, -150}, {x + 150, y, 150}, {x - 150, y, 150}, 1, 1, {x, 0, 0});
+  }
+  // Tables in a row along x, each 200 x 90 with its chairs along both long sides.
+  const int n = std::max(1, p.tables), seg = std::max(3, p.segments);
+  const double pitch = std::min(320.0, (2 * W - 200) / n);
+  for (int t = 0; t < n; ++t) {
+    const double cx = (t - (n - 1) / 2.0) * pitch;
+    b.group("table" + std::to_string(t), "wood");
+    add_box(b, {cx - 100, 72, -45}, {cx + 100, 76, 45});
+    for (int k = 0; k < 4; ++k) add_leg(b, cx + ((k & 1) ? 92 : -92), 0, (k & 2) ? 38 : -38, 3, 72, seg);
+    const int m = std::max(1, p.chairs_per_side);
+    for (int side = 0; side < 2; ++side)
+      for (int c = 0; c < m; ++c) {
+        const double x = cx - 100 + 200 * (c + 0.5) / m, s = side == 0 ? -1 : 1, z = s * 70;
+        b.group("chair" + std::to_string(t) + "_" + std::to_string(side) + "_" + std::to_string(c), "fabric");
+        add_box(b, {x - 22, 44, z - 22}, {x + 22, 48, z + 22});
+        add_box(b, {x - 22, 48, z + s * 20 - 2}, {x + 22, 95, z + s * 20 + 2});
+        for (int k = 0; k < 4; ++k) add_leg(b, x + ((k & 1) ? 19 : -19), 0, z + ((k & 2) ? 19 : -19), 1.5, 44, seg);
+      }
+  }
+  b.group("cabinet", "wood");
+  add_box(b, {-250, 0, D - 50}, {250, 110, D});  // against the north wall, on the floor
+  b.write(obj_path);
+}
+
 double lambert_irradiance(const std::vector<P3>& polygon, P3 x, P3 n, double L) {
   // Clip the polygon to the half-space above the tangent plane (Sutherland-Hodgman on one plane).
   std::vector<P3> q;

@@ -117,6 +117,18 @@ struct BigRoom {
 };
 void write_big_room(const std::string& obj_path, const BigRoom& p);
 
+// A furnished meeting room as real files model one (units: cm, y up): a 1400 x 300 x 1000 room
+// whose floor, walls and ceiling are two triangles each, two 300 x 300 lamps just under the
+// ceiling facing down, and `tables` tables, each with `chairs_per_side` chairs along both long
+// sides. Every table and chair is one mesh of many small closed parts (a top or seat and a back
+// as boxes, legs as cylinders of `segments` sides) whose legs end in caps lying face-down
+// exactly on the floor plane (coplanar with it, opposite normals), and a cabinet stands against
+// a wall. No exact answer: the reference path tracer measures it (bench/real_accuracy.sh).
+struct FurnishedRoom {
+  int tables = 2, chairs_per_side = 4, segments = 16;
+};
+void write_furnished_room(const std::string& obj_path, const FurnishedRoom& p);
+
 // Open scenes for the distant lights: a black floor [-F/2, F/2]^2 at y = 0 (res x res quads,
 // facing up) and a black square of side `square` hovering at `height`, facing down, no emitter.
 // Under a sky of radiance L the floor's exact irradiance is pi L minus Lambert's formula for the

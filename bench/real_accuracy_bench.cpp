@@ -1,0 +1,325 @@
+// tpde-bench-real: a result of tpde-cl on a real scene against the reference path tracer
+// (reference/path_tracer.h), where users look. Random points on the scene's surfaces (both sides
+// of each) are located on the result mesh and the result is interpolated there as a render
+// interpolates it; the reference is traced at the points and at the corners of the result
+// triangles that hold them. Printed, as one JSON object:
+// - seen: sum |interpolated result - reference at the point| / sum reference (luminance), and
+//   its split into the estimate at the vertices (the result against the reference at the same
+//   corners, interpolated alike) and the mesh (the reference at the corners, interpolated,
+//   against the reference at the point); bias: the signed sum;
+// - the same on the floor (the upward sides at the height most of them share) and on the floor's contact
+//   band (within 2% of the bounding radius of a face turned more than 30 degrees from it);
+// - a path tracer given the run's wall time over all of the result's vertex sides, interpolated
+//   the same way (its paths per vertex side from the reference's measured rate);
+// - the reference's own noise (0.8 sigma summed, relative), the peak of the result against the
+//   brightest reference point, and the vertex sides above 1.2 times it.
+// The scene and its lights are given as tpde-cl's arguments after `--`; the point references are
+// cached in --cache by scene, lights, count, paths and seed.
+#include <CLI/CLI.hpp>
+#include <embree3/rtcore.h>
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <tpde/tpde.h>
+
+#include "apps/cli_options.h"
+#include "common/vec.h"
+#include "reference/path_tracer.h"
+#include "reference/surface_points.h"
+
+using namespace tpde;
+
+namespace {
+
+double lum3(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+// Reference values at points, read from or written to a cache file named by the key's hash.
+std::vector<ReferenceValue> cached(const std::string& dir, const std::string& key, size_t n,
+                                   const std::function<std::vector<ReferenceValue>()>& compute) {
+  if (dir.empty()) return compute();
+  std::filesystem::create_directories(dir);
+  char name[64];
+  std::snprintf(name, sizeof name, "ref-%016llx.bin", (unsigned long long)fnv1a(key));
+  const std::filesystem::path path = std::filesystem::path(dir) / name;
+  {
+    std::ifstream f(path, std::ios::binary);
+    std::string stored(key.size(), '\0');
+    std::vector<ReferenceValue> v(n);
+    if (f && f.read(stored.data(), std::streamsize(key.size())) && stored == key &&
+        f.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(ReferenceValue))))
+      return v;
+  }
+  std::vector<ReferenceValue> v = compute();
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(key.data(), std::streamsize(key.size()));
+    f.write(reinterpret_cast<const char*>(v.data()), std::streamsize(n * sizeof(ReferenceValue)));
+  }
+  std::filesystem::rename(tmp, path);
+  return v;
+}
+
+// Sums of a category: |result - ref|, result - ref, |ref at corners - ref|, |result - ref at
+// corners| (the estimate at vertices), the equal-time path tracer's |pt - ref|, ref, 0.8 sigma.
+struct Sums {
+  double seen = 0, bias = 0, mesh = 0, vertices = 0, pt = 0, ref = 0, noise = 0;
+  uint64_t points = 0;
+  void add(double est, double ref_p, double ref_corners, double pt_p, double sigma) {
+    seen += std::fabs(est - ref_p);
+    bias += est - ref_p;
+    mesh += std::fabs(ref_corners - ref_p);
+    vertices += std::fabs(est - ref_corners);
+    pt += std::fabs(pt_p - ref_p);
+    ref += ref_p;
+    noise += 0.8 * sigma;
+    ++points;
+  }
+  std::string json() const {
+    char b[512];
+    const double r = ref > 0 ? ref : 1;
+    std::snprintf(b, sizeof b,
+                  "{\"points\": %llu, \"seen\": %.5f, \"vertices\": %.5f, \"mesh\": %.5f, \"bias\": %.5f, "
+                  "\"path_tracer\": %.5f, \"reference_noise\": %.5f, \"mean_reference\": %.6g}",
+                  (unsigned long long)points, seen / r, vertices / r, mesh / r, bias / r, pt / r, noise / r,
+                  points ? ref / double(points) : 0.0);
+    return b;
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Split at "--": this tool's flags before, tpde-cl's scene and light flags after.
+  int split = argc;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--") split = i;
+  CLI::App app{"tpde-bench-real: a tpde-cl result against the reference path tracer (see the source's header)"};
+  std::string result, cache, label;
+  size_t count = 1000;
+  uint64_t paths = 1024, seed = 1;
+  double wall = 0;
+  int threads = 0;
+  app.add_option("--result", result, "The tpde-cl result (PLY or glTF)")->required();
+  app.add_option("--points", count, "Random surface points (each with both sides)")->capture_default_str();
+  app.add_option("--paths", paths, "Reference paths per point and per corner")->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the points and the reference")->capture_default_str();
+  app.add_option("--wall", wall, "The run's wall time in seconds (for the equal-time path tracer; 0: none)");
+  app.add_option("--cache", cache, "Folder for the point references");
+  app.add_option("--label", label, "A name for the run, copied to the output");
+  app.add_option("--threads", threads, "Worker threads (default: all)");
+  std::string dump;
+  app.add_option("--dump", dump, "Write every point side as CSV: x,y,z,nx,ny,nz,mesh,result,reference,corners,pt");
+  try {
+    app.parse(split, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (split + 1 >= argc) {
+    std::cerr << "tpde-bench-real: give the scene and its light flags after --\n";
+    return 2;
+  }
+  std::vector<char*> cli_argv{argv[0]};
+  for (int i = split + 1; i < argc; ++i) cli_argv.push_back(argv[i]);
+  cli::Command cmd;
+  if (const int st = cli::parse(int(cli_argv.size()), cli_argv.data(), cmd); st >= 0) return st;
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+  try {
+    LoadResult lr = load_scene(cmd.scene);
+    Scene& scene = lr.scene;
+    for (const auto& [name, ke] : cmd.emit) scene.set_emission(name, ke);
+    const DistantLights lights = distant_lights(cmd.solve);
+    const ReferenceTracer rt(scene, lights, cmd.solve.two_sided_emitters);
+    const float3 up = lights.up;
+
+    // The points, both sides of each.
+    const std::vector<SurfaceSample> samples = random_surface_points(scene, count, seed);
+    std::vector<ReferencePoint> pts;
+    for (const SurfaceSample& s : samples) {
+      pts.push_back({s.pos, s.normal});
+      pts.push_back({s.pos, s.normal * -1.f});
+    }
+    std::string key = "v1|" + std::filesystem::absolute(cmd.scene).string() + "|" +
+                      std::to_string(std::filesystem::file_size(cmd.scene)) + "|";
+    for (int i = split + 2; i < argc; ++i) key += std::string(argv[i]) + " ";
+    key += "|" + std::to_string(count) + "|" + std::to_string(paths) + "|" + std::to_string(seed);
+    const auto t_points = std::chrono::steady_clock::now();
+    const std::vector<ReferenceValue> ref_pts =
+        cached(cache, key, pts.size(), [&] { return rt.irradiance(pts, paths, seed); });
+    const double points_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_points).count();
+
+    // The floor: the lit upward sides at the height that holds most of them (bins of 1% of the
+    // bounding diameter; the bin and its neighbours), so that neither table tops nor the hidden
+    // inside of a floor slab count.
+    const float bin = 0.02f * scene.radius;
+    double mean_ref = 0;
+    for (const ReferenceValue& r : ref_pts) mean_ref += lum3(r.e) / double(ref_pts.size());
+    std::map<long, size_t> by_height;
+    for (size_t i = 0; i < pts.size(); ++i)
+      if (dot(pts[i].normal, up) > 0.95f && lum3(ref_pts[i].e) > 0.01 * mean_ref)
+        ++by_height[std::lround(dot(pts[i].pos, up) / bin)];
+    long floor_bin = 0;
+    size_t most = 0;
+    for (const auto& [b, k] : by_height)
+      if (k > most) most = k, floor_bin = b;
+    auto on_floor = [&](const ReferencePoint& p) {
+      return dot(p.normal, up) > 0.95f && std::labs(std::lround(dot(p.pos, up) / bin) - floor_bin) <= 1;
+    };
+    // The contact band: within 2% of the bounding radius of a face turned > 30 degrees from theirs.
+    const EmbreeScene near_scene(scene);
+    const std::vector<float3> scene_fn = scene.face_normals();
+    auto near_contact = [&](const SurfaceSample& s) {
+      struct Q {
+        const Scene* sc;
+        const std::vector<float3>* fn;
+        float3 n;
+        bool hit = false;
+      } q{&scene, &scene_fn, s.normal};
+      RTCPointQuery pq;
+      pq.x = s.pos.x, pq.y = s.pos.y, pq.z = s.pos.z, pq.time = 0.f, pq.radius = 0.02f * scene.radius;
+      RTCPointQueryContext ctx;
+      rtcInitPointQueryContext(&ctx);
+      rtcPointQuery(near_scene.get(), &pq, &ctx, [](RTCPointQueryFunctionArguments* a) {
+        auto* q = static_cast<Q*>(a->userPtr);
+        if (q->hit || std::fabs(dot((*q->fn)[a->primID], q->n)) > 0.866f) return false;
+        const Triangle& t = q->sc->triangles[a->primID];
+        const float3 p{a->query->x, a->query->y, a->query->z};
+        // Within the radius of the triangle's plane and of its bounding box (a cheap, slightly
+        // generous distance).
+        float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+        for (uint32_t v : t.v) {
+          const float3 x = q->sc->positions[v];
+          lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+          hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+        }
+        const float3 c{std::clamp(p.x, lo.x, hi.x), std::clamp(p.y, lo.y, hi.y), std::clamp(p.z, lo.z, hi.z)};
+        const float plane = std::fabs(dot(p - q->sc->positions[t.v[0]], (*q->fn)[a->primID]));
+        if (length(c - p) <= a->query->radius && plane <= a->query->radius) q->hit = true;
+        return false;
+      }, &q);
+      return q.hit;
+    };
+
+    // The result and the corners that hold the points.
+    const SavedResult saved = read_result(result);
+    const SampleMesh& m = saved.solution.mesh;
+    const Solution& sol = saved.solution;
+    const MeshLocator locator(m, saved.scene.offset);
+    struct Placed {
+      MeshLocator::Location loc;
+      std::array<int64_t, 3> corner{-1, -1, -1};  // index into the corner list, per triangle corner
+    };
+    std::vector<Placed> placed(pts.size());
+    std::map<std::pair<uint32_t, int>, int64_t> corner_index;  // (vertex, side) -> index
+    std::vector<ReferencePoint> corners;
+    std::vector<std::array<double, 3>> corner_est;
+    uint64_t unplaced = 0;
+    double worst_distance = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const SurfaceSample& s = samples[i / 2];
+      if (i % 2 == 0) placed[i].loc = locator.locate(s.pos, scene.offset, s.normal);
+      else placed[i].loc = placed[i - 1].loc;
+      if (!placed[i].loc.found || placed[i].loc.distance > 1e-3f * scene.radius) {
+        placed[i].loc.found = false;
+        unplaced += i % 2 == 0;
+        continue;
+      }
+      worst_distance = std::max(worst_distance, double(placed[i].loc.distance));
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = m.tris[placed[i].loc.tri][size_t(k)];
+        const bool front = dot(m.nrm[v], pts[i].normal) >= 0.f;
+        const auto [it, fresh] = corner_index.try_emplace({v, front ? 0 : 1}, int64_t(corners.size()));
+        if (fresh) {
+          float3 p = m.pos[v];
+          p = float3{float(double(p.x) + saved.scene.offset[0] - scene.offset[0]),
+                     float(double(p.y) + saved.scene.offset[1] - scene.offset[1]),
+                     float(double(p.z) + saved.scene.offset[2] - scene.offset[2])};
+          corners.push_back({p, front ? m.nrm[v] : m.nrm[v] * -1.f});
+          corner_est.push_back(front ? sol.irradiance[v] : sol.irradiance_back[v]);
+        }
+        placed[i].corner[size_t(k)] = it->second;
+      }
+    }
+    const auto t_corners = std::chrono::steady_clock::now();
+    const std::vector<ReferenceValue> ref_corners = rt.irradiance(corners, paths, seed + 1);
+    const double corner_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_corners).count();
+    // The equal-time path tracer: the run's wall time spread over every vertex side of the result.
+    uint64_t result_sides = 0;
+    for (size_t v = 0; v < m.size(); ++v) result_sides += 1 + (sol.two_sided.empty() ? 0 : sol.two_sided[v]);
+    const double rate = double(corners.size()) * double(paths) / std::max(corner_seconds, 1e-9);  // paths/s
+    const uint64_t pt_paths = wall > 0 ? std::max<uint64_t>(1, uint64_t(wall * rate / double(result_sides))) : 0;
+    std::vector<ReferenceValue> pt;
+    if (pt_paths) pt = rt.irradiance(corners, pt_paths, seed + 2);
+
+    Sums all, floor, contact;
+    double ref_peak = 0;
+    for (size_t i = 0; i < pts.size(); ++i) ref_peak = std::max(ref_peak, lum3(ref_pts[i].e));
+    std::ofstream dump_file;
+    if (!dump.empty()) dump_file.open(dump);
+    for (size_t i = 0; i < pts.size(); ++i) {
+      if (!placed[i].loc.found) continue;
+      double est = 0, rc = 0, ptv = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double w = placed[i].loc.weight[size_t(k)];
+        const size_t c = size_t(placed[i].corner[size_t(k)]);
+        est += w * lum3(corner_est[c]);
+        rc += w * lum3(ref_corners[c].e);
+        ptv += pt.empty() ? 0.0 : w * lum3(pt[c].e);
+      }
+      const double rp = lum3(ref_pts[i].e), sigma = lum3(ref_pts[i].stderr);
+      if (dump_file) {
+        const float3 w = pts[i].pos;
+        const uint32_t mesh_id = scene.triangles[samples[i / 2].tri].mesh;
+        dump_file << w.x + scene.offset[0] << "," << w.y + scene.offset[1] << "," << w.z + scene.offset[2] << ","
+                  << pts[i].normal.x << "," << pts[i].normal.y << "," << pts[i].normal.z << ","
+                  << scene.meshes[mesh_id].name << "," << est << "," << rp << "," << rc << "," << ptv << "\n";
+      }
+      all.add(est, rp, rc, ptv, sigma);
+      const bool is_floor = on_floor(pts[i]);
+      if (is_floor) {
+        floor.add(est, rp, rc, ptv, sigma);
+        if (near_contact(samples[i / 2])) contact.add(est, rp, rc, ptv, sigma);
+      }
+    }
+    double peak = 0;
+    uint64_t above = 0;
+    for (size_t v = 0; v < m.size(); ++v) {
+      for (const auto* e : {&sol.irradiance[v], &sol.irradiance_back[v]}) {
+        const double l = lum3(*e);
+        peak = std::max(peak, l);
+        above += l > 1.2 * ref_peak;
+      }
+    }
+    std::printf(
+        "{\"label\": \"%s\", \"scene\": \"%s\", \"result\": \"%s\", \"wall_seconds\": %.3f, \"vertices\": %zu, "
+        "\"result_sides\": %llu, \"points\": %zu, \"unplaced\": %llu, \"paths\": %llu, \"corners\": %zu,\n"
+        " \"all\": %s,\n \"floor\": %s,\n \"contact\": %s,\n"
+        " \"path_tracer_paths\": %llu, \"reference_paths_per_second\": %.4g, \"reference_seconds\": %.2f, "
+        "\"peak_ratio\": %.4f, \"sides_above_peak\": %llu, \"worst_placement\": %.3g}\n",
+        label.c_str(), cmd.scene.c_str(), result.c_str(), wall, m.size(), (unsigned long long)result_sides, count,
+        (unsigned long long)unplaced, (unsigned long long)paths, corners.size(), all.json().c_str(),
+        floor.json().c_str(), contact.json().c_str(), (unsigned long long)pt_paths, rate,
+        points_seconds + corner_seconds, ref_peak > 0 ? peak / ref_peak : 0.0, (unsigned long long)above,
+        worst_distance / scene.radius);
+  } catch (const std::exception& e) {
+    std::cerr << "tpde-bench-real: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
