@@ -38,6 +38,7 @@
 #include "common/vec.h"
 #include "disc_math.h"
 #include "estimate/disc_estimator.h"
+#include "solve/back_sides.h"
 #include "trace/embree_ray.h"
 #include "trace/tracer.h"
 
@@ -113,8 +114,9 @@ int main(int argc, char** argv) {
   Tracer tracer(s);
   tracer.set_skip_convex_second_hits(o.skip_convex_second_hits);
 
-  // The sides tpde estimates: every front, and the back of a vertex whose mesh the pilot (the run's
-  // first 65,536 photons, solve.cpp) hits from behind. The splat counts both sides everywhere.
+  // The sides tpde estimates: every front, and the back of a vertex near which the pilot (the run's
+  // first 65,536 photons, solve.cpp) hits its mesh from behind (back_sides.h). The splat counts
+  // both sides everywhere.
   std::vector<uint8_t> two_sided(m.size(), 0);
   {
     TraceConfig pc;
@@ -127,7 +129,7 @@ int main(int argc, char** argv) {
     Segments pilot;
     const TraceStats ts = tracer.trace(pc, pilot);
     if (!o.one_sided)
-      for (size_t v = 0; v < m.size(); ++v) two_sided[v] = ts.back_hits[m.mesh[v]] > 0;
+      two_sided = back_sides(tracer, ts.back_hits, m, 0, radius);
   }
 
   if (m.size() == 0) {

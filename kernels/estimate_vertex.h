@@ -30,6 +30,7 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
 #define TP_CONCAVE_FIX 1u  /* paper 3.6.1: same-mesh first hits count up to the second hit */
 #define TP_BOUNDARY_FIX 2u /* paper 3.6.2: divide by the part of the disc the origin can reach */
 #define TP_PLUCKER 4u      /* run the Plücker pre-test before the exact disc test */
+#define TP_CONCAVE_NEAR 8u /* with TP_CONCAVE_FIX: only past own-mesh hits near the disc's plane */
 #define TP_NO_CLIP 0xFFFFFFFFu
 #define TP_NO_TRI 0xFFFFFFFFu /* origin of a segment from a distant light: no origin plane */
 
@@ -242,8 +243,8 @@ TP_FN_INLINE void tp_side_add(TpSide* d, float f, float qu, float qv, uint i, fl
  * only for a two-sided vertex, as bits (bit k: ray i + k). Lane by lane these are exactly the float
  * operations, in the same order, of the side test tp_disc_crossing_side with sgn = -1 for rays
  * running along n; so the vector and scalar forms, and the two compilations, decide every ray
- * alike. With the concave correction a segment whose first hit is on the vertex's own mesh counts
- * up to its second hit. For the crossings: the crossing point q and the origin oc relative to c,
+ * alike. With the concave correction a segment whose first hit is on the vertex's own mesh, near
+ * the plane, also counts when it passes the plane before its second hit. For the crossings: the crossing point q and the origin oc relative to c,
  * and which of them come from the back (bits). */
 typedef struct {
   tp_f8 qx, qy, qz, ocx, ocy, ocz;
@@ -261,10 +262,21 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
   const tp_f8 ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
   const tp_f8 dns = sgn * dn;
   const tp_f8 so = sgn * tp_dot8s(ocx, ocy, ocz, n);
-  tp_f8 t_end = tp_load8(rays->t1, i);
-  if (concave) t_end = tp_select8(t_end, tp_load8(rays->t2, i), tp_loadu8(rays->mesh, i) == tp_splatu8(mesh));
   const tp_f8 veps = tp_splat8(eps);
-  tp_i8 m = (dns < tp_splat8(0.0f)) & (so > veps) & ~(so + t_end * dns > veps);
+  const tp_f8 h1 = so + tp_load8(rays->t1, i) * dns; /* the first hit's height over the plane */
+  tp_i8 reach = ~(h1 > veps);
+  /* Past a first hit on the vertex's own mesh (the concave correction), a segment counts when it
+   * passes the disc's plane before its second hit and, with the crease correction (concave == 2:
+   * the crease clips handle edges and corners), when that hit lies within a quarter radius of
+   * the plane (a concave fold near the vertex: inside a sphere of radius R it is r^2 / 2R).
+   * Others reached the disc's surface from behind, through the inside of a closed mesh (a roof
+   * slab's top, then its bottom: Sponza's roof read the sun underneath). */
+  if (concave) {
+    const float near = concave == 2 ? 0.25f * tp_sqrt(r2) : 3.0e38f;
+    reach = reach | ((tp_loadu8(rays->mesh, i) == tp_splatu8(mesh)) & ~(h1 > tp_splat8(near)) &
+                     (so + tp_load8(rays->t2, i) * dns < -veps));
+  }
+  tp_i8 m = (dns < tp_splat8(0.0f)) & (so > veps) & reach;
   if (!two_sided) m = m & ~from_back;
   m = m & (tp_iota8() < tp_splati8((int)(last - i)));
   const tp_f8 t = so / -dns;
@@ -279,6 +291,24 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
     x->back = tp_bits8(from_back);
   }
   return bits;
+}
+
+/* The boundary correction's factor for one crossing of a side (paper 3.6.2), bounded so that
+ * it cannot invent light: -1 where the origin plane (unit normal no, oriented along the segment;
+ * oc the segment's origin from the disc centre) does not cut the side's free region (the
+ * crossing then takes factor 1, uncounted); 0 where the disc's centre lies behind that plane by
+ * more than the tolerance eps, since light leaving the origin face cannot reach the vertex, whatever
+ * part of its disc it crosses; else the free area over the part of it the origin face can reach,
+ * at most TP_MAX_BOUNDARY_FACTOR (with the centre in front, a whole disc keeps at least half).
+ * Unbounded, a vertex hidden under a box read the light its disc met outside the box times up to
+ * 1000. */
+#define TP_MAX_BOUNDARY_FACTOR 4.0f
+TP_FN float tp_boundary_factor(float3 n, float3 u, float3 v, uint clip, float rmax, float area, float3 oc, float3 no,
+                               float r, float eps, const TpSectors* sec) {
+  const float a = tp_reachable_area(n, u, v, clip, rmax, oc, no, r, sec);
+  if (a < 0.0f) return -1.0f;
+  if (-tp_dot(oc, no) < -eps) return 0.0f;
+  return area < TP_MAX_BOUNDARY_FACTOR * a ? area / a : TP_MAX_BOUNDARY_FACTOR;
 }
 
 /* The crossings of one screen (bits: its lanes that cross, x: their points), in ray order, each
@@ -326,9 +356,9 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
       const float3 dk = tp_make3(rays->dx[i + (uint)k], rays->dy[i + (uint)k], rays->dz[i + (uint)k]);
       if (tp_dot(no, dk) < 0.0f) no = tp_scale(no, -1.0f);
       const float3 oc = tp_make3(tp_flane8(x->ocx, k), tp_flane8(x->ocy, k), tp_flane8(x->ocz, k));
-      const float a = tp_reachable_area(n, u, v, d->clip, d->rmax, oc, no, r, sec);
-      if (a >= 0.0f) {
-        f = d->area / tp_fmax(a, 1e-3f * d->area);
+      const float b = tp_boundary_factor(n, u, v, d->clip, d->rmax, d->area, oc, no, r, s->eps, sec);
+      if (b >= 0.0f) {
+        f = b;
         ++d->corrected;
       }
     }
@@ -375,7 +405,8 @@ TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays
    * few rays (docs/performance.md). */
   const float3 c = s->c, n = s->n;
   const uint mesh = s->mesh;
-  const int two_sided = (int)s->two_sided, concave = (flags & TP_CONCAVE_FIX) != 0u;
+  const int two_sided = (int)s->two_sided;
+  const int concave = (flags & TP_CONCAVE_FIX) ? ((flags & TP_CONCAVE_NEAR) ? 2 : 1) : 0;
   const uint stride = (uint)p->grid.x;
   uint base = (uint)(p->grid.z + v0 * p->grid.x);
   uint cand = s->cand;

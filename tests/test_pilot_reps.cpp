@@ -216,6 +216,9 @@ TEST(PilotReps, AFineMeshGetsTheFullPilotsRadiiAndError) {
                                           const bool floor = x[1] < 1e-6, off = floor ? x[0] > -0.6 : x[1] > 0.4;
                                           if (!off || std::fabs(x[2]) > 0.6 || x[0] > 0.6 || x[1] > 0.6)
                                             return std::nullopt;
+                                          // Above the light's plane the wall sees its back, which
+                                          // does not emit (Lambert's formula alone would count it).
+                                          if (x[1] > lw.height) return 0.0;
                                           return lambert_irradiance(light, x, n, lw.radiance);
                                         });
   }

@@ -77,7 +77,7 @@ TEST(ScreenHits, VectorSectorsAreTheScalarSectors) {
 namespace {
 
 // The per-crossing form that tp_screen_hits replaced: each crossing of the screen in ray order,
-// its side's sector test, then the boundary correction's area from tp_reachable_area.
+// its side's sector test, then the boundary correction's factor from tp_boundary_factor.
 void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
                             const TpSectors* sec, uint flags, uint channels) {
   for (int k = 0; k < TP_LANES; ++k) {
@@ -96,9 +96,9 @@ void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, 
       const float4 n4 = ot == TP_NO_TRI ? tp_make4(0, 0, 0, 0) : rays->tri_n[ot];
       float3 no = tp_make3(n4.x, n4.y, n4.z);
       if (no.x * rays->dx[j] + no.y * rays->dy[j] + no.z * rays->dz[j] < 0.f) no = tp_make3(-no.x, -no.y, -no.z);
-      const float a = tp_reachable_area(s->n, s->u, s->v, d->clip, d->rmax, oc, no, s->r, sec);
-      if (a >= 0.f) {
-        f = d->area / tp_fmax(a, 1e-3f * d->area);
+      const float b = tp_boundary_factor(s->n, s->u, s->v, d->clip, d->rmax, d->area, oc, no, s->r, s->eps, sec);
+      if (b >= 0.f) {
+        f = b;
         ++d->corrected;
       }
     }

@@ -16,7 +16,8 @@ float plane_tolerance(float radius) { return 1e-3f * radius; }
 
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays) {
   DiscSetup ds;
-  ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) |
+  ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.concave_fix && o.crease_fix ? TP_CONCAVE_NEAR : 0u) |
+             (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) |
              (o.plucker ? TP_PLUCKER : 0u);
   ds.buckets.radius = radius;
   ds.buckets.scene_radius = scene_radius;

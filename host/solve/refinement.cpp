@@ -5,6 +5,8 @@
 // else traced again (PassSegments).
 #include "solve/refinement.h"
 
+#include "solve/back_sides.h"
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -14,6 +16,7 @@
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "scene/adaptive_refine.h"
+#include "solve/back_sides.h"
 #include "solve/rounds.h"
 
 namespace tpde {
@@ -193,10 +196,10 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 // the first refinement round where the memory holds them, else traced again (the same photons,
 // bit for bit; PassSegments). A new vertex takes the mean radius of its edge's ends, and gets exactly
 // what a solve on the refined mesh at those radii would give it: the same crossings (its free region
-// is probed among all triangles of the refined mesh, its back side estimated when its mesh's is),
+// is probed among all triangles of the refined mesh, its back side chosen as the solve's),
 // summed in the order of its own buckets.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
+                       const std::vector<uint64_t>& back_hits, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
                        VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
@@ -216,14 +219,14 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget), &parents) == 0) break;
     std::vector<uint32_t> ids(m.size() - first);
     SampleMesh added;
-    std::vector<uint8_t> two_sided(ids.size());
+    const std::vector<uint8_t> two_sided =
+        back_sides(tracer, back_hits, m, first, o.radius > 0 ? float(o.radius) : default_radius(scene, o.photons));
     std::vector<float> radii(ids.size());  // a new vertex's: the mean of its edge's ends'
     for (size_t k = 0; k < ids.size(); ++k) {
       radii[k] = 0.5f * (sides.radius[parents[k][0]] + sides.radius[parents[k][1]]);
       const uint32_t v = ids[k] = uint32_t(first + k);
       added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
       added.mesh.push_back(m.mesh[v]), added.material.push_back(m.material[v]);
-      two_sided[k] = mesh_two_sided.empty() ? 0 : mesh_two_sided[m.mesh[v]];
     }
     sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
     DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, radii, float(o.crease_degrees), two_sided, &ids)

@@ -20,12 +20,13 @@
 namespace tpde {
 
 // Refines sol.mesh, appending the new vertices' sums to `sums` and their sides to `sides`.
-// mesh_two_sided: per scene mesh, whether its vertices get a back-side estimate (the pilot's);
+// back_hits: per scene triangle, the pilot's hits from behind, which give new vertices their back
+// sides as the solve's (back_sides.h);
 // segments_per_photon: the pilot's, for the frames. `segs` holds the segments of pass slot `held`
 // (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
 // `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const std::vector<uint8_t>& mesh_two_sided, double segments_per_photon,
+                       const std::vector<uint64_t>& back_hits, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
                        VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log);
 

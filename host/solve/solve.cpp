@@ -24,6 +24,7 @@
 #include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
 #include "scene/texture.h"
+#include "solve/back_sides.h"
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
 #include "solve/refinement.h"
@@ -105,19 +106,18 @@ struct Pilot {
   Segments segs;                   // their segments (the memory plan buckets them)
   uint64_t photons = 0;
   double segments_per_photon = 0;
-  std::vector<uint8_t> two_sided;  // per sample vertex: its mesh is hit from behind
-  std::vector<uint8_t> mesh_two_sided;  // the same per scene mesh (for vertices added later)
+  std::vector<uint8_t> two_sided;  // per sample vertex: its back side is estimated (back_sides.h)
+  std::vector<uint64_t> back_hits;  // per scene triangle: pilot segments that hit it from behind
 };
 
 // Stage: the pilot, photons [0, min(N, kPilotPhotons)) of the run itself (the same whatever the
 // passes, so the back sides chosen do not depend on them; in rounds, N is the photons there may
-// be: every round's photons follow the first's). A mesh no pilot photon hits from behind
-// gets no back-side estimate: in a consistently wound room that is every wall, whose back faces
-// the outside.
+// be: every round's photons follow the first's). A vertex with no face of its mesh hit from
+// behind within a disc radius gets no back-side estimate: in a consistently wound room that is
+// every wall, whose back faces the outside.
 Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o, Stats& st) {
   Pilot p;
   p.two_sided.assign(mesh.size(), 0);
-  p.mesh_two_sided.assign(tracer.scene().meshes.size(), 0);
   TraceConfig pc;
   pc.seed = o.seed;
   pc.count = p.photons = std::min<uint64_t>(in_rounds(o) ? kPilotPhotons : o.photons, kPilotPhotons);
@@ -125,17 +125,16 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   pc.max_bounces = o.max_bounces;
   pc.sobol = o.sampler == Sampler::Sobol;
   pc.count_back_hits = !o.one_sided;
-  const TraceStats ts = tracer.trace(pc, p.segs);
+  TraceStats ts = tracer.trace(pc, p.segs);
   p.segments_per_photon = double(ts.segments) / double(pc.count);
   if (o.one_sided) return p;
-  for (size_t k = 0; k < ts.back_hits.size(); ++k) {
-    p.mesh_two_sided[k] = ts.back_hits[k] > 0;
-    st.two_sided_meshes += p.mesh_two_sided[k];
-  }
-  for (size_t v = 0; v < mesh.size(); ++v) {
-    p.two_sided[v] = ts.back_hits[mesh.mesh[v]] > 0;
-    st.two_sided_vertices += p.two_sided[v];
-  }
+  p.back_hits = std::move(ts.back_hits);
+  const Scene& scene = tracer.scene();
+  std::vector<uint8_t> mesh_hit(scene.meshes.size(), 0);
+  for (size_t t = 0; t < p.back_hits.size(); ++t) mesh_hit[scene.triangles[t].mesh] |= p.back_hits[t] > 0;
+  for (const uint8_t h : mesh_hit) st.two_sided_meshes += h;
+  p.two_sided = back_sides(tracer, p.back_hits, mesh, 0, scene_radius_rule(scene, o));
+  for (const uint8_t t : p.two_sided) st.two_sided_vertices += t;
   return p;
 }
 
@@ -435,7 +434,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     uint64_t last = plan.passes - 1;
     while (last > 0 && !split.runs(last)) --last;
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
-    refine_adaptively(scene, o, *tracer, *est.backend, pilot.mesh_two_sided, pilot.segments_per_photon, plan,
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, pilot.segments_per_photon, plan,
                       st.rounds, segs, held, std::move(storage), sums, sides, power, sol, log);
   }
   Segments().swap(segs);

@@ -416,7 +416,7 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
     tri = scene_.meshes[h[0].mesh].first_tri + h[0].prim;
     skip_geom = h[0].mesh, skip_prim = h[0].prim;
     const float4 nm = tri_nm_[tri];  // one load: the hit triangle's normal and material
-    if (cfg.count_back_hits && nm.x * dir.x + nm.y * dir.y + nm.z * dir.z > 0.f) ++st.back_hits[h[0].mesh];
+    if (cfg.count_back_hits && nm.x * dir.x + nm.y * dir.y + nm.z * dir.z > 0.f) ++st.back_hits[tri];
     const Surface& sf = surfaces_[std::bit_cast<uint32_t>(nm.w)];
     const std::array<float, 3> rho = reflectance_at(sf, scene_, tri, h[0].u, h[0].v);
     const std::array<float, 3> ft{phi[0] * sf.transmit[0], phi[1] * sf.transmit[1], phi[2] * sf.transmit[2]};
@@ -459,7 +459,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
   const uint64_t nblocks = ceil_div(cfg.count, kBlock);
   uint64_t next = 0;
   TraceStats total;
-  if (cfg.count_back_hits) total.back_hits.assign(scene_.meshes.size(), 0);
+  if (cfg.count_back_hits) total.back_hits.assign(scene_.triangles.size(), 0);
   tbb::parallel_pipeline(
       kTokensPerThread * size_t(tbb::this_task_arena::max_concurrency()),
       tbb::make_filter<void, Block*>(tbb::filter_mode::serial_in_order,
@@ -477,7 +477,7 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
           tbb::make_filter<Block*, Block*>(tbb::filter_mode::parallel,
                                            [&](Block* b) {
                                              b->segs.reserve(size_t(3 * b->count));
-                                             if (cfg.count_back_hits) b->st.back_hits.assign(scene_.meshes.size(), 0);
+                                             if (cfg.count_back_hits) b->st.back_hits.assign(scene_.triangles.size(), 0);
                                              for (uint64_t k = 0; k < b->count; ++k)
                                                trace_photon(cfg, cfg.first_photon + b->first + k, b->segs, b->st);
                                              if (progress) progress->add(b->count);

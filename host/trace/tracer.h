@@ -24,7 +24,7 @@ struct TraceConfig {
   uint64_t count = 0;
   uint64_t total_photons = 0;  // normalises the power each photon carries
   uint64_t max_bounces = 64;
-  bool count_back_hits = false;  // count, per mesh, the segments that hit it from behind
+  bool count_back_hits = false;  // count, per scene triangle, the segments that hit it from behind
   bool sobol = false;            // the first draws of each photon from scrambled Sobol (photon_sampler.h)
 };
 
@@ -38,7 +38,7 @@ struct TraceStats {
   uint64_t local_photons = 0, lost = 0, local_segments = 0, local_escaped = 0;
   uint64_t distant_photons = 0, distant_missed = 0;  // sky and sun photons; those that missed the scene
   uint64_t convex_first_hits = 0;  // segments whose second hit was not searched (convex first hit)
-  std::vector<uint64_t> back_hits;  // per mesh, with TraceConfig::count_back_hits: hits on its back side
+  std::vector<uint64_t> back_hits;  // per scene triangle, with TraceConfig::count_back_hits: hits on its back
 };
 
 struct Hit {
