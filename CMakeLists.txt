@@ -107,6 +107,8 @@ add_library(tpde STATIC
   host/trace/emitters.cpp
   host/trace/tracer.cpp
   host/trace/embree_scene.cpp
+  host/trace/direct_light.cpp
+  host/trace/surface_start.cpp
   host/reference/path_tracer.cpp
   host/reference/surface_points.cpp
   host/estimate/frames.cpp

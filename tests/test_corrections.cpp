@@ -127,6 +127,7 @@ TEST(PhotonMap, SmallSquaresAreRightWithPathsAndDarkWithImpacts) {
   const std::vector<P3> light{{-0.5, 1, -0.5}, {-0.5, 1, 0.5}, {0.5, 1, 0.5}, {0.5, 1, -0.5}};
   LoadResult lr = load_obj((dir / "sq.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = N;
   o.radius = r;
@@ -157,6 +158,7 @@ TEST(PhotonMap, LowOccluderUmbraStaysDarkWithPathsNotWithImpacts) {
   write_low_occluder((dir / "oc.obj").string(), lo);
   LoadResult lr = load_obj((dir / "oc.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 500000;
   o.radius = 0.03f;

@@ -30,6 +30,7 @@ struct Solved {
 Solved solve_with(const std::string& obj, const std::string& device, void (*lights)(Options&)) {
   Solved r{load_obj(obj), {}, 0};
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse(device);
   o.photons = 1000000;
   o.radius = 0.05f;
@@ -139,6 +140,7 @@ TEST(Daylight, TracingIsBitwiseIdenticalForThreadsAndPasses) {
   write_cornell_box((dir / "cb.obj").string(), 60.0);
   LoadResult lr = load_obj((dir / "cb.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.sky = {0.2f, 0.3f, 0.4f};
   o.sun = Sun{{1.f, 2.f, -3.f}, {50.f, 40.f, 30.f}, 0.53f};
   Tracer tracer(lr.scene, distant_lights(o));

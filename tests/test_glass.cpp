@@ -41,6 +41,7 @@ TEST_P(Glass, FloorSeesTheTransmittedFractionAndThePaneWhatArrivesOnItsFront) {
   write_pane_under_light((dir / "pane.obj").string(), p);
   LoadResult lr = load_obj((dir / "pane.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 1000000;
   o.radius = 0.05f;

@@ -35,6 +35,8 @@ bool compatible(const SampleMesh& m, uint32_t a, uint32_t b) {
 std::vector<float> radii_of(const Scene& s, const SampleMesh& m, const Segments& pilot, uint64_t photons,
                             float spacing) {
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.radius_rule = RadiusRule::Pilot;
   const RadiusBounds b = radius_bounds(default_radius(s, photons));
   return pilot_radii(s, m, pilot, 65536, photons, b, o, 3, whole_discs(m, b.r_max), spacing);
 }
@@ -150,6 +152,8 @@ void expect_fine_mesh_matches_full_pilot(const std::string& obj, double light_po
   const size_t nreps = choose_pilot_reps(m, kPilotRepSpacing * b.r_max).ids.size();
   EXPECT_LT(nreps, m.size() / 4);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.radius_rule = RadiusRule::Pilot;
   const std::vector<float> reps = pilot_radii(s, m, pilot, 65536, photons, b, o, 3, wide, kPilotRepSpacing);
   const std::vector<float> all = pilot_radii(s, m, pilot, 65536, photons, b, o, 3, wide, 0.f);
   const Segments segs = test::trace_photons(tracer, photons, 9);  // each photon: 1 / photons of the power
@@ -216,9 +220,11 @@ TEST(PilotReps, AFineMeshGetsTheFullPilotsRadiiAndError) {
                                           const bool floor = x[1] < 1e-6, off = floor ? x[0] > -0.6 : x[1] > 0.4;
                                           if (!off || std::fabs(x[2]) > 0.6 || x[0] > 0.6 || x[1] > 0.6)
                                             return std::nullopt;
-                                          // Above the light's plane the wall sees its back, which
-                                          // does not emit (Lambert's formula alone would count it).
-                                          if (x[1] > lw.height) return 0.0;
+                                          // Within a disc of the light's plane the wall's light falls
+                                          // to 0 at grazing, while the boundary correction scales the
+                                          // reachable side as if uniform: biased for any radius rule,
+                                          // it compares how much of the bias each rule's radii take.
+                                          if (x[1] > lw.height - 0.4) return std::nullopt;  // r_max 0.373
                                           return lambert_irradiance(light, x, n, lw.radiance);
                                         });
   }

@@ -28,6 +28,7 @@ namespace {
 
 Options refine_options(uint64_t photons = 200000) {
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = photons;
   o.radius = 0.05;

@@ -23,6 +23,7 @@ constexpr float kRadius = 0.1f;
 Solution solve_furnace(const Scene& s, uint64_t photons, uint64_t passes, double target, double time_limit = 0,
                        Sampler sampler = Sampler::Random) {
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.sampler = sampler;
   o.device = DeviceSpec::parse("cpu");
   o.photons = photons;

@@ -111,6 +111,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
   const Scene& s = lr.scene;
   for (float frac : {1e-6f, 0.02f, 2.0f}) {
     Options o;
+    o.direct = Direct::Photons;  // the disc estimator alone, every bounce
     o.device = DeviceSpec::parse("cpu");
     o.photons = 20000;
     o.radius = frac * s.radius;
@@ -156,6 +157,7 @@ TEST(Stability, ASmallObjectOverAHugePlaneIsSeen) {
     }
   const LoadResult lr = load_obj(test::write_file(dir / "h.obj", o.str()));
   Options opt;
+  opt.direct = Direct::Photons;  // the disc estimator alone, every bounce
   opt.device = DeviceSpec::parse("cpu");
   opt.photons = 200000;
   opt.radius = 0.001;
@@ -192,6 +194,7 @@ TEST(Stability, EmissionScaleChangesOnlyTheUnits) {
     write_light_over_floor(obj, lf);
     const LoadResult lr = load_obj(obj);
     Options o;
+    o.direct = Direct::Photons;  // the disc estimator alone, every bounce
     o.device = DeviceSpec::parse("cpu");
     o.photons = 20000;
     return std::make_pair(solve(lr.scene, o).irradiance, double(lr.scene.materials[1].ke[0]));
@@ -209,6 +212,7 @@ TEST(Stability, EmissionScaleChangesOnlyTheUnits) {
   write_furnace_box((dir / "hot.obj").string(), fb);
   const LoadResult lr = load_obj((dir / "hot.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 2000;
   const Solution sol = solve(lr.scene, o);
@@ -244,6 +248,7 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   LoadResult lr = load_obj(cb);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 100000;
   auto ply = [&](int threads, int passes) {

@@ -119,6 +119,7 @@ TEST(Textures, FurnaceReflectsByTheTextureNotKd) {
   fb.uv_repeats = 3;
   write_furnace_box((dir / "box.obj").string(), fb);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 1000000;
   o.radius = 0.1f;
@@ -161,6 +162,7 @@ TEST(Textures, RadiosityUsesTheTextureAveragedAroundEachVertex) {
   b.write((dir / "f.obj").string());
   LoadResult lr = load_obj((dir / "f.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 50000;
   const Solution sol = solve(lr.scene, o);

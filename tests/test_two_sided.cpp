@@ -34,6 +34,7 @@ TEST_P(ReversedFloor, BackReadsWhatTheFrontFacingFloorReadsOnItsFront) {
   lf.floor_faces_down = true;
   write_light_over_floor((dir / "down.obj").string(), lf);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse(device);
   o.photons = 400000;
   o.radius = 0.05f;
@@ -90,6 +91,7 @@ TEST(TwoSided, OneSidedGivesThePapersBehaviour) {
   lf.floor_faces_down = true;
   write_light_over_floor((dir / "down.obj").string(), lf);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 50000;
   o.radius = 0.05f;
@@ -125,6 +127,7 @@ TEST(TwoSided, TwoSidedEmittersLightBothHalfSpacesByLambert) {
   b.write((dir / "s.obj").string());
   const LoadResult lr = load_obj((dir / "s.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
   o.device = DeviceSpec::parse("cpu");
   o.photons = 400000;
   o.radius = 0.05f;

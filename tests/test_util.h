@@ -43,7 +43,8 @@ inline std::string shared_dir() { return TPDE_SHARED_DIR; }
 inline bool opencl_required() { return std::getenv("TPDE_REQUIRE_OPENCL") != nullptr; }
 
 // Loads an OBJ and solves it on the CPU with the given photons and radius (tweak adjusts the
-// other options).
+// other options), every bounce from the discs (--direct photons): the exact-scene checks count
+// the disc estimator's crossings against the photon counts.
 inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius, void (*tweak)(Options&) = nullptr,
                           int passes = 1) {
   LoadResult lr = load_obj(obj);
@@ -52,6 +53,7 @@ inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius
   o.photons = photons;
   o.radius = radius;
   o.passes = passes;
+  o.direct = Direct::Photons;
   if (tweak) tweak(o);
   return solve(lr.scene, o);
 }

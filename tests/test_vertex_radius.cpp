@@ -135,6 +135,8 @@ TEST(VertexRadius, TheSolvesDiscsAreEachDiscProbedToItsRadius) {
   // real-scene PLYs compared with cmp against the version that probed every disc pinned that.
   const LoadResult lr = six_mesh_box("vr-solve-discs", 40);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.radius_rule = RadiusRule::Pilot;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 20000;
   o.refine = Refine::None;
@@ -236,6 +238,8 @@ TEST(VertexRadius, AFlatFieldGetsTheWidestDiscsAndALightsPeakSmallerOnes) {
   lf.res = 24;
   write_light_over_floor((dir / "lf.obj").string(), lf);
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.radius_rule = RadiusRule::Pilot;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 300000;
   o.refine = Refine::None;
@@ -274,6 +278,8 @@ TEST(VertexRadius, ACurvedSurfaceKeepsItsDiscsAFractionOfItsRadiusOfCurvature) {
   write_sphere_furnace((dir / "sphere.obj").string(), SphereFurnace{});
   LoadResult lr = load_obj((dir / "sphere.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.radius_rule = RadiusRule::Pilot;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 300000;
   o.refine = Refine::None;
@@ -301,6 +307,8 @@ TEST(VertexRadius, FixedRadiusAndTheSphereRuleKeepOneRadius) {
   write_light_over_floor((dir / "lf.obj").string(), lf);
   LoadResult lr = load_obj((dir / "lf.obj").string());
   Options o;
+  o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.radius_rule = RadiusRule::Pilot;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 20000;
   o.refine = Refine::None;

@@ -24,7 +24,7 @@ std::string flag_of(const std::string& setting) {
   static const std::map<std::string, std::string> flags = {
       {"crease_degrees", "--crease-angle"}, {"max_edge", "--max-edge"}, {"max_bounces", "--max-bounces"},
       {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},     {"sun_diameter", "--sun-diameter"},
-      {"target_error", "--target-error"},   {"time_limit", "--time-limit"}};
+      {"target_error", "--target-error"},   {"time_limit", "--time-limit"},     {"direct_samples", "--direct-samples"}};
   const auto it = flags.find(setting);
   return it != flags.end() ? it->second : "--" + setting;
 }
@@ -279,6 +279,7 @@ int parse(int argc, char** argv, Command& cmd) {
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
+  std::string direct = o.direct == Direct::Rays ? "rays" : "photons", direct_samples = std::to_string(o.direct_samples);
   std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto",
       max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
@@ -303,6 +304,13 @@ int parse(int argc, char** argv, Command& cmd) {
                  "smoothing bias, from 1/4 to 5 times the sphere rule's) or sphere (0.038 R (photons / 1e6)^(-1/6) "
                  "everywhere, R the bounding-sphere radius)")
       ->capture_default_str()->check(CLI::IsMember({"pilot", "sphere"}));
+  app.add_option("--direct", direct,
+                 "rays: the direct light by shadow rays at every vertex, the discs counting only light after a "
+                 "diffuse bounce; photons: everything from the discs (the paper)")
+      ->capture_default_str()->check(CLI::IsMember({"rays", "photons"}));
+  app.add_option("--direct-samples", direct_samples,
+                 "With --direct rays: shadow-ray samples per vertex side, at least (1 to 1048576; up to 8x where noisy)")
+      ->capture_default_str();
   app.add_option("--seed", seed, "Random seed (0 to 2^64 - 1); the same seed gives the same output")->capture_default_str();
   app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
       ->capture_default_str();
@@ -389,6 +397,7 @@ int parse(int argc, char** argv, Command& cmd) {
   o.estimator = estimator == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
   o.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Random;
   o.radius_rule = radius_rule == "pilot" ? RadiusRule::Pilot : RadiusRule::Sphere;
+  o.direct = direct == "rays" ? Direct::Rays : Direct::Photons;
   cmd.render.progress = !cmd.quiet;
   cmd.render.irradiance = quantity == "irradiance";
   try {
@@ -403,6 +412,7 @@ int parse(int argc, char** argv, Command& cmd) {
     set_option("--max-edge", "max_edge", max_edge, o.max_edge);
     set_option("--crease-angle", "crease_degrees", crease, o.crease_degrees);
     set_option("--max-bounces", "max_bounces", bounces, o.max_bounces);
+    set_option("--direct-samples", "direct_samples", direct_samples, o.direct_samples);
     set_option("--patches", "patches_per_face", patches, o.patches_per_face);
     set_option("--slabs", "slabs", slabs, o.slabs);
     set_option("--tile-size", "tile_size", tile, o.tile_size);

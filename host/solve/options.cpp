@@ -57,6 +57,7 @@ std::string option_range(const std::string& setting) {
       {"max_vertices", "must be a whole number from 1 to 4294967295 (0: the default)"},
       {"crease_degrees", "must be an angle from 0 to 180 degrees"},
       {"max_bounces", "must be a whole number from 1 to 18446744073709551615"},
+      {"direct_samples", "must be a whole number from 1 to 1048576"},
       {"patches_per_face", "must be a whole number from 1 to 64 (0: chosen)"},
       {"slabs", "must be a whole number from 1 to 64 (0: chosen)"},
       {"tile_size", "must be a whole number from 1 to 4096 (0: chosen)"},
@@ -80,6 +81,7 @@ void validate(const Options& o) {
   if (o.max_vertices > 0xFFFFFFFFull) fail("max_vertices");
   if (!(o.crease_degrees >= 0 && o.crease_degrees <= 180)) fail("crease_degrees");
   if (o.max_bounces < 1) fail("max_bounces");
+  if (o.direct_samples < 1 || o.direct_samples > (1u << 20)) fail("direct_samples");
   if (o.patches_per_face < 0 || o.patches_per_face > 64) fail("patches_per_face");
   if (o.slabs < 0 || o.slabs > 64) fail("slabs");
   if (o.tile_size < 0 || o.tile_size > 4096) fail("tile_size");

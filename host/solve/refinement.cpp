@@ -27,6 +27,16 @@ std::atomic<bool> keeps_segments{true};  // set_refine_keeps_segments
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// Vertex j of `from` as vertex k of `to`.
+void copy_vertex_sums(const VertexSums& from, size_t j, VertexSums& to, size_t k) {
+  to.sum[k] = from.sum[j], to.sum_back[k] = from.sum_back[j];
+  to.mom_u[k] = from.mom_u[j], to.mom_v[k] = from.mom_v[j];
+  to.mom_u_back[k] = from.mom_u_back[j], to.mom_v_back[k] = from.mom_v_back[j];
+  to.sq[k] = from.sq[j], to.sq_back[k] = from.sq_back[j];
+  to.hits[k] = from.hits[j], to.hits_back[k] = from.hits_back[j];
+  to.cand[k] = from.cand[j], to.corrected[k] = from.corrected[j];
+}
+
 // Appends the sums of vertices estimated after the first ones.
 void append_sums(VertexSums& all, const VertexSums& more) {
   auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
@@ -55,17 +65,23 @@ DiscSetup round_setup(const Options& o, float r, float scene_radius, int channel
   return ds;
 }
 
-// The refinement's criterion from the current estimate: per vertex the luminance of E on its lit
-// side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
+// The refinement's criterion from the current estimate (the discs' and, with --direct rays, the
+// shadow rays'): per vertex the luminance of E on its lit side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
 // the channels' errors, which bounds the error of the luminance). Triangles are split where
 // vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
 // edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
 // closer than r share most crossings); r is the mean radius of an edge's ends.
 RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, uint64_t photons,
-                                 size_t budget) {
+                                 size_t budget, const DirectSides* direct) {
   RefineCriterion c;
   c.radius = d.radius;  // edges measured in the radii of their ends
   c.min_edge = 1;
+  if (direct) {
+    // Shadow rays resolve the direct light's edges at any spacing (a vertex's value is its own,
+    // not a disc's mean): split down to a tenth of the radius where neighbours differ by 10%.
+    c.min_edge = 0.1f;
+    c.relative = 0.1;
+  }
   c.coarse_edge = 8;
   c.max_vertices = budget;
   const size_t n = sums.size();
@@ -76,14 +92,14 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
   for (size_t v = 0; v < n; ++v) {
     std::array<double, 3> f, b;
     vertex_irradiance(sums, d, v, power, f, b);
-    const float r = d.radius[v];
+    if (direct)
+      for (int k = 0; k < 3; ++k) f[k] += direct->e[v][k], b[k] += direct->e_back[v][k];
     const bool back = lum(b) > lum(f);
-    const auto& fits = back ? d.fit_back : d.fit;
-    const std::array<double, 3>* row = fits.empty() ? nullptr : &fits[v];
-    std::array<double, 3> se;
-    for (int k = 0; k < 3; ++k)
-      se[k] = back ? side_stderr(sums.sum_back[v][k], sums.sq_back[v][k], row, power, d.area_back[v], r, np)
-                   : side_stderr(sums.sum[v][k], sums.sq[v][k], row, power, d.area[v], r, np);
+    std::array<double, 3> sf, sb;
+    vertex_stderr(sums, d, v, power, np, sf, sb);
+    std::array<double, 3> se = back ? sb : sf;
+    if (direct)
+      for (int k = 0; k < 3; ++k) se[k] = std::hypot(se[k], back ? direct->se_back[v][k] : direct->se[v][k]);
     c.value[v] = lum(back ? b : f);
     c.sigma[v] = lum(se);
   }
@@ -201,7 +217,8 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint64_t>& back_hits, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
-                       VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log) {
+                       VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
+                       DirectSides& direct_sides, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
   const float r = float(st.radius);  // the median: sizes the bucket cells
@@ -216,40 +233,109 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     const size_t first = m.size();
     passes.make_room(added_last, storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
     std::vector<std::array<uint32_t, 2>> parents;
-    if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget), &parents) == 0) break;
-    std::vector<uint32_t> ids(m.size() - first);
-    SampleMesh added;
+    if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr),
+                     &parents) == 0)
+      break;
+    const size_t n_new = m.size() - first;
     const std::vector<uint8_t> two_sided =
         back_sides(tracer, back_hits, m, first, o.radius > 0 ? float(o.radius) : default_radius(scene, o.photons));
-    std::vector<float> radii(ids.size());  // a new vertex's: the mean of its edge's ends'
-    for (size_t k = 0; k < ids.size(); ++k) {
-      radii[k] = 0.5f * (sides.radius[parents[k][0]] + sides.radius[parents[k][1]]);
-      const uint32_t v = ids[k] = uint32_t(first + k);
+    std::vector<float> radii(n_new);  // a new vertex's: the mean of its edge's ends'
+    // With --direct rays, a new vertex on an edge no longer than its radius takes the mean of the
+    // ends' disc light (given): their discs share most crossings, and the light after a bounce is
+    // smooth at that scale. The others are estimated from the photons.
+    std::vector<uint8_t> given(n_new, 0);
+    std::vector<uint32_t> ids;  // the estimated ones
+    std::vector<uint8_t> est_two_sided;
+    std::vector<float> est_radii;
+    SampleMesh added;
+    for (size_t k = 0; k < n_new; ++k) {
+      const uint32_t a = parents[k][0], b = parents[k][1], v = uint32_t(first + k);
+      radii[k] = 0.5f * (sides.radius[a] + sides.radius[b]);
+      given[k] = direct && length(m.pos[a] - m.pos[b]) <= radii[k];
+      if (given[k]) continue;
+      ids.push_back(v), est_two_sided.push_back(two_sided[k]), est_radii.push_back(radii[k]);
       added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
       added.mesh.push_back(m.mesh[v]), added.material.push_back(m.material[v]);
     }
     sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
-    DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, radii, float(o.crease_degrees), two_sided, &ids)
-                                   : whole_discs(added, radii, two_sided);
-    st.clipped_vertices += clips.clipped();
-    DiscEstimator est(backend, added, std::move(clips), tri_n, round_setup(o, r, scene.radius, st.channels, rays), &storage);
-    VertexSums more(ids.size());
-    PassCounters pc;
-    const std::string label = "estimating round " + std::to_string(round + 1);
-    passes.make_room(ids.size(), storage.capacity_bytes());
-    added_last = ids.size();
-    for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
-      const Segments& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
-      const std::string pass_name =
-          passes.slots() == 1 ? label
-                              : pass_label(label.c_str(), passes.round_of(slot), rounds > 1, passes.pass_of(slot),
-                                           plan.passes);
-      est.add_pass(slot_segs, more, pc, pass_name, o.progress);
+    if (direct) {
+      const auto t_direct = Clock::now();
+      direct_sides.append(direct->estimate(m, first, two_sided));
+      st.direct_seconds += since(t_direct);
+    }
+    VertexSums more(n_new);
+    DiscSides round_sides;
+    round_sides.radius = radii;
+    round_sides.area.assign(n_new, 1.f), round_sides.area_back.assign(n_new, 1.f);
+    if (!ids.empty()) {
+      DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, est_radii, float(o.crease_degrees), est_two_sided, &ids)
+                                     : whole_discs(added, est_radii, est_two_sided);
+      st.clipped_vertices += clips.clipped();
+      DiscEstimator est(backend, added, std::move(clips), tri_n, round_setup(o, r, scene.radius, st.channels, rays),
+                        &storage);
+      VertexSums part(ids.size());
+      PassCounters pc;
+      const std::string label = "estimating round " + std::to_string(round + 1);
+      passes.make_room(ids.size(), storage.capacity_bytes());
+      added_last = ids.size();
+      for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
+        const Segments& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
+        const std::string pass_name =
+            passes.slots() == 1 ? label
+                                : pass_label(label.c_str(), passes.round_of(slot), rounds > 1, passes.pass_of(slot),
+                                             plan.passes);
+        est.add_pass(slot_segs, part, pc, pass_name, o.progress);
+      }
+      DiscSides est_sides;
+      est_sides.append(est, o.moment_fit);
+      if (!est_sides.fit.empty()) round_sides.fit.assign(n_new, {0, 0, 0}), round_sides.fit_back = round_sides.fit;
+      for (size_t j = 0; j < ids.size(); ++j) {
+        const size_t k = ids[j] - first;
+        copy_vertex_sums(part, j, more, k);
+        round_sides.area[k] = est_sides.area[j], round_sides.area_back[k] = est_sides.area_back[j];
+        if (!est_sides.fit.empty()) round_sides.fit[k] = est_sides.fit[j], round_sides.fit_back[k] = est_sides.fit_back[j];
+      }
+    }
+    if (direct) {
+      round_sides.given = given;
+      for (auto* q : {&round_sides.given_e, &round_sides.given_e_back, &round_sides.given_se, &round_sides.given_se_back})
+        q->assign(n_new, {0, 0, 0});
+      const double np = double(std::max<uint64_t>(st.photons, 1));
+      // An end that no light reaches (under a box, inside a wall: dark on both its direct and disc
+      // light) tells nothing of a new vertex that the shadow rays see lit: it takes the other's.
+      auto dark = [&](uint32_t p, bool back) {
+        std::array<double, 3> f, b;
+        vertex_irradiance(sums, sides, p, power, f, b);
+        const auto& e = back ? b : f;
+        const auto& d = back ? direct_sides.e_back[p] : direct_sides.e[p];
+        return luminance(std::array<double, 3>{e[0] + d[0], e[1] + d[1], e[2] + d[2]});
+      };
+      for (size_t k = 0; k < n_new; ++k) {
+        if (!given[k]) continue;
+        const size_t v = first + k;
+        for (int side = 0; side < 2; ++side) {
+          const bool lit = luminance(side ? direct_sides.e_back[v] : direct_sides.e[v]) > 0;
+          const double la = dark(parents[k][0], side), lb = dark(parents[k][1], side);
+          double wa = 0.5, wb = 0.5;
+          if (lit && la <= 0.02 * lb) wa = 0, wb = 1;
+          if (lit && lb <= 0.02 * la) wa = 1, wb = 0;
+          for (int j = 0; j < 2; ++j) {
+            const uint32_t p = parents[k][size_t(j)];
+            const double w = j ? wb : wa;
+            std::array<double, 3> f, b, sf, sb;
+            vertex_irradiance(sums, sides, p, power, f, b);
+            vertex_stderr(sums, sides, p, power, np, sf, sb);
+            auto& e = side ? round_sides.given_e_back[k] : round_sides.given_e[k];
+            auto& se = side ? round_sides.given_se_back[k] : round_sides.given_se[k];
+            for (int c = 0; c < 3; ++c) e[c] += w * (side ? b : f)[c], se[c] += w * (side ? sb : sf)[c];
+          }
+        }
+      }
     }
     append_sums(sums, more);
-    sides.append(est, o.moment_fit);
+    sides.append(round_sides);
     ++st.refine_rounds;
-    if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(ids.size()) + " vertices added");
+    if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(n_new) + " vertices added");
   }
   st.refine_traced_passes = passes.traced();
   st.refine_kept_passes = passes.kept();

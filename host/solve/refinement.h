@@ -15,6 +15,7 @@
 #include "estimate/pass_estimator.h"
 #include "solve/memory_plan.h"
 #include "solve/sides.h"
+#include "trace/direct_light.h"
 #include "trace/tracer.h"
 
 namespace tpde {
@@ -24,11 +25,13 @@ namespace tpde {
 // sides as the solve's (back_sides.h);
 // segments_per_photon: the pilot's, for the frames. `segs` holds the segments of pass slot `held`
 // (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
-// `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none.
+// `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none. With `direct`
+// (--direct rays), direct_sides holds the vertices' direct light, and new vertices get theirs.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint64_t>& back_hits, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
-                       VertexSums& sums, DiscSides& sides, double power, Solution& sol, const Logger& log);
+                       VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
+                       DirectSides& direct_sides, Solution& sol, const Logger& log);
 
 // For tests: whether the refinement may keep the passes' segments (it may unless told otherwise);
 // without, it traces every pass again for every round, as before issue 19's change, so that the two

@@ -28,6 +28,7 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
                       Segments& segs) {
   const PhotonRange range = pass_photons(o.photons, pass, passes);
   TraceConfig tc;
+  tc.indirect_only = o.direct == Direct::Rays;
   tc.seed = o.seed;
   tc.first_photon = round * o.photons + range.first;
   tc.count = range.count;

@@ -17,6 +17,35 @@ namespace tpde {
 struct DiscSides {
   std::vector<float> radius, area, area_back;
   std::vector<std::array<double, 3>> fit, fit_back;  // empty without the fit
+  // Vertices the refinement added closer than a disc radius to both ends of their edge, with
+  // --direct rays: their discs' light (after a diffuse bounce, smooth at that scale) is the mean
+  // of the ends', given here (W/m^2 and its standard error, both sides) instead of estimated.
+  // Empty when there are none.
+  std::vector<uint8_t> given;
+  std::vector<std::array<double, 3>> given_e, given_e_back, given_se, given_se_back;
+  bool is_given(size_t v) const { return !given.empty() && given[v]; }
+  // Appends the sides of another vertex range (the given ones included).
+  void append(const DiscSides& d) {
+    const size_t n = radius.size(), m = d.radius.size();
+    auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+    cat(radius, d.radius), cat(area, d.area), cat(area_back, d.area_back);
+    if (!fit.empty() || !d.fit.empty()) {
+      fit.resize(n, {0, 0, 0}), fit_back.resize(n, {0, 0, 0});
+      if (d.fit.empty()) fit.resize(n + m, {0, 0, 0}), fit_back.resize(n + m, {0, 0, 0});
+      else cat(fit, d.fit), cat(fit_back, d.fit_back);
+    }
+    if (!given.empty() || !d.given.empty()) {
+      for (auto* q : {&given_e, &given_e_back, &given_se, &given_se_back}) q->resize(n, {0, 0, 0});
+      given.resize(n, 0);
+      if (d.given.empty()) {
+        given.resize(n + m, 0);
+        for (auto* q : {&given_e, &given_e_back, &given_se, &given_se_back}) q->resize(n + m, {0, 0, 0});
+      } else {
+        cat(given, d.given), cat(given_e, d.given_e), cat(given_e_back, d.given_e_back);
+        cat(given_se, d.given_se), cat(given_se_back, d.given_se_back);
+      }
+    }
+  }
   // Appends the sides of an estimator's vertices.
   void append(const PassEstimator& e, bool moment_fit) {
     radius.insert(radius.end(), e.disc_radius().begin(), e.disc_radius().end());
@@ -52,6 +81,10 @@ inline double side_stderr(double sum, double sq, const std::array<double, 3>* ro
 // Irradiance of vertex v, both sides, per channel.
 inline void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t v, double power,
                               std::array<double, 3>& front, std::array<double, 3>& back) {
+  if (d.is_given(v)) {
+    front = d.given_e[v], back = d.given_e_back[v];
+    return;
+  }
   const float r = d.radius[v];
   const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
   const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
@@ -59,6 +92,22 @@ inline void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t
     front[c] = side_irradiance(sums.sum[v][c], sums.mom_u[v][c], sums.mom_v[v][c], fit, power, d.area[v], r);
     back[c] = side_irradiance(sums.sum_back[v][c], sums.mom_u_back[v][c], sums.mom_v_back[v][c], fit_back, power,
                               d.area_back[v], r);
+  }
+}
+
+// The standard error of vertex v's irradiance, both sides, per channel, over n photons.
+inline void vertex_stderr(const VertexSums& sums, const DiscSides& d, size_t v, double power, double n,
+                          std::array<double, 3>& front, std::array<double, 3>& back) {
+  if (d.is_given(v)) {
+    front = d.given_se[v], back = d.given_se_back[v];
+    return;
+  }
+  const float r = d.radius[v];
+  const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
+  const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
+  for (int c = 0; c < 3; ++c) {
+    front[c] = side_stderr(sums.sum[v][c], sums.sq[v][c], fit, power, d.area[v], r, n);
+    back[c] = side_stderr(sums.sum_back[v][c], sums.sq_back[v][c], fit_back, power, d.area_back[v], r, n);
   }
 }
 

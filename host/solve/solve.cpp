@@ -31,6 +31,7 @@
 #include "solve/rounds.h"
 #include "solve/sides.h"
 #include "solve/vertex_radius.h"
+#include "trace/direct_light.h"
 #include "trace/tracer.h"
 
 namespace tpde {
@@ -294,24 +295,27 @@ void check_leak(const Tracer& tracer, Solution& sol) {
 
 // Stage: E at every vertex, both sides, per channel (sum * power / disc area, segments carrying
 // power in units of `power` W, or the local-linear fit at a clipped disc), with its standard error
-// (side_stderr; photons: the N independent terms of the sums). Also after each round, for the
-// error reached.
-void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, Solution& sol) {
+// (side_stderr; photons: the N independent terms of the sums), plus the direct light of the shadow
+// rays where there are any (their error and the discs' are independent). Also after each round,
+// for the error reached.
+void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons,
+                    const DirectSides* direct, Solution& sol) {
   const size_t nv = sums.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {  // each vertex its own
     vertex_irradiance(sums, sides, v, power, sol.irradiance[v], sol.irradiance_back[v]);
-    const float r = sides.radius[v];
-    const std::array<double, 3>* fit = sides.fit.empty() ? nullptr : &sides.fit[v];
-    const std::array<double, 3>* fit_back = sides.fit_back.empty() ? nullptr : &sides.fit_back[v];
+    vertex_stderr(sums, sides, v, power, n, sol.irradiance_stderr[v], sol.irradiance_stderr_back[v]);
+    if (!direct) return;
     for (int c = 0; c < 3; ++c) {
-      sol.irradiance_stderr[v][c] = side_stderr(sums.sum[v][c], sums.sq[v][c], fit, power, sides.area[v], r, n);
-      sol.irradiance_stderr_back[v][c] =
-          side_stderr(sums.sum_back[v][c], sums.sq_back[v][c], fit_back, power, sides.area_back[v], r, n);
+      sol.irradiance[v][c] += direct->e[v][c];
+      sol.irradiance_back[v][c] += direct->e_back[v][c];
+      sol.irradiance_stderr[v][c] = std::hypot(sol.irradiance_stderr[v][c], direct->se[v][c]);
+      sol.irradiance_stderr_back[v][c] = std::hypot(sol.irradiance_stderr_back[v][c], direct->se_back[v][c]);
     }
   });
+  if (direct) sol.irradiance_direct = direct->e, sol.irradiance_direct_back = direct->e_back;
 }
 
 // Stage: B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex (E from
@@ -392,6 +396,19 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   RoundStop stop(o);
   DiscSides sides;
   sides.append(*est.pass, o.moment_fit);
+  // The direct light by shadow rays, before the rounds so that their error includes it (rank 0
+  // alone, which holds the run's sums).
+  std::unique_ptr<DirectLight> direct;
+  DirectSides direct_sides;
+  if (o.direct == Direct::Rays && split.rank() == 0) {
+    const auto t_direct = Clock::now();
+    direct = std::make_unique<DirectLight>(scene, distant_lights(o), o.two_sided_emitters, o.seed, o.direct_samples,
+                                           float(o.crease_degrees));
+    if (log) log("direct light: shadow rays at " + std::to_string(sol.mesh.size()) + " vertices");
+    direct_sides = direct->estimate(sol.mesh, 0, sol.two_sided);
+    st.direct_seconds += since(t_direct);
+  }
+  const DirectSides* dsides = direct ? &direct_sides : nullptr;
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
@@ -404,7 +421,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       if (done) break;
       continue;
     }
-    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, sol);
+    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, dsides, sol);
     const double error = error_summary(sol).rms;
     if (log) {
       char line[128];
@@ -435,12 +452,18 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     while (last > 0 && !split.runs(last)) --last;
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
     refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, pilot.segments_per_photon, plan,
-                      st.rounds, segs, held, std::move(storage), sums, sides, power, sol, log);
+                      st.rounds, segs, held, std::move(storage), sums, sides, power, direct.get(), direct_sides, sol,
+                      log);
   }
   Segments().swap(segs);
   est.backend.reset();
   tracer.reset();
-  set_irradiance(sums, sides, power, st.photons, sol);
+  if (direct) {
+    st.direct_rays = direct->rays();
+    for (size_t v = 0; v < direct_sides.size(); ++v)
+      st.direct_samples += direct_sides.samples[v] + direct_sides.samples_back[v];
+  }
+  set_irradiance(sums, sides, power, st.photons, dsides, sol);
   finish(scene, o, sums, std::move(sides), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;

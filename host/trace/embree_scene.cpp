@@ -1,6 +1,8 @@
 // One-geometry Embree scene of a Scene's triangles (embree_scene.h).
 #include "trace/embree_scene.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace tpde {
@@ -31,11 +33,51 @@ EmbreeScene::EmbreeScene(const Scene& s) {
     rtcReleaseGeometry(g);
   }
   rtcCommitScene(scene_);
+  face_n_ = s.face_normals();
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) {
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
     throw std::runtime_error("Embree: scene build failed");
   }
+}
+
+namespace {
+
+struct NearQuery {
+  const Scene* s;
+  const std::vector<float3>* fn;
+  std::vector<uint32_t>* out;
+};
+
+bool near_face(RTCPointQueryFunctionArguments* a) {
+  const auto* q = static_cast<NearQuery*>(a->userPtr);
+  const Triangle& t = q->s->triangles[a->primID];
+  const float3 p{a->query->x, a->query->y, a->query->z};
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, d2 = 0.f;
+  for (uint32_t v : t.v) {
+    const float x[3] = {q->s->positions[v].x, q->s->positions[v].y, q->s->positions[v].z};
+    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], x[c]), hi[c] = std::max(hi[c], x[c]);
+  }
+  const float pc[3] = {p.x, p.y, p.z};
+  for (int c = 0; c < 3; ++c) {
+    const float e = pc[c] < lo[c] ? lo[c] - pc[c] : (pc[c] > hi[c] ? pc[c] - hi[c] : 0.f);
+    d2 += e * e;
+  }
+  const float3 a0 = q->s->positions[t.v[0]], n = (*q->fn)[a->primID];
+  const float plane = std::fabs((p.x - a0.x) * n.x + (p.y - a0.y) * n.y + (p.z - a0.z) * n.z);
+  if (d2 <= a->query->radius * a->query->radius && plane <= a->query->radius) q->out->push_back(a->primID);
+  return false;
+}
+
+}  // namespace
+
+void EmbreeScene::faces_near(const Scene& s, float3 p, float radius, std::vector<uint32_t>& out) const {
+  RTCPointQuery q;
+  q.x = p.x, q.y = p.y, q.z = p.z, q.time = 0.f, q.radius = radius;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  NearQuery nq{&s, &face_n_, &out};
+  rtcPointQuery(scene_, &q, &ctx, near_face, &nq);
 }
 
 EmbreeScene::~EmbreeScene() {

@@ -19,12 +19,16 @@ class EmbreeScene {
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;
   RTCScene get() const { return scene_; }
+  // Appends the scene triangles whose bounding box lies within `radius` of p and whose plane
+  // passes within it (a superset of those within radius, cheap to test).
+  void faces_near(const Scene& s, float3 p, float radius, std::vector<uint32_t>& out) const;
 
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::vector<float> vertices_;    // padded: Embree reads 16 bytes past the last vertex
   std::vector<uint32_t> indices_;
+  std::vector<float3> face_n_;
 };
 
 }  // namespace tpde

@@ -385,10 +385,11 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
   // so that the next query needs no look-up in the scene's triangle table (a cache miss a segment).
   auto [skip_geom, skip_prim] = embree_id(tri);
   const bool local = em.tri != kNoTri;
-  const size_t first_segment = segs.size();
   ++st.photons;
   (local ? st.local_photons : st.distant_photons) += 1;
   float reach = 0.f;  // length of the segment that ended at pos
+  bool bounced = false;  // a diffuse bounce so far: the light is indirect from here on
+  uint64_t traced = 0;   // segments of this photon, stored or not
   for (uint64_t bounce = 0;; ++bounce) {
     Hit h[2];
     nearest_two_after(pos, dir, skip_geom, skip_prim, h, reach);
@@ -404,7 +405,8 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
     s.w[0] = phi[0], s.w[1] = phi[1], s.w[2] = phi[2];
     s.origin_tri = tri;
     s.hit_mesh = h[0].mesh;
-    segs.push_back(s);
+    ++traced;
+    if (bounced || !cfg.indirect_only) segs.push_back(s);
     if (h[0].mesh == kNoMesh) {
       ++st.escaped;
       st.local_escaped += local;
@@ -437,11 +439,12 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
       continue;
     }
     for (int ch = 0; ch < 3; ++ch) phi[ch] = fr[ch] / S;
+    bounced = true;
     float3 hn{nm.x, nm.y, nm.z};
     if (dot(hn, dir) > 0.f) hn = hn * -1.f;  // reflect on the side the photon arrived from
     dir = cosine_direction(hn, rng.next_float(), rng.next_float());
   }
-  if (local) st.local_segments += segs.size() - first_segment;
+  if (local) st.local_segments += traced;
 }
 
 TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progress) const {

@@ -26,6 +26,7 @@ struct TraceConfig {
   uint64_t max_bounces = 64;
   bool count_back_hits = false;  // count, per scene triangle, the segments that hit it from behind
   bool sobol = false;            // the first draws of each photon from scrambled Sobol (photon_sampler.h)
+  bool indirect_only = false;    // store only segments after a diffuse bounce (the direct light comes from rays)
 };
 
 struct TraceStats {

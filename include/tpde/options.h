@@ -47,6 +47,12 @@ enum class RadiusRule { Pilot, Sphere };
 // says the light changes (host/scene/adaptive_refine.h), re-estimating from the same photons.
 enum class Refine { None, Auto };
 
+// Where the direct light (the photons' first flight from an emitter, the sky or the sun, through
+// thin glass) comes from: Rays, shadow rays at every vertex side (host/trace/direct_light.h), the
+// photon discs then holding only the light after a diffuse bounce; Photons, the discs alone (the
+// paper).
+enum class Direct { Rays, Photons };
+
 // A sun: the direction toward it (any length), the irradiance it gives a surface facing it
 // (W/m^2 per channel) and its angular diameter; its radiance is uniform over that cone.
 struct Sun {
@@ -63,7 +69,7 @@ struct Options {
   EstimatorKind estimator = EstimatorKind::Tpde;
   uint64_t photons = 1000000;
   double radius = 0;            // > 0: this radius at every vertex; 0: by radius_rule
-  RadiusRule radius_rule = RadiusRule::Pilot;
+  RadiusRule radius_rule = RadiusRule::Sphere;  // bench/real_accuracy.sh: the sphere rule wins on every real scene
   uint64_t seed = 1;
   Sampler sampler = Sampler::Sobol;  // bench/sampler.sh: less error at equal photons on the exact scenes
   uint64_t passes = 1;
@@ -78,6 +84,8 @@ struct Options {
   uint64_t max_vertices = 0;     // Auto's budget of sample vertices (0: 500,000, or what the memory holds)
   double crease_degrees = 30;
   uint64_t max_bounces = 64;
+  Direct direct = Direct::Rays;
+  uint64_t direct_samples = 16;  // Rays: the samples every vertex side takes at least (up to 8x where noisy)
   bool plucker = true;
   int patches_per_face = 0;     // 0: chosen from radius and ray count
   int slabs = 0;                // depth slabs per patch (0: chosen)

@@ -44,6 +44,9 @@ struct Stats {
   double radius = 0, eps = 0;  // the median disc radius, and its plane tolerance's disc term
   double radius_min = 0, radius_max = 0;  // over the vertices (the same as radius with --radius)
   double radius_seconds = 0;   // choosing the radii from the pilot (part of build_seconds)
+  // --direct rays: the shadow rays' seconds (refinement's new vertices included), rays and samples.
+  double direct_seconds = 0;
+  uint64_t direct_rays = 0, direct_samples = 0;
   double reflectance_seconds = 0;  // the vertices' texture averages (vertex_reflectance; after the estimate)
   // The relative standard errors of the vertex sides counted by error_summary (below).
   uint64_t error_sides = 0;
@@ -73,6 +76,9 @@ struct Solution {
   // to a vertex's sum, so Var E = (P / A)^2 (sum (w f)^2 - (sum w f)^2 / N) over its crossings'
   // weights w f, N photons, P the power scale and A the disc area (radiosity's is rho times it).
   std::vector<std::array<double, 3>> irradiance_stderr, irradiance_stderr_back;
+  // With --direct rays (Options::direct): the part of irradiance* from the shadow rays (the rest
+  // is the discs' light after a diffuse bounce); empty otherwise.
+  std::vector<std::array<double, 3>> irradiance_direct, irradiance_direct_back;
   std::vector<uint64_t> hits, hits_back;          // crossings counted per vertex
   std::vector<float> disc_area, disc_area_back;   // area each vertex's sum was divided by
   std::vector<float> disc_radius;                 // each vertex's disc radius

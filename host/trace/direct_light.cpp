@@ -1,0 +1,259 @@
+// Direct light by shadow rays (direct_light.h).
+#include "trace/direct_light.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/rng.h"
+#include "common/sobol.h"
+#include "common/vec.h"
+#include "disc_math.h"
+#include "trace/surface_start.h"
+
+namespace tpde {
+namespace {
+
+constexpr uint32_t kMaxSampleFactor = 8;
+constexpr double kTargetRelative = 0.01;
+
+double lum(const std::array<float, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+double lum(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
+
+float3 about(float3 a, float cos_t, float phi) {
+  float3 t, b;
+  dev::tp_basis(a, &t, &b);
+  const float sin_t = std::sqrt(std::max(0.f, 1.f - cos_t * cos_t));
+  return normalize(t * (sin_t * std::cos(phi)) + b * (sin_t * std::sin(phi)) + a * cos_t);
+}
+
+float unit_float(uint32_t x) { return float(x >> 8) * (1.0f / 16777216.0f); }
+
+RTCRayHit ray_hit(float3 o, float3 d, float tfar) {
+  RTCRayHit rh{};
+  rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+  rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+  rh.ray.tnear = 0.f, rh.ray.tfar = tfar, rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0.f;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
+}  // namespace
+
+void DirectSides::append(const DirectSides& m) {
+  auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
+  cat(e, m.e), cat(e_back, m.e_back), cat(se, m.se), cat(se_back, m.se_back);
+  cat(samples, m.samples), cat(samples_back, m.samples_back);
+}
+
+DirectLight::DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
+                         uint64_t min_samples, float crease_degrees)
+    : scene_(scene), rtc_(scene), lights_(lights), two_sided_(two_sided_emitters), seed_(seed),
+      min_samples_(uint32_t(std::clamp<uint64_t>(min_samples, 1, 1u << 20))),
+      cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)) {
+  hair_ = 1e-5f * std::max(scene.radius, 1e-30f);
+  fn_ = scene.face_normals();
+  prob_.assign(scene.triangles.size(), 0.0);
+  for (const Material& m : scene.materials) glass_ = glass_ || m.transmits();
+  for (uint32_t t = 0; t < scene.triangles.size(); ++t) {
+    const Material& m = scene.materials[scene.triangles[t].material];
+    const double power = lum(m.ke) * double(scene.area(t));
+    if (!m.emits() || !(power > 0)) continue;
+    total_ += power;
+    emitters_.push_back(t);
+    cdf_.push_back(total_);
+  }
+  for (size_t k = 0; k < emitters_.size(); ++k) prob_[emitters_[k]] = (cdf_[k] - (k ? cdf_[k - 1] : 0.0)) / total_;
+  cos_sun_ = std::cos(lights_.sun_half_angle);
+}
+
+std::array<float, 3> DirectLight::transmittance(float3 o, float3 d, float tfar) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ++rays_;
+  if (!glass_) {
+    RTCRay r = ray_hit(o, d, tfar).ray;
+    rtcOccluded1(rtc_.get(), &ctx, &r);
+    const float pass = r.tfar == -INFINITY ? 0.f : 1.f;
+    return {pass, pass, pass};
+  }
+  std::array<float, 3> tr{1.f, 1.f, 1.f};
+  for (int layer = 0; layer < 64; ++layer) {
+    RTCRayHit rh = ray_hit(o, d, tfar);
+    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return tr;
+    const Material& m = scene_.materials[scene_.triangles[rh.hit.primID].material];
+    if (!m.transmits()) return {0.f, 0.f, 0.f};
+    for (int c = 0; c < 3; ++c) tr[size_t(c)] *= m.transmit[size_t(c)];
+    const float t = rh.ray.tfar + hair_;
+    o = o + d * t;
+    tfar -= t;
+    if (!(tfar > 0.f)) return tr;
+  }
+  return {0.f, 0.f, 0.f};
+}
+
+double DirectLight::light_pdf(uint32_t tri, float d, float cos_y) const {
+  const double p = prob_[tri];
+  if (!(p > 0) || !(cos_y > 0)) return 0;
+  return p / double(scene_.area(tri)) * double(d) * double(d) / double(cos_y);
+}
+
+void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const {
+  const uint64_t h = splitmix64_mix(seed_ * 0x9E3779B97F4A7C15ull ^ splitmix64_mix(2 * v + uint64_t(side) + 0x51ED2701ull));
+  uint32_t scramble[kSobolDims];
+  for (int d = 0; d < kSobolDims; ++d) scramble[d] = uint32_t(splitmix64_mix(h + uint64_t(d)) >> 32);
+  const float3 o = x;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  for (uint32_t k = from; k < to; ++k) {
+    const std::array<uint32_t, kSobolDims> p = sobol32_point(k);
+    float u[kSobolDims];
+    for (int d = 0; d < kSobolDims; ++d) u[d] = unit_float(owen_scramble(p[size_t(d)], scramble[d]));
+    std::array<double, 3> e{0, 0, 0};
+    // A point on the emitters, by power.
+    if (!emitters_.empty()) {
+      const double pick = double(u[0]) * total_;
+      const size_t j = std::min(emitters_.size() - 1,
+                                size_t(std::upper_bound(cdf_.begin(), cdf_.end(), pick) - cdf_.begin()));
+      const uint32_t tri = emitters_[j];
+      const Triangle& T = scene_.triangles[tri];
+      float a = u[1], b = u[2];
+      if (a + b > 1.f) a = 1.f - a, b = 1.f - b;
+      const float3 p0 = scene_.positions[T.v[0]], p1 = scene_.positions[T.v[1]], p2 = scene_.positions[T.v[2]];
+      const float3 dv = p0 + (p1 - p0) * a + (p2 - p0) * b - o;
+      const float d = length(dv);
+      if (d > 0.f) {
+        const float3 w = dv * (1.f / d);
+        const float cx = dot(n, w);
+        float cy = -dot(fn_[tri], w);
+        if (two_sided_) cy = std::fabs(cy);
+        if (cx > 0.f && cy > 0.f) {
+          const std::array<float, 3> tr = transmittance(o, w, d * (1.f - 1e-4f));
+          if (tr[0] > 0.f || tr[1] > 0.f || tr[2] > 0.f) {
+            const double pl = light_pdf(tri, d, cy), pb = double(cx) / M_PI;
+            const double weight = pl * pl / (pl * pl + pb * pb) * double(cx) / pl;
+            const std::array<float, 3>& ke = scene_.materials[T.material].ke;
+            for (int c = 0; c < 3; ++c) e[size_t(c)] += weight * double(ke[size_t(c)]) * double(tr[size_t(c)]);
+          }
+        }
+      }
+    }
+    // A cosine direction: the emitters it sees (weighted against the point above) and the sky.
+    {
+      const float r2 = u[3], phi = 2.f * float(M_PI) * u[4];
+      const float3 w = about(n, std::sqrt(std::max(0.f, 1.f - r2)), phi);
+      const double pb = double(dot(n, w)) / M_PI;
+      std::array<double, 3> tr{1, 1, 1};
+      float3 oo = o;
+      float travelled = 0.f;
+      for (int layer = 0; layer < 64; ++layer) {
+        RTCRayHit rh = ray_hit(oo, w, INFINITY);
+        rtcIntersect1(rtc_.get(), &ctx, &rh);
+        ++rays_;
+        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+          if (dot(w, lights_.up) > 0.f)
+            for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(lights_.sky[size_t(c)]) * tr[size_t(c)];
+          break;
+        }
+        const uint32_t tri = rh.hit.primID;
+        travelled += rh.ray.tfar;
+        const Material& m = scene_.materials[scene_.triangles[tri].material];
+        if (m.emits() && prob_[tri] > 0) {
+          float cy = -dot(fn_[tri], w);
+          if (two_sided_) cy = std::fabs(cy);
+          if (cy > 0.f) {
+            const double pl = light_pdf(tri, travelled, cy), weight = pb * pb / (pb * pb + pl * pl);
+            for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(m.ke[size_t(c)]) * weight * tr[size_t(c)];
+          }
+        }
+        if (!m.transmits()) break;
+        for (int c = 0; c < 3; ++c) tr[size_t(c)] *= double(m.transmit[size_t(c)]);
+        oo = oo + w * (rh.ray.tfar + hair_);
+        travelled += hair_;
+      }
+    }
+    // The sun: a direction in its cone (radiance E / (pi sin^2 a) over it, as emitters.cpp).
+    if (lights_.sun) {
+      const float w_cos = 1.f - u[5] * (1.f - cos_sun_);
+      const float3 w = about(lights_.sun_dir, w_cos, 2.f * float(M_PI) * u[6]);
+      const float cx = dot(n, w);
+      if (cx > 0.f) {
+        const std::array<float, 3> tr = transmittance(o, w, INFINITY);
+        const double scale = 2.0 / (1.0 + double(cos_sun_)) * double(cx);
+        for (int c = 0; c < 3; ++c)
+          e[size_t(c)] += scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
+      }
+    }
+    for (int c = 0; c < 3; ++c) s.sum[size_t(c)] += e[size_t(c)], s.sq[size_t(c)] += e[size_t(c)] * e[size_t(c)];
+  }
+  s.n = to;
+}
+
+DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided) const {
+  const size_t n = m.size() > first ? m.size() - first : 0;
+  std::vector<Side> front(n), back(n);
+  auto mean = [](const Side& s) {
+    std::array<double, 3> e;
+    for (int c = 0; c < 3; ++c) e[size_t(c)] = s.n ? s.sum[size_t(c)] / s.n : 0.0;
+    return e;
+  };
+  auto stderr_of = [](const Side& s) {
+    std::array<double, 3> se{0, 0, 0};
+    if (s.n < 2) return se;
+    for (int c = 0; c < 3; ++c) {
+      const double mu = s.sum[size_t(c)] / s.n;
+      se[size_t(c)] = std::sqrt(std::max(0.0, s.sq[size_t(c)] / s.n - mu * mu) / double(s.n - 1));
+    }
+    return se;
+  };
+  const bool any_back = !two_sided.empty();
+  // Each side's rays start a hair off its surface and off the faces through the vertex (a crease,
+  // a corner, a box's foot on the floor), on the side its free space lies.
+  const std::vector<float3> inward = inward_directions(m);
+  std::vector<float3> start(n), start_back(n);
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
+    const size_t v = first + k;
+    const float hair = dev::tp_plane_tolerance(hair_, m.pos[v]);
+    std::vector<uint32_t> near;
+    rtc_.faces_near(scene_, m.pos[v], 4 * hair, near);
+    start[k] = surface_start(scene_, fn_, near, m.pos[v], m.nrm[v], true, inward[v], hair, cos_crease_);
+    add_samples(front[k], start[k], m.nrm[v], v, 0, 0, min_samples_);
+    if (any_back && two_sided[k]) {
+      start_back[k] = surface_start(scene_, fn_, near, m.pos[v], m.nrm[v] * -1.f, false, inward[v], hair, cos_crease_);
+      add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_);
+    }
+  });
+  // More samples where the error is above the target: 1% of the side's E, or of a tenth of the
+  // mean over the sides, whichever is larger (dark sides do not take the most).
+  double total = 0;
+  size_t sides = 0;
+  for (size_t k = 0; k < n; ++k) {
+    total += lum(mean(front[k])), ++sides;
+    if (back[k].n) total += lum(mean(back[k])), ++sides;
+  }
+  const double floor_e = sides ? 0.1 * total / double(sides) : 0.0;
+  const uint32_t cap = min_samples_ * kMaxSampleFactor;
+  tbb::parallel_for(size_t(0), n, [&](size_t k) {
+    const size_t v = first + k;
+    for (int side = 0; side < 2; ++side) {
+      Side& s = side ? back[k] : front[k];
+      if (!s.n) continue;
+      const float3 nn = side ? m.nrm[v] * -1.f : m.nrm[v];
+      while (s.n < cap && lum(stderr_of(s)) > kTargetRelative * std::max(lum(mean(s)), floor_e))
+        add_samples(s, side ? start_back[k] : start[k], nn, v, side, s.n, std::min(cap, 2 * s.n));
+    }
+  });
+  DirectSides out;
+  out.e.resize(n), out.e_back.resize(n), out.se.resize(n), out.se_back.resize(n);
+  out.samples.resize(n), out.samples_back.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    out.e[k] = mean(front[k]), out.se[k] = stderr_of(front[k]), out.samples[k] = front[k].n;
+    out.e_back[k] = mean(back[k]), out.se_back[k] = stderr_of(back[k]), out.samples_back[k] = back[k].n;
+  }
+  return out;
+}
+
+}  // namespace tpde

@@ -1,0 +1,76 @@
+// Direct light at the sample vertices by shadow rays (next-event estimation), so that the photon
+// discs carry only the light after a diffuse bounce (--direct rays, the default). A disc of any
+// radius smooths the sharp edges of direct shadows; a few occlusion rays at the vertex do not.
+//
+// Per vertex side (x, n), each sample adds: one point on the area emitters (chosen by power),
+// weighted against the cosine direction by the power heuristic; one cosine direction, whose ray
+// adds what it sees of an emitter (weighted alike) or, leaving the scene above the horizon, the
+// sky; one direction in the sun's cone. Rays pass thin glass with its transmittance, as the
+// photons do. Samples are a scrambled Sobol sequence per vertex side, so E after N samples
+// depends on (seed, vertex, side) alone. Every side takes min_samples; sides whose standard error
+// is above 1% of the larger of their E and a tenth of the mean then double theirs, up to 8 times
+// min_samples.
+#pragma once
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+#include <tpde/sample_mesh.h>
+#include <tpde/scene.h>
+
+#include "trace/embree_scene.h"
+#include "trace/emitters.h"
+
+namespace tpde {
+
+// Per sample vertex: the direct irradiance of both sides (the back's zero where it is not
+// estimated), its standard error (W/m^2 per channel) and the samples each side took.
+struct DirectSides {
+  std::vector<std::array<double, 3>> e, e_back, se, se_back;
+  std::vector<uint32_t> samples, samples_back;
+  size_t size() const { return e.size(); }
+  void append(const DirectSides& more);
+};
+
+class DirectLight {
+ public:
+  // crease_degrees: faces closer than that to a vertex's tangent plane are never grazed by its
+  // rays (the sample mesh's crease angle); others through the vertex push its rays' start off them.
+  DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
+              uint64_t min_samples, float crease_degrees);
+  // Vertices [first, m.size()) of m; two_sided[k] for vertex first + k says whether its back is
+  // estimated.
+  DirectSides estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided) const;
+  uint64_t rays() const { return rays_.load(); }
+
+ private:
+  struct Side {
+    std::array<double, 3> sum{0, 0, 0}, sq{0, 0, 0};
+    uint32_t n = 0;
+  };
+  // Samples [from, to) of side `side` of vertex v at (x, n).
+  // x is the rays' start (surface_start.h), n the side's normal.
+  void add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const;
+  // The fraction passing from o along d up to tfar through thin glass (0: an opaque face).
+  std::array<float, 3> transmittance(float3 o, float3 d, float tfar) const;
+  double light_pdf(uint32_t tri, float d, float cos_y) const;
+
+  const Scene& scene_;
+  EmbreeScene rtc_;
+  DistantLights lights_;
+  bool two_sided_;
+  uint64_t seed_;
+  uint32_t min_samples_;
+  float hair_;
+  bool glass_ = false;
+  std::vector<float3> fn_;
+  std::vector<uint32_t> emitters_;
+  std::vector<double> cdf_;
+  std::vector<double> prob_;  // per scene triangle
+  double total_ = 0;
+  float cos_sun_ = 1.f, cos_crease_ = 0.f;
+  mutable std::atomic<uint64_t> rays_{0};
+};
+
+}  // namespace tpde
