@@ -102,7 +102,11 @@ std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& f
 float free_area(const std::vector<float>& rho, const std::vector<float4>& dirs, float r) {
   double area = 0;
   for (int k = 0; k < TP_SECTORS; ++k) area += 0.5 * double(rho[k]) * rho[k] * dirs[k].z;
-  return float(std::max(area, 1e-6 * M_PI * double(r) * r));  // enclosed: E = 0, not 0/0
+  // A side whose free region is under a sixteenth of its disc sits in a crevice (the back of a
+  // shell where it meets another mesh): its few crossings are divided by that sixteenth, so a
+  // stray one weighs at most 16 times a whole disc's (divided by the sliver, the Mori knob's shell
+  // read 20 times the brightest the light can give). An enclosed side reads E = 0.
+  return float(std::max(area, M_PI * double(r) * r / 16.0));
 }
 
 // The clipped sides of c's n vertices into their fields and c.radii, in vertex order (front, then

@@ -51,7 +51,10 @@ std::array<double, 3> moment_fit_row(const std::vector<float>& rho, float r) {
   // First row of the inverse by cofactors (M is symmetric).
   const double c00 = suu * svv - suv * suv, c01 = -(mu * svv - suv * mv), c02 = mu * suv - suu * mv;
   const double det = A * c00 + mu * c01 + mv * c02;
-  if (!(A > 0) || !(det > 0)) return {0, 0, 0};
+  // A free region under a sixteenth of the disc keeps the plain estimate over the floored area
+  // (disc_clip.cpp's free_area): fitted, its first row grows as 1 / A and a stray crossing reads
+  // as a sun (the Mori knob's shell, 39 W/m^2 under a lamp of radiance 1).
+  if (!(A > 0) || !(det > 0) || A < M_PI / 16) return {0, 0, 0};
   const std::array<double, 3> row{c00 / det, c01 / det, c02 / det};
   if (!(fit_variance_factor(row, A) <= kMaxFitVariance)) return {0, 0, 0};
   return row;

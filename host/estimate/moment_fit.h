@@ -18,8 +18,8 @@ namespace tpde {
 
 // The fit's row for a side whose TP_SECTORS free radii are `rho` (disc radius r), in units where
 // the disc has radius 1: E = (c0 S0 + cu S1u + cv S1v) * phi / r^2. {0, 0, 0} when the fit would
-// cost more than kMaxFitVariance times the plain estimate's variance (a degenerate free region):
-// the side then keeps the plain estimate.
+// cost more than kMaxFitVariance times the plain estimate's variance (a degenerate free region),
+// or the region is under a sixteenth of the disc: the side then keeps the plain estimate.
 std::array<double, 3> moment_fit_row(const std::vector<float>& rho, float r);
 
 // The variance factor above which a side keeps the plain estimate. A free region that is a wedge
