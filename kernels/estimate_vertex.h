@@ -272,8 +272,8 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
    * Others reached the disc's surface from behind, through the inside of a closed mesh (a roof
    * slab's top, then its bottom: Sponza's roof read the sun underneath). */
   if (concave) {
-    const float near = concave == 2 ? 0.25f * tp_sqrt(r2) : 3.0e38f;
-    reach = reach | ((tp_loadu8(rays->mesh, i) == tp_splatu8(mesh)) & ~(h1 > tp_splat8(near)) &
+    const float h_near = concave == 2 ? 0.25f * tp_sqrt(r2) : 3.0e38f;
+    reach = reach | ((tp_loadu8(rays->mesh, i) == tp_splatu8(mesh)) & ~(h1 > tp_splat8(h_near)) &
                      (so + tp_load8(rays->t2, i) * dns < -veps));
   }
   tp_i8 m = (dns < tp_splat8(0.0f)) & (so > veps) & reach;
@@ -308,7 +308,10 @@ TP_FN float tp_boundary_factor(float3 n, float3 u, float3 v, uint clip, float rm
   const float a = tp_reachable_area(n, u, v, clip, rmax, oc, no, r, sec);
   if (a < 0.0f) return -1.0f;
   if (-tp_dot(oc, no) < -eps) return 0.0f;
-  return area < TP_MAX_BOUNDARY_FACTOR * a ? area / a : TP_MAX_BOUNDARY_FACTOR;
+  /* A crevice's area is floored at a sixteenth of the disc (host/estimate/disc_clip.cpp): with the
+   * factor, a crossing weighs at most 16 times a whole disc's there too. */
+  const float cap = tp_fmin(TP_MAX_BOUNDARY_FACTOR, 16.0f * area / (3.14159265358979f * r * r));
+  return area < cap * a ? area / a : cap;
 }
 
 /* The crossings of one screen (bits: its lanes that cross, x: their points), in ray order, each
@@ -361,6 +364,7 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
         f = b;
         ++d->corrected;
       }
+      if (!(f > 0.0f)) continue; /* its light cannot reach the vertex: not a crossing of this side */
     }
     tp_side_add(d, f, tp_flane8(qu, k), tp_flane8(qv, k), i + (uint)k, r, rays, channels);
   }

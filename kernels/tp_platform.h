@@ -30,6 +30,7 @@
 #define tp_fabs(x) fabs(x)
 #define tp_floor(x) floor(x)
 #define tp_fmax(a, b) fmax((a), (b))
+#define tp_fmin(a, b) fmin((a), (b))
 #define tp_acos(x) acos(x)
 #define tp_as_uint(x) as_uint(x)
 #define tp_as_float(x) as_float(x)
@@ -114,6 +115,7 @@ static inline float tp_sqrt(float x) { return std::sqrt(x); }
 static inline float tp_fabs(float x) { return std::fabs(x); }
 static inline float tp_floor(float x) { return std::floor(x); }
 static inline float tp_fmax(float a, float b) { return a > b ? a : b; }
+static inline float tp_fmin(float a, float b) { return a < b ? a : b; }
 static inline float tp_acos(float x) { return std::acos(x); }
 static inline uint tp_as_uint(float x) {
   uint u;

@@ -211,7 +211,7 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     SampleMesh m = build_sample_mesh(lr.scene);
     const float r = 0.1f;
     DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
-    const uint32_t flags = TP_CONCAVE_FIX | TP_BOUNDARY_FIX;
+    const uint32_t flags = TP_CONCAVE_FIX | TP_CONCAVE_NEAR | TP_BOUNDARY_FIX;  // the default corrections
     auto cpu = make_cpu_estimator();
     auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
     test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, {0, 64, true, flags, &clips});

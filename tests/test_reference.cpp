@@ -32,7 +32,7 @@ void expect_exact(const ReferenceTracer& rt, const Scene& s, const std::vector<P
     pts.push_back({local(s, at[i]), float3{float(normals[i][0]), float(normals[i][1]), float(normals[i][2])}});
   const std::vector<ReferenceValue> v = rt.irradiance(pts, paths, 7);
   for (size_t i = 0; i < at.size(); ++i) {
-    const double e = v[i].e[0], se = v[i].stderr[0], x = exact[i];
+    const double e = v[i].e[0], se = v[i].se[0], x = exact[i];
     EXPECT_LE(std::fabs(e - x), 0.005 * x + floor_abs)
         << "at (" << at[i][0] << ", " << at[i][1] << ", " << at[i][2] << "): " << e << " against " << x;
     // The test's power: the noise is well under the 0.5% allowed.

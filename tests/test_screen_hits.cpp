@@ -78,8 +78,9 @@ namespace {
 
 // The per-crossing form that tp_screen_hits replaced: each crossing of the screen in ray order,
 // its side's sector test, then the boundary correction's factor from tp_boundary_factor.
+// `unreached` counts the crossings whose factor is 0 (the centre behind their origin plane).
 void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
-                            const TpSectors* sec, uint flags, uint channels) {
+                            const TpSectors* sec, uint flags, uint channels, uint* unreached) {
   for (int k = 0; k < TP_LANES; ++k) {
     if (!(bits >> k & 1u)) continue;
     TpSide* d = (x->back >> k & 1u) ? &s->back : &s->front;
@@ -101,6 +102,10 @@ void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, 
         f = b;
         ++d->corrected;
       }
+      if (!(f > 0.f)) {
+        ++*unreached;
+        continue;
+      }
     }
     tp_side_add(d, f, qu, qv, i + uint(k), s->r, rays, channels);
   }
@@ -109,7 +114,7 @@ void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, 
 bool same_side(const TpSide& a, const TpSide& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 struct Counts {
-  uint hits = 0, corrected = 0, dropped = 0;
+  uint hits = 0, corrected = 0, dropped = 0, unreached = 0;
 };
 
 struct Case {
@@ -171,7 +176,7 @@ Counts compare_on_random_rays(uint seed, Case cs) {
     if (!bits) continue;
     const uint before = a.front.hits + a.back.hits;
     tp_screen_hits(&a, bits, &x, i, &rays, &sec, flags, channels);
-    screen_hits_one_by_one(&b, bits, &x, i, &rays, &sec, flags, channels);
+    screen_hits_one_by_one(&b, bits, &x, i, &rays, &sec, flags, channels, &k.unreached);
     k.dropped += uint(__builtin_popcount(bits)) - (a.front.hits + a.back.hits - before);
     EXPECT_TRUE(same_side(a.front, b.front)) << "front differs after screen " << i;
     EXPECT_TRUE(same_side(a.back, b.back)) << "back differs after screen " << i;
@@ -196,7 +201,8 @@ TEST(ScreenHits, SumsAreThoseOfOneCrossingAtATime) {
     compare_on_random_rays(seed + 10, Case{true, false});
     compare_on_random_rays(seed + 20, Case{false, true});
     const Counts whole = compare_on_random_rays(seed + 30, Case{false, false, true, TP_BOUNDARY_FIX | TP_CONCAVE_FIX, 1});
-    EXPECT_EQ(whole.dropped, 0u);
+    EXPECT_EQ(whole.dropped, whole.unreached) << "a whole disc drops only crossings its centre cannot see";
+    EXPECT_GT(whole.unreached, 10u);
     EXPECT_GT(whole.corrected, 100u);
     const Counts plain = compare_on_random_rays(seed + 40, Case{true, true, true, TP_CONCAVE_FIX});
     EXPECT_EQ(plain.corrected, 0u);

@@ -100,8 +100,9 @@ std::array<float, 3> ReferenceTracer::transmittance(float3 o, float3 d, float tf
     const Material& m = scene_.materials[scene_.triangles[h.tri].material];
     if (!m.transmits()) return {0.f, 0.f, 0.f};
     for (int c = 0; c < 3; ++c) tr[size_t(c)] *= m.transmit[size_t(c)];
-    o = o + d * h.t + d * hair_;
-    tfar -= h.t + hair_;
+    const float past = hair_ / std::max(std::fabs(dot(fn_[h.tri], d)), 1e-3f);  // a hair behind the pane's plane
+    o = o + d * (h.t + past);
+    tfar -= h.t + past;
     if (!(tfar > 0.f)) return tr;
   }
   return {0.f, 0.f, 0.f};
@@ -205,8 +206,9 @@ std::array<double, 3> ReferenceTracer::sample(float3 x, float3 n, Rng& rng) cons
       const double q = pt / (pt + pr);
       if (double(rng.next_float()) < q) {
         for (int c = 0; c < 3; ++c) thr[size_t(c)] *= double(m.transmit[size_t(c)]) / q;
-        o = o + w * h.t + w * hair_;
-        travelled += hair_;
+        const float past = hair_ / std::max(std::fabs(dot(fn_[h.tri], w)), 1e-3f);
+        o = o + w * (h.t + past);
+        travelled += past;
         continue;
       }
       for (int c = 0; c < 3; ++c) rho[size_t(c)] = float(double(rho[size_t(c)]) / (1.0 - q));
@@ -248,7 +250,7 @@ std::vector<ReferenceValue> ReferenceTracer::irradiance(const std::vector<Refere
       const double mean = sum[size_t(c)] / double(n);
       out[i].e[size_t(c)] = mean;
       const double var = n > 1 ? std::max(0.0, (sq[size_t(c)] - double(n) * mean * mean) / double(n - 1)) : 0.0;
-      out[i].stderr[size_t(c)] = std::sqrt(var / double(n));
+      out[i].se[size_t(c)] = std::sqrt(var / double(n));
     }
     if (progress) progress->add(1);
   });

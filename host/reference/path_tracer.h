@@ -34,7 +34,7 @@ struct ReferencePoint {
 
 // The mean of a point's path estimates and its standard error (per channel, W/m^2).
 struct ReferenceValue {
-  std::array<double, 3> e{0, 0, 0}, stderr{0, 0, 0};
+  std::array<double, 3> e{0, 0, 0}, se{0, 0, 0};
 };
 
 class ReferenceTracer {

@@ -64,8 +64,9 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
       if (!(l2 > min2)) continue;
       splittable = true;
       const double diff = std::fabs(c.value[a] - c.value[b]);
-      const double se = std::max(c.k * std::sqrt(c.sigma[a] * c.sigma[a] + c.sigma[b] * c.sigma[b]),
-                                 c.relative * 0.5 * (std::fabs(c.value[a]) + std::fabs(c.value[b])));
+      double se = c.k * std::sqrt(c.sigma[a] * c.sigma[a] + c.sigma[b] * c.sigma[b]);
+      if (l2 <= c.relative_edge * c.relative_edge)
+        se = std::max(se, c.relative * 0.5 * (std::fabs(c.value[a]) + std::fabs(c.value[b])));
       if (diff > se && !thin) score = std::max(score, se > 0 ? diff / se : std::numeric_limits<double>::max());
       if (coarse2 > 0 && l2 > coarse2) score = std::max(score, 1.0 + double(l2 / coarse2));
     }

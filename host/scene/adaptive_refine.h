@@ -23,7 +23,8 @@ struct RefineCriterion {
   std::vector<double> value;  // per vertex: the estimate compared (luminance of E, lit side)
   std::vector<double> sigma;  // per vertex: its standard error
   double k = 3;               // disagreement threshold in combined standard errors
-  double relative = 0;        // ... and at least this fraction of the two values' mean
+  double relative = 0;        // ... and, on edges no longer than relative_edge, this fraction of the two values' mean
+  float relative_edge = 0.f;
   float min_edge = 0.f;       // never split an edge this short or shorter
   float coarse_edge = 0.f;    // always split an edge longer (0: no such rule)
   // Per vertex, when set: its disc radius, and min_edge and coarse_edge are in units of the mean

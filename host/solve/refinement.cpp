@@ -16,7 +16,6 @@
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "scene/adaptive_refine.h"
-#include "solve/back_sides.h"
 #include "solve/rounds.h"
 
 namespace tpde {
@@ -78,9 +77,11 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
   c.min_edge = 1;
   if (direct) {
     // Shadow rays resolve the direct light's edges at any spacing (a vertex's value is its own,
-    // not a disc's mean): split down to a tenth of the radius where neighbours differ by 10%.
+    // not a disc's mean): below a radius, split down to a tenth of it where neighbours differ by
+    // 10% (their noise alone would split smooth gradients to the floor).
     c.min_edge = 0.1f;
     c.relative = 0.1;
+    c.relative_edge = 1.f;
   }
   c.coarse_edge = 8;
   c.max_vertices = budget;
@@ -211,11 +212,12 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 // from the same photons: every pass of every round, in the order the solve ran them, kept after
 // the first refinement round where the memory holds them, else traced again (the same photons,
 // bit for bit; PassSegments). A new vertex takes the mean radius of its edge's ends, and gets exactly
-// what a solve on the refined mesh at those radii would give it: the same crossings (its free region
-// is probed among all triangles of the refined mesh, its back side chosen as the solve's),
-// summed in the order of its own buckets.
+// the crossings a solve on the refined mesh at those radii would give it (its free region is probed
+// among all triangles of the refined mesh, its back side chosen as the solve's), summed in the order
+// of its own buckets; with --direct rays, a new vertex on an edge no longer than its radius takes
+// its ends' disc light instead (the "given" sides of sides.h), and every new vertex its shadow rays.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const std::vector<uint64_t>& back_hits, double segments_per_photon,
+                       const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
                        VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
                        DirectSides& direct_sides, Solution& sol, const Logger& log) {
@@ -238,7 +240,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       break;
     const size_t n_new = m.size() - first;
     const std::vector<uint8_t> two_sided =
-        back_sides(tracer, back_hits, m, first, o.radius > 0 ? float(o.radius) : default_radius(scene, o.photons));
+        back_sides(tracer, back_hits, m, first, back_radius);
     std::vector<float> radii(n_new);  // a new vertex's: the mean of its edge's ends'
     // With --direct rays, a new vertex on an edge no longer than its radius takes the mean of the
     // ends' disc light (given): their discs share most crossings, and the light after a bounce is
@@ -251,7 +253,9 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     for (size_t k = 0; k < n_new; ++k) {
       const uint32_t a = parents[k][0], b = parents[k][1], v = uint32_t(first + k);
       radii[k] = 0.5f * (sides.radius[a] + sides.radius[b]);
-      given[k] = direct && length(m.pos[a] - m.pos[b]) <= radii[k];
+      // A back side its ends do not both have would be made up: such a vertex is estimated.
+      const bool backs_agree = !two_sided[k] || (sol.two_sided[a] && sol.two_sided[b]);
+      given[k] = direct && backs_agree && length(m.pos[a] - m.pos[b]) <= radii[k];
       if (given[k]) continue;
       ids.push_back(v), est_two_sided.push_back(two_sided[k]), est_radii.push_back(radii[k]);
       added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
@@ -313,7 +317,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       for (size_t k = 0; k < n_new; ++k) {
         if (!given[k]) continue;
         const size_t v = first + k;
-        for (int side = 0; side < 2; ++side) {
+        for (int side = 0; side < (two_sided[k] ? 2 : 1); ++side) {
           const bool lit = luminance(side ? direct_sides.e_back[v] : direct_sides.e[v]) > 0;
           const double la = dark(parents[k][0], side), lb = dark(parents[k][1], side);
           double wa = 0.5, wb = 0.5;

@@ -22,13 +22,13 @@ namespace tpde {
 
 // Refines sol.mesh, appending the new vertices' sums to `sums` and their sides to `sides`.
 // back_hits: per scene triangle, the pilot's hits from behind, which give new vertices their back
-// sides as the solve's (back_sides.h);
+// sides as the solve's within back_radius (back_sides.h);
 // segments_per_photon: the pilot's, for the frames. `segs` holds the segments of pass slot `held`
 // (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
 // `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none. With `direct`
 // (--direct rays), direct_sides holds the vertices' direct light, and new vertices get theirs.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const std::vector<uint64_t>& back_hits, double segments_per_photon,
+                       const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
                        VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
                        DirectSides& direct_sides, Solution& sol, const Logger& log);

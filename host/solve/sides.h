@@ -46,14 +46,12 @@ struct DiscSides {
       }
     }
   }
-  // Appends the sides of an estimator's vertices.
+  // Appends the sides of an estimator's vertices (estimated, not given).
   void append(const PassEstimator& e, bool moment_fit) {
-    radius.insert(radius.end(), e.disc_radius().begin(), e.disc_radius().end());
-    area.insert(area.end(), e.disc_area().begin(), e.disc_area().end());
-    area_back.insert(area_back.end(), e.disc_area_back().begin(), e.disc_area_back().end());
-    if (!moment_fit || !e.fit_rows(false)) return;
-    fit.insert(fit.end(), e.fit_rows(false)->begin(), e.fit_rows(false)->end());
-    fit_back.insert(fit_back.end(), e.fit_rows(true)->begin(), e.fit_rows(true)->end());
+    DiscSides d;
+    d.radius = e.disc_radius(), d.area = e.disc_area(), d.area_back = e.disc_area_back();
+    if (moment_fit && e.fit_rows(false)) d.fit = *e.fit_rows(false), d.fit_back = *e.fit_rows(true);
+    append(d);
   }
 };
 

@@ -134,7 +134,7 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   std::vector<uint8_t> mesh_hit(scene.meshes.size(), 0);
   for (size_t t = 0; t < p.back_hits.size(); ++t) mesh_hit[scene.triangles[t].mesh] |= p.back_hits[t] > 0;
   for (const uint8_t h : mesh_hit) st.two_sided_meshes += h;
-  p.two_sided = back_sides(tracer, p.back_hits, mesh, 0, scene_radius_rule(scene, o));
+  p.two_sided = back_sides(tracer, p.back_hits, mesh, 0, largest_radius(scene, o));
   for (const uint8_t t : p.two_sided) st.two_sided_vertices += t;
   return p;
 }
@@ -421,7 +421,13 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       if (done) break;
       continue;
     }
-    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, dsides, sol);
+    // The rounds stop on the photons' error: the shadow rays' is fixed once traced, and more
+    // photons cannot lower it (counted in, a target below it was never met).
+    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, nullptr, sol);
+    if (dsides)
+      for (size_t v = 0; v < sol.irradiance.size(); ++v)
+        for (int c = 0; c < 3; ++c)
+          sol.irradiance[v][c] += dsides->e[v][c], sol.irradiance_back[v][c] += dsides->e_back[v][c];
     const double error = error_summary(sol).rms;
     if (log) {
       char line[128];
@@ -451,7 +457,8 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     uint64_t last = plan.passes - 1;
     while (last > 0 && !split.runs(last)) --last;
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
-    refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, pilot.segments_per_photon, plan,
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, largest_radius(scene, o),
+                      pilot.segments_per_photon, plan,
                       st.rounds, segs, held, std::move(storage), sums, sides, power, direct.get(), direct_sides, sol,
                       log);
   }

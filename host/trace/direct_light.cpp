@@ -16,7 +16,7 @@ namespace tpde {
 namespace {
 
 constexpr uint32_t kMaxSampleFactor = 8;
-constexpr double kTargetRelative = 0.01;
+constexpr double kTargetRelative = 0.02;
 
 double lum(const std::array<float, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 double lum(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
@@ -87,9 +87,12 @@ std::array<float, 3> DirectLight::transmittance(float3 o, float3 d, float tfar) 
     const Material& m = scene_.materials[scene_.triangles[rh.hit.primID].material];
     if (!m.transmits()) return {0.f, 0.f, 0.f};
     for (int c = 0; c < 3; ++c) tr[size_t(c)] *= m.transmit[size_t(c)];
-    const float t = rh.ray.tfar + hair_;
-    o = o + d * t;
-    tfar -= t;
+    // On past the pane: a hair behind its plane along its normal (along the ray, a grazing ray
+    // would stay within the hair of the pane and meet it again).
+    const float t = rh.ray.tfar;
+    const float cos_pane = std::max(std::fabs(dot(fn_[rh.hit.primID], d)), 1e-3f);
+    o = o + d * (t + hair_ / cos_pane);
+    tfar -= t + hair_ / cos_pane;
     if (!(tfar > 0.f)) return tr;
   }
   return {0.f, 0.f, 0.f};
@@ -171,8 +174,9 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
         }
         if (!m.transmits()) break;
         for (int c = 0; c < 3; ++c) tr[size_t(c)] *= double(m.transmit[size_t(c)]);
-        oo = oo + w * (rh.ray.tfar + hair_);
-        travelled += hair_;
+        const float past = hair_ / std::max(std::fabs(dot(fn_[tri], w)), 1e-3f);
+        oo = oo + w * (rh.ray.tfar + past);
+        travelled += past;
       }
     }
     // The sun: a direction in its cone (radiance E / (pi sin^2 a) over it, as emitters.cpp).
@@ -226,7 +230,7 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
       add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_);
     }
   });
-  // More samples where the error is above the target: 1% of the side's E, or of a tenth of the
+  // More samples where the error is above the target: 2% of the side's E, or of a tenth of the
   // mean over the sides, whichever is larger (dark sides do not take the most).
   double total = 0;
   size_t sides = 0;

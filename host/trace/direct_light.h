@@ -8,7 +8,7 @@
 // sky; one direction in the sun's cone. Rays pass thin glass with its transmittance, as the
 // photons do. Samples are a scrambled Sobol sequence per vertex side, so E after N samples
 // depends on (seed, vertex, side) alone. Every side takes min_samples; sides whose standard error
-// is above 1% of the larger of their E and a tenth of the mean then double theirs, up to 8 times
+// is above 2% of the larger of their E and a tenth of the mean then double theirs, up to 8 times
 // min_samples.
 #pragma once
 #include <array>
