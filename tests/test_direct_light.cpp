@@ -1,8 +1,9 @@
 // Direct light by shadow rays (--direct rays, the default; trace/direct_light.h) against exact
 // answers, on the CPU path and PoCL. Where nothing reflects (black floors) the whole irradiance is
-// direct and must match Lambert's formula at the vertex itself (no disc smoothing), within 4.5 of
-// the shadow rays' own standard errors (their samples are independent of each other's vertices
-// and of the photons) and 0.5% RMS; the umbra under a low occluder is exactly 0. In the furnace
+// direct and must match Lambert's formula at the vertex itself (no disc smoothing), within kT of
+// the shadow rays' own standard errors and 0.5% RMS; the umbra under a low occluder is exactly 0.
+// Those errors come from the spread of 8 independent replicates' means: with 7 degrees of freedom,
+// |error| / se follows Student's t, which passes 7.6 once in 10^4 (4.5, a normal's, in 300). In the furnace
 // the discs carry every bounce but the first: their crossings are Poisson counts of the exact
 // indirect part pi Le rho / (1 - rho), checked against the photon counts, not the solver's error.
 #include <gtest/gtest.h>
@@ -16,6 +17,8 @@
 using namespace tpde;
 
 namespace {
+
+constexpr double kT = 7.6;  // Student's t, 7 degrees of freedom, two-sided 1e-4
 
 P3 world(const LoadResult& lr, const Solution& s, size_t v) {
   const float3 p = s.mesh.pos[v];
@@ -47,23 +50,30 @@ TEST_P(DirectRays, LightOverABlackFloorIsLambertAtTheVertex) {
   write_light_over_floor((dir / "lf.obj").string(), lf);
   const LoadResult lr = load_obj((dir / "lf.obj").string());
   Options o = rays_options(GetParam());
-  o.direct_samples = 64;
+  o.direct_samples = 1024;  // 0.5% RMS needs this many: the error of 128 samples is about 1.3%
   const Solution sol = solve(lr.scene, o);
   const double a = lf.light_size / 2;
   const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
-  double se2 = 0, ref2 = 0;
+  double se2 = 0, ref2 = 0, z2 = 0;
   int n = 0;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {
     const P3 x = world(lr, sol, v);
     if (std::fabs(x[1]) > 1e-6) continue;
     const double ref = lambert_irradiance(light, x, {0, 1, 0}, lf.radiance), e = sol.irradiance[v][0];
-    EXPECT_LE(std::fabs(e - ref), 4.5 * sol.irradiance_stderr[v][0] + 1e-9) << "at " << x[0] << ", " << x[2];
+    const double sigma = sol.irradiance_stderr[v][0];
+    EXPECT_LE(std::fabs(e - ref), kT * sigma + 1e-9) << "at " << x[0] << ", " << x[2];
     EXPECT_EQ(sol.hits[v], 0u) << "nothing reflects: the discs see no photon";
     EXPECT_EQ(sol.irradiance_direct[v][0], e);
     se2 += (e - ref) * (e - ref), ref2 += ref * ref, ++n;
+    if (sigma > 0) z2 += (e - ref) * (e - ref) / (sigma * sigma);
   }
   ASSERT_GT(n, 200);
   EXPECT_LT(std::sqrt(se2 / ref2), 0.005) << "RMS relative error";
+  // Honest error bars: z^2 has mean 7/5 and standard deviation 2.8 for Student's t with 7 degrees
+  // of freedom, so its mean over n vertices lies within 6 * 2.8 / sqrt(n) of 1.4.
+  std::printf("mean z^2 over %d vertices: %.2f\n", n, z2 / n);
+  EXPECT_LT(z2 / n, 1.4 + 6 * 2.8 / std::sqrt(double(n))) << "the error bars understate the error";
+  EXPECT_GT(z2 / n, 1.4 - 6 * 2.8 / std::sqrt(double(n))) << "the error bars overstate the error";
 }
 
 TEST_P(DirectRays, LowOccluderUmbraIsZeroAndItsPenumbraLambert) {
@@ -74,7 +84,7 @@ TEST_P(DirectRays, LowOccluderUmbraIsZeroAndItsPenumbraLambert) {
   write_low_occluder((dir / "oc.obj").string(), lo);
   const LoadResult lr = load_obj((dir / "oc.obj").string());
   Options o = rays_options(GetParam());
-  o.direct_samples = 64;
+  o.direct_samples = 256;  // stratified replicates well under 0.5%
   const Solution sol = solve(lr.scene, o);
   const double a = lo.light / 2;
   const std::vector<P3> light{{-a, lo.height, -a}, {-a, lo.height, a}, {a, lo.height, a}, {a, lo.height, -a}};
@@ -89,7 +99,7 @@ TEST_P(DirectRays, LowOccluderUmbraIsZeroAndItsPenumbraLambert) {
       continue;
     }
     if (ref < 0.9 * lambert_irradiance(light, x, {0, 1, 0}, lo.radiance)) ++penumbra;
-    EXPECT_LE(std::fabs(e - ref), std::max(0.01 * ref, 4.5 * sol.irradiance_stderr[v][0]) + 1e-9)
+    EXPECT_LE(std::fabs(e - ref), std::max(0.01 * ref, kT * sol.irradiance_stderr[v][0]) + 1e-9)
         << "at " << x[0] << ", " << x[2] << ": " << e << " against " << ref;
   }
   EXPECT_GT(umbra, 100);
@@ -112,7 +122,7 @@ TEST_P(DirectRays, FurnaceDiscsCarryEveryBounceButTheFirst) {
   test::PoissonCheck check;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {
     check.add(double(sol.hits[v]), e_indirect * sol.disc_area[v] / phi);
-    EXPECT_LE(std::fabs(sol.irradiance_direct[v][0] - e_direct), 4.5 * sol.irradiance_stderr[v][0] + 1e-9);
+    EXPECT_LE(std::fabs(sol.irradiance_direct[v][0] - e_direct), kT * sol.irradiance_stderr[v][0] + 1e-9);
   }
   check.finish(300);
 }
@@ -126,7 +136,7 @@ TEST_P(DirectRays, SkyAndSunOverAnOpenFloor) {
   const std::vector<P3> square{{-a, h, -a}, {a, h, -a}, {a, h, a}, {-a, h, a}};
   Options o = rays_options(GetParam());
   o.sky = {2.f, 2.f, 2.f};
-  o.direct_samples = 64;
+  o.direct_samples = 256;
   const Solution sol = solve(lr.scene, o);
   double se2 = 0, ref2 = 0;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {
@@ -134,8 +144,9 @@ TEST_P(DirectRays, SkyAndSunOverAnOpenFloor) {
     if (std::fabs(x[1]) > 1e-6) continue;
     const double ref = 2 * M_PI - lambert_irradiance(square, x, {0, 1, 0}, 2.0), e = sol.irradiance[v][0];
     // The square can fall between all N of a vertex's cosine samples (their spread is then zero):
-    // a region they all miss is under 3 / N of the cosine-weighted sky, so that much is allowed.
-    EXPECT_LE(std::fabs(e - ref), std::max(4.5 * sol.irradiance_stderr[v][0], 3.0 / double(o.direct_samples) * 2 * M_PI))
+    // N independent samples all miss a region of q of the cosine-weighted sky with probability
+    // exp(-q N), under 1e-4 for q = 10 / N, so that much is allowed.
+    EXPECT_LE(std::fabs(e - ref), std::max(kT * sol.irradiance_stderr[v][0], 10.0 / double(o.direct_samples) * 2 * M_PI))
         << "at " << x[0] << ", " << x[2];
     se2 += (e - ref) * (e - ref), ref2 += ref * ref;
   }

@@ -134,7 +134,9 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   std::vector<uint8_t> mesh_hit(scene.meshes.size(), 0);
   for (size_t t = 0; t < p.back_hits.size(); ++t) mesh_hit[scene.triangles[t].mesh] |= p.back_hits[t] > 0;
   for (const uint8_t h : mesh_hit) st.two_sided_meshes += h;
-  p.two_sided = back_sides(tracer, p.back_hits, mesh, 0, largest_radius(scene, o));
+  // Within the scene-wide radius, not the pilot rule's widest (5 times it): that found Sibenik's
+  // roof shells hit from behind beyond their solids and read their backs lit again (25% error).
+  p.two_sided = back_sides(tracer, p.back_hits, mesh, 0, scene_radius_rule(scene, o));
   for (const uint8_t t : p.two_sided) st.two_sided_vertices += t;
   return p;
 }
@@ -457,7 +459,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     uint64_t last = plan.passes - 1;
     while (last > 0 && !split.runs(last)) --last;
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
-    refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, largest_radius(scene, o),
+    refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, scene_radius_rule(scene, o),
                       pilot.segments_per_photon, plan,
                       st.rounds, segs, held, std::move(storage), sums, sides, power, direct.get(), direct_sides, sol,
                       log);

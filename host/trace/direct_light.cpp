@@ -16,7 +16,7 @@ namespace tpde {
 namespace {
 
 constexpr uint32_t kMaxSampleFactor = 8;
-constexpr double kTargetRelative = 0.02;
+constexpr double kTargetRelative = 0.04;
 
 double lum(const std::array<float, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 double lum(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
@@ -51,7 +51,7 @@ void DirectSides::append(const DirectSides& m) {
 DirectLight::DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
                          uint64_t min_samples, float crease_degrees)
     : scene_(scene), rtc_(scene), lights_(lights), two_sided_(two_sided_emitters), seed_(seed),
-      min_samples_(uint32_t(std::clamp<uint64_t>(min_samples, 1, 1u << 20))),
+      min_samples_(uint32_t((std::clamp<uint64_t>(min_samples, 1, 1u << 20) + kReplicates - 1) / kReplicates * kReplicates)),
       cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)) {
   hair_ = 1e-5f * std::max(scene.radius, 1e-30f);
   fn_ = scene.face_normals();
@@ -104,17 +104,58 @@ double DirectLight::light_pdf(uint32_t tri, float d, float cos_y) const {
   return p / double(scene_.area(tri)) * double(d) * double(d) / double(cos_y);
 }
 
-void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const {
-  const uint64_t h = splitmix64_mix(seed_ * 0x9E3779B97F4A7C15ull ^ splitmix64_mix(2 * v + uint64_t(side) + 0x51ED2701ull));
-  uint32_t scramble[kSobolDims];
-  for (int d = 0; d < kSobolDims; ++d) scramble[d] = uint32_t(splitmix64_mix(h + uint64_t(d)) >> 32);
-  const float3 o = x;
+void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 3>& e) const {
+  if (emitters_.empty() && !glass_) {
+    // Only the sky to see: whether the ray leaves the scene (an occlusion ray is cheaper).
+    if (dot(w, lights_.up) > 0.f && transmittance(o, w, INFINITY)[0] > 0.f)
+      for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(lights_.sky[size_t(c)]);
+    return;
+  }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
+  const double pb = double(dot(n, w)) / M_PI;
+  std::array<double, 3> tr{1, 1, 1};
+  float travelled = 0.f;
+  for (int layer = 0; layer < 64; ++layer) {
+    RTCRayHit rh = ray_hit(o, w, INFINITY);
+    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    ++rays_;
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+      if (dot(w, lights_.up) > 0.f)
+        for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(lights_.sky[size_t(c)]) * tr[size_t(c)];
+      return;
+    }
+    const uint32_t tri = rh.hit.primID;
+    travelled += rh.ray.tfar;
+    const Material& m = scene_.materials[scene_.triangles[tri].material];
+    if (m.emits() && prob_[tri] > 0) {
+      float cy = -dot(fn_[tri], w);
+      if (two_sided_) cy = std::fabs(cy);
+      if (cy > 0.f) {
+        const double pl = light_pdf(tri, travelled, cy), weight = pb * pb / (pb * pb + pl * pl);
+        for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(m.ke[size_t(c)]) * weight * tr[size_t(c)];
+      }
+    }
+    if (!m.transmits()) return;
+    for (int c = 0; c < 3; ++c) tr[size_t(c)] *= double(m.transmit[size_t(c)]);
+    const float past = hair_ / std::max(std::fabs(dot(fn_[tri], w)), 1e-3f);  // a hair behind the pane
+    o = o + w * (rh.ray.tfar + past);
+    travelled += past;
+  }
+}
+
+void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const {
+  const uint64_t h = splitmix64_mix(seed_ * 0x9E3779B97F4A7C15ull ^ splitmix64_mix(2 * v + uint64_t(side) + 0x51ED2701ull));
+  uint32_t scramble[kReplicates][kSobolDims];
+  for (int j = 0; j < kReplicates; ++j)
+    for (int d = 0; d < kSobolDims; ++d)
+      scramble[j][d] = uint32_t(splitmix64_mix(h + uint64_t(j * kSobolDims + d)) >> 32);
+  const float3 o = x;
   for (uint32_t k = from; k < to; ++k) {
-    const std::array<uint32_t, kSobolDims> p = sobol32_point(k);
+    const int rep = int(k % kReplicates);
+    const std::array<uint32_t, kSobolDims> p = sobol32_point(k / kReplicates);
     float u[kSobolDims];
-    for (int d = 0; d < kSobolDims; ++d) u[d] = unit_float(owen_scramble(p[size_t(d)], scramble[d]));
+    for (int d = 0; d < kSobolDims; ++d) u[d] = unit_float(owen_scramble(p[size_t(d)], scramble[rep][d]));
     std::array<double, 3> e{0, 0, 0};
     // A point on the emitters, by power.
     if (!emitters_.empty()) {
@@ -148,36 +189,7 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
     {
       const float r2 = u[3], phi = 2.f * float(M_PI) * u[4];
       const float3 w = about(n, std::sqrt(std::max(0.f, 1.f - r2)), phi);
-      const double pb = double(dot(n, w)) / M_PI;
-      std::array<double, 3> tr{1, 1, 1};
-      float3 oo = o;
-      float travelled = 0.f;
-      for (int layer = 0; layer < 64; ++layer) {
-        RTCRayHit rh = ray_hit(oo, w, INFINITY);
-        rtcIntersect1(rtc_.get(), &ctx, &rh);
-        ++rays_;
-        if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-          if (dot(w, lights_.up) > 0.f)
-            for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(lights_.sky[size_t(c)]) * tr[size_t(c)];
-          break;
-        }
-        const uint32_t tri = rh.hit.primID;
-        travelled += rh.ray.tfar;
-        const Material& m = scene_.materials[scene_.triangles[tri].material];
-        if (m.emits() && prob_[tri] > 0) {
-          float cy = -dot(fn_[tri], w);
-          if (two_sided_) cy = std::fabs(cy);
-          if (cy > 0.f) {
-            const double pl = light_pdf(tri, travelled, cy), weight = pb * pb / (pb * pb + pl * pl);
-            for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(m.ke[size_t(c)]) * weight * tr[size_t(c)];
-          }
-        }
-        if (!m.transmits()) break;
-        for (int c = 0; c < 3; ++c) tr[size_t(c)] *= double(m.transmit[size_t(c)]);
-        const float past = hair_ / std::max(std::fabs(dot(fn_[tri], w)), 1e-3f);
-        oo = oo + w * (rh.ray.tfar + past);
-        travelled += past;
-      }
+      cosine_light(o, n, w, e);
     }
     // The sun: a direction in its cone (radiance E / (pi sin^2 a) over it, as emitters.cpp).
     if (lights_.sun) {
@@ -191,7 +203,7 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
           e[size_t(c)] += scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
       }
     }
-    for (int c = 0; c < 3; ++c) s.sum[size_t(c)] += e[size_t(c)], s.sq[size_t(c)] += e[size_t(c)] * e[size_t(c)];
+    for (int c = 0; c < 3; ++c) s.sum[size_t(rep)][size_t(c)] += e[size_t(c)];
   }
   s.n = to;
 }
@@ -200,16 +212,27 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
   const size_t n = m.size() > first ? m.size() - first : 0;
   std::vector<Side> front(n), back(n);
   auto mean = [](const Side& s) {
-    std::array<double, 3> e;
-    for (int c = 0; c < 3; ++c) e[size_t(c)] = s.n ? s.sum[size_t(c)] / s.n : 0.0;
+    std::array<double, 3> e{0, 0, 0};
+    for (int c = 0; c < 3; ++c) {
+      for (int j = 0; j < kReplicates; ++j) e[size_t(c)] += s.sum[size_t(j)][size_t(c)];
+      e[size_t(c)] = s.n ? e[size_t(c)] / s.n : 0.0;
+    }
     return e;
   };
-  auto stderr_of = [](const Side& s) {
+  // The spread of the replicates' means (each of s.n / kReplicates samples): the standard error of
+  // their mean.
+  auto stderr_of = [&](const Side& s) {
     std::array<double, 3> se{0, 0, 0};
-    if (s.n < 2) return se;
+    if (s.n < kReplicates) return se;
+    const std::array<double, 3> mu = mean(s);
+    const double per = double(s.n / kReplicates);
     for (int c = 0; c < 3; ++c) {
-      const double mu = s.sum[size_t(c)] / s.n;
-      se[size_t(c)] = std::sqrt(std::max(0.0, s.sq[size_t(c)] / s.n - mu * mu) / double(s.n - 1));
+      double ss = 0;
+      for (int j = 0; j < kReplicates; ++j) {
+        const double d = s.sum[size_t(j)][size_t(c)] / per - mu[size_t(c)];
+        ss += d * d;
+      }
+      se[size_t(c)] = std::sqrt(ss / double(kReplicates - 1) / double(kReplicates));
     }
     return se;
   };
@@ -230,7 +253,7 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
       add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_);
     }
   });
-  // More samples where the error is above the target: 2% of the side's E, or of a tenth of the
+  // More samples where the error is above the target: 4% of the side's E, or of a tenth of the
   // mean over the sides, whichever is larger (dark sides do not take the most).
   double total = 0;
   size_t sides = 0;

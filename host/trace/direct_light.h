@@ -6,10 +6,12 @@
 // weighted against the cosine direction by the power heuristic; one cosine direction, whose ray
 // adds what it sees of an emitter (weighted alike) or, leaving the scene above the horizon, the
 // sky; one direction in the sun's cone. Rays pass thin glass with its transmittance, as the
-// photons do. Samples are a scrambled Sobol sequence per vertex side, so E after N samples
-// depends on (seed, vertex, side) alone. Every side takes min_samples; sides whose standard error
-// is above 2% of the larger of their E and a tenth of the mean then double theirs, up to 8 times
-// min_samples.
+// photons do. Samples are eight independently scrambled Sobol sequences per vertex side, so E after
+// N samples depends on (seed, vertex, side) alone, and its standard error comes from the spread of
+// the eight sequences' means (7 degrees of freedom). Every side takes min_samples (rounded up to a
+// multiple of eight);
+// sides whose standard error is above 4% of the larger of their E and a tenth of the mean then
+// double theirs, up to 8 times min_samples.
 #pragma once
 #include <array>
 #include <atomic>
@@ -45,13 +47,20 @@ class DirectLight {
   uint64_t rays() const { return rays_.load(); }
 
  private:
+  // A side's samples in kReplicates independently scrambled replicates (sample k in replicate
+  // k mod kReplicates): E is their mean, its error the spread of the replicates' means, which is
+  // honest for scrambled Sobol points where the spread of single samples overstates it.
+  static constexpr int kReplicates = 8;
   struct Side {
-    std::array<double, 3> sum{0, 0, 0}, sq{0, 0, 0};
+    std::array<std::array<double, 3>, kReplicates> sum{};
     uint32_t n = 0;
   };
   // Samples [from, to) of side `side` of vertex v at (x, n).
   // x is the rays' start (surface_start.h), n the side's normal.
   void add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const;
+  // What the cosine ray from o along w sees, added to e: an emitter (weighted against the point
+  // samples by the power heuristic) or the sky, through thin glass.
+  void cosine_light(float3 o, float3 n, float3 w, std::array<double, 3>& e) const;
   // The fraction passing from o along d up to tfar through thin glass (0: an opaque face).
   std::array<float, 3> transmittance(float3 o, float3 d, float tfar) const;
   double light_pdf(uint32_t tri, float d, float cos_y) const;
