@@ -16,7 +16,7 @@ namespace tpde {
 namespace {
 
 constexpr uint32_t kMaxSampleFactor = 8;
-constexpr double kTargetRelative = 0.04;
+constexpr double kTargetRelative = 0.02;
 
 double lum(const std::array<float, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 double lum(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
@@ -253,7 +253,7 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
       add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_);
     }
   });
-  // More samples where the error is above the target: 4% of the side's E, or of a tenth of the
+  // More samples where the error is above the target: 2% of the side's E, or of a tenth of the
   // mean over the sides, whichever is larger (dark sides do not take the most).
   double total = 0;
   size_t sides = 0;

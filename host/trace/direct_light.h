@@ -10,7 +10,7 @@
 // N samples depends on (seed, vertex, side) alone, and its standard error comes from the spread of
 // the eight sequences' means (7 degrees of freedom). Every side takes min_samples (rounded up to a
 // multiple of eight);
-// sides whose standard error is above 4% of the larger of their E and a tenth of the mean then
+// sides whose standard error is above 2% of the larger of their E and a tenth of the mean then
 // double theirs, up to 8 times min_samples.
 #pragma once
 #include <array>
