@@ -51,12 +51,13 @@ for name in "${order[@]}"; do
     read -r -a flag_args <<<"$flags"
     out="$work/$name-${label// /_}.ply"
     /usr/bin/time -f "%e %M" -o "$work/time.txt" ./build/tpde-cl "${scene_args[@]}" "${flag_args[@]}" --device cpu -q \
-      -o "$out"
+      -o "$out" --stats "${out%.ply}.json"
     read -r wall kb <"$work/time.txt"
     json=$(./build/tpde-bench-real --result "$out" --points "$points" --paths "$paths" --wall "$wall" \
       --cache "$work/cache" --label "$name: $label" -- "${scene_args[@]}" "${flag_args[@]}")
-    echo "$json" | python3 -c "import sys,json; d=json.loads(sys.stdin.read()); d['peak_mb']=$kb/1024; print(json.dumps(d))" \
-      >>"$work/results.jsonl"
+    echo "$json" | python3 -c "import sys,json; d=json.loads(sys.stdin.read()); d['peak_mb']=$kb/1024; \
+st=json.load(open('${out%.ply}.json')); d.update({k: st[k] for k in ('direct_seconds', 'refine_seconds', 'total_seconds')}); \
+print(json.dumps(d))" >>"$work/results.jsonl"
     echo "$name / $label: wall $wall s" >&2
   done
 done
@@ -64,11 +65,11 @@ python3 - "$work/results.jsonl" "$points" "$paths" >"$work/table.md" <<'EOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 p = lambda x: f"{100 * x:.1f}"
-print("| scene: run | wall s | peak MB | vertices | seen | at vertices | mesh | bias | floor seen | floor contacts | equal-time PT seen (paths) | peak / reference max |")
+print("| scene: run | wall s (direct, refinement) | peak MB | vertices | seen | at vertices | mesh | bias | floor seen | floor contacts | equal-time PT seen (paths) | peak / reference max |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for d in rows:
     a, f, c = d["all"], d["floor"], d["contact"]
-    print(f"| {d['label']} | {d['wall_seconds']:.1f} | {d['peak_mb']:.0f} | {d['vertices']} | {p(a['seen'])}% | "
+    print(f"| {d['label']} | {d['wall_seconds']:.1f} ({d['direct_seconds']:.1f}, {d['refine_seconds']:.1f}) | {d['peak_mb']:.0f} | {d['vertices']} | {p(a['seen'])}% | "
           f"{p(a['vertices'])}% | {p(a['mesh'])}% | {p(a['bias']):s}% | {p(f['seen'])}% | {p(c['seen'])}% | "
           f"{p(a['path_tracer'])}% ({d['path_tracer_paths']}) | {d['peak_ratio']:.2f} |")
 noise = max(d["all"]["reference_noise"] for d in rows) if rows else 0

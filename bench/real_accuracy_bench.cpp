@@ -282,7 +282,7 @@ int main(int argc, char** argv) {
         rc += w * lum3(ref_corners[c].e);
         ptv += pt.empty() ? 0.0 : w * lum3(pt[c].e);
       }
-      const double rp = lum3(ref_pts[i].e), sigma = lum3(ref_pts[i].stderr);
+      const double rp = lum3(ref_pts[i].e), sigma = lum3(ref_pts[i].se);
       if (dump_file) {
         const float3 w = pts[i].pos;
         const uint32_t mesh_id = scene.triangles[samples[i / 2].tri].mesh;

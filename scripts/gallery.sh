@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the README gallery in docs/gallery/: the Cornell box; the corrections on and off
+# Regenerates the gallery in docs/gallery/ (docs/gallery.md shows it): the Cornell box; the corrections on and off
 # (paper figures 10 and 14); small squares, photon map against tpde (figure 19); the radius /
 # photon-count trade-off (figures 2-4); Sponza and Sibenik from ../shared/scenes lit by a sky and a
 # sun, from inside (skipped when absent). Usage: scripts/gallery.sh (after scripts/build.sh).
@@ -10,28 +10,30 @@ out=docs/gallery
 work=build/gallery
 mkdir -p "$out" "$work"
 T="./build/tpde-cl --device cpu -q --size 320x320"
+# The paper's figures show the disc estimator alone: every bounce from the discs.
+P="$T --direct photons"
 CB=scenes/cornell-box.obj
 
 $T $CB --photons 4000000 -o $work/cb.ply --image $out/cornell-box.png
 # Figure 14: the room's creases without corrections, and with them.
-$T $CB --photons 2000000 --no-concave-fix --no-boundary-fix --no-crease-fix -o $work/cb0.ply --image $out/cornell-no-corrections.png
-$T $CB --photons 2000000 -o $work/cb1.ply --image $out/cornell-corrections.png
+$P $CB --photons 2000000 --no-concave-fix --no-boundary-fix --no-crease-fix -o $work/cb0.ply --image $out/cornell-no-corrections.png
+$P $CB --photons 2000000 -o $work/cb1.ply --image $out/cornell-corrections.png
 # Figure 10: inside a sphere (a concave mesh), looking at its wall from the centre.
 # The accuracy bench writes the exact-answer scenes; one photon per run keeps it quick.
 ./build/tpde-bench-accuracy --photons 1 --dir $work/acc >/dev/null
 SPH=$work/acc/sphere.obj
 CAM="0,0,0;1,0,0;0,1,0;90"
-$T $SPH --photons 500000 --radius 0.15 --no-concave-fix --no-boundary-fix --camera "$CAM" --image-quantity irradiance --exposure 0.3 -o $work/s0.ply --image $out/sphere-no-concave-fix.png
-$T $SPH --photons 500000 --radius 0.15 --camera "$CAM" --image-quantity irradiance --exposure 0.3 -o $work/s1.ply --image $out/sphere-concave-fix.png
+$P $SPH --photons 500000 --radius 0.15 --no-concave-fix --no-boundary-fix --camera "$CAM" --image-quantity irradiance --exposure 0.3 -o $work/s0.ply --image $out/sphere-no-concave-fix.png
+$P $SPH --photons 500000 --radius 0.15 --camera "$CAM" --image-quantity irradiance --exposure 0.3 -o $work/s1.ply --image $out/sphere-concave-fix.png
 # Figure 19: 4 cm squares under a light, seen from above, r = 4 cm.
 SQ=$work/acc/squares.obj
 CAM="0,0.9,0;0,0,0;0,0,-1;70"
-$T $SQ --photons 1000000 --radius 0.04 --camera "$CAM" --image-quantity irradiance --exposure 3 -o $work/q0.ply --image $out/squares-tpde.png
-$T $SQ --photons 1000000 --radius 0.04 --estimator photonmap --camera "$CAM" --image-quantity irradiance --exposure 3 -o $work/q1.ply --image $out/squares-photonmap.png
+$P $SQ --photons 1000000 --radius 0.04 --camera "$CAM" --image-quantity irradiance --exposure 3 -o $work/q0.ply --image $out/squares-tpde.png
+$P $SQ --photons 1000000 --radius 0.04 --estimator photonmap --camera "$CAM" --image-quantity irradiance --exposure 3 -o $work/q1.ply --image $out/squares-photonmap.png
 # Figures 2-4: few photons and a small disc is noisy, a large disc is blurred, many photons and a small disc are right.
-$T $CB --photons 100000 --radius 5 -o $work/t0.ply --image $out/tradeoff-100k-r5.png
-$T $CB --photons 100000 --radius 30 -o $work/t1.ply --image $out/tradeoff-100k-r30.png
-$T $CB --photons 4000000 --radius 5 -o $work/t2.ply --image $out/tradeoff-4M-r5.png
+$P $CB --photons 100000 --radius 5 -o $work/t0.ply --image $out/tradeoff-100k-r5.png
+$P $CB --photons 100000 --radius 30 -o $work/t1.ply --image $out/tradeoff-100k-r30.png
+$P $CB --photons 4000000 --radius 5 -o $work/t2.ply --image $out/tradeoff-4M-r5.png
 # Daylight (issue #14): the real scenes have no emitter. Sponza is lit through its open roof, Sibenik
 # only through its glass windows (staklo: Tf 0.5). The default camera frames a scene from outside,
 # so each gets one inside; Sibenik's nave is dim next to its sunlit outside, hence an exposure.
