@@ -104,6 +104,7 @@ add_library(tpde STATIC
   host/scene/sample_mesh.cpp
   host/scene/refine.cpp
   host/scene/adaptive_refine.cpp
+  host/scene/contact_split.cpp
   host/trace/emitters.cpp
   host/trace/tracer.cpp
   host/trace/embree_scene.cpp

@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
   app.add_option("--label", label, "A name for the run, copied to the output");
   app.add_option("--threads", threads, "Worker threads (default: all)");
   std::string dump;
-  app.add_option("--dump", dump, "Write every point side as CSV: x,y,z,nx,ny,nz,mesh,result,reference,corners,pt");
+  app.add_option("--dump", dump, "Write every point side as CSV: x,y,z,nx,ny,nz,mesh,result,reference,corners,pt,floor,contact");
   try {
     app.parse(split, argv);
   } catch (const CLI::ParseError& e) {
@@ -286,9 +286,11 @@ int main(int argc, char** argv) {
       if (dump_file) {
         const float3 w = pts[i].pos;
         const uint32_t mesh_id = scene.triangles[samples[i / 2].tri].mesh;
+        const bool fl = on_floor(pts[i]);
         dump_file << w.x + scene.offset[0] << "," << w.y + scene.offset[1] << "," << w.z + scene.offset[2] << ","
                   << pts[i].normal.x << "," << pts[i].normal.y << "," << pts[i].normal.z << ","
-                  << scene.meshes[mesh_id].name << "," << est << "," << rp << "," << rc << "," << ptv << "\n";
+                  << scene.meshes[mesh_id].name << "," << est << "," << rp << "," << rc << "," << ptv << "," << fl
+                  << "," << (fl && near_contact(samples[i / 2])) << "\n";
       }
       all.add(est, rp, rc, ptv, sigma);
       const bool is_floor = on_floor(pts[i]);

@@ -284,7 +284,8 @@ int parse(int argc, char** argv, Command& cmd) {
       max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
-  bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false, no_fit = false;
+  bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false, no_fit = false,
+       no_contact = false;
   app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
       ->capture_default_str();
@@ -360,6 +361,9 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_flag("--no-moment-fit", no_fit,
                "Turn off the local-linear fit at clipped discs: they then read the mean over their free region, "
                "not the value at the vertex, so vertices on a crease read high where the light falls off");
+  app.add_flag("--no-contact-split", no_contact,
+               "Do not split the mesh along contact lines (where a box stands on a floor, a wall meets it): "
+               "triangles spanning a contact then draw a bright or dark band there");
   app.add_flag("--one-sided", o.one_sided,
                "Count crossings from the front of each disc only, as the paper (default: both sides of every mesh "
                "photons reach from behind)");
@@ -393,6 +397,7 @@ int parse(int argc, char** argv, Command& cmd) {
   o.boundary_fix = !no_boundary;
   o.crease_fix = !no_crease;
   o.moment_fit = !no_fit;
+  o.contact_split = !no_contact;
   o.refine = refine == "auto" ? Refine::Auto : Refine::None;
   o.estimator = estimator == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
   o.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Random;

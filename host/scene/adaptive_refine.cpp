@@ -12,7 +12,8 @@
 
 namespace tpde {
 
-size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents) {
+size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents,
+                    const std::function<float(uint32_t, uint32_t)>& where) {
   const float min2 = c.min_edge * c.min_edge, coarse2 = c.coarse_edge * c.coarse_edge;
   // The squared length of an edge, in the mean radius of its ends when the criterion has radii.
   auto len2 = [&](uint32_t a, uint32_t b) {
@@ -92,7 +93,12 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
     vertices += size_t(fresh);
   }
   if (edges.empty()) return 0;
-  return split_edges(m, [&](uint32_t a, uint32_t b) { return edges.count({a, b}) > 0; }, parents);
+  const auto at = [&](uint32_t a, uint32_t b) {
+    const float t = where(a, b);
+    return t > 0.f && t < 1.f ? t : 0.5f;
+  };
+  return split_edges(m, [&](uint32_t a, uint32_t b) { return edges.count({a, b}) > 0; }, parents,
+                     where ? std::function<float(uint32_t, uint32_t)>(at) : nullptr);
 }
 
 }  // namespace tpde

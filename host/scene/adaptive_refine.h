@@ -13,6 +13,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <tpde/sample_mesh.h>
@@ -35,6 +36,9 @@ struct RefineCriterion {
 
 // Splits the picked triangles; returns the number of vertices added (numbered from the old size),
 // with `parents`, each one's edge ends.
-size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents = nullptr);
+// With `where` (contact_split.h), a split edge that crosses a contact is split there instead of at
+// its midpoint (where(a, b) in (0, 1) for a < b, or anything outside it for the midpoint).
+size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents = nullptr,
+                    const std::function<float(uint32_t, uint32_t)>& where = nullptr);
 
 }  // namespace tpde

@@ -16,7 +16,7 @@
 namespace tpde {
 
 size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
-                   std::vector<std::array<uint32_t, 2>>* parents) {
+                   std::vector<std::array<uint32_t, 2>>* parents, const std::function<float(uint32_t, uint32_t)>& where) {
   // In four steps, each parallel where it costs (the rounds of --max-edge on a 250k-vertex mesh
   // took 0.21 s on one core with a std::map of midpoints, 0.15 s so): the predicate on every face edge (slot
   // 3 f + e, edge (t[e], t[e + 1])); the picked slots sorted by edge, then slot, so that an edge's
@@ -64,11 +64,19 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
   m.material.resize(base + added);
   if (parents) parents->resize(parents->size() + added);
   std::array<uint32_t, 2>* par = parents ? parents->data() + parents->size() - added : nullptr;
+  std::vector<float> at(where ? added : 0);  // per new vertex: its place from the edge's lower end
   tbb::parallel_for(size_t(0), added, [&](size_t k) {
     const auto [a, b] = ends(first_slot[k]);
     const size_t v = base + k;
-    m.pos[v] = (m.pos[std::min(a, b)] + m.pos[std::max(a, b)]) * 0.5f;
-    m.nrm[v] = normalize(m.nrm[a] + m.nrm[b]);
+    const uint32_t lo = std::min(a, b), hi = std::max(a, b);
+    if (where) {
+      const float t = at[k] = where(lo, hi);
+      m.pos[v] = m.pos[lo] + (m.pos[hi] - m.pos[lo]) * t;
+      m.nrm[v] = normalize(m.nrm[lo] * (1.f - t) + m.nrm[hi] * t);
+    } else {
+      m.pos[v] = (m.pos[lo] + m.pos[hi]) * 0.5f;
+      m.nrm[v] = normalize(m.nrm[a] + m.nrm[b]);
+    }
     m.mesh[v] = m.mesh[a];
     m.material[v] = m.material[a];
     if (par) par[k] = {std::min(a, b), std::max(a, b)};
@@ -100,7 +108,14 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
           } else {
             const int e = c - 3;
             tri[k] = uint32_t(s[e]);
-            uv[k] = float2{0.5f * (puv[e].x + puv[(e + 1) % 3].x), 0.5f * (puv[e].y + puv[(e + 1) % 3].y)};
+            // The new vertex's place along the face's edge (t[e], t[e + 1]): `at` runs from the
+            // edge's lower end.
+            float w = 0.5f;
+            if (!at.empty()) {
+              const float t_lo = at[size_t(s[e]) - base];
+              w = t[e] < t[(e + 1) % 3] ? t_lo : 1.f - t_lo;
+            }
+            uv[k] = float2{puv[e].x * (1.f - w) + puv[(e + 1) % 3].x * w, puv[e].y * (1.f - w) + puv[(e + 1) % 3].y * w};
           }
         }
       };

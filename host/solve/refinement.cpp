@@ -220,7 +220,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
                        const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
                        const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
                        VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
-                       DirectSides& direct_sides, Solution& sol, const Logger& log) {
+                       DirectSides& direct_sides, const ContactFinder* contacts, Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
   const float r = float(st.radius);  // the median: sizes the bucket cells
@@ -235,9 +235,17 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     const size_t first = m.size();
     passes.make_room(added_last, storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
     std::vector<std::array<uint32_t, 2>> parents;
+    std::function<float(uint32_t, uint32_t)> at_contact;
+    if (contacts) at_contact = [&](uint32_t a, uint32_t b) { return contacts->crossing(m, a, b); };
     if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr),
-                     &parents) == 0)
+                     &parents, at_contact) == 0)
       break;
+    if (contacts) {
+      // The round's splits put vertices on the contacts their edges crossed; then every edge
+      // still crossing one is split there (its new vertices estimated with the round's).
+      const size_t copies = separate_sides(m, first, parents, *contacts);
+      st.contact_vertices += copies + split_contacts_once(m, *contacts, r / 16.f, parents);
+    }
     const size_t n_new = m.size() - first;
     const std::vector<uint8_t> two_sided =
         back_sides(tracer, back_hits, m, first, back_radius);
@@ -252,10 +260,15 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     SampleMesh added;
     for (size_t k = 0; k < n_new; ++k) {
       const uint32_t a = parents[k][0], b = parents[k][1], v = uint32_t(first + k);
-      radii[k] = 0.5f * (sides.radius[a] + sides.radius[b]);
-      // A back side its ends do not both have would be made up: such a vertex is estimated.
-      const bool backs_agree = !two_sided[k] || (sol.two_sided[a] && sol.two_sided[b]);
-      given[k] = direct && backs_agree && length(m.pos[a] - m.pos[b]) <= radii[k];
+      // An end may be new too (a contact split of an edge this round made): its radius is known
+      // by then, since ends precede their splits.
+      auto radius_of = [&](uint32_t x) { return x < first ? sides.radius[x] : radii[x - first]; };
+      radii[k] = 0.5f * (radius_of(a) + radius_of(b));
+      // A back side its ends do not both have would be made up: such a vertex is estimated, and
+      // so is one whose ends are not both estimated yet.
+      const bool old_ends = a < first && b < first;
+      const bool backs_agree = !two_sided[k] || (old_ends && sol.two_sided[a] && sol.two_sided[b]);
+      given[k] = direct && old_ends && backs_agree && length(m.pos[a] - m.pos[b]) <= radii[k];
       if (given[k]) continue;
       ids.push_back(v), est_two_sided.push_back(two_sided[k]), est_radii.push_back(radii[k]);
       added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);

@@ -24,6 +24,7 @@
 #include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
 #include "scene/texture.h"
+#include "scene/contact_split.h"
 #include "solve/back_sides.h"
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
@@ -95,6 +96,13 @@ void choose_disc(const Scene& scene, const Options& o, Stats& st) {
 SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
   SampleMesh m = build_sample_mesh(scene, float(o.crease_degrees));
   if (o.max_edge > 0) refine_max_edge(m, float(o.max_edge), max_sample_vertices(o));
+  if (o.contact_split) {
+    // Down to a sixteenth of the disc radius: finer, the discs of both sides see the same crossings.
+    const auto t0 = Clock::now();
+    const ContactFinder contacts(scene, float(o.crease_degrees));
+    st.contact_vertices = split_contacts(m, contacts, scene_radius_rule(scene, o) / 16.f, 4);
+    st.contact_seconds = since(t0);
+  }
   st.vertices = m.size();
   st.triangles = m.tris.size();
   return m;
@@ -459,10 +467,11 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     uint64_t last = plan.passes - 1;
     while (last > 0 && !split.runs(last)) --last;
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
+    std::unique_ptr<ContactFinder> contacts;
+    if (o.contact_split) contacts = std::make_unique<ContactFinder>(scene, float(o.crease_degrees));
     refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, scene_radius_rule(scene, o),
-                      pilot.segments_per_photon, plan,
-                      st.rounds, segs, held, std::move(storage), sums, sides, power, direct.get(), direct_sides, sol,
-                      log);
+                      pilot.segments_per_photon, plan, st.rounds, segs, held, std::move(storage), sums, sides, power,
+                      direct.get(), direct_sides, contacts.get(), sol, log);
   }
   Segments().swap(segs);
   est.backend.reset();
@@ -496,7 +505,11 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log, Ranks* r
   check_lights(scene, o);
   Stats st;
   SampleMesh mesh = sample_points(scene, o, st);
-  return solve_points(scene, o, std::move(mesh), log, ranks);
+  Solution sol = solve_points(scene, o, std::move(mesh), log, ranks);
+  sol.stats.contact_vertices += st.contact_vertices;
+  sol.stats.contact_seconds += st.contact_seconds;
+  sol.stats.total_seconds += st.contact_seconds;
+  return sol;
 }
 
 Solution solve_on(const Scene& scene, const Options& o, SampleMesh points, const Logger& log, Ranks* ranks) {

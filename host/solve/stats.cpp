@@ -44,6 +44,8 @@ std::string Stats::to_json() const {
                             {"embree_seconds", embree_seconds},
                             {"radius_seconds", radius_seconds},
                             {"direct_seconds", direct_seconds},
+                            {"contact_vertices", contact_vertices},
+                            {"contact_seconds", contact_seconds},
                             {"direct_rays", direct_rays},
                             {"direct_samples", direct_samples},
                             {"pilot_seconds", pilot_seconds},

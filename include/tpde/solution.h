@@ -44,6 +44,10 @@ struct Stats {
   double radius = 0, eps = 0;  // the median disc radius, and its plane tolerance's disc term
   double radius_min = 0, radius_max = 0;  // over the vertices (the same as radius with --radius)
   double radius_seconds = 0;   // choosing the radii from the pilot (part of build_seconds)
+  // Contact splits (scene/contact_split.h): vertices they added, before the solve and in the
+  // refinement, and their seconds.
+  uint64_t contact_vertices = 0;
+  double contact_seconds = 0;
   // --direct rays: the shadow rays' seconds (refinement's new vertices included), rays and samples.
   double direct_seconds = 0;
   uint64_t direct_rays = 0, direct_samples = 0;

@@ -1,0 +1,54 @@
+// Contact lines in the sample mesh. Where another surface meets or crosses a face (a box standing
+// on a floor, a wall through it, a chair's foot), the light jumps from lit to hidden; a triangle
+// spanning both sides draws a bright or dark band at the contact whatever its vertices read. An
+// edge crosses a contact where a ray along it, a hair off its surface (on either side), meets a
+// face turned more than the crease angle from it strictly inside the edge: the edge is split
+// there, so that new vertices lie on the contact line and no triangle keeps spanning it.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <tpde/sample_mesh.h>
+#include <tpde/scene.h>
+
+#include "trace/embree_scene.h"
+
+namespace tpde {
+
+class ContactFinder {
+ public:
+  ContactFinder(const Scene& scene, float crease_degrees);
+  // Where edge (a, b) of m (a < b) crosses a contact, as t of a + t (b - a), within [0.05, 0.95]
+  // (nearer its ends it would make slivers); -1 where it crosses none.
+  float crossing(const SampleMesh& m, uint32_t a, uint32_t b) const { return crossing(m, a, b, nullptr); }
+  // The same, with the unit normal of the face it crosses there.
+  float crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const;
+
+ private:
+  const Scene& scene_;
+  EmbreeScene rtc_;
+  std::vector<float3> fn_;
+  float cos_crease_, hair_;
+};
+
+// One round of it: splits every edge of m longer than min_edge that crosses a contact, there, and
+// separates the sides of the new vertices (separate_sides), appending their edges' ends to
+// `parents`. Returns the vertices added, copies included.
+size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge,
+                           std::vector<std::array<uint32_t, 2>>& parents);
+
+// Splits the edges of m longer than min_edge at their contact crossings, `rounds` times (each
+// round splits an edge once: a contact line that crosses a triangle twice, or several contacts
+// along one edge, take more). Returns the vertices added, copies included (separate_sides).
+size_t split_contacts(SampleMesh& m, const ContactFinder& f, float min_edge, int rounds);
+
+// After a split of m whose new vertices are [first, m.size()) with `parents` (their edge ends): a
+// new vertex on a contact line whose triangles lie on both sides of the contact face gets a copy
+// for the triangles behind it, so that each side's vertex reads its own light (the floor outside
+// a box lit, under it dark: one vertex would carry one value into both). Copies go at the end
+// with their original's parents appended. Returns the copies made.
+size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32_t, 2>>& parents,
+                      const ContactFinder& f);
+
+}  // namespace tpde
