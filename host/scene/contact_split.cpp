@@ -40,6 +40,7 @@ float ContactFinder::crossing(const SampleMesh& m, uint32_t a, uint32_t b, float
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtc_.get(), &ctx, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+    if (scene_.triangles[rh.hit.primID].mesh == m.mesh[a]) continue;
     const float3 fn = fn_[rh.hit.primID];
     // A face across the surface (not a coplanar neighbour or a gentle curve), met head-on (a ray
     // grazing along a face that holds the edge is no crossing).
@@ -103,13 +104,14 @@ size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32
 }
 
 size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge,
-                           std::vector<std::array<uint32_t, 2>>& parents) {
+                           std::vector<std::array<uint32_t, 2>>& parents,
+                           const std::function<bool(uint32_t, uint32_t)>& also) {
   const size_t first = m.size();
   const size_t n = split_edges(
       m,
       [&](uint32_t a, uint32_t b) {
         const float3 e = m.pos[b] - m.pos[a];
-        return dot(e, e) > min_edge * min_edge && f.crossing(m, a, b) > 0.f;
+        return dot(e, e) > min_edge * min_edge && (!also || also(a, b)) && f.crossing(m, a, b) > 0.f;
       },
       &parents, [&](uint32_t a, uint32_t b) { return f.crossing(m, a, b); });
   return n == 0 ? 0 : n + separate_sides(m, first, parents, f);

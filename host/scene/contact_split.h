@@ -1,5 +1,5 @@
-// Contact lines in the sample mesh. Where another surface meets or crosses a face (a box standing
-// on a floor, a wall through it, a chair's foot), the light jumps from lit to hidden; a triangle
+// Contact lines in the sample mesh. Where another mesh's surface meets or crosses a face (a box
+// standing on a floor, a wall through it, a chair's foot), the light jumps from lit to hidden; a triangle
 // spanning both sides draws a bright or dark band at the contact whatever its vertices read. An
 // edge crosses a contact where a ray along it, a hair off its surface (on either side), meets a
 // face turned more than the crease angle from it strictly inside the edge: the edge is split
@@ -7,6 +7,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <tpde/sample_mesh.h>
@@ -21,6 +22,8 @@ class ContactFinder {
   ContactFinder(const Scene& scene, float crease_degrees);
   // Where edge (a, b) of m (a < b) crosses a contact, as t of a + t (b - a), within [0.05, 0.95]
   // (nearer its ends it would make slivers); -1 where it crosses none.
+  // Only faces of other scene meshes count: a real file's one-mesh building (Sibenik)
+  // interpenetrates itself everywhere, and its own crossings doubled its vertices for no gain.
   float crossing(const SampleMesh& m, uint32_t a, uint32_t b) const { return crossing(m, a, b, nullptr); }
   // The same, with the unit normal of the face it crosses there.
   float crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const;
@@ -35,8 +38,10 @@ class ContactFinder {
 // One round of it: splits every edge of m longer than min_edge that crosses a contact, there, and
 // separates the sides of the new vertices (separate_sides), appending their edges' ends to
 // `parents`. Returns the vertices added, copies included.
+// With `also`, only edges it accepts (a < b) are considered.
 size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge,
-                           std::vector<std::array<uint32_t, 2>>& parents);
+                           std::vector<std::array<uint32_t, 2>>& parents,
+                           const std::function<bool(uint32_t, uint32_t)>& also = nullptr);
 
 // Splits the edges of m longer than min_edge at their contact crossings, `rounds` times (each
 // round splits an edge once: a contact line that crosses a triangle twice, or several contacts

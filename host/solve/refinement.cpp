@@ -237,14 +237,16 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     std::vector<std::array<uint32_t, 2>> parents;
     std::function<float(uint32_t, uint32_t)> at_contact;
     if (contacts) at_contact = [&](uint32_t a, uint32_t b) { return contacts->crossing(m, a, b); };
-    if (refine_round(m, refine_criterion(sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr),
-                     &parents, at_contact) == 0)
-      break;
+    const RefineCriterion crit = refine_criterion(sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
+    if (refine_round(m, crit, &parents, at_contact) == 0) break;
     if (contacts) {
       // The round's splits put vertices on the contacts their edges crossed; then every edge
       // still crossing one is split there (its new vertices estimated with the round's).
+      // Edges down to half a radius: finer, Sibenik's interpenetrating parts doubled its vertices
+      // (a sixteenth) for no gain; its ends' light is no guide, since a contact through a
+      // triangle's middle (a box's corner) leaves them agreeing.
       const size_t copies = separate_sides(m, first, parents, *contacts);
-      st.contact_vertices += copies + split_contacts_once(m, *contacts, r / 16.f, parents);
+      st.contact_vertices += copies + split_contacts_once(m, *contacts, r / 2.f, parents);
     }
     const size_t n_new = m.size() - first;
     const std::vector<uint8_t> two_sided =
