@@ -41,6 +41,11 @@ find_library(STB_LIBRARY stb REQUIRED)
 find_package(MPI COMPONENTS CXX QUIET)
 include(CMakeDependentOption)
 cmake_dependent_option(TPDE_MPI "Build tpde-cl with MPI (mpirun -np K tpde-cl ...)" ON "MPI_CXX_FOUND" OFF)
+# CI sets this so that the MPI tests fail the build where MPI is missing instead of vanishing.
+option(TPDE_REQUIRE_MPI "Stop the configure where MPI or mpirun is missing" OFF)
+if(TPDE_REQUIRE_MPI AND NOT (TPDE_MPI AND MPIEXEC_EXECUTABLE))
+  message(FATAL_ERROR "TPDE_REQUIRE_MPI is set but MPI (libopenmpi-dev, openmpi-bin) or mpirun was not found")
+endif()
 
 # Warnings for every target of the project (opt-in -Werror for CI). GCC 12's -Wrestrict reports
 # std::string concatenations that cannot overlap (GCC bug 105329), so it is left out there.

@@ -90,7 +90,7 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
   const SceneCase& c = GetParam();
   auto dir = test::scratch_dir("equiv-" + c.name);
   std::string path = c.make(dir);
-  if (path.empty()) GTEST_SKIP() << "../shared/scenes not present";
+  TPDE_SKIP_WITHOUT_SHARED(path);
   LoadResult lr = load_obj(path);
   const Scene& s = lr.scene;
   Tracer tracer(s);

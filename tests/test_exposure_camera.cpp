@@ -45,7 +45,7 @@ TEST(Exposure, VertexAreasSumToTheMeshArea) {
 // 87.5% of the surface saturated; by area at most 5% may (plus the vertices at the threshold).
 TEST(Exposure, FewSurfacesSaturateOnTheSphereBox) {
   const std::string obj = test::shared_dir() + "/scenes/cornell-box-sphere/CornellBox-Sphere.obj";
-  if (!std::filesystem::exists(obj)) GTEST_SKIP() << "no ../shared/scenes";
+  TPDE_SKIP_WITHOUT_SHARED(obj);
   LoadResult lr = load_obj(obj);
   Options o;
   o.device = DeviceSpec::parse("cpu");
@@ -131,7 +131,7 @@ TEST(Camera, DefaultIsInsideAnEnclosure) {
 // The open Cornell box (no camera comment in the McGuire file) is seen through its open side.
 TEST(Camera, OpenBoxIsSeenThroughItsOpening) {
   const std::string obj = test::shared_dir() + "/scenes/cornell-box-original/CornellBox-Original.obj";
-  if (!std::filesystem::exists(obj)) GTEST_SKIP() << "no ../shared/scenes";
+  TPDE_SKIP_WITHOUT_SHARED(obj);
   const Scene s = load_obj(obj).scene;
   ASSERT_FALSE(s.camera);
   const Camera c = default_camera(s);

@@ -47,7 +47,7 @@ const char* kMtl = "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nnewmtl w\nKd 0.5 0.5 0.5\n"
 
 TEST(Loader, McGuireCornellBoxOriginal) {
   std::string p = shared_scene("cornell-box-original/CornellBox-Original.obj");
-  if (p.empty()) GTEST_SKIP() << "../shared/scenes not present";
+  TPDE_SKIP_WITHOUT_SHARED(p);
   LoadResult lr = load_obj(p);
   const Scene& s = lr.scene;
   EXPECT_EQ(s.meshes.size(), 8u);
@@ -77,7 +77,7 @@ TEST(Loader, McGuireCornellBoxOriginal) {
 
 TEST(Loader, McGuireCornellBoxSphereWithNormals) {
   std::string p = shared_scene("cornell-box-sphere/CornellBox-Sphere.obj");
-  if (p.empty()) GTEST_SKIP() << "../shared/scenes not present";
+  TPDE_SKIP_WITHOUT_SHARED(p);
   LoadResult lr = load_obj(p);
   EXPECT_EQ(lr.scene.meshes.size(), 8u);
   EXPECT_EQ(lr.scene.triangles.size(), 2188u);  // all faces are triangles already

@@ -195,7 +195,7 @@ TEST(Textures, RadiosityUsesTheTextureAveragedAroundEachVertex) {
 TEST(Textures, RealScenesFindTheirTextures) {
   for (const auto& [rel, textures] : {std::pair<const char*, size_t>{"sponza/sponza.obj", 12}, {"sibenik/sibenik.obj", 3}}) {
     const std::string p = shared_scene(rel);
-    if (p.empty()) GTEST_SKIP() << "../shared/scenes not present";
+    TPDE_SKIP_WITHOUT_SHARED(p);
     LoadResult lr = load_obj(p);
     for (const auto& w : lr.warnings) EXPECT_EQ(w.find("not found"), std::string::npos) << w;
     EXPECT_EQ(lr.scene.textures.size(), textures) << rel << ": each map_Kd file read once";

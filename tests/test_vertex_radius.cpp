@@ -206,6 +206,7 @@ TEST(VertexRadius, BackEndsAndOracleAgreeOnDiscsOfDifferentRadii) {
   auto cpu = make_cpu_estimator();
   const test::PerVertex a = test::run_backend(*cpu, s, m, segs, r, run);
   const bool pocl = pocl_available();
+  if (!pocl && test::opencl_required()) ADD_FAILURE() << "TPDE_REQUIRE_OPENCL is set but PoCL is absent";
   test::PerVertex b;
   if (pocl) {
     auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
