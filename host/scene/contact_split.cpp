@@ -54,51 +54,108 @@ float ContactFinder::crossing(const SampleMesh& m, uint32_t a, uint32_t b, float
   return best;
 }
 
-size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32_t, 2>>& parents,
+bool ContactFinder::separates(const SampleMesh& m, uint32_t v, const float3& p, const float3& q) const {
+  const float3 e = q - p;
+  const float len = length(e);
+  if (!(len > 0.f)) return false;
+  const float3 d = e * (1.f / len), n = m.nrm[v];
+  for (const float side : {1.f, -1.f}) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    const float3 o = p + n * (side * hair_);
+    rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
+    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+    rh.ray.tnear = 0.f, rh.ray.tfar = len;
+    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0.f;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || scene_.triangles[rh.hit.primID].mesh == m.mesh[v]) continue;
+    const float3 fn = fn_[rh.hit.primID];
+    if (std::fabs(dot(fn, n)) <= cos_crease_ && std::fabs(dot(fn, d)) >= 0.05f) return true;
+  }
+  return false;
+}
+
+size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32_t, 2>>* parents,
                       const ContactFinder& f) {
-  const size_t n_new = m.size() - first;
-  if (n_new == 0) return 0;
-  const size_t base = parents.size() - n_new;  // vertex first + k's edge: parents[base + k]
-  // The contact face at each new vertex (from its edge), and the triangles around new vertices.
-  std::vector<float3> face(n_new, float3{0, 0, 0});
-  std::vector<uint8_t> on_contact(n_new, 0);
-  tbb::parallel_for(size_t(0), n_new, [&](size_t k) {
-    const auto [a, b] = parents[base + k];
-    float3 fn;
-    const float t = f.crossing(m, a, b, &fn);
-    if (t < 0.f) return;
-    // Only where the split went to the crossing (not a midpoint that happens to lie near one).
-    const float3 p = m.pos[a] + (m.pos[b] - m.pos[a]) * t;
-    const float3 d = p - m.pos[first + k];
-    if (dot(d, d) > 1e-8f * dot(m.pos[b] - m.pos[a], m.pos[b] - m.pos[a])) return;
-    on_contact[k] = 1, face[k] = fn;
-  });
-  std::vector<std::vector<uint32_t>> around(n_new);
-  for (uint32_t t = 0; t < m.tris.size(); ++t)
-    for (const uint32_t v : m.tris[t])
-      if (v >= first && on_contact[v - first]) around[v - first].push_back(t);
-  size_t copies = 0;
-  for (size_t k = 0; k < n_new; ++k) {
-    if (!on_contact[k]) continue;
-    const uint32_t v = uint32_t(first + k);
-    std::vector<uint32_t> behind;
-    bool front = false;
-    for (const uint32_t t : around[k]) {
+  const size_t n_cand = m.size() - first;
+  if (n_cand == 0) return 0;
+  const size_t base = parents ? parents->size() - n_cand : 0;  // vertex first + k's edge: parents[base + k]
+  // The triangles around each candidate (CSR).
+  std::vector<uint32_t> start(n_cand + 1, 0), fan;
+  for (const auto& t : m.tris)
+    for (const uint32_t v : t)
+      if (v >= first) ++start[v - first + 1];
+  for (size_t k = 0; k < n_cand; ++k) start[k + 1] += start[k];
+  fan.resize(start[n_cand]);
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (uint32_t t = 0; t < m.tris.size(); ++t)
+      for (const uint32_t v : m.tris[t])
+        if (v >= first) fan[fill[v - first]++] = t;
+  }
+  // Per candidate, the group of each of its triangles: neighbours across an edge through the
+  // vertex share a group unless a path between them, near the vertex, crosses a contact.
+  std::vector<uint32_t> group(fan.size(), 0);
+  std::vector<uint8_t> split(n_cand, 0);
+  tbb::parallel_for(size_t(0), n_cand, [&](size_t k) {
+    const uint32_t v = uint32_t(first + k), b = start[k], e = start[k + 1];
+    if (e - b < 2) return;
+    auto near_v = [&](uint32_t t) {
       const auto& tri = m.tris[t];
       const float3 c = (m.pos[tri[0]] + m.pos[tri[1]] + m.pos[tri[2]]) * (1.f / 3.f);
-      if (dot(c - m.pos[v], face[k]) < 0.f) behind.push_back(t);
-      else front = true;
-    }
-    if (!front || behind.empty()) continue;
-    const uint32_t copy = uint32_t(m.size());
-    m.pos.push_back(m.pos[v]), m.nrm.push_back(m.nrm[v]);
-    m.mesh.push_back(m.mesh[v]), m.material.push_back(m.material[v]);
-    const std::array<uint32_t, 2> ends = parents[base + k];
-    parents.push_back(ends);
-    for (const uint32_t t : behind)
-      for (uint32_t& c : m.tris[t])
+      return m.pos[v] + (c - m.pos[v]) * 0.3f;
+    };
+    for (uint32_t i = b; i < e; ++i) group[i] = i - b;
+    auto root = [&](uint32_t i) {
+      while (group[b + i] != i) i = group[b + i];
+      return i;
+    };
+    bool separated = false;
+    for (uint32_t i = b; i < e; ++i)
+      for (uint32_t j = i + 1; j < e; ++j) {
+        const auto &ti = m.tris[fan[i]], &tj = m.tris[fan[j]];
+        bool adjacent = false;
+        for (const uint32_t w : ti)
+          if (w != v && (w == tj[0] || w == tj[1] || w == tj[2])) adjacent = true;
+        if (!adjacent) continue;
+        if (f.separates(m, v, near_v(fan[i]), near_v(fan[j]))) {
+          separated = true;
+          continue;
+        }
+        const uint32_t ri = root(i - b), rj = root(j - b);
+        if (ri != rj) group[b + std::max(ri, rj)] = std::min(ri, rj);
+      }
+    if (!separated) return;
+    for (uint32_t i = 0; i < e - b; ++i) group[b + i] = root(i);
+    split[k] = 1;
+  });
+  size_t copies = 0;
+  for (size_t k = 0; k < n_cand; ++k) {
+    if (!split[k]) continue;
+    const uint32_t v = uint32_t(first + k), b = start[k], e = start[k + 1];
+    std::vector<std::pair<uint32_t, uint32_t>> copy_of;  // (group root, copy)
+    for (uint32_t i = b; i < e; ++i) {
+      if (group[i] == group[b]) continue;  // the first triangle's group keeps the vertex
+      uint32_t copy = 0;
+      for (const auto& [g, c] : copy_of)
+        if (g == group[i]) copy = c;
+      if (copy == 0) {
+        copy = uint32_t(m.size());
+        m.pos.push_back(m.pos[v]), m.nrm.push_back(m.nrm[v]);
+        m.mesh.push_back(m.mesh[v]), m.material.push_back(m.material[v]);
+        if (parents) {
+          const std::array<uint32_t, 2> ends = (*parents)[base + k];
+          parents->push_back(ends);
+        }
+        copy_of.push_back({group[i], copy});
+        ++copies;
+      }
+      for (uint32_t& c : m.tris[fan[i]])
         if (c == v) c = copy;
-    ++copies;
+    }
   }
   return copies;
 }
@@ -114,18 +171,29 @@ size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge
         return dot(e, e) > min_edge * min_edge && (!also || also(a, b)) && f.crossing(m, a, b) > 0.f;
       },
       &parents, [&](uint32_t a, uint32_t b) { return f.crossing(m, a, b); });
-  return n == 0 ? 0 : n + separate_sides(m, first, parents, f);
+  return n == 0 ? 0 : n + separate_sides(m, first, &parents, f);
 }
 
 size_t split_contacts(SampleMesh& m, const ContactFinder& f, float min_edge, int rounds) {
   size_t added = 0;
+  size_t fresh = 0;  // vertices from here on are the last round's: only edges that reach one are new
   for (int round = 0; round < rounds; ++round) {
     std::vector<std::array<uint32_t, 2>> parents;
-    const size_t n = split_contacts_once(m, f, min_edge, parents);
+    const size_t first = m.size();
+    const size_t n = split_edges(
+        m,
+        [&](uint32_t a, uint32_t b) {
+          const float3 e = m.pos[b] - m.pos[a];
+          return std::max(a, b) >= fresh && dot(e, e) > min_edge * min_edge && f.crossing(m, a, b) > 0.f;
+        },
+        &parents, [&](uint32_t a, uint32_t b) { return f.crossing(m, a, b); });
     if (n == 0) break;
     added += n;
+    fresh = first;
   }
-  return added;
+  // Then every vertex, the file's own included: a contact can run along the file's edges (a
+  // wall gridded with a row at the floor's height), which no split puts a vertex on.
+  return added + separate_sides(m, 0, nullptr, f);
 }
 
 }  // namespace tpde

@@ -27,6 +27,9 @@ class ContactFinder {
   float crossing(const SampleMesh& m, uint32_t a, uint32_t b) const { return crossing(m, a, b, nullptr); }
   // The same, with the unit normal of the face it crosses there.
   float crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const;
+  // Whether the segment p -> q near vertex v, a hair off v's surface on either side, crosses a
+  // face of another mesh turned more than the crease angle from v's normal.
+  bool separates(const SampleMesh& m, uint32_t v, const float3& p, const float3& q) const;
 
  private:
   const Scene& scene_;
@@ -45,15 +48,17 @@ size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge
 
 // Splits the edges of m longer than min_edge at their contact crossings, `rounds` times (each
 // round splits an edge once: a contact line that crosses a triangle twice, or several contacts
-// along one edge, take more). Returns the vertices added, copies included (separate_sides).
+// along one edge, take more), then separates the sides of every vertex on a contact. Returns the
+// vertices added, copies included (separate_sides).
 size_t split_contacts(SampleMesh& m, const ContactFinder& f, float min_edge, int rounds);
 
-// After a split of m whose new vertices are [first, m.size()) with `parents` (their edge ends): a
-// new vertex on a contact line whose triangles lie on both sides of the contact face gets a copy
-// for the triangles behind it, so that each side's vertex reads its own light (the floor outside
-// a box lit, under it dark: one vertex would carry one value into both). Copies go at the end
-// with their original's parents appended. Returns the copies made.
-size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32_t, 2>>& parents,
+// Vertices [first, m.size()) of m whose triangles lie on both sides of a contact (their fan,
+// walked across the edges through the vertex, crosses a contact face near it) get a copy for
+// each side but the first, its triangles moved to it, so that each side's vertex reads its own
+// light (the floor outside a box lit, under it dark: one vertex would carry one value into
+// both). Copies go at the end; with `parents` (the candidates' edge ends, last in it), each
+// copy's are its original's, appended. Returns the copies made.
+size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32_t, 2>>* parents,
                       const ContactFinder& f);
 
 }  // namespace tpde

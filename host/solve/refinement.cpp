@@ -7,6 +7,8 @@
 
 #include "solve/back_sides.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -245,7 +247,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       // Edges down to half a radius: finer, Sibenik's interpenetrating parts doubled its vertices
       // (a sixteenth) for no gain; its ends' light is no guide, since a contact through a
       // triangle's middle (a box's corner) leaves them agreeing.
-      const size_t copies = separate_sides(m, first, parents, *contacts);
+      const size_t copies = separate_sides(m, first, &parents, *contacts);
       st.contact_vertices += copies + split_contacts_once(m, *contacts, r / 2.f, parents);
     }
     const size_t n_new = m.size() - first;
@@ -256,6 +258,14 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     // ends' disc light (given): their discs share most crossings, and the light after a bounce is
     // smooth at that scale. The others are estimated from the photons.
     std::vector<uint8_t> given(n_new, 0);
+    // Nor across a contact: a vertex split onto one (or its copy behind it) has one end on each
+    // side, and the mean of a lit and a hidden end is neither side's light.
+    std::vector<uint8_t> crosses(n_new, 0);
+    if (direct && contacts)
+      tbb::parallel_for(size_t(0), n_new, [&](size_t k) {
+        const uint32_t a = parents[k][0], b = parents[k][1];
+        crosses[k] = a < first && b < first && contacts->crossing(m, a, b) >= 0.f;
+      });
     std::vector<uint32_t> ids;  // the estimated ones
     std::vector<uint8_t> est_two_sided;
     std::vector<float> est_radii;
@@ -270,7 +280,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       // so is one whose ends are not both estimated yet.
       const bool old_ends = a < first && b < first;
       const bool backs_agree = !two_sided[k] || (old_ends && sol.two_sided[a] && sol.two_sided[b]);
-      given[k] = direct && old_ends && backs_agree && length(m.pos[a] - m.pos[b]) <= radii[k];
+      given[k] = direct && old_ends && backs_agree && !crosses[k] && length(m.pos[a] - m.pos[b]) <= radii[k];
       if (given[k]) continue;
       ids.push_back(v), est_two_sided.push_back(two_sided[k]), est_radii.push_back(radii[k]);
       added.pos.push_back(m.pos[v]), added.nrm.push_back(m.nrm[v]);
