@@ -380,7 +380,7 @@ TEST_P(Leaks, HiddenSidesReadZeroAndContactBandsReadTheReference) {
 }
 
 // Grey at defaults: the disc light of the refinement's vertices at contacts. This fails today on
-// five of the seven scenes (hidden sides at contact corners read 8-30% of the lit mean; issue 32
+// five of the seven scenes (hidden sides at contact corners read 8-39% of the lit mean; issue 32
 // is open on it) and is disabled so that CI stays green: --gtest_also_run_disabled_tests runs it.
 TEST_P(Leaks, DISABLED_HiddenSidesReadZeroAtDefaultsUnderIndirectLight) {
   const Case& c = *GetParam();

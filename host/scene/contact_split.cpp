@@ -103,10 +103,13 @@ size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32
   tbb::parallel_for(size_t(0), n_cand, [&](size_t k) {
     const uint32_t v = uint32_t(first + k), b = start[k], e = start[k + 1];
     if (e - b < 2) return;
+    // A hundred hairs from the vertex towards each triangle's centroid: only a contact through
+    // the vertex separates them (one a triangle's width away would copy vertices beside it).
     auto near_v = [&](uint32_t t) {
       const auto& tri = m.tris[t];
-      const float3 c = (m.pos[tri[0]] + m.pos[tri[1]] + m.pos[tri[2]]) * (1.f / 3.f);
-      return m.pos[v] + (c - m.pos[v]) * 0.3f;
+      const float3 c = (m.pos[tri[0]] + m.pos[tri[1]] + m.pos[tri[2]]) * (1.f / 3.f) - m.pos[v];
+      const float len = length(c);
+      return len > 0.f ? m.pos[v] + c * (std::min(0.3f * len, f.hair() * 100.f) / len) : m.pos[v];
     };
     for (uint32_t i = b; i < e; ++i) group[i] = i - b;
     auto root = [&](uint32_t i) {

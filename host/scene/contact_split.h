@@ -30,6 +30,7 @@ class ContactFinder {
   // Whether the segment p -> q near vertex v, a hair off v's surface on either side, crosses a
   // face of another mesh turned more than the crease angle from v's normal.
   bool separates(const SampleMesh& m, uint32_t v, const float3& p, const float3& q) const;
+  float hair() const { return hair_; }  // the offset off a surface, 1e-5 of the scene's radius
 
  private:
   const Scene& scene_;

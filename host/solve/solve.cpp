@@ -100,7 +100,7 @@ SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
     // Down to a sixteenth of the disc radius: finer, the discs of both sides see the same crossings.
     const auto t0 = Clock::now();
     const ContactFinder contacts(scene, float(o.crease_degrees));
-    st.contact_vertices = split_contacts(m, contacts, scene_radius_rule(scene, o) / 16.f, 16);
+    st.contact_vertices = split_contacts(m, contacts, scene_radius_rule(scene, o) / 16.f, 4);
     st.contact_seconds = since(t0);
   }
   st.vertices = m.size();
