@@ -109,6 +109,7 @@ add_library(tpde STATIC
   host/scene/sample_mesh.cpp
   host/scene/refine.cpp
   host/scene/adaptive_refine.cpp
+  host/scene/contact_corners.cpp
   host/scene/contact_split.cpp
   host/trace/emitters.cpp
   host/trace/tracer.cpp

@@ -2,7 +2,8 @@
 // grid, under a square light, everything black so that the light is direct and the reference path
 // tracer exact for it (tests/test_reference.cpp). At defaults the result mesh must follow the
 // box's foot: no floor triangle away from its corners has corners strictly inside and strictly
-// outside the footprint (without the contact split, hundreds do); the floor's vertex sides under the box read 0; and floor
+// outside the footprint (without the contact split, hundreds do); the corners of the floor's
+// triangles under the box read 0; and floor
 // points within a quarter of the box's side of its foot, interpolated from the result mesh, read
 // the reference within 5% of the lit mean in L1.
 #include <gtest/gtest.h>
@@ -136,18 +137,19 @@ TEST(Contacts, ABoxOnAFloorIsFollowedByTheMeshAndHidesItsFootprint) {
   EXPECT_GT(without.away, 0) << "the scene no longer tests the split";
   auto floor_vertex = [&](uint32_t v) { return std::fabs(m.pos[v].y + s.offset[1]) < 1e-6 && m.nrm[v].y > 0.99f; };
   auto inside = [&](uint32_t v) { return inside_by(m.pos[v].x + s.offset[0], m.pos[v].z + s.offset[2]); };
-  // Hidden vertex sides read 0; the lit floor's mean for scale.
+  // The floor under the box reads 0: every corner of a floor triangle inside the foot (its
+  // vertices there, or the copies on the foot); the lit floor's mean for scale.
   double lit = 0;
   int n_lit = 0, hidden = 0;
-  for (uint32_t v = 0; v < m.size(); ++v) {
-    if (!floor_vertex(v)) continue;
-    if (inside(v) > 1e-4) {
-      EXPECT_LE(r.sol.irradiance[v][0], 0.0) << "a floor vertex under the box";
-      ++hidden;
-    } else if (inside(v) < -0.1) {
-      lit += r.sol.irradiance[v][0], ++n_lit;
-    }
+  for (const auto& t : m.tris) {
+    if (!floor_vertex(t[0]) || !floor_vertex(t[1]) || !floor_vertex(t[2])) continue;
+    const float3 c = (m.pos[t[0]] + m.pos[t[1]] + m.pos[t[2]]) * (1.f / 3.f);
+    if (inside_by(c.x + s.offset[0], c.z + s.offset[2]) <= 1e-3) continue;
+    ++hidden;
+    for (const uint32_t v : t) EXPECT_LE(r.sol.irradiance[v][0], 0.0) << "a corner of a floor triangle under the box";
   }
+  for (uint32_t v = 0; v < m.size(); ++v)
+    if (floor_vertex(v) && inside(v) < -0.1) lit += r.sol.irradiance[v][0], ++n_lit;
   EXPECT_GT(hidden, 3);
   ASSERT_GT(n_lit, 10);
   EXPECT_GT(lit / n_lit, 0.0);

@@ -78,6 +78,34 @@ bool ContactFinder::separates(const SampleMesh& m, uint32_t v, const float3& p, 
   return false;
 }
 
+bool ContactFinder::pierces(const float3& from, const float3& to, uint32_t own, uint32_t* tri, float3* at) const {
+  const float3 e = to - from;
+  const float len = length(e);
+  if (!(len > 0.f)) return false;
+  const float3 d = e * (1.f / len);
+  float tnear = 0.f;
+  for (int step = 0; step < 8; ++step) {  // past the own mesh's faces the segment runs along
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh{};
+    rh.ray.org_x = from.x, rh.ray.org_y = from.y, rh.ray.org_z = from.z;
+    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
+    rh.ray.tnear = tnear, rh.ray.tfar = len;
+    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0.f;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    if (scene_.triangles[rh.hit.primID].mesh != own && std::fabs(dot(fn_[rh.hit.primID], d)) >= 0.05f) {
+      *tri = rh.hit.primID;
+      *at = from + d * rh.ray.tfar;
+      return true;
+    }
+    tnear = rh.ray.tfar + hair_;
+  }
+  return false;
+}
+
 size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32_t, 2>>* parents,
                       const ContactFinder& f) {
   const size_t n_cand = m.size() - first;
@@ -161,20 +189,6 @@ size_t separate_sides(SampleMesh& m, size_t first, std::vector<std::array<uint32
     }
   }
   return copies;
-}
-
-size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge,
-                           std::vector<std::array<uint32_t, 2>>& parents,
-                           const std::function<bool(uint32_t, uint32_t)>& also) {
-  const size_t first = m.size();
-  const size_t n = split_edges(
-      m,
-      [&](uint32_t a, uint32_t b) {
-        const float3 e = m.pos[b] - m.pos[a];
-        return dot(e, e) > min_edge * min_edge && (!also || also(a, b)) && f.crossing(m, a, b) > 0.f;
-      },
-      &parents, [&](uint32_t a, uint32_t b) { return f.crossing(m, a, b); });
-  return n == 0 ? 0 : n + separate_sides(m, first, &parents, f);
 }
 
 size_t split_contacts(SampleMesh& m, const ContactFinder& f, float min_edge, int rounds) {

@@ -31,6 +31,12 @@ class ContactFinder {
   // face of another mesh turned more than the crease angle from v's normal.
   bool separates(const SampleMesh& m, uint32_t v, const float3& p, const float3& q) const;
   float hair() const { return hair_; }  // the offset off a surface, 1e-5 of the scene's radius
+  // The first face of a mesh other than `own` that the segment from -> to meets head-on (not
+  // grazing along it): its scene triangle and the point, or false.
+  bool pierces(const float3& from, const float3& to, uint32_t own, uint32_t* tri, float3* at) const;
+  // The scene triangles within r of p (a superset: EmbreeScene::faces_near), and a face's normal.
+  void faces_near(const float3& p, float r, std::vector<uint32_t>& out) const { rtc_.faces_near(scene_, p, r, out); }
+  const float3& face_normal(uint32_t t) const { return fn_[t]; }
 
  private:
   const Scene& scene_;
@@ -38,14 +44,6 @@ class ContactFinder {
   std::vector<float3> fn_;
   float cos_crease_, hair_;
 };
-
-// One round of it: splits every edge of m longer than min_edge that crosses a contact, there, and
-// separates the sides of the new vertices (separate_sides), appending their edges' ends to
-// `parents`. Returns the vertices added, copies included.
-// With `also`, only edges it accepts (a < b) are considered.
-size_t split_contacts_once(SampleMesh& m, const ContactFinder& f, float min_edge,
-                           std::vector<std::array<uint32_t, 2>>& parents,
-                           const std::function<bool(uint32_t, uint32_t)>& also = nullptr);
 
 // Splits the edges of m longer than min_edge at their contact crossings, `rounds` times (each
 // round splits an edge once: a contact line that crosses a triangle twice, or several contacts

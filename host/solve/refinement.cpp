@@ -242,13 +242,11 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     const RefineCriterion crit = refine_criterion(sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
     if (refine_round(m, crit, &parents, at_contact) == 0) break;
     if (contacts) {
-      // The round's splits put vertices on the contacts their edges crossed; then every edge
-      // still crossing one is split there (its new vertices estimated with the round's).
-      // Edges down to half a radius: finer, Sibenik's interpenetrating parts doubled its vertices
-      // (a sixteenth) for no gain; its ends' light is no guide, since a contact through a
-      // triangle's middle (a box's corner) leaves them agreeing.
-      const size_t copies = separate_sides(m, first, &parents, *contacts);
-      st.contact_vertices += copies + split_contacts_once(m, *contacts, r / 2.f, parents);
+      // The round's splits put vertices on the contacts their edges crossed; a vertex whose
+      // triangles lie on both sides gets a copy per side. No further contact splits: with the
+      // corners and lines of the solve's mesh, another pass on every round's edges added 61 k
+      // vertices and 2.7 s to Sibenik (and 0.8 s to the furnished room) for no gain.
+      st.contact_vertices += separate_sides(m, first, &parents, *contacts);
     }
     const size_t n_new = m.size() - first;
     const std::vector<uint8_t> two_sided =

@@ -24,6 +24,7 @@
 #include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
 #include "scene/texture.h"
+#include "scene/contact_corners.h"
 #include "scene/contact_split.h"
 #include "solve/back_sides.h"
 #include "solve/memory_plan.h"
@@ -98,9 +99,12 @@ SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
   if (o.max_edge > 0) refine_max_edge(m, float(o.max_edge), max_sample_vertices(o));
   if (o.contact_split) {
     // Down to a sixteenth of the disc radius: finer, the discs of both sides see the same crossings.
+    // The corners first, so that the splits can run the contact lines into them.
     const auto t0 = Clock::now();
     const ContactFinder contacts(scene, float(o.crease_degrees));
-    st.contact_vertices = split_contacts(m, contacts, scene_radius_rule(scene, o) / 16.f, 4);
+    const float min_edge = scene_radius_rule(scene, o) / 16.f;
+    st.contact_vertices = insert_contact_corners(m, scene, contacts, min_edge);
+    st.contact_vertices += split_contacts(m, contacts, min_edge, 4);
     st.contact_seconds = since(t0);
   }
   st.vertices = m.size();
