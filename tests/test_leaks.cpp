@@ -382,10 +382,9 @@ TEST_P(Leaks, HiddenSidesReadZeroAndContactBandsReadTheReference) {
 }
 
 // Grey at defaults: the disc light of the refinement's vertices at contacts and of the vertices
-// just inside a foot. The box against the wall (1.8% of the lit mean, 5 cm inside its front) and
-// the chair feet (1.1%, 5 mm inside a corner) fail it today: their discs' sectors, cut where each
-// sector's middle ray meets a wall, reach past a wall met obliquely (issue 32 is open on it); they
-// are instantiated disabled, so --gtest_also_run_disabled_tests runs them.
+// just inside a foot. The chair feet fail it today (a refined vertex 5 mm inside a 3 cm foot's
+// corner reads 3.0% of the lit mean, twice its standard error; issue 32 is open on it): they are
+// instantiated disabled, so --gtest_also_run_disabled_tests runs them.
 class LeaksGrey : public ::testing::TestWithParam<const Case*> {};
 
 TEST_P(LeaksGrey, HiddenSidesReadZeroAtDefaultsUnderIndirectLight) {
@@ -402,9 +401,10 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Leaks,
                                            &kCoplanarRug, &kLampUnderCeiling),
                          [](const auto& info) { return id(*info.param); });
 INSTANTIATE_TEST_SUITE_P(Scenes, LeaksGrey,
-                         ::testing::Values(&kThinWall, &kTable, &kWallThroughFloor, &kCoplanarRug, &kLampUnderCeiling),
+                         ::testing::Values(&kBoxAgainstWall, &kThinWall, &kTable, &kWallThroughFloor, &kCoplanarRug,
+                                           &kLampUnderCeiling),
                          [](const auto& info) { return id(*info.param); });
-INSTANTIATE_TEST_SUITE_P(DISABLED_Scenes, LeaksGrey, ::testing::Values(&kBoxAgainstWall, &kChairFeet),
+INSTANTIATE_TEST_SUITE_P(DISABLED_Scenes, LeaksGrey, ::testing::Values(&kChairFeet),
                          [](const auto& info) { return id(*info.param); });
 
 }  // namespace

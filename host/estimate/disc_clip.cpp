@@ -95,7 +95,25 @@ std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& f
   tracer.probe_blockers(o, d, TP_SECTORS, r, n, cos_crease, rho.data());
   bool clipped = false;
   for (int k = 0; k < TP_SECTORS; ++k) clipped |= rho[k] < r;
-  if (!clipped) rho.clear();
+  if (!clipped) {
+    rho.clear();
+    return rho;
+  }
+  // A sector's wedge reaches its mid-line's free radius at its edges too, where a wall met
+  // obliquely is nearer: the edges are probed as well and the nearest kept (a floor vertex just
+  // inside a box's foot read the floor outside through the wedges at the foot's corner).
+  static const std::vector<float2> edges = [] {
+    std::vector<float2> e(TP_SECTORS);
+    for (int k = 0; k < TP_SECTORS; ++k) {
+      const double a = sector_boundary_angle(k);
+      e[size_t(k)] = float2{float(std::cos(a)), float(std::sin(a))};
+    }
+    return e;
+  }();
+  float rho_edge[TP_SECTORS];
+  for (int k = 0; k < TP_SECTORS; ++k) d[k] = normalize(u * edges[size_t(k)].x + w * edges[size_t(k)].y);
+  tracer.probe_blockers(o, d, TP_SECTORS, r, n, cos_crease, rho_edge);
+  for (int k = 0; k < TP_SECTORS; ++k) rho[k] = std::min({rho[k], rho_edge[k], rho_edge[(k + 1) % TP_SECTORS]});
   return rho;
 }
 
