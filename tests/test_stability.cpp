@@ -6,6 +6,8 @@
 #include <signal.h>
 #include <sys/wait.h>
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_scheduler_observer.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +15,9 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <set>
+#include <thread>
 #include <regex>
 #include <sstream>
 
@@ -321,4 +326,62 @@ TEST(Stability, InterruptedRunLeavesNoOutput) {
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
   for (const auto& [name, text] : earlier) EXPECT_EQ(test::slurp(dir / name), text) << name << " was replaced";
   EXPECT_EQ(temporaries(), 0) << "a temporary was left behind";
+}
+
+namespace {
+
+// The threads that entered an arena while it was observed.
+class ThreadCount : public tbb::task_scheduler_observer {
+ public:
+  explicit ThreadCount(tbb::task_arena& a) : tbb::task_scheduler_observer(a) { observe(true); }
+  ~ThreadCount() override { observe(false); }
+  void on_scheduler_entry(bool) override {
+    std::lock_guard<std::mutex> lock(m_);
+    ids_.insert(std::this_thread::get_id());
+  }
+  size_t count() {
+    std::lock_guard<std::mutex> lock(m_);
+    return ids_.size();
+  }
+
+ private:
+  std::mutex m_;
+  std::set<std::thread::id> ids_;
+};
+
+}  // namespace
+
+// The CLI's defaults (shadow rays, the refinement, the contact splits) on the bundled Cornell box
+// in arenas of 1, 2, 7 and 16 threads: the same PLY bytes, and the 7- and 16-thread runs really
+// ran on more than one thread (an arena may hold more threads than the machine has cores, so
+// this holds on a one-core runner too).
+TEST(Stability, DefaultsGiveTheSameBytesOnOneTwoSevenAndSixteenThreads) {
+  auto dir = test::scratch_dir("threads");
+  const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
+  const LoadResult lr = load_obj(cb);
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 50000;
+  o.refine = Refine::Auto;
+  std::string first;
+  for (const int n : {1, 2, 7, 16}) {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, size_t(n));
+    tbb::task_arena arena(n);
+    ThreadCount threads(arena);
+    Solution s;
+    arena.execute([&] { s = solve(lr.scene, o); });
+    const auto path = dir / ("t" + std::to_string(n) + ".ply");
+    write_ply(path.string(), lr.scene, s, false);
+    std::ifstream f(path, std::ios::binary);
+    const std::string bytes(std::istreambuf_iterator<char>(f), {});
+    std::printf("%d threads asked: %zu ran the solve\n", n, threads.count());
+    if (n > 2) {
+      EXPECT_GE(threads.count(), 2u) << n << " threads asked, the solve ran on " << threads.count();
+    }
+    if (first.empty()) {
+      first = bytes;
+    } else {
+      EXPECT_TRUE(bytes == first) << "the PLY on " << n << " threads differs from the one on 1";
+    }
+  }
 }
