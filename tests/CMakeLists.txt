@@ -37,7 +37,8 @@ add_executable(tpde-tests
   test_reference.cpp
   test_direct_light.cpp
   test_contacts.cpp
-  test_leaks.cpp)
+  test_leaks.cpp
+  test_real_scenes.cpp)
 # stb: tests write PNG/JPEG textures; tinygltf and OpenEXR: tests read the outputs back.
 target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main ${STB_LIBRARY} TinyGLTF::TinyGLTF OpenEXR::OpenEXR
                                          nlohmann_json::nlohmann_json)

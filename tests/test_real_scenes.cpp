@@ -1,0 +1,93 @@
+// The shared real scenes solved at the CLI's defaults and checked against what cannot be wrong:
+// CornellBox-Original against the reference path tracer (tests/test_reference.cpp) per surface,
+// interpolated from the result mesh at random points as a render reads it, the mean difference
+// within 5 of its standard errors; Sponza and Sibenik under README's sky and sun read no vertex
+// side above 40 W/m^2 (the sky and the sun give a surface facing both 23.1 in red; the stone's
+// interreflections do not double it), where the leaks of the past read up to 3,134.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "common/vec.h"
+#include "reference/path_tracer.h"
+#include "reference/surface_points.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+Solution solve_defaults(const Scene& s, uint64_t photons, bool day = false) {
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = photons;
+  o.refine = Refine::Auto;  // the CLI's default
+  if (day) {  // README's --sky 1,1,1 --sun 0.3,1,0.2:20,19,17
+    o.sky = {1, 1, 1};
+    Sun sun;
+    sun.direction = {0.3f, 1.f, 0.2f};
+    sun.irradiance = {20, 19, 17};
+    o.sun = sun;
+  }
+  return solve(s, o);
+}
+
+}  // namespace
+
+TEST(RealScenes, CornellBoxOriginalMatchesTheReferenceOnEverySurface) {
+  const std::string obj = test::shared_dir() + "/scenes/cornell-box-original/CornellBox-Original.obj";
+  TPDE_SKIP_WITHOUT_SHARED(obj);
+  const LoadResult lr = load_obj(obj);
+  const Scene& s = lr.scene;
+  const Solution sol = solve_defaults(s, 1000000);
+  const std::vector<SurfaceSample> pts = random_surface_points(s, 4000, 7);
+  std::vector<ReferencePoint> refs;
+  for (const SurfaceSample& p : pts) refs.push_back({p.pos, p.normal});
+  const ReferenceTracer rt(s, DistantLights{});
+  const std::vector<ReferenceValue> ref = rt.irradiance(refs, 256, 5);
+  const MeshLocator loc(sol.mesh, s.offset);
+  struct Sums {
+    double n = 0, diff = 0, diff2 = 0, ref = 0;
+  };
+  std::map<std::string, Sums> by_surface;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const std::string& name = s.meshes[s.triangles[pts[i].tri].mesh].name;
+    if (name == "light") continue;
+    const MeshLocator::Location l = loc.locate(pts[i].pos, s.offset, pts[i].normal);
+    ASSERT_TRUE(l.found);
+    double e = 0;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = sol.mesh.tris[l.tri][size_t(k)];
+      const bool front = dot(sol.mesh.nrm[v], pts[i].normal) >= 0.f;
+      e += l.weight[size_t(k)] * (front ? sol.irradiance[v][0] : sol.irradiance_back[v][0]);
+    }
+    Sums& b = by_surface[name];
+    const double d = e - ref[i].e[0];
+    b.n += 1, b.diff += d, b.diff2 += d * d, b.ref += ref[i].e[0];
+  }
+  ASSERT_GE(by_surface.size(), 7u);
+  for (const auto& [name, b] : by_surface) {
+    // The mean of (result - reference) over the surface's points, and its standard error from
+    // their spread (the reference's own noise and the result's error together).
+    const double mean = b.diff / b.n, sd = std::sqrt(std::max(0.0, b.diff2 / b.n - mean * mean));
+    const double se = sd / std::sqrt(b.n);
+    std::printf("%-10s %4.0f points: mean reference %.3f, result - reference %+.4f (%+.2f%%) +- %.4f\n", name.c_str(),
+                b.n, b.ref / b.n, mean, 100 * mean / (b.ref / b.n), se);
+    EXPECT_LE(std::fabs(mean), 5 * se) << name;
+  }
+}
+
+TEST(RealScenes, SponzaAndSibenikReadNothingAboveWhatTheSkyAndSunCanGive) {
+  for (const char* rel : {"sponza/sponza.obj", "sibenik/sibenik.obj"}) {
+    const std::string obj = test::shared_dir() + "/scenes/" + rel;
+    TPDE_SKIP_WITHOUT_SHARED(obj);
+    const LoadResult lr = load_obj(obj);
+    const Solution sol = solve_defaults(lr.scene, 200000, true);
+    double peak = 0;
+    for (size_t v = 0; v < sol.mesh.size(); ++v)
+      for (int c = 0; c < 3; ++c) peak = std::max({peak, sol.irradiance[v][size_t(c)], sol.irradiance_back[v][size_t(c)]});
+    std::printf("%s: the brightest vertex side reads %.1f W/m^2\n", rel, peak);
+    EXPECT_LE(peak, 40.0) << rel;
+  }
+}
