@@ -9,6 +9,7 @@
 #include <map>
 
 #include "accuracy_check.h"
+#include "estimate/moment_fit.h"
 #include <tpde/solution.h>
 #include "testkit/scene_gen.h"
 #include "test_util.h"
@@ -55,6 +56,27 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   for (size_t v = 0; v < on.mesh.size(); ++v) check.add(double(on.hits[v]), kFurnace * on.disc_area[v] / phi);
   check.finish(400);
   EXPECT_GT(on.stats.clipped_vertices, 0u);
+  // E itself, not only the crossings: the boundary factors and the local-linear fit of clipped
+  // discs are in it. A whole disc's E is a Poisson count of mean lambda = 2 pi A / phi times
+  // phi / A, so sigma = 2 pi / sqrt(lambda); the fit's variance is at most kMaxFitVariance times
+  // the plain estimate's, and a crossing's boundary factor is at most 4.
+  double z_whole = 0, z_clipped = 0, peak = 0, lambda_min = 1e300;
+  for (size_t v = 0; v < on.mesh.size(); ++v) {
+    const double a = on.disc_area[v], lambda = kFurnace * a / phi, sigma = kFurnace / std::sqrt(lambda);
+    const double z = std::fabs(on.irradiance[v][0] - kFurnace) / sigma;
+    const bool whole = a >= 0.999 * M_PI * r * r;
+    (whole ? z_whole : z_clipped) = std::max(whole ? z_whole : z_clipped, z);
+    peak = std::max(peak, on.irradiance[v][0]);
+    lambda_min = std::min(lambda_min, lambda);
+  }
+  std::printf("furnace E: max |z| %.2f at whole discs, %.2f at clipped ones (sigma from the photon count); peak %.4f = "
+              "2 pi (1 + %.2f / sqrt(lambda_min = %.0f))\n", z_whole, z_clipped, peak, (peak / kFurnace - 1) * std::sqrt(lambda_min),
+              lambda_min);
+  EXPECT_LE(z_whole, 5.0);
+  EXPECT_LE(z_clipped, 5.0 * std::sqrt(kMaxFitVariance));
+  // No vertex beyond six standard errors of the least-sampled disc (a boundary factor of 1000 or
+  // a fit row gone wrong would put some far above: 5.1 measured).
+  EXPECT_LE(peak, kFurnace * (1 + 6 / std::sqrt(lambda_min)));
 
   auto edge = [&](const Solution& s) {
     return [&s](size_t v) { auto g = gaps(s.mesh.pos[v]); return g[1] < 1e-4f && g[2] > 0.15f; };
