@@ -100,6 +100,10 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
       {"--tile-size nan", "from 1 to 4096"},
       {"--tile-size 0", "from 1 to 4096"},
       {"--threads 0", "from 1 to 4096"},
+      {"--sun-diameter nan", "from 0 to 90"},  // without --sun too: a value that means nothing is refused
+      {"--sun-diameter banana", "from 0 to 90"},
+      {"--sun-diameter 91", "from 0 to 90"},
+      {"--emit light=1e-40", "between 1.2e-38 and 1e38"},  // as MTL's Ke is
       {"--threads 99999999999", "from 1 to 4096"},
       {"--memory -5", "number of bytes"},
       {"--memory 1.5", "number of bytes"},

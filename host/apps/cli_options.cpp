@@ -1,8 +1,11 @@
 // CLI11 definitions of tpde-cl's flags.
 #include "apps/cli_options.h"
 
+#include "scene/mtl_reader.h"
+
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cfloat>
 #include <charconv>
 #include <cctype>
 #include <cmath>
@@ -144,13 +147,17 @@ void parse_lights(const std::string& sky, const std::string& up, const std::stri
   Options& o = cmd.solve;
   if (!sky.empty() && !parse_triple(sky, o.sky)) throw UsageError{"--sky: expected R,G,B or one value, got '" + sky + "'"};
   if (!up.empty() && !parse_direction(up, o.up)) throw UsageError{"--up: expected X,Y,Z, got '" + up + "'"};
+  // Checked with or without --sun: a value that means nothing is an error, not ignored.
+  const float diameter = number<float>("--sun-diameter", sun_diameter, "must be a number from 0 to 90 (degrees)");
+  if (!(diameter >= 0.f && diameter <= 90.f))
+    throw UsageError{"--sun-diameter: must be a number from 0 to 90 (degrees), got '" + sun_diameter + "'"};
   if (!sun.empty()) {
     Sun s;
     const size_t colon = sun.find(':');
     if (colon == std::string::npos || !parse_direction(sun.substr(0, colon), s.direction) ||
         !parse_triple(sun.substr(colon + 1), s.irradiance))
       throw UsageError{"--sun: expected X,Y,Z:R,G,B (direction toward the sun, irradiance), got '" + sun + "'"};
-    s.diameter_degrees = number<float>("--sun-diameter", sun_diameter, "must be a number from 0 to 90 (degrees)");
+    s.diameter_degrees = diameter;
     o.sun = s;
   }
   for (const std::string& e : emit) {
@@ -158,6 +165,10 @@ void parse_lights(const std::string& sky, const std::string& up, const std::stri
     std::array<float, 3> ke;
     if (eq == std::string::npos || eq == 0 || !parse_triple(e.substr(eq + 1), ke))
       throw UsageError{"--emit: expected NAME=R,G,B or NAME=V, got '" + e + "'"};
+    // The MTL reader's rule for Ke: below a float's smallest normal, pi Ke is lost in the outputs.
+    for (const float x : ke)
+      if (!(x == 0.f || (x >= FLT_MIN && double(x) <= kMaxRadiance)))
+        throw UsageError{"--emit: the radiance must be 0 or between 1.2e-38 and 1e38 per channel, got '" + e + "'"};
     cmd.emit.emplace_back(e.substr(0, eq), ke);
   }
   cmd.render.sky = o.sky;
