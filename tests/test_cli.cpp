@@ -40,6 +40,18 @@ TEST(Cli, CountsInScientificNotationAndSuggestions) {
                       (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string());
   ASSERT_EQ(ok.status, 0) << ok.output;
   EXPECT_NE(slurp(dir / "s.json").find("\"photons\": 2000,"), std::string::npos);
+  // Decimal suffixes, as --memory takes units: 2.5k is 2,500; a count that is not whole is refused.
+  const auto k = run("--device cpu --photons 2.5k --stats " + (dir / "k.json").string() + " -q " +
+                     (dir / "lf.obj").string() + " -o " + (dir / "k.ply").string());
+  ASSERT_EQ(k.status, 0) << k.output;
+  EXPECT_NE(slurp(dir / "k.json").find("\"photons\": 2500,"), std::string::npos);
+  const auto part = run("--photons 1.0001k x.obj");
+  EXPECT_EQ(part.status, 2);
+  EXPECT_NE(part.output.find("--photons: must be a whole number"), std::string::npos) << part.output;
+  const auto one_dash = run("-photons 1000 x.obj");
+  EXPECT_EQ(one_dash.status, 2);
+  EXPECT_NE(one_dash.output.find("unknown option '-photons' (did you mean --photons?)"), std::string::npos)
+      << one_dash.output;
   const auto typo = run("--phtons 5 x.obj");
   EXPECT_EQ(typo.status, 2);
   EXPECT_NE(typo.output.find("unknown option '--phtons' (did you mean --photons?)"), std::string::npos) << typo.output;

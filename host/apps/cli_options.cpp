@@ -73,6 +73,21 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
   const char* e = b + text.size();
   if (std::is_unsigned_v<T> && b < e && *b == '-') b = e;  // from_chars would refuse it too; be explicit
   const auto r = std::from_chars(b, e, v);
+  if constexpr (std::is_unsigned_v<T>) {
+    // A count with a decimal suffix, k or K, M, G, T (--photons 4M, 2.5k): a whole number that
+    // the type holds, after a product within 1e-9 of one is taken as it (0.3k is 300).
+    static const std::map<char, double> scale = {{'k', 1e3}, {'K', 1e3}, {'M', 1e6}, {'G', 1e9}, {'T', 1e12}};
+    const auto unit = b < e ? scale.find(e[-1]) : scale.end();
+    if (unit != scale.end()) {
+      double d = 0;
+      const auto rd = std::from_chars(b, e - 1, d);
+      const double raw = d * unit->second, whole = std::nearbyint(raw);
+      if (rd.ec == std::errc() && rd.ptr == e - 1 && std::fabs(raw - whole) <= 1e-9 * std::max(1.0, whole) &&
+          whole >= 0 && whole < 18446744073709551616.0)
+        return T(whole);
+      throw UsageError{flag + ": " + range + ", got '" + text + "'"};
+    }
+  }
   if constexpr (std::is_integral_v<T>) {
     // A count in scientific notation (--photons 1e6, 2.5e5) is fine when it is a whole number
     // that the type holds.
@@ -201,13 +216,17 @@ std::optional<std::string> suggest_option(const CLI::App& app, int argc, char** 
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--") break;
-    if (a.rfind("--", 0) != 0) continue;
+    // A long option written with one dash (-photons) is one too: CLI11 would call it and its
+    // value "arguments not expected".
+    const bool one_dash = a.size() > 2 && a[0] == '-' && a[1] != '-' && std::isalpha(static_cast<unsigned char>(a[1]));
+    if (a.rfind("--", 0) != 0 && !one_dash) continue;
     a = a.substr(0, a.find('='));
-    if (std::find(names.begin(), names.end(), a) != names.end()) continue;
+    const std::string as_long = one_dash ? "-" + a : a;
+    if (!one_dash && std::find(names.begin(), names.end(), a) != names.end()) continue;
     std::string best;
     size_t best_d = SIZE_MAX;
     for (const std::string& n : names)
-      if (const size_t d = edit_distance(a, n); d < best_d) best_d = d, best = n;
+      if (const size_t d = edit_distance(as_long, n); d < best_d) best_d = d, best = n;
     return "unknown option '" + a + "'" + (best_d <= 2 ? " (did you mean " + best + "?)" : std::string());
   }
   return std::nullopt;
