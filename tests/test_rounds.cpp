@@ -109,3 +109,26 @@ TEST(Rounds, CliReportsThePhotonsUsedAndTheErrorReached) {
   EXPECT_NE(json.find("\"stopped_by\": \"target\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"rounds\": 1"), std::string::npos) << json;
 }
+
+// Too few crossings to tell an error from: rounds of one photon (whose spread is 0) never meet a
+// target, nor does a scene no photon lights (no side counted); both run to the time limit. The
+// furnace needs at least 10 crossings a side on average before its target counts.
+TEST(Rounds, TargetErrorIsNotMetOnTooFewCrossingsOrNoLitSide) {
+  const Scene s = furnace("rounds-few");
+  const Solution one = solve_furnace(s, 1, 1, 0.5, 0.5);
+  EXPECT_EQ(one.stats.stopped_by, "time") << "met after " << one.stats.rounds << " rounds";
+  auto dir = test::scratch_dir("rounds-dark");
+  LightOverFloor lf;
+  lf.floor_faces_down = true;  // the floor's front faces away from the light: one-sided, nothing lit
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  const Scene dark = load_obj((dir / "lf.obj").string()).scene;
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 1000;
+  o.one_sided = true;
+  o.target_error = 0.05;
+  o.time_limit = 0.5;
+  const Solution d = solve(dark, o);
+  EXPECT_EQ(d.stats.error_sides, 0u);
+  EXPECT_EQ(d.stats.stopped_by, "time");
+}

@@ -442,7 +442,14 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       for (size_t v = 0; v < sol.irradiance.size(); ++v)
         for (int c = 0; c < 3; ++c)
           sol.irradiance[v][c] += dsides->e[v][c], sol.irradiance_back[v][c] += dsides->e_back[v][c];
-    const double error = error_summary(sol).rms;
+    const ErrorSummary round_error = error_summary(sol);
+    // No target is met on too few crossings to tell an error from (one photon's spread is 0), nor
+    // where no side is lit: the rounds go on (to the time limit or the index space).
+    uint64_t crossings = 0;
+    for (const uint64_t h : sums.hits) crossings += h;
+    for (const uint64_t h : sums.hits_back) crossings += h;
+    const bool measurable = round_error.sides > 0 && crossings >= kMinCrossings * round_error.sides;
+    const double error = measurable ? round_error.rms : 1.0;
     if (log) {
       char line[128];
       std::snprintf(line, sizeof line, "round %llu: %llu photons, relative standard error %.3g%%",

@@ -95,6 +95,9 @@ struct Solution {
 // where it was estimated) |sigma| / |E| over the three channels (Euclidean norm; sigma / E on a
 // grey scene), over the sides whose |E| is at least 1% of the mean |E| of all those sides (dark
 // corners do not dominate it, unlit sides do not count). Quantiles are of the sides counted.
+// --target-error counts as met only once the photons crossed the discs kMinCrossings times per
+// counted side on average: a spread of fewer says nothing (one photon's is 0).
+constexpr uint64_t kMinCrossings = 10;
 struct ErrorSummary {
   uint64_t sides = 0;  // vertex sides counted
   double rms = 0, p50 = 0, p90 = 0, p99 = 0, max = 0;
