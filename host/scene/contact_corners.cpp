@@ -42,7 +42,8 @@ std::vector<Corner> find_corners(const Scene& scene, const ContactFinder& f) {
     std::vector<uint32_t> near;
     for (int k = 0; k < 3; ++k) {
       const uint32_t a = tri.v[size_t(k)], b = tri.v[size_t((k + 1) % 3)];
-      if (a >= b) continue;  // each shared edge once
+      // Every edge as each triangle has it: a border edge is in one triangle only, and an edge
+      // shared the other way round casts the same two rays (the sort below merges their points).
       const float3 pa = scene.positions[a], pb = scene.positions[b];
       const float len = length(pb - pa);
       if (!(len > 0.f)) continue;
@@ -102,7 +103,7 @@ size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFi
   const float reach = 100.f * f.hair();
   constexpr float kAtVertex = 1e-3f;  // weights this near 1 (or 0) put the point on a vertex (an edge)
   size_t added = 0;
-  for (int pass = 0; pass < 4 && !pending.empty(); ++pass) {
+  for (int pass = 0; pass < 8 && !pending.empty(); ++pass) {
     const Scene shape = as_shape(m);
     const EmbreeScene rtc(shape);
     std::vector<Corner> later;

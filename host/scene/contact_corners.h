@@ -15,7 +15,7 @@
 namespace tpde {
 
 // Puts a vertex of m at every point where a scene edge meets a face of another mesh, in each
-// triangle longer than min_edge that holds it, unless a vertex of m is already there (four passes;
+// triangle longer than min_edge that holds it, unless a vertex of m is already there (eight passes;
 // a point in a triangle that another took this pass waits for the next). Returns the vertices added.
 size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFinder& f, float min_edge);
 
