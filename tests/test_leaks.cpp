@@ -382,9 +382,7 @@ TEST_P(Leaks, HiddenSidesReadZeroAndContactBandsReadTheReference) {
 }
 
 // Grey at defaults: the disc light of the refinement's vertices at contacts and of the vertices
-// just inside a foot. The chair feet fail it today (a refined vertex 5 mm inside a 3 cm foot's
-// corner reads 3.0% of the lit mean, twice its standard error; issue 32 is open on it): they are
-// instantiated disabled, so --gtest_also_run_disabled_tests runs them.
+// just inside a foot.
 class LeaksGrey : public ::testing::TestWithParam<const Case*> {};
 
 TEST_P(LeaksGrey, HiddenSidesReadZeroAtDefaultsUnderIndirectLight) {
@@ -401,10 +399,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Leaks,
                                            &kCoplanarRug, &kLampUnderCeiling),
                          [](const auto& info) { return id(*info.param); });
 INSTANTIATE_TEST_SUITE_P(Scenes, LeaksGrey,
-                         ::testing::Values(&kBoxAgainstWall, &kThinWall, &kTable, &kWallThroughFloor, &kCoplanarRug,
-                                           &kLampUnderCeiling),
-                         [](const auto& info) { return id(*info.param); });
-INSTANTIATE_TEST_SUITE_P(DISABLED_Scenes, LeaksGrey, ::testing::Values(&kChairFeet),
+                         ::testing::Values(&kBoxAgainstWall, &kThinWall, &kTable, &kChairFeet, &kWallThroughFloor,
+                                           &kCoplanarRug, &kLampUnderCeiling),
                          [](const auto& info) { return id(*info.param); });
 
 }  // namespace
