@@ -12,19 +12,6 @@
 namespace tpde {
 namespace {
 
-Scene as_scene(const SampleMesh& m) {
-  Scene s;
-  s.positions = m.pos;
-  for (const auto& t : m.tris) {
-    Triangle tri;
-    tri.v = t;
-    tri.n = {-1, -1, -1};
-    tri.material = 0;
-    tri.mesh = 0;
-    s.triangles.push_back(tri);
-  }
-  return s;
-}
 
 // The barycentric weights of the point of triangle abc nearest to p, and that point.
 std::array<float, 3> nearest_weights(float3 p, float3 a, float3 b, float3 c) {
@@ -110,7 +97,7 @@ std::vector<SurfaceSample> random_surface_points(const Scene& scene, size_t coun
 }
 
 MeshLocator::MeshLocator(const SampleMesh& mesh, const std::array<double, 3>& offset)
-    : mesh_(mesh), offset_(offset), shape_(as_scene(mesh)), fn_(shape_.face_normals()), rtc_(shape_) {}
+    : mesh_(mesh), offset_(offset), shape_(mesh_as_scene(mesh)), fn_(shape_.face_normals()), rtc_(shape_) {}
 
 MeshLocator::Location MeshLocator::locate(const float3& p, const std::array<double, 3>& offset_of_p,
                                           const float3& n) const {

@@ -80,22 +80,6 @@ std::vector<Corner> find_corners(const Scene& scene, const ContactFinder& f) {
   return out;
 }
 
-Scene as_shape(const SampleMesh& m) {  // m's triangles as a scene, for the point queries
-  Scene s;
-  s.positions = m.pos;
-  s.triangles.reserve(m.tris.size());
-  for (const auto& t : m.tris) {
-    Triangle tri;
-    tri.v = t;
-    tri.n = {-1, -1, -1};
-    tri.material = 0;
-    tri.mesh = 0;
-    s.triangles.push_back(tri);
-  }
-  return s;
-}
-
-
 }  // namespace
 
 size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFinder& f, float min_edge) {
@@ -104,7 +88,7 @@ size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFi
   constexpr float kAtVertex = 1e-3f;  // weights this near 1 (or 0) put the point on a vertex (an edge)
   size_t added = 0;
   for (int pass = 0; pass < 8 && !pending.empty(); ++pass) {
-    const Scene shape = as_shape(m);
+    const Scene shape = mesh_as_scene(m);
     const EmbreeScene rtc(shape);
     std::vector<Corner> later;
     std::map<uint32_t, std::array<float, 3>> inside;  // triangle -> the weights of its point

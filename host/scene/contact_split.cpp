@@ -10,12 +10,21 @@
 
 #include "common/vec.h"
 #include "scene/edge_split.h"
+#include "trace/embree_ray.h"
 
 namespace tpde {
 
 ContactFinder::ContactFinder(const Scene& scene, float crease_degrees)
     : scene_(scene), rtc_(scene), fn_(scene.face_normals()),
       cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)), hair_(1e-5f * std::max(scene.radius, 1e-30f)) {}
+
+RTCRayHit ContactFinder::first_hit(const float3& o, const float3& d, float tnear, float tfar) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh = make_rayhit(o, d, tnear, tfar);
+  rtcIntersect1(rtc_.get(), &ctx, &rh);
+  return rh;
+}
 
 float ContactFinder::crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const {
   const float3 pa = m.pos[a], pb = m.pos[b], e = pb - pa;
@@ -28,17 +37,8 @@ float ContactFinder::crossing(const SampleMesh& m, uint32_t a, uint32_t b, float
   n = normalize(n);
   float best = -1.f;
   for (const float side : {1.f, -1.f}) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
     const float3 o = pa + n * (side * hair_);
-    rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
-    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-    rh.ray.tnear = 0.05f * len, rh.ray.tfar = 0.95f * len;
-    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0.f;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    const RTCRayHit rh = first_hit(o, d, 0.05f * len, 0.95f * len);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
     if (scene_.triangles[rh.hit.primID].mesh == m.mesh[a]) continue;
     const float3 fn = fn_[rh.hit.primID];
@@ -60,17 +60,8 @@ bool ContactFinder::separates(const SampleMesh& m, uint32_t v, const float3& p, 
   if (!(len > 0.f)) return false;
   const float3 d = e * (1.f / len), n = m.nrm[v];
   for (const float side : {1.f, -1.f}) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
     const float3 o = p + n * (side * hair_);
-    rh.ray.org_x = o.x, rh.ray.org_y = o.y, rh.ray.org_z = o.z;
-    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-    rh.ray.tnear = 0.f, rh.ray.tfar = len;
-    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0.f;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    const RTCRayHit rh = first_hit(o, d, 0.f, len);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || scene_.triangles[rh.hit.primID].mesh == m.mesh[v]) continue;
     const float3 fn = fn_[rh.hit.primID];
     if (std::fabs(dot(fn, n)) <= cos_crease_ && std::fabs(dot(fn, d)) >= 0.05f) return true;
@@ -85,16 +76,7 @@ bool ContactFinder::pierces(const float3& from, const float3& to, uint32_t own, 
   const float3 d = e * (1.f / len);
   float tnear = 0.f;
   for (int step = 0; step < 8; ++step) {  // past the own mesh's faces the segment runs along
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    rh.ray.org_x = from.x, rh.ray.org_y = from.y, rh.ray.org_z = from.z;
-    rh.ray.dir_x = d.x, rh.ray.dir_y = d.y, rh.ray.dir_z = d.z;
-    rh.ray.tnear = tnear, rh.ray.tfar = len;
-    rh.ray.mask = 0xFFFFFFFFu, rh.ray.flags = 0, rh.ray.time = 0.f;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc_.get(), &ctx, &rh);
+    const RTCRayHit rh = first_hit(from, d, tnear, len);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
     if (scene_.triangles[rh.hit.primID].mesh != own && std::fabs(dot(fn_[rh.hit.primID], d)) >= 0.05f) {
       *tri = rh.hit.primID;

@@ -7,7 +7,6 @@
 #pragma once
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <vector>
 
 #include <tpde/sample_mesh.h>
@@ -39,6 +38,7 @@ class ContactFinder {
   const float3& face_normal(uint32_t t) const { return fn_[t]; }
 
  private:
+  RTCRayHit first_hit(const float3& o, const float3& d, float tnear, float tfar) const;  // nearest hit, any face
   const Scene& scene_;
   EmbreeScene rtc_;
   std::vector<float3> fn_;

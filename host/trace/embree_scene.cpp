@@ -80,6 +80,21 @@ void EmbreeScene::faces_near(const Scene& s, float3 p, float radius, std::vector
   rtcPointQuery(scene_, &q, &ctx, near_face, &nq);
 }
 
+Scene mesh_as_scene(const SampleMesh& m) {
+  Scene s;
+  s.positions = m.pos;
+  s.triangles.reserve(m.tris.size());
+  for (const auto& t : m.tris) {
+    Triangle tri;
+    tri.v = t;
+    tri.n = {-1, -1, -1};
+    tri.material = 0;
+    tri.mesh = 0;
+    s.triangles.push_back(tri);
+  }
+  return s;
+}
+
 EmbreeScene::~EmbreeScene() {
   if (scene_) rtcReleaseScene(scene_);
   if (device_) rtcReleaseDevice(device_);

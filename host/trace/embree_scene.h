@@ -7,9 +7,14 @@
 
 #include <vector>
 
+#include <tpde/sample_mesh.h>
 #include <tpde/scene.h>
 
 namespace tpde {
+
+// A sample mesh's triangles as a scene (one mesh, material 0, no normals), for an EmbreeScene of
+// the mesh itself: point queries and nearest hits on its triangles.
+Scene mesh_as_scene(const SampleMesh& m);
 
 class EmbreeScene {
  public:
