@@ -326,7 +326,7 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--sampler", sampler,
                  "sobol (the first draws of each photon from a scrambled Sobol sequence) or random (pseudo-random)")
       ->capture_default_str()->check(CLI::IsMember({"sobol", "random"}));
-  app.add_option("--photons", photons, "Photons to trace (1 to 2^64 - 1)")->capture_default_str();
+  app.add_option("--photons", photons, "Photons to trace (1 to 2^64 - 1; 1e6, 4M, 2.5k: counts take k, M, G, T)")->capture_default_str();
   app.add_option("--radius", radius,
                  "Disc radius in scene units at every vertex, 1e-18 to 1e18 (default: one per vertex, by "
                  "--radius-rule)");
@@ -377,7 +377,7 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--up", up, "X,Y,Z: the zenith of --sky (default 0,1,0)");
   app.add_option("--sun", sun, "X,Y,Z:R,G,B: direction toward the sun, and its irradiance on a surface facing it (W/m^2)");
   app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, 0 to 90 degrees")->capture_default_str();
-  app.add_option("--emit", emit, "NAME=R,G,B (or one value): material NAME emits this radiance, W/(m^2 sr) (repeatable)")
+  app.add_option("--emit", emit, "NAME=R,G,B (or one value): material NAME emits this radiance, W/(m^2 sr), 0 or 1.2e-38 to 1e38 (repeatable)")
       ->allow_extra_args(false);
   app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
   app.add_flag("--no-concave-fix", no_concave,
