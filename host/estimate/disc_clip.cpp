@@ -242,7 +242,8 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vec
   const float cos_crease = std::cos(crease_degrees * float(M_PI) / 180.f);
   auto hair = [&](size_t k) { return hair_radius > 0.f ? hair_radius : c.radius[k]; };
   std::vector<std::vector<float>> front(n), back(n);
-  const std::vector<float3> inward = inward_directions(m);
+  const std::vector<float3> inward =
+      inward_directions(m, only && !only->empty() ? *std::min_element(only->begin(), only->end()) : 0);
   // Sample vertices that share a position (one per normal at a crease or a cone's tip: thousands at
   // the apex of a finely divided cone) share the query for the faces around it.
   SampleMesh probed;

@@ -5,7 +5,7 @@
 #include <cfloat>
 #include <cmath>
 #include <limits>
-#include <set>
+#include <unordered_set>
 
 #include "common/vec.h"
 #include "scene/edge_split.h"
@@ -13,7 +13,8 @@
 namespace tpde {
 
 size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents,
-                    const std::function<float(uint32_t, uint32_t)>& where) {
+                    const std::function<float(uint32_t, uint32_t)>& where, bool* cut_by_budget) {
+  if (cut_by_budget) *cut_by_budget = false;
   const float min2 = c.min_edge * c.min_edge, coarse2 = c.coarse_edge * c.coarse_edge;
   // The squared length of an edge, in the mean radius of its ends when the criterion has radii.
   auto len2 = [&](uint32_t a, uint32_t b) {
@@ -54,6 +55,7 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
   std::vector<std::pair<double, uint32_t>> picked;
   for (uint32_t f = 0; f < m.tris.size(); ++f) {
     const auto& t = m.tris[f];
+    if (t[0] < c.scored_below && t[1] < c.scored_below && t[2] < c.scored_below) continue;
     const Shape form = shape(t);
     if (form == Shape::Flat) continue;
     const bool thin = form == Shape::Sliver;
@@ -75,29 +77,37 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
   }
   std::stable_sort(picked.begin(), picked.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
   // The edges to split, within the budget: a triangle is taken whole or not at all.
-  std::set<std::pair<uint32_t, uint32_t>> edges;
+  std::unordered_set<uint64_t> taken;
+  std::vector<uint64_t> edges;  // min end << 32 | max end
   size_t vertices = m.size();
   for (const auto& [score, f] : picked) {
     const auto& t = m.tris[f];
-    std::pair<uint32_t, uint32_t> mine[3];
+    uint64_t mine[3];
     int n = 0, fresh = 0;
     for (int e = 0; e < 3; ++e) {
       const uint32_t a = t[e], b = t[(e + 1) % 3];
       if (!(len2(a, b) > min2)) continue;
-      mine[n] = std::minmax(a, b);
-      fresh += !edges.count(mine[n]);
+      mine[n] = uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+      fresh += !taken.count(mine[n]);
       ++n;
     }
-    if (vertices + size_t(fresh) > c.max_vertices) break;
-    for (int e = 0; e < n; ++e) edges.insert(mine[e]);
+    if (vertices + size_t(fresh) > c.max_vertices) {
+      if (cut_by_budget) *cut_by_budget = true;
+      break;
+    }
+    for (int e = 0; e < n; ++e)
+      if (taken.insert(mine[e]).second) edges.push_back(mine[e]);
     vertices += size_t(fresh);
   }
   if (edges.empty()) return 0;
+  std::sort(edges.begin(), edges.end());
   const auto at = [&](uint32_t a, uint32_t b) {
     const float t = where(a, b);
     return t > 0.f && t < 1.f ? t : 0.5f;
   };
-  return split_edges(m, [&](uint32_t a, uint32_t b) { return edges.count({a, b}) > 0; }, parents,
+  return split_edges(m, [&](uint32_t a, uint32_t b) {
+    return std::binary_search(edges.begin(), edges.end(), uint64_t(a) << 32 | b);
+  }, parents,
                      where ? std::function<float(uint32_t, uint32_t)>(at) : nullptr);
 }
 

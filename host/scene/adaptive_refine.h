@@ -32,13 +32,17 @@ struct RefineCriterion {
   // radius of an edge's ends.
   std::vector<float> radius;
   size_t max_vertices = 0;    // budget for the whole mesh
+  // Triangles whose corners all precede this vertex were scored by an earlier round, with the same
+  // values, and not picked: they are not scored again (0: score all).
+  uint32_t scored_below = 0;
 };
 
 // Splits the picked triangles; returns the number of vertices added (numbered from the old size),
-// with `parents`, each one's edge ends.
+// with `parents`, each one's edge ends; `cut_by_budget` says whether the budget left picked
+// triangles whole.
 // With `where` (contact_split.h), a split edge that crosses a contact is split there instead of at
 // its midpoint (where(a, b) in (0, 1) for a < b, or anything outside it for the midpoint).
 size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::array<uint32_t, 2>>* parents = nullptr,
-                    const std::function<float(uint32_t, uint32_t)>& where = nullptr);
+                    const std::function<float(uint32_t, uint32_t)>& where = nullptr, bool* cut_by_budget = nullptr);
 
 }  // namespace tpde

@@ -1,5 +1,5 @@
 // The adaptive refinement (--refine auto, after the passes): rounds of splitting the sample mesh
-// where neighbouring vertices' irradiance disagrees beyond their noise (refine_criterion,
+// where neighbouring vertices' irradiance disagrees beyond their noise (update_criterion,
 // scene/adaptive_refine.h), each round's new vertices estimated from the same photons as the
 // others (refine_adaptively): the passes' segments kept for the rounds where the memory holds them,
 // else traced again (PassSegments).
@@ -72,9 +72,10 @@ DiscSetup round_setup(const Options& o, float r, float scene_radius, int channel
 // vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
 // edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
 // closer than r share most crossings); r is the mean radius of an edge's ends.
-RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, double power, uint64_t photons,
-                                 size_t budget, const DirectSides* direct) {
-  RefineCriterion c;
+// Vertices estimated in an earlier round keep their values: only those from c.value.size() on are
+// computed.
+void update_criterion(RefineCriterion& c, const VertexSums& sums, const DiscSides& d, double power, uint64_t photons,
+                      size_t budget, const DirectSides* direct) {
   c.radius = d.radius;  // edges measured in the radii of their ends
   c.min_edge = 1;
   if (direct) {
@@ -89,10 +90,11 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
   c.max_vertices = budget;
   const size_t n = sums.size();
   const double np = double(std::max<uint64_t>(photons, 1));
+  const size_t from = c.value.size();
   c.value.resize(n);
   c.sigma.resize(n);
   auto lum = [](const std::array<double, 3>& x) { return luminance(std::array<float, 3>{float(x[0]), float(x[1]), float(x[2])}); };
-  for (size_t v = 0; v < n; ++v) {
+  for (size_t v = from; v < n; ++v) {
     std::array<double, 3> f, b;
     vertex_irradiance(sums, d, v, power, f, b);
     if (direct)
@@ -106,7 +108,6 @@ RefineCriterion refine_criterion(const VertexSums& sums, const DiscSides& d, dou
     c.value[v] = lum(back ? b : f);
     c.sigma[v] = lum(se);
   }
-  return c;
 }
 
 // The passes' segments as the refinement's rounds read them, slot s = round * passes + pass in the
@@ -233,14 +234,19 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
   // `storage`: every round's buckets, their pages faulted in once (by the solve's passes), not per round.
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
+  RefineCriterion crit;
   for (int round = 0; round < 64; ++round) {
     const size_t first = m.size();
     passes.make_room(added_last, storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
     std::vector<std::array<uint32_t, 2>> parents;
     std::function<float(uint32_t, uint32_t)> at_contact;
     if (contacts) at_contact = [&](uint32_t a, uint32_t b) { return contacts->crossing(m, a, b); };
-    const RefineCriterion crit = refine_criterion(sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
-    if (refine_round(m, crit, &parents, at_contact) == 0) break;
+    update_criterion(crit, sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
+    bool cut_by_budget = false;
+    if (refine_round(m, crit, &parents, at_contact, &cut_by_budget) == 0) break;
+    // The triangles left whole keep their corners' values, so they would not be picked again: the
+    // next round scores only those with a new corner (unless the budget, not the score, left some).
+    crit.scored_below = cut_by_budget ? 0 : uint32_t(first);
     if (contacts) {
       // The round's splits put vertices on the contacts their edges crossed; a vertex whose
       // triangles lie on both sides gets a copy per side. No further contact splits: with the

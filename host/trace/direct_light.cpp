@@ -66,6 +66,13 @@ DirectLight::DirectLight(const Scene& scene, const DistantLights& lights, bool t
     cdf_.push_back(total_);
   }
   for (size_t k = 0; k < emitters_.size(); ++k) prob_[emitters_[k]] = (cdf_[k] - (k ? cdf_[k - 1] : 0.0)) / total_;
+  for (float c : lights_.sky) sky_ = sky_ || c > 0.f;
+  if (!emitters_.empty() && !glass_) {
+    Scene lamps;
+    lamps.positions = scene.positions;
+    for (uint32_t t : emitters_) lamps.triangles.push_back(scene.triangles[t]);
+    emitter_rtc_ = std::make_unique<EmbreeScene>(lamps);
+  }
   cos_sun_ = std::cos(lights_.sun_half_angle);
 }
 
@@ -114,6 +121,23 @@ void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   const double pb = double(dot(n, w)) / M_PI;
+  if (emitter_rtc_ && !(sky_ && dot(w, lights_.up) > 0.f)) {
+    // No sky to reach and no glass: only the nearest emitter along the ray can add, if nothing
+    // stands before it.
+    RTCRayHit rh = ray_hit(o, w, INFINITY);
+    rtcIntersect1(emitter_rtc_->get(), &ctx, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
+    const uint32_t tri = emitters_[rh.hit.primID];
+    float cy = -dot(fn_[tri], w);
+    if (two_sided_) cy = std::fabs(cy);
+    if (!(cy > 0.f)) return;
+    const float t = rh.ray.tfar;
+    if (!(transmittance(o, w, t * (1.f - 1e-4f))[0] > 0.f)) return;
+    const Material& m = scene_.materials[scene_.triangles[tri].material];
+    const double pl = light_pdf(tri, t, cy), weight = pb * pb / (pb * pb + pl * pl);
+    for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(m.ke[size_t(c)]) * weight;
+    return;
+  }
   std::array<double, 3> tr{1, 1, 1};
   float travelled = 0.f;
   for (int layer = 0; layer < 64; ++layer) {
@@ -239,7 +263,7 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
   const bool any_back = !two_sided.empty();
   // Each side's rays start a hair off its surface and off the faces through the vertex (a crease,
   // a corner, a box's foot on the floor), on the side its free space lies.
-  const std::vector<float3> inward = inward_directions(m);
+  const std::vector<float3> inward = inward_directions(m, first);
   std::vector<float3> start(n), start_back(n);
   tbb::parallel_for(size_t(0), n, [&](size_t k) {
     const size_t v = first + k;

@@ -16,6 +16,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <tpde/sample_mesh.h>
@@ -67,6 +68,12 @@ class DirectLight {
 
   const Scene& scene_;
   EmbreeScene rtc_;
+  // The emitting triangles alone (emitters_[k] is its primitive k), for the cosine rays that only
+  // an emitter can add to: the nearest one along the ray, then one occlusion ray up to it, costs
+  // less than the nearest hit among all the scene's triangles (null with glass, which needs the
+  // layers along the ray).
+  std::unique_ptr<EmbreeScene> emitter_rtc_;
+  bool sky_ = false;
   DistantLights lights_;
   bool two_sided_;
   uint64_t seed_;

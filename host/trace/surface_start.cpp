@@ -38,13 +38,15 @@ float3 surface_start(const Scene& sc, const std::vector<float3>& face_n, const s
   return o;
 }
 
-std::vector<float3> inward_directions(const SampleMesh& m) {
+std::vector<float3> inward_directions(const SampleMesh& m, size_t first) {
   std::vector<float3> in(m.size(), float3{0, 0, 0});
   std::vector<float> weight(m.size(), 0.f);
   for (const auto& t : m.tris) {
+    if (t[0] < first && t[1] < first && t[2] < first) continue;
     const float3 c = (m.pos[t[0]] + m.pos[t[1]] + m.pos[t[2]]) * (1.f / 3.f);
     const float w = length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]]));  // by area
     for (uint32_t v : t) {
+      if (v < first) continue;
       const float3 d = c - m.pos[v];
       const float l = length(d);
       if (!(l > 0.f)) continue;
@@ -52,7 +54,7 @@ std::vector<float3> inward_directions(const SampleMesh& m) {
       weight[v] += w;
     }
   }
-  for (size_t v = 0; v < m.size(); ++v) {
+  for (size_t v = first; v < m.size(); ++v) {
     const float3 d = in[v] - m.nrm[v] * dot(in[v], m.nrm[v]);
     // Triangles all around (a vertex inside a surface) cancel out: no direction.
     in[v] = length(d) > 0.25f * weight[v] ? normalize(d) : float3{0, 0, 0};

@@ -18,7 +18,8 @@ float3 surface_start(const Scene& sc, const std::vector<float3>& face_n, const s
                      float3 n, bool front, float3 inward, float hair, float cos_crease);
 
 // Per vertex, the unit direction from it into its own triangles, in its disc plane (zero for a
-// vertex inside a surface, whose triangles surround it).
-std::vector<float3> inward_directions(const SampleMesh& m);
+// vertex inside a surface, whose triangles surround it). Only vertices from `first` on are
+// computed (the others are left zero): a refinement round asks for its new vertices alone.
+std::vector<float3> inward_directions(const SampleMesh& m, size_t first = 0);
 
 }  // namespace tpde
