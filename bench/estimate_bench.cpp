@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   uint64_t photons = 1000000;
   float radius = 0, max_edge = 0;
   int repeat = 3, patches = 0, tile = 64;
-  bool plucker = true;
+  std::string pretest = "exact";
   app.add_option("scene", scene_path)->required();
   app.add_option("--photons", photons)->capture_default_str();
   app.add_option("--radius", radius, "default: tpde-cl's default for the photon count");
@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
   int slabs = 0;
   app.add_option("--slabs", slabs);
   app.add_option("--tile-size", tile)->capture_default_str();
-  app.add_flag("!--no-plucker", plucker);
+  app.add_option("--pretest", pretest, "exact or plucker (tpde-cl --pretest)")
+      ->capture_default_str()->check(CLI::IsMember({"exact", "plucker"}));
   CLI11_PARSE(app, argc, argv);
 
   LoadResult lr = load_obj(scene_path);
@@ -57,7 +58,7 @@ int main(int argc, char** argv) {
   o.patches_per_face = patches;
   o.slabs = slabs;
   o.tile_size = tile;
-  o.plucker = plucker;
+  o.plucker = pretest == "plucker";
   const DiscSetup ds = disc_setup(o, r, s.radius, 3, segs.size());  // as the solve sizes one pass
   const std::vector<float3> normals = s.face_normals();
   bool described = false;
@@ -78,14 +79,14 @@ int main(int argc, char** argv) {
                   scene_path.c_str(), m.size(), segs.size(), est.buckets().ray_count(), r,
                   est.buckets().patches_per_face, est.buckets().slabs, tile, est.tiles().entries.size(), trace_s,
                   segs.size() / trace_s * 1e-6, clips_s, clips.clipped());
-      std::printf("%-60s %10s %10s %14s %12s %10s\n", "device", "build_s", "estimate_s", "candidates/s", "hits/s",
-                  "efficiency");
+      std::printf("%-60s %10s %10s %14s %12s %10s %12s %10s\n", "device", "build_s", "estimate_s", "candidates/s",
+                  "hits/s", "efficiency", "candidates", "hits");
       described = true;
     }
     uint64_t cand = 0, hits = 0;
     for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.hits[v];
-    std::printf("%-60s %10.3f %10.3f %14.3e %12.3e %10.4f\n", backend->name().c_str(), build, best, cand / best,
-                hits / best, double(hits) / double(cand));
+    std::printf("%-60s %10.3f %10.3f %14.3e %12.3e %10.4f %12llu %10llu\n", backend->name().c_str(), build, best,
+                cand / best, hits / best, double(hits) / double(cand), (unsigned long long)cand, (unsigned long long)hits);
   }
   return 0;
 }

@@ -17,8 +17,12 @@
  *    centre. A photon that comes from much farther away carries the rounding of its own,
  *    larger coordinates and may land up to that far off the plane: detail finer than about 1e-7
  *    of the coordinates involved cannot be resolved in float.
- *  - The Plücker triangle is widened by TP_PLUCKER_MARGIN so that rounding at the three points
- *    where it touches the disc can never reject a crossing that the exact test accepts. */
+ *  - The Plücker triangle is widened by TP_PLUCKER_MARGIN so that rounding can never reject a
+ *    crossing that the exact test accepts. The exact test's crossing point is off by up to a few
+ *    ulps of |oc| / |d.n| (its distance along the ray over the cosine to the plane), so the
+ *    pre-test decides only lines within TP_PLUCKER_MOST_RADII radii of the disc and at least
+ *    TP_PLUCKER_LEAST_COS to its plane (there that error stays under a tenth of the margin), and
+ *    passes the others to the exact test. */
 #ifndef TPDE_DISC_MATH_H
 #define TPDE_DISC_MATH_H
 
@@ -28,7 +32,9 @@
 
 TP_NAMESPACE_BEGIN
 
-#define TP_PLUCKER_MARGIN 1.00390625f /* 1 + 2^-8 */
+#define TP_PLUCKER_MARGIN 1.015625f /* 1 + 2^-6 */
+#define TP_PLUCKER_MOST_RADII 1024.0f
+#define TP_PLUCKER_LEAST_COS 0.0625f
 #define TP_PLANE_REL_TOL 7.62939453125e-6f /* 64 FLT_EPSILON = 2^-17 */
 
 /* Explicit component arithmetic, so that OpenCL's built-in dot() (which may fuse or reorder)
@@ -73,9 +79,11 @@ TP_FN TpLine tp_line(float3 p, float3 d) {
 TP_FN float tp_side(TpLine a, TpLine b) { return tp_dot(a.d, b.m) + tp_dot(b.d, a.m); }
 
 /* The three edges of the equilateral triangle circumscribing the disc (inradius r, slightly
- * widened), as lines in coordinates centred on the disc centre. */
+ * widened), as lines in coordinates centred on the disc centre; and the disc's normal and radius. */
 typedef struct {
   TpLine e[3];
+  float3 n;
+  float r;
 } TpDiscTriangle;
 
 TP_FN TpDiscTriangle tp_disc_triangle(float3 n, float r) {
@@ -90,13 +98,22 @@ TP_FN TpDiscTriangle tp_disc_triangle(float3 n, float r) {
   t.e[0] = tp_line(a0, tp_sub(a1, a0));
   t.e[1] = tp_line(a1, tp_sub(a2, a1));
   t.e[2] = tp_line(a2, tp_sub(a0, a2));
+  t.n = n;
+  t.r = r;
   return t;
 }
 
-/* Pre-test: does the line through oc (origin relative to the disc centre) along d pass through
- * the circumscribing triangle? Either orientation counts; the exact test decides the side. */
+/* Pre-test: may the line through oc (origin relative to the disc centre) along unit d cross the
+ * disc? Yes where it passes through the circumscribing triangle, either way round (the exact test
+ * decides the side), and for the lines it leaves to the exact test (see the top of this file). Its
+ * moment is taken at the line's point nearest the centre, p = oc - d (oc.d), whose size is the
+ * line's distance from the disc rather than the origin's. */
 TP_FN int tp_plucker_pretest(const TpDiscTriangle* t, float3 oc, float3 d) {
-  TpLine l = tp_line(oc, d);
+  const float dn = tp_dot(d, t->n);
+  const float far = tp_fabs(oc.x) + tp_fabs(oc.y) + tp_fabs(oc.z);
+  if (!(tp_fabs(dn) >= TP_PLUCKER_LEAST_COS) || !(far <= TP_PLUCKER_MOST_RADII * t->r)) return 1;
+  const float od = tp_dot(oc, d);
+  TpLine l = tp_line(tp_sub(oc, tp_scale(d, od)), d);
   float s0 = tp_side(l, t->e[0]), s1 = tp_side(l, t->e[1]), s2 = tp_side(l, t->e[2]);
   return (s0 >= 0.0f && s1 >= 0.0f && s2 >= 0.0f) || (s0 <= 0.0f && s1 <= 0.0f && s2 <= 0.0f);
 }

@@ -293,6 +293,33 @@ TP_FN uint tp_screen8(const TpRays* rays, uint i, uint last, float3 c, float3 n,
   return bits;
 }
 
+/* The Plücker pre-test (paper 3.4.1; tp_plucker_pretest in disc_math.h) on TP_LANES rays at once,
+ * rays i .. i + TP_LANES - 1 (those before `last`): the lanes that may cross the disc centred at c
+ * (through the widened triangle around it, or undecided), as bits. Lane by lane these are
+ * tp_plucker_pretest's float operations in its order, so the vector and scalar forms decide alike;
+ * a screen whose lanes all fail is skipped, with the same sums. */
+TP_FN uint tp_plucker8(const TpRays* rays, uint i, uint last, float3 c, const TpDiscTriangle* t) {
+  const tp_f8 dx = tp_load8(rays->dx, i), dy = tp_load8(rays->dy, i), dz = tp_load8(rays->dz, i);
+  const tp_f8 ocx = tp_load8(rays->ox, i) - tp_splat8(c.x);
+  const tp_f8 ocy = tp_load8(rays->oy, i) - tp_splat8(c.y);
+  const tp_f8 ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
+  const tp_f8 dn = tp_dot8s(dx, dy, dz, t->n);
+  const tp_f8 far = tp_fabs8(ocx) + tp_fabs8(ocy) + tp_fabs8(ocz);
+  const tp_i8 undecided = ~(tp_fabs8(dn) >= tp_splat8(TP_PLUCKER_LEAST_COS)) |
+                          ~(far <= tp_splat8(TP_PLUCKER_MOST_RADII * t->r));
+  const tp_f8 od = tp_dot8(ocx, ocy, ocz, dx, dy, dz);
+  const tp_f8 px = ocx - dx * od, py = ocy - dy * od, pz = ocz - dz * od;
+  /* The line's moment p x d (tp_cross). */
+  const tp_f8 mx = py * dz - pz * dy, my = pz * dx - px * dz, mz = px * dy - py * dx;
+  tp_i8 pos = tp_splati8(-1), neg = tp_splati8(-1);
+  for (int k = 0; k < 3; ++k) {
+    const tp_f8 side = tp_dot8s(dx, dy, dz, t->e[k].m) + tp_dot8s(mx, my, mz, t->e[k].d);
+    pos = pos & (side >= tp_splat8(0.0f));
+    neg = neg & (side <= tp_splat8(0.0f));
+  }
+  return tp_bits8((pos | neg | undecided) & (tp_iota8() < tp_splati8((int)(last - i))));
+}
+
 /* The boundary correction's factor for one crossing of a side (paper 3.6.2), bounded so that
  * it cannot invent light: -1 where the origin plane (unit normal no, oriented along the segment;
  * oc the segment's origin from the disc centre) does not cut the side's free region (the
@@ -384,9 +411,9 @@ TP_FN int tp_entry_serves(uint4 en, uint slot, uint tile_size) {
  * (patch, u0 << 16 | u1, v0 << 16 | v1, the vertices it serves: tp_entry_serves). The vertex clips it to its own footprint, then
  * screens the rays of each covered row TP_LANES at a time (tp_screen8), and for each crossing
  * applies the corrections and adds its power on its side. Callers visit a vertex's entries in their stored order, so its sums are the same on
- * every back end. A one-channel (grey) ray sums into the first channel only. The Plücker pre-test
- * of the paper (3.4.1, disc_math.h) is not run here: on TP_LANES rays at once the exact test costs
- * less than the pre-test would save (docs/performance.md). */
+ * every back end. A one-channel (grey) ray sums into the first channel only. With TP_PLUCKER, the
+ * Plücker pre-test (tp_plucker8) runs first and a screen none of whose rays pass it is skipped:
+ * the same sums, at the pre-test's cost and the skipped screens' saving (bench/pretest.sh). */
 TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
                            const TpEstimateParams* prm) {
   const float r = s->r, eps = s->eps;
@@ -417,10 +444,14 @@ TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays
   /* The screens read the ray arrays through a copy of their pointers whose address stays here:
    * `rays` itself goes to tp_screen_hits, after which the compiler would reload them every screen. */
   const TpRays screen_rays = *rays;
+  const int plucker = (flags & TP_PLUCKER) != 0u;
+  TpDiscTriangle tri;
+  if (plucker) tri = tp_disc_triangle(n, r);
   for (int row = v0; row <= v1; ++row, base += stride) {
     const uint first = cell_start[base + (uint)u0], last = cell_start[base + (uint)u1 + 1u];
     cand += last > first ? last - first : 0u;
     for (uint i = first; i < last; i += TP_LANES) {
+      if (plucker && !tp_plucker8(&screen_rays, i, last, c, &tri)) continue;
       TpCrossings8 x;
       const uint bits = tp_screen8(&screen_rays, i, last, c, n, mesh, two_sided, concave, r2, eps, &x);
       if (bits) tp_screen_hits(s, bits, &x, i, rays, sec, flags, channels);

@@ -236,3 +236,47 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     }
   }
 }
+
+// --pretest plucker runs the Plücker pre-test before the exact test (kernels/estimate_vertex.h):
+// on both devices it must leave every vertex's crossings, candidates and sums as they are, bit for
+// bit, with the default corrections (clipped discs, both sides) on a generated box and sphere and
+// the shared Cornell box.
+TEST(Equivalence, PluckerPretestChangesNothing) {
+  TPDE_SKIP_WITHOUT_POCL();
+  const std::string cornell = test::shared_dir() + "/scenes/cornell-box-original/CornellBox-Original.obj";
+  TPDE_SKIP_WITHOUT_SHARED(cornell);
+  auto dir = test::scratch_dir("equiv-plucker");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "b.obj").string(), fb);
+  write_sphere_furnace((dir / "s.obj").string(), SphereFurnace{});
+  auto cpu = make_cpu_estimator();
+  auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
+  for (const std::string& path : {(dir / "b.obj").string(), (dir / "s.obj").string(), cornell}) {
+    LoadResult lr = load_obj(path);
+    Tracer tracer(lr.scene);
+    const Segments segs = test::trace_photons(tracer, 60000);
+    SampleMesh m = build_sample_mesh(lr.scene);
+    refine_max_edge(m, 0.05f * lr.scene.radius);
+    const float r = 0.05f * lr.scene.radius;
+    std::vector<uint8_t> two_sided(m.size(), 1);
+    DiscClips clips = compute_disc_clips(tracer, m, std::vector<float>(m.size(), r), 30.f, two_sided);
+    const uint32_t flags = TP_CONCAVE_FIX | TP_CONCAVE_NEAR | TP_BOUNDARY_FIX;
+    for (Estimator* dev : {cpu.get(), cl.get()}) {
+      test::PerVertex exact = test::run_backend(*dev, lr.scene, m, segs, r, {0, 64, false, flags, &clips});
+      test::PerVertex pre = test::run_backend(*dev, lr.scene, m, segs, r, {0, 64, true, flags, &clips});
+      long hits = 0;
+      for (size_t v = 0; v < m.size(); ++v) {
+        ASSERT_EQ(exact.hits[v], pre.hits[v]) << path << " on " << dev->name() << ", vertex " << v;
+        ASSERT_EQ(exact.hits_back[v], pre.hits_back[v]) << path << " on " << dev->name() << ", vertex " << v;
+        ASSERT_EQ(exact.cand[v], pre.cand[v]) << path << " on " << dev->name() << ", vertex " << v;
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_EQ(exact.sum[v][k], pre.sum[v][k]) << path << " on " << dev->name() << ", vertex " << v;
+          ASSERT_EQ(exact.sum_back[v][k], pre.sum_back[v][k]) << path << " on " << dev->name() << ", vertex " << v;
+        }
+        hits += exact.hits[v] + exact.hits_back[v];
+      }
+      EXPECT_GT(hits, 20000) << path << " on " << dev->name();
+    }
+  }
+}

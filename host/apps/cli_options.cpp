@@ -309,12 +309,13 @@ int parse(int argc, char** argv, Command& cmd) {
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
+  std::string pretest = o.plucker ? "plucker" : "exact";
   std::string direct = o.direct == Direct::Rays ? "rays" : "photons", direct_samples = std::to_string(o.direct_samples);
   std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto",
       max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
-  bool no_plucker = false, no_concave = false, no_boundary = false, no_crease = false, no_fit = false,
+  bool no_concave = false, no_boundary = false, no_crease = false, no_fit = false,
        no_contact = false;
   app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
@@ -379,7 +380,10 @@ int parse(int argc, char** argv, Command& cmd) {
   app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, 0 to 90 degrees")->capture_default_str();
   app.add_option("--emit", emit, "NAME=R,G,B (or one value): material NAME emits this radiance, W/(m^2 sr), 0 or 1.2e-38 to 1e38 (repeatable)")
       ->allow_extra_args(false);
-  app.add_flag("--no-plucker", no_plucker, "Skip the Plücker pre-test (exact disc test only)");
+  app.add_option("--pretest", pretest,
+                 "exact (the disc test on every candidate segment) or plucker (first the paper's Plücker test against a "
+                 "triangle around the disc, skipping 8 segments at a time that miss it); the same results")
+      ->capture_default_str()->check(CLI::IsMember({"exact", "plucker"}));
   app.add_flag("--no-concave-fix", no_concave,
                "Turn off the concave-mesh correction (paper 3.6.1): segments then count only up to their first hit, so "
                "the inside of a concave mesh (a sphere seen from inside) reads dark");
@@ -421,7 +425,7 @@ int parse(int argc, char** argv, Command& cmd) {
   } catch (const CLI::ParseError& e) {
     return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
   }
-  o.plucker = !no_plucker;
+  o.plucker = pretest == "plucker";
   o.progress = !cmd.quiet;
   o.concave_fix = !no_concave;
   o.boundary_fix = !no_boundary;

@@ -86,7 +86,7 @@ struct Options {
   uint64_t max_bounces = 64;
   Direct direct = Direct::Rays;
   uint64_t direct_samples = 16;  // Rays: the samples every vertex side takes at least (up to 8x where noisy)
-  bool plucker = true;
+  bool plucker = false;          // the Plücker pre-test before the exact disc test (--pretest plucker)
   int patches_per_face = 0;     // 0: chosen from radius and ray count
   int slabs = 0;                // depth slabs per patch (0: chosen)
   int tile_size = 0;            // vertices per tile (0: the back end's, Estimator::preferred_tile_size)
