@@ -113,3 +113,59 @@ TEST(Memory, WithoutABudgetThePassesArePlannedForOneGiB) {
   o.passes = uint64_t(1) << 44;  // asked for (2^20 photons each): granted
   EXPECT_GE(least_passes(o, spp), o.passes);
 }
+
+namespace {
+
+struct SharedScene {
+  const char* name;
+  const char* path;  // under shared_dir()/scenes
+  const char* disc_radius;  // the default disc radius at 1 M photons (--stats "radius")
+  bool sky;
+  int budget_mb;      // --memory
+  double edge_radii;  // --max-edge in disc radii
+};
+
+class SharedMaxEdge : public ::testing::TestWithParam<SharedScene> {};
+
+}  // namespace
+
+// Every shared scene refined to --max-edge at 2 or 4 default disc radii, then adaptively (--refine
+// auto, which grows the mesh within what the memory still holds), within budgets of 1.5-2.5 times
+// what the runs need: the peak stays within 1.1 times the budget. And refined to a sixteenth of a radius
+// without --memory: the mesh would need more than the 1 GiB planned (Sponza's 0.15 once peaked at
+// 2.8 GB), so the run is refused before work with the budget named, and writes nothing.
+TEST_P(SharedMaxEdge, StaysWithinTheBudgetOrIsRefused) {
+  const SharedScene sc = GetParam();
+  const std::string obj = test::shared_dir() + "/scenes/" + sc.path;
+  TPDE_SKIP_WITHOUT_SHARED(obj);
+  auto dir = test::scratch_dir(std::string("memory-") + sc.name);
+  const std::string out = (dir / "out.ply").string(), log = (dir / "log").string();
+  const double r = std::stod(sc.disc_radius);
+  const uint64_t budget = uint64_t(sc.budget_mb) << 20;
+  std::vector<std::string> args = {"--device", "cpu", "-q", obj, "--photons", "200000", "-o", out};
+  if (sc.sky) args.insert(args.end(), {"--sky", "1"});
+  std::vector<std::string> fits = args;
+  fits.insert(fits.end(), {"--memory", std::to_string(sc.budget_mb) + "M", "--max-edge", std::to_string(sc.edge_radii * r)});
+  const Measured ok = run_measured(fits, log);
+  ASSERT_EQ(ok.status, 0) << test::slurp(log);
+  EXPECT_LE(double(ok.peak), 1.1 * double(budget)) << sc.name << ": peak resident memory over the budget";
+  std::filesystem::remove(out);
+  std::vector<std::string> fine = args;
+  fine.insert(fine.end(), {"--max-edge", std::to_string(r / 16)});
+  const Measured no = run_measured(fine, log);
+  const std::string said = test::slurp(log);
+  EXPECT_EQ(no.status, 1) << said;
+  EXPECT_NE(said.find("more than the memory can hold"), std::string::npos) << said;
+  EXPECT_NE(said.find("planned without --memory"), std::string::npos) << said;
+  EXPECT_LT(no.peak, uint64_t(400) << 20) << sc.name << ": refused only after work";
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, SharedMaxEdge,
+    ::testing::Values(SharedScene{"CornellOriginal", "cornell-box-original/CornellBox-Original.obj", "0.0663", false, 128, 2},
+                      SharedScene{"CornellSphere", "cornell-box-sphere/CornellBox-Sphere.obj", "0.0622", false, 128, 2},
+                      SharedScene{"MoriKnob", "mori-knob/testObj.obj", "0.509", false, 128, 2},
+                      SharedScene{"Sponza", "sponza/sponza.obj", "0.790", true, 300, 4},
+                      SharedScene{"Sibenik", "sibenik/sibenik.obj", "1.009", true, 300, 4}),
+    [](const auto& info) { return std::string(info.param.name); });

@@ -128,8 +128,28 @@ PassShape pass_shape(const Options& o, const PlanInputs& in) {
 
 }  // namespace
 
+uint64_t sample_memory_budget(const Options& o) {
+  if (o.memory) return o.memory;
+  const uint64_t target = std::min(kDefaultTarget, physical_memory_bytes());
+  return resident_bytes() + kSlackBytes < target ? target : physical_memory_bytes();
+}
+
+uint64_t sample_vertex_bytes(const Options& o) { return worst_bytes_per_sample_vertex(o); }
+
+// Per vertex a refinement round adds, measured: Sponza's peak grew by 43 MB for the 76 k vertices
+// the refinement added at --max-edge 1 (570 bytes each: its mesh, sums, sides, shadow-ray sums and
+// outputs, and the round's clips and buckets); the furnished room's by about as much. Twice that
+// for what the scenes do not show (a render's arrays, a round of many estimated vertices).
+constexpr uint64_t kRefinedVertexBytes = 1200;
+
+size_t refined_vertex_room(const Options& o) {
+  const uint64_t budget = sample_memory_budget(o);
+  const uint64_t used = resident_bytes() + kSlackBytes;
+  return budget > used ? size_t((budget - used) / kRefinedVertexBytes) : 0;
+}
+
 size_t max_sample_vertices(const Options& o) {
-  const uint64_t budget = o.memory ? o.memory : physical_memory_bytes();
+  const uint64_t budget = sample_memory_budget(o);
   const uint64_t used = resident_bytes() + kSlackBytes;
   return budget > used ? size_t((budget - used) / worst_bytes_per_sample_vertex(o)) : 0;
 }

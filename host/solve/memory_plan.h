@@ -64,8 +64,17 @@ uint64_t refine_room(const Options& o, const MemoryPlan& plan);
 uint64_t refine_round_bytes(const Options& o, const MemoryPlan& plan, uint64_t segments, size_t vertices,
                             size_t plan_vertices);
 
-// The most sample vertices --max-edge may make before the memory (budget or machine) is
-// certainly exhausted: checked by the refinement before each of its rounds.
+// The memory the sample vertices must fit in: --memory, else 1 GiB (as the passes are planned)
+// unless what is resident already fills it (a scene as loaded is never refused for its size), then
+// the machine's.
+uint64_t sample_memory_budget(const Options& o);
+// The most sample vertices --max-edge and --refine auto may make within that: checked before the
+// mesh is refined and before each refinement round, at the worst bytes a vertex can hold over the
+// run (sample_vertex_bytes).
 size_t max_sample_vertices(const Options& o);
+uint64_t sample_vertex_bytes(const Options& o);
+// The vertices a refinement round may still add within sample_memory_budget, beside what is
+// resident now, at kRefinedVertexBytes each (memory_plan.cpp).
+size_t refined_vertex_room(const Options& o);
 
 }  // namespace tpde

@@ -227,7 +227,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
   const float r = float(st.radius);  // the median: sizes the bucket cells
-  const size_t budget = std::min<size_t>(o.max_vertices ? o.max_vertices : kDefaultMaxVertices, max_sample_vertices(o));
+  const size_t cap = o.max_vertices ? o.max_vertices : kDefaultMaxVertices;
   const double rays = std::min(1e15, segments_per_photon * double(ceil_div(o.photons, plan.passes)));
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
@@ -241,6 +241,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     std::vector<std::array<uint32_t, 2>> parents;
     std::function<float(uint32_t, uint32_t)> at_contact;
     if (contacts) at_contact = [&](uint32_t a, uint32_t b) { return contacts->crossing(m, a, b); };
+    // The vertex budget: the cap, and what the memory still holds as measured now.
+    const size_t budget = std::min(cap, m.size() + refined_vertex_room(o));
     update_criterion(crit, sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
     bool cut_by_budget = false;
     if (refine_round(m, crit, &parents, at_contact, &cut_by_budget) == 0) break;

@@ -30,6 +30,7 @@
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
 #include "solve/refinement.h"
+#include "common/process_memory.h"
 #include "solve/rounds.h"
 #include "solve/sides.h"
 #include "solve/vertex_radius.h"
@@ -96,7 +97,20 @@ void choose_disc(const Scene& scene, const Options& o, Stats& st) {
 // Stage: the sample points (the mesh vertices, refined to --max-edge, within what the memory holds).
 SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
   SampleMesh m = build_sample_mesh(scene, float(o.crease_degrees));
-  if (o.max_edge > 0) refine_max_edge(m, float(o.max_edge), max_sample_vertices(o));
+  if (o.max_edge > 0) {
+    try {
+      refine_max_edge(m, float(o.max_edge), max_sample_vertices(o));
+    } catch (const std::runtime_error& e) {
+      // Say what the budget is and how to raise it.
+      const uint64_t budget = sample_memory_budget(o);
+      char b[256];
+      std::snprintf(b, sizeof b, " at up to %llu bytes each beside the %.0f MB already held, within %s of %.0f MB%s",
+                    (unsigned long long)sample_vertex_bytes(o), double(resident_bytes()) / 1e6,
+                    o.memory ? "--memory" : "the memory planned without --memory", double(budget) / 1e6,
+                    o.memory ? "" : " (--memory raises it)");
+      throw std::runtime_error(e.what() + std::string(b));
+    }
+  }
   if (o.contact_split) {
     // Down to a sixteenth of the disc radius: finer, the discs of both sides see the same crossings.
     // The corners first, so that the splits can run the contact lines into them.
