@@ -11,13 +11,9 @@ std::vector<uint8_t> back_sides(const Tracer& tracer, const std::vector<uint64_t
   if (back_hits.empty()) return out;
   const Scene& s = tracer.scene();
   tbb::parallel_for(size_t(first), m.size(), [&](size_t v) {
-    std::vector<uint32_t> near;
-    tracer.faces_near(m.pos[v], radius, near);
-    for (const uint32_t t : near)
-      if (back_hits[t] > 0 && s.triangles[t].mesh == m.mesh[v]) {
-        out[v - first] = 1;
-        break;
-      }
+    const uint32_t mesh = m.mesh[v];
+    out[v - first] = tracer.any_face_near(
+        m.pos[v], radius, [&](uint32_t t) { return back_hits[t] > 0 && s.triangles[t].mesh == mesh; });
   });
   return out;
 }

@@ -280,7 +280,38 @@ bool near_callback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+struct AnyNearQuery {
+  const Scene* scene;
+  float3 p;
+  const std::function<bool(uint32_t)>* pick;
+  bool found = false;
+};
+
+bool any_near_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<AnyNearQuery*>(args->userPtr);
+  if (q->found) return false;
+  const uint32_t tri = q->scene->meshes[args->geomID].first_tri + args->primID;
+  if (!(*q->pick)(tri)) return false;
+  const Triangle& t = q->scene->triangles[tri];
+  const float3 c = closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]],
+                                       q->scene->positions[t.v[2]]);
+  if (!(length(c - q->p) <= args->query->radius)) return false;
+  q->found = true;
+  args->query->radius = 0.f;  // nothing more to find: the traversal prunes what is left
+  return true;
+}
+
 }  // namespace
+
+bool Tracer::any_face_near(const float3& p, float radius, const std::function<bool(uint32_t)>& pick) const {
+  RTCPointQuery q;
+  q.x = p.x, q.y = p.y, q.z = p.z, q.time = 0.f, q.radius = radius;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  AnyNearQuery nq{&scene_, p, &pick};
+  rtcPointQuery(rtc_, &q, &ctx, any_near_callback, &nq);
+  return nq.found;
+}
 
 void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const {
   RTCPointQuery q;

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <tpde/scene.h>
@@ -78,6 +79,9 @@ class Tracer {
 
   // Scene triangles within `radius` of p (exact point-triangle distance), appended to out.
   void faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const;
+  // Whether some scene triangle that `pick` accepts lies within `radius` of p: pick runs first,
+  // the distance only for what it accepts, and the query ends at the first such triangle.
+  bool any_face_near(const float3& p, float radius, const std::function<bool(uint32_t)>& pick) const;
 
   // The fraction of 1,024 rays from the scene centre (evenly spread over the sphere of
   // directions) that hit nothing: 0 for a scene that looks closed from its centre.
