@@ -465,7 +465,10 @@ void write_furnished_room(const std::string& obj_path, const FurnishedRoom& p) {
   b.material("wood", {0.45, 0.3, 0.18});
   b.material("fabric", {0.12, 0.16, 0.3});
   b.material("lamp", {0.8, 0.8, 0.8}, {12, 11.5, 10.5});
-  const double W = 700, D = 500, H = 300;
+  // The room grows along x with the tables, so that they and their chairs never overlap (at
+  // least 240 apart: a table's 200 and room for the chairs at its ends).
+  const int n = std::max(1, p.tables), seg = std::max(3, p.segments);
+  const double W = std::max(700.0, (240.0 * n + 200) / 2), D = 500, H = 300;
   const P3 in{0, 150, 0};
   auto surface = [&](const char* name, const char* mat, P3 a, P3 c, P3 d, P3 e) {
     b.group(name, mat);
@@ -483,7 +486,6 @@ void write_furnished_room(const std::string& obj_path, const FurnishedRoom& p) {
     b.quad_facing({x - 150, y, -150}, {x + 150, y, -150}, {x + 150, y, 150}, {x - 150, y, 150}, 1, 1, {x, 0, 0});
   }
   // Tables in a row along x, each 200 x 90 with its chairs along both long sides.
-  const int n = std::max(1, p.tables), seg = std::max(3, p.segments);
   const double pitch = std::min(320.0, (2 * W - 200) / n);
   for (int t = 0; t < n; ++t) {
     const double cx = (t - (n - 1) / 2.0) * pitch;
