@@ -371,6 +371,9 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     sides.append(round_sides);
     ++st.refine_rounds;
     if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(n_new) + " vertices added");
+    // Rounds by cost: each rereads every segment and rescans the mesh, so one that added under a
+    // thousandth of the mesh (the last few splits at a handful of shadow edges) is the last.
+    if (n_new < m.size() / 1000) break;
   }
   st.refine_traced_passes = passes.traced();
   st.refine_kept_passes = passes.kept();
