@@ -392,3 +392,24 @@ TEST(Cli, EmitSkyAndSunOptions) {
     EXPECT_EQ(run(std::string("--device cpu -q ") + bad + " " + obj + " -o " + (dir / "b.ply").string()).status, 2) << bad;
   EXPECT_FALSE(std::filesystem::exists(dir / "b.ply"));
 }
+
+// --device auto takes a GPU or accelerator OpenCL device where there is one, else the CPU path
+// (PoCL on a CPU runs the same kernel slower, bench/interior.sh), and says which and why; the
+// summary names every stage over 5% of the run, the refinement among them.
+TEST(Cli, AutoDeviceSaysWhatItChoseAndTheSummaryNamesTheStages) {
+  auto dir = test::scratch_dir("cli-auto");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  const auto r = run("--photons 20000 " + (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string() +
+                     " --stats " + (dir / "s.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  bool gpu = false;
+  for (const ClDeviceInfo& d : list_cl_devices()) gpu = gpu || d.gpu;
+  const AutoDevice a = choose_auto_device();
+  EXPECT_EQ(a.opencl, gpu);
+  if (!gpu) {
+    EXPECT_NE(r.output.find("device: cpu (auto: "), std::string::npos) << r.output;
+    EXPECT_NE(slurp(dir / "s.json").find("\"device\": \"cpu\""), std::string::npos);
+  }
+  EXPECT_NE(r.output.find(a.why), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("refinement "), std::string::npos) << "the refinement's time: " << r.output;
+}

@@ -318,7 +318,7 @@ int parse(int argc, char** argv, Command& cmd) {
   bool no_concave = false, no_boundary = false, no_crease = false, no_fit = false,
        no_contact = false;
   app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)");
-  app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (PoCL when present, else cpu)")
+  app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (the first GPU or accelerator OpenCL device, else cpu)")
       ->capture_default_str();
   app.add_flag("--list-devices", cmd.list_devices, "List OpenCL platforms and devices, then exit");
   app.add_option("--estimator", estimator,

@@ -4,6 +4,7 @@
 // share the solve (apps/mpi_ranks.h) and rank 0 alone writes and prints.
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -63,14 +64,27 @@ Stats write_outputs(const cli::Command& cmd, const Scene& scene, const Solution&
 }
 
 void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
-  char line[512];
+  char line[768];
+  // Every stage that took 5% of the run or more, the longest first (the refinement's figure
+  // holds its own estimates and shadow rays; the shadow rays' holds the refinement's too).
+  std::vector<std::pair<double, const char*>> stages = {
+      {s.trace_seconds, "trace"},          {s.pilot_seconds, "pilot"},           {s.clip_seconds, "crease probes"},
+      {s.contact_seconds, "contact splits"}, {s.estimate_seconds, "estimate"},   {s.direct_seconds, "shadow rays"},
+      {s.refine_seconds, "refinement"}};
+  std::stable_sort(stages.begin(), stages.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::string took;
+  for (const auto& [t, name] : stages) {
+    if (!(t >= 0.05 * s.total_seconds)) continue;
+    char b[64];
+    std::snprintf(b, sizeof b, "%s%s %.3f s", took.empty() ? "" : ", ", name, t);
+    took += b;
+  }
   std::snprintf(line, sizeof line,
-                "%llu photons, %llu segments (%llu B each), %llu vertices, r = %g; trace %.3f s, build %.3f s, "
-                "estimate %.3f s, total %.3f s; %llu candidates, %llu hits",
+                "%llu photons, %llu segments (%llu B each), %llu vertices, r = %g; total %.3f s%s%s; %llu candidates, "
+                "%llu hits",
                 (unsigned long long)s.photons, (unsigned long long)s.segments,
-                (unsigned long long)s.bytes_per_segment, (unsigned long long)s.vertices, s.radius, s.trace_seconds,
-                s.build_seconds, s.estimate_seconds, s.total_seconds, (unsigned long long)s.candidates,
-                (unsigned long long)s.hits);
+                (unsigned long long)s.bytes_per_segment, (unsigned long long)s.vertices, s.radius, s.total_seconds,
+                took.empty() ? "" : ": ", took.c_str(), (unsigned long long)s.candidates, (unsigned long long)s.hits);
   log(line);
   if (!s.stopped_by.empty()) {
     const char* why = s.stopped_by == "target" ? "target error reached"

@@ -1,6 +1,9 @@
 // Listing OpenCL devices and selecting one.
 #include "estimate/cl_devices.h"
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 namespace tpde {
@@ -51,9 +54,50 @@ std::vector<ClDeviceInfo> list_cl_devices() {
     for (size_t j = 0; j < ds.size(); ++j)
       out.push_back({int(i), int(j), ps[i].getInfo<CL_PLATFORM_NAME>(), ds[j].getInfo<CL_DEVICE_NAME>(),
                      ds[j].getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>(), ds[j].getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>(),
-                     ds[j].getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>()});
+                     ds[j].getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>(),
+                     (ds[j].getInfo<CL_DEVICE_TYPE>() & (CL_DEVICE_TYPE_GPU | CL_DEVICE_TYPE_ACCELERATOR)) != 0});
   }
   return out;
+}
+
+namespace {
+
+// Whether the ICD loader's vendor list (/etc/OpenCL/vendors, unless OCL_ICD_VENDORS names
+// another) holds only PoCL, a CPU device: then auto needs no OpenCL at all, whose start maps
+// about 60 MB of libraries.
+bool only_pocl_installed() {
+  if (std::getenv("OCL_ICD_VENDORS")) return false;
+  std::error_code ec;
+  bool any = false;
+  for (const auto& e : std::filesystem::directory_iterator("/etc/OpenCL/vendors", ec)) {
+    if (e.path().extension() != ".icd") continue;
+    std::ifstream f(e.path());
+    std::string lib;
+    std::getline(f, lib);
+    if (lib.find("pocl") == std::string::npos) return false;
+    any = true;
+  }
+  return any && !ec;
+}
+
+}  // namespace
+
+AutoDevice choose_auto_device() {
+  AutoDevice a;
+  if (only_pocl_installed()) {
+    a.why = "auto: the only OpenCL device here is PoCL on the CPU, where the CPU path runs the same kernel faster";
+    return a;
+  }
+  const std::vector<ClDeviceInfo> list = list_cl_devices();
+  for (const ClDeviceInfo& d : list)
+    if (d.gpu) {
+      a.opencl = true, a.platform = d.platform, a.device = d.device;
+      a.why = "auto: the first GPU or accelerator";
+      return a;
+    }
+  a.why = list.empty() ? "auto: no OpenCL device"
+                       : "auto: the OpenCL devices here are CPUs, where the CPU path runs the same kernel faster";
+  return a;
 }
 
 bool pocl_available() {

@@ -60,10 +60,13 @@ void EstimateOutput::reset(size_t n) {
 std::unique_ptr<Estimator> make_cpu_estimator() { return std::make_unique<CpuEstimator>(); }
 
 std::unique_ptr<Estimator> make_estimator(const DeviceSpec& spec, uint64_t memory_budget) {
-  if (spec.kind == DeviceSpec::Kind::Cpu || (spec.kind == DeviceSpec::Kind::Auto && !pocl_available()))
-    return make_cpu_estimator();
+  if (spec.kind == DeviceSpec::Kind::Cpu) return make_cpu_estimator();
   DeviceSpec cl = spec;
-  if (cl.kind == DeviceSpec::Kind::Auto) cl.kind = DeviceSpec::Kind::Pocl;
+  if (cl.kind == DeviceSpec::Kind::Auto) {
+    const AutoDevice a = choose_auto_device();
+    if (!a.opencl) return make_cpu_estimator();
+    cl.kind = DeviceSpec::Kind::OpenCL, cl.platform = a.platform, cl.device = a.device;
+  }
   return make_cl_estimator(cl, memory_budget);
 }
 

@@ -31,6 +31,7 @@
 #include "solve/rank_split.h"
 #include "solve/refinement.h"
 #include "common/process_memory.h"
+#include <tpde/devices.h>
 #include "solve/rounds.h"
 #include "solve/sides.h"
 #include "solve/vertex_radius.h"
@@ -406,10 +407,12 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   // kernels with an empty cache): say so before it starts.
   if (log && o.estimator == EstimatorKind::Tpde)
     log(std::string("preparing the estimator: crease probes, bucket frames") +
-        (o.device.kind == DeviceSpec::Kind::Cpu ? "" : ", OpenCL kernels (compiled on first use, then cached)"));
+        (o.device.kind == DeviceSpec::Kind::Cpu || (o.device.kind == DeviceSpec::Kind::Auto && !choose_auto_device().opencl)
+             ? "" : ", OpenCL kernels (compiled on first use, then cached)"));
   EstimatorSetup est = make_pass_estimator(scene, sol.mesh, *tracer, o, pilot, st);
   st.device = est.pass->name();
-  if (log) log("device: " + st.device);
+  if (log) log("device: " + st.device + (o.device.kind == DeviceSpec::Kind::Auto && o.estimator == EstimatorKind::Tpde
+                                             ? " (" + choose_auto_device().why + ")" : std::string()));
   st.build_seconds += since(t0);
 
   MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
