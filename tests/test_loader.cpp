@@ -342,3 +342,28 @@ TEST(Loader, FuzzRegressionsLoadAndSolve) {
   }
   EXPECT_GE(n, 1);
 }
+
+// Issue 37: a material the diffuse solver reinterprets says how it was read, once: a mirror
+// (mostly Ks, illum 5) as its near-black Kd, polished glass (illum 7 with Tf and Ni) as thin glass
+// passing Tf with its Ks and refraction dropped; a plain diffuse one says nothing.
+TEST(Loader, SaysHowEachReinterpretedMaterialIsRead) {
+  auto dir = test::scratch_dir("reading");
+  test::write_file(dir / "r.mtl", "newmtl mirror\nKd 0.01 0.01 0.01\nKs 0.95 0.95 0.95\nillum 5\n"
+                                  "newmtl glass\nKd 0.01 0.01 0.01\nKs 0.3 0.3 0.3\nTf 0.1 0.2 0.3\nNi 1.5\nillum 7\n"
+                                  "newmtl plain\nKd 0.5 0.5 0.5\nillum 2\n");
+  LoadResult lr = load_obj(test::write_file(dir / "r.obj", "mtllib r.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mirror\nf 1 2 3\n"
+                                                         "usemtl glass\nf 1 3 2\nusemtl plain\nf 1 2 3\n"));
+  int mirror = 0, glass = 0;
+  for (const auto& w : lr.warnings) {
+    EXPECT_EQ(w.find("'plain'"), std::string::npos) << w;
+    if (w.find("material 'mirror' is read as diffuse with Kd 0.01; its specular Ks 0.95 (illum 5) is dropped, so it "
+               "reads near black") != std::string::npos)
+      ++mirror;
+    if (w.find("material 'glass' is read as thin glass: (0.1, 0.2, 0.3) passes straight through (Tf with illum 7)") !=
+            std::string::npos &&
+        w.find("refraction are dropped") != std::string::npos)
+      ++glass;
+  }
+  EXPECT_EQ(mirror, 1);
+  EXPECT_EQ(glass, 1);
+}

@@ -119,6 +119,33 @@ class TextureTable {
   std::map<std::string, int32_t> by_name_, by_file_;
 };
 
+std::string rgb(const std::array<float, 3>& c) {
+  char b[64];
+  if (c[0] == c[1] && c[1] == c[2]) std::snprintf(b, sizeof b, "%.3g", double(c[0]));
+  else std::snprintf(b, sizeof b, "(%.3g, %.3g, %.3g)", double(c[0]), double(c[1]), double(c[2]));
+  return b;
+}
+
+// How a material the diffuse solver reinterprets is read, in a phrase (empty for a plain diffuse
+// one): thin glass with what passes, or a mostly specular one (a mirror, polished glass) whose
+// reflection is read as its Kd, which may be near black.
+std::string reading_of(const tinyobj::material_t& m, const Material& mat) {
+  const std::array<float, 3> ks{float(m.specular[0]), float(m.specular[1]), float(m.specular[2])};
+  const bool specular = luminance(ks) > 0.f && (luminance(ks) > luminance(mat.kd) || m.illum == 3 || m.illum == 5 || m.illum == 7);
+  std::string how;
+  if (mat.transmits())
+    how = "is read as thin glass: " + rgb(mat.transmit) + " passes straight through (" +
+          (transparent_illum(m.illum) ? "Tf with illum " + std::to_string(m.illum) : std::string("d")) +
+          "), the rest reflects diffusely by Kd " + rgb(mat.kd);
+  else if (specular)
+    how = "is read as diffuse with Kd " + rgb(mat.kd);
+  if (specular)
+    how += "; its specular Ks " + rgb(ks) + " (illum " + std::to_string(m.illum) + ")" +
+           (m.ior > 1.f && mat.transmits() ? " and refraction are" : " is") + " dropped" +
+           (!mat.transmits() && !mat.emits() && luminance(mat.kd) < 0.05f ? ", so it reads near black" : "");
+  return how;
+}
+
 // Kd must be a reflectance, Ke a non-negative radiance, d and Tf fractions. Thin transparency:
 // a fraction 1 - d passes (dissolve), and of the rest, Tf passes where illum says transparent;
 // what does not pass reflects by Kd (or map_Kd, which replaces Kd). Terms a diffuse solver does
@@ -146,6 +173,8 @@ void convert_materials(const std::string& path, const ParsedObj& p, const MtlRea
       mat.transmit[c] = static_cast<float>((1.0 - m.dissolve) + m.dissolve * tf);
     }
     if (!m.diffuse_texname.empty()) mat.kd_map = textures.get(where.first, m.diffuse_texname);
+    if (const std::string how = reading_of(m, mat); !how.empty())
+      warnings.push_back(where.first + ": material '" + m.name + "' " + how);
     if (nonzero3(m.specular)) ignored.insert("Ks");
     if (m.roughness != 0 || m.metallic != 0 || m.sheen != 0) ignored.insert("PBR terms");
     const std::pair<const std::string*, const char*> maps[] = {
