@@ -14,6 +14,9 @@
 #include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "common/vec.h"
+#include "trace/embree_ray.h"
+#include "trace/embree_scene.h"
 
 using namespace tpde;
 
@@ -138,4 +141,80 @@ TEST(Camera, OpenBoxIsSeenThroughItsOpening) {
   // The box spans x, z in about [-1, 1] around its centre and is open towards +z.
   EXPECT_GT(c.eye.z - float(s.offset[2]), 0.5f * s.radius) << format_camera(c);
   EXPECT_LT(c.target.z, c.eye.z);
+}
+
+namespace {
+
+// What the default camera shows of a scene, from its primary rays on a 64 x 48 grid (4:3, the
+// default image's shape): the fraction that meets a surface, that meets an emitter, and that meets
+// the subject (meshes that neither emit nor span most of the scene).
+struct Framing {
+  double surface = 0, emitter = 0, subject = 0;
+};
+
+Framing frame_of(const Scene& s, const Camera& c) {
+  const EmbreeScene rtc(s);
+  const float3 off{float(s.offset[0]), float(s.offset[1]), float(s.offset[2])};
+  const float3 f = normalize(c.target - c.eye), r = normalize(cross(f, c.up)), u = cross(r, f);
+  const float t = std::tan(0.5f * c.fov_degrees * float(M_PI) / 180.f);
+  std::vector<float> extent(s.meshes.size(), 0.f);
+  for (size_t k = 0; k < s.meshes.size(); ++k) {
+    float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (uint32_t i = s.meshes[k].first_tri; i < s.meshes[k].first_tri + s.meshes[k].tri_count; ++i)
+      for (uint32_t v : s.triangles[i].v) {
+        const float3 p = s.positions[v];
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+      }
+    extent[k] = length(hi - lo);
+  }
+  Framing fr;
+  const int W = 64, H = 48;
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) {
+      const float x = (2.f * (float(i) + 0.5f) / W - 1.f) * t * 4.f / 3.f, y = (1.f - 2.f * (float(j) + 0.5f) / H) * t;
+      RTCRayHit rh = make_rayhit(c.eye - off, normalize(f + r * x + u * y), 0.f, INFINITY);
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      rtcIntersect1(rtc.get(), &ctx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      const Triangle& tri = s.triangles[rh.hit.primID];
+      const bool emits = s.materials[tri.material].emits();
+      fr.surface += 1, fr.emitter += emits, fr.subject += !emits && extent[tri.mesh] <= s.radius;
+    }
+  fr.surface /= W * H, fr.emitter /= W * H, fr.subject /= W * H;
+  return fr;
+}
+
+}  // namespace
+
+// Issue 37: the default camera frames what each shared scene is about. Interiors are seen from
+// inside, filling the frame with surfaces; the Cornell boxes from outside their opening with the
+// light in view and most of the frame on the box (the eye in the opening plane saw no light); the
+// Mori knob (an object on a backdrop under a light panel) from a distance at which the knob, not
+// the backdrop, fills a tenth of the frame (framing the whole scene, it filled under 1%).
+TEST(Camera, DefaultFramesEachSharedScene) {
+  struct Want {
+    const char* path;
+    double surface, emitter, subject;  // the least fraction of the frame on each
+  };
+  // The boxes are square and the frame 4:3: with their full height in view (the light and the
+  // floor), they fill 3/4 of it. The Mori backdrop ends below the top of the frame.
+  const Want wants[] = {{"cornell-box-original/CornellBox-Original.obj", 0.7, 0.002, 0.05},
+                        {"cornell-box-sphere/CornellBox-Sphere.obj", 0.7, 0.002, 0.05},
+                        {"mori-knob/testObj.obj", 0.7, 0, 0.1},
+                        {"sponza/sponza.obj", 0.95, 0, 0},
+                        {"sibenik/sibenik.obj", 0.95, 0, 0}};
+  for (const Want& w : wants) {
+    const std::string obj = test::shared_dir() + "/scenes/" + w.path;
+    TPDE_SKIP_WITHOUT_SHARED(obj);
+    const Scene s = load_obj(obj).scene;
+    const Camera c = default_camera(s);
+    const Framing fr = frame_of(s, c);
+    EXPECT_GE(fr.surface, w.surface) << w.path << ": " << format_camera(c);
+    EXPECT_GE(fr.emitter, w.emitter) << w.path << ": the light out of view, " << format_camera(c);
+    EXPECT_GE(fr.subject, w.subject) << w.path << ": " << format_camera(c);
+    std::printf("%s: %.0f%% surfaces, %.1f%% emitters, %.0f%% subject\n", w.path, 100 * fr.surface, 100 * fr.emitter,
+                100 * fr.subject);
+  }
 }

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <string>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <tpde/options.h>
 #include <tpde/output.h>
@@ -148,10 +150,44 @@ std::optional<Camera> interior_camera(const Scene& s) {
   const float3 off{float(s.offset[0]), float(s.offset[1]), float(s.offset[2])};
   Camera c;
   c.fov_degrees = 60.f;
-  c.eye = off + best_dir * -best_back;
+  float back = best_back;
+  if (std::isinf(probe.hit(best_dir * -1.f))) {
+    // In an opening (a box open at the front): step back out of it until the box's cross-section
+    // fits the view (4:3), as the Cornell box's own camera stands, the floor and the light in sight.
+    const float3 side{best_dir.z, 0.f, -best_dir.x};
+    const float half_h = std::max(to_box(s, float3{0, 1, 0}), to_box(s, float3{0, -1, 0}));
+    const float half_w = std::max(to_box(s, side), to_box(s, side * -1.f));
+    const float t = std::tan(0.5f * c.fov_degrees * float(M_PI) / 180.f);
+    back += std::max(half_h / t, half_w / (t * 4.f / 3.f));
+  }
+  c.eye = off + best_dir * -back;
   c.target = off + best_dir * std::max(s.radius, 1e-30f);
   c.up = {0, 1, 0};
   return c;
+}
+
+// The part of the scene an outside view frames: every mesh but the emitters and those that span
+// most of the scene (a backdrop, a ground plane: the Mori knob's curved sheet and its light panel),
+// as a bounding sphere (centre relative to the scene's, radius); all of it where too little is left.
+std::pair<float3, float> subject_sphere(const Scene& s) {
+  std::vector<float3> lo(s.meshes.size(), float3{INFINITY, INFINITY, INFINITY}), hi(s.meshes.size(), float3{-INFINITY, -INFINITY, -INFINITY});
+  for (size_t k = 0; k < s.meshes.size(); ++k)
+    for (uint32_t t = s.meshes[k].first_tri; t < s.meshes[k].first_tri + s.meshes[k].tri_count; ++t)
+      for (uint32_t v : s.triangles[t].v) {
+        const float3 p = s.positions[v];
+        lo[k] = {std::min(lo[k].x, p.x), std::min(lo[k].y, p.y), std::min(lo[k].z, p.z)};
+        hi[k] = {std::max(hi[k].x, p.x), std::max(hi[k].y, p.y), std::max(hi[k].z, p.z)};
+      }
+  float3 a{INFINITY, INFINITY, INFINITY}, b{-INFINITY, -INFINITY, -INFINITY};
+  for (size_t k = 0; k < s.meshes.size(); ++k) {
+    const Mesh& m = s.meshes[k];
+    if (!(lo[k].x <= hi[k].x) || length(hi[k] - lo[k]) > s.radius) continue;  // spans most of the scene
+    if (m.tri_count && s.materials[s.triangles[m.first_tri].material].emits()) continue;
+    a = {std::min(a.x, lo[k].x), std::min(a.y, lo[k].y), std::min(a.z, lo[k].z)};
+    b = {std::max(b.x, hi[k].x), std::max(b.y, hi[k].y), std::max(b.z, hi[k].z)};
+  }
+  if (!(a.x <= b.x) || length(b - a) < 0.05f * s.radius) return {float3{0, 0, 0}, s.radius};
+  return {(a + b) * 0.5f, 0.5f * length(b - a)};
 }
 
 }  // namespace
@@ -159,13 +195,14 @@ std::optional<Camera> interior_camera(const Scene& s) {
 Camera default_camera(const Scene& s) {
   if (s.camera) return *s.camera;
   if (const auto inside = interior_camera(s)) return *inside;
-  // Frame the bounding sphere from above a front diagonal, a little wider than needed.
+  // Frame the subject's bounding sphere from above a front diagonal, a little wider than needed.
   const float3 off{float(s.offset[0]), float(s.offset[1]), float(s.offset[2])};
+  const auto [centre, radius] = subject_sphere(s);
   Camera c;
   c.fov_degrees = 40.f;
-  c.target = off;
+  c.target = off + centre;
   float3 dir = normalize(float3{0.55f, 0.45f, 0.7f});
-  c.eye = off + dir * (1.1f * s.radius / std::sin(0.5f * c.fov_degrees * float(M_PI) / 180.f));
+  c.eye = c.target + dir * (1.1f * radius / std::sin(0.5f * c.fov_degrees * float(M_PI) / 180.f));
   c.up = {0, 1, 0};
   return c;
 }
