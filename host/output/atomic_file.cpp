@@ -26,8 +26,15 @@ std::mutex g_mutex;
 std::atomic<bool> g_committing{false};
 std::atomic<int> g_deferred{0};  // a signal that arrived during the renames
 std::atomic<unsigned> g_sequence{0};
+// Whether stderr is a terminal, where a progress line may be open without its newline: the
+// interrupt's message then starts a line of its own (isatty is not safe in the handler).
+std::atomic<bool> g_tty{false};
 
 void say(const char* msg) {
+  if (g_tty.load()) {
+    const ssize_t ignored = write(2, "\n", 1);
+    (void)ignored;
+  }
   const ssize_t ignored = write(2, msg, std::strlen(msg));
   (void)ignored;
 }
@@ -98,6 +105,7 @@ std::string make_temporary(const std::filesystem::path& target, int* slot) {
 }  // namespace
 
 void install_interrupt_cleanup() {
+  g_tty.store(isatty(2) != 0);
   struct sigaction sa;
   std::memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_signal;
