@@ -6,6 +6,7 @@ include(GoogleTest)
 add_executable(tpde-tests
   test_disc_math.cpp
   test_screen_hits.cpp
+  test_correction_oracle.cpp
   test_plucker.cpp
   test_cdf_search.cpp
   test_rng.cpp
