@@ -26,6 +26,18 @@ TEST(Cli, HelpAndVersion) {
   for (const char* opt : {"--device", "--photons", "--radius", "--seed", "--passes", "--max-edge", "--threads",
                           "--output", "--stats", "--ascii", "--list-devices", "--memory", "--version"})
     EXPECT_NE(h.output.find(opt), std::string::npos) << opt;
+  // In README's groups: every option under one of them, none left in the catch-all but help and version.
+  for (const char* group : {"Photons and the estimate:", "Mesh:", "Light:", "Outputs:", "Device and memory:",
+                            "The paper's estimator and its corrections:", "Tuning:"})
+    EXPECT_NE(h.output.find(group), std::string::npos) << group;
+  const size_t other = h.output.find("\nOptions:\n"), next = h.output.find(":\n", other + 10);
+  ASSERT_NE(other, std::string::npos);
+  const std::string catch_all = h.output.substr(other, next - other);
+  EXPECT_EQ(catch_all.find("--photons"), std::string::npos) << catch_all;
+  size_t dashes = 0;
+  for (size_t at = catch_all.find("  --"); at != std::string::npos; at = catch_all.find("  --", at + 4)) ++dashes;
+  EXPECT_EQ(dashes, 1u) << "help (-h,--help) and version only: " << catch_all;
+  EXPECT_NE(catch_all.find("--version"), std::string::npos) << catch_all;
   Outcome v = run("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.output.find("tpde-cl "), std::string::npos);

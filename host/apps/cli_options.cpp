@@ -413,6 +413,22 @@ int parse(int argc, char** argv, Command& cmd) {
                  "planned for 1 GiB, or the machine's memory for a scene that needs more)");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
+  // --help in groups, as README's tables read.
+  const std::pair<const char*, std::vector<const char*>> groups[] = {
+      {"Photons and the estimate",
+       {"--photons", "--seed", "--passes", "--target-error", "--time-limit", "--radius", "--radius-rule", "--direct",
+        "--direct-samples", "--estimator", "--sampler", "--max-bounces", "--pretest"}},
+      {"Mesh", {"--refine", "--max-edge", "--max-vertices", "--crease-angle"}},
+      {"Light", {"--sky", "--up", "--sun", "--sun-diameter", "--emit", "--two-sided-emitters"}},
+      {"Outputs", {"--output", "--stats", "--ascii", "--image", "--exr-float", "--camera", "--size", "--image-quantity",
+                   "--exposure", "--quiet"}},
+      {"Device and memory", {"--device", "--list-devices", "--threads", "--memory"}},
+      {"The paper's estimator and its corrections",
+       {"--one-sided", "--no-concave-fix", "--no-boundary-fix", "--no-crease-fix", "--no-moment-fit", "--no-contact-split"}},
+      {"Tuning", {"--patches", "--slabs", "--tile-size"}}};
+  for (const auto& [group, names] : groups)
+    for (const char* name : names)
+      if (CLI::Option* opt = app.get_option_no_throw(name)) opt->group(group);
 
   try {
     app.parse(argc, argv);
