@@ -11,16 +11,14 @@
 #include "estimate_vertex.h"
 #include "testkit/oracle.h"
 #include "common/vec.h"
+#include "test_util.h"
 
 using namespace tpde;
 using namespace tpde::dev;
 
 namespace {
 
-float3 random_unit(std::mt19937& g) {
-  std::normal_distribution<float> N;
-  return normalize(float3{N(g), N(g), N(g)});
-}
+using test::random_unit;
 
 Segment make_seg(float3 o, float3 d, float t1) {
   Segment s{};

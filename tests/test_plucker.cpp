@@ -13,16 +13,14 @@
 #include "common/vec.h"
 #include "disc_math.h"
 #include "estimate_vertex.h"
+#include "test_util.h"
 
 using namespace tpde;
 using namespace tpde::dev;
 
 namespace {
 
-float3 random_unit(std::mt19937& g) {
-  std::normal_distribution<float> N;
-  return normalize(float3{N(g), N(g), N(g)});
-}
+using test::random_unit;
 
 // Rays near a disc of radius r at c (normal n): aimed within 3 r of its centre from 10^-2 to
 // 10^4 radii away, a third of them grazing (within 10^-3 to 10^-1 of the plane), and 5 past a

@@ -16,16 +16,14 @@
 #include "disc_math.h"
 #include "estimate/disc_clip.h"
 #include "estimate_vertex.h"
+#include "test_util.h"
 
 using namespace tpde;
 using namespace tpde::dev;
 
 namespace {
 
-float3 random_unit(std::mt19937& g) {
-  std::normal_distribution<float> N;
-  return normalize(float3{N(g), N(g), N(g)});
-}
+using test::random_unit;
 
 tp_f8 load_lanes(const float* p) { return tp_load8(p, 0u); }
 

@@ -8,11 +8,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <string>
 
 #include <tpde/devices.h>
 #include <tpde/load.h>
 #include <tpde/solution.h>
+
+#include "common/vec.h"
 
 // Skips an OpenCL test where PoCL is absent, except under TPDE_REQUIRE_OPENCL (set by
 // scripts/test.sh, which installs PoCL), where its absence is a failure.
@@ -52,6 +55,12 @@ inline std::string write_file(const std::filesystem::path& p, const std::string&
 inline std::string shared_dir() { return TPDE_SHARED_DIR; }
 
 inline bool opencl_required() { return std::getenv("TPDE_REQUIRE_OPENCL") != nullptr; }
+
+// A random unit vector, uniform over the sphere (a normalized Gaussian triple).
+inline float3 random_unit(std::mt19937& g) {
+  std::normal_distribution<float> N;
+  return normalize(float3{N(g), N(g), N(g)});
+}
 
 // Loads an OBJ and solves it on the CPU with the given photons and radius (tweak adjusts the
 // other options), every bounce from the discs (--direct photons): the exact-scene checks count

@@ -301,25 +301,26 @@ bool any_near_callback(RTCPointQueryFunctionArguments* args) {
   return true;
 }
 
-}  // namespace
-
-bool Tracer::any_face_near(const float3& p, float radius, const std::function<bool(uint32_t)>& pick) const {
+// Embree's point query of the sphere (p, radius), `callback` called with `user` per primitive.
+void point_query(RTCScene scene, const float3& p, float radius, RTCPointQueryFunction callback, void* user) {
   RTCPointQuery q;
   q.x = p.x, q.y = p.y, q.z = p.z, q.time = 0.f, q.radius = radius;
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(scene, &q, &ctx, callback, user);
+}
+
+}  // namespace
+
+bool Tracer::any_face_near(const float3& p, float radius, const std::function<bool(uint32_t)>& pick) const {
   AnyNearQuery nq{&scene_, p, &pick};
-  rtcPointQuery(rtc_, &q, &ctx, any_near_callback, &nq);
+  point_query(rtc_, p, radius, any_near_callback, &nq);
   return nq.found;
 }
 
 void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const {
-  RTCPointQuery q;
-  q.x = p.x, q.y = p.y, q.z = p.z, q.time = 0.f, q.radius = radius;
-  RTCPointQueryContext ctx;
-  rtcInitPointQueryContext(&ctx);
   NearQuery nq{&scene_, p, &out};
-  rtcPointQuery(rtc_, &q, &ctx, near_callback, &nq);
+  point_query(rtc_, p, radius, near_callback, &nq);
 }
 
 namespace {
