@@ -80,9 +80,7 @@ bool only_pocl_installed() {
   return any && !ec;
 }
 
-}  // namespace
-
-AutoDevice choose_auto_device() {
+AutoDevice find_auto_device() {
   AutoDevice a;
   if (only_pocl_installed()) {
     a.why = "auto: the only OpenCL device here is PoCL on the CPU, where the CPU path runs the same kernel faster";
@@ -98,6 +96,14 @@ AutoDevice choose_auto_device() {
   a.why = list.empty() ? "auto: no OpenCL device"
                        : "auto: the OpenCL devices here are CPUs, where the CPU path runs the same kernel faster";
   return a;
+}
+
+}  // namespace
+
+// The devices do not change during a run: the choice is made once (the solve asks three times).
+AutoDevice choose_auto_device() {
+  static const AutoDevice chosen = find_auto_device();
+  return chosen;
 }
 
 bool pocl_available() {

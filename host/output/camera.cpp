@@ -139,19 +139,20 @@ std::optional<Camera> interior_camera(const Scene& s) {
   // Along the horizontal axes only: rooms are mostly built along them, and a view square to the
   // walls reads best.
   float best = -1.f, best_back = 0.f;
+  bool best_open = false;  // an opening behind the eye
   float3 best_dir{0, 0, 1};
   for (const float3 d : {float3{1, 0, 0}, float3{-1, 0, 0}, float3{0, 0, 1}, float3{0, 0, -1}}) {
     const float ahead = std::min(probe.hit(d), to_box(s, d)), behind = probe.hit(d * -1.f);
     // An opening behind wins (the eye then stands in it, on the bounding box); else the longest line.
     const float back = std::isinf(behind) ? to_box(s, d * -1.f) : 0.9f * behind;
     const float score = ahead + back + (std::isinf(behind) ? 4.f * s.radius : 0.f);
-    if (score > best) best = score, best_back = back, best_dir = d;
+    if (score > best) best = score, best_back = back, best_dir = d, best_open = std::isinf(behind);
   }
   const float3 off{float(s.offset[0]), float(s.offset[1]), float(s.offset[2])};
   Camera c;
   c.fov_degrees = 60.f;
   float back = best_back;
-  if (std::isinf(probe.hit(best_dir * -1.f))) {
+  if (best_open) {
     // In an opening (a box open at the front): step back out of it until the box's cross-section
     // fits the view (4:3), as the Cornell box's own camera stands, the floor and the light in sight.
     const float3 side{best_dir.z, 0.f, -best_dir.x};
