@@ -410,7 +410,8 @@ int parse(int argc, char** argv, Command& cmd) {
                  "Memory budget for the whole run, in bytes or with a unit (1.5G, 800M; K M G T count in 1024s, "
                  "kB MB GB TB in 1000s): passes are chosen to fit it (from a pilot trace), "
                  "or the run is refused before it starts; OpenCL rays go in chunks within it (default: passes "
-                 "planned for 1 GiB, or the machine's memory for a scene that needs more)");
+                 "planned for 1 GiB, or the machine's memory for a scene that needs more as loaded; --max-edge and the "
+                 "refinement are held to it too)");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
   // --help in groups, as README's tables read.
