@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
     DiscEstimator est(*cpu, m, clips, normals, disc_setup(defaults, r, s.radius, 3, segs.size()));
     VertexSums sums(m.size());
     PassCounters pc;
-    est.add_pass(segs, sums, pc, "", false);
+    est.add_pass(segs, sums, pc, "", {});
   }
   std::printf("# %s: %zu vertices, %zu segments, r = %g, scene radius %g; chosen: %d patches/face, %d slabs\n",
               scene_path.c_str(), m.size(), segs.size(), r, s.radius, auto_m, auto_s);
@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
           PassCounters pc;
           DiscEstimator est(*cpu, m, clips, normals, ds);
           VertexSums sums(m.size());
-          est.add_pass(segs, sums, pc, "", false);
+          est.add_pass(segs, sums, pc, "", {});
           uint64_t cand = 0, hits = 0;
           for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.hits[v];
           std::printf("%d,%d,%d,%g,%.2f,%d,%zu,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%llu,%llu,%.4f\n", pm_eff, sl_eff, tile, cs,

@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     for (int k = 0; k <= repeat; ++k) {  // run 0 warms up (PoCL compiles its work-group function then)
       sums = VertexSums(m.size());
       PassCounters pc;
-      est.add_pass(segs, sums, pc, "", false);
+      est.add_pass(segs, sums, pc, "", {});
       if (k > 0) best = std::min(best, pc.estimate_seconds), build = std::min(build, pc.build_seconds());
     }
     if (!described) {

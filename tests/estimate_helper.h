@@ -63,7 +63,7 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   DiscEstimator de(est, m, std::move(clips), s.face_normals(), ds, run.storage);
   VertexSums sums(m.size());
   PassCounters pc;
-  de.add_pass(segs, sums, pc, "", false);
+  de.add_pass(segs, sums, pc, "", {});
   PerVertex pv;
   pv.hits.assign(sums.hits.begin(), sums.hits.end());
   pv.hits_back.assign(sums.hits_back.begin(), sums.hits_back.end());
@@ -86,7 +86,7 @@ inline size_t stored_rays(const Scene& s, const SampleMesh& m, const Segments& s
   DiscEstimator de(*cpu, m, whole_discs(m, r), s.face_normals(), ds);
   VertexSums sums(m.size());
   PassCounters pc;
-  de.add_pass(segs, sums, pc, "", false);
+  de.add_pass(segs, sums, pc, "", {});
   return de.buckets().ray_count();
 }
 

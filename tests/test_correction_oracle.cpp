@@ -319,7 +319,7 @@ Product run_product(Estimator& est, const SampleMesh& m, const Segments& segs, f
   DiscEstimator de(est, m, clips, tri_normals, ds);
   Product p{VertexSums(m.size()), {}};
   PassCounters pc;
-  de.add_pass(segs, p.sums, pc, "", false);
+  de.add_pass(segs, p.sums, pc, "", {});
   p.sides.append(de, /*moment_fit=*/true);
   return p;
 }

@@ -3,21 +3,32 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace tpde {
 
-Progress::Progress(std::string phase, uint64_t total, bool enabled, std::string unit)
-    : phase_(std::move(phase)), unit_(std::move(unit)), total_(total), enabled_(enabled && total > 0),
-      tty_(isatty(2) != 0), start_(std::chrono::steady_clock::now()), last_(start_) {}
+Progress::Progress(std::string phase, uint64_t total, ProgressSink sink, std::string unit)
+    : phase_(std::move(phase)), unit_(std::move(unit)), total_(total), enabled_(sink.print && total > 0),
+      tty_(isatty(2) != 0), monitor_(sink.monitor), start_(std::chrono::steady_clock::now()), last_(start_) {
+  check_cancel(monitor_);
+}
 
 Progress::~Progress() {
   if (enabled_ && tty_) print(done_.load(), true);
 }
 
 void Progress::add(uint64_t n) {
-  if (!enabled_) return;
+  if (!enabled_ && !monitor_) return;
   const uint64_t done = done_.fetch_add(n) + n;
+  if (monitor_) {
+    monitor_->check();
+    // About every percent: the call that crosses a step reports it.
+    const uint64_t step = std::max<uint64_t>(1, total_ / 100);
+    if (monitor_->progress && ((done - n) / step != done / step || done == total_))
+      monitor_->progress(phase_, std::min(done, total_), total_);
+  }
+  if (!enabled_) return;
   if (tty_) {
     auto now = std::chrono::steady_clock::now();
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);

@@ -1,6 +1,7 @@
 // Progress of a long phase on stderr: a live line with percentage, rate and time left when
 // stderr is a terminal, otherwise a plain line at each quarter once the phase has run a second.
-// Thread-safe; silent if disabled.
+// It also reports to the caller's Monitor (tpde/monitor.h) about every percent, and throws
+// Cancelled from add() once the monitor asks to stop. Thread-safe; silent if neither is wanted.
 #pragma once
 #include <atomic>
 #include <chrono>
@@ -8,11 +9,19 @@
 #include <mutex>
 #include <string>
 
+#include <tpde/monitor.h>
+
 namespace tpde {
+
+// Where a phase's progress goes: stderr lines (print), the caller's monitor, both or neither.
+struct ProgressSink {
+  bool print = false;
+  const Monitor* monitor = nullptr;
+};
 
 class Progress {
  public:
-  Progress(std::string phase, uint64_t total, bool enabled, std::string unit = "");
+  Progress(std::string phase, uint64_t total, ProgressSink sink, std::string unit = "");
   ~Progress();
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -23,6 +32,7 @@ class Progress {
   std::string phase_, unit_;
   uint64_t total_;
   bool enabled_, tty_;
+  const Monitor* monitor_;
   std::atomic<uint64_t> done_{0};
   std::atomic<int> quarter_{0};
   std::chrono::steady_clock::time_point start_, last_;

@@ -54,7 +54,7 @@ DiscEstimator::CopyCounts DiscEstimator::count_copies(const Segments& segs) cons
 }
 
 void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string& label,
-                             bool progress) {
+                             ProgressSink progress) {
   // Only copies in cells some disc reads are kept (the mask of the pairing).
   RayBuckets& B = store_->buckets;
   auto t0 = Clock::now();

@@ -39,7 +39,7 @@ class DiscEstimator final : public PassEstimator {
                 const DiscSetup& setup, BucketStorage* storage = nullptr);
   std::string name() const override { return backend_.name(); }
   void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
-                bool progress) override;
+                ProgressSink progress) override;
   const std::vector<float>& disc_area() const override { return clips_.front.area; }
   const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
   const std::vector<float>& disc_radius() const override { return clips_.radius; }

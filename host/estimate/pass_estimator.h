@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/huge_alloc.h"
+#include "common/progress.h"
 #include "trace/segment.h"
 
 namespace tpde {
@@ -47,7 +48,7 @@ class PassEstimator {
   virtual std::string name() const = 0;  // the device, as --stats reports it
   // Adds one pass's estimate to `sums`. `label` names the pass in progress lines.
   virtual void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
-                        bool progress) = 0;
+                        ProgressSink progress) = 0;
   // The area each vertex's sum is divided by, front and back.
   virtual const std::vector<float>& disc_area() const = 0;
   virtual const std::vector<float>& disc_area_back() const = 0;

@@ -114,7 +114,7 @@ PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, std::vector<float
   for (size_t v = 0; v < mesh.size(); ++v) area_[v] = float(M_PI) * radius_[v] * radius_[v];
 }
 
-void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, bool) {
+void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, ProgressSink) {
   const PhotonMapResult pm = photon_map_estimate(segs, mesh_, radius_, two_sided_);
   c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;

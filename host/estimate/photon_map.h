@@ -35,7 +35,7 @@ class PhotonMapEstimator final : public PassEstimator {
   PhotonMapEstimator(const SampleMesh& mesh, std::vector<float> radii, std::vector<uint8_t> two_sided);
   std::string name() const override { return "cpu (photon map)"; }
   void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
-                bool progress) override;
+                ProgressSink progress) override;
   const std::vector<float>& disc_area() const override { return area_; }
   const std::vector<float>& disc_area_back() const override { return area_; }
   const std::vector<float>& disc_radius() const override { return radius_; }

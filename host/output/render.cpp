@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "output/atomic_file.h"
@@ -35,8 +36,11 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     throw OptionError("size", "width and height must lie between 1 and 16384 pixels");
   const SampleMesh& m = sol.mesh;
-  RTCDevice dev = rtcNewDevice(nullptr);
-  RTCScene rs = rtcNewScene(dev);
+  // Released however the render ends (a bad camera, a cancel from the monitor).
+  const std::unique_ptr<RTCDeviceTy, decltype(&rtcReleaseDevice)> device(rtcNewDevice(nullptr), rtcReleaseDevice);
+  const std::unique_ptr<RTCSceneTy, decltype(&rtcReleaseScene)> scene_rtc(rtcNewScene(device.get()), rtcReleaseScene);
+  RTCDevice dev = device.get();
+  RTCScene rs = scene_rtc.get();
   RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                          3 * sizeof(float), m.size()));
@@ -97,7 +101,7 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
 
   std::vector<uint8_t> rgb(o.linear ? 0 : size_t(o.width) * o.height * 3);
   std::vector<float> linear(o.linear ? size_t(o.width) * o.height * 3 : 0);
-  Progress prog("rendering", uint64_t(o.height), o.progress, "rows");
+  Progress prog("rendering", uint64_t(o.height), {o.progress, o.monitor}, "rows");
   tbb::parallel_for(0, o.height, [&](int y) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -135,8 +139,6 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     }
     prog.add(1);
   });
-  rtcReleaseScene(rs);
-  rtcReleaseDevice(dev);
 
   Image img;
   img.width = o.width;

@@ -236,6 +236,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   RefineCriterion crit;
   for (int round = 0; round < 64; ++round) {
+    check_cancel(o.monitor);
     const size_t first = m.size();
     passes.make_room(added_last, storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
     std::vector<std::array<uint32_t, 2>> parents;
@@ -295,7 +296,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     sol.two_sided.insert(sol.two_sided.end(), two_sided.begin(), two_sided.end());
     if (direct) {
       const auto t_direct = Clock::now();
-      direct_sides.append(direct->estimate(m, first, two_sided));
+      direct_sides.append(direct->estimate(m, first, two_sided, {false, o.monitor}));
       st.direct_seconds += since(t_direct);
     }
     VertexSums more(n_new);
@@ -319,7 +320,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
             passes.slots() == 1 ? label
                                 : pass_label(label.c_str(), passes.round_of(slot), rounds > 1, passes.pass_of(slot),
                                              plan.passes);
-        est.add_pass(slot_segs, part, pc, pass_name, o.progress);
+        est.add_pass(slot_segs, part, pc, pass_name, {o.progress, o.monitor});
       }
       DiscSides est_sides;
       est_sides.append(est, o.moment_fit);

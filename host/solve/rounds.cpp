@@ -36,7 +36,7 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
   tc.max_bounces = o.max_bounces;
   tc.sobol = o.sampler == Sampler::Sobol;
   segs.clear();
-  Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, o.progress, "photons");
+  Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, {o.progress, o.monitor}, "photons");
   return tracer.trace(tc, segs, &prog);
 }
 
@@ -64,10 +64,10 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
     const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
     if (split.shared()) {
       VertexSums own(sums.size());
-      est.add_pass(segs, own, pc, label, o.progress);
+      est.add_pass(segs, own, pc, label, {o.progress, o.monitor});
       split.keep(pass, std::move(own));
     } else {
-      est.add_pass(segs, sums, pc, label, o.progress);
+      est.add_pass(segs, sums, pc, label, {o.progress, o.monitor});
     }
     if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
     if (log && passes > 1)

@@ -402,6 +402,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   const auto t_pilot = Clock::now();
   Pilot pilot = trace_pilot(*tracer, sol.mesh, o, st);
   st.pilot_seconds = since(t_pilot);
+  check_cancel(o.monitor);
   sol.two_sided = pilot.two_sided;
   // The estimator's setup can take seconds (crease probes on a large scene, PoCL compiling the
   // kernels with an empty cache): say so before it starts.
@@ -414,6 +415,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   if (log) log("device: " + st.device + (o.device.kind == DeviceSpec::Kind::Auto && o.estimator == EstimatorKind::Tpde
                                              ? " (" + choose_auto_device().why + ")" : std::string()));
   st.build_seconds += since(t0);
+  check_cancel(o.monitor);
 
   MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
   // The ranks run rank 0's plan (each measures its own resident memory; they must split alike).
@@ -436,9 +438,10 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     direct = std::make_unique<DirectLight>(scene, distant_lights(o), o.two_sided_emitters, o.seed, o.direct_samples,
                                            float(o.crease_degrees));
     if (log) log("direct light: shadow rays at " + std::to_string(sol.mesh.size()) + " vertices");
-    direct_sides = direct->estimate(sol.mesh, 0, sol.two_sided);
+    direct_sides = direct->estimate(sol.mesh, 0, sol.two_sided, {o.progress, o.monitor});
     st.direct_seconds += since(t_direct);
   }
+  check_cancel(o.monitor);
   const DirectSides* dsides = direct ? &direct_sides : nullptr;
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
   for (uint64_t round = 0;; ++round) {
@@ -501,6 +504,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
                       pilot.segments_per_photon, plan, st.rounds, segs, held, std::move(storage), sums, sides, power,
                       direct.get(), direct_sides, contacts.get(), sol, log);
   }
+  check_cancel(o.monitor);
   Segments().swap(segs);
   est.backend.reset();
   tracer.reset();
@@ -533,6 +537,7 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log, Ranks* r
   check_lights(scene, o);
   Stats st;
   SampleMesh mesh = sample_points(scene, o, st);
+  check_cancel(o.monitor);
   Solution sol = solve_points(scene, o, std::move(mesh), log, ranks);
   sol.stats.contact_vertices += st.contact_vertices;
   sol.stats.contact_seconds += st.contact_seconds;

@@ -36,7 +36,7 @@ PilotSums pilot_sums(const Scene& scene, const SampleMesh& mesh, const Segments&
                     disc_setup(o, r, scene.radius, channels, pilot.size()));
   PilotSums p{VertexSums(mesh.size()), est.disc_area(), est.disc_area_back()};
   PassCounters pc;
-  est.add_pass(pilot, p.sums, pc, "", false);
+  est.add_pass(pilot, p.sums, pc, "", {});
   return p;
 }
 

@@ -232,8 +232,10 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
   s.n = to;
 }
 
-DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided) const {
+DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided,
+                                  ProgressSink progress) const {
   const size_t n = m.size() > first ? m.size() - first : 0;
+  Progress prog("shadow rays", 2 * uint64_t(n), progress, "vertices");
   std::vector<Side> front(n), back(n);
   auto mean = [](const Side& s) {
     std::array<double, 3> e{0, 0, 0};
@@ -276,6 +278,7 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
       start_back[k] = surface_start(scene_, fn_, near, m.pos[v], m.nrm[v] * -1.f, false, inward[v], hair, cos_crease_);
       add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_);
     }
+    prog.add(1);
   });
   // More samples where the error is above the target: 2% of the side's E, or of a tenth of the
   // mean over the sides, whichever is larger (dark sides do not take the most).
@@ -296,6 +299,7 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
       while (s.n < cap && lum(stderr_of(s)) > kTargetRelative * std::max(lum(mean(s)), floor_e))
         add_samples(s, side ? start_back[k] : start[k], nn, v, side, s.n, std::min(cap, 2 * s.n));
     }
+    prog.add(1);
   });
   DirectSides out;
   out.e.resize(n), out.e_back.resize(n), out.se.resize(n), out.se_back.resize(n);

@@ -22,6 +22,7 @@
 #include <tpde/sample_mesh.h>
 #include <tpde/scene.h>
 
+#include "common/progress.h"
 #include "trace/embree_scene.h"
 #include "trace/emitters.h"
 
@@ -43,8 +44,9 @@ class DirectLight {
   DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
               uint64_t min_samples, float crease_degrees);
   // Vertices [first, m.size()) of m; two_sided[k] for vertex first + k says whether its back is
-  // estimated.
-  DirectSides estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided) const;
+  // estimated. Progress ("shadow rays", two steps a vertex) goes to `progress`.
+  DirectSides estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided,
+                       ProgressSink progress = {}) const;
   uint64_t rays() const { return rays_.load(); }
 
  private:

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "monitor.h"
+
 namespace tpde {
 
 // A setting out of range or malformed. setting() is the Options field it concerns ("photons",
@@ -102,6 +104,7 @@ struct Options {
                                 // every mesh that photons reach from behind
   bool two_sided_emitters = false;  // emitters emit from both sides, not only along the CCW normal
   bool progress = false;        // progress lines on stderr
+  const Monitor* monitor = nullptr;  // the caller's progress and stop request (monitor.h), not owned
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes
   bool grey_one_channel = true;  // carry one power channel when every material is grey
   // Distant lights (photons start on a disc outside the bounding sphere, so the scene shadows

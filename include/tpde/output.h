@@ -61,6 +61,7 @@ struct RenderOptions {
   double exposure = 0;  // multiplies radiance B/pi; 0: automatic
   std::optional<Camera> camera;
   bool progress = false;
+  const Monitor* monitor = nullptr;  // the caller's progress and stop request (monitor.h), not owned
   bool irradiance = false;  // show E/pi instead of B/pi (black surfaces stay visible)
   // What rays that leave the scene see: the sky's radiance above the horizon of `up` (as
   // Options::sky), black below it and without a sky.

@@ -12,6 +12,7 @@
 
 #include "devices.h"
 #include "load.h"
+#include "monitor.h"
 #include "options.h"
 #include "output.h"
 #include "ranks.h"
