@@ -5,6 +5,7 @@
 // faces use, relative to their centre.
 #pragma once
 #include <stdexcept>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,5 +39,22 @@ LoadResult load_gltf(const std::string& path);
 // By extension: .gltf and .glb through load_gltf, a .ply refused (a result, not a scene), anything
 // else through load_obj.
 LoadResult load_scene(const std::string& path);
+
+// A scene held in arrays (a pipeline's own mesh): world positions, x y z per vertex; triangles,
+// three vertex indices each, counter-clockwise seen from the front; a material per triangle
+// (material_of, index into materials; empty: all the first); optionally a mesh per triangle
+// (mesh_of, named by mesh_names) and a normal per vertex (x y z; empty: the crease rule).
+struct ArrayScene {
+  std::vector<double> positions;
+  std::vector<uint32_t> triangles;
+  std::vector<Material> materials;
+  std::vector<uint32_t> material_of, mesh_of;
+  std::vector<std::string> mesh_names;
+  std::vector<double> normals;
+};
+// Checks the arrays as the loaders check a file (indices in range, coordinates finite and within
+// 1e17 of the centre, Kd in [0, 1], Ke 0 or a float's normal range), throwing InputError named
+// `name`; the scene keeps the vertices its faces use, relative to their centre.
+LoadResult make_scene(const std::string& name, const ArrayScene& arrays);
 
 }  // namespace tpde
