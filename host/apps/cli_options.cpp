@@ -297,7 +297,14 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   return -1;
 }
 
-int parse(int argc, char** argv, Command& cmd) {
+namespace {
+
+// parse and parse_flags: `throwing` reports a usage error as ArgumentError instead of on stderr.
+int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
+  auto fail = [&](const std::string& what) {
+    if (throwing) throw ArgumentError(what);
+    return usage_error(what);
+  };
   CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane\n"
                "(photon paths traced with Embree, disc crossings counted per mesh vertex on the CPU\n"
                "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.\n"
@@ -434,13 +441,13 @@ int parse(int argc, char** argv, Command& cmd) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
+    return throwing ? fail("--help: not a setting") : app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
+    return throwing ? fail("--help-all: not a setting") : app.exit(e);
   } catch (const CLI::CallForVersion& e) {
-    return app.exit(e);
+    return throwing ? fail("--version: not a setting") : app.exit(e);
   } catch (const CLI::ParseError& e) {
-    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
+    return fail(suggest_option(app, argc, argv).value_or(e.what()));
   }
   o.plucker = pretest == "plucker";
   o.progress = !cmd.quiet;
@@ -497,9 +504,9 @@ int parse(int argc, char** argv, Command& cmd) {
     parse_lights(sky, up, sun, sun_diameter, emit, cmd);
     validate(o);
   } catch (const UsageError& e) {
-    return usage_error(e.what);
+    return fail(e.what);
   } catch (const OptionError& e) {
-    return usage_error(flag_of(e.setting()) + ": " + e.what());
+    return fail(flag_of(e.setting()) + ": " + e.what());
   }
   const size_t x = size.find_first_of("xX");
   const std::string size_words = "--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'";
@@ -508,19 +515,19 @@ int parse(int argc, char** argv, Command& cmd) {
     cmd.render.width = number<int>("--size", size.substr(0, x), size_words);
     cmd.render.height = number<int>("--size", size.substr(x + 1), size_words);
   } catch (const UsageError&) {
-    return usage_error(size_words);
+    return fail(size_words);
   }
   if (cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 || cmd.render.height > 16384)
-    return usage_error(size_words);
+    return fail(size_words);
   try {
     cmd.mesh_format = mesh_format_of(cmd.output);
   } catch (const std::invalid_argument& e) {
-    return usage_error(std::string("--output: ") + e.what());
+    return fail(std::string("--output: ") + e.what());
   }
   try {
     cmd.image_format = image_format_of(cmd.image);
   } catch (const std::invalid_argument& e) {
-    return usage_error(std::string("--image: ") + e.what());
+    return fail(std::string("--image: ") + e.what());
   }
   if (!cmd.image.empty()) {
     o.image_pixels = uint64_t(cmd.render.width) * uint64_t(cmd.render.height);
@@ -528,8 +535,20 @@ int parse(int argc, char** argv, Command& cmd) {
     if (cmd.image_format == ImageFormat::Exr) o.image_bytes_per_pixel = 12 + (cmd.exr_float ? 12 : 6);
     cmd.render.linear = cmd.image_format == ImageFormat::Exr;
   }
-  if (!cmd.list_devices && cmd.scene.empty()) return usage_error("a scene file is required");
+  if (!throwing && !cmd.list_devices && cmd.scene.empty()) return fail("a scene file is required");
   return -1;
+}
+
+}  // namespace
+
+int parse(int argc, char** argv, Command& cmd) { return parse_command(argc, argv, cmd, false); }
+
+void parse_flags(const std::vector<std::string>& args, Command& cmd) {
+  std::vector<std::string> words{"tpde"};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  parse_command(int(argv.size()), argv.data(), cmd, true);
 }
 
 }  // namespace tpde::cli

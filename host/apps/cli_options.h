@@ -2,6 +2,7 @@
 // settings (Options, RenderOptions), and the flag that names a library setting in messages.
 #pragma once
 #include <array>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -41,6 +42,16 @@ int parse_render(int argc, char** argv, RenderCommand& cmd);
 // Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop
 // (0 after --help or --version, 2 after a usage error, reported on stderr).
 int parse(int argc, char** argv, Command& cmd);
+
+// A usage error in words ("--photons: must be a whole number from 1 to ..."), for callers that
+// report it their own way (the Python module's ValueError).
+class ArgumentError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+// As parse, from flags alone (no program name; the scene optional): throws ArgumentError where
+// parse would print a usage error, --help and --version included.
+void parse_flags(const std::vector<std::string>& args, Command& cmd);
 
 // The writer a path's extension names (case-insensitive); throws std::invalid_argument with the
 // accepted extensions in words for any other.
