@@ -15,6 +15,13 @@ option(TPDE_BUILD_BENCH "Build the benchmarks in bench/" OFF)
 option(TPDE_WERROR "Treat warnings as errors (CI)" OFF)
 option(TPDE_FUZZ "Build the libFuzzer harness (clang; instruments the library)" OFF)
 option(TPDE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+include(CMakeDependentOption)
+# Not in the sanitizer and fuzzer builds: an instrumented module cannot load into python3.
+cmake_dependent_option(TPDE_PYTHON "Build the Python module (python/: pybind11-dev, python3-dev)" ON
+                       "NOT TPDE_FUZZ;NOT TPDE_SANITIZE" OFF)
+if(TPDE_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static library goes into the module
+endif()
 if(TPDE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -84,7 +91,7 @@ foreach(isa baseline avx2)
   target_include_directories(tpde_cpu_tiles_${isa} PRIVATE ${PROJECT_SOURCE_DIR}/host ${PROJECT_SOURCE_DIR}/include
                                                             ${PROJECT_BINARY_DIR}/include)
   target_link_libraries(tpde_cpu_tiles_${isa} PRIVATE tpde_warnings tpde_devmath)
-  # No errno from sqrt: it compiles to one instruction (docs/performance.md, the eighth round).
+  # No errno from sqrt, so that it compiles to one instruction.
   target_compile_options(tpde_cpu_tiles_${isa} PRIVATE -fno-math-errno)
   target_compile_features(tpde_cpu_tiles_${isa} PRIVATE cxx_std_20)
 endforeach()
@@ -102,6 +109,7 @@ add_library(tpde STATIC
   host/scene/mtl_reader.cpp
   host/scene/obj_loader.cpp
   host/scene/gltf_loader.cpp
+  host/scene/array_scene.cpp
   host/scene/scene.cpp
   host/scene/texture.cpp
   host/scene/texture_mips.cpp
@@ -173,9 +181,12 @@ target_link_libraries(tpde_internal INTERFACE tpde tpde_devmath tpde_warnings em
 add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp)
 target_link_libraries(tpde_testkit PUBLIC tpde_internal)
 
-add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/cli_options.cpp host/apps/output_paths.cpp
-                       host/apps/mpi_ranks.cpp)
-target_link_libraries(tpde-cl PRIVATE tpde_internal CLI11::CLI11)
+# The command line's flags: tpde-cl's, and the Python module's solve settings.
+add_library(tpde_cli STATIC host/apps/cli_options.cpp)
+target_link_libraries(tpde_cli PUBLIC tpde_internal CLI11::CLI11)
+
+add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/output_paths.cpp host/apps/mpi_ranks.cpp)
+target_link_libraries(tpde-cl PRIVATE tpde_cli)
 if(TPDE_MPI)
   target_compile_definitions(tpde-cl PRIVATE TPDE_WITH_MPI=1)
   target_link_libraries(tpde-cl PRIVATE MPI::MPI_CXX)
@@ -194,6 +205,9 @@ endif()
 if(TPDE_FUZZ)
   add_subdirectory(fuzz)
 endif()
+if(TPDE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # Installation: the tools, the library, its public headers and a CMake package (find_package(tpde)).
 include(GNUInstallDirs)
@@ -201,7 +215,7 @@ include(CMakePackageConfigHelpers)
 set(TPDE_PUBLIC_HEADERS
   include/tpde/tpde.h include/tpde/types.h include/tpde/scene.h include/tpde/load.h
   include/tpde/sample_mesh.h include/tpde/options.h include/tpde/solution.h include/tpde/output.h
-  include/tpde/devices.h include/tpde/ranks.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
+  include/tpde/devices.h include/tpde/ranks.h include/tpde/monitor.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
 install(TARGETS tpde tpde-cl tpde-scene EXPORT tpdeTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -7,6 +7,6 @@ endforeach()
 target_link_libraries(tpde-bench-crease PRIVATE embree TBB::tbb)
 target_link_libraries(tpde-bench-splat PRIVATE embree TBB::tbb)
 # The real-scene table (bench/real_accuracy.sh): it reads tpde-cl's own scene and light flags.
-add_executable(tpde-bench-real real_accuracy_bench.cpp ${PROJECT_SOURCE_DIR}/host/apps/cli_options.cpp)
+add_executable(tpde-bench-real real_accuracy_bench.cpp)
 set_target_properties(tpde-bench-real PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(tpde-bench-real PRIVATE tpde_internal CLI11::CLI11)
+target_link_libraries(tpde-bench-real PRIVATE tpde_cli)

@@ -9,6 +9,7 @@ PKGS=(
   pocl-opencl-icd ocl-icd-opencl-dev opencl-clhpp-headers opencl-c-headers clinfo
   libnanoflann-dev nlohmann-json3-dev libpng-dev libstb-dev libtinygltf-dev libopenexr-dev
   python3 python3-matplotlib python3-numpy time
+  python3-dev pybind11-dev python3-pytest
   clang libclang-rt-14-dev
   libopenmpi-dev openmpi-bin
 )

@@ -30,6 +30,7 @@ add_executable(tpde-tests
   test_memory.cpp
   test_stderr.cpp
   test_rounds.cpp
+  test_monitor.cpp
   test_pilot_reps.cpp
   test_vertex_radius.cpp
   test_exposure_camera.cpp
