@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # First runs after an idle pause against runs back to back: on this project's VMs the host takes
 # back memory a few seconds after the guest frees it, so a fresh process's first touch of its
-# arrays (the buckets above all) is slower after a pause (docs/performance.md, the twelfth round).
+# arrays (the buckets above all) is slower after a pause (docs/performance.md, Cold memory).
 # Runs the throughput room (4.5 M photons, r = 0.2, --refine none) and the 254 k-vertex Sponza
 # (../shared, skipped when absent) on the CPU path, each after `sleep PAUSE` and then at once
 # again, and prints wall, solve, bucket and estimate seconds per run.

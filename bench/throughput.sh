@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Throughput benchmark (issue #5) at the paper's figure-15 scale: tpde-scene big-room (a 20-unit
 # room, 240 boxes of very different sizes, ~46,000 vertices), 4.5 M photons, r = 0.2, with no
-# --passes or --memory (the plan's own passes) and with --refine none (the paper's fixed mesh: this
-# measures the estimator; --refine auto re-traces every pass per round, docs/performance.md), on
+# --passes or --memory (the plan's own passes) and with --refine none (the paper's fixed mesh, so
+# that the runs measure the estimator and not the refinement's added vertices and rounds), on
 # the CPU path, PoCL and the photon map. Prints a
 # Markdown table of per-phase throughput, the passes chosen and the peak resident memory.
 # Usage: bench/throughput.sh [photons]

@@ -11,7 +11,7 @@
  *    starts within eps of the plane and does not. That rounding is a few ulps of the coordinates
  *    of points near the disc, so eps is the larger of 1e-3 r and 64 FLT_EPSILON times the
  *    vertex's largest coordinate. It is local on purpose: with the scene's radius in place of
- *    the vertex's coordinates (as before), a 0.01-unit object over a 1e7-unit ground plane had
+ *    the vertex's coordinates, a 0.01-unit object over a 1e7-unit ground plane would get
  *    eps = 76 and read 0. With the default radius (up to 1.5e10 photons) the 1e-3 r term is the
  *    larger at every vertex, as |c| <= R; the other term matters for small discs far from the
  *    centre. A photon that comes from much farther away carries the rounding of its own,
@@ -236,9 +236,9 @@ TP_FN float tp_sine_bound(float x) { return 1.0f - 0.5f * x * x + 1e-6f; }
  * r sqrt(1 - (n.U)^2) of the centre's, and lies at most r sqrt(1 - (n.D)^2) deeper or shallower; a
  * ray within theta of D moves tan(theta) sideways per unit of depth. So the half-width along U is
  * r sqrt(1 - (n.U)^2) + (gap + r sqrt(1 - (n.D)^2)) tan(theta), likewise along V, with the sines
- * bounded by tp_sine_bound and a margin for the float rounding of the projections. A disc seen
- * edge-on along U covers a slit, not a square: 11% fewer candidates on the throughput room, 22-24%
- * on Sponza (docs/performance.md, the seventh round). */
+ * bounded by tp_sine_bound and a margin for the float rounding of the projections. Separate
+ * half-widths because a disc seen edge-on along U covers a slit, not a square, so its footprint
+ * holds fewer candidates. */
 TP_FN void tp_footprint_radii(float3 D, float3 U, float3 V, float tan_theta, float gap, float3 n, float r, float* ru,
                               float* rv) {
   const float h = gap + r * tp_sine_bound(tp_dot(n, D));

@@ -345,13 +345,11 @@ TP_FN float tp_boundary_factor(float3 n, float3 u, float3 v, uint clip, float rm
  * on its side: dropped when it lies in the part of the disc hidden behind a crease, else its power
  * times (free area / reachable area) when the boundary correction applies. The sectors run on all
  * TP_LANES lanes at once (tp_sector8, lane by lane tp_sector's float operations); each crossing's
- * free radius and origin plane are then read lane by lane. Gathering them into vectors first (as
- * until the eleventh round) stored lanes one by one and loaded them back as a vector, which the
- * CPU cannot forward from its store buffer: on Sponza, where nearly every disc is clipped, that
- * cost 11% of the estimate (docs/performance.md). Only the rare crossing whose origin plane cuts
- * its side's free region computes that area (tp_reachable_area returns -1 early otherwise). It
- * stays out of the screening loop (TP_FN_NOINLINE), which then keeps its registers (the fourth
- * round; on both sides since the eighth). */
+ * free radius and origin plane are then read lane by lane, because gathering them into vectors
+ * would store lanes one by one and load them back as a vector, which the CPU cannot forward from
+ * its store buffer. Only the rare crossing whose origin plane cuts its side's free region
+ * computes that area (tp_reachable_area returns -1 early otherwise). It stays out of the
+ * screening loop (TP_FN_NOINLINE), so that the loop keeps its registers. */
 TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,
                                    const TpSectors* sec, uint flags, uint channels) {
   /* The disc in locals: through the state, every store to the sums would make the compiler
@@ -400,7 +398,7 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
 /* Whether a tile's entry (below) can serve the tile's vertex `slot` (0 .. tile_size - 1): the
  * pairing sets bit slot * 32 / max(tile_size, 32) of en.w for each vertex whose footprint meets
  * the entry's sub-patch. A clear bit means tp_vertex_entry would find no cell: callers skip the
- * call, with the same sums (half of the vertex-entry visits of a pass, docs/performance.md). */
+ * call, which saves the visit and leaves the sums the same. */
 TP_FN int tp_entry_serves(uint4 en, uint slot, uint tile_size) {
   const uint groups = tile_size > 32u ? tile_size : 32u;
   return (int)((en.w >> (slot * 32u / groups)) & 1u);
@@ -431,9 +429,9 @@ TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays
   const float r2 = r * r;
   /* The screens work on local copies of the disc: through the state pointer, every store to the
    * sums would make the compiler reload the disc after it (it cannot tell the state from the ray
-   * arrays). The sums themselves stay in the state: they change only at a crossing (one screen in
-   * ~25 here), and copying both sides in and out cost more than all the rows of a visit that finds
-   * few rays (docs/performance.md). */
+   * arrays). The sums themselves stay in the state: they change only at a crossing, which most
+   * screens do not find, and copying both sides in and out would cost more than all the rows of a
+   * visit that finds few rays. */
   const float3 c = s->c, n = s->n;
   const uint mesh = s->mesh;
   const int two_sided = (int)s->two_sided;

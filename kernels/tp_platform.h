@@ -9,8 +9,9 @@
  *    vector extensions in C++ (the same operators, the same IEEE rounding per lane). tp_load8,
  *    tp_splat8, tp_select8, tp_sqrt8, tp_trunc8, tp_mask8, tp_any8, tp_lane8 and a few more are
  *    the operations the two spell differently.
- * On the C++ side, float3 and float4 are tpde's public vector types (include/tpde/types.h), which
- * have OpenCL's layouts. */
+ * On the C++ side, float3 and float4 are tpde's public vector types (include/tpde/types.h): float4
+ * has OpenCL's layout, float3 does not (12 bytes against OpenCL's 16), so no buffer shared with
+ * the kernels holds float3. */
 #ifndef TPDE_TP_PLATFORM_H
 #define TPDE_TP_PLATFORM_H
 
@@ -18,8 +19,8 @@
 
 #define TP_FN static inline
 #define TP_FN_INLINE static inline
-/* A screen's crossings out of the screening loop: inlined, the bigger loop body cost PoCL 8% of the
- * room's estimate (docs/performance.md, the eighth round). */
+/* A screen's crossings stay out of the screening loop, because inlined they make the loop body
+ * bigger and PoCL's estimate slower (docs/performance.md, Tried and not kept). */
 #define TP_FN_NOINLINE static __attribute__((noinline))
 #define TP_GLOBAL __global
 #define TP_NAMESPACE_BEGIN
@@ -84,9 +85,9 @@ TP_FN int tp_ctz(uint x) { return 31 - (int)clz(x & (0u - x)); }
 #define TP_FN static inline
 /* Inlining hints for the C++ compilers: the visit of a tile entry goes into the tile loop (one
  * call per vertex and entry costs a prologue that saves many registers), a screen's crossings'
- * bookkeeping stays out of the screening loop (as on the OpenCL side, above). Not `cold`: on a
- * fine interior one screen in five crosses (docs/performance.md, the eighth round), and a cold
- * function is compiled for size. */
+ * bookkeeping stays out of the screening loop (as on the OpenCL side, above). Not `cold`, because
+ * a cold function is compiled for size and on a fine interior it runs often enough for its speed
+ * to count. */
 #define TP_FN_INLINE static inline __attribute__((always_inline))
 #define TP_FN_NOINLINE static __attribute__((noinline))
 #define TP_GLOBAL

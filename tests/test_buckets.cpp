@@ -76,8 +76,8 @@ INSTANTIATE_TEST_SUITE_P(Resolutions, BucketConservative,
 
 // Discs centred on the scene's bounding sphere reach out of it, and a grazing segment can cross
 // one well past where it leaves the sphere: its depth range must run to the discs' sphere (the
-// scene's grown by the largest radius), or the copy in the disc's slab is never stored. Sponza's
-// corner vertices each lost one crossing so, and the count changed with the patch count.
+// scene's grown by the largest radius), or the copy in the disc's slab is never stored: Sponza's
+// corner vertices would each lose one crossing so, and the count would change with the patch count.
 TEST(BucketConservative, DiscsOnTheSceneSphereKeepTheCrossingsPastIt) {
   const test::TracedSoup soup("buckets-rim", 40, 3, 20000, 5);
   const Scene& s = soup.scene();

@@ -1,6 +1,6 @@
 // CdfSearch (host/common/cdf_search.h): the guide table must give std::upper_bound's index for
 // every draw, at the cells' edges, at the entries themselves, past the total and with runs of
-// equal entries (sources of zero power), so that photons pick the same sources as before it.
+// equal entries (sources of zero power), so that photons pick the same sources as a binary search.
 #include <gtest/gtest.h>
 
 #include <algorithm>

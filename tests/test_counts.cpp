@@ -1,5 +1,5 @@
-// Counts near 2^64 (issue 12): block counts and pass ranges once overflowed there (a photon count
-// of 2^64 - 1 traced nothing), so they are tested at the top of the range.
+// Counts near 2^64 (issue 12): block counts and pass ranges can overflow there (a photon count of
+// 2^64 - 1 would trace nothing), so they are tested at the top of the range.
 #include <gtest/gtest.h>
 
 #include "common/counts.h"

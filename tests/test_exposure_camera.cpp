@@ -44,8 +44,8 @@ TEST(Exposure, VertexAreasSumToTheMeshArea) {
   EXPECT_NEAR(a[1], 1.0, 1e-6);
 }
 
-// CornellBox-Sphere: 1,092 of its 1,116 vertices lie on two near-black spheres. By vertex count
-// 87.5% of the surface saturated; by area at most 5% may (plus the vertices at the threshold).
+// CornellBox-Sphere: 1,092 of its 1,116 vertices lie on two near-black spheres. Weighed by vertex
+// count, 87.5% of the surface would saturate; by area at most 5% may (plus the vertices at the threshold).
 TEST(Exposure, FewSurfacesSaturateOnTheSphereBox) {
   const std::string obj = test::shared_dir() + "/scenes/cornell-box-sphere/CornellBox-Sphere.obj";
   TPDE_SKIP_WITHOUT_SHARED(obj);

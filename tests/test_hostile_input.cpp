@@ -104,8 +104,8 @@ TEST(HostileInput, PolygonsOfAnyCornerCountAreFannedWhole) {
   }
 }
 
-// An unreferenced vertex far away set the scene's centre, radius and plane tolerance: every E was
-// 0, even with --radius 0.1. The scene now holds only what the faces use.
+// An unreferenced vertex far away must not set the scene's centre, radius and plane tolerance
+// (every E would read 0, even with --radius 0.1): the scene holds only what the faces use.
 TEST(HostileInput, VerticesNoFaceUsesChangeNothing) {
   auto dir = test::scratch_dir("unused");
   test::write_file(dir / "m.mtl", kMtl);

@@ -125,8 +125,8 @@ TEST(Loader, MaxEdgeRefinesUntilEveryEdgeFits) {
 
 namespace {
 
-// The oracle for split_edges: the same splitting written plainly, in face order, one std::map of
-// midpoints (what split_edges was before it ran in parallel).
+// The oracle for split_edges: the same splitting written plainly and serially, in face order, with
+// one std::map of midpoints.
 size_t serial_split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
                           std::vector<std::array<uint32_t, 2>>& parents) {
   std::map<std::pair<uint32_t, uint32_t>, uint32_t> mid;

@@ -57,8 +57,9 @@ std::string changed(const std::map<std::string, std::string>& a, const std::map<
 
 }  // namespace
 
-// `-o` naming the scene (or its MTL) overwrote it with the PLY; `-o x --stats x` replaced the PLY
-// with the JSON. Links, relative paths and files that do not exist yet are caught too.
+// `-o` naming the scene (or its MTL) would overwrite it with the PLY, and `-o x --stats x` would
+// replace the PLY with the JSON, so both are refused. Links, relative paths and files that do not
+// exist yet are caught too.
 TEST(Outputs, AliasesOfInputsOrOfEachOtherAreRefusedBeforeWork) {
   auto dir = test::scratch_dir("alias");
   const std::string base = scene_in(dir);
@@ -91,8 +92,8 @@ TEST(Outputs, AliasesOfInputsOrOfEachOtherAreRefusedBeforeWork) {
   EXPECT_EQ(changed(snapshot(dir), before), "");
 }
 
-// The PLY was renamed into place before the stats and the PNG were written, so a failure at the
-// last output lost the earlier PLY. /dev/full fails every write: the stats fail at the commit,
+// Renaming the PLY into place before the stats and the PNG are written would lose the earlier PLY
+// at a failure of the last output. /dev/full fails every write: the stats fail at the commit,
 // after the PLY and the PNG are complete, and neither may replace its earlier version.
 TEST(Outputs, AFailureAtTheLastOutputKeepsEveryEarlierResult) {
   auto dir = test::scratch_dir("commit");
@@ -112,8 +113,8 @@ TEST(Outputs, AFailureAtTheLastOutputKeepsEveryEarlierResult) {
   EXPECT_EQ(changed(snapshot(dir), before), "") << "an earlier result was replaced, or a temporary was left";
 }
 
-// `-o` onto a device node or a pipe replaced it with a regular file (as root, `-o /dev/null`
-// would have replaced /dev/null): such targets are written through.
+// `-o` onto a device node or a pipe must not replace it with a regular file (as root, `-o
+// /dev/null` would replace /dev/null): such targets are written through.
 TEST(Outputs, DevicesAndPipesAreWrittenThrough) {
   auto dir = test::scratch_dir("devices");
   const std::string base = scene_in(dir);
@@ -153,7 +154,8 @@ TEST(Outputs, LongFileNamesWork) {
   EXPECT_TRUE(fs::exists(stats));
 }
 
-// --camera with its eye at 1e20 aborted inside Embree after the PLY was already replaced.
+// --camera with its eye at 1e20 would abort inside Embree after the PLY is replaced, so it is
+// refused before any work.
 TEST(Outputs, ACameraEmbreeCannotTraceIsRefusedBeforeWork) {
   auto dir = test::scratch_dir("camera");
   const std::string base = scene_in(dir);

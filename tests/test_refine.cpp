@@ -87,8 +87,8 @@ void expect_apart(const SampleMesh& m, float tol) {
 
 // A zero-area triangle (three collinear vertices, as real files and conforming splits make) shows
 // nothing and must not be split for its vertices' disagreement: its halves are collinear again,
-// with their middles where vertices already are, and on Sibenik such a sliver fan took a new
-// round of 3-4 vertices at the same places until the 64-round cap (7.3 s of a 16.8 s run).
+// with their middles where vertices already are, so such a fan would take a new refinement round
+// of a few vertices at the same places until the 64-round cap.
 // Refining a strip of two real triangles and one collinear sliver beside them must stop, with no
 // two vertices at one position.
 TEST(Refine, ZeroAreaTrianglesAreNotSplit) {
@@ -123,8 +123,8 @@ TEST(Refine, ZeroAreaTrianglesAreNotSplit) {
 
 // The same strip with the sliver's middle corner lifted off the line by 1/30 of min_edge: a sliver
 // of real area whose long edge's midpoint lies beside that corner. Split for its vertices'
-// disagreement, it put new vertices that close to old ones, round after round (Sibenik: 15 rounds
-// of 3-4 vertices). No vertex may come within a tenth of min_edge of another.
+// disagreement, it would put new vertices that close to old ones, round after round. No vertex may
+// come within a tenth of min_edge of another.
 TEST(Refine, SliversWhoseMidpointLiesBesideACornerAreNotSplit) {
   SampleMesh m;
   auto add = [&](float x, float y) {

@@ -1,7 +1,7 @@
 // The crossings' bookkeeping of one screen of TP_LANES rays (kernels/estimate_vertex.h,
 // tp_screen_hits) runs its tests on all lanes at once: the crease's sector (tp_sector8), the
 // origin plane's orientation and whether it cuts the free region. These tests hold it to the
-// per-crossing scalar forms it replaced: the same sectors, the same kept crossings, the same
+// plain per-crossing scalar forms: the same sectors, the same kept crossings, the same
 // corrections and the same sums, bit for bit, on both sides of clipped and whole discs.
 #include <gtest/gtest.h>
 
@@ -74,7 +74,7 @@ TEST(ScreenHits, VectorSectorsAreTheScalarSectors) {
 
 namespace {
 
-// The per-crossing form that tp_screen_hits replaced: each crossing of the screen in ray order,
+// The plain per-crossing form of tp_screen_hits: each crossing of the screen in ray order,
 // its side's sector test, then the boundary correction's factor from tp_boundary_factor.
 // `unreached` counts the crossings whose factor is 0 (the centre behind their origin plane).
 void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, uint i, const TpRays* rays,

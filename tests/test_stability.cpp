@@ -292,10 +292,10 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
 // SIGINT during the write phase: earlier results stay as they were and no temporary is left. The
 // signal is sent when two of the run's temporaries exist at once, i.e. after one output is
 // complete and while the next is being written: the moment a run that renames each output into
-// place as soon as it is written (as tpde-cl once did) has already replaced the earlier PLY. The
-// mesh is refined to 21 k vertices so that that moment (the ASCII PLY's writing, after the PNG's)
-// lasts long enough to be seen by a poll every 0.5 ms even under the sanitizers: with the plain
-// mesh's 1.3 MB it was missed once in a loaded ASan run.
+// place as soon as it is written would already have replaced the earlier PLY. The mesh is refined
+// to 21 k vertices so that that moment (the ASCII PLY's writing, after the PNG's) lasts long
+// enough to be seen by a poll every 0.5 ms even under the sanitizers, which the plain mesh's
+// shorter write cannot promise on a loaded machine.
 TEST(Stability, InterruptedRunLeavesNoOutput) {
   auto dir = test::scratch_dir("interrupt");
   const std::map<std::string, std::string> earlier = {{"out.ply", "earlier ply"}, {"out.png", "earlier png"},

@@ -1,7 +1,8 @@
 // Inverse-CDF look-ups through a guide table: for a cumulative array, the same index as
 // std::upper_bound, in about one probe instead of log2(n) cache misses (Chen and Asau's guide
-// table). The photons choose their emitting triangle this way (trace/emitters.cpp): on the
-// throughput room's ceiling the binary search was 1-2% of a run.
+// table). The photons choose their emitting triangle this way (trace/emitters.cpp), once per
+// photon, where a light of many triangles (the throughput room's ceiling) makes a binary search
+// cost a share of the run.
 #pragma once
 
 #include <algorithm>

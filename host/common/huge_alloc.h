@@ -7,8 +7,8 @@
 // what it uses: --memory's accounting (solve/memory_plan.h) relies on it. Only the whole chunks
 // are advised, so that a block's last, partial chunk costs only the pages it touches.
 // resize() default-initializes (no zeroing): these arrays are always written before they are read,
-// and zeroing fresh pages in the resizing thread made the first touch of a pass's ~0.7 GB serial
-// (and wrote every page twice, after the kernel's own zeroing).
+// and zeroing fresh pages in the resizing thread would make the first touch of a pass's arrays
+// serial (and write every page twice, after the kernel's own zeroing).
 #pragma once
 #include <sys/mman.h>
 

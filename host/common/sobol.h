@@ -67,8 +67,8 @@ constexpr uint32_t sobol32(uint32_t index, int dim) {
 
 // All kSobolDims dimensions of point `index` at once: sobol32(index, d) for every d. One pass over
 // the index's bits with a mask instead of a branch, the dimensions side by side (the compiler
-// makes this one vector xor per bit); photon tracing draws every photon's point, and the
-// branchy per-dimension loop above was 9% of a whole run's cycles.
+// makes this one vector xor per bit), because photon tracing draws every photon's point and the
+// branchy per-dimension loop above is too slow for that.
 inline std::array<uint32_t, kSobolDims> sobol32_point(uint32_t index) {
   std::array<uint32_t, kSobolDims> x{};
   for (int k = 0; index; ++k, index >>= 1) {

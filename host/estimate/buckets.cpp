@@ -38,8 +38,8 @@ void refit(V& v, size_t n) {
 // range (up to its second hit, or where it leaves the discs' bounding sphere), widened by r. The
 // discs' sphere is the scene's grown by the largest radius: a disc centred near the scene's sphere
 // reaches out of it, and a grazing ray can cross it well past its exit from the scene's sphere
-// (up to sqrt(2 R r) farther; cut there, the copy in the disc's slab was missing: one crossing
-// each at seven corner vertices of Sponza). Fills, per segment, its patch and first slab, and
+// (up to sqrt(2 R r) farther; cut there, the copy in the disc's slab would be missing and its
+// crossings lost). Fills, per segment, its patch and first slab, and
 // `first` as the prefix sum of the copies. The per-segment loop (with the frames' lookups,
 // inlined) is compiled for AVX2 too (common/isa_clones.h).
 TPDE_AVX2_CLONES void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,

@@ -58,7 +58,7 @@ class Estimator {
   // sums do not depend on its tile (it reads its own footprint's rows of each entry, in the
   // entries' patch order), so back ends may differ: an OpenCL work-group is a tile, and 64 suits
   // GPUs; on CPU cores (the CPU path, an OpenCL CPU device: cpu_tile_size) larger tiles reuse an
-  // entry's rays over more vertices (docs/performance.md, the fifth round), as long as every
+  // entry's rays over more vertices (docs/performance.md, Bucket parameters), as long as every
   // thread has tiles to share.
   virtual uint32_t preferred_tile_size(size_t vertices) const {
     (void)vertices;

@@ -56,9 +56,8 @@ class ClEstimator final : public Estimator {
 
   std::string name() const override { return name_; }
   // A work-group is a tile: 64 suits GPUs; a CPU device (PoCL) takes the CPU path's larger tiles,
-  // whose entries' rays serve more vertices from cache (the room's estimate 1.47 s against 1.51 s
-  // at 64, its pairing 0.10 against 0.13, docs/performance.md, the tenth round); either within the
-  // kernel's limit on this device.
+  // whose entries' rays serve more vertices from cache (docs/performance.md, Bucket parameters);
+  // either within the kernel's limit on this device.
   uint32_t preferred_tile_size(size_t vertices) const override {
     const size_t want = cpu_units_ ? cpu_tile_size(vertices, cpu_units_) : 64;
     return uint32_t(std::min<size_t>(want, std::max<size_t>(1, max_group_)));
@@ -152,7 +151,7 @@ class ClEstimator final : public Estimator {
 
   // A read-only buffer over `bytes` of host data. Large inputs are used in place
   // (CL_MEM_USE_HOST_PTR: a CPU device such as PoCL reads the host arrays directly instead of
-  // copying hundreds of MB into fresh pages; a GPU copies as before); the host arrays outlive
+  // copying hundreds of MB into fresh pages; a GPU still copies them); the host arrays outlive
   // every launch that reads them. Small ones (and empty ones) get a buffer of their own of at
   // least 16 bytes, into which exactly `bytes` are copied: nothing past the host array is read.
   cl::Buffer input(const void* data, size_t bytes) {

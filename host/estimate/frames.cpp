@@ -158,21 +158,18 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // Widening (R/2) tan(theta) about 1.5 radii, with theta ~ 1.1 / m the patch half-diagonal, but
-  // at least ~64 rays per patch and at most 3 patches per face edge. The cap is measured: the
-  // widening rule alone gave 26 on the throughput room (r/R = 0.014) and ran 2.3-2.5x slower. The
-  // depth term of the widening goes as the slab's thickness over m (R / (S m)), and what a vertex
-  // pays per pass goes as m^2 (its visits of the patches' entries, each a footprint and its rows),
-  // what a segment pays as S (its copies): with 8 slabs, 3 patches widen as 5 did with 5 slabs at
-  // 2.8 times fewer visits. Measured together (choose_slabs; docs/performance.md, the eleventh
-  // round), against 5 patches and 5 slabs: the 254k-vertex Sponza 9.88-10.16 s against
-  // 10.76-10.93, plain Sponza 3.80-3.88 against 4.08-4.21, Sibenik 5.12-5.20 against 5.18-5.42,
-  // the throughput room 3.69-3.76 against 3.99-4.01, the Mori knob and the Cornell box the same;
-  // 4 patches or 2 were slower, and 12 slabs (faster on the big scenes) slowed the refinement of
-  // the small ones, which bins every segment again each round. The caps of earlier rounds: 8 (the
-  // first rounds, when a candidate cost three times what it costs now), 5 (the tenth round).
-  // At least 2 by the radius: the pilot's wide discs (r/R ~ 0.2) asked for 1, where a footprint
-  // covered a third of its patch's rays; 2 took 30% less CPU time on Sponza's and the Mori knob's
-  // pilots (docs/performance.md).
+  // at least ~64 rays per patch and at most 3 patches per face edge. The cap is measured, because
+  // the widening rule alone asks for many more patches where discs are small against the scene
+  // (26 on the throughput room, r/R = 0.014), and those runs are slower. The depth term of the
+  // widening goes as the slab's thickness over m (R / (S m)), and what a vertex pays per pass goes
+  // as m^2 (its visits of the patches' entries, each a footprint and its rows), what a segment
+  // pays as S (its copies): with 8 slabs, 3 patches widen as 5 would with 5 slabs at 2.8 times
+  // fewer visits. The cap and the slab count are measured together (choose_slabs;
+  // docs/performance.md, Bucket parameters): 3 x 8 is faster than 5 x 5 on the big scenes and no
+  // slower on the small ones, 4 patches or 2 are slower, and 12 slabs, faster on the big scenes,
+  // slow the refinement of the small ones, which bins every segment again each round.
+  // At least 2 by the radius: the pilot's wide discs (r/R ~ 0.2) would ask for 1, where a
+  // footprint covers a third of its patch's rays, and 2 cost the pilot less CPU time.
   double x = std::max(1e-6, double(radius) / double(scene_radius));
   double by_radius = std::max(2.0, 0.36 / x);
   double by_rays = rays ? std::sqrt(double(rays) / (6.0 * 64.0)) : 64.0;
@@ -182,9 +179,8 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
 int choose_slabs(float radius, float scene_radius) {
   // Slabs about an eighth of the scene's diameter: the widening's depth term drops from up to R
   // to R/8, while a segment (a few tenths of the diameter on average) lands in three or four. With
-  // 3 patches per face edge (choose_patches_per_face, which says what was measured) 8 slabs ran
-  // every scene as fast as or faster than 5; the throughput room's peak grew from 0.68 to 0.76 GB.
-  // Earlier: 5 slabs with 5 or 8 patches measured the same as 8 (the tenth round).
+  // 3 patches per face edge (choose_patches_per_face, which says what was measured) 8 slabs run
+  // every measured scene as fast as 5 or faster, for a little more peak memory.
   (void)radius;
   (void)scene_radius;
   return 8;
@@ -195,9 +191,9 @@ float choose_cell_aspect(double rays_per_cell) {
   // (estimate_vertex.h); where a square cell holds under one ray most rows are empty or a
   // fraction of a screen, and each row costs its two cell-table reads and a loop. Cells as tall
   // as it takes for about 4 rays each (at most 4 times their width) fill the rows; where rays are
-  // dense, taller cells would only add candidates. Measured (docs/performance.md, the fifth
-  // round): the throughput room (0.4 rays per square cell per pass) estimates 20% faster at 3-6
-  // times, the bundled Cornell box (61 per cell) 17% slower at 4 times.
+  // dense, taller cells would only add candidates. Measured (docs/performance.md, Bucket
+  // parameters): taller cells speed up a scene of sparse rays such as the throughput room and slow
+  // down a dense one such as the bundled Cornell box.
   if (!(rays_per_cell > 0.0)) return 1.f;
   return float(std::clamp(4.0 / rays_per_cell, 1.0, 4.0));
 }

@@ -13,7 +13,7 @@ namespace tpde {
 namespace {
 
 // What each sector's moments need of its angles [a0, a1], the same for every vertex: computed
-// once (the sines and cosines per vertex were ~4% of a 254k-vertex run's cycles).
+// once, so that no vertex computes its own sines and cosines.
 struct SectorTerms {
   double d, dsin2, dsin, dcos, dsin_sq;  // a1 - a0, sin 2a1 - sin 2a0, sin a1 - sin a0, cos a0 - cos a1, sin^2 a1 - sin^2 a0
 };

@@ -24,8 +24,8 @@ struct VertexSums {
   std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
   std::vector<uint64_t> cand;                   // segments (impacts) tested
   std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
-  // The arrays' storage advised to use huge pages (common/huge_alloc.h): zeroing them faulted
-  // 57 MB 4 KiB at a time on one core (0.07 s at 254k vertices).
+  // The arrays' storage advised to use huge pages (common/huge_alloc.h), because zeroing them would
+  // otherwise fault them in 4 KiB at a time on one core.
   explicit VertexSums(size_t n = 0) {
     for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back}) assign_huge(*a, n, {0, 0, 0});
     for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint64_t(0));

@@ -88,8 +88,8 @@ bool any_ray_in(const RayBuckets& B, const uint4& e) {
 // Sets, in the build's cell mask, the cells of the footprints `fp` (each inside rectangle r of
 // patch p): per row of the rectangle, where each footprint starts (+1) and ends (-1), so that a
 // footprint costs two writes per row whatever its width (a tile's 64 wide discs overlap almost
-// entirely: filling each one's cells was ~3% of a 254k-vertex Sponza run); then one running sum
-// along each row and one atomic OR per word.
+// entirely, so filling each one's cells would write the same cells over and over); then one
+// running sum along each row and one atomic OR per word.
 // A cell is covered by at most one footprint per vertex of the tile: the counts fit int16 for
 // tiles of up to 4,096 vertices (the largest --tile-size, options.cpp).
 void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& fp, CellMask& mask,

@@ -30,8 +30,8 @@ struct Tiles {
 };
 
 // Vertex order depends on the mesh only; the pairing on the frames, the pass's entries on the rays.
-// The tiles take the clipped sides' free radii (clips.radii) from `sectors`, moved in: a copy of
-// them was a third of a second on Sponza (87 MB), all on one thread.
+// The tiles take the clipped sides' free radii (clips.radii) from `sectors`, moved in, because a
+// copy of them is large on a big scene and made on one thread.
 Tiles make_tiles(const SampleMesh& m, uint32_t tile_size, const DiscClips& clips, std::vector<float> sectors);
 // Every tile's entries, from the frames alone, and in `mask` (frames.cells bits, all clear) the
 // cells the discs' own footprints cover: the only cells the estimator reads.

@@ -22,8 +22,8 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "binary PLY output assumes a little-endian host");
 
-// Binary records go through a buffer written in blocks: one stream write per value (7 M on a
-// 254k-vertex Sponza) took a tenth of a second.
+// Binary records go through a buffer written in blocks, because one stream write per value (millions
+// on a large mesh) is slow.
 // The caller flushes the last block (a destructor must not write: a stream that throws would
 // terminate the program).
 class BinaryOut {

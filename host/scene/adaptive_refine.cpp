@@ -25,18 +25,17 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
   };
   // A triangle with no area (its corners on one line, up to rounding: real files have them, and a
   // split keeps them collinear) shows nothing, and splitting it makes collinear halves whose
-  // midpoints fall where vertices already are: on Sibenik such a fan was split again every round,
-  // 3-4 vertices at the same places each time, until the round cap. It is never picked; a
+  // midpoints fall where vertices already are, so such a fan would be split again every refinement
+  // round, a few vertices at the same places each time, until the round cap. It is never picked; a
   // neighbour's split still splits a shared edge (the mesh stays conforming).
   // Flat: a height over the longest edge under 1e-6 of its length, or under the rounding of the
   // corners' coordinates (8 ulps of the largest; a collinear midpoint away from the origin is off
   // its line by that much).
   // The same case with a little area, a sliver: no taller than a tenth of min_edge (in its
   // corners' mean radius). Its halves are slivers again, with new vertices beside old ones (within
-  // its height): on Sibenik, once the flat fans were left alone, a fan of such slivers still took
-  // 15 more rounds of 3-4 vertices each, new vertices 0.035 r from old ones (1 s of a 7.3 s run;
-  // docs/performance.md, the eleventh round). It is not picked for its vertices' disagreement
-  // either (a coarse edge still splits it).
+  // its height), so a fan of slivers would add a few vertices, each a small fraction of r from an
+  // old one, round after round. It is not picked for its vertices' disagreement either (a coarse
+  // edge still splits it).
   enum class Shape { Flat, Sliver, Fine };
   auto shape = [&](const std::array<uint32_t, 3>& t) {
     const float3 a = m.pos[t[0]], b = m.pos[t[1]], p = m.pos[t[2]];

@@ -247,7 +247,7 @@ void build_meshes(const std::string& path, const ObjPrescan& pre, const ParsedOb
           const int vi = idx[3 * f + k].vertex_index, ni = idx[3 * f + k].normal_index;
           const int ti = idx[3 * f + k].texcoord_index;
           // The pre-scan checked every index; this guards against what the parser makes of
-          // corners it half-understands (a fuzzed "2//" gave a normal index with no normals).
+          // corners it half-understands (a fuzzed "2//" gives a normal index with no normals).
           if (vi < 0 || size_t(vi) >= nv) throw InputError(path, 0, "a face refers to a vertex that does not exist");
           t.v[k] = static_cast<uint32_t>(vi);
           t.n[k] = ni >= 0 && size_t(ni) < nn ? ni : -1;

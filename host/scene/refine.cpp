@@ -17,8 +17,8 @@ namespace tpde {
 
 size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
                    std::vector<std::array<uint32_t, 2>>* parents, const std::function<float(uint32_t, uint32_t)>& where) {
-  // In four steps, each parallel where it costs (the rounds of --max-edge on a 250k-vertex mesh
-  // took 0.21 s on one core with a std::map of midpoints, 0.15 s so): the predicate on every face edge (slot
+  // In four steps, each parallel where it costs (a serial map of midpoints is slower on the rounds
+  // of --max-edge over a large mesh): the predicate on every face edge (slot
   // 3 f + e, edge (t[e], t[e + 1])); the picked slots sorted by edge, then slot, so that an edge's
   // first slot in face order numbers its midpoint, as the faces meet their edges; the midpoints'
   // attributes from their first slots; the children, at offsets from their counts per face.

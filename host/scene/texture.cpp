@@ -170,8 +170,7 @@ std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const S
   // they add moves weight across the edges between a vertex's triangles, where the hat function
   // is continuous (a second-order change), and first-order only where the vertex's star ends (at
   // a mesh's edge, a crease, a material change). On plain Sponza, against kMaxK 64, the vertices'
-  // rho differ at the 99th percentile by 31% with kMaxK 8, 9% with 16 and 1.7% with 32 (the old
-  // rule, level 0 only with at most 64^2 samples: 0.4%).
+  // rho differ at the 99th percentile by 31% with kMaxK 8, 9% with 16 and 1.7% with 32.
   // Each triangle's three weighted sums are computed in parallel, then added to its vertices in
   // triangle order: the same result whatever the thread count.
   using Sums = std::array<std::array<double, 4>, 3>;  // per corner: weighted r, g, b and the weight

@@ -1,8 +1,8 @@
 // Which vertex sides get a back-side estimate: a vertex's back side is estimated where a pilot
-// photon hit a face of its own mesh from behind within a disc radius of it. Per mesh, as it was,
-// a mesh hit from behind anywhere (Sibenik is one mesh) estimated the back of every vertex, and
-// the back sides of thin solids (a roof shell over its vault) read the light their discs meet
-// outside the solid.
+// photon hit a face of its own mesh from behind within a disc radius of it, not per mesh: per
+// mesh, a mesh hit from behind anywhere (Sibenik is one mesh) would estimate the back of every
+// vertex, and the back sides of thin solids (a roof shell over its vault) would read the light
+// their discs meet outside the solid.
 #pragma once
 #include <cstdint>
 #include <vector>

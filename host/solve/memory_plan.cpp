@@ -24,8 +24,8 @@ constexpr double kPilotMargin = 1.1;  // the pilot is a sample (up to 65,536 pho
 constexpr uint64_t kLeastPhotonsPerPass = 1024;
 // Without --memory the passes are planned to keep the run within 1 GiB where the scene, its
 // outputs and a pass of kLeastPhotonsPerPass fit in it (else within the machine's memory): the
-// passes reuse their buffers, so more of them cost little (docs/performance.md), and a run of
-// many photons no longer holds them all at once (issue 19).
+// passes reuse their buffers, so more of them cost little (docs/performance.md, Memory), and a
+// run of many photons does not hold all its segments at once (issue 19).
 constexpr uint64_t kDefaultTarget = uint64_t(1) << 30;
 // More passes than this are never chosen without --memory or --passes: a run that would need them
 // (2^64 photons) is refused rather than left to run for years.
@@ -61,8 +61,8 @@ constexpr uint64_t kBytesPerSubpatch = 96;
 // Per tile entry: the pass's copy of those whose cells hold rays (16).
 constexpr uint64_t kBytesPerEntry = 16;
 // Slack for what no array accounts for: allocator rounding and the last, partial huge page of a
-// few large arrays. With it the measured peaks stayed at 50-80% of budgets of 60 MB to 1 GB
-// (docs/performance.md: the other margins are the pilot's).
+// few large arrays. With it the peaks stay at 50-80% of budgets of 60 MB to 1 GB
+// (docs/performance.md, Memory, which also names the pilot's margins).
 constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
 // Worst case per sample vertex over the whole run (max_sample_vertices): the mesh and its share
 // of triangles (32 + 24), the refinement's edge map (64), tiles (52), clips (8) and, with the

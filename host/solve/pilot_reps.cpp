@@ -16,8 +16,8 @@ namespace {
 // The representatives so far by cell and scene mesh: an open-addressing table from a (cell,
 // mesh) pair to the last representative of that mesh placed in the cell, each representative
 // linking to the one placed before it; with their positions and normals side by side. Keyed by
-// cell alone (a std::unordered_map of vectors), a 254k-vertex Sponza's greedy choice took 0.51 s
-// of one core: it tested 626 M representatives, 92% of them of other meshes in the same cells.
+// the mesh too, because keyed by cell alone the greedy choice would test every representative in
+// a cell, on a fine mesh mostly ones of other meshes.
 class RepGrid {
  public:
   explicit RepGrid(size_t expected) { rehash(std::bit_ceil(std::max<size_t>(1024, 2 * expected))); }

@@ -1,12 +1,12 @@
 // The pilot's representative vertices (issue 19): on a mesh much finer than the pilot's wide disc
 // (radius r_max), neighbouring vertices' wide discs nearly coincide (two discs a quarter radius
 // apart share 84% of their area), so their pilot estimates say the same thing at many times the
-// cost: a 254k-vertex Sponza spent 9-11 s of a 30-36 s run on the pilot. The pilot therefore estimates
+// cost, which on a fine mesh makes the pilot a large share of the run. The pilot therefore estimates
 // only representatives: every vertex lies within `spacing` of its own, on the same scene mesh,
 // with a normal within kRepMaxTiltDegrees of its own. The tilt is what makes two wide discs
 // differ most: on a curved surface (the Mori knob, whose wide discs are 2.5 units against its
 // 1-unit size) discs 30 degrees apart are different planes at their rims, clipped differently,
-// and the radii chose r_min or r_max for one and the other; 2 degrees moves a rim by 3.5% of the
+// and the radii may choose r_min for one and r_max for the other; 2 degrees moves a rim by 3.5% of the
 // radius. So the flat parts of a finely meshed scene (its subdivided walls and floors) share
 // representatives, a curved one mostly keeps every vertex, and on a mesh coarser than the spacing
 // every vertex is its own representative: the radii are exactly those of a pilot on every vertex.

@@ -54,11 +54,9 @@ constexpr uint64_t kDefaultMaxVertices = 500000;
 // The buckets of a round, unless --patches or --slabs say otherwise: a round's discs are few (its
 // new vertices) and every segment is binned again for them, so its cost is the binning. One slab
 // stores one copy per segment where the solve's 8 store three or four; 5 patches per face edge
-// keep the footprints narrow, so the pairing's mask drops most copies (3 made Cornell's rounds
-// 1.00-1.04 s against 0.86). Measured (docs/performance.md, the eleventh round): the Cornell box's
-// refinement 1.62 s at the solve's 3 patches and 8 slabs, 1.35 s at 5 and 5, 0.86 s at 5 and 1;
-// the Cornell sphere 1.13, 0.95, 0.67 s; plain Sponza 0.73, 0.67, 0.52 s; the Mori knob 0.36,
-// 0.39, 0.27 s. The crossings are the same whatever the buckets.
+// keep the footprints narrow, so the pairing's mask drops most copies. On the measured scenes
+// (docs/performance.md, Bucket parameters) 5 patches and 1 slab refine faster than the solve's 3
+// and 8, than 5 and 5, or than 3 and 1. The crossings are the same whatever the buckets.
 DiscSetup round_setup(const Options& o, float r, float scene_radius, int channels, double rays) {
   DiscSetup ds = disc_setup(o, r, scene_radius, channels, size_t(rays));
   if (o.slabs == 0) ds.buckets.slabs = 1;
@@ -116,7 +114,7 @@ void update_criterion(RefineCriterion& c, const VertexSums& sums, const DiscSide
 // resident and what a round needs (refine_room, refine_round_bytes); later rounds read the kept
 // slots and trace the others again into `buf`. The slot the passes left in `buf` is kept without
 // tracing. When a round needs more room than is left, kept slots are released, the last first;
-// with too little room for any, this is the refinement as it was: every slot traced for every round.
+// with too little room for any, every slot is traced again for every round.
 class PassSegments {
  public:
   PassSegments(const Tracer& tracer, const Options& o, const MemoryPlan& plan, uint64_t rounds, Segments& buf,
@@ -140,8 +138,8 @@ class PassSegments {
 
   // Before a round of `vertices` new vertices: releases kept slots until the round fits beside them,
   // but not the last one kept: a round reads every slot, and one it does not hold it traces into
-  // the buffer, which takes as much memory (the 254k Sponza's one pass was released before its
-  // first round, whose vertex count is a guess, and traced again: 0.2 s).
+  // the buffer, which takes as much memory (the first round's vertex count is a guess, so it may
+  // release a slot that would have fitted, which it then traces again).
   // `reused`: bytes the rounds' shared buckets already hold, resident and part of what a round needs.
   void make_room(size_t vertices, uint64_t reused) {
     const uint64_t need = round_bytes(vertices, reused);
@@ -253,8 +251,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     if (contacts) {
       // The round's splits put vertices on the contacts their edges crossed; a vertex whose
       // triangles lie on both sides gets a copy per side. No further contact splits: with the
-      // corners and lines of the solve's mesh, another pass on every round's edges added 61 k
-      // vertices and 2.7 s to Sibenik (and 0.8 s to the furnished room) for no gain.
+      // corners and lines of the solve's mesh, another pass on every round's edges would add many
+      // vertices and much time for no gain.
       st.contact_vertices += separate_sides(m, first, &parents, *contacts);
     }
     const size_t n_new = m.size() - first;

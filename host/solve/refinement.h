@@ -36,8 +36,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
                        DirectSides& direct_sides, const ContactFinder* contacts, Solution& sol, const Logger& log);
 
 // For tests: whether the refinement may keep the passes' segments (it may unless told otherwise);
-// without, it traces every pass again for every round, as before issue 19's change, so that the two
-// can be compared bit for bit.
+// without, it traces every pass again for every round, so that the two can be compared bit for
+// bit.
 void set_refine_keeps_segments(bool keep);
 
 }  // namespace tpde

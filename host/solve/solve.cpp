@@ -161,8 +161,8 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
   std::vector<uint8_t> mesh_hit(scene.meshes.size(), 0);
   for (size_t t = 0; t < p.back_hits.size(); ++t) mesh_hit[scene.triangles[t].mesh] |= p.back_hits[t] > 0;
   for (const uint8_t h : mesh_hit) st.two_sided_meshes += h;
-  // Within the scene-wide radius, not the pilot rule's widest (5 times it): that found Sibenik's
-  // roof shells hit from behind beyond their solids and read their backs lit again (25% error).
+  // Within the scene-wide radius, not the pilot rule's widest (5 times it): a wider search finds
+  // shells hit from behind beyond their solids (Sibenik's roof) and reads their backs as lit.
   p.two_sided = back_sides(tracer, p.back_hits, mesh, 0, scene_radius_rule(scene, o));
   for (const uint8_t t : p.two_sided) st.two_sided_vertices += t;
   return p;
@@ -172,8 +172,8 @@ Pilot trace_pilot(const Tracer& tracer, const SampleMesh& mesh, const Options& o
 // whole discs): --radius or the sphere rule everywhere, or from the pilot (vertex_radius.h; on
 // the CPU, the same for every device and rank), which probes its representatives' wide discs
 // (radius r_max); those are then cut to the representatives' radii and every other disc is probed
-// to its own (a probe's cost grows with its length: on Sponza, whose radii are mostly a fifth of
-// r_max, probing every vertex to r_max and cutting the discs took 0.4 s more, docs/performance.md).
+// to its own (a probe's cost grows with its length, and most radii are well under r_max, so
+// probing every vertex to r_max and cutting the discs would cost more).
 DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Options& o, const Pilot& pilot, Stats& st) {
   const Scene& scene = tracer.scene();
   const float r0 = scene_radius_rule(scene, o);
@@ -220,9 +220,8 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
   }
   t0 = Clock::now();
   // The probes start the wide discs' hair off the surface, as the wide discs' (the same discs as
-  // those probed to r_max and cut; a disc's own hair, 1e-3 of its radius, clipped 2% more of
-  // Sponza's vertices and moved 10% of its vertices by a quarter: a change of estimate, not of
-  // speed, left for its own measurement).
+  // those probed to r_max and cut; a disc's own hair, 1e-3 of its radius, would change the
+  // estimate rather than the speed: docs/performance.md, Tried and not kept).
   // A representative's disc is its wide disc cut to its radius, which probing it to that radius
   // from the same hair finds bit for bit (clamp_clips); only the other vertices are probed. On the
   // 254k-vertex Sponza the representatives are 13% of the vertices; on a mesh coarser than the
@@ -456,7 +455,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       continue;
     }
     // The rounds stop on the photons' error: the shadow rays' is fixed once traced, and more
-    // photons cannot lower it (counted in, a target below it was never met).
+    // photons cannot lower it (counted in, a target below it would never be met).
     set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, nullptr, sol);
     if (dsides)
       for (size_t v = 0; v < sol.irradiance.size(); ++v)
@@ -486,8 +485,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   st.device_bytes = est.pass->device_bytes();
   const double power = unit_power / double(st.photons);
   // The buckets' arrays go on to the refinement's rounds, whose first would otherwise fault the
-  // same memory in again (0.2 s of the 254k Sponza's 0.55 s refinement); the tiles and the device
-  // go before the solution is built.
+  // same memory in again; the tiles and the device go before the solution is built.
   const bool refines = o.refine == Refine::Auto && est.backend && split.rank() == 0;
   BucketStorage storage;
   if (est.disc && refines) storage = est.disc->take_storage();

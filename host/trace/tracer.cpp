@@ -30,9 +30,9 @@ namespace {
 
 // Tolerances of the tracer are local: a few ulps of the coordinates and distances involved, so
 // that a huge ground plane does not blind small objects (with 1e-6 of the scene's radius, a
-// photon leaving a 1e7-unit plane skipped everything within 10 units of its origin). 8 ulps:
+// photon leaving a 1e7-unit plane would skip everything within 10 units of its origin). 8 ulps:
 // the rounding of a point computed as o + t d is about (|o| + t) FLT_EPSILON, and with the scene
-// radius R for both it is the 1e-6 R used before.
+// radius R for both it is of the order of 1e-6 R.
 constexpr float kRoundingTol = 8.f * FLT_EPSILON;
 
 float max_abs(const float3& p) { return std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}); }
@@ -113,8 +113,8 @@ void two_hit_filter(const RTCFilterFunctionNArguments* args) {
 }
 
 // Whether every vertex of the mesh lies on or behind the plane of each of its faces (Tracer's
-// constructor says why). Each vertex once, not once per corner: a 3,200-face mesh tests 1,600
-// points per face instead of 9,600 (the test was 1% of a throughput-room run).
+// constructor says why). Each vertex once, not once per corner, since corners share vertices: a
+// 3,200-face mesh tests 1,600 points per face instead of 9,600.
 bool mesh_is_convex(const Scene& scene, const Mesh& mesh) {
   if (mesh.tri_count > 4096) return false;
   std::vector<uint32_t> ids;

@@ -16,7 +16,7 @@ struct ClDeviceInfo {
 std::vector<ClDeviceInfo> list_cl_devices();
 bool pocl_available();
 // What --device auto runs on: the first GPU or accelerator OpenCL device, else the CPU path (on a
-// CPU, PoCL runs the same kernel 1.02-1.15x slower in ~80 MB more: docs/performance.md, bench/interior.sh).
+// CPU, PoCL runs the same kernel a little slower and in more memory: docs/performance.md, Interiors at defaults).
 // `why` says which and why, in a phrase.
 struct AutoDevice {
   bool opencl = false;

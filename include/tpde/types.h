@@ -1,5 +1,6 @@
-// The plain vector types of tpde's interface. They are also the host side of the OpenCL ABI: the
-// device code (kernels/) sees the same layouts as OpenCL's float3 / float4 (16-byte float4).
+// The plain vector types of tpde's interface. float4 (16 bytes, 16-aligned) has OpenCL's float4
+// layout and is the host side of the buffers the kernels read; float3 is three packed floats (12
+// bytes, where OpenCL's float3 takes 16), so no buffer shared with the kernels holds float3.
 #pragma once
 
 namespace tpde {
