@@ -109,6 +109,7 @@ add_library(tpde STATIC
   host/scene/mtl_reader.cpp
   host/scene/obj_loader.cpp
   host/scene/gltf_loader.cpp
+  host/scene/gltf_validate.cpp
   host/scene/array_scene.cpp
   host/scene/scene.cpp
   host/scene/texture.cpp

@@ -3,7 +3,7 @@
 // this tool reads them: baseColorFactor (times baseColorTexture) as Kd, emissiveFactor times
 // KHR_materials_emissive_strength as Ke. Accessors are read with their strides and checked against
 // their buffers; anything that cannot be read right is an InputError naming the file and the
-// glTF object ("meshes[2].primitives[0]: ...").
+// glTF object ("meshes[2].primitives[0]: ..."), the JSON checked first (gltf_validate.cpp).
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -12,11 +12,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include <tpde/load.h>
 #include <tpde/output.h>
 
+#include "scene/gltf_validate.h"
 #include "scene/texture.h"
 
 namespace tpde {
@@ -28,6 +30,9 @@ using Mat4 = std::array<double, 16>;  // column-major, as glTF
 constexpr Mat4 kIdentity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
 constexpr double kMaxCoordinate = 1e17;  // as for OBJ scenes (obj_loader.cpp)
 constexpr uint64_t kMaxBytes = uint64_t(2) << 30;
+// The node tree may place a mesh many times; its instances may hold at most what a 2 GiB file
+// holds without instancing: triangles of 32-bit indices, vertices of float positions.
+constexpr uint64_t kMaxTriangles = kMaxBytes / 12, kMaxVertices = kMaxBytes / 12;
 
 Mat4 mul(const Mat4& a, const Mat4& b) {
   Mat4 r{};
@@ -50,6 +55,11 @@ Mat4 local_matrix(const tinygltf::Node& n) {
                        n.scale.size() == 3 ? n.scale[2] : 1};
   double x = 0, y = 0, z = 0, w = 1;
   if (n.rotation.size() == 4) x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
+  // Normalised, so that a quaternion the JSON check let through (length within 1e-3 of 1) only rotates.
+  if (const double l2 = x * x + y * y + z * z + w * w; l2 != 1) {
+    const double l = std::sqrt(l2);
+    x /= l, y /= l, z /= l, w /= l;
+  }
   const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
                        2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
                        2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};  // columns
@@ -87,18 +97,21 @@ class GltfReader {
 
   void run() {
     materials();
+    std::vector<int> roots;
     int scene = g_.defaultScene >= 0 ? g_.defaultScene : 0;
     if (!g_.scenes.empty()) {
       if (size_t(scene) >= g_.scenes.size()) fail("scene", "the default scene " + std::to_string(scene) + " does not exist");
-      for (int n : g_.scenes[size_t(scene)].nodes) node(n, kIdentity, 0);
+      roots = g_.scenes[size_t(scene)].nodes;
     } else {  // no scenes: every node that is no other's child
       std::vector<bool> child(g_.nodes.size(), false);
       for (const auto& n : g_.nodes)
         for (int c : n.children)
           if (c >= 0 && size_t(c) < child.size()) child[size_t(c)] = true;
       for (size_t n = 0; n < g_.nodes.size(); ++n)
-        if (!child[n]) node(int(n), kIdentity, 0);
+        if (!child[n]) roots.push_back(int(n));
     }
+    count_instances(roots);
+    for (int n : roots) node(n, kIdentity, 0);
     if (s_.triangles.empty()) throw InputError(path_, 0, "no geometry: the glTF scene has no triangle primitives");
     recentre();
   }
@@ -189,10 +202,37 @@ class GltfReader {
 
   // ---- the node tree -------------------------------------------------------------------------
 
+  // The triangles and vertices the tree places, from the accessors' counts, refused beyond the
+  // caps before anything is expanded (the JSON check has made the nodes disjoint trees).
+  void count_instances(const std::vector<int>& roots) const {
+    uint64_t triangles = 0, vertices = 0, instances = 0;
+    std::vector<int> stack(roots.rbegin(), roots.rend());
+    while (!stack.empty()) {
+      const int index = stack.back();
+      stack.pop_back();
+      if (index < 0 || size_t(index) >= g_.nodes.size()) continue;  // node() names it
+      const tinygltf::Node& n = g_.nodes[size_t(index)];
+      stack.insert(stack.end(), n.children.rbegin(), n.children.rend());
+      if (n.mesh < 0 || size_t(n.mesh) >= g_.meshes.size()) continue;
+      ++instances;
+      for (const tinygltf::Primitive& p : g_.meshes[size_t(n.mesh)].primitives) {
+        const auto pos = p.attributes.find("POSITION");
+        if ((p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) || pos == p.attributes.end()) continue;
+        const auto count = [&](int a) { return a >= 0 && size_t(a) < g_.accessors.size() ? uint64_t(g_.accessors[size_t(a)].count) : 0; };
+        vertices += count(pos->second);
+        triangles += count(p.indices >= 0 ? p.indices : pos->second) / 3;
+        if (triangles > kMaxTriangles || vertices > kMaxVertices)
+          throw InputError(path_, 0, "the default scene places more than " + std::to_string(kMaxTriangles) + " triangles or " +
+                                         std::to_string(kMaxVertices) + " vertices (at " + std::to_string(instances) +
+                                         " mesh instances), more than a 2 GiB file holds");
+      }
+    }
+  }
+
   void node(int index, const Mat4& parent, int depth) {
     const std::string where = "nodes[" + std::to_string(index) + "]";
     if (index < 0 || size_t(index) >= g_.nodes.size()) fail(where, "does not exist");
-    if (depth > 256) fail(where, "the node tree is deeper than 256 (a cycle?)");
+    if (depth > 256) fail(where, "the node tree is deeper than 256");
     const tinygltf::Node& n = g_.nodes[size_t(index)];
     const Mat4 m = mul(parent, local_matrix(n));
     for (double x : m)
@@ -402,6 +442,78 @@ std::string first_line(std::string s) {
   return s.empty() ? "cannot parse" : s;
 }
 
+// tinygltf's decoding of a uri (dlib::urldecode: '+' is a space, a bad escape a 0) and its join
+// with the folder: the path it will ask the file callbacks for.
+std::string tinygltf_request(const std::string& dir, const std::string& uri) {
+  const auto hex = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : 0; };
+  std::string d;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '+') {
+      d += ' ';
+    } else if (uri[i] == '%' && uri.size() > i + 2) {
+      d += char((hex(uri[i + 1]) << 4) | hex(uri[i + 2]));
+      i += 2;
+    } else {
+      d += uri[i];
+    }
+  }
+  if (dir.empty()) return d;
+  return dir.back() == '/' ? dir + d : dir + "/" + d;
+}
+
+// The files a glTF names, for tinygltf's file callbacks: each is read at the path decoded as
+// RFC 3986 says (not tinygltf's, nor its fall-back to the current folder), within its size, and
+// recorded as an input (outputs must not name it).
+struct GltfFiles {
+  std::map<std::string, const GltfFile*> by_request;  // tinygltf's path -> the file
+  std::string dir;
+  std::vector<std::string> read;  // the paths opened, decoded
+  std::string buffer_error;       // why a buffer could not be read, naming it
+
+  static bool exists(const std::string& request, void* self) { return static_cast<GltfFiles*>(self)->by_request.count(request) > 0; }
+  static std::string expand(const std::string& path, void*) { return path; }
+  static bool write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err = "glTF scenes are only read";
+    return false;
+  }
+  static bool read_file(std::vector<unsigned char>* out, std::string* err, const std::string& request, void* self) {
+    GltfFiles& f = *static_cast<GltfFiles*>(self);
+    const auto it = f.by_request.find(request);
+    if (it == f.by_request.end()) {
+      *err = "not a file the glTF names";
+      return false;
+    }
+    const GltfFile& file = *it->second;
+    const std::string path = (fs::path(f.dir) / file.decoded).string();
+    f.read.push_back(path);
+    const uint64_t limit = file.buffer ? file.byte_length : kMaxBytes;
+    std::string why;
+    std::error_code ec;
+    std::ifstream in;
+    if (fs::is_directory(path, ec)) {
+      why = "is a folder, not a file";
+    } else {
+      in.open(path, std::ios::binary);
+      if (!in) why = std::string("cannot open: ") + std::strerror(errno);
+    }
+    out->clear();
+    char buf[1 << 16];
+    while (why.empty() && (in.read(buf, sizeof buf) || in.gcount() > 0)) {
+      out->insert(out->end(), buf, buf + in.gcount());
+      if (out->size() > limit) why = file.buffer ? "holds more than its byteLength of " + std::to_string(limit) + " bytes" : "larger than 2 GiB";
+    }
+    if (why.empty() && in.bad()) why = std::string("cannot read: ") + std::strerror(errno);
+    if (why.empty() && file.buffer && out->size() != limit)
+      why = "holds " + std::to_string(out->size()) + " bytes, not its byteLength of " + std::to_string(limit);
+    if (why.empty()) return true;
+    why = file.element + ": its file '" + path + "' (uri '" + file.uri + "') " + why;
+    if (file.buffer && f.buffer_error.empty()) f.buffer_error = why;
+    *err = why;
+    out->clear();
+    return false;
+  }
+};
+
 }  // namespace
 
 LoadResult load_gltf(const std::string& path) {
@@ -409,22 +521,30 @@ LoadResult load_gltf(const std::string& path) {
   res.scene.path = path;
   res.inputs.push_back(path);
   const std::string data = read_binary(path);
+  if (data.size() > UINT32_MAX) throw InputError(path, 0, "larger than 4 GiB, which glTF cannot address");
+  const bool binary = data.size() >= 4 && data.compare(0, 4, "glTF") == 0;
+  const std::vector<GltfFile> named = validate_gltf_json(path, gltf_json_text(path, data, binary), binary, kMaxBytes);
+  GltfFiles files;
+  files.dir = fs::path(path).parent_path().string();
+  for (const GltfFile& f : named) {
+    const auto [it, added] = files.by_request.emplace(tinygltf_request(files.dir, f.uri), &f);
+    if (!added && it->second->decoded != f.decoded)
+      throw InputError(path, 0, f.element + ": its uri '" + f.uri + "' and " + it->second->element + "'s '" + it->second->uri +
+                                    "' name different files that tinygltf cannot tell apart");
+  }
   tinygltf::Model g;
   tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks({&GltfFiles::exists, &GltfFiles::expand, &GltfFiles::read_file, &GltfFiles::write, &files});
   std::string err, warn;
-  const std::string dir = fs::path(path).parent_path().string();
-  const bool binary = data.size() >= 4 && data.compare(0, 4, "glTF") == 0;
-  if (data.size() > UINT32_MAX) throw InputError(path, 0, "larger than 4 GiB, which glTF cannot address");
   const bool ok =
       binary ? loader.LoadBinaryFromMemory(&g, &err, &warn, reinterpret_cast<const unsigned char*>(data.data()),
-                                           unsigned(data.size()), dir)
-             : loader.LoadASCIIFromString(&g, &err, &warn, data.data(), unsigned(data.size()), dir);
+                                           unsigned(data.size()), files.dir)
+             : loader.LoadASCIIFromString(&g, &err, &warn, data.data(), unsigned(data.size()), files.dir);
+  if (!files.buffer_error.empty()) throw InputError(path, 0, files.buffer_error);
   if (!ok) throw InputError(path, 0, "not a readable glTF 2.0 file: " + first_line(err));
   if (!warn.empty()) res.warnings.push_back(path + ": " + first_line(warn));
-  for (const auto& b : g.buffers)  // external files are inputs too (outputs must not name them)
-    if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0) res.inputs.push_back((fs::path(dir) / b.uri).string());
-  for (const auto& im : g.images)
-    if (!im.uri.empty() && im.uri.rfind("data:", 0) != 0) res.inputs.push_back((fs::path(dir) / im.uri).string());
+  for (const std::string& f : files.read)  // every external file read is an input too
+    if (std::find(res.inputs.begin(), res.inputs.end(), f) == res.inputs.end()) res.inputs.push_back(f);
   GltfReader(path, g, res).run();
   return res;
 }
