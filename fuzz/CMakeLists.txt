@@ -7,3 +7,11 @@ add_executable(fuzz-scene fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/host/apps/cli_opt
 target_link_libraries(fuzz-scene PRIVATE tpde_internal CLI11::CLI11)
 target_compile_options(fuzz-scene PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz-scene PRIVATE -fsanitize=fuzzer,address,undefined)
+
+# The result readers (`tpde-cl render`: PLY, .gltf, .glb) and the glTF scene loader, each alone.
+foreach(target result gltf)
+  add_executable(fuzz-${target} fuzz_${target}.cpp)
+  target_link_libraries(fuzz-${target} PRIVATE tpde_internal)
+  target_compile_options(fuzz-${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz-${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()

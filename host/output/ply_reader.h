@@ -1,13 +1,17 @@
 // A small PLY reader, for `tpde-cl render` and the tests: parses the header (format, elements, properties and their
 // types) and reads the vertex properties by name, so that tests check files by their structure,
 // not by hard-coded byte counts. Reads what write_ply writes: scalar properties and one list
-// property per face element, binary little-endian or ASCII.
+// property per face element, binary little-endian or ASCII. Whatever it would not read right (a
+// second vertex element, a property named twice, a list in the vertex element, a face list of
+// floats, an unknown header line) is refused with the header line, not guessed at.
 #pragma once
 #include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "scene/text_file.h"
 
 namespace tpde {
 
@@ -33,9 +37,12 @@ struct PlyFile {
   bool has_vertex_property(const std::string& name) const { return vertex.count(name) > 0; }
 };
 
-// Parses `bytes` (a whole PLY file); throws std::runtime_error on anything malformed, including a
-// body longer or shorter than the header says.
-PlyFile parse_ply(const std::string& bytes);
-PlyFile read_ply(const std::string& path);
+// Parses `bytes` (a whole PLY file) as the file `name`; throws InputError(name, header line,
+// "not a readable PLY: ...") on anything malformed, including a body longer or shorter than the
+// header says.
+PlyFile parse_ply(const std::string& bytes, const std::string& name = "PLY data");
+// Reads `path` once (a pipe works), within `limits` (the scene files' caps: 2 GiB, 1 MiB a line of
+// the header or of an ASCII body); messages say "not a readable <kind>: ...".
+PlyFile read_ply(const std::string& path, const std::string& kind = "PLY", const TextLimits& limits = {});
 
 }  // namespace tpde

@@ -2,22 +2,30 @@
 // write_gltf write it becomes a scene of one mesh and one material over its triangles and a
 // solution holding its vertices' irradiance and radiosity, both sides, and the exposure its
 // colours were made with. What the file does not hold (textures, glass, which faces emit) the
-// re-render does without: it shows each vertex's radiosity.
+// re-render does without: it shows each vertex's radiosity. Every count, offset and index in the
+// file is checked against what it holds, and the file (and each file a glTF result names) is read
+// once and capped at 2 GiB, so that a hostile result is an InputError naming the file.
 #include <tpde/load.h>
 #include <tpde/output.h>
 
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "output/ply_reader.h"
+#include "output/result_reader.h"
 
 namespace tpde {
 namespace {
+
+constexpr uint64_t kMaxBytes = uint64_t(2) << 30;  // 2 GiB a file, as the scene loaders cap theirs
 
 // The one-mesh scene and the solution's arrays from world positions (double) and triangles.
 void assemble(const std::string& path, const std::vector<double>& world, const std::vector<float3>& normals,
@@ -44,7 +52,8 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
     r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   }
   s.radius = float(std::sqrt(r2));
-  if (!(s.radius > 0)) throw InputError(path, 0, "the result's vertices all coincide");
+  if (!(std::sqrt(r2) >= 1e-18))  // as the scene loaders refuse: cameras and rays cannot resolve it
+    throw InputError(path, 0, "the result's vertices span less than 1e-18 units: too small for float arithmetic");
   Material mat;
   mat.name = "result";
   s.materials.push_back(mat);
@@ -70,100 +79,239 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
       if (sol.irradiance_back[v][size_t(c)] != 0 || sol.radiosity_back[v][size_t(c)] != 0) sol.two_sided[v] = 1;
 }
 
-SavedResult read_ply_result(const std::string& path) {
-  PlyFile f;
-  try {
-    f = read_ply(path);
-  } catch (const std::runtime_error& e) {
-    throw InputError(path, 0, std::string("not a readable result PLY: ") + e.what());
+// The values a re-render can use: finite and within float range, as write_ply and write_gltf write them.
+void check_values(const std::string& path, const SavedResult& r) {
+  const Solution& s = r.solution;
+  const char* names[4] = {"irradiance", "radiosity", "back irradiance", "back radiosity"};
+  const std::vector<std::array<double, 3>>* arrays[4] = {&s.irradiance, &s.radiosity, &s.irradiance_back,
+                                                          &s.radiosity_back};
+  for (int a = 0; a < 4; ++a)
+    for (size_t v = 0; v < arrays[a]->size(); ++v)
+      for (double x : (*arrays[a])[v])
+        if (!(std::fabs(x) <= double(FLT_MAX)))
+          throw InputError(path, 0, "vertex " + std::to_string(v) + "'s " + names[a] + " is not a finite float");
+  for (size_t v = 0; v < s.mesh.nrm.size(); ++v) {
+    const float3& n = s.mesh.nrm[v];
+    if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
+      throw InputError(path, 0, "vertex " + std::to_string(v) + "'s normal is not finite");
   }
+}
+
+// An exposure the file holds, kept where --exposure would accept it (else the automatic one).
+double saved_exposure(double x) { return x >= 1e-30 && x <= 1e30 ? x : 0.0; }
+
+SavedResult read_ply_result(const std::string& path) {
+  const PlyFile f = read_ply(path, "result PLY");
   SavedResult r;
   const char* need[] = {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
                         "radiosity_r", "radiosity_g", "radiosity_b"};
   for (const char* p : need)
     if (!f.has_vertex_property(p)) throw InputError(path, 0, std::string("not a tpde-cl result: no vertex property '") + p + "'");
-  const size_t n = f.vertex.at("x").size();
+  const char* ch[3] = {"r", "g", "b"};
+  int backs = 0;  // the back side is all six properties or none
+  for (const char* q : {"back_irradiance_", "back_radiosity_"})
+    for (const char* c : ch) backs += f.has_vertex_property(std::string(q) + c);
+  if (backs != 0 && backs != 6)
+    throw InputError(path, 0, "not a tpde-cl result: some back_irradiance/back_radiosity properties but not all six");
+  const bool back = backs == 6;
+  // One vertex element (ply_reader refuses a second), so every column holds its count.
+  const size_t n = f.element("vertex")->count;
+  auto col = [&](const std::string& name) -> const std::vector<double>& { return f.vertex.at(name); };
   std::vector<double> world(3 * n);
   std::vector<float3> nrm(n);
   Solution& sol = r.solution;
   sol.irradiance.resize(n), sol.radiosity.resize(n), sol.irradiance_back.resize(n), sol.radiosity_back.resize(n);
-  const bool back = f.has_vertex_property("back_irradiance_r") && f.has_vertex_property("back_radiosity_r");
-  const char* ch[3] = {"r", "g", "b"};
-  for (size_t v = 0; v < n; ++v) {
-    for (int c = 0; c < 3; ++c) {
-      world[3 * v + size_t(c)] = f.vertex.at(std::string(1, "xyz"[c]))[v];
-      sol.irradiance[v][size_t(c)] = f.vertex.at(std::string("irradiance_") + ch[c])[v];
-      sol.radiosity[v][size_t(c)] = f.vertex.at(std::string("radiosity_") + ch[c])[v];
-      sol.irradiance_back[v][size_t(c)] = back ? f.vertex.at(std::string("back_irradiance_") + ch[c])[v] : 0.0;
-      sol.radiosity_back[v][size_t(c)] = back ? f.vertex.at(std::string("back_radiosity_") + ch[c])[v] : 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const std::vector<double>& x = col(std::string(1, "xyz"[c]));
+    const std::vector<double>& e = col(std::string("irradiance_") + ch[c]);
+    const std::vector<double>& b = col(std::string("radiosity_") + ch[c]);
+    for (size_t v = 0; v < n; ++v) {
+      world[3 * v + size_t(c)] = x[v];
+      sol.irradiance[v][size_t(c)] = e[v];
+      sol.radiosity[v][size_t(c)] = b[v];
     }
-    nrm[v] = float3{float(f.vertex.at("nx")[v]), float(f.vertex.at("ny")[v]), float(f.vertex.at("nz")[v])};
+    if (back) {
+      const std::vector<double>& be = col(std::string("back_irradiance_") + ch[c]);
+      const std::vector<double>& bb = col(std::string("back_radiosity_") + ch[c]);
+      for (size_t v = 0; v < n; ++v) sol.irradiance_back[v][size_t(c)] = be[v], sol.radiosity_back[v][size_t(c)] = bb[v];
+    }
   }
+  const std::vector<double>&nx = col("nx"), &ny = col("ny"), &nz = col("nz");
+  for (size_t v = 0; v < n; ++v) nrm[v] = float3{float(nx[v]), float(ny[v]), float(nz[v])};
   std::vector<std::array<uint32_t, 3>> tris;
-  for (const auto& face : f.faces) {
-    if (face.size() < 3) throw InputError(path, 0, "a face has fewer than 3 corners");
-    for (size_t k = 1; k + 1 < face.size(); ++k) {  // fanned, as write_ply writes triangles
-      if (face[0] < 0 || face[k] < 0 || face[k + 1] < 0) throw InputError(path, 0, "a face names a negative vertex");
+  for (size_t i = 0; i < f.faces.size(); ++i) {
+    const auto& face = f.faces[i];
+    for (int64_t k : face)
+      if (k < 0 || uint64_t(k) >= n)
+        throw InputError(path, 0, "face " + std::to_string(i) + " names vertex " + std::to_string(k) + " of " + std::to_string(n));
+    for (size_t k = 1; k + 1 < face.size(); ++k)  // fanned, as write_ply writes triangles
       tris.push_back({uint32_t(face[0]), uint32_t(face[k]), uint32_t(face[k + 1])});
-    }
   }
   for (const std::string& c : f.comments) {
     std::istringstream in(c);
     std::string key;
     double x = 0;
     if (in >> key && key == "camera") {
+      std::string rest;
+      std::getline(in, rest);
       try {
-        r.scene.camera = parse_camera(c.substr(7));
+        r.scene.camera = parse_camera(rest.substr(std::min(rest.size(), rest.find_first_not_of(" \t"))));
       } catch (const std::invalid_argument&) {  // not ours: the default view instead
       }
-    } else if (key == "exposure" && in >> x && x > 0 && std::isfinite(x)) {
-      r.exposure = x;
+    } else if (key == "exposure" && in >> x) {
+      r.exposure = saved_exposure(x);
     }
   }
   assemble(path, world, nrm, std::move(tris), r);
+  check_values(path, r);
   return r;
 }
 
-// A float VEC3 attribute of the glTF result (write_gltf's layout: tightly packed or strided).
+// ---- glTF ----------------------------------------------------------------------------------
+
+// The files tinygltf reads for a result (its buffers and images), recorded as outputs must not
+// name them, and capped as the result itself is.
+struct FileReads {
+  std::vector<std::string>* paths;
+  std::string over_cap;  // the first file past the cap: every later read fails at once
+};
+
+bool read_capped(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  FileReads& reads = *static_cast<FileReads*>(user);
+  reads.paths->push_back(path);
+  if (!reads.over_cap.empty()) return *err = "not read after " + reads.over_cap, false;
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!std::filesystem::is_regular_file(st)) {  // a device or a pipe: no file a result writes, and maybe endless
+    reads.over_cap = path;
+    return *err = "not a regular file", false;
+  }
+  if (std::filesystem::file_size(path, ec) > kMaxBytes) {
+    reads.over_cap = path;
+    return *err = "larger than 2 GiB", false;
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return *err = "cannot be read", false;
+  out->clear();
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    out->insert(out->end(), buf, buf + in.gcount());
+    if (out->size() > kMaxBytes) {
+      reads.over_cap = path;
+      out->clear();
+      return *err = "larger than 2 GiB", false;
+    }
+  }
+  return true;
+}
+
+// Images are not part of a re-render: they are read (so outputs cannot replace them) but not decoded.
+bool skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;
+}
+
+// The whole result file, read once (a pipe works), capped like the scene files.
+std::string read_whole(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, 0, "is a folder, not a result file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, std::string("cannot be read (") + std::strerror(errno) + ")");
+  std::string data;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    const bool first = data.empty();
+    data.append(buf, size_t(in.gcount()));
+    // glTF begins with "glTF" or, after white space or a BOM, "{": anything else (/dev/zero) stops here.
+    const size_t at = first ? data.find_first_not_of(" \t\r\n") : 0;
+    if (first && data.compare(0, 4, "glTF") != 0 && data.compare(0, 3, "\xEF\xBB\xBF") != 0 &&
+        (at == std::string::npos || data[at] != '{') && data.size() >= 4)
+      throw InputError(path, 0, "not a readable glTF 2.0 file: it begins with neither 'glTF' nor '{'");
+    if (data.size() > kMaxBytes) throw InputError(path, 0, "larger than the 2 GiB a result file may have (an endless input?)");
+  }
+  return data;
+}
+
+// Where accessor `index` (`what`) lies in its buffer: `count` elements of `size` bytes, `stride`
+// apart, every one within its buffer view and its buffer; checked with no sum or product that can wrap.
+struct Span {
+  const unsigned char* at;
+  size_t count, stride;
+};
+
+Span accessor_span(const std::string& path, const tinygltf::Model& g, int index, const std::string& what,
+                   int type, const std::vector<int>& components, bool strided) {
+  auto fail = [&](const std::string& why) -> Span { throw InputError(path, 0, what + " (accessor " + std::to_string(index) + "): " + why); };
+  if (index < 0 || size_t(index) >= g.accessors.size()) fail("does not exist");
+  const tinygltf::Accessor& a = g.accessors[size_t(index)];
+  if (a.type != type || std::find(components.begin(), components.end(), a.componentType) == components.end())
+    fail("not of the type a tpde-cl result has");
+  if (a.sparse.isSparse) fail("sparse accessors are not read");
+  if (a.bufferView < 0 || size_t(a.bufferView) >= g.bufferViews.size()) fail("names a missing buffer view");
+  const tinygltf::BufferView& v = g.bufferViews[size_t(a.bufferView)];
+  if (v.buffer < 0 || size_t(v.buffer) >= g.buffers.size()) fail("its buffer view names a missing buffer");
+  const std::vector<unsigned char>& buf = g.buffers[size_t(v.buffer)].data;
+  const size_t size = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) *
+                      size_t(tinygltf::GetNumComponentsInType(uint32_t(a.type)));
+  const size_t stride = v.byteStride ? v.byteStride : size;
+  if (stride < size || (!strided && stride != size)) fail("its buffer view's byteStride " + std::to_string(v.byteStride) + " is not read");
+  if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset) fail("its buffer view reaches beyond its buffer");
+  if (a.byteOffset > v.byteLength) fail("its byteOffset reaches beyond its buffer view");
+  const size_t room = v.byteLength - a.byteOffset;
+  if (a.count > 0 && (room < size || (a.count - 1) > (room - size) / stride))
+    fail(std::to_string(a.count) + " elements reach beyond its buffer view");
+  return Span{buf.data() + v.byteOffset + a.byteOffset, a.count, stride};
+}
+
+// A float VEC3 attribute of the glTF result (write_gltf's layout: tightly packed or strided), of
+// `count` elements unless count is 0; empty where the primitive has none.
 std::vector<float> vec3(const std::string& path, const tinygltf::Model& g, const tinygltf::Primitive& p,
                         const std::string& name, size_t count) {
   const auto it = p.attributes.find(name);
   if (it == p.attributes.end()) return {};
-  const tinygltf::Accessor& a = g.accessors.at(size_t(it->second));
-  if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.bufferView < 0 ||
-      (count && a.count != count))
-    throw InputError(path, 0, name + " is not a float VEC3 attribute of the vertex count");
-  const tinygltf::BufferView& v = g.bufferViews.at(size_t(a.bufferView));
-  const auto& buf = g.buffers.at(size_t(v.buffer)).data;
-  const size_t stride = v.byteStride ? v.byteStride : 12;
-  if (a.count && (v.byteOffset + a.byteOffset + (a.count - 1) * stride + 12 > buf.size() ||
-                  a.byteOffset + (a.count - 1) * stride + 12 > v.byteLength))
-    throw InputError(path, 0, name + " reaches beyond its buffer");
-  std::vector<float> out(3 * a.count);
-  for (size_t i = 0; i < a.count; ++i) std::memcpy(&out[3 * i], buf.data() + v.byteOffset + a.byteOffset + i * stride, 12);
+  const Span s = accessor_span(path, g, it->second, name, TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, true);
+  if (count && s.count != count)
+    throw InputError(path, 0, name + " has " + std::to_string(s.count) + " elements, POSITION " + std::to_string(count));
+  std::vector<float> out(3 * s.count);
+  for (size_t i = 0; i < s.count; ++i) std::memcpy(&out[3 * i], s.at + i * s.stride, 12);
   return out;
 }
 
-SavedResult read_gltf_result(const std::string& path) {
+SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& inputs) {
+  const std::string data = read_whole(path);
   tinygltf::Model g;
   tinygltf::TinyGLTF loader;
+  FileReads reads{&inputs, {}};
+  loader.SetFsCallbacks(tinygltf::FsCallbacks{&tinygltf::FileExists, &tinygltf::ExpandFilePath, &read_capped,
+                                              &tinygltf::WriteWholeFile, &reads});
+  loader.SetImageLoader(&skip_image, nullptr);
   std::string err, warn;
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  const bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&g, &err, &warn, path)
-                                : loader.LoadASCIIFromFile(&g, &err, &warn, path);
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const bool binary = data.size() >= 4 && data.compare(0, 4, "glTF") == 0;
+  const bool ok =
+      binary ? loader.LoadBinaryFromMemory(&g, &err, &warn, reinterpret_cast<const unsigned char*>(data.data()),
+                                           unsigned(data.size()), dir)
+             : loader.LoadASCIIFromString(&g, &err, &warn, data.data(), unsigned(data.size()), dir);
+  if (!reads.over_cap.empty())
+    throw InputError(reads.over_cap, 0, "named by " + path + ": not a regular file of at most 2 GiB");
   if (!ok) throw InputError(path, 0, "not a readable glTF 2.0 file: " + err.substr(0, err.find('\n')));
-  if (g.meshes.size() != 1 || g.meshes[0].primitives.size() != 1 || g.nodes.empty())
-    throw InputError(path, 0, "not a tpde-cl result: expected one mesh of one primitive");
+  if (g.meshes.size() != 1 || g.meshes[0].primitives.size() != 1 || g.nodes.empty() || g.nodes[0].mesh != 0)
+    throw InputError(path, 0, "not a tpde-cl result: expected one mesh of one primitive, in the first node");
+  const tinygltf::Node& node = g.nodes[0];
+  if (!node.matrix.empty() || !node.rotation.empty() || !node.scale.empty() || !node.children.empty())
+    throw InputError(path, 0, "not a tpde-cl result: its node has a transform other than a translation");
   const tinygltf::Primitive& p = g.meshes[0].primitives[0];
+  if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) throw InputError(path, 0, "not a tpde-cl result: not triangles");
   const std::vector<float> pos = vec3(path, g, p, "POSITION", 0);
   const size_t n = pos.size() / 3;
+  if (n == 0) throw InputError(path, 0, "not a tpde-cl result: no POSITION vertices");
   const std::vector<float> nrm = vec3(path, g, p, "NORMAL", n), irr = vec3(path, g, p, "_IRRADIANCE", n),
                            rad = vec3(path, g, p, "_RADIOSITY", n), birr = vec3(path, g, p, "_BACK_IRRADIANCE", n),
                            brad = vec3(path, g, p, "_BACK_RADIOSITY", n);
   if (nrm.empty() || irr.empty() || rad.empty())
     throw InputError(path, 0, "not a tpde-cl result: it needs POSITION, NORMAL, _IRRADIANCE and _RADIOSITY");
-  const std::vector<double>& t = g.nodes[0].translation;
+  if (birr.empty() != brad.empty())
+    throw InputError(path, 0, "not a tpde-cl result: one of _BACK_IRRADIANCE and _BACK_RADIOSITY without the other");
+  const std::vector<double>& t = node.translation;
   SavedResult r;
   Solution& sol = r.solution;
   sol.irradiance.resize(n), sol.radiosity.resize(n), sol.irradiance_back.resize(n), sol.radiosity_back.resize(n);
@@ -180,15 +328,23 @@ SavedResult read_gltf_result(const std::string& path) {
     normals[v] = float3{nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]};
   }
   if (p.indices < 0) throw InputError(path, 0, "not a tpde-cl result: no indices");
-  const tinygltf::Accessor& ia = g.accessors.at(size_t(p.indices));
-  const tinygltf::BufferView& iv = g.bufferViews.at(size_t(ia.bufferView));
-  const auto& ib = g.buffers.at(size_t(iv.buffer)).data;
-  if (ia.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || ia.count % 3 ||
-      iv.byteOffset + ia.byteOffset + ia.count * 4 > ib.size())
-    throw InputError(path, 0, "not a tpde-cl result: indices are not 32-bit triangles within the buffer");
-  std::vector<std::array<uint32_t, 3>> tris(ia.count / 3);
-  std::memcpy(tris.data(), ib.data() + iv.byteOffset + ia.byteOffset, ia.count * 4);
-  if (g.asset.extras.Has("tpde_exposure")) r.exposure = g.asset.extras.Get("tpde_exposure").GetNumberAsDouble();
+  const Span ix = accessor_span(path, g, p.indices, "indices", TINYGLTF_TYPE_SCALAR,
+                                {TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE},
+                                false);
+  if (ix.count % 3) throw InputError(path, 0, "indices: " + std::to_string(ix.count) + " is not a whole number of triangles");
+  std::vector<std::array<uint32_t, 3>> tris(ix.count / 3);
+  for (size_t i = 0; i < ix.count; ++i) {
+    const unsigned char* q = ix.at + i * ix.stride;
+    uint32_t k = 0;
+    if (ix.stride == 4) std::memcpy(&k, q, 4);
+    else if (ix.stride == 2) k = uint32_t(q[0] | q[1] << 8);
+    else k = q[0];
+    if (k >= n) throw InputError(path, 0, "indices: element " + std::to_string(i) + " names vertex " + std::to_string(k) + " of " + std::to_string(n));
+    tris[i / 3][i % 3] = k;
+  }
+  if (g.asset.extras.Has("tpde_exposure") && g.asset.extras.Get("tpde_exposure").IsNumber())
+    r.exposure = saved_exposure(g.asset.extras.Get("tpde_exposure").GetNumberAsDouble());
   if (g.asset.extras.Has("tpde_camera") && g.asset.extras.Get("tpde_camera").IsString()) {
     try {
       r.scene.camera = parse_camera(g.asset.extras.Get("tpde_camera").Get<std::string>());
@@ -196,16 +352,23 @@ SavedResult read_gltf_result(const std::string& path) {
     }
   }
   assemble(path, world, normals, std::move(tris), r);
+  check_values(path, r);
   return r;
 }
 
 }  // namespace
 
-SavedResult read_result(const std::string& path) {
+SavedResult read_result(const std::string& path, std::vector<std::string>& inputs) {
+  inputs.assign(1, path);
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".glb" || ext == ".gltf") return read_gltf_result(path);
+  if (ext == ".glb" || ext == ".gltf") return read_gltf_result(path, inputs);
   return read_ply_result(path);
+}
+
+SavedResult read_result(const std::string& path) {
+  std::vector<std::string> inputs;
+  return read_result(path, inputs);
 }
 
 }  // namespace tpde
