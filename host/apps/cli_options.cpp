@@ -138,17 +138,25 @@ void set_option(const std::string& flag, const std::string& setting, const std::
 }
 
 // "A" or "A,B,C": one value for all three, or three; false when malformed or not finite.
-bool parse_triple(const std::string& text, std::array<float, 3>& out) {
-  float v[3];
+bool parse_triple(const std::string& text, std::array<double, 3>& out) {
+  double v[3];
   char tail = 0;
-  const int n = std::sscanf(text.c_str(), "%f,%f,%f%c", &v[0], &v[1], &v[2], &tail);
+  const int n = std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &tail);
   if (n == 3 && text.find_first_of(" \t") == std::string::npos) {
     out = {v[0], v[1], v[2]};
-  } else if (std::sscanf(text.c_str(), "%f%c", &v[0], &tail) == 1 && text.find_first_of(" \t,") == std::string::npos) {
+  } else if (std::sscanf(text.c_str(), "%lf%c", &v[0], &tail) == 1 && text.find_first_of(" \t,") == std::string::npos) {
     out = {v[0], v[0], v[0]};
   } else {
     return false;
   }
+  return std::isfinite(out[0] + out[1] + out[2]);
+}
+
+// As above, in floats: false too where a value is beyond a float's range.
+bool parse_triple(const std::string& text, std::array<float, 3>& out) {
+  std::array<double, 3> d;
+  if (!parse_triple(text, d)) return false;
+  out = {float(d[0]), float(d[1]), float(d[2])};
   return std::isfinite(out[0] + out[1] + out[2]);
 }
 
@@ -177,14 +185,14 @@ void parse_lights(const std::string& sky, const std::string& up, const std::stri
   }
   for (const std::string& e : emit) {
     const size_t eq = e.rfind('=');
-    std::array<float, 3> ke;
+    std::array<double, 3> ke;  // read as the MTL reader reads Ke, in doubles, so that 1e39 is out of range too
     if (eq == std::string::npos || eq == 0 || !parse_triple(e.substr(eq + 1), ke))
       throw UsageError{"--emit: expected NAME=R,G,B or NAME=V, got '" + e + "'"};
     // The MTL reader's rule for Ke: below a float's smallest normal, pi Ke is lost in the outputs.
-    for (const float x : ke)
-      if (!(x == 0.f || (x >= FLT_MIN && double(x) <= kMaxRadiance)))
+    for (const double x : ke)
+      if (!(x == 0 || (x >= double(FLT_MIN) && x <= kMaxRadiance)))
         throw UsageError{"--emit: the radiance must be 0 or between 1.2e-38 and 1e38 per channel, got '" + e + "'"};
-    cmd.emit.emplace_back(e.substr(0, eq), ke);
+    cmd.emit.emplace_back(e.substr(0, eq), std::array<float, 3>{float(ke[0]), float(ke[1]), float(ke[2])});
   }
   cmd.render.sky = o.sky;
   cmd.render.up = o.up;
@@ -502,6 +510,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     o.device = DeviceSpec::parse(device);
     if (!camera.empty()) cmd.render.camera = parse_camera(camera);
     parse_lights(sky, up, sun, sun_diameter, emit, cmd);
+    // A diameter with no sun to give it would be ignored: refused, as every ignored value is.
+    if (app.count("--sun-diameter") && sun.empty()) throw UsageError{"--sun-diameter: needs --sun (it sizes the sun's disc)"};
     validate(o);
   } catch (const UsageError& e) {
     return fail(e.what);

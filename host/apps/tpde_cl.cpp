@@ -1,7 +1,8 @@
 // tpde-cl: the command-line front end. Parses the command line, loads the scene, solves it and
 // writes the PLY (and the PNG render and JSON statistics when asked), then prints a summary.
-// Exit status: 0 success, 1 bad input or run-time failure, 2 usage error. Under mpirun the ranks
-// share the solve (apps/mpi_ranks.h) and rank 0 alone writes and prints.
+// Exit status: 0 success, 1 bad input or run-time failure, 2 usage error, 130 interrupted (Ctrl-C:
+// during the rounds of --target-error or --time-limit, after writing the result of those completed).
+// Under mpirun the ranks share the solve (apps/mpi_ranks.h) and rank 0 alone writes and prints.
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "apps/mpi_ranks.h"
 #include "apps/output_paths.h"
 #include "output/atomic_file.h"
+#include "output/result_reader.h"
 
 using namespace tpde;
 
@@ -86,21 +88,32 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
                 (unsigned long long)s.bytes_per_segment, (unsigned long long)s.vertices, s.radius, s.total_seconds,
                 took.empty() ? "" : ": ", took.c_str(), (unsigned long long)s.candidates, (unsigned long long)s.hits);
   log(line);
+  // As the rounds judge their target (solution.h): no error is claimed over no lit side, nor from
+  // too few crossings to have a spread (one photon's is 0).
+  const bool measured = s.error_sides > 0 && s.hits >= kMinCrossings * s.error_sides;
+  char error[160];
+  if (measured)
+    std::snprintf(error, sizeof error, "relative standard error %.3g%%", 100 * s.error_rms);
+  else if (s.error_sides == 0)
+    std::snprintf(error, sizeof error, "no vertex side is lit, so there is no error to report");
+  else
+    std::snprintf(error, sizeof error, "too few disc crossings to measure the error (%llu over %llu vertex sides)",
+                  (unsigned long long)s.hits, (unsigned long long)s.error_sides);
   if (!s.stopped_by.empty()) {
-    const char* why = s.stopped_by == "target" ? "target error reached"
-                      : s.stopped_by == "time"  ? "time limit reached"
-                                                : "photon index space used up";
-    std::snprintf(line, sizeof line, "%s after %llu round%s, %llu photons in all: relative standard error %.3g%%", why,
-                  (unsigned long long)s.rounds, s.rounds == 1 ? "" : "s", (unsigned long long)s.photons,
-                  100 * s.error_rms);
+    const char* why = s.stopped_by == "target"      ? "target error reached"
+                      : s.stopped_by == "time"      ? "time limit reached"
+                      : s.stopped_by == "interrupt" ? "interrupted"
+                                                    : "photon index space used up";
+    std::snprintf(line, sizeof line, "%s after %llu round%s, %llu photons in all: %s", why,
+                  (unsigned long long)s.rounds, s.rounds == 1 ? "" : "s", (unsigned long long)s.photons, error);
     log(line);
   }
   if (s.error_sides) {
     std::snprintf(line, sizeof line,
                   "relative standard error over %llu vertex sides: rms %.3g%%, median %.3g%%, 90%% %.3g%%, 99%% %.3g%%, "
-                  "max %.3g%%",
+                  "max %.3g%%%s",
                   (unsigned long long)s.error_sides, 100 * s.error_rms, 100 * s.error_p50, 100 * s.error_p90,
-                  100 * s.error_p99, 100 * s.error_max);
+                  100 * s.error_p99, 100 * s.error_max, measured ? "" : " (too few disc crossings to be trusted)");
     log(line);
   }
   if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");
@@ -143,19 +156,31 @@ int run(cli::Command& cmd, Prepared& p, cli::RankSession& session) {
   auto log = [&](const std::string& s) {
     if (!cmd.quiet) std::cerr << "tpde-cl: " << s << "\n";
   };
+  // In rounds, a first Ctrl-C ends them and the result so far is written (atomic_file.h); static,
+  // so that the signal handler never reads a monitor that is gone.
+  static Monitor monitor;
+  if (cmd.solve.target_error > 0 || cmd.solve.time_limit > 0) {
+    cmd.solve.monitor = &monitor;
+    interrupt_stops_rounds(&monitor);
+  }
   const Solution sol = solve(p.lr.scene, cmd.solve, log, session.ranks());
   if (session.rank() != 0) return 0;
   for (const auto& w : sol.warnings) std::cerr << "tpde-cl: warning: " << w << "\n";
+  const bool interrupted = monitor.stop_rounds.load();
+  if (interrupted)
+    std::cerr << "tpde-cl: interrupted: writing the result of the " << sol.stats.rounds << " round"
+              << (sol.stats.rounds == 1 ? "" : "s") << " completed\n";
   print_summary(cmd, write_outputs(cmd, p.lr.scene, sol), log);
-  return 0;
+  return interrupted ? 130 : 0;  // 128 + SIGINT, as an interrupted run's status is
 }
 
 // `tpde-cl render`: a saved result rendered again, with the exposure it was saved with unless one
 // is given.
 int run_render(cli::RenderCommand& cmd) {
   install_interrupt_cleanup();
-  const SavedResult saved = read_result(cmd.result);
-  cli::check_output_paths({{"--image", cmd.image}}, {cmd.result});
+  std::vector<std::string> inputs;  // the result and the buffers and images it names
+  const SavedResult saved = read_result(cmd.result, inputs);
+  cli::check_output_paths({{"--image", cmd.image}}, inputs);
   if (!cmd.render.camera) cmd.render.camera = default_camera(saved.scene);
   check_camera(saved.scene, *cmd.render.camera);
   if (!(cmd.render.exposure > 0) && !cmd.render.irradiance) cmd.render.exposure = saved.exposure;

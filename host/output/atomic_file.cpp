@@ -29,6 +29,10 @@ std::atomic<unsigned> g_sequence{0};
 // Whether stderr is a terminal, where a progress line may be open without its newline: the
 // interrupt's message then starts a line of its own (isatty is not safe in the handler).
 std::atomic<bool> g_tty{false};
+// The solve whose rounds a first SIGINT ends (interrupt_stops_rounds); lock-free, so the handler may read it.
+std::atomic<Monitor*> g_rounds{nullptr};
+static_assert(std::atomic<Monitor*>::is_always_lock_free && std::atomic<uint64_t>::is_always_lock_free &&
+              std::atomic<bool>::is_always_lock_free);
 
 void say(const char* msg) {
   if (g_tty.load()) {
@@ -42,6 +46,11 @@ void say(const char* msg) {
 extern "C" void on_signal(int sig) {
   if (g_committing.load()) {  // renames under way: let them finish (commit() exits after them)
     g_deferred.store(sig);
+    return;
+  }
+  if (Monitor* m = g_rounds.load(); sig == SIGINT && m && m->rounds_done.load() > 0 && !m->stop_rounds.exchange(true)) {
+    say("tpde-cl: interrupted: ending the rounds after the one under way, then writing the result "
+        "(interrupt again to stop at once, writing nothing)\n");
     return;
   }
   for (int i = 0; i < kMaxPending; ++i)
@@ -113,6 +122,8 @@ void install_interrupt_cleanup() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaction(sig, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 }
+
+void interrupt_stops_rounds(Monitor* m) { g_rounds.store(m); }
 
 OutputBatch::~OutputBatch() {
   for (const Pending& p : pending_) {

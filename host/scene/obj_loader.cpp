@@ -87,10 +87,12 @@ bool nonzero3(const tinyobj::real_t* v) { return v[0] != 0 || v[1] != 0 || v[2] 
 bool transparent_illum(int illum) { return illum == 4 || illum == 6 || illum == 7 || illum == 9; }
 
 // The map_Kd textures of the materials, each file read once; a texture that cannot be found or
-// decoded is one warning naming it, and its materials keep Kd.
+// decoded is one warning naming it, and its materials keep Kd. Every file found is an input, so
+// that no output may replace it.
 class TextureTable {
  public:
-  TextureTable(Scene& s, std::vector<std::string>& warnings) : s_(s), warnings_(warnings) {}
+  TextureTable(Scene& s, std::vector<std::string>& warnings, std::vector<std::string>& inputs)
+      : s_(s), warnings_(warnings), inputs_(inputs) {}
   int32_t get(const std::string& mtl_file, const std::string& name) {
     const std::string key = mtl_file + "\n" + name;
     if (auto it = by_name_.find(key); it != by_name_.end()) return it->second;
@@ -101,6 +103,7 @@ class TextureTable {
     } else if (auto it = by_file_.find(file); it != by_file_.end()) {
       id = it->second;
     } else {
+      inputs_.push_back(file);
       try {
         s_.textures.push_back(load_texture(file));
         id = int32_t(s_.textures.size() - 1);
@@ -116,6 +119,7 @@ class TextureTable {
  private:
   Scene& s_;
   std::vector<std::string>& warnings_;
+  std::vector<std::string>& inputs_;
   std::map<std::string, int32_t> by_name_, by_file_;
 };
 
@@ -151,9 +155,9 @@ std::string reading_of(const tinyobj::material_t& m, const Material& mat) {
 // what does not pass reflects by Kd (or map_Kd, which replaces Kd). Terms a diffuse solver does
 // not use are named once in a warning.
 void convert_materials(const std::string& path, const ParsedObj& p, const MtlReader& mtl, Scene& s,
-                       std::vector<std::string>& warnings) {
+                       std::vector<std::string>& warnings, std::vector<std::string>& inputs) {
   std::set<std::string> ignored;
-  TextureTable textures(s, warnings);
+  TextureTable textures(s, warnings, inputs);
   for (const tinyobj::material_t& m : p.materials) {
     Material mat;
     mat.name = m.name;
@@ -382,7 +386,7 @@ LoadResult load_obj(const std::string& path) {
   MtlReader mtl(fs::path(path).parent_path());
   const ParsedObj parsed = parse_obj(path, text, mtl, res.warnings);
   res.inputs.insert(res.inputs.end(), mtl.read.begin(), mtl.read.end());
-  convert_materials(path, parsed, mtl, s, res.warnings);
+  convert_materials(path, parsed, mtl, s, res.warnings, res.inputs);
   build_meshes(path, pre, parsed, s, res.warnings);
   recentre_positions(path, text, pre, s);
   untextured_faces(path, s, res.warnings);

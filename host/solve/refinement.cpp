@@ -233,6 +233,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   // `storage`: every round's buckets, their pages faulted in once (by the solve's passes), not per round.
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   RefineCriterion crit;
+  bool cut_by_memory = false;  // the memory budget, not --max-vertices, left picked triangles whole
   for (int round = 0; round < 64; ++round) {
     check_cancel(o.monitor);
     const size_t first = m.size();
@@ -244,7 +245,10 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     const size_t budget = std::min(cap, m.size() + refined_vertex_room(o));
     update_criterion(crit, sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
     bool cut_by_budget = false;
-    if (refine_round(m, crit, &parents, at_contact, &cut_by_budget) == 0) break;
+    const bool memory_bound = budget < cap;
+    const size_t split = refine_round(m, crit, &parents, at_contact, &cut_by_budget);
+    cut_by_memory = cut_by_memory || (cut_by_budget && memory_bound);
+    if (split == 0) break;
     // The triangles left whole keep their corners' values, so they would not be picked again: the
     // next round scores only those with a new corner (unless the budget, not the score, left some).
     crit.scored_below = cut_by_budget ? 0 : uint32_t(first);
@@ -374,6 +378,15 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     // thousandth of the mesh (the last few splits at a handful of shadow edges) is the last.
     if (n_new < m.size() / 1000) break;
   }
+  // A refinement the memory cut short says so: the mesh is then coarser where the light changes.
+  if (cut_by_memory)
+    sol.warnings.push_back(
+        st.refine_rounds == 0
+            ? "--refine auto split nothing: the memory budget has no room for new vertices beside the solve's; a "
+              "larger --memory would let it refine the mesh where the light changes"
+            : "the memory budget stopped --refine auto after " + std::to_string(st.refine_rounds) + " round" +
+                  (st.refine_rounds == 1 ? "" : "s") + " (" + std::to_string(m.size() - st.vertices) +
+                  " vertices added) where the light still changes; a larger --memory would refine further");
   st.refine_traced_passes = passes.traced();
   st.refine_kept_passes = passes.kept();
   passes.release();

@@ -28,7 +28,7 @@ class InputError : public std::runtime_error {
 struct LoadResult {
   Scene scene;
   std::vector<std::string> warnings;  // each one line, for the user
-  std::vector<std::string> inputs;    // the files read: the OBJ, then each MTL (outputs must not name them)
+  std::vector<std::string> inputs;    // the files read: the scene, its MTLs and textures, glTF buffers and images (outputs must not name them)
 };
 
 LoadResult load_obj(const std::string& path);
