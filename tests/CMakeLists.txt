@@ -15,6 +15,7 @@ add_executable(tpde-tests
   test_accuracy.cpp
   test_equivalence.cpp
   test_cli.cpp
+  test_cli_promises.cpp
   test_corrections.cpp
   test_moment_fit.cpp
   test_refine.cpp
@@ -31,12 +32,15 @@ add_executable(tpde-tests
   test_stderr.cpp
   test_rounds.cpp
   test_monitor.cpp
+  test_scale.cpp
   test_pilot_reps.cpp
   test_vertex_radius.cpp
   test_exposure_camera.cpp
   test_formats_out.cpp
   test_gltf_scene.cpp
+  test_gltf_hostile.cpp
   test_render_command.cpp
+  test_result_hostile.cpp
   test_reference.cpp
   test_direct_light.cpp
   test_contacts.cpp

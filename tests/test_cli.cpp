@@ -372,6 +372,24 @@ TEST(Cli, WarnsAboutALeakWithItsFigure) {
   EXPECT_GT(json_number(slurp(dir / "cb.json"), "open_fraction"), 0.05);
 }
 
+// An open scene whose bounding box's centre lies on a face (a card standing on a floor) looks
+// open from its centre, not closed: the probe rays go on past that face, and no leak is claimed.
+TEST(Cli, AFaceThroughTheCentreLeavesAnOpenSceneOpen) {
+  auto dir = test::scratch_dir("cli-card");
+  test::write_file(dir / "card.mtl", "newmtl grey\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 5 5 5\n");
+  test::write_file(dir / "card.obj",
+                   "mtllib card.mtl\n"
+                   "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"                 // floor, facing +y
+                   "v 0 0 -0.5\nv 0 0 0.5\nv 0 1 0.5\nv 0 1 -0.5\n"           // card in x = 0: the centre (0, 0.5, 0)
+                   "v 0.25 1 -0.25\nv 0.75 1 -0.25\nv 0.75 1 0.25\nv 0.25 1 0.25\n"  // lamp, facing -y
+                   "usemtl grey\nf 1 4 3 2\nf 5 6 7 8\nusemtl lamp\nf 9 10 11 12\n");
+  Outcome r = run("--device cpu --photons 50000 -q " + (dir / "card.obj").string() + " -o " + (dir / "c.ply").string() +
+                  " --stats " + (dir / "c.json").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(json_number(slurp(dir / "c.json"), "open_fraction"), 0.3);
+  EXPECT_EQ(r.output.find("leave it"), std::string::npos) << r.output;
+}
+
 // --emit lights a material without editing the MTL, exactly as Ke would; --sky and --sun light an
 // emitter-less scene; malformed or unknown values are usage errors naming what is accepted.
 TEST(Cli, EmitSkyAndSunOptions) {

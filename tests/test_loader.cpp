@@ -70,9 +70,12 @@ TEST(Loader, McGuireCornellBoxOriginal) {
     }
   // Ks 0, but Ka/Ni/Ns/illum are present: nothing with an effect is ignored, so no warning.
   for (const auto& w : lr.warnings) EXPECT_EQ(w.find("ignoring MTL"), std::string::npos) << w;
-  // Flat faces, no vn: normals from the crease rule; 4 vertices per quad wall.
-  SampleMesh m = build_sample_mesh(s);
-  EXPECT_EQ(m.tris.size(), 36u);
+  // Flat faces, no vn: normals from the crease rule; 4 vertices per quad wall. Two quads repeat
+  // another's corners: the sample mesh keeps one of each.
+  size_t repeats = 0;
+  SampleMesh m = build_sample_mesh(s, 30.f, &repeats);
+  EXPECT_EQ(repeats, 4u);
+  EXPECT_EQ(m.tris.size(), 32u);
 }
 
 TEST(Loader, McGuireCornellBoxSphereWithNormals) {

@@ -13,6 +13,8 @@
 
 #include <tpde/options.h>
 
+#include "common/process_memory.h"
+#include "scene/texture_mips.h"
 #include "solve/memory_plan.h"
 #include "test_util.h"
 
@@ -169,3 +171,31 @@ INSTANTIATE_TEST_SUITE_P(
                       SharedScene{"Sponza", "sponza/sponza.obj", "0.790", true, 300, 4},
                       SharedScene{"Sibenik", "sibenik/sibenik.obj", "1.009", true, 300, 4}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// The textures' mip pyramids (built for the vertices' reflectance after the passes) are in the
+// plan: their byte count is what TextureMips allocates, and a --memory that cannot hold them
+// beside what is resident is refused before any work, naming them.
+TEST(Memory, TextureMipPyramidsAreInThePlan) {
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {37, 20}, {256, 256}, {1000, 3}}) {
+    tpde::Texture t;
+    t.width = w, t.height = h;
+    t.texels.assign(size_t(w) * h * 3, 128);
+    const tpde::TextureMips mips(t);
+    uint64_t held = 0;
+    for (int level = 1; level < mips.levels(); ++level)
+      held += uint64_t(mips.width(level)) * mips.height(level) * 3 * sizeof(float);
+    EXPECT_EQ(tpde::TextureMips::bytes(w, h), held) << w << "x" << h;
+  }
+  tpde::Options o;
+  const uint64_t resident = tpde::resident_bytes();
+  o.memory = resident + (uint64_t(64) << 20);
+  EXPECT_NO_THROW(tpde::check_texture_room(o, uint64_t(16) << 20));
+  try {
+    tpde::check_texture_room(o, uint64_t(256) << 20);
+    ADD_FAILURE() << "a budget 64 MB over the resident set held a 256 MB pyramid";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mip pyramids (268 MB"), std::string::npos) << e.what();
+  }
+  o.memory = 0;  // no budget: nothing to refuse
+  EXPECT_NO_THROW(tpde::check_texture_room(o, uint64_t(1) << 40));
+}

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <cstdlib>
 #include <map>
 #include <set>
@@ -303,4 +306,46 @@ TEST(Refine, TpdeClRefinesByDefault) {
             read_ply((dir / "b.ply").string()).element("vertex")->count);
   EXPECT_NE(test::slurp(dir / "a.json").find("\"refine_rounds\""), std::string::npos);
   EXPECT_NE(std::system((base + " --refine sometimes -o " + (dir / "c.ply").string() + " 2>/dev/null").c_str()), 0);
+}
+
+namespace {
+
+size_t repeated_faces(const SampleMesh& m) {
+  std::set<std::array<uint32_t, 3>> seen;
+  size_t repeats = 0;
+  for (auto t : m.tris) {
+    std::sort(t.begin(), t.end());
+    repeats += !seen.insert(t).second;
+  }
+  return repeats;
+}
+
+}  // namespace
+
+// A face that repeats another's corners (CornellBox-Original has two such quads) would be split
+// alike in every round: the result mesh keeps one of each, counts them and says so.
+TEST(Refine, RepeatedFacesAreKeptOnceAndNamed) {
+  auto dir = test::scratch_dir("refine-repeats");
+  write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
+  std::ifstream in(dir / "lf.obj");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The first face line again, twice: two faces repeating one.
+  const size_t f = text.find("\nf ");
+  const std::string face = text.substr(f + 1, text.find('\n', f + 1) - f);
+  test::write_file(dir / "lf.obj", text + face + face);
+  Options o = refine_options();
+  const Solution s = solve(load_obj((dir / "lf.obj").string()).scene, o);
+  EXPECT_EQ(s.stats.duplicate_faces, 2u);
+  EXPECT_EQ(repeated_faces(s.mesh), 0u);
+  bool named = false;
+  for (const auto& w : s.warnings) named = named || w.find("2 faces repeat another face's corners") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+TEST(Refine, CornellBoxOriginalRefinesWithoutRepeatedFaces) {
+  const std::string obj = test::shared_dir() + "/scenes/cornell-box-original/CornellBox-Original.obj";
+  TPDE_SKIP_WITHOUT_SHARED(obj);
+  const Solution s = solve(load_obj(obj).scene, refine_options());
+  EXPECT_GT(s.stats.duplicate_faces, 0u);
+  EXPECT_EQ(repeated_faces(s.mesh), 0u);
 }

@@ -34,6 +34,16 @@ std::vector<std::vector<Tap>> spans(int n) {
 
 }  // namespace
 
+uint64_t TextureMips::bytes(int width, int height) {
+  uint64_t total = 0;
+  uint64_t w = uint64_t(std::max(width, 1)), h = uint64_t(std::max(height, 1));
+  while (w > 1 || h > 1) {
+    w = std::max<uint64_t>(1, w / 2), h = std::max<uint64_t>(1, h / 2);  // as spans() halves
+    total += w * h * 3 * sizeof(float);
+  }
+  return total;
+}
+
 TextureMips::TextureMips(const Texture& t) : tex_(&t) {
   for (int i = 0; i < 256; ++i) lut_[size_t(i)] = srgb_to_linear(uint8_t(i));
   int w = t.width, h = t.height;

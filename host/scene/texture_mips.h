@@ -18,6 +18,8 @@ namespace tpde {
 class TextureMips {
  public:
   explicit TextureMips(const Texture& t);
+  // The bytes the levels above 0 of a width x height texture hold (about 4 per texel).
+  static uint64_t bytes(int width, int height);
   int levels() const { return int(levels_.size()) + 1; }  // level 0 included; the last is 1 x 1
   int width(int level) const { return level == 0 ? tex_->width : levels_[size_t(level) - 1].w; }
   int height(int level) const { return level == 0 ? tex_->height : levels_[size_t(level) - 1].h; }

@@ -128,6 +128,18 @@ PassShape pass_shape(const Options& o, const PlanInputs& in) {
 
 }  // namespace
 
+void check_texture_room(const Options& o, uint64_t pyramid_bytes) {
+  if (!o.memory || !pyramid_bytes) return;
+  const uint64_t need = resident_bytes() + kSlackBytes + pyramid_bytes;
+  if (need <= o.memory) return;
+  char b[320];
+  std::snprintf(b, sizeof b,
+                "--memory %.0f MB cannot hold the textures' mip pyramids (%.0f MB, for the vertices' reflectance after "
+                "the passes) beside the %.0f MB already held: it needs at least %.0f MB",
+                double(o.memory) / 1e6, double(pyramid_bytes) / 1e6, double(resident_bytes()) / 1e6, double(need) / 1e6);
+  throw std::runtime_error(b);
+}
+
 uint64_t sample_memory_budget(const Options& o) {
   if (o.memory) return o.memory;
   const uint64_t target = std::min(kDefaultTarget, physical_memory_bytes());

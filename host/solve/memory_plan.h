@@ -68,6 +68,11 @@ uint64_t refine_round_bytes(const Options& o, const MemoryPlan& plan, uint64_t s
 // unless what is resident already fills it (a scene as loaded is never refused for its size), then
 // the machine's.
 uint64_t sample_memory_budget(const Options& o);
+
+// Throws std::runtime_error, before any work, where --memory cannot hold `pyramid_bytes` (the
+// textures' float mip pyramids, built for the vertices' reflectance after the passes) beside
+// what is resident now.
+void check_texture_room(const Options& o, uint64_t pyramid_bytes);
 // The most sample vertices --max-edge and --refine auto may make within that: checked before the
 // mesh is refined and before each refinement round, at the worst bytes a vertex can hold over the
 // run (sample_vertex_bytes).

@@ -24,6 +24,7 @@
 #include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
 #include "scene/texture.h"
+#include "scene/texture_mips.h"
 #include "scene/contact_corners.h"
 #include "scene/contact_split.h"
 #include "solve/back_sides.h"
@@ -97,7 +98,9 @@ void choose_disc(const Scene& scene, const Options& o, Stats& st) {
 
 // Stage: the sample points (the mesh vertices, refined to --max-edge, within what the memory holds).
 SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
-  SampleMesh m = build_sample_mesh(scene, float(o.crease_degrees));
+  size_t duplicates = 0;
+  SampleMesh m = build_sample_mesh(scene, float(o.crease_degrees), &duplicates);
+  st.duplicate_faces = duplicates;
   if (o.max_edge > 0) {
     try {
       refine_max_edge(m, float(o.max_edge), max_sample_vertices(o));
@@ -284,7 +287,7 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
 // Stage: the number of passes (--passes, raised when one pass would not fit --memory or, without
 // it, 1 GiB or the machine; what cannot fit is refused before any work).
 MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Options& o, const SampleMesh& mesh,
-                       Stats& st, const Logger& log) {
+                       uint64_t pyramids, Stats& st, const Logger& log) {
   PlanInputs in;
   in.vertices = mesh.size();
   in.triangles = mesh.tris.size();
@@ -295,6 +298,7 @@ MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Opti
     in.opencl = est.backend->name() != "cpu";
   }
   const MemoryPlan plan = plan_memory(o, in);
+  check_texture_room(o, pyramids);
   st.memory_passes = plan.passes;
   if (log && plan.passes != o.passes) {
     char b[32];
@@ -416,7 +420,13 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   st.build_seconds += since(t0);
   check_cancel(o.monitor);
 
-  MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, st, log);
+  uint64_t pyramids = 0;  // the mip pyramids vertex_reflectance builds, of the textures the mesh uses
+  std::vector<uint8_t> used(scene.textures.size(), 0);
+  for (const uint32_t mat : sol.mesh.material)
+    if (scene.materials[mat].kd_map >= 0) used[size_t(scene.materials[mat].kd_map)] = 1;
+  for (size_t t = 0; t < used.size(); ++t)
+    if (used[t]) pyramids += TextureMips::bytes(scene.textures[t].width, scene.textures[t].height);
+  MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, pyramids, st, log);
   // The ranks run rank 0's plan (each measures its own resident memory; they must split alike).
   plan.passes = std::max<uint64_t>(split.agree(plan.passes), uint64_t(split.size()));
   Segments().swap(pilot.segs);
@@ -538,6 +548,10 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log, Ranks* r
   check_cancel(o.monitor);
   Solution sol = solve_points(scene, o, std::move(mesh), log, ranks);
   sol.stats.contact_vertices += st.contact_vertices;
+  sol.stats.duplicate_faces = st.duplicate_faces;
+  if (st.duplicate_faces)
+    sol.warnings.push_back(std::to_string(st.duplicate_faces) + " face" + (st.duplicate_faces == 1 ? " repeats" : "s repeat") +
+                           " another face's corners in the same mesh: the result mesh keeps one of each");
   sol.stats.contact_seconds += st.contact_seconds;
   sol.stats.total_seconds += st.contact_seconds;
   return sol;

@@ -45,6 +45,7 @@ std::string Stats::to_json() const {
                             {"radius_seconds", radius_seconds},
                             {"direct_seconds", direct_seconds},
                             {"contact_vertices", contact_vertices},
+                            {"duplicate_faces", duplicate_faces},
                             {"contact_seconds", contact_seconds},
                             {"direct_rays", direct_rays},
                             {"direct_samples", direct_samples},

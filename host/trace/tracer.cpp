@@ -378,13 +378,17 @@ void Tracer::probe_blockers(const float3& o, const float3* d, int count, float t
 
 double Tracer::open_fraction() const {
   constexpr int kRays = 1024;
+  const float near = 1e-5f * scene().radius;
   int open = 0;
   for (int i = 0; i < kRays; ++i) {  // a Fibonacci spiral: evenly spread, deterministic
     const float z = 1.f - (2.f * float(i) + 1.f) / float(kRays), rho = std::sqrt(std::max(0.f, 1.f - z * z));
     const float phi = float(i) * 2.39996323f;
     Hit h[2];
     nearest_two(float3{0.f, 0.f, 0.f}, float3{rho * std::cos(phi), rho * std::sin(phi), z}, kNoTri, h);
-    open += h[0].mesh == kNoMesh;
+    // A face through the centre itself (a floor at the bounding box's mid-height) encloses
+    // nothing: the ray goes on past it.
+    const Hit& first = h[0].t > near ? h[0] : h[1];
+    open += first.mesh == kNoMesh;
   }
   return double(open) / kRays;
 }

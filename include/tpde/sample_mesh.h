@@ -24,7 +24,8 @@ struct SampleMesh {
   std::vector<float3> winding_normals() const;
 };
 
-SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f);
+// `duplicates`, where given, counts the faces left out for repeating another face's corners.
+SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f, size_t* duplicates = nullptr);
 
 // Splits edges at their midpoints (conformingly) until no edge is longer than max_edge; texture
 // coordinates are interpolated within each triangle. Throws std::runtime_error, before a round

@@ -26,7 +26,7 @@ struct Stats {
   std::string corrections;
   uint64_t passes = 0, memory_passes = 0;
   uint64_t rounds = 1;       // rounds of Options::photons traced (1 without a target or a time limit)
-  std::string stopped_by;    // why the rounds stopped: "target", "time", "photons" (index space); "" without rounds
+  std::string stopped_by;    // why the rounds stopped: "target", "time", "photons" (index space), "interrupt" (Monitor::stop_rounds); "" without rounds
   int patches_per_face = 0, slabs = 0;
   uint32_t tile_size = 0;    // vertices per tile of tpde's estimator (0: photon map)
   double cell_aspect = 0;    // tpde's bucket grid cells, height / width (1: square, more where rays are sparse; 0: photon map)
@@ -47,6 +47,7 @@ struct Stats {
   // Contact splits (scene/contact_split.h): vertices they added, before the solve and in the
   // refinement, and their seconds.
   uint64_t contact_vertices = 0;
+  uint64_t duplicate_faces = 0;  // faces the sample mesh left out for repeating another's corners
   double contact_seconds = 0;
   // --direct rays: the shadow rays' seconds (refinement's new vertices included), rays and samples.
   double direct_seconds = 0;
