@@ -214,7 +214,7 @@ TEST(GltfHostile, UnsupportedRequiredExtensionsAreRefused) {
   sg["materials"][0] = json::parse(R"({"extensions": {"KHR_materials_pbrSpecularGlossiness": {"diffuseFactor": [0.2, 0.2, 0.2, 1]}}})");
   expect_refused(test::write_file(dir / "sg.gltf", sg.dump()), "extensionsRequired",
                  "the file needs KHR_materials_pbrSpecularGlossiness, KHR_texture_transform, which this loader does not "
-                 "read (it reads KHR_materials_emissive_strength)");
+                 "read (it reads KHR_lights_punctual, KHR_materials_emissive_strength)");
 
   json es = base_gltf();
   es["extensionsUsed"] = {"KHR_materials_emissive_strength"};
@@ -223,6 +223,18 @@ TEST(GltfHostile, UnsupportedRequiredExtensionsAreRefused) {
   es["materials"][0]["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", 4}}}};
   const LoadResult r = load_scene(test::write_file(dir / "es.gltf", es.dump()));
   EXPECT_EQ(r.scene.materials[0].ke, (std::array<float, 3>{4.f, 2.f, 1.f}));
+
+  // Punctual lights (Blender requires the extension when it exports any) are left out, saying so;
+  // the rest of the file reads as without them.
+  json lp = base_gltf();
+  lp["extensionsUsed"] = {"KHR_lights_punctual"};
+  lp["extensionsRequired"] = lp["extensionsUsed"];
+  lp["extensions"] = json::parse(R"({"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 100}]}})");
+  const LoadResult lit = load_scene(test::write_file(dir / "lp.gltf", lp.dump()));
+  EXPECT_EQ(lit.scene.triangles.size(), load_scene(test::write_file(dir / "plain.gltf", base_gltf().dump())).scene.triangles.size());
+  bool said = false;
+  for (const auto& w : lit.warnings) said = said || w.find("1 KHR_lights_punctual light is left out") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 // Values tinygltf converted silently (an index of 2^31 or 2^40 truncated to int, 1.5 dropped, a

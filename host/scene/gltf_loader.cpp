@@ -543,6 +543,10 @@ LoadResult load_gltf(const std::string& path) {
   if (!files.buffer_error.empty()) throw InputError(path, 0, files.buffer_error);
   if (!ok) throw InputError(path, 0, "not a readable glTF 2.0 file: " + first_line(err));
   if (!warn.empty()) res.warnings.push_back(path + ": " + first_line(warn));
+  if (!g.lights.empty())
+    res.warnings.push_back(path + ": its " + std::to_string(g.lights.size()) + " KHR_lights_punctual light" +
+                           (g.lights.size() == 1 ? " is" : "s are") +
+                           " left out: light comes from emissive surfaces (emissiveFactor), --sky and --sun");
   for (const std::string& f : files.read)  // every external file read is an input too
     if (std::find(res.inputs.begin(), res.inputs.end(), f) == res.inputs.end()) res.inputs.push_back(f);
   GltfReader(path, g, res).run();

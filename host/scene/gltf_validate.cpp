@@ -22,7 +22,10 @@ namespace {
 using json = nlohmann::json;
 
 // The extensions this loader reads (gltf_loader.cpp); a file requiring any other is refused.
-const std::set<std::string> kSupportedExtensions = {"KHR_materials_emissive_strength"};
+// KHR_lights_punctual only adds point, spot and directional lights (Blender's exports require it
+// when they hold any): the loader reads the rest of the file as it is and says the lights are
+// left out, as a radiosity of emitting surfaces has no place for them.
+const std::set<std::string> kSupportedExtensions = {"KHR_materials_emissive_strength", "KHR_lights_punctual"};
 
 // Refuses [ and { nested beyond kMaxGltfJsonDepth outside strings, before any parser recurses.
 void check_depth(const std::string& path, std::string_view text, bool binary) {
