@@ -51,12 +51,14 @@ TEST(Monitor, ReportsEveryPhaseWithinItsTotal) {
   o.monitor = &mon;
   solve(s, o);
   EXPECT_TRUE(within);
-  std::map<std::string, int> seen;
-  for (const auto& [key, done] : most) {
-    ++seen[key.first];
+  for (const auto& [key, done] : most)
     EXPECT_EQ(done, key.second) << key.first << " ends at its total";  // the refinement's shadow rays: one per round
+  // Each stage reports (a label may carry its pass: "tracing 1/3" where the memory plan takes passes).
+  for (const std::string phase : {"tracing", "estimating", "shadow rays"}) {
+    bool seen = false;
+    for (const auto& entry : most) seen = seen || entry.first.first.rfind(phase, 0) == 0;
+    EXPECT_TRUE(seen) << phase;
   }
-  for (const char* phase : {"tracing", "estimating", "shadow rays"}) EXPECT_TRUE(seen.count(phase)) << phase;
 }
 
 TEST(Monitor, CancelStopsTheSolveWithCancelled) {
@@ -69,10 +71,11 @@ TEST(Monitor, CancelStopsTheSolveWithCancelled) {
   // Mid-phase, from the callback of a worker thread.
   Monitor during;
   during.progress = [&](const std::string& phase, uint64_t, uint64_t) {
-    if (phase == "tracing") during.cancel = true;
+    if (phase.rfind("tracing", 0) == 0) during.cancel = true;  // "tracing 1/3" where the memory plan takes passes
   };
   o.monitor = &during;
   o.photons = 2000000;
+  o.passes = 2;  // labels "tracing 1/2": as a memory plan of several passes makes them
   EXPECT_THROW(solve(s, o), Cancelled);
 }
 
