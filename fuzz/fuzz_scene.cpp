@@ -6,7 +6,8 @@
 // OptionError or another std::invalid_argument, or a std::runtime_error from the solve or the
 // outputs: what the scene and options cannot do together), or a finite, complete solution, is a
 // bug. Nothing is written but the scene files: output paths on the command line are checked, not
-// written; sizes that only cost time are clamped (photons, patches, slabs, image, refinement).
+// written; sizes that only cost time are clamped (photons, patches, slabs, image, refinement
+// and its vertex budget).
 #include <unistd.h>
 
 #include <cmath>
@@ -114,6 +115,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   o.passes = std::min<uint64_t>(o.passes, o.photons);
   o.patches_per_face = std::min(o.patches_per_face, 8);
   o.slabs = std::min(o.slabs, 8);
+  // The refinement follows the light's edges down to its budget: a box lit through a gap made
+  // 19,000 vertices from 114, 0.8 s plain and over the 20 s timeout instrumented.
+  if (o.max_vertices == 0 || o.max_vertices > 2000) o.max_vertices = 2000;
   cmd.render.width = std::min(cmd.render.width, 32);
   cmd.render.height = std::min(cmd.render.height, 32);
   cmd.render.progress = false;
