@@ -142,8 +142,11 @@ add_library(tpde STATIC
   host/solve/stats.cpp
   host/solve/error_summary.cpp
   host/solve/rank_split.cpp
+  host/solve/replicate_error.cpp
+  host/solve/smoothing_bias.cpp
   host/solve/pilot_reps.cpp
   host/solve/vertex_radius.cpp
+  host/solve/vertex_rings.cpp
   host/solve/rounds.cpp
   host/solve/refinement.cpp
   host/solve/back_sides.cpp

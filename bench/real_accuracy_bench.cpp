@@ -12,7 +12,10 @@
 // - a path tracer given the run's wall time over all of the result's vertex sides, interpolated
 //   the same way (its paths per vertex side from the reference's measured rate);
 // - the reference's own noise (0.8 sigma summed, relative), the peak of the result against the
-//   brightest reference point, and the vertex sides above 1.2 times it.
+//   brightest reference point, and the vertex sides above 1.2 times it;
+// - the error bars' coverage: of the lit corners (reference above 1% of the mean), the fractions
+//   whose result lies within 1 and 2 of its standard errors (the result's and the reference's
+//   combined) of the reference.
 // The scene and its lights are given as tpde-cl's arguments after `--`; the point references are
 // cached in --cache by scene, lights, count, paths and seed.
 #include <CLI/CLI.hpp>
@@ -228,7 +231,7 @@ int main(int argc, char** argv) {
     std::vector<Placed> placed(pts.size());
     std::map<std::pair<uint32_t, int>, int64_t> corner_index;  // (vertex, side) -> index
     std::vector<ReferencePoint> corners;
-    std::vector<std::array<double, 3>> corner_est;
+    std::vector<std::array<double, 3>> corner_est, corner_se;
     uint64_t unplaced = 0;
     double worst_distance = 0;
     for (size_t i = 0; i < pts.size(); ++i) {
@@ -252,6 +255,8 @@ int main(int argc, char** argv) {
                      float(double(p.z) + saved.scene.offset[2] - scene.offset[2])};
           corners.push_back({p, front ? m.nrm[v] : m.nrm[v] * -1.f});
           corner_est.push_back(front ? sol.irradiance[v] : sol.irradiance_back[v]);
+          const auto& se = front ? sol.irradiance_stderr : sol.irradiance_stderr_back;
+          corner_se.push_back(se.empty() ? std::array<double, 3>{0, 0, 0} : se[v]);
         }
         placed[i].corner[size_t(k)] = it->second;
       }
@@ -299,6 +304,15 @@ int main(int argc, char** argv) {
         if (near_contact(samples[i / 2])) contact.add(est, rp, rc, ptv, sigma);
       }
     }
+    // The bars' coverage at the lit corners.
+    uint64_t lit = 0, within1 = 0, within2 = 0;
+    for (size_t c = 0; c < corners.size(); ++c) {
+      const double ref = lum3(ref_corners[c].e);
+      if (!(ref > 0.01 * mean_ref)) continue;
+      const double s = std::hypot(lum3(corner_se[c]), lum3(ref_corners[c].se));
+      const double z = s > 0 ? std::fabs(lum3(corner_est[c]) - ref) / s : INFINITY;
+      ++lit, within1 += z <= 1, within2 += z <= 2;
+    }
     double peak = 0;
     uint64_t above = 0;
     for (size_t v = 0; v < m.size(); ++v) {
@@ -313,12 +327,14 @@ int main(int argc, char** argv) {
         "\"result_sides\": %llu, \"points\": %zu, \"unplaced\": %llu, \"paths\": %llu, \"corners\": %zu,\n"
         " \"all\": %s,\n \"floor\": %s,\n \"contact\": %s,\n"
         " \"path_tracer_paths\": %llu, \"reference_paths_per_second\": %.4g, \"reference_seconds\": %.2f, "
-        "\"peak_ratio\": %.4f, \"sides_above_peak\": %llu, \"worst_placement\": %.3g}\n",
+        "\"peak_ratio\": %.4f, \"sides_above_peak\": %llu, \"worst_placement\": %.3g,\n"
+        " \"coverage\": {\"corners\": %llu, \"within1\": %.4f, \"within2\": %.4f}}\n",
         label.c_str(), cmd.scene.c_str(), result.c_str(), wall, m.size(), (unsigned long long)result_sides, count,
         (unsigned long long)unplaced, (unsigned long long)paths, corners.size(), all.json().c_str(),
         floor.json().c_str(), contact.json().c_str(), (unsigned long long)pt_paths, rate,
         points_seconds + corner_seconds, ref_peak > 0 ? peak / ref_peak : 0.0, (unsigned long long)above,
-        worst_distance / scene.radius);
+        worst_distance / scene.radius, (unsigned long long)lit, lit ? double(within1) / double(lit) : 0.0,
+        lit ? double(within2) / double(lit) : 0.0);
   } catch (const std::exception& e) {
     std::cerr << "tpde-bench-real: " << e.what() << "\n";
     return 1;

@@ -5,9 +5,12 @@
 // Radius "auto" (rule column) runs tpde-cl's default, a radius per vertex from the pilot
 // (host/solve/vertex_radius.h); "sphere" the scene-wide rule 0.038 R (N / 1e6)^(-1/6) (--radius-rule
 // sphere); the radius column is then the median. bench/sweep.sh plots it.
-// --samplers random,sobol runs each setting with both photon samplers (bench/sampler.sh).
+// --samplers random,sobol runs each setting with both photon samplers (bench/sampler.sh); sobol:K
+// the Sobol sampler with --replicates K (bench/stderr.sh).
 //   rel_rms = sqrt(sum e^2 / sum ref^2), bias = sum e / sum ref, edge_rel_err = the same ratio
-//   over the edge vertices (box edges and corners, floor rim, square corners, shadow outline).
+//   over the edge vertices (box edges and corners, floor rim, square corners, shadow outline);
+//   within1, within2 = the fractions of the vertices whose |e| is at most 1 and 2 combined errors
+//   (sqrt(stderr^2 + bias^2)); noise1, noise2 the same for the standard errors alone.
 #include <CLI/CLI.hpp>
 #include <tpde/devices.h>
 #include <algorithm>
@@ -97,11 +100,13 @@ int main(int argc, char** argv) {
   app.add_option("--estimators", estimators, "cpu, pocl, photonmap")->delimiter(',')->capture_default_str();
   app.add_option("--seeds", seeds)->capture_default_str();
   app.add_option("--samplers", samplers, "random, sobol")->delimiter(',')->capture_default_str();
+  std::string direct = "rays";
+  app.add_option("--direct", direct, "rays (shadow rays, tpde-cl's default) or photons")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
 
   std::printf("scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err,"
-              "sampler\n");
+              "sampler,within1,within2,noise1,noise2\n");
   for (const SweepScene& sc : make_scenes(dir)) {
     if (std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
     LoadResult lr = load_obj(sc.path);
@@ -113,16 +118,19 @@ int main(int argc, char** argv) {
           for (const std::string& sampler : samplers)
           for (int seed = 1; seed <= seeds; ++seed) {
             Options o;
-            o.sampler = sampler == "sobol" ? Sampler::Sobol : Sampler::Random;
+            o.sampler = sampler.rfind("sobol", 0) == 0 ? Sampler::Sobol : Sampler::Random;
+            if (sampler.rfind("sobol:", 0) == 0) o.replicates = std::stoull(sampler.substr(6));
             o.device = DeviceSpec::parse(est == "pocl" ? "pocl" : "cpu");
             o.estimator = est == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
             o.photons = std::stoull(np);
+            o.direct = direct == "photons" ? Direct::Photons : Direct::Rays;
             const bool rule = rf == "auto" || rf == "sphere";
             o.radius = rule ? 0.f : std::stof(rf) * s.radius;
             o.radius_rule = rf == "sphere" ? RadiusRule::Sphere : RadiusRule::Pilot;
             o.seed = uint64_t(seed);
             Solution sol = solve(s, o);
             double se = 0, ref2 = 0, esum = 0, rsum = 0, edge_e = 0, edge_r = 0;
+            uint64_t n = 0, within1 = 0, within2 = 0, noise1 = 0, noise2 = 0;
             for (size_t v = 0; v < sol.mesh.size(); ++v) {
               P3 x{sol.mesh.pos[v].x + s.offset[0], sol.mesh.pos[v].y + s.offset[1], sol.mesh.pos[v].z + s.offset[2]};
               auto ref = sc.ref(x, {sol.mesh.nrm[v].x, sol.mesh.nrm[v].y, sol.mesh.nrm[v].z});
@@ -130,12 +138,18 @@ int main(int argc, char** argv) {
               const double e = sol.irradiance[v][0] - ref->value;
               se += e * e, ref2 += ref->value * ref->value, esum += e, rsum += ref->value;
               if (ref->edge) edge_e += e, edge_r += ref->value;
+              const double sigma = sol.irradiance_stderr[v][0];
+              const double all = std::hypot(sigma, sol.irradiance_bias.empty() ? 0.0 : sol.irradiance_bias[v][0]);
+              ++n, within1 += std::fabs(e) <= all, within2 += std::fabs(e) <= 2 * all;
+              noise1 += std::fabs(e) <= sigma, noise2 += std::fabs(e) <= 2 * sigma;
             }
             const Stats& st = sol.stats;
-            std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%s\n", sc.name.c_str(), est.c_str(),
+            std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%s,%.4f,%.4f,%.4f,%.4f\n", sc.name.c_str(), est.c_str(),
                         (unsigned long long)o.photons, rule ? rf.c_str() : "fixed", st.radius / s.radius, st.radius, seed, st.trace_seconds,
                         st.build_seconds, st.estimate_seconds, st.total_seconds, std::sqrt(se / ref2), esum / rsum,
-                        edge_r > 0 ? edge_e / edge_r : 0.0, sampler.c_str());
+                        edge_r > 0 ? edge_e / edge_r : 0.0, sampler.c_str(), n ? double(within1) / double(n) : 0.0,
+                        n ? double(within2) / double(n) : 0.0, n ? double(noise1) / double(n) : 0.0,
+                        n ? double(noise2) / double(n) : 0.0);
             std::fflush(stdout);
           }
     }

@@ -356,6 +356,8 @@ PYBIND11_MODULE(_native, m) {
   expose("radiosity_back", &Solution::radiosity_back, "d", 3);
   expose("irradiance_stderr", &Solution::irradiance_stderr, "d", 3);
   expose("irradiance_stderr_back", &Solution::irradiance_stderr_back, "d", 3);
+  expose("irradiance_bias", &Solution::irradiance_bias, "d", 3);
+  expose("irradiance_bias_back", &Solution::irradiance_bias_back, "d", 3);
   expose("irradiance_direct", &Solution::irradiance_direct, "d", 3);
   expose("irradiance_direct_back", &Solution::irradiance_direct_back, "d", 3);
   expose("hits", &Solution::hits, "Q", 1);

@@ -30,6 +30,7 @@ add_executable(tpde-tests
   test_outputs.cpp
   test_memory.cpp
   test_stderr.cpp
+  test_smoothing_bias.cpp
   test_rounds.cpp
   test_monitor.cpp
   test_scale.cpp

@@ -206,12 +206,13 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
       "irradiance_r", "irradiance_g", "irradiance_b", "radiosity_r", "radiosity_g", "radiosity_b",
       "back_irradiance_r", "back_irradiance_g", "back_irradiance_b", "back_radiosity_r", "back_radiosity_g",
       "back_radiosity_b", "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
-      "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b", "disc_radius", "red",
-      "green", "blue"};
+      "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b", "irradiance_bias_r",
+      "irradiance_bias_g", "irradiance_bias_b", "back_irradiance_bias_r", "back_irradiance_bias_g",
+      "back_irradiance_bias_b", "disc_radius", "red", "green", "blue"};
   ASSERT_EQ(v->properties.size(), props.size());
   for (size_t i = 0; i < props.size(); ++i) {
     EXPECT_EQ(v->properties[i].name, props[i]);
-    EXPECT_EQ(v->properties[i].type, i < 25 ? "float" : "uchar") << props[i];
+    EXPECT_EQ(v->properties[i].type, i < 31 ? "float" : "uchar") << props[i];
   }
   // Each vertex's radius from the pilot, within the documented bounds around the sphere rule's.
   LoadResult lr = load_obj((dir / "lf.obj").string());
@@ -226,7 +227,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
       EXPECT_GT(p.vertex.at("irradiance_stderr_r")[i], 0.0);
       EXPECT_LT(p.vertex.at("irradiance_stderr_r")[i], p.vertex.at("irradiance_r")[i]);
     }
-  EXPECT_NE(r.output.find("relative standard error over "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("relative error over "), std::string::npos) << r.output;
   ASSERT_EQ(f->properties.size(), 1u);
   EXPECT_EQ(f->properties[0].name, "vertex_indices");
   EXPECT_EQ(f->properties[0].count_type, "uchar");
@@ -241,7 +242,7 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   std::string s = slurp(json);
   for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
                         "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
-                        "\"device\"", "\"relative_stderr\"", "\"p90\"", "\"fitted_vertices\"", "\"refine_rounds\"",
+                        "\"device\"", "\"relative_error\"", "\"p90\"", "\"fitted_vertices\"", "\"refine_rounds\"",
                         "\"refined_vertices\"", "\"radius_min\"", "\"radius_max\"", "\"radius_seconds\"", "\"reflectance_seconds\""})
     EXPECT_NE(s.find(k), std::string::npos) << k;
   // ASCII output has the same header with the ascii format line.

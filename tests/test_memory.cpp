@@ -81,7 +81,7 @@ TEST(Memory, WhatCannotFitIsRefusedBeforeWork) {
       {{"--memory", "100000000", "--image", (dir / "i.png").string(), "--size", "16384x16384"}, "cannot hold the outputs"},
       {{"--max-edge", "1e-6"}, "more than the memory can hold"},
       {{"--memory", "100000000", "--max-edge", "0.5"}, "more than the memory can hold"},
-      {{"--photons", "18446744073709551615"}, "one pass of 18446744073709551615 photons"},
+      {{"--photons", "18446744073709551615"}, "photons needs more than"},
       {{"--memory", "1000"}, "too small"},
   };
   for (const auto& [extra, words] : cases) {

@@ -258,10 +258,13 @@ TEST(Refine, PassesKeptForTheRoundsGiveWhatTracingThemAgainGives) {
   Options o = refine_options();
   o.passes = 3;
   const Solution again = run(o, false, 1), kept = run(o, true, 2);
+  // The passes of a round: 3, or the Sobol photons' replicates where more (Options::replicates).
+  const uint64_t p = kept.stats.passes;
+  EXPECT_EQ(p, std::max<uint64_t>(3, o.sampler == Sampler::Sobol ? o.replicates : 1));
   ASSERT_GT(kept.stats.refine_rounds, 1u);
-  EXPECT_EQ(kept.stats.refine_traced_passes, 2u);
-  EXPECT_EQ(kept.stats.refine_kept_passes, 3u);
-  EXPECT_EQ(again.stats.refine_traced_passes, 3 * again.stats.refine_rounds);
+  EXPECT_EQ(kept.stats.refine_traced_passes, p - 1);
+  EXPECT_EQ(kept.stats.refine_kept_passes, p);
+  EXPECT_EQ(again.stats.refine_traced_passes, p * again.stats.refine_rounds);
   EXPECT_EQ(again.stats.refine_kept_passes, 0u);
   expect_identical(again, kept);
   EXPECT_EQ(again.hits, kept.hits);
@@ -275,8 +278,8 @@ TEST(Refine, PassesKeptForTheRoundsGiveWhatTracingThemAgainGives) {
   const Solution again_r = run(r, false, 2), kept_r = run(r, true, 1);
   ASSERT_GE(kept_r.stats.rounds, 2u);
   ASSERT_GT(kept_r.stats.refine_rounds, 0u);
-  EXPECT_EQ(kept_r.stats.refine_traced_passes, 3 * kept_r.stats.rounds - 1);
-  EXPECT_EQ(kept_r.stats.refine_kept_passes, 3 * kept_r.stats.rounds);
+  EXPECT_EQ(kept_r.stats.refine_traced_passes, p * kept_r.stats.rounds - 1);
+  EXPECT_EQ(kept_r.stats.refine_kept_passes, p * kept_r.stats.rounds);
   expect_identical(again_r, kept_r);
   EXPECT_EQ(again_r.hits, kept_r.hits);
 }

@@ -84,15 +84,59 @@ TEST(Rounds, TargetErrorStopsAtTheFirstRoundThatReachesItAndEqualsOneRun) {
 TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
   const Scene s = furnace("rounds-passes");
   // A limit shorter than any round: one round.
-  const Solution t = solve_furnace(s, kRound, 3, 1e-6, 1e-3, Sampler::Sobol);
+  const Solution t = solve_furnace(s, kRound, 9, 0, 1e-3, Sampler::Sobol);
   EXPECT_EQ(t.stats.rounds, 1u);
   EXPECT_EQ(t.stats.stopped_by, "time");
   EXPECT_EQ(t.stats.photons, kRound);
-  EXPECT_EQ(t.stats.passes, 3u);
-  const Solution one = solve_furnace(s, kRound, 3, 0, 0, Sampler::Sobol);
+  EXPECT_EQ(t.stats.passes, 9u);
+  const Solution one = solve_furnace(s, kRound, 9, 0, 0, Sampler::Sobol);
   EXPECT_EQ(one.stats.rounds, 1u);
   EXPECT_EQ(one.stats.stopped_by, "");
   for (size_t v = 0; v < t.irradiance.size(); ++v) ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
+}
+
+// Sobol photons: each round is Options::replicates (8) passes, each scrambled by its index over the
+// rounds; k rounds are one run of 8 k passes, error bars included, bit for bit.
+TEST(Rounds, SobolRoundsEqualOneRunOfAsManyPasses) {
+  const Scene s = furnace("rounds-sobol");
+  const double e1 = solve_furnace(s, kRound, 1, 0, 0, Sampler::Sobol).stats.error_rms;
+  const Solution t = solve_furnace(s, kRound, 1, e1 / std::sqrt(2.5), 0, Sampler::Sobol);
+  const uint64_t k = t.stats.rounds;
+  ASSERT_GE(k, 2u);
+  EXPECT_EQ(t.stats.passes, 8 * k);
+  const Solution one = solve_furnace(s, k * kRound, 8 * k, 0, 0, Sampler::Sobol);
+  for (size_t v = 0; v < t.irradiance.size(); ++v) {
+    ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
+    ASSERT_EQ(one.irradiance_stderr[v][0], t.irradiance_stderr[v][0]) << "vertex " << v;
+  }
+  EXPECT_EQ(one.stats.error_rms, t.stats.error_rms);
+}
+
+// A target under what the discs' smoothing bias alone leaves (a wide disc over a lit floor): more
+// photons cannot meet it, so the rounds stop as soon as the bias shows, and say so.
+TEST(Rounds, ATargetUnderTheDiscBiasStopsAndSaysSo) {
+  auto dir = test::scratch_dir("rounds-floor");
+  LightOverFloor lf;
+  lf.res = 32;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.direct = Direct::Photons;
+  o.photons = 200000;
+  o.radius = 0.15;
+  o.target_error = 0.002;
+  o.time_limit = 60;  // a bound should the rule fail: it stops after a few rounds
+  const Solution s = solve(load_obj((dir / "lf.obj").string()).scene, o);
+  EXPECT_EQ(s.stats.stopped_by, "floor") << s.stats.rounds << " rounds";
+  EXPECT_LE(s.stats.rounds, 4u);
+  EXPECT_GE(s.stats.error_floor, o.target_error);
+  EXPECT_GT(s.stats.error_bias, 0.0);
+  EXPECT_GE(s.stats.error_rms, s.stats.error_bias);
+  const test::CliOutcome r = test::run_cli("--device cpu --direct photons --photons 200000 --radius 0.15 --target-error "
+                                           "0.002 " + (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("target error out of reach after"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("a smaller --radius lowers the bias"), std::string::npos) << r.output;
 }
 
 TEST(Rounds, CliReportsThePhotonsUsedAndTheErrorReached) {

@@ -1,18 +1,23 @@
-// The per-vertex standard errors are honest for independent photons (--sampler random: the Sobol
-// sampler's photons are not independent, and its errors are smaller than the bars say): on scenes with exact answers (and no smoothing bias:
+// The per-vertex standard errors are honest: on scenes with exact answers (and no smoothing bias:
 // the furnace, and the light over a black floor against Lambert's formula averaged over the disc),
 // about 68.27% of the vertices lie within 1 sigma of the exact answer and 95.45% within 2 sigma,
-// and the mean squared standardised error is 1.
+// and the mean squared standardised error is 1. For independent photons (--sampler random) the
+// bars come from the sums of squares; for Sobol photons, whose error is smaller, from the spread
+// between independently scrambled passes (solve/replicate_error.h).
 //
 // Tolerances: the discs do not overlap, so the vertices' errors are independent and the number
 // within k sigma is binomial(n, p_k): its fraction must lie within 4 sqrt(p_k (1 - p_k) / n) of
 // p_k, plus 0.5 / sqrt(lambda_min) for the discreteness of Poisson counts of mean lambda (the
 // probability of a count at the boundary is about 0.24 / sqrt(lambda) at each end). The mean of z^2
-// over n vertices has standard deviation sqrt(2 / n): within 4 of those of 1.
+// over n vertices has standard deviation sqrt(2 / n): within 4 of those of 1. Sobol's bars are
+// estimated with nu degrees of freedom (K - 1 per pooled vertex), whose Student t lies within k
+// sigma less often than a normal, by about k phi(k) (k^2 + 1) / (4 nu), and whose z^2 has mean
+// nu / (nu - 2): both allowed for.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include <tpde/solution.h>
 #include "test_util.h"
@@ -37,14 +42,17 @@ struct Honesty {
     lambda_min = std::min(lambda_min, lambda);
     ++n;
   }
-  void finish(int min_n) {
+  // nu: the degrees of freedom of the bars (0: known exactly).
+  void finish(int min_n, double nu = 0) {
     ASSERT_GE(n, min_n);
     const double discrete = 0.5 / std::sqrt(lambda_min);
-    for (auto [p, k] : {std::pair{0.682689, within1}, std::pair{0.954500, within2}}) {
-      const double frac = double(k) / n, tol = 4 * std::sqrt(p * (1 - p) / n) + discrete;
-      EXPECT_NEAR(frac, p, tol) << k << " of " << n << " vertices within " << (p < 0.9 ? 1 : 2) << " sigma";
+    for (auto [k, p, in] : {std::tuple{1.0, 0.682689, within1}, std::tuple{2.0, 0.954500, within2}}) {
+      const double student = nu > 0 ? k * std::exp(-k * k / 2) / std::sqrt(2 * M_PI) * (k * k + 1) / (4 * nu) : 0;
+      const double frac = double(in) / n, tol = 4 * std::sqrt(p * (1 - p) / n) + discrete + student;
+      EXPECT_NEAR(frac, p - student / 2, tol) << in << " of " << n << " vertices within " << k << " sigma";
     }
-    EXPECT_NEAR(sum_z2 / n, 1.0, 4 * std::sqrt(2.0 / n)) << "mean squared standardised error";
+    const double mean_z2 = nu > 2 ? nu / (nu - 2) : 1.0;
+    EXPECT_NEAR(sum_z2 / n, mean_z2, 4 * std::sqrt(2.0 / n) * mean_z2) << "mean squared standardised error";
   }
 };
 
@@ -103,4 +111,46 @@ TEST(StandardError, LightOverBlackFloorIsHonestAgainstTheDiscAverage) {
     h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], ref, ref * sol.disc_area[v] / phi);
   }
   h.finish(289);
+}
+
+// Sobol photons: the bars come from K = 8 independently scrambled passes, pooled over each vertex
+// and its (4 to 8) mesh neighbours: at least 7 x 5 = 35 degrees of freedom.
+void sobol_photons(Options& o) { o.sampler = Sampler::Sobol; }
+
+TEST(StandardError, FurnaceIsHonestUnderSobol) {
+  auto dir = test::scratch_dir("stderr-furnace-sobol");
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  const uint64_t photons = 1000000;
+  const Solution sol = test::solve_obj((dir / "box.obj").string(), photons, 0.1f, sobol_photons);
+  ASSERT_EQ(sol.stats.passes, 8u);
+  const double exact = M_PI * fb.radiance / (1 - fb.reflectance);
+  const double phi = M_PI * fb.radiance * 6 * fb.size * fb.size / double(photons);
+  Honesty h;
+  for (size_t v = 0; v < sol.mesh.size(); ++v)
+    h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], exact, exact * sol.disc_area[v] / phi);
+  h.finish(400, 35);
+}
+
+TEST(StandardError, LightOverBlackFloorIsHonestUnderSobol) {
+  auto dir = test::scratch_dir("stderr-lambert-sobol");
+  LightOverFloor lf;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  LoadResult lr = load_obj((dir / "lf.obj").string());
+  const uint64_t photons = 1000000;
+  const float r = 0.05f;
+  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, r, sobol_photons);
+  const double a = lf.light_size / 2, L = lf.radiance;
+  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const double phi = M_PI * L * lf.light_size * lf.light_size / double(photons);
+  Honesty h;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    const P3 x{sol.mesh.pos[v].x + lr.scene.offset[0], sol.mesh.pos[v].y + lr.scene.offset[1],
+               sol.mesh.pos[v].z + lr.scene.offset[2]};
+    if (std::fabs(x[1]) > 1e-6) continue;
+    const double ref = lambert_floor_disc_average(light, x, r, L);
+    h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], ref, ref * sol.disc_area[v] / phi);
+  }
+  h.finish(289, 35);
 }

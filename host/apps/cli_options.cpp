@@ -323,7 +323,7 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
               radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere", camera, size = "640x480", quantity = "radiosity";
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
-  std::string photons = "1000000", radius, seed = "1", passes = "1", max_edge, crease = "30", bounces = "64";
+  std::string photons = "1000000", radius, seed = "1", passes = "1", replicates = std::to_string(o.replicates), max_edge, crease = "30", bounces = "64";
   std::string pretest = o.plucker ? "plucker" : "exact";
   std::string direct = o.direct == Direct::Rays ? "rays" : "photons", direct_samples = std::to_string(o.direct_samples);
   std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto",
@@ -360,6 +360,10 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
       ->capture_default_str();
   app.add_option("--seed", seed, "Random seed (0 to 2^64 - 1); the same seed gives the same output")->capture_default_str();
   app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
+      ->capture_default_str();
+  app.add_option("--replicates", replicates,
+                 "Sobol photons: at least K passes, each scrambled independently, whose spread gives the error "
+                 "bars (1 to 4096; 1: one scramble, bars too wide)")
       ->capture_default_str();
   app.add_option("--target-error", target_error,
                  "Trace rounds of --photons until the RMS relative standard error per vertex is at most X "
@@ -432,7 +436,7 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   // --help in groups, as README's tables read.
   const std::pair<const char*, std::vector<const char*>> groups[] = {
       {"Photons and the estimate",
-       {"--photons", "--seed", "--passes", "--target-error", "--time-limit", "--radius", "--radius-rule", "--direct",
+       {"--photons", "--seed", "--passes", "--replicates", "--target-error", "--time-limit", "--radius", "--radius-rule", "--direct",
         "--direct-samples", "--estimator", "--sampler", "--max-bounces", "--pretest"}},
       {"Mesh", {"--refine", "--max-edge", "--max-vertices", "--crease-angle"}},
       {"Light", {"--sky", "--up", "--sun", "--sun-diameter", "--emit", "--two-sided-emitters"}},
@@ -476,6 +480,7 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     set_option("--radius", "radius", radius, o.radius);
     set_option("--seed", "seed", seed, o.seed);
     set_option("--passes", "passes", passes, o.passes);
+    set_option("--replicates", "replicates", replicates, o.replicates);
     set_option("--target-error", "target_error", target_error, o.target_error);
     set_option("--time-limit", "time_limit", time_limit, o.time_limit);
     if (!target_error.empty() && o.target_error == 0) throw UsageError{"--target-error: " + option_range("target_error")};

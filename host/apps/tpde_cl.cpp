@@ -92,8 +92,11 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   // too few crossings to have a spread (one photon's is 0).
   const bool measured = s.error_sides > 0 && s.hits >= kMinCrossings * s.error_sides;
   char error[160];
-  if (measured)
-    std::snprintf(error, sizeof error, "relative standard error %.3g%%", 100 * s.error_rms);
+  if (measured && !s.stopped_by.empty() && s.round_error > 0)  // what the rounds judged: the last round's, before any refinement
+    std::snprintf(error, sizeof error, "relative error %.3g%%%s", 100 * s.round_error,
+                  s.refine_rounds ? " (before the refinement)" : "");
+  else if (measured)
+    std::snprintf(error, sizeof error, "relative error %.3g%%", 100 * s.error_rms);
   else if (s.error_sides == 0)
     std::snprintf(error, sizeof error, "no vertex side is lit, so there is no error to report");
   else
@@ -102,18 +105,44 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   if (!s.stopped_by.empty()) {
     const char* why = s.stopped_by == "target"      ? "target error reached"
                       : s.stopped_by == "time"      ? "time limit reached"
+                      : s.stopped_by == "floor"     ? "target error out of reach"
                       : s.stopped_by == "interrupt" ? "interrupted"
                                                     : "photon index space used up";
     std::snprintf(line, sizeof line, "%s after %llu round%s, %llu photons in all: %s", why,
                   (unsigned long long)s.rounds, s.rounds == 1 ? "" : "s", (unsigned long long)s.photons, error);
     log(line);
+    if (s.stopped_by == "floor") {
+      std::snprintf(line, sizeof line,
+                    "the error more photons cannot lower (the discs' smoothing bias and the shadow rays' noise) is "
+                    "%.3g%%, at or above --target-error %.3g%%: a smaller --radius lowers the bias (as r^2), "
+                    "more --direct-samples the shadow rays' noise",
+                    100 * s.error_floor, 100 * cmd.solve.target_error);
+      log(line);
+    }
   }
   if (s.error_sides) {
     std::snprintf(line, sizeof line,
-                  "relative standard error over %llu vertex sides: rms %.3g%%, median %.3g%%, 90%% %.3g%%, 99%% %.3g%%, "
-                  "max %.3g%%%s",
-                  (unsigned long long)s.error_sides, 100 * s.error_rms, 100 * s.error_p50, 100 * s.error_p90,
+                  "relative error over %llu vertex sides, by area: rms %.3g%% (noise %.3g%%, disc bias %.3g%%), median "
+                  "%.3g%%, 90%% %.3g%%, 99%% %.3g%%, max %.3g%%%s",
+                  (unsigned long long)s.error_sides, 100 * s.error_rms, 100 * s.error_noise, 100 * s.error_bias,
+                  100 * s.error_p50, 100 * s.error_p90,
                   100 * s.error_p99, 100 * s.error_max, measured ? "" : " (too few disc crossings to be trusted)");
+    log(line);
+  }
+  if (s.error_outliers) {
+    // Named, not averaged in: a few clipped corners that no photon crossed would otherwise be the RMS.
+    std::string names;
+    for (size_t i = 0; i < s.error_outlier_meshes.size() && i < 3; ++i) {
+      const Stats::OutlierMesh& m = s.error_outlier_meshes[i];
+      char b[192];
+      std::snprintf(b, sizeof b, "%s%s (%llu, %.2g%%)", i ? ", " : "", m.mesh.empty() ? "unnamed" : m.mesh.c_str(),
+                    (unsigned long long)m.sides, 100 * m.area);
+      names += b;
+    }
+    if (s.error_outlier_meshes.size() > 3) names += ", " + std::to_string(s.error_outlier_meshes.size() - 3) + " more meshes";
+    std::snprintf(line, sizeof line, "%llu vertex side%s with an error above %.0f%% (left out of those figures): %.2g%% of the area; %s",
+                  (unsigned long long)s.error_outliers, s.error_outliers == 1 ? "" : "s", 100 * kOutlierError,
+                  100 * s.error_outlier_area, names.c_str());
     log(line);
   }
   if (s.capped_photons) log("warning: " + std::to_string(s.capped_photons) + " photons stopped by --max-bounces");

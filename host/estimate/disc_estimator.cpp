@@ -93,6 +93,9 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
     sums.sq[v][0] += out_.sq[i].x, sums.sq[v][1] += out_.sq[i].y, sums.sq[v][2] += out_.sq[i].z;
     sums.sq_back[v][0] += out_.sq_back[i].x, sums.sq_back[v][1] += out_.sq_back[i].y;
     sums.sq_back[v][2] += out_.sq_back[i].z;
+    const float4 f = out_.sum[i], b = out_.sum_back[i];
+    const double fk[3] = {f.x, f.y, f.z}, bk[3] = {b.x, b.y, b.z};
+    for (int k = 0; k < 3; ++k) sums.pass_sq[v][k] += fk[k] * fk[k], sums.pass_sq_back[v][k] += bk[k] * bk[k];
     sums.hits[v] += out_.hits[i];
     sums.hits_back[v] += out_.hits_back[i];
     sums.cand[v] += out_.cand[i];

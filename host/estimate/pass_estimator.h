@@ -21,13 +21,17 @@ struct VertexSums {
   // tpde's clipped sides: the sums times the crossing point's (u, v) / r (moment_fit.h)
   std::vector<std::array<double, 3>> mom_u, mom_v, mom_u_back, mom_v_back;
   std::vector<std::array<double, 3>> sq, sq_back;  // the sums of the squares of those powers (standard errors)
+  // Over the passes, the sum of the square of each pass's own sum: the spread between passes
+  // scrambled independently (solve/replicate_error.h).
+  std::vector<std::array<double, 3>> pass_sq, pass_sq_back;
   std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
   std::vector<uint64_t> cand;                   // segments (impacts) tested
   std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
   // The arrays' storage advised to use huge pages (common/huge_alloc.h), because zeroing them would
   // otherwise fault them in 4 KiB at a time on one core.
   explicit VertexSums(size_t n = 0) {
-    for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back}) assign_huge(*a, n, {0, 0, 0});
+    for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back, &pass_sq, &pass_sq_back})
+      assign_huge(*a, n, {0, 0, 0});
     for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint64_t(0));
   }
   size_t size() const { return sum.size(); }

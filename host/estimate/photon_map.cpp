@@ -122,6 +122,7 @@ void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCo
     for (int k = 0; k < 3; ++k) {
       sums.sum[v][k] += pm.sum[v][k], sums.sum_back[v][k] += pm.sum_back[v][k];
       sums.sq[v][k] += pm.sq[v][k], sums.sq_back[v][k] += pm.sq_back[v][k];
+      sums.pass_sq[v][k] += pm.sum[v][k] * pm.sum[v][k], sums.pass_sq_back[v][k] += pm.sum_back[v][k] * pm.sum_back[v][k];
     }
     sums.hits[v] += pm.hits[v];
     sums.hits_back[v] += pm.hits_back[v];

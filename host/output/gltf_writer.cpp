@@ -1,9 +1,9 @@
 // glTF 2.0 output: the sample mesh as one triangle primitive whose node carries the scene's
 // centre as its translation (positions stay relative to it, as floats are precise there), with
 // POSITION, NORMAL, COLOR_0 (linear, as glTF colours are: the lit side's exposed radiance, clamped
-// to [0, 1]) and the solution as custom attributes (_IRRADIANCE, _RADIOSITY, _IRRADIANCE_STDERR
-// and, where some vertex has a back side, _BACK_IRRADIANCE, _BACK_RADIOSITY and
-// _BACK_IRRADIANCE_STDERR). The material is unlit
+// to [0, 1]) and the solution as custom attributes (_IRRADIANCE, _RADIOSITY, _IRRADIANCE_STDERR,
+// _IRRADIANCE_BIAS and, where some vertex has a back side, _BACK_IRRADIANCE, _BACK_RADIOSITY,
+// _BACK_IRRADIANCE_STDERR and _BACK_IRRADIANCE_BIAS). The material is unlit
 // (KHR_materials_unlit), so that viewers show the bake as it is instead of lighting it again.
 #include <tpde/output.h>
 
@@ -91,10 +91,13 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   prim.attributes["_RADIOSITY"] = add_floats(g, per_vertex(sol.radiosity), 3);
   const bool errors = sol.irradiance_stderr.size() == m.size();
   if (errors) prim.attributes["_IRRADIANCE_STDERR"] = add_floats(g, per_vertex(sol.irradiance_stderr), 3);
+  const bool biases = sol.irradiance_bias.size() == m.size();
+  if (biases) prim.attributes["_IRRADIANCE_BIAS"] = add_floats(g, per_vertex(sol.irradiance_bias), 3);
   if (std::find(sol.two_sided.begin(), sol.two_sided.end(), uint8_t(1)) != sol.two_sided.end()) {
     prim.attributes["_BACK_IRRADIANCE"] = add_floats(g, per_vertex(sol.irradiance_back), 3);
     prim.attributes["_BACK_RADIOSITY"] = add_floats(g, per_vertex(sol.radiosity_back), 3);
     if (errors) prim.attributes["_BACK_IRRADIANCE_STDERR"] = add_floats(g, per_vertex(sol.irradiance_stderr_back), 3);
+    if (biases) prim.attributes["_BACK_IRRADIANCE_BIAS"] = add_floats(g, per_vertex(sol.irradiance_bias_back), 3);
   }
 
   {  // indices

@@ -136,6 +136,21 @@ SavedResult read_ply_result(const std::string& path) {
       for (size_t v = 0; v < n; ++v) sol.irradiance_back[v][size_t(c)] = be[v], sol.radiosity_back[v][size_t(c)] = bb[v];
     }
   }
+  // The standard errors and biases where the file has them (all three channels of a side, or that
+  // side's are left empty).
+  for (int k = 0; k < 4; ++k) {
+    const char* names[4] = {"irradiance_stderr_", "back_irradiance_stderr_", "irradiance_bias_", "back_irradiance_bias_"};
+    std::vector<std::array<double, 3>>* arrays[4] = {&sol.irradiance_stderr, &sol.irradiance_stderr_back,
+                                                     &sol.irradiance_bias, &sol.irradiance_bias_back};
+    const std::string q = names[k];
+    if (!f.has_vertex_property(q + "r") || !f.has_vertex_property(q + "g") || !f.has_vertex_property(q + "b")) continue;
+    auto& se = *arrays[k];
+    se.resize(n);
+    for (int c = 0; c < 3; ++c) {
+      const std::vector<double>& s = col(q + ch[c]);
+      for (size_t v = 0; v < n; ++v) se[v][size_t(c)] = s[v];
+    }
+  }
   const std::vector<double>&nx = col("nx"), &ny = col("ny"), &nz = col("nz");
   for (size_t v = 0; v < n; ++v) nrm[v] = float3{float(nx[v]), float(ny[v]), float(nz[v])};
   std::vector<std::array<uint32_t, 3>> tris;

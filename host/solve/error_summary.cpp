@@ -1,7 +1,9 @@
-// The error a solution reports and --target-error asks for: the root mean square and quantiles of
-// the per-vertex-side relative standard errors (include/tpde/solution.h says which sides count).
+// The error a solution reports and --target-error asks for: area-weighted quantiles and RMS of the
+// per-vertex-side relative errors, outliers counted apart (include/tpde/solution.h says which
+// sides count).
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <tpde/solution.h>
 
@@ -10,41 +12,96 @@ namespace {
 
 double norm(const std::array<double, 3>& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
-// The q-quantile of sorted values (nearest rank).
-double quantile(const std::vector<double>& sorted, double q) {
-  const size_t i = size_t(std::ceil(q * double(sorted.size())));
-  return sorted[std::min(sorted.size() - 1, i > 0 ? i - 1 : 0)];
+struct Side {
+  double e, noise, bias, area;
+  uint32_t mesh;
+  double rel() const { return std::hypot(noise, bias) / e; }
+};
+
+// The q-quantile of sides sorted by relative error, each weighing its area.
+double quantile(const std::vector<Side>& sorted, double total_area, double q) {
+  double below = 0;
+  for (const Side& s : sorted) {
+    below += s.area;
+    if (below >= q * total_area) return s.rel();
+  }
+  return sorted.back().rel();
+}
+
+// A third of each triangle's area to each of its corners.
+std::vector<double> vertex_areas(const SampleMesh& m) {
+  std::vector<double> a(m.size(), 0.0);
+  for (const auto& t : m.tris) {
+    const float3 p = m.pos[t[0]], q = m.pos[t[1]], r = m.pos[t[2]];
+    const double ux = double(q.x) - p.x, uy = double(q.y) - p.y, uz = double(q.z) - p.z;
+    const double vx = double(r.x) - p.x, vy = double(r.y) - p.y, vz = double(r.z) - p.z;
+    const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
+    const double third = std::sqrt(cx * cx + cy * cy + cz * cz) / 6;
+    for (const uint32_t v : t) a[v] += third;
+  }
+  return a;
 }
 
 }  // namespace
 
 ErrorSummary error_summary(const Solution& s) {
-  struct Side {
-    double e, sigma;
-  };
+  const std::vector<double> area = vertex_areas(s.mesh);
   std::vector<Side> sides;
   sides.reserve(s.irradiance.size());
-  double total = 0;
+  double weighted = 0, total = 0;
   for (size_t v = 0; v < s.irradiance.size(); ++v) {
-    sides.push_back({norm(s.irradiance[v]), norm(s.irradiance_stderr[v])});
-    if (!s.two_sided.empty() && s.two_sided[v]) sides.push_back({norm(s.irradiance_back[v]), norm(s.irradiance_stderr_back[v])});
+    if (!(area[v] > 0)) continue;
+    const uint32_t mesh = s.mesh.mesh.empty() ? 0 : s.mesh.mesh[v];
+    const double bias = s.irradiance_bias.empty() ? 0.0 : norm(s.irradiance_bias[v]);
+    sides.push_back({norm(s.irradiance[v]), norm(s.irradiance_stderr[v]), bias, area[v], mesh});
+    if (!s.two_sided.empty() && s.two_sided[v]) {
+      const double back = s.irradiance_bias_back.empty() ? 0.0 : norm(s.irradiance_bias_back[v]);
+      sides.push_back({norm(s.irradiance_back[v]), norm(s.irradiance_stderr_back[v]), back, area[v], mesh});
+    }
   }
-  for (const Side& d : sides) total += d.e;
+  for (const Side& d : sides) weighted += d.e * d.area, total += d.area;
   ErrorSummary out;
-  if (sides.empty() || !(total > 0)) return out;
-  const double floor = 0.01 * total / double(sides.size());
-  std::vector<double> rel;
-  double sq = 0;
-  for (const Side& d : sides)
-    if (d.e >= floor && d.e > 0) rel.push_back(d.sigma / d.e), sq += rel.back() * rel.back();
-  if (rel.empty()) return out;
-  std::sort(rel.begin(), rel.end());
-  out.sides = rel.size();
-  out.rms = std::sqrt(sq / double(rel.size()));
-  out.p50 = quantile(rel, 0.5);
-  out.p90 = quantile(rel, 0.9);
-  out.p99 = quantile(rel, 0.99);
-  out.max = rel.back();
+  if (sides.empty() || !(weighted > 0)) return out;
+  const double floor = 0.01 * weighted / total;
+  std::vector<Side> kept;
+  std::map<uint32_t, ErrorOutliers> by_mesh;
+  double counted_area = 0, outlier_area = 0;
+  for (const Side& d : sides) {
+    if (!(d.e >= floor && d.e > 0)) continue;
+    ++out.sides;
+    counted_area += d.area;
+    out.max = std::max(out.max, d.rel());
+    if (d.rel() > kOutlierError) {
+      ErrorOutliers& o = by_mesh[d.mesh];
+      o.mesh = d.mesh, ++o.sides, o.area += d.area;
+      ++out.outliers, outlier_area += d.area;
+    } else {
+      kept.push_back(d);
+    }
+  }
+  if (out.sides == 0) return out;
+  out.outlier_area = outlier_area / counted_area;
+  for (auto& [mesh, o] : by_mesh) {
+    o.area /= counted_area;
+    out.outlier_meshes.push_back(o);
+  }
+  std::sort(out.outlier_meshes.begin(), out.outlier_meshes.end(),
+            [](const ErrorOutliers& a, const ErrorOutliers& b) { return a.area > b.area || (a.area == b.area && a.mesh < b.mesh); });
+  if (kept.empty()) {
+    out.rms = out.p50 = out.p90 = out.p99 = out.max;
+    return out;
+  }
+  std::sort(kept.begin(), kept.end(), [](const Side& a, const Side& b) { return a.rel() < b.rel(); });
+  double kept_area = 0, sq = 0, noise = 0, bias = 0;
+  for (const Side& d : kept) {
+    kept_area += d.area, sq += d.area * d.rel() * d.rel();
+    noise += d.area * (d.noise / d.e) * (d.noise / d.e), bias += d.area * (d.bias / d.e) * (d.bias / d.e);
+  }
+  out.rms = std::sqrt(sq / kept_area);
+  out.rms_noise = std::sqrt(noise / kept_area), out.rms_bias = std::sqrt(bias / kept_area);
+  out.p50 = quantile(kept, kept_area, 0.5);
+  out.p90 = quantile(kept, kept_area, 0.9);
+  out.p99 = quantile(kept, kept_area, 0.99);
   return out;
 }
 

@@ -51,6 +51,7 @@ std::string option_range(const std::string& setting) {
       {"radius", "must be 0 (the default, from the scene's size) or a length from 1e-18 to 1e18 scene units"},
       {"seed", "must be a whole number from 0 to 18446744073709551615"},
       {"passes", "must be a whole number from 1 to the number of photons"},
+      {"replicates", "must be a whole number from 1 (one scramble) to 4096"},
       {"target_error", "must be 0 (off) or a relative standard error from 1e-6 to 1"},
       {"time_limit", "must be 0 (off) or a number of seconds from 0.001 to 1e9"},
       {"max_edge", "must be 0 (no refinement) or a length from 1e-18 to 1e18 scene units"},
@@ -75,6 +76,7 @@ void validate(const Options& o) {
   if (o.photons == 0) fail("photons");
   if (!length_ok(o.radius)) fail("radius");
   if (o.passes < 1 || o.passes > o.photons) fail("passes");
+  if (o.replicates < 1 || o.replicates > 4096) fail("replicates");
   if (!(o.target_error == 0 || (o.target_error >= 1e-6 && o.target_error <= 1))) fail("target_error");
   if (!(o.time_limit == 0 || (o.time_limit >= 1e-3 && o.time_limit <= 1e9))) fail("time_limit");
   if (!length_ok(o.max_edge)) fail("max_edge");

@@ -39,6 +39,7 @@ void add(VertexSums& to, const VertexSums& d) {
     for (int c = 0; c < 3; ++c) {
       to.sum[v][c] += d.sum[v][c], to.sum_back[v][c] += d.sum_back[v][c];
       to.sq[v][c] += d.sq[v][c], to.sq_back[v][c] += d.sq_back[v][c];
+      to.pass_sq[v][c] += d.pass_sq[v][c], to.pass_sq_back[v][c] += d.pass_sq_back[v][c];
       to.mom_u[v][c] += d.mom_u[v][c], to.mom_v[v][c] += d.mom_v[v][c];
       to.mom_u_back[v][c] += d.mom_u_back[v][c], to.mom_v_back[v][c] += d.mom_v_back[v][c];
     }
@@ -69,7 +70,7 @@ void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
   put(b, head);
   if (kept_) {
     const VertexSums& d = kept_->second;
-    put(b, d.sum), put(b, d.sum_back), put(b, d.sq), put(b, d.sq_back);
+    put(b, d.sum), put(b, d.sum_back), put(b, d.sq), put(b, d.sq_back), put(b, d.pass_sq), put(b, d.pass_sq_back);
     put(b, d.mom_u), put(b, d.mom_v), put(b, d.mom_u_back), put(b, d.mom_v_back);
     put(b, d.hits), put(b, d.hits_back), put(b, d.cand), put(b, d.corrected);
     kept_.reset();  // its memory goes before the message is sent
@@ -88,6 +89,7 @@ void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
     if (last && pass <= *last) throw std::runtime_error("ranks: passes arrived out of order");
     last = pass;
     take(r, at, d.sum), take(r, at, d.sum_back), take(r, at, d.sq), take(r, at, d.sq_back);
+    take(r, at, d.pass_sq), take(r, at, d.pass_sq_back);
     take(r, at, d.mom_u), take(r, at, d.mom_v), take(r, at, d.mom_u_back), take(r, at, d.mom_v_back);
     take(r, at, d.hits), take(r, at, d.hits_back), take(r, at, d.cand), take(r, at, d.corrected);
     add(sums, d);

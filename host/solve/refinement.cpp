@@ -34,6 +34,7 @@ void copy_vertex_sums(const VertexSums& from, size_t j, VertexSums& to, size_t k
   to.mom_u[k] = from.mom_u[j], to.mom_v[k] = from.mom_v[j];
   to.mom_u_back[k] = from.mom_u_back[j], to.mom_v_back[k] = from.mom_v_back[j];
   to.sq[k] = from.sq[j], to.sq_back[k] = from.sq_back[j];
+  to.pass_sq[k] = from.pass_sq[j], to.pass_sq_back[k] = from.pass_sq_back[j];
   to.hits[k] = from.hits[j], to.hits_back[k] = from.hits_back[j];
   to.cand[k] = from.cand[j], to.corrected[k] = from.corrected[j];
 }
@@ -45,6 +46,7 @@ void append_sums(VertexSums& all, const VertexSums& more) {
   cat(all.mom_u, more.mom_u), cat(all.mom_v, more.mom_v), cat(all.mom_u_back, more.mom_u_back);
   cat(all.mom_v_back, more.mom_v_back);
   cat(all.sq, more.sq), cat(all.sq_back, more.sq_back);
+  cat(all.pass_sq, more.pass_sq), cat(all.pass_sq_back, more.pass_sq_back);
   cat(all.hits, more.hits), cat(all.hits_back, more.hits_back), cat(all.cand, more.cand);
   cat(all.corrected, more.corrected);
 }

@@ -28,11 +28,13 @@ class RoundStop {
  public:
   explicit RoundStop(const Options& o) : o_(o) {}
   ~RoundStop() { publish(0); }  // rounds that ended by an exception are over too
-  // After round `round` (from 0): its error reached, its own seconds and the solve's so far.
-  bool done(uint64_t round, double error, double round_seconds, double elapsed) {
+  // After round `round` (from 0): whether its error met the target, whether the target lies at or
+  // below what more photons can reach (the shadow rays' error), its own seconds and the solve's so far.
+  bool done(uint64_t round, bool met, bool floor, double round_seconds, double elapsed) {
     rounds_ = round + 1;
     if (o_.monitor && o_.monitor->stop_rounds.load()) reason_ = "interrupt";
-    else if (o_.target_error > 0 && error <= o_.target_error) reason_ = "target";
+    else if (o_.target_error > 0 && met) reason_ = "target";
+    else if (floor) reason_ = "floor";
     else if (o_.time_limit > 0 && elapsed + round_seconds > o_.time_limit) reason_ = "time";
     else if (rounds_ >= std::numeric_limits<uint64_t>::max() / o_.photons) reason_ = "photons";
     publish(reason_.empty() ? rounds_ : 0);

@@ -30,6 +30,8 @@
 #include "solve/back_sides.h"
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
+#include "solve/replicate_error.h"
+#include "solve/smoothing_bias.h"
 #include "solve/refinement.h"
 #include "common/process_memory.h"
 #include <tpde/devices.h>
@@ -327,18 +329,23 @@ void check_leak(const Tracer& tracer, Solution& sol) {
 
 // Stage: E at every vertex, both sides, per channel (sum * power / disc area, segments carrying
 // power in units of `power` W, or the local-linear fit at a clipped disc), with its standard error
-// (side_stderr; photons: the N independent terms of the sums), plus the direct light of the shadow
-// rays where there are any (their error and the discs' are independent). Also after each round,
-// for the error reached.
-void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons,
+// (side_stderr; photons: the N independent terms of the sums; Sobol photons in `replicates`
+// independently scrambled passes, 0 for independent photons: scaled by their spread,
+// replicate_error.h), plus the direct light of the shadow rays where there are any (their error
+// and the discs' are independent). Also after each round, for the error reached.
+void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, uint64_t replicates,
                     const DirectSides* direct, Solution& sol) {
   const size_t nv = sums.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
+  const SpreadFactors spread = replicates ? spread_factors(sums, sol.mesh, replicates, photons) : SpreadFactors{};
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {  // each vertex its own
     vertex_irradiance(sums, sides, v, power, sol.irradiance[v], sol.irradiance_back[v]);
     vertex_stderr(sums, sides, v, power, n, sol.irradiance_stderr[v], sol.irradiance_stderr_back[v]);
+    if (replicates)
+      for (int c = 0; c < 3; ++c)
+        sol.irradiance_stderr[v][c] *= spread.front[v], sol.irradiance_stderr_back[v][c] *= spread.back[v];
     if (!direct) return;
     for (int c = 0; c < 3; ++c) {
       sol.irradiance[v][c] += direct->e[v][c];
@@ -347,7 +354,30 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
       sol.irradiance_stderr_back[v][c] = std::hypot(sol.irradiance_stderr_back[v][c], direct->se_back[v][c]);
     }
   });
+  SideBias bias = smoothing_bias(sol.mesh, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
+                                 sol.irradiance_stderr, sol.irradiance_stderr_back);
+  sol.irradiance_bias = std::move(bias.front), sol.irradiance_bias_back = std::move(bias.back);
   if (direct) sol.irradiance_direct = direct->e, sol.irradiance_direct_back = direct->e_back;
+}
+
+// The RMS relative error that more photons cannot lower, over the sides error_summary counts: the
+// discs' bias and the shadow rays' noise (`direct`, null without them), put in place of the
+// solution's standard errors for the summary.
+double photon_free_error(const Solution& sol, const DirectSides* direct) {
+  Solution s;
+  s.mesh = sol.mesh;  // a copy per round: cheap beside the round's passes
+  s.irradiance = sol.irradiance, s.irradiance_back = sol.irradiance_back;
+  s.irradiance_bias = sol.irradiance_bias, s.irradiance_bias_back = sol.irradiance_bias_back;
+  s.two_sided = sol.two_sided;
+  if (direct) s.irradiance_stderr = direct->se, s.irradiance_stderr_back = direct->se_back;
+  else s.irradiance_stderr.assign(sol.irradiance.size(), {0, 0, 0}), s.irradiance_stderr_back = s.irradiance_stderr;
+  return error_summary(s).rms;
+}
+
+std::string percent(double f) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g%%", 100 * f);
+  return b;
 }
 
 // Stage: B = pi Le + rho E, on both sides, rho from Kd or the texture around the vertex (E from
@@ -389,6 +419,8 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   // are sized for them as in a single-process run of that many passes.
   Options o = options;
   o.passes = std::max<uint64_t>(o.passes, uint64_t(split.size()));
+  // Sobol photons in independently scrambled passes, for their error bars (replicate_error.h).
+  if (o.sampler == Sampler::Sobol && o.replicates > 1) o.passes = std::max(o.passes, std::min(o.replicates, o.photons));
   validate(o);
   check_lights(scene, o);
   Solution sol;
@@ -453,6 +485,8 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   check_cancel(o.monitor);
   const DirectSides* dsides = direct ? &direct_sides : nullptr;
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
+  // The independently scrambled passes so far (Sobol photons; 0: independent photons).
+  auto replicates = [&] { return o.sampler == Sampler::Sobol && o.replicates > 1 ? st.passes : uint64_t(0); };
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
     run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
@@ -464,30 +498,28 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       if (done) break;
       continue;
     }
-    // The rounds stop on the photons' error: the shadow rays' is fixed once traced, and more
-    // photons cannot lower it (counted in, a target below it would never be met).
-    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, nullptr, sol);
-    if (dsides)
-      for (size_t v = 0; v < sol.irradiance.size(); ++v)
-        for (int c = 0; c < 3; ++c)
-          sol.irradiance[v][c] += dsides->e[v][c], sol.irradiance_back[v][c] += dsides->e_back[v][c];
+    // The rounds judge the error the solution reports (error_summary), the shadow rays' included.
+    set_irradiance(sums, sides, unit_power / double(st.photons), st.photons, replicates(), dsides, sol);
     const ErrorSummary round_error = error_summary(sol);
+    // What more photons cannot lower: at the target or above it, the rounds cannot meet it.
+    if (o.target_error > 0) st.error_floor = photon_free_error(sol, dsides);
     // No target is met on too few crossings to tell an error from (one photon's spread is 0), nor
     // where no side is lit: the rounds go on (to the time limit or the index space).
     uint64_t crossings = 0;
     for (const uint64_t h : sums.hits) crossings += h;
     for (const uint64_t h : sums.hits_back) crossings += h;
     const bool measurable = round_error.sides > 0 && crossings >= kMinCrossings * round_error.sides;
-    const double error = measurable ? round_error.rms : 1.0;
+    const bool met = measurable && round_error.meets(o.target_error);
+    st.round_error = measurable ? round_error.rms : 0.0;
     if (log) {
-      char line[128];
-      std::snprintf(line, sizeof line, "round %llu: %llu photons, relative standard error %.3g%%",
-                    (unsigned long long)(round + 1), (unsigned long long)st.photons, 100 * error);
+      std::string line = "round " + std::to_string(round + 1) + ": " + std::to_string(st.photons) + " photons, " +
+                         (measurable ? "relative error " + percent(st.round_error) : "too few disc crossings to measure the error");
+      if (round_error.outliers) line += ", outliers " + percent(round_error.outlier_area) + " of the area";
       log(line);
     }
-    if (split.agree(stop.done(round, error, since(t_round), since(t_start)) ? 1 : 0)) break;
+    const bool floor = o.target_error > 0 && st.error_floor >= o.target_error;
+    if (split.agree(stop.done(round, met, floor, since(t_round), since(t_start)) ? 1 : 0)) break;
   }
-  count_passes(pc, sums, st);
   split.gather_seconds(st);
   st.rounds = stop.rounds(), st.stopped_by = stop.reason();
   st.convex_meshes = tracer->convex_meshes();
@@ -521,11 +553,16 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     for (size_t v = 0; v < direct_sides.size(); ++v)
       st.direct_samples += direct_sides.samples[v] + direct_sides.samples_back[v];
   }
-  set_irradiance(sums, sides, power, st.photons, dsides, sol);
+  count_passes(pc, sums, st);  // after the refinement: its vertices' crossings count too
+  set_irradiance(sums, sides, power, st.photons, replicates(), dsides, sol);
   finish(scene, o, sums, std::move(sides), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;
   st.error_rms = es.rms, st.error_p50 = es.p50, st.error_p90 = es.p90, st.error_p99 = es.p99, st.error_max = es.max;
+  st.error_noise = es.rms_noise, st.error_bias = es.rms_bias;
+  st.error_outliers = es.outliers, st.error_outlier_area = es.outlier_area;
+  for (const ErrorOutliers& e : es.outlier_meshes)
+    st.error_outlier_meshes.push_back({e.mesh < scene.meshes.size() ? scene.meshes[e.mesh].name : std::string(), e.sides, e.area});
   st.total_seconds = since(t_start);
   return sol;
 }

@@ -6,6 +6,9 @@
 namespace tpde {
 
 std::string Stats::to_json() const {
+  nlohmann::json outlier_meshes = nlohmann::json::array();
+  for (const OutlierMesh& m : error_outlier_meshes)
+    outlier_meshes.push_back({{"mesh", m.mesh}, {"sides", m.sides}, {"area", m.area}});
   const nlohmann::json j = {{"device", device},
                             {"photons", photons},
                             {"segments", segments},
@@ -59,13 +62,20 @@ std::string Stats::to_json() const {
                             {"ranks", ranks},
                             {"rank_trace_seconds", rank_trace_seconds},
                             {"rank_estimate_seconds", rank_estimate_seconds},
-                            {"relative_stderr",
+                            {"relative_error",
                              {{"sides", error_sides},
                               {"rms", error_rms},
+                              {"noise", error_noise},
+                              {"bias", error_bias},
                               {"p50", error_p50},
                               {"p90", error_p90},
                               {"p99", error_p99},
-                              {"max", error_max}}},
+                              {"max", error_max},
+                              {"outliers", error_outliers},
+                              {"outlier_area", error_outlier_area},
+                              {"outlier_meshes", outlier_meshes},
+                              {"round", round_error},
+                              {"floor", error_floor}}},
                             {"candidates", candidates},
                             {"hits", hits},
                             {"boundary_corrected_hits", boundary_corrected},

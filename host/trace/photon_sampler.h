@@ -1,9 +1,10 @@
 // The numbers one photon draws: with the Sobol sampler its first kSobolDims draws (source choice,
 // start point, direction, then the first bounce's roulette and direction) are the dimensions of
 // point (index mod 2^32) of the scrambled Sobol sequence (common/sobol.h), scrambled per dimension
-// by the seed and index / 2^32; every later draw, and every draw of the random sampler, comes from
-// the photon's own counter-based stream (common/rng.h). Either way the numbers depend on (seed,
-// index) alone.
+// by the seed, index / 2^32 and the photon's replicate (its pass: passes scrambled independently
+// give the error bars their spread, solve/replicate_error.h); every later draw, and every draw of
+// the random sampler, comes from the photon's own counter-based stream (common/rng.h). Either way
+// the numbers depend on (seed, index, replicate) alone.
 #pragma once
 #include <cstdint>
 
@@ -14,10 +15,11 @@ namespace tpde {
 
 class PhotonSampler {
  public:
-  PhotonSampler(uint64_t seed, uint64_t index, bool sobol)
+  PhotonSampler(uint64_t seed, uint64_t index, bool sobol, uint64_t replicate = 0)
       : rng_(seed, index), sobol_(sobol) {
     if (sobol) {
       scramble_ = splitmix64_mix(seed * 0xD6E8FEB86659FD93ull ^ splitmix64_mix((index >> 32) + 0x5851F42D4C957F2Dull));
+      if (replicate) scramble_ = splitmix64_mix(scramble_ ^ splitmix64_mix(replicate * 0xA0761D6478BD642Full));
       point_ = sobol32_point(uint32_t(index));
     }
   }

@@ -409,7 +409,7 @@ std::array<float, 3> reflectance_at(const Tracer::Surface& sf, const Scene& s, u
 }  // namespace
 
 void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Segment>& segs, TraceStats& st) const {
-  PhotonSampler rng(cfg.seed, index, cfg.sobol);
+  PhotonSampler rng(cfg.seed, index, cfg.sobol, cfg.replicate);
   // The source in proportion to its power, a start point and a direction (emitters.h); the
   // power carried is in units of the scene's luminance power P (power_scale()): about 1/N
   // whatever the scene's units, where floats neither overflow nor lose bits to denormals.

@@ -27,6 +27,7 @@ struct TraceConfig {
   uint64_t max_bounces = 64;
   bool count_back_hits = false;  // count, per scene triangle, the segments that hit it from behind
   bool sobol = false;            // the first draws of each photon from scrambled Sobol (photon_sampler.h)
+  uint64_t replicate = 0;        // the Sobol scramble's replicate (photon_sampler.h): the pass, over the rounds
   bool indirect_only = false;    // store only segments after a diffuse bounce (the direct light comes from rays)
 };
 

@@ -75,6 +75,11 @@ struct Options {
   uint64_t seed = 1;
   Sampler sampler = Sampler::Sobol;  // bench/sampler.sh: less error at equal photons on the exact scenes
   uint64_t passes = 1;
+  // Sobol photons are traced in at least this many passes (at most one per photon), each scrambled
+  // independently: the spread between them is what the error bars measure (solve/replicate_error.h).
+  // 1: one scramble over all passes, a little more accurate without --direct rays, and bars from
+  // the sums of squares, which are then too wide.
+  uint64_t replicates = 8;
   // Rounds: with either set, photons are traced in rounds of `photons` each (photons k N .. (k+1) N
   // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)
   // is at most target_error, or another round would end after time_limit seconds from the start of

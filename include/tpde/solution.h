@@ -53,9 +53,22 @@ struct Stats {
   double direct_seconds = 0;
   uint64_t direct_rays = 0, direct_samples = 0;
   double reflectance_seconds = 0;  // the vertices' texture averages (vertex_reflectance; after the estimate)
-  // The relative standard errors of the vertex sides counted by error_summary (below).
+  // The relative errors of the vertex sides counted by error_summary (below), and its outliers
+  // (their sides, their fraction of the counted area, and per mesh: its name, sides, area fraction).
   uint64_t error_sides = 0;
   double error_rms = 0, error_p50 = 0, error_p90 = 0, error_p99 = 0, error_max = 0;
+  double error_noise = 0, error_bias = 0;  // the RMS's parts
+  uint64_t error_outliers = 0;
+  double error_outlier_area = 0;
+  struct OutlierMesh {
+    std::string mesh;
+    uint64_t sides = 0;
+    double area = 0;
+  };
+  std::vector<OutlierMesh> error_outlier_meshes;
+  // With rounds: the error of the last round, on the mesh before any refinement (what the rounds
+  // judged), and the error more photons cannot lower (the shadow rays' and the discs' bias).
+  double round_error = 0, error_floor = 0;
   double trace_seconds = 0, build_seconds = 0, estimate_seconds = 0, total_seconds = 0;
   // Parts of build_seconds: the Embree scene, the pilot trace, the crease probes, the buckets and
   // the tile pairing (of every pass).
@@ -81,6 +94,10 @@ struct Solution {
   // to a vertex's sum, so Var E = (P / A)^2 (sum (w f)^2 - (sum w f)^2 / N) over its crossings'
   // weights w f, N photons, P the power scale and A the disc area (radiosity's is rho times it).
   std::vector<std::array<double, 3>> irradiance_stderr, irradiance_stderr_back;
+  // The disc's smoothing bias (signed, W/m^2 per channel: the estimate minus the irradiance at the
+  // vertex, to second order; solve/smoothing_bias.h), not in irradiance_stderr. The combined error
+  // of a side is sqrt(stderr^2 + bias^2).
+  std::vector<std::array<double, 3>> irradiance_bias, irradiance_bias_back;
   // With --direct rays (Options::direct): the part of irradiance* from the shadow rays (the rest
   // is the discs' light after a diffuse bounce); empty otherwise.
   std::vector<std::array<double, 3>> irradiance_direct, irradiance_direct_back;
@@ -92,16 +109,34 @@ struct Solution {
   Stats stats;
 };
 
-// The relative standard error of a solution: per vertex side (the front of every vertex, the back
-// where it was estimated) |sigma| / |E| over the three channels (Euclidean norm; sigma / E on a
-// grey scene), over the sides whose |E| is at least 1% of the mean |E| of all those sides (dark
-// corners do not dominate it, unlit sides do not count). Quantiles are of the sides counted.
-// --target-error counts as met only once the photons crossed the discs kMinCrossings times per
-// counted side on average: a spread of fewer says nothing (one photon's is 0).
+// The relative error of a solution, over its surface. Per vertex side (the front of every vertex,
+// the back where it was estimated): |sigma| / |E| over the three channels (Euclidean norm; sigma /
+// E on a grey scene), sigma the combined error sqrt(stderr^2 + bias^2) (the photons' and the
+// shadow rays' noise, and the discs' smoothing bias). Each
+// side weighs by its vertex's area (a third of its triangles'); the sides counted are those whose
+// |E| is at least 1% of the area-weighted mean (dark corners do not dominate it, unlit sides do
+// not count). A side whose relative error exceeds kOutlierError measured nothing (a clipped corner
+// few photons cross): it is an outlier, counted with its area and mesh, and left out of the RMS
+// and the percentiles, which are area-weighted. --target-error X is met when the RMS is at most X
+// and outliers cover at most kMaxOutlierArea of the counted area, once the photons crossed the
+// discs kMinCrossings times per counted side on average: a spread of fewer says nothing (one
+// photon's is 0).
 constexpr uint64_t kMinCrossings = 10;
+constexpr double kOutlierError = 1.0, kMaxOutlierArea = 0.01;
+struct ErrorOutliers {
+  uint32_t mesh = 0;   // scene mesh
+  uint64_t sides = 0;  // its outlier sides
+  double area = 0;     // their area, a fraction of the counted sides'
+};
 struct ErrorSummary {
-  uint64_t sides = 0;  // vertex sides counted
-  double rms = 0, p50 = 0, p90 = 0, p99 = 0, max = 0;
+  uint64_t sides = 0;  // vertex sides counted, outliers included
+  double rms = 0, p50 = 0, p90 = 0, p99 = 0;  // over the counted sides that are not outliers
+  double rms_noise = 0, rms_bias = 0;         // the parts of rms: its noise and its bias alone
+  double max = 0;                             // over all counted sides
+  uint64_t outliers = 0;
+  double outlier_area = 0;                    // a fraction of the counted sides' area
+  std::vector<ErrorOutliers> outlier_meshes;  // the most area first
+  bool meets(double target) const { return sides > 0 && rms <= target && outlier_area <= kMaxOutlierArea; }
 };
 ErrorSummary error_summary(const Solution& s);
 

@@ -148,6 +148,7 @@ def test_arrays_equal_the_cli_ply_bit_for_bit(tmp_path):
         assert np.array_equal(ply["radiosity_" + ch], r.radiosity[:, c].astype(np.float32))
         assert np.array_equal(ply["back_irradiance_" + ch], r.irradiance_back[:, c].astype(np.float32))
         assert np.array_equal(ply["irradiance_stderr_" + ch], r.stderr[:, c].astype(np.float32))
+        assert np.array_equal(ply["irradiance_bias_" + ch], r.bias[:, c].astype(np.float32))
     assert np.array_equal(ply["x"], r.positions[:, 0].astype(np.float32))
     # And Result.save writes the same file as the CLI.
     mine = tmp_path / "py.ply"

@@ -139,6 +139,8 @@ class Result:
     radiosity_back = property(lambda self: _array(self._native.radiosity_back))
     stderr = property(lambda self: _array(self._native.irradiance_stderr), doc="(V, 3) standard error of E")
     stderr_back = property(lambda self: _array(self._native.irradiance_stderr_back))
+    bias = property(lambda self: _array(self._native.irradiance_bias), doc="(V, 3) the disc's smoothing bias of E (signed)")
+    bias_back = property(lambda self: _array(self._native.irradiance_bias_back))
     irradiance_direct = property(lambda self: _array(self._native.irradiance_direct),
                                  doc="(V, 3) the shadow rays' part of E (empty with direct='photons')")
     irradiance_direct_back = property(lambda self: _array(self._native.irradiance_direct_back))
