@@ -5,11 +5,18 @@
 # and every shared scene with a light (Sponza and Sibenik under README's sky and sun), each on the
 # CPU path and PoCL. Prints per run the sample vertices, wall seconds and peak resident memory
 # (GNU time), the shares of the run that the crease probes and the refinement take (--stats), and
-# PoCL's wall time over the CPU path's. Usage: bench/interior.sh [--scenes "a b"]
+# PoCL's wall time over the CPU path's; --write-docs puts the table into docs/performance.md
+# between its interior markers. Usage: bench/interior.sh [--scenes "a b"] [--write-docs]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scenes=""
-[ "${1:-}" = "--scenes" ] && scenes=$2
+scenes="" write_docs=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --scenes) scenes=$2; shift 2 ;;
+    --write-docs) write_docs=1; shift ;;
+    *) echo "unknown argument $1" >&2; exit 2 ;;
+  esac
+done
 bash scripts/build.sh -DTPDE_BUILD_BENCH=ON >/dev/null
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
 mkdir -p "$POCL_CACHE_DIR" build/bench/interior
@@ -39,7 +46,7 @@ for name in "${order[@]}"; do
     echo "$name $dev $(cat "$work/time.txt")" >>"$work/runs.txt"
   done
 done
-/usr/bin/python3 - "$work" <<'PY'
+/usr/bin/python3 - "$work" >"$work/table.md" <<'PY'
 import json, sys
 work = sys.argv[1]
 runs = {}
@@ -57,3 +64,14 @@ for name, r in runs.items():
         print(f"| {name} | {st['vertices']} | {'CPU path' if dev == 'cpu' else 'PoCL'} | {r[dev][0]:.2f} | "
               f"{r[dev][1]:.0f} | {100 * st['clip_seconds'] / t:.0f}% | {100 * st['refine_seconds'] / t:.0f}% | {ratio} |")
 PY
+cat "$work/table.md"
+if [ "$write_docs" = 1 ]; then
+  /usr/bin/python3 - "$work/table.md" docs/performance.md <<'PY'
+import sys
+table = open(sys.argv[1]).read().rstrip("\n")
+doc = open(sys.argv[2]).read()
+begin, end = "<!-- interior: begin (bench/interior.sh --write-docs) -->", "<!-- interior: end -->"
+i, j = doc.index(begin) + len(begin), doc.index(end)
+open(sys.argv[2], "w").write(doc[:i] + "\n" + table + "\n" + doc[j:])
+PY
+fi

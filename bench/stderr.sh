@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Are the error bars honest? tpde-bench-sweep on the four exact scenes at 1 M photons, a fixed
-# radius and the default rule, with independent photons (random), Sobol photons in 8 independently
-# scrambled passes (sobol, the default) and in one scramble (sobol:1, --replicates 1), the direct
+# radius and the default rule, with independent photons (random), Sobol photons in 4 independently
+# scrambled passes (sobol, the default), in 8 (sobol:8) and in one scramble (sobol:1, --replicates 1), the direct
 # light from the discs (--direct photons) so that the photons' bars are the whole error bars. Prints
 # the true RMS error and the fractions of vertices within 1 and 2 standard errors of the exact
 # answer (honest: 68.3% and 95.4%), averaged over the seeds. The light over the floor and the
@@ -23,7 +23,7 @@ done
 [ -x build/tpde-bench-sweep ] || bash scripts/build.sh -DTPDE_BUILD_BENCH=ON
 mkdir -p build/bench
 ./build/tpde-bench-sweep --estimators cpu --radii 0.025,sphere --photons "$photons" --seeds "$seeds" --direct photons \
-  --samplers random,sobol,sobol:1 --dir build/bench/stderr > build/bench/stderr.csv
+  --samplers random,sobol,sobol:8,sobol:1 --dir build/bench/stderr > build/bench/stderr.csv
 /usr/bin/python3 - build/bench/stderr.csv "$photons" "$seeds" > build/bench/stderr.md <<'PY'
 import csv, math, sys
 from collections import defaultdict
@@ -31,7 +31,7 @@ rows = defaultdict(list)
 for r in csv.DictReader(open(sys.argv[1])):
     rule = "r = 0.025 R" if r["rule"] == "fixed" else "sphere rule"
     rows[(r["scene"], rule, r["sampler"])].append(r)
-names = {"random": "random", "sobol": "sobol (8 scrambles)", "sobol:1": "sobol:1 (one scramble)"}
+names = {"random": "random", "sobol": "sobol (4 scrambles)", "sobol:8": "sobol:8", "sobol:1": "sobol:1 (one scramble)"}
 print("| scene | radius | sampler | RMS error | within 1 bar | within 2 bars | noise bars alone: 1 | 2 |")
 print("|---|---|---|---|---|---|---|---|")
 for (scene, rule, sampler), rs in rows.items():

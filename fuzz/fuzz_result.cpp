@@ -13,25 +13,11 @@
 
 #include <tpde/tpde.h>
 
+#include "fuzz_util.h"
+
 namespace {
 
-// The result files go to a RAM file system where there is one (see fuzz_scene.cpp).
-std::string dir() {
-  static std::string d = [] {
-    std::error_code ec;
-    const std::filesystem::path root =
-        std::filesystem::is_directory("/dev/shm", ec) ? "/dev/shm" : std::filesystem::temp_directory_path();
-    auto p = root / ("tpde-fuzz-result-" + std::to_string(getpid()));
-    std::filesystem::create_directories(p);
-    return p.string();
-  }();
-  static const bool cleanup = std::atexit([] {
-    std::error_code ignored;
-    std::filesystem::remove_all(d, ignored);
-  }) == 0;
-  (void)cleanup;
-  return d;
-}
+std::string dir() { return tpde::fuzz::scratch_dir("result"); }
 
 void check(bool ok) {
   if (!ok) std::abort();

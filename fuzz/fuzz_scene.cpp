@@ -22,6 +22,8 @@
 
 #include <tpde/tpde.h>
 
+#include "fuzz_util.h"
+
 #include "apps/cli_options.h"
 #include "apps/output_paths.h"
 
@@ -29,25 +31,7 @@ namespace {
 
 const char* kDefaultMtl = "newmtl lamp\nKd 0.2 0.2 0.2\nKe 3 3 3\nnewmtl w\nKd 0.7 0.6 0.5\n";
 
-// The scene files go to a RAM file system where there is one: on ext4, rewriting a file and
-// closing it flushes it to disk (auto_da_alloc), which cost a tenth of each run.
-std::string dir() {
-  static std::string d = [] {
-    std::error_code ec;
-    const std::filesystem::path root =
-        std::filesystem::is_directory("/dev/shm", ec) ? "/dev/shm" : std::filesystem::temp_directory_path();
-    auto p = root / ("tpde-fuzz-" + std::to_string(getpid()));
-    std::filesystem::create_directories(p);
-    return p.string();
-  }();
-  // Registered after d is built, so it runs before d is destroyed (exit handlers run in reverse).
-  static const bool cleanup = std::atexit([] {
-    std::error_code ignored;
-    std::filesystem::remove_all(d, ignored);
-  }) == 0;
-  (void)cleanup;
-  return d;
-}
+std::string dir() { return tpde::fuzz::scratch_dir("scene"); }
 
 // The part of `text` after the line `marker` (up to the next marker), and whether it was there.
 bool part(const std::string& text, const std::string& marker, std::string* out) {

@@ -28,19 +28,7 @@ using Clock = std::chrono::steady_clock;
 
 test::CliOutcome run(const std::string& args) { return test::run_cli(args); }
 
-// tpde-cl started with `args`, stdout and stderr into `log`, not waited for.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen(log.c_str(), "w", stderr) || !freopen(log.c_str(), "a", stdout)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(TPDE_CLI)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(TPDE_CLI, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log) { return test::spawn_cli(args, log); }
 
 // Whether `text` appears in `log` within `seconds`.
 bool wait_for(const fs::path& log, const std::string& text, double seconds) {

@@ -60,7 +60,7 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   // discs are in it. A whole disc's E is a Poisson count of mean lambda = 2 pi A / phi times
   // phi / A, so sigma = 2 pi / sqrt(lambda); the fit's variance is at most kMaxFitVariance times
   // the plain estimate's, and a crossing's boundary factor is at most 4.
-  double z_whole = 0, z_clipped = 0, peak = 0, lambda_min = 1e300;
+  double z_whole = 0, z_clipped = 0, peak = 0, lambda_min = 1e300, z_high = 0;
   for (size_t v = 0; v < on.mesh.size(); ++v) {
     const double a = on.disc_area[v], lambda = kFurnace * a / phi, sigma = kFurnace / std::sqrt(lambda);
     const double z = std::fabs(on.irradiance[v][0] - kFurnace) / sigma;
@@ -68,15 +68,17 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
     (whole ? z_whole : z_clipped) = std::max(whole ? z_whole : z_clipped, z);
     peak = std::max(peak, on.irradiance[v][0]);
     lambda_min = std::min(lambda_min, lambda);
+    z_high = std::max(z_high, (on.irradiance[v][0] - kFurnace) / on.irradiance_stderr[v][0]);
   }
   std::printf("furnace E: max |z| %.2f at whole discs, %.2f at clipped ones (sigma from the photon count); peak %.4f = "
               "2 pi (1 + %.2f / sqrt(lambda_min = %.0f))\n", z_whole, z_clipped, peak, (peak / kFurnace - 1) * std::sqrt(lambda_min),
               lambda_min);
   EXPECT_LE(z_whole, 5.0);
   EXPECT_LE(z_clipped, 5.0 * std::sqrt(kMaxFitVariance));
-  // No vertex beyond six standard errors of the least-sampled disc (a boundary factor of 1000 or
-  // a fit row gone wrong would put some far above: 5.1 measured).
-  EXPECT_LE(peak, kFurnace * (1 + 6 / std::sqrt(lambda_min)));
+  // No vertex above six of its own standard errors (the fit's included: sqrt(kappa) times a whole
+  // disc's at a clipped one); a boundary factor of 1000 or a fit row gone wrong would put some far
+  // above.
+  EXPECT_LE(z_high, 6.0) << "peak " << peak;
 
   auto edge = [&](const Solution& s) {
     return [&s](size_t v) { auto g = gaps(s.mesh.pos[v]); return g[1] < 1e-4f && g[2] > 0.15f; };

@@ -31,15 +31,7 @@ struct Measured {
 // tpde-cl with `args` (stdout and stderr to `log`), its exit status and peak resident memory.
 Measured run_measured(const std::vector<std::string>& args, const std::string& log) {
   const auto t0 = std::chrono::steady_clock::now();
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen(log.c_str(), "w", stderr) || !freopen(log.c_str(), "a", stdout)) _exit(126);
-    std::vector<char*> argv{const_cast<char*>(TPDE_CLI)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(TPDE_CLI, argv.data());
-    _exit(127);
-  }
+  const pid_t pid = test::spawn_cli(args, log);
   int st = 0;
   struct rusage ru {};
   Measured r;

@@ -95,16 +95,16 @@ TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
   for (size_t v = 0; v < t.irradiance.size(); ++v) ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
 }
 
-// Sobol photons: each round is Options::replicates (8) passes, each scrambled by its index over the
-// rounds; k rounds are one run of 8 k passes, error bars included, bit for bit.
+// Sobol photons: each round is Options::replicates (4) passes, each scrambled by its index over the
+// rounds; k rounds are one run of 4 k passes, error bars included, bit for bit.
 TEST(Rounds, SobolRoundsEqualOneRunOfAsManyPasses) {
   const Scene s = furnace("rounds-sobol");
   const double e1 = solve_furnace(s, kRound, 1, 0, 0, Sampler::Sobol).stats.error_rms;
   const Solution t = solve_furnace(s, kRound, 1, e1 / std::sqrt(2.5), 0, Sampler::Sobol);
   const uint64_t k = t.stats.rounds;
   ASSERT_GE(k, 2u);
-  EXPECT_EQ(t.stats.passes, 8 * k);
-  const Solution one = solve_furnace(s, k * kRound, 8 * k, 0, 0, Sampler::Sobol);
+  EXPECT_EQ(t.stats.passes, 4 * k);
+  const Solution one = solve_furnace(s, k * kRound, 4 * k, 0, 0, Sampler::Sobol);
   for (size_t v = 0; v < t.irradiance.size(); ++v) {
     ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
     ASSERT_EQ(one.irradiance_stderr[v][0], t.irradiance_stderr[v][0]) << "vertex " << v;

@@ -113,8 +113,9 @@ TEST(StandardError, LightOverBlackFloorIsHonestAgainstTheDiscAverage) {
   h.finish(289);
 }
 
-// Sobol photons: the bars come from K = 8 independently scrambled passes, pooled over each vertex
-// and its (4 to 8) mesh neighbours: at least 7 x 5 = 35 degrees of freedom.
+// Sobol photons: the bars come from K = 4 independently scrambled passes, pooled over each vertex
+// and its neighbours within two edges (at least 6 on these grids, corners included): at least
+// 3 x 6 = 18 degrees of freedom.
 void sobol_photons(Options& o) { o.sampler = Sampler::Sobol; }
 
 TEST(StandardError, FurnaceIsHonestUnderSobol) {
@@ -124,13 +125,13 @@ TEST(StandardError, FurnaceIsHonestUnderSobol) {
   write_furnace_box((dir / "box.obj").string(), fb);
   const uint64_t photons = 1000000;
   const Solution sol = test::solve_obj((dir / "box.obj").string(), photons, 0.1f, sobol_photons);
-  ASSERT_EQ(sol.stats.passes, 8u);
+  ASSERT_EQ(sol.stats.passes, 4u);
   const double exact = M_PI * fb.radiance / (1 - fb.reflectance);
   const double phi = M_PI * fb.radiance * 6 * fb.size * fb.size / double(photons);
   Honesty h;
   for (size_t v = 0; v < sol.mesh.size(); ++v)
     h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], exact, exact * sol.disc_area[v] / phi);
-  h.finish(400, 35);
+  h.finish(400, 18);
 }
 
 TEST(StandardError, LightOverBlackFloorIsHonestUnderSobol) {
@@ -152,5 +153,5 @@ TEST(StandardError, LightOverBlackFloorIsHonestUnderSobol) {
     const double ref = lambert_floor_disc_average(light, x, r, L);
     h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], ref, ref * sol.disc_area[v] / phi);
   }
-  h.finish(289, 35);
+  h.finish(289, 18);
 }

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <tpde/devices.h>
 #include <tpde/load.h>
@@ -104,5 +105,19 @@ inline CliOutcome run_shell(const std::string& command) {
 // tpde-cl run through the shell with `args`.
 // tpde-cl run through the shell with `args`.
 inline CliOutcome run_cli(const std::string& args) { return run_shell(std::string(TPDE_CLI) + " " + args); }
+
+// tpde-cl started with `args`, its stdout and stderr into `log`, not waited for (its pid).
+inline pid_t spawn_cli(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen(log.c_str(), "w", stderr) || !freopen(log.c_str(), "a", stdout)) _exit(126);
+    std::vector<char*> argv{const_cast<char*>(TPDE_CLI)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(TPDE_CLI, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
 
 }  // namespace tpde::test

@@ -152,13 +152,18 @@ TPDE_AVX2_CLONES void midpoint_sums(const TextureMips& mip, int level, const std
 
 }  // namespace
 
+std::vector<uint8_t> used_textures(const Scene& scene, const SampleMesh& m) {
+  std::vector<uint8_t> used(scene.textures.size(), 0);
+  for (const auto& tri : m.tris)
+    if (const int32_t map = scene.materials[m.material[tri[0]]].kd_map; map >= 0) used[size_t(map)] = 1;
+  return used;
+}
+
 std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& m) {
   std::vector<std::array<float, 3>> rho(m.size());
   for (size_t v = 0; v < m.size(); ++v) rho[v] = scene.materials[m.material[v]].reflectance();
   // Mip pyramids of the textures some face uses, freed on return.
-  std::vector<char> used(scene.textures.size(), 0);
-  for (const auto& tri : m.tris)
-    if (const int32_t map = scene.materials[m.material[tri[0]]].kd_map; map >= 0) used[size_t(map)] = 1;
+  const std::vector<uint8_t> used = used_textures(scene, m);
   std::vector<std::unique_ptr<TextureMips>> mips(scene.textures.size());
   tbb::parallel_for(size_t(0), mips.size(), [&](size_t i) {
     if (used[i]) mips[i] = std::make_unique<TextureMips>(scene.textures[i]);

@@ -66,4 +66,8 @@ std::array<float, 3> sample_texture(const Texture& t, float u, float v);
 // triangle covering many texels is sampled on a coarser mip level (at most 32^2 samples).
 std::vector<std::array<float, 3>> vertex_reflectance(const Scene& scene, const SampleMesh& mesh);
 
+// Per scene texture, 1 where a triangle of `mesh` is textured by it: the textures whose mip
+// pyramids vertex_reflectance builds (and the memory plan counts).
+std::vector<uint8_t> used_textures(const Scene& scene, const SampleMesh& mesh);
+
 }  // namespace tpde

@@ -392,6 +392,16 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
   sol.hits_back = sums.hits_back;
   for (const auto* f : {&sides.fit, &sides.fit_back})
     for (const auto& row : *f) sol.stats.fitted_vertices += row[0] > 0;
+  // Clipped sides the fit left to the plain estimate (a free region too small or too irregular
+  // for a well-conditioned fit: moment_fit.h).
+  if (!sides.fit.empty())
+    for (size_t v = 0; v < nv; ++v) {
+      if (sides.is_given(v)) continue;
+      const float whole = float(M_PI) * sides.radius[v] * sides.radius[v];
+      sol.stats.fit_fallbacks += sides.area[v] < 0.999f * whole && sides.fit[v][0] <= 0;
+      if (!sol.two_sided.empty() && sol.two_sided[v])
+        sol.stats.fit_fallbacks += sides.area_back[v] < 0.999f * whole && sides.fit_back[v][0] <= 0;
+    }
   const std::vector<float3> fn = m.winding_normals();
   const auto t0 = Clock::now();
   const std::vector<std::array<float, 3>> rho = vertex_reflectance(scene, m);
@@ -453,9 +463,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   check_cancel(o.monitor);
 
   uint64_t pyramids = 0;  // the mip pyramids vertex_reflectance builds, of the textures the mesh uses
-  std::vector<uint8_t> used(scene.textures.size(), 0);
-  for (const uint32_t mat : sol.mesh.material)
-    if (scene.materials[mat].kd_map >= 0) used[size_t(scene.materials[mat].kd_map)] = 1;
+  const std::vector<uint8_t> used = used_textures(scene, sol.mesh);
   for (size_t t = 0; t < used.size(); ++t)
     if (used[t]) pyramids += TextureMips::bytes(scene.textures[t].width, scene.textures[t].height);
   MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, pyramids, st, log);

@@ -85,6 +85,7 @@ std::string Stats::to_json() const {
                             {"corrections", corrections},
                             {"clipped_vertices", clipped_vertices},
                             {"fitted_vertices", fitted_vertices},
+                            {"fit_fallbacks", fit_fallbacks},
                             {"refine_rounds", refine_rounds},
                             {"refined_vertices", refined_vertices},
                             {"refine_seconds", refine_seconds},

@@ -79,7 +79,7 @@ struct Options {
   // independently: the spread between them is what the error bars measure (solve/replicate_error.h).
   // 1: one scramble over all passes, a little more accurate without --direct rays, and bars from
   // the sums of squares, which are then too wide.
-  uint64_t replicates = 8;
+  uint64_t replicates = 4;  // bench/stderr.sh: honest bars at half the cost in accuracy of 8
   // Rounds: with either set, photons are traced in rounds of `photons` each (photons k N .. (k+1) N
   // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)
   // is at most target_error, or another round would end after time_limit seconds from the start of

@@ -19,6 +19,7 @@ struct Stats {
   uint64_t photons = 0, segments = 0, vertices = 0, triangles = 0, capped_photons = 0, escaped_segments = 0;
   uint64_t candidates = 0, hits = 0, bucket_bytes = 0, device_bytes = 0, clipped_vertices = 0;
   uint64_t fitted_vertices = 0;  // clipped disc sides that took the local-linear fit
+  uint64_t fit_fallbacks = 0;    // clipped disc sides it left to the plain estimate (ill-conditioned)
   uint64_t refine_rounds = 0, refined_vertices = 0;  // --refine auto: rounds run, vertices added
   double refine_seconds = 0;
   // --refine auto: passes it traced again, passes' segments it kept for its rounds (solve/refinement.cpp)

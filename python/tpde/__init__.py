@@ -129,8 +129,15 @@ class Result:
 
     def __init__(self, native):
         self._native = native
+        self._positions = None
 
-    positions = property(lambda self: _array(self._native.positions), doc="(V, 3) float64 world coordinates")
+    @property
+    def positions(self):
+        """(V, 3) float64 world coordinates (computed once: the solution holds them relative to the scene's centre)"""
+        if self._positions is None:
+            self._positions = _array(self._native.positions)
+        return self._positions
+
     normals = property(lambda self: _array(self._native.normals), doc="(V, 3) float32 unit normals")
     triangles = property(lambda self: _array(self._native.triangles), doc="(F, 3) uint32, counter-clockwise")
     irradiance = property(lambda self: _array(self._native.irradiance), doc="(V, 3) E, front side")
