@@ -1,5 +1,5 @@
 // Rounds (--target-error, --time-limit) on the six-mesh furnace, whose exact answer is known: a
-// run stops at the first round whose RMS relative standard error is at most the target; it then
+// run stops at the first round whose relative error (error_summary) is at most the target; it then
 // is bit for bit the run of the same photons in one go (--photons K N --passes K, same radius),
 // standard errors included; its error bars are honest about the exact answer; a time limit
 // shorter than a round stops after the first round. No test depends on how long anything takes.

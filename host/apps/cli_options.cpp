@@ -366,8 +366,9 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                  "bars (1 to 4096; 1: one scramble, bars too wide)")
       ->capture_default_str();
   app.add_option("--target-error", target_error,
-                 "Trace rounds of --photons until the RMS relative standard error per vertex is at most X "
-                 "(1e-6 to 1, e.g. 0.02 for 2%)");
+                 "Trace rounds of --photons until the relative error (noise and disc bias, RMS by area) is at "
+                 "most X (1e-6 to 1, e.g. 0.02 for 2%); stops sooner, saying so, where bias and shadow-ray noise "
+                 "alone exceed X");
   app.add_option("--time-limit", time_limit,
                  "Trace rounds of --photons while another round fits in S seconds (0.001 to 1e9); with "
                  "--target-error, whichever comes first");
