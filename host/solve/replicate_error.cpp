@@ -2,10 +2,10 @@
 // (replicate_error.h).
 #include "solve/replicate_error.h"
 
-#include "solve/vertex_rings.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "solve/vertex_rings.h"
 
 namespace tpde {
 
@@ -36,8 +36,8 @@ SpreadFactors spread_factors(const VertexSums& sums, const SampleMesh& mesh, uin
   for (size_t v = 0; v < nv; ++v)
     for (int side = 0; side < 2; ++side) {
       double a = 0, b = 0;
-      for (uint64_t k = rings.start[v]; k < rings.start[v + 1]; ++k) {
-        const size_t u = rings.ids[k];
+      for (uint64_t i = rings.start[v]; i < rings.start[v + 1]; ++i) {
+        const size_t u = rings.ids[i];
         a += spread[2 * u + size_t(side)], b += independent[2 * u + size_t(side)];
       }
       if (b > 0) (side ? f.back : f.front)[v] = std::sqrt(a / b);

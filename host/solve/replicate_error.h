@@ -1,6 +1,6 @@
 // Error bars under Sobol photons. One scrambled Sobol run's error is smaller than the variance of
-// independent photons that side_stderr's sums of squares measure (sides.h; on a disc light the bars
-// were 1.6x too wide). Its passes are scrambled independently (photon_sampler.h), so the spread
+// independent photons that side_stderr's sums of squares measure (sides.h; by up to a third on
+// the light over a floor, docs/accuracy.md). Its passes are scrambled independently (photon_sampler.h), so the spread
 // between the passes' own sums is an honest variance; with K passes it has only K - 1 degrees of
 // freedom at a vertex, so it is pooled, over the vertex and its mesh neighbours, into the ratio of
 // the Sobol variance to the independent photons', and that ratio scales side_stderr's bars.
