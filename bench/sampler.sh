@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Photon samplers at equal photon count (issue #15): tpde-bench-sweep on the four exact scenes with
-# the scene-wide radius rule (--radius-rule sphere), --sampler random against sobol, several seeds each; prints the mean relative
+# the scene-wide radius rule (--radius-rule sphere) and the direct light from the discs (--direct photons),
+# --sampler random against sobol, several seeds each; prints the mean relative
 # RMS error per scene, photon count and sampler, and the ratio sobol / random. CSV in
 # build/bench/sampler.csv. Usage: bench/sampler.sh [PHOTONS (comma-separated)] [SEEDS]
 set -euo pipefail
@@ -11,7 +12,7 @@ cmake --build build --target tpde-bench-sweep >/dev/null
 mkdir -p build/bench
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 ./build/tpde-bench-sweep --estimators cpu --radii sphere --photons "$photons" --seeds "$seeds" \
-  --samplers random,sobol --dir build/bench/sampler > build/bench/sampler.csv
+  --samplers random,sobol --direct photons --dir build/bench/sampler > build/bench/sampler.csv
 /usr/bin/python3 - build/bench/sampler.csv <<'PY'
 import csv, math, sys
 from collections import defaultdict
