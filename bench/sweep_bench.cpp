@@ -22,7 +22,6 @@
 #include <functional>
 #include <optional>
 
-#include "common/vec.h"
 #include "estimate/estimator.h"
 #include <tpde/load.h>
 #include <tpde/solution.h>
@@ -140,12 +139,7 @@ int main(int argc, char** argv) {
             uint64_t n = 0, within1 = 0, within2 = 0, noise1 = 0, noise2 = 0;
             // (e, ref, vertex area): the true error in the summary's terms (area-weighted).
             std::vector<std::array<double, 3>> pairs;
-            std::vector<double> area(sol.mesh.size(), 0.0);
-            for (const auto& t : sol.mesh.tris) {
-              const float3 a = sol.mesh.pos[t[1]] - sol.mesh.pos[t[0]], b = sol.mesh.pos[t[2]] - sol.mesh.pos[t[0]];
-              const float3 c = cross(a, b);
-              for (const uint32_t k : t) area[k] += std::sqrt(double(dot(c, c))) / 6;
-            }
+            const std::vector<double> area = vertex_areas(sol.mesh);
             for (size_t v = 0; v < sol.mesh.size(); ++v) {
               P3 x{sol.mesh.pos[v].x + s.offset[0], sol.mesh.pos[v].y + s.offset[1], sol.mesh.pos[v].z + s.offset[2]};
               auto ref = sc.ref(x, {sol.mesh.nrm[v].x, sol.mesh.nrm[v].y, sol.mesh.nrm[v].z});

@@ -11,15 +11,6 @@
 
 namespace tpde {
 
-std::vector<double> vertex_areas(const SampleMesh& m) {
-  std::vector<double> a(m.size(), 0.0);
-  for (const auto& t : m.tris) {
-    const double third = double(length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]]))) / 6.0;
-    for (uint32_t v : t) a[v] += third;
-  }
-  return a;
-}
-
 double auto_exposure(const std::vector<std::array<double, 3>>& values, const std::vector<double>& weights) {
   if (values.empty()) return 1.0;
   std::vector<double> lum(values.size());

@@ -9,8 +9,6 @@
 
 namespace tpde {
 
-// Per vertex of `m`, a third of the area of each of its triangles (they sum to the mesh's area).
-std::vector<double> vertex_areas(const SampleMesh& m);
 // Exposure that maps the weighted 95th percentile of the luminance of `values` to 1: the value
 // below which 95% of the total weight lies. Returns 1 when everything is black.
 double auto_exposure(const std::vector<std::array<double, 3>>& values, const std::vector<double>& weights);

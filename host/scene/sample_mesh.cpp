@@ -85,6 +85,15 @@ SampleMesh build_sample_mesh(const Scene& s, float crease_degrees, size_t* dupli
   return out;
 }
 
+std::vector<double> vertex_areas(const SampleMesh& m) {
+  std::vector<double> a(m.size(), 0.0);
+  for (const auto& t : m.tris) {
+    const double third = double(length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]]))) / 6.0;
+    for (uint32_t v : t) a[v] += third;
+  }
+  return a;
+}
+
 std::vector<float3> SampleMesh::winding_normals() const {
   std::vector<float3> n(pos.size(), float3{0, 0, 0});
   for (const auto& t : tris) {

@@ -28,20 +28,6 @@ double quantile(const std::vector<Side>& sorted, double total_area, double q) {
   return sorted.back().rel();
 }
 
-// A third of each triangle's area to each of its corners.
-std::vector<double> vertex_areas(const SampleMesh& m) {
-  std::vector<double> a(m.size(), 0.0);
-  for (const auto& t : m.tris) {
-    const float3 p = m.pos[t[0]], q = m.pos[t[1]], r = m.pos[t[2]];
-    const double ux = double(q.x) - p.x, uy = double(q.y) - p.y, uz = double(q.z) - p.z;
-    const double vx = double(r.x) - p.x, vy = double(r.y) - p.y, vz = double(r.z) - p.z;
-    const double cx = uy * vz - uz * vy, cy = uz * vx - ux * vz, cz = ux * vy - uy * vx;
-    const double third = std::sqrt(cx * cx + cy * cy + cz * cz) / 6;
-    for (const uint32_t v : t) a[v] += third;
-  }
-  return a;
-}
-
 }  // namespace
 
 ErrorSummary error_summary(const Solution& s) {

@@ -24,6 +24,10 @@ struct SampleMesh {
   std::vector<float3> winding_normals() const;
 };
 
+// Per vertex of `m`, a third of the area of each of its triangles (they sum to the mesh's area):
+// the weights of area-weighted figures (the exposure, the error summary).
+std::vector<double> vertex_areas(const SampleMesh& m);
+
 // `duplicates`, where given, counts the faces left out for repeating another face's corners.
 SampleMesh build_sample_mesh(const Scene& scene, float crease_degrees = 30.f, size_t* duplicates = nullptr);
 
