@@ -44,7 +44,7 @@ TEST(SmoothingBias, AQuadraticFieldGivesItsLaplacian) {
     const double x = m.pos[v].x, y = m.pos[v].y, f = 2 + x - 0.5 * y + curv * (x * x + y * y);
     e[v] = {f, 2 * f, 0.5 * f};
   }
-  const SideBias b = smoothing_bias(m, std::vector<float>(m.size(), r), {}, e, zero, zero, zero);
+  const SideBias b = smoothing_bias(m, two_rings(m), std::vector<float>(m.size(), r), {}, e, zero, zero, zero);
   const double expected = double(r) * r / 8 * 4 * curv;
   for (size_t v = 0; v < m.size(); ++v) {
     ASSERT_NEAR(b.front[v][0], expected, 1e-6 * expected) << "vertex " << v;
@@ -66,7 +66,7 @@ TEST(SmoothingBias, ANoisyFlatFieldReadsLittleBias) {
     const double g = std::sqrt(-2 * std::log(1 - double(rng.next_float()))) * std::cos(2 * M_PI * rng.next_float());
     x = {1 + sigma * g, 1 + sigma * g, 1 + sigma * g};
   }
-  const SideBias b = smoothing_bias(m, std::vector<float>(m.size(), r), {}, e, zero, se, zero);
+  const SideBias b = smoothing_bias(m, two_rings(m), std::vector<float>(m.size(), r), {}, e, zero, se, zero);
   double sq = 0, sum = 0;
   for (const auto& x : b.front) sq += x[0] * x[0], sum += x[0];
   const double n = double(m.size());

@@ -5,11 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "solve/vertex_rings.h"
-
 namespace tpde {
 
-SpreadFactors spread_factors(const VertexSums& sums, const SampleMesh& mesh, uint64_t passes, uint64_t photons) {
+SpreadFactors spread_factors(const VertexSums& sums, const VertexRings& rings, uint64_t passes, uint64_t photons) {
   const size_t nv = sums.size();
   SpreadFactors f;
   f.front.assign(nv, 1.0), f.back.assign(nv, 1.0);
@@ -32,7 +30,6 @@ SpreadFactors spread_factors(const VertexSums& sums, const SampleMesh& mesh, uin
     }
   // Pooled over the vertex and the vertices within two edges of it: neighbouring discs overlap
   // (their spreads are correlated), and a ring of 4 to 8 alone leaves the bars noisy.
-  const VertexRings rings = two_rings(mesh);
   for (size_t v = 0; v < nv; ++v)
     for (int side = 0; side < 2; ++side) {
       double a = 0, b = 0;

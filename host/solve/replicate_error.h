@@ -8,9 +8,8 @@
 #include <cstdint>
 #include <vector>
 
-#include <tpde/sample_mesh.h>
-
 #include "estimate/pass_estimator.h"
+#include "solve/vertex_rings.h"
 
 namespace tpde {
 
@@ -20,7 +19,8 @@ struct SpreadFactors {
   std::vector<double> front, back;
 };
 
-// From sums over `passes` independently scrambled passes of `photons` photons in all.
-SpreadFactors spread_factors(const VertexSums& sums, const SampleMesh& mesh, uint64_t passes, uint64_t photons);
+// From sums over `passes` independently scrambled passes of `photons` photons in all, pooled over
+// each vertex's `rings` (two_rings of the sample mesh).
+SpreadFactors spread_factors(const VertexSums& sums, const VertexRings& rings, uint64_t passes, uint64_t photons);
 
 }  // namespace tpde

@@ -7,7 +7,6 @@
 #include <cmath>
 
 #include "common/vec.h"
-#include "solve/vertex_rings.h"
 
 namespace tpde {
 namespace {
@@ -37,14 +36,14 @@ bool solve4(std::array<std::array<double, 4>, 4> m, std::array<double, 4>& x) {
 
 }  // namespace
 
-SideBias smoothing_bias(const SampleMesh& mesh, const std::vector<float>& radius, const std::vector<uint8_t>& two_sided,
+SideBias smoothing_bias(const SampleMesh& mesh, const VertexRings& rings, const std::vector<float>& radius,
+                        const std::vector<uint8_t>& two_sided,
                         const std::vector<std::array<double, 3>>& e, const std::vector<std::array<double, 3>>& e_back,
                         const std::vector<std::array<double, 3>>& se, const std::vector<std::array<double, 3>>& se_back) {
   const size_t nv = mesh.size();
   SideBias out;
   out.front.assign(nv, {0, 0, 0}), out.back.assign(nv, {0, 0, 0});
-  if (radius.size() != nv || e.size() != nv) return out;
-  const VertexRings rings = two_rings(mesh);
+  if (radius.size() != nv || e.size() != nv || rings.start.size() != nv + 1) return out;
   auto is_two_sided = [&](size_t v) { return !two_sided.empty() && two_sided[v]; };
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {
     const float r = radius[v];

@@ -339,7 +339,8 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
-  const SpreadFactors spread = replicates ? spread_factors(sums, sol.mesh, replicates, photons) : SpreadFactors{};
+  const VertexRings rings = two_rings(sol.mesh);  // the neighbourhoods both the spread and the bias read
+  const SpreadFactors spread = replicates ? spread_factors(sums, rings, replicates, photons) : SpreadFactors{};
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {  // each vertex its own
     vertex_irradiance(sums, sides, v, power, sol.irradiance[v], sol.irradiance_back[v]);
     vertex_stderr(sums, sides, v, power, n, sol.irradiance_stderr[v], sol.irradiance_stderr_back[v]);
@@ -354,7 +355,7 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
       sol.irradiance_stderr_back[v][c] = std::hypot(sol.irradiance_stderr_back[v][c], direct->se_back[v][c]);
     }
   });
-  SideBias bias = smoothing_bias(sol.mesh, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
+  SideBias bias = smoothing_bias(sol.mesh, rings, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
                                  sol.irradiance_stderr, sol.irradiance_stderr_back);
   sol.irradiance_bias = std::move(bias.front), sol.irradiance_bias_back = std::move(bias.back);
   if (direct) sol.irradiance_direct = direct->e, sol.irradiance_direct_back = direct->e_back;
