@@ -30,20 +30,22 @@ double quantile(const std::vector<Side>& sorted, double total_area, double q) {
 
 }  // namespace
 
-ErrorSummary error_summary(const Solution& s) {
+ErrorSummary error_summary(const Solution& s) { return error_summary(s, s.irradiance_stderr, s.irradiance_stderr_back); }
+
+ErrorSummary error_summary(const Solution& s, const std::vector<std::array<double, 3>>& noise,
+                           const std::vector<std::array<double, 3>>& noise_back) {
   const std::vector<double> area = vertex_areas(s.mesh);
+  auto norm_of = [](const std::vector<std::array<double, 3>>& a, size_t v) { return a.empty() ? 0.0 : norm(a[v]); };
   std::vector<Side> sides;
   sides.reserve(s.irradiance.size());
   double weighted = 0, total = 0;
   for (size_t v = 0; v < s.irradiance.size(); ++v) {
     if (!(area[v] > 0)) continue;
     const uint32_t mesh = s.mesh.mesh.empty() ? 0 : s.mesh.mesh[v];
-    const double bias = s.irradiance_bias.empty() ? 0.0 : norm(s.irradiance_bias[v]);
-    sides.push_back({norm(s.irradiance[v]), norm(s.irradiance_stderr[v]), bias, area[v], mesh});
-    if (!s.two_sided.empty() && s.two_sided[v]) {
-      const double back = s.irradiance_bias_back.empty() ? 0.0 : norm(s.irradiance_bias_back[v]);
-      sides.push_back({norm(s.irradiance_back[v]), norm(s.irradiance_stderr_back[v]), back, area[v], mesh});
-    }
+    sides.push_back({norm(s.irradiance[v]), norm_of(noise, v), norm_of(s.irradiance_bias, v), area[v], mesh});
+    if (!s.two_sided.empty() && s.two_sided[v])
+      sides.push_back({norm(s.irradiance_back[v]), norm_of(noise_back, v), norm_of(s.irradiance_bias_back, v), area[v],
+                       mesh});
   }
   for (const Side& d : sides) weighted += d.e * d.area, total += d.area;
   ErrorSummary out;
@@ -78,13 +80,13 @@ ErrorSummary error_summary(const Solution& s) {
     return out;
   }
   std::sort(kept.begin(), kept.end(), [](const Side& a, const Side& b) { return a.rel() < b.rel(); });
-  double kept_area = 0, sq = 0, noise = 0, bias = 0;
+  double kept_area = 0, sq = 0, noise_sq = 0, bias_sq = 0;
   for (const Side& d : kept) {
     kept_area += d.area, sq += d.area * d.rel() * d.rel();
-    noise += d.area * (d.noise / d.e) * (d.noise / d.e), bias += d.area * (d.bias / d.e) * (d.bias / d.e);
+    noise_sq += d.area * (d.noise / d.e) * (d.noise / d.e), bias_sq += d.area * (d.bias / d.e) * (d.bias / d.e);
   }
   out.rms = std::sqrt(sq / kept_area);
-  out.rms_noise = std::sqrt(noise / kept_area), out.rms_bias = std::sqrt(bias / kept_area);
+  out.rms_noise = std::sqrt(noise_sq / kept_area), out.rms_bias = std::sqrt(bias_sq / kept_area);
   out.p50 = quantile(kept, kept_area, 0.5);
   out.p90 = quantile(kept, kept_area, 0.9);
   out.p99 = quantile(kept, kept_area, 0.99);

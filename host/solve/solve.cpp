@@ -362,17 +362,10 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
 }
 
 // The RMS relative error that more photons cannot lower, over the sides error_summary counts: the
-// discs' bias and the shadow rays' noise (`direct`, null without them), put in place of the
-// solution's standard errors for the summary.
+// discs' bias and the shadow rays' noise (`direct`, null without them).
 double photon_free_error(const Solution& sol, const DirectSides* direct) {
-  Solution s;
-  s.mesh = sol.mesh;  // a copy per round: cheap beside the round's passes
-  s.irradiance = sol.irradiance, s.irradiance_back = sol.irradiance_back;
-  s.irradiance_bias = sol.irradiance_bias, s.irradiance_bias_back = sol.irradiance_bias_back;
-  s.two_sided = sol.two_sided;
-  if (direct) s.irradiance_stderr = direct->se, s.irradiance_stderr_back = direct->se_back;
-  else s.irradiance_stderr.assign(sol.irradiance.size(), {0, 0, 0}), s.irradiance_stderr_back = s.irradiance_stderr;
-  return error_summary(s).rms;
+  static const std::vector<std::array<double, 3>> none;
+  return error_summary(sol, direct ? direct->se : none, direct ? direct->se_back : none).rms;
 }
 
 std::string percent(double f) {

@@ -140,6 +140,10 @@ struct ErrorSummary {
   bool meets(double target) const { return sides > 0 && rms <= target && outlier_area <= kMaxOutlierArea; }
 };
 ErrorSummary error_summary(const Solution& s);
+// The same with `noise` and `noise_back` (per vertex, W/m^2 per channel; empty: none) in place of
+// the solution's standard errors: the part of the error that more photons cannot lower.
+ErrorSummary error_summary(const Solution& s, const std::vector<std::array<double, 3>>& noise,
+                           const std::vector<std::array<double, 3>>& noise_back);
 
 // The default disc radius for a photon count: 0.038 R (N / 1e6)^(-1/6), R the bounding-sphere radius.
 float default_radius(const Scene& s, uint64_t photons);
