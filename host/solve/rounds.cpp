@@ -35,7 +35,7 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
   tc.total_photons = power_unit(o.photons);
   tc.max_bounces = o.max_bounces;
   tc.sobol = o.sampler == Sampler::Sobol;
-  tc.replicate = o.replicates > 1 ? round * passes + pass : 0;
+  tc.replicate = scrambled_passes(o) ? round * passes + pass : 0;
   segs.clear();
   Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, {o.progress, o.monitor}, "photons");
   return tracer.trace(tc, segs, &prog);
@@ -71,7 +71,7 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
       est.add_pass(segs, sums, pc, label, {o.progress, o.monitor});
     }
     if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
-    if (log && passes > (o.sampler == Sampler::Sobol ? o.replicates : 1))  // not the Sobol replicates alone
+    if (log && passes > (scrambled_passes(o) ? o.replicates : 1))  // not the Sobol replicates alone
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
           " segments");
   }

@@ -24,6 +24,10 @@ namespace tpde {
 
 inline bool in_rounds(const Options& o) { return o.target_error > 0 || o.time_limit > 0; }
 
+// Whether each pass is scrambled on its own, its spread giving the error bars (Sobol photons with
+// replicates > 1; solve/replicate_error.h): then a round has at least o.replicates passes.
+inline bool scrambled_passes(const Options& o) { return o.sampler == Sampler::Sobol && o.replicates > 1; }
+
 class RoundStop {
  public:
   explicit RoundStop(const Options& o) : o_(o) {}

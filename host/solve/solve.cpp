@@ -424,7 +424,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   Options o = options;
   o.passes = std::max<uint64_t>(o.passes, uint64_t(split.size()));
   // Sobol photons in independently scrambled passes, for their error bars (replicate_error.h).
-  if (o.sampler == Sampler::Sobol && o.replicates > 1) o.passes = std::max(o.passes, std::min(o.replicates, o.photons));
+  if (scrambled_passes(o)) o.passes = std::max(o.passes, std::min(o.replicates, o.photons));
   validate(o);
   check_lights(scene, o);
   Solution sol;
@@ -488,7 +488,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   const DirectSides* dsides = direct ? &direct_sides : nullptr;
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
   // The independently scrambled passes so far (Sobol photons; 0: independent photons).
-  auto replicates = [&] { return o.sampler == Sampler::Sobol && o.replicates > 1 ? st.passes : uint64_t(0); };
+  auto replicates = [&] { return scrambled_passes(o) ? st.passes : uint64_t(0); };
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
     run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
