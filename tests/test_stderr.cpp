@@ -28,6 +28,7 @@ using namespace tpde;
 namespace {
 
 void random_photons(Options& o) { o.sampler = Sampler::Random; }
+void sobol_photons(Options& o) { o.sampler = Sampler::Sobol; }
 
 struct Honesty {
   int n = 0, within1 = 0, within2 = 0;
@@ -91,14 +92,18 @@ TEST(StandardError, FurnaceEveryVertexIsHonest) {
   EXPECT_LE(sol.stats.error_p99, sol.stats.error_max);
 }
 
-TEST(StandardError, LightOverBlackFloorIsHonestAgainstTheDiscAverage) {
-  auto dir = test::scratch_dir("stderr-lambert");
-  LightOverFloor lf;  // floor 2 x 2 in 16 x 16 quads: vertices 0.125 apart, discs of radius 0.05
+namespace {
+
+// The light over a black floor (2 x 2 in 16 x 16 quads: vertices 0.125 apart, discs of radius
+// 0.05) at 1 M photons, its floor vertices against Lambert's formula averaged over the disc.
+Honesty light_over_floor(const std::string& name, void (*sampler)(Options&)) {
+  auto dir = test::scratch_dir(name);
+  LightOverFloor lf;
   write_light_over_floor((dir / "lf.obj").string(), lf);
   LoadResult lr = load_obj((dir / "lf.obj").string());
   const uint64_t photons = 1000000;
   const float r = 0.05f;
-  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, r, random_photons);
+  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, r, sampler);
   const double a = lf.light_size / 2, L = lf.radiance;
   const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
   const double phi = M_PI * L * lf.light_size * lf.light_size / double(photons);
@@ -110,14 +115,18 @@ TEST(StandardError, LightOverBlackFloorIsHonestAgainstTheDiscAverage) {
     const double ref = lambert_floor_disc_average(light, x, r, L);
     h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], ref, ref * sol.disc_area[v] / phi);
   }
-  h.finish(289);
+  return h;
+}
+
+}  // namespace
+
+TEST(StandardError, LightOverBlackFloorIsHonestAgainstTheDiscAverage) {
+  light_over_floor("stderr-lambert", random_photons).finish(289);
 }
 
 // Sobol photons: the bars come from K = 4 independently scrambled passes, pooled over each vertex
 // and its neighbours within two edges (at least 6 on these grids, corners included): at least
 // 3 x 6 = 18 degrees of freedom.
-void sobol_photons(Options& o) { o.sampler = Sampler::Sobol; }
-
 TEST(StandardError, FurnaceIsHonestUnderSobol) {
   auto dir = test::scratch_dir("stderr-furnace-sobol");
   FurnaceBox fb;
@@ -135,23 +144,5 @@ TEST(StandardError, FurnaceIsHonestUnderSobol) {
 }
 
 TEST(StandardError, LightOverBlackFloorIsHonestUnderSobol) {
-  auto dir = test::scratch_dir("stderr-lambert-sobol");
-  LightOverFloor lf;
-  write_light_over_floor((dir / "lf.obj").string(), lf);
-  LoadResult lr = load_obj((dir / "lf.obj").string());
-  const uint64_t photons = 1000000;
-  const float r = 0.05f;
-  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, r, sobol_photons);
-  const double a = lf.light_size / 2, L = lf.radiance;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
-  const double phi = M_PI * L * lf.light_size * lf.light_size / double(photons);
-  Honesty h;
-  for (size_t v = 0; v < sol.mesh.size(); ++v) {
-    const P3 x{sol.mesh.pos[v].x + lr.scene.offset[0], sol.mesh.pos[v].y + lr.scene.offset[1],
-               sol.mesh.pos[v].z + lr.scene.offset[2]};
-    if (std::fabs(x[1]) > 1e-6) continue;
-    const double ref = lambert_floor_disc_average(light, x, r, L);
-    h.add(sol.irradiance[v][0], sol.irradiance_stderr[v][0], ref, ref * sol.disc_area[v] / phi);
-  }
-  h.finish(289, 18);
+  light_over_floor("stderr-lambert-sobol", sobol_photons).finish(289, 18);
 }
