@@ -66,12 +66,5 @@ for name, r in runs.items():
 PY
 cat "$work/table.md"
 if [ "$write_docs" = 1 ]; then
-  /usr/bin/python3 - "$work/table.md" docs/performance.md <<'PY'
-import sys
-table = open(sys.argv[1]).read().rstrip("\n")
-doc = open(sys.argv[2]).read()
-begin, end = "<!-- interior: begin (bench/interior.sh --write-docs) -->", "<!-- interior: end -->"
-i, j = doc.index(begin) + len(begin), doc.index(end)
-open(sys.argv[2], "w").write(doc[:i] + "\n" + table + "\n" + doc[j:])
-PY
+  /usr/bin/python3 bench/write_docs.py "$work/table.md" docs/performance.md interior
 fi

@@ -80,12 +80,5 @@ print(f"Relative L1 errors of luminance over {sys.argv[2]} random surface points
 EOF
 cat "$work/table.md"
 if [ "$write_docs" = 1 ]; then
-  python3 - "$work/table.md" docs/accuracy.md <<'EOF'
-import sys
-table = open(sys.argv[1]).read().rstrip("\n")
-doc = open(sys.argv[2]).read()
-begin, end = "<!-- real-accuracy: begin (bench/real_accuracy.sh --write-docs) -->", "<!-- real-accuracy: end -->"
-i, j = doc.index(begin) + len(begin), doc.index(end)
-open(sys.argv[2], "w").write(doc[:i] + "\n" + table + "\n" + doc[j:])
-EOF
+  /usr/bin/python3 bench/write_docs.py "$work/table.md" docs/accuracy.md real-accuracy
 fi

@@ -45,12 +45,5 @@ print(f"{sys.argv[2]} photons, --direct photons, {sys.argv[3]} seeds each (RMS o
 PY
 cat build/bench/stderr.md
 if [ "$write_docs" = 1 ]; then
-  /usr/bin/python3 - build/bench/stderr.md docs/accuracy.md <<'PY'
-import sys
-table = open(sys.argv[1]).read().rstrip("\n")
-doc = open(sys.argv[2]).read()
-begin, end = "<!-- stderr: begin (bench/stderr.sh --write-docs) -->", "<!-- stderr: end -->"
-i, j = doc.index(begin) + len(begin), doc.index(end)
-open(sys.argv[2], "w").write(doc[:i] + "\n" + table + "\n" + doc[j:])
-PY
+  /usr/bin/python3 bench/write_docs.py build/bench/stderr.md docs/accuracy.md stderr
 fi

@@ -38,12 +38,5 @@ print(f"Sobol photons, --direct photons, r = 0.025 R, rounds of 100,000 photons;
 PY
 cat build/bench/target_error.md
 if [ "$write_docs" = 1 ]; then
-  /usr/bin/python3 - build/bench/target_error.md docs/accuracy.md <<'PY'
-import sys
-table = open(sys.argv[1]).read().rstrip("\n")
-doc = open(sys.argv[2]).read()
-begin, end = "<!-- target-error: begin (bench/target_error.sh --write-docs) -->", "<!-- target-error: end -->"
-i, j = doc.index(begin) + len(begin), doc.index(end)
-open(sys.argv[2], "w").write(doc[:i] + "\n" + table + "\n" + doc[j:])
-PY
+  /usr/bin/python3 bench/write_docs.py build/bench/target_error.md docs/accuracy.md target-error
 fi
