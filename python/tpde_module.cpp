@@ -40,6 +40,10 @@ struct PyResult {
   std::shared_ptr<const Scene> scene;
   std::shared_ptr<const Solution> solution;
   double exposure = 0;  // of the vertex colours a save writes (0: automatic)
+  // Of a render: the solve's --exposure, or for a read-back result the exposure of the image its
+  // solve made (0: automatic).
+  double view_exposure = 0;
+  bool read_back = false;  // from read_result: another camera gets its own automatic exposure
 };
 
 // A read-only view of one per-vertex array of a result, exported through the buffer protocol:
@@ -201,7 +205,7 @@ PyResult solve_flags(const PyScene& s, const std::vector<std::string>& flags, co
   PyResult r;
   r.scene = scene;
   r.solution = solution;
-  r.exposure = cmd.render.exposure;
+  r.exposure = r.view_exposure = cmd.render.exposure;
   return r;
 }
 
@@ -226,10 +230,12 @@ void save(const PyResult& r, const std::string& path, bool ascii, double exposur
 py::object render(const PyResult& r, const std::optional<std::string>& camera, int width, int height, double exposure,
                   const std::string& quantity, bool linear, const py::object& progress) {
   RenderOptions o;
-  o.width = width, o.height = height, o.exposure = exposure > 0 ? exposure : r.exposure;
+  o.width = width, o.height = height;
   if (quantity != "radiosity" && quantity != "irradiance")
     throw py::value_error("quantity: radiosity (B/pi) or irradiance (E/pi), got '" + quantity + "'");
   o.irradiance = quantity == "irradiance";
+  // As `tpde-cl render`: a read-back result keeps its image's exposure for its own view only.
+  o.exposure = exposure > 0 ? exposure : r.read_back && (camera || o.irradiance) ? 0.0 : r.view_exposure;
   o.linear = linear;
   Monitor mon;
   o.monitor = &mon;
@@ -323,6 +329,8 @@ PYBIND11_MODULE(_native, m) {
     r.scene = std::make_shared<const Scene>(std::move(saved.scene));
     r.solution = std::make_shared<const Solution>(std::move(saved.solution));
     r.exposure = saved.exposure;
+    r.view_exposure = saved.image_exposure;
+    r.read_back = true;
     return r;
   });
   m.def("save", &save);

@@ -3,11 +3,14 @@
 // interpolated from the result mesh at random points as a render reads it, the mean difference
 // within 5 of its standard errors; Sponza and Sibenik under README's sky and sun read no vertex
 // side above 40 W/m^2 (the sky and the sun give a surface facing both 23.1 in red; the stone's
-// interreflections do not double it), where the leaks of the past read up to 3,134.
+// interreflections do not double it), where the leaks of the past read up to 3,134, and their
+// default pictures are exposed for what the camera sees.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+
+#include <tpde/output.h>
 
 #include "common/vec.h"
 #include "reference/path_tracer.h"
@@ -31,6 +34,20 @@ Solution solve_defaults(const Scene& s, uint64_t photons, bool day = false) {
     o.sun = sun;
   }
   return solve(s, o);
+}
+
+// Of an 8-bit render: the fraction of its pixels that are neither near black (every channel under
+// 16 of 255) nor blown out (every channel 255), and the mean level over all channels.
+std::pair<double, double> exposed_and_mean(const Image& im) {
+  size_t fine = 0;
+  double sum = 0;
+  for (size_t i = 0; i + 2 < im.rgb.size(); i += 3) {
+    const uint8_t r = im.rgb[i], g = im.rgb[i + 1], b = im.rgb[i + 2];
+    fine += !(r < 16 && g < 16 && b < 16) && !(r == 255 && g == 255 && b == 255);
+    sum += double(r) + g + b;
+  }
+  const double px = double(im.rgb.size() / 3);
+  return {double(fine) / px, sum / (3 * px)};
 }
 
 }  // namespace
@@ -89,5 +106,20 @@ TEST(RealScenes, SponzaAndSibenikReadNothingAboveWhatTheSkyAndSunCanGive) {
       for (int c = 0; c < 3; ++c) peak = std::max({peak, sol.irradiance[v][size_t(c)], sol.irradiance_back[v][size_t(c)]});
     std::printf("%s: the brightest vertex side reads %.1f W/m^2\n", rel, peak);
     EXPECT_LE(peak, 40.0) << rel;
+    // The default picture, as `--image` draws it: the exposure follows what the camera sees, not
+    // the sunlit outside walls, which by area set an exposure that leaves Sibenik's nave black
+    // (13% of the picture exposed, mean level 4). At 200 k photons, over half of Sibenik's vertex
+    // sides have yet to see an indirect photon, so its shadows are black whatever the exposure
+    // (at 1 M: 63%, mean 81).
+    RenderOptions ro;
+    ro.width = 160, ro.height = 120, ro.sky = {1.f, 1.f, 1.f};
+    const auto [exposed, mean] = exposed_and_mean(render_image(lr.scene, sol, ro));
+    ro.exposure = auto_exposure(lr.scene, sol);
+    const auto [by_area, by_area_mean] = exposed_and_mean(render_image(lr.scene, sol, ro));
+    std::printf("%s: %.0f%% of the default picture exposed, mean level %.0f (by the scene's area: %.0f%%, %.0f)\n",
+                rel, 100 * exposed, mean, 100 * by_area, by_area_mean);
+    EXPECT_GE(exposed, 0.3) << rel;
+    EXPECT_GE(mean, 30.0) << rel;
+    EXPECT_LE(mean, 200.0) << rel;
   }
 }

@@ -37,15 +37,21 @@ void list_devices() {
 
 // The outputs the command asked for, committed together once all are complete (the render comes
 // before any of them replaces an earlier result). The mesh's colours take --exposure, else the
-// automatic one; the statistics record both exposures and the camera.
+// automatic one; the statistics record both exposures and the camera. The result keeps the view
+// (the camera the image used or would use, and the image's exposure) for `tpde-cl render`.
 Stats write_outputs(const cli::Command& cmd, const Scene& scene, const Solution& sol) {
   Stats st = sol.stats;
   st.exposure = cmd.render.exposure > 0 ? cmd.render.exposure : auto_exposure(scene, sol);
   Image image;
+  ResultView view;
   if (!cmd.image.empty()) {
     image = render_image(scene, sol, cmd.render);
     st.image_exposure = image.exposure;
     st.camera = format_camera(image.camera);
+    view.camera = image.camera;
+    view.image_exposure = image.exposure;
+  } else {
+    view.camera = cmd.render.camera ? *cmd.render.camera : default_camera(scene);
   }
   OutputBatch batch;
   if (!cmd.image.empty()) {
@@ -56,9 +62,9 @@ Stats write_outputs(const cli::Command& cmd, const Scene& scene, const Solution&
   }
   batch.add(cmd.output, [&](std::ostream& f) {
     if (cmd.mesh_format == cli::MeshFormat::Ply)
-      write_ply(f, scene, sol, cmd.ascii, st.exposure);
+      write_ply(f, scene, sol, cmd.ascii, st.exposure, view);
     else
-      write_gltf(f, scene, sol, cmd.mesh_format == cli::MeshFormat::Glb, st.exposure);
+      write_gltf(f, scene, sol, cmd.mesh_format == cli::MeshFormat::Glb, st.exposure, view);
   });
   if (!cmd.stats.empty()) batch.add(cmd.stats, [&](std::ostream& f) { f << st.to_json(); });
   batch.commit();
@@ -203,16 +209,18 @@ int run(cli::Command& cmd, Prepared& p, cli::RankSession& session) {
   return interrupted ? 130 : 0;  // 128 + SIGINT, as an interrupted run's status is
 }
 
-// `tpde-cl render`: a saved result rendered again, with the exposure it was saved with unless one
-// is given.
+// `tpde-cl render`: a saved result rendered again. From the camera it kept, it takes the exposure
+// of the solve's image (so the picture is the solve's); from another camera, or where no image was
+// made, the automatic one of the new view, unless --exposure is given.
 int run_render(cli::RenderCommand& cmd) {
   install_interrupt_cleanup();
   std::vector<std::string> inputs;  // the result and the buffers and images it names
   const SavedResult saved = read_result(cmd.result, inputs);
   cli::check_output_paths({{"--image", cmd.image}}, inputs);
-  if (!cmd.render.camera) cmd.render.camera = default_camera(saved.scene);
+  const bool kept_view = !cmd.render.camera;
+  if (kept_view) cmd.render.camera = default_camera(saved.scene);
   check_camera(saved.scene, *cmd.render.camera);
-  if (!(cmd.render.exposure > 0) && !cmd.render.irradiance) cmd.render.exposure = saved.exposure;
+  if (!(cmd.render.exposure > 0) && !cmd.render.irradiance && kept_view) cmd.render.exposure = saved.image_exposure;
   const Image image = render_image(saved.scene, saved.solution, cmd.render);
   OutputBatch batch;
   if (cmd.image_format == cli::ImageFormat::Exr)

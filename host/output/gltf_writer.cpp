@@ -60,7 +60,8 @@ std::vector<float> per_vertex(const std::vector<std::array<double, 3>>& values) 
 
 }  // namespace
 
-void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure) {
+void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure,
+                const ResultView& view) {
   const SampleMesh& m = sol.mesh;
   require_float_range(sol, "glTF");
   if (m.size() == 0 || m.tris.empty()) throw std::runtime_error("glTF output needs at least one triangle");
@@ -71,7 +72,9 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   g.extensionsUsed.push_back("KHR_materials_unlit");
   tinygltf::Value::Object extras;  // read back by `tpde-cl render`
   extras["tpde_exposure"] = tinygltf::Value((exposure > 0 ? exposure : auto_exposure(scene, sol)));
-  if (scene.camera) extras["tpde_camera"] = tinygltf::Value(format_camera(*scene.camera));  // the file's own view
+  const std::optional<Camera>& camera = view.camera ? view.camera : scene.camera;
+  if (camera) extras["tpde_camera"] = tinygltf::Value(format_camera(*camera));
+  if (view.image_exposure > 0) extras["tpde_image_exposure"] = tinygltf::Value(view.image_exposure);
   g.asset.extras = tinygltf::Value(extras);
 
   tinygltf::Primitive prim;
@@ -93,6 +96,12 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   if (errors) prim.attributes["_IRRADIANCE_STDERR"] = add_floats(g, per_vertex(sol.irradiance_stderr), 3);
   const bool biases = sol.irradiance_bias.size() == m.size();
   if (biases) prim.attributes["_IRRADIANCE_BIAS"] = add_floats(g, per_vertex(sol.irradiance_bias), 3);
+  if (has_glass(scene, m)) {
+    std::vector<float> t;
+    t.reserve(3 * m.size());
+    for (uint32_t k : m.material) t.insert(t.end(), scene.materials[k].transmit.begin(), scene.materials[k].transmit.end());
+    prim.attributes["_TRANSMITTANCE"] = add_floats(g, t, 3);
+  }
   if (std::find(sol.two_sided.begin(), sol.two_sided.end(), uint8_t(1)) != sol.two_sided.end()) {
     prim.attributes["_BACK_IRRADIANCE"] = add_floats(g, per_vertex(sol.irradiance_back), 3);
     prim.attributes["_BACK_RADIOSITY"] = add_floats(g, per_vertex(sol.radiosity_back), 3);

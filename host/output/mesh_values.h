@@ -1,5 +1,5 @@
 // What the mesh writers (PLY, glTF) share: the range check of the values they store as floats and
-// the side of each vertex that their colours show.
+// the side of each vertex that their colours show, and whether they carry a transmittance.
 #pragma once
 #include <array>
 #include <cfloat>
@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <tpde/scene.h>
 #include <tpde/solution.h>
 
 namespace tpde {
@@ -27,6 +28,14 @@ inline std::array<double, 3> lit_side(const Solution& sol, size_t v) {
   const auto& f = sol.radiosity[v];
   const auto& b = sol.radiosity_back[v];
   return luminance(b) > luminance(f) ? b : f;
+}
+
+// Whether some vertex's material is thin glass: the writers then store each vertex's
+// transmittance, so that a re-render sees through it as the solve's image did.
+inline bool has_glass(const Scene& scene, const SampleMesh& m) {
+  for (uint32_t k : m.material)
+    if (scene.materials[k].transmits()) return true;
+  return false;
 }
 
 }  // namespace tpde

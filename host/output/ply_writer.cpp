@@ -1,7 +1,7 @@
 // PLY output: per vertex position, normal, irradiance, radiosity (W/m^2 per channel) and the
 // irradiance's standard error, of the side the normal points to and of the other side, the disc
-// radius, and a tone-mapped sRGB colour of the lit side; faces
-// as vertex_indices; written atomically (README lists every field).
+// radius, the transmittance where the scene has thin glass, and a tone-mapped sRGB colour of the
+// lit side; faces as vertex_indices; written atomically (docs/reference.md lists every field).
 #include <tpde/output.h>
 
 #include <bit>
@@ -50,20 +50,25 @@ class BinaryOut {
 
 }  // namespace
 
-void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool ascii, double exposure) {
+void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool ascii, double exposure,
+               const ResultView& view) {
   const SampleMesh& m = sol.mesh;
   require_float_range(sol, "PLY");
   std::vector<std::array<double, 3>> shown(m.size());
   for (size_t v = 0; v < m.size(); ++v) shown[v] = lit_side(sol, v);
   // Colours show radiance B / pi times the exposure, as the renders do.
   const double scale = (exposure > 0 ? exposure : auto_exposure(scene, sol)) / M_PI;
+  const bool glass = has_glass(scene, m);
 
   {
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
       << "comment tpde-cl: irradiance and radiosity in W/m^2 per channel, scene units\n"
       << "comment radius " << sol.stats.radius << " (median; disc_radius per vertex) photons " << sol.stats.photons << "\n"
       << "comment exposure " << std::setprecision(17) << scale * M_PI << std::setprecision(6) << "\n";
-    if (scene.camera) o << "comment camera " << format_camera(*scene.camera) << "\n";  // the file's own view
+    const std::optional<Camera>& camera = view.camera ? view.camera : scene.camera;
+    if (camera) o << "comment camera " << format_camera(*camera) << "\n";
+    if (view.image_exposure > 0)
+      o << "comment image_exposure " << std::setprecision(17) << view.image_exposure << std::setprecision(6) << "\n";
     o
       << "element vertex " << m.size() << "\n";
     for (const char* p : {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
@@ -74,6 +79,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
                           "irradiance_bias_r", "irradiance_bias_g", "irradiance_bias_b", "back_irradiance_bias_r",
                           "back_irradiance_bias_g", "back_irradiance_bias_b", "disc_radius"})
       o << "property float " << p << "\n";
+    if (glass) o << "property float transmittance_r\nproperty float transmittance_g\nproperty float transmittance_b\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
       << "element face " << m.tris.size() << "\n"
       << "property list uchar int vertex_indices\nend_header\n";
@@ -92,13 +98,17 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
                            float(se[0]), float(se[1]), float(se[2]), float(sb[0]), float(sb[1]), float(sb[2]),
                            float(ib[0]), float(ib[1]), float(ib[2]), float(ibb[0]), float(ibb[1]), float(ibb[2]),
                            sol.disc_radius.empty() ? float(sol.stats.radius) : sol.disc_radius[v]};
+      const std::array<float, 3>& t = scene.materials[m.material[v]].transmit;
       uint8_t c[3];
       for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * scale);
       if (ascii) {
         for (float x : f) o << x << ' ';
+        if (glass) o << t[0] << ' ' << t[1] << ' ' << t[2] << ' ';
         o << int(c[0]) << ' ' << int(c[1]) << ' ' << int(c[2]) << '\n';
       } else {
         for (float x : f) bin.put(x);
+        if (glass)
+          for (float x : t) bin.put(x);
         for (uint8_t x : c) bin.put(x);
       }
     }
@@ -114,8 +124,9 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
   }
 }
 
-void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii, double exposure) {
-  write_atomically(path, [&](std::ostream& o) { write_ply(o, scene, sol, ascii, exposure); });
+void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii, double exposure,
+               const ResultView& view) {
+  write_atomically(path, [&](std::ostream& o) { write_ply(o, scene, sol, ascii, exposure, view); });
 }
 
 }  // namespace tpde

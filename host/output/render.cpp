@@ -11,6 +11,7 @@
 #include <png.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -29,6 +30,33 @@ void png_write_to_stream(png_structp png, png_bytep data, png_size_t len) {
   static_cast<std::ostream*>(png_get_io_ptr(png))->write(reinterpret_cast<const char*>(data), std::streamsize(len));
 }
 void png_flush_stream(png_structp png) { static_cast<std::ostream*>(png_get_io_ptr(png))->flush(); }
+
+// The automatic exposure of a view: the 95th percentile of the radiance seen on surfaces that do
+// not emit maps to 1. It is taken on a grid of kExposureColumns across the image, whatever its
+// size, so a result rendered again at another size gets the same exposure; with no such surface
+// in view, the scene's (auto_exposure, by area).
+constexpr int kExposureColumns = 256;
+template <class Shade>
+double view_exposure(const Scene& scene, const Solution& sol, const RenderOptions& o, Shade& shade) {
+  const int cols = kExposureColumns;
+  const int rows = std::clamp(int(std::lround(double(cols) * o.height / o.width)), 1, 4 * cols);
+  std::vector<double> lum(size_t(cols) * rows, -1.0);  // -1: not a lit surface
+  tbb::parallel_for(0, rows, [&](int y) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    for (int x = 0; x < cols; ++x) {
+      double acc[3] = {0, 0, 0};
+      if (shade(ctx, (x + 0.5f) / cols * 2 - 1, 1 - (y + 0.5f) / rows * 2, 1.0, acc))
+        lum[size_t(y) * cols + x] = luminance(std::array<double, 3>{acc[0], acc[1], acc[2]});
+    }
+  });
+  lum.erase(std::remove(lum.begin(), lum.end(), -1.0), lum.end());
+  if (lum.empty()) return auto_exposure(scene, sol, o.irradiance);
+  const size_t k = size_t(0.95 * double(lum.size() - 1));
+  std::nth_element(lum.begin(), lum.begin() + std::ptrdiff_t(k), lum.end());
+  const double p = lum[k];
+  return p > 0 && std::isfinite(p) ? 1.0 / p : auto_exposure(scene, sol, o.irradiance);
+}
 
 }  // namespace
 
@@ -54,10 +82,8 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
   rtcReleaseGeometry(g);
   rtcCommitScene(rs);
 
-  // Exposure: as for the PLY colours (of the quantity shown), on B/pi.
   const auto& front = o.irradiance ? sol.irradiance : sol.radiosity;
   const auto& back = o.irradiance ? sol.irradiance_back : sol.radiosity_back;
-  const double exposure = o.exposure > 0 ? o.exposure : auto_exposure(scene, sol, o.irradiance);
   const Camera cam = o.camera ? *o.camera : default_camera(scene);
   check_camera(scene, cam);  // every ray handed to Embree must be valid
   auto relative = [&](const float3& p) {
@@ -70,6 +96,9 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
 
   const float3 up_dir = normalize(float3{o.up[0], o.up[1], o.up[2]});
   const float step = 1e-5f * std::max(scene.radius, 1e-30f);  // past the surface, to what lies behind glass
+  // The values as a result file holds them (floats), so that `tpde-cl render` of the result
+  // draws what the solve's image drew.
+  auto value = [](const std::vector<std::array<double, 3>>& a, uint32_t v, int ch) { return double(float(a[v][ch])); };
   // Outgoing radiance at a hit of triangle f, barycentric (bu, bv), seen along d: each vertex
   // gives the side of its disc that faces the camera.
   auto radiance_at = [&](uint32_t f, float bu, float bv, float3 d, double out[3]) {
@@ -81,7 +110,7 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     if (o.irradiance || mat.kd_map < 0) {
       for (int ch = 0; ch < 3; ++ch) {
         out[ch] = 0;
-        for (int k = 0; k < 3; ++k) out[ch] += w[k] * (seen_back[k] ? back : front)[t[k]][ch] / M_PI;
+        for (int k = 0; k < 3; ++k) out[ch] += w[k] * value(seen_back[k] ? back : front, t[k], ch) / M_PI;
       }
       return;
     }
@@ -94,10 +123,38 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     const bool emitting_side = dot(cross(b - a, c - a), d) <= 0.f;
     for (int ch = 0; ch < 3; ++ch) {
       double e = 0;
-      for (int k = 0; k < 3; ++k) e += w[k] * (seen_back[k] ? sol.irradiance_back : sol.irradiance)[t[k]][ch];
+      for (int k = 0; k < 3; ++k) e += w[k] * value(seen_back[k] ? sol.irradiance_back : sol.irradiance, t[k], ch);
       out[ch] = ((emitting_side ? M_PI * mat.ke[ch] : 0.0) + (1.0 - mat.transmit[ch]) * rho[ch] * e) / M_PI;
     }
   };
+  // The radiance seen through image point (sx, sy) in [-1, 1]^2, times `weight`, added to acc.
+  // Returns whether the ray's first hit is a surface that does not emit (what sets the exposure).
+  auto shade = [&](RTCIntersectContext& ctx, float sx, float sy, double weight, double acc[3]) {
+    const float3 d = normalize(fwd + right * (sx * th * aspect) + up * (sy * th));
+    float3 org = eye;
+    double through[3] = {weight, weight, weight};  // times the glass passed
+    bool lit_surface = false;
+    for (int layer = 0; layer < 16; ++layer) {
+      RTCRayHit rh = make_rayhit(org, d, 0.f, INFINITY);
+      rtcIntersect1(rs, &ctx, &rh);
+      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
+        if (!o.irradiance && dot(d, up_dir) > 0.f)
+          for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * o.sky[ch];
+        break;
+      }
+      const auto& t = m.tris[rh.hit.primID];
+      const Material& mat = scene.materials[m.material[t[0]]];
+      if (layer == 0) lit_surface = !mat.emits();
+      double l[3];
+      radiance_at(rh.hit.primID, rh.hit.u, rh.hit.v, d, l);
+      for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * l[ch];
+      if (!mat.transmits()) break;
+      for (int ch = 0; ch < 3; ++ch) through[ch] *= mat.transmit[ch];
+      org = org + d * (rh.ray.tfar + step);
+    }
+    return lit_surface;
+  };
+  const double exposure = o.exposure > 0 ? o.exposure : view_exposure(scene, sol, o, shade);
 
   std::vector<uint8_t> rgb(o.linear ? 0 : size_t(o.width) * o.height * 3);
   std::vector<float> linear(o.linear ? size_t(o.width) * o.height * 3 : 0);
@@ -107,29 +164,9 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     rtcInitIntersectContext(&ctx);
     for (int x = 0; x < o.width; ++x) {
       double acc[3] = {0, 0, 0};
-      for (int s = 0; s < 4; ++s) {  // 2 x 2 supersampling
-        float sx = (x + 0.25f + 0.5f * (s & 1)) / o.width * 2 - 1, sy = 1 - (y + 0.25f + 0.5f * (s >> 1)) / o.height * 2;
-        float3 d = normalize(fwd + right * (sx * th * aspect) + up * (sy * th));
-        float3 org = eye;
-        double through[3] = {0.25, 0.25, 0.25};  // this sample's weight, times the glass passed
-        for (int layer = 0; layer < 16; ++layer) {
-          RTCRayHit rh = make_rayhit(org, d, 0.f, INFINITY);
-          rtcIntersect1(rs, &ctx, &rh);
-          if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-            if (!o.irradiance && dot(d, up_dir) > 0.f)
-              for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * o.sky[ch];
-            break;
-          }
-          const auto& t = m.tris[rh.hit.primID];
-          double l[3];
-          radiance_at(rh.hit.primID, rh.hit.u, rh.hit.v, d, l);
-          for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * l[ch];
-          const Material& mat = scene.materials[m.material[t[0]]];
-          if (!mat.transmits()) break;
-          for (int ch = 0; ch < 3; ++ch) through[ch] *= mat.transmit[ch];
-          org = org + d * (rh.ray.tfar + step);
-        }
-      }
+      for (int s = 0; s < 4; ++s)  // 2 x 2 supersampling
+        shade(ctx, (x + 0.25f + 0.5f * (s & 1)) / o.width * 2 - 1, 1 - (y + 0.25f + 0.5f * (s >> 1)) / o.height * 2,
+              0.25, acc);
       const size_t px = (size_t(y) * o.width + x) * 3;
       for (int ch = 0; ch < 3; ++ch)
         if (o.linear)

@@ -1,8 +1,9 @@
 // Results read back for re-rendering (`tpde-cl render`): a PLY or glTF file as write_ply and
-// write_gltf write it becomes a scene of one mesh and one material over its triangles and a
-// solution holding its vertices' irradiance and radiosity, both sides, and the exposure its
-// colours were made with. What the file does not hold (textures, glass, which faces emit) the
-// re-render does without: it shows each vertex's radiosity. Every count, offset and index in the
+// write_gltf write it becomes a scene of one mesh, with a material per transmittance (opaque or
+// thin glass), and a solution holding its vertices' irradiance and radiosity, both sides, the
+// exposure its colours were made with and the view the solve kept (camera, image exposure). What
+// the file does not hold (textures, which faces emit) the re-render does without: it shows each
+// vertex's radiosity. Every count, offset and index in the
 // file is checked against what it holds, and the file (and each file a glTF result names) is read
 // once and capped at 2 GiB, so that a hostile result is an InputError naming the file.
 #include <tpde/load.h>
@@ -27,9 +28,18 @@ namespace {
 
 constexpr uint64_t kMaxBytes = uint64_t(2) << 30;  // 2 GiB a file, as the scene loaders cap theirs
 
-// The one-mesh scene and the solution's arrays from world positions (double) and triangles.
+// Where the positions are relative to a centre the file states (glTF's node translation): that
+// centre and the floats as stored, so that the render traces the solve's very triangles.
+struct StoredFrame {
+  std::array<double, 3> offset;
+  const std::vector<float>* positions;
+};
+
+// The one-mesh scene and the solution's arrays from world positions (double), triangles and the
+// vertices' transmittances (empty: all opaque).
 void assemble(const std::string& path, const std::vector<double>& world, const std::vector<float3>& normals,
-              std::vector<std::array<uint32_t, 3>> tris, SavedResult& r) {
+              std::vector<std::array<uint32_t, 3>> tris, const std::vector<std::array<float, 3>>& transmit,
+              SavedResult& r, const StoredFrame* frame = nullptr) {
   const size_t n = world.size() / 3;
   if (n == 0 || tris.empty()) throw InputError(path, 0, "the result holds no triangles");
   for (const auto& t : tris)
@@ -43,25 +53,45 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
       if (!std::isfinite(x) || std::fabs(x) > 1e17) throw InputError(path, 0, "a vertex position is not finite or beyond 1e17");
       lo[c] = std::min(lo[c], x), hi[c] = std::max(hi[c], x);
     }
-  for (int c = 0; c < 3; ++c) s.offset[size_t(c)] = 0.5 * (lo[c] + hi[c]);
+  for (int c = 0; c < 3; ++c) s.offset[size_t(c)] = frame ? frame->offset[size_t(c)] : 0.5 * (lo[c] + hi[c]);
   double r2 = 0;
   SampleMesh& m = r.solution.mesh;
   for (size_t i = 0; i < n; ++i) {
     const double q[3] = {world[3 * i] - s.offset[0], world[3 * i + 1] - s.offset[1], world[3 * i + 2] - s.offset[2]};
-    s.positions.push_back(float3{float(q[0]), float(q[1]), float(q[2])});
+    s.positions.push_back(frame ? float3{(*frame->positions)[3 * i], (*frame->positions)[3 * i + 1],
+                                         (*frame->positions)[3 * i + 2]}
+                                : float3{float(q[0]), float(q[1]), float(q[2])});
     r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   }
   s.radius = float(std::sqrt(r2));
   if (!(std::sqrt(r2) >= 1e-18))  // as the scene loaders refuse: cameras and rays cannot resolve it
     throw InputError(path, 0, "the result's vertices span less than 1e-18 units: too small for float arithmetic");
-  Material mat;
-  mat.name = "result";
-  s.materials.push_back(mat);
+  // One material per distinct transmittance, in the order the vertices first name them.
+  m.material.assign(n, 0);
+  Material opaque;
+  opaque.name = "result";
+  s.materials.push_back(opaque);
+  for (size_t v = 0; v < transmit.size(); ++v) {
+    const std::array<float, 3>& t = transmit[v];
+    for (float x : t)
+      if (!(x >= 0.f && x <= 1.f))
+        throw InputError(path, 0, "vertex " + std::to_string(v) + "'s transmittance is not in [0, 1]");
+    if (t == std::array<float, 3>{0.f, 0.f, 0.f}) continue;
+    uint32_t k = 1;
+    while (k < s.materials.size() && s.materials[k].transmit != t) ++k;
+    if (k == s.materials.size()) {
+      Material glass;
+      glass.name = "result glass " + std::to_string(k);
+      glass.transmit = t;
+      s.materials.push_back(glass);
+    }
+    m.material[v] = k;
+  }
   for (uint32_t t = 0; t < tris.size(); ++t) {
     Triangle tri;
     tri.v = tris[t];
     tri.n = {-1, -1, -1};
-    tri.material = 0;
+    tri.material = m.material[tris[t][0]];  // as the render takes a face's material
     tri.mesh = 0;
     s.triangles.push_back(tri);
   }
@@ -69,7 +99,6 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
   m.pos = s.positions;
   m.nrm = normals;
   m.mesh.assign(n, 0);
-  m.material.assign(n, 0);
   m.tris = std::move(tris);
   m.uv.assign(m.tris.size(), {});
   Solution& sol = r.solution;
@@ -175,9 +204,23 @@ SavedResult read_ply_result(const std::string& path) {
       }
     } else if (key == "exposure" && in >> x) {
       r.exposure = saved_exposure(x);
+    } else if (key == "image_exposure" && in >> x) {
+      r.image_exposure = saved_exposure(x);
     }
   }
-  assemble(path, world, nrm, std::move(tris), r);
+  std::vector<std::array<float, 3>> transmit;
+  if (f.has_vertex_property("transmittance_r") || f.has_vertex_property("transmittance_g") ||
+      f.has_vertex_property("transmittance_b")) {
+    transmit.resize(n);
+    for (int c = 0; c < 3; ++c) {
+      const std::string q = std::string("transmittance_") + ch[c];
+      if (!f.has_vertex_property(q))
+        throw InputError(path, 0, "not a tpde-cl result: some transmittance_r/g/b properties but not all three");
+      const std::vector<double>& t = col(q);
+      for (size_t v = 0; v < n; ++v) transmit[v][size_t(c)] = float(t[v]);
+    }
+  }
+  assemble(path, world, nrm, std::move(tris), transmit, r);
   check_values(path, r);
   return r;
 }
@@ -321,7 +364,7 @@ SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& 
   if (n == 0) throw InputError(path, 0, "not a tpde-cl result: no POSITION vertices");
   const std::vector<float> nrm = vec3(path, g, p, "NORMAL", n), irr = vec3(path, g, p, "_IRRADIANCE", n),
                            rad = vec3(path, g, p, "_RADIOSITY", n), birr = vec3(path, g, p, "_BACK_IRRADIANCE", n),
-                           brad = vec3(path, g, p, "_BACK_RADIOSITY", n);
+                           brad = vec3(path, g, p, "_BACK_RADIOSITY", n), tr = vec3(path, g, p, "_TRANSMITTANCE", n);
   if (nrm.empty() || irr.empty() || rad.empty())
     throw InputError(path, 0, "not a tpde-cl result: it needs POSITION, NORMAL, _IRRADIANCE and _RADIOSITY");
   if (birr.empty() != brad.empty())
@@ -360,13 +403,18 @@ SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& 
   }
   if (g.asset.extras.Has("tpde_exposure") && g.asset.extras.Get("tpde_exposure").IsNumber())
     r.exposure = saved_exposure(g.asset.extras.Get("tpde_exposure").GetNumberAsDouble());
+  if (g.asset.extras.Has("tpde_image_exposure") && g.asset.extras.Get("tpde_image_exposure").IsNumber())
+    r.image_exposure = saved_exposure(g.asset.extras.Get("tpde_image_exposure").GetNumberAsDouble());
   if (g.asset.extras.Has("tpde_camera") && g.asset.extras.Get("tpde_camera").IsString()) {
     try {
       r.scene.camera = parse_camera(g.asset.extras.Get("tpde_camera").Get<std::string>());
     } catch (const std::invalid_argument&) {
     }
   }
-  assemble(path, world, normals, std::move(tris), r);
+  std::vector<std::array<float, 3>> transmit(tr.size() / 3);
+  for (size_t v = 0; v < transmit.size(); ++v) transmit[v] = {tr[3 * v], tr[3 * v + 1], tr[3 * v + 2]};
+  const StoredFrame frame{{t.size() == 3 ? t[0] : 0.0, t.size() == 3 ? t[1] : 0.0, t.size() == 3 ? t[2] : 0.0}, &pos};
+  assemble(path, world, normals, std::move(tris), transmit, r, &frame);
   check_values(path, r);
   return r;
 }

@@ -18,26 +18,40 @@ namespace tpde {
 // 95th percentile, by surface area, of the lit side of the non-emitting vertices to 1.
 double auto_exposure(const Scene& scene, const Solution& sol, bool irradiance = false);
 
+// What a re-render needs to draw a result as the solve's image drew it, kept in the result file:
+// the camera (unset: the scene's own, if it has one) and the image's exposure (0: none rendered).
+struct ResultView {
+  std::optional<Camera> camera;
+  double image_exposure = 0;
+};
+
 // Throws std::runtime_error, before writing anything, when a value does not fit the PLY's floats.
 // The vertex colours are the lit side's radiance B/pi times `exposure` (0: auto_exposure), sRGB.
-void write_ply(std::ostream& out, const Scene& scene, const Solution& sol, bool ascii, double exposure = 0);
-void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii, double exposure = 0);
+// Where some vertex's material is thin glass, each vertex's transmittance is written too.
+void write_ply(std::ostream& out, const Scene& scene, const Solution& sol, bool ascii, double exposure = 0,
+               const ResultView& view = {});
+void write_ply(const std::string& path, const Scene& scene, const Solution& sol, bool ascii, double exposure = 0,
+               const ResultView& view = {});
 
 // glTF 2.0 (binary .glb, or .gltf with the buffer embedded as a data URI): one triangle mesh with
 // POSITION, NORMAL, COLOR_0 (the lit side's radiance B/pi times `exposure`, 0: auto_exposure,
 // linear as glTF defines its colours, clamped to [0, 1]) and the custom attributes _IRRADIANCE,
 // _RADIOSITY, _BACK_IRRADIANCE and _BACK_RADIOSITY (W/m^2 per channel, float VEC3; the back ones
-// only where some vertex has a back side). Same range check as write_ply.
-void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure = 0);
+// only where some vertex has a back side; _TRANSMITTANCE where some vertex is thin glass). Same
+// range check as write_ply.
+void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool binary, double exposure = 0,
+                const ResultView& view = {});
 
 // A result written by write_ply or write_gltf, read back for re-rendering: a scene of one mesh
-// and one non-emitting material over its triangles, the solution of its vertices (irradiance and
-// radiosity, both sides) and the exposure its colours were made with (0 where the file has none).
-// Textures and glass are not in the file: a re-render shows each vertex's radiosity.
+// with a non-emitting material per transmittance (opaque, or each thin glass the file holds), the
+// solution of its vertices (irradiance and radiosity, both sides), the exposure its colours were
+// made with and its view (the camera as Scene::camera; 0 where the file has none). Textures are not
+// in the file: a re-render shows each vertex's radiosity.
 struct SavedResult {
   Scene scene;
   Solution solution;
-  double exposure = 0;
+  double exposure = 0;        // of the vertex colours
+  double image_exposure = 0;  // of the solve's image
 };
 // By extension: .glb and .gltf as write_gltf writes them, anything else as PLY. Throws InputError.
 SavedResult read_result(const std::string& path);
@@ -58,7 +72,7 @@ std::string format_camera(const Camera& camera);
 
 struct RenderOptions {
   int width = 640, height = 480;
-  double exposure = 0;  // multiplies radiance B/pi; 0: automatic
+  double exposure = 0;  // multiplies radiance B/pi; 0: automatic, from what the view sees (render.cpp)
   std::optional<Camera> camera;
   bool progress = false;
   const Monitor* monitor = nullptr;  // the caller's progress and stop request (monitor.h), not owned

@@ -250,7 +250,8 @@ def render(result, camera=None, size=(640, 480), exposure=0.0, quantity="radiosi
     linear radiance times the exposure with linear=True.
 
     camera: "ex,ey,ez;tx,ty,tz;ux,uy,uz;fov" or (eye, target, up, fov_degrees); None: tpde-cl's
-    default. exposure: multiplies radiance B/pi (0: the result's, else automatic). quantity:
+    default. exposure: multiplies radiance B/pi (0: the solve's --exposure, or for a loaded result
+    its image's from its own camera, else automatic from what the view sees). quantity:
     "radiosity" (B/pi) or "irradiance" (E/pi).
     """
     width, height = size
