@@ -1,6 +1,7 @@
 // CLI11 definitions of tpde-cl's flags.
 #include "apps/cli_options.h"
 
+#include "apps/help_formatter.h"
 #include "scene/mtl_reader.h"
 
 #include <CLI/CLI.hpp>
@@ -261,9 +262,10 @@ int usage_error(const std::string& what) {
 }  // namespace
 
 int parse_render(int argc, char** argv, RenderCommand& cmd) {
-  CLI::App app{"tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without\n"
-               "solving. Textures and glass are not in the result: the image shows each vertex's radiosity.",
+  CLI::App app{"tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without solving. "
+               "Textures and glass are not in the result: the image shows each vertex's radiosity.",
                "tpde-cl render"};
+  app.formatter(std::make_shared<HelpFormatter>());
   std::string camera, size = "640x480", quantity = "radiosity", exposure;
   app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->required();
   app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")->required();
@@ -313,11 +315,12 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     if (throwing) throw ArgumentError(what);
     return usage_error(what);
   };
-  CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane\n"
-               "(photon paths traced with Embree, disc crossings counted per mesh vertex on the CPU\n"
-               "or an OpenCL device). Irradiance and radiosity are in W/m^2 per channel, scene units.\n"
+  CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane (photon paths traced "
+               "with Embree, disc crossings counted per mesh vertex on the CPU or an OpenCL device). Irradiance and "
+               "radiosity are in W/m^2 per channel, scene units.\n"
                "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
                "tpde-cl"};
+  app.formatter(std::make_shared<HelpFormatter>());
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random",
               radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere", camera, size = "640x480", quantity = "radiosity";
