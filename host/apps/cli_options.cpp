@@ -254,6 +254,20 @@ bool parse_size(const std::string& size, RenderOptions& r) {
   return r.width >= 1 && r.height >= 1 && r.width <= 16384 && r.height <= 16384;
 }
 
+// A flag that takes one of `values`: they stand as its type in --help ({a,b}=default), and CLI11
+// refuses any other. The check's own description is dropped, or --help would list them twice.
+CLI::Option* one_of(CLI::Option* opt, const std::vector<std::string>& values) {
+  std::string list;
+  for (const std::string& v : values) list += (list.empty() ? "" : ",") + v;
+  return opt->type_name("{" + list + "}")->capture_default_str()->check(CLI::IsMember(values).description(""));
+}
+
+// --camera's help, with what it is when left out.
+std::string camera_help(const std::string& fallback) {
+  return "Eye, target and up (each X,Y,Z) and the vertical field of view (0 to 180 degrees), in quotes: "
+         "\"0,1,4;0,1,0;0,1,0;40\" (default: " + fallback + ")";
+}
+
 int usage_error(const std::string& what) {
   std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
   return 2;
@@ -267,15 +281,18 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
                "tpde-cl render"};
   app.formatter(std::make_shared<HelpFormatter>());
   std::string camera, size = "640x480", quantity = "radiosity", exposure;
-  app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->required();
-  app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")->required();
+  app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->type_name("FILE")->required();
+  app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")
+      ->type_name("FILE")->required();
   app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
-  app.add_option("--camera", camera, "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: as tpde-cl chooses one)");
-  app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
-  app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
-      ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
+  app.add_option("--camera", camera, camera_help("the result's camera, else as tpde-cl chooses one"))
+      ->type_name("EYE;TARGET;UP;FOV");
+  app.add_option("--size", size, "Image size, each side 1 to 16384")->type_name("WxH")->capture_default_str();
+  one_of(app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)"),
+         {"radiosity", "irradiance"});
   app.add_option("--exposure", exposure,
-                 "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: the exposure the result was saved with)");
+                 "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: the exposure the result was saved with)")
+      ->type_name("NUMBER");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   try {
     app.parse(argc, argv);
@@ -335,78 +352,105 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   std::vector<std::string> emit;
   bool no_concave = false, no_boundary = false, no_crease = false, no_fit = false,
        no_contact = false;
-  app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)");
+  app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)")
+      ->type_name("FILE");
   app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (the first GPU or accelerator OpenCL device, else cpu)")
-      ->capture_default_str();
+      ->type_name("DEVICE")->capture_default_str();
   app.add_flag("--list-devices", cmd.list_devices, "List OpenCL platforms and devices, then exit");
-  app.add_option("--estimator", estimator,
-                 "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)")
-      ->capture_default_str()->check(CLI::IsMember({"tpde", "photonmap"}));
-  app.add_option("--sampler", sampler,
-                 "sobol (the first draws of each photon from a scrambled Sobol sequence) or random (pseudo-random)")
-      ->capture_default_str()->check(CLI::IsMember({"sobol", "random"}));
-  app.add_option("--photons", photons, "Photons to trace (1 to 2^64 - 1; 1e6, 4M, 2.5k: counts take k, M, G, T)")->capture_default_str();
+  one_of(app.add_option("--estimator", estimator,
+                        "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)"),
+         {"tpde", "photonmap"});
+  one_of(app.add_option("--sampler", sampler,
+                        "sobol (the first draws of each photon from a scrambled Sobol sequence) or random (pseudo-random)"),
+         {"sobol", "random"});
+  app.add_option("--photons", photons, "Photons to trace (1 to 2^64-1; 1e6, 4M, 2.5k: counts take k, M, G, T)")
+      ->type_name("COUNT")->capture_default_str();
   app.add_option("--radius", radius,
                  "Disc radius in scene units at every vertex, 1e-18 to 1e18 (default: one per vertex, by "
-                 "--radius-rule)");
-  app.add_option("--radius-rule", radius_rule,
-                 "Without --radius: pilot (each vertex's radius from the first photons: the least noise plus "
-                 "smoothing bias, from 1/4 to 5 times the sphere rule's) or sphere (0.038 R (photons / 1e6)^(-1/6) "
-                 "everywhere, R the bounding-sphere radius)")
-      ->capture_default_str()->check(CLI::IsMember({"pilot", "sphere"}));
-  app.add_option("--direct", direct,
-                 "rays: the direct light by shadow rays at every vertex, the discs counting only light after a "
-                 "diffuse bounce; photons: everything from the discs (the paper)")
-      ->capture_default_str()->check(CLI::IsMember({"rays", "photons"}));
+                 "--radius-rule)")
+      ->type_name("LENGTH");
+  one_of(app.add_option("--radius-rule", radius_rule,
+                        "Without --radius: pilot (each vertex's radius from the first photons: the least noise plus "
+                        "smoothing bias, from 1/4 to 5 times the sphere rule's) or sphere (0.038 R (photons / 1e6)^(-1/6) "
+                        "everywhere, R the bounding-sphere radius)"),
+         {"pilot", "sphere"});
+  one_of(app.add_option("--direct", direct,
+                        "rays: the direct light by shadow rays at every vertex, the discs counting only light after a "
+                        "diffuse bounce; photons: everything from the discs (the paper)"),
+         {"rays", "photons"});
   app.add_option("--direct-samples", direct_samples,
                  "With --direct rays: shadow-ray samples per vertex side, at least (1 to 1048576; up to 8x where noisy)")
-      ->capture_default_str();
-  app.add_option("--seed", seed, "Random seed (0 to 2^64 - 1); the same seed gives the same output")->capture_default_str();
-  app.add_option("--passes", passes, "Trace and estimate in K passes whose sums add up (1 to --photons)")
-      ->capture_default_str();
+      ->type_name("COUNT")->capture_default_str();
+  app.add_option("--seed", seed, "Random seed (0 to 2^64-1); the same seed gives the same output")
+      ->type_name("COUNT")->capture_default_str();
+  app.add_option("--passes", passes, "Trace and estimate in this many passes, whose sums add up (1 to --photons)")
+      ->type_name("COUNT")->capture_default_str();
   app.add_option("--replicates", replicates,
-                 "Sobol photons: at least K passes, each scrambled independently, whose spread gives the error "
-                 "bars (1 to 4096; 1: one scramble, bars too wide)")
-      ->capture_default_str();
+                 "Sobol photons: at least this many passes, each scrambled independently, whose spread gives the "
+                 "error bars (1 to 4096; 1: one scramble, bars too wide)")
+      ->type_name("COUNT")->capture_default_str();
   app.add_option("--target-error", target_error,
-                 "Trace rounds of --photons until the relative error (noise and disc bias, RMS by area) is at "
-                 "most X (1e-6 to 1, e.g. 0.02 for 2%); stops sooner, saying so, where bias and shadow-ray noise "
-                 "alone exceed X");
+                 "Trace rounds of --photons until the relative error (noise and disc bias, RMS by area) is at most "
+                 "this (1e-6 to 1, e.g. 0.02 for 2%; default: one round); stops sooner, saying so, where bias and "
+                 "shadow-ray noise alone exceed it")
+      ->type_name("FRACTION");
   app.add_option("--time-limit", time_limit,
-                 "Trace rounds of --photons while another round fits in S seconds (0.001 to 1e9); with "
-                 "--target-error, whichever comes first");
-  app.add_option("--max-edge", max_edge, "Refine the output mesh until every edge is at most L (1e-18 to 1e18 scene units)");
-  app.add_option("--refine", refine,
-                 "auto: after a first estimate, split triangles where the light changes and estimate the new "
-                 "vertices from the same photons; none: keep the mesh as loaded (and --max-edge)")
-      ->capture_default_str()->check(CLI::IsMember({"auto", "none"}));
-  app.add_option("--max-vertices", max_vertices, "Budget of sample vertices for --refine auto, 1 to 2^32 - 1 (default 500000)");
+                 "Trace rounds of --photons while another round fits in this time (0.001 to 1e9 seconds; default: "
+                 "no limit); with --target-error, whichever comes first")
+      ->type_name("SECONDS");
+  app.add_option("--max-edge", max_edge,
+                 "Refine the output mesh until every edge is at most this long (1e-18 to 1e18 scene units; "
+                 "default: no limit)")
+      ->type_name("LENGTH");
+  one_of(app.add_option("--refine", refine,
+                        "auto: after a first estimate, split triangles where the light changes and estimate the new "
+                        "vertices from the same photons; none: keep the mesh as loaded (and --max-edge)"),
+         {"auto", "none"});
+  app.add_option("--max-vertices", max_vertices, "Budget of sample vertices for --refine auto, 1 to 2^32-1 (default 500000)")
+      ->type_name("COUNT");
   app.add_option("--crease-angle", crease, "Split vertex normals where faces differ by more (0 to 180 degrees)")
-      ->capture_default_str();
-  app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64 - 1)")->capture_default_str();
-  app.add_option("--threads", threads, "Worker threads, 1 to 4096 (default: all cores)");
+      ->type_name("DEGREES")->capture_default_str();
+  app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64-1)")
+      ->type_name("COUNT")->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads, 1 to 4096 (default: all cores)")->type_name("COUNT");
   app.add_option("-o,--output", cmd.output,
-                 "Output mesh, by extension: .ply, .glb or .gltf (default: SCENE's name with .ply, in the current folder)");
-  app.add_option("--stats", cmd.stats, "Write run statistics as JSON");
+                 "Output mesh, by extension: .ply, .glb or .gltf (default: SCENE's name with .ply, in the current folder)")
+      ->type_name("FILE");
+  app.add_option("--stats", cmd.stats, "Write run statistics as JSON (default: none)")->type_name("FILE");
   app.add_flag("--ascii", cmd.ascii, "Write ASCII PLY instead of binary little-endian");
-  app.add_option("--image", cmd.image, "Also render the solution, by extension: .png (8-bit sRGB) or .exr (linear, half floats)");
+  app.add_option("--image", cmd.image,
+                 "Also render the solution (default: no image), by extension: .png (8-bit sRGB) or .exr (linear, "
+                 "half floats)")
+      ->type_name("FILE");
   app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
-  app.add_option("--camera", camera,
-                 "\"ex,ey,ez;tx,ty,tz;ux,uy,uz;fov\" (default: the scene's tpde-camera comment, else framing it)");
-  app.add_option("--size", size, "Image size WxH, each 1 to 16384")->capture_default_str();
-  app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)")
-      ->capture_default_str()->check(CLI::IsMember({"radiosity", "irradiance"}));
-  app.add_option("--exposure", exposure, "Multiplier of radiance B/pi for the image and the vertex colours, 1e-30 to 1e30 (default: automatic)");
-  app.add_option("--sky", sky, "Uniform sky radiance R,G,B (or one value) over the hemisphere around --up, W/(m^2 sr)");
-  app.add_option("--up", up, "X,Y,Z: the zenith of --sky (default 0,1,0)");
-  app.add_option("--sun", sun, "X,Y,Z:R,G,B: direction toward the sun, and its irradiance on a surface facing it (W/m^2)");
-  app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, 0 to 90 degrees")->capture_default_str();
-  app.add_option("--emit", emit, "NAME=R,G,B (or one value): material NAME emits this radiance, W/(m^2 sr), 0 or 1.2e-38 to 1e38 (repeatable)")
-      ->allow_extra_args(false);
-  app.add_option("--pretest", pretest,
-                 "exact (the disc test on every candidate segment) or plucker (first the paper's Plücker test against a "
-                 "triangle around the disc, skipping 8 segments at a time that miss it); the same results")
-      ->capture_default_str()->check(CLI::IsMember({"exact", "plucker"}));
+  app.add_option("--camera", camera, camera_help("the scene's tpde-camera comment, else framing it"))
+      ->type_name("EYE;TARGET;UP;FOV");
+  app.add_option("--size", size, "Image size, each side 1 to 16384")->type_name("WxH")->capture_default_str();
+  one_of(app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)"),
+         {"radiosity", "irradiance"});
+  app.add_option("--exposure", exposure,
+                 "Multiplier of radiance B/pi for the image and the vertex colours, 1e-30 to 1e30 (default: automatic)")
+      ->type_name("NUMBER");
+  app.add_option("--sky", sky,
+                 "Uniform sky radiance (or one value for grey) over the hemisphere around --up, W/(m^2 sr), each "
+                 "finite and 0 or more (default: none)")
+      ->type_name("R,G,B");
+  app.add_option("--up", up, "The zenith of --sky, any non-zero direction")->type_name("X,Y,Z")->default_str("0,1,0");
+  app.add_option("--sun", sun,
+                 "A sun: the direction toward it (non-zero), and its irradiance on a surface facing it, W/m^2, each "
+                 "finite and 0 or more (or one value for grey; default: none)")
+      ->type_name("X,Y,Z:R,G,B");
+  app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, 0 to 90 degrees")
+      ->type_name("DEGREES")->capture_default_str();
+  app.add_option("--emit", emit,
+                 "Material NAME emits this radiance (or one value for grey), W/(m^2 sr), each 0 or 1.2e-38 to 1e38, "
+                 "as its Ke would; repeatable (default: the materials' own Ke)")
+      ->type_name("NAME=R,G,B")->allow_extra_args(false);
+  one_of(app.add_option("--pretest", pretest,
+                        "exact (the disc test on every candidate segment) or plucker (first the paper's Plücker test "
+                        "against a triangle around the disc, skipping 8 segments at a time that miss it); the same "
+                        "results"),
+         {"exact", "plucker"});
   app.add_flag("--no-concave-fix", no_concave,
                "Turn off the concave-mesh correction (paper 3.6.1): segments then count only up to their first hit, so "
                "the inside of a concave mesh (a sphere seen from inside) reads dark");
@@ -426,15 +470,21 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                "photons reach from behind)");
   app.add_flag("--two-sided-emitters", o.two_sided_emitters,
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
-  app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)");
-  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 8 today)");
-  app.add_option("--tile-size", tile, "Vertices per tile, 1 to 4096 (default: 256 on the CPU path and on an OpenCL CPU device such as PoCL, fewer where a thread would get under 8 tiles; 64 on other OpenCL devices). A vertex's sums do not depend on its tile");
+  app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)")
+      ->type_name("COUNT");
+  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 8 today)")->type_name("COUNT");
+  app.add_option("--tile-size", tile,
+                 "Vertices per tile, 1 to 4096 (default: 256 on the CPU path and on an OpenCL CPU device such as PoCL, "
+                 "fewer where a thread would get under 8 tiles; 64 on other OpenCL devices). A vertex's sums do not "
+                 "depend on its tile")
+      ->type_name("COUNT");
   app.add_option("--memory", memory,
                  "Memory budget for the whole run, in bytes or with a unit (1.5G, 800M; K M G T count in 1024s, "
                  "kB MB GB TB in 1000s): passes are chosen to fit it (from a pilot trace), "
                  "or the run is refused before it starts; OpenCL rays go in chunks within it (default: passes "
                  "planned for 1 GiB, or the machine's memory for a scene that needs more as loaded; --max-edge and the "
-                 "refinement are held to it too)");
+                 "refinement are held to it too)")
+      ->type_name("BYTES");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
   // --help in groups, as README's tables read.
