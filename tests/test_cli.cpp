@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <set>
+#include <sstream>
 
 #include "output/ply_reader.h"
 #include "testkit/scene_gen.h"
@@ -41,6 +44,83 @@ TEST(Cli, HelpAndVersion) {
   Outcome v = run("--version");
   EXPECT_EQ(v.status, 0);
   EXPECT_NE(v.output.find("tpde-cl "), std::string::npos);
+}
+
+namespace {
+
+// A line's width as a terminal shows it: UTF-8 continuation bytes take no column.
+size_t columns(const std::string& line) {
+  size_t n = 0;
+  for (const char c : line) n += (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  return n;
+}
+
+// The long options a --help lists: those that start its option lines ("  -o,--output FILE ...").
+std::set<std::string> listed_options(const std::string& help) {
+  std::set<std::string> names;
+  std::istringstream in(help);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("  -", 0) != 0) continue;
+    const size_t at = line.find("--");
+    if (at != std::string::npos) names.insert(line.substr(at, line.find_first_of(" =", at) - at));
+  }
+  return names;
+}
+
+// The long options docs/reference.md's option tables give, --help and --version among them.
+std::set<std::string> documented_options() {
+  const std::string doc = slurp(test::source_dir() + "/docs/reference.md");
+  const size_t from = doc.find("## Options, formats and exit status"), to = doc.find("\n## ", from);
+  std::set<std::string> names;
+  std::istringstream in(doc.substr(from, to - from));
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("| `", 0) != 0) continue;
+    const std::string cell = line.substr(0, line.find('|', 1));
+    for (size_t at = cell.find("--"); at != std::string::npos; at = cell.find("--", at + 2)) {
+      const size_t end = cell.find_first_not_of("abcdefghijklmnopqrstuvwxyz-", at + 2);
+      names.insert(cell.substr(at, end - at));
+    }
+  }
+  return names;
+}
+
+}  // namespace
+
+// Issue 37: --help reads as a user reads it: wrapped to the width (COLUMNS where stdout is no
+// terminal, held to 60 at least), every value with its type rather than CLI11's generic TEXT and
+// its default, and every option listed (the solve's: every one docs/reference.md gives).
+TEST(Cli, HelpWrapsToTheWidthAndShowsEveryType) {
+  std::string solve_help, render_help;
+  for (const int width : {80, 120, 20})
+    for (const char* command : {"--help", "render --help"}) {
+      const Outcome h = test::run_shell("COLUMNS=" + std::to_string(width) + " " + TPDE_CLI + " " + command);
+      ASSERT_EQ(h.status, 0) << command << ": " << h.output;
+      const size_t limit = size_t(std::max(width, 60));
+      size_t widest = 0;
+      std::string too_long;
+      std::istringstream in(h.output);
+      for (std::string line; std::getline(in, line);) {
+        if (columns(line) > limit) too_long += line + "\n";
+        widest = std::max(widest, columns(line));
+      }
+      EXPECT_EQ(too_long, "") << command << " at COLUMNS=" << width;
+      // The width followed, not one fixed below it.
+      if (width == 120) {
+        EXPECT_GT(widest, 80u) << command;
+      }
+      EXPECT_EQ(h.output.find(" TEXT"), std::string::npos) << command << ":\n" << h.output;
+      if (width == 80) (command[0] == '-' ? solve_help : render_help) = h.output;
+    }
+  EXPECT_EQ(listed_options(solve_help), documented_options()) << solve_help;
+  EXPECT_EQ(listed_options(render_help), (std::set<std::string>{"--help", "--image", "--exr-float", "--camera", "--size",
+                                                                "--image-quantity", "--exposure", "--quiet"}))
+      << render_help;
+  for (const char* shown : {"  scene FILE", "  --photons COUNT=1000000", "  --memory BYTES", "  --size WxH=640x480",
+                            "  --crease-angle DEGREES=30", "  --sun X,Y,Z:R,G,B", "  --emit NAME=R,G,B",
+                            "  --estimator {tpde,photonmap}=tpde"})
+    EXPECT_NE(solve_help.find(shown), std::string::npos) << shown << "\n" << solve_help;
+  for (const char* shown : {"  result FILE REQUIRED", "  --image FILE REQUIRED", "  --size WxH=640x480"})
+    EXPECT_NE(render_help.find(shown), std::string::npos) << shown << "\n" << render_help;
 }
 
 // Issue 17: counts in scientific notation are read when whole; a misspelt option names the one
