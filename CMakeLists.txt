@@ -102,6 +102,7 @@ target_compile_options(tpde_cpu_tiles_avx2 PRIVATE -mavx2)
 # passes), output/ (PLY, renders, atomic files).
 add_library(tpde STATIC
   host/common/progress.cpp
+  host/common/run_eta.cpp
   host/common/process_memory.cpp
   host/scene/input_error.cpp
   host/scene/text_file.cpp

@@ -1,6 +1,8 @@
 // Progress lines for long phases.
 #include "common/progress.h"
 
+#include "common/run_eta.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -49,11 +51,13 @@ void Progress::print(uint64_t done, bool final) {
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   double rate = s > 0 ? done / s : 0, left = rate > 0 ? (double(total_) - double(done)) / rate : 0;
   int pct = int(100.0 * double(done) / double(total_));
+  const std::string run = run_eta().after(left);  // the steps after this phase, where a solve has them
   if (tty_)
-    std::fprintf(stderr, "\r%-10s %3d%%  %.3g %s/s  %.0f s left   %s", phase_.c_str(), pct, rate, unit_.c_str(),
-                 left, final ? "\n" : "");
+    std::fprintf(stderr, "\r%-10s %3d%%  %.3g %s/s  %.0f s left%s   %s", phase_.c_str(), pct, rate, unit_.c_str(),
+                 left, run.c_str(), final ? "\n" : "");
   else
-    std::fprintf(stderr, "tpde-cl: %s %d%% (%.3g %s/s, %.1f s)\n", phase_.c_str(), pct, rate, unit_.c_str(), s);
+    std::fprintf(stderr, "tpde-cl: %s %d%% (%.3g %s/s, %.1f s%s)\n", phase_.c_str(), pct, rate, unit_.c_str(), s,
+                 run.c_str());
   std::fflush(stderr);
 }
 

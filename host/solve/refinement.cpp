@@ -18,6 +18,7 @@
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "scene/adaptive_refine.h"
+#include "common/run_eta.h"
 #include "solve/rounds.h"
 
 namespace tpde {
@@ -192,7 +193,7 @@ class PassSegments {
   }
 
   void trace(uint64_t slot, Segments& into) {
-    trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into);
+    trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into, "tracing again");
     ++traced_;
   }
 
@@ -236,6 +237,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   RefineCriterion crit;
   bool cut_by_memory = false;  // the memory budget, not --max-vertices, left picked triangles whole
+  run_eta().refinement_begins();
   for (int round = 0; round < 64; ++round) {
     check_cancel(o.monitor);
     const size_t first = m.size();
@@ -315,7 +317,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
                         &storage);
       VertexSums part(ids.size());
       PassCounters pc;
-      const std::string label = "estimating round " + std::to_string(round + 1);
+      const std::string label = "estimating refinement " + std::to_string(round + 1);
       passes.make_room(ids.size(), storage.capacity_bytes());
       added_last = ids.size();
       for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
@@ -375,6 +377,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     append_sums(sums, more);
     sides.append(round_sides);
     ++st.refine_rounds;
+    run_eta().round_done(n_new);
     if (log) log("refinement round " + std::to_string(round + 1) + ": " + std::to_string(n_new) + " vertices added");
     // Rounds by cost: each rereads every segment and rescans the mesh, so one that added under a
     // thousandth of the mesh (the last few splits at a handful of shadow edges) is the last.

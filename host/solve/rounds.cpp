@@ -7,6 +7,7 @@
 
 #include "common/counts.h"
 #include "common/progress.h"
+#include "common/run_eta.h"
 
 namespace tpde {
 namespace {
@@ -25,7 +26,7 @@ std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t 
 
 // Stage: one pass's photons into `segs` (rounds.h).
 TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
-                      Segments& segs) {
+                      Segments& segs, const char* phase) {
   const PhotonRange range = pass_photons(o.photons, pass, passes);
   TraceConfig tc;
   tc.indirect_only = o.direct == Direct::Rays;
@@ -37,7 +38,7 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
   tc.sobol = o.sampler == Sampler::Sobol;
   tc.replicate = scrambled_passes(o) ? round * passes + pass : 0;
   segs.clear();
-  Progress prog(pass_label("tracing", round, in_rounds(o), pass, passes), tc.count, {o.progress, o.monitor}, "photons");
+  Progress prog(pass_label(phase, round, in_rounds(o), pass, passes), tc.count, {o.progress, o.monitor}, "photons");
   return tracer.trace(tc, segs, &prog);
 }
 
@@ -71,6 +72,7 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
       est.add_pass(segs, sums, pc, label, {o.progress, o.monitor});
     }
     if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
+    run_eta().pass_done(since(t0));
     if (log && passes > (scrambled_passes(o) ? o.replicates : 1))  // not the Sobol replicates alone
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +
           " segments");

@@ -71,7 +71,8 @@ std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t 
 // of 1 / power_unit(N), a power of two, so that a run's photon powers differ from another's only
 // by a power of two and sums of the same photons agree bit for bit after scaling.
 TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
-                      Segments& segs);
+                      Segments& segs,
+                      const char* phase = "tracing");
 
 // One round's passes (a run without --target-error or --time-limit is one round), traced then
 // estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs its

@@ -19,6 +19,7 @@
 
 #include "common/counts.h"
 #include "common/progress.h"
+#include "common/run_eta.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "estimate/moment_fit.h"
@@ -489,6 +490,12 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   const double unit_power = tracer->power_scale() * double(power_unit(o.photons));
   // The independently scrambled passes so far (Sobol photons; 0: independent photons).
   auto replicates = [&] { return scrambled_passes(o) ? st.passes : uint64_t(0); };
+  // The progress lines' whole-run time left: the passes (their count unknown in rounds), then the
+  // refinement; over however the solve ends.
+  struct EtaSteps {
+    EtaSteps(uint64_t passes, bool refines) { run_eta().begin(passes, refines); }
+    ~EtaSteps() { run_eta().end(); }
+  } eta_steps(in_rounds(o) ? 0 : plan.passes, o.refine == Refine::Auto && split.rank() == 0);
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
     run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
