@@ -137,6 +137,13 @@ TEST(Cli, CountsInScientificNotationAndSuggestions) {
                      (dir / "lf.obj").string() + " -o " + (dir / "k.ply").string());
   ASSERT_EQ(k.status, 0) << k.output;
   EXPECT_NE(slurp(dir / "k.json").find("\"photons\": 2500,"), std::string::npos);
+  // Every count takes them (the signed ones too), within its own range.
+  const auto tile = run("--device cpu --photons 2k --tile-size 1k --stats " + (dir / "t.json").string() + " -q " +
+                        (dir / "lf.obj").string() + " -o " + (dir / "t.ply").string());
+  ASSERT_EQ(tile.status, 0) << tile.output;
+  const auto tiles = run("--tile-size 5k x.obj");
+  EXPECT_EQ(tiles.status, 2);
+  EXPECT_NE(tiles.output.find("--tile-size: "), std::string::npos) << tiles.output;
   const auto part = run("--photons 1.0001k x.obj");
   EXPECT_EQ(part.status, 2);
   EXPECT_NE(part.output.find("--photons: must be a whole number"), std::string::npos) << part.output;

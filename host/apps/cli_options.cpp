@@ -74,17 +74,18 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
   const char* e = b + text.size();
   if (std::is_unsigned_v<T> && b < e && *b == '-') b = e;  // from_chars would refuse it too; be explicit
   const auto r = std::from_chars(b, e, v);
-  if constexpr (std::is_unsigned_v<T>) {
-    // A count with a decimal suffix, k or K, M, G, T (--photons 4M, 2.5k): a whole number that
-    // the type holds, after a product within 1e-9 of one is taken as it (0.3k is 300).
+  if constexpr (std::is_integral_v<T>) {
+    // A count with a decimal suffix, k or K, M, G, T (--photons 4M, 2.5k, --threads 1k): a whole
+    // number that the type holds, after a product within 1e-9 of one is taken as it (0.3k is 300).
     static const std::map<char, double> scale = {{'k', 1e3}, {'K', 1e3}, {'M', 1e6}, {'G', 1e9}, {'T', 1e12}};
     const auto unit = b < e ? scale.find(e[-1]) : scale.end();
     if (unit != scale.end()) {
       double d = 0;
       const auto rd = std::from_chars(b, e - 1, d);
       const double raw = d * unit->second, whole = std::nearbyint(raw);
+      const double top = std::is_unsigned_v<T> ? 18446744073709551616.0 : double(std::numeric_limits<T>::max()) + 1.0;
       if (rd.ec == std::errc() && rd.ptr == e - 1 && std::fabs(raw - whole) <= 1e-9 * std::max(1.0, whole) &&
-          whole >= 0 && whole < 18446744073709551616.0)
+          whole >= 0 && whole < std::min(top, double(std::numeric_limits<T>::max()) + 1.0))
         return T(whole);
       throw UsageError{flag + ": " + range + ", got '" + text + "'"};
     }
