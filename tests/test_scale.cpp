@@ -2,7 +2,13 @@
 // float arithmetic scales exactly, so every decision (clips, back sides, refinement, contact
 // splits) must come out the same and the output be the same bit for bit: any absolute tolerance
 // breaks that. For k = 10^3 and 10^-3 the scaled file rounds its coordinates differently, so
-// the answers may differ by rounding only: with the mesh as loaded, to 1e-4 of the maximum.
+// the answers may differ by rounding only: with the mesh as loaded, to 1e-4 of the maximum. With
+// the refinement, a few decisions sitting at their thresholds flip on that rounding; the vertices
+// made after them take other indices, and with them other shadow-ray streams (keyed by vertex),
+// so the later rounds' splits near shadow edges differ as another seed's would there. The meshes
+// then agree within 2% in size (measured on CornellBox-Original at 10^5 photons: 1.4% at 10^-3,
+// 0.2% at 10^3) and the irradiance where users look within a tenth of another seed's difference
+// (measured: a fiftieth and a five-hundredth).
 #include <gtest/gtest.h>
 
 #include <charconv>
@@ -11,6 +17,9 @@
 
 #include <tpde/load.h>
 #include <tpde/solution.h>
+
+#include "common/vec.h"
+#include "reference/surface_points.h"
 #include "test_util.h"
 #include "testkit/scene_gen.h"
 
@@ -50,12 +59,39 @@ std::string scaled_copy(const std::filesystem::path& obj, double k, const std::f
   return path.string();
 }
 
-Solution run(const std::string& obj, Refine refine) {
+Solution run(const std::string& obj, Refine refine, uint64_t seed = 1) {
   Options o;
   o.device = DeviceSpec::parse("cpu");
   o.photons = 100000;
   o.refine = refine;
+  o.seed = seed;
   return solve(load_obj(obj).scene, o);
+}
+
+// The red irradiance a render shows at each point (positions relative to `offset`, the base
+// scene's), read from a result mesh of the scene scaled by k, whose offset is `mesh_offset`.
+std::vector<double> seen_at(const std::vector<SurfaceSample>& pts, const std::array<double, 3>& offset, double k,
+                            const Solution& sol, const std::array<double, 3>& mesh_offset) {
+  const MeshLocator loc(sol.mesh, mesh_offset);
+  const std::array<double, 3> scaled_offset{k * offset[0], k * offset[1], k * offset[2]};
+  std::vector<double> e(pts.size(), 0.0);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const float3 p{float(k * pts[i].pos.x), float(k * pts[i].pos.y), float(k * pts[i].pos.z)};
+    const MeshLocator::Location l = loc.locate(p, scaled_offset, pts[i].normal);
+    EXPECT_TRUE(l.found) << i;
+    for (int c = 0; c < 3 && l.found; ++c) {
+      const uint32_t v = sol.mesh.tris[l.tri][size_t(c)];
+      const bool front = dot(sol.mesh.nrm[v], pts[i].normal) >= 0.f;
+      e[i] += l.weight[size_t(c)] * (front ? sol.irradiance[v][0] : sol.irradiance_back[v][0]);
+    }
+  }
+  return e;
+}
+
+double mean_abs_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d += std::fabs(a[i] - b[i]);
+  return d / double(a.size());
 }
 
 double max_channel(const Solution& s) {
@@ -111,4 +147,27 @@ TEST(Scale, CornellBoxOriginalAtEveryScale) {
   TPDE_SKIP_WITHOUT_SHARED(obj);
   expect_same_bit_for_bit(obj, "scale-cornell-2");
   expect_same_to_rounding(obj, "scale-cornell-10");
+}
+
+TEST(Scale, DecimalScalesRefineAlikeToRounding) {
+  const std::string obj = test::shared_dir() + "/scenes/cornell-box-original/CornellBox-Original.obj";
+  TPDE_SKIP_WITHOUT_SHARED(obj);
+  const auto dir = test::scratch_dir("scale-cornell-refined");
+  const Scene base_scene = load_obj(obj).scene;
+  const Solution base = run(obj, Refine::Auto);
+  std::vector<SurfaceSample> pts;
+  for (const SurfaceSample& p : random_surface_points(base_scene, 3000, 7))
+    if (base_scene.meshes[base_scene.triangles[p.tri].mesh].name != "light") pts.push_back(p);
+  const std::vector<double> e = seen_at(pts, base_scene.offset, 1.0, base, base_scene.offset);
+  const double noise = mean_abs_difference(e, seen_at(pts, base_scene.offset, 1.0, run(obj, Refine::Auto, 2), base_scene.offset));
+  for (const double k : {1e-3, 1e3}) {
+    const std::string scaled = scaled_copy(obj, k, dir / std::to_string(k));
+    const Scene scene = load_obj(scaled).scene;
+    const Solution s = run(scaled, Refine::Auto);
+    const double d = mean_abs_difference(e, seen_at(pts, base_scene.offset, k, s, scene.offset));
+    std::printf("x%g: %zu vertices against %zu; mean |difference| at %zu points %.2e, another seed's %.2e\n", k,
+                s.mesh.size(), base.mesh.size(), pts.size(), d, noise);
+    EXPECT_LE(std::fabs(double(s.mesh.size()) - double(base.mesh.size())), 0.02 * double(base.mesh.size())) << "x" << k;
+    EXPECT_LE(d, 0.1 * noise) << "x" << k;
+  }
 }
