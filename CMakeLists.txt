@@ -121,6 +121,7 @@ add_library(tpde STATIC
   host/scene/adaptive_refine.cpp
   host/scene/contact_corners.cpp
   host/scene/contact_split.cpp
+  host/scene/contact_flips.cpp
   host/trace/emitters.cpp
   host/trace/tracer.cpp
   host/trace/embree_scene.cpp

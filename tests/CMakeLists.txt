@@ -16,6 +16,7 @@ add_executable(tpde-tests
   test_equivalence.cpp
   test_cli.cpp
   test_run_eta.cpp
+  test_contact_flips.cpp
   test_cli_promises.cpp
   test_corrections.cpp
   test_moment_fit.cpp

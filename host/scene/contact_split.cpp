@@ -26,7 +26,8 @@ RTCRayHit ContactFinder::first_hit(const float3& o, const float3& d, float tnear
   return rh;
 }
 
-float ContactFinder::crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const {
+float ContactFinder::crossing_within(const SampleMesh& m, uint32_t a, uint32_t b, float lo, float hi,
+                                     float3* face_normal) const {
   const float3 pa = m.pos[a], pb = m.pos[b], e = pb - pa;
   const float len = length(e);
   if (!(len > 0.f)) return -1.f;
@@ -38,7 +39,7 @@ float ContactFinder::crossing(const SampleMesh& m, uint32_t a, uint32_t b, float
   float best = -1.f;
   for (const float side : {1.f, -1.f}) {
     const float3 o = pa + n * (side * hair_);
-    const RTCRayHit rh = first_hit(o, d, 0.05f * len, 0.95f * len);
+    const RTCRayHit rh = first_hit(o, d, lo * len, hi * len);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
     if (scene_.triangles[rh.hit.primID].mesh == m.mesh[a]) continue;
     const float3 fn = fn_[rh.hit.primID];

@@ -25,7 +25,12 @@ class ContactFinder {
   // interpenetrates itself everywhere, and its own crossings doubled its vertices for no gain.
   float crossing(const SampleMesh& m, uint32_t a, uint32_t b) const { return crossing(m, a, b, nullptr); }
   // The same, with the unit normal of the face it crosses there.
-  float crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const;
+  float crossing(const SampleMesh& m, uint32_t a, uint32_t b, float3* face_normal) const {
+    return crossing_within(m, a, b, 0.05f, 0.95f, face_normal);
+  }
+  // Whether edge (a, b) crosses a contact anywhere but within a hundredth of its length of its
+  // ends, where rays from a vertex on a contact line start at the contact's own face.
+  bool crosses(const SampleMesh& m, uint32_t a, uint32_t b) const { return crossing_within(m, a, b, 0.01f, 0.99f, nullptr) >= 0.f; }
   // Whether the segment p -> q near vertex v, a hair off v's surface on either side, crosses a
   // face of another mesh turned more than the crease angle from v's normal.
   bool separates(const SampleMesh& m, uint32_t v, const float3& p, const float3& q) const;
@@ -39,6 +44,7 @@ class ContactFinder {
 
  private:
   RTCRayHit first_hit(const float3& o, const float3& d, float tnear, float tfar) const;  // nearest hit, any face
+  float crossing_within(const SampleMesh& m, uint32_t a, uint32_t b, float lo, float hi, float3* face_normal) const;
   const Scene& scene_;
   EmbreeScene rtc_;
   std::vector<float3> fn_;

@@ -27,6 +27,7 @@
 #include "scene/texture.h"
 #include "scene/texture_mips.h"
 #include "scene/contact_corners.h"
+#include "scene/contact_flips.h"
 #include "scene/contact_split.h"
 #include "solve/back_sides.h"
 #include "solve/memory_plan.h"
@@ -124,8 +125,10 @@ SampleMesh sample_points(const Scene& scene, const Options& o, Stats& st) {
     const auto t0 = Clock::now();
     const ContactFinder contacts(scene, float(o.crease_degrees));
     const float min_edge = scene_radius_rule(scene, o) / 16.f;
+    const size_t first = m.size();
     st.contact_vertices = insert_contact_corners(m, scene, contacts, min_edge);
     st.contact_vertices += split_contacts(m, contacts, min_edge, 4);
+    flip_contact_triangles(m, first, contacts);
     st.contact_seconds = since(t0);
   }
   st.vertices = m.size();
