@@ -6,9 +6,9 @@
 // the refinement, a few decisions sitting at their thresholds flip on that rounding; the vertices
 // made after them take other indices, and with them other shadow-ray streams (keyed by vertex),
 // so the later rounds' splits near shadow edges differ as another seed's would there. The meshes
-// then agree within 2% in size (measured on CornellBox-Original at 10^5 photons: 1.4% at 10^-3,
-// 0.2% at 10^3) and the irradiance where users look within a tenth of another seed's difference
-// (measured: a fiftieth and a five-hundredth).
+// then agree within 2% in size (measured on CornellBox-Original at 10^5 photons: 8,077 and 8,079
+// vertices at 10^-3 and 10^3 against 8,079) and the irradiance where users look within a tenth of
+// another seed's difference (measured: a four-hundredth and a fifteen-hundredth).
 #include <gtest/gtest.h>
 
 #include <charconv>
