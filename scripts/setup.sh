@@ -10,7 +10,7 @@ PKGS=(
   libnanoflann-dev nlohmann-json3-dev libpng-dev libstb-dev libtinygltf-dev libopenexr-dev
   python3 python3-matplotlib python3-numpy time
   python3-dev pybind11-dev python3-pytest
-  clang libclang-rt-14-dev
+  clang clang-format libclang-rt-14-dev
   libopenmpi-dev openmpi-bin
 )
 missing=()

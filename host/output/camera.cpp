@@ -15,6 +15,7 @@
 
 #include "common/vec.h"
 #include "trace/embree_ray.h"
+#include "trace/embree_scene.h"
 
 namespace tpde {
 namespace {
@@ -73,39 +74,18 @@ namespace {
 // The scene's triangles in an Embree scene, for the few rays that place the default camera.
 class RayProbe {
  public:
-  explicit RayProbe(const Scene& s) : dev_(rtcNewDevice(nullptr)), scene_(rtcNewScene(dev_)) {
-    RTCGeometry g = rtcNewGeometry(dev_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                           3 * sizeof(float), s.positions.size()));
-    for (size_t i = 0; i < s.positions.size(); ++i)
-      vb[3 * i] = s.positions[i].x, vb[3 * i + 1] = s.positions[i].y, vb[3 * i + 2] = s.positions[i].z;
-    auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(uint32_t), s.triangles.size()));
-    for (size_t i = 0; i < s.triangles.size(); ++i)
-      for (int k = 0; k < 3; ++k) ib[3 * i + k] = s.triangles[i].v[k];
-    rtcCommitGeometry(g);
-    rtcAttachGeometry(scene_, g);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(scene_);
-  }
-  ~RayProbe() {
-    rtcReleaseScene(scene_);
-    rtcReleaseDevice(dev_);
-  }
-  RayProbe(const RayProbe&) = delete;
-  RayProbe& operator=(const RayProbe&) = delete;
+  explicit RayProbe(const Scene& s) : rtc_(s) {}
   // Distance to the first surface from the scene centre along d (unit), or infinity.
   float hit(const float3& d) const {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     RTCRayHit rh = make_rayhit(float3{0.f, 0.f, 0.f}, d, 0.f, INFINITY);
-    rtcIntersect1(scene_, &ctx, &rh);
+    rtcIntersect1(rtc_.get(), &ctx, &rh);
     return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar;
   }
 
  private:
-  RTCDevice dev_;
-  RTCScene scene_;
+  EmbreeScene rtc_;
 };
 
 // Distance from the centre along d to the bounding box of the positions (the centre is inside).

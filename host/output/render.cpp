@@ -13,12 +13,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <stdexcept>
 
 #include "output/atomic_file.h"
 #include "scene/texture.h"
 #include "trace/embree_ray.h"
+#include "trace/embree_scene.h"
 #include "common/progress.h"
 #include "output/tonemap.h"
 #include "common/vec.h"
@@ -65,22 +65,8 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     throw OptionError("size", "width and height must lie between 1 and 16384 pixels");
   const SampleMesh& m = sol.mesh;
   // Released however the render ends (a bad camera, a cancel from the monitor).
-  const std::unique_ptr<RTCDeviceTy, decltype(&rtcReleaseDevice)> device(rtcNewDevice(nullptr), rtcReleaseDevice);
-  const std::unique_ptr<RTCSceneTy, decltype(&rtcReleaseScene)> scene_rtc(rtcNewScene(device.get()), rtcReleaseScene);
-  RTCDevice dev = device.get();
-  RTCScene rs = scene_rtc.get();
-  RTCGeometry g = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                         3 * sizeof(float), m.size()));
-  for (size_t i = 0; i < m.size(); ++i) vb[3 * i] = m.pos[i].x, vb[3 * i + 1] = m.pos[i].y, vb[3 * i + 2] = m.pos[i].z;
-  auto* ib = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                            3 * sizeof(uint32_t), m.tris.size()));
-  for (size_t i = 0; i < m.tris.size(); ++i)
-    for (int k = 0; k < 3; ++k) ib[3 * i + k] = m.tris[i][k];
-  rtcCommitGeometry(g);
-  rtcAttachGeometry(rs, g);
-  rtcReleaseGeometry(g);
-  rtcCommitScene(rs);
+  const EmbreeScene rtc(m);
+  RTCScene rs = rtc.get();
 
   const auto& front = o.irradiance ? sol.irradiance : sol.radiosity;
   const auto& back = o.irradiance ? sol.irradiance_back : sol.radiosity_back;

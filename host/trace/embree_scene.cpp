@@ -7,39 +7,66 @@
 
 namespace tpde {
 
-EmbreeScene::EmbreeScene(const Scene& s) {
+std::vector<uint32_t> triangle_indices(const Scene& s) {
+  std::vector<uint32_t> out(s.triangles.size() * 3);
+  for (size_t t = 0; t < s.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) out[3 * t + size_t(k)] = s.triangles[t].v[size_t(k)];
+  return out;
+}
+
+namespace {
+
+std::vector<uint32_t> triangle_indices(const SampleMesh& m) {
+  std::vector<uint32_t> out(m.tris.size() * 3);
+  for (size_t t = 0; t < m.tris.size(); ++t)
+    for (int k = 0; k < 3; ++k) out[3 * t + size_t(k)] = m.tris[t][size_t(k)];
+  return out;
+}
+
+}  // namespace
+
+EmbreeScene::EmbreeScene(const std::vector<float3>& positions, std::vector<uint32_t> indices,
+                         const std::vector<Part>& parts, RTCFilterFunctionN filter)
+    : indices_(std::move(indices)) {
   device_ = rtcNewDevice(nullptr);
   if (!device_) throw std::runtime_error("Embree: cannot create a device");
   scene_ = rtcNewScene(device_);
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
-  vertices_.resize(s.positions.size() * 3 + 4);
-  for (size_t i = 0; i < s.positions.size(); ++i) {
-    vertices_[3 * i] = s.positions[i].x;
-    vertices_[3 * i + 1] = s.positions[i].y;
-    vertices_[3 * i + 2] = s.positions[i].z;
+  vertices_.resize(positions.size() * 3 + 4);
+  for (size_t i = 0; i < positions.size(); ++i) {
+    vertices_[3 * i] = positions[i].x;
+    vertices_[3 * i + 1] = positions[i].y;
+    vertices_[3 * i + 2] = positions[i].z;
   }
-  indices_.resize(s.triangles.size() * 3);
-  for (size_t t = 0; t < s.triangles.size(); ++t)
-    for (int k = 0; k < 3; ++k) indices_[3 * t + size_t(k)] = s.triangles[t].v[size_t(k)];
-  if (!s.triangles.empty()) {
+  for (size_t p = 0; p < parts.size(); ++p) {
     RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices_.data(), 0,
-                               3 * sizeof(float), s.positions.size());
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices_.data(), 0,
-                               3 * sizeof(uint32_t), s.triangles.size());
+                               3 * sizeof(float), positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices_.data(),
+                               3 * sizeof(uint32_t) * parts[p].first_tri, 3 * sizeof(uint32_t), parts[p].count);
+    if (filter) rtcSetGeometryIntersectFilterFunction(g, filter);
     rtcCommitGeometry(g);
-    rtcAttachGeometry(scene_, g);
+    rtcAttachGeometryByID(scene_, g, unsigned(p));
     rtcReleaseGeometry(g);
   }
   rtcCommitScene(scene_);
-  face_n_ = s.face_normals();
   if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) {
     rtcReleaseScene(scene_);
     rtcReleaseDevice(device_);
     throw std::runtime_error("Embree: scene build failed");
   }
 }
+
+EmbreeScene::EmbreeScene(const Scene& s)
+    : EmbreeScene(s.positions, triangle_indices(s),
+                  s.triangles.empty() ? std::vector<Part>{} : std::vector<Part>{Part{0, s.triangles.size()}}) {
+  face_n_ = s.face_normals();
+}
+
+EmbreeScene::EmbreeScene(const SampleMesh& m)
+    : EmbreeScene(m.pos, triangle_indices(m),
+                  m.tris.empty() ? std::vector<Part>{} : std::vector<Part>{Part{0, m.tris.size()}}) {}
 
 namespace {
 

@@ -142,42 +142,21 @@ bool mesh_is_convex(const Scene& scene, const Mesh& mesh) {
 
 }  // namespace
 
+// The scene's meshes as Embree geometries (id = mesh), each with the two-hit filter.
+static std::vector<EmbreeScene::Part> mesh_parts(const Scene& scene) {
+  std::vector<EmbreeScene::Part> parts(scene.meshes.size());
+  for (size_t m = 0; m < parts.size(); ++m) parts[m] = {scene.meshes[m].first_tri, scene.meshes[m].tri_count};
+  return parts;
+}
+
 Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_emitters)
-    : scene_(scene), emitters_(scene, lights, two_sided_emitters) {
-  device_ = rtcNewDevice(nullptr);
-  if (!device_) throw std::runtime_error("Embree: cannot create a device");
+    : scene_(scene),
+      rtc_(scene.positions, triangle_indices(scene), mesh_parts(scene), two_hit_filter),
+      emitters_(scene, lights, two_sided_emitters) {
   // Embree built with packets reports a native width; a 16-ray packet then runs on any of them.
   for (RTCDeviceProperty w : {RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED,
                               RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED})
-    packets16_ = packets16_ || rtcGetDeviceProperty(device_, w) != 0;
-  rtc_ = rtcNewScene(device_);
-  rtcSetSceneFlags(rtc_, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(rtc_, RTC_BUILD_QUALITY_HIGH);
-  vertices_.resize(scene.positions.size() * 3 + 4);  // Embree reads 16 bytes past the last vertex
-  for (size_t i = 0; i < scene.positions.size(); ++i) {
-    vertices_[3 * i] = scene.positions[i].x;
-    vertices_[3 * i + 1] = scene.positions[i].y;
-    vertices_[3 * i + 2] = scene.positions[i].z;
-  }
-  indices_.resize(scene.meshes.size());
-  for (uint32_t m = 0; m < scene.meshes.size(); ++m) {
-    const Mesh& mesh = scene.meshes[m];
-    auto& idx = indices_[m];
-    idx.resize(size_t(mesh.tri_count) * 3);
-    for (uint32_t i = 0; i < mesh.tri_count; ++i)
-      for (int k = 0; k < 3; ++k) idx[3 * i + k] = scene.triangles[mesh.first_tri + i].v[k];
-    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices_.data(), 0,
-                               3 * sizeof(float), scene.positions.size());
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0,
-                               3 * sizeof(uint32_t), mesh.tri_count);
-    rtcSetGeometryIntersectFilterFunction(g, two_hit_filter);
-    rtcCommitGeometry(g);
-    rtcAttachGeometryByID(rtc_, g, m);
-    rtcReleaseGeometry(g);
-  }
-  rtcCommitScene(rtc_);
-  if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw std::runtime_error("Embree: scene build failed");
+    packets16_ = packets16_ || rtcGetDeviceProperty(rtc_.device(), w) != 0;
 
   if (emitters_.empty()) throw std::runtime_error("the scene has no emitter with positive power, and no sky or sun");
 
@@ -205,11 +184,6 @@ Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_e
   }
 }
 
-Tracer::~Tracer() {
-  if (rtc_) rtcReleaseScene(rtc_);
-  if (device_) rtcReleaseDevice(device_);
-}
-
 std::array<uint32_t, 2> Tracer::embree_id(uint32_t tri) const {
   if (tri == kNoTri) return {RTC_INVALID_GEOMETRY_ID, 0};
   const uint32_t m = scene_.triangles[tri].mesh;
@@ -234,7 +208,7 @@ void Tracer::nearest_two_after(const float3& o, const float3& d, uint32_t skip_g
   c.tri_nm = tri_nm_.data();
   c.count = 0;
   RTCRayHit rh = make_rayhit(o, d, rounding, INFINITY);
-  rtcIntersect1(rtc_, &c.ctx, &rh);
+  rtcIntersect1(rtc_.get(), &c.ctx, &rh);
   hits[0] = c.count > 0 ? c.h[0] : Hit{};
   hits[1] = c.count > 1 ? c.h[1] : Hit{};
 }
@@ -314,13 +288,13 @@ void point_query(RTCScene scene, const float3& p, float radius, RTCPointQueryFun
 
 bool Tracer::any_face_near(const float3& p, float radius, const std::function<bool(uint32_t)>& pick) const {
   AnyNearQuery nq{&scene_, p, &pick};
-  point_query(rtc_, p, radius, any_near_callback, &nq);
+  point_query(rtc_.get(), p, radius, any_near_callback, &nq);
   return nq.found;
 }
 
 void Tracer::faces_near(const float3& p, float radius, std::vector<uint32_t>& out) const {
   NearQuery nq{&scene_, p, &out};
-  point_query(rtc_, p, radius, near_callback, &nq);
+  point_query(rtc_.get(), p, radius, near_callback, &nq);
 }
 
 namespace {
@@ -344,7 +318,7 @@ float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const 
   TwoHitContext c;
   init_probe(c, scene_, tri_nm_.data(), n_disc, cos_crease);
   RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
-  rtcIntersect1(rtc_, &c.ctx, &rh);
+  rtcIntersect1(rtc_.get(), &c.ctx, &rh);
   return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar, tmax);
 }
 
@@ -370,7 +344,7 @@ void Tracer::probe_blockers(const float3& o, const float3* d, int count, float t
       rh.ray.mask[i] = 0xFFFFFFFFu, rh.ray.id[i] = unsigned(i), rh.ray.flags[i] = 0;
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID, rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
-    rtcIntersect16(valid, rtc_, &c.ctx, &rh);
+    rtcIntersect16(valid, rtc_.get(), &c.ctx, &rh);
     for (int i = 0; i < 16 && k0 + i < count; ++i)
       out[k0 + i] = rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID ? tmax : std::min(rh.ray.tfar[i], tmax);
   }

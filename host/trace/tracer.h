@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <tpde/scene.h>
+#include "trace/embree_scene.h"
 #include "trace/emitters.h"
 #include "trace/segment.h"
 
@@ -56,7 +57,6 @@ class Tracer {
   // two_sided_emitters: emitting triangles emit from both sides (their power doubled), not only
   // along the counter-clockwise normal.
   explicit Tracer(const Scene& scene, const DistantLights& lights = {}, bool two_sided_emitters = false);
-  ~Tracer();
   Tracer(const Tracer&) = delete;
   Tracer& operator=(const Tracer&) = delete;
 
@@ -114,11 +114,8 @@ class Tracer {
   void trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Segment>& segs, TraceStats& st) const;
 
   const Scene& scene_;
-  RTCDevice device_ = nullptr;
+  EmbreeScene rtc_;         // a geometry per mesh, with the two-hit filter
   bool packets16_ = false;  // Embree was built with ray packets
-  RTCScene rtc_ = nullptr;
-  std::vector<float> vertices_;                 // padded copy for Embree
-  std::vector<std::vector<uint32_t>> indices_;  // per mesh
   Emitters emitters_;
   std::vector<char> convex_;                    // per mesh
   std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
