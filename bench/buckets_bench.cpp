@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   tracer.trace(tc, segs);
   const DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
   const std::vector<float3> normals = s.face_normals();
-  const int auto_m = choose_patches_per_face(r, s.radius, segs.size()), auto_s = choose_slabs(r, s.radius);
+  const int auto_m = choose_patches_per_face(r, s.radius, segs.size()), auto_s = kDefaultSlabs;
   auto cpu = make_cpu_estimator();
   const Options defaults;
   {  // warm-up: the first build faults in its pages and the first estimate its code

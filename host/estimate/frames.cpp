@@ -164,7 +164,7 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   // widening goes as the slab's thickness over m (R / (S m)), and what a vertex pays per pass goes
   // as m^2 (its visits of the patches' entries, each a footprint and its rows), what a segment
   // pays as S (its copies): with 8 slabs, 3 patches widen as 5 would with 5 slabs at 2.8 times
-  // fewer visits. The cap and the slab count are measured together (choose_slabs;
+  // fewer visits. The cap and the slab count are measured together (kDefaultSlabs;
   // docs/performance.md, Bucket parameters): 3 x 8 is faster than 5 x 5 on the big scenes and no
   // slower on the small ones, 4 patches or 2 are slower, and 12 slabs, faster on the big scenes,
   // slow the refinement of the small ones, which bins every segment again each round.
@@ -174,16 +174,6 @@ int choose_patches_per_face(float radius, float scene_radius, size_t rays) {
   double by_radius = std::max(2.0, 0.36 / x);
   double by_rays = rays ? std::sqrt(double(rays) / (6.0 * 64.0)) : 64.0;
   return int(std::clamp(std::min({by_radius, by_rays, 3.0}), 1.0, 64.0));
-}
-
-int choose_slabs(float radius, float scene_radius) {
-  // Slabs about an eighth of the scene's diameter: the widening's depth term drops from up to R
-  // to R/8, while a segment (a few tenths of the diameter on average) lands in three or four. With
-  // 3 patches per face edge (choose_patches_per_face, which says what was measured) 8 slabs run
-  // every measured scene as fast as 5 or faster, for a little more peak memory.
-  (void)radius;
-  (void)scene_radius;
-  return 8;
 }
 
 float choose_cell_aspect(double rays_per_cell) {
@@ -203,7 +193,7 @@ BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<floa
   BucketFrames F;
   F.patches_per_face =
       bp.patches_per_face > 0 ? bp.patches_per_face : choose_patches_per_face(bp.radius, bp.scene_radius, bp.expected_rays);
-  F.slabs = bp.slabs > 0 ? bp.slabs : choose_slabs(bp.radius, bp.scene_radius);
+  F.slabs = bp.slabs > 0 ? bp.slabs : kDefaultSlabs;
   F.radius = 0.f;
   for (float r : vrad) F.radius = std::max(F.radius, r);
   F.R = bp.scene_radius * 1.001f;

@@ -68,7 +68,12 @@ struct BucketFrames {
 };
 
 int choose_patches_per_face(float radius, float scene_radius, size_t rays);
-int choose_slabs(float radius, float scene_radius);
+// Depth slabs per patch unless --slabs says: about an eighth of the scene's diameter each, so the
+// widening's depth term drops from up to R to R/8 while a segment (a few tenths of the diameter
+// on average) lands in three or four. With 3 patches per face edge (choose_patches_per_face, which
+// says what was measured) 8 run every measured scene as fast as 5 or faster, for a little more
+// peak memory (12, faster on the big scenes, slows the refinement of the small ones).
+constexpr int kDefaultSlabs = 8;
 // Cells `aspect` times taller than wide where square ones would hold few rays: `rays_per_cell`,
 // the expected copies per square cell of a pass (0: unknown, square cells).
 float choose_cell_aspect(double rays_per_cell);
