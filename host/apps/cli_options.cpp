@@ -242,6 +242,19 @@ std::optional<std::string> suggest_option(const CLI::App& app, int argc, char** 
   return std::nullopt;
 }
 
+// --exposure into r (when given); throws UsageError outside 1e-30 to 1e30.
+void parse_exposure(const std::string& text, RenderOptions& r) {
+  if (text.empty()) return;
+  const std::string words = "must be a number from 1e-30 to 1e30";
+  r.exposure = number<double>("--exposure", text, words);
+  if (!(r.exposure >= 1e-30 && r.exposure <= 1e30)) throw UsageError{"--exposure: " + words};
+}
+
+// What --size says when it cannot be read.
+std::string size_error(const std::string& size) {
+  return "--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'";
+}
+
 // --size WxH into r; false when malformed or out of range.
 bool parse_size(const std::string& size, RenderOptions& r) {
   const size_t x = size.find_first_of("xX");
@@ -278,7 +291,8 @@ int usage_error(const std::string& what) {
 
 int parse_render(int argc, char** argv, RenderCommand& cmd) {
   CLI::App app{"tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without solving. "
-               "Textures and glass are not in the result: the image shows each vertex's radiosity.",
+               "From the result's own camera it is the solve's image (glass included); textures are not in "
+               "the result, so a textured surface shows its vertices' radiosity.",
                "tpde-cl render"};
   app.formatter(std::make_shared<HelpFormatter>());
   std::string camera, size = "640x480", quantity = "radiosity", exposure;
@@ -292,7 +306,8 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   one_of(app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)"),
          {"radiosity", "irradiance"});
   app.add_option("--exposure", exposure,
-                 "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: the exposure the result was saved with)")
+                 "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: from the result's camera, the exposure of "
+                 "the solve's image; else automatic, from what the view sees)")
       ->type_name("NUMBER");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   try {
@@ -305,11 +320,7 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   cmd.render.progress = !cmd.quiet;
   cmd.render.irradiance = quantity == "irradiance";
   try {
-    if (!exposure.empty()) {
-      const std::string words = "must be a number from 1e-30 to 1e30";
-      cmd.render.exposure = number<double>("--exposure", exposure, words);
-      if (!(cmd.render.exposure >= 1e-30 && cmd.render.exposure <= 1e30)) throw UsageError{"--exposure: " + words};
-    }
+    parse_exposure(exposure, cmd.render);
     if (!camera.empty()) cmd.render.camera = parse_camera(camera);
     cmd.image_format = image_format_of(cmd.image);
   } catch (const UsageError& e) {
@@ -319,8 +330,7 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   } catch (const std::invalid_argument& e) {
     return usage_error(std::string("--image: ") + e.what());
   }
-  if (!parse_size(size, cmd.render))
-    return usage_error("--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'");
+  if (!parse_size(size, cmd.render)) return usage_error(size_error(size));
   cmd.render.linear = cmd.image_format == ImageFormat::Exr;
   return -1;
 }
@@ -562,11 +572,7 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
       cmd.threads = number<int>("--threads", threads, "must be a whole number from 1 to 4096");
       if (cmd.threads < 1 || cmd.threads > 4096) throw UsageError{"--threads: must be a whole number from 1 to 4096"};
     }
-    if (!exposure.empty()) {
-      const std::string words = "must be a number from 1e-30 to 1e30";
-      cmd.render.exposure = number<double>("--exposure", exposure, words);
-      if (!(cmd.render.exposure >= 1e-30 && cmd.render.exposure <= 1e30)) throw UsageError{"--exposure: " + words};
-    }
+    parse_exposure(exposure, cmd.render);
     o.device = DeviceSpec::parse(device);
     if (!camera.empty()) cmd.render.camera = parse_camera(camera);
     parse_lights(sky, up, sun, sun_diameter, emit, cmd);
@@ -578,17 +584,7 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   } catch (const OptionError& e) {
     return fail(flag_of(e.setting()) + ": " + e.what());
   }
-  const size_t x = size.find_first_of("xX");
-  const std::string size_words = "--size: expected WxH, each a whole number from 1 to 16384, got '" + size + "'";
-  try {
-    if (x == std::string::npos) throw UsageError{size_words};
-    cmd.render.width = number<int>("--size", size.substr(0, x), size_words);
-    cmd.render.height = number<int>("--size", size.substr(x + 1), size_words);
-  } catch (const UsageError&) {
-    return fail(size_words);
-  }
-  if (cmd.render.width < 1 || cmd.render.height < 1 || cmd.render.width > 16384 || cmd.render.height > 16384)
-    return fail(size_words);
+  if (!parse_size(size, cmd.render)) return fail(size_error(size));
   try {
     cmd.mesh_format = mesh_format_of(cmd.output);
   } catch (const std::invalid_argument& e) {
