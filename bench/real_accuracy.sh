@@ -3,7 +3,8 @@
 # sky and sun) and the generated furnished room, solved by tpde-cl in each configuration and
 # measured against the reference path tracer by tpde-bench-real (bench/real_accuracy_bench.cpp:
 # random surface points, both sides, interpolated from the result mesh). Prints a Markdown table
-# and, with --write-docs, puts it into docs/accuracy.md between its real-accuracy markers.
+# and, with --write-docs, puts it into docs/accuracy.md between its real-accuracy markers and
+# README's results table (bench/readme_results.py, which needs the four default configurations).
 #
 #   bash bench/real_accuracy.sh [--points N] [--paths N] [--configs "NAME=FLAGS|..."] [--scenes "a b"] [--write-docs]
 #
@@ -37,7 +38,8 @@ declare -A SCENE=(
   [furnished-room]="$work/furnished-room.obj")
 order=(cornell-original cornell-sphere mori-knob sponza sibenik furnished-room)
 [ -n "$scenes" ] && read -r -a order <<<"$scenes"
-[ -n "$configs" ] || configs="defaults=|sphere rule=--radius-rule sphere"
+[ -n "$configs" ] ||
+  configs="defaults=|pilot radius=--radius-rule pilot|direct photons=--direct photons|no contact split=--no-contact-split"
 IFS='|' read -r -a config_list <<<"$configs"
 
 pct() { python3 -c "import sys; print(f'{100*float(sys.argv[1]):.1f}')" "$1"; }
@@ -81,4 +83,5 @@ EOF
 cat "$work/table.md"
 if [ "$write_docs" = 1 ]; then
   /usr/bin/python3 bench/write_docs.py "$work/table.md" docs/accuracy.md real-accuracy
+  /usr/bin/python3 bench/readme_results.py "$work/results.jsonl" README.md
 fi

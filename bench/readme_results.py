@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""README's "Results in brief" table from bench/real_accuracy.sh's results (results.jsonl): the seen
+error of each scene at defaults and in the other configurations, the defaults' wall time, the
+largest |bias| and the equal-time path tracer's errors. Called by real_accuracy.sh --write-docs."""
+import json
+import sys
+
+NAMES = {'cornell-original': 'CornellBox-Original', 'cornell-sphere': 'CornellBox-Sphere', 'mori-knob': 'Mori knob',
+         'sponza': 'Sponza, sky + sun', 'sibenik': 'Sibenik, sky + sun', 'furnished-room': 'furnished room (generated)'}
+COLUMNS = [('direct photons', '`--direct photons`'), ('pilot radius', '`--radius-rule pilot`'),
+           ('no contact split', '`--no-contact-split`')]
+
+
+def main(results, readme):
+    by = {}
+    for line in open(results):
+        d = json.loads(line)
+        scene, run = d['label'].split(': ')
+        by.setdefault(scene, {})[run] = d
+    if not all('defaults' in v and all(c in v for c, _ in COLUMNS) for v in by.values()):
+        sys.exit("readme_results.py: README's table needs the defaults, direct photons, pilot radius and "
+                 "no contact split configurations")
+    pct = lambda d: f"{100 * d['all']['seen']:.1f}%"
+    rows = [f"| {NAMES.get(k, k)} | **{pct(v['defaults'])}** | " + ' | '.join(pct(v[c]) for c, _ in COLUMNS) +
+            f" | {v['defaults']['wall_seconds']:.1f} |" for k, v in by.items()]
+    pt = ', '.join(f"{100 * v['defaults']['all']['path_tracer']:.1f}" for v in by.values())
+    bias = max(abs(v['defaults']['all']['bias']) for v in by.values())
+    table = ("| scene | defaults | " + ' | '.join(h for _, h in COLUMNS) + " | wall s (defaults) |\n|---|---|---|---|---|---|\n" +
+             '\n'.join(rows) +
+             f"\n\nThe bias is within ±{100 * bias:.1f}% everywhere. At the same vertices and wall time the reference path\n"
+             f"tracer itself reads {pt}%: where the mesh is fine, its paths per vertex run out and\n"
+             "the discs, which share their photons between vertices, win.\n\n")
+    s = open(readme).read()
+    i = s.index("| scene | defaults | `--direct photons` |")
+    j = s.index("- **Exact scenes**", i)
+    open(readme, 'w').write(s[:i] + table + s[j:])
+
+
+if __name__ == '__main__':
+    main(sys.argv[1], sys.argv[2])
