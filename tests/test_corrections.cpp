@@ -9,6 +9,7 @@
 #include <map>
 
 #include "accuracy_check.h"
+#include "sphere_furnace_mean.h"
 #include "estimate/moment_fit.h"
 #include <tpde/solution.h>
 #include "testkit/scene_gen.h"
@@ -37,6 +38,59 @@ double mean_bias(const Solution& s, double exact, F pick) {
 }
 
 const double kFurnace = 2 * M_PI;  // pi Le / (1 - rho) with Le = 1, rho = 0.5
+
+// The wall's share of an edge vertex's light: the projected solid angle over pi of the face across
+// the edge (Lambert's formula), averaged over the half of the vertex's disc inside the box. An
+// infinite wall would give 1/2; the box's 2 x 2 faces give less, most near the corners.
+double wall_share(const Solution& s, size_t v, double r) {
+  const float3 p = s.mesh.pos[v], nf = s.mesh.nrm[v];
+  const double x[3] = {p.x, p.y, p.z}, nv[3] = {nf.x, nf.y, nf.z};
+  int a = 0;
+  for (int k = 1; k < 3; ++k)
+    if (std::fabs(nv[k]) > std::fabs(nv[a])) a = k;
+  int b = -1;
+  for (int k = 0; k < 3; ++k)
+    if (k != a && 1 - std::fabs(x[k]) < 1e-4) b = k;
+  const int c = 3 - a - b;
+  const double side = x[b] > 0 ? 1 : -1;
+  std::vector<P3> wall(4);
+  const double corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  for (int i = 0; i < 4; ++i) wall[i][a] = corners[i][0], wall[i][b] = side, wall[i][c] = corners[i][1];
+  P3 n{0, 0, 0};
+  n[a] = nv[a] > 0 ? 1 : -1;
+  // Midpoints of equal areas: 16 rings (in rho^2), 32 angles over the inner half.
+  double sum = 0;
+  const int NR = 16, NA = 32;
+  for (int i = 0; i < NR; ++i)
+    for (int j = 0; j < NA; ++j) {
+      const double rho = r * std::sqrt((i + 0.5) / NR), t = M_PI * ((j + 0.5) / NA - 0.5);
+      P3 q{x[0], x[1], x[2]};
+      q[b] -= side * rho * std::cos(t);
+      q[c] += rho * std::sin(t);
+      sum += lambert_irradiance(wall, q, n, 1.0) / M_PI;
+    }
+  return sum / (NR * NA);
+}
+
+// The mean of E / 2 pi - 1 over the vertices `pick` accepts, held to the mean of the values
+// `model(v)` expects within 5 standard errors of the photon count. model(v) gives {expected, q}:
+// vertex v's E / 2 pi is its crossings' weights summed over lambda = 2 pi A / phi (a whole
+// disc's expected count), so its variance is q / lambda with q = E[sum w^2] / lambda; the
+// vertices' discs do not overlap, so their counts are independent.
+template <class Pick, class Model>
+void expect_mean_bias(const char* what, const Solution& s, double phi, Pick pick, Model model) {
+  double got = 0, want = 0, var = 0;
+  int n = 0;
+  for (size_t v = 0; v < s.mesh.size(); ++v) {
+    if (!pick(v)) continue;
+    const auto [expected, q] = model(v);
+    got += s.irradiance[v][0] / kFurnace - 1, want += expected, var += q * phi / (kFurnace * s.disc_area[v]), ++n;
+  }
+  ASSERT_GT(n, 0) << what;
+  const double sigma = std::sqrt(var) / n;
+  std::printf("%s: mean bias %+.4f, expected %+.4f, sigma %.4f (%d vertices)\n", what, got / n, want / n, sigma, n);
+  EXPECT_NEAR(got / n, want / n, 5 * sigma) << what;
+}
 
 }  // namespace
 
@@ -84,26 +138,40 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
     return [&s](size_t v) { auto g = gaps(s.mesh.pos[v]); return g[1] < 1e-4f && g[2] > 0.15f; };
   };
   auto corner = [&](const Solution& s) { return [&s](size_t v) { return gaps(s.mesh.pos[v])[2] < 1e-4f; }; };
-  // Without any correction, half of an edge disc and three quarters of a corner disc are hidden.
+  // Without any correction, half of an edge disc and three quarters of a corner disc are hidden:
+  // only the visible part's crossings count, each of weight 1.
   Solution off = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) {
     o.crease_fix = o.concave_fix = o.boundary_fix = false;
   });
-  EXPECT_NEAR(mean_bias(off, kFurnace, edge(off)), -0.5, 0.05);
-  EXPECT_NEAR(mean_bias(off, kFurnace, corner(off)), -0.75, 0.05);
-  // The paper's two corrections alone: they repair a one-mesh box's edges but not its corners,
-  // and nothing at the creases between separate meshes.
+  expect_mean_bias("no corrections, edges", off, phi, edge(off), [](size_t) { return std::pair{-0.5, 0.5}; });
+  expect_mean_bias("no corrections, corners", off, phi, corner(off), [](size_t) { return std::pair{-0.75, 0.25}; });
+  // The paper's corrections at an edge, m the wall's share (wall_share) of the light on the disc's
+  // inner half. 3.6.2 weighs the crossings of photons from the wall by 2 (they reach only the inner
+  // half), the others by 1: the inner half reads (1 - m + 2 m) / 2. 3.6.1 carries the photons that
+  // land on the wall from inside on through it to the outer half, which reads what the wall
+  // lights in its mirror image: m / 2. So E / 2 pi is 1/2 + m with both (one mesh) and (1 + m) / 2
+  // with either alone (six meshes: 3.6.1 follows a photon only past its own mesh); the 2 x 2 walls
+  // leave m under 1/2 (0.476), so even both read 2.4% low. The mean squared weights q are
+  // 1/2 + 2 m, (1 + 3 m) / 2 and (1 + m) / 2.
+  std::vector<double> m(on.mesh.size(), 0.0);
+  for (size_t v = 0; v < on.mesh.size(); ++v)
+    if (edge(on)(v)) m[v] = wall_share(on, v, r);
   Solution paper = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) { o.crease_fix = false; });
+  ASSERT_EQ(paper.mesh.size(), on.mesh.size());
   if (fb.six_meshes) {
-    EXPECT_LT(mean_bias(paper, kFurnace, edge(paper)), -0.15);
+    expect_mean_bias("3.6.2 between meshes, edges", paper, phi, edge(paper),
+                     [&](size_t v) { return std::pair{(m[v] - 1) / 2, (1 + 3 * m[v]) / 2}; });
   } else {
-    EXPECT_NEAR(mean_bias(paper, kFurnace, edge(paper)), 0.0, 0.05);
+    expect_mean_bias("3.6.1 and 3.6.2, edges", paper, phi, edge(paper),
+                     [&](size_t v) { return std::pair{m[v] - 0.5, 0.5 + 2 * m[v]}; });
     EXPECT_LT(mean_bias(paper, kFurnace, corner(paper)), -0.15);
     // 3.6.1 alone: photons leaving the wall next to an edge cannot reach the part of the floor's
     // disc below the wall's plane, yet are divided by the whole disc (the paper's figure 13).
     Solution concave = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) {
       o.crease_fix = o.boundary_fix = false;
     });
-    EXPECT_LT(mean_bias(concave, kFurnace, edge(concave)), -0.15);
+    expect_mean_bias("3.6.1 alone, edges", concave, phi, edge(concave),
+                     [&](size_t v) { return std::pair{(m[v] - 1) / 2, (1 + m[v]) / 2}; });
   }
 }
 
@@ -134,11 +202,13 @@ TEST(Corrections, ConcaveMeshNeedsTheConcaveCorrection) {
     o.concave_fix = o.boundary_fix = false;
   });
   EXPECT_LT(mean_bias(plain, kFurnace, [](size_t) { return true; }), -0.9);
-  // With it: unbiased up to the tessellation (a 24 x 48 UV sphere: flat facets lie up to 0.9%
-  // inside the sphere while discs use its exact normals), for which 3% is allowed. The mean over
-  // 1,100 vertices has a statistical error far below that.
+  // With it: what a disc tangent to the sphere measures (-1.66% at r = 0.15: it lies outside the
+  // sphere, which it sees through a cone a little narrower than the hemisphere), within 5
+  // standard errors of the photon count plus the facets' allowance.
   Solution fixed = test::solve_obj((dir / "s.obj").string(), N, 0.15f);
-  EXPECT_LT(std::fabs(mean_bias(fixed, kFurnace, [](size_t) { return true; })), 0.03);
+  const test::SphereMean m = test::sphere_furnace_mean(fixed, N);
+  std::printf("sphere at r = 0.15: mean E %+.4f of exact, expected %+.4f, sigma %.4f\n", m.got - 1, m.expected - 1, m.sigma);
+  EXPECT_NEAR(m.got, m.expected, 5 * m.sigma + test::kSphereFacetAllowance);
 }
 
 TEST(PhotonMap, SmallSquaresAreRightWithPathsAndDarkWithImpacts) {

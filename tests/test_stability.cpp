@@ -144,7 +144,7 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
 // Tolerances are local (issue 12): a 0.01-unit black square under a 0.01-unit light, over a
 // black ground plane 1e7 units wide. With tolerances relative to the scene's radius (plane
 // tolerance 76 units, tnear 7) every photon skipped the square and it read 0. Its irradiance must
-// match Lambert's formula (about 1000 crossings per vertex: 3% noise).
+// match Lambert's formula averaged over each disc (about 1000 crossings per vertex: 3% noise).
 TEST(Stability, ASmallObjectOverAHugePlaneIsSeen) {
   auto dir = test::scratch_dir("huge-plane");
   test::write_file(dir / "h.mtl", "newmtl black\nKd 0 0 0\nnewmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
@@ -168,18 +168,26 @@ TEST(Stability, ASmallObjectOverAHugePlaneIsSeen) {
   opt.radius = 0.001;
   const Solution sol = solve(lr.scene, opt);
   const std::vector<P3> light = {{-0.005, 0.011, -0.005}, {0.005, 0.011, -0.005}, {0.005, 0.011, 0.005}, {-0.005, 0.011, 0.005}};
-  double got = 0, want = 0;
+  // Every crossing carries phi = pi L A_light / N, so a disc expecting lambda = E A / phi
+  // crossings reads E within E / sqrt(lambda); the discs (r = 0.001, 0.0025 apart) do not overlap,
+  // so the 25 vertices' errors are independent: 5 sigma of the sum is about 3%.
+  const double phi = M_PI * 1.0 * 1e-4 / double(opt.photons);
+  double got = 0, want = 0, var = 0;
   int vertices = 0;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {
     const P3 x{sol.mesh.pos[v].x + lr.scene.offset[0], sol.mesh.pos[v].y + lr.scene.offset[1],
                sol.mesh.pos[v].z + lr.scene.offset[2]};
     if (std::fabs(x[1] - 0.001) > 1e-6) continue;  // the square's vertices
+    const double e = disc_average_lambert(light, x, opt.radius, 1.0);
     got += sol.irradiance[v][0];
-    want += lambert_irradiance(light, x, {0, 1, 0}, 1.0);
+    want += e;
+    var += e * phi / sol.disc_area[v];  // E^2 / lambda
     ++vertices;
   }
   ASSERT_EQ(vertices, (n + 1) * (n + 1));
-  EXPECT_NEAR(got, want, 0.05 * want) << "the square's irradiance";
+  std::printf("the square: sum of E %.5g against %.5g, sigma %.3g (%.2f sigma)\n", got, want, std::sqrt(var),
+              (got - want) / std::sqrt(var));
+  EXPECT_NEAR(got, want, 5 * std::sqrt(var)) << "the square's irradiance";
   // The light faces the ground: a photon that escapes went through the square or the ground.
   EXPECT_EQ(sol.stats.escaped_segments, 0u);
 }

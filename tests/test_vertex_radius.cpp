@@ -13,6 +13,7 @@
 
 #include "estimate_helper.h"
 #include "solve/vertex_radius.h"
+#include "sphere_furnace_mean.h"
 #include "testkit/scene_gen.h"
 
 using namespace tpde;
@@ -288,18 +289,12 @@ TEST(VertexRadius, ACurvedSurfaceKeepsItsDiscsAFractionOfItsRadiusOfCurvature) {
   const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
   EXPECT_LT(sol.stats.radius, 0.5 * r_max);
   EXPECT_LT(sol.stats.radius, 0.3);  // the sphere's radius of curvature is 1
-  // And the answer stays within the tessellation's residual (-1.8% at r = 0.15, docs/accuracy.md)
-  // plus 4 standard errors of the mean.
-  const double exact = M_PI * 1.0 / (1 - 0.5);
-  double sum = 0, var = 0;
-  for (size_t v = 0; v < sol.mesh.size(); ++v) {
-    const double e = std::max(sol.irradiance[v][0], sol.irradiance_back[v][0]);
-    const double se = sol.irradiance[v][0] >= sol.irradiance_back[v][0] ? sol.irradiance_stderr[v][0]
-                                                                         : sol.irradiance_stderr_back[v][0];
-    sum += e, var += se * se;
-  }
-  const double n = double(sol.mesh.size());
-  EXPECT_NEAR(sum / n, exact, 0.03 * exact + 4 * std::sqrt(var) / n);
+  // And the answer is what discs of those radii measure on the sphere (about -0.9% at radii near
+  // 0.1), within 5 standard errors of the photon count plus the facets' allowance.
+  const test::SphereMean m = test::sphere_furnace_mean(sol, o.photons);
+  std::printf("sphere at the pilot's radii: mean E %+.4f of exact, expected %+.4f, sigma %.4f\n", m.got - 1, m.expected - 1,
+              m.sigma);
+  EXPECT_NEAR(m.got, m.expected, 5 * m.sigma + test::kSphereFacetAllowance);
 }
 
 TEST(VertexRadius, FixedRadiusAndTheSphereRuleKeepOneRadius) {

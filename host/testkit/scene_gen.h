@@ -2,6 +2,7 @@
 // so that tests and benchmarks exercise the same loader as users' files.
 #pragma once
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,13 @@ struct SphereFurnace {
   int rings = 24, segments = 48;
 };
 void write_sphere_furnace(const std::string& obj_path, const SphereFurnace& p);
+
+// What a disc of radius r tangent to the inside of a unit sphere furnace measures, as a fraction
+// of E, in the limit of fine facets: the disc lies outside the sphere, where the concave correction
+// counts the photons that left the sphere through it. From a point rho from the disc's centre the
+// sphere subtends a cone of half-angle asin(1 / sqrt(1 + rho^2)) leaning atan(rho) from the
+// normal, a projected solid angle of pi (1 + rho^2)^(-3/2); its mean over the disc is this.
+inline double sphere_furnace_disc_fraction(double r) { return 2 * (1 - 1 / std::sqrt(1 + r * r)) / (r * r); }
 
 // Small black squares (side `square`, grid n x n at spacing `spacing`, facing up, one mesh each)
 // under a square light of side 1 at height 1 facing down (paper figure 19). Exact: Lambert.
