@@ -48,10 +48,12 @@ add_executable(tpde-tests
   test_direct_light.cpp
   test_contacts.cpp
   test_leaks.cpp
-  test_real_scenes.cpp)
+  test_real_scenes.cpp
+  test_defaults.cpp)
 # stb: tests write PNG/JPEG textures; tinygltf and OpenEXR: tests read the outputs back.
-target_link_libraries(tpde-tests PRIVATE tpde_testkit GTest::gtest_main ${STB_LIBRARY} TinyGLTF::TinyGLTF OpenEXR::OpenEXR
-                                         nlohmann_json::nlohmann_json)
+# tpde_cli: test_defaults.cpp reads tpde-cl's defaults through its flag parser.
+target_link_libraries(tpde-tests PRIVATE tpde_testkit tpde_cli GTest::gtest_main ${STB_LIBRARY} TinyGLTF::TinyGLTF
+                                         OpenEXR::OpenEXR nlohmann_json::nlohmann_json)
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
