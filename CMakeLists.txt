@@ -104,6 +104,7 @@ add_library(tpde STATIC
   host/common/progress.cpp
   host/common/run_eta.cpp
   host/common/process_memory.cpp
+  host/common/isa_clones.cpp
   host/scene/input_error.cpp
   host/scene/text_file.cpp
   host/scene/obj_prescan.cpp

@@ -42,26 +42,28 @@ void refit(V& v, size_t n) {
 // crossings lost). Fills, per segment, its patch and first slab, and
 // `first` as the prefix sum of the copies. The per-segment loop (with the frames' lookups,
 // inlined) is compiled for AVX2 too (common/isa_clones.h).
-TPDE_AVX2_CLONES void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,
-                                        size_t lo, size_t hi) {
-  const int S = F.slabs;
-  const float reach = F.R + radius;  // the discs' sphere
-  for (size_t i = lo; i < hi; ++i) {
-    const Segment& s = segs[i];
-    float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
-    const int k = F.patch_of(d);
-    const TpPatch& p = F.patches[size_t(k * S)];
-    const float3 D{p.D.x, p.D.y, p.D.z};
-    float od = dot(o, d), disc = od * od - (dot(o, o) - reach * reach);
-    float t_exit = -od + std::sqrt(std::max(0.f, disc));
-    float t_end = s.t2 < kNoHit ? std::min(s.t2, t_exit) : t_exit;
-    t_end = std::max(t_end, std::min(s.t1, t_exit));
-    float za = dot(o, D), zb = dot(o + d * t_end, D);
-    int j0 = F.slab_of(std::min(za, zb) - radius), j1 = F.slab_of(std::max(za, zb) + radius);
-    sc.base_patch[i] = uint32_t(k);
-    sc.first_slab[i] = uint32_t(j0);
-    sc.first[i + 1] = uint32_t(j1 - j0 + 1);
-  }
+void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,
+                       size_t lo, size_t hi) {
+  isa::dispatch([&]() TPDE_ISA_BODY {
+    const int S = F.slabs;
+    const float reach = F.R + radius;  // the discs' sphere
+    for (size_t i = lo; i < hi; ++i) {
+      const Segment& s = segs[i];
+      float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
+      const int k = F.patch_of(d);
+      const TpPatch& p = F.patches[size_t(k * S)];
+      const float3 D{p.D.x, p.D.y, p.D.z};
+      float od = dot(o, d), disc = od * od - (dot(o, o) - reach * reach);
+      float t_exit = -od + std::sqrt(std::max(0.f, disc));
+      float t_end = s.t2 < kNoHit ? std::min(s.t2, t_exit) : t_exit;
+      t_end = std::max(t_end, std::min(s.t1, t_exit));
+      float za = dot(o, D), zb = dot(o + d * t_end, D);
+      int j0 = F.slab_of(std::min(za, zb) - radius), j1 = F.slab_of(std::max(za, zb) + radius);
+      sc.base_patch[i] = uint32_t(k);
+      sc.first_slab[i] = uint32_t(j0);
+      sc.first[i + 1] = uint32_t(j1 - j0 + 1);
+    }
+  });
 }
 
 void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc) {
@@ -84,26 +86,28 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
 // Stage 2. Every copy's segment and cell within its sub-patch's grid: its line's point on the
 // binning plane; kDropped off the grid (no disc of that slab can be crossed there, frames.h) or in
 // a cell the mask leaves clear. Compiled for AVX2 too, as stage 1.
-TPDE_AVX2_CLONES void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask,
-                                      BucketScratch& sc, size_t lo, size_t hi) {
-  const uint32_t S = uint32_t(F.slabs);
-  for (size_t i = lo; i < hi; ++i) {
-    const Segment& s = segs[i];
-    float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
-    for (uint32_t q = sc.first[i]; q < sc.first[i + 1]; ++q) {
-      const uint32_t k = sc.base_patch[i] * S + sc.first_slab[i] + (q - sc.first[i]);
-      const TpPatch& p = F.patches[k];
-      float u, v;
-      tp_patch_point(&p, o, d, &u, &v);
-      uint32_t c = kDropped;  // else the cell within the sub-patch's grid
-      if (p.grid.w == 0 && F.on_grid(k, u, v)) {
-        const uint32_t g = uint32_t(tp_cell_index(&p, u, v));
-        if (!mask || cell_marked(*mask, g)) c = g - uint32_t(p.grid.z);
+void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask,
+                     BucketScratch& sc, size_t lo, size_t hi) {
+  isa::dispatch([&]() TPDE_ISA_BODY {
+    const uint32_t S = uint32_t(F.slabs);
+    for (size_t i = lo; i < hi; ++i) {
+      const Segment& s = segs[i];
+      float3 o{s.o[0], s.o[1], s.o[2]}, d{s.d[0], s.d[1], s.d[2]};
+      for (uint32_t q = sc.first[i]; q < sc.first[i + 1]; ++q) {
+        const uint32_t k = sc.base_patch[i] * S + sc.first_slab[i] + (q - sc.first[i]);
+        const TpPatch& p = F.patches[k];
+        float u, v;
+        tp_patch_point(&p, o, d, &u, &v);
+        uint32_t c = kDropped;  // else the cell within the sub-patch's grid
+        if (p.grid.w == 0 && F.on_grid(k, u, v)) {
+          const uint32_t g = uint32_t(tp_cell_index(&p, u, v));
+          if (!mask || cell_marked(*mask, g)) c = g - uint32_t(p.grid.z);
+        }
+        sc.ray[q] = uint32_t(i);
+        sc.cell[q] = c;
       }
-      sc.ray[q] = uint32_t(i);
-      sc.cell[q] = c;
     }
-  }
+  });
 }
 
 void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {

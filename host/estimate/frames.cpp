@@ -64,26 +64,28 @@ struct Extent {
 
 // The extents of direction patch k's sub-patches (ext[k * S ..]): a footprint per vertex, compiled
 // for AVX2 too (common/isa_clones.h).
-TPDE_AVX2_CLONES void patch_extents(const BucketFrames& F, size_t k, const std::vector<float4>& vpos,
-                                    const std::vector<float4>& vnrm, const std::vector<uint4>& vside,
-                                    const std::vector<float>& vrad, std::vector<Extent>& ext) {
-  const int S = F.slabs;
-  const TpPatch& p0 = F.patches[k * S];
-  const float3 D{p0.D.x, p0.D.y, p0.D.z}, U{p0.U.x, p0.U.y, p0.U.z}, V{p0.V.x, p0.V.y, p0.V.z};
-  for (size_t v = 0; v < vpos.size(); ++v) {
-    const float3 c{vpos[v].x, vpos[v].y, vpos[v].z}, n{vnrm[v].x, vnrm[v].y, vnrm[v].z};
-    if (tp_patch_faces_away(&p0, n, (vside[v].w & TP_TWO_SIDED) != 0u)) continue;
-    const float cd = tp_dot(c, D);
-    const int j = tp_serving_slab(&p0, S, cd);
-    if (j == S) continue;
-    const TpPatch& p = F.patches[k * S + j];
-    float ru, rv;
-    tp_footprint_radii(D, U, V, p.D.w, std::fabs(cd - p.Z.x), n, vrad[v], &ru, &rv);
-    const float cu = tp_dot(c, U), cv = tp_dot(c, V);
-    Extent& e = ext[k * S + j];
-    e.lu = std::min(e.lu, cu - ru), e.hu = std::max(e.hu, cu + ru);
-    e.lv = std::min(e.lv, cv - rv), e.hv = std::max(e.hv, cv + rv);
-  }
+void patch_extents(const BucketFrames& F, size_t k, const std::vector<float4>& vpos,
+                   const std::vector<float4>& vnrm, const std::vector<uint4>& vside,
+                   const std::vector<float>& vrad, std::vector<Extent>& ext) {
+  isa::dispatch([&]() TPDE_ISA_BODY {
+    const int S = F.slabs;
+    const TpPatch& p0 = F.patches[k * S];
+    const float3 D{p0.D.x, p0.D.y, p0.D.z}, U{p0.U.x, p0.U.y, p0.U.z}, V{p0.V.x, p0.V.y, p0.V.z};
+    for (size_t v = 0; v < vpos.size(); ++v) {
+      const float3 c{vpos[v].x, vpos[v].y, vpos[v].z}, n{vnrm[v].x, vnrm[v].y, vnrm[v].z};
+      if (tp_patch_faces_away(&p0, n, (vside[v].w & TP_TWO_SIDED) != 0u)) continue;
+      const float cd = tp_dot(c, D);
+      const int j = tp_serving_slab(&p0, S, cd);
+      if (j == S) continue;
+      const TpPatch& p = F.patches[k * S + j];
+      float ru, rv;
+      tp_footprint_radii(D, U, V, p.D.w, std::fabs(cd - p.Z.x), n, vrad[v], &ru, &rv);
+      const float cu = tp_dot(c, U), cv = tp_dot(c, V);
+      Extent& e = ext[k * S + j];
+      e.lu = std::min(e.lu, cu - ru), e.hu = std::max(e.hu, cu + ru);
+      e.lv = std::min(e.lv, cv - rv), e.hv = std::max(e.hv, cv + rv);
+    }
+  });
 }
 
 std::vector<Extent> footprint_extents(const BucketFrames& F, const std::vector<float4>& vpos,

@@ -130,46 +130,48 @@ void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& f
 // rectangle to its own footprint). Its loop over the vertices and patches (tp_patch_cells, inlined)
 // is the pairing's cost, so it is compiled for AVX2 too (common/isa_clones.h; mark_footprints and
 // normal_cone are not inlined and stay baseline).
-TPDE_AVX2_CLONES void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last,
-                                   std::vector<uint4>& out, CellMask& mask) {
-  const int S = B.slabs;
-  const size_t P = B.patches.size() / size_t(S);
-  std::vector<int> U0(S), U1(S), V0(S), V1(S);
-  std::vector<uint32_t> serves(S);  // tp_entry_serves's bits
-  const uint32_t groups = std::max(T.tile_size, 32u);
-  std::vector<std::vector<Rect>> fp(S);
-  std::vector<int16_t> edges;  // mark_footprints' scratch
-  // A patch every direction of which leaves the front of every disc of the tile is skipped
-  // without visiting its vertices (a flat tile skips half the patches).
-  const NormalCone cone = normal_cone(T, first, last);
-  for (size_t k = 0; k < P; ++k) {
-    const TpPatch& p0 = B.patches[k * S];
-    const float3 D{p0.D.x, p0.D.y, p0.D.z};
-    const float theta = std::atan(p0.D.w);
-    if (theta + cone.alpha < 1.5f && dot(D, cone.axis) > std::sin(theta + cone.alpha) + 1e-4f) continue;
-    std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
-    std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
-    std::fill(serves.begin(), serves.end(), 0u);
-    for (auto& f : fp) f.clear();
-    for (size_t v = first; v < last; ++v) {
-      float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
-      const int j = tp_serving_slab(&B.patches[k * S], S, tp_dot(c, D));
-      if (j == S) continue;
-      int u0, u1, v0, v1;
-      const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
-      if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, T.vrad[v], &u0, &u1, &v0, &v1)) continue;
-      U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
-      fp[j].push_back(Rect{u0, u1, v0, v1});
-      serves[j] |= 1u << (uint32_t(v - first) * 32u / groups);
+void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last,
+                  std::vector<uint4>& out, CellMask& mask) {
+  isa::dispatch([&]() TPDE_ISA_BODY {
+    const int S = B.slabs;
+    const size_t P = B.patches.size() / size_t(S);
+    std::vector<int> U0(S), U1(S), V0(S), V1(S);
+    std::vector<uint32_t> serves(S);  // tp_entry_serves's bits
+    const uint32_t groups = std::max(T.tile_size, 32u);
+    std::vector<std::vector<Rect>> fp(S);
+    std::vector<int16_t> edges;  // mark_footprints' scratch
+    // A patch every direction of which leaves the front of every disc of the tile is skipped
+    // without visiting its vertices (a flat tile skips half the patches).
+    const NormalCone cone = normal_cone(T, first, last);
+    for (size_t k = 0; k < P; ++k) {
+      const TpPatch& p0 = B.patches[k * S];
+      const float3 D{p0.D.x, p0.D.y, p0.D.z};
+      const float theta = std::atan(p0.D.w);
+      if (theta + cone.alpha < 1.5f && dot(D, cone.axis) > std::sin(theta + cone.alpha) + 1e-4f) continue;
+      std::fill(U0.begin(), U0.end(), 1 << 30), std::fill(U1.begin(), U1.end(), -1);
+      std::fill(V0.begin(), V0.end(), 1 << 30), std::fill(V1.begin(), V1.end(), -1);
+      std::fill(serves.begin(), serves.end(), 0u);
+      for (auto& f : fp) f.clear();
+      for (size_t v = first; v < last; ++v) {
+        float3 c{T.vpos[v].x, T.vpos[v].y, T.vpos[v].z}, nn{T.vnrm[v].x, T.vnrm[v].y, T.vnrm[v].z};
+        const int j = tp_serving_slab(&B.patches[k * S], S, tp_dot(c, D));
+        if (j == S) continue;
+        int u0, u1, v0, v1;
+        const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
+        if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, T.vrad[v], &u0, &u1, &v0, &v1)) continue;
+        U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
+        fp[j].push_back(Rect{u0, u1, v0, v1});
+        serves[j] |= 1u << (uint32_t(v - first) * 32u / groups);
+      }
+      for (int j = 0; j < S; ++j) {
+        if (U1[j] < 0) continue;
+        const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
+                      serves[j]};
+        out.push_back(e);
+        mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, edges);
+      }
     }
-    for (int j = 0; j < S; ++j) {
-      if (U1[j] < 0) continue;
-      const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
-                    serves[j]};
-      out.push_back(e);
-      mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, edges);
-    }
-  }
+  });
 }
 
 }  // namespace

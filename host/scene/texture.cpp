@@ -118,36 +118,38 @@ constexpr int kMaxK = 32;  // at most kMaxK^2 samples per face (vertex_reflectan
 // vertex_reflectance: the samples' coordinates first, then their lookups in bulk (eight at a time
 // with AVX2 gathers: texture_gather.h), then the sums in the samples' order. The coordinates and
 // sums are compiled for AVX2 too (common/isa_clones.h), with the same result.
-TPDE_AVX2_CLONES void midpoint_sums(const TextureMips& mip, int level, const std::array<float2, 3>& uv, int k,
-                                    double sum[3][3]) {
-  assert(k >= 1 && k <= kMaxK);
-  const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
-  double third[kMaxK], two_thirds[kMaxK];  // the centres' barycentrics, (i + 1/3) / k and (i + 2/3) / k
-  for (int i = 0; i < k; ++i) {
-    third[i] = (i + 1.0 / 3) / k;
-    two_thirds[i] = (i + 2.0 / 3) / k;
-  }
-  constexpr size_t kMax = size_t(kMaxK) * kMaxK;
-  double S[kMax], T[kMax];  // the sub-triangles' centres, in the rule's order
-  float U[kMax], V[kMax], X[3][kMax];
-  size_t n = 0;
-  for (int i = 0; i < k; ++i)
-    for (int j = 0; i + j < k; ++j) {
-      S[n] = third[i], T[n] = third[j], ++n;
-      if (i + j < k - 1) S[n] = two_thirds[i], T[n] = two_thirds[j], ++n;
+void midpoint_sums(const TextureMips& mip, int level, const std::array<float2, 3>& uv, int k,
+                   double sum[3][3]) {
+  isa::dispatch([&]() TPDE_ISA_BODY {
+    assert(k >= 1 && k <= kMaxK);
+    const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;
+    double third[kMaxK], two_thirds[kMaxK];  // the centres' barycentrics, (i + 1/3) / k and (i + 2/3) / k
+    for (int i = 0; i < k; ++i) {
+      third[i] = (i + 1.0 / 3) / k;
+      two_thirds[i] = (i + 2.0 / 3) / k;
     }
-  for (size_t q = 0; q < n; ++q) {
-    U[q] = float(uv[0].x + S[q] * du1 + T[q] * du2);
-    V[q] = float(uv[0].y + S[q] * dv1 + T[q] * dv2);
-  }
-  float* const x[3] = {X[0], X[1], X[2]};
-  bilinear_lookups(mip.texels(level), U, V, n, x);
-  for (size_t q = 0; q < n; ++q)
-    for (int ch = 0; ch < 3; ++ch) {
-      sum[0][ch] += X[ch][q];
-      sum[1][ch] += S[q] * X[ch][q];
-      sum[2][ch] += T[q] * X[ch][q];
+    constexpr size_t kMax = size_t(kMaxK) * kMaxK;
+    double S[kMax], T[kMax];  // the sub-triangles' centres, in the rule's order
+    float U[kMax], V[kMax], X[3][kMax];
+    size_t n = 0;
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; i + j < k; ++j) {
+        S[n] = third[i], T[n] = third[j], ++n;
+        if (i + j < k - 1) S[n] = two_thirds[i], T[n] = two_thirds[j], ++n;
+      }
+    for (size_t q = 0; q < n; ++q) {
+      U[q] = float(uv[0].x + S[q] * du1 + T[q] * du2);
+      V[q] = float(uv[0].y + S[q] * dv1 + T[q] * dv2);
     }
+    float* const x[3] = {X[0], X[1], X[2]};
+    bilinear_lookups(mip.texels(level), U, V, n, x);
+    for (size_t q = 0; q < n; ++q)
+      for (int ch = 0; ch < 3; ++ch) {
+        sum[0][ch] += X[ch][q];
+        sum[1][ch] += S[q] * X[ch][q];
+        sum[2][ch] += T[q] * X[ch][q];
+      }
+  });
 }
 
 }  // namespace
