@@ -56,8 +56,7 @@ int main(int argc, char** argv) {
   const std::vector<Variant> variants = {
       {"tpde", [](Options&) {}},
       {"tpde, paper corrections only", [](Options& o) { o.crease_fix = false; }},
-      {"tpde, no corrections",
-       [](Options& o) { o.crease_fix = o.concave_fix = o.boundary_fix = false; }},
+      {"tpde, no corrections", [](Options& o) { o.crease_fix = o.concave_fix = o.boundary_fix = false; }},
       {"photon map", [](Options& o) { o.estimator = EstimatorKind::PhotonMap; }},
   };
   auto run = [&](const std::string& obj, float r, const Variant& var) {
@@ -107,17 +106,20 @@ int main(int argc, char** argv) {
       if (std::fabs(p[0] - 1) < tol && std::fabs(p[2] - 1) < tol) return p[1] > 0.1 && p[1] < 0.9 ? "convex" : "";
       int near = 0;
       double far = 1e9;
-      for (double d : {p[1], 1 - p[1], p[0], p[2], 2 - p[0], 2 - p[2],
-                       (p[2] > 1 ? 1 - p[0] : 1e9), (p[0] > 1 ? 1 - p[2] : 1e9)}) {
-        if (std::fabs(d) < tol) ++near;
-        else if (d > 0) far = std::min(far, d);
+      for (double d :
+           {p[1], 1 - p[1], p[0], p[2], 2 - p[0], 2 - p[2], (p[2] > 1 ? 1 - p[0] : 1e9), (p[0] > 1 ? 1 - p[2] : 1e9)}) {
+        if (std::fabs(d) < tol)
+          ++near;
+        else if (d > 0)
+          far = std::min(far, d);
       }
       if (near >= 3) return "corner";
       if (near == 2 && far > 0.1) return "edge";
       if (near == 1 && far > 0.05) return "interior";
       return "";
     };
-    std::printf("\n| scene | estimator | interior | concave edges | convex edge | corners |\n|---|---|---|---|---|---|\n");
+    std::printf(
+        "\n| scene | estimator | interior | concave edges | convex edge | corners |\n|---|---|---|---|---|---|\n");
     for (const auto& var : variants) {
       auto [lr, sol] = run(dir + "/lroom.obj", 0.05f, var);
       auto b = bias(lr.scene, sol, 2 * M_PI, region);
@@ -142,7 +144,9 @@ int main(int argc, char** argv) {
     LowOccluder lo;
     write_low_occluder(dir + "/occluder.obj", lo);
     const std::vector<P3> light{{-0.5, 1, -0.5}, {-0.5, 1, 0.5}, {0.5, 1, 0.5}, {0.5, 1, -0.5}};
-    std::printf("\n| scene | estimator | RMS error per square | umbra E / lit E | RMS error, lit floor |\n|---|---|---|---|---|\n");
+    std::printf(
+        "\n| scene | estimator | RMS error per square | umbra E / lit E | RMS error, lit floor "
+        "|\n|---|---|---|---|---|\n");
     for (const auto& var : variants) {
       auto [lr, sol] = run(dir + "/squares.obj", 0.04f, var);
       std::map<uint32_t, std::pair<double, double>> per;  // mesh -> (sum estimate, sum exact)

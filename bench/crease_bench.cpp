@@ -12,9 +12,9 @@
 // rho(y) E(y) estimated the same way (Russian roulette by rho after 3 bounces; both sides of every
 // surface reflect, as in tpde). Paths start a hair off the vertex along its normal and into its
 // own triangles, so that a vertex on a crease does not see past the other surface.
-#include <CLI/CLI.hpp>
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -263,15 +263,16 @@ int main(int argc, char** argv) {
       a.noise_plain += dp * dp / 2, a.noise_fit += df * df / 2;
     }
   }
-  std::printf("| crease vertices | n | plain: mean error | fit: mean error | plain: RMS error | fit: RMS error | "
-              "plain: noise | fit: noise | noise fit / plain |\n");
+  std::printf(
+      "| crease vertices | n | plain: mean error | fit: mean error | plain: RMS error | fit: RMS error | "
+      "plain: noise | fit: noise | noise fit / plain |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (auto& [name, a] : acc) {
     const double n = a.n;
     const double mp = a.plain / n, mf = a.fit / n;
     const double np = std::sqrt(a.noise_plain / n), nf = std::sqrt(a.noise_fit / n);
-    std::printf("| %s | %d | %+.2f%% ± %.2f%% | %+.2f%% ± %.2f%% | %.2f%% | %.2f%% | %.2f%% | %.2f%% | %.2f |\n", name.c_str(),
-                a.n, 100 * mp, 100 * std::sqrt(a.plain2 / n - mp * mp) / std::sqrt(n), 100 * mf,
+    std::printf("| %s | %d | %+.2f%% ± %.2f%% | %+.2f%% ± %.2f%% | %.2f%% | %.2f%% | %.2f%% | %.2f%% | %.2f |\n",
+                name.c_str(), a.n, 100 * mp, 100 * std::sqrt(a.plain2 / n - mp * mp) / std::sqrt(n), 100 * mf,
                 100 * std::sqrt(a.fit2 / n - mf * mf) / std::sqrt(n), 100 * std::sqrt(a.plain2 / n),
                 100 * std::sqrt(a.fit2 / n), 100 * np, 100 * nf, np > 0 ? nf / np : 0.0);
   }
@@ -289,7 +290,9 @@ int main(int argc, char** argv) {
                 lum(plain.irradiance[v]), lum(fit.irradiance[v]), fit.disc_area[v] / whole);
   }
   const Acc& room = acc["floor, walls and ceiling"];
-  std::printf("\nreference: %llu paths per vertex; its relative standard error, RMS over the room's crease vertices: "
-              "%.2f%%\n", (unsigned long long)paths, room.n ? 100 * std::sqrt(room.ref_var / room.n) : 0.0);
+  std::printf(
+      "\nreference: %llu paths per vertex; its relative standard error, RMS over the room's crease vertices: "
+      "%.2f%%\n",
+      (unsigned long long)paths, room.n ? 100 * std::sqrt(room.ref_var / room.n) : 0.0);
   return 0;
 }

@@ -8,10 +8,10 @@
 #include <chrono>
 #include <cstdio>
 
-#include "estimate/disc_clip.h"
-#include "estimate/disc_estimator.h"
 #include <tpde/load.h>
 #include <tpde/solution.h>
+#include "estimate/disc_clip.h"
+#include "estimate/disc_estimator.h"
 #include "trace/tracer.h"
 
 using namespace tpde;
@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   app.add_option("--slabs", slabs);
   app.add_option("--tile-size", tile)->capture_default_str();
   app.add_option("--pretest", pretest, "exact or plucker (tpde-cl --pretest)")
-      ->capture_default_str()->check(CLI::IsMember({"exact", "plucker"}));
+      ->capture_default_str()
+      ->check(CLI::IsMember({"exact", "plucker"}));
   CLI11_PARSE(app, argc, argv);
 
   LoadResult lr = load_obj(scene_path);
@@ -74,11 +75,12 @@ int main(int argc, char** argv) {
       if (k > 0) best = std::min(best, pc.estimate_seconds), build = std::min(build, pc.build_seconds());
     }
     if (!described) {
-      std::printf("# scene %s: %zu vertices, %zu segments (%zu binned copies), r = %g, patches/face %d, slabs %d, "
-                  "tile %d, %zu entries; trace %.3f s (%.2f M segments/s), disc clips %.3f s (%zu clipped)\n",
-                  scene_path.c_str(), m.size(), segs.size(), est.buckets().ray_count(), r,
-                  est.buckets().patches_per_face, est.buckets().slabs, tile, est.tiles().entries.size(), trace_s,
-                  segs.size() / trace_s * 1e-6, clips_s, clips.clipped());
+      std::printf(
+          "# scene %s: %zu vertices, %zu segments (%zu binned copies), r = %g, patches/face %d, slabs %d, "
+          "tile %d, %zu entries; trace %.3f s (%.2f M segments/s), disc clips %.3f s (%zu clipped)\n",
+          scene_path.c_str(), m.size(), segs.size(), est.buckets().ray_count(), r, est.buckets().patches_per_face,
+          est.buckets().slabs, tile, est.tiles().entries.size(), trace_s, segs.size() / trace_s * 1e-6, clips_s,
+          clips.clipped());
       std::printf("%-60s %10s %10s %14s %12s %10s %12s %10s\n", "device", "build_s", "estimate_s", "candidates/s",
                   "hits/s", "efficiency", "candidates", "hits");
       described = true;
@@ -86,7 +88,8 @@ int main(int argc, char** argv) {
     uint64_t cand = 0, hits = 0;
     for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.hits[v];
     std::printf("%-60s %10.3f %10.3f %14.3e %12.3e %10.4f %12llu %10llu\n", backend->name().c_str(), build, best,
-                cand / best, hits / best, double(hits) / double(cand), (unsigned long long)cand, (unsigned long long)hits);
+                cand / best, hits / best, double(hits) / double(cand), (unsigned long long)cand,
+                (unsigned long long)hits);
   }
   return 0;
 }

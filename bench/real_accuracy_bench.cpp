@@ -18,9 +18,9 @@
 //   combined) of the reference.
 // The scene and its lights are given as tpde-cl's arguments after `--`; the point references are
 // cached in --cache by scene, lights, count, paths and seed.
-#include <CLI/CLI.hpp>
 #include <embree3/rtcore.h>
 #include <tbb/global_control.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -127,7 +127,8 @@ int main(int argc, char** argv) {
   app.add_option("--label", label, "A name for the run, copied to the output");
   app.add_option("--threads", threads, "Worker threads (default: all)");
   std::string dump;
-  app.add_option("--dump", dump, "Write every point side as CSV: x,y,z,nx,ny,nz,mesh,result,reference,corners,pt,floor,contact");
+  app.add_option("--dump", dump,
+                 "Write every point side as CSV: x,y,z,nx,ny,nz,mesh,result,reference,corners,pt,floor,contact");
   try {
     app.parse(split, argv);
   } catch (const CLI::ParseError& e) {
@@ -198,24 +199,27 @@ int main(int argc, char** argv) {
       pq.x = s.pos.x, pq.y = s.pos.y, pq.z = s.pos.z, pq.time = 0.f, pq.radius = 0.02f * scene.radius;
       RTCPointQueryContext ctx;
       rtcInitPointQueryContext(&ctx);
-      rtcPointQuery(near_scene.get(), &pq, &ctx, [](RTCPointQueryFunctionArguments* a) {
-        auto* q = static_cast<Q*>(a->userPtr);
-        if (q->hit || std::fabs(dot((*q->fn)[a->primID], q->n)) > 0.866f) return false;
-        const Triangle& t = q->sc->triangles[a->primID];
-        const float3 p{a->query->x, a->query->y, a->query->z};
-        // Within the radius of the triangle's plane and of its bounding box (a cheap, slightly
-        // generous distance).
-        float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
-        for (uint32_t v : t.v) {
-          const float3 x = q->sc->positions[v];
-          lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
-          hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
-        }
-        const float3 c{std::clamp(p.x, lo.x, hi.x), std::clamp(p.y, lo.y, hi.y), std::clamp(p.z, lo.z, hi.z)};
-        const float plane = std::fabs(dot(p - q->sc->positions[t.v[0]], (*q->fn)[a->primID]));
-        if (length(c - p) <= a->query->radius && plane <= a->query->radius) q->hit = true;
-        return false;
-      }, &q);
+      rtcPointQuery(
+          near_scene.get(), &pq, &ctx,
+          [](RTCPointQueryFunctionArguments* a) {
+            auto* q = static_cast<Q*>(a->userPtr);
+            if (q->hit || std::fabs(dot((*q->fn)[a->primID], q->n)) > 0.866f) return false;
+            const Triangle& t = q->sc->triangles[a->primID];
+            const float3 p{a->query->x, a->query->y, a->query->z};
+            // Within the radius of the triangle's plane and of its bounding box (a cheap, slightly
+            // generous distance).
+            float3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+            for (uint32_t v : t.v) {
+              const float3 x = q->sc->positions[v];
+              lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+              hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+            }
+            const float3 c{std::clamp(p.x, lo.x, hi.x), std::clamp(p.y, lo.y, hi.y), std::clamp(p.z, lo.z, hi.z)};
+            const float plane = std::fabs(dot(p - q->sc->positions[t.v[0]], (*q->fn)[a->primID]));
+            if (length(c - p) <= a->query->radius && plane <= a->query->radius) q->hit = true;
+            return false;
+          },
+          &q);
       return q.hit;
     };
 
@@ -236,8 +240,10 @@ int main(int argc, char** argv) {
     double worst_distance = 0;
     for (size_t i = 0; i < pts.size(); ++i) {
       const SurfaceSample& s = samples[i / 2];
-      if (i % 2 == 0) placed[i].loc = locator.locate(s.pos, scene.offset, s.normal);
-      else placed[i].loc = placed[i - 1].loc;
+      if (i % 2 == 0)
+        placed[i].loc = locator.locate(s.pos, scene.offset, s.normal);
+      else
+        placed[i].loc = placed[i - 1].loc;
       if (!placed[i].loc.found || placed[i].loc.distance > 1e-3f * scene.radius) {
         placed[i].loc.found = false;
         unplaced += i % 2 == 0;

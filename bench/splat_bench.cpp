@@ -128,8 +128,7 @@ int main(int argc, char** argv) {
     pc.count_back_hits = !o.one_sided;
     Segments pilot;
     const TraceStats ts = tracer.trace(pc, pilot);
-    if (!o.one_sided)
-      two_sided = back_sides(tracer, ts.back_hits, m, 0, radius);
+    if (!o.one_sided) two_sided = back_sides(tracer, ts.back_hits, m, 0, radius);
   }
 
   if (m.size() == 0) {
@@ -232,8 +231,9 @@ int main(int argc, char** argv) {
   std::printf("%s: %zu discs of r = %g, %llu photons in %llu passes, %llu segments (traced in %.2f s, not counted)\n",
               scene_path.c_str(), m.size(), radius, (unsigned long long)photons, (unsigned long long)passes,
               (unsigned long long)segments, t_trace);
-  std::printf("| segments | discs | BVH build s | query s | total s | hits (front + back) | on tpde's sides | "
-              "Embree disc hits | hits/s |\n");
+  std::printf(
+      "| segments | discs | BVH build s | query s | total s | hits (front + back) | on tpde's sides | "
+      "Embree disc hits | hits/s |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   std::printf("| %llu | %zu | %.3f | %.2f | %.2f | %llu (%llu + %llu) | %llu | %llu | %.3g |\n",
               (unsigned long long)segments, m.size(), t_build, t_query, total, (unsigned long long)hits,
@@ -244,8 +244,7 @@ int main(int argc, char** argv) {
     j << "{\"segments\": " << segments << ", \"discs\": " << m.size() << ", \"build_seconds\": " << t_build
       << ", \"query_seconds\": " << t_query << ", \"total_seconds\": " << total << ", \"hits\": " << hits
       << ", \"hits_front\": " << hits_front << ", \"hits_back\": " << hits_back << ", \"hits_sides\": " << hits_sides
-      << ", \"embree_hits\": " << embree_hits
-      << ", \"trace_seconds\": " << t_trace << "}\n";
+      << ", \"embree_hits\": " << embree_hits << ", \"trace_seconds\": " << t_trace << "}\n";
   }
   return 0;
 }

@@ -13,8 +13,8 @@
 //   (sqrt(stderr^2 + bias^2)); noise1, noise2 the same for the standard errors alone; with
 //   --target, the photons the rounds used and the error they predicted (Stats::error_rms); true_rel
 //   the area-weighted RMS over the vertices of e / ref, the predicted figure's true counterpart.
-#include <CLI/CLI.hpp>
 #include <tpde/devices.h>
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -22,9 +22,9 @@
 #include <functional>
 #include <optional>
 
-#include "estimate/estimator.h"
 #include <tpde/load.h>
 #include <tpde/solution.h>
+#include "estimate/estimator.h"
 #include "testkit/scene_gen.h"
 
 using namespace tpde;
@@ -96,7 +96,8 @@ int main(int argc, char** argv) {
   app.add_option("--dir", dir)->capture_default_str();
   app.add_option("--scenes", wanted, "comma-separated")->delimiter(',')->capture_default_str();
   app.add_option("--photons", photons, "comma-separated")->delimiter(',')->capture_default_str();
-  app.add_option("--radii", radii, "comma-separated fractions of the bounding-sphere radius, auto (per vertex) or sphere")
+  app.add_option("--radii", radii,
+                 "comma-separated fractions of the bounding-sphere radius, auto (per vertex) or sphere")
       ->delimiter(',')
       ->capture_default_str();
   app.add_option("--estimators", estimators, "cpu, pocl, photonmap")->delimiter(',')->capture_default_str();
@@ -109,8 +110,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(dir);
 
-  std::printf("scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_rel_err,"
-              "sampler,within1,within2,noise1,noise2,target,photons_used,predicted,true_rel\n");
+  std::printf(
+      "scene,estimator,photons,rule,radius_fraction,radius,seed,trace_s,build_s,estimate_s,total_s,rel_rms,bias,edge_"
+      "rel_err,"
+      "sampler,within1,within2,noise1,noise2,target,photons_used,predicted,true_rel\n");
   for (const SweepScene& sc : make_scenes(dir)) {
     if (std::find(wanted.begin(), wanted.end(), sc.name) == wanted.end()) continue;
     LoadResult lr = load_obj(sc.path);
@@ -120,55 +123,57 @@ int main(int argc, char** argv) {
       for (const std::string& np : photons)
         for (const std::string& rf : radii)
           for (const std::string& sampler : samplers)
-          for (int seed = 1; seed <= seeds; ++seed) {
-            Options o;
-            o.sampler = sampler.rfind("sobol", 0) == 0 ? Sampler::Sobol : Sampler::Random;
-            if (sampler.rfind("sobol:", 0) == 0) o.replicates = std::stoull(sampler.substr(6));
-            o.device = DeviceSpec::parse(est == "pocl" ? "pocl" : "cpu");
-            o.estimator = est == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
-            o.photons = std::stoull(np);
-            o.direct = direct == "photons" ? Direct::Photons : Direct::Rays;
-            o.target_error = target;
-            if (target > 0) o.time_limit = 600;  // a bound; the rounds stop at the target
-            const bool rule = rf == "auto" || rf == "sphere";
-            o.radius = rule ? 0.f : std::stof(rf) * s.radius;
-            o.radius_rule = rf == "sphere" ? RadiusRule::Sphere : RadiusRule::Pilot;
-            o.seed = uint64_t(seed);
-            Solution sol = solve(s, o);
-            double se = 0, ref2 = 0, esum = 0, rsum = 0, edge_e = 0, edge_r = 0;
-            uint64_t n = 0, within1 = 0, within2 = 0, noise1 = 0, noise2 = 0;
-            // (e, ref, vertex area): the true error in the summary's terms (area-weighted).
-            std::vector<std::array<double, 3>> pairs;
-            const std::vector<double> area = vertex_areas(sol.mesh);
-            for (size_t v = 0; v < sol.mesh.size(); ++v) {
-              P3 x{sol.mesh.pos[v].x + s.offset[0], sol.mesh.pos[v].y + s.offset[1], sol.mesh.pos[v].z + s.offset[2]};
-              auto ref = sc.ref(x, {sol.mesh.nrm[v].x, sol.mesh.nrm[v].y, sol.mesh.nrm[v].z});
-              if (!ref) continue;
-              const double e = sol.irradiance[v][0] - ref->value;
-              se += e * e, ref2 += ref->value * ref->value, esum += e, rsum += ref->value;
-              if (ref->edge) edge_e += e, edge_r += ref->value;
-              const double sigma = sol.irradiance_stderr[v][0];
-              const double all = std::hypot(sigma, sol.irradiance_bias.empty() ? 0.0 : sol.irradiance_bias[v][0]);
-              ++n, within1 += std::fabs(e) <= all, within2 += std::fabs(e) <= 2 * all;
-              noise1 += std::fabs(e) <= sigma, noise2 += std::fabs(e) <= 2 * sigma;
-              pairs.push_back({e, ref->value, area[v]});
+            for (int seed = 1; seed <= seeds; ++seed) {
+              Options o;
+              o.sampler = sampler.rfind("sobol", 0) == 0 ? Sampler::Sobol : Sampler::Random;
+              if (sampler.rfind("sobol:", 0) == 0) o.replicates = std::stoull(sampler.substr(6));
+              o.device = DeviceSpec::parse(est == "pocl" ? "pocl" : "cpu");
+              o.estimator = est == "photonmap" ? EstimatorKind::PhotonMap : EstimatorKind::Tpde;
+              o.photons = std::stoull(np);
+              o.direct = direct == "photons" ? Direct::Photons : Direct::Rays;
+              o.target_error = target;
+              if (target > 0) o.time_limit = 600;  // a bound; the rounds stop at the target
+              const bool rule = rf == "auto" || rf == "sphere";
+              o.radius = rule ? 0.f : std::stof(rf) * s.radius;
+              o.radius_rule = rf == "sphere" ? RadiusRule::Sphere : RadiusRule::Pilot;
+              o.seed = uint64_t(seed);
+              Solution sol = solve(s, o);
+              double se = 0, ref2 = 0, esum = 0, rsum = 0, edge_e = 0, edge_r = 0;
+              uint64_t n = 0, within1 = 0, within2 = 0, noise1 = 0, noise2 = 0;
+              // (e, ref, vertex area): the true error in the summary's terms (area-weighted).
+              std::vector<std::array<double, 3>> pairs;
+              const std::vector<double> area = vertex_areas(sol.mesh);
+              for (size_t v = 0; v < sol.mesh.size(); ++v) {
+                P3 x{sol.mesh.pos[v].x + s.offset[0], sol.mesh.pos[v].y + s.offset[1], sol.mesh.pos[v].z + s.offset[2]};
+                auto ref = sc.ref(x, {sol.mesh.nrm[v].x, sol.mesh.nrm[v].y, sol.mesh.nrm[v].z});
+                if (!ref) continue;
+                const double e = sol.irradiance[v][0] - ref->value;
+                se += e * e, ref2 += ref->value * ref->value, esum += e, rsum += ref->value;
+                if (ref->edge) edge_e += e, edge_r += ref->value;
+                const double sigma = sol.irradiance_stderr[v][0];
+                const double all = std::hypot(sigma, sol.irradiance_bias.empty() ? 0.0 : sol.irradiance_bias[v][0]);
+                ++n, within1 += std::fabs(e) <= all, within2 += std::fabs(e) <= 2 * all;
+                noise1 += std::fabs(e) <= sigma, noise2 += std::fabs(e) <= 2 * sigma;
+                pairs.push_back({e, ref->value, area[v]});
+              }
+              const Stats& st = sol.stats;
+              // Over the vertices whose reference is at least 1% of the mean, as error_summary counts.
+              double mean_ref = 0, area_sum = 0, rel2 = 0, counted = 0;
+              for (const auto& p : pairs) mean_ref += p[1] * p[2], area_sum += p[2];
+              mean_ref /= std::max(area_sum, 1e-300);
+              for (const auto& p : pairs)
+                if (p[1] >= 0.01 * mean_ref && p[1] > 0) rel2 += p[2] * (p[0] / p[1]) * (p[0] / p[1]), counted += p[2];
+              std::printf(
+                  "%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%s,%.4f,%.4f,%.4f,%.4f,%g,%llu,%.6f,%."
+                  "6f\n",
+                  sc.name.c_str(), est.c_str(), (unsigned long long)o.photons, rule ? rf.c_str() : "fixed",
+                  st.radius / s.radius, st.radius, seed, st.trace_seconds, st.build_seconds, st.estimate_seconds,
+                  st.total_seconds, std::sqrt(se / ref2), esum / rsum, edge_r > 0 ? edge_e / edge_r : 0.0,
+                  sampler.c_str(), n ? double(within1) / double(n) : 0.0, n ? double(within2) / double(n) : 0.0,
+                  n ? double(noise1) / double(n) : 0.0, n ? double(noise2) / double(n) : 0.0, target,
+                  (unsigned long long)st.photons, st.error_rms, counted > 0 ? std::sqrt(rel2 / counted) : 0.0);
+              std::fflush(stdout);
             }
-            const Stats& st = sol.stats;
-            // Over the vertices whose reference is at least 1% of the mean, as error_summary counts.
-            double mean_ref = 0, area_sum = 0, rel2 = 0, counted = 0;
-            for (const auto& p : pairs) mean_ref += p[1] * p[2], area_sum += p[2];
-            mean_ref /= std::max(area_sum, 1e-300);
-            for (const auto& p : pairs)
-              if (p[1] >= 0.01 * mean_ref && p[1] > 0) rel2 += p[2] * (p[0] / p[1]) * (p[0] / p[1]), counted += p[2];
-            std::printf("%s,%s,%llu,%s,%.4g,%g,%d,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%s,%.4f,%.4f,%.4f,%.4f,%g,%llu,%.6f,%.6f\n", sc.name.c_str(), est.c_str(),
-                        (unsigned long long)o.photons, rule ? rf.c_str() : "fixed", st.radius / s.radius, st.radius, seed, st.trace_seconds,
-                        st.build_seconds, st.estimate_seconds, st.total_seconds, std::sqrt(se / ref2), esum / rsum,
-                        edge_r > 0 ? edge_e / edge_r : 0.0, sampler.c_str(), n ? double(within1) / double(n) : 0.0,
-                        n ? double(within2) / double(n) : 0.0, n ? double(noise1) / double(n) : 0.0,
-                        n ? double(noise2) / double(n) : 0.0, target, (unsigned long long)st.photons, st.error_rms,
-                        counted > 0 ? std::sqrt(rel2 / counted) : 0.0);
-            std::fflush(stdout);
-          }
     }
   }
   return 0;

@@ -11,8 +11,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "trace/embree_ray.h"
 #include <tpde/load.h>
+#include "trace/embree_ray.h"
 #include "trace/tracer.h"
 
 using namespace tpde;
@@ -54,12 +54,12 @@ int main(int argc, char** argv) {
   rtcSetSceneFlags(rs, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(rs, RTC_BUILD_QUALITY_HIGH);
   RTCGeometry geo = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(
-      rtcSetNewGeometryBuffer(geo, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), s.positions.size()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geo, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                        3 * sizeof(float), s.positions.size()));
   for (size_t i = 0; i < s.positions.size(); ++i)
     v[3 * i] = s.positions[i].x, v[3 * i + 1] = s.positions[i].y, v[3 * i + 2] = s.positions[i].z;
-  auto* idx = static_cast<uint32_t*>(
-      rtcSetNewGeometryBuffer(geo, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), s.triangles.size()));
+  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(geo, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                             3 * sizeof(uint32_t), s.triangles.size()));
   for (size_t i = 0; i < s.triangles.size(); ++i)
     for (int k = 0; k < 3; ++k) idx[3 * i + k] = s.triangles[i].v[k];
   rtcCommitGeometry(geo);

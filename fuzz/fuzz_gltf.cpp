@@ -28,7 +28,8 @@ void check(bool ok) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   const std::string path = dir() + (data[0] & 1 ? "/s.glb" : "/s.gltf");
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
   try {
     const tpde::LoadResult lr = tpde::load_gltf(path);
     const tpde::Scene& s = lr.scene;

@@ -35,7 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size == 0) return 0;
   static const char* ext[3] = {".ply", ".gltf", ".glb"};
   const std::string path = dir() + "/r" + ext[data[0] % 3];
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
   try {
     const tpde::SavedResult r = tpde::read_result(path);
     const size_t n = r.scene.positions.size();

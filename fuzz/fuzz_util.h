@@ -22,9 +22,9 @@ inline const std::string& scratch_dir(const char* tag) {
   }();
   // Registered after d is built, so it runs before d is destroyed (exit handlers run in reverse).
   static const bool cleanup = std::atexit([] {
-    std::error_code ignored;
-    std::filesystem::remove_all(d, ignored);
-  }) == 0;
+                                std::error_code ignored;
+                                std::filesystem::remove_all(d, ignored);
+                              }) == 0;
   (void)cleanup;
   return d;
 }

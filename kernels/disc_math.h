@@ -122,8 +122,7 @@ TP_FN int tp_plucker_pretest(const TpDiscTriangle* t, float3 oc, float3 d) {
  * radius^2 r2, centred at the origin of oc) from the side sgn * n points to (sgn = 1: the front,
  * -1: the back)? Multiplying by sgn = +-1 is exact, so the back test rounds exactly as the front
  * test with -n would. On a crossing, *q is the crossing point relative to the disc centre. */
-TP_FN int tp_disc_crossing_side(float3 oc, float3 d, float t_end, float3 n, float sgn, float r2, float eps,
-                                float3* q) {
+TP_FN int tp_disc_crossing_side(float3 oc, float3 d, float t_end, float3 n, float sgn, float r2, float eps, float3* q) {
   float dn = sgn * tp_dot(d, n);
   if (!(dn < 0.0f)) return 0;
   float so = sgn * tp_dot(oc, n); /* height of the origin over the disc plane, on that side */
@@ -206,12 +205,12 @@ TP_FN tp_i8 tp_sector8(tp_f8 qu, tp_f8 qv, tp_i8 lanes) {
  * cells may be taller (along V) than wide: fewer, fuller rows where rays are sparse
  * (host/estimate/frames.cpp). */
 typedef struct {
-  float4 D;    /* xyz: representative direction; w: tan(theta) */
-  float4 U;    /* xyz: first in-plane axis; w: grid origin along U */
-  float4 V;    /* xyz: second in-plane axis; w: grid origin along V */
-  float4 G;    /* x: 1 / cell size along U; y: sin(theta); z: 1 / cell size along V; w unused */
-  float4 Z;    /* x: depth of the binning plane along D; y, z: the slab [lo, hi) of disc depths */
-  int4 grid;   /* x: cells along U; y: cells along V; z: index of the patch's first cell */
+  float4 D;  /* xyz: representative direction; w: tan(theta) */
+  float4 U;  /* xyz: first in-plane axis; w: grid origin along U */
+  float4 V;  /* xyz: second in-plane axis; w: grid origin along V */
+  float4 G;  /* x: 1 / cell size along U; y: sin(theta); z: 1 / cell size along V; w unused */
+  float4 Z;  /* x: depth of the binning plane along D; y, z: the slab [lo, hi) of disc depths */
+  int4 grid; /* x: cells along U; y: cells along V; z: index of the patch's first cell */
 } TpPatch;
 
 /* Grid coordinates of a ray's line in a patch. */
@@ -269,8 +268,8 @@ TP_FN int tp_serving_slab(TP_GLOBAL const TpPatch* first, int slabs, float cd) {
 
 /* The cells a disc (centre c, normal n, radius r) can receive rays from in a patch, as an
  * inclusive range; returns 0 when no ray of the patch can cross the disc from its front (nor, for
- * a two-sided disc, from its back), or when the disc belongs to another slab. A ray meeting the disc at x (|x - c| <= r) with direction
- * within theta of D meets the binning plane (depth z) within tp_footprint_radii of c's projection:
+ * a two-sided disc, from its back), or when the disc belongs to another slab. A ray meeting the disc at x (|x - c| <=
+ * r) with direction within theta of D meets the binning plane (depth z) within tp_footprint_radii of c's projection:
  * that widened footprint is covered. */
 TP_FN int tp_patch_cells(TP_GLOBAL const TpPatch* p, float3 c, float3 n, int two_sided, float r, int* u0, int* u1,
                          int* v0, int* v1) {

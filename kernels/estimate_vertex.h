@@ -38,10 +38,10 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
  * functions. Its layout is part of the host/device ABI: tp_abi_layout() lists it, and the host
  * compares its own list with the device's before the first launch (host/estimate/estimator_cl.cpp). */
 typedef struct {
-  uint flags;         /* TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER */
-  uint channels;      /* power floats per ray: 3 (RGB) or 1 (grey scenes) */
-  uint vertex_count;  /* vertices in tile order; the last tile may be partial */
-  uint tile_size;     /* vertices per tile = work-group size */
+  uint flags;        /* TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER */
+  uint channels;     /* power floats per ray: 3 (RGB) or 1 (grey scenes) */
+  uint vertex_count; /* vertices in tile order; the last tile may be partial */
+  uint tile_size;    /* vertices per tile = work-group size */
   uint pad0, pad1, pad2, pad3;
 } TpEstimateParams;
 
@@ -78,20 +78,20 @@ typedef struct {
 
 /* Where tp_vertex_end writes a vertex's results (indexed by tile-order position). */
 typedef struct {
-  TP_GLOBAL float4* sum;       /* front */
+  TP_GLOBAL float4* sum; /* front */
   TP_GLOBAL float4* sum_back;
   /* The first moments of a clipped side's sum, per channel: the power times the crossing point's
    * coordinates along the disc basis (u, v), in units of r (zero for a whole disc). */
-  TP_GLOBAL float4* mom_u;     /* front */
+  TP_GLOBAL float4* mom_u; /* front */
   TP_GLOBAL float4* mom_v;
   TP_GLOBAL float4* mom_u_back;
   TP_GLOBAL float4* mom_v_back;
-  TP_GLOBAL float4* sq;        /* front: the sum of the squared weights, for the standard error */
+  TP_GLOBAL float4* sq; /* front: the sum of the squared weights, for the standard error */
   TP_GLOBAL float4* sq_back;
-  TP_GLOBAL uint* hits;        /* front */
+  TP_GLOBAL uint* hits; /* front */
   TP_GLOBAL uint* hits_back;
   TP_GLOBAL uint* cand;
-  TP_GLOBAL uint* corrected;   /* both sides */
+  TP_GLOBAL uint* corrected; /* both sides */
 } TpOutputs;
 
 /* The ABI check: sizes and field offsets of the structs that cross from host to device, in a
@@ -244,8 +244,8 @@ TP_FN_INLINE void tp_side_add(TpSide* d, float f, float qu, float qv, uint i, fl
  * operations, in the same order, of the side test tp_disc_crossing_side with sgn = -1 for rays
  * running along n; so the vector and scalar forms, and the two compilations, decide every ray
  * alike. With the concave correction a segment whose first hit is on the vertex's own mesh, near
- * the plane, also counts when it passes the plane before its second hit. For the crossings: the crossing point q and the origin oc relative to c,
- * and which of them come from the back (bits). */
+ * the plane, also counts when it passes the plane before its second hit. For the crossings: the crossing point q and
+ * the origin oc relative to c, and which of them come from the back (bits). */
 typedef struct {
   tp_f8 qx, qy, qz, ocx, ocy, ocz;
   uint back;
@@ -305,8 +305,8 @@ TP_FN uint tp_plucker8(const TpRays* rays, uint i, uint last, float3 c, const Tp
   const tp_f8 ocz = tp_load8(rays->oz, i) - tp_splat8(c.z);
   const tp_f8 dn = tp_dot8s(dx, dy, dz, t->n);
   const tp_f8 far = tp_fabs8(ocx) + tp_fabs8(ocy) + tp_fabs8(ocz);
-  const tp_i8 undecided = ~(tp_fabs8(dn) >= tp_splat8(TP_PLUCKER_LEAST_COS)) |
-                          ~(far <= tp_splat8(TP_PLUCKER_MOST_RADII * t->r));
+  const tp_i8 undecided =
+      ~(tp_fabs8(dn) >= tp_splat8(TP_PLUCKER_LEAST_COS)) | ~(far <= tp_splat8(TP_PLUCKER_MOST_RADII * t->r));
   const tp_f8 od = tp_dot8(ocx, ocy, ocz, dx, dy, dz);
   const tp_f8 px = ocx - dx * od, py = ocy - dy * od, pz = ocz - dz * od;
   /* The line's moment p x d (tp_cross). */
@@ -406,14 +406,14 @@ TP_FN int tp_entry_serves(uint4 en, uint slot, uint tile_size) {
 
 /* One vertex against one of its tile's entries. An entry pairs the tile with a patch: the cell
  * rectangle covering the footprints of all the tile's discs, packed as
- * (patch, u0 << 16 | u1, v0 << 16 | v1, the vertices it serves: tp_entry_serves). The vertex clips it to its own footprint, then
- * screens the rays of each covered row TP_LANES at a time (tp_screen8), and for each crossing
- * applies the corrections and adds its power on its side. Callers visit a vertex's entries in their stored order, so its sums are the same on
- * every back end. A one-channel (grey) ray sums into the first channel only. With TP_PLUCKER, the
+ * (patch, u0 << 16 | u1, v0 << 16 | v1, the vertices it serves: tp_entry_serves). The vertex clips it to its own
+ * footprint, then screens the rays of each covered row TP_LANES at a time (tp_screen8), and for each crossing applies
+ * the corrections and adds its power on its side. Callers visit a vertex's entries in their stored order, so its sums
+ * are the same on every back end. A one-channel (grey) ray sums into the first channel only. With TP_PLUCKER, the
  * Plücker pre-test (tp_plucker8) runs first and a screen none of whose rays pass it is skipped:
  * the same sums, at the pre-test's cost and the skipped screens' saving (bench/pretest.sh). */
 TP_FN_INLINE void tp_vertex_entry(TpVertexState* s, uint4 en, const TpRays* rays, const TpSectors* sec,
-                           const TpEstimateParams* prm) {
+                                  const TpEstimateParams* prm) {
   const float r = s->r, eps = s->eps;
   const uint flags = prm->flags, channels = prm->channels;
   TP_GLOBAL const uint* cell_start = rays->cell_start;

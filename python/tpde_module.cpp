@@ -169,7 +169,8 @@ void run_watched(Work&& work, Monitor& mon, const py::object& progress) {
   if (failure) raise_translated(failure);
 }
 
-PyResult solve_flags(const PyScene& s, const std::vector<std::string>& flags, const py::object& progress, bool verbose) {
+PyResult solve_flags(const PyScene& s, const std::vector<std::string>& flags, const py::object& progress,
+                     bool verbose) {
   cli::Command cmd;
   try {
     cli::parse_flags(flags, cmd);
@@ -275,11 +276,12 @@ PYBIND11_MODULE(_native, m) {
       .def_property_readonly("vertex_count", [](const PyScene& s) { return s.scene->positions.size(); })
       .def_property_readonly("emitter_count", [](const PyScene& s) { return s.scene->emitter_count(); })
       .def_property_readonly("radius", [](const PyScene& s) { return s.scene->radius; })
-      .def_property_readonly("materials", [](const PyScene& s) {
-        std::vector<std::string> names;
-        for (const Material& mat : s.scene->materials) names.push_back(mat.name);
-        return names;
-      })
+      .def_property_readonly("materials",
+                             [](const PyScene& s) {
+                               std::vector<std::string> names;
+                               for (const Material& mat : s.scene->materials) names.push_back(mat.name);
+                               return names;
+                             })
       .def_property_readonly("meshes", [](const PyScene& s) {
         std::vector<std::string> names;
         for (const Mesh& mesh : s.scene->meshes) names.push_back(mesh.name);
@@ -345,7 +347,8 @@ PYBIND11_MODULE(_native, m) {
         auto world = std::make_shared<std::vector<std::array<double, 3>>>(r.solution->mesh.size());
         for (size_t v = 0; v < world->size(); ++v) {
           const float3 p = r.solution->mesh.pos[v];
-          (*world)[v] = {double(p.x) + r.scene->offset[0], double(p.y) + r.scene->offset[1], double(p.z) + r.scene->offset[2]};
+          (*world)[v] = {double(p.x) + r.scene->offset[0], double(p.y) + r.scene->offset[1],
+                         double(p.z) + r.scene->offset[2]};
         }
         ArrayView a;
         a.owner = world, a.data = world->data(), a.format = "d", a.item = sizeof(double);
@@ -374,10 +377,15 @@ PYBIND11_MODULE(_native, m) {
   expose("disc_area_back", &Solution::disc_area_back, "f", 1);
   expose("disc_radius", &Solution::disc_radius, "f", 1);
   expose("two_sided", &Solution::two_sided, "B", 1);
-  result.def_property_readonly("normals", [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.nrm, "f", 3); })
-      .def_property_readonly("triangles", [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.tris, "I", 3); })
-      .def_property_readonly("material", [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.material, "I", 1); })
-      .def_property_readonly("mesh", [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.mesh, "I", 1); });
+  result
+      .def_property_readonly("normals",
+                             [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.nrm, "f", 3); })
+      .def_property_readonly("triangles",
+                             [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.tris, "I", 3); })
+      .def_property_readonly("material",
+                             [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.material, "I", 1); })
+      .def_property_readonly("mesh",
+                             [](const PyResult& r) { return view_of(r.solution, r.solution->mesh.mesh, "I", 1); });
 
   // Library errors that reach Python untranslated keep their message: bad input and settings
   // are ValueError, the rest RuntimeError (pybind11's default for std::runtime_error).

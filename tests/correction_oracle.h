@@ -149,21 +149,22 @@ inline std::vector<V3> origin_normals(const Scene& s) {
 
 struct Settings {
   bool concave = false, near = false, boundary = false;  // TP_CONCAVE_FIX, TP_CONCAVE_NEAR, TP_BOUNDARY_FIX
-  int samples = 16384;  // Monte Carlo points per origin plane
-  double tie = 0;       // distance (scene units) within which rounding may decide a condition
+  int samples = 16384;                                   // Monte Carlo points per origin plane
+  double tie = 0;  // distance (scene units) within which rounding may decide a condition
   uint64_t seed = 1;
 };
 
 struct SideResult {
-  int hits = 0, ambiguous = 0;         // crossings counted; crossings rounding may decide either way
+  int hits = 0, ambiguous = 0;                 // crossings counted; crossings rounding may decide either way
   int corrected = 0, corrected_ambiguous = 0;  // crossings whose origin plane cuts the free region
-  int mc_planes = 0, capped = 0;       // origin planes estimated; crossings at the factor's cap
-  int concave_only = 0;                // crossings only the concave correction admits
-  int blocked_by_t2 = 0;               // own-mesh crossings the concave rule refuses for their second hit
-  int blocked_by_near = 0;             // ... for a first hit beyond a quarter radius of the plane (TP_CONCAVE_NEAR)
-  std::array<double, 3> sum{}, sq{}, mu{}, mv{};  // the oracle's sums (ambiguous crossings left out)
+  int mc_planes = 0, capped = 0;               // origin planes estimated; crossings at the factor's cap
+  int concave_only = 0;                        // crossings only the concave correction admits
+  int blocked_by_t2 = 0;                       // own-mesh crossings the concave rule refuses for their second hit
+  int blocked_by_near = 0;  // ... for a first hit beyond a quarter radius of the plane (TP_CONCAVE_NEAR)
+  std::array<double, 3> sum{}, sq{}, mu{}, mv{};                  // the oracle's sums (ambiguous crossings left out)
   std::array<double, 3> var_sum{}, var_sq{}, var_mu{}, var_mv{};  // their Monte Carlo variance
-  std::array<double, 3> bias_sum{}, bias_sq{}, bias_mu{}, bias_mv{};  // the product's allowed offsets (sector rule, float)
+  std::array<double, 3> bias_sum{}, bias_sq{}, bias_mu{},
+      bias_mv{};                              // the product's allowed offsets (sector rule, float)
   std::array<double, 3> slack{}, slack_sq{};  // the most the ambiguous crossings add to a sum, a square sum
   std::array<double, 3> mag{}, mag_sq{};      // sums of |terms|: float rounding scales with them
   std::array<double, 3> mom_round{};          // the moments' float rounding (the crossing point's)
@@ -229,9 +230,12 @@ inline double sector_rule_bound(const Side& s, double sc, double gu, double gv) 
   const double gl = std::hypot(gu, gv), ag = std::atan2(gv, gu);
   auto part = [&](double rho, double G) {  // the part along a direction of gradient G, times 2 / width
     double lo = 0, hi = rho;
-    if (G > 0) lo = std::max(0.0, -sc / G);
-    else if (G < 0) hi = std::min(rho, -sc / G);
-    else if (!(sc > 0)) hi = 0;
+    if (G > 0)
+      lo = std::max(0.0, -sc / G);
+    else if (G < 0)
+      hi = std::min(rho, -sc / G);
+    else if (!(sc > 0))
+      hi = 0;
     return hi > lo ? hi * hi - lo * lo : 0.0;
   };
   auto holds = [](double a0, double a1, double a) {  // whether the wedge [a0, a1] holds angle a
@@ -280,7 +284,8 @@ inline double factor_cap(const Side& S, double r) { return std::min(4.0, 16 * S.
 
 // The boundary factor of a cutting plane by Monte Carlo, with its error and the product's allowance.
 struct Factor {
-  double f = 1, sigma = 0, bias = 0, p = 1;  // factor, its Monte Carlo error, the product's allowed offset, reached fraction
+  double f = 1, sigma = 0, bias = 0,
+         p = 1;  // factor, its Monte Carlo error, the product's allowed offset, reached fraction
 };
 inline Factor factor_estimate(const Side& S, double r, const Plane& P, int samples, Rng& rng) {
   Factor x;

@@ -1,8 +1,8 @@
 // Runs an estimator back end on given segments and sample points, the way the pipeline does,
 // and returns per-vertex results in sample-mesh order; plus a random triangle-soup scene.
 #pragma once
-#include <random>
 #include <functional>
+#include <random>
 #include <sstream>
 
 #include <tpde/load.h>
@@ -29,12 +29,12 @@ struct PerVertex {
 struct BackendRun {
   int patches_per_face = 0, tile_size = 64;
   bool plucker = true;
-  uint32_t flags = 0;                 // TP_CONCAVE_FIX | TP_BOUNDARY_FIX
-  const DiscClips* clips = nullptr;   // null: whole discs
-  bool two_sided = false;             // with whole discs: estimate the back of every vertex too
+  uint32_t flags = 0;                         // TP_CONCAVE_FIX | TP_BOUNDARY_FIX
+  const DiscClips* clips = nullptr;           // null: whole discs
+  bool two_sided = false;                     // with whole discs: estimate the back of every vertex too
   const std::vector<float>* radii = nullptr;  // with whole discs: a radius per vertex (null: r everywhere)
-  BucketStorage* storage = nullptr;   // buckets shared with other estimators (null: the estimator's own)
-  float cell_aspect = 0.f;            // the cells' height / width (0: square, no expected ray count)
+  BucketStorage* storage = nullptr;           // buckets shared with other estimators (null: the estimator's own)
+  float cell_aspect = 0.f;                    // the cells' height / width (0: square, no expected ray count)
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
@@ -59,7 +59,9 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   ds.buckets.cell_aspect = run.cell_aspect;
   ds.tile_size = uint32_t(run.tile_size);
   const std::vector<uint8_t> two_sided(m.size(), run.two_sided);
-  DiscClips clips = run.clips ? *run.clips : run.radii ? whole_discs(m, *run.radii, two_sided) : whole_discs(m, r, two_sided);
+  DiscClips clips = run.clips   ? *run.clips
+                    : run.radii ? whole_discs(m, *run.radii, two_sided)
+                                : whole_discs(m, r, two_sided);
   DiscEstimator de(est, m, std::move(clips), s.face_normals(), ds, run.storage);
   VertexSums sums(m.size());
   PassCounters pc;
@@ -111,7 +113,8 @@ inline std::string write_soup(const std::filesystem::path& dir, int tris, unsign
 // estimators on soups. Built in place (the tracer keeps a reference to the scene).
 struct TracedSoup {
   TracedSoup(const std::string& name, int tris, unsigned soup_seed, uint64_t photons, uint64_t seed)
-      : lr(load_obj(write_soup(scratch_dir(name), tris, soup_seed))), tracer(lr.scene),
+      : lr(load_obj(write_soup(scratch_dir(name), tris, soup_seed))),
+        tracer(lr.scene),
         segs(trace_photons(tracer, photons, seed)) {}
   TracedSoup(const TracedSoup&) = delete;
   TracedSoup& operator=(const TracedSoup&) = delete;
@@ -141,11 +144,11 @@ inline SampleMesh random_points(int n, unsigned seed, float extent) {
 
 // The oracle's crossings of vertex v's disc from its front, or with back = true from its back,
 // with that vertex's plane tolerance (eps is the disc term).
-inline oracle::VertexResult oracle_at(const SampleMesh& m, size_t v, const Segments& segs, double r,
-                                      float eps, double tie, bool back = false) {
+inline oracle::VertexResult oracle_at(const SampleMesh& m, size_t v, const Segments& segs, double r, float eps,
+                                      double tie, bool back = false) {
   const double s = back ? -1.0 : 1.0;
-  return oracle::estimate(segs, {m.pos[v].x, m.pos[v].y, m.pos[v].z},
-                          {s * m.nrm[v].x, s * m.nrm[v].y, s * m.nrm[v].z}, r, tp_plane_tolerance(eps, m.pos[v]), tie);
+  return oracle::estimate(segs, {m.pos[v].x, m.pos[v].y, m.pos[v].z}, {s * m.nrm[v].x, s * m.nrm[v].y, s * m.nrm[v].z},
+                          r, tp_plane_tolerance(eps, m.pos[v]), tie);
 }
 
 }  // namespace tpde::test

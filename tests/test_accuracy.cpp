@@ -8,10 +8,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "accuracy_check.h"
 #include <tpde/solution.h>
-#include "testkit/scene_gen.h"
+#include "accuracy_check.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 

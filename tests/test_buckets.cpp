@@ -68,10 +68,10 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Resolutions, BucketConservative,
-                         ::testing::Values(Case{1, 64, true, 0.05f}, Case{3, 1, true, 0.05f},
-                                           Case{0, 64, true, 0.02f}, Case{0, 17, false, 0.02f},
-                                           Case{16, 256, true, 0.01f}, Case{40, 64, true, 0.1f},
-                                           Case{0, 64, true, 0.02f, 4.f}, Case{3, 17, false, 0.05f, 2.5f}),
+                         ::testing::Values(Case{1, 64, true, 0.05f}, Case{3, 1, true, 0.05f}, Case{0, 64, true, 0.02f},
+                                           Case{0, 17, false, 0.02f}, Case{16, 256, true, 0.01f},
+                                           Case{40, 64, true, 0.1f}, Case{0, 64, true, 0.02f, 4.f},
+                                           Case{3, 17, false, 0.05f, 2.5f}),
                          [](const auto& info) { return describe(info.param); });
 
 // Discs centred on the scene's bounding sphere reach out of it, and a grazing segment can cross
@@ -159,7 +159,8 @@ TEST(Tiles, TheirSizeChangesNoBit) {
   const Segments& segs = traced.segs;
   auto cpu = make_cpu_estimator();
   // 256 where every thread has 8 tiles of them, else fewer, down to 64.
-  const size_t threads = std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  const size_t threads =
+      std::max<size_t>(1, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   EXPECT_EQ(cpu->preferred_tile_size(256 * 8 * threads), 256u);
   EXPECT_EQ(cpu->preferred_tile_size(100 * 8 * threads), 64u);
   EXPECT_EQ(cpu->preferred_tile_size(0), 64u);

@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "output/ply_reader.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -112,8 +112,8 @@ TEST(Cli, HelpWrapsToTheWidthAndShowsEveryType) {
       if (width == 80) (command[0] == '-' ? solve_help : render_help) = h.output;
     }
   EXPECT_EQ(listed_options(solve_help), documented_options()) << solve_help;
-  EXPECT_EQ(listed_options(render_help), (std::set<std::string>{"--help", "--image", "--exr-float", "--camera", "--size",
-                                                                "--image-quantity", "--exposure", "--quiet"}))
+  EXPECT_EQ(listed_options(render_help), (std::set<std::string>{"--help", "--image", "--exr-float", "--camera",
+                                                                "--size", "--image-quantity", "--exposure", "--quiet"}))
       << render_help;
   for (const char* shown : {"  scene FILE", "  --photons COUNT=1000000", "  --memory BYTES", "  --size WxH=640x480",
                             "  --crease-angle DEGREES=30", "  --sun X,Y,Z:R,G,B", "  --emit NAME=R,G,B",
@@ -158,10 +158,12 @@ TEST(Cli, CountsInScientificNotationAndSuggestions) {
   EXPECT_EQ(far.status, 2);
   EXPECT_NE(far.output.find("unknown option '--zzzzzzzz'"), std::string::npos) << far.output;
   // Three materials with both d and Tr: one warning.
-  test::write_file(dir / "dt.mtl", "newmtl a\nKd 0.5\nd 1\nTr 0\nnewmtl b\nKd 0.5\nd 1\nTr 0\n"
-                                   "newmtl lamp\nKe 1\nd 1\nTr 0\n");
-  test::write_file(dir / "dt.obj", "mtllib dt.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 1 0\nusemtl a\nf 1 3 2\n"
-                                   "usemtl b\nf 1 2 4\nusemtl lamp\nf 1 4 3\n");
+  test::write_file(dir / "dt.mtl",
+                   "newmtl a\nKd 0.5\nd 1\nTr 0\nnewmtl b\nKd 0.5\nd 1\nTr 0\n"
+                   "newmtl lamp\nKe 1\nd 1\nTr 0\n");
+  test::write_file(dir / "dt.obj",
+                   "mtllib dt.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 1 0\nusemtl a\nf 1 3 2\n"
+                   "usemtl b\nf 1 2 4\nusemtl lamp\nf 1 4 3\n");
   const auto dt = run("--device cpu --photons 1000 " + (dir / "dt.obj").string() + " -o " + (dir / "dt.ply").string());
   EXPECT_EQ(dt.status, 0) << dt.output;
   EXPECT_NE(dt.output.find("3 materials define both `d` and `Tr`; `d` is used (a, b, lamp)"), std::string::npos)
@@ -256,7 +258,8 @@ TEST(Cli, EveryNumericOptionIsCheckedAndSaysItsRange) {
 TEST(Cli, BadInputExitsOneWithFileAndLineAndWritesNothing) {
   auto dir = test::scratch_dir("cli-bad");
   test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
-  std::string obj = test::write_file(dir / "bad.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 9\n");
+  std::string obj =
+      test::write_file(dir / "bad.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 9\n");
   auto out = dir / "out.ply";
   Outcome r = run("--device cpu " + obj + " -o " + out.string() + " --stats " + (dir / "s.json").string());
   EXPECT_EQ(r.status, 1);
@@ -288,14 +291,40 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
   const PlyElement* v = p.element("vertex");
   const PlyElement* f = p.element("face");
   ASSERT_TRUE(v && f);
-  const std::vector<std::string> props = {
-      "x",           "y",           "z",           "nx",          "ny",          "nz",
-      "irradiance_r", "irradiance_g", "irradiance_b", "radiosity_r", "radiosity_g", "radiosity_b",
-      "back_irradiance_r", "back_irradiance_g", "back_irradiance_b", "back_radiosity_r", "back_radiosity_g",
-      "back_radiosity_b", "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
-      "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b", "irradiance_bias_r",
-      "irradiance_bias_g", "irradiance_bias_b", "back_irradiance_bias_r", "back_irradiance_bias_g",
-      "back_irradiance_bias_b", "disc_radius", "red", "green", "blue"};
+  const std::vector<std::string> props = {"x",
+                                          "y",
+                                          "z",
+                                          "nx",
+                                          "ny",
+                                          "nz",
+                                          "irradiance_r",
+                                          "irradiance_g",
+                                          "irradiance_b",
+                                          "radiosity_r",
+                                          "radiosity_g",
+                                          "radiosity_b",
+                                          "back_irradiance_r",
+                                          "back_irradiance_g",
+                                          "back_irradiance_b",
+                                          "back_radiosity_r",
+                                          "back_radiosity_g",
+                                          "back_radiosity_b",
+                                          "irradiance_stderr_r",
+                                          "irradiance_stderr_g",
+                                          "irradiance_stderr_b",
+                                          "back_irradiance_stderr_r",
+                                          "back_irradiance_stderr_g",
+                                          "back_irradiance_stderr_b",
+                                          "irradiance_bias_r",
+                                          "irradiance_bias_g",
+                                          "irradiance_bias_b",
+                                          "back_irradiance_bias_r",
+                                          "back_irradiance_bias_g",
+                                          "back_irradiance_bias_b",
+                                          "disc_radius",
+                                          "red",
+                                          "green",
+                                          "blue"};
   ASSERT_EQ(v->properties.size(), props.size());
   for (size_t i = 0; i < props.size(); ++i) {
     EXPECT_EQ(v->properties[i].name, props[i]);
@@ -327,13 +356,30 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
     for (int64_t i : face) ASSERT_LT(size_t(i), v->count);
   }
   std::string s = slurp(json);
-  for (const char* k : {"\"photons\"", "\"segments\"", "\"vertices\"", "\"bytes_per_segment\"", "\"trace_seconds\"",
-                        "\"build_seconds\"", "\"estimate_seconds\"", "\"total_seconds\"", "\"candidates\"", "\"hits\"",
-                        "\"device\"", "\"relative_error\"", "\"p90\"", "\"fitted_vertices\"", "\"refine_rounds\"",
-                        "\"refined_vertices\"", "\"radius_min\"", "\"radius_max\"", "\"radius_seconds\"", "\"reflectance_seconds\""})
+  for (const char* k : {"\"photons\"",
+                        "\"segments\"",
+                        "\"vertices\"",
+                        "\"bytes_per_segment\"",
+                        "\"trace_seconds\"",
+                        "\"build_seconds\"",
+                        "\"estimate_seconds\"",
+                        "\"total_seconds\"",
+                        "\"candidates\"",
+                        "\"hits\"",
+                        "\"device\"",
+                        "\"relative_error\"",
+                        "\"p90\"",
+                        "\"fitted_vertices\"",
+                        "\"refine_rounds\"",
+                        "\"refined_vertices\"",
+                        "\"radius_min\"",
+                        "\"radius_max\"",
+                        "\"radius_seconds\"",
+                        "\"reflectance_seconds\""})
     EXPECT_NE(s.find(k), std::string::npos) << k;
   // ASCII output has the same header with the ascii format line.
-  Outcome a = run("--device cpu --photons 20000 --refine none --ascii -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string());
+  Outcome a = run("--device cpu --photons 20000 --refine none --ascii -q " + (dir / "lf.obj").string() + " -o " +
+                  (dir / "a.ply").string());
   ASSERT_EQ(a.status, 0) << a.output;
   const PlyFile pa = read_ply((dir / "a.ply").string());
   EXPECT_EQ(pa.format, "ascii");
@@ -343,7 +389,8 @@ TEST(Cli, WritesDocumentedPlyAndStats) {
 TEST(Cli, RendersAPngAndRejectsBadViewOptions) {
   auto dir = test::scratch_dir("cli-png");
   write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
-  const std::string base = "--device cpu --photons 20000 -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string();
+  const std::string base =
+      "--device cpu --photons 20000 -q " + (dir / "lf.obj").string() + " -o " + (dir / "a.ply").string();
   auto png = dir / "a.png";
   Outcome r = run(base + " --image " + png.string() + " --size 64x48 --camera \"0,2,2;0,0,0;0,1,0;50\"");
   ASSERT_EQ(r.status, 0) << r.output;
@@ -351,12 +398,15 @@ TEST(Cli, RendersAPngAndRejectsBadViewOptions) {
   ASSERT_GT(p.size(), 33u);
   EXPECT_EQ(p.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
   // IHDR: width and height, big-endian, at bytes 16..23.
-  auto be32 = [&](size_t o) { return (uint8_t(p[o]) << 24) | (uint8_t(p[o + 1]) << 16) | (uint8_t(p[o + 2]) << 8) | uint8_t(p[o + 3]); };
+  auto be32 = [&](size_t o) {
+    return (uint8_t(p[o]) << 24) | (uint8_t(p[o + 1]) << 16) | (uint8_t(p[o + 2]) << 8) | uint8_t(p[o + 3]);
+  };
   EXPECT_EQ(be32(16), 64u);
   EXPECT_EQ(be32(20), 48u);
   EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --size 64by48").status, 2);
   EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --camera \"0,2,2;0,0,0;0,1,0\"").status, 2);
-  EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --camera \"0,2,2;0,0,0;0,1,1;50\"").status, 2);  // up along the view
+  EXPECT_EQ(run(base + " --image " + (dir / "b.png").string() + " --camera \"0,2,2;0,0,0;0,1,1;50\"").status,
+            2);  // up along the view
   EXPECT_FALSE(std::filesystem::exists(dir / "b.png"));
 }
 
@@ -364,13 +414,15 @@ TEST(Cli, WarnsWhenEmittersFaceAwayAndWhenTheMtlIsMissing) {
   auto dir = test::scratch_dir("cli-warn");
   test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nnewmtl w\nKd 0.5 0.5 0.5\n");
   // The light faces up (+y, counter-clockwise from above), away from the floor below it.
-  std::string obj = test::write_file(dir / "away.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl w\nf 1 4 3 2\n"
-                                                      "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\nf 5 8 7 6\n");
+  std::string obj = test::write_file(dir / "away.obj",
+                                     "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl w\nf 1 4 3 2\n"
+                                     "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\nf 5 8 7 6\n");
   Outcome r = run("--device cpu --photons 2000 -q " + obj + " -o " + (dir / "a.ply").string());
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("emitters face away"), std::string::npos) << r.output;
   // A missing MTL: a warning from the parser, then no emitter, so an error and no output.
-  std::string nomtl = test::write_file(dir / "nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n");
+  std::string nomtl =
+      test::write_file(dir / "nomtl.obj", "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n");
   Outcome m = run("--device cpu -q " + nomtl + " -o " + (dir / "b.ply").string());
   EXPECT_EQ(m.status, 1);
   EXPECT_NE(m.output.find("gone.mtl"), std::string::npos) << m.output;
@@ -387,16 +439,17 @@ TEST(Cli, WarnsWhenEmittersFaceAwayAndWhenTheMtlIsMissing) {
 TEST(Memory, CliRefusesATinyBudgetAndSplitsATightOneIntoPasses) {
   auto dir = test::scratch_dir("cli-memory");
   test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nnewmtl w\nKd 0.5 0.5 0.5\n");
-  std::string obj = test::write_file(dir / "away.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl w\nf 1 4 3 2\n"
-                                                      "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\nf 5 8 7 6\n");
+  std::string obj = test::write_file(dir / "away.obj",
+                                     "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nusemtl w\nf 1 4 3 2\n"
+                                     "v 0 1 0\nv 1 1 0\nv 1 1 1\nv 0 1 1\nusemtl lamp\nf 5 8 7 6\n");
   // --memory: a budget too small is refused before any work; a tight one splits into passes.
   Outcome tiny = run("--device cpu -q --memory 1000 " + obj + " -o " + (dir / "d.ply").string());
   EXPECT_EQ(tiny.status, 1);
   EXPECT_NE(tiny.output.find("too small"), std::string::npos) << tiny.output;
   // Units: K is 1024 bytes, kB 1000 (the refusal quotes the budget in MB); 2.01kB is 2,010 bytes,
   // though its double product falls just short of it (2,009 when floored).
-  for (const auto& [budget, quoted] : {std::pair{"1.5K", "0.001536"}, std::pair{"2kB", "0.002"},
-                                       std::pair{"2.01kB", "0.00201"}}) {
+  for (const auto& [budget, quoted] :
+       {std::pair{"1.5K", "0.001536"}, std::pair{"2kB", "0.002"}, std::pair{"2.01kB", "0.00201"}}) {
     Outcome u = run(std::string("--device cpu -q --memory ") + budget + " " + obj + " -o " + (dir / "d.ply").string());
     EXPECT_EQ(u.status, 1) << budget;
     EXPECT_NE(u.output.find(std::string("budget of ") + quoted + " MB is too small"), std::string::npos) << u.output;
@@ -450,7 +503,8 @@ TEST(Cli, WarnsAboutALeakWithItsFigure) {
   char figure[32];
   std::snprintf(figure, sizeof figure, "%.1f%% of the photon segments", 100 * leak);
   EXPECT_NE(poke.output.find(figure), std::string::npos) << figure << "\n" << poke.output;
-  Outcome closed = run("--device cpu --photons 50000 -q " + lamp_in_box(dir, false) + " -o " + (dir / "c.ply").string());
+  Outcome closed =
+      run("--device cpu --photons 50000 -q " + lamp_in_box(dir, false) + " -o " + (dir / "c.ply").string());
   ASSERT_EQ(closed.status, 0) << closed.output;
   EXPECT_EQ(closed.output.find("leave it"), std::string::npos) << closed.output;
   Outcome cb = run("--device cpu --photons 50000 -q " + test::source_dir() + "/scenes/cornell-box.obj -o " +
@@ -467,8 +521,8 @@ TEST(Cli, AFaceThroughTheCentreLeavesAnOpenSceneOpen) {
   test::write_file(dir / "card.mtl", "newmtl grey\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 5 5 5\n");
   test::write_file(dir / "card.obj",
                    "mtllib card.mtl\n"
-                   "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"                 // floor, facing +y
-                   "v 0 0 -0.5\nv 0 0 0.5\nv 0 1 0.5\nv 0 1 -0.5\n"           // card in x = 0: the centre (0, 0.5, 0)
+                   "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\n"        // floor, facing +y
+                   "v 0 0 -0.5\nv 0 0 0.5\nv 0 1 0.5\nv 0 1 -0.5\n"  // card in x = 0: the centre (0, 0.5, 0)
                    "v 0.25 1 -0.25\nv 0.75 1 -0.25\nv 0.75 1 0.25\nv 0.25 1 0.25\n"  // lamp, facing -y
                    "usemtl grey\nf 1 4 3 2\nf 5 6 7 8\nusemtl lamp\nf 9 10 11 12\n");
   Outcome r = run("--device cpu --photons 50000 -q " + (dir / "card.obj").string() + " -o " + (dir / "c.ply").string() +
@@ -498,16 +552,18 @@ TEST(Cli, EmitSkyAndSunOptions) {
   EXPECT_EQ(slurp(dir / "ke.ply"), slurp(dir / "emit.ply"));
   Outcome unknown = run("--device cpu -q --emit lamp=1 " + obj + " -o " + (dir / "u.ply").string());
   EXPECT_EQ(unknown.status, 2);
-  EXPECT_NE(unknown.output.find("--emit: no material 'lamp' in the scene; its materials: black, light"), std::string::npos)
+  EXPECT_NE(unknown.output.find("--emit: no material 'lamp' in the scene; its materials: black, light"),
+            std::string::npos)
       << unknown.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "u.ply"));
   Outcome sky = run("--device cpu --photons 20000 -q --sky 1,0.9,0.8 --sun 0.3,1,0.2:3 " + obj + " -o " +
                     (dir / "sky.ply").string() + " --stats " + (dir / "sky.json").string());
   ASSERT_EQ(sky.status, 0) << sky.output;
   EXPECT_EQ(json_number(slurp(dir / "sky.json"), "distant_photons"), 20000);
-  for (const char* bad : {"--sky 1,2", "--sky -1", "--up 0,0,0", "--sun 0,1,0", "--sun 0,1:1", "--sun 0,1,0:1 --sun-diameter 95",
-                          "--emit light", "--emit =1"})
-    EXPECT_EQ(run(std::string("--device cpu -q ") + bad + " " + obj + " -o " + (dir / "b.ply").string()).status, 2) << bad;
+  for (const char* bad : {"--sky 1,2", "--sky -1", "--up 0,0,0", "--sun 0,1,0", "--sun 0,1:1",
+                          "--sun 0,1,0:1 --sun-diameter 95", "--emit light", "--emit =1"})
+    EXPECT_EQ(run(std::string("--device cpu -q ") + bad + " " + obj + " -o " + (dir / "b.ply").string()).status, 2)
+        << bad;
   EXPECT_FALSE(std::filesystem::exists(dir / "b.ply"));
 }
 
@@ -517,8 +573,8 @@ TEST(Cli, EmitSkyAndSunOptions) {
 TEST(Cli, AutoDeviceSaysWhatItChoseAndTheSummaryNamesTheStages) {
   auto dir = test::scratch_dir("cli-auto");
   write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
-  const auto r = run("--photons 20000 " + (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string() +
-                     " --stats " + (dir / "s.json").string());
+  const auto r = run("--photons 20000 " + (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string() + " --stats " +
+                     (dir / "s.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
   bool gpu = false;
   for (const ClDeviceInfo& d : list_cl_devices()) gpu = gpu || d.gpu;

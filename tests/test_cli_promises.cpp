@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "output/ply_reader.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 namespace fs = std::filesystem;
@@ -66,8 +66,17 @@ std::vector<std::string> rounds_run(const fs::path& dir) {
   FurnaceBox fb;
   fb.six_meshes = true;
   write_furnace_box((dir / "box.obj").string(), fb);
-  return {"--device", "cpu", "--photons", "20000", "--time-limit", "60", (dir / "box.obj").string(),
-          "-o", (dir / "box.ply").string(), "--stats", (dir / "s.json").string()};
+  return {"--device",
+          "cpu",
+          "--photons",
+          "20000",
+          "--time-limit",
+          "60",
+          (dir / "box.obj").string(),
+          "-o",
+          (dir / "box.ply").string(),
+          "--stats",
+          (dir / "s.json").string()};
 }
 
 }  // namespace
@@ -118,8 +127,8 @@ TEST(CliPromises, EmitRefusesWhatMtlKeRefuses) {
     ASSERT_NE(at, std::string::npos) << mtl;
     changed.replace(at, changed.find('\n', at) - at, "Ke " + ke);
     test::write_file(dir / "lf.mtl", changed);
-    const test::CliOutcome k = run("--device cpu --photons 1000 " + (dir / "lf.obj").string() + " -o " +
-                                   (dir / "k.ply").string());
+    const test::CliOutcome k =
+        run("--device cpu --photons 1000 " + (dir / "lf.obj").string() + " -o " + (dir / "k.ply").string());
     test::write_file(dir / "lf.mtl", mtl);
     EXPECT_EQ(k.status, 1) << bad << ": " << k.output;
     EXPECT_NE(k.output.find("must be 0 or between 1.2e-38 and 1e38"), std::string::npos) << bad << ": " << k.output;
@@ -251,8 +260,8 @@ TEST(CliPromises, TargetErrorIsNotClaimedOnOnePhotonOrAnUnlitScene) {
   lf.floor_faces_down = true;  // one-sided, the floor's front faces away from the light: nothing lit
   write_light_over_floor((dir / "dark.obj").string(), lf);
   const test::CliOutcome dark =
-      run("--device cpu --one-sided --photons 1000 --target-error 0.05 --time-limit 0.5 " + (dir / "dark.obj").string() +
-          " -o " + (dir / "dark.ply").string() + " --stats " + (dir / "d.json").string());
+      run("--device cpu --one-sided --photons 1000 --target-error 0.05 --time-limit 0.5 " +
+          (dir / "dark.obj").string() + " -o " + (dir / "dark.ply").string() + " --stats " + (dir / "d.json").string());
   ASSERT_EQ(dark.status, 0) << dark.output;
   EXPECT_EQ(dark.output.find("target error reached"), std::string::npos) << dark.output;
   EXPECT_NE(dark.output.find("time limit reached"), std::string::npos) << dark.output;

@@ -138,11 +138,13 @@ TEST(ContactFlips, NoFlipMakesAnEdgeAcrossAWallOnTheFloor) {
     std::set<std::pair<uint32_t, uint32_t>> out;
     for (const auto& t : m.tris)
       for (int k = 0; k < 3; ++k)
-        if (f.crosses(m, t[k], t[(k + 1) % 3])) out.insert({std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])});
+        if (f.crosses(m, t[k], t[(k + 1) % 3]))
+          out.insert({std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])});
     return out;
   };
   const auto before = crossing_edges();
   ASSERT_FALSE(before.empty());  // the fans' own edges cross the wall: only a split removes them
   EXPECT_GT(flip_contact_triangles(m, first, f), 0u);
-  for (const auto& e : crossing_edges()) EXPECT_TRUE(before.count(e)) << "a flip made edge " << e.first << "-" << e.second;
+  for (const auto& e : crossing_edges())
+    EXPECT_TRUE(before.count(e)) << "a flip made edge " << e.first << "-" << e.second;
 }

@@ -13,15 +13,15 @@
 #include "common/vec.h"
 #include "reference/path_tracer.h"
 #include "reference/surface_points.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
 namespace {
 
-constexpr double kTurn = 0.5;                     // radians: the box's edges cross the floor grid
-constexpr double kHalf = 0.3, kHeight = 0.4;      // the box: 0.6 x 0.6 x 0.4, centred at the origin
+constexpr double kTurn = 0.5;                 // radians: the box's edges cross the floor grid
+constexpr double kHalf = 0.3, kHeight = 0.4;  // the box: 0.6 x 0.6 x 0.4, centred at the origin
 
 // A floor corner (x, z) in the box's own frame.
 std::array<double, 2> in_box(double x, double z) {
@@ -45,7 +45,8 @@ std::string box_on_floor(const std::filesystem::path& dir) {
     return P3{std::cos(kTurn) * u - std::sin(kTurn) * v, y, std::sin(kTurn) * u + std::cos(kTurn) * v};
   };
   P3 c[8];
-  for (int k = 0; k < 8; ++k) c[k] = corner((k & 1) ? kHalf : -kHalf, (k & 2) ? kHalf : -kHalf, (k & 4) ? kHeight : 0.0);
+  for (int k = 0; k < 8; ++k)
+    c[k] = corner((k & 1) ? kHalf : -kHalf, (k & 2) ? kHalf : -kHalf, (k & 4) ? kHeight : 0.0);
   const P3 mid{0, kHeight / 2, 0};
   const int faces[5][4] = {{4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};  // open bottom
   for (const auto& f : faces) b.quad_facing(c[f[0]], c[f[1]], c[f[2]], c[f[3]], 2, 2, mid, true);
@@ -154,8 +155,9 @@ TEST(Contacts, ABoxOnAFloorIsFollowedByTheMeshAndHidesItsFootprint) {
   ASSERT_GT(n_lit, 10);
   EXPECT_GT(lit / n_lit, 0.0);
   const double with = near_foot_error(r), without_err = near_foot_error(plain);
-  std::printf("near the foot: L1 error %.1f%% of the lit mean with the contact split, %.1f%% without; %d triangles "
-              "span the foot without it, %d at its corners with it\n", 100 * with, 100 * without_err, without.away + without.at_corners,
-              with_split.at_corners);
+  std::printf(
+      "near the foot: L1 error %.1f%% of the lit mean with the contact split, %.1f%% without; %d triangles "
+      "span the foot without it, %d at its corners with it\n",
+      100 * with, 100 * without_err, without.away + without.at_corners, with_split.at_corners);
   EXPECT_LT(with, 0.05);
 }

@@ -101,7 +101,8 @@ std::string write_shelled_sphere(const std::filesystem::path& dir) {
     }
   }
   std::vector<P3> nrm, shell;
-  for (const P3& q : pos) nrm.push_back({-q[0], -q[1], -q[2]}), shell.push_back({1.01 * q[0], 1.01 * q[1], 1.01 * q[2]});
+  for (const P3& q : pos)
+    nrm.push_back({-q[0], -q[1], -q[2]}), shell.push_back({1.01 * q[0], 1.01 * q[1], 1.01 * q[2]});
   ObjBuilder b;
   b.material("wall", {0.5, 0.5, 0.5}, {1, 1, 1});
   b.group("sphere", "wall");
@@ -151,7 +152,8 @@ TEST(CorrectionOracle, SectorsAreTheDiamondAngleSteps) {
   }
   // The axes and diagonals' own points, exactly on boundaries or mid-sector: the kernel's sector
   // holds the angle (its lower boundary included).
-  for (auto [qu, qv] : std::vector<std::pair<float, float>>{{1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, 1}, {-1, -1}, {1, -1}}) {
+  for (auto [qu, qv] :
+       std::vector<std::pair<float, float>>{{1, 0}, {0, 1}, {-1, 0}, {0, -1}, {1, 1}, {-1, 1}, {-1, -1}, {1, -1}}) {
     const double ad = C::angle_of(qu, qv);
     const int k = tp_sector(qu, qv);
     EXPECT_LE(C::boundaries()[size_t(k)] - 1e-12, ad) << qu << ", " << qv;
@@ -193,7 +195,8 @@ TEST(CorrectionOracle, BoundaryFactorMatchesMonteCarlo) {
     // along the disc: from behind the centre to beyond the region, a few nearly parallel.
     const double gl = C::norm(C::v3(no) - D.n * C::dot(C::v3(no), D.n));
     const double delta = (-0.15 + 1.3 * U(g)) * rmax;
-    const float3 lateral = float3{U(g) < 0.5f ? 1.f : -1.f, 0, 0} * float(0.5 * r * U(g));  // |oc| varies along the plane
+    const float3 lateral =
+        float3{U(g) < 0.5f ? 1.f : -1.f, 0, 0} * float(0.5 * r * U(g));  // |oc| varies along the plane
     const float3 oc = no * float(-delta * gl) + (lateral - no * (lateral.x * no.x));
     const C::Plane P = C::origin_plane(D, C::v3(oc), C::v3(no));
     const float b = tp_boundary_factor(n, u, v, kind == 0 ? TP_NO_CLIP : 0u, rmax, area, oc, no, r, eps, &sec);
@@ -203,7 +206,8 @@ TEST(CorrectionOracle, BoundaryFactorMatchesMonteCarlo) {
       continue;
     }
     if (cuts == C::T3::F) {
-      ASSERT_EQ(b, -1.f) << "it " << it << ": the plane misses the free region (delta " << P.sc / P.gl << ", rmax " << rmax << ")";
+      ASSERT_EQ(b, -1.f) << "it " << it << ": the plane misses the free region (delta " << P.sc / P.gl << ", rmax "
+                         << rmax << ")";
       ++minus_one;
       continue;
     }
@@ -217,15 +221,18 @@ TEST(CorrectionOracle, BoundaryFactorMatchesMonteCarlo) {
     const double tol = kZ * x.sigma + x.bias;
     ASSERT_NEAR(b, x.f, tol) << "it " << it << " kind " << kind << ": reached fraction " << x.p << ", sigma " << x.sigma
                              << ", allowance " << x.bias;
-    if (kind == 0) worst_whole = std::max(worst_whole, std::fabs(b - x.f) / std::max(x.sigma, 1e-12));
-    else worst_clipped = std::max(worst_clipped, std::fabs(b - x.f) / x.f);
+    if (kind == 0)
+      worst_whole = std::max(worst_whole, std::fabs(b - x.f) / std::max(x.sigma, 1e-12));
+    else
+      worst_clipped = std::max(worst_clipped, std::fabs(b - x.f) / x.f);
     worst_used = std::max(worst_used, std::fabs(b - x.f) / tol);
     ++computed;
     capped += x.f >= C::factor_cap(D.side[0], r);
   }
-  std::printf("boundary factor: %d computed (%d at the cap), %d -1, %d 0, %d undecided; |b - f| up to %.1f sigma on whole "
-              "discs, %.2f%% of f on clipped ones (the sector rule), %.2f of the tolerance\n",
-              computed, capped, minus_one, zero, undecided, worst_whole, 100 * worst_clipped, worst_used);
+  std::printf(
+      "boundary factor: %d computed (%d at the cap), %d -1, %d 0, %d undecided; |b - f| up to %.1f sigma on whole "
+      "discs, %.2f%% of f on clipped ones (the sector rule), %.2f of the tolerance\n",
+      computed, capped, minus_one, zero, undecided, worst_whole, 100 * worst_clipped, worst_used);
   EXPECT_GT(computed, 1000);
   EXPECT_GT(capped, 20);
   EXPECT_GT(minus_one, 100);
@@ -246,7 +253,8 @@ TEST(CorrectionOracle, FitRowsMatchQuadrature) {
     const C::Side S = C::make_side(radius, rho.data(), 0);
     const std::array<double, 3> want = C::fit_row(S, radius);
     const double scale = std::max({std::fabs(want[0]), std::fabs(want[1]), std::fabs(want[2]), 1e-300});
-    for (int k = 0; k < 3; ++k) ASSERT_NEAR(got[size_t(k)], want[size_t(k)], 1e-6 * scale) << what << " row[" << k << "]";
+    for (int k = 0; k < 3; ++k)
+      ASSERT_NEAR(got[size_t(k)], want[size_t(k)], 1e-6 * scale) << what << " row[" << k << "]";
     (want[0] > 0 ? fitted : none) += 1;
   };
   for (int it = 0; it < 500; ++it) check(free_radii(it % 5, r, g), r, "synthetic " + std::to_string(it));
@@ -265,10 +273,12 @@ TEST(CorrectionOracle, FitRowsMatchQuadrature) {
     for (const ClipSide* side : {&clips.front, &clips.back})
       for (size_t v = 0; v < m.size(); ++v) {
         if (side->offset[v] == TP_NO_CLIP) continue;
-        const std::vector<float> rho(clips.radii.begin() + side->offset[v], clips.radii.begin() + side->offset[v] + TP_SECTORS);
+        const std::vector<float> rho(clips.radii.begin() + side->offset[v],
+                                     clips.radii.begin() + side->offset[v] + TP_SECTORS);
         check(rho, clips.radius[v], std::string(name) + " vertex " + std::to_string(v));
         const C::Side S = C::make_side(clips.radius[v], rho.data(), 0);
-        ASSERT_NEAR(side->area[v], std::max(S.region, M_PI * clips.radius[v] * clips.radius[v] / 16), 1e-6 * side->area[v]);
+        ASSERT_NEAR(side->area[v], std::max(S.region, M_PI * clips.radius[v] * clips.radius[v] / 16),
+                    1e-6 * side->area[v]);
         // The product's own row is the one its sides carry.
         for (int k = 0; k < 3; ++k) ASSERT_EQ(side->fit[v][size_t(k)], moment_fit_row(rho, clips.radius[v])[size_t(k)]);
         ++clipped;
@@ -282,7 +292,7 @@ TEST(CorrectionOracle, FitRowsMatchQuadrature) {
 namespace {
 
 struct OracleCase {
-  std::string scene;   // box6, box1, sphere, soup, synthetic
+  std::string scene;  // box6, box1, sphere, soup, synthetic
   bool concave, boundary, crease;
   std::string device;  // cpu, pocl
 };
@@ -300,7 +310,8 @@ std::vector<OracleCase> oracle_cases() {
   std::vector<OracleCase> out;
   for (const char* scene : {"box6", "box1", "sphere", "soup", "synthetic"})
     for (const char* device : {"cpu", "pocl"})
-      for (int bits = 7; bits >= 0; --bits) out.push_back({scene, (bits & 1) != 0, (bits & 2) != 0, (bits & 4) != 0, device});
+      for (int bits = 7; bits >= 0; --bits)
+        out.push_back({scene, (bits & 1) != 0, (bits & 2) != 0, (bits & 4) != 0, device});
   return out;
 }
 
@@ -384,7 +395,8 @@ void synthetic(CaseData& S, bool crease) {
       const C::V3 e = u * std::cos(ea) + w * std::sin(ea);
       const C::V3 pn = unit(n * (2 * U(g) - 1) + e * (0.2 + U(g)));
       const C::V3 p = c + e * ((2 * U(g) - 1) * 0.6 * r) + n * ((2 * U(g) - 1) * 0.3 * r);
-      const C::V3 t0 = unit(C::cross(pn, std::fabs(pn.x) < 0.9 ? C::V3{1, 0, 0} : C::V3{0, 1, 0})), t1 = C::cross(pn, t0);
+      const C::V3 t0 = unit(C::cross(pn, std::fabs(pn.x) < 0.9 ? C::V3{1, 0, 0} : C::V3{0, 1, 0})),
+                  t1 = C::cross(pn, t0);
       const uint32_t tri = uint32_t(S.tri_nf.size());
       S.tri_nf.push_back(float3{float(pn.x), float(pn.y), float(pn.z)});
       for (int k = 0; k < 40; ++k) {
@@ -394,7 +406,8 @@ void synthetic(CaseData& S, bool crease) {
         const C::V3 d = unit(x - o);
         const double tx = C::norm(x - o);  // to the disc's plane
         Segment s{};
-        for (int q = 0; q < 3; ++q) s.o[q] = float(q == 0 ? o.x : q == 1 ? o.y : o.z), s.d[q] = float(q == 0 ? d.x : q == 1 ? d.y : d.z);
+        for (int q = 0; q < 3; ++q)
+          s.o[q] = float(q == 0 ? o.x : q == 1 ? o.y : o.z), s.d[q] = float(q == 0 ? d.x : q == 1 ? d.y : d.z);
         const double h = U(g);
         s.t1 = float(h < 0.35 ? tx * (0.85 + 0.15 * U(g)) : tx * (1.02 + U(g)));
         const double h2 = U(g);
@@ -448,8 +461,10 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
   if (c.device == "pocl") TPDE_SKIP_WITHOUT_POCL();
   const auto t0 = std::chrono::steady_clock::now();
   CaseData setup;
-  if (c.scene == "synthetic") synthetic(setup, c.crease);
-  else traced(setup, c);
+  if (c.scene == "synthetic")
+    synthetic(setup, c.crease);
+  else
+    traced(setup, c);
   const SampleMesh& m = setup.m;
   const Segments& segs = setup.segs;
   const DiscClips& clips = setup.clips;
@@ -459,7 +474,8 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
   // and the crease correction.
   const uint32_t flags = (c.concave ? TP_CONCAVE_FIX : 0u) | (c.concave && c.crease ? TP_CONCAVE_NEAR : 0u) |
                          (c.boundary ? TP_BOUNDARY_FIX : 0u);
-  std::unique_ptr<Estimator> est = c.device == "cpu" ? make_cpu_estimator() : make_cl_estimator(DeviceSpec::parse("pocl"));
+  std::unique_ptr<Estimator> est =
+      c.device == "cpu" ? make_cpu_estimator() : make_cl_estimator(DeviceSpec::parse("pocl"));
   const Product P = run_product(*est, m, segs, setup.r, setup.scene_radius, setup.tri_nf, clips, flags);
   const double t_product = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -474,7 +490,8 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
     const ClipSide* sides[2] = {&clips.front, &clips.back};
     for (int k = 0; k < 2; ++k) {
       const uint32_t off = sides[k]->offset[v];
-      D.side[k] = C::make_side(clips.radius[v], off == TP_NO_CLIP ? nullptr : clips.radii.data() + off, sides[k]->area[v]);
+      D.side[k] =
+          C::make_side(clips.radius[v], off == TP_NO_CLIP ? nullptr : clips.radii.data() + off, sides[k]->area[v]);
     }
     res[v] = C::evaluate(segs, tri_n, D, st, v);
   });
@@ -484,11 +501,13 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
   // ambiguous crossings' largest weight and kFloatSum of the sum of |terms|; the irradiance the
   // solve makes of the sums (sides.h: the fit at fitted sides) within what those tolerances give.
   int failures = 0;
-  long hits = 0, ambiguous = 0, corrected = 0, mc_planes = 0, concave_only = 0, capped = 0, back_hits = 0, by_t2 = 0, by_near = 0;
+  long hits = 0, ambiguous = 0, corrected = 0, mc_planes = 0, concave_only = 0, capped = 0, back_hits = 0, by_t2 = 0,
+       by_near = 0;
   long clipped_sides = 0, fitted_sides = 0;
   double worst[5] = {0, 0, 0, 0, 0};  // |got - oracle| / tolerance: sums, squares, moments, irradiance, crossings
   auto fail = [&](size_t v, int side, const std::string& what) {
-    if (++failures <= 12) ADD_FAILURE() << case_name(c) << " vertex " << v << (side ? " back" : " front") << ": " << what;
+    if (++failures <= 12)
+      ADD_FAILURE() << case_name(c) << " vertex " << v << (side ? " back" : " front") << ": " << what;
   };
   bool clean = true;  // the side has no ambiguous crossing: its margin goes into `worst`
   auto within = [&](double got, double want, double tol, int kind) {
@@ -511,26 +530,33 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
       corr_want += R.corrected, corr_slack += R.corrected_ambiguous + R.ambiguous;
       clean = R.ambiguous == 0;
       if (!within(double(got_hits), R.hits, R.ambiguous + 0.5, 4))
-        fail(v, side, "crossings " + std::to_string(got_hits) + ", oracle " + std::to_string(R.hits) + " (" +
-                          std::to_string(R.ambiguous) + " ambiguous)");
+        fail(v, side,
+             "crossings " + std::to_string(got_hits) + ", oracle " + std::to_string(R.hits) + " (" +
+                 std::to_string(R.ambiguous) + " ambiguous)");
       std::array<double, 3> tol_s{}, tol_u{}, tol_v{};
       for (size_t k = 0; k < 3; ++k) {
         tol_s[k] = kZ * std::sqrt(R.var_sum[k]) + R.bias_sum[k] + R.slack[k] + kFloatSum * R.mag[k] + 1e-30;
-        const double tol_q = kZ * std::sqrt(R.var_sq[k]) + R.bias_sq[k] + R.slack_sq[k] + 2 * kFloatSum * R.mag_sq[k] + 1e-30;
+        const double tol_q =
+            kZ * std::sqrt(R.var_sq[k]) + R.bias_sq[k] + R.slack_sq[k] + 2 * kFloatSum * R.mag_sq[k] + 1e-30;
         if (!within(sum[k], R.sum[k], tol_s[k], 0))
-          fail(v, side, "sum[" + std::to_string(k) + "] " + std::to_string(sum[k]) + ", oracle " + std::to_string(R.sum[k]) +
-                            " +- " + std::to_string(tol_s[k]));
+          fail(v, side,
+               "sum[" + std::to_string(k) + "] " + std::to_string(sum[k]) + ", oracle " + std::to_string(R.sum[k]) +
+                   " +- " + std::to_string(tol_s[k]));
         if (!within(sq[k], R.sq[k], tol_q, 1))
-          fail(v, side, "squares[" + std::to_string(k) + "] " + std::to_string(sq[k]) + ", oracle " + std::to_string(R.sq[k]) +
-                            " +- " + std::to_string(tol_q));
+          fail(v, side,
+               "squares[" + std::to_string(k) + "] " + std::to_string(sq[k]) + ", oracle " + std::to_string(R.sq[k]) +
+                   " +- " + std::to_string(tol_q));
         // The first moments: a whole side has none; a clipped one sums w f qu / r and w f qv / r
         // (|q| / r < 1, so its ambiguous crossings and float terms are bounded by the sum's).
-        tol_u[k] = kZ * std::sqrt(R.var_mu[k]) + R.bias_mu[k] + R.slack[k] + kFloatSum * R.mag[k] + R.mom_round[k] + 1e-30;
-        tol_v[k] = kZ * std::sqrt(R.var_mv[k]) + R.bias_mv[k] + R.slack[k] + kFloatSum * R.mag[k] + R.mom_round[k] + 1e-30;
+        tol_u[k] =
+            kZ * std::sqrt(R.var_mu[k]) + R.bias_mu[k] + R.slack[k] + kFloatSum * R.mag[k] + R.mom_round[k] + 1e-30;
+        tol_v[k] =
+            kZ * std::sqrt(R.var_mv[k]) + R.bias_mv[k] + R.slack[k] + kFloatSum * R.mag[k] + R.mom_round[k] + 1e-30;
         if (!within(mu[k], R.mu[k], tol_u[k], 2) || !within(mv[k], R.mv[k], tol_v[k], 2))
-          fail(v, side, "moments[" + std::to_string(k) + "] (" + std::to_string(mu[k]) + ", " + std::to_string(mv[k]) +
-                            "), oracle (" + std::to_string(R.mu[k]) + ", " + std::to_string(R.mv[k]) + ") +- (" +
-                            std::to_string(tol_u[k]) + ", " + std::to_string(tol_v[k]) + ")");
+          fail(v, side,
+               "moments[" + std::to_string(k) + "] (" + std::to_string(mu[k]) + ", " + std::to_string(mv[k]) +
+                   "), oracle (" + std::to_string(R.mu[k]) + ", " + std::to_string(R.mv[k]) + ") +- (" +
+                   std::to_string(tol_u[k]) + ", " + std::to_string(tol_v[k]) + ")");
       }
       // The irradiance (power 1): the fit's a = max(0, c0 S + cu Su + cv Sv) / r^2 with the oracle's
       // own row where it fits, else S / area.
@@ -550,29 +576,34 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
           // The rows agree to 1e-6 of their size (FitRowsMatchQuadrature).
           tol = (std::fabs(row[0]) * tol_s[k] + std::fabs(row[1]) * tol_u[k] + std::fabs(row[2]) * tol_v[k] +
                  1e-6 * std::max({std::fabs(row[0]), std::fabs(row[1]), std::fabs(row[2])}) *
-                     (std::fabs(R.sum[k]) + std::fabs(R.mu[k]) + std::fabs(R.mv[k]) + tol_s[k])) / r2;
+                     (std::fabs(R.sum[k]) + std::fabs(R.mu[k]) + std::fabs(R.mv[k]) + tol_s[k])) /
+                r2;
         } else {
           want = R.sum[k] / S.area;
           tol = tol_s[k] / S.area;
         }
         if (!within(e[k], want, tol + 1e-30, 3))
-          fail(v, side, "irradiance[" + std::to_string(k) + "] " + std::to_string(e[k]) + ", oracle " + std::to_string(want) +
-                            " +- " + std::to_string(tol) + (row[0] > 0 ? " (fitted)" : ""));
+          fail(v, side,
+               "irradiance[" + std::to_string(k) + "] " + std::to_string(e[k]) + ", oracle " + std::to_string(want) +
+                   " +- " + std::to_string(tol) + (row[0] > 0 ? " (fitted)" : ""));
       }
     }
     corrected += corr_want;
     clean = corr_slack == 0;
     if (!within(double(corr_got), double(corr_want), double(corr_slack) + 0.5, 4))
-      fail(v, 0, "corrected crossings " + std::to_string(corr_got) + ", oracle " + std::to_string(corr_want) + " (+-" +
-                     std::to_string(corr_slack) + ")");
+      fail(v, 0,
+           "corrected crossings " + std::to_string(corr_got) + ", oracle " + std::to_string(corr_want) + " (+-" +
+               std::to_string(corr_slack) + ")");
   }
   const double t_all = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s: %zu vertices, %ld crossings (%ld ambiguous, %ld back, %ld only by the concave rule, %ld refused for t2, %ld for the near rule), %ld corrected "
-              "(%ld Monte Carlo planes, %ld at the cap), %ld clipped sides (%ld fitted); worst |got - oracle| / tolerance "
-              "where no crossing is ambiguous: sums %.3f, squares %.3f, moments %.3f, irradiance %.3f, counts %.3f; %.2f s "
-              "(product %.2f s)\n",
-              case_name(c).c_str(), m.size(), hits, ambiguous, back_hits, concave_only, by_t2, by_near, corrected, mc_planes, capped,
-              clipped_sides, fitted_sides, worst[0], worst[1], worst[2], worst[3], worst[4], t_all, t_product);
+  std::printf(
+      "%s: %zu vertices, %ld crossings (%ld ambiguous, %ld back, %ld only by the concave rule, %ld refused for t2, %ld "
+      "for the near rule), %ld corrected "
+      "(%ld Monte Carlo planes, %ld at the cap), %ld clipped sides (%ld fitted); worst |got - oracle| / tolerance "
+      "where no crossing is ambiguous: sums %.3f, squares %.3f, moments %.3f, irradiance %.3f, counts %.3f; %.2f s "
+      "(product %.2f s)\n",
+      case_name(c).c_str(), m.size(), hits, ambiguous, back_hits, concave_only, by_t2, by_near, corrected, mc_planes,
+      capped, clipped_sides, fitted_sides, worst[0], worst[1], worst[2], worst[3], worst[4], t_all, t_product);
   EXPECT_EQ(failures, 0) << failures << " mismatches (the first 12 above)";
   // The case exercises what it switches on.
   // Inside the sphere nothing reaches a tangent disc without the concave correction (paper 3.6.1).
@@ -612,4 +643,3 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
 
 INSTANTIATE_TEST_SUITE_P(Corrections, CorrectionOracleSums, ::testing::ValuesIn(oracle_cases()),
                          [](const auto& info) { return case_name(info.param); });
-

@@ -8,12 +8,12 @@
 #include <cmath>
 #include <map>
 
-#include "accuracy_check.h"
-#include "sphere_furnace_mean.h"
-#include "estimate/moment_fit.h"
 #include <tpde/solution.h>
-#include "testkit/scene_gen.h"
+#include "accuracy_check.h"
+#include "estimate/moment_fit.h"
+#include "sphere_furnace_mean.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -124,9 +124,10 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
     lambda_min = std::min(lambda_min, lambda);
     z_high = std::max(z_high, (on.irradiance[v][0] - kFurnace) / on.irradiance_stderr[v][0]);
   }
-  std::printf("furnace E: max |z| %.2f at whole discs, %.2f at clipped ones (sigma from the photon count); peak %.4f = "
-              "2 pi (1 + %.2f / sqrt(lambda_min = %.0f))\n", z_whole, z_clipped, peak, (peak / kFurnace - 1) * std::sqrt(lambda_min),
-              lambda_min);
+  std::printf(
+      "furnace E: max |z| %.2f at whole discs, %.2f at clipped ones (sigma from the photon count); peak %.4f = "
+      "2 pi (1 + %.2f / sqrt(lambda_min = %.0f))\n",
+      z_whole, z_clipped, peak, (peak / kFurnace - 1) * std::sqrt(lambda_min), lambda_min);
   EXPECT_LE(z_whole, 5.0);
   EXPECT_LE(z_clipped, 5.0 * std::sqrt(kMaxFitVariance));
   // No vertex above six of its own standard errors (the fit's included: sqrt(kappa) times a whole
@@ -135,14 +136,16 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   EXPECT_LE(z_high, 6.0) << "peak " << peak;
 
   auto edge = [&](const Solution& s) {
-    return [&s](size_t v) { auto g = gaps(s.mesh.pos[v]); return g[1] < 1e-4f && g[2] > 0.15f; };
+    return [&s](size_t v) {
+      auto g = gaps(s.mesh.pos[v]);
+      return g[1] < 1e-4f && g[2] > 0.15f;
+    };
   };
   auto corner = [&](const Solution& s) { return [&s](size_t v) { return gaps(s.mesh.pos[v])[2] < 1e-4f; }; };
   // Without any correction, half of an edge disc and three quarters of a corner disc are hidden:
   // only the visible part's crossings count, each of weight 1.
-  Solution off = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) {
-    o.crease_fix = o.concave_fix = o.boundary_fix = false;
-  });
+  Solution off = test::solve_obj((dir / "box.obj").string(), N, r,
+                                 [](Options& o) { o.crease_fix = o.concave_fix = o.boundary_fix = false; });
   expect_mean_bias("no corrections, edges", off, phi, edge(off), [](size_t) { return std::pair{-0.5, 0.5}; });
   expect_mean_bias("no corrections, corners", off, phi, corner(off), [](size_t) { return std::pair{-0.75, 0.25}; });
   // The paper's corrections at an edge, m the wall's share (wall_share) of the light on the disc's
@@ -159,19 +162,21 @@ TEST_P(ClosedBox, UnbiasedAtEveryVertexWithCorrectionsAndBiasedWithout) {
   Solution paper = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) { o.crease_fix = false; });
   ASSERT_EQ(paper.mesh.size(), on.mesh.size());
   if (fb.six_meshes) {
-    expect_mean_bias("3.6.2 between meshes, edges", paper, phi, edge(paper),
-                     [&](size_t v) { return std::pair{(m[v] - 1) / 2, (1 + 3 * m[v]) / 2}; });
+    expect_mean_bias("3.6.2 between meshes, edges", paper, phi, edge(paper), [&](size_t v) {
+      return std::pair{(m[v] - 1) / 2, (1 + 3 * m[v]) / 2};
+    });
   } else {
-    expect_mean_bias("3.6.1 and 3.6.2, edges", paper, phi, edge(paper),
-                     [&](size_t v) { return std::pair{m[v] - 0.5, 0.5 + 2 * m[v]}; });
+    expect_mean_bias("3.6.1 and 3.6.2, edges", paper, phi, edge(paper), [&](size_t v) {
+      return std::pair{m[v] - 0.5, 0.5 + 2 * m[v]};
+    });
     EXPECT_LT(mean_bias(paper, kFurnace, corner(paper)), -0.15);
     // 3.6.1 alone: photons leaving the wall next to an edge cannot reach the part of the floor's
     // disc below the wall's plane, yet are divided by the whole disc (the paper's figure 13).
-    Solution concave = test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) {
-      o.crease_fix = o.boundary_fix = false;
+    Solution concave =
+        test::solve_obj((dir / "box.obj").string(), N, r, [](Options& o) { o.crease_fix = o.boundary_fix = false; });
+    expect_mean_bias("3.6.1 alone, edges", concave, phi, edge(concave), [&](size_t v) {
+      return std::pair{(m[v] - 1) / 2, (1 + m[v]) / 2};
     });
-    expect_mean_bias("3.6.1 alone, edges", concave, phi, edge(concave),
-                     [&](size_t v) { return std::pair{(m[v] - 1) / 2, (1 + m[v]) / 2}; });
   }
 }
 
@@ -198,16 +203,16 @@ TEST(Corrections, ConcaveMeshNeedsTheConcaveCorrection) {
   auto dir = test::scratch_dir("sphere");
   write_sphere_furnace((dir / "s.obj").string(), SphereFurnace{});
   const uint64_t N = 200000;
-  Solution plain = test::solve_obj((dir / "s.obj").string(), N, 0.15f, [](Options& o) {
-    o.concave_fix = o.boundary_fix = false;
-  });
+  Solution plain =
+      test::solve_obj((dir / "s.obj").string(), N, 0.15f, [](Options& o) { o.concave_fix = o.boundary_fix = false; });
   EXPECT_LT(mean_bias(plain, kFurnace, [](size_t) { return true; }), -0.9);
   // With it: what a disc tangent to the sphere measures (-1.66% at r = 0.15: it lies outside the
   // sphere, which it sees through a cone a little narrower than the hemisphere), within 5
   // standard errors of the photon count plus the facets' allowance.
   Solution fixed = test::solve_obj((dir / "s.obj").string(), N, 0.15f);
   const test::SphereMean m = test::sphere_furnace_mean(fixed, N);
-  std::printf("sphere at r = 0.15: mean E %+.4f of exact, expected %+.4f, sigma %.4f\n", m.got - 1, m.expected - 1, m.sigma);
+  std::printf("sphere at r = 0.15: mean E %+.4f of exact, expected %+.4f, sigma %.4f\n", m.got - 1, m.expected - 1,
+              m.sigma);
   EXPECT_NEAR(m.got, m.expected, 5 * m.sigma + test::kSphereFacetAllowance);
 }
 

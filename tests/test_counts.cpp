@@ -22,8 +22,8 @@ TEST(Counts, CeilDivDoesNotOverflowAtTheTop) {
 // every pass holds floor(N / K) or ceil(N / K) photons.
 TEST(Counts, PassRangesPartitionTheTopOfTheRange) {
   for (uint64_t N : {kMax, kMax - 1, uint64_t(1) << 63, uint64_t(1000003)})
-    for (uint64_t K : {uint64_t(1), uint64_t(2), uint64_t(3), uint64_t(7), (uint64_t(1) << 32) + 1, uint64_t(1) << 63,
-                       kMax}) {
+    for (uint64_t K :
+         {uint64_t(1), uint64_t(2), uint64_t(3), uint64_t(7), (uint64_t(1) << 32) + 1, uint64_t(1) << 63, kMax}) {
       if (K > N) continue;
       for (uint64_t p : {uint64_t(0), uint64_t(1), K / 2, K - 2, K - 1}) {
         if (p >= K) continue;

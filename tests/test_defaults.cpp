@@ -13,8 +13,8 @@
 
 #include "apps/cli_options.h"
 #include "estimate/moment_fit.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -106,11 +106,11 @@ TEST(Defaults, LibraryOptionsAreTheCliDefaults) {
 // edges longer than 8 radii are always split) reads E = 2 pi at every vertex: pi from the shadow
 // rays (every direction sees an emitter) and pi from the discs (every bounce after the first).
 // Per vertex, the shadow rays' part within t7_bound of the reported standard error (which also
-// holds the discs' part), and the discs' part within 5 sigma of its crossings' Poisson count, sigma = pi / sqrt(lambda), lambda = pi A / phi
-// (5 sqrt(kMaxFitVariance) sigma where the disc is clipped: the fit's variance bound), plus the
-// reported smoothing bias. A vertex the refinement put within a radius of both ends of its edge
-// takes their discs' mean (DiscSides::given; it reports no crossings, and an area above its
-// disc's): its sigma is at most the larger of theirs, taken as the largest within its radius.
+// holds the discs' part), and the discs' part within 5 sigma of its crossings' Poisson count, sigma = pi /
+// sqrt(lambda), lambda = pi A / phi (5 sqrt(kMaxFitVariance) sigma where the disc is clipped: the fit's variance
+// bound), plus the reported smoothing bias. A vertex the refinement put within a radius of both ends of its edge takes
+// their discs' mean (DiscSides::given; it reports no crossings, and an area above its disc's): its sigma is at most the
+// larger of theirs, taken as the largest within its radius.
 TEST(Defaults, ClosedBoxAtTheCliDefaultsIsTwoPiAtEveryVertex) {
   auto dir = test::scratch_dir("defaults-box");
   FurnaceBox fb;
@@ -135,7 +135,8 @@ TEST(Defaults, ClosedBoxAtTheCliDefaultsIsTwoPiAtEveryVertex) {
     ++n_given;
     EXPECT_EQ(s.hits[v], 0u);
     for (size_t u = 0; u < n; ++u)
-      if (!given(u) && length(s.mesh.pos[u] - s.mesh.pos[v]) <= 1.01f * s.disc_radius[v] && dot(s.mesh.nrm[u], s.mesh.nrm[v]) > 0.99f)
+      if (!given(u) && length(s.mesh.pos[u] - s.mesh.pos[v]) <= 1.01f * s.disc_radius[v] &&
+          dot(s.mesh.nrm[u], s.mesh.nrm[v]) > 0.99f)
         sigma[v] = std::max(sigma[v], sigma[u]);
     ASSERT_GT(sigma[v], 0.0) << "vertex " << v << " has no end within its radius";
   }
@@ -163,10 +164,12 @@ TEST(Defaults, ClosedBoxAtTheCliDefaultsIsTwoPiAtEveryVertex) {
     discs_var += sigma[v] * sigma[v];
   }
   const double na = double(apart.size());
-  std::printf("%zu vertices (%zu refined, %zu given their ends' discs), r %.4f: worst direct %.2f se (bound %.1f), discs "
-              "%.2f sigma; refined at %.2f of the bound; means: direct %+.4f (sigma %.4f), discs %+.4f (sigma %.4f, %zu "
-              "vertices)\n", n, refined, n_given, s.stats.radius, z_direct, kT, z_discs, z_refined, direct_sum / double(n),
-              std::sqrt(direct_var) / double(n), discs_sum / na, std::sqrt(discs_var) / na, apart.size());
+  std::printf(
+      "%zu vertices (%zu refined, %zu given their ends' discs), r %.4f: worst direct %.2f se (bound %.1f), discs "
+      "%.2f sigma; refined at %.2f of the bound; means: direct %+.4f (sigma %.4f), discs %+.4f (sigma %.4f, %zu "
+      "vertices)\n",
+      n, refined, n_given, s.stats.radius, z_direct, kT, z_discs, z_refined, direct_sum / double(n),
+      std::sqrt(direct_var) / double(n), discs_sum / na, std::sqrt(discs_var) / na, apart.size());
   EXPECT_LE(std::fabs(direct_sum), 5 * std::sqrt(direct_var)) << "the shadow rays' mean";
   ASSERT_GT(apart.size(), n / 4);
   EXPECT_LE(std::fabs(discs_sum), 5 * std::sqrt(discs_var)) << "the discs' mean";
@@ -191,7 +194,8 @@ TEST(Defaults, LightOverABlackFloorAtTheCliDefaultsIsLambertAtEveryVertex) {
   double worst = 0, z2 = 0, sum = 0, var = 0;
   size_t floor = 0;
   for (size_t v = 0; v < n; ++v) {
-    const P3 x{s.mesh.pos[v].x + lr.scene.offset[0], s.mesh.pos[v].y + lr.scene.offset[1], s.mesh.pos[v].z + lr.scene.offset[2]};
+    const P3 x{s.mesh.pos[v].x + lr.scene.offset[0], s.mesh.pos[v].y + lr.scene.offset[1],
+               s.mesh.pos[v].z + lr.scene.offset[2]};
     if (std::fabs(x[1]) > 1e-6) continue;
     ++floor;
     const double ref = lambert_irradiance(light, x, {0, 1, 0}, lf.radiance), e = s.irradiance[v][0];
@@ -203,7 +207,9 @@ TEST(Defaults, LightOverABlackFloorAtTheCliDefaultsIsLambertAtEveryVertex) {
     worst = std::max(worst, z);
   }
   ASSERT_GT(floor, n - 10);
-  std::printf("%zu floor vertices (%zu refined): worst %.1f se (bound %.1f), mean z^2 %.2f (Student's t: 1.4), sum of "
-              "errors %.2f of its se\n", floor, n - first, worst, kT, z2 / double(floor), sum / std::sqrt(var));
+  std::printf(
+      "%zu floor vertices (%zu refined): worst %.1f se (bound %.1f), mean z^2 %.2f (Student's t: 1.4), sum of "
+      "errors %.2f of its se\n",
+      floor, n - first, worst, kT, z2 / double(floor), sum / std::sqrt(var));
   EXPECT_LE(std::fabs(sum), 5 * std::sqrt(var)) << "the errors' sum";
 }

@@ -11,8 +11,8 @@
 #include <cmath>
 
 #include "accuracy_check.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -146,7 +146,8 @@ TEST_P(DirectRays, SkyAndSunOverAnOpenFloor) {
     // The square can fall between all N of a vertex's cosine samples (their spread is then zero):
     // N independent samples all miss a region of q of the cosine-weighted sky with probability
     // exp(-q N), under 1e-4 for q = 10 / N, so that much is allowed.
-    EXPECT_LE(std::fabs(e - ref), std::max(kT * sol.irradiance_stderr[v][0], 10.0 / double(o.direct_samples) * 2 * M_PI))
+    EXPECT_LE(std::fabs(e - ref),
+              std::max(kT * sol.irradiance_stderr[v][0], 10.0 / double(o.direct_samples) * 2 * M_PI))
         << "at " << x[0] << ", " << x[2];
     se2 += (e - ref) * (e - ref), ref2 += ref * ref;
   }

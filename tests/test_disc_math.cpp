@@ -1,5 +1,6 @@
 // Unit tests of the shared ray-disc math (kernels/disc_math.h) against the double-precision oracle:
-// the Plücker side test, the pre-test's conservativeness, the exact disc test and its edge cases, and the boundary correction's reachable area.
+// the Plücker side test, the pre-test's conservativeness, the exact disc test and its edge cases, and the boundary
+// correction's reachable area.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,11 +8,11 @@
 #include <random>
 #include <string>
 
+#include "common/vec.h"
 #include "disc_math.h"
 #include "estimate_vertex.h"
-#include "testkit/oracle.h"
-#include "common/vec.h"
 #include "test_util.h"
+#include "testkit/oracle.h"
 
 using namespace tpde;
 using namespace tpde::dev;

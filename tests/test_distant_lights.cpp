@@ -13,8 +13,8 @@
 #include <cstring>
 
 #include "accuracy_check.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 #include "trace/tracer.h"
 
 using namespace tpde;
@@ -126,7 +126,8 @@ TEST(Daylight, SkyAndLampShareThePhotonsByPower) {
   for (size_t v = 0; v < s.sol.mesh.size(); ++v) {
     const P3 x = world(s, v);
     if (std::fabs(x[1]) > 1e-6) continue;
-    const double ref = disc_average_lambert(lamp, x, 0.05, 1.0) + 0.5 * (M_PI - disc_average_lambert(lamp, x, 0.05, 1.0));
+    const double ref =
+        disc_average_lambert(lamp, x, 0.05, 1.0) + 0.5 * (M_PI - disc_average_lambert(lamp, x, 0.05, 1.0));
     check.add(double(s.sol.hits[v]), ref * s.sol.disc_area[v] / s.phi);
   }
   check.finish(200);

@@ -30,7 +30,7 @@ struct SceneCase {
   std::function<std::string(const std::filesystem::path&)> make;  // returns OBJ path, "" to skip
   uint64_t photons;
   float radius_fraction;
-  bool two_sided = false;  // estimate the back of every vertex too
+  bool two_sided = false;   // estimate the back of every vertex too
   float cell_aspect = 0.f;  // the bucket cells' height / width (0: square)
 };
 void PrintTo(const SceneCase& c, std::ostream* os) {
@@ -54,8 +54,8 @@ std::vector<SceneCase> cases() {
          return (d / "fb.obj").string();
        },
        50000, 0.05f},
-      {"bundled_cornell_box", [](const std::filesystem::path&) { return test::source_dir() + "/scenes/cornell-box.obj"; },
-       50000, 0.02f},
+      {"bundled_cornell_box",
+       [](const std::filesystem::path&) { return test::source_dir() + "/scenes/cornell-box.obj"; }, 50000, 0.02f},
       {"shared_cornell_sphere",
        [](const std::filesystem::path&) {
          std::string p = test::shared_dir() + "/scenes/cornell-box-sphere/CornellBox-Sphere.obj";
@@ -119,8 +119,10 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
     hits_back += a.hits_back[v];
   }
   EXPECT_GT(hits + hits_back, 1000);
-  if (c.two_sided) EXPECT_GT(hits_back, 100) << "the back path must be exercised";
-  else EXPECT_EQ(hits_back, 0);
+  if (c.two_sided)
+    EXPECT_GT(hits_back, 100) << "the back path must be exercised";
+  else
+    EXPECT_EQ(hits_back, 0);
   // Both against the oracle, on up to 400 vertices spread over the mesh, on each side estimated.
   const size_t step = std::max<size_t>(1, m.size() / 400);
   for (size_t v = 0; v < m.size(); v += step)
@@ -128,7 +130,8 @@ TEST_P(Equivalence, CpuAndPoclAgreeAndMatchTheOracle) {
       if (back && !c.two_sided) continue;
       const oracle::VertexResult ref = test::oracle_at(m, v, segs, r, eps, 1e-6 * s.radius, back);
       const uint32_t got = back ? a.hits_back[v] : a.hits[v];
-      ASSERT_LE(std::abs(int(got) - ref.hits), ref.ambiguous) << "vertex " << v << (back ? " back" : "") << " oracle " << ref.hits;
+      ASSERT_LE(std::abs(int(got) - ref.hits), ref.ambiguous)
+          << "vertex " << v << (back ? " back" : "") << " oracle " << ref.hits;
       for (int k = 0; k < 3; ++k)
         if (ref.ambiguous == 0) {
           ASSERT_NEAR((back ? a.sum_back : a.sum)[v][k], ref.sum[k], 1e-5 * ref.sum[k] + 1e-30);
@@ -188,7 +191,8 @@ TEST(Devices, SelectionAndErrors) {
 TEST(Devices, KernelBuildFailurePrintsTheBuildLog) {
   TPDE_SKIP_WITHOUT_POCL();
   try {
-    make_cl_estimator(DeviceSpec::parse("pocl"), 0, "__kernel void estimate(__global float* x) { x[0] = undeclared_name; }");
+    make_cl_estimator(DeviceSpec::parse("pocl"), 0,
+                      "__kernel void estimate(__global float* x) { x[0] = undeclared_name; }");
     FAIL() << "a broken kernel built";
   } catch (const std::runtime_error& e) {
     std::string msg = e.what();

@@ -9,12 +9,12 @@
 
 #include <tpde/tpde.h>
 
-#include "output/mesh_values.h"
-#include "output/tonemap.h"
-#include "output/ply_reader.h"
-#include "testkit/scene_gen.h"
-#include "test_util.h"
 #include "common/vec.h"
+#include "output/mesh_values.h"
+#include "output/ply_reader.h"
+#include "output/tonemap.h"
+#include "test_util.h"
+#include "testkit/scene_gen.h"
 #include "trace/embree_ray.h"
 #include "trace/embree_scene.h"
 
@@ -86,8 +86,7 @@ TEST(Exposure, SetsThePlyColours) {
     }
     auto lum = [](const double* c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; };
     const double* lit = lum(back) > lum(front) ? back : front;
-    for (int c = 0; c < 3; ++c)
-      ASSERT_NEAR(p.vertex.at(colour[c])[v], srgb8(lit[c] / M_PI * 0.05), 1.0) << v;
+    for (int c = 0; c < 3; ++c) ASSERT_NEAR(p.vertex.at(colour[c])[v], srgb8(lit[c] / M_PI * 0.05), 1.0) << v;
   }
 }
 
@@ -96,8 +95,8 @@ TEST(Exposure, SetsThePlyColours) {
 TEST(Camera, IsPrintedAndRecordedAndReadBack) {
   auto dir = test::scratch_dir("camera-print");
   write_furnace_box((dir / "box.obj").string(), FurnaceBox{});
-  const std::string base = "--device cpu --photons 20000 --size 48x32 " + (dir / "box.obj").string() + " -o " +
-                           (dir / "box.ply").string();
+  const std::string base =
+      "--device cpu --photons 20000 --size 48x32 " + (dir / "box.obj").string() + " -o " + (dir / "box.ply").string();
   const auto r = test::run_cli(base + " --image " + (dir / "a.png").string() + " --stats " + (dir / "s.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = nlohmann::json::parse(test::slurp(dir / "s.json"));

@@ -14,10 +14,10 @@
 
 #include <tpde/tpde.h>
 
-#include "output/tonemap.h"
 #include "output/ply_reader.h"
-#include "testkit/scene_gen.h"
+#include "output/tonemap.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -141,8 +141,8 @@ TEST(Formats, GltfTextHoldsThePlysVerticesAndBackSides) {
 TEST(Formats, ExrHasMagicSizeAndThePngsPixels) {
   auto dir = test::scratch_dir("formats-exr");
   write_cornell_box((dir / "cb.obj").string(), 100.0);
-  const std::string base = "--device cpu --photons 20000 -q --size 40x30 " + (dir / "cb.obj").string() + " -o " +
-                           (dir / "cb.ply").string();
+  const std::string base =
+      "--device cpu --photons 20000 -q --size 40x30 " + (dir / "cb.obj").string() + " -o " + (dir / "cb.ply").string();
   for (const char* extra : {"", " --exr-float"}) {
     ASSERT_EQ(test::run_cli(base + " --image " + (dir / "a.exr").string() + extra).status, 0);
     ASSERT_EQ(test::run_cli(base + " --image " + (dir / "a.png").string()).status, 0);

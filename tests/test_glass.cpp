@@ -12,8 +12,8 @@
 #include <cmath>
 
 #include "accuracy_check.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -21,8 +21,8 @@ namespace {
 
 struct PaneCase {
   const char* name;
-  const char* mtl;     // the pane's material
-  double T, rho;       // transmitted fraction and reflectance of the pane
+  const char* mtl;  // the pane's material
+  double T, rho;    // transmitted fraction and reflectance of the pane
   bool faces_light;
 };
 
@@ -84,10 +84,12 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Glass, TfWithoutATransparentIllumModelIsOpaque) {
   auto dir = test::scratch_dir("glass-illum2");
-  test::write_file(dir / "m.mtl", "newmtl a\nKd 0.5 0.5 0.5\nTf 0.5 0.5 0.5\nillum 2\n"
-                                  "newmtl b\nKd 0.5 0.5 0.5\nTf 0.5 0.4 0.3\nillum 9\n");
-  LoadResult lr = load_obj(test::write_file(dir / "t.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n"
-                                                        "usemtl b\nf 1 3 2\n"));
+  test::write_file(dir / "m.mtl",
+                   "newmtl a\nKd 0.5 0.5 0.5\nTf 0.5 0.5 0.5\nillum 2\n"
+                   "newmtl b\nKd 0.5 0.5 0.5\nTf 0.5 0.4 0.3\nillum 9\n");
+  LoadResult lr = load_obj(test::write_file(dir / "t.obj",
+                                            "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n"
+                                            "usemtl b\nf 1 3 2\n"));
   ASSERT_EQ(lr.scene.materials.size(), 2u);
   EXPECT_FALSE(lr.scene.materials[0].transmits());
   EXPECT_FLOAT_EQ(lr.scene.materials[1].transmit[2], 0.3f);
@@ -97,6 +99,7 @@ TEST(Glass, TfWithoutATransparentIllumModelIsOpaque) {
     load_obj(test::write_file(dir / "bad.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl c\nf 1 2 3\n"));
     FAIL() << "Tf 1.5 accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.mtl:1: material 'c': Tf must lie in [0, 1]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.mtl:1: material 'c': Tf must lie in [0, 1]"), std::string::npos)
+        << e.what();
   }
 }

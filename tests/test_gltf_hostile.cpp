@@ -83,7 +83,8 @@ void expect_refused(const std::string& path, const std::string& element, const s
     ADD_FAILURE() << "no error for " << path << " (expected " << element << ": " << words << ")";
   } catch (const InputError& e) {
     const std::string what = e.what();
-    const std::string head = path + (line ? ":" + std::to_string(line) : "") + ": " + (element.empty() ? "" : element + ": ");
+    const std::string head =
+        path + (line ? ":" + std::to_string(line) : "") + ": " + (element.empty() ? "" : element + ": ");
     EXPECT_EQ(what.rfind(head, 0), 0u) << what << "\n  expected to begin with: " << head;
     EXPECT_NE(what.find(words), std::string::npos) << what << "\n  expected: " << words;
     EXPECT_EQ(what.find('\n'), std::string::npos) << what;
@@ -134,8 +135,10 @@ TEST(GltfHostile, DeepJsonNestingIsRefusedBeforeParsing) {
   }
   // The root object and asset are two levels: 254 more make 256.
   EXPECT_NO_THROW(load_scene(test::write_file(dir / "d256.gltf", with_extras(nested(254)))));
-  expect_refused(test::write_file(dir / "d257.gltf", with_extras(nested(255))), "", "its JSON nests arrays and objects deeper than 256 levels", 2);
-  expect_refused(test::write_file(dir / "d257.glb", glb(with_extras(nested(255)))), "", "its JSON chunk nests arrays and objects deeper than 256 levels");
+  expect_refused(test::write_file(dir / "d257.gltf", with_extras(nested(255))), "",
+                 "its JSON nests arrays and objects deeper than 256 levels", 2);
+  expect_refused(test::write_file(dir / "d257.glb", glb(with_extras(nested(255)))), "",
+                 "its JSON chunk nests arrays and objects deeper than 256 levels");
   // Brackets in strings, an escaped quote among them, are not nesting.
   const LoadResult r = load_scene(test::write_file(dir / "s.gltf", with_extras("\"\\\"" + nested(20000) + "\"")));
   EXPECT_EQ(r.scene.triangles.size(), 1u);
@@ -163,14 +166,16 @@ TEST(GltfHostile, NodesMustFormDisjointTrees) {
 
   json cycle = base_gltf();
   cycle["nodes"] = json::parse(R"([{"mesh": 0, "children": [1]}, {"children": [0]}])");
-  expect_refused(test::write_file(dir / "cycle.gltf", cycle.dump()), "nodes[0]", "is its own ancestor: its children form a cycle");
+  expect_refused(test::write_file(dir / "cycle.gltf", cycle.dump()), "nodes[0]",
+                 "is its own ancestor: its children form a cycle");
   cycle.erase("scene"), cycle.erase("scenes");  // no scene: the roots are the nodes without a parent
   expect_refused(test::write_file(dir / "cycle-noscene.gltf", cycle.dump()), "nodes[0]", "is its own ancestor");
 
   json root = base_gltf();
   root["scenes"][0]["nodes"] = {0, 1};
   root["nodes"] = json::parse(R"([{"children": [1]}, {"mesh": 0}])");
-  expect_refused(test::write_file(dir / "root.gltf", root.dump()), "scenes[0].nodes[1]", "nodes[1] is a child of nodes[0], not a root");
+  expect_refused(test::write_file(dir / "root.gltf", root.dump()), "scenes[0].nodes[1]",
+                 "nodes[1] is a child of nodes[0], not a root");
 
   json twice = base_gltf();
   twice["scenes"][0]["nodes"] = {0, 0};
@@ -197,8 +202,9 @@ TEST(GltfHostile, InstancesAreCountedBeforeExpanding) {
     j["nodes"].push_back({{"mesh", 0}});
     j["scenes"][0]["nodes"].push_back(i);
   }
-  expect_refused(test::write_file(dir / "many.gltf", j.dump()), "",
-                 "the default scene places more than 178956970 triangles or 178956970 vertices (at 171 mesh instances)");
+  expect_refused(
+      test::write_file(dir / "many.gltf", j.dump()), "",
+      "the default scene places more than 178956970 triangles or 178956970 vertices (at 171 mesh instances)");
   // One instance is within the cap and loads (the file is otherwise right).
   j["scenes"][0]["nodes"] = {0};
   EXPECT_EQ(load_scene(test::write_file(dir / "one.gltf", j.dump())).scene.triangles.size(), tris);
@@ -211,10 +217,12 @@ TEST(GltfHostile, UnsupportedRequiredExtensionsAreRefused) {
   json sg = base_gltf();
   sg["extensionsUsed"] = {"KHR_materials_pbrSpecularGlossiness", "KHR_texture_transform"};
   sg["extensionsRequired"] = sg["extensionsUsed"];
-  sg["materials"][0] = json::parse(R"({"extensions": {"KHR_materials_pbrSpecularGlossiness": {"diffuseFactor": [0.2, 0.2, 0.2, 1]}}})");
-  expect_refused(test::write_file(dir / "sg.gltf", sg.dump()), "extensionsRequired",
-                 "the file needs KHR_materials_pbrSpecularGlossiness, KHR_texture_transform, which this loader does not "
-                 "read (it reads KHR_lights_punctual, KHR_materials_emissive_strength)");
+  sg["materials"][0] =
+      json::parse(R"({"extensions": {"KHR_materials_pbrSpecularGlossiness": {"diffuseFactor": [0.2, 0.2, 0.2, 1]}}})");
+  expect_refused(
+      test::write_file(dir / "sg.gltf", sg.dump()), "extensionsRequired",
+      "the file needs KHR_materials_pbrSpecularGlossiness, KHR_texture_transform, which this loader does not "
+      "read (it reads KHR_lights_punctual, KHR_materials_emissive_strength)");
 
   json es = base_gltf();
   es["extensionsUsed"] = {"KHR_materials_emissive_strength"};
@@ -231,9 +239,11 @@ TEST(GltfHostile, UnsupportedRequiredExtensionsAreRefused) {
   lp["extensionsRequired"] = lp["extensionsUsed"];
   lp["extensions"] = json::parse(R"({"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 100}]}})");
   const LoadResult lit = load_scene(test::write_file(dir / "lp.gltf", lp.dump()));
-  EXPECT_EQ(lit.scene.triangles.size(), load_scene(test::write_file(dir / "plain.gltf", base_gltf().dump())).scene.triangles.size());
+  EXPECT_EQ(lit.scene.triangles.size(),
+            load_scene(test::write_file(dir / "plain.gltf", base_gltf().dump())).scene.triangles.size());
   bool said = false;
-  for (const auto& w : lit.warnings) said = said || w.find("1 KHR_lights_punctual light is left out") != std::string::npos;
+  for (const auto& w : lit.warnings)
+    said = said || w.find("1 KHR_lights_punctual light is left out") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
@@ -248,34 +258,56 @@ TEST(GltfHostile, InvalidValuesAreRefusedNamingTheElement) {
     const char* words;
   };
   const Case cases[] = {
-      {[](json& j) { j["nodes"][0]["mesh"] = 2147483648ll; }, "nodes[0].mesh", "2147483648 is not an index of meshes (1 defined)"},
-      {[](json& j) { j["meshes"][0]["primitives"][0].erase("attributes"); }, "meshes[0].primitives[0]", "no attributes"},
-      {[](json& j) { j["meshes"][0]["primitives"][0]["attributes"] = json::object(); }, "meshes[0].primitives[0]", "no attributes"},
-      {[](json& j) { j["meshes"][0]["primitives"] = json::array(); }, "meshes[0].primitives", "must be an array of at least one primitive"},
+      {[](json& j) { j["nodes"][0]["mesh"] = 2147483648ll; }, "nodes[0].mesh",
+       "2147483648 is not an index of meshes (1 defined)"},
+      {[](json& j) { j["meshes"][0]["primitives"][0].erase("attributes"); }, "meshes[0].primitives[0]",
+       "no attributes"},
+      {[](json& j) { j["meshes"][0]["primitives"][0]["attributes"] = json::object(); }, "meshes[0].primitives[0]",
+       "no attributes"},
+      {[](json& j) { j["meshes"][0]["primitives"] = json::array(); }, "meshes[0].primitives",
+       "must be an array of at least one primitive"},
       {[](json& j) { j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 1ll << 40; },
        "meshes[0].primitives[0].attributes.POSITION", "1099511627776 is not an index of accessors (2 defined)"},
       {[](json& j) { j["meshes"][0]["primitives"][0]["indices"] = 1.5; }, "meshes[0].primitives[0].indices",
        "must be an index of accessors, not 1.5"},
-      {[](json& j) { j["meshes"][0]["primitives"][0]["mode"] = 4.0; }, "meshes[0].primitives[0].mode", "must be an integer, not 4.0"},
+      {[](json& j) { j["meshes"][0]["primitives"][0]["mode"] = 4.0; }, "meshes[0].primitives[0].mode",
+       "must be an integer, not 4.0"},
       {[](json& j) { j["accessors"][1]["componentType"] = 5126; }, "meshes[0].primitives[0].indices",
        "accessor 1 must hold unsigned bytes, shorts or ints, not normalized"},
-      {[](json& j) { j["accessors"][0]["normalized"] = true; }, "accessors[0].normalized", "must not be true for unsigned ints or floats"},
-      {[](json& j) { j["bufferViews"][0]["byteOffset"] = -4; }, "bufferViews[0].byteOffset", "-4 is out of range (0 to 2147483648)"},
-      {[](json& j) { j["bufferViews"][0]["byteStride"] = -12; }, "bufferViews[0].byteStride", "-12 is out of range (4 to 252)"},
+      {[](json& j) { j["accessors"][0]["normalized"] = true; }, "accessors[0].normalized",
+       "must not be true for unsigned ints or floats"},
+      {[](json& j) { j["bufferViews"][0]["byteOffset"] = -4; }, "bufferViews[0].byteOffset",
+       "-4 is out of range (0 to 2147483648)"},
+      {[](json& j) { j["bufferViews"][0]["byteStride"] = -12; }, "bufferViews[0].byteStride",
+       "-12 is out of range (4 to 252)"},
       {[](json& j) { j["bufferViews"][0]["byteStride"] = 6; }, "bufferViews[0].byteStride", "must be a multiple of 4"},
       {[](json& j) { j["accessors"][0]["byteOffset"] = -12; }, "accessors[0].byteOffset", "-12 is out of range"},
       {[](json& j) { j["accessors"][0]["count"] = 0; }, "accessors[0].count", "0 is out of range (1 to 2147483648)"},
-      {[](json& j) { j["buffers"][0]["byteLength"] = 1ll << 40; }, "buffers[0].byteLength", "1099511627776 is out of range"},
-      {[](json& j) { j["nodes"][0]["matrix"] = std::vector<double>(15, 0.0); }, "nodes[0].matrix", "must hold 16 numbers, not 15"},
+      {[](json& j) { j["buffers"][0]["byteLength"] = 1ll << 40; }, "buffers[0].byteLength",
+       "1099511627776 is out of range"},
+      {[](json& j) { j["nodes"][0]["matrix"] = std::vector<double>(15, 0.0); }, "nodes[0].matrix",
+       "must hold 16 numbers, not 15"},
       {[](json& j) { j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2}; }, "nodes[0].matrix",
        "its last row must be 0 0 0 1"},
-      {[](json& j) { j["nodes"][0]["translation"] = {1, 2}; }, "nodes[0].translation", "must hold 3 numbers, not 2"},
-      {[](json& j) { j["nodes"][0]["rotation"] = {0, 0, 0, 0.5}; }, "nodes[0].rotation", "must be a unit quaternion"},
-      {[](json& j) { j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, j["nodes"][0]["scale"] = {2, 2, 2}; },
+      {[](json& j) {
+         j["nodes"][0]["translation"] = {1, 2};
+       },
+       "nodes[0].translation", "must hold 3 numbers, not 2"},
+      {[](json& j) {
+         j["nodes"][0]["rotation"] = {0, 0, 0, 0.5};
+       },
+       "nodes[0].rotation", "must be a unit quaternion"},
+      {[](json& j) {
+         j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}, j["nodes"][0]["scale"] = {2, 2, 2};
+       },
        "nodes[0]", "has both a matrix and translation, rotation or scale"},
-      {[](json& j) { j["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0.2, 0.2, 0.2}; },
+      {[](json& j) {
+         j["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0.2, 0.2, 0.2};
+       },
        "materials[0].pbrMetallicRoughness.baseColorFactor", "must hold 4 numbers, not 3"},
-      {[](json& j) { j["materials"][0]["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", "4"}}}}; },
+      {[](json& j) {
+         j["materials"][0]["extensions"] = {{"KHR_materials_emissive_strength", {{"emissiveStrength", "4"}}}};
+       },
        "materials[0].extensions.KHR_materials_emissive_strength.emissiveStrength", "must be a number, not \"4\""},
       {[](json& j) { j["asset"]["version"] = "1.0"; }, "asset.version", "'1.0' is not glTF 2.0 (2.x)"},
       {[](json& j) { j["asset"]["minVersion"] = "2.1"; }, "asset.minVersion", "this loader reads glTF 2.0"},
@@ -287,7 +319,8 @@ TEST(GltfHostile, InvalidValuesAreRefusedNamingTheElement) {
     json j = base_gltf();
     cases[k].edit(j);
     SCOPED_TRACE(j.dump());
-    expect_refused(test::write_file(dir / ("case" + std::to_string(k) + ".gltf"), j.dump()), cases[k].element, cases[k].words);
+    expect_refused(test::write_file(dir / ("case" + std::to_string(k) + ".gltf"), j.dump()), cases[k].element,
+                   cases[k].words);
   }
   // A quaternion 5e-4 longer than a unit one is let through and only rotates: 90 degrees about y
   // takes the corner (1, 0, 0) to (0, 0, -1), not scaled by 1.001.
@@ -318,8 +351,10 @@ TEST(GltfHostile, UnreadableBufferFilesAreRefusedNamingTheBuffer) {
   };
   for (const auto& [uri, words] : cases)
     expect_refused(test::write_file(dir / "s.gltf", base_gltf(uri).dump()), "buffers[0]", words);
-  expect_refused(test::write_file(dir / "s.gltf", base_gltf("tri%zz.bin").dump()), "buffers[0].uri", "has a malformed percent escape");
-  expect_refused(test::write_file(dir / "s.gltf", base_gltf("tri%00.bin").dump()), "buffers[0].uri", "has a malformed percent escape");
+  expect_refused(test::write_file(dir / "s.gltf", base_gltf("tri%zz.bin").dump()), "buffers[0].uri",
+                 "has a malformed percent escape");
+  expect_refused(test::write_file(dir / "s.gltf", base_gltf("tri%00.bin").dump()), "buffers[0].uri",
+                 "has a malformed percent escape");
   expect_refused(test::write_file(dir / "s.gltf", base_gltf("https://example.com/tri.bin").dump()), "buffers[0].uri",
                  "is not a relative reference to a file");
   expect_refused(test::write_file(dir / "s.gltf", base_gltf((dir / "tri.bin").string()).dump()), "buffers[0].uri",
@@ -372,7 +407,8 @@ TEST(GltfHostile, OutputsNamingADecodedInputAreRefused) {
   j["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
   test::write_file(dir / "s.gltf", j.dump());
   for (const char* input : {"gltf uri space", "tex ture.png"}) {
-    const auto r = test::run_cli("--device cpu --photons 1000 " + d + "/s.gltf -o " + d + "/out.ply --image '" + d + "/" + input + "'");
+    const auto r = test::run_cli("--device cpu --photons 1000 " + d + "/s.gltf -o " + d + "/out.ply --image '" + d +
+                                 "/" + input + "'");
     EXPECT_EQ(r.status, 2) << input << ": " << r.output;
     EXPECT_NE(r.output.find("is the input"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(dir / "out.ply"));

@@ -13,8 +13,8 @@
 #include <tpde/tpde.h>
 
 #include "scene/texture.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -167,10 +167,10 @@ TEST(GltfScene, RotationsAndMirrorsAreApplied) {
     tinygltf::Primitive p;
     p.mode = TINYGLTF_MODE_TRIANGLES;
     // A triangle in the plane y = 0 facing +y (counter-clockwise seen from above).
-    p.attributes["POSITION"] = add_data(g, std::vector<float>{1, 0, 0, 2, 0, -1, 0, 0, -1}, TINYGLTF_TYPE_VEC3,
-                                        TINYGLTF_COMPONENT_TYPE_FLOAT);
-    p.attributes["NORMAL"] = add_data(g, std::vector<float>{0, 1, 0, 0, 1, 0, 0, 1, 0}, TINYGLTF_TYPE_VEC3,
-                                      TINYGLTF_COMPONENT_TYPE_FLOAT);
+    p.attributes["POSITION"] =
+        add_data(g, std::vector<float>{1, 0, 0, 2, 0, -1, 0, 0, -1}, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT);
+    p.attributes["NORMAL"] =
+        add_data(g, std::vector<float>{0, 1, 0, 0, 1, 0, 0, 1, 0}, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT);
     tinygltf::Material m;
     m.emissiveFactor = {1, 1, 1};
     g.materials.push_back(m);
@@ -211,8 +211,8 @@ TEST(GltfScene, BadFilesAreRefused) {
   g.asset.version = "2.0";
   g.buffers.resize(1);
   tinygltf::Primitive p;
-  p.attributes["POSITION"] = add_data(g, std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, TINYGLTF_TYPE_VEC3,
-                                      TINYGLTF_COMPONENT_TYPE_FLOAT);
+  p.attributes["POSITION"] =
+      add_data(g, std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0}, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT);
   p.indices = add_data(g, std::vector<uint32_t>{0, 1, 9}, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
   p.mode = TINYGLTF_MODE_TRIANGLES;
   g.meshes.resize(1);
@@ -244,8 +244,8 @@ TEST(GltfScene, BaseColorTextureTimesFactor) {
   g.buffers.resize(1);
   tinygltf::Primitive p;
   p.mode = TINYGLTF_MODE_TRIANGLES;
-  p.attributes["POSITION"] = add_data(g, std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0, -1}, TINYGLTF_TYPE_VEC3,
-                                      TINYGLTF_COMPONENT_TYPE_FLOAT);
+  p.attributes["POSITION"] =
+      add_data(g, std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0, -1}, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT);
   std::vector<float> uv = {0.25f, 0.25f, 0.75f, 0.25f, 0.25f, 1.0f};
   p.attributes["TEXCOORD_0"] = add_data(g, uv, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_FLOAT);
   g.accessors.back().type = TINYGLTF_TYPE_VEC2;

@@ -10,8 +10,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <future>
 #include <sstream>
@@ -21,8 +21,8 @@
 #include <tpde/solution.h>
 
 #include "scene/text_file.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -134,19 +134,24 @@ TEST(HostileInput, NumbersFloatsOrEmbreeCannotHoldNameTheLine) {
                  "does not fit a float", "v.obj", 6);
   expect_refused(test::write_file(dir / "vn.obj", "mtllib m.mtl\n" + tri + "vn 0 -1e39 0\nf 1//1 2//1 3//1\n"),
                  "does not fit a float", "vn.obj", 6);
-  expect_refused(test::write_file(dir / "floor.obj", "mtllib m.mtl\n" + tri + "f 1 2 3\nusemtl w\n"
-                                  "v -1e20 -1 -1e20\nv 1e20 -1 -1e20\nv 1e20 -1 1e20\nf 4 6 5\n"),
-                 "beyond the 1e17", "floor.obj", 8);
-  expect_refused(test::write_file(dir / "tiny.obj", "mtllib m.mtl\nusemtl lamp\nv 0 0 0\nv 1e-19 0 0\nv 0 1e-19 0\nf 1 2 3\n"),
-                 "less than 1e-18", "tiny.obj", 0);
-  LoadResult big_n = load_obj(test::write_file(dir / "n.obj", "mtllib m.mtl\n" + tri + "vn 0 0 1e30\nf 1//1 2//1 3//1\n"));
+  expect_refused(
+      test::write_file(dir / "floor.obj", "mtllib m.mtl\n" + tri +
+                                              "f 1 2 3\nusemtl w\n"
+                                              "v -1e20 -1 -1e20\nv 1e20 -1 -1e20\nv 1e20 -1 1e20\nf 4 6 5\n"),
+      "beyond the 1e17", "floor.obj", 8);
+  expect_refused(
+      test::write_file(dir / "tiny.obj", "mtllib m.mtl\nusemtl lamp\nv 0 0 0\nv 1e-19 0 0\nv 0 1e-19 0\nf 1 2 3\n"),
+      "less than 1e-18", "tiny.obj", 0);
+  LoadResult big_n =
+      load_obj(test::write_file(dir / "n.obj", "mtllib m.mtl\n" + tri + "vn 0 0 1e30\nf 1//1 2//1 3//1\n"));
   EXPECT_EQ(big_n.scene.normals.at(0).z, 1.f);
   // A camera comment standing where rays cannot start is ignored with a warning naming its line.
   LoadResult cam = load_obj(test::write_file(
       dir / "cam.obj", "mtllib m.mtl\n# tpde-camera eye 1e20 0 0 target 0 0 0 up 0 1 0 fov 40\n" + tri + "f 1 2 3\n"));
   EXPECT_FALSE(cam.scene.camera.has_value());
   ASSERT_FALSE(cam.warnings.empty());
-  EXPECT_NE(cam.warnings.back().find("cam.obj:2: tpde-camera comment ignored"), std::string::npos) << cam.warnings.back();
+  EXPECT_NE(cam.warnings.back().find("cam.obj:2: tpde-camera comment ignored"), std::string::npos)
+      << cam.warnings.back();
 }
 
 // tinyobjloader reads `Ke 1 nan 1`, `Ke inf 1 1` and `Kd nan` as 0, `Kd 0.5` as (0.5, 0, 0); `Ke 3e38`
@@ -154,10 +159,15 @@ TEST(HostileInput, NumbersFloatsOrEmbreeCannotHoldNameTheLine) {
 TEST(HostileInput, MtlNumbersAreReadAsTheFormatDefinesOrRefused) {
   auto dir = test::scratch_dir("mtlnum");
   const std::string obj = "mtllib x.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n";
-  const std::pair<const char*, const char*> bad[] = {
-      {"Ke 1 nan 1", "non-finite"}, {"Ke inf 1 1", "non-finite"}, {"Kd nan", "non-finite"},
-      {"Kd 0.5 0.5", "1 or 3 numbers"}, {"Kd spectral sun.rfl", "1 or 3 numbers"}, {"Ke 3e38 3e38 3e38", "Ke must be"},
-      {"Ke 1e-40", "Ke must be"}, {"Kd 1.5", "Kd must lie"}, {"Kd 0.5 0.5 0.5 0.5", "1 or 3 numbers"}};
+  const std::pair<const char*, const char*> bad[] = {{"Ke 1 nan 1", "non-finite"},
+                                                     {"Ke inf 1 1", "non-finite"},
+                                                     {"Kd nan", "non-finite"},
+                                                     {"Kd 0.5 0.5", "1 or 3 numbers"},
+                                                     {"Kd spectral sun.rfl", "1 or 3 numbers"},
+                                                     {"Ke 3e38 3e38 3e38", "Ke must be"},
+                                                     {"Ke 1e-40", "Ke must be"},
+                                                     {"Kd 1.5", "Kd must lie"},
+                                                     {"Kd 0.5 0.5 0.5 0.5", "1 or 3 numbers"}};
   int i = 0;
   for (const auto& [line, needle] : bad) {
     const auto sub = dir / std::to_string(i++);
@@ -235,8 +245,8 @@ TEST(HostileInput, ProcessSubstitutionIsReadOnce) {
 // memory (text_file.h caps lines at 1 MiB and files at 2 GiB; the test lowers the size cap).
 TEST(HostileInput, EndlessInputsStopAtTheCaps) {
   auto dir = test::scratch_dir("endless");
-  expect_refused(test::write_file(dir / "z.obj", "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
-                 "NUL byte", "/dev/zero", 1);
+  expect_refused(test::write_file(dir / "z.obj", "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), "NUL byte",
+                 "/dev/zero", 1);
   {
     EndlessPipe pipe(dir / "line.mtl", std::string(4096, 'K'));
     expect_refused(test::write_file(dir / "l.obj", "mtllib line.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
@@ -257,7 +267,9 @@ TEST(HostileInput, EndlessInputsStopAtTheCaps) {
 TEST(HostileInput, CrOnlyLineEndingsReadLikeLf) {
   auto dir = test::scratch_dir("cr");
   test::write_file(dir / "m.mtl", "newmtl lamp\rKd 0 0 0\rKe 1 1 1\r");
-  const Scene s = load_obj(test::write_file(dir / "cr.obj", "mtllib m.mtl\rv 0 0 0\rv 1 0 0\rv 0 1 0\rusemtl lamp\rf 1 2 3\r")).scene;
+  const Scene s =
+      load_obj(test::write_file(dir / "cr.obj", "mtllib m.mtl\rv 0 0 0\rv 1 0 0\rv 0 1 0\rusemtl lamp\rf 1 2 3\r"))
+          .scene;
   EXPECT_EQ(s.triangles.size(), 1u);
   EXPECT_EQ(s.emitter_count(), 1u);
   expect_refused(test::write_file(dir / "bad.obj", "mtllib m.mtl\rv 0 0 0\rv 1 0 0\rv 0 1 0\rusemtl lamp\rf 1 2 7\r"),

@@ -18,8 +18,8 @@
 #include "estimate/tiles.h"
 #include "estimate_helper.h"
 #include "scene/texture.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 

@@ -17,8 +17,8 @@
 #include "common/vec.h"
 #include "reference/path_tracer.h"
 #include "reference/surface_points.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -67,35 +67,37 @@ bool strictly_inside(double x, double z, double x0, double x1, double z0, double
 
 struct Case {
   const char* name;
-  void (*build)(ObjBuilder&, double kd);  // every surface but the lamp of reflectance kd
-  bool (*hidden)(const P3& p, const P3& n);   // the reference reads 0 there by construction
+  void (*build)(ObjBuilder&, double kd);        // every surface but the lamp of reflectance kd
+  bool (*hidden)(const P3& p, const P3& n);     // the reference reads 0 there by construction
   double (*contact)(const P3& p, const P3& n);  // distance to the nearest contact line
-  double band;                                 // points this near a contact line are compared
+  double band;                                  // points this near a contact line are compared
 };
 
 // A box pushed against a wall (open at its back and bottom): the wall behind it and the floor
 // under it are inside it.
-const Case kBoxAgainstWall{
-    "box against a wall",
-    [](ObjBuilder& b, double kd) {
-      floor_and_light(b, kd, 0.1, {0, 1, -0.2});
-      b.group("wall", "surface");
-      b.quad_facing({-1, 0, -1}, {1, 0, -1}, {1, 1, -1}, {-1, 1, -1}, 20, 10, {0, 0.5, 0});
-      b.group("box", "surface");
-      box(b, {-0.33, 0, -1}, {0.27, 0.37, -0.55}, 0.1, 4 | 16);
-    },
-    [](const P3& p, const P3& n) {
-      if (under_floor(p, n)) return true;
-      if (on_floor_top(p, n)) return strictly_inside(p[0], p[2], -0.33, 0.27, -1.1, -0.55);
-      if (std::fabs(p[2] + 1) < 1e-6 && n[2] > 0.99) return p[0] > -0.33 + 1e-3 && p[0] < 0.27 - 1e-3 && p[1] < 0.37 - 1e-3;
-      return false;
-    },
-    [](const P3& p, const P3& n) {
-      if (on_floor_top(p, n)) return std::min(to_outline(p[0], p[2], -0.33, 0.27, -1.5, -0.55), std::fabs(p[2] + 1));
-      if (std::fabs(p[2] + 1) < 1e-6 && n[2] > 0.99) return to_outline(p[0], p[1], -0.33, 0.27, -0.5, 0.37);
-      return kInf;
-    },
-    0.15};
+const Case kBoxAgainstWall{"box against a wall",
+                           [](ObjBuilder& b, double kd) {
+                             floor_and_light(b, kd, 0.1, {0, 1, -0.2});
+                             b.group("wall", "surface");
+                             b.quad_facing({-1, 0, -1}, {1, 0, -1}, {1, 1, -1}, {-1, 1, -1}, 20, 10, {0, 0.5, 0});
+                             b.group("box", "surface");
+                             box(b, {-0.33, 0, -1}, {0.27, 0.37, -0.55}, 0.1, 4 | 16);
+                           },
+                           [](const P3& p, const P3& n) {
+                             if (under_floor(p, n)) return true;
+                             if (on_floor_top(p, n)) return strictly_inside(p[0], p[2], -0.33, 0.27, -1.1, -0.55);
+                             if (std::fabs(p[2] + 1) < 1e-6 && n[2] > 0.99)
+                               return p[0] > -0.33 + 1e-3 && p[0] < 0.27 - 1e-3 && p[1] < 0.37 - 1e-3;
+                             return false;
+                           },
+                           [](const P3& p, const P3& n) {
+                             if (on_floor_top(p, n))
+                               return std::min(to_outline(p[0], p[2], -0.33, 0.27, -1.5, -0.55), std::fabs(p[2] + 1));
+                             if (std::fabs(p[2] + 1) < 1e-6 && n[2] > 0.99)
+                               return to_outline(p[0], p[1], -0.33, 0.27, -0.5, 0.37);
+                             return kInf;
+                           },
+                           0.15};
 
 // A closed room [-1, 1] x [0, 1] x [-1, 1] split by a wall 2 cm thick at x = 0.1 that meets the
 // floor, the ceiling and both side walls; the lamp is on the left.
@@ -131,54 +133,54 @@ const Case kThinWall{
 // A table top (a closed slab) on four square legs open at their feet.
 constexpr double kLeg[4][2] = {{-0.45, -0.25}, {0.41, -0.25}, {-0.45, 0.21}, {0.41, 0.21}};
 constexpr double kLegW = 0.04;
-const Case kTable{
-    "table on legs",
-    [](ObjBuilder& b, double kd) {
-      floor_and_light(b, kd, 0.1, {0.3, 1.2, 0.2}, 0.3);
-      b.group("top", "surface");
-      box(b, {-0.47, 0.45, -0.27}, {0.47, 0.5, 0.27}, 0.1);
-      b.group("legs", "surface");
-      for (const auto& l : kLeg) box(b, {l[0], 0, l[1]}, {l[0] + kLegW, 0.45, l[1] + kLegW}, 0.1, 4 | 8);
-    },
-    [](const P3& p, const P3& n) {
-      if (under_floor(p, n)) return true;
-      if (!on_floor_top(p, n)) return false;
-      for (const auto& l : kLeg)
-        if (strictly_inside(p[0], p[2], l[0], l[0] + kLegW, l[1], l[1] + kLegW)) return true;
-      return false;
-    },
-    [](const P3& p, const P3& n) {
-      if (!on_floor_top(p, n)) return kInf;
-      double d = kInf;
-      for (const auto& l : kLeg) d = std::min(d, to_outline(p[0], p[2], l[0], l[0] + kLegW, l[1], l[1] + kLegW));
-      return d;
-    },
-    0.06};
+const Case kTable{"table on legs",
+                  [](ObjBuilder& b, double kd) {
+                    floor_and_light(b, kd, 0.1, {0.3, 1.2, 0.2}, 0.3);
+                    b.group("top", "surface");
+                    box(b, {-0.47, 0.45, -0.27}, {0.47, 0.5, 0.27}, 0.1);
+                    b.group("legs", "surface");
+                    for (const auto& l : kLeg) box(b, {l[0], 0, l[1]}, {l[0] + kLegW, 0.45, l[1] + kLegW}, 0.1, 4 | 8);
+                  },
+                  [](const P3& p, const P3& n) {
+                    if (under_floor(p, n)) return true;
+                    if (!on_floor_top(p, n)) return false;
+                    for (const auto& l : kLeg)
+                      if (strictly_inside(p[0], p[2], l[0], l[0] + kLegW, l[1], l[1] + kLegW)) return true;
+                    return false;
+                  },
+                  [](const P3& p, const P3& n) {
+                    if (!on_floor_top(p, n)) return kInf;
+                    double d = kInf;
+                    for (const auto& l : kLeg)
+                      d = std::min(d, to_outline(p[0], p[2], l[0], l[0] + kLegW, l[1], l[1] + kLegW));
+                    return d;
+                  },
+                  0.06};
 
 // Chair feet: closed caps 3 x 1 x 3 cm whose bottoms lie face-down on the floor.
 constexpr double kFoot[4][2] = {{-0.31, -0.27}, {0.23, -0.29}, {-0.33, 0.25}, {0.27, 0.19}};
 constexpr double kFootW = 0.03;
-const Case kChairFeet{
-    "chair feet on a floor",
-    [](ObjBuilder& b, double kd) {
-      floor_and_light(b, kd, 0.1, {0, 0.8, 0});
-      b.group("feet", "surface");
-      for (const auto& f : kFoot) box(b, {f[0], 0, f[1]}, {f[0] + kFootW, 0.01, f[1] + kFootW}, 0.01);
-    },
-    [](const P3& p, const P3& n) {
-      if (under_floor(p, n)) return true;
-      if (!on_floor_top(p, n)) return false;
-      for (const auto& f : kFoot)
-        if (strictly_inside(p[0], p[2], f[0], f[0] + kFootW, f[1], f[1] + kFootW)) return true;
-      return false;
-    },
-    [](const P3& p, const P3& n) {
-      if (!on_floor_top(p, n)) return kInf;
-      double d = kInf;
-      for (const auto& f : kFoot) d = std::min(d, to_outline(p[0], p[2], f[0], f[0] + kFootW, f[1], f[1] + kFootW));
-      return d;
-    },
-    0.05};
+const Case kChairFeet{"chair feet on a floor",
+                      [](ObjBuilder& b, double kd) {
+                        floor_and_light(b, kd, 0.1, {0, 0.8, 0});
+                        b.group("feet", "surface");
+                        for (const auto& f : kFoot) box(b, {f[0], 0, f[1]}, {f[0] + kFootW, 0.01, f[1] + kFootW}, 0.01);
+                      },
+                      [](const P3& p, const P3& n) {
+                        if (under_floor(p, n)) return true;
+                        if (!on_floor_top(p, n)) return false;
+                        for (const auto& f : kFoot)
+                          if (strictly_inside(p[0], p[2], f[0], f[0] + kFootW, f[1], f[1] + kFootW)) return true;
+                        return false;
+                      },
+                      [](const P3& p, const P3& n) {
+                        if (!on_floor_top(p, n)) return kInf;
+                        double d = kInf;
+                        for (const auto& f : kFoot)
+                          d = std::min(d, to_outline(p[0], p[2], f[0], f[0] + kFootW, f[1], f[1] + kFootW));
+                        return d;
+                      },
+                      0.05};
 
 // A single-sheet wall at x = 0.23 from y = -0.5 to 0.8 through the floor, ending 20 cm inside the
 // floor's borders (an end on the border is open: a disc there reaches past both), the lamp on
@@ -219,24 +221,25 @@ const Case kCoplanarRug{
 // A lamp 5 mm under a ceiling (a black slab over the floor): the ceiling's top sees nothing, and
 // its underside over the lamp, 10 cm in from the lamp's edge, sees out of the 5 mm gap only
 // within 3 degrees of its plane (under 0.3% of a view), and so does the lamp's back.
-const Case kLampUnderCeiling{
-    "lamp just under a ceiling",
-    [](ObjBuilder& b, double kd) {
-      floor_and_light(b, kd, 0.1, {0, 0.995, 0});
-      b.group("ceiling", "surface");
-      b.quad_facing({-1, 1, -1}, {1, 1, -1}, {1, 1, 1}, {-1, 1, 1}, 20, 20, {0, 0, 0});
-    },
-    [](const P3& p, const P3& n) {
-      if (under_floor(p, n)) return true;
-      if (std::fabs(p[1] - 1) < 1e-6) return n[1] > 0.99 || strictly_inside(p[0], p[2], -0.25, 0.25, -0.25, 0.25, 0.1);
-      return std::fabs(p[1] - 0.995) < 1e-6 && n[1] > 0.99 &&  // the lamp's back, as far in
-             strictly_inside(p[0], p[2], -0.25, 0.25, -0.25, 0.25, 0.1);
-    },
-    [](const P3& p, const P3& n) {
-      if (std::fabs(p[1] - 1) < 1e-6 && n[1] < -0.99) return to_outline(p[0], p[2], -0.25, 0.25, -0.25, 0.25);
-      return kInf;
-    },
-    0.15};
+const Case kLampUnderCeiling{"lamp just under a ceiling",
+                             [](ObjBuilder& b, double kd) {
+                               floor_and_light(b, kd, 0.1, {0, 0.995, 0});
+                               b.group("ceiling", "surface");
+                               b.quad_facing({-1, 1, -1}, {1, 1, -1}, {1, 1, 1}, {-1, 1, 1}, 20, 20, {0, 0, 0});
+                             },
+                             [](const P3& p, const P3& n) {
+                               if (under_floor(p, n)) return true;
+                               if (std::fabs(p[1] - 1) < 1e-6)
+                                 return n[1] > 0.99 || strictly_inside(p[0], p[2], -0.25, 0.25, -0.25, 0.25, 0.1);
+                               return std::fabs(p[1] - 0.995) < 1e-6 && n[1] > 0.99 &&  // the lamp's back, as far in
+                                      strictly_inside(p[0], p[2], -0.25, 0.25, -0.25, 0.25, 0.1);
+                             },
+                             [](const P3& p, const P3& n) {
+                               if (std::fabs(p[1] - 1) < 1e-6 && n[1] < -0.99)
+                                 return to_outline(p[0], p[2], -0.25, 0.25, -0.25, 0.25);
+                               return kInf;
+                             },
+                             0.15};
 
 P3 world(const Scene& s, const float3& p) { return {p.x + s.offset[0], p.y + s.offset[1], p.z + s.offset[2]}; }
 P3 p3(const float3& n) { return {n.x, n.y, n.z}; }
@@ -368,10 +371,11 @@ TEST_P(Leaks, HiddenSidesReadZeroAndContactBandsReadTheReference) {
   const std::string black = write_case(c, 0.0, "black"), grey = write_case(c, 0.6, "grey");
   const Measured a = measure(c, solve_case(black, Direct::Rays), true);
   const Measured p = measure(c, solve_case(grey, Direct::Photons), false);
-  std::printf("%s: black at defaults: band error %.2f%% of the lit mean over %d points, hidden max %.3g of %d sides "
-              "(%s); grey, --direct photons at r = 0.03: hidden max %.2f%% of the lit mean (%s)\n",
-              c.name, 100 * a.band_error, a.band_points, a.hidden_max, a.hidden_sides, a.worst.c_str(),
-              100 * p.hidden_max / p.lit_mean, p.worst.c_str());
+  std::printf(
+      "%s: black at defaults: band error %.2f%% of the lit mean over %d points, hidden max %.3g of %d sides "
+      "(%s); grey, --direct photons at r = 0.03: hidden max %.2f%% of the lit mean (%s)\n",
+      c.name, 100 * a.band_error, a.band_points, a.hidden_max, a.hidden_sides, a.worst.c_str(),
+      100 * p.hidden_max / p.lit_mean, p.worst.c_str());
   ASSERT_GT(a.lit_mean, 0.0);
   ASSERT_GT(p.lit_mean, 0.0);
   EXPECT_GT(a.hidden_sides, 0);

@@ -12,8 +12,8 @@
 #include <tuple>
 
 #include <tpde/load.h>
-#include <tpde/solution.h>
 #include <tpde/sample_mesh.h>
+#include <tpde/solution.h>
 #include "common/vec.h"
 #include "scene/edge_split.h"
 #include "test_util.h"
@@ -85,15 +85,17 @@ TEST(Loader, McGuireCornellBoxSphereWithNormals) {
   EXPECT_EQ(lr.scene.meshes.size(), 8u);
   EXPECT_EQ(lr.scene.triangles.size(), 2188u);  // all faces are triangles already
   SampleMesh m = build_sample_mesh(lr.scene);
-  for (size_t v = 0; v < m.size(); ++v) ASSERT_NEAR(m.nrm[v].x * m.nrm[v].x + m.nrm[v].y * m.nrm[v].y + m.nrm[v].z * m.nrm[v].z, 1.0, 1e-5);
+  for (size_t v = 0; v < m.size(); ++v)
+    ASSERT_NEAR(m.nrm[v].x * m.nrm[v].x + m.nrm[v].y * m.nrm[v].y + m.nrm[v].z * m.nrm[v].z, 1.0, 1e-5);
 }
 
 TEST(Loader, CreaseAngleSplitsACubeButSmoothsAFlatGrid) {
   auto dir = test::scratch_dir("crease");
   test::write_file(dir / "m.mtl", kMtl);
   // A cube (8 positions): every corner has three faces at 90 degrees -> 3 normals each = 24 vertices.
-  std::string cube = "mtllib m.mtl\nv -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
-                     "usemtl lamp\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n";
+  std::string cube =
+      "mtllib m.mtl\nv -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+      "usemtl lamp\nf 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n";
   SampleMesh m = build_sample_mesh(load_obj(test::write_file(dir / "cube.obj", cube)).scene, 30.f);
   EXPECT_EQ(m.size(), 24u);
   // With a crease angle above 90 degrees, one smoothed normal per corner.
@@ -214,7 +216,8 @@ TEST(Loader, EdgeSplitsAreTheSerialSplitsToTheBit) {
       if ((i * 5 + j) % 41 == 0) m.tris.push_back({a, b, d});  // repeated
     }
   for (size_t f = 0; f < m.tris.size(); ++f)
-    m.uv.push_back({float2{jitter(rng), jitter(rng)}, float2{jitter(rng), jitter(rng)}, float2{jitter(rng), jitter(rng)}});
+    m.uv.push_back(
+        {float2{jitter(rng), jitter(rng)}, float2{jitter(rng), jitter(rng)}, float2{jitter(rng), jitter(rng)}});
   SampleMesh ref = m;
   std::vector<std::array<uint32_t, 2>> parents, ref_parents = {{7, 7}};
   parents = ref_parents;  // appended to
@@ -249,8 +252,8 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   const std::string head = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\n";
   expect_error((dir / "missing.obj").string(), "no such file");
   expect_error(dir.string(), "is a directory");
-  expect_error(test::write_file(dir / "nan.obj", "mtllib m.mtl\nv 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"),
-               "non-finite", 3);
+  expect_error(test::write_file(dir / "nan.obj", "mtllib m.mtl\nv 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "non-finite",
+               3);
   expect_error(test::write_file(dir / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 1e999 0\nf 1 2 3\n"), "non-finite", 3);
   expect_error(test::write_file(dir / "range.obj", head + "f 1 2 4\n"), "out of range", 6);
   expect_error(test::write_file(dir / "neg.obj", head + "f -1 -2 -4\n"), "out of range", 6);
@@ -260,11 +263,13 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   expect_error(test::write_file(dir / "empty.obj", ""), "no geometry");
   expect_error(test::write_file(dir / "garbage.obj", std::string("\x7f\x45\x4c\x46\x01\x02\xff\xfe", 8)),
                "no geometry");
-  expect_error(test::write_file(dir / "nul.obj", std::string("v 0 0 0\nv 1 0 0\0\nv 0 1 0\nf 1 2 3\n", 31)), "NUL byte", 2);
+  expect_error(test::write_file(dir / "nul.obj", std::string("v 0 0 0\nv 1 0 0\0\nv 0 1 0\nf 1 2 3\n", 31)), "NUL byte",
+               2);
 
   // A scene without emitters loads (a sky, a sun or set_emission may light it), but a solve
   // without any light is refused, naming the file.
-  const std::string dark = test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n");
+  const std::string dark =
+      test::write_file(dir / "dark.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n");
   LoadResult unlit = load_obj(dark);
   Options o;
   o.device = DeviceSpec::parse("cpu");
@@ -281,8 +286,9 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   expect_error(test::write_file(dir / "negkd.obj", "mtllib neg.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl cold\nf 1 2 3\n"),
                "Kd must lie in [0, 1]", 2);
   test::write_file(dir / "hotke.mtl", "newmtl sun\nKd 0.5 0.5 0.5\nKe 1 -2 1\n");
-  expect_error(test::write_file(dir / "negke.obj", "mtllib hotke.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl sun\nf 1 2 3\n"),
-               "Ke must be 0 or between", 3);
+  expect_error(
+      test::write_file(dir / "negke.obj", "mtllib hotke.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl sun\nf 1 2 3\n"),
+      "Ke must be 0 or between", 3);
   test::write_file(dir / "bad.mtl", "newmtl hot\nKd 1.5 0.2 0.2\nKe 1 1 1\n");
   expect_error(test::write_file(dir / "kd.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n"),
                "Kd must lie in [0, 1]", 2);
@@ -292,10 +298,12 @@ TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
   auto dir = test::scratch_dir("warn");
   // Tf without a transparent illum model does nothing (MTL specification), so it is not named;
   // a missing map_Kd is its own warning, naming the file.
-  test::write_file(dir / "s.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nKs 0.5 0.5 0.5\nmap_Kd tex.png\nmap_bump b.png\n"
-                                  "newmtl shiny\nKd 0.2 0.2 0.2\nKs 1 1 1\nTf 0.5 0.5 0.5\nmap_Kd tex.png\n");
-  LoadResult lr = load_obj(test::write_file(dir / "s.obj", "mtllib s.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"
-                                                         "usemtl shiny\nf 1 3 2\n"));
+  test::write_file(dir / "s.mtl",
+                   "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nKs 0.5 0.5 0.5\nmap_Kd tex.png\nmap_bump b.png\n"
+                   "newmtl shiny\nKd 0.2 0.2 0.2\nKs 1 1 1\nTf 0.5 0.5 0.5\nmap_Kd tex.png\n");
+  LoadResult lr = load_obj(test::write_file(dir / "s.obj",
+                                            "mtllib s.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"
+                                            "usemtl shiny\nf 1 3 2\n"));
   int n = 0, missing = 0;
   for (const auto& w : lr.warnings) {
     if (w.find("ignoring MTL terms") != std::string::npos) {
@@ -327,7 +335,8 @@ TEST(Loader, FuzzRegressionsLoadAndSolve) {
     ++n;
     std::string text = test::slurp(e.path()), mtl = "newmtl lamp\nKd 0.2 0.2 0.2\nKe 3 3 3\nnewmtl w\nKd 0.7 0.6 0.5\n";
     const size_t at_mtl = text.find("\n%%MTL\n"), at_args = text.find("\n%%ARGS\n");
-    if (at_mtl != std::string::npos) mtl = text.substr(at_mtl + 7, at_args > at_mtl ? at_args - at_mtl - 7 : std::string::npos);
+    if (at_mtl != std::string::npos)
+      mtl = text.substr(at_mtl + 7, at_args > at_mtl ? at_args - at_mtl - 7 : std::string::npos);
     text = text.substr(0, std::min(at_mtl, at_args));
     const auto sub = dir / e.path().filename();
     std::filesystem::create_directories(sub);
@@ -351,11 +360,13 @@ TEST(Loader, FuzzRegressionsLoadAndSolve) {
 // passing Tf with its Ks and refraction dropped; a plain diffuse one says nothing.
 TEST(Loader, SaysHowEachReinterpretedMaterialIsRead) {
   auto dir = test::scratch_dir("reading");
-  test::write_file(dir / "r.mtl", "newmtl mirror\nKd 0.01 0.01 0.01\nKs 0.95 0.95 0.95\nillum 5\n"
-                                  "newmtl glass\nKd 0.01 0.01 0.01\nKs 0.3 0.3 0.3\nTf 0.1 0.2 0.3\nNi 1.5\nillum 7\n"
-                                  "newmtl plain\nKd 0.5 0.5 0.5\nillum 2\n");
-  LoadResult lr = load_obj(test::write_file(dir / "r.obj", "mtllib r.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mirror\nf 1 2 3\n"
-                                                         "usemtl glass\nf 1 3 2\nusemtl plain\nf 1 2 3\n"));
+  test::write_file(dir / "r.mtl",
+                   "newmtl mirror\nKd 0.01 0.01 0.01\nKs 0.95 0.95 0.95\nillum 5\n"
+                   "newmtl glass\nKd 0.01 0.01 0.01\nKs 0.3 0.3 0.3\nTf 0.1 0.2 0.3\nNi 1.5\nillum 7\n"
+                   "newmtl plain\nKd 0.5 0.5 0.5\nillum 2\n");
+  LoadResult lr = load_obj(test::write_file(dir / "r.obj",
+                                            "mtllib r.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl mirror\nf 1 2 3\n"
+                                            "usemtl glass\nf 1 3 2\nusemtl plain\nf 1 2 3\n"));
   int mirror = 0, glass = 0;
   for (const auto& w : lr.warnings) {
     EXPECT_EQ(w.find("'plain'"), std::string::npos) << w;

@@ -23,8 +23,8 @@ using namespace tpde;
 namespace {
 
 struct Measured {
-  int status = -1;       // exit status, -1 when killed
-  uint64_t peak = 0;     // bytes
+  int status = -1;    // exit status, -1 when killed
+  uint64_t peak = 0;  // bytes
   double seconds = 0;
 };
 
@@ -55,9 +55,9 @@ TEST(Memory, PeakResidentStaysWithinTheBudget) {
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   for (uint64_t budget : {uint64_t(90000000), uint64_t(160000000)}) {
     const std::string stats = (dir / ("s" + std::to_string(budget) + ".json")).string();
-    const Measured r = run_measured({"--device", "cpu", "-q", "--photons", "400000", "--memory", std::to_string(budget), cb,
-                                "-o", (dir / "out.ply").string(), "--stats", stats},
-                               (dir / "log").string());
+    const Measured r = run_measured({"--device", "cpu", "-q", "--photons", "400000", "--memory", std::to_string(budget),
+                                     cb, "-o", (dir / "out.ply").string(), "--stats", stats},
+                                    (dir / "log").string());
     ASSERT_EQ(r.status, 0) << test::slurp(dir / "log");
     EXPECT_LE(r.peak, budget) << "peak resident memory over the budget";
     EXPECT_EQ(test::slurp(stats).find("\"memory_passes\": 1,"), std::string::npos) << "the budget should force passes";
@@ -70,7 +70,8 @@ TEST(Memory, WhatCannotFitIsRefusedBeforeWork) {
   auto dir = test::scratch_dir("refuse");
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj", out = (dir / "out.ply").string();
   const std::pair<std::vector<std::string>, const char*> cases[] = {
-      {{"--memory", "100000000", "--image", (dir / "i.png").string(), "--size", "16384x16384"}, "cannot hold the outputs"},
+      {{"--memory", "100000000", "--image", (dir / "i.png").string(), "--size", "16384x16384"},
+       "cannot hold the outputs"},
       {{"--max-edge", "1e-6"}, "more than the memory can hold"},
       {{"--memory", "100000000", "--max-edge", "0.5"}, "more than the memory can hold"},
       {{"--photons", "18446744073709551615"}, "photons needs more than"},
@@ -94,7 +95,8 @@ TEST(Memory, WhatCannotFitIsRefusedBeforeWork) {
 TEST(Memory, WithoutABudgetThePassesArePlannedForOneGiB) {
   Options o;
   o.photons = 1000000000;
-  const double spp = 3.0, record_bytes = 1.1 * spp * 64.0;  // memory_plan.cpp: the pilot's margin, a record and its scratch
+  const double spp = 3.0,
+               record_bytes = 1.1 * spp * 64.0;  // memory_plan.cpp: the pilot's margin, a record and its scratch
   const uint64_t passes = least_passes(o, spp);
   EXPECT_GE(double(passes), double(o.photons) * record_bytes / double(uint64_t(1) << 30));
   EXPECT_LE(double(passes), 2.0 * double(o.photons) * record_bytes / double(uint64_t(1) << 30));
@@ -112,7 +114,7 @@ namespace {
 
 struct SharedScene {
   const char* name;
-  const char* path;  // under shared_dir()/scenes
+  const char* path;         // under shared_dir()/scenes
   const char* disc_radius;  // the default disc radius at 1 M photons (--stats "radius")
   bool sky;
   int budget_mb;      // --memory
@@ -139,7 +141,8 @@ TEST_P(SharedMaxEdge, StaysWithinTheBudgetOrIsRefused) {
   std::vector<std::string> args = {"--device", "cpu", "-q", obj, "--photons", "200000", "-o", out};
   if (sc.sky) args.insert(args.end(), {"--sky", "1"});
   std::vector<std::string> fits = args;
-  fits.insert(fits.end(), {"--memory", std::to_string(sc.budget_mb) + "M", "--max-edge", std::to_string(sc.edge_radii * r)});
+  fits.insert(fits.end(),
+              {"--memory", std::to_string(sc.budget_mb) + "M", "--max-edge", std::to_string(sc.edge_radii * r)});
   const Measured ok = run_measured(fits, log);
   ASSERT_EQ(ok.status, 0) << test::slurp(log);
   EXPECT_LE(double(ok.peak), 1.1 * double(budget)) << sc.name << ": peak resident memory over the budget";
@@ -157,7 +160,8 @@ TEST_P(SharedMaxEdge, StaysWithinTheBudgetOrIsRefused) {
 
 INSTANTIATE_TEST_SUITE_P(
     Scenes, SharedMaxEdge,
-    ::testing::Values(SharedScene{"CornellOriginal", "cornell-box-original/CornellBox-Original.obj", "0.0663", false, 128, 2},
+    ::testing::Values(SharedScene{"CornellOriginal", "cornell-box-original/CornellBox-Original.obj", "0.0663", false,
+                                  128, 2},
                       SharedScene{"CornellSphere", "cornell-box-sphere/CornellBox-Sphere.obj", "0.0622", false, 128, 2},
                       SharedScene{"MoriKnob", "mori-knob/testObj.obj", "0.509", false, 128, 2},
                       SharedScene{"Sponza", "sponza/sponza.obj", "0.790", true, 300, 4},

@@ -20,8 +20,8 @@
 #include <tpde/solution.h>
 #include "estimate/moment_fit.h"
 #include "estimate_vertex.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -37,10 +37,14 @@ std::vector<float> region(float r, bool (*free)(double angle)) {
     // The mid-line of sector k, from the point half way through its pseudo-angle range.
     const double p = 4.0 * (k + 0.5) / TP_SECTORS;
     double x, y;
-    if (p <= 1) x = 1 - p, y = p;
-    else if (p <= 2) x = -(p - 1), y = 2 - p;
-    else if (p <= 3) x = -(3 - p), y = -(p - 2);
-    else x = p - 3, y = -(4 - p);
+    if (p <= 1)
+      x = 1 - p, y = p;
+    else if (p <= 2)
+      x = -(p - 1), y = 2 - p;
+    else if (p <= 3)
+      x = -(3 - p), y = -(p - 2);
+    else
+      x = p - 3, y = -(4 - p);
     rho[size_t(k)] = free(std::atan2(y, x)) ? r : 1e-3f * r;
   }
   return rho;
@@ -85,7 +89,7 @@ namespace {
 struct CreaseResult {
   double mean_z = 0;  // mean standardised error against E at the vertex
   int n = 0;
-  int outliers = 0;   // vertices beyond 5 sigma
+  int outliers = 0;  // vertices beyond 5 sigma
 };
 
 // The floor's and the wall's vertices on their crease (away from the open ends), against

@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 // shared-memory transport without the kernel's cross-memory attach, which containers forbid).
 test::CliOutcome mpirun(int ranks, const std::string& args) {
   return test::run_shell("OMPI_MCA_btl_vader_single_copy_mechanism=none " + std::string(TPDE_MPIRUN) +
-               " --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " " + TPDE_CLI + " " + args);
+                         " --allow-run-as-root --oversubscribe -np " + std::to_string(ranks) + " " + TPDE_CLI + " " +
+                         args);
 }
 
 std::string furnace(const fs::path& dir) {

@@ -13,8 +13,8 @@
 #include <map>
 #include <thread>
 
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 namespace fs = std::filesystem;
@@ -87,7 +87,8 @@ TEST(Outputs, AliasesOfInputsOrOfEachOtherAreRefusedBeforeWork) {
   }
   EXPECT_EQ(changed(snapshot(dir), before), "") << "a refused run changed these files";
   // From another folder, a relative path to the scene is the scene too.
-  const int st = std::system(("cd " + d + "/sub && " + TPDE_CLI + " " + base + " --stats ../lf.obj 2>/dev/null").c_str());
+  const int st =
+      std::system(("cd " + d + "/sub && " + TPDE_CLI + " " + base + " --stats ../lf.obj 2>/dev/null").c_str());
   EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 2) << st;
   EXPECT_EQ(changed(snapshot(dir), before), "");
 }

@@ -91,7 +91,7 @@ TEST(PilotReps, TheGridChoosesWhatAPlainSearchChooses) {
   for (int i = 0; i < 6000; ++i) {
     float3 p{at(rng), at(rng), 0.1f * at(rng)};
     if (i % 7 == 0) p.x = spacing * float(int(8 * p.x));  // on a cell boundary
-    if (i % 11 == 0 && i > 0) p = m.pos[size_t(i / 2)];    // a repeated position
+    if (i % 11 == 0 && i > 0) p = m.pos[size_t(i / 2)];   // a repeated position
     m.pos.push_back(p);
     m.nrm.push_back(normalize(float3{tilt(rng), tilt(rng), 1.f}));
     m.mesh.push_back(uint32_t(rng() % 8));
@@ -177,9 +177,10 @@ void expect_fine_mesh_matches_full_pilot(const std::string& obj, double light_po
   double log_ratio = 0;
   for (size_t v = 0; v < m.size(); ++v) log_ratio += std::fabs(std::log(reps[v] / all[v]));
   const double e_reps = rms_error(reps), e_all = rms_error(all);
-  std::printf("r_max %.3f, %zu vertices, %zu representatives: radii %.1f%% apart (mean |log ratio|), RMS error %.2f%% "
-              "against %.2f%% with the pilot on every vertex\n",
-              b.r_max, m.size(), nreps, 100 * log_ratio / double(m.size()), 100 * e_reps, 100 * e_all);
+  std::printf(
+      "r_max %.3f, %zu vertices, %zu representatives: radii %.1f%% apart (mean |log ratio|), RMS error %.2f%% "
+      "against %.2f%% with the pilot on every vertex\n",
+      b.r_max, m.size(), nreps, 100 * log_ratio / double(m.size()), 100 * e_reps, 100 * e_all);
   // A vertex's noise is interpolated from the representatives around it and its ring test pooled
   // over them; their wide discs share at least 84% of their neighbours': the radii differ by the
   // pilot noise of the rest (measured 1.6% and 4.5%; copying its own representative's noise,
@@ -201,12 +202,13 @@ TEST(PilotReps, AFineMeshGetsTheFullPilotsRadiiAndError) {
     write_light_over_floor((dir / "lf.obj").string(), lf);
     const double a = lf.light_size / 2;
     const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
-    expect_fine_mesh_matches_full_pilot((dir / "lf.obj").string(), M_PI * lf.radiance * lf.light_size * lf.light_size,
-                                        [&](P3 x, P3) -> std::optional<double> {
-                                          if (std::fabs(x[1]) > 1e-6 || std::max(std::fabs(x[0]), std::fabs(x[2])) > 0.8)
-                                            return std::nullopt;  // the floor, off its rim
-                                          return lambert_irradiance(light, x, {0, 1, 0}, lf.radiance);
-                                        });
+    expect_fine_mesh_matches_full_pilot(
+        (dir / "lf.obj").string(), M_PI * lf.radiance * lf.light_size * lf.light_size,
+        [&](P3 x, P3) -> std::optional<double> {
+          if (std::fabs(x[1]) > 1e-6 || std::max(std::fabs(x[0]), std::fabs(x[2])) > 0.8)
+            return std::nullopt;  // the floor, off its rim
+          return lambert_irradiance(light, x, {0, 1, 0}, lf.radiance);
+        });
   }
   {
     // A floor and a wall at a crease, where the wide discs are clipped.

@@ -32,8 +32,8 @@ struct RayArrays {
   std::vector<float> w;
   uint count = 0;
   TpRays rays() const {
-    return TpRays{nullptr,   nullptr,   ox.data(),   oy.data(),     oz.data(),    dx.data(), dy.data(),
-                  dz.data(), t1.data(), t1.data(),   mesh.data(),   origin.data(), tri_n.data(), w.data()};
+    return TpRays{nullptr,   nullptr,   ox.data(), oy.data(),   oz.data(),     dx.data(),    dy.data(),
+                  dz.data(), t1.data(), t1.data(), mesh.data(), origin.data(), tri_n.data(), w.data()};
   }
 };
 
@@ -78,9 +78,8 @@ TEST(Plucker, VectorPretestIsTheScalarPretest) {
       const uint bits = tp_plucker8(&rays, i, a.count, c, &t);
       for (uint k = 0; k < TP_LANES; ++k) {
         const uint j = i + k;
-        const bool want = j < a.count &&
-                          tp_plucker_pretest(&t, float3{a.ox[j] - c.x, a.oy[j] - c.y, a.oz[j] - c.z},
-                                             float3{a.dx[j], a.dy[j], a.dz[j]});
+        const bool want = j < a.count && tp_plucker_pretest(&t, float3{a.ox[j] - c.x, a.oy[j] - c.y, a.oz[j] - c.z},
+                                                            float3{a.dx[j], a.dy[j], a.dz[j]});
         ASSERT_EQ(bool(bits >> k & 1u), want) << "disc " << disc << " ray " << j;
         passed += want;
       }

@@ -26,7 +26,7 @@ Solution solve_defaults(const Scene& s, uint64_t photons, bool day = false) {
   o.device = DeviceSpec::parse("cpu");
   o.photons = photons;
   o.refine = Refine::Auto;  // the CLI's default
-  if (day) {  // README's --sky 1,1,1 --sun 0.3,1,0.2:20,19,17
+  if (day) {                // README's --sky 1,1,1 --sun 0.3,1,0.2:20,19,17
     o.sky = {1, 1, 1};
     Sun sun;
     sun.direction = {0.3f, 1.f, 0.2f};
@@ -103,7 +103,8 @@ TEST(RealScenes, SponzaAndSibenikReadNothingAboveWhatTheSkyAndSunCanGive) {
     const Solution sol = solve_defaults(lr.scene, 200000, true);
     double peak = 0;
     for (size_t v = 0; v < sol.mesh.size(); ++v)
-      for (int c = 0; c < 3; ++c) peak = std::max({peak, sol.irradiance[v][size_t(c)], sol.irradiance_back[v][size_t(c)]});
+      for (int c = 0; c < 3; ++c)
+        peak = std::max({peak, sol.irradiance[v][size_t(c)], sol.irradiance_back[v][size_t(c)]});
     std::printf("%s: the brightest vertex side reads %.1f W/m^2\n", rel, peak);
     EXPECT_LE(peak, 40.0) << rel;
     // The default picture, as `--image` draws it: the exposure follows what the camera sees, not
@@ -116,8 +117,8 @@ TEST(RealScenes, SponzaAndSibenikReadNothingAboveWhatTheSkyAndSunCanGive) {
     const auto [exposed, mean] = exposed_and_mean(render_image(lr.scene, sol, ro));
     ro.exposure = auto_exposure(lr.scene, sol);
     const auto [by_area, by_area_mean] = exposed_and_mean(render_image(lr.scene, sol, ro));
-    std::printf("%s: %.0f%% of the default picture exposed, mean level %.0f (by the scene's area: %.0f%%, %.0f)\n",
-                rel, 100 * exposed, mean, 100 * by_area, by_area_mean);
+    std::printf("%s: %.0f%% of the default picture exposed, mean level %.0f (by the scene's area: %.0f%%, %.0f)\n", rel,
+                100 * exposed, mean, 100 * by_area, by_area_mean);
     EXPECT_GE(exposed, 0.3) << rel;
     EXPECT_GE(mean, 30.0) << rel;
     EXPECT_LE(mean, 200.0) << rel;

@@ -9,12 +9,12 @@
 
 #include <cmath>
 
+#include "common/vec.h"
 #include "reference/path_tracer.h"
 #include "reference/surface_points.h"
-#include "common/vec.h"
 #include "scene/texture.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -90,7 +90,8 @@ TEST(Reference, LambertUnderASquareLight) {
   const ReferenceTracer rt(s, DistantLights{});
   const double a = p.light_size / 2, h = p.height;
   const std::vector<P3> light = {{-a, h, -a}, {a, h, -a}, {a, h, a}, {-a, h, a}};
-  std::vector<P3> at = {{0, 0, 0}, {0.2, 0, 0.1}, {0.6, 0, -0.3}, {0.95, 0, 0.95}, {0.26, 0, 0}}, n(at.size(), P3{0, 1, 0});
+  std::vector<P3> at = {{0, 0, 0}, {0.2, 0, 0.1}, {0.6, 0, -0.3}, {0.95, 0, 0.95}, {0.26, 0, 0}},
+                  n(at.size(), P3{0, 1, 0});
   // A point just under the light's edge, nearly in its plane: solid-angle-heavy, MIS at work.
   at.push_back({0.1, 0.49, 0.1});
   n.push_back({0, 1, 0});

@@ -10,9 +10,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <cstdlib>
 #include <map>
 #include <set>
 
@@ -22,8 +22,8 @@
 #include "output/ply_reader.h"
 #include "scene/adaptive_refine.h"
 #include "solve/refinement.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -303,7 +303,8 @@ TEST(Refine, TpdeClRefinesByDefault) {
   auto dir = test::scratch_dir("refine-cli");
   write_light_over_floor((dir / "lf.obj").string(), LightOverFloor{});
   const std::string base = std::string(TPDE_CLI) + " --device cpu --photons 20000 -q " + (dir / "lf.obj").string();
-  ASSERT_EQ(std::system((base + " -o " + (dir / "a.ply").string() + " --stats " + (dir / "a.json").string()).c_str()), 0);
+  ASSERT_EQ(std::system((base + " -o " + (dir / "a.ply").string() + " --stats " + (dir / "a.json").string()).c_str()),
+            0);
   ASSERT_EQ(std::system((base + " --refine none -o " + (dir / "b.ply").string()).c_str()), 0);
   EXPECT_GT(read_ply((dir / "a.ply").string()).element("vertex")->count,
             read_ply((dir / "b.ply").string()).element("vertex")->count);
@@ -341,7 +342,8 @@ TEST(Refine, RepeatedFacesAreKeptOnceAndNamed) {
   EXPECT_EQ(s.stats.duplicate_faces, 2u);
   EXPECT_EQ(repeated_faces(s.mesh), 0u);
   bool named = false;
-  for (const auto& w : s.warnings) named = named || w.find("2 faces repeat another face's corners") != std::string::npos;
+  for (const auto& w : s.warnings)
+    named = named || w.find("2 faces repeat another face's corners") != std::string::npos;
   EXPECT_TRUE(named);
 }
 

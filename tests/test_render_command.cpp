@@ -7,8 +7,8 @@
 
 #include <climits>
 
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -26,7 +26,8 @@ TEST(RenderCommand, ReproducesTheSolvesImage) {
     EXPECT_EQ(test::slurp(dir / "a.png"), test::slurp(dir / "b.png")) << ext;
   }
   // EXR, and a camera of one's own.
-  const auto exr = test::run_cli("render " + d + "/r.ply -q --size 32x24 --image " + d + "/c.exr --camera "
+  const auto exr = test::run_cli("render " + d + "/r.ply -q --size 32x24 --image " + d +
+                                 "/c.exr --camera "
                                  "\"278,273,-600;278,273,0;0,1,0;50\"");
   ASSERT_EQ(exr.status, 0) << exr.output;
   EXPECT_EQ(test::slurp(dir / "c.exr").substr(0, 4), std::string("\x76\x2f\x31\x01", 4));

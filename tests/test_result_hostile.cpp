@@ -59,21 +59,26 @@ struct Gltf {
     return b;
   }
   std::string json() const {
-    const std::string uri = buffer_uri.empty() ? "data:application/octet-stream;base64," + base64(buffer()) : buffer_uri;
-    std::string s = "{\"asset\":{\"version\":\"2.0\",\"extras\":{\"tpde_exposure\":1}},\"buffers\":[{\"byteLength\":156,\"uri\":\"" +
-                    uri + "\"}],\"bufferViews\":[";
+    const std::string uri =
+        buffer_uri.empty() ? "data:application/octet-stream;base64," + base64(buffer()) : buffer_uri;
+    std::string s =
+        "{\"asset\":{\"version\":\"2.0\",\"extras\":{\"tpde_exposure\":1}},\"buffers\":[{\"byteLength\":156,\"uri\":"
+        "\"" +
+        uri + "\"}],\"bufferViews\":[";
     const int len[5] = {36, 36, 36, 36, 12};
     for (int i = 0; i < 5; ++i)
       s += std::string(i ? "," : "") + "{\"buffer\":" + buffer_of + ",\"byteOffset\":" + view_offset[i] +
-           ",\"byteLength\":" + std::to_string(len[i]) + (stride[i].empty() ? "" : ",\"byteStride\":" + stride[i]) + "}";
+           ",\"byteLength\":" + std::to_string(len[i]) + (stride[i].empty() ? "" : ",\"byteStride\":" + stride[i]) +
+           "}";
     s += "],\"accessors\":[";
     for (int i = 0; i < 5; ++i)
       s += std::string(i ? "," : "") + "{\"bufferView\":" + view_of[i] + ",\"byteOffset\":" + accessor_offset[i] +
            ",\"componentType\":" + (i < 4 ? "5126" : "5125") + ",\"count\":" + counts[i] + ",\"type\":\"" +
            (i < 4 ? "VEC3" : "SCALAR") + "\"}";
-    s += "],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + attribute[0] + ",\"NORMAL\":" + attribute[1] +
-         ",\"_IRRADIANCE\":" + attribute[2] + ",\"_RADIOSITY\":" + attribute[3] + "},\"indices\":" + indices +
-         "}]}],\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0" + (images.empty() ? "" : ",\"images\":" + images) + "}";
+    s += "],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":" + attribute[0] +
+         ",\"NORMAL\":" + attribute[1] + ",\"_IRRADIANCE\":" + attribute[2] + ",\"_RADIOSITY\":" + attribute[3] +
+         "},\"indices\":" + indices + "}]}],\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],\"scene\":0" +
+         (images.empty() ? "" : ",\"images\":" + images) + "}";
     return s;
   }
 };
@@ -133,7 +138,7 @@ TEST(ResultHostile, AccessorSizesThatWrapAreRefused) {
       {"NORMAL", [](Gltf& x) { x.counts[1] = "6148914691236517206"; }},
       {"_IRRADIANCE", [&](Gltf& x) { x.accessor_offset[2] = huge; }},
       {"_RADIOSITY", [&](Gltf& x) { x.view_offset[3] = huge; }},
-      {"POSITION", [](Gltf& x) { x.stride[0] = "4"; }},  // elements that overlap
+      {"POSITION", [](Gltf& x) { x.stride[0] = "4"; }},                   // elements that overlap
       {"indices", [](Gltf& x) { x.counts[4] = "4611686018427387905"; }},  // count * 4 wraps to 4
       {"indices", [&](Gltf& x) { x.accessor_offset[4] = huge; }},
       {"indices", [](Gltf& x) { x.counts[4] = "4"; }},
@@ -153,25 +158,30 @@ TEST(ResultHostile, PlyLayoutsTheReaderWouldMisreadAreRefused) {
       dir / "twice.ply",
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
       "property float nx\nproperty float ny\nproperty float nz\nelement vertex 1\nproperty float irradiance_r\n"
-      "property float irradiance_g\nproperty float irradiance_b\nproperty float radiosity_r\nproperty float radiosity_g\n"
+      "property float irradiance_g\nproperty float irradiance_b\nproperty float radiosity_r\nproperty float "
+      "radiosity_g\n"
       "property float radiosity_b\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
       "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n5 5 5 5 5 5\n3 0 1 2\n");
   expect_render_refused(dir, twice, ":10: not a readable result PLY: a second element 'vertex'");
   expect_refused(twice, "a second element 'vertex'", 10);
   const std::vector<std::tuple<std::string, std::string, long>> cases = {
       {ply("", "3 0 1 2", "element face 1\nproperty list uchar float vertex_indices\n"), "not an integer type", 17},
-      {ply("", "3 0 1 2 3 0 1 2", "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar int vertex_index\n"),
+      {ply("", "3 0 1 2 3 0 1 2",
+           "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar int vertex_index\n"),
        "the face element needs one vertex_indices list", 16},
-      {ply("", "3 0 1 2 1", "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar int texcoord\n"),
+      {ply("", "3 0 1 2 1",
+           "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar int texcoord\n"),
        "a face list other than vertex_indices", 18},
       {ply("", "3 0 1 2", "element face 1\nproperty list float int vertex_indices\n"), "count type", 17},
       {ply("", "", "element face 1\nproperty uchar flags\n"), "one vertex_indices list", 16},
       {ply("element stray 1\n"), "element 'stray' has no properties", 3},
       {ply("element stray 0\nproperty list uchar float junk\nproperty float junk\n"), "a second property 'junk'", 5},
-      {ply("", "3 0 1 2", "element face 1\nproperty list uchar int vertex_indices\nelement vertex 1\nproperty float x\n"),
+      {ply("", "3 0 1 2",
+           "element face 1\nproperty list uchar int vertex_indices\nelement vertex 1\nproperty float x\n"),
        "a second element 'vertex'", 18},
       {"ply\nformat binary_big_endian 1.0\nend_header\n", "binary_little_endian 1.0", 2},
-      {"ply\nformat ascii 1.0\nelement vertex 3\nproperty list uchar float x\nend_header\n", "a list property in the vertex", 4},
+      {"ply\nformat ascii 1.0\nelement vertex 3\nproperty list uchar float x\nend_header\n",
+       "a list property in the vertex", 4},
       {"ply\nformat ascii 1.0\nelement vertex -1\nproperty float x\nend_header\n", "not a whole number", 3},
       {"ply\nformat ascii 1.0\nelement vertex 3\nproperty float64x x\nend_header\n", "unknown type", 4},
       {"ply\nformat ascii 1.0\nvertex 3\nend_header\n", "an unknown header line", 3},
@@ -181,8 +191,8 @@ TEST(ResultHostile, PlyLayoutsTheReaderWouldMisreadAreRefused) {
        "larger than any file", 0},
   };
   for (size_t i = 0; i < cases.size(); ++i)
-    expect_refused(test::write_file(dir / ("c" + std::to_string(i) + ".ply"), std::get<0>(cases[i])), std::get<1>(cases[i]),
-                   std::get<2>(cases[i]));
+    expect_refused(test::write_file(dir / ("c" + std::to_string(i) + ".ply"), std::get<0>(cases[i])),
+                   std::get<1>(cases[i]), std::get<2>(cases[i]));
   // Values that are not numbers a result holds, and a back side that is half there.
   expect_refused(test::write_file(dir / "nan.ply", ply().replace(ply().find("1 0 0 0 0 1 1"), 13, "1 0 0 0 0 1 nan")),
                  "not a finite number");
@@ -213,9 +223,10 @@ TEST(ResultHostile, EndlessInputsStopAtTheCaps) {
   expect_render_refused(dir, "/dev/stdin", "unknown header line", "yes ply | ");
   expect_render_refused(dir, "/dev/stdin", "a header line longer than 1048576", "(echo ply; yes | tr -d '\\n') | ");
   expect_render_refused(dir, "/dev/stdin", "a header longer than", "(echo ply; echo format ascii 1.0; yes comment) | ");
-  expect_render_refused(dir, "/dev/stdin", "more than the 2147483648 bytes",
-                        "(printf 'ply\\nformat binary_little_endian 1.0\\nelement vertex 1000000000000\\nproperty float x\\n"
-                        "end_header\\n'; cat /dev/zero) | ");
+  expect_render_refused(
+      dir, "/dev/stdin", "more than the 2147483648 bytes",
+      "(printf 'ply\\nformat binary_little_endian 1.0\\nelement vertex 1000000000000\\nproperty float x\\n"
+      "end_header\\n'; cat /dev/zero) | ");
   fs::create_symlink("/dev/zero", dir / "zero.glb");
   expect_render_refused(dir, (dir / "zero.glb").string(), "neither 'glTF' nor '{'");
   // A buffer that is a device (endless) is refused by name.
@@ -229,7 +240,8 @@ TEST(ResultHostile, EndlessInputsStopAtTheCaps) {
     read_ply(long_file, "PLY", TextLimits{4096, 1024});
     ADD_FAILURE() << "read beyond the cap";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(long_file + ": not a readable PLY: more than the 4096 bytes"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(long_file + ": not a readable PLY: more than the 4096 bytes"),
+              std::string::npos)
         << e.what();
   }
   const std::string long_line = test::write_file(dir / "line.ply", ply() + std::string(2000, ' ') + "\n");
@@ -254,7 +266,10 @@ TEST(ResultHostile, BadIndicesNameTheFile) {
       {"indices accessor out of bounds", [](Gltf& x) { x.indices = "42"; }},  // tinygltf's own check
       {"invalid bufferView", [](Gltf& x) { x.view_of[4] = "17"; }},
       {"missing buffer view", [](Gltf& x) { x.view_of[2] = "-1"; }},
-      {"names vertex 7 of 3", [](Gltf& x) { x.idx = {0, 7, 2}; }},
+      {"names vertex 7 of 3",
+       [](Gltf& x) {
+         x.idx = {0, 7, 2};
+       }},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     Gltf x;
@@ -262,9 +277,11 @@ TEST(ResultHostile, BadIndicesNameTheFile) {
     expect_refused(test::write_file(dir / ("c" + std::to_string(i) + ".gltf"), x.json()), cases[i].first);
   }
   expect_refused(test::write_file(dir / "face.ply", ply("", "3 0 9 2")), "face 0 names vertex 9 of 3");
-  expect_refused(test::write_file(dir / "wide.ply", ply("", "3 0 4294967297 2", "element face 1\nproperty list uchar uint vertex_indices\n")),
+  expect_refused(test::write_file(dir / "wide.ply", ply("", "3 0 4294967297 2",
+                                                        "element face 1\nproperty list uchar uint vertex_indices\n")),
                  "is not a uint");
-  expect_refused(test::write_file(dir / "wrap.ply", ply("", "3 0 4294967295 2", "element face 1\nproperty list uchar uint vertex_indices\n")),
+  expect_refused(test::write_file(dir / "wrap.ply", ply("", "3 0 4294967295 2",
+                                                        "element face 1\nproperty list uchar uint vertex_indices\n")),
                  "names vertex 4294967295 of 3");
 }
 
@@ -285,7 +302,8 @@ TEST(ResultHostile, GeometryTooSmallForFloatNamesTheResult) {
   EXPECT_FALSE(fs::exists(png));
   // Small but within float arithmetic: rendered.
   g.pos = {0, 0, 0, 1e-12f, 0, 0, 0, 1e-12f, 0};
-  const auto ok = test::run_cli("render -q " + test::write_file(dir / "small.gltf", g.json()) + " --size 16x12 --image " + png.string());
+  const auto ok = test::run_cli("render -q " + test::write_file(dir / "small.gltf", g.json()) +
+                                " --size 16x12 --image " + png.string());
   EXPECT_EQ(ok.status, 0) << ok.output;
 }
 

@@ -2,16 +2,16 @@
 // any thread count.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <tbb/global_control.h>
+#include <cmath>
 
 #include <cstring>
 
 #include "common/rng.h"
 #include "common/sobol.h"
-#include "trace/photon_sampler.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
+#include "trace/photon_sampler.h"
 #include "trace/tracer.h"
 
 using namespace tpde;
@@ -50,32 +50,32 @@ TEST(Tracer, BitwiseIdenticalForOneAndTwoThreads) {
   LoadResult lr = load_obj((dir / "cb.obj").string());
   Tracer tracer(lr.scene);
   for (bool sobol : {false, true}) {
-  SCOPED_TRACE(sobol ? "sobol" : "random");
-  TraceConfig cfg;
-  cfg.seed = 9;
-  cfg.sobol = sobol;
-  cfg.count = cfg.total_photons = 20000;
-  Segments one, two;
-  {
-    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
-    tracer.trace(cfg, one);
-  }
-  {
-    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
-    tracer.trace(cfg, two);
-  }
-  ASSERT_EQ(one.size(), two.size());
-  EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(Segment)));
-  // Splitting the photons into two passes gives the same segments, in the same order.
-  Segments split;
-  TraceConfig a = cfg, b = cfg;
-  a.count = 7000;
-  b.first_photon = 7000;
-  b.count = 13000;
-  tracer.trace(a, split);
-  tracer.trace(b, split);
-  ASSERT_EQ(split.size(), one.size());
-  EXPECT_EQ(0, std::memcmp(split.data(), one.data(), one.size() * sizeof(Segment)));
+    SCOPED_TRACE(sobol ? "sobol" : "random");
+    TraceConfig cfg;
+    cfg.seed = 9;
+    cfg.sobol = sobol;
+    cfg.count = cfg.total_photons = 20000;
+    Segments one, two;
+    {
+      tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+      tracer.trace(cfg, one);
+    }
+    {
+      tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
+      tracer.trace(cfg, two);
+    }
+    ASSERT_EQ(one.size(), two.size());
+    EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(Segment)));
+    // Splitting the photons into two passes gives the same segments, in the same order.
+    Segments split;
+    TraceConfig a = cfg, b = cfg;
+    a.count = 7000;
+    b.first_photon = 7000;
+    b.count = 13000;
+    tracer.trace(a, split);
+    tracer.trace(b, split);
+    ASSERT_EQ(split.size(), one.size());
+    EXPECT_EQ(0, std::memcmp(split.data(), one.data(), one.size() * sizeof(Segment)));
   }
 }
 

@@ -92,7 +92,8 @@ TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
   const Solution one = solve_furnace(s, kRound, 9, 0, 0, Sampler::Sobol);
   EXPECT_EQ(one.stats.rounds, 1u);
   EXPECT_EQ(one.stats.stopped_by, "");
-  for (size_t v = 0; v < t.irradiance.size(); ++v) ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
+  for (size_t v = 0; v < t.irradiance.size(); ++v)
+    ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
 }
 
 // Sobol photons: each round is Options::replicates (4) passes, each scrambled by its index over the
@@ -132,8 +133,10 @@ TEST(Rounds, ATargetUnderTheDiscBiasStopsAndSaysSo) {
   EXPECT_GE(s.stats.error_floor, o.target_error);
   EXPECT_GT(s.stats.error_bias, 0.0);
   EXPECT_GE(s.stats.error_rms, s.stats.error_bias);
-  const test::CliOutcome r = test::run_cli("--device cpu --direct photons --photons 200000 --radius 0.15 --target-error "
-                                           "0.002 " + (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string());
+  const test::CliOutcome r = test::run_cli(
+      "--device cpu --direct photons --photons 200000 --radius 0.15 --target-error "
+      "0.002 " +
+      (dir / "lf.obj").string() + " -o " + (dir / "lf.ply").string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("target error out of reach after"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("a smaller --radius lowers the bias"), std::string::npos) << r.output;

@@ -32,7 +32,8 @@ std::string scaled_copy(const std::filesystem::path& obj, double k, const std::f
   std::filesystem::create_directories(dir);
   for (const auto& e : std::filesystem::directory_iterator(obj.parent_path()))
     if (e.path().extension() == ".mtl")
-      std::filesystem::copy_file(e.path(), dir / e.path().filename(), std::filesystem::copy_options::overwrite_existing);
+      std::filesystem::copy_file(e.path(), dir / e.path().filename(),
+                                 std::filesystem::copy_options::overwrite_existing);
   std::ifstream in(obj);
   std::ostringstream out;
   std::string line;
@@ -159,7 +160,8 @@ TEST(Scale, DecimalScalesRefineAlikeToRounding) {
   for (const SurfaceSample& p : random_surface_points(base_scene, 3000, 7))
     if (base_scene.meshes[base_scene.triangles[p.tri].mesh].name != "light") pts.push_back(p);
   const std::vector<double> e = seen_at(pts, base_scene.offset, 1.0, base, base_scene.offset);
-  const double noise = mean_abs_difference(e, seen_at(pts, base_scene.offset, 1.0, run(obj, Refine::Auto, 2), base_scene.offset));
+  const double noise =
+      mean_abs_difference(e, seen_at(pts, base_scene.offset, 1.0, run(obj, Refine::Auto, 2), base_scene.offset));
   for (const double k : {1e-3, 1e3}) {
     const std::string scaled = scaled_copy(obj, k, dir / std::to_string(k));
     const Scene scene = load_obj(scaled).scene;

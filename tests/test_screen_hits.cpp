@@ -5,8 +5,8 @@
 // corrections and the same sums, bit for bit, on both sides of clipped and whole discs.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -157,9 +157,8 @@ Counts compare_on_random_rays(uint seed, Case cs) {
     origin[j] = P(g) < 0.25f ? TP_NO_TRI : uint(g() % tri_n.size());
     for (uint k = 0; k < channels; ++k) w[j * channels + k] = 0.1f + P(g);
   }
-  TpRays rays{nullptr,   nullptr,   ox.data(),   oy.data(),     oz.data(),
-              dx.data(), dy.data(), dz.data(),   t1.data(),     t1.data(),
-              mesh.data(), origin.data(), tri_n.data(), w.data()};
+  TpRays rays{nullptr,   nullptr,   ox.data(), oy.data(),   oz.data(),     dx.data(),    dy.data(),
+              dz.data(), t1.data(), t1.data(), mesh.data(), origin.data(), tri_n.data(), w.data()};
   const uint4 side{front_clip ? 0u : TP_NO_CLIP, back_clip ? uint(TP_SECTORS) : TP_NO_CLIP, std::bit_cast<uint>(0.7f),
                    cs.two_sided ? TP_TWO_SIDED : 0u};
   const float4 pos{c.x, c.y, c.z, std::bit_cast<float>(3u)}, nrm{n.x, n.y, n.z, 0.8f};
@@ -198,7 +197,8 @@ TEST(ScreenHits, SumsAreThoseOfOneCrossingAtATime) {
     EXPECT_GT(both.corrected, 100u) << "too few origin planes cut the disc to test the correction";
     compare_on_random_rays(seed + 10, Case{true, false});
     compare_on_random_rays(seed + 20, Case{false, true});
-    const Counts whole = compare_on_random_rays(seed + 30, Case{false, false, true, TP_BOUNDARY_FIX | TP_CONCAVE_FIX, 1});
+    const Counts whole =
+        compare_on_random_rays(seed + 30, Case{false, false, true, TP_BOUNDARY_FIX | TP_CONCAVE_FIX, 1});
     EXPECT_EQ(whole.dropped, whole.unreached) << "a whole disc drops only crossings its centre cannot see";
     EXPECT_GT(whole.unreached, 10u);
     EXPECT_GT(whole.corrected, 100u);

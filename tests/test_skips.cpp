@@ -4,10 +4,10 @@
 // exercised by every run; the oracle tests cover them). The same crossings with and without.
 #include <gtest/gtest.h>
 
-#include "estimate/estimator.h"
 #include <tpde/solution.h>
-#include "testkit/scene_gen.h"
+#include "estimate/estimator.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -17,8 +17,8 @@ TEST(Skips, ConvexSecondHitsLeaveResultsUnchanged) {
   L.many_meshes = true;
   write_l_room((dir / "l.obj").string(), L);
   write_sphere_furnace((dir / "s.obj").string(), SphereFurnace{});
-  for (const std::string& obj : {test::source_dir() + "/scenes/cornell-box.obj", (dir / "l.obj").string(),
-                                 (dir / "s.obj").string()}) {
+  for (const std::string& obj :
+       {test::source_dir() + "/scenes/cornell-box.obj", (dir / "l.obj").string(), (dir / "s.obj").string()}) {
     LoadResult lr = load_obj(obj);
     Options o;
     o.device = DeviceSpec::parse("cpu");

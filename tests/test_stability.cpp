@@ -16,18 +16,18 @@
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <set>
-#include <thread>
 #include <regex>
+#include <set>
 #include <sstream>
+#include <thread>
 
+#include <tpde/output.h>
+#include <tpde/solution.h>
 #include "estimate/moment_fit.h"
 #include "estimate_helper.h"
 #include "estimate_vertex.h"
-#include <tpde/solution.h>
-#include <tpde/output.h>
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 #include "trace/tracer.h"
 
 using namespace tpde;
@@ -104,14 +104,15 @@ TEST(Stability, DegenerateGeometryAndExtremeRadiiStayFiniteAndMatchTheOracle) {
   // A closed box whose light lies in the ceiling's plane, plus a duplicated face, a sliver
   // (1e-7 wide), a zero-area triangle and a quad whose diagonal is a hair from collinear.
   test::write_file(dir / "d.mtl", "newmtl w\nKd 0.7 0.7 0.7\nnewmtl lamp\nKd 0.5 0.5 0.5\nKe 5 5 5\n");
-  std::string obj = "mtllib d.mtl\n"
-                    "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
-                    "g box\nusemtl w\nf 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 4 3 7 8\nf 1 4 8 5\nf 2 6 7 3\n"
-                    "f 1 5 6 2\n"  // duplicate of the floor
-                    "v -0.3 1 -0.3\nv 0.3 1 -0.3\nv 0.3 1 0.3\nv -0.3 1 0.3\n"
-                    "g light\nusemtl lamp\nf 9 10 11 12\n"  // coplanar with the ceiling, facing down
-                    "v 0 -1 0\nv 0.5 -1 0\nv 0.25 -1 0.0000001\nv 0.1 -0.5 0.1\nv 0.2 -0.5 0.2\nv 0.3 -0.5 0.3\n"
-                    "g bad\nusemtl w\nf 13 14 15\nf 16 17 18\n";
+  std::string obj =
+      "mtllib d.mtl\n"
+      "v -1 -1 -1\nv 1 -1 -1\nv 1 1 -1\nv -1 1 -1\nv -1 -1 1\nv 1 -1 1\nv 1 1 1\nv -1 1 1\n"
+      "g box\nusemtl w\nf 1 2 3 4\nf 5 8 7 6\nf 1 5 6 2\nf 4 3 7 8\nf 1 4 8 5\nf 2 6 7 3\n"
+      "f 1 5 6 2\n"  // duplicate of the floor
+      "v -0.3 1 -0.3\nv 0.3 1 -0.3\nv 0.3 1 0.3\nv -0.3 1 0.3\n"
+      "g light\nusemtl lamp\nf 9 10 11 12\n"  // coplanar with the ceiling, facing down
+      "v 0 -1 0\nv 0.5 -1 0\nv 0.25 -1 0.0000001\nv 0.1 -0.5 0.1\nv 0.2 -0.5 0.2\nv 0.3 -0.5 0.3\n"
+      "g bad\nusemtl w\nf 13 14 15\nf 16 17 18\n";
   LoadResult lr = load_obj(test::write_file(dir / "d.obj", obj));
   const Scene& s = lr.scene;
   for (float frac : {1e-6f, 0.02f, 2.0f}) {
@@ -167,7 +168,8 @@ TEST(Stability, ASmallObjectOverAHugePlaneIsSeen) {
   opt.photons = 200000;
   opt.radius = 0.001;
   const Solution sol = solve(lr.scene, opt);
-  const std::vector<P3> light = {{-0.005, 0.011, -0.005}, {0.005, 0.011, -0.005}, {0.005, 0.011, 0.005}, {-0.005, 0.011, 0.005}};
+  const std::vector<P3> light = {
+      {-0.005, 0.011, -0.005}, {0.005, 0.011, -0.005}, {0.005, 0.011, 0.005}, {-0.005, 0.011, 0.005}};
   // Every crossing carries phi = pi L A_light / N, so a disc expecting lambda = E A / phi
   // crossings reads E within E / sqrt(lambda); the discs (r = 0.001, 0.0025 apart) do not overlap,
   // so the 25 vertices' errors are independent: 5 sigma of the sum is about 3%.
@@ -240,10 +242,11 @@ TEST(Stability, EmissionScaleChangesOnlyTheUnits) {
 TEST(Stability, ConvexityIsJudgedAtEachMeshsOwnScale) {
   auto dir = test::scratch_dir("convexity");
   test::write_file(dir / "c.mtl", "newmtl w\nKd 0.5 0.5 0.5\nnewmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
-  const std::string obj = "mtllib c.mtl\ng floor\nusemtl w\nv -1e4 0 -1e4\nv 1e4 0 -1e4\nv 1e4 0 1e4\nv -1e4 0 1e4\nf 1 4 3 2\n"
-                          "g vee\nusemtl w\nv 0 0.01 0\nv 0.01 0.0099 0\nv 0 0.01 0.01\nv 0.01 0.0099 0.01\n"
-                          "v 0.02 0.01 0\nv 0.02 0.01 0.01\nf 5 7 8 6\nf 6 8 10 9\n"
-                          "g light\nusemtl lamp\nv 0 1 0\nv 1 1 0\nv 0 1 1\nf 11 12 13\n";
+  const std::string obj =
+      "mtllib c.mtl\ng floor\nusemtl w\nv -1e4 0 -1e4\nv 1e4 0 -1e4\nv 1e4 0 1e4\nv -1e4 0 1e4\nf 1 4 3 2\n"
+      "g vee\nusemtl w\nv 0 0.01 0\nv 0.01 0.0099 0\nv 0 0.01 0.01\nv 0.01 0.0099 0.01\n"
+      "v 0.02 0.01 0\nv 0.02 0.01 0.01\nf 5 7 8 6\nf 6 8 10 9\n"
+      "g light\nusemtl lamp\nv 0 1 0\nv 1 1 0\nv 0 1 1\nf 11 12 13\n";
   const LoadResult lr = load_obj(test::write_file(dir / "c.obj", obj));
   Tracer tracer(lr.scene);
   EXPECT_EQ(tracer.convex_meshes(), 2u) << "the floor and the light are flat; the vee is not";
@@ -289,9 +292,10 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
     for (int c = 0; c < 3; ++c) {
       const float whole = float(M_PI) * s1.disc_radius[v] * s1.disc_radius[v];
       const double e = std::fabs(s1.irradiance[v][c]);
-      const double scale = s1.disc_area[v] < whole
-                               ? 2 * kMaxFitVariance * std::max(e, std::sqrt(double(s1.hits[v])) * s1.irradiance_stderr[v][c])
-                               : e;
+      const double scale =
+          s1.disc_area[v] < whole
+              ? 2 * kMaxFitVariance * std::max(e, std::sqrt(double(s1.hits[v])) * s1.irradiance_stderr[v][c])
+              : e;
       ASSERT_NEAR(s4.irradiance[v][c], s1.irradiance[v][c], 1e-6 * scale + 1e-30) << "vertex " << v;
     }
   EXPECT_EQ(s4.hits, s1.hits);
@@ -306,21 +310,22 @@ TEST(Stability, SameSeedSameOutputForAnyThreadCountAndPasses) {
 // shorter write cannot promise on a loaded machine.
 TEST(Stability, InterruptedRunLeavesNoOutput) {
   auto dir = test::scratch_dir("interrupt");
-  const std::map<std::string, std::string> earlier = {{"out.ply", "earlier ply"}, {"out.png", "earlier png"},
-                                                      {"out.json", "earlier json"}};
+  const std::map<std::string, std::string> earlier = {
+      {"out.ply", "earlier ply"}, {"out.png", "earlier png"}, {"out.json", "earlier json"}};
   for (const auto& [name, text] : earlier) test::write_file(dir / name, text);
   auto path = [&](const char* name) { return (dir / name).string(); };
   const std::string cb = test::source_dir() + "/scenes/cornell-box.obj";
   pid_t pid = fork();
   if (pid == 0) {
-    execl(TPDE_CLI, TPDE_CLI, "--device", "cpu", "-q", "--photons", "20000", "--ascii", "--max-edge", "16", cb.c_str(), "-o",
-          path("out.ply").c_str(), "--image", path("out.png").c_str(), "--size", "1600x1600", "--stats",
+    execl(TPDE_CLI, TPDE_CLI, "--device", "cpu", "-q", "--photons", "20000", "--ascii", "--max-edge", "16", cb.c_str(),
+          "-o", path("out.ply").c_str(), "--image", path("out.png").c_str(), "--size", "1600x1600", "--stats",
           path("out.json").c_str(), (char*)nullptr);
     _exit(127);
   }
   auto temporaries = [&] {
     int n = 0;
-    for (const auto& e : std::filesystem::directory_iterator(dir)) n += earlier.count(e.path().filename().string()) == 0;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      n += earlier.count(e.path().filename().string()) == 0;
     return n;
   };
   int status = 0;

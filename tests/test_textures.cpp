@@ -8,9 +8,9 @@
 // match dense sampling of level 0; the bulk lookups (eight lanes with AVX2 gathers, or one at a
 // time) are bilinear_wrapped's values to the bit.
 #include <gtest/gtest.h>
+#include <stb/stb_image_write.h>
 #include <sys/mman.h>
 #include <unistd.h>
-#include <stb/stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
@@ -22,8 +22,8 @@
 #include "scene/texture.h"
 #include "scene/texture_gather.h"
 #include "scene/texture_mips.h"
-#include "testkit/scene_gen.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -51,13 +51,13 @@ TEST(Textures, SrgbDecodingAndBilinearWrappingLookups) {
   auto near3 = [](std::array<float, 3> a, std::array<float, 3> b) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(a[c], b[c], 1e-6) << c;
   };
-  near3(sample_texture(t, 0.25f, 0.75f), {0, 0, 0});          // texel centres
+  near3(sample_texture(t, 0.25f, 0.75f), {0, 0, 0});  // texel centres
   near3(sample_texture(t, 0.75f, 0.75f), {1, 1, 1});
   near3(sample_texture(t, 0.25f, 0.25f), {1, 0, 0});
   near3(sample_texture(t, 0.5f, 0.75f), {0.5f, 0.5f, 0.5f});  // between centres: linear mean
   near3(sample_texture(t, -0.25f, 0.75f), {1, 1, 1});         // wraps: u = -0.25 is u = 0.75
   near3(sample_texture(t, 3.25f, -1.25f), sample_texture(t, 0.25f, 0.75f));
-  near3(sample_texture(t, 0.f, 0.75f), {0.5f, 0.5f, 0.5f});   // across the seam
+  near3(sample_texture(t, 0.f, 0.75f), {0.5f, 0.5f, 0.5f});  // across the seam
   const float g = srgb_to_linear(128);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(t.mean[c], (0 + 1 + (c == 0 ? 1 : 0) + g) / 4, 1e-6);
 }
@@ -68,13 +68,15 @@ TEST(Textures, NamesResolveCaseInsensitivelyAndAMissingOneWarnsOnce) {
   write_png(dir / "maps" / "wall.png", 1, 1, {128, 128, 128});
   write_png(dir / "floor.png", 1, 1, {255, 0, 0});
   // Windows-style names: another case, backslashes.
-  test::write_file(dir / "m.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n"
-                                  "newmtl wall\nKd 0.8 0.8 0.8\nmap_Kd MAPS\\WALL.PNG\n"
-                                  "newmtl floor\nKd 0.8 0.8 0.8\nmap_Kd Floor.PNG\n"
-                                  "newmtl gone\nKd 0.7 0.7 0.7\nmap_Kd nowhere.png\n"
-                                  "newmtl gone2\nKd 0.6 0.6 0.6\nmap_Kd nowhere.png\n");
+  test::write_file(dir / "m.mtl",
+                   "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n"
+                   "newmtl wall\nKd 0.8 0.8 0.8\nmap_Kd MAPS\\WALL.PNG\n"
+                   "newmtl floor\nKd 0.8 0.8 0.8\nmap_Kd Floor.PNG\n"
+                   "newmtl gone\nKd 0.7 0.7 0.7\nmap_Kd nowhere.png\n"
+                   "newmtl gone2\nKd 0.6 0.6 0.6\nmap_Kd nowhere.png\n");
   std::string obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
-  for (const char* m : {"lamp", "wall", "floor", "gone", "gone2"}) obj += std::string("usemtl ") + m + "\nf 1/1 2/2 3/3\n";
+  for (const char* m : {"lamp", "wall", "floor", "gone", "gone2"})
+    obj += std::string("usemtl ") + m + "\nf 1/1 2/2 3/3\n";
   LoadResult lr = load_obj(test::write_file(dir / "s.obj", obj));
   ASSERT_EQ(lr.scene.textures.size(), 2u);
   EXPECT_NEAR(lr.scene.textures[size_t(lr.scene.materials[1].kd_map)].mean[0], 0.2158605, 1e-6);
@@ -89,10 +91,12 @@ TEST(Textures, NamesResolveCaseInsensitivelyAndAMissingOneWarnsOnce) {
   // An unreadable image is a warning too, and Kd is used.
   test::write_file(dir / "broken.png", "not a png");
   test::write_file(dir / "b.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\nmap_Kd broken.png\n");
-  LoadResult b = load_obj(test::write_file(dir / "b.obj", "mtllib b.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"));
+  LoadResult b =
+      load_obj(test::write_file(dir / "b.obj", "mtllib b.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl lamp\nf 1 2 3\n"));
   EXPECT_EQ(b.scene.materials[0].kd_map, -1);
-  EXPECT_TRUE(std::any_of(b.warnings.begin(), b.warnings.end(),
-                          [](const std::string& w) { return w.find("broken.png: texture cannot decode") != std::string::npos; }));
+  EXPECT_TRUE(std::any_of(b.warnings.begin(), b.warnings.end(), [](const std::string& w) {
+    return w.find("broken.png: texture cannot decode") != std::string::npos;
+  }));
 }
 
 TEST(Textures, JpegDecodes) {
@@ -174,7 +178,8 @@ TEST(Textures, RadiosityUsesTheTextureAveragedAroundEachVertex) {
   int checked = 0;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {
     const float3 p = sol.mesh.pos[v];
-    if (std::fabs(p.y - float(lr.scene.offset[1] * -1)) > 1e-4 || std::fabs(p.x) > 0.99f || std::fabs(p.z) > 0.99f) continue;
+    if (std::fabs(p.y - float(lr.scene.offset[1] * -1)) > 1e-4 || std::fabs(p.x) > 0.99f || std::fabs(p.z) > 0.99f)
+      continue;
     const double x = p.x + lr.scene.offset[0];
     // Which u the quad's s maps to depends on its winding; find it from the texture coordinates.
     double u = 0;
@@ -193,7 +198,8 @@ TEST(Textures, RadiosityUsesTheTextureAveragedAroundEachVertex) {
 }
 
 TEST(Textures, RealScenesFindTheirTextures) {
-  for (const auto& [rel, textures] : {std::pair<const char*, size_t>{"sponza/sponza.obj", 12}, {"sibenik/sibenik.obj", 3}}) {
+  for (const auto& [rel, textures] :
+       {std::pair<const char*, size_t>{"sponza/sponza.obj", 12}, {"sibenik/sibenik.obj", 3}}) {
     const std::string p = shared_scene(rel);
     TPDE_SKIP_WITHOUT_SHARED(p);
     LoadResult lr = load_obj(p);
@@ -270,8 +276,7 @@ TEST(Textures, MipLevelsKeepTheMean) {
       }
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(sum[c] / (double(w) * h), t.mean[c], 2e-6) << "level " << l;
   }
-  for (float u : {0.f, 0.013f, 0.5f, 0.999f, 3.7f})
-    EXPECT_EQ(mips.sample(0, u, 0.3f), sample_texture(t, u, 0.3f));
+  for (float u : {0.f, 0.013f, 0.5f, 0.999f, 3.7f}) EXPECT_EQ(mips.sample(0, u, 0.3f), sample_texture(t, u, 0.3f));
   // Level 1 of the red ramp: texel (x, y) is the mean of level-0 texels 2x and 2x + 1.
   const auto s = mips.sample(1, (7 + 0.5f) / 48, 0.5f);
   EXPECT_NEAR(s[0], 0.5 * (srgb_to_linear(uint8_t(14 * 255 / 95)) + srgb_to_linear(uint8_t(15 * 255 / 95))), 1e-6);
@@ -293,9 +298,11 @@ TEST(Textures, VertexReflectanceOfLargeTrianglesMatchesDenseSampling) {
   mat.kd_map = 0;
   scene.materials.push_back(mat);
   SampleMesh m;
-  const int n = 5;  // vertices per side
+  const int n = 5;                                                  // vertices per side
   const double ca = std::cos(0.4), sa = std::sin(0.4), step = 1.3;  // uv per grid step, rotated
-  auto uv_of = [&](int i, int j) { return float2{float(0.1 + step * (ca * i - sa * j)), float(0.2 + step * (sa * i + ca * j))}; };
+  auto uv_of = [&](int i, int j) {
+    return float2{float(0.1 + step * (ca * i - sa * j)), float(0.2 + step * (sa * i + ca * j))};
+  };
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       m.pos.push_back({float(i), float(j), 0.f});
@@ -362,7 +369,8 @@ TEST(Textures, BulkLookupsAreBilinearWrappedToTheBit) {
     std::vector<float> floats(bytes.size());
     for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = uint8_t(rng() & 0xFF), floats[i] = any(rng);
     for (const bool srgb : {true, false}) {
-      const LevelTexels L = srgb ? LevelTexels{w, h, bytes.data(), lut, nullptr} : LevelTexels{w, h, nullptr, nullptr, floats.data()};
+      const LevelTexels L =
+          srgb ? LevelTexels{w, h, bytes.data(), lut, nullptr} : LevelTexels{w, h, nullptr, nullptr, floats.data()};
       std::vector<float> u, v;
       for (float a : special)
         for (float b : special) u.push_back(a), v.push_back(b);
@@ -389,8 +397,8 @@ TEST(Textures, BulkLookupsAreBilinearWrappedToTheBit) {
               uint32_t a, b;
               std::memcpy(&a, &x[c][q], 4);
               std::memcpy(&b, &want[size_t(c)], 4);
-              ASSERT_EQ(a, b) << (loop ? "avx2 " : "scalar ") << w << "x" << h << (srgb ? " sRGB" : " float") << " lookup "
-                              << q << " of " << n << " at (" << u[q] << ", " << v[q] << ") channel " << c;
+              ASSERT_EQ(a, b) << (loop ? "avx2 " : "scalar ") << w << "x" << h << (srgb ? " sRGB" : " float")
+                              << " lookup " << q << " of " << n << " at (" << u[q] << ", " << v[q] << ") channel " << c;
             }
           }
         }

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "accuracy_check.h"
-#include "test_util.h"
 #include "common/vec.h"
+#include "test_util.h"
 #include "testkit/scene_gen.h"
 
 using namespace tpde;
@@ -198,7 +198,7 @@ TEST_P(InsideOutFurnace, InsideIsUnbiasedAtEveryVertex) {
 INSTANTIATE_TEST_SUITE_P(Windings, InsideOutFurnace,
                          ::testing::Values(Winding::InsideOut, Winding::InsideOutSixMeshes, Winding::Mixed),
                          [](const auto& info) {
-                           return info.param == Winding::InsideOut          ? "inside_out_one_mesh"
+                           return info.param == Winding::InsideOut            ? "inside_out_one_mesh"
                                   : info.param == Winding::InsideOutSixMeshes ? "inside_out_six_meshes"
                                                                               : "mixed_six_meshes";
                          });

@@ -20,23 +20,23 @@
 
 // Skips an OpenCL test where PoCL is absent, except under TPDE_REQUIRE_OPENCL (set by
 // scripts/test.sh, which installs PoCL), where its absence is a failure.
-#define TPDE_SKIP_WITHOUT_POCL()                                                                   \
-  do {                                                                                             \
-    if (!::tpde::pocl_available()) {                                                               \
+#define TPDE_SKIP_WITHOUT_POCL()                                                                      \
+  do {                                                                                                \
+    if (!::tpde::pocl_available()) {                                                                  \
       if (::tpde::test::opencl_required()) FAIL() << "TPDE_REQUIRE_OPENCL is set but PoCL is absent"; \
-      GTEST_SKIP() << "no PoCL platform";                                                          \
-    }                                                                                              \
+      GTEST_SKIP() << "no PoCL platform";                                                             \
+    }                                                                                                 \
   } while (0)
 
 // Skips a test whose ../shared scene is absent (an empty path or a missing file), except under
 // TPDE_REQUIRE_SHARED (set by .ci/run, which runs with ../shared beside the clone), where it fails.
-#define TPDE_SKIP_WITHOUT_SHARED(path)                                                             \
-  do {                                                                                             \
-    const std::string tpde_shared_path_ = (path);                                                  \
-    if (tpde_shared_path_.empty() || !std::filesystem::exists(tpde_shared_path_)) {                \
+#define TPDE_SKIP_WITHOUT_SHARED(path)                                                                                \
+  do {                                                                                                                \
+    const std::string tpde_shared_path_ = (path);                                                                     \
+    if (tpde_shared_path_.empty() || !std::filesystem::exists(tpde_shared_path_)) {                                   \
       if (std::getenv("TPDE_REQUIRE_SHARED")) FAIL() << "TPDE_REQUIRE_SHARED is set but a ../shared scene is absent"; \
-      GTEST_SKIP() << "../shared/scenes not present";                                              \
-    }                                                                                              \
+      GTEST_SKIP() << "../shared/scenes not present";                                                                 \
+    }                                                                                                                 \
   } while (0)
 
 namespace tpde::test {

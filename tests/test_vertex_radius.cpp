@@ -1,7 +1,7 @@
 // The disc radius per vertex (host/solve/vertex_radius.h): clips cut to a smaller radius are the
-// probes at that radius, and merged with probes of the other vertices those of all; both back ends and the oracle agree on discs of different radii; the
-// pilot gives a flat field the widest discs and a light's peak smaller ones, a curved surface
-// discs a fraction of its radius of curvature; --radius and --radius-rule sphere keep one radius.
+// probes at that radius, and merged with probes of the other vertices those of all; both back ends and the oracle agree
+// on discs of different radii; the pilot gives a flat field the widest discs and a light's peak smaller ones, a curved
+// surface discs a fraction of its radius of curvature; --radius and --radius-rule sphere keep one radius.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -108,7 +108,8 @@ TEST(VertexRadius, RepresentativesCutAndTheRestProbedMergeToTheProbesOfAll) {
     (rep ? reps_two_sided : rest_two_sided).push_back(two_sided[v]);
     (rep ? reps_r : rest_r).push_back(radii[v]);
   }
-  const DiscClips wide = compute_disc_clips(tracer, m, std::vector<float>(reps.size(), 0.6f), 30.f, reps_two_sided, &reps);
+  const DiscClips wide =
+      compute_disc_clips(tracer, m, std::vector<float>(reps.size(), 0.6f), 30.f, reps_two_sided, &reps);
   const DiscClips cut = clamp_clips(wide, reps_r);
   const DiscClips probed = compute_disc_clips(tracer, m, rest_r, 30.f, rest_two_sided, &rest, 0.6f);
   const DiscClips merged = merge_clips(m.size(), {{&cut, &reps}, {&probed, &rest}});
@@ -123,7 +124,7 @@ TEST(VertexRadius, RepresentativesCutAndTheRestProbedMergeToTheProbesOfAll) {
     EXPECT_EQ(a->clipped, b->clipped);
     EXPECT_EQ(a->fitted, b->fitted);
   }
-  EXPECT_GT(all.clipped(), m.size() / 4);  // the box's edges and corners
+  EXPECT_GT(all.clipped(), m.size() / 4);                                  // the box's edges and corners
   EXPECT_THROW(merge_clips(m.size(), {{&cut, &reps}}), std::logic_error);  // the rest in no part
 }
 
@@ -145,8 +146,8 @@ TEST(VertexRadius, TheSolvesDiscsAreEachDiscProbedToItsRadius) {
   const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
   ASSERT_GT(kPilotRepSpacing * r_max, 0.05f * 1.5f) << "the mesh (step 0.05) must be finer than the spacing";
   Tracer tracer(lr.scene);
-  const DiscClips all = compute_disc_clips(tracer, sol.mesh, sol.disc_radius, float(o.crease_degrees), sol.two_sided,
-                                           nullptr, r_max);
+  const DiscClips all =
+      compute_disc_clips(tracer, sol.mesh, sol.disc_radius, float(o.crease_degrees), sol.two_sided, nullptr, r_max);
   ASSERT_EQ(sol.disc_area.size(), all.front.area.size());
   for (size_t v = 0; v < sol.mesh.size(); ++v) {
     ASSERT_EQ(sol.disc_area[v], all.front.area[v]) << v;
@@ -250,8 +251,8 @@ TEST(VertexRadius, AFlatFieldGetsTheWidestDiscsAndALightsPeakSmallerOnes) {
     LoadResult lr = load_obj((dir / "box.obj").string());
     const Solution sol = solve(lr.scene, o);
     const float r_max = radius_bounds(default_radius(lr.scene, o.photons)).r_max;
-    const size_t widest = size_t(std::count_if(sol.disc_radius.begin(), sol.disc_radius.end(),
-                                               [&](float r) { return r >= 0.999f * r_max; }));
+    const size_t widest = size_t(
+        std::count_if(sol.disc_radius.begin(), sol.disc_radius.end(), [&](float r) { return r >= 0.999f * r_max; }));
     EXPECT_GT(widest, sol.mesh.size() * 8 / 10) << "of " << sol.mesh.size();
     EXPECT_NEAR(sol.stats.radius_max, r_max, 1e-6 * r_max);
   }
@@ -292,8 +293,8 @@ TEST(VertexRadius, ACurvedSurfaceKeepsItsDiscsAFractionOfItsRadiusOfCurvature) {
   // And the answer is what discs of those radii measure on the sphere (about -0.9% at radii near
   // 0.1), within 5 standard errors of the photon count plus the facets' allowance.
   const test::SphereMean m = test::sphere_furnace_mean(sol, o.photons);
-  std::printf("sphere at the pilot's radii: mean E %+.4f of exact, expected %+.4f, sigma %.4f\n", m.got - 1, m.expected - 1,
-              m.sigma);
+  std::printf("sphere at the pilot's radii: mean E %+.4f of exact, expected %+.4f, sigma %.4f\n", m.got - 1,
+              m.expected - 1, m.sigma);
   EXPECT_NEAR(m.got, m.expected, 5 * m.sigma + test::kSphereFacetAllowance);
 }
 

@@ -6,18 +6,18 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cctype>
 #include <cfloat>
 #include <charconv>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <stdexcept>
-#include <type_traits>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <optional>
+#include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include <tpde/version.h>
@@ -26,9 +26,9 @@ namespace tpde::cli {
 
 std::string flag_of(const std::string& setting) {
   static const std::map<std::string, std::string> flags = {
-      {"crease_degrees", "--crease-angle"}, {"max_edge", "--max-edge"}, {"max_bounces", "--max-bounces"},
-      {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},     {"sun_diameter", "--sun-diameter"},
-      {"target_error", "--target-error"},   {"time_limit", "--time-limit"},     {"direct_samples", "--direct-samples"}};
+      {"crease_degrees", "--crease-angle"}, {"max_edge", "--max-edge"},     {"max_bounces", "--max-bounces"},
+      {"patches_per_face", "--patches"},    {"tile_size", "--tile-size"},   {"sun_diameter", "--sun-diameter"},
+      {"target_error", "--target-error"},   {"time_limit", "--time-limit"}, {"direct_samples", "--direct-samples"}};
   const auto it = flags.find(setting);
   return it != flags.end() ? it->second : "--" + setting;
 }
@@ -114,9 +114,8 @@ T number(const std::string& flag, const std::string& text, const std::string& ra
 // one that 64 bits cannot hold.
 uint64_t byte_count(const std::string& flag, const std::string& text, const std::string& range) {
   static const std::map<std::string, double> units = {
-      {"B", 1.0},           {"K", 0x1p10},        {"KiB", 0x1p10},      {"M", 0x1p20},  {"MiB", 0x1p20},
-      {"G", 0x1p30},        {"GiB", 0x1p30},      {"T", 0x1p40},        {"TiB", 0x1p40}, {"kB", 1e3},
-      {"MB", 1e6},          {"GB", 1e9},          {"TB", 1e12}};
+      {"B", 1.0},    {"K", 0x1p10},   {"KiB", 0x1p10}, {"M", 0x1p20}, {"MiB", 0x1p20}, {"G", 0x1p30}, {"GiB", 0x1p30},
+      {"T", 0x1p40}, {"TiB", 0x1p40}, {"kB", 1e3},     {"MB", 1e6},   {"GB", 1e9},     {"TB", 1e12}};
   size_t cut = text.size();
   while (cut > 0 && std::isalpha(static_cast<unsigned char>(text[cut - 1]))) --cut;
   const auto unit = units.find(text.substr(cut));
@@ -167,10 +166,11 @@ bool parse_direction(const std::string& text, std::array<float, 3>& out) {
 }
 
 // The light flags: --sky, --up, --sun (with --sun-diameter) and --emit.
-void parse_lights(const std::string& sky, const std::string& up, const std::string& sun, const std::string& sun_diameter,
-                  const std::vector<std::string>& emit, Command& cmd) {
+void parse_lights(const std::string& sky, const std::string& up, const std::string& sun,
+                  const std::string& sun_diameter, const std::vector<std::string>& emit, Command& cmd) {
   Options& o = cmd.solve;
-  if (!sky.empty() && !parse_triple(sky, o.sky)) throw UsageError{"--sky: expected R,G,B or one value, got '" + sky + "'"};
+  if (!sky.empty() && !parse_triple(sky, o.sky))
+    throw UsageError{"--sky: expected R,G,B or one value, got '" + sky + "'"};
   if (!up.empty() && !parse_direction(up, o.up)) throw UsageError{"--up: expected X,Y,Z, got '" + up + "'"};
   // Checked with or without --sun: a value that means nothing is an error, not ignored.
   const float diameter = number<float>("--sun-diameter", sun_diameter, "must be a number from 0 to 90 (degrees)");
@@ -279,7 +279,8 @@ CLI::Option* one_of(CLI::Option* opt, const std::vector<std::string>& values) {
 // --camera's help, with what it is when left out.
 std::string camera_help(const std::string& fallback) {
   return "Eye, target and up (each X,Y,Z) and the vertical field of view (0 to 180 degrees), in quotes: "
-         "\"0,1,4;0,1,0;0,1,0;40\" (default: " + fallback + ")";
+         "\"0,1,4;0,1,0;0,1,0;40\" (default: " +
+         fallback + ")";
 }
 
 int usage_error(const std::string& what) {
@@ -290,15 +291,17 @@ int usage_error(const std::string& what) {
 }  // namespace
 
 int parse_render(int argc, char** argv, RenderCommand& cmd) {
-  CLI::App app{"tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without solving. "
-               "From the result's own camera it is the solve's image (glass included); textures are not in "
-               "the result, so a textured surface shows its vertices' radiosity.",
-               "tpde-cl render"};
+  CLI::App app{
+      "tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without solving. "
+      "From the result's own camera it is the solve's image (glass included); textures are not in "
+      "the result, so a textured surface shows its vertices' radiosity.",
+      "tpde-cl render"};
   app.formatter(std::make_shared<HelpFormatter>());
   std::string camera, size = "640x480", quantity = "radiosity", exposure;
   app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->type_name("FILE")->required();
   app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")
-      ->type_name("FILE")->required();
+      ->type_name("FILE")
+      ->required();
   app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
   app.add_option("--camera", camera, camera_help("the result's camera, else as tpde-cl chooses one"))
       ->type_name("EYE;TARGET;UP;FOV");
@@ -343,63 +346,75 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     if (throwing) throw ArgumentError(what);
     return usage_error(what);
   };
-  CLI::App app{"tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane (photon paths traced "
-               "with Embree, disc crossings counted per mesh vertex on the CPU or an OpenCL device). Irradiance and "
-               "radiosity are in W/m^2 per channel, scene units.\n"
-               "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
-               "tpde-cl"};
+  CLI::App app{
+      "tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane (photon paths traced "
+      "with Embree, disc crossings counted per mesh vertex on the CPU or an OpenCL device). Irradiance and "
+      "radiosity are in W/m^2 per channel, scene units.\n"
+      "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
+      "tpde-cl"};
   app.formatter(std::make_shared<HelpFormatter>());
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random",
-              radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere", camera, size = "640x480", quantity = "radiosity";
+              radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere", camera, size = "640x480",
+              quantity = "radiosity";
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
-  std::string photons = "1000000", radius, seed = "1", passes = "1", replicates = std::to_string(o.replicates), max_edge, crease = "30", bounces = "64";
+  std::string photons = "1000000", radius, seed = "1", passes = "1", replicates = std::to_string(o.replicates),
+              max_edge, crease = "30", bounces = "64";
   std::string pretest = o.plucker ? "plucker" : "exact";
   std::string direct = o.direct == Direct::Rays ? "rays" : "photons", direct_samples = std::to_string(o.direct_samples);
-  std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto",
-      max_vertices;
+  std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto", max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
-  bool no_concave = false, no_boundary = false, no_crease = false, no_fit = false,
-       no_contact = false;
-  app.add_option("scene", cmd.scene, "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)")
+  bool no_concave = false, no_boundary = false, no_crease = false, no_fit = false, no_contact = false;
+  app.add_option("scene", cmd.scene,
+                 "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)")
       ->type_name("FILE");
-  app.add_option("--device", device, "cpu | pocl | opencl | opencl:P:D | auto (the first GPU or accelerator OpenCL device, else cpu)")
-      ->type_name("DEVICE")->capture_default_str();
+  app.add_option("--device", device,
+                 "cpu | pocl | opencl | opencl:P:D | auto (the first GPU or accelerator OpenCL device, else cpu)")
+      ->type_name("DEVICE")
+      ->capture_default_str();
   app.add_flag("--list-devices", cmd.list_devices, "List OpenCL platforms and devices, then exit");
   one_of(app.add_option("--estimator", estimator,
                         "tpde (discs crossed by photon paths) or photonmap (impacts in a sphere, for comparison)"),
          {"tpde", "photonmap"});
-  one_of(app.add_option("--sampler", sampler,
-                        "sobol (the first draws of each photon from a scrambled Sobol sequence) or random (pseudo-random)"),
+  one_of(app.add_option(
+             "--sampler", sampler,
+             "sobol (the first draws of each photon from a scrambled Sobol sequence) or random (pseudo-random)"),
          {"sobol", "random"});
   app.add_option("--photons", photons, "Photons to trace (1 to 2^64-1; 1e6, 4M, 2.5k: counts take k, M, G, T)")
-      ->type_name("COUNT")->capture_default_str();
+      ->type_name("COUNT")
+      ->capture_default_str();
   app.add_option("--radius", radius,
                  "Disc radius in scene units at every vertex, 1e-18 to 1e18 (default: one per vertex, by "
                  "--radius-rule)")
       ->type_name("LENGTH");
-  one_of(app.add_option("--radius-rule", radius_rule,
-                        "Without --radius: pilot (each vertex's radius from the first photons: the least noise plus "
-                        "smoothing bias, from 1/4 to 5 times the sphere rule's) or sphere (0.038 R (photons / 1e6)^(-1/6) "
-                        "everywhere, R the bounding-sphere radius)"),
-         {"pilot", "sphere"});
+  one_of(
+      app.add_option("--radius-rule", radius_rule,
+                     "Without --radius: pilot (each vertex's radius from the first photons: the least noise plus "
+                     "smoothing bias, from 1/4 to 5 times the sphere rule's) or sphere (0.038 R (photons / 1e6)^(-1/6) "
+                     "everywhere, R the bounding-sphere radius)"),
+      {"pilot", "sphere"});
   one_of(app.add_option("--direct", direct,
                         "rays: the direct light by shadow rays at every vertex, the discs counting only light after a "
                         "diffuse bounce; photons: everything from the discs (the paper)"),
          {"rays", "photons"});
-  app.add_option("--direct-samples", direct_samples,
-                 "With --direct rays: shadow-ray samples per vertex side, at least (1 to 1048576; up to 8x where noisy)")
-      ->type_name("COUNT")->capture_default_str();
+  app.add_option(
+         "--direct-samples", direct_samples,
+         "With --direct rays: shadow-ray samples per vertex side, at least (1 to 1048576; up to 8x where noisy)")
+      ->type_name("COUNT")
+      ->capture_default_str();
   app.add_option("--seed", seed, "Random seed (0 to 2^64-1); the same seed gives the same output")
-      ->type_name("COUNT")->capture_default_str();
+      ->type_name("COUNT")
+      ->capture_default_str();
   app.add_option("--passes", passes, "Trace and estimate in this many passes, whose sums add up (1 to --photons)")
-      ->type_name("COUNT")->capture_default_str();
+      ->type_name("COUNT")
+      ->capture_default_str();
   app.add_option("--replicates", replicates,
                  "Sobol photons: at least this many passes, each scrambled independently, whose spread gives the "
                  "error bars (1 to 4096; 1: one scramble, bars too wide)")
-      ->type_name("COUNT")->capture_default_str();
+      ->type_name("COUNT")
+      ->capture_default_str();
   app.add_option("--target-error", target_error,
                  "Trace rounds of --photons until the relative error (noise and disc bias, RMS by area) is at most "
                  "this (1e-6 to 1, e.g. 0.02 for 2%; default: one round); stops sooner, saying so, where bias and "
@@ -417,15 +432,19 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                         "auto: after a first estimate, split triangles where the light changes and estimate the new "
                         "vertices from the same photons; none: keep the mesh as loaded (and --max-edge)"),
          {"auto", "none"});
-  app.add_option("--max-vertices", max_vertices, "Budget of sample vertices for --refine auto, 1 to 2^32-1 (default 500000)")
+  app.add_option("--max-vertices", max_vertices,
+                 "Budget of sample vertices for --refine auto, 1 to 2^32-1 (default 500000)")
       ->type_name("COUNT");
   app.add_option("--crease-angle", crease, "Split vertex normals where faces differ by more (0 to 180 degrees)")
-      ->type_name("DEGREES")->capture_default_str();
+      ->type_name("DEGREES")
+      ->capture_default_str();
   app.add_option("--max-bounces", bounces, "Safety cap on a photon's bounces (1 to 2^64-1)")
-      ->type_name("COUNT")->capture_default_str();
+      ->type_name("COUNT")
+      ->capture_default_str();
   app.add_option("--threads", threads, "Worker threads, 1 to 4096 (default: all cores)")->type_name("COUNT");
-  app.add_option("-o,--output", cmd.output,
-                 "Output mesh, by extension: .ply, .glb or .gltf (default: SCENE's name with .ply, in the current folder)")
+  app.add_option(
+         "-o,--output", cmd.output,
+         "Output mesh, by extension: .ply, .glb or .gltf (default: SCENE's name with .ply, in the current folder)")
       ->type_name("FILE");
   app.add_option("--stats", cmd.stats, "Write run statistics as JSON (default: none)")->type_name("FILE");
   app.add_flag("--ascii", cmd.ascii, "Write ASCII PLY instead of binary little-endian");
@@ -452,11 +471,13 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                  "finite and 0 or more (or one value for grey; default: none)")
       ->type_name("X,Y,Z:R,G,B");
   app.add_option("--sun-diameter", sun_diameter, "Angular diameter of the sun, 0 to 90 degrees")
-      ->type_name("DEGREES")->capture_default_str();
+      ->type_name("DEGREES")
+      ->capture_default_str();
   app.add_option("--emit", emit,
                  "Material NAME emits this radiance (or one value for grey), W/(m^2 sr), each 0 or 1.2e-38 to 1e38, "
                  "as its Ke would; repeatable (default: the materials' own Ke)")
-      ->type_name("NAME=R,G,B")->allow_extra_args(false);
+      ->type_name("NAME=R,G,B")
+      ->allow_extra_args(false);
   one_of(app.add_option("--pretest", pretest,
                         "exact (the disc test on every candidate segment) or plucker (first the paper's Plücker test "
                         "against a triangle around the disc, skipping 8 segments at a time that miss it); the same "
@@ -468,7 +489,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   app.add_flag("--no-boundary-fix", no_boundary,
                "Turn off the unreachable-region correction (paper 3.6.2): every crossing then takes the whole disc's "
                "area, so discs cut by a surface read low");
-  app.add_flag("--no-crease-fix", no_crease, "Turn off the crease correction: discs are then not clipped to the free space where surfaces meet, so "
+  app.add_flag("--no-crease-fix", no_crease,
+               "Turn off the crease correction: discs are then not clipped to the free space where surfaces meet, so "
                "edges and corners read low (paper fig. 14)");
   app.add_flag("--no-moment-fit", no_fit,
                "Turn off the local-linear fit at clipped discs: they then read the mean over their free region, "
@@ -483,7 +505,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                "Emitters emit from both sides of their faces (default: along the counter-clockwise normal only)");
   app.add_option("--patches", patches, "Direction patches per cube-face edge, 1 to 64 (default: from radius and rays)")
       ->type_name("COUNT");
-  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 8 today)")->type_name("COUNT");
+  app.add_option("--slabs", slabs, "Depth slabs per direction patch, 1 to 64 (default: chosen, 8 today)")
+      ->type_name("COUNT");
   app.add_option("--tile-size", tile,
                  "Vertices per tile, 1 to 4096 (default: 256 on the CPU path and on an OpenCL CPU device such as PoCL, "
                  "fewer where a thread would get under 8 tiles; 64 on other OpenCL devices). A vertex's sums do not "
@@ -501,15 +524,17 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   // --help in groups, as README's tables read.
   const std::pair<const char*, std::vector<const char*>> groups[] = {
       {"Photons and the estimate",
-       {"--photons", "--seed", "--passes", "--replicates", "--target-error", "--time-limit", "--radius", "--radius-rule", "--direct",
-        "--direct-samples", "--estimator", "--sampler", "--max-bounces", "--pretest"}},
+       {"--photons", "--seed", "--passes", "--replicates", "--target-error", "--time-limit", "--radius",
+        "--radius-rule", "--direct", "--direct-samples", "--estimator", "--sampler", "--max-bounces", "--pretest"}},
       {"Mesh", {"--refine", "--max-edge", "--max-vertices", "--crease-angle"}},
       {"Light", {"--sky", "--up", "--sun", "--sun-diameter", "--emit", "--two-sided-emitters"}},
-      {"Outputs", {"--output", "--stats", "--ascii", "--image", "--exr-float", "--camera", "--size", "--image-quantity",
-                   "--exposure", "--quiet"}},
+      {"Outputs",
+       {"--output", "--stats", "--ascii", "--image", "--exr-float", "--camera", "--size", "--image-quantity",
+        "--exposure", "--quiet"}},
       {"Device and memory", {"--device", "--list-devices", "--threads", "--memory"}},
       {"The paper's estimator and its corrections",
-       {"--one-sided", "--no-concave-fix", "--no-boundary-fix", "--no-crease-fix", "--no-moment-fit", "--no-contact-split"}},
+       {"--one-sided", "--no-concave-fix", "--no-boundary-fix", "--no-crease-fix", "--no-moment-fit",
+        "--no-contact-split"}},
       {"Tuning", {"--patches", "--slabs", "--tile-size"}}};
   for (const auto& [group, names] : groups)
     for (const char* name : names)
@@ -548,7 +573,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     set_option("--replicates", "replicates", replicates, o.replicates);
     set_option("--target-error", "target_error", target_error, o.target_error);
     set_option("--time-limit", "time_limit", time_limit, o.time_limit);
-    if (!target_error.empty() && o.target_error == 0) throw UsageError{"--target-error: " + option_range("target_error")};
+    if (!target_error.empty() && o.target_error == 0)
+      throw UsageError{"--target-error: " + option_range("target_error")};
     if (!time_limit.empty() && o.time_limit == 0) throw UsageError{"--time-limit: " + option_range("time_limit")};
     set_option("--max-edge", "max_edge", max_edge, o.max_edge);
     set_option("--crease-angle", "crease_degrees", crease, o.crease_degrees);
@@ -567,7 +593,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     if (!tile.empty() && o.tile_size == 0) throw UsageError{"--tile-size: must be a whole number from 1 to 4096"};
     if (!radius.empty() && o.radius == 0)
       throw UsageError{"--radius: must be a length from 1e-18 to 1e18 scene units (leave it out for the default)"};
-    if (!max_edge.empty() && o.max_edge == 0) throw UsageError{"--max-edge: must be a length from 1e-18 to 1e18 scene units"};
+    if (!max_edge.empty() && o.max_edge == 0)
+      throw UsageError{"--max-edge: must be a length from 1e-18 to 1e18 scene units"};
     if (!threads.empty()) {
       cmd.threads = number<int>("--threads", threads, "must be a whole number from 1 to 4096");
       if (cmd.threads < 1 || cmd.threads > 4096) throw UsageError{"--threads: must be a whole number from 1 to 4096"};
@@ -577,7 +604,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     if (!camera.empty()) cmd.render.camera = parse_camera(camera);
     parse_lights(sky, up, sun, sun_diameter, emit, cmd);
     // A diameter with no sun to give it would be ignored: refused, as every ignored value is.
-    if (app.count("--sun-diameter") && sun.empty()) throw UsageError{"--sun-diameter: needs --sun (it sizes the sun's disc)"};
+    if (app.count("--sun-diameter") && sun.empty())
+      throw UsageError{"--sun-diameter: needs --sun (it sizes the sun's disc)"};
     validate(o);
   } catch (const UsageError& e) {
     return fail(e.what);

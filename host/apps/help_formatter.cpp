@@ -15,7 +15,8 @@ namespace {
 
 // Characters as a terminal shows them: UTF-8 continuation bytes take no column.
 size_t columns(const std::string& s) {
-  return size_t(std::count_if(s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+  return size_t(
+      std::count_if(s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
 }
 
 }  // namespace
@@ -36,7 +37,7 @@ size_t help_width() {
 std::string wrap_text(const std::string& text, size_t width, size_t indent) {
   std::string out;
   size_t used = indent;  // columns on the current line, its indent included
-  bool fresh = true;  // nothing on the current line yet but its indent
+  bool fresh = true;     // nothing on the current line yet but its indent
   auto new_line = [&] {
     out += '\n';
     out.append(indent, ' ');

@@ -50,9 +50,11 @@ void check_output_paths(const std::vector<std::pair<std::string, std::string>>& 
     const fs::path dir = fs::absolute(path, ec).parent_path();
     if (!fs::is_directory(dir, ec)) throw OutputPathError(flag + ": the folder " + dir.string() + " does not exist");
     for (const std::string& in : inputs)
-      if (identity(in) == id && !id.chardev) throw OutputPathError(flag + ": " + path + " is the input " + in + "; it would be overwritten");
+      if (identity(in) == id && !id.chardev)
+        throw OutputPathError(flag + ": " + path + " is the input " + in + "; it would be overwritten");
     for (const auto& [other, oid] : seen)
-      if (oid == id && !id.chardev) throw OutputPathError(flag + ": names the same file as " + other + " (" + path + ")");
+      if (oid == id && !id.chardev)
+        throw OutputPathError(flag + ": names the same file as " + other + " (" + path + ")");
     seen.emplace_back(flag, id);
   }
 }

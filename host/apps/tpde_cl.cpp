@@ -76,8 +76,9 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   // Every stage that took 5% of the run or more, the longest first (the refinement's figure
   // holds its own estimates and shadow rays; the shadow rays' holds the refinement's too).
   std::vector<std::pair<double, const char*>> stages = {
-      {s.trace_seconds, "trace"},          {s.pilot_seconds, "pilot"},           {s.clip_seconds, "crease probes"},
-      {s.contact_seconds, "contact splits"}, {s.estimate_seconds, "estimate"},   {s.direct_seconds, "shadow rays"},
+      {s.trace_seconds, "trace"},        {s.pilot_seconds, "pilot"},
+      {s.clip_seconds, "crease probes"}, {s.contact_seconds, "contact splits"},
+      {s.estimate_seconds, "estimate"},  {s.direct_seconds, "shadow rays"},
       {s.refine_seconds, "refinement"}};
   std::stable_sort(stages.begin(), stages.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   std::string took;
@@ -90,15 +91,16 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   std::snprintf(line, sizeof line,
                 "%llu photons, %llu segments (%llu B each), %llu vertices, r = %g; total %.3f s%s%s; %llu candidates, "
                 "%llu hits",
-                (unsigned long long)s.photons, (unsigned long long)s.segments,
-                (unsigned long long)s.bytes_per_segment, (unsigned long long)s.vertices, s.radius, s.total_seconds,
-                took.empty() ? "" : ": ", took.c_str(), (unsigned long long)s.candidates, (unsigned long long)s.hits);
+                (unsigned long long)s.photons, (unsigned long long)s.segments, (unsigned long long)s.bytes_per_segment,
+                (unsigned long long)s.vertices, s.radius, s.total_seconds, took.empty() ? "" : ": ", took.c_str(),
+                (unsigned long long)s.candidates, (unsigned long long)s.hits);
   log(line);
   // As the rounds judge their target (solution.h): no error is claimed over no lit side, nor from
   // too few crossings to have a spread (one photon's is 0).
   const bool measured = s.error_sides > 0 && s.hits >= kMinCrossings * s.error_sides;
   char error[160];
-  if (measured && !s.stopped_by.empty() && s.round_error > 0)  // what the rounds judged: the last round's, before any refinement
+  if (measured && !s.stopped_by.empty() &&
+      s.round_error > 0)  // what the rounds judged: the last round's, before any refinement
     std::snprintf(error, sizeof error, "relative error %.3g%%%s", 100 * s.round_error,
                   s.refine_rounds ? " (before the refinement)" : "");
   else if (measured)
@@ -131,8 +133,8 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
                   "relative error over %llu vertex sides, by area: rms %.3g%% (noise %.3g%%, disc bias %.3g%%), median "
                   "%.3g%%, 90%% %.3g%%, 99%% %.3g%%, max %.3g%%%s",
                   (unsigned long long)s.error_sides, 100 * s.error_rms, 100 * s.error_noise, 100 * s.error_bias,
-                  100 * s.error_p50, 100 * s.error_p90,
-                  100 * s.error_p99, 100 * s.error_max, measured ? "" : " (too few disc crossings to be trusted)");
+                  100 * s.error_p50, 100 * s.error_p90, 100 * s.error_p99, 100 * s.error_max,
+                  measured ? "" : " (too few disc crossings to be trusted)");
     log(line);
   }
   if (s.error_outliers) {
@@ -145,8 +147,10 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
                     (unsigned long long)m.sides, 100 * m.area);
       names += b;
     }
-    if (s.error_outlier_meshes.size() > 3) names += ", " + std::to_string(s.error_outlier_meshes.size() - 3) + " more meshes";
-    std::snprintf(line, sizeof line, "%llu vertex side%s with an error above %.0f%% (left out of those figures): %.2g%% of the area; %s",
+    if (s.error_outlier_meshes.size() > 3)
+      names += ", " + std::to_string(s.error_outlier_meshes.size() - 3) + " more meshes";
+    std::snprintf(line, sizeof line,
+                  "%llu vertex side%s with an error above %.0f%% (left out of those figures): %.2g%% of the area; %s",
                   (unsigned long long)s.error_outliers, s.error_outliers == 1 ? "" : "s", 100 * kOutlierError,
                   100 * s.error_outlier_area, names.c_str());
     log(line);
@@ -231,8 +235,8 @@ int run_render(cli::RenderCommand& cmd) {
   if (!cmd.quiet) {
     char exposure[64];
     std::snprintf(exposure, sizeof exposure, "%.6g", image.exposure);
-    std::cerr << "tpde-cl: wrote " << cmd.image << " (" << image.width << "x" << image.height << ", exposure " << exposure
-              << ", --camera \"" << format_camera(image.camera) << "\")\n";
+    std::cerr << "tpde-cl: wrote " << cmd.image << " (" << image.width << "x" << image.height << ", exposure "
+              << exposure << ", --camera \"" << format_camera(image.camera) << "\")\n";
   }
   return 0;
 }

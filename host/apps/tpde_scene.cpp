@@ -34,10 +34,12 @@ int main(int argc, char** argv) {
   big->add_option("--boxes", br.boxes, "Number of boxes")->capture_default_str();
   big->add_option("--seed", br.seed, "Placement seed")->capture_default_str();
   FurnishedRoom fr;
-  auto* fur = app.add_subcommand("furnished-room", "A meeting room with tables and chairs of many small parts, two ceiling lamps");
+  auto* fur = app.add_subcommand("furnished-room",
+                                 "A meeting room with tables and chairs of many small parts, two ceiling lamps");
   fur->add_option("output", out, "OBJ to write")->required();
   fur->add_option("--tables", fr.tables, "Tables in a row")->capture_default_str();
-  fur->add_option("--chairs-per-side", fr.chairs_per_side, "Chairs along each long side of a table")->capture_default_str();
+  fur->add_option("--chairs-per-side", fr.chairs_per_side, "Chairs along each long side of a table")
+      ->capture_default_str();
   fur->add_option("--segments", fr.segments, "Sides of each leg's cylinder")->capture_default_str();
   try {
     app.parse(argc, argv);

@@ -59,7 +59,9 @@ struct HugeAlloc {
     ::new (static_cast<void*>(p)) U(std::forward<A>(a)...);
   }
   template <class U>
-  bool operator==(const HugeAlloc<U>&) const { return true; }
+  bool operator==(const HugeAlloc<U>&) const {
+    return true;
+  }
 
  private:
   static size_t mapped_length(size_t bytes) { return (bytes + 4095) / 4096 * 4096; }

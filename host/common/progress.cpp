@@ -11,8 +11,14 @@
 namespace tpde {
 
 Progress::Progress(std::string phase, uint64_t total, ProgressSink sink, std::string unit)
-    : phase_(std::move(phase)), unit_(std::move(unit)), total_(total), enabled_(sink.print && total > 0),
-      tty_(isatty(2) != 0), monitor_(sink.monitor), start_(std::chrono::steady_clock::now()), last_(start_) {
+    : phase_(std::move(phase)),
+      unit_(std::move(unit)),
+      total_(total),
+      enabled_(sink.print && total > 0),
+      tty_(isatty(2) != 0),
+      monitor_(sink.monitor),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {
   check_cancel(monitor_);
 }
 
@@ -53,8 +59,8 @@ void Progress::print(uint64_t done, bool final) {
   int pct = int(100.0 * double(done) / double(total_));
   const std::string run = run_eta().after(left);  // the steps after this phase, where a solve has them
   if (tty_)
-    std::fprintf(stderr, "\r%-10s %3d%%  %.3g %s/s  %.0f s left%s   %s", phase_.c_str(), pct, rate, unit_.c_str(),
-                 left, run.c_str(), final ? "\n" : "");
+    std::fprintf(stderr, "\r%-10s %3d%%  %.3g %s/s  %.0f s left%s   %s", phase_.c_str(), pct, rate, unit_.c_str(), left,
+                 run.c_str(), final ? "\n" : "");
   else
     std::fprintf(stderr, "tpde-cl: %s %d%% (%.3g %s/s, %.1f s%s)\n", phase_.c_str(), pct, rate, unit_.c_str(), s,
                  run.c_str());

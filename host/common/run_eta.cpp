@@ -55,8 +55,10 @@ std::string RunEta::after(double phase_left) const {
   if (!refining_) {
     if (passes_ == 0 || passes_done_ == 0) return "";  // rounds of unknown count, or no pass timed yet
     const double mean = pass_seconds_ / double(passes_done_);
-    const double left = std::max(phase_left, mean - in_step) + mean * double(passes_ - std::min(passes_, passes_done_ + 1));
-    return refines_ ? " · " + seconds_text(left) + " to the refinement" : " · run: about " + seconds_text(left) + " left";
+    const double left =
+        std::max(phase_left, mean - in_step) + mean * double(passes_ - std::min(passes_, passes_done_ + 1));
+    return refines_ ? " · " + seconds_text(left) + " to the refinement"
+                    : " · run: about " + seconds_text(left) + " left";
   }
   // The refinement's rounds end where one adds under a thousandth of the mesh, which no earlier
   // round foretells (their additions rise, then fall, by the scene): the line says how far it is

@@ -17,7 +17,7 @@ class RunEta {
   void pass_done(double seconds);
   void refinement_begins();
   void round_done(uint64_t added);  // a refinement round ended, having added this many vertices
-  void end();  // the steps are over: progress lines show their own phase alone
+  void end();                       // the steps are over: progress lines show their own phase alone
   // What a progress line adds to its own phase's time left, e.g. " · 12 s to the refinement",
   // given that phase's own seconds left; empty outside a solve's steps.
   std::string after(double phase_left) const;

@@ -17,13 +17,13 @@ constexpr int kSobolDims = 8;
 namespace sobol_detail {
 
 struct Poly {
-  int s;            // degree
-  uint32_t a;       // inner coefficients a_1 .. a_{s-1}, a_1 the highest bit
-  uint32_t m[5];    // initial direction integers m_1 .. m_s
+  int s;          // degree
+  uint32_t a;     // inner coefficients a_1 .. a_{s-1}, a_1 the highest bit
+  uint32_t m[5];  // initial direction integers m_1 .. m_s
 };
 constexpr Poly kPolys[kSobolDims - 1] = {
-    {1, 0, {1}},          {2, 1, {1, 3}},          {3, 1, {1, 3, 1}},           {3, 2, {1, 1, 1}},
-    {4, 1, {1, 1, 3, 3}}, {4, 4, {1, 3, 5, 13}},   {5, 2, {1, 1, 5, 5, 17}},
+    {1, 0, {1}},          {2, 1, {1, 3}},        {3, 1, {1, 3, 1}},        {3, 2, {1, 1, 1}},
+    {4, 1, {1, 1, 3, 3}}, {4, 4, {1, 3, 5, 13}}, {5, 2, {1, 1, 5, 5, 17}},
 };
 
 using Table = std::array<std::array<uint32_t, 32>, kSobolDims>;

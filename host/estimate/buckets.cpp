@@ -42,8 +42,8 @@ void refit(V& v, size_t n) {
 // crossings lost). Fills, per segment, its patch and first slab, and
 // `first` as the prefix sum of the copies. The per-segment loop (with the frames' lookups,
 // inlined) is compiled for AVX2 too (common/isa_clones.h).
-void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc,
-                       size_t lo, size_t hi) {
+void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc, size_t lo,
+                       size_t hi) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     const int S = F.slabs;
     const float reach = F.R + radius;  // the discs' sphere
@@ -86,8 +86,8 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
 // Stage 2. Every copy's segment and cell within its sub-patch's grid: its line's point on the
 // binning plane; kDropped off the grid (no disc of that slab can be crossed there, frames.h) or in
 // a cell the mask leaves clear. Compiled for AVX2 too, as stage 1.
-void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask,
-                     BucketScratch& sc, size_t lo, size_t hi) {
+void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc, size_t lo,
+                     size_t hi) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     const uint32_t S = uint32_t(F.slabs);
     for (size_t i = lo; i < hi; ++i) {
@@ -236,7 +236,8 @@ void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals,
                    const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch, Progress* progress) {
   // Ray and slot indices are 32-bit (they go to the device): refuse a pass they cannot index.
   if (segs.size() >= UINT32_MAX / 4)
-    throw std::runtime_error("a pass of " + std::to_string(segs.size()) + " segments is more than the buckets' 32-bit "
+    throw std::runtime_error("a pass of " + std::to_string(segs.size()) +
+                             " segments is more than the buckets' 32-bit "
                              "indices hold: use more passes");
   // Scratch and output arrays keep their capacity from the previous pass: the memory is already
   // faulted in (a pass of the throughput room touches ~0.7 GB, at ~0.9 s per GiB even on huge pages).

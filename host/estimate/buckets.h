@@ -21,16 +21,16 @@ struct RayBuckets {
   template <class T>
   using Array = std::vector<T, HugeAlloc<T>>;
   int patches_per_face = 0, slabs = 1, channels = 3;
-  size_t segments = 0;  // segments binned; ray_count() counts their stored copies
-  size_t dropped = 0;   // copies not stored: off the grid, or in a cell no disc reads
-  size_t count = 0;     // copies stored
-  std::vector<dev::TpPatch> patches;          // the frames' (frames.h)
-  Array<uint32_t> cell_start;                 // per cell, first copy; one extra at the end
+  size_t segments = 0;                          // segments binned; ray_count() counts their stored copies
+  size_t dropped = 0;                           // copies not stored: off the grid, or in a cell no disc reads
+  size_t count = 0;                             // copies stored
+  std::vector<dev::TpPatch> patches;            // the frames' (frames.h)
+  Array<uint32_t> cell_start;                   // per cell, first copy; one extra at the end
   Array<float> ox, oy, oz, dx, dy, dz, t1, t2;  // origin, unit direction, first hit, second surface
-  Array<uint32_t> mesh;                       // first-hit mesh (kNoMesh: none)
-  Array<uint32_t> origin;                     // scene triangle the segment leaves (kNoTri: none)
-  Array<float> w;                             // `channels` floats of power per copy (RGB or grey)
-  std::vector<float4> tri_n;                  // unit normal of every scene triangle
+  Array<uint32_t> mesh;                         // first-hit mesh (kNoMesh: none)
+  Array<uint32_t> origin;                       // scene triangle the segment leaves (kNoTri: none)
+  Array<float> w;                               // `channels` floats of power per copy (RGB or grey)
+  std::vector<float4> tri_n;                    // unit normal of every scene triangle
   size_t ray_count() const { return count; }
   size_t bytes() const;
 };

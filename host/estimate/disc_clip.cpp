@@ -14,21 +14,25 @@
 #include <stdexcept>
 
 #include "common/huge_alloc.h"
-#include "disc_math.h"
-#include "estimate_vertex.h"
-#include "estimate/moment_fit.h"
-#include "trace/tracer.h"
 #include "common/vec.h"
+#include "disc_math.h"
+#include "estimate/moment_fit.h"
+#include "estimate_vertex.h"
+#include "trace/tracer.h"
 
 namespace tpde {
 using namespace dev;
 double sector_boundary_angle(int k) {
   const double p = 4.0 * k / TP_SECTORS;
   double x, y;
-  if (p <= 1) x = 1 - p, y = p;
-  else if (p <= 2) x = -(p - 1), y = 2 - p;
-  else if (p <= 3) x = -(3 - p), y = -(p - 2);
-  else x = p - 3, y = -(4 - p);
+  if (p <= 1)
+    x = 1 - p, y = p;
+  else if (p <= 2)
+    x = -(p - 1), y = 2 - p;
+  else if (p <= 3)
+    x = -(3 - p), y = -(p - 2);
+  else
+    x = p - 3, y = -(4 - p);
   double a = std::atan2(y, x);
   return a < 0 || (p >= 2 && a == 0) ? a + 2 * M_PI : a;
 }
@@ -69,7 +73,8 @@ std::vector<std::pair<size_t, size_t>> same_position_groups(const SampleMesh& m,
                                    std::bit_cast<uint32_t>(m.pos[v].z)};
   };
   std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
+  std::sort(order.begin(), order.end(),
+            [&](uint32_t a, uint32_t b) { return key(a) < key(b) || (key(a) == key(b) && a < b); });
   std::vector<std::pair<size_t, size_t>> groups;
   for (size_t i = 0; i < order.size();) {
     size_t j = i + 1;
@@ -82,13 +87,14 @@ std::vector<std::pair<size_t, size_t>> same_position_groups(const SampleMesh& m,
 
 // The free radius of every sector of one side (`n` the side's normal, u and w the disc basis of
 // the vertex), or an empty vector when nothing clips that side.
-std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& face_n, const std::vector<uint32_t>& near,
-                              float3 p, float3 n, bool front, float3 inward, float3 u, float3 w, float r,
-                              float hair_r, float cos_crease, const std::vector<float4>& dirs) {
+std::vector<float> probe_side(const Tracer& tracer, const std::vector<float3>& face_n,
+                              const std::vector<uint32_t>& near, float3 p, float3 n, bool front, float3 inward,
+                              float3 u, float3 w, float r, float hair_r, float cos_crease,
+                              const std::vector<float4>& dirs) {
   // The hair is the plane tolerance of a disc of radius hair_r, 1e-3 hair_r or the rounding of the
   // vertex's coordinates if larger (an offset below that would be lost).
-  const float3 o = surface_start(tracer.scene(), face_n, near, p, n, front, inward, tp_plane_tolerance(1e-3f * hair_r, p),
-                               cos_crease);
+  const float3 o = surface_start(tracer.scene(), face_n, near, p, n, front, inward,
+                                 tp_plane_tolerance(1e-3f * hair_r, p), cos_crease);
   std::vector<float> rho(TP_SECTORS);
   float3 d[TP_SECTORS];
   for (int k = 0; k < TP_SECTORS; ++k) d[k] = normalize(u * dirs[k].x + w * dirs[k].y);
@@ -226,9 +232,8 @@ DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r,
                             std::move(two_sided), only);
 }
 
-DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii,
-                             float crease_degrees, std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only,
-                             float hair_radius) {
+DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii, float crease_degrees,
+                             std::vector<uint8_t> two_sided, const std::vector<uint32_t>* only, float hair_radius) {
   // The vertices probed (all, or `only`), by position k in the result.
   const size_t n = only ? only->size() : m.size();
   auto vertex = [&](size_t k) { return only ? (*only)[k] : uint32_t(k); };

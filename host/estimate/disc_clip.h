@@ -12,8 +12,8 @@
 #include <cstdint>
 #include <vector>
 
-#include <tpde/types.h>
 #include <tpde/sample_mesh.h>
+#include <tpde/types.h>
 
 namespace tpde {
 
@@ -26,8 +26,8 @@ struct ClipSide {
   // Per sample vertex: the local-linear fit's row (moment_fit.h), {0, 0, 0} for a whole disc or
   // one that keeps the plain estimate.
   std::vector<std::array<double, 3>> fit;
-  size_t clipped = 0;            // vertices whose disc this side is clipped
-  size_t fitted = 0;             // of those, the ones that take the fit
+  size_t clipped = 0;  // vertices whose disc this side is clipped
+  size_t fitted = 0;   // of those, the ones that take the fit
 };
 
 struct DiscClips {
@@ -59,9 +59,9 @@ DiscClips whole_discs(const SampleMesh& m, std::vector<float> radii, std::vector
 // probed to hair_radius and cut to their radii: clamp_clips).
 DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, float r, float crease_degrees,
                              std::vector<uint8_t> two_sided = {}, const std::vector<uint32_t>* only = nullptr);
-DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii,
-                             float crease_degrees, std::vector<uint8_t> two_sided = {},
-                             const std::vector<uint32_t>* only = nullptr, float hair_radius = 0.f);
+DiscClips compute_disc_clips(const Tracer& tracer, const SampleMesh& m, std::vector<float> radii, float crease_degrees,
+                             std::vector<uint8_t> two_sided = {}, const std::vector<uint32_t>* only = nullptr,
+                             float hair_radius = 0.f);
 
 // The clips of `wide` (probed to radii no smaller than `radii`) cut to `radii` (per vertex): each
 // sector's free radius clamped to the vertex's radius, which is what probing to that radius finds

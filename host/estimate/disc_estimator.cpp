@@ -17,8 +17,7 @@ float plane_tolerance(float radius) { return 1e-3f * radius; }
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays) {
   DiscSetup ds;
   ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.concave_fix && o.crease_fix ? TP_CONCAVE_NEAR : 0u) |
-             (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) |
-             (o.plucker ? TP_PLUCKER : 0u);
+             (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) | (o.plucker ? TP_PLUCKER : 0u);
   ds.buckets.radius = radius;
   ds.buckets.scene_radius = scene_radius;
   ds.buckets.patches_per_face = o.patches_per_face;
@@ -87,8 +86,9 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
     sums.sum[v][0] += out_.sum[i].x, sums.sum[v][1] += out_.sum[i].y, sums.sum[v][2] += out_.sum[i].z;
     sums.sum_back[v][0] += out_.sum_back[i].x, sums.sum_back[v][1] += out_.sum_back[i].y;
     sums.sum_back[v][2] += out_.sum_back[i].z;
-    for (auto [dst, src] : {std::pair{&sums.mom_u, &out_.mom_u}, std::pair{&sums.mom_v, &out_.mom_v},
-                            std::pair{&sums.mom_u_back, &out_.mom_u_back}, std::pair{&sums.mom_v_back, &out_.mom_v_back}})
+    for (auto [dst, src] :
+         {std::pair{&sums.mom_u, &out_.mom_u}, std::pair{&sums.mom_v, &out_.mom_v},
+          std::pair{&sums.mom_u_back, &out_.mom_u_back}, std::pair{&sums.mom_v_back, &out_.mom_v_back}})
       (*dst)[v][0] += (*src)[i].x, (*dst)[v][1] += (*src)[i].y, (*dst)[v][2] += (*src)[i].z;
     sums.sq[v][0] += out_.sq[i].x, sums.sq[v][1] += out_.sq[i].y, sums.sq[v][2] += out_.sq[i].z;
     sums.sq_back[v][0] += out_.sq_back[i].x, sums.sq_back[v][1] += out_.sq_back[i].y;

@@ -19,9 +19,9 @@ namespace tpde {
 
 // The radii are the clips' (DiscClips::radius, one per vertex); buckets.radius is a typical one.
 struct DiscSetup {
-  uint32_t flags = 0;        // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER
-  BucketParams buckets;      // typical radius and scene radius, patches, slabs, channels
-  uint32_t tile_size = 0;    // 0: the back end's preferred_tile_size
+  uint32_t flags = 0;      // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER
+  BucketParams buckets;    // typical radius and scene radius, patches, slabs, channels
+  uint32_t tile_size = 0;  // 0: the back end's preferred_tile_size
 };
 
 // The disc term of the plane tolerance, 1e-3 r: each vertex takes the larger of it and the

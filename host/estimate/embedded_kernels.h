@@ -5,4 +5,4 @@
 namespace tpde {
 // The full source of kernels/NAME (with the shared headers inlined); throws if unknown.
 std::string_view embedded_kernel(std::string_view name);
-}
+}  // namespace tpde

@@ -20,7 +20,7 @@ class Progress;
 
 // The radii and plane tolerances are per vertex (Tiles::vrad).
 struct EstimateParams {
-  uint32_t flags = 0;      // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER (kernels/estimate_vertex.h)
+  uint32_t flags = 0;            // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER (kernels/estimate_vertex.h)
   Progress* progress = nullptr;  // counts tiles
 };
 
@@ -36,14 +36,14 @@ inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles&
 
 // Per vertex, in tile order.
 struct EstimateOutput {
-  std::vector<float4> sum;      // RGB power of the crossing segments, times (free area / reachable area)
-  std::vector<float4> sum_back; // the same for crossings from the back (two-sided vertices)
+  std::vector<float4> sum;       // RGB power of the crossing segments, times (free area / reachable area)
+  std::vector<float4> sum_back;  // the same for crossings from the back (two-sided vertices)
   // Clipped sides: the same sums times the crossing point's (u, v) / r, the fit's first moments.
   std::vector<float4> mom_u, mom_v, mom_u_back, mom_v_back;
   std::vector<float4> sq, sq_back;  // the sums of the squared weights, front and back
-  std::vector<uint32_t> hits;   // crossings counted, front
+  std::vector<uint32_t> hits;       // crossings counted, front
   std::vector<uint32_t> hits_back;
-  std::vector<uint32_t> cand;   // segments tested after bucketing
+  std::vector<uint32_t> cand;       // segments tested after bucketing
   std::vector<uint32_t> corrected;  // crossings whose origin plane cut the disc (boundary correction)
   void reset(size_t n);
 };

@@ -21,17 +21,53 @@ namespace {
 
 // The estimate kernel's arguments, in order, as kernels/estimate.cl names them.
 enum Arg {
-  kParams, kVpos, kVnrm, kVside, kVrad, kSectors, kSectorDir, kTileEntryStart, kEntries, kPatches, kCellStart,
-  kRayOx, kRayOy, kRayOz, kRayDx, kRayDy, kRayDz, kRayT1, kRayT2, kRayMesh, kRayOrigin, kTriN, kRayW,
-  kOutSum, kOutSumBack, kOutMomU, kOutMomV, kOutMomUBack, kOutMomVBack, kOutSq, kOutSqBack, kOutHits, kOutHitsBack,
-  kOutCand, kOutCorrected, kArgCount
+  kParams,
+  kVpos,
+  kVnrm,
+  kVside,
+  kVrad,
+  kSectors,
+  kSectorDir,
+  kTileEntryStart,
+  kEntries,
+  kPatches,
+  kCellStart,
+  kRayOx,
+  kRayOy,
+  kRayOz,
+  kRayDx,
+  kRayDy,
+  kRayDz,
+  kRayT1,
+  kRayT2,
+  kRayMesh,
+  kRayOrigin,
+  kTriN,
+  kRayW,
+  kOutSum,
+  kOutSumBack,
+  kOutMomU,
+  kOutMomV,
+  kOutMomUBack,
+  kOutMomVBack,
+  kOutSq,
+  kOutSqBack,
+  kOutHits,
+  kOutHitsBack,
+  kOutCand,
+  kOutCorrected,
+  kArgCount
 };
 constexpr std::array<const char*, kArgCount> kArgNames = {
-    "params",  "vpos",  "vnrm",  "vside",   "vrad",  "sectors",      "sector_dir", "tile_entry_start", "entries",
-    "patches", "cell_start", "ray_ox", "ray_oy", "ray_oz", "ray_dx", "ray_dy", "ray_dz", "ray_t1", "ray_t2",
-    "ray_mesh", "ray_origin", "tri_n", "ray_w", "out_sum", "out_sum_back", "out_mom_u", "out_mom_v",
-    "out_mom_u_back", "out_mom_v_back", "out_sq", "out_sq_back", "out_hits", "out_hits_back", "out_cand",
-    "out_corrected"};
+    "params",         "vpos",      "vnrm",         "vside",
+    "vrad",           "sectors",   "sector_dir",   "tile_entry_start",
+    "entries",        "patches",   "cell_start",   "ray_ox",
+    "ray_oy",         "ray_oz",    "ray_dx",       "ray_dy",
+    "ray_dz",         "ray_t1",    "ray_t2",       "ray_mesh",
+    "ray_origin",     "tri_n",     "ray_w",        "out_sum",
+    "out_sum_back",   "out_mom_u", "out_mom_v",    "out_mom_u_back",
+    "out_mom_v_back", "out_sq",    "out_sq_back",  "out_hits",
+    "out_hits_back",  "out_cand",  "out_corrected"};
 
 static_assert(sizeof(TpEstimateParams) == 32 && alignof(TpEstimateParams) == 4, "TpEstimateParams is ABI");
 static_assert(sizeof(TpPatch) == 96 && alignof(TpPatch) == 16, "TpPatch is ABI");
@@ -51,7 +87,8 @@ class ClEstimator final : public Estimator {
             device_.getInfo<CL_DEVICE_NAME>() + ")";
     max_alloc_ = device_.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
     max_group_ = kernel_.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(device_);
-    if (device_.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU) cpu_units_ = device_.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+    if (device_.getInfo<CL_DEVICE_TYPE>() & CL_DEVICE_TYPE_CPU)
+      cpu_units_ = device_.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
   }
 
   std::string name() const override { return name_; }
@@ -70,7 +107,8 @@ class ClEstimator final : public Estimator {
     if (n == 0) return;
     if (t.tile_size > max_group_)
       throw OptionError("tile_size", "tiles of " + std::to_string(t.tile_size) +
-                                         " vertices exceed the device's work-group limit (" + std::to_string(max_group_) + ")");
+                                         " vertices exceed the device's work-group limit (" +
+                                         std::to_string(max_group_) + ")");
     set_vertex_inputs(t, b);
     const size_t total = b.ray_count(), per_chunk = rays_per_chunk(t, b);
     const bool chunked = per_chunk < total;
@@ -119,8 +157,8 @@ class ClEstimator final : public Estimator {
   void check_arguments() {
     const cl_uint count = kernel_.getInfo<CL_KERNEL_NUM_ARGS>();
     if (count != kArgCount)
-      throw std::runtime_error("OpenCL kernel 'estimate' takes " + std::to_string(count) + " arguments, the host passes " +
-                               std::to_string(kArgCount));
+      throw std::runtime_error("OpenCL kernel 'estimate' takes " + std::to_string(count) +
+                               " arguments, the host passes " + std::to_string(kArgCount));
     for (cl_uint a = 0; a < count; ++a) {
       std::string name = kernel_.getArgInfo<CL_KERNEL_ARG_NAME>(a);
       name.erase(std::find(name.begin(), name.end(), '\0'), name.end());
@@ -141,9 +179,11 @@ class ClEstimator final : public Estimator {
     queue_.enqueueReadBuffer(buf, CL_TRUE, 0, sizeof device, device);
     for (int k = 0; k < TP_ABI_WORDS; ++k)
       if (host[k] != device[k])
-        throw std::runtime_error("OpenCL device " + device_.getInfo<CL_DEVICE_NAME>() + " lays out the kernel's structs "
-                                 "differently from the host (word " + std::to_string(k) + ": " + std::to_string(device[k]) +
-                                 " against " + std::to_string(host[k]) + ")");
+        throw std::runtime_error("OpenCL device " + device_.getInfo<CL_DEVICE_NAME>() +
+                                 " lays out the kernel's structs "
+                                 "differently from the host (word " +
+                                 std::to_string(k) + ": " + std::to_string(device[k]) + " against " +
+                                 std::to_string(host[k]) + ")");
   }
 
   // Bytes per vertex of an output argument (out_sum .. out_corrected, in EstimateOutput's order).
@@ -190,17 +230,19 @@ class ClEstimator final : public Estimator {
   // allocation and all of them the budget.
   size_t rays_per_chunk(const Tiles& t, const RayBuckets& b) {
     const size_t n = t.vpos.size();
-    fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + 8 * sizeof(float4) + 4 * sizeof(uint32_t)) + t.sectors.size() * sizeof(float) +
-                   t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 + t.entries.size() * sizeof(uint4) +
-                   b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4 + b.tri_n.size() * sizeof(float4);
+    fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + 8 * sizeof(float4) + 4 * sizeof(uint32_t)) +
+                   t.sectors.size() * sizeof(float) + t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 +
+                   t.entries.size() * sizeof(uint4) + b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4 +
+                   b.tri_n.size() * sizeof(float4);
     ray_bytes_ = 8 * sizeof(float) + 2 * sizeof(uint32_t) + size_t(b.channels) * sizeof(float);
     // The largest per-ray array is the power (channels floats), and each chunk carries TP_LANES
     // rays of padding.
     size_t per_chunk = std::max<size_t>(1, max_alloc_ / (size_t(b.channels) * sizeof(float)) - TP_LANES);
     if (budget_ > 0) {
       if (budget_ <= fixed_bytes_ + ray_bytes_ * 1024)
-        throw std::runtime_error("the memory budget of " + std::to_string(budget_) + " bytes is too small for the device data (" +
-                                 std::to_string(fixed_bytes_) + " bytes before any ray)");
+        throw std::runtime_error("the memory budget of " + std::to_string(budget_) +
+                                 " bytes is too small for the device data (" + std::to_string(fixed_bytes_) +
+                                 " bytes before any ray)");
       per_chunk = std::min(per_chunk, size_t((budget_ - fixed_bytes_) / ray_bytes_) - TP_LANES);
     }
     return std::min(per_chunk, std::max<size_t>(b.ray_count(), 1));
@@ -228,8 +270,8 @@ class ClEstimator final : public Estimator {
                     co.mom_u_back.data(), co.mom_v_back.data(), co.sq.data(),    co.sq_back.data(),
                     co.hits.data(),       co.hits_back.data(),  co.cand.data(),  co.corrected.data()};
     for (int a = kOutSum; a <= kOutCorrected; ++a)
-      queue_.enqueueReadBuffer(outputs_[a - kOutSum], a == kOutCorrected ? CL_TRUE : CL_FALSE, 0, n * output_size(Arg(a)),
-                               host[a - kOutSum]);
+      queue_.enqueueReadBuffer(outputs_[a - kOutSum], a == kOutCorrected ? CL_TRUE : CL_FALSE, 0,
+                               n * output_size(Arg(a)), host[a - kOutSum]);
     inputs_.resize(keep);  // this chunk's ray buffers
   }
 

@@ -1,7 +1,7 @@
 // The CPU path: a TBB loop over tiles; within a tile, entry by entry over its vertices, running
 // the shared per-vertex functions (the same order of work per vertex as the OpenCL kernel).
-#include <tbb/parallel_for.h>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
@@ -34,14 +34,13 @@ class CpuEstimator final : public Estimator {
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
     out.reset(t.vpos.size());
     const TpEstimateParams prm = device_params(p, t, b);
-    const TpRays rays{b.patches.data(), b.cell_start.data(), b.ox.data(),   b.oy.data(),     b.oz.data(),
-                      b.dx.data(),      b.dy.data(),         b.dz.data(),   b.t1.data(),     b.t2.data(),
+    const TpRays rays{b.patches.data(), b.cell_start.data(), b.ox.data(),    b.oy.data(), b.oz.data(),
+                      b.dx.data(),      b.dy.data(),         b.dz.data(),    b.t1.data(), b.t2.data(),
                       b.mesh.data(),    b.origin.data(),     b.tri_n.data(), b.w.data()};
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
-    const TpOutputs dst{out.sum.data(),       out.sum_back.data(),   out.mom_u.data(),
-                        out.mom_v.data(),     out.mom_u_back.data(), out.mom_v_back.data(),
-                        out.sq.data(),        out.sq_back.data(),    out.hits.data(),
-                        out.hits_back.data(), out.cand.data(),       out.corrected.data()};
+    const TpOutputs dst{out.sum.data(),        out.sum_back.data(),   out.mom_u.data(), out.mom_v.data(),
+                        out.mom_u_back.data(), out.mom_v_back.data(), out.sq.data(),    out.sq_back.data(),
+                        out.hits.data(),       out.hits_back.data(),  out.cand.data(),  out.corrected.data()};
     static const auto tile_fn = __builtin_cpu_supports("avx2") ? estimate_tile_avx2 : estimate_tile_baseline;
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       tile_fn(t, tile, rays, sec, prm, dst);
@@ -53,7 +52,8 @@ class CpuEstimator final : public Estimator {
 }  // namespace
 
 void EstimateOutput::reset(size_t n) {
-  for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back}) assign_huge(*a, n, float4{0, 0, 0, 0});
+  for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back})
+    assign_huge(*a, n, float4{0, 0, 0, 0});
   for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint32_t(0));
 }
 

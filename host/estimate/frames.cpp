@@ -17,9 +17,12 @@ namespace {
 float3 cube_dir(int face, float a, float b) {
   float s = (face & 1) ? -1.f : 1.f;
   switch (face >> 1) {
-    case 0: return normalize(float3{s, a, b});
-    case 1: return normalize(float3{b, s, a});
-    default: return normalize(float3{a, b, s});
+    case 0:
+      return normalize(float3{s, a, b});
+    case 1:
+      return normalize(float3{b, s, a});
+    default:
+      return normalize(float3{a, b, s});
   }
 }
 
@@ -64,9 +67,8 @@ struct Extent {
 
 // The extents of direction patch k's sub-patches (ext[k * S ..]): a footprint per vertex, compiled
 // for AVX2 too (common/isa_clones.h).
-void patch_extents(const BucketFrames& F, size_t k, const std::vector<float4>& vpos,
-                   const std::vector<float4>& vnrm, const std::vector<uint4>& vside,
-                   const std::vector<float>& vrad, std::vector<Extent>& ext) {
+void patch_extents(const BucketFrames& F, size_t k, const std::vector<float4>& vpos, const std::vector<float4>& vnrm,
+                   const std::vector<uint4>& vside, const std::vector<float>& vrad, std::vector<Extent>& ext) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     const int S = F.slabs;
     const TpPatch& p0 = F.patches[k * S];
@@ -133,9 +135,9 @@ uint32_t size_grids(BucketFrames& F, const std::vector<Extent>& ext, const Bucke
   for (size_t k = 0; k < F.patches.size(); ++k)
     if (!ext[k].empty()) square += square_cells(k);
   // Never below 1: shorter cells would break the per-side and total cell limits above.
-  F.cell_aspect = bp.cell_aspect > 0.f ? std::max(1.f, bp.cell_aspect)
-                                       : choose_cell_aspect(double(bp.expected_rays) * kCopiesPerSegment /
-                                                            std::max(square, 1.0));
+  F.cell_aspect = bp.cell_aspect > 0.f
+                      ? std::max(1.f, bp.cell_aspect)
+                      : choose_cell_aspect(double(bp.expected_rays) * kCopiesPerSegment / std::max(square, 1.0));
   uint32_t cells = 0;
   for (size_t k = 0; k < F.patches.size(); ++k) {
     TpPatch& p = F.patches[k];
@@ -193,8 +195,8 @@ float choose_cell_aspect(double rays_per_cell) {
 BucketFrames make_frames(const std::vector<float4>& vpos, const std::vector<float4>& vnrm,
                          const std::vector<uint4>& vside, const std::vector<float>& vrad, const BucketParams& bp) {
   BucketFrames F;
-  F.patches_per_face =
-      bp.patches_per_face > 0 ? bp.patches_per_face : choose_patches_per_face(bp.radius, bp.scene_radius, bp.expected_rays);
+  F.patches_per_face = bp.patches_per_face > 0 ? bp.patches_per_face
+                                               : choose_patches_per_face(bp.radius, bp.scene_radius, bp.expected_rays);
   F.slabs = bp.slabs > 0 ? bp.slabs : kDefaultSlabs;
   F.radius = 0.f;
   for (float r : vrad) F.radius = std::max(F.radius, r);

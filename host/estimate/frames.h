@@ -18,13 +18,13 @@
 namespace tpde {
 
 struct BucketParams {
-  float radius = 0.f;        // a typical disc radius (the median), for the patch count and the cells
+  float radius = 0.f;  // a typical disc radius (the median), for the patch count and the cells
   float scene_radius = 1.f;
   int patches_per_face = 0;  // cube-map cells per face edge; 0 chooses from radius and ray count
   int slabs = 0;             // depth slabs per direction patch; 0 chooses
   int channels = 3;          // power floats per ray: 3 (RGB), or 1 when every material is grey
   float cell_scale = 0.5f;   // grid cell width / a typical widened footprint radius (bench/buckets.sh)
-  float cell_aspect = 0.f;   // grid cell height (along V) / width, at least 1; 0 chooses from the expected rays per cell
+  float cell_aspect = 0.f;  // grid cell height (along V) / width, at least 1; 0 chooses from the expected rays per cell
   size_t expected_rays = 0;  // segments per pass, for the patch count and the cell budget (0: unknown)
 };
 
@@ -38,7 +38,7 @@ struct BucketFrames {
   std::vector<float> bound;           // slabs + 1 bounds, shared by adjacent slabs
   // The lookups of every segment's copies, inline so that the bucket build's loops, compiled for
   // AVX2 too, compile them with it (buckets.cpp).
-  int slab_of(float z) const {        // the slab holding depth z (clamped)
+  int slab_of(float z) const {  // the slab holding depth z (clamped)
     int j = std::clamp(int(std::floor((z + R) / thick)), 0, slabs - 1);
     while (j > 0 && z < bound[j]) --j;
     while (j < slabs - 1 && z >= bound[j + 1]) ++j;

@@ -15,7 +15,8 @@ namespace {
 // What each sector's moments need of its angles [a0, a1], the same for every vertex: computed
 // once, so that no vertex computes its own sines and cosines.
 struct SectorTerms {
-  double d, dsin2, dsin, dcos, dsin_sq;  // a1 - a0, sin 2a1 - sin 2a0, sin a1 - sin a0, cos a0 - cos a1, sin^2 a1 - sin^2 a0
+  double d, dsin2, dsin, dcos,
+      dsin_sq;  // a1 - a0, sin 2a1 - sin 2a0, sin a1 - sin a0, cos a0 - cos a1, sin^2 a1 - sin^2 a0
 };
 const std::array<SectorTerms, TP_SECTORS>& sector_terms() {
   static const std::array<SectorTerms, TP_SECTORS> t = [] {

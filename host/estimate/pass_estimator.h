@@ -24,9 +24,9 @@ struct VertexSums {
   // Over the passes, the sum of the square of each pass's own sum: the spread between passes
   // scrambled independently (solve/replicate_error.h).
   std::vector<std::array<double, 3>> pass_sq, pass_sq_back;
-  std::vector<uint64_t> hits, hits_back;        // crossings (impacts) counted, front and back
-  std::vector<uint64_t> cand;                   // segments (impacts) tested
-  std::vector<uint64_t> corrected;              // crossings that took the boundary correction's area
+  std::vector<uint64_t> hits, hits_back;  // crossings (impacts) counted, front and back
+  std::vector<uint64_t> cand;             // segments (impacts) tested
+  std::vector<uint64_t> corrected;        // crossings that took the boundary correction's area
   // The arrays' storage advised to use huge pages (common/huge_alloc.h), because zeroing them would
   // otherwise fault them in 4 KiB at a time on one core.
   explicit VertexSums(size_t n = 0) {

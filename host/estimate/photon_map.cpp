@@ -12,9 +12,9 @@ namespace tpde {
 namespace {
 
 struct Impacts {
-  std::vector<float> xyz;   // positions
-  std::vector<float> dir;   // incoming directions
-  std::vector<float> w;     // RGB power
+  std::vector<float> xyz;  // positions
+  std::vector<float> dir;  // incoming directions
+  std::vector<float> w;    // RGB power
   size_t kdtree_get_point_count() const { return xyz.size() / 3; }
   float kdtree_get_pt(size_t i, size_t d) const { return xyz[3 * i + d]; }
   template <class Box>
@@ -94,7 +94,8 @@ PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, c
   res.hits_back.assign(m.size(), 0);
   res.cand.assign(m.size(), 0);
   tbb::parallel_for(size_t(0), m.size(), [&](size_t v) {
-    Accumulator acc{imp, radii[v] * radii[v], m.nrm[v].x, m.nrm[v].y, m.nrm[v].z, !two_sided.empty() && two_sided[v] != 0};
+    Accumulator acc{imp,        radii[v] * radii[v], m.nrm[v].x,
+                    m.nrm[v].y, m.nrm[v].z,          !two_sided.empty() && two_sided[v] != 0};
     const float q[3] = {m.pos[v].x, m.pos[v].y, m.pos[v].z};
     tree.radiusSearchCustomCallback(q, acc, nanoflann::SearchParams(32, 0.f, false));
     res.sum[v] = {acc.sum[0], acc.sum[1], acc.sum[2]};
@@ -114,7 +115,8 @@ PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, std::vector<float
   for (size_t v = 0; v < mesh.size(); ++v) area_[v] = float(M_PI) * radius_[v] * radius_[v];
 }
 
-void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&, ProgressSink) {
+void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&,
+                                  ProgressSink) {
   const PhotonMapResult pm = photon_map_estimate(segs, mesh_, radius_, two_sided_);
   c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;
@@ -122,7 +124,8 @@ void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCo
     for (int k = 0; k < 3; ++k) {
       sums.sum[v][k] += pm.sum[v][k], sums.sum_back[v][k] += pm.sum_back[v][k];
       sums.sq[v][k] += pm.sq[v][k], sums.sq_back[v][k] += pm.sq_back[v][k];
-      sums.pass_sq[v][k] += pm.sum[v][k] * pm.sum[v][k], sums.pass_sq_back[v][k] += pm.sum_back[v][k] * pm.sum_back[v][k];
+      sums.pass_sq[v][k] += pm.sum[v][k] * pm.sum[v][k],
+          sums.pass_sq_back[v][k] += pm.sum_back[v][k] * pm.sum_back[v][k];
     }
     sums.hits[v] += pm.hits[v];
     sums.hits_back[v] += pm.hits_back[v];

@@ -130,8 +130,8 @@ void mark_footprints(const TpPatch& p, const Rect& r, const std::vector<Rect>& f
 // rectangle to its own footprint). Its loop over the vertices and patches (tp_patch_cells, inlined)
 // is the pairing's cost, so it is compiled for AVX2 too (common/isa_clones.h; mark_footprints and
 // normal_cone are not inlined and stay baseline).
-void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last,
-                  std::vector<uint4>& out, CellMask& mask) {
+void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t last, std::vector<uint4>& out,
+                  CellMask& mask) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     const int S = B.slabs;
     const size_t P = B.patches.size() / size_t(S);
@@ -159,14 +159,15 @@ void tile_entries(const Tiles& T, const BucketFrames& B, size_t first, size_t la
         int u0, u1, v0, v1;
         const int two_sided = (T.vside[v].w & TP_TWO_SIDED) != 0u;
         if (!tp_patch_cells(&B.patches[k * S + j], c, nn, two_sided, T.vrad[v], &u0, &u1, &v0, &v1)) continue;
-        U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0), V1[j] = std::max(V1[j], v1);
+        U0[j] = std::min(U0[j], u0), U1[j] = std::max(U1[j], u1), V0[j] = std::min(V0[j], v0),
+        V1[j] = std::max(V1[j], v1);
         fp[j].push_back(Rect{u0, u1, v0, v1});
         serves[j] |= 1u << (uint32_t(v - first) * 32u / groups);
       }
       for (int j = 0; j < S; ++j) {
         if (U1[j] < 0) continue;
-        const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]), uint32_t(V0[j]) << 16 | uint32_t(V1[j]),
-                      serves[j]};
+        const uint4 e{uint32_t(k * S + j), uint32_t(U0[j]) << 16 | uint32_t(U1[j]),
+                      uint32_t(V0[j]) << 16 | uint32_t(V1[j]), serves[j]};
         out.push_back(e);
         mark_footprints(B.patches[k * S + j], Rect(e), fp[j], mask, edges);
       }

@@ -15,12 +15,12 @@ struct DiscClips;
 
 struct Tiles {
   uint32_t tile_size = 64;
-  std::vector<uint32_t> order;       // tile-order position -> sample vertex
-  std::vector<float4> vpos, vnrm;    // in tile order; vpos.w: mesh id (bits), vnrm.w: front free area
-  std::vector<dev::uint4> vside;     // in tile order: clips, back area, TP_TWO_SIDED (estimate_vertex.h)
-  std::vector<float> vrad;           // in tile order: disc radius
-  std::vector<float> sectors;        // free radii of clipped discs (see disc_clip.h)
-  std::vector<float4> sector_dir;    // sector mid-lines and widths
+  std::vector<uint32_t> order;     // tile-order position -> sample vertex
+  std::vector<float4> vpos, vnrm;  // in tile order; vpos.w: mesh id (bits), vnrm.w: front free area
+  std::vector<dev::uint4> vside;   // in tile order: clips, back area, TP_TWO_SIDED (estimate_vertex.h)
+  std::vector<float> vrad;         // in tile order: disc radius
+  std::vector<float> sectors;      // free radii of clipped discs (see disc_clip.h)
+  std::vector<float4> sector_dir;  // sector mid-lines and widths
   // The pairing, once per solve (pair_tiles): per tile, its entries (patch, u0 << 16 | u1,
   // v0 << 16 | v1, the bits of the vertices it serves: tp_entry_serves); and those of this pass,
   // whose cells hold rays (drop_empty_entries).

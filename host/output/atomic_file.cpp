@@ -93,8 +93,8 @@ void fill_stream(const std::string& path, std::ofstream& f, const std::function<
 std::string make_temporary(const std::filesystem::path& target, int* slot) {
   const std::filesystem::path dir = target.parent_path();
   for (;;) {
-    const std::string tmp = (dir / (".tpde-" + std::to_string(getpid()) + "-" +
-                                    std::to_string(g_sequence.fetch_add(1)) + ".tmp")).string();
+    const std::string tmp =
+        (dir / (".tpde-" + std::to_string(getpid()) + "-" + std::to_string(g_sequence.fetch_add(1)) + ".tmp")).string();
     *slot = reserve(tmp);  // registered before it exists: an interrupt cannot leave it behind
     const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <string>
 #include <sstream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -48,7 +48,8 @@ Camera parse_camera(const std::string& text) {
   std::istringstream f(parts[3]);
   char rest;
   if (!(f >> c.fov_degrees) || (f >> rest)) throw OptionError("camera", "bad field of view '" + parts[3] + "'");
-  if (!(c.fov_degrees > 0 && c.fov_degrees < 180)) throw OptionError("camera", "the field of view must lie between 0 and 180 degrees");
+  if (!(c.fov_degrees > 0 && c.fov_degrees < 180))
+    throw OptionError("camera", "the field of view must lie between 0 and 180 degrees");
   if (length(cross(c.target - c.eye, c.up)) == 0.f) throw OptionError("camera", "up is parallel to the view");
   return c;
 }
@@ -151,7 +152,8 @@ std::optional<Camera> interior_camera(const Scene& s) {
 // most of the scene (a backdrop, a ground plane: the Mori knob's curved sheet and its light panel),
 // as a bounding sphere (centre relative to the scene's, radius); all of it where too little is left.
 std::pair<float3, float> subject_sphere(const Scene& s) {
-  std::vector<float3> lo(s.meshes.size(), float3{INFINITY, INFINITY, INFINITY}), hi(s.meshes.size(), float3{-INFINITY, -INFINITY, -INFINITY});
+  std::vector<float3> lo(s.meshes.size(), float3{INFINITY, INFINITY, INFINITY}),
+      hi(s.meshes.size(), float3{-INFINITY, -INFINITY, -INFINITY});
   for (size_t k = 0; k < s.meshes.size(); ++k)
     for (uint32_t t = s.meshes[k].first_tri; t < s.meshes[k].first_tri + s.meshes[k].tri_count; ++t)
       for (uint32_t v : s.triangles[t].v) {

@@ -3,12 +3,12 @@
 // in memory and then written to the stream in one piece (which may be a pipe).
 #include <tpde/output.h>
 
+#include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
-#include <Imath/half.h>
 
 #include <algorithm>
 #include <cstring>

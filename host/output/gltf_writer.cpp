@@ -99,7 +99,8 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   if (has_glass(scene, m)) {
     std::vector<float> t;
     t.reserve(3 * m.size());
-    for (uint32_t k : m.material) t.insert(t.end(), scene.materials[k].transmit.begin(), scene.materials[k].transmit.end());
+    for (uint32_t k : m.material)
+      t.insert(t.end(), scene.materials[k].transmit.begin(), scene.materials[k].transmit.end());
     prim.attributes["_TRANSMITTANCE"] = add_floats(g, t, 3);
   }
   if (std::find(sol.two_sided.begin(), sol.two_sided.end(), uint8_t(1)) != sol.two_sided.end()) {

@@ -28,7 +28,9 @@ size_t type_size(const std::string& t) {
   return 0;
 }
 
-bool is_integer_type(const std::string& t) { return type_size(t) && t.find("float") == std::string::npos && t != "double"; }
+bool is_integer_type(const std::string& t) {
+  return type_size(t) && t.find("float") == std::string::npos && t != "double";
+}
 
 // The range of an integer type, so that ASCII values are held to what the type can hold.
 void integer_range(const std::string& t, double& lo, double& hi) {
@@ -100,7 +102,8 @@ class Parser {
       bool ended = false;
       if (!header_line(line, size_t(limits_.max_line))) fail(line_, "the header has no end_header line");
       ++line_;
-      if (bytes_ > kMaxHeader) fail(line_, "a header longer than " + std::to_string(kMaxHeader) + " bytes (an endless input?)");
+      if (bytes_ > kMaxHeader)
+        fail(line_, "a header longer than " + std::to_string(kMaxHeader) + " bytes (an endless input?)");
       std::istringstream l(line);
       std::string k;
       l >> k;
@@ -138,7 +141,8 @@ class Parser {
         if (!words.empty() && words[0] == "list") {
           if (words.size() != 4) fail(line_, "a list property needs a count type, an item type and a name");
           p.count_type = words[1], p.type = words[2], p.name = words[3];
-          if (!is_integer_type(p.count_type)) fail(line_, "the list count type '" + p.count_type + "' is not an integer type");
+          if (!is_integer_type(p.count_type))
+            fail(line_, "the list count type '" + p.count_type + "' is not an integer type");
         } else {
           if (words.size() != 2) fail(line_, "a property needs a type and a name");
           p.type = words[0], p.name = words[1];
@@ -180,19 +184,22 @@ class Parser {
       uint64_t per = 0;
       for (const auto& p : e.properties) {
         const uint64_t items = e.name == "face" && !p.count_type.empty() ? 3 : 0;  // a face has 3 corners at least
-        per += ascii ? 1 + items : (p.count_type.empty() ? type_size(p.type) : type_size(p.count_type) + items * type_size(p.type));
+        per += ascii ? 1 + items
+                     : (p.count_type.empty() ? type_size(p.type) : type_size(p.count_type) + items * type_size(p.type));
       }
       if (!mul_add(e.count, per, least, least)) fail(0, "element '" + e.name + "' is larger than any file");
     }
     if (least > (ascii ? limits_.max_bytes / 2 : limits_.max_bytes))  // refused before reading a body that large
-      fail(0, "the header's elements need more than the " + std::to_string(limits_.max_bytes) + " bytes a result file may have");
+      fail(0, "the header's elements need more than the " + std::to_string(limits_.max_bytes) +
+                  " bytes a result file may have");
     std::string data;
     char buf[1 << 16];
     while (in_) {
       in_.read(buf, sizeof buf);
       data.append(buf, size_t(in_.gcount()));
       if (bytes_ + data.size() > limits_.max_bytes)
-        fail(0, "more than the " + std::to_string(limits_.max_bytes) + " bytes a result file may have (an endless input?)");
+        fail(0, "more than the " + std::to_string(limits_.max_bytes) +
+                    " bytes a result file may have (an endless input?)");
     }
     if (in_.bad()) fail(0, std::string("read failed (") + std::strerror(errno) + ")");
     const uint64_t have = ascii ? (data.size() + 1) / 2 : data.size();
@@ -202,8 +209,10 @@ class Parser {
     if (ascii) {
       uint64_t run = 0;
       for (char c : data)
-        if (c == '\n') run = 0;
-        else if (++run > limits_.max_line) fail(0, "a body line longer than " + std::to_string(limits_.max_line) + " bytes");
+        if (c == '\n')
+          run = 0;
+        else if (++run > limits_.max_line)
+          fail(0, "a body line longer than " + std::to_string(limits_.max_line) + " bytes");
     }
     data_ = &data;
     for (const PlyElement& e : f_.elements) {
@@ -222,7 +231,8 @@ class Parser {
             continue;
           }
           const double count = next(p.count_type, e, i);
-          if (!(count >= 0 && count <= kMaxListLength)) fail(0, where(e, i) + "a list of " + std::to_string(count) + " items");
+          if (!(count >= 0 && count <= kMaxListLength))
+            fail(0, where(e, i) + "a list of " + std::to_string(count) + " items");
           if (face && count < 3) fail(0, where(e, i) + "a face of " + std::to_string(int(count)) + " corners");
           if (!face) {
             for (size_t j = 0; j < size_t(count); ++j) next(p.type, e, i);

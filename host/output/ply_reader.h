@@ -16,8 +16,8 @@
 namespace tpde {
 
 struct PlyProperty {
-  std::string name, type;      // type: float, uchar, int, ...; for a list, the item type
-  std::string count_type;      // list length type, or "" for a scalar
+  std::string name, type;  // type: float, uchar, int, ...; for a list, the item type
+  std::string count_type;  // list length type, or "" for a scalar
 };
 
 struct PlyElement {
@@ -32,7 +32,7 @@ struct PlyFile {
   std::vector<PlyElement> elements;
   size_t header_bytes = 0, body_bytes = 0;
   std::map<std::string, std::vector<double>> vertex;  // every vertex property, by name
-  std::vector<std::vector<int64_t>> faces;           // vertex_indices of each face
+  std::vector<std::vector<int64_t>> faces;            // vertex_indices of each face
   const PlyElement* element(const std::string& name) const;
   bool has_vertex_property(const std::string& name) const { return vertex.count(name) > 0; }
 };

@@ -7,10 +7,10 @@
 #include <bit>
 #include <cfloat>
 #include <cmath>
-#include <stdexcept>
 #include <cstring>
 #include <iomanip>
 #include <ostream>
+#include <stdexcept>
 #include <vector>
 
 #include "output/atomic_file.h"
@@ -63,21 +63,45 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
   {
     o << "ply\nformat " << (ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
       << "comment tpde-cl: irradiance and radiosity in W/m^2 per channel, scene units\n"
-      << "comment radius " << sol.stats.radius << " (median; disc_radius per vertex) photons " << sol.stats.photons << "\n"
+      << "comment radius " << sol.stats.radius << " (median; disc_radius per vertex) photons " << sol.stats.photons
+      << "\n"
       << "comment exposure " << std::setprecision(17) << scale * M_PI << std::setprecision(6) << "\n";
     const std::optional<Camera>& camera = view.camera ? view.camera : scene.camera;
     if (camera) o << "comment camera " << format_camera(*camera) << "\n";
     if (view.image_exposure > 0)
       o << "comment image_exposure " << std::setprecision(17) << view.image_exposure << std::setprecision(6) << "\n";
-    o
-      << "element vertex " << m.size() << "\n";
-    for (const char* p : {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
-                          "radiosity_r", "radiosity_g", "radiosity_b", "back_irradiance_r", "back_irradiance_g",
-                          "back_irradiance_b", "back_radiosity_r", "back_radiosity_g", "back_radiosity_b",
-                          "irradiance_stderr_r", "irradiance_stderr_g", "irradiance_stderr_b",
-                          "back_irradiance_stderr_r", "back_irradiance_stderr_g", "back_irradiance_stderr_b",
-                          "irradiance_bias_r", "irradiance_bias_g", "irradiance_bias_b", "back_irradiance_bias_r",
-                          "back_irradiance_bias_g", "back_irradiance_bias_b", "disc_radius"})
+    o << "element vertex " << m.size() << "\n";
+    for (const char* p : {"x",
+                          "y",
+                          "z",
+                          "nx",
+                          "ny",
+                          "nz",
+                          "irradiance_r",
+                          "irradiance_g",
+                          "irradiance_b",
+                          "radiosity_r",
+                          "radiosity_g",
+                          "radiosity_b",
+                          "back_irradiance_r",
+                          "back_irradiance_g",
+                          "back_irradiance_b",
+                          "back_radiosity_r",
+                          "back_radiosity_g",
+                          "back_radiosity_b",
+                          "irradiance_stderr_r",
+                          "irradiance_stderr_g",
+                          "irradiance_stderr_b",
+                          "back_irradiance_stderr_r",
+                          "back_irradiance_stderr_g",
+                          "back_irradiance_stderr_b",
+                          "irradiance_bias_r",
+                          "irradiance_bias_g",
+                          "irradiance_bias_b",
+                          "back_irradiance_bias_r",
+                          "back_irradiance_bias_g",
+                          "back_irradiance_bias_b",
+                          "disc_radius"})
       o << "property float " << p << "\n";
     if (glass) o << "property float transmittance_r\nproperty float transmittance_g\nproperty float transmittance_b\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
@@ -86,17 +110,42 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
     if (ascii) o << std::setprecision(9);
     BinaryOut bin(o);
     for (size_t v = 0; v < m.size(); ++v) {
-      const auto &e = sol.irradiance[v], &b = sol.radiosity[v], &eb = sol.irradiance_back[v], &bb = sol.radiosity_back[v];
+      const auto &e = sol.irradiance[v], &b = sol.radiosity[v], &eb = sol.irradiance_back[v],
+                 &bb = sol.radiosity_back[v];
       const auto &se = sol.irradiance_stderr[v], &sb = sol.irradiance_stderr_back[v];
       static const std::array<double, 3> none{0, 0, 0};
       const auto& ib = sol.irradiance_bias.size() == m.size() ? sol.irradiance_bias[v] : none;
       const auto& ibb = sol.irradiance_bias_back.size() == m.size() ? sol.irradiance_bias_back[v] : none;
-      const float f[31] = {float(m.pos[v].x + scene.offset[0]), float(m.pos[v].y + scene.offset[1]),
-                           float(m.pos[v].z + scene.offset[2]), m.nrm[v].x, m.nrm[v].y, m.nrm[v].z,
-                           float(e[0]), float(e[1]), float(e[2]), float(b[0]), float(b[1]), float(b[2]),
-                           float(eb[0]), float(eb[1]), float(eb[2]), float(bb[0]), float(bb[1]), float(bb[2]),
-                           float(se[0]), float(se[1]), float(se[2]), float(sb[0]), float(sb[1]), float(sb[2]),
-                           float(ib[0]), float(ib[1]), float(ib[2]), float(ibb[0]), float(ibb[1]), float(ibb[2]),
+      const float f[31] = {float(m.pos[v].x + scene.offset[0]),
+                           float(m.pos[v].y + scene.offset[1]),
+                           float(m.pos[v].z + scene.offset[2]),
+                           m.nrm[v].x,
+                           m.nrm[v].y,
+                           m.nrm[v].z,
+                           float(e[0]),
+                           float(e[1]),
+                           float(e[2]),
+                           float(b[0]),
+                           float(b[1]),
+                           float(b[2]),
+                           float(eb[0]),
+                           float(eb[1]),
+                           float(eb[2]),
+                           float(bb[0]),
+                           float(bb[1]),
+                           float(bb[2]),
+                           float(se[0]),
+                           float(se[1]),
+                           float(se[2]),
+                           float(sb[0]),
+                           float(sb[1]),
+                           float(sb[2]),
+                           float(ib[0]),
+                           float(ib[1]),
+                           float(ib[2]),
+                           float(ibb[0]),
+                           float(ibb[1]),
+                           float(ibb[2]),
                            sol.disc_radius.empty() ? float(sol.stats.radius) : sol.disc_radius[v]};
       const std::array<float, 3>& t = scene.materials[m.material[v]].transmit;
       uint8_t c[3];

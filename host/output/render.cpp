@@ -15,13 +15,13 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/progress.h"
+#include "common/vec.h"
 #include "output/atomic_file.h"
+#include "output/tonemap.h"
 #include "scene/texture.h"
 #include "trace/embree_ray.h"
 #include "trace/embree_scene.h"
-#include "common/progress.h"
-#include "output/tonemap.h"
-#include "common/vec.h"
 
 namespace tpde {
 namespace {

@@ -50,7 +50,8 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
   for (size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) {
       const double x = world[3 * i + size_t(c)];
-      if (!std::isfinite(x) || std::fabs(x) > 1e17) throw InputError(path, 0, "a vertex position is not finite or beyond 1e17");
+      if (!std::isfinite(x) || std::fabs(x) > 1e17)
+        throw InputError(path, 0, "a vertex position is not finite or beyond 1e17");
       lo[c] = std::min(lo[c], x), hi[c] = std::max(hi[c], x);
     }
   for (int c = 0; c < 3; ++c) s.offset[size_t(c)] = frame ? frame->offset[size_t(c)] : 0.5 * (lo[c] + hi[c]);
@@ -58,9 +59,9 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
   SampleMesh& m = r.solution.mesh;
   for (size_t i = 0; i < n; ++i) {
     const double q[3] = {world[3 * i] - s.offset[0], world[3 * i + 1] - s.offset[1], world[3 * i + 2] - s.offset[2]};
-    s.positions.push_back(frame ? float3{(*frame->positions)[3 * i], (*frame->positions)[3 * i + 1],
-                                         (*frame->positions)[3 * i + 2]}
-                                : float3{float(q[0]), float(q[1]), float(q[2])});
+    s.positions.push_back(
+        frame ? float3{(*frame->positions)[3 * i], (*frame->positions)[3 * i + 1], (*frame->positions)[3 * i + 2]}
+              : float3{float(q[0]), float(q[1]), float(q[2])});
     r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
   }
   s.radius = float(std::sqrt(r2));
@@ -113,7 +114,7 @@ void check_values(const std::string& path, const SavedResult& r) {
   const Solution& s = r.solution;
   const char* names[4] = {"irradiance", "radiosity", "back irradiance", "back radiosity"};
   const std::vector<std::array<double, 3>>* arrays[4] = {&s.irradiance, &s.radiosity, &s.irradiance_back,
-                                                          &s.radiosity_back};
+                                                         &s.radiosity_back};
   for (int a = 0; a < 4; ++a)
     for (size_t v = 0; v < arrays[a]->size(); ++v)
       for (double x : (*arrays[a])[v])
@@ -132,10 +133,12 @@ double saved_exposure(double x) { return x >= 1e-30 && x <= 1e30 ? x : 0.0; }
 SavedResult read_ply_result(const std::string& path) {
   const PlyFile f = read_ply(path, "result PLY");
   SavedResult r;
-  const char* need[] = {"x", "y", "z", "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
-                        "radiosity_r", "radiosity_g", "radiosity_b"};
+  const char* need[] = {
+      "x",           "y",           "z",          "nx", "ny", "nz", "irradiance_r", "irradiance_g", "irradiance_b",
+      "radiosity_r", "radiosity_g", "radiosity_b"};
   for (const char* p : need)
-    if (!f.has_vertex_property(p)) throw InputError(path, 0, std::string("not a tpde-cl result: no vertex property '") + p + "'");
+    if (!f.has_vertex_property(p))
+      throw InputError(path, 0, std::string("not a tpde-cl result: no vertex property '") + p + "'");
   const char* ch[3] = {"r", "g", "b"};
   int backs = 0;  // the back side is all six properties or none
   for (const char* q : {"back_irradiance_", "back_radiosity_"})
@@ -162,13 +165,15 @@ SavedResult read_ply_result(const std::string& path) {
     if (back) {
       const std::vector<double>& be = col(std::string("back_irradiance_") + ch[c]);
       const std::vector<double>& bb = col(std::string("back_radiosity_") + ch[c]);
-      for (size_t v = 0; v < n; ++v) sol.irradiance_back[v][size_t(c)] = be[v], sol.radiosity_back[v][size_t(c)] = bb[v];
+      for (size_t v = 0; v < n; ++v)
+        sol.irradiance_back[v][size_t(c)] = be[v], sol.radiosity_back[v][size_t(c)] = bb[v];
     }
   }
   // The standard errors and biases where the file has them (all three channels of a side, or that
   // side's are left empty).
   for (int k = 0; k < 4; ++k) {
-    const char* names[4] = {"irradiance_stderr_", "back_irradiance_stderr_", "irradiance_bias_", "back_irradiance_bias_"};
+    const char* names[4] = {"irradiance_stderr_", "back_irradiance_stderr_", "irradiance_bias_",
+                            "back_irradiance_bias_"};
     std::vector<std::array<double, 3>>* arrays[4] = {&sol.irradiance_stderr, &sol.irradiance_stderr_back,
                                                      &sol.irradiance_bias, &sol.irradiance_bias_back};
     const std::string q = names[k];
@@ -187,7 +192,8 @@ SavedResult read_ply_result(const std::string& path) {
     const auto& face = f.faces[i];
     for (int64_t k : face)
       if (k < 0 || uint64_t(k) >= n)
-        throw InputError(path, 0, "face " + std::to_string(i) + " names vertex " + std::to_string(k) + " of " + std::to_string(n));
+        throw InputError(
+            path, 0, "face " + std::to_string(i) + " names vertex " + std::to_string(k) + " of " + std::to_string(n));
     for (size_t k = 1; k + 1 < face.size(); ++k)  // fanned, as write_ply writes triangles
       tris.push_back({uint32_t(face[0]), uint32_t(face[k]), uint32_t(face[k + 1])});
   }
@@ -284,7 +290,8 @@ std::string read_whole(const std::string& path) {
     if (first && data.compare(0, 4, "glTF") != 0 && data.compare(0, 3, "\xEF\xBB\xBF") != 0 &&
         (at == std::string::npos || data[at] != '{') && data.size() >= 4)
       throw InputError(path, 0, "not a readable glTF 2.0 file: it begins with neither 'glTF' nor '{'");
-    if (data.size() > kMaxBytes) throw InputError(path, 0, "larger than the 2 GiB a result file may have (an endless input?)");
+    if (data.size() > kMaxBytes)
+      throw InputError(path, 0, "larger than the 2 GiB a result file may have (an endless input?)");
   }
   return data;
 }
@@ -296,9 +303,11 @@ struct Span {
   size_t count, stride;
 };
 
-Span accessor_span(const std::string& path, const tinygltf::Model& g, int index, const std::string& what,
-                   int type, const std::vector<int>& components, bool strided) {
-  auto fail = [&](const std::string& why) -> Span { throw InputError(path, 0, what + " (accessor " + std::to_string(index) + "): " + why); };
+Span accessor_span(const std::string& path, const tinygltf::Model& g, int index, const std::string& what, int type,
+                   const std::vector<int>& components, bool strided) {
+  auto fail = [&](const std::string& why) -> Span {
+    throw InputError(path, 0, what + " (accessor " + std::to_string(index) + "): " + why);
+  };
   if (index < 0 || size_t(index) >= g.accessors.size()) fail("does not exist");
   const tinygltf::Accessor& a = g.accessors[size_t(index)];
   if (a.type != type || std::find(components.begin(), components.end(), a.componentType) == components.end())
@@ -311,8 +320,10 @@ Span accessor_span(const std::string& path, const tinygltf::Model& g, int index,
   const size_t size = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) *
                       size_t(tinygltf::GetNumComponentsInType(uint32_t(a.type)));
   const size_t stride = v.byteStride ? v.byteStride : size;
-  if (stride < size || (!strided && stride != size)) fail("its buffer view's byteStride " + std::to_string(v.byteStride) + " is not read");
-  if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset) fail("its buffer view reaches beyond its buffer");
+  if (stride < size || (!strided && stride != size))
+    fail("its buffer view's byteStride " + std::to_string(v.byteStride) + " is not read");
+  if (v.byteOffset > buf.size() || v.byteLength > buf.size() - v.byteOffset)
+    fail("its buffer view reaches beyond its buffer");
   if (a.byteOffset > v.byteLength) fail("its byteOffset reaches beyond its buffer view");
   const size_t room = v.byteLength - a.byteOffset;
   if (a.count > 0 && (room < size || (a.count - 1) > (room - size) / stride))
@@ -328,7 +339,8 @@ std::vector<float> vec3(const std::string& path, const tinygltf::Model& g, const
   if (it == p.attributes.end()) return {};
   const Span s = accessor_span(path, g, it->second, name, TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT}, true);
   if (count && s.count != count)
-    throw InputError(path, 0, name + " has " + std::to_string(s.count) + " elements, POSITION " + std::to_string(count));
+    throw InputError(path, 0,
+                     name + " has " + std::to_string(s.count) + " elements, POSITION " + std::to_string(count));
   std::vector<float> out(3 * s.count);
   for (size_t i = 0; i < s.count; ++i) std::memcpy(&out[3 * i], s.at + i * s.stride, 12);
   return out;
@@ -358,7 +370,8 @@ SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& 
   if (!node.matrix.empty() || !node.rotation.empty() || !node.scale.empty() || !node.children.empty())
     throw InputError(path, 0, "not a tpde-cl result: its node has a transform other than a translation");
   const tinygltf::Primitive& p = g.meshes[0].primitives[0];
-  if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) throw InputError(path, 0, "not a tpde-cl result: not triangles");
+  if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1)
+    throw InputError(path, 0, "not a tpde-cl result: not triangles");
   const std::vector<float> pos = vec3(path, g, p, "POSITION", 0);
   const size_t n = pos.size() / 3;
   if (n == 0) throw InputError(path, 0, "not a tpde-cl result: no POSITION vertices");
@@ -390,15 +403,22 @@ SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& 
                                 {TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
                                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE},
                                 false);
-  if (ix.count % 3) throw InputError(path, 0, "indices: " + std::to_string(ix.count) + " is not a whole number of triangles");
+  if (ix.count % 3)
+    throw InputError(path, 0, "indices: " + std::to_string(ix.count) + " is not a whole number of triangles");
   std::vector<std::array<uint32_t, 3>> tris(ix.count / 3);
   for (size_t i = 0; i < ix.count; ++i) {
     const unsigned char* q = ix.at + i * ix.stride;
     uint32_t k = 0;
-    if (ix.stride == 4) std::memcpy(&k, q, 4);
-    else if (ix.stride == 2) k = uint32_t(q[0] | q[1] << 8);
-    else k = q[0];
-    if (k >= n) throw InputError(path, 0, "indices: element " + std::to_string(i) + " names vertex " + std::to_string(k) + " of " + std::to_string(n));
+    if (ix.stride == 4)
+      std::memcpy(&k, q, 4);
+    else if (ix.stride == 2)
+      k = uint32_t(q[0] | q[1] << 8);
+    else
+      k = q[0];
+    if (k >= n)
+      throw InputError(
+          path, 0,
+          "indices: element " + std::to_string(i) + " names vertex " + std::to_string(k) + " of " + std::to_string(n));
     tris[i / 3][i % 3] = k;
   }
   if (g.asset.extras.Has("tpde_exposure") && g.asset.extras.Get("tpde_exposure").IsNumber())

@@ -14,8 +14,7 @@ namespace tpde {
 double auto_exposure(const std::vector<std::array<double, 3>>& values, const std::vector<double>& weights) {
   if (values.empty()) return 1.0;
   std::vector<double> lum(values.size());
-  for (size_t i = 0; i < values.size(); ++i)
-    lum[i] = luminance(values[i]);
+  for (size_t i = 0; i < values.size(); ++i) lum[i] = luminance(values[i]);
   std::vector<size_t> order(values.size());
   std::iota(order.begin(), order.end(), size_t(0));
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return lum[a] < lum[b]; });

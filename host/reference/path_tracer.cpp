@@ -115,8 +115,9 @@ std::array<float, 3> ReferenceTracer::reflectance(uint32_t tri, float u, float v
   float2 uv[3];
   for (int k = 0; k < 3; ++k) uv[k] = T.t[size_t(k)] >= 0 ? scene_.texcoords[size_t(T.t[size_t(k)])] : float2{0.f, 0.f};
   const float w = 1.f - u - v;
-  const std::array<float, 3> x = sample_texture(scene_.textures[size_t(m.kd_map)], w * uv[0].x + u * uv[1].x + v * uv[2].x,
-                                                w * uv[0].y + u * uv[1].y + v * uv[2].y);
+  const std::array<float, 3> x =
+      sample_texture(scene_.textures[size_t(m.kd_map)], w * uv[0].x + u * uv[1].x + v * uv[2].x,
+                     w * uv[0].y + u * uv[1].y + v * uv[2].y);
   return {(1.f - m.transmit[0]) * x[0], (1.f - m.transmit[1]) * x[1], (1.f - m.transmit[2]) * x[2]};
 }
 
@@ -131,8 +132,8 @@ std::array<double, 3> ReferenceTracer::direct(float3 x, float3 n, Rng& rng) cons
   const float3 o = x + n * hair_;
   if (!emitters_.empty()) {
     const double pick = double(rng.next_u64() >> 11) * 0x1.0p-53 * emit_total_;
-    const size_t k = std::min(emitters_.size() - 1, size_t(std::upper_bound(emit_cdf_.begin(), emit_cdf_.end(), pick) -
-                                                           emit_cdf_.begin()));
+    const size_t k = std::min(emitters_.size() - 1,
+                              size_t(std::upper_bound(emit_cdf_.begin(), emit_cdf_.end(), pick) - emit_cdf_.begin()));
     const uint32_t tri = emitters_[k];
     const Triangle& T = scene_.triangles[tri];
     float a = rng.next_float(), b = rng.next_float();
@@ -164,7 +165,8 @@ std::array<double, 3> ReferenceTracer::direct(float3 x, float3 n, Rng& rng) cons
       const std::array<float, 3> tr = transmittance(o, w, INFINITY);
       // Radiance E / (pi sin^2 a) over the cone (solid angle 2 pi (1 - cos a)), as emitters.cpp.
       const double scale = 2.0 / (1.0 + double(cos_sun_)) * double(cx);
-      for (int c = 0; c < 3; ++c) e[size_t(c)] += scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
+      for (int c = 0; c < 3; ++c)
+        e[size_t(c)] += scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
     }
   }
   return e;

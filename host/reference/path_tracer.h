@@ -75,11 +75,11 @@ class ReferenceTracer {
   DistantLights lights_;
   bool two_sided_;
   float hair_;
-  bool glass_ = false;                  // some material transmits: shadow rays look through it
-  std::vector<float3> fn_;              // face normals
-  std::vector<uint32_t> emitters_;      // emitting triangles
-  std::vector<double> emit_cdf_;        // their cumulative luminance power
-  std::vector<double> emit_prob_;       // per scene triangle: its probability of being sampled
+  bool glass_ = false;              // some material transmits: shadow rays look through it
+  std::vector<float3> fn_;          // face normals
+  std::vector<uint32_t> emitters_;  // emitting triangles
+  std::vector<double> emit_cdf_;    // their cumulative luminance power
+  std::vector<double> emit_prob_;   // per scene triangle: its probability of being sampled
   double emit_total_ = 0;
   float cos_sun_ = 1.f;
 };

@@ -12,7 +12,6 @@
 namespace tpde {
 namespace {
 
-
 // The barycentric weights of the point of triangle abc nearest to p, and that point.
 std::array<float, 3> nearest_weights(float3 p, float3 a, float3 b, float3 c) {
   // Ericson, Real-Time Collision Detection, 5.1.5, returning the weights.

@@ -14,9 +14,9 @@
 namespace tpde {
 
 struct SurfaceSample {
-  float3 pos;      // relative to Scene::offset
-  float3 normal;   // the face's counter-clockwise unit normal
-  uint32_t tri;    // scene triangle
+  float3 pos;     // relative to Scene::offset
+  float3 normal;  // the face's counter-clockwise unit normal
+  uint32_t tri;   // scene triangle
 };
 
 // `count` points uniform over the scene's area (emitters and glass included), from `seed`.

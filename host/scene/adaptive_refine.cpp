@@ -104,10 +104,9 @@ size_t refine_round(SampleMesh& m, const RefineCriterion& c, std::vector<std::ar
     const float t = where(a, b);
     return t > 0.f && t < 1.f ? t : 0.5f;
   };
-  return split_edges(m, [&](uint32_t a, uint32_t b) {
-    return std::binary_search(edges.begin(), edges.end(), uint64_t(a) << 32 | b);
-  }, parents,
-                     where ? std::function<float(uint32_t, uint32_t)>(at) : nullptr);
+  return split_edges(
+      m, [&](uint32_t a, uint32_t b) { return std::binary_search(edges.begin(), edges.end(), uint64_t(a) << 32 | b); },
+      parents, where ? std::function<float(uint32_t, uint32_t)>(at) : nullptr);
 }
 
 }  // namespace tpde

@@ -26,12 +26,12 @@ struct RefineCriterion {
   double k = 3;               // disagreement threshold in combined standard errors
   double relative = 0;        // ... and, on edges no longer than relative_edge, this fraction of the two values' mean
   float relative_edge = 0.f;
-  float min_edge = 0.f;       // never split an edge this short or shorter
-  float coarse_edge = 0.f;    // always split an edge longer (0: no such rule)
+  float min_edge = 0.f;     // never split an edge this short or shorter
+  float coarse_edge = 0.f;  // always split an edge longer (0: no such rule)
   // Per vertex, when set: its disc radius, and min_edge and coarse_edge are in units of the mean
   // radius of an edge's ends.
   std::vector<float> radius;
-  size_t max_vertices = 0;    // budget for the whole mesh
+  size_t max_vertices = 0;  // budget for the whole mesh
   // Triangles whose corners all precede this vertex were scored by an earlier round, with the same
   // values, and not picked: they are not scored again (0: score all).
   uint32_t scored_below = 0;

@@ -27,7 +27,8 @@ LoadResult make_scene(const std::string& name, const ArrayScene& a) {
   if (!a.normals.empty() && a.normals.size() != a.positions.size()) fail("normals must hold 3 numbers per vertex");
   for (size_t i = 0; i < a.triangles.size(); ++i)
     if (a.triangles[i] >= nv)
-      fail(what_at("triangles", i / 3) + " names vertex " + std::to_string(a.triangles[i]) + " of " + std::to_string(nv));
+      fail(what_at("triangles", i / 3) + " names vertex " + std::to_string(a.triangles[i]) + " of " +
+           std::to_string(nv));
   for (size_t t = 0; t < a.material_of.size(); ++t)
     if (a.material_of[t] >= a.materials.size())
       fail(what_at("materials of triangle", t) + " is " + std::to_string(a.material_of[t]) + ", past the " +
@@ -35,7 +36,8 @@ LoadResult make_scene(const std::string& name, const ArrayScene& a) {
   for (size_t m = 0; m < a.materials.size(); ++m)
     for (int c = 0; c < 3; ++c) {
       const float kd = a.materials[m].kd[size_t(c)], ke = a.materials[m].ke[size_t(c)];
-      if (!(kd >= 0.f && kd <= 1.f)) fail("kd of material " + std::to_string(m) + " must lie in [0, 1] (a reflectance)");
+      if (!(kd >= 0.f && kd <= 1.f))
+        fail("kd of material " + std::to_string(m) + " must lie in [0, 1] (a reflectance)");
       if (!(ke == 0.f || (ke >= 1.2e-38f && ke <= 1e38f)))
         fail("ke of material " + std::to_string(m) + " must be 0 or between 1.2e-38 and 1e38 (radiance, W/(m^2 sr))");
     }
@@ -59,7 +61,8 @@ LoadResult make_scene(const std::string& name, const ArrayScene& a) {
   for (size_t i = 0; i < nv; ++i) {
     if (remap[i] == UINT32_MAX) continue;
     remap[i] = used++;
-    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], a.positions[3 * i + size_t(c)]), hi[c] = std::max(hi[c], a.positions[3 * i + size_t(c)]);
+    for (int c = 0; c < 3; ++c)
+      lo[c] = std::min(lo[c], a.positions[3 * i + size_t(c)]), hi[c] = std::max(hi[c], a.positions[3 * i + size_t(c)]);
   }
   for (int c = 0; c < 3; ++c) s.offset[size_t(c)] = 0.5 * (lo[c] + hi[c]);
   s.positions.resize(used);
@@ -71,7 +74,8 @@ LoadResult make_scene(const std::string& name, const ArrayScene& a) {
     for (int c = 0; c < 3; ++c) {
       q[c] = a.positions[3 * i + size_t(c)] - s.offset[size_t(c)];
       if (!(std::fabs(q[c]) <= kMaxCoordinate))
-        fail(what_at("positions", i) + " lies beyond 1e17 of the centre of the geometry, more than float ray tracing can handle");
+        fail(what_at("positions", i) +
+             " lies beyond 1e17 of the centre of the geometry, more than float ray tracing can handle");
     }
     s.positions[remap[i]] = float3{float(q[0]), float(q[1]), float(q[2])};
     r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
@@ -79,8 +83,8 @@ LoadResult make_scene(const std::string& name, const ArrayScene& a) {
       const double n[3] = {a.normals[3 * i], a.normals[3 * i + 1], a.normals[3 * i + 2]};
       const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
       // As for OBJ normals: a zero (or not finite) one falls back to the crease rule.
-      s.normals[remap[i]] = l > 0 && std::isfinite(l) ? float3{float(n[0] / l), float(n[1] / l), float(n[2] / l)}
-                                                      : float3{0, 0, 0};
+      s.normals[remap[i]] =
+          l > 0 && std::isfinite(l) ? float3{float(n[0] / l), float(n[1] / l), float(n[2] / l)} : float3{0, 0, 0};
     }
   }
   s.radius = float(std::sqrt(r2));

@@ -63,7 +63,8 @@ std::vector<Corner> find_corners(const Scene& scene, const ContactFinder& f) {
         for (const uint32_t g : near) {
           const Triangle& o = scene.triangles[g];
           if (o.mesh == tri.mesh || std::fabs(dot(f.face_normal(g), d)) < 0.05f) continue;
-          const std::array<float, 3> w = weights(p, scene.positions[o.v[0]], scene.positions[o.v[1]], scene.positions[o.v[2]]);
+          const std::array<float, 3> w =
+              weights(p, scene.positions[o.v[0]], scene.positions[o.v[1]], scene.positions[o.v[2]]);
           if (std::min({w[0], w[1], w[2]}) < -1e-4f) continue;
           found[t].push_back(Corner{p, o.mesh});
         }
@@ -91,7 +92,7 @@ size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFi
     const Scene shape = mesh_as_scene(m);
     const EmbreeScene rtc(shape);
     std::vector<Corner> later;
-    std::map<uint32_t, std::array<float, 3>> inside;  // triangle -> the weights of its point
+    std::map<uint32_t, std::array<float, 3>> inside;         // triangle -> the weights of its point
     std::map<std::pair<uint32_t, uint32_t>, float> on_edge;  // (a < b) -> t along a -> b
     std::vector<uint32_t> near;
     for (const Corner& c : pending) {
@@ -132,13 +133,15 @@ size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFi
       const float3 p = m.pos[tri[0]] * w[0] + m.pos[tri[1]] * w[1] + m.pos[tri[2]] * w[2];
       float3 n = m.nrm[tri[0]] * w[0] + m.nrm[tri[1]] * w[1] + m.nrm[tri[2]] * w[2];
       n = length(n) > 0.f ? normalize(n) : m.nrm[tri[0]];
-      m.pos.push_back(p), m.nrm.push_back(n), m.mesh.push_back(m.mesh[tri[0]]), m.material.push_back(m.material[tri[0]]);
+      m.pos.push_back(p), m.nrm.push_back(n), m.mesh.push_back(m.mesh[tri[0]]),
+          m.material.push_back(m.material[tri[0]]);
       m.tris[t] = {tri[0], tri[1], v};
       m.tris.push_back({tri[1], tri[2], v});
       m.tris.push_back({tri[2], tri[0], v});
       if (!m.uv.empty()) {
         const std::array<float2, 3> uv = m.uv[t];
-        const float2 c{uv[0].x * w[0] + uv[1].x * w[1] + uv[2].x * w[2], uv[0].y * w[0] + uv[1].y * w[1] + uv[2].y * w[2]};
+        const float2 c{uv[0].x * w[0] + uv[1].x * w[1] + uv[2].x * w[2],
+                       uv[0].y * w[0] + uv[1].y * w[1] + uv[2].y * w[2]};
         m.uv[t] = {uv[0], uv[1], c};
         m.uv.push_back({uv[1], uv[2], c});
         m.uv.push_back({uv[2], uv[0], c});
@@ -147,8 +150,14 @@ size_t insert_contact_corners(SampleMesh& m, const Scene& scene, const ContactFi
     }
     if (!on_edge.empty())
       added += split_edges(
-          m, [&](uint32_t a, uint32_t b) { return on_edge.count({std::min(a, b), std::max(a, b)}) > 0; }, nullptr,
-          [&](uint32_t a, uint32_t b) { return on_edge.at({a, b}); });
+          m,
+          [&](uint32_t a, uint32_t b) {
+            return on_edge.count({std::min(a, b), std::max(a, b)}) > 0;
+          },
+          nullptr,
+          [&](uint32_t a, uint32_t b) {
+            return on_edge.at({a, b});
+          });
     pending.swap(later);
   }
   return added;

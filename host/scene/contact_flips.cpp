@@ -33,8 +33,10 @@ size_t flip_contact_triangles(SampleMesh& m, size_t first, const ContactFinder& 
       auto [it, fresh] = faces.try_emplace(edge_key(m.tris[t][size_t(k)], m.tris[t][size_t((k + 1) % 3)]),
                                            std::array<int64_t, 2>{int64_t(t), -1});
       if (fresh) continue;
-      if (it->second[1] < 0) it->second[1] = int64_t(t);
-      else shared.push_back(it->first);
+      if (it->second[1] < 0)
+        it->second[1] = int64_t(t);
+      else
+        shared.push_back(it->first);
     }
   for (const uint64_t e : shared) faces.erase(e);
   std::deque<uint64_t> queue;
@@ -53,7 +55,8 @@ size_t flip_contact_triangles(SampleMesh& m, size_t first, const ContactFinder& 
     // t1 = (a, b, c) with the edge a -> b, t2 = (b, a, d).
     int k1 = 0;
     while (k1 < 3 && edge_key(m.tris[t1][size_t(k1)], m.tris[t1][size_t((k1 + 1) % 3)]) != key) ++k1;
-    const uint32_t a = m.tris[t1][size_t(k1)], b = m.tris[t1][size_t((k1 + 1) % 3)], c = m.tris[t1][size_t((k1 + 2) % 3)];
+    const uint32_t a = m.tris[t1][size_t(k1)], b = m.tris[t1][size_t((k1 + 1) % 3)],
+                   c = m.tris[t1][size_t((k1 + 2) % 3)];
     int k2 = 0;
     while (k2 < 3 && !(m.tris[t2][size_t(k2)] == b && m.tris[t2][size_t((k2 + 1) % 3)] == a)) ++k2;
     if (k2 == 3) continue;  // the two disagree on the edge's direction: not one oriented surface
@@ -94,7 +97,8 @@ size_t flip_contact_triangles(SampleMesh& m, size_t first, const ContactFinder& 
     }
     faces.erase(it);
     faces[edge_key(c, d)] = {int64_t(t1), int64_t(t2)};
-    for (auto [edge, from, to] : {std::array<uint64_t, 3>{edge_key(a, d), t2, t1}, std::array<uint64_t, 3>{edge_key(b, c), t1, t2}}) {
+    for (auto [edge, from, to] :
+         {std::array<uint64_t, 3>{edge_key(a, d), t2, t1}, std::array<uint64_t, 3>{edge_key(b, c), t1, t2}}) {
       const auto e = faces.find(edge);
       if (e == faces.end()) continue;
       for (int64_t& s : e->second)

@@ -15,8 +15,11 @@
 namespace tpde {
 
 ContactFinder::ContactFinder(const Scene& scene, float crease_degrees)
-    : scene_(scene), rtc_(scene), fn_(scene.face_normals()),
-      cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)), hair_(1e-5f * std::max(scene.radius, 1e-30f)) {}
+    : scene_(scene),
+      rtc_(scene),
+      fn_(scene.face_normals()),
+      cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)),
+      hair_(1e-5f * std::max(scene.radius, 1e-30f)) {}
 
 RTCRayHit ContactFinder::first_hit(const float3& o, const float3& d, float tnear, float tfar) const {
   RTCIntersectContext ctx;

@@ -30,7 +30,9 @@ class ContactFinder {
   }
   // Whether edge (a, b) crosses a contact anywhere but within a hundredth of its length of its
   // ends, where rays from a vertex on a contact line start at the contact's own face.
-  bool crosses(const SampleMesh& m, uint32_t a, uint32_t b) const { return crossing_within(m, a, b, 0.01f, 0.99f, nullptr) >= 0.f; }
+  bool crosses(const SampleMesh& m, uint32_t a, uint32_t b) const {
+    return crossing_within(m, a, b, 0.01f, 0.99f, nullptr) >= 0.f;
+  }
   // Whether the segment p -> q near vertex v, a hair off v's surface on either side, crosses a
   // face of another mesh turned more than the crease angle from v's normal.
   bool separates(const SampleMesh& m, uint32_t v, const float3& p, const float3& q) const;

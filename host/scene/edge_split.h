@@ -1,10 +1,10 @@
 // One round of conforming edge splitting of a sample mesh, shared by --max-edge (refine.cpp), the
 // adaptive refinement (adaptive_refine.cpp) and the contact splits (contact_split.cpp): each edge
 // the predicate picks is split at its midpoint, or where `where` says (one new vertex, shared by
-// both faces; normal the normalised blend of its ends', mesh and material of its first end), and every face is re-triangulated by how many of its edges were
-// split (1: two children, 2: three, 3: four), so the mesh stays conforming (no T-junctions).
-// Texture coordinates are interpolated within each face. New vertices are numbered in the order
-// the faces meet their edges: the same mesh and predicate give the same result.
+// both faces; normal the normalised blend of its ends', mesh and material of its first end), and every face is
+// re-triangulated by how many of its edges were split (1: two children, 2: three, 3: four), so the mesh stays
+// conforming (no T-junctions). Texture coordinates are interpolated within each face. New vertices are numbered in the
+// order the faces meet their edges: the same mesh and predicate give the same result.
 #pragma once
 #include <array>
 #include <cstdint>

@@ -49,7 +49,8 @@ Mat4 local_matrix(const tinygltf::Node& n) {
     std::copy(n.matrix.begin(), n.matrix.end(), m.begin());
     return m;
   }
-  const double t[3] = {n.translation.size() == 3 ? n.translation[0] : 0, n.translation.size() == 3 ? n.translation[1] : 0,
+  const double t[3] = {n.translation.size() == 3 ? n.translation[0] : 0,
+                       n.translation.size() == 3 ? n.translation[1] : 0,
                        n.translation.size() == 3 ? n.translation[2] : 0};
   const double s[3] = {n.scale.size() == 3 ? n.scale[0] : 1, n.scale.size() == 3 ? n.scale[1] : 1,
                        n.scale.size() == 3 ? n.scale[2] : 1};
@@ -100,7 +101,8 @@ class GltfReader {
     std::vector<int> roots;
     int scene = g_.defaultScene >= 0 ? g_.defaultScene : 0;
     if (!g_.scenes.empty()) {
-      if (size_t(scene) >= g_.scenes.size()) fail("scene", "the default scene " + std::to_string(scene) + " does not exist");
+      if (size_t(scene) >= g_.scenes.size())
+        fail("scene", "the default scene " + std::to_string(scene) + " does not exist");
       roots = g_.scenes[size_t(scene)].nodes;
     } else {  // no scenes: every node that is no other's child
       std::vector<bool> child(g_.nodes.size(), false);
@@ -218,13 +220,16 @@ class GltfReader {
       for (const tinygltf::Primitive& p : g_.meshes[size_t(n.mesh)].primitives) {
         const auto pos = p.attributes.find("POSITION");
         if ((p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) || pos == p.attributes.end()) continue;
-        const auto count = [&](int a) { return a >= 0 && size_t(a) < g_.accessors.size() ? uint64_t(g_.accessors[size_t(a)].count) : 0; };
+        const auto count = [&](int a) {
+          return a >= 0 && size_t(a) < g_.accessors.size() ? uint64_t(g_.accessors[size_t(a)].count) : 0;
+        };
         vertices += count(pos->second);
         triangles += count(p.indices >= 0 ? p.indices : pos->second) / 3;
         if (triangles > kMaxTriangles || vertices > kMaxVertices)
-          throw InputError(path_, 0, "the default scene places more than " + std::to_string(kMaxTriangles) + " triangles or " +
-                                         std::to_string(kMaxVertices) + " vertices (at " + std::to_string(instances) +
-                                         " mesh instances), more than a 2 GiB file holds");
+          throw InputError(path_, 0,
+                           "the default scene places more than " + std::to_string(kMaxTriangles) + " triangles or " +
+                               std::to_string(kMaxVertices) + " vertices (at " + std::to_string(instances) +
+                               " mesh instances), more than a 2 GiB file holds");
       }
     }
   }
@@ -267,7 +272,8 @@ class GltfReader {
 
   // The elements of an accessor as doubles (normalised integers scaled to [0, 1]), `width` each.
   std::vector<double> read_accessor(const std::string& where, int index, int type, int width) const {
-    if (index < 0 || size_t(index) >= g_.accessors.size()) fail(where, "accessor " + std::to_string(index) + " does not exist");
+    if (index < 0 || size_t(index) >= g_.accessors.size())
+      fail(where, "accessor " + std::to_string(index) + " does not exist");
     const tinygltf::Accessor& a = g_.accessors[size_t(index)];
     if (a.type != type) fail(where, "accessor " + std::to_string(index) + " has the wrong type");
     if (a.sparse.isSparse) fail(where, "sparse accessors are not supported");
@@ -290,11 +296,31 @@ class GltfReader {
         const unsigned char* p = buf.data() + begin + i * stride + size_t(k * csize);
         double x = 0;
         switch (a.componentType) {
-          case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); x = f; break; }
-          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: x = *p; if (a.normalized) x /= 255.0; break;
-          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t u; std::memcpy(&u, p, 2); x = u; if (a.normalized) x /= 65535.0; break; }
-          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t u; std::memcpy(&u, p, 4); x = u; break; }
-          default: fail(where, "accessor " + std::to_string(index) + ": component type not supported here");
+          case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+            float f;
+            std::memcpy(&f, p, 4);
+            x = f;
+            break;
+          }
+          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            x = *p;
+            if (a.normalized) x /= 255.0;
+            break;
+          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t u;
+            std::memcpy(&u, p, 2);
+            x = u;
+            if (a.normalized) x /= 65535.0;
+            break;
+          }
+          case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t u;
+            std::memcpy(&u, p, 4);
+            x = u;
+            break;
+          }
+          default:
+            fail(where, "accessor " + std::to_string(index) + ": component type not supported here");
         }
         if (!std::isfinite(x)) fail(where, "accessor " + std::to_string(index) + " holds a non-finite number");
         out[i * size_t(width) + size_t(k)] = x;
@@ -305,8 +331,9 @@ class GltfReader {
   void primitive(const std::string& where, const std::string& name, const tinygltf::Primitive& p, const Mat4& m) {
     if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) {
       if (!warned_modes_)
-        warned_modes_ = true, res_.warnings.push_back(path_ + ": " + where + ": only triangle primitives are read; points, lines, strips "
-                                                       "and fans are skipped");
+        warned_modes_ = true, res_.warnings.push_back(path_ + ": " + where +
+                                                      ": only triangle primitives are read; points, lines, strips "
+                                                      "and fans are skipped");
       return;
     }
     const auto pos_it = p.attributes.find("POSITION");
@@ -331,7 +358,8 @@ class GltfReader {
     }
     if (idx.size() % 3) fail(where, "its index count is not a multiple of 3");
     for (double i : idx)
-      if (!(i < double(nv))) fail(where, "index " + std::to_string(uint64_t(i)) + " out of range (" + std::to_string(nv) + " vertices)");
+      if (!(i < double(nv)))
+        fail(where, "index " + std::to_string(uint64_t(i)) + " out of range (" + std::to_string(nv) + " vertices)");
     if (p.material >= 0 && size_t(p.material) >= g_.materials.size()) fail(where, "names a missing material");
     const uint32_t material = p.material >= 0 ? uint32_t(p.material) : default_material();
 
@@ -340,14 +368,14 @@ class GltfReader {
                    tbase = uint32_t(s_.texcoords.size());
     for (size_t i = 0; i < nv; ++i)
       for (int r = 0; r < 3; ++r)
-        world_.push_back(m[size_t(r)] * pos[3 * i] + m[size_t(4 + r)] * pos[3 * i + 1] + m[size_t(8 + r)] * pos[3 * i + 2] +
-                         m[size_t(12 + r)]);
+        world_.push_back(m[size_t(r)] * pos[3 * i] + m[size_t(4 + r)] * pos[3 * i + 1] +
+                         m[size_t(8 + r)] * pos[3 * i + 2] + m[size_t(12 + r)]);
     const double d = det3(m);
     if (!nrm.empty()) {
       // Cofactor matrix (the inverse transpose up to the determinant's positive scale and sign).
       const double c[9] = {m[5] * m[10] - m[6] * m[9], m[6] * m[8] - m[4] * m[10], m[4] * m[9] - m[5] * m[8],
                            m[9] * m[2] - m[10] * m[1], m[10] * m[0] - m[8] * m[2], m[8] * m[1] - m[9] * m[0],
-                           m[1] * m[6] - m[2] * m[5], m[2] * m[4] - m[0] * m[6], m[0] * m[5] - m[1] * m[4]};
+                           m[1] * m[6] - m[2] * m[5],  m[2] * m[4] - m[0] * m[6],  m[0] * m[5] - m[1] * m[4]};
       const double sign = d < 0 ? -1.0 : 1.0;
       for (size_t i = 0; i < nv; ++i) {
         double n[3];
@@ -357,7 +385,8 @@ class GltfReader {
         s_.normals.push_back(l > 0 ? float3{float(n[0] / l), float(n[1] / l), float(n[2] / l)} : float3{0, 0, 0});
       }
     }
-    for (size_t i = 0; i < uv.size() / 2; ++i) s_.texcoords.push_back(float2{float(uv[2 * i]), float(1.0 - uv[2 * i + 1])});
+    for (size_t i = 0; i < uv.size() / 2; ++i)
+      s_.texcoords.push_back(float2{float(uv[2 * i]), float(1.0 - uv[2 * i + 1])});
 
     Mesh mesh;
     mesh.name = name;
@@ -390,7 +419,8 @@ class GltfReader {
     for (size_t i = 0; i < remap.size(); ++i) {
       if (remap[i] == UINT32_MAX) continue;
       remap[i] = used++;
-      for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], world_[3 * i + size_t(c)]), hi[c] = std::max(hi[c], world_[3 * i + size_t(c)]);
+      for (int c = 0; c < 3; ++c)
+        lo[c] = std::min(lo[c], world_[3 * i + size_t(c)]), hi[c] = std::max(hi[c], world_[3 * i + size_t(c)]);
     }
     for (int c = 0; c < 3; ++c) s_.offset[size_t(c)] = 0.5 * (lo[c] + hi[c]);
     s_.positions.resize(used);
@@ -401,7 +431,9 @@ class GltfReader {
       for (int c = 0; c < 3; ++c) {
         q[c] = world_[3 * i + size_t(c)] - s_.offset[size_t(c)];
         if (!(std::fabs(q[c]) <= kMaxCoordinate))
-          throw InputError(path_, 0, "a vertex lies beyond 1e17 of the centre of the geometry, more than float ray tracing can handle");
+          throw InputError(
+              path_, 0,
+              "a vertex lies beyond 1e17 of the centre of the geometry, more than float ray tracing can handle");
       }
       s_.positions[remap[i]] = float3{float(q[0]), float(q[1]), float(q[2])};
       r2 = std::max(r2, q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
@@ -409,7 +441,8 @@ class GltfReader {
     for (Triangle& t : s_.triangles)
       for (uint32_t& v : t.v) v = remap[v];
     s_.radius = float(std::sqrt(r2));
-    if (!(std::sqrt(r2) >= 1e-18)) throw InputError(path_, 0, "the faces span less than 1e-18 units: too small for float arithmetic");
+    if (!(std::sqrt(r2) >= 1e-18))
+      throw InputError(path_, 0, "the faces span less than 1e-18 units: too small for float arithmetic");
     for (uint32_t mat : untextured_) {  // a textured material on a primitive without TEXCOORD_0
       res_.warnings.push_back(path_ + ": material '" + s_.materials[mat].name +
                               "' is textured on a primitive without TEXCOORD_0: there its texture's mean is used");
@@ -445,7 +478,12 @@ std::string first_line(std::string s) {
 // tinygltf's decoding of a uri (dlib::urldecode: '+' is a space, a bad escape a 0) and its join
 // with the folder: the path it will ask the file callbacks for.
 std::string tinygltf_request(const std::string& dir, const std::string& uri) {
-  const auto hex = [](char c) { return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : 0; };
+  const auto hex = [](char c) {
+    return c >= '0' && c <= '9'   ? c - '0'
+           : c >= 'a' && c <= 'f' ? c - 'a' + 10
+           : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                  : 0;
+  };
   std::string d;
   for (size_t i = 0; i < uri.size(); ++i) {
     if (uri[i] == '+') {
@@ -470,7 +508,9 @@ struct GltfFiles {
   std::vector<std::string> read;  // the paths opened, decoded
   std::string buffer_error;       // why a buffer could not be read, naming it
 
-  static bool exists(const std::string& request, void* self) { return static_cast<GltfFiles*>(self)->by_request.count(request) > 0; }
+  static bool exists(const std::string& request, void* self) {
+    return static_cast<GltfFiles*>(self)->by_request.count(request) > 0;
+  }
   static std::string expand(const std::string& path, void*) { return path; }
   static bool write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
     if (err) *err = "glTF scenes are only read";
@@ -500,7 +540,9 @@ struct GltfFiles {
     char buf[1 << 16];
     while (why.empty() && (in.read(buf, sizeof buf) || in.gcount() > 0)) {
       out->insert(out->end(), buf, buf + in.gcount());
-      if (out->size() > limit) why = file.buffer ? "holds more than its byteLength of " + std::to_string(limit) + " bytes" : "larger than 2 GiB";
+      if (out->size() > limit)
+        why =
+            file.buffer ? "holds more than its byteLength of " + std::to_string(limit) + " bytes" : "larger than 2 GiB";
     }
     if (why.empty() && in.bad()) why = std::string("cannot read: ") + std::strerror(errno);
     if (why.empty() && file.buffer && out->size() != limit)
@@ -529,8 +571,9 @@ LoadResult load_gltf(const std::string& path) {
   for (const GltfFile& f : named) {
     const auto [it, added] = files.by_request.emplace(tinygltf_request(files.dir, f.uri), &f);
     if (!added && it->second->decoded != f.decoded)
-      throw InputError(path, 0, f.element + ": its uri '" + f.uri + "' and " + it->second->element + "'s '" + it->second->uri +
-                                    "' name different files that tinygltf cannot tell apart");
+      throw InputError(path, 0,
+                       f.element + ": its uri '" + f.uri + "' and " + it->second->element + "'s '" + it->second->uri +
+                           "' name different files that tinygltf cannot tell apart");
   }
   tinygltf::Model g;
   tinygltf::TinyGLTF loader;

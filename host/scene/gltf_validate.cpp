@@ -36,15 +36,17 @@ void check_depth(const std::string& path, std::string_view text, bool binary) {
     const char c = text[i];
     if (c == '\n') ++line;
     if (in_string) {
-      if (c == '\\') ++i;  // an escaped quote does not end the string
-      else if (c == '"') in_string = false;
+      if (c == '\\')
+        ++i;  // an escaped quote does not end the string
+      else if (c == '"')
+        in_string = false;
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
       if (++depth > kMaxGltfJsonDepth)
         throw InputError(path, binary ? 0 : line,
-                         std::string(binary ? "its JSON chunk" : "its JSON") + " nests arrays and objects deeper than " +
-                             std::to_string(kMaxGltfJsonDepth) + " levels");
+                         std::string(binary ? "its JSON chunk" : "its JSON") +
+                             " nests arrays and objects deeper than " + std::to_string(kMaxGltfJsonDepth) + " levels");
     } else if (c == ']' || c == '}') {
       --depth;
     }
@@ -91,8 +93,8 @@ class Validator {
     if (!doc_.is_object()) throw InputError(path_, 0, "not a readable glTF 2.0 file: its JSON is not an object");
     asset();
     extensions();
-    static const char* const kCollections[] = {"accessors", "animations", "buffers",  "bufferViews", "cameras",
-                                               "images",    "materials",  "meshes",   "nodes",       "samplers",
+    static const char* const kCollections[] = {"accessors", "animations", "buffers", "bufferViews", "cameras",
+                                               "images",    "materials",  "meshes",  "nodes",       "samplers",
                                                "scenes",    "skins",      "textures"};
     for (const char* key : kCollections) {
       const json* a = member(doc_, key);
@@ -110,7 +112,8 @@ class Validator {
       id(o, "buffer", w, "buffers", true);
       integer(o, "byteOffset", w, 0, max_bytes_);
       integer(o, "byteLength", w, 1, max_bytes_, true);
-      if (const auto s = integer(o, "byteStride", w, 4, 252); s && *s % 4) fail(w + ".byteStride", "must be a multiple of 4");
+      if (const auto s = integer(o, "byteStride", w, 4, 252); s && *s % 4)
+        fail(w + ".byteStride", "must be a multiple of 4");
       one_of(o, "target", w, {34962, 34963});
     });
     each("buffers", [&](const json& o, const std::string& w) { buffer(o, w); });
@@ -190,13 +193,14 @@ class Validator {
       if (required) fail(where, std::string("has no ") + key);
       return;
     }
-    if (v->is_number_unsigned() && std::find(allowed.begin(), allowed.end(), v->get<uint64_t>()) != allowed.end()) return;
+    if (v->is_number_unsigned() && std::find(allowed.begin(), allowed.end(), v->get<uint64_t>()) != allowed.end())
+      return;
     std::string list;
     for (uint64_t a : allowed) list += (list.empty() ? "" : ", ") + std::to_string(a);
     fail(dot(where, key), shown(*v) + " is not one of " + list);
   }
-  std::string string(const json& o, const char* key, const std::string& where, std::initializer_list<const char*> allowed,
-                     bool required = false) const {
+  std::string string(const json& o, const char* key, const std::string& where,
+                     std::initializer_list<const char*> allowed, bool required = false) const {
     const json* v = member(o, key);
     if (!v) {
       if (required) fail(where, std::string("has no ") + key);
@@ -213,20 +217,24 @@ class Validator {
     fail(dot(where, key), shown(*v) + " is not one of " + list);
   }
   void boolean(const json& o, const char* key, const std::string& where) const {
-    if (const json* v = member(o, key); v && !v->is_boolean()) fail(dot(where, key), "must be true or false, not " + shown(*v));
+    if (const json* v = member(o, key); v && !v->is_boolean())
+      fail(dot(where, key), "must be true or false, not " + shown(*v));
   }
   double number_value(const json& v, const std::string& where, double lo, double hi) const {
     if (!v.is_number()) fail(where, "must be a number, not " + shown(v));
     const double x = v.get<double>();
     if (!(x >= lo && x <= hi)) {
       std::ostringstream range;
-      if (hi == HUGE_VAL) range << "must be at least " << lo;
-      else range << "must lie in [" << lo << ", " << hi << "]";
+      if (hi == HUGE_VAL)
+        range << "must be at least " << lo;
+      else
+        range << "must lie in [" << lo << ", " << hi << "]";
       fail(where, shown(v) + " is out of range: it " + range.str());
     }
     return x;
   }
-  void number(const json& o, const char* key, const std::string& where, double lo, double hi, bool required = false) const {
+  void number(const json& o, const char* key, const std::string& where, double lo, double hi,
+              bool required = false) const {
     const json* v = member(o, key);
     if (!v) {
       if (required) fail(where, std::string("has no ") + key);
@@ -251,7 +259,8 @@ class Validator {
     if (!v.is_number_unsigned() || v.get<uint64_t>() >= n)
       fail(where, shown(v) + " is not an index of " + collection + " (" + std::to_string(n) + " defined)");
   }
-  void id(const json& o, const char* key, const std::string& where, const char* collection, bool required = false) const {
+  void id(const json& o, const char* key, const std::string& where, const char* collection,
+          bool required = false) const {
     const json* v = member(o, key);
     if (!v) {
       if (required) fail(where, std::string("has no ") + key);
@@ -308,7 +317,8 @@ class Validator {
     if (!unsupported.empty()) {
       std::string supported;
       for (const std::string& s : kSupportedExtensions) supported += (supported.empty() ? "" : ", ") + s;
-      fail("extensionsRequired", "the file needs " + unsupported + ", which this loader does not read (it reads " + supported + ")");
+      fail("extensionsRequired",
+           "the file needs " + unsupported + ", which this loader does not read (it reads " + supported + ")");
     }
   }
 
@@ -332,14 +342,16 @@ class Validator {
     if (const json* r = member(o, "rotation")) {
       double len2 = 0;
       for (const json& x : *r) len2 += x.get<double>() * x.get<double>();
-      if (!(std::fabs(std::sqrt(len2) - 1) <= 1e-3)) fail(w + ".rotation", "must be a unit quaternion (its length is within 1e-3 of 1)");
+      if (!(std::fabs(std::sqrt(len2) - 1) <= 1e-3))
+        fail(w + ".rotation", "must be a unit quaternion (its length is within 1e-3 of 1)");
     }
   }
 
   void mesh(const json& o, const std::string& w) const {
     const json* p = member(o, "primitives");
     if (!p) fail(w, "has no primitives");
-    if (!p->is_array() || p->empty()) fail(w + ".primitives", "must be an array of at least one primitive, not " + shown(*p));
+    if (!p->is_array() || p->empty())
+      fail(w + ".primitives", "must be an array of at least one primitive, not " + shown(*p));
     for (size_t i = 0; i < p->size(); ++i) {
       const json& q = (*p)[i];
       const std::string pw = at(w + ".primitives", i);
@@ -374,11 +386,16 @@ class Validator {
     integer(o, "byteOffset", w, 0, max_bytes_);
     one_of(o, "componentType", w, {5120, 5121, 5122, 5123, 5125, 5126}, true);
     boolean(o, "normalized", w);
-    if (const json* norm = member(o, "normalized"); norm && *norm == true && (o.at("componentType") == 5125 || o.at("componentType") == 5126))
+    if (const json* norm = member(o, "normalized");
+        norm && *norm == true && (o.at("componentType") == 5125 || o.at("componentType") == 5126))
       fail(w + ".normalized", "must not be true for unsigned ints or floats");
     integer(o, "count", w, 1, max_bytes_, true);
     const std::string type = string(o, "type", w, {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"}, true);
-    const size_t n = type == "SCALAR" ? 1 : type == "MAT2" ? 4 : type == "MAT3" ? 9 : type == "MAT4" ? 16 : size_t(type[3] - '0');
+    const size_t n = type == "SCALAR" ? 1
+                     : type == "MAT2" ? 4
+                     : type == "MAT3" ? 9
+                     : type == "MAT4" ? 16
+                                      : size_t(type[3] - '0');
     numbers(o, "min", w, n, -HUGE_VAL, HUGE_VAL);
     numbers(o, "max", w, n, -HUGE_VAL, HUGE_VAL);
     if (const json* s = object(o, "sparse", w)) {
@@ -406,7 +423,8 @@ class Validator {
       fail(w + ".uri", "'" + u + "' is not a relative reference to a file (only those and data: URIs are read)");
     const std::optional<std::string> decoded = percent_decode(u);
     if (!decoded) fail(w + ".uri", "'" + u + "' has a malformed percent escape");
-    if ((*decoded)[0] == '/') fail(w + ".uri", "'" + u + "' is an absolute path; glTF names its files relative to itself");
+    if ((*decoded)[0] == '/')
+      fail(w + ".uri", "'" + u + "' is an absolute path; glTF names its files relative to itself");
     files_.push_back({w, u, *decoded, buffer, buffer ? o.at("byteLength").get<uint64_t>() : 0});
   }
 
@@ -506,8 +524,8 @@ class Validator {
         const uint64_t k = v.get<uint64_t>();
         if (k == i) fail(at("nodes", k), "is its own child");
         if (parent[k] >= 0)
-          fail(at("nodes", k), "is a child of both nodes[" + std::to_string(parent[k]) + "] and nodes[" + std::to_string(i) +
-                                   "]: glTF nodes form disjoint trees");
+          fail(at("nodes", k), "is a child of both nodes[" + std::to_string(parent[k]) + "] and nodes[" +
+                                   std::to_string(i) + "]: glTF nodes form disjoint trees");
         parent[k] = int64_t(i);
       }
     }
@@ -531,7 +549,8 @@ class Validator {
       fail(at("nodes", k), "is its own ancestor: its children form a cycle");
     }
     each_scene_root([&](const std::string& w, size_t r) {
-      if (parent[r] >= 0) fail(w, "nodes[" + std::to_string(r) + "] is a child of nodes[" + std::to_string(parent[r]) + "], not a root");
+      if (parent[r] >= 0)
+        fail(w, "nodes[" + std::to_string(r) + "] is a child of nodes[" + std::to_string(parent[r]) + "], not a root");
     });
   }
   template <class F>
@@ -560,12 +579,15 @@ uint32_t le32(const std::string& d, size_t at) {
 
 std::string_view gltf_json_text(const std::string& path, const std::string& data, bool binary) {
   if (!binary) return data;
-  const auto bad = [&](const std::string& what) { return InputError(path, 0, "not a readable glTF 2.0 file: " + what); };
+  const auto bad = [&](const std::string& what) {
+    return InputError(path, 0, "not a readable glTF 2.0 file: " + what);
+  };
   if (data.size() < 20) throw bad("shorter than a GLB header and its JSON chunk header (20 bytes)");
   if (le32(data, 4) != 2) throw bad("GLB version " + std::to_string(le32(data, 4)) + ", not 2");
   const uint64_t length = le32(data, 8), json_length = le32(data, 12);
-  if (length > data.size()) throw bad("its header gives a length of " + std::to_string(length) + " bytes, the file has " +
-                                      std::to_string(data.size()));
+  if (length > data.size())
+    throw bad("its header gives a length of " + std::to_string(length) + " bytes, the file has " +
+              std::to_string(data.size()));
   if (le32(data, 16) != 0x4E4F534A) throw bad("its first chunk is not JSON");
   if (json_length < 1 || 20 + json_length > length) throw bad("its JSON chunk runs past the end of the GLB");
   return std::string_view(data).substr(20, size_t(json_length));
@@ -579,7 +601,8 @@ std::vector<GltfFile> validate_gltf_json(const std::string& path, std::string_vi
     doc = json::parse(text.begin(), text.end());
   } catch (const json::exception& e) {
     std::string what = e.what();
-    if (what.rfind("[json.exception.", 0) == 0 && what.find("] ") != std::string::npos) what.erase(0, what.find("] ") + 2);
+    if (what.rfind("[json.exception.", 0) == 0 && what.find("] ") != std::string::npos)
+      what.erase(0, what.find("] ") + 2);
     throw InputError(path, 0, "not a readable glTF 2.0 file: " + what);
   }
   return Validator(path, doc, binary, max_buffer_bytes).run();

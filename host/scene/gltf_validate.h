@@ -19,11 +19,11 @@ std::string_view gltf_json_text(const std::string& path, const std::string& data
 
 // A file outside the glTF that it names: a buffer or an image with a uri that is not a data: URI.
 struct GltfFile {
-  std::string element;  // "buffers[0]", "images[2]"
-  std::string uri;      // as written
-  std::string decoded;  // the uri percent-decoded (RFC 3986): the file name relative to the glTF
-  bool buffer;          // a buffer (must be read) rather than an image (a warning when unreadable)
-  uint64_t byte_length; // a buffer's byteLength, the size its file must have
+  std::string element;   // "buffers[0]", "images[2]"
+  std::string uri;       // as written
+  std::string decoded;   // the uri percent-decoded (RFC 3986): the file name relative to the glTF
+  bool buffer;           // a buffer (must be read) rather than an image (a warning when unreadable)
+  uint64_t byte_length;  // a buffer's byteLength, the size its file must have
 };
 
 // Checks the JSON of the glTF at `path` (nesting depth, asset.version, extensionsRequired, every

@@ -36,8 +36,9 @@ std::string check_colour(const std::string& file, long lineno, const std::vector
     if (k == "Kd" && !(x >= 0 && x <= 1))
       throw InputError(file, lineno, "Kd must lie in [0, 1] (it is a reflectance), got " + std::string(t[i]));
     if (k == "Ke" && !(x == 0 || (x >= double(FLT_MIN) && x <= kMaxRadiance)))
-      throw InputError(file, lineno, "Ke must be 0 or between 1.2e-38 and 1e38 (the outputs are floats and hold pi Ke), got " +
-                                         std::string(t[i]));
+      throw InputError(
+          file, lineno,
+          "Ke must be 0 or between 1.2e-38 and 1e38 (the outputs are floats and hold pi Ke), got " + std::string(t[i]));
   }
   const std::string r(t[1]);
   return t.size() == 2 ? r + " " + r + " " + r : r + " " + std::string(t[2]) + " " + std::string(t[3]);

@@ -74,8 +74,8 @@ ParsedObj parse_obj(const std::string& path, const std::string& text, MtlReader&
     both += (both_count++ ? ", " : "") + l.substr(b, e == std::string::npos ? std::string::npos : e - b);
   }
   if (both_count)
-    warnings.push_back(path + ": " + std::to_string(both_count) + " material" + (both_count > 1 ? "s define" : " defines") +
-                       " both `d` and `Tr`; `d` is used (" + both + ")");
+    warnings.push_back(path + ": " + std::to_string(both_count) + " material" +
+                       (both_count > 1 ? "s define" : " defines") + " both `d` and `Tr`; `d` is used (" + both + ")");
   return p;
 }
 
@@ -125,8 +125,10 @@ class TextureTable {
 
 std::string rgb(const std::array<float, 3>& c) {
   char b[64];
-  if (c[0] == c[1] && c[1] == c[2]) std::snprintf(b, sizeof b, "%.3g", double(c[0]));
-  else std::snprintf(b, sizeof b, "(%.3g, %.3g, %.3g)", double(c[0]), double(c[1]), double(c[2]));
+  if (c[0] == c[1] && c[1] == c[2])
+    std::snprintf(b, sizeof b, "%.3g", double(c[0]));
+  else
+    std::snprintf(b, sizeof b, "(%.3g, %.3g, %.3g)", double(c[0]), double(c[1]), double(c[2]));
   return b;
 }
 
@@ -135,7 +137,8 @@ std::string rgb(const std::array<float, 3>& c) {
 // reflection is read as its Kd, which may be near black.
 std::string reading_of(const tinyobj::material_t& m, const Material& mat) {
   const std::array<float, 3> ks{float(m.specular[0]), float(m.specular[1]), float(m.specular[2])};
-  const bool specular = luminance(ks) > 0.f && (luminance(ks) > luminance(mat.kd) || m.illum == 3 || m.illum == 5 || m.illum == 7);
+  const bool specular =
+      luminance(ks) > 0.f && (luminance(ks) > luminance(mat.kd) || m.illum == 3 || m.illum == 5 || m.illum == 7);
   std::string how;
   if (mat.transmits())
     how = "is read as thin glass: " + rgb(mat.transmit) + " passes straight through (" +
@@ -163,7 +166,9 @@ void convert_materials(const std::string& path, const ParsedObj& p, const MtlRea
     mat.name = m.name;
     const auto it = mtl.defined_at.find(m.name);
     const auto where = it != mtl.defined_at.end() ? it->second : std::make_pair(path, 0L);
-    auto bad = [&](const std::string& what) { return InputError(where.first, where.second, "material '" + m.name + "': " + what); };
+    auto bad = [&](const std::string& what) {
+      return InputError(where.first, where.second, "material '" + m.name + "': " + what);
+    };
     if (!(m.dissolve >= 0 && m.dissolve <= 1)) throw bad("d must lie in [0, 1] (1 is opaque)");
     const bool filter = transparent_illum(m.illum);
     for (int c = 0; c < 3; ++c) {
@@ -182,9 +187,9 @@ void convert_materials(const std::string& path, const ParsedObj& p, const MtlRea
     if (nonzero3(m.specular)) ignored.insert("Ks");
     if (m.roughness != 0 || m.metallic != 0 || m.sheen != 0) ignored.insert("PBR terms");
     const std::pair<const std::string*, const char*> maps[] = {
-        {&m.ambient_texname, "map_Ka"},  {&m.specular_texname, "map_Ks"}, {&m.specular_highlight_texname, "map_Ns"},
-        {&m.bump_texname, "map_bump"},   {&m.displacement_texname, "disp"}, {&m.alpha_texname, "map_d"},
-        {&m.reflection_texname, "refl"}, {&m.emissive_texname, "map_Ke"}, {&m.normal_texname, "norm"},
+        {&m.ambient_texname, "map_Ka"},   {&m.specular_texname, "map_Ks"},   {&m.specular_highlight_texname, "map_Ns"},
+        {&m.bump_texname, "map_bump"},    {&m.displacement_texname, "disp"}, {&m.alpha_texname, "map_d"},
+        {&m.reflection_texname, "refl"},  {&m.emissive_texname, "map_Ke"},   {&m.normal_texname, "norm"},
         {&m.roughness_texname, "map_Pr"}, {&m.metallic_texname, "map_Pm"}};
     for (const auto& [tex, key] : maps)
       if (!tex->empty()) ignored.insert(key);
@@ -266,8 +271,8 @@ void build_meshes(const std::string& path, const ObjPrescan& pre, const ParsedOb
     }
   }
   if (face != pre.faces)
-    throw InputError(path, 0, "the OBJ parser read " + std::to_string(face) + " faces, the pre-scan " +
-                                  std::to_string(pre.faces));
+    throw InputError(
+        path, 0, "the OBJ parser read " + std::to_string(face) + " faces, the pre-scan " + std::to_string(pre.faces));
   if (used_default) {
     Material m;
     m.name = "(default)";
@@ -324,7 +329,8 @@ void recentre_positions(const std::string& path, const std::string& text, const 
     for (uint32_t& v : t.v) v = remap[v];
   s.radius = float(std::sqrt(r2));
   if (used && !(std::sqrt(r2) >= kMinExtent))
-    throw InputError(path, 0, "the faces span less than 1e-18 units: too small for float arithmetic (scale the scene up)");
+    throw InputError(path, 0,
+                     "the faces span less than 1e-18 units: too small for float arithmetic (scale the scene up)");
   // Normals are directions: normalised in double, so that `vn 1e30 0 0` is (1, 0, 0); a zero
   // normal stays zero and the sample mesh falls back to the crease rule.
   s.normals.resize(pre.nxyz.size() / 3);

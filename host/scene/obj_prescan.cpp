@@ -18,8 +18,9 @@ void check_index(const std::string& path, long line, std::string_view tok, long 
   if (!parse_long(tok, &idx))
     throw InputError(path, line, std::string("bad ") + what + " index '" + std::string(tok) + "'");
   if (idx == 0 || idx > count || idx < -count)
-    throw InputError(path, line, std::string(what) + " index " + std::to_string(idx) + " out of range (" +
-                                     std::to_string(count) + " defined so far)");
+    throw InputError(path, line,
+                     std::string(what) + " index " + std::to_string(idx) + " out of range (" + std::to_string(count) +
+                         " defined so far)");
 }
 
 // "# tpde-camera eye X Y Z target X Y Z up X Y Z fov F", as tpde-scene writes for the Cornell box.
@@ -45,11 +46,12 @@ void scan_numbers(const std::string& path, long lineno, const std::vector<std::s
   for (size_t i = 1; i <= need; ++i) {
     double x;
     if (!parse_double(t[i], &x) || !std::isfinite(x))
-      throw InputError(path, lineno, "'" + std::string(k) + "' has a non-finite or unreadable number '" +
-                                         std::string(t[i]) + "'");
+      throw InputError(path, lineno,
+                       "'" + std::string(k) + "' has a non-finite or unreadable number '" + std::string(t[i]) + "'");
     if (keep && !(std::fabs(x) <= double(FLT_MAX)))
-      throw InputError(path, lineno, "'" + std::string(k) + "' number " + std::string(t[i]) +
-                                         " does not fit a float (at most 3.4e38 in magnitude)");
+      throw InputError(path, lineno,
+                       "'" + std::string(k) + "' number " + std::string(t[i]) +
+                           " does not fit a float (at most 3.4e38 in magnitude)");
     if (keep) keep->push_back(x);
   }
 }

@@ -15,12 +15,12 @@
 namespace tpde {
 
 struct ObjPrescan {
-  std::vector<double> xyz;                // `v` coordinates, double precision, in file order
-  std::vector<double> nxyz;               // `vn` components, likewise
-  uint64_t faces = 0;                     // `f` lines
+  std::vector<double> xyz;                 // `v` coordinates, double precision, in file order
+  std::vector<double> nxyz;                // `vn` components, likewise
+  uint64_t faces = 0;                      // `f` lines
   std::map<uint64_t, uint32_t> big_faces;  // face index (file order) -> corners, for >= 256 corners
-  std::map<std::string, long> mtllibs;    // each MTL file named, with its first line
-  std::optional<Camera> camera;           // a `# tpde-camera` comment
+  std::map<std::string, long> mtllibs;     // each MTL file named, with its first line
+  std::optional<Camera> camera;            // a `# tpde-camera` comment
   long camera_line = 0;
 };
 

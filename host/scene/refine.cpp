@@ -1,8 +1,8 @@
 // Conforming midpoint splitting (edge_split.h), in parallel with the same result as in face order,
 // and --max-edge: every edge longer than the limit is split, round after round, until every edge fits.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -16,7 +16,8 @@
 namespace tpde {
 
 size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>& pick,
-                   std::vector<std::array<uint32_t, 2>>* parents, const std::function<float(uint32_t, uint32_t)>& where) {
+                   std::vector<std::array<uint32_t, 2>>* parents,
+                   const std::function<float(uint32_t, uint32_t)>& where) {
   // In four steps, each parallel where it costs (a serial map of midpoints is slower on the rounds
   // of --max-edge over a large mesh): the predicate on every face edge (slot
   // 3 f + e, edge (t[e], t[e + 1])); the picked slots sorted by edge, then slot, so that an edge's
@@ -115,7 +116,8 @@ size_t split_edges(SampleMesh& m, const std::function<bool(uint32_t, uint32_t)>&
               const float t_lo = at[size_t(s[e]) - base];
               w = t[e] < t[(e + 1) % 3] ? t_lo : 1.f - t_lo;
             }
-            uv[k] = float2{puv[e].x * (1.f - w) + puv[(e + 1) % 3].x * w, puv[e].y * (1.f - w) + puv[(e + 1) % 3].y * w};
+            uv[k] =
+                float2{puv[e].x * (1.f - w) + puv[(e + 1) % 3].x * w, puv[e].y * (1.f - w) + puv[(e + 1) % 3].y * w};
           }
         }
       };
@@ -158,11 +160,13 @@ void refine_max_edge(SampleMesh& m, float max_edge, size_t max_vertices) {
   // mesh has at least area / that triangles, and at least half as many vertices (Euler): refuse at
   // once what cannot fit, instead of after rounds of work.
   double area = 0;
-  for (const auto& t : m.tris) area += 0.5 * double(length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]])));
+  for (const auto& t : m.tris)
+    area += 0.5 * double(length(cross(m.pos[t[1]] - m.pos[t[0]], m.pos[t[2]] - m.pos[t[0]])));
   const double least_vertices = 0.5 * area / (0.4330127 * double(max_edge) * double(max_edge));
   auto refuse = [&](double n) {
     char b[160];
-    std::snprintf(b, sizeof b, "refining to a max_edge of %g would make %s%.3g sample vertices, more than the memory can hold (%zu)",
+    std::snprintf(b, sizeof b,
+                  "refining to a max_edge of %g would make %s%.3g sample vertices, more than the memory can hold (%zu)",
                   double(max_edge), n == least_vertices ? "at least " : "more than ", n, max_vertices);
     throw std::runtime_error(b);
   };

@@ -4,10 +4,10 @@
 // drop them).
 #include <tpde/sample_mesh.h>
 
+#include <algorithm>
 #include <bit>
 #include <cfloat>
 #include <cmath>
-#include <algorithm>
 #include <map>
 #include <set>
 #include <tuple>
@@ -61,8 +61,8 @@ SampleMesh build_sample_mesh(const Scene& s, float crease_degrees, size_t* dupli
           n = normalize(n);
           if (!(dot(n, n) > 0.5f)) n = fn;  // faces that cancel (or overflow): the face's own
         }
-        auto key = std::make_tuple(t.v[k], t.material, std::bit_cast<uint32_t>(n.x),
-                                   std::bit_cast<uint32_t>(n.y), std::bit_cast<uint32_t>(n.z));
+        auto key = std::make_tuple(t.v[k], t.material, std::bit_cast<uint32_t>(n.x), std::bit_cast<uint32_t>(n.y),
+                                   std::bit_cast<uint32_t>(n.z));
         auto [it, fresh] = index.emplace(key, uint32_t(out.pos.size()));
         if (fresh) {
           out.pos.push_back(s.positions[t.v[k]]);

@@ -41,8 +41,10 @@ void Scene::set_emission(const std::string& name, const std::array<float, 3>& ke
   if (found) return;
   std::string known;
   for (const Material& m : materials)
-    if (m.name != "(default)" && m.name.find(" (no vt)") == std::string::npos) known += (known.empty() ? "" : ", ") + m.name;
-  throw OptionError("emit", "no material '" + name + "' in the scene; its materials: " + (known.empty() ? "(none)" : known));
+    if (m.name != "(default)" && m.name.find(" (no vt)") == std::string::npos)
+      known += (known.empty() ? "" : ", ") + m.name;
+  throw OptionError("emit",
+                    "no material '" + name + "' in the scene; its materials: " + (known.empty() ? "(none)" : known));
 }
 
 }  // namespace tpde

@@ -22,8 +22,9 @@ std::string read_text_file(const std::string& path, const TextLimits& limits) {
   if (fs::is_regular_file(st)) {
     const auto size = fs::file_size(path, ec);
     if (!ec && size > limits.max_bytes)
-      throw InputError(path, 0, "is " + std::to_string(size) + " bytes, more than the " +
-                                    std::to_string(limits.max_bytes) + " a scene file may have");
+      throw InputError(path, 0,
+                       "is " + std::to_string(size) + " bytes, more than the " + std::to_string(limits.max_bytes) +
+                           " a scene file may have");
     if (!ec) out.reserve(size_t(size));
   }
   char buf[1 << 16];
@@ -49,12 +50,13 @@ std::string read_text_file(const std::string& path, const TextLimits& limits) {
       if (c == '\0') throw InputError(path, long(line), "contains a NUL byte: not a text scene file");
       out.push_back(c);
       if (++line_len > limits.max_line)
-        throw InputError(path, long(line), "line longer than " + std::to_string(limits.max_line) +
-                                               " characters: not a text scene file");
+        throw InputError(path, long(line),
+                         "line longer than " + std::to_string(limits.max_line) + " characters: not a text scene file");
     }
     if (out.size() > limits.max_bytes)
-      throw InputError(path, 0, "more than the " + std::to_string(limits.max_bytes) +
-                                    " bytes a scene file may have (an endless input?)");
+      throw InputError(
+          path, 0,
+          "more than the " + std::to_string(limits.max_bytes) + " bytes a scene file may have (an endless input?)");
   }
   if (in.bad()) throw InputError(path, 0, std::string("read failed (") + std::strerror(errno) + ")");
   return out;

@@ -118,8 +118,7 @@ constexpr int kMaxK = 32;  // at most kMaxK^2 samples per face (vertex_reflectan
 // vertex_reflectance: the samples' coordinates first, then their lookups in bulk (eight at a time
 // with AVX2 gathers: texture_gather.h), then the sums in the samples' order. The coordinates and
 // sums are compiled for AVX2 too (common/isa_clones.h), with the same result.
-void midpoint_sums(const TextureMips& mip, int level, const std::array<float2, 3>& uv, int k,
-                   double sum[3][3]) {
+void midpoint_sums(const TextureMips& mip, int level, const std::array<float2, 3>& uv, int k, double sum[3][3]) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     assert(k >= 1 && k <= kMaxK);
     const double du1 = uv[1].x - uv[0].x, dv1 = uv[1].y - uv[0].y, du2 = uv[2].x - uv[0].x, dv2 = uv[2].y - uv[0].y;

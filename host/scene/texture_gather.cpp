@@ -22,7 +22,8 @@ void bilinear_lookups_scalar(const LevelTexels& L, const float* u, const float* 
   };
   if (L.srgb) {
     const float* lut = L.lut;
-    for (size_t q = 0; q < n; ++q) put(q, bilinear_wrapped(L.w, L.h, L.srgb, u[q], v[q], [lut](uint8_t c) { return lut[c]; }));
+    for (size_t q = 0; q < n; ++q)
+      put(q, bilinear_wrapped(L.w, L.h, L.srgb, u[q], v[q], [lut](uint8_t c) { return lut[c]; }));
   } else {
     for (size_t q = 0; q < n; ++q) put(q, bilinear_wrapped(L.w, L.h, L.rgb, u[q], v[q], [](float f) { return f; }));
   }
@@ -59,8 +60,9 @@ __attribute__((target("avx2"))) bool lookup8(const LevelTexels& L, const float* 
   const __m256i x1 = wrap8(_mm256_add_epi32(x0, _mm256_set1_epi32(1)), w);
   const __m256i y1 = wrap8(_mm256_add_epi32(y0, _mm256_set1_epi32(1)), h);
   const __m256i r0 = _mm256_mullo_epi32(y0, w), r1 = _mm256_mullo_epi32(y1, w);
-  const __m256i at[4] = {_mm256_mullo_epi32(_mm256_add_epi32(r0, x0), three), _mm256_mullo_epi32(_mm256_add_epi32(r0, x1), three),
-                         _mm256_mullo_epi32(_mm256_add_epi32(r1, x0), three), _mm256_mullo_epi32(_mm256_add_epi32(r1, x1), three)};
+  const __m256i at[4] = {
+      _mm256_mullo_epi32(_mm256_add_epi32(r0, x0), three), _mm256_mullo_epi32(_mm256_add_epi32(r0, x1), three),
+      _mm256_mullo_epi32(_mm256_add_epi32(r1, x0), three), _mm256_mullo_epi32(_mm256_add_epi32(r1, x1), three)};
   __m256 d[4][3];  // corners 00, 10, 01, 11 by channel
   if (L.srgb) {
     const __m256i last = _mm256_set1_epi32(L.w * L.h * 3 - 4);  // the last offset with 4 bytes to read

@@ -12,8 +12,8 @@ std::vector<uint8_t> back_sides(const Tracer& tracer, const std::vector<uint64_t
   const Scene& s = tracer.scene();
   tbb::parallel_for(size_t(first), m.size(), [&](size_t v) {
     const uint32_t mesh = m.mesh[v];
-    out[v - first] = tracer.any_face_near(
-        m.pos[v], radius, [&](uint32_t t) { return back_hits[t] > 0 && s.triangles[t].mesh == mesh; });
+    out[v - first] = tracer.any_face_near(m.pos[v], radius,
+                                          [&](uint32_t t) { return back_hits[t] > 0 && s.triangles[t].mesh == mesh; });
   });
   return out;
 }

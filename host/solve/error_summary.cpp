@@ -30,7 +30,9 @@ double quantile(const std::vector<Side>& sorted, double total_area, double q) {
 
 }  // namespace
 
-ErrorSummary error_summary(const Solution& s) { return error_summary(s, s.irradiance_stderr, s.irradiance_stderr_back); }
+ErrorSummary error_summary(const Solution& s) {
+  return error_summary(s, s.irradiance_stderr, s.irradiance_stderr_back);
+}
 
 ErrorSummary error_summary(const Solution& s, const std::vector<std::array<double, 3>>& noise,
                            const std::vector<std::array<double, 3>>& noise_back) {
@@ -44,8 +46,8 @@ ErrorSummary error_summary(const Solution& s, const std::vector<std::array<doubl
     const uint32_t mesh = s.mesh.mesh.empty() ? 0 : s.mesh.mesh[v];
     sides.push_back({norm(s.irradiance[v]), norm_of(noise, v), norm_of(s.irradiance_bias, v), area[v], mesh});
     if (!s.two_sided.empty() && s.two_sided[v])
-      sides.push_back({norm(s.irradiance_back[v]), norm_of(noise_back, v), norm_of(s.irradiance_bias_back, v), area[v],
-                       mesh});
+      sides.push_back(
+          {norm(s.irradiance_back[v]), norm_of(noise_back, v), norm_of(s.irradiance_bias_back, v), area[v], mesh});
   }
   for (const Side& d : sides) weighted += d.e * d.area, total += d.area;
   ErrorSummary out;
@@ -73,8 +75,9 @@ ErrorSummary error_summary(const Solution& s, const std::vector<std::array<doubl
     o.area /= counted_area;
     out.outlier_meshes.push_back(o);
   }
-  std::sort(out.outlier_meshes.begin(), out.outlier_meshes.end(),
-            [](const ErrorOutliers& a, const ErrorOutliers& b) { return a.area > b.area || (a.area == b.area && a.mesh < b.mesh); });
+  std::sort(out.outlier_meshes.begin(), out.outlier_meshes.end(), [](const ErrorOutliers& a, const ErrorOutliers& b) {
+    return a.area > b.area || (a.area == b.area && a.mesh < b.mesh);
+  });
   if (kept.empty()) {
     out.rms = out.p50 = out.p90 = out.p99 = out.max;
     return out;

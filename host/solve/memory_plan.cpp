@@ -136,7 +136,8 @@ void check_texture_room(const Options& o, uint64_t pyramid_bytes) {
   std::snprintf(b, sizeof b,
                 "--memory %.0f MB cannot hold the textures' mip pyramids (%.0f MB, for the vertices' reflectance after "
                 "the passes) beside the %.0f MB already held: it needs at least %.0f MB",
-                double(o.memory) / 1e6, double(pyramid_bytes) / 1e6, double(resident_bytes()) / 1e6, double(need) / 1e6);
+                double(o.memory) / 1e6, double(pyramid_bytes) / 1e6, double(resident_bytes()) / 1e6,
+                double(need) / 1e6);
   throw std::runtime_error(b);
 }
 
@@ -168,8 +169,9 @@ size_t max_sample_vertices(const Options& o) {
 
 uint64_t refine_room(const Options& o, const MemoryPlan& plan) {
   // An unplanned run (passes no larger than the pilot) is held to the budget it would have had.
-  const uint64_t budget =
-      plan.budget ? plan.budget : o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
+  const uint64_t budget = plan.budget ? plan.budget
+                          : o.memory  ? o.memory
+                                      : std::min(kDefaultTarget, physical_memory_bytes());
   const uint64_t used = resident_bytes() + kSlackBytes;
   return budget > used ? budget - used : 0;
 }
@@ -194,9 +196,10 @@ uint64_t least_passes_beside(const Options& o, double segments_per_photon, uint6
   const double per_photon = kPilotMargin * segments_per_photon * double(kBytesPerSegment);
   const double resident = double(resident_now + kSlackBytes);
   uint64_t budget = o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
-  if (!o.memory && double(budget) - resident <= per_photon * double(kLeastPhotonsPerPass)) budget = physical_memory_bytes();
+  if (!o.memory && double(budget) - resident <= per_photon * double(kLeastPhotonsPerPass))
+    budget = physical_memory_bytes();
   const double room = double(budget) - resident;
-  if (room <= per_photon) return o.passes;  // plan_memory says what is too small
+  if (room <= per_photon) return o.passes;                           // plan_memory says what is too small
   const double most = std::max(1.0, std::floor(room / per_photon));  // photons per pass
   const uint64_t passes = std::max(o.passes, uint64_t(std::min(1e19, std::ceil(double(o.photons) / most))));
   const uint64_t per_pass = ceil_div(o.photons, o.passes);
@@ -242,7 +245,8 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   plan.budget = o.memory ? o.memory : std::min(kDefaultTarget, physical_memory_bytes());
   if (!o.memory && (least > double(plan.budget) || double(base) + after > double(plan.budget)))
     plan.budget = physical_memory_bytes();
-  const std::string what = o.memory ? "the memory budget of " + mb(double(o.memory)) : "this machine's " + mb(double(plan.budget));
+  const std::string what =
+      o.memory ? "the memory budget of " + mb(double(o.memory)) : "this machine's " + mb(double(plan.budget));
   const uint64_t peak = peak_resident_bytes();
   if (o.memory && peak > o.memory)
     throw std::runtime_error(what + " is too small: loading the scene and setting up already took " + mb(double(peak)));
@@ -256,14 +260,18 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   uint64_t lo = std::min(o.photons, kLeastPhotonsPerPass), hi = o.photons;
   while (lo < hi) {
     const uint64_t mid = lo + (hi - lo + 1) / 2;
-    if (need(double(mid)) <= double(plan.budget)) lo = mid; else hi = mid - 1;
+    if (need(double(mid)) <= double(plan.budget))
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   plan.passes = std::max(o.passes, ceil_div(o.photons, lo));
   if (!o.memory && plan.passes > o.passes && plan.passes > kMostAutomaticPasses) {
     const uint64_t per_pass = ceil_div(o.photons, o.passes);
     throw std::runtime_error("one pass of " + std::to_string(per_pass) + " photons needs about " +
                              mb(need(double(per_pass))) + "; within " + mb(double(plan.budget)) + " that takes " +
-                             std::to_string(plan.passes) + " passes, more than are chosen without --passes or --memory");
+                             std::to_string(plan.passes) +
+                             " passes, more than are chosen without --passes or --memory");
   }
   plan.segments_per_pass = uint64_t(sh.segments_per_photon * double(ceil_div(o.photons, plan.passes))) + 1024;
   plan.binned_per_segment = sh.binned_per_segment, plan.stored_per_segment = sh.stored_per_segment;
@@ -272,4 +280,3 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
 }
 
 }  // namespace tpde
-

@@ -33,9 +33,9 @@ struct MemoryPlan {
 };
 
 struct PlanInputs {
-  size_t vertices = 0, triangles = 0;     // of the sample mesh
-  const DiscEstimator* disc = nullptr;    // tpde: its frames bucket the passes; nullptr: the photon map
-  const Segments* pilot = nullptr;        // the pilot's segments, photons [0, pilot_photons)
+  size_t vertices = 0, triangles = 0;   // of the sample mesh
+  const DiscEstimator* disc = nullptr;  // tpde: its frames bucket the passes; nullptr: the photon map
+  const Segments* pilot = nullptr;      // the pilot's segments, photons [0, pilot_photons)
   uint64_t pilot_photons = 0;
   bool opencl = false;
 };

@@ -27,17 +27,20 @@ DeviceSpec DeviceSpec::parse(const std::string& text) {
   d.kind = Kind::OpenCL;
   if (text == "opencl") return d.platform = d.device = -1, d;
   const size_t colon = text.find(':', 7);
-  if (text.rfind("opencl:", 0) == 0 && colon != std::string::npos &&
-      parse_index(text, 7, colon, &d.platform) && parse_index(text, colon + 1, text.size(), &d.device))
+  if (text.rfind("opencl:", 0) == 0 && colon != std::string::npos && parse_index(text, 7, colon, &d.platform) &&
+      parse_index(text, colon + 1, text.size(), &d.device))
     return d;
   throw OptionError("device", option_range("device") + ", got '" + text + "'");
 }
 
 std::string DeviceSpec::str() const {
   switch (kind) {
-    case Kind::Auto: return "auto";
-    case Kind::Cpu: return "cpu";
-    case Kind::Pocl: return "pocl";
+    case Kind::Auto:
+      return "auto";
+    case Kind::Cpu:
+      return "cpu";
+    case Kind::Pocl:
+      return "pocl";
     case Kind::OpenCL:
       return platform < 0 ? "opencl" : "opencl:" + std::to_string(platform) + ":" + std::to_string(device);
   }
@@ -62,8 +65,9 @@ std::string option_range(const std::string& setting) {
       {"patches_per_face", "must be a whole number from 1 to 64 (0: chosen)"},
       {"slabs", "must be a whole number from 1 to 64 (0: chosen)"},
       {"tile_size", "must be a whole number from 1 to 4096 (0: chosen)"},
-      {"memory", "must be a number of bytes from 0 (no budget) to 18446744073709551615, or a number with a unit "
-                 "(case as written: K, M, G, T: 1024-based; kB, MB, GB, TB: 1000-based)"},
+      {"memory",
+       "must be a number of bytes from 0 (no budget) to 18446744073709551615, or a number with a unit "
+       "(case as written: K, M, G, T: 1024-based; kB, MB, GB, TB: 1000-based)"},
       {"image_pixels", "must be a number of pixels from 0 (no image) to 268435456 (16384 x 16384)"}};
   const auto it = words.find(setting);
   return it == words.end() ? std::string() : it->second;
@@ -97,7 +101,8 @@ void validate(const Options& o) {
   if (!finite_nonneg(o.sky)) throw OptionError("sky", "the sky radiance must be finite and >= 0 in every channel");
   if (!direction(o.up)) throw OptionError("up", "must be a finite, non-zero direction");
   if (o.sun) {
-    if (!direction(o.sun->direction)) throw OptionError("sun", "the direction toward the sun must be finite and non-zero");
+    if (!direction(o.sun->direction))
+      throw OptionError("sun", "the direction toward the sun must be finite and non-zero");
     if (!finite_nonneg(o.sun->irradiance))
       throw OptionError("sun", "the sun's irradiance must be finite and >= 0 in every channel");
     if (!(o.sun->diameter_degrees >= 0.f && o.sun->diameter_degrees < 90.f))

@@ -29,9 +29,17 @@ void take(const Bytes& b, size_t& at, std::vector<T>& v) {
 
 // The counters of the traced passes that add up over the ranks.
 std::vector<uint64_t*> counters(Stats& st, PassCounters& pc) {
-  return {&st.photons,        &st.segments,          &st.capped_photons,         &st.escaped_segments,
-          &st.local_segments, &st.local_escaped_segments, &st.distant_photons, &st.distant_missed_photons,
-          &st.second_hits_skipped, &pc.binned_rays, &pc.dropped_copies};
+  return {&st.photons,
+          &st.segments,
+          &st.capped_photons,
+          &st.escaped_segments,
+          &st.local_segments,
+          &st.local_escaped_segments,
+          &st.distant_photons,
+          &st.distant_missed_photons,
+          &st.second_hits_skipped,
+          &pc.binned_rays,
+          &pc.dropped_copies};
 }
 
 void add(VertexSums& to, const VertexSums& d) {

@@ -15,10 +15,10 @@
 
 #include "common/counts.h"
 #include "common/process_memory.h"
+#include "common/run_eta.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "scene/adaptive_refine.h"
-#include "common/run_eta.h"
 #include "solve/rounds.h"
 
 namespace tpde {
@@ -68,13 +68,12 @@ DiscSetup round_setup(const Options& o, float r, float scene_radius, int channel
 }
 
 // The refinement's criterion from the current estimate (the discs' and, with --direct rays, the
-// shadow rays'): per vertex the luminance of E on its lit side and its standard error (side_stderr, from the sums of squares of issue 15; the luminance of
-// the channels' errors, which bounds the error of the luminance). Triangles are split where
-// vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370),
-// edges longer than 8 r always (light can change unseen inside them), edges up to r never (discs
-// closer than r share most crossings); r is the mean radius of an edge's ends.
-// Vertices estimated in an earlier round keep their values: only those from c.value.size() on are
-// computed.
+// shadow rays'): per vertex the luminance of E on its lit side and its standard error (side_stderr, from the sums of
+// squares of issue 15; the luminance of the channels' errors, which bounds the error of the luminance). Triangles are
+// split where vertices disagree by more than 3 combined standard errors (noise alone: about 1 pair in 370), edges
+// longer than 8 r always (light can change unseen inside them), edges up to r never (discs closer than r share most
+// crossings); r is the mean radius of an edge's ends. Vertices estimated in an earlier round keep their values: only
+// those from c.value.size() on are computed.
 void update_criterion(RefineCriterion& c, const VertexSums& sums, const DiscSides& d, double power, uint64_t photons,
                       size_t budget, const DirectSides* direct) {
   c.radius = d.radius;  // edges measured in the radii of their ends
@@ -94,7 +93,9 @@ void update_criterion(RefineCriterion& c, const VertexSums& sums, const DiscSide
   const size_t from = c.value.size();
   c.value.resize(n);
   c.sigma.resize(n);
-  auto lum = [](const std::array<double, 3>& x) { return luminance(std::array<float, 3>{float(x[0]), float(x[1]), float(x[2])}); };
+  auto lum = [](const std::array<double, 3>& x) {
+    return luminance(std::array<float, 3>{float(x[0]), float(x[1]), float(x[2])});
+  };
   for (size_t v = from; v < n; ++v) {
     std::array<double, 3> f, b;
     vertex_irradiance(sums, d, v, power, f, b);
@@ -122,8 +123,7 @@ class PassSegments {
  public:
   PassSegments(const Tracer& tracer, const Options& o, const MemoryPlan& plan, uint64_t rounds, Segments& buf,
                uint64_t held, size_t plan_vertices)
-      : tracer_(tracer), o_(o), plan_(plan), buf_(buf), kept_(rounds * plan.passes),
-        plan_vertices_(plan_vertices) {
+      : tracer_(tracer), o_(o), plan_(plan), buf_(buf), kept_(rounds * plan.passes), plan_vertices_(plan_vertices) {
     // Unplanned (passes no larger than the pilot): the held pass's size, with the pilot's margin.
     per_pass_ = plan.segments_per_pass ? plan.segments_per_pass : uint64_t(1.1 * double(buf.size())) + 1024;
     keep_ = keeps_segments;
@@ -164,7 +164,7 @@ class PassSegments {
       return refine_room(o_, plan_) + std::min(grown, round_bytes);
     };
     if (keep_ && room() >= record_bytes + round_bytes) {
-      Segments().swap(buf_);  // a buffer of earlier rounds, no longer needed
+      Segments().swap(buf_);           // a buffer of earlier rounds, no longer needed
       kept_[slot].reserve(per_pass_);  // address space only until written
       trace(slot, kept_[slot]);
       kept_in_round_ += kept_[slot].size() * sizeof(Segment);
@@ -241,7 +241,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   for (int round = 0; round < 64; ++round) {
     check_cancel(o.monitor);
     const size_t first = m.size();
-    passes.make_room(added_last, storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
+    passes.make_room(added_last,
+                     storage.capacity_bytes());  // room for the round's new mesh and clips (as many as the last's)
     std::vector<std::array<uint32_t, 2>> parents;
     std::function<float(uint32_t, uint32_t)> at_contact;
     if (contacts) at_contact = [&](uint32_t a, uint32_t b) { return contacts->crossing(m, a, b); };
@@ -264,8 +265,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       st.contact_vertices += separate_sides(m, first, &parents, *contacts);
     }
     const size_t n_new = m.size() - first;
-    const std::vector<uint8_t> two_sided =
-        back_sides(tracer, back_hits, m, first, back_radius);
+    const std::vector<uint8_t> two_sided = back_sides(tracer, back_hits, m, first, back_radius);
     std::vector<float> radii(n_new);  // a new vertex's: the mean of its edge's ends'
     // With --direct rays, a new vertex on an edge no longer than its radius takes the mean of the
     // ends' disc light (given): their discs share most crossings, and the light after a bounce is
@@ -310,8 +310,9 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     round_sides.radius = radii;
     round_sides.area.assign(n_new, 1.f), round_sides.area_back.assign(n_new, 1.f);
     if (!ids.empty()) {
-      DiscClips clips = o.crease_fix ? compute_disc_clips(tracer, m, est_radii, float(o.crease_degrees), est_two_sided, &ids)
-                                     : whole_discs(added, est_radii, est_two_sided);
+      DiscClips clips = o.crease_fix
+                            ? compute_disc_clips(tracer, m, est_radii, float(o.crease_degrees), est_two_sided, &ids)
+                            : whole_discs(added, est_radii, est_two_sided);
       st.clipped_vertices += clips.clipped();
       DiscEstimator est(backend, added, std::move(clips), tri_n, round_setup(o, r, scene.radius, st.channels, rays),
                         &storage);
@@ -322,10 +323,9 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       added_last = ids.size();
       for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
         const Segments& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
-        const std::string pass_name =
-            passes.slots() == 1 ? label
-                                : pass_label(label.c_str(), passes.round_of(slot), rounds > 1, passes.pass_of(slot),
-                                             plan.passes);
+        const std::string pass_name = passes.slots() == 1 ? label
+                                                          : pass_label(label.c_str(), passes.round_of(slot), rounds > 1,
+                                                                       passes.pass_of(slot), plan.passes);
         est.add_pass(slot_segs, part, pc, pass_name, {o.progress, o.monitor});
       }
       DiscSides est_sides;
@@ -335,12 +335,14 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
         const size_t k = ids[j] - first;
         copy_vertex_sums(part, j, more, k);
         round_sides.area[k] = est_sides.area[j], round_sides.area_back[k] = est_sides.area_back[j];
-        if (!est_sides.fit.empty()) round_sides.fit[k] = est_sides.fit[j], round_sides.fit_back[k] = est_sides.fit_back[j];
+        if (!est_sides.fit.empty())
+          round_sides.fit[k] = est_sides.fit[j], round_sides.fit_back[k] = est_sides.fit_back[j];
       }
     }
     if (direct) {
       round_sides.given = given;
-      for (auto* q : {&round_sides.given_e, &round_sides.given_e_back, &round_sides.given_se, &round_sides.given_se_back})
+      for (auto* q :
+           {&round_sides.given_e, &round_sides.given_e_back, &round_sides.given_se, &round_sides.given_se_back})
         q->assign(n_new, {0, 0, 0});
       const double np = double(std::max<uint64_t>(st.photons, 1));
       // An end that no light reaches (under a box, inside a wall: dark on both its direct and disc

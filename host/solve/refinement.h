@@ -3,9 +3,9 @@
 // estimated from the same photons, so that each gets exactly what a solve on the refined mesh
 // would give it.
 #pragma once
-#include "estimate/buckets.h"
 #include <cstdint>
 #include <vector>
+#include "estimate/buckets.h"
 
 #include <tpde/options.h>
 #include <tpde/scene.h>
@@ -13,9 +13,9 @@
 
 #include "estimate/estimator.h"
 #include "estimate/pass_estimator.h"
+#include "scene/contact_split.h"
 #include "solve/memory_plan.h"
 #include "solve/sides.h"
-#include "scene/contact_split.h"
 #include "trace/direct_light.h"
 #include "trace/tracer.h"
 

@@ -61,8 +61,9 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
     st.distant_photons += ts.distant_photons, st.distant_missed_photons += ts.distant_missed;
     st.second_hits_skipped += ts.convex_first_hits;
     if (round == 0 && pass == 0 && ts.local_photons > 0 && ts.lost == ts.local_photons)
-      sol.warnings.push_back("every photon left the scene on its first segment: do the emitters face away from all "
-                             "geometry? (Ke is emitted along the counter-clockwise normal)");
+      sol.warnings.push_back(
+          "every photon left the scene on its first segment: do the emitters face away from all "
+          "geometry? (Ke is emitted along the counter-clockwise normal)");
     const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
     if (split.shared()) {
       VertexSums own(sums.size());

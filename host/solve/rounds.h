@@ -36,11 +36,16 @@ class RoundStop {
   // below what more photons can reach (the shadow rays' error), its own seconds and the solve's so far.
   bool done(uint64_t round, bool met, bool floor, double round_seconds, double elapsed) {
     rounds_ = round + 1;
-    if (o_.monitor && o_.monitor->stop_rounds.load()) reason_ = "interrupt";
-    else if (o_.target_error > 0 && met) reason_ = "target";
-    else if (floor) reason_ = "floor";
-    else if (o_.time_limit > 0 && elapsed + round_seconds > o_.time_limit) reason_ = "time";
-    else if (rounds_ >= std::numeric_limits<uint64_t>::max() / o_.photons) reason_ = "photons";
+    if (o_.monitor && o_.monitor->stop_rounds.load())
+      reason_ = "interrupt";
+    else if (o_.target_error > 0 && met)
+      reason_ = "target";
+    else if (floor)
+      reason_ = "floor";
+    else if (o_.time_limit > 0 && elapsed + round_seconds > o_.time_limit)
+      reason_ = "time";
+    else if (rounds_ >= std::numeric_limits<uint64_t>::max() / o_.photons)
+      reason_ = "photons";
     publish(reason_.empty() ? rounds_ : 0);
     return !reason_.empty();
   }
@@ -71,16 +76,14 @@ std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t 
 // of 1 / power_unit(N), a power of two, so that a run's photon powers differ from another's only
 // by a power of two and sums of the same photons agree bit for bit after scaling.
 TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
-                      Segments& segs,
-                      const char* phase = "tracing");
+                      Segments& segs, const char* phase = "tracing");
 
 // One round's passes (a run without --target-error or --time-limit is one round), traced then
 // estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs its
 // own passes and keeps each one's sums apart; after each slot of K passes rank 0 adds them in
 // pass order (solve/rank_split.h).
 void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
-                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
-                const Logger& log);
+                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split, const Logger& log);
 
 // The counters of all passes, into the statistics.
 void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st);

@@ -31,8 +31,10 @@ struct DiscSides {
     cat(radius, d.radius), cat(area, d.area), cat(area_back, d.area_back);
     if (!fit.empty() || !d.fit.empty()) {
       fit.resize(n, {0, 0, 0}), fit_back.resize(n, {0, 0, 0});
-      if (d.fit.empty()) fit.resize(n + m, {0, 0, 0}), fit_back.resize(n + m, {0, 0, 0});
-      else cat(fit, d.fit), cat(fit_back, d.fit_back);
+      if (d.fit.empty())
+        fit.resize(n + m, {0, 0, 0}), fit_back.resize(n + m, {0, 0, 0});
+      else
+        cat(fit, d.fit), cat(fit_back, d.fit_back);
     }
     if (!given.empty() || !d.given.empty()) {
       for (auto* q : {&given_e, &given_e_back, &given_se, &given_se_back}) q->resize(n, {0, 0, 0});
@@ -57,8 +59,8 @@ struct DiscSides {
 
 // E at a side from its sums: the fit's a where the side has a fit row (clamped at 0: with few
 // crossings the fitted plane can dip below zero at the vertex), else sum / area.
-inline double side_irradiance(double sum, double mu, double mv, const std::array<double, 3>* row, double power, float area,
-                       float r) {
+inline double side_irradiance(double sum, double mu, double mv, const std::array<double, 3>* row, double power,
+                              float area, float r) {
   if (row && (*row)[0] > 0)
     return std::max(0.0, (*row)[0] * sum + (*row)[1] * mu + (*row)[2] * mv) * power / (double(r) * r);
   return sum * power / double(area);
@@ -70,7 +72,7 @@ inline double side_irradiance(double sum, double mu, double mv, const std::array
 // c0 (A/r^2) = kappa times that of 1: its standard error is taken as sqrt(kappa) times the plain
 // one (exact where the crossings spread evenly over the free region).
 inline double side_stderr(double sum, double sq, const std::array<double, 3>* row, double power, float area, float r,
-                   double n) {
+                          double n) {
   const double plain = power / double(area) * std::sqrt(std::max(0.0, sq - sum * sum / n));
   if (row && (*row)[0] > 0) return plain * std::sqrt((*row)[0] * double(area) / (double(r) * r));
   return plain;

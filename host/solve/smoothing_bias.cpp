@@ -37,9 +37,9 @@ bool solve4(std::array<std::array<double, 4>, 4> m, std::array<double, 4>& x) {
 }  // namespace
 
 SideBias smoothing_bias(const SampleMesh& mesh, const VertexRings& rings, const std::vector<float>& radius,
-                        const std::vector<uint8_t>& two_sided,
-                        const std::vector<std::array<double, 3>>& e, const std::vector<std::array<double, 3>>& e_back,
-                        const std::vector<std::array<double, 3>>& se, const std::vector<std::array<double, 3>>& se_back) {
+                        const std::vector<uint8_t>& two_sided, const std::vector<std::array<double, 3>>& e,
+                        const std::vector<std::array<double, 3>>& e_back, const std::vector<std::array<double, 3>>& se,
+                        const std::vector<std::array<double, 3>>& se_back) {
   const size_t nv = mesh.size();
   SideBias out;
   out.front.assign(nv, {0, 0, 0}), out.back.assign(nv, {0, 0, 0});
@@ -80,7 +80,8 @@ SideBias smoothing_bias(const SampleMesh& mesh, const VertexRings& rings, const 
         const double c = unit[0] + unit[1] * w.x + unit[2] * w.y + unit[3] * (w.x * w.x + w.y * w.y);
         const auto& eu = side ? e_back[w.u] : e[w.u];
         const auto& su = side ? se_back[w.u] : se[w.u];
-        for (int ch = 0; ch < 3; ++ch) q[size_t(ch)] += c * eu[size_t(ch)], var[size_t(ch)] += c * c * su[size_t(ch)] * su[size_t(ch)];
+        for (int ch = 0; ch < 3; ++ch)
+          q[size_t(ch)] += c * eu[size_t(ch)], var[size_t(ch)] += c * c * su[size_t(ch)] * su[size_t(ch)];
       }
       auto& b = side ? out.back[v] : out.front[v];
       for (int ch = 0; ch < 3; ++ch) {

@@ -21,8 +21,8 @@ struct SideBias {
 // From each vertex's disc radius, which sides were estimated (two_sided: both), and both sides'
 // irradiance and standard error, fitted over each vertex's `rings` (two_rings of `mesh`).
 SideBias smoothing_bias(const SampleMesh& mesh, const VertexRings& rings, const std::vector<float>& radius,
-                        const std::vector<uint8_t>& two_sided,
-                        const std::vector<std::array<double, 3>>& e, const std::vector<std::array<double, 3>>& e_back,
-                        const std::vector<std::array<double, 3>>& se, const std::vector<std::array<double, 3>>& se_back);
+                        const std::vector<uint8_t>& two_sided, const std::vector<std::array<double, 3>>& e,
+                        const std::vector<std::array<double, 3>>& e_back, const std::vector<std::array<double, 3>>& se,
+                        const std::vector<std::array<double, 3>>& se_back);
 
 }  // namespace tpde

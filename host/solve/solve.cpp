@@ -17,28 +17,28 @@
 #include <tpde/load.h>
 #include <tpde/solution.h>
 
+#include <tpde/devices.h>
 #include "common/counts.h"
+#include "common/process_memory.h"
 #include "common/progress.h"
 #include "common/run_eta.h"
 #include "common/vec.h"
 #include "estimate/disc_estimator.h"
 #include "estimate/moment_fit.h"
 #include "estimate/photon_map.h"
-#include "scene/texture.h"
-#include "scene/texture_mips.h"
 #include "scene/contact_corners.h"
 #include "scene/contact_flips.h"
 #include "scene/contact_split.h"
+#include "scene/texture.h"
+#include "scene/texture_mips.h"
 #include "solve/back_sides.h"
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
-#include "solve/replicate_error.h"
-#include "solve/smoothing_bias.h"
 #include "solve/refinement.h"
-#include "common/process_memory.h"
-#include <tpde/devices.h>
+#include "solve/replicate_error.h"
 #include "solve/rounds.h"
 #include "solve/sides.h"
+#include "solve/smoothing_bias.h"
 #include "solve/vertex_radius.h"
 #include "trace/direct_light.h"
 #include "trace/tracer.h"
@@ -68,7 +68,8 @@ void check_lights(const Scene& scene, const Options& o) {
   if (d.any()) return;
   for (uint32_t i = 0; i < scene.triangles.size(); ++i)
     if (scene.materials[scene.triangles[i].material].emits() && scene.area(i) > 0.f) return;
-  throw InputError(scene.path, 0, "no emitter: no face has a material with Ke > 0 and non-zero area, and there is no sky or sun");
+  throw InputError(scene.path, 0,
+                   "no emitter: no face has a material with Ke > 0 and non-zero area, and there is no sky or sun");
 }
 
 // Whether each vertex's radius comes from the pilot (vertex_radius.h).
@@ -95,7 +96,8 @@ void choose_disc(const Scene& scene, const Options& o, Stats& st) {
   st.channels = o.grey_one_channel && all_grey(scene, o) ? 1 : 3;
   st.bytes_per_segment = sizeof(Segment);
   const bool pm = o.estimator == EstimatorKind::PhotonMap;
-  for (const char* name : {o.concave_fix ? "concave" : "", o.boundary_fix ? "boundary" : "", o.crease_fix ? "crease" : ""})
+  for (const char* name :
+       {o.concave_fix ? "concave" : "", o.boundary_fix ? "boundary" : "", o.crease_fix ? "crease" : ""})
     if (*name && !pm) st.corrections += (st.corrections.empty() ? "" : ",") + std::string(name);
   if (st.corrections.empty()) st.corrections = "none";
 }
@@ -140,10 +142,10 @@ constexpr uint64_t kPilotPhotons = 65536;
 
 // What the first photons of the run tell before it starts.
 struct Pilot {
-  Segments segs;                   // their segments (the memory plan buckets them)
+  Segments segs;  // their segments (the memory plan buckets them)
   uint64_t photons = 0;
   double segments_per_photon = 0;
-  std::vector<uint8_t> two_sided;  // per sample vertex: its back side is estimated (back_sides.h)
+  std::vector<uint8_t> two_sided;   // per sample vertex: its back side is estimated (back_sides.h)
   std::vector<uint64_t> back_hits;  // per scene triangle: pilot segments that hit it from behind
 };
 
@@ -218,8 +220,8 @@ DiscClips choose_discs(const SampleMesh& mesh, const Tracer& tracer, const Optio
     wide_seconds += since(t);
     return wide_kept;
   };
-  std::vector<float> r = pilot_radii(scene, mesh, pilot.segs, pilot.photons, o.photons, radius_bounds(r0), o,
-                                     st.channels, wide);
+  std::vector<float> r =
+      pilot_radii(scene, mesh, pilot.segs, pilot.photons, o.photons, radius_bounds(r0), o, st.channels, wide);
   st.radius_seconds = since(t0) - wide_seconds;
   st.radius = median_radius(r);
   st.eps = plane_tolerance(float(st.radius));
@@ -451,12 +453,17 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   // kernels with an empty cache): say so before it starts.
   if (log && o.estimator == EstimatorKind::Tpde)
     log(std::string("preparing the estimator: crease probes, bucket frames") +
-        (o.device.kind == DeviceSpec::Kind::Cpu || (o.device.kind == DeviceSpec::Kind::Auto && !choose_auto_device().opencl)
-             ? "" : ", OpenCL kernels (compiled on first use, then cached)"));
+        (o.device.kind == DeviceSpec::Kind::Cpu ||
+                 (o.device.kind == DeviceSpec::Kind::Auto && !choose_auto_device().opencl)
+             ? ""
+             : ", OpenCL kernels (compiled on first use, then cached)"));
   EstimatorSetup est = make_pass_estimator(scene, sol.mesh, *tracer, o, pilot, st);
   st.device = est.pass->name();
-  if (log) log("device: " + st.device + (o.device.kind == DeviceSpec::Kind::Auto && o.estimator == EstimatorKind::Tpde
-                                             ? " (" + choose_auto_device().why + ")" : std::string()));
+  if (log)
+    log("device: " + st.device +
+        (o.device.kind == DeviceSpec::Kind::Auto && o.estimator == EstimatorKind::Tpde
+             ? " (" + choose_auto_device().why + ")"
+             : std::string()));
   st.build_seconds += since(t0);
   check_cancel(o.monitor);
 
@@ -524,8 +531,9 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     const bool met = measurable && round_error.meets(o.target_error);
     st.round_error = measurable ? round_error.rms : 0.0;
     if (log) {
-      std::string line = "round " + std::to_string(round + 1) + ": " + std::to_string(st.photons) + " photons, " +
-                         (measurable ? "relative error " + percent(st.round_error) : "too few disc crossings to measure the error");
+      std::string line =
+          "round " + std::to_string(round + 1) + ": " + std::to_string(st.photons) + " photons, " +
+          (measurable ? "relative error " + percent(st.round_error) : "too few disc crossings to measure the error");
       if (round_error.outliers) line += ", outliers " + percent(round_error.outlier_area) + " of the area";
       log(line);
     }
@@ -574,7 +582,8 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   st.error_noise = es.rms_noise, st.error_bias = es.rms_bias;
   st.error_outliers = es.outliers, st.error_outlier_area = es.outlier_area;
   for (const ErrorOutliers& e : es.outlier_meshes)
-    st.error_outlier_meshes.push_back({e.mesh < scene.meshes.size() ? scene.meshes[e.mesh].name : std::string(), e.sides, e.area});
+    st.error_outlier_meshes.push_back(
+        {e.mesh < scene.meshes.size() ? scene.meshes[e.mesh].name : std::string(), e.sides, e.area});
   st.total_seconds = since(t_start);
   return sol;
 }
@@ -599,7 +608,8 @@ Solution solve(const Scene& scene, const Options& o, const Logger& log, Ranks* r
   sol.stats.contact_vertices += st.contact_vertices;
   sol.stats.duplicate_faces = st.duplicate_faces;
   if (st.duplicate_faces)
-    sol.warnings.push_back(std::to_string(st.duplicate_faces) + " face" + (st.duplicate_faces == 1 ? " repeats" : "s repeat") +
+    sol.warnings.push_back(std::to_string(st.duplicate_faces) + " face" +
+                           (st.duplicate_faces == 1 ? " repeats" : "s repeat") +
                            " another face's corners in the same mesh: the result mesh keeps one of each");
   sol.stats.contact_seconds += st.contact_seconds;
   sol.stats.total_seconds += st.contact_seconds;

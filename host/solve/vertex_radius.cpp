@@ -1,8 +1,8 @@
 // The per-vertex radius from the pilot (vertex_radius.h).
 #include "solve/vertex_radius.h"
 
-#include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
+#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <cassert>
@@ -52,9 +52,12 @@ struct MeshPoints {
     return d == 0 ? p.x : d == 1 ? p.y : p.z;
   }
   template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, MeshPoints>, MeshPoints, 3, uint32_t>;
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, MeshPoints>, MeshPoints, 3, uint32_t>;
 
 // Per mesh, its representatives' kd-tree (null for a mesh without any).
 struct MeshTrees {

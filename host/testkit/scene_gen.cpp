@@ -2,8 +2,8 @@
 #include "testkit/scene_gen.h"
 
 #include <cmath>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -145,8 +145,8 @@ void write_cornell_box(const std::string& obj_path, double cell) {
   wall("back_wall", "white", {549.6, 0, 559.2}, {0, 0, 559.2}, {0, 548.8, 559.2}, {556, 548.8, 559.2}, inside, false);
   wall("right_wall", "green", {0, 0, 559.2}, {0, 0, 0}, {0, 548.8, 0}, {0, 548.8, 559.2}, inside, false);
   wall("left_wall", "red", {552.8, 0, 0}, {549.6, 0, 559.2}, {556, 548.8, 559.2}, {556, 548.8, 0}, inside, false);
-  wall("light", "light", {343, 548.0, 227}, {343, 548.0, 332}, {213, 548.0, 332}, {213, 548.0, 227},
-       {278, 0, 279.6}, false);
+  wall("light", "light", {343, 548.0, 227}, {343, 548.0, 332}, {213, 548.0, 332}, {213, 548.0, 227}, {278, 0, 279.6},
+       false);
   auto block = [&](const char* name, std::vector<std::array<double, 2>> top, double h) {
     P3 c{0, h / 2, 0};
     for (auto& t : top) c[0] += t[0] / 4, c[2] += t[1] / 4;
@@ -348,8 +348,8 @@ void write_pane_under_light(const std::string& obj_path, const PaneUnderLight& p
   b.quad_facing({-g, p.pane_height, -g}, {g, p.pane_height, -g}, {g, p.pane_height, g}, {-g, p.pane_height, g},
                 p.pane_res, p.pane_res, {0, p.light_height, 0}, !p.pane_faces_light);
   b.group("light", "light");
-  b.quad_facing({-a, p.light_height, -a}, {a, p.light_height, -a}, {a, p.light_height, a}, {-a, p.light_height, a},
-                1, 1, {0, 0, 0});
+  b.quad_facing({-a, p.light_height, -a}, {a, p.light_height, -a}, {a, p.light_height, a}, {-a, p.light_height, a}, 1,
+                1, {0, 0, 0});
   b.write(obj_path);
 }
 
@@ -404,8 +404,8 @@ void write_big_room(const std::string& obj_path, const BigRoom& p) {
   for (int i = 0; i < 4; ++i) {
     double x = (i & 1) ? 4 : -4, z = (i & 2) ? 4 : -4;
     b.group("panel" + std::to_string(i), "light");
-    b.quad_facing({x - 1, H - 0.01, z - 1}, {x + 1, H - 0.01, z - 1}, {x + 1, H - 0.01, z + 1}, {x - 1, H - 0.01, z + 1},
-                  2, 2, {x, 0, z});
+    b.quad_facing({x - 1, H - 0.01, z - 1}, {x + 1, H - 0.01, z - 1}, {x + 1, H - 0.01, z + 1},
+                  {x - 1, H - 0.01, z + 1}, 2, 2, {x, 0, z});
   }
   uint64_t state = p.seed;
   auto U = [&]() {
@@ -414,15 +414,16 @@ void write_big_room(const std::string& obj_path, const BigRoom& p) {
   };
   const char* mats[3] = {"white", "red", "blue"};
   for (int k = 0; k < p.boxes; ++k) {
-    double s = 0.05 * std::pow(60.0, U());  // 0.05 .. 3
+    double s = 0.05 * std::pow(60.0, U());                                                         // 0.05 .. 3
     double x = (U() * 2 - 1) * (W - 2), z = (U() * 2 - 1) * (W - 2), y = U() < 0.3 ? U() * 5 : 0;  // some float
     double h = s * (0.5 + U());
     int n = std::max(1, int(std::lround(1.5 * std::sqrt(s / 0.05))));  // finer grids on bigger boxes
     n = std::min(n, 6);
     b.group("box" + std::to_string(k), mats[k % 3]);
     P3 c{x, y + h / 2, z};
-    P3 v[8] = {{x - s / 2, y, z - s / 2}, {x + s / 2, y, z - s / 2}, {x + s / 2, y + h, z - s / 2}, {x - s / 2, y + h, z - s / 2},
-               {x - s / 2, y, z + s / 2}, {x + s / 2, y, z + s / 2}, {x + s / 2, y + h, z + s / 2}, {x - s / 2, y + h, z + s / 2}};
+    P3 v[8] = {{x - s / 2, y, z - s / 2},     {x + s / 2, y, z - s / 2},    {x + s / 2, y + h, z - s / 2},
+               {x - s / 2, y + h, z - s / 2}, {x - s / 2, y, z + s / 2},    {x + s / 2, y, z + s / 2},
+               {x + s / 2, y + h, z + s / 2}, {x - s / 2, y + h, z + s / 2}};
     const int f[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 2, 6, 7}, {0, 3, 7, 4}, {1, 2, 6, 5}};
     for (auto& q : f) b.quad_facing(v[q[0]], v[q[1]], v[q[2]], v[q[3]], n, n, c, true);
   }

@@ -66,9 +66,9 @@ struct FurnaceBox {
   int res = 8;
   bool six_meshes = false;
   bool fronts_outward = false;  // wound inside out: the inside is every wall's back
-  unsigned reversed_walls = 0;   // bit k: wall k wound the other way (mixed winding)
-  std::string mtl_extra;   // more MTL lines for the walls' material (e.g. "map_Kd t.png")
-  double uv_repeats = 0;   // > 0: texture coordinates, the texture repeated this often per wall
+  unsigned reversed_walls = 0;  // bit k: wall k wound the other way (mixed winding)
+  std::string mtl_extra;        // more MTL lines for the walls' material (e.g. "map_Kd t.png")
+  double uv_repeats = 0;        // > 0: texture coordinates, the texture repeated this often per wall
 };
 void write_furnace_box(const std::string& obj_path, const FurnaceBox& p);
 

@@ -50,8 +50,13 @@ void DirectSides::append(const DirectSides& m) {
 
 DirectLight::DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
                          uint64_t min_samples, float crease_degrees)
-    : scene_(scene), rtc_(scene), lights_(lights), two_sided_(two_sided_emitters), seed_(seed),
-      min_samples_(uint32_t((std::clamp<uint64_t>(min_samples, 1, 1u << 20) + kReplicates - 1) / kReplicates * kReplicates)),
+    : scene_(scene),
+      rtc_(scene),
+      lights_(lights),
+      two_sided_(two_sided_emitters),
+      seed_(seed),
+      min_samples_(
+          uint32_t((std::clamp<uint64_t>(min_samples, 1, 1u << 20) + kReplicates - 1) / kReplicates * kReplicates)),
       cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)) {
   hair_ = 1e-5f * std::max(scene.radius, 1e-30f);
   fn_ = scene.face_normals();
@@ -169,7 +174,8 @@ void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 
 }
 
 void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const {
-  const uint64_t h = splitmix64_mix(seed_ * 0x9E3779B97F4A7C15ull ^ splitmix64_mix(2 * v + uint64_t(side) + 0x51ED2701ull));
+  const uint64_t h =
+      splitmix64_mix(seed_ * 0x9E3779B97F4A7C15ull ^ splitmix64_mix(2 * v + uint64_t(side) + 0x51ED2701ull));
   uint32_t scramble[kReplicates][kSobolDims];
   for (int j = 0; j < kReplicates; ++j)
     for (int d = 0; d < kSobolDims; ++d)
@@ -184,8 +190,8 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
     // A point on the emitters, by power.
     if (!emitters_.empty()) {
       const double pick = double(u[0]) * total_;
-      const size_t j = std::min(emitters_.size() - 1,
-                                size_t(std::upper_bound(cdf_.begin(), cdf_.end(), pick) - cdf_.begin()));
+      const size_t j =
+          std::min(emitters_.size() - 1, size_t(std::upper_bound(cdf_.begin(), cdf_.end(), pick) - cdf_.begin()));
       const uint32_t tri = emitters_[j];
       const Triangle& T = scene_.triangles[tri];
       float a = u[1], b = u[2];

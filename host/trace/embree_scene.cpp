@@ -41,8 +41,8 @@ EmbreeScene::EmbreeScene(const std::vector<float3>& positions, std::vector<uint3
   }
   for (size_t p = 0; p < parts.size(); ++p) {
     RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices_.data(), 0,
-                               3 * sizeof(float), positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, vertices_.data(), 0, 3 * sizeof(float),
+                               positions.size());
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices_.data(),
                                3 * sizeof(uint32_t) * parts[p].first_tri, 3 * sizeof(uint32_t), parts[p].count);
     if (filter) rtcSetGeometryIntersectFilterFunction(g, filter);

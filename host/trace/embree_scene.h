@@ -44,9 +44,9 @@ class EmbreeScene {
  private:
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
-  std::vector<float> vertices_;    // padded: Embree reads 16 bytes past the last vertex
+  std::vector<float> vertices_;  // padded: Embree reads 16 bytes past the last vertex
   std::vector<uint32_t> indices_;
-  std::vector<float3> face_n_;     // of a Scene's triangles, for faces_near
+  std::vector<float3> face_n_;  // of a Scene's triangles, for faces_near
 };
 
 }  // namespace tpde

@@ -58,8 +58,8 @@ Emitters::Emitters(const Scene& scene, const DistantLights& lights, bool two_sid
     const Material& m = scene.materials[scene.triangles[i].material];
     if (!m.emits()) continue;
     // In double: Ke up to 1e38 times any area.
-    const double lum = (0.2126 * m.ke[0] + 0.7152 * m.ke[1] + 0.0722 * m.ke[2]) * M_PI * scene.area(i) *
-                       (two_sided ? 2.0 : 1.0);
+    const double lum =
+        (0.2126 * m.ke[0] + 0.7152 * m.ke[1] + 0.0722 * m.ke[2]) * M_PI * scene.area(i) * (two_sided ? 2.0 : 1.0);
     if (!(lum > 0)) continue;
     total_lum_ += lum;
     sources_.push_back({Kind::Triangle, i});
@@ -118,8 +118,8 @@ Emission Emitters::sample(PhotonSampler& rng, uint64_t photons) const {
   // A direction w toward the light: uniform over the sky's hemisphere or the sun's cone; then a
   // uniform point on the disc facing w, outside the bounding sphere; the photon travels along -w.
   const float u1 = rng.next_float(), u2 = rng.next_float();
-  const float3 w = src.kind == Kind::Sky ? around(lights_.up, u1, u2)
-                                         : around(lights_.sun_dir, 1.f - u1 * (1.f - cos_sun_), u2);
+  const float3 w =
+      src.kind == Kind::Sky ? around(lights_.up, u1, u2) : around(lights_.sun_dir, 1.f - u1 * (1.f - cos_sun_), u2);
   float3 t, b;
   dev::tp_basis(w, &t, &b);
   const float rr = disc_radius_ * std::sqrt(rng.next_float()), psi = 2.f * float(M_PI) * rng.next_float();

@@ -25,10 +25,10 @@ struct DistantLights {
   std::array<float, 3> sky{0.f, 0.f, 0.f};  // radiance, W/(m^2 sr) per channel
   float3 up{0.f, 1.f, 0.f};                 // unit
   bool sun = false;
-  float3 sun_dir{0.f, 1.f, 0.f};            // unit, toward the sun
+  float3 sun_dir{0.f, 1.f, 0.f};                       // unit, toward the sun
   std::array<float, 3> sun_irradiance{0.f, 0.f, 0.f};  // on a surface facing the sun
-  float sun_half_angle = 0.f;               // radians
-  float reach = 0.f;                        // how far past the bounding sphere the start discs reach
+  float sun_half_angle = 0.f;                          // radians
+  float reach = 0.f;                                   // how far past the bounding sphere the start discs reach
   bool any() const;
 };
 // The distant lights of a solve whose discs have radius `disc_radius`.

@@ -15,8 +15,7 @@ namespace tpde {
 
 class PhotonSampler {
  public:
-  PhotonSampler(uint64_t seed, uint64_t index, bool sobol, uint64_t replicate = 0)
-      : rng_(seed, index), sobol_(sobol) {
+  PhotonSampler(uint64_t seed, uint64_t index, bool sobol, uint64_t replicate = 0) : rng_(seed, index), sobol_(sobol) {
     if (sobol) {
       scramble_ = splitmix64_mix(seed * 0xD6E8FEB86659FD93ull ^ splitmix64_mix((index >> 32) + 0x5851F42D4C957F2Dull));
       if (replicate) scramble_ = splitmix64_mix(scramble_ ^ splitmix64_mix(replicate * 0xA0761D6478BD642Full));

@@ -7,19 +7,16 @@
 
 namespace tpde {
 
-// Where rays leave the side of a vertex that `n` points to (the crease probes, the shadow rays): a hair off the surface (faces
-// coplanar with the disc are never grazed) and a hair away from every blocking face that passes
-// through or next to the vertex (a vertex on a crease or in a corner), on the side where the
-// free region lies: otherwise rounding alone would put the start on one side or the other of such
-// a face, and decide whether it blocks. That side is the one the wedge between the vertex's own
-// surface and the face opens to: `inward` (the direction from the vertex into its own faces, in
-// the disc plane; zero inside a surface) plus n. Where that does not tell (a face at right angles
-// through the middle of a surface), the faces are taken as wound like the vertex's: the front
-// side's region lies in front of them, the back side's behind. Each near face is visited once
-// (twice over) and pushes the start only as far as it needs, a projection onto the half-spaces a
-// hair off the faces: linear in the faces around the vertex, whatever their number (a fan of
-// thousands of faces meeting at one point), and a face in the plane of one already handled
-// pushes nothing.
+// Where rays leave the side of a vertex that `n` points to (the crease probes, the shadow rays): a hair off the surface
+// (faces coplanar with the disc are never grazed) and a hair away from every blocking face that passes through or next
+// to the vertex (a vertex on a crease or in a corner), on the side where the free region lies: otherwise rounding alone
+// would put the start on one side or the other of such a face, and decide whether it blocks. That side is the one the
+// wedge between the vertex's own surface and the face opens to: `inward` (the direction from the vertex into its own
+// faces, in the disc plane; zero inside a surface) plus n. Where that does not tell (a face at right angles through the
+// middle of a surface), the faces are taken as wound like the vertex's: the front side's region lies in front of them,
+// the back side's behind. Each near face is visited once (twice over) and pushes the start only as far as it needs, a
+// projection onto the half-spaces a hair off the faces: linear in the faces around the vertex, whatever their number (a
+// fan of thousands of faces meeting at one point), and a face in the plane of one already handled pushes nothing.
 float3 surface_start(const Scene& sc, const std::vector<float3>& face_n, const std::vector<uint32_t>& near, float3 p,
                      float3 n, bool front, float3 inward, float hair, float cos_crease) {
   float3 o = p + n * hair;

@@ -15,14 +15,14 @@
 #include <stdexcept>
 #include <string>
 
-#include "disc_math.h"
-#include "trace/embree_ray.h"
 #include "common/counts.h"
 #include "common/huge_alloc.h"
 #include "common/progress.h"
 #include "common/rng.h"
 #include "common/vec.h"
+#include "disc_math.h"
 #include "scene/texture.h"
+#include "trace/embree_ray.h"
 
 namespace tpde {
 using namespace dev;
@@ -43,7 +43,7 @@ float max_abs(const float3& p) { return std::max({std::fabs(p.x), std::fabs(p.y)
 struct TwoHitContext {
   RTCIntersectContext ctx;
   const Scene* scene;
-  bool probe;          // probe mode: accept only crease blockers (see probe_blocker)
+  bool probe;  // probe mode: accept only crease blockers (see probe_blocker)
   float3 n_disc;
   float cos_crease;
   uint32_t skip_geom, skip_prim;
@@ -167,7 +167,8 @@ Tracer::Tracer(const Scene& scene, const DistantLights& lights, bool two_sided_e
   // "On" is within 1e-5 of the mesh's own size (not the scene's: a small concave object in a
   // large scene must stay concave) plus the rounding of its coordinates.
   convex_.assign(scene.meshes.size(), 0);
-  tbb::parallel_for(size_t(0), scene.meshes.size(), [&](size_t m) { convex_[m] = mesh_is_convex(scene, scene.meshes[m]); });
+  tbb::parallel_for(size_t(0), scene.meshes.size(),
+                    [&](size_t m) { convex_[m] = mesh_is_convex(scene, scene.meshes[m]); });
   for (char c : convex_) convex_count_ += size_t(c);
   tri_nm_.resize(scene.triangles.size());
   for (uint32_t i = 0; i < tri_nm_.size(); ++i) {
@@ -248,8 +249,8 @@ bool near_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<NearQuery*>(args->userPtr);
   const uint32_t tri = q->scene->meshes[args->geomID].first_tri + args->primID;
   const Triangle& t = q->scene->triangles[tri];
-  float3 c = closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]],
-                                 q->scene->positions[t.v[2]]);
+  float3 c =
+      closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]], q->scene->positions[t.v[2]]);
   if (length(c - q->p) <= args->query->radius) q->out->push_back(tri);
   return false;
 }
@@ -267,8 +268,8 @@ bool any_near_callback(RTCPointQueryFunctionArguments* args) {
   const uint32_t tri = q->scene->meshes[args->geomID].first_tri + args->primID;
   if (!(*q->pick)(tri)) return false;
   const Triangle& t = q->scene->triangles[tri];
-  const float3 c = closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]],
-                                       q->scene->positions[t.v[2]]);
+  const float3 c =
+      closest_on_triangle(q->p, q->scene->positions[t.v[0]], q->scene->positions[t.v[1]], q->scene->positions[t.v[2]]);
   if (!(length(c - q->p) <= args->query->radius)) return false;
   q->found = true;
   args->query->radius = 0.f;  // nothing more to find: the traversal prunes what is left
@@ -314,7 +315,7 @@ void init_probe(TwoHitContext& c, const Scene& scene, const float4* tri_nm, cons
 }  // namespace
 
 float Tracer::probe_blocker(const float3& o, const float3& d, float tmax, const float3& n_disc,
-                           float cos_crease) const {
+                            float cos_crease) const {
   TwoHitContext c;
   init_probe(c, scene_, tri_nm_.data(), n_disc, cos_crease);
   RTCRayHit rh = make_rayhit(o, d, 0.f, tmax);
@@ -397,7 +398,7 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
   const bool local = em.tri != kNoTri;
   ++st.photons;
   (local ? st.local_photons : st.distant_photons) += 1;
-  float reach = 0.f;  // length of the segment that ended at pos
+  float reach = 0.f;     // length of the segment that ended at pos
   bool bounced = false;  // a diffuse bounce so far: the light is indirect from here on
   uint64_t traced = 0;   // segments of this photon, stored or not
   for (uint64_t bounce = 0;; ++bounce) {
@@ -475,39 +476,34 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
   if (cfg.count_back_hits) total.back_hits.assign(scene_.triangles.size(), 0);
   tbb::parallel_pipeline(
       kTokensPerThread * size_t(tbb::this_task_arena::max_concurrency()),
-      tbb::make_filter<void, Block*>(tbb::filter_mode::serial_in_order,
-                                     [&](tbb::flow_control& fc) -> Block* {
-                                       if (next == nblocks) {
-                                         fc.stop();
-                                         return nullptr;
-                                       }
-                                       auto* b = new Block;
-                                       b->first = next * kBlock;
-                                       b->count = std::min(kBlock, cfg.count - b->first);
-                                       ++next;
-                                       return b;
-                                     }) &
-          tbb::make_filter<Block*, Block*>(tbb::filter_mode::parallel,
-                                           [&](Block* b) {
-                                             b->segs.reserve(size_t(3 * b->count));
-                                             if (cfg.count_back_hits) b->st.back_hits.assign(scene_.triangles.size(), 0);
-                                             for (uint64_t k = 0; k < b->count; ++k)
-                                               trace_photon(cfg, cfg.first_photon + b->first + k, b->segs, b->st);
-                                             if (progress) progress->add(b->count);
-                                             return b;
-                                           }) &
-          tbb::make_filter<Block*, void>(tbb::filter_mode::serial_in_order, [&](Block* b) {
-            std::unique_ptr<Block> own(b);
-            out.insert(out.end(), b->segs.begin(), b->segs.end());
-            const TraceStats& s = b->st;
-            total.photons += s.photons, total.segments += b->segs.size();
-            total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
-            total.local_photons += s.local_photons, total.local_segments += s.local_segments;
-            total.local_escaped += s.local_escaped;
-            total.distant_photons += s.distant_photons, total.distant_missed += s.distant_missed;
-            total.convex_first_hits += s.convex_first_hits;
-            for (size_t m = 0; m < s.back_hits.size(); ++m) total.back_hits[m] += s.back_hits[m];
-          }));
+      tbb::make_filter<void, Block*>(tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> Block* {
+        if (next == nblocks) {
+          fc.stop();
+          return nullptr;
+        }
+        auto* b = new Block;
+        b->first = next * kBlock;
+        b->count = std::min(kBlock, cfg.count - b->first);
+        ++next;
+        return b;
+      }) & tbb::make_filter<Block*, Block*>(tbb::filter_mode::parallel, [&](Block* b) {
+        b->segs.reserve(size_t(3 * b->count));
+        if (cfg.count_back_hits) b->st.back_hits.assign(scene_.triangles.size(), 0);
+        for (uint64_t k = 0; k < b->count; ++k) trace_photon(cfg, cfg.first_photon + b->first + k, b->segs, b->st);
+        if (progress) progress->add(b->count);
+        return b;
+      }) & tbb::make_filter<Block*, void>(tbb::filter_mode::serial_in_order, [&](Block* b) {
+        std::unique_ptr<Block> own(b);
+        out.insert(out.end(), b->segs.begin(), b->segs.end());
+        const TraceStats& s = b->st;
+        total.photons += s.photons, total.segments += b->segs.size();
+        total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
+        total.local_photons += s.local_photons, total.local_segments += s.local_segments;
+        total.local_escaped += s.local_escaped;
+        total.distant_photons += s.distant_photons, total.distant_missed += s.distant_missed;
+        total.convex_first_hits += s.convex_first_hits;
+        for (size_t m = 0; m < s.back_hits.size(); ++m) total.back_hits[m] += s.back_hits[m];
+      }));
   return total;
 }
 

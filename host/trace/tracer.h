@@ -22,7 +22,7 @@ class Progress;
 
 struct TraceConfig {
   uint64_t seed = 1;
-  uint64_t first_photon = 0;   // photons [first_photon, first_photon + count) of total_photons
+  uint64_t first_photon = 0;  // photons [first_photon, first_photon + count) of total_photons
   uint64_t count = 0;
   uint64_t total_photons = 0;  // normalises the power each photon carries
   uint64_t max_bounces = 64;
@@ -41,7 +41,7 @@ struct TraceStats {
   // nothing, their segments and those of their segments that left the scene (the leak figure).
   uint64_t local_photons = 0, lost = 0, local_segments = 0, local_escaped = 0;
   uint64_t distant_photons = 0, distant_missed = 0;  // sky and sun photons; those that missed the scene
-  uint64_t convex_first_hits = 0;  // segments whose second hit was not searched (convex first hit)
+  uint64_t convex_first_hits = 0;                    // segments whose second hit was not searched (convex first hit)
   std::vector<uint64_t> back_hits;  // per scene triangle, with TraceConfig::count_back_hits: hits on its back
 };
 
@@ -117,9 +117,9 @@ class Tracer {
   EmbreeScene rtc_;         // a geometry per mesh, with the two-hit filter
   bool packets16_ = false;  // Embree was built with ray packets
   Emitters emitters_;
-  std::vector<char> convex_;                    // per mesh
-  std::vector<float4> tri_nm_;                  // per triangle: unit normal, material (bits)
-  std::vector<Surface> surfaces_;               // per material
+  std::vector<char> convex_;       // per mesh
+  std::vector<float4> tri_nm_;     // per triangle: unit normal, material (bits)
+  std::vector<Surface> surfaces_;  // per material
   size_t convex_count_ = 0;
   bool skip_convex_ = true;
 };

@@ -4,8 +4,8 @@
 // is read once, so named pipes and process substitutions work; the scene keeps the vertices its
 // faces use, relative to their centre.
 #pragma once
-#include <stdexcept>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -28,7 +28,8 @@ class InputError : public std::runtime_error {
 struct LoadResult {
   Scene scene;
   std::vector<std::string> warnings;  // each one line, for the user
-  std::vector<std::string> inputs;    // the files read: the scene, its MTLs and textures, glTF buffers and images (outputs must not name them)
+  std::vector<std::string>
+      inputs;  // the files read: the scene, its MTLs and textures, glTF buffers and images (outputs must not name them)
 };
 
 LoadResult load_obj(const std::string& path);

@@ -28,7 +28,7 @@ class OptionError : public std::invalid_argument {
 struct DeviceSpec {
   enum class Kind { Auto, Cpu, Pocl, OpenCL };
   Kind kind = Kind::Auto;
-  int platform = 0, device = 0;  // for OpenCL; -1 in both: the first device
+  int platform = 0, device = 0;                      // for OpenCL; -1 in both: the first device
   static DeviceSpec parse(const std::string& text);  // throws OptionError("device", ...)
   std::string str() const;
   bool operator==(const DeviceSpec&) const = default;
@@ -67,10 +67,10 @@ struct Sun {
 // doubles, so that validate() can refuse what would not survive the conversion to float (a radius
 // of 1e-50 would become 0, the default).
 struct Options {
-  DeviceSpec device;                         // default: auto
+  DeviceSpec device;  // default: auto
   EstimatorKind estimator = EstimatorKind::Tpde;
   uint64_t photons = 1000000;
-  double radius = 0;            // > 0: this radius at every vertex; 0: by radius_rule
+  double radius = 0;                            // > 0: this radius at every vertex; 0: by radius_rule
   RadiusRule radius_rule = RadiusRule::Sphere;  // bench/real_accuracy.sh: the sphere rule wins on every real scene
   uint64_t seed = 1;
   Sampler sampler = Sampler::Sobol;  // bench/sampler.sh: less error at equal photons on the exact scenes
@@ -84,34 +84,34 @@ struct Options {
   // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)
   // is at most target_error, or another round would end after time_limit seconds from the start of
   // the solve, or the photon index would pass 2^64 - 1. 0: off.
-  double target_error = 0;  // relative standard error, 1e-6 to 1
-  double time_limit = 0;    // seconds, 1e-3 to 1e9
-  double max_edge = 0;          // 0: no refinement
+  double target_error = 0;       // relative standard error, 1e-6 to 1
+  double time_limit = 0;         // seconds, 1e-3 to 1e9
+  double max_edge = 0;           // 0: no refinement
   Refine refine = Refine::None;  // the library keeps the mesh as loaded; tpde-cl defaults to Auto
   uint64_t max_vertices = 0;     // Auto's budget of sample vertices (0: 500,000, or what the memory holds)
   double crease_degrees = 30;
   uint64_t max_bounces = 64;
   Direct direct = Direct::Rays;
-  uint64_t direct_samples = 16;  // Rays: the samples every vertex side takes at least (up to 8x where noisy)
-  bool plucker = false;          // the Plücker pre-test before the exact disc test (--pretest plucker)
-  int patches_per_face = 0;     // 0: chosen from radius and ray count
-  int slabs = 0;                // depth slabs per patch (0: chosen)
-  int tile_size = 0;            // vertices per tile (0: the back end's, Estimator::preferred_tile_size)
-  uint64_t memory = 0;          // bytes the whole run may hold at its peak (0: no budget)
-  uint64_t image_pixels = 0;    // a render the caller makes of the solution: the budget keeps room for it
-  double image_bytes_per_pixel = 3;  // ... at this many bytes a pixel (PNG 3; EXR its floats and their encoding)
-  bool concave_fix = true;      // paper 3.6.1
-  bool boundary_fix = true;     // paper 3.6.2
-  bool crease_fix = true;       // discs clipped to the free space at creases
-  bool moment_fit = true;       // clipped discs: the local-linear fit's value at the vertex, not the mean
-  bool contact_split = true;    // split the sample mesh along contact lines (scene/contact_split.h)
-  bool one_sided = false;       // only crossings from the front count (the paper); else both sides of
-                                // every mesh that photons reach from behind
-  bool two_sided_emitters = false;  // emitters emit from both sides, not only along the CCW normal
-  bool progress = false;        // progress lines on stderr
-  const Monitor* monitor = nullptr;  // the caller's progress and stop request (monitor.h), not owned
+  uint64_t direct_samples = 16;         // Rays: the samples every vertex side takes at least (up to 8x where noisy)
+  bool plucker = false;                 // the Plücker pre-test before the exact disc test (--pretest plucker)
+  int patches_per_face = 0;             // 0: chosen from radius and ray count
+  int slabs = 0;                        // depth slabs per patch (0: chosen)
+  int tile_size = 0;                    // vertices per tile (0: the back end's, Estimator::preferred_tile_size)
+  uint64_t memory = 0;                  // bytes the whole run may hold at its peak (0: no budget)
+  uint64_t image_pixels = 0;            // a render the caller makes of the solution: the budget keeps room for it
+  double image_bytes_per_pixel = 3;     // ... at this many bytes a pixel (PNG 3; EXR its floats and their encoding)
+  bool concave_fix = true;              // paper 3.6.1
+  bool boundary_fix = true;             // paper 3.6.2
+  bool crease_fix = true;               // discs clipped to the free space at creases
+  bool moment_fit = true;               // clipped discs: the local-linear fit's value at the vertex, not the mean
+  bool contact_split = true;            // split the sample mesh along contact lines (scene/contact_split.h)
+  bool one_sided = false;               // only crossings from the front count (the paper); else both sides of
+                                        // every mesh that photons reach from behind
+  bool two_sided_emitters = false;      // emitters emit from both sides, not only along the CCW normal
+  bool progress = false;                // progress lines on stderr
+  const Monitor* monitor = nullptr;     // the caller's progress and stop request (monitor.h), not owned
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes
-  bool grey_one_channel = true;  // carry one power channel when every material is grey
+  bool grey_one_channel = true;         // carry one power channel when every material is grey
   // Distant lights (photons start on a disc outside the bounding sphere, so the scene shadows
   // them): a uniform sky of radiance `sky` (W/(m^2 sr) per channel) over the hemisphere around
   // `up`, and a sun.

@@ -76,7 +76,7 @@ struct RenderOptions {
   std::optional<Camera> camera;
   bool progress = false;
   const Monitor* monitor = nullptr;  // the caller's progress and stop request (monitor.h), not owned
-  bool irradiance = false;  // show E/pi instead of B/pi (black surfaces stay visible)
+  bool irradiance = false;           // show E/pi instead of B/pi (black surfaces stay visible)
   // What rays that leave the scene see: the sky's radiance above the horizon of `up` (as
   // Options::sky), black below it and without a sky.
   std::array<float, 3> sky{0.f, 0.f, 0.f};

@@ -12,10 +12,10 @@
 namespace tpde {
 
 struct SampleMesh {
-  std::vector<float3> pos;         // relative to Scene::offset, like the scene
-  std::vector<float3> nrm;         // unit
-  std::vector<uint32_t> mesh;      // scene mesh of each vertex
-  std::vector<uint32_t> material;  // material of each vertex
+  std::vector<float3> pos;                    // relative to Scene::offset, like the scene
+  std::vector<float3> nrm;                    // unit
+  std::vector<uint32_t> mesh;                 // scene mesh of each vertex
+  std::vector<uint32_t> material;             // material of each vertex
   std::vector<std::array<uint32_t, 3>> tris;  // counter-clockwise
   std::vector<std::array<float2, 3>> uv;      // per triangle, its corners' texture coordinates (0 without vt)
   size_t size() const { return pos.size(); }

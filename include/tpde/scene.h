@@ -16,7 +16,7 @@ namespace tpde {
 // A diffuse-reflectance texture (map_Kd) as stored in its file: 8-bit sRGB-encoded texels, row 0
 // at the top of the image (texture coordinate v = 1). Reflectance is the linear value.
 struct Texture {
-  std::string path;                          // the file it was read from
+  std::string path;  // the file it was read from
   int width = 0, height = 0;
   std::vector<uint8_t> texels;               // width * height * 3, sRGB-encoded
   std::array<float, 3> mean{0.f, 0.f, 0.f};  // linear mean over the texels
@@ -38,8 +38,8 @@ struct Material {
 };
 
 struct Triangle {
-  std::array<uint32_t, 3> v;   // indices into Scene::positions
-  std::array<int32_t, 3> n;    // indices into Scene::normals, or -1 when the OBJ gave none
+  std::array<uint32_t, 3> v;             // indices into Scene::positions
+  std::array<int32_t, 3> n;              // indices into Scene::normals, or -1 when the OBJ gave none
   std::array<int32_t, 3> t{-1, -1, -1};  // indices into Scene::texcoords, or -1
   uint32_t material;
   uint32_t mesh;
@@ -70,7 +70,7 @@ struct Scene {
   float radius = 0.f;                     // bounding-sphere radius around the origin
   std::optional<Camera> camera;           // the file's `# tpde-camera` comment, if any
 
-  float3 face_normal(uint32_t tri) const;  // unit, counter-clockwise
+  float3 face_normal(uint32_t tri) const;    // unit, counter-clockwise
   std::vector<float3> face_normals() const;  // of every triangle
   float area(uint32_t tri) const;
   size_t emitter_count() const;
@@ -81,9 +81,7 @@ struct Scene {
 };
 
 // Luminance weights (Rec. 709) used for emitter selection and survival probabilities.
-inline float luminance(const std::array<float, 3>& c) {
-  return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2];
-}
+inline float luminance(const std::array<float, 3>& c) { return 0.2126f * c[0] + 0.7152f * c[1] + 0.0722f * c[2]; }
 // The same in double precision (irradiance and radiosity values).
 inline double luminance(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 

@@ -26,15 +26,17 @@ struct Stats {
   uint64_t refine_traced_passes = 0, refine_kept_passes = 0;
   std::string corrections;
   uint64_t passes = 0, memory_passes = 0;
-  uint64_t rounds = 1;       // rounds of Options::photons traced (1 without a target or a time limit)
-  std::string stopped_by;    // why the rounds stopped: "target", "time", "photons" (index space), "interrupt" (Monitor::stop_rounds); "" without rounds
+  uint64_t rounds = 1;     // rounds of Options::photons traced (1 without a target or a time limit)
+  std::string stopped_by;  // why the rounds stopped: "target", "time", "photons" (index space), "interrupt"
+                           // (Monitor::stop_rounds); "" without rounds
   int patches_per_face = 0, slabs = 0;
-  uint32_t tile_size = 0;    // vertices per tile of tpde's estimator (0: photon map)
-  double cell_aspect = 0;    // tpde's bucket grid cells, height / width (1: square, more where rays are sparse; 0: photon map)
-  int channels = 3;                 // power channels carried: 1 when every material is grey
+  uint32_t tile_size = 0;  // vertices per tile of tpde's estimator (0: photon map)
+  double cell_aspect =
+      0;             // tpde's bucket grid cells, height / width (1: square, more where rays are sparse; 0: photon map)
+  int channels = 3;  // power channels carried: 1 when every material is grey
   uint64_t boundary_corrected = 0;  // crossings whose origin plane cut the disc (the rest: plain area)
-  uint64_t binned_rays = 0;  // segment copies in the buckets (one per slab a segment reaches)
-  uint64_t dropped_copies = 0;  // copies not stored: in cells no disc reads
+  uint64_t binned_rays = 0;         // segment copies in the buckets (one per slab a segment reaches)
+  uint64_t dropped_copies = 0;      // copies not stored: in cells no disc reads
   uint64_t convex_meshes = 0, second_hits_skipped = 0;
   uint64_t two_sided_meshes = 0, two_sided_vertices = 0, back_hits = 0;  // the back sides estimated
   // Photon segments from the scene's own emitters, and those that left the scene (the leak
@@ -42,9 +44,9 @@ struct Stats {
   uint64_t local_segments = 0, local_escaped_segments = 0, distant_photons = 0, distant_missed_photons = 0;
   double open_fraction = 0;  // rays from the scene centre that hit nothing (0: looks closed)
   uint64_t bytes_per_segment = 0;
-  double radius = 0, eps = 0;  // the median disc radius, and its plane tolerance's disc term
+  double radius = 0, eps = 0;             // the median disc radius, and its plane tolerance's disc term
   double radius_min = 0, radius_max = 0;  // over the vertices (the same as radius with --radius)
-  double radius_seconds = 0;   // choosing the radii from the pilot (part of build_seconds)
+  double radius_seconds = 0;              // choosing the radii from the pilot (part of build_seconds)
   // Contact splits (scene/contact_split.h): vertices they added, before the solve and in the
   // refinement, and their seconds.
   uint64_t contact_vertices = 0;
@@ -102,11 +104,11 @@ struct Solution {
   // With --direct rays (Options::direct): the part of irradiance* from the shadow rays (the rest
   // is the discs' light after a diffuse bounce); empty otherwise.
   std::vector<std::array<double, 3>> irradiance_direct, irradiance_direct_back;
-  std::vector<uint64_t> hits, hits_back;          // crossings counted per vertex
-  std::vector<float> disc_area, disc_area_back;   // area each vertex's sum was divided by
-  std::vector<float> disc_radius;                 // each vertex's disc radius
-  std::vector<uint8_t> two_sided;                 // 1 where the back side was estimated
-  std::vector<std::string> warnings;              // one line each, for the user
+  std::vector<uint64_t> hits, hits_back;         // crossings counted per vertex
+  std::vector<float> disc_area, disc_area_back;  // area each vertex's sum was divided by
+  std::vector<float> disc_radius;                // each vertex's disc radius
+  std::vector<uint8_t> two_sided;                // 1 where the back side was estimated
+  std::vector<std::string> warnings;             // one line each, for the user
   Stats stats;
 };
 
@@ -130,7 +132,7 @@ struct ErrorOutliers {
   double area = 0;     // their area, a fraction of the counted sides'
 };
 struct ErrorSummary {
-  uint64_t sides = 0;  // vertex sides counted, outliers included
+  uint64_t sides = 0;                         // vertex sides counted, outliers included
   double rms = 0, p50 = 0, p90 = 0, p99 = 0;  // over the counted sides that are not outliers
   double rms_noise = 0, rms_bias = 0;         // the parts of rms: its noise and its bias alone
   double max = 0;                             // over all counted sides

@@ -10,6 +10,7 @@
 // Installed with `cmake --install`; consumers use find_package(tpde) and link tpde::tpde.
 #pragma once
 
+#include <tpde/version.h>  // generated: build/include/tpde
 #include "devices.h"
 #include "load.h"
 #include "monitor.h"
@@ -20,4 +21,3 @@
 #include "scene.h"
 #include "solution.h"
 #include "types.h"
-#include <tpde/version.h>  // generated: build/include/tpde
