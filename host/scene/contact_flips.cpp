@@ -24,10 +24,11 @@ double angle_at(const float3& o, const float3& p, const float3& q) {
 
 size_t flip_contact_triangles(SampleMesh& m, size_t first, const ContactFinder& f) {
   const size_t nt = m.tris.size();
-  // Each edge's triangles (two on a manifold edge; -1 where none; edges of more are left alone).
+  // Each edge's triangles (two on a manifold edge; -1 where none). An edge of more than two is
+  // marked {-1, -1}: never flipped, and no flip may make it again.
   std::unordered_map<uint64_t, std::array<int64_t, 2>> faces;
   faces.reserve(3 * nt);
-  std::vector<uint64_t> shared;  // edges of more than two triangles
+  std::vector<uint64_t> shared;
   for (size_t t = 0; t < nt; ++t)
     for (int k = 0; k < 3; ++k) {
       auto [it, fresh] = faces.try_emplace(edge_key(m.tris[t][size_t(k)], m.tris[t][size_t((k + 1) % 3)]),
@@ -38,7 +39,7 @@ size_t flip_contact_triangles(SampleMesh& m, size_t first, const ContactFinder& 
       else
         shared.push_back(it->first);
     }
-  for (const uint64_t e : shared) faces.erase(e);
+  for (const uint64_t e : shared) faces[e] = {-1, -1};
   std::deque<uint64_t> queue;
   for (size_t t = 0; t < nt; ++t)
     if (std::max({m.tris[t][0], m.tris[t][1], m.tris[t][2]}) >= first)
