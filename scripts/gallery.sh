@@ -48,22 +48,23 @@ if [ -f $S/sibenik/sibenik.obj ]; then
   $D $S/sibenik/sibenik.obj --photons 4000000 $SKY --sun 0.3,0.6,0.75:40,37,32 \
     --camera "-17,-11,0;10,-7,0;0,1,0;70" --exposure 1.5 -o $work/sibenik.ply --image $out/sibenik-daylight.png
 fi
-# Adaptive refinement (issue #16): the same run with the mesh as loaded and with --refine auto (the
-# default), at default photons and radius. McGuire's sphere box has two-triangle walls and Sponza a
-# floor of 37 faces: without refinement their shadows fall between vertices. Vertex counts and
-# times go to the --stats files in $work. The sphere box is seen from its open front, both images at
-# the refined run's automatic exposure (the spheres are mirror and glass in the MTL: Kd 0.01, black
-# to a diffuse solver; as loaded they are most of the vertices and would set a far higher exposure).
+# Adaptive refinement: the same run with the mesh as loaded and with --refine auto (the default),
+# at default photons and radius. McGuire's sphere box has two-triangle walls and Sponza a floor of
+# 37 faces: without refinement their shadows fall between vertices. Vertex counts and times go to
+# the --stats files in $work. Both images of a pair take the refined run's automatic exposure (read
+# from its stats), so that they compare; the sphere box is seen from its open front.
+image_exposure() { python3 -c "import json, sys; print(json.load(open(sys.argv[1]))['image_exposure'])" "$1"; }
 CS=$S/cornell-box-sphere/CornellBox-Sphere.obj
 CSCAM="0,1,3.9;0,1,0;0,1,0;37"
 if [ -f $CS ]; then
-  $T $CS --camera "$CSCAM" --exposure 7.56 --refine none -o $work/cs0.ply --stats $work/cs0.json --image $out/cornell-sphere-refine-none.png
   $T $CS --camera "$CSCAM" -o $work/cs1.ply --stats $work/cs1.json --image $out/cornell-sphere-refine-auto.png
+  $T $CS --camera "$CSCAM" --exposure "$(image_exposure $work/cs1.json)" --refine none -o $work/cs0.ply \
+    --stats $work/cs0.json --image $out/cornell-sphere-refine-none.png
 fi
 if [ -f $S/sponza/sponza.obj ]; then
-  for m in none auto; do
-    $D $S/sponza/sponza.obj $SKY --sun 0.5,1,0.08:30,28,24 --camera "-12,2.5,0;8,5,0;0,1,0;70" --refine $m \
-      -o $work/sponza-$m.ply --stats $work/sponza-$m.json --image $out/sponza-refine-$m.png
-  done
+  SP="$D $S/sponza/sponza.obj $SKY --sun 0.5,1,0.08:30,28,24 --camera -12,2.5,0;8,5,0;0,1,0;70"
+  $SP --refine auto -o $work/sponza-auto.ply --stats $work/sponza-auto.json --image $out/sponza-refine-auto.png
+  $SP --refine none --exposure "$(image_exposure $work/sponza-auto.json)" -o $work/sponza-none.ply \
+    --stats $work/sponza-none.json --image $out/sponza-refine-none.png
 fi
 ls -l $out
