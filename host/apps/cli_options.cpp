@@ -283,6 +283,32 @@ std::string camera_help(const std::string& fallback) {
          fallback + ")";
 }
 
+// The flags both commands take for the picture, as text until parse_view_flags reads them.
+struct ViewFlags {
+  std::string camera, size = "640x480", quantity = "radiosity", exposure;
+};
+
+// --exr-float, --camera, --size, --image-quantity and --exposure, with what --camera and
+// --exposure mean when left out.
+void add_view_flags(CLI::App& app, ViewFlags& f, bool& exr_float, const std::string& camera_default,
+                    const std::string& exposure_help) {
+  app.add_flag("--exr-float", exr_float, "Write the .exr image in 32-bit floats instead of half floats");
+  app.add_option("--camera", f.camera, camera_help(camera_default))->type_name("EYE;TARGET;UP;FOV");
+  app.add_option("--size", f.size, "Image size, each side 1 to 16384")->type_name("WxH")->capture_default_str();
+  one_of(app.add_option("--image-quantity", f.quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)"),
+         {"radiosity", "irradiance"});
+  app.add_option("--exposure", f.exposure, exposure_help)->type_name("NUMBER");
+}
+
+// The view flags into r; throws UsageError for --exposure or --size, OptionError("camera") as
+// parse_camera does.
+void parse_view_flags(const ViewFlags& f, RenderOptions& r) {
+  r.irradiance = f.quantity == "irradiance";
+  parse_exposure(f.exposure, r);
+  if (!f.camera.empty()) r.camera = parse_camera(f.camera);
+  if (!parse_size(f.size, r)) throw UsageError{size_error(f.size)};
+}
+
 int usage_error(const std::string& what) {
   std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
   return 2;
@@ -297,21 +323,14 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
       "the result, so a textured surface shows its vertices' radiosity.",
       "tpde-cl render"};
   app.formatter(std::make_shared<HelpFormatter>());
-  std::string camera, size = "640x480", quantity = "radiosity", exposure;
+  ViewFlags view;
   app.add_option("result", cmd.result, "Result: .ply, .glb or .gltf written by tpde-cl")->type_name("FILE")->required();
   app.add_option("--image", cmd.image, "Image to write, by extension: .png (8-bit sRGB) or .exr (linear)")
       ->type_name("FILE")
       ->required();
-  app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
-  app.add_option("--camera", camera, camera_help("the result's camera, else as tpde-cl chooses one"))
-      ->type_name("EYE;TARGET;UP;FOV");
-  app.add_option("--size", size, "Image size, each side 1 to 16384")->type_name("WxH")->capture_default_str();
-  one_of(app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)"),
-         {"radiosity", "irradiance"});
-  app.add_option("--exposure", exposure,
+  add_view_flags(app, view, cmd.exr_float, "the result's camera, else as tpde-cl chooses one",
                  "Multiplier of radiance B/pi, 1e-30 to 1e30 (default: from the result's camera, the exposure of "
-                 "the solve's image; else automatic, from what the view sees)")
-      ->type_name("NUMBER");
+                 "the solve's image; else automatic, from what the view sees)");
   app.add_flag("-q,--quiet", cmd.quiet, "No progress or summary on stderr");
   try {
     app.parse(argc, argv);
@@ -321,10 +340,8 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
     return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
   }
   cmd.render.progress = !cmd.quiet;
-  cmd.render.irradiance = quantity == "irradiance";
   try {
-    parse_exposure(exposure, cmd.render);
-    if (!camera.empty()) cmd.render.camera = parse_camera(camera);
+    parse_view_flags(view, cmd.render);
     cmd.image_format = image_format_of(cmd.image);
   } catch (const UsageError& e) {
     return usage_error(e.what);
@@ -333,7 +350,6 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   } catch (const std::invalid_argument& e) {
     return usage_error(std::string("--image: ") + e.what());
   }
-  if (!parse_size(size, cmd.render)) return usage_error(size_error(size));
   cmd.render.linear = cmd.image_format == ImageFormat::Exr;
   return -1;
 }
@@ -355,15 +371,15 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   app.formatter(std::make_shared<HelpFormatter>());
   Options& o = cmd.solve;
   std::string device = "auto", estimator = "tpde", sampler = o.sampler == Sampler::Sobol ? "sobol" : "random",
-              radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere", camera, size = "640x480",
-              quantity = "radiosity";
+              radius_rule = o.radius_rule == RadiusRule::Pilot ? "pilot" : "sphere";
+  ViewFlags view;
   // Numeric flags are read as text and converted by number(): CLI11 2.1 wraps 2^64 to 2^64 - 1 and
   // lets nan through its range checks.
   std::string photons = "1000000", radius, seed = "1", passes = "1", replicates = std::to_string(o.replicates),
               max_edge, crease = "30", bounces = "64";
   std::string pretest = o.plucker ? "plucker" : "exact";
   std::string direct = o.direct == Direct::Rays ? "rays" : "photons", direct_samples = std::to_string(o.direct_samples);
-  std::string threads, patches, slabs, tile, memory, exposure, target_error, time_limit, refine = "auto", max_vertices;
+  std::string threads, patches, slabs, tile, memory, target_error, time_limit, refine = "auto", max_vertices;
   std::string sky, up, sun, sun_diameter = "0.53";
   std::vector<std::string> emit;
   bool no_concave = false, no_boundary = false, no_crease = false, no_fit = false, no_contact = false;
@@ -452,15 +468,9 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                  "Also render the solution (default: no image), by extension: .png (8-bit sRGB) or .exr (linear, "
                  "half floats)")
       ->type_name("FILE");
-  app.add_flag("--exr-float", cmd.exr_float, "Write the .exr image in 32-bit floats instead of half floats");
-  app.add_option("--camera", camera, camera_help("the scene's tpde-camera comment, else framing it"))
-      ->type_name("EYE;TARGET;UP;FOV");
-  app.add_option("--size", size, "Image size, each side 1 to 16384")->type_name("WxH")->capture_default_str();
-  one_of(app.add_option("--image-quantity", quantity, "What the image shows: radiosity (B/pi) or irradiance (E/pi)"),
-         {"radiosity", "irradiance"});
-  app.add_option("--exposure", exposure,
-                 "Multiplier of radiance B/pi for the image and the vertex colours, 1e-30 to 1e30 (default: automatic)")
-      ->type_name("NUMBER");
+  add_view_flags(app, view, cmd.exr_float, "the scene's tpde-camera comment, else framing it",
+                 "Multiplier of radiance B/pi for the image and the vertex colours, 1e-30 to 1e30 (default: "
+                 "automatic, the image's from what its view sees, the colours' from the surfaces' area)");
   app.add_option("--sky", sky,
                  "Uniform sky radiance (or one value for grey) over the hemisphere around --up, W/(m^2 sr), each "
                  "finite and 0 or more (default: none)")
@@ -564,7 +574,6 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   o.radius_rule = radius_rule == "pilot" ? RadiusRule::Pilot : RadiusRule::Sphere;
   o.direct = direct == "rays" ? Direct::Rays : Direct::Photons;
   cmd.render.progress = !cmd.quiet;
-  cmd.render.irradiance = quantity == "irradiance";
   try {
     set_option("--photons", "photons", photons, o.photons);
     set_option("--radius", "radius", radius, o.radius);
@@ -599,9 +608,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
       cmd.threads = number<int>("--threads", threads, "must be a whole number from 1 to 4096");
       if (cmd.threads < 1 || cmd.threads > 4096) throw UsageError{"--threads: must be a whole number from 1 to 4096"};
     }
-    parse_exposure(exposure, cmd.render);
     o.device = DeviceSpec::parse(device);
-    if (!camera.empty()) cmd.render.camera = parse_camera(camera);
+    parse_view_flags(view, cmd.render);
     parse_lights(sky, up, sun, sun_diameter, emit, cmd);
     // A diameter with no sun to give it would be ignored: refused, as every ignored value is.
     if (app.count("--sun-diameter") && sun.empty())
@@ -612,7 +620,6 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
   } catch (const OptionError& e) {
     return fail(flag_of(e.setting()) + ": " + e.what());
   }
-  if (!parse_size(size, cmd.render)) return fail(size_error(size));
   try {
     cmd.mesh_format = mesh_format_of(cmd.output);
   } catch (const std::invalid_argument& e) {
