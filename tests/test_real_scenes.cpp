@@ -109,9 +109,9 @@ TEST(RealScenes, SponzaAndSibenikReadNothingAboveWhatTheSkyAndSunCanGive) {
     EXPECT_LE(peak, 40.0) << rel;
     // The default picture, as `--image` draws it: the exposure follows what the camera sees, not
     // the sunlit outside walls, which by area set an exposure that leaves Sibenik's nave black
-    // (13% of the picture exposed, mean level 4). At 200 k photons, over half of Sibenik's vertex
+    // (14% of the picture exposed, mean level 4). At 200 k photons, over half of Sibenik's vertex
     // sides have yet to see an indirect photon, so its shadows are black whatever the exposure
-    // (at 1 M: 63%, mean 81).
+    // (at 1 M: 63%, mean 83).
     RenderOptions ro;
     ro.width = 160, ro.height = 120, ro.sky = {1.f, 1.f, 1.f};
     const auto [exposed, mean] = exposed_and_mean(render_image(lr.scene, sol, ro));

@@ -31,31 +31,33 @@ void png_write_to_stream(png_structp png, png_bytep data, png_size_t len) {
 }
 void png_flush_stream(png_structp png) { static_cast<std::ostream*>(png_get_io_ptr(png))->flush(); }
 
-// The automatic exposure of a view: the 95th percentile of the radiance seen on surfaces that do
-// not emit maps to 1. It is taken on a grid of kExposureColumns across the image, whatever its
-// size, so a result rendered again at another size gets the same exposure; with no such surface
-// in view, the scene's (auto_exposure, by area).
+// The automatic exposure of a view: auto_exposure's 95th percentile, of the radiance seen on
+// surfaces that do not emit, each sample weighing alike. It is taken on a grid of
+// kExposureColumns across the image, whatever its size, so a result rendered again at another size
+// gets the same exposure; with nothing lit in view, the scene's (by area).
 constexpr int kExposureColumns = 256;
 template <class Shade>
 double view_exposure(const Scene& scene, const Solution& sol, const RenderOptions& o, Shade& shade) {
   const int cols = kExposureColumns;
   const int rows = std::clamp(int(std::lround(double(cols) * o.height / o.width)), 1, 4 * cols);
-  std::vector<double> lum(size_t(cols) * rows, -1.0);  // -1: not a lit surface
+  std::vector<std::array<double, 3>> seen(size_t(cols) * rows);
+  std::vector<uint8_t> lit(seen.size(), 0);  // the sample's first hit is a surface that does not emit
   tbb::parallel_for(0, rows, [&](int y) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
     for (int x = 0; x < cols; ++x) {
       double acc[3] = {0, 0, 0};
-      if (shade(ctx, (x + 0.5f) / cols * 2 - 1, 1 - (y + 0.5f) / rows * 2, 1.0, acc))
-        lum[size_t(y) * cols + x] = luminance(std::array<double, 3>{acc[0], acc[1], acc[2]});
+      const size_t i = size_t(y) * cols + x;
+      lit[i] = shade(ctx, (x + 0.5f) / cols * 2 - 1, 1 - (y + 0.5f) / rows * 2, 1.0, acc);
+      seen[i] = {acc[0], acc[1], acc[2]};
     }
   });
-  lum.erase(std::remove(lum.begin(), lum.end(), -1.0), lum.end());
-  if (lum.empty()) return auto_exposure(scene, sol, o.irradiance);
-  const size_t k = size_t(0.95 * double(lum.size() - 1));
-  std::nth_element(lum.begin(), lum.begin() + std::ptrdiff_t(k), lum.end());
-  const double p = lum[k];
-  return p > 0 && std::isfinite(p) ? 1.0 / p : auto_exposure(scene, sol, o.irradiance);
+  std::vector<std::array<double, 3>> values;
+  for (size_t i = 0; i < seen.size(); ++i)
+    if (lit[i]) values.push_back(seen[i]);
+  const bool any_light = std::any_of(values.begin(), values.end(), [](const auto& c) { return luminance(c) > 0; });
+  return any_light ? auto_exposure(values, std::vector<double>(values.size(), 1.0))
+                   : auto_exposure(scene, sol, o.irradiance);
 }
 
 }  // namespace
