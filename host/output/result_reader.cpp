@@ -169,22 +169,25 @@ SavedResult read_ply_result(const std::string& path) {
         sol.irradiance_back[v][size_t(c)] = be[v], sol.radiosity_back[v][size_t(c)] = bb[v];
     }
   }
-  // The standard errors and biases where the file has them (all three channels of a side, or that
-  // side's are left empty).
-  for (int k = 0; k < 4; ++k) {
-    const char* names[4] = {"irradiance_stderr_", "back_irradiance_stderr_", "irradiance_bias_",
-                            "back_irradiance_bias_"};
-    std::vector<std::array<double, 3>>* arrays[4] = {&sol.irradiance_stderr, &sol.irradiance_stderr_back,
-                                                     &sol.irradiance_bias, &sol.irradiance_bias_back};
-    const std::string q = names[k];
-    if (!f.has_vertex_property(q + "r") || !f.has_vertex_property(q + "g") || !f.has_vertex_property(q + "b")) continue;
-    auto& se = *arrays[k];
-    se.resize(n);
+  // prefix + r, g and b into out where the file has all three (else out is left as it is);
+  // returns how many of the three it has.
+  auto channels = [&](const std::string& q, std::vector<std::array<double, 3>>& out) {
+    int have = 0;
+    for (const char* c : ch) have += f.has_vertex_property(q + c);
+    if (have < 3) return have;
+    out.resize(n);
     for (int c = 0; c < 3; ++c) {
       const std::vector<double>& s = col(q + ch[c]);
-      for (size_t v = 0; v < n; ++v) se[v][size_t(c)] = s[v];
+      for (size_t v = 0; v < n; ++v) out[v][size_t(c)] = s[v];
     }
-  }
+    return have;
+  };
+  // The standard errors and biases where the file has them (all three channels of a side, or that
+  // side's are left empty).
+  channels("irradiance_stderr_", sol.irradiance_stderr);
+  channels("back_irradiance_stderr_", sol.irradiance_stderr_back);
+  channels("irradiance_bias_", sol.irradiance_bias);
+  channels("back_irradiance_bias_", sol.irradiance_bias_back);
   const std::vector<double>&nx = col("nx"), &ny = col("ny"), &nz = col("nz");
   for (size_t v = 0; v < n; ++v) nrm[v] = float3{float(nx[v]), float(ny[v]), float(nz[v])};
   std::vector<std::array<uint32_t, 3>> tris;
@@ -214,18 +217,13 @@ SavedResult read_ply_result(const std::string& path) {
       r.image_exposure = saved_exposure(x);
     }
   }
-  std::vector<std::array<float, 3>> transmit;
-  if (f.has_vertex_property("transmittance_r") || f.has_vertex_property("transmittance_g") ||
-      f.has_vertex_property("transmittance_b")) {
-    transmit.resize(n);
-    for (int c = 0; c < 3; ++c) {
-      const std::string q = std::string("transmittance_") + ch[c];
-      if (!f.has_vertex_property(q))
-        throw InputError(path, 0, "not a tpde-cl result: some transmittance_r/g/b properties but not all three");
-      const std::vector<double>& t = col(q);
-      for (size_t v = 0; v < n; ++v) transmit[v][size_t(c)] = float(t[v]);
-    }
-  }
+  std::vector<std::array<double, 3>> transmittance;
+  const int have = channels("transmittance_", transmittance);
+  if (have != 0 && have != 3)
+    throw InputError(path, 0, "not a tpde-cl result: some transmittance_r/g/b properties but not all three");
+  std::vector<std::array<float, 3>> transmit(transmittance.size());
+  for (size_t v = 0; v < transmit.size(); ++v)
+    transmit[v] = {float(transmittance[v][0]), float(transmittance[v][1]), float(transmittance[v][2])};
   assemble(path, world, nrm, std::move(tris), transmit, r);
   check_values(path, r);
   return r;
