@@ -71,7 +71,8 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   g.buffers.resize(1);
   g.extensionsUsed.push_back("KHR_materials_unlit");
   tinygltf::Value::Object extras;  // read back by `tpde-cl render`
-  extras["tpde_exposure"] = tinygltf::Value((exposure > 0 ? exposure : auto_exposure(scene, sol)));
+  const double colour_exposure = exposure > 0 ? exposure : auto_exposure(scene, sol);
+  extras["tpde_exposure"] = tinygltf::Value(colour_exposure);
   const std::optional<Camera>& camera = view.camera ? view.camera : scene.camera;
   if (camera) extras["tpde_camera"] = tinygltf::Value(format_camera(*camera));
   if (view.image_exposure > 0) extras["tpde_image_exposure"] = tinygltf::Value(view.image_exposure);
@@ -80,7 +81,7 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   std::vector<float> pos, nrm, colour;
-  const double scale = (exposure > 0 ? exposure : auto_exposure(scene, sol)) / M_PI;
+  const double scale = colour_exposure / M_PI;
   for (size_t v = 0; v < m.size(); ++v) {
     pos.insert(pos.end(), {m.pos[v].x, m.pos[v].y, m.pos[v].z});
     nrm.insert(nrm.end(), {m.nrm[v].x, m.nrm[v].y, m.nrm[v].z});
