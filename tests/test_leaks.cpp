@@ -273,17 +273,6 @@ Solved solve_case(const std::string& obj, Direct direct) {
   return r;
 }
 
-// The result interpolated at a point on side n, as a render reads the mesh.
-double interpolate(const Solution& sol, const MeshLocator::Location& l, const float3& n) {
-  double e = 0;
-  for (int k = 0; k < 3; ++k) {
-    const uint32_t v = sol.mesh.tris[l.tri][size_t(k)];
-    const bool front = dot(sol.mesh.nrm[v], n) >= 0.f;
-    e += l.weight[size_t(k)] * (front ? sol.irradiance[v][0] : sol.irradiance_back[v][0]);
-  }
-  return e;
-}
-
 struct Measured {
   double lit_mean = 0, band_error = 0, hidden_max = 0;
   int band_points = 0, hidden_sides = 0, lit_sides = 0;
@@ -341,7 +330,7 @@ Measured measure(const Case& c, const Solved& r, bool with_reference) {
     if (c.contact(world(s, kept[i].pos), p3(kept[i].normal)) >= c.band) continue;
     const MeshLocator::Location l = loc.locate(kept[i].pos, s.offset, kept[i].normal);
     EXPECT_TRUE(l.found);
-    err += std::fabs(interpolate(sol, l, kept[i].normal) - ref[i].e[0]);
+    err += std::fabs(interpolate_irradiance(sol, l, kept[i].normal) - ref[i].e[0]);
     ++m.band_points;
   }
   m.band_error = err / std::max(m.band_points, 1) / m.lit_mean;

@@ -73,12 +73,7 @@ TEST(RealScenes, CornellBoxOriginalMatchesTheReferenceOnEverySurface) {
     if (name == "light") continue;
     const MeshLocator::Location l = loc.locate(pts[i].pos, s.offset, pts[i].normal);
     ASSERT_TRUE(l.found);
-    double e = 0;
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t v = sol.mesh.tris[l.tri][size_t(k)];
-      const bool front = dot(sol.mesh.nrm[v], pts[i].normal) >= 0.f;
-      e += l.weight[size_t(k)] * (front ? sol.irradiance[v][0] : sol.irradiance_back[v][0]);
-    }
+    const double e = interpolate_irradiance(sol, l, pts[i].normal);
     Sums& b = by_surface[name];
     const double d = e - ref[i].e[0];
     b.n += 1, b.diff += d, b.diff2 += d * d, b.ref += ref[i].e[0];

@@ -80,11 +80,7 @@ std::vector<double> seen_at(const std::vector<SurfaceSample>& pts, const std::ar
     const float3 p{float(k * pts[i].pos.x), float(k * pts[i].pos.y), float(k * pts[i].pos.z)};
     const MeshLocator::Location l = loc.locate(p, scaled_offset, pts[i].normal);
     EXPECT_TRUE(l.found) << i;
-    for (int c = 0; c < 3 && l.found; ++c) {
-      const uint32_t v = sol.mesh.tris[l.tri][size_t(c)];
-      const bool front = dot(sol.mesh.nrm[v], pts[i].normal) >= 0.f;
-      e[i] += l.weight[size_t(c)] * (front ? sol.irradiance[v][0] : sol.irradiance_back[v][0]);
-    }
+    if (l.found) e[i] = interpolate_irradiance(sol, l, pts[i].normal);
   }
   return e;
 }

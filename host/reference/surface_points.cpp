@@ -114,4 +114,14 @@ MeshLocator::Location MeshLocator::locate(const float3& p, const std::array<doub
   return q.best;
 }
 
+double interpolate_irradiance(const Solution& sol, const MeshLocator::Location& l, const float3& n, int channel) {
+  double e = 0;
+  for (int k = 0; k < 3; ++k) {
+    const uint32_t v = sol.mesh.tris[l.tri][size_t(k)];
+    const bool front = dot(sol.mesh.nrm[v], n) >= 0.f;
+    e += l.weight[size_t(k)] * (front ? sol.irradiance[v] : sol.irradiance_back[v])[size_t(channel)];
+  }
+  return e;
+}
+
 }  // namespace tpde

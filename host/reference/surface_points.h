@@ -8,6 +8,7 @@
 
 #include <tpde/sample_mesh.h>
 #include <tpde/scene.h>
+#include <tpde/solution.h>
 
 #include "trace/embree_scene.h"
 
@@ -44,5 +45,10 @@ class MeshLocator {
   std::vector<float3> fn_;
   EmbreeScene rtc_;
 };
+
+// A solution's irradiance in `channel` at a located point whose face has unit normal n,
+// interpolated from its triangle's corners as a render reads them: each corner gives the side of
+// its disc that faces n.
+double interpolate_irradiance(const Solution& sol, const MeshLocator::Location& l, const float3& n, int channel = 0);
 
 }  // namespace tpde
