@@ -27,21 +27,24 @@ Options cli_options(const std::vector<std::string>& flags) {
   return cmd.solve;
 }
 
-// The shadow rays' standard errors come from the spread of 8 independent replicates
-// (trace/direct_light.h), so |error| / se follows Student's t with 7 degrees of freedom. Its
-// two-sided tail, in closed form for odd degrees (theta = atan(t / sqrt 7)).
-double t7_tail(double t) {
-  const double th = std::atan(t / std::sqrt(7.0)), c = std::cos(th), s = std::sin(th);
-  return 1 - 2 / M_PI * (th + s * c * (1 + 2.0 / 3 * c * c + 8.0 / 15 * c * c * c * c));
+// The shadow rays' standard errors come from the spread of 16 independent replicates
+// (trace/direct_light.h), so |error| / se follows Student's t with 15 degrees of freedom. Its
+// two-sided tail, in closed form for odd degrees nu (theta = atan(t / sqrt nu)).
+constexpr int kNu = 15;
+double t_tail(double t, int nu = kNu) {
+  const double th = std::atan(t / std::sqrt(double(nu))), c = std::cos(th), s = std::sin(th);
+  double term = 1, sum = 1;
+  for (int k = 1; k <= (nu - 3) / 2; ++k) term *= 2.0 * k / (2.0 * k + 1) * c * c, sum += term;
+  return 1 - 2 / M_PI * (th + s * c * sum);
 }
 
 // The bound every one of n vertices passes together but once in 10^4 runs with honest errors:
-// t7's two-sided 1e-4 / n quantile (35 for 25,000 vertices; 7.6 for one).
-double t7_bound(size_t n) {
+// t15's two-sided 1e-4 / n quantile (12 for 25,000 vertices; 5.2 for one).
+double t_bound(size_t n) {
   double lo = 0, hi = 1e4;
   for (int i = 0; i < 200; ++i) {
     const double mid = (lo + hi) / 2;
-    (t7_tail(mid) > 1e-4 / double(n) ? lo : hi) = mid;
+    (t_tail(mid) > 1e-4 / double(n) ? lo : hi) = mid;
   }
   return hi;
 }
@@ -105,7 +108,7 @@ TEST(Defaults, LibraryOptionsAreTheCliDefaults) {
 // A closed box (Le = 1, rho = 0.5, one mesh of 1-unit quads, so the refinement adds vertices:
 // edges longer than 8 radii are always split) reads E = 2 pi at every vertex: pi from the shadow
 // rays (every direction sees an emitter) and pi from the discs (every bounce after the first).
-// Per vertex, the shadow rays' part within t7_bound of the reported standard error (which also
+// Per vertex, the shadow rays' part within t_bound of the reported standard error (which also
 // holds the discs' part), and the discs' part within 5 sigma of its crossings' Poisson count, sigma = pi /
 // sqrt(lambda), lambda = pi A / phi (5 sqrt(kMaxFitVariance) sigma where the disc is clipped: the fit's variance
 // bound), plus the reported smoothing bias. A vertex the refinement put within a radius of both ends of its edge takes
@@ -143,7 +146,7 @@ TEST(Defaults, ClosedBoxAtTheCliDefaultsIsTwoPiAtEveryVertex) {
   // Per vertex, and on the means: the shadow rays' part over all vertices (independent
   // replicates per vertex), the discs' over those whose discs overlap no other's kept before them
   // (their crossings are then independent), each within 5 of its standard error.
-  const double kT = t7_bound(n);
+  const double kT = t_bound(n);
   double z_direct = 0, z_discs = 0, z_refined = 0, direct_sum = 0, direct_var = 0, discs_sum = 0, discs_var = 0;
   std::vector<size_t> apart;
   for (size_t v = 0; v < n; ++v) {
@@ -177,7 +180,7 @@ TEST(Defaults, ClosedBoxAtTheCliDefaultsIsTwoPiAtEveryVertex) {
 
 // A light over a black floor (16 x 16 quads) at tpde-cl's defaults: nothing reflects, so the
 // discs see no photon and every floor vertex, the refinement's included, reads Lambert's formula
-// at the vertex from its shadow rays alone: each within t7_bound of its standard error, and their
+// at the vertex from its shadow rays alone: each within t_bound of its standard error, and their
 // sum within 5 of its (the vertices' shadow rays are independent).
 TEST(Defaults, LightOverABlackFloorAtTheCliDefaultsIsLambertAtEveryVertex) {
   auto dir = test::scratch_dir("defaults-light");
@@ -190,8 +193,8 @@ TEST(Defaults, LightOverABlackFloorAtTheCliDefaultsIsLambertAtEveryVertex) {
   ASSERT_GT(s.stats.refined_vertices, n / 2);
   const double a = lf.light_size / 2;
   const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
-  const double kT = t7_bound(n);
-  double worst = 0, z2 = 0, sum = 0, var = 0;
+  const double kT = t_bound(n);
+  double worst = 0, z2 = 0, sum = 0, var = 0, within[2] = {0, 0};
   size_t floor = 0;
   for (size_t v = 0; v < n; ++v) {
     const P3 x{s.mesh.pos[v].x + lr.scene.offset[0], s.mesh.pos[v].y + lr.scene.offset[1],
@@ -205,11 +208,19 @@ TEST(Defaults, LightOverABlackFloorAtTheCliDefaultsIsLambertAtEveryVertex) {
     EXPECT_LE(z, kT) << "vertex " << v << (v >= first ? " (refined)" : "") << ": " << e << " against " << ref;
     z2 += z * z, sum += e - ref, var += se * se;
     worst = std::max(worst, z);
+    within[0] += z <= 1, within[1] += z <= 2;
   }
   ASSERT_GT(floor, n - 10);
   std::printf(
-      "%zu floor vertices (%zu refined): worst %.1f se (bound %.1f), mean z^2 %.2f (Student's t: 1.4), sum of "
-      "errors %.2f of its se\n",
-      floor, n - first, worst, kT, z2 / double(floor), sum / std::sqrt(var));
+      "%zu floor vertices (%zu refined): worst %.1f se (bound %.1f), mean z^2 %.2f (Student's t: %.2f), "
+      "within 1 and 2 se %.3f %.3f (%.3f %.3f), sum of errors %.2f of its se\n",
+      floor, n - first, worst, kT, z2 / double(floor), kNu / (kNu - 2.0), within[0] / double(floor),
+      within[1] / double(floor), 1 - t_tail(1), 1 - t_tail(2), sum / std::sqrt(var));
   EXPECT_LE(std::fabs(sum), 5 * std::sqrt(var)) << "the errors' sum";
+  // The bars' coverage, one binomial draw per vertex: within 5 sigma of Student's (0.667 and 0.936
+  // within 1 and 2 se; 8 replicates' bars held 0.632 and 0.896, a normal's would be 0.683, 0.954).
+  for (int k = 1; k <= 2; ++k) {
+    const double p = 1 - t_tail(k), frac = within[k - 1] / double(floor);
+    EXPECT_NEAR(frac, p, 5 * std::sqrt(p * (1 - p) / double(floor))) << "the share within " << k << " se";
+  }
 }

@@ -2,8 +2,8 @@
 // answers, on the CPU path and PoCL. Where nothing reflects (black floors) the whole irradiance is
 // direct and must match Lambert's formula at the vertex itself (no disc smoothing), within kT of
 // the shadow rays' own standard errors and 0.5% RMS; the umbra under a low occluder is exactly 0.
-// Those errors come from the spread of 8 independent replicates' means: with 7 degrees of freedom,
-// |error| / se follows Student's t, which passes 7.6 once in 10^4 (4.5, a normal's, in 300). In the furnace
+// Those errors come from the spread of 16 independent replicates' means: with 15 degrees of
+// freedom, |error| / se follows Student's t, which passes 5.3 once in 10^4 (4.3, a normal's, in 60). In the furnace
 // the discs carry every bounce but the first: their crossings are Poisson counts of the exact
 // indirect part pi Le rho / (1 - rho), checked against the photon counts, not the solver's error.
 #include <gtest/gtest.h>
@@ -18,7 +18,7 @@ using namespace tpde;
 
 namespace {
 
-constexpr double kT = 7.6;  // Student's t, 7 degrees of freedom, two-sided 1e-4
+constexpr double kT = 5.3;  // Student's t, 15 degrees of freedom, two-sided 1e-4
 
 P3 world(const LoadResult& lr, const Solution& s, size_t v) {
   const float3 p = s.mesh.pos[v];
@@ -69,11 +69,11 @@ TEST_P(DirectRays, LightOverABlackFloorIsLambertAtTheVertex) {
   }
   ASSERT_GT(n, 200);
   EXPECT_LT(std::sqrt(se2 / ref2), 0.005) << "RMS relative error";
-  // Honest error bars: z^2 has mean 7/5 and standard deviation 2.8 for Student's t with 7 degrees
-  // of freedom, so its mean over n vertices lies within 6 * 2.8 / sqrt(n) of 1.4.
+  // Honest error bars: z^2 has mean 15/13 and standard deviation 1.84 for Student's t with 15
+  // degrees of freedom, so its mean over n vertices lies within 6 * 1.84 / sqrt(n) of 1.15.
   std::printf("mean z^2 over %d vertices: %.2f\n", n, z2 / n);
-  EXPECT_LT(z2 / n, 1.4 + 6 * 2.8 / std::sqrt(double(n))) << "the error bars understate the error";
-  EXPECT_GT(z2 / n, 1.4 - 6 * 2.8 / std::sqrt(double(n))) << "the error bars overstate the error";
+  EXPECT_LT(z2 / n, 15.0 / 13 + 6 * 1.84 / std::sqrt(double(n))) << "the error bars understate the error";
+  EXPECT_GT(z2 / n, 15.0 / 13 - 6 * 1.84 / std::sqrt(double(n))) << "the error bars overstate the error";
 }
 
 TEST_P(DirectRays, LowOccluderUmbraIsZeroAndItsPenumbraLambert) {

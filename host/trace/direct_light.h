@@ -6,12 +6,11 @@
 // weighted against the cosine direction by the power heuristic; one cosine direction, whose ray
 // adds what it sees of an emitter (weighted alike) or, leaving the scene above the horizon, the
 // sky; one direction in the sun's cone. Rays pass thin glass with its transmittance, as the
-// photons do. Samples are eight independently scrambled Sobol sequences per vertex side, so E after
-// N samples depends on (seed, vertex, side) alone, and its standard error comes from the spread of
-// the eight sequences' means (7 degrees of freedom). Every side takes min_samples (rounded up to a
-// multiple of eight);
-// sides whose standard error is above 2% of the larger of their E and a tenth of the mean then
-// double theirs, up to 8 times min_samples.
+// photons do. Samples are sixteen independently scrambled Sobol sequences per vertex side, so E
+// after N samples depends on (seed, vertex, side) alone, and its standard error comes from the
+// spread of the sixteen sequences' means (15 degrees of freedom). Every side takes min_samples
+// (rounded up to a multiple of sixteen); sides whose standard error is above 2% of the larger of
+// their E and a tenth of the mean then double theirs, up to 8 times min_samples.
 #pragma once
 #include <array>
 #include <atomic>
@@ -53,7 +52,7 @@ class DirectLight {
   // A side's samples in kReplicates independently scrambled replicates (sample k in replicate
   // k mod kReplicates): E is their mean, its error the spread of the replicates' means, which is
   // honest for scrambled Sobol points where the spread of single samples overstates it.
-  static constexpr int kReplicates = 8;
+  static constexpr int kReplicates = 16;
   struct Side {
     std::array<std::array<double, 3>, kReplicates> sum{};
     uint32_t n = 0;

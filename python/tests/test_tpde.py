@@ -78,7 +78,7 @@ def test_light_over_floor_matches_lambert(direct):
     e = r.irradiance[v, 0]
     rel = r.stderr[v, 0] / e
     assert np.all(rel > 0)
-    # Against the pooled relative error bar (a side's own bar from the shadow rays' 8 replicates
+    # Against the pooled relative error bar (a side's own bar from the shadow rays' 16 replicates
     # is itself noisy): honest or wider bars (Sobol photons) give z a spread of at most about one;
     # a bias or a wrong unit shows as a mean square far above it.
     z = (e / exact - 1) / np.sqrt(np.mean(rel**2))
