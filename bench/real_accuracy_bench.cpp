@@ -14,8 +14,9 @@
 // - the reference's own noise (0.8 sigma summed, relative), the peak of the result against the
 //   brightest reference point, and the vertex sides above 1.2 times it;
 // - the error bars' coverage: of the lit corners (reference above 1% of the mean), the fractions
-//   whose result lies within 1 and 2 of its standard errors (the result's and the reference's
-//   combined) of the reference.
+//   whose result lies within 1 and 2 of its error bars of the reference: the result's combined
+//   error sqrt(stderr^2 + bias^2), as the summary and --target-error use it, and the reference's
+//   noise, added in quadrature.
 // The scene and its lights are given as tpde-cl's arguments after `--`; the point references are
 // cached in --cache by scene, lights, count, paths and seed.
 #include <embree3/rtcore.h>
@@ -262,7 +263,11 @@ int main(int argc, char** argv) {
           corners.push_back({p, front ? m.nrm[v] : m.nrm[v] * -1.f});
           corner_est.push_back(front ? sol.irradiance[v] : sol.irradiance_back[v]);
           const auto& se = front ? sol.irradiance_stderr : sol.irradiance_stderr_back;
-          corner_se.push_back(se.empty() ? std::array<double, 3>{0, 0, 0} : se[v]);
+          const auto& bias = front ? sol.irradiance_bias : sol.irradiance_bias_back;
+          std::array<double, 3> bar{0, 0, 0};
+          for (size_t c = 0; c < 3; ++c)
+            bar[c] = std::hypot(se.empty() ? 0.0 : se[v][c], bias.empty() ? 0.0 : bias[v][c]);
+          corner_se.push_back(bar);
         }
         placed[i].corner[size_t(k)] = it->second;
       }
