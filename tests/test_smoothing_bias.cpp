@@ -103,3 +103,23 @@ TEST(SmoothingBias, FollowsTheDiscAverageOverALightedFloor) {
   ASSERT_LT(truth, 0.0);
   EXPECT_NEAR(est, truth, 0.05 * std::fabs(truth)) << n << " vertices";
 }
+
+// With --direct rays the discs carry only the light after a bounce, and over a black floor there
+// is none: the bias, the curvature of the discs' part, is 0 at every vertex, though the direct
+// light under the lamp curves as the test above measures (fitting the total would read it).
+TEST(SmoothingBias, IsNoneWhereTheShadowRaysCarryAllTheLight) {
+  auto dir = test::scratch_dir("bias-rays");
+  LightOverFloor lf;
+  lf.res = 32;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  const Solution sol =
+      test::solve_obj((dir / "lf.obj").string(), 100000, 0.15f, [](Options& o) { o.direct = Direct::Rays; });
+  ASSERT_EQ(sol.irradiance_bias.size(), sol.mesh.size());
+  double lit = 0;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    EXPECT_EQ(sol.hits[v], 0u);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(sol.irradiance_bias[v][c], 0.0) << "vertex " << v;
+    lit += sol.irradiance[v][0] > 0;
+  }
+  EXPECT_GT(lit, 0.9 * double(sol.mesh.size()));
+}

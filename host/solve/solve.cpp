@@ -353,7 +353,14 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
     if (replicates)
       for (int c = 0; c < 3; ++c)
         sol.irradiance_stderr[v][c] *= spread.front[v], sol.irradiance_stderr_back[v][c] *= spread.back[v];
-    if (!direct) return;
+  });
+  // The discs smooth only what they carry: the shadow rays' direct light is read at the vertex
+  // itself, so the bias is the curvature of the discs' part alone.
+  SideBias bias = smoothing_bias(sol.mesh, rings, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
+                                 sol.irradiance_stderr, sol.irradiance_stderr_back);
+  sol.irradiance_bias = std::move(bias.front), sol.irradiance_bias_back = std::move(bias.back);
+  if (!direct) return;
+  tbb::parallel_for(size_t(0), nv, [&](size_t v) {
     for (int c = 0; c < 3; ++c) {
       sol.irradiance[v][c] += direct->e[v][c];
       sol.irradiance_back[v][c] += direct->e_back[v][c];
@@ -361,10 +368,7 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
       sol.irradiance_stderr_back[v][c] = std::hypot(sol.irradiance_stderr_back[v][c], direct->se_back[v][c]);
     }
   });
-  SideBias bias = smoothing_bias(sol.mesh, rings, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
-                                 sol.irradiance_stderr, sol.irradiance_stderr_back);
-  sol.irradiance_bias = std::move(bias.front), sol.irradiance_bias_back = std::move(bias.back);
-  if (direct) sol.irradiance_direct = direct->e, sol.irradiance_direct_back = direct->e_back;
+  sol.irradiance_direct = direct->e, sol.irradiance_direct_back = direct->e_back;
 }
 
 // The RMS relative error that more photons cannot lower, over the sides error_summary counts: the
