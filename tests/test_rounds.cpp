@@ -179,3 +179,41 @@ TEST(Rounds, TargetErrorIsNotMetOnTooFewCrossingsOrNoLitSide) {
   EXPECT_EQ(d.stats.error_sides, 0u);
   EXPECT_EQ(d.stats.stopped_by, "time");
 }
+
+// A light over a black floor at the defaults (--direct rays): nothing reflects, so the discs'
+// part is exactly 0 and the shadow rays carry the whole error. --target-error 2% is then met in
+// the first round, by the shadow rays' share (2% / sqrt 2 a side, not their default 2%): the true
+// RMS relative error against Lambert's formula at the vertices lies within the target, and above
+// half of it (no rays spent far beyond it).
+TEST(Rounds, ShadowRaysAloneMeetATargetWhereNothingReflects) {
+  auto dir = test::scratch_dir("rounds-rays");
+  LightOverFloor lf;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  const LoadResult lr = load_obj((dir / "lf.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = kRound;
+  o.target_error = 0.02;
+  o.time_limit = 30;  // a bound should the rule fail
+  const Solution s = solve(lr.scene, o);
+  EXPECT_EQ(s.stats.stopped_by, "target") << s.stats.rounds << " rounds";
+  EXPECT_EQ(s.stats.rounds, 1u);
+  EXPECT_TRUE(s.stats.error_measured);
+  const double a = lf.light_size / 2;
+  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  double sq = 0;
+  int n = 0;
+  for (size_t v = 0; v < s.mesh.size(); ++v) {
+    const P3 x{s.mesh.pos[v].x + lr.scene.offset[0], s.mesh.pos[v].y + lr.scene.offset[1],
+               s.mesh.pos[v].z + lr.scene.offset[2]};
+    if (std::fabs(x[1]) > 1e-6) continue;
+    const double ref = lambert_irradiance(light, x, {0, 1, 0}, lf.radiance);
+    sq += (s.irradiance[v][0] / ref - 1) * (s.irradiance[v][0] / ref - 1), ++n;
+  }
+  ASSERT_GT(n, 250);
+  const double rms = std::sqrt(sq / n);
+  std::printf("true RMS relative error %.3f%% over %d vertices, predicted %.3f%%\n", 100 * rms, n,
+              100 * s.stats.error_rms);
+  EXPECT_LE(rms, o.target_error);
+  EXPECT_GE(rms, 0.5 * o.target_error);
+}

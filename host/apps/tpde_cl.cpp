@@ -97,7 +97,7 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
   log(line);
   // As the rounds judge their target (solution.h): no error is claimed over no lit side, nor from
   // too few crossings to have a spread (one photon's is 0).
-  const bool measured = s.error_sides > 0 && s.hits >= kMinCrossings * s.error_sides;
+  const bool measured = s.error_measured;
   char error[160];
   if (measured && !s.stopped_by.empty() &&
       s.round_error > 0)  // what the rounds judged: the last round's, before any refinement

@@ -32,6 +32,15 @@ size_t Scene::emitter_count() const {
   return n;
 }
 
+bool Scene::reflects() const {
+  for (const Triangle& t : triangles) {
+    const Material& m = materials[t.material];
+    const std::array<float, 3> rho = m.reflectance();
+    if (m.kd_map >= 0 || rho[0] > 0.f || rho[1] > 0.f || rho[2] > 0.f) return true;
+  }
+  return false;
+}
+
 void Scene::set_emission(const std::string& name, const std::array<float, 3>& ke) {
   if (!(ke[0] >= 0.f && ke[1] >= 0.f && ke[2] >= 0.f) || !std::isfinite(ke[0] + ke[1] + ke[2]))
     throw OptionError("emit", "the radiance of '" + name + "' must be finite and >= 0 in every channel");

@@ -378,6 +378,19 @@ double photon_free_error(const Solution& sol, const DirectSides* direct) {
   return error_summary(sol, direct ? direct->se : none, direct ? direct->se_back : none).rms;
 }
 
+uint64_t crossings(const VertexSums& sums) {
+  uint64_t n = 0;
+  for (const uint64_t h : sums.hits) n += h;
+  for (const uint64_t h : sums.hits_back) n += h;
+  return n;
+}
+
+// Whether an error over `sides` counted sides is measured (solution.h): kMinCrossings a side, or
+// none where the discs' part is known exactly (`discs_exact`).
+bool error_measured(uint64_t sides, uint64_t crossings, bool discs_exact) {
+  return sides > 0 && (discs_exact || crossings >= kMinCrossings * sides);
+}
+
 std::string percent(double f) {
   char b[32];
   std::snprintf(b, sizeof b, "%.3g%%", 100 * f);
@@ -491,9 +504,13 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   // alone, which holds the run's sums).
   std::unique_ptr<DirectLight> direct;
   DirectSides direct_sides;
+  // With the direct light from shadow rays, the discs carry only light that reflected: none where
+  // nothing reflects.
+  const bool discs_exact = o.direct == Direct::Rays && !scene.reflects();
   if (o.direct == Direct::Rays && split.rank() == 0) {
     const auto t_direct = Clock::now();
-    direct = std::make_unique<DirectLight>(scene, distant_lights(o), o.two_sided_emitters, o.seed, o.direct_samples,
+    direct = std::make_unique<DirectLight>(scene, distant_lights(o), o.two_sided_emitters, o.seed,
+                                           DirectSampling::for_target(o.direct_samples, o.target_error),
                                            float(o.crease_degrees));
     if (log) log("direct light: shadow rays at " + std::to_string(sol.mesh.size()) + " vertices");
     direct_sides = direct->estimate(sol.mesh, 0, sol.two_sided, {o.progress, o.monitor});
@@ -526,12 +543,9 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     const ErrorSummary round_error = error_summary(sol);
     // What more photons cannot lower: at the target or above it, the rounds cannot meet it.
     if (o.target_error > 0) st.error_floor = photon_free_error(sol, dsides);
-    // No target is met on too few crossings to tell an error from (one photon's spread is 0), nor
-    // where no side is lit: the rounds go on (to the time limit or the index space).
-    uint64_t crossings = 0;
-    for (const uint64_t h : sums.hits) crossings += h;
-    for (const uint64_t h : sums.hits_back) crossings += h;
-    const bool measurable = round_error.sides > 0 && crossings >= kMinCrossings * round_error.sides;
+    // No target is met on an error not measured (solution.h), nor where no side is lit: the rounds
+    // go on (to the time limit or the index space).
+    const bool measurable = error_measured(round_error.sides, crossings(sums), discs_exact);
     const bool met = measurable && round_error.meets(o.target_error);
     st.round_error = measurable ? round_error.rms : 0.0;
     if (log) {
@@ -541,7 +555,8 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       if (round_error.outliers) line += ", outliers " + percent(round_error.outlier_area) + " of the area";
       log(line);
     }
-    const bool floor = o.target_error > 0 && st.error_floor >= o.target_error;
+    // The floor's bias part is read from the discs too: judged only where their error is measured.
+    const bool floor = measurable && o.target_error > 0 && st.error_floor >= o.target_error;
     if (split.agree(stop.done(round, met, floor, since(t_round), since(t_start)) ? 1 : 0)) break;
   }
   split.gather_seconds(st);
@@ -582,6 +597,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   finish(scene, o, sums, std::move(sides), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;
+  st.error_measured = error_measured(es.sides, crossings(sums), discs_exact);
   st.error_rms = es.rms, st.error_p50 = es.p50, st.error_p90 = es.p90, st.error_p99 = es.p99, st.error_max = es.max;
   st.error_noise = es.rms_noise, st.error_bias = es.rms_bias;
   st.error_outliers = es.outliers, st.error_outlier_area = es.outlier_area;

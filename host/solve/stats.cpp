@@ -64,6 +64,7 @@ std::string Stats::to_json() const {
                             {"rank_estimate_seconds", rank_estimate_seconds},
                             {"relative_error",
                              {{"sides", error_sides},
+                              {"measured", error_measured},
                               {"rms", error_rms},
                               {"noise", error_noise},
                               {"bias", error_bias},

@@ -15,9 +15,6 @@
 namespace tpde {
 namespace {
 
-constexpr uint32_t kMaxSampleFactor = 8;
-constexpr double kTargetRelative = 0.02;
-
 double lum(const std::array<float, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 double lum(const std::array<double, 3>& c) { return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]; }
 
@@ -48,15 +45,30 @@ void DirectSides::append(const DirectSides& m) {
   cat(samples, m.samples), cat(samples_back, m.samples_back);
 }
 
+DirectSampling DirectSampling::for_target(uint64_t min_samples, double target_error) {
+  DirectSampling s;
+  s.min_samples = min_samples;
+  const double share = target_error / std::sqrt(2.0);
+  if (target_error > 0 && share < s.target_relative) {
+    const double more = s.target_relative / share;
+    s.target_relative = share;
+    s.max_factor = uint32_t(std::min(double(1u << 16), std::ceil(double(s.max_factor) * more * more)));
+  }
+  return s;
+}
+
 DirectLight::DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
-                         uint64_t min_samples, float crease_degrees)
+                         const DirectSampling& sampling, float crease_degrees)
     : scene_(scene),
       rtc_(scene),
       lights_(lights),
       two_sided_(two_sided_emitters),
       seed_(seed),
-      min_samples_(
-          uint32_t((std::clamp<uint64_t>(min_samples, 1, 1u << 20) + kReplicates - 1) / kReplicates * kReplicates)),
+      min_samples_(uint32_t((std::clamp<uint64_t>(sampling.min_samples, 1, 1u << 20) + kReplicates - 1) / kReplicates *
+                            kReplicates)),
+      max_samples_(
+          uint32_t(std::min<uint64_t>(uint64_t(min_samples_) * std::max<uint32_t>(sampling.max_factor, 1), 1u << 30))),
+      target_relative_(sampling.target_relative),
       cos_crease_(std::cos(crease_degrees * float(M_PI) / 180.f)) {
   hair_ = 1e-5f * std::max(scene.radius, 1e-30f);
   fn_ = scene.face_normals();
@@ -286,8 +298,8 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
     }
     prog.add(1);
   });
-  // More samples where the error is above the target: 2% of the side's E, or of a tenth of the
-  // mean over the sides, whichever is larger (dark sides do not take the most).
+  // More samples where the error is above the target: its share of the side's E, or of a tenth
+  // of the mean over the sides, whichever is larger (dark sides do not take the most).
   double total = 0;
   size_t sides = 0;
   for (size_t k = 0; k < n; ++k) {
@@ -295,14 +307,14 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
     if (back[k].n) total += lum(mean(back[k])), ++sides;
   }
   const double floor_e = sides ? 0.1 * total / double(sides) : 0.0;
-  const uint32_t cap = min_samples_ * kMaxSampleFactor;
+  const uint32_t cap = max_samples_;
   tbb::parallel_for(size_t(0), n, [&](size_t k) {
     const size_t v = first + k;
     for (int side = 0; side < 2; ++side) {
       Side& s = side ? back[k] : front[k];
       if (!s.n) continue;
       const float3 nn = side ? m.nrm[v] * -1.f : m.nrm[v];
-      while (s.n < cap && lum(stderr_of(s)) > kTargetRelative * std::max(lum(mean(s)), floor_e))
+      while (s.n < cap && lum(stderr_of(s)) > target_relative_ * std::max(lum(mean(s)), floor_e))
         add_samples(s, side ? start_back[k] : start[k], nn, v, side, s.n, std::min(cap, 2 * s.n));
     }
     prog.add(1);

@@ -9,8 +9,9 @@
 // photons do. Samples are sixteen independently scrambled Sobol sequences per vertex side, so E
 // after N samples depends on (seed, vertex, side) alone, and its standard error comes from the
 // spread of the sixteen sequences' means (15 degrees of freedom). Every side takes min_samples
-// (rounded up to a multiple of sixteen); sides whose standard error is above 2% of the larger of
-// their E and a tenth of the mean then double theirs, up to 8 times min_samples.
+// (rounded up to a multiple of sixteen); sides whose standard error is above a target share
+// (DirectSampling: 2%) of the larger of their E and a tenth of the mean then double theirs, up to
+// a cap.
 #pragma once
 #include <array>
 #include <atomic>
@@ -36,12 +37,25 @@ struct DirectSides {
   void append(const DirectSides& more);
 };
 
+// How many samples a side takes: min_samples, then doubling while its standard error is above
+// target_relative of the larger of its E and a tenth of the mean, up to max_factor times
+// min_samples.
+struct DirectSampling {
+  uint64_t min_samples = 16;
+  double target_relative = 0.02;
+  uint32_t max_factor = 8;
+  // The sampling that gives the shadow rays their share of a run's --target-error X, the discs the
+  // rest: X / sqrt(2) per side where that is below the 2% default (the two parts add in
+  // quadrature), with the cap raised alike (the error falls as 1 / sqrt(samples)).
+  static DirectSampling for_target(uint64_t min_samples, double target_error);
+};
+
 class DirectLight {
  public:
   // crease_degrees: faces closer than that to a vertex's tangent plane are never grazed by its
   // rays (the sample mesh's crease angle); others through the vertex push its rays' start off them.
   DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
-              uint64_t min_samples, float crease_degrees);
+              const DirectSampling& sampling, float crease_degrees);
   // Vertices [first, m.size()) of m; two_sided[k] for vertex first + k says whether its back is
   // estimated. Progress ("shadow rays", two steps a vertex) goes to `progress`.
   DirectSides estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided,
@@ -78,7 +92,8 @@ class DirectLight {
   DistantLights lights_;
   bool two_sided_;
   uint64_t seed_;
-  uint32_t min_samples_;
+  uint32_t min_samples_, max_samples_;
+  double target_relative_;
   float hair_;
   bool glass_ = false;
   std::vector<float3> fn_;

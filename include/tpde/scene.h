@@ -74,6 +74,8 @@ struct Scene {
   std::vector<float3> face_normals() const;  // of every triangle
   float area(uint32_t tri) const;
   size_t emitter_count() const;
+  // Whether some triangle's material reflects (a Kd above 0 where it is opaque, or a texture).
+  bool reflects() const;
   // Makes material `name` emit radiance ke (W/(m^2 sr) per channel), as an MTL Ke would. Throws
   // OptionError("emit", ...) naming the scene's materials when there is no such material, or when
   // ke is negative or not finite.

@@ -59,6 +59,7 @@ struct Stats {
   // The relative errors of the vertex sides counted by error_summary (below), and its outliers
   // (their sides, their fraction of the counted area, and per mesh: its name, sides, area fraction).
   uint64_t error_sides = 0;
+  bool error_measured = false;  // kMinCrossings a side, or discs that carry nothing (see below)
   double error_rms = 0, error_p50 = 0, error_p90 = 0, error_p99 = 0, error_max = 0;
   double error_noise = 0, error_bias = 0;  // the RMS's parts
   uint64_t error_outliers = 0;
@@ -123,7 +124,8 @@ struct Solution {
 // and the percentiles, which are area-weighted. --target-error X is met when the RMS is at most X
 // and outliers cover at most kMaxOutlierArea of the counted area, once the photons crossed the
 // discs kMinCrossings times per counted side on average: a spread of fewer says nothing (one
-// photon's is 0).
+// photon's is 0). Where the shadow rays carry the direct light and nothing in the scene reflects,
+// the discs' part is exactly 0 and needs no crossings.
 constexpr uint64_t kMinCrossings = 10;
 constexpr double kOutlierError = 1.0, kMaxOutlierArea = 0.01;
 struct ErrorOutliers {
