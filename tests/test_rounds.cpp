@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <tpde/solution.h>
+#include "solve/rounds.h"
 #include "test_util.h"
 #include "testkit/scene_gen.h"
 
@@ -216,4 +217,19 @@ TEST(Rounds, ShadowRaysAloneMeetATargetWhereNothingReflects) {
               100 * s.stats.error_rms);
   EXPECT_LE(rms, o.target_error);
   EXPECT_GE(rms, 0.5 * o.target_error);
+}
+
+// The floor stops the rounds only once it has held since the round of half the photons: a bias read
+// through the estimates' noise falls as that noise does (1 / sqrt 2 when the photons double).
+TEST(Rounds, AFloorStopsOnlyOnceItHoldsAsThePhotonsDouble) {
+  ErrorFloor held;
+  EXPECT_FALSE(held.holds(100, 0.10, 0.05)) << "no round of half the photons yet";
+  EXPECT_TRUE(held.holds(200, 0.095, 0.05));
+  ErrorFloor noise;
+  EXPECT_FALSE(noise.holds(100, 0.10, 0.05));
+  EXPECT_FALSE(noise.holds(200, 0.10 / std::sqrt(2.0), 0.05)) << "it fell as noise does";
+  EXPECT_FALSE(noise.holds(300, 0.06, 0.05)) << "it fell from round 1's 10%";
+  ErrorFloor below;
+  EXPECT_FALSE(below.holds(100, 0.04, 0.05));
+  EXPECT_FALSE(below.holds(200, 0.04, 0.05)) << "under the target";
 }

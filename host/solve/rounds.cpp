@@ -17,6 +17,14 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 }  // namespace
 
+bool ErrorFloor::holds(uint64_t photons, double floor, double target) {
+  seen_.emplace_back(photons, floor);
+  if (!(target > 0) || floor < target) return false;
+  for (auto it = seen_.rbegin(); it != seen_.rend(); ++it)
+    if (2 * it->first <= photons) return floor >= 0.85 * it->second;
+  return false;  // no round of half the photons yet
+}
+
 std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t pass, uint64_t passes) {
   std::string s = phase;
   if (rounds) s += " round " + std::to_string(round + 1);

@@ -12,6 +12,8 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <tpde/options.h>
 #include <tpde/solution.h>
@@ -66,6 +68,19 @@ class RoundStop {
   const Options& o_;
   uint64_t rounds_ = 1;
   std::string reason_;
+};
+
+// Whether the rounds cannot meet a target: the error more photons cannot lower (the floor: the
+// discs' bias and the shadow rays' noise) is at or above it, and has held since the round of half
+// as many photons, to within 15%. The bias is read from the estimates, so while their noise
+// dominates it, it falls with that noise, to 0.71 of itself when the photons double; a real bias
+// stays. Rounds whose error is not measured are not recorded.
+class ErrorFloor {
+ public:
+  bool holds(uint64_t photons, double floor, double target);
+
+ private:
+  std::vector<std::pair<uint64_t, double>> seen_;  // (photons, floor) of the measured rounds
 };
 
 // A progress label: the phase, then the round (in rounds) and the pass of several ("tracing round 2 1/3").

@@ -498,6 +498,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
   PassCounters pc;
   RoundStop stop(o);
+  ErrorFloor error_floor;
   DiscSides sides;
   sides.append(*est.pass, o.moment_fit);
   // The direct light by shadow rays, before the rounds so that their error includes it (rank 0
@@ -556,7 +557,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
       log(line);
     }
     // The floor's bias part is read from the discs too: judged only where their error is measured.
-    const bool floor = measurable && o.target_error > 0 && st.error_floor >= o.target_error;
+    const bool floor = measurable && error_floor.holds(st.photons, st.error_floor, o.target_error);
     if (split.agree(stop.done(round, met, floor, since(t_round), since(t_start)) ? 1 : 0)) break;
   }
   split.gather_seconds(st);
