@@ -284,6 +284,26 @@ TEST(Refine, PassesKeptForTheRoundsGiveWhatTracingThemAgainGives) {
   EXPECT_EQ(again_r.hits, kept_r.hits);
 }
 
+// With --direct rays a scene that reflects nothing stores no segment: the refinement traces no
+// pass again (it traced all 4 every round, an empty pass reading as one not kept), and no vertex
+// counts a crossing.
+TEST(Refine, NoPassIsTracedAgainWhereNothingReflects) {
+  auto dir = test::scratch_dir("refine-black");
+  LightOverFloor lf;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  const LoadResult lr = load_obj((dir / "lf.obj").string());
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 50000;
+  o.refine = Refine::Auto;
+  o.direct = Direct::Rays;
+  const Solution s = solve(lr.scene, o);
+  ASSERT_GT(s.stats.refine_rounds, 1u);
+  EXPECT_EQ(s.stats.segments, 0u);
+  EXPECT_EQ(s.stats.refine_traced_passes, 0u);
+  EXPECT_EQ(s.hits, std::vector<uint64_t>(s.mesh.size(), 0u));
+}
+
 TEST(Refine, BudgetAndNone) {
   auto dir = test::scratch_dir("refine-budget");
   const LoadResult lr = load_obj(coarse_scene(dir));

@@ -123,11 +123,17 @@ class PassSegments {
  public:
   PassSegments(const Tracer& tracer, const Options& o, const MemoryPlan& plan, uint64_t rounds, Segments& buf,
                uint64_t held, size_t plan_vertices)
-      : tracer_(tracer), o_(o), plan_(plan), buf_(buf), kept_(rounds * plan.passes), plan_vertices_(plan_vertices) {
+      : tracer_(tracer),
+        o_(o),
+        plan_(plan),
+        buf_(buf),
+        kept_(rounds * plan.passes),
+        held_(rounds * plan.passes, 0),
+        plan_vertices_(plan_vertices) {
     // Unplanned (passes no larger than the pilot): the held pass's size, with the pilot's margin.
     per_pass_ = plan.segments_per_pass ? plan.segments_per_pass : uint64_t(1.1 * double(buf.size())) + 1024;
     keep_ = keeps_segments;
-    if (keep_ && held < kept_.size() && !buf.empty()) kept_[held].swap(buf);
+    if (keep_ && held < kept_.size() && !buf.empty()) kept_[held].swap(buf), held_[held] = 1;
   }
   uint64_t slots() const { return kept_.size(); }
   uint64_t round_of(uint64_t slot) const { return slot / plan_.passes; }
@@ -135,7 +141,7 @@ class PassSegments {
   uint64_t traced() const { return traced_; }
   uint64_t kept() const {
     uint64_t n = 0;
-    for (const Segments& s : kept_) n += !s.empty();
+    for (const uint8_t h : held_) n += h;
     return n;
   }
 
@@ -146,14 +152,14 @@ class PassSegments {
   // `reused`: bytes the rounds' shared buckets already hold, resident and part of what a round needs.
   void make_room(size_t vertices, uint64_t reused) {
     const uint64_t need = round_bytes(vertices, reused);
-    for (size_t s = kept_.size(); s-- > 0 && kept() > 1 && refine_room(o_, plan_) < need;) Segments().swap(kept_[s]);
+    for (size_t s = kept_.size(); s-- > 0 && kept() > 1 && refine_room(o_, plan_) < need;) drop(s);
     round_start_ = resident_bytes(), kept_in_round_ = 0;
   }
 
   // Slot `slot`'s segments for a round of `vertices` new vertices (after make_room): kept, or
   // traced (and kept when its records fit beside the round's needs).
   const Segments& get(uint64_t slot, size_t vertices, uint64_t reused) {
-    if (!kept_[slot].empty()) return kept_[slot];
+    if (held_[slot]) return kept_[slot];
     const uint64_t round_bytes = this->round_bytes(vertices, reused);
     const uint64_t record_bytes = per_pass_ * sizeof(Segment);
     // What the round's buckets already hold (resident since make_room, less the slots kept since)
@@ -167,14 +173,15 @@ class PassSegments {
       Segments().swap(buf_);           // a buffer of earlier rounds, no longer needed
       kept_[slot].reserve(per_pass_);  // address space only until written
       trace(slot, kept_[slot]);
+      held_[slot] = 1;
       kept_in_round_ += kept_[slot].size() * sizeof(Segment);
       return kept_[slot];
     }
     if (buf_.capacity() == 0) {
       // A buffer is needed: make room for it, releasing kept slots, first those this round has
       // read (the last first), then those it has yet to read (each of those costs a trace now).
-      for (size_t s = slot; s-- > 0 && room() < record_bytes + round_bytes;) Segments().swap(kept_[s]);
-      for (size_t s = kept_.size(); s-- > slot + 1 && room() < record_bytes + round_bytes;) Segments().swap(kept_[s]);
+      for (size_t s = slot; s-- > 0 && room() < record_bytes + round_bytes;) drop(s);
+      for (size_t s = kept_.size(); s-- > slot + 1 && room() < record_bytes + round_bytes;) drop(s);
       buf_.reserve(per_pass_);
     }
     trace(slot, buf_);
@@ -182,7 +189,7 @@ class PassSegments {
   }
 
   // Frees the kept slots (before the solution is built).
-  void release() { std::vector<Segments>().swap(kept_); }
+  void release() { std::vector<Segments>().swap(kept_), held_.assign(held_.size(), 0); }
 
  private:
   // What a round of `vertices` needs beyond what is resident: the plan's figure, less the shared
@@ -191,6 +198,8 @@ class PassSegments {
     const uint64_t need = refine_round_bytes(o_, plan_, per_pass_, vertices, plan_vertices_);
     return need - std::min(need, reused);
   }
+
+  void drop(size_t slot) { Segments().swap(kept_[slot]), held_[slot] = 0; }
 
   void trace(uint64_t slot, Segments& into) {
     trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into, "tracing again");
@@ -202,6 +211,7 @@ class PassSegments {
   const MemoryPlan& plan_;
   Segments& buf_;
   std::vector<Segments> kept_;
+  std::vector<uint8_t> held_;  // per slot: kept_ holds its segments (a pass may have none)
   size_t plan_vertices_;
   bool keep_ = true;
   uint64_t per_pass_ = 0, traced_ = 0;
@@ -233,6 +243,9 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
   PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
+  // With the shadow rays carrying the direct light, a scene that reflects nothing stores no
+  // segment: the passes are not traced again for crossings there are none of.
+  const bool photons_carry = o.direct != Direct::Rays || scene.reflects();
   // `storage`: every round's buckets, their pages faulted in once (by the solve's passes), not per round.
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   RefineCriterion crit;
@@ -321,7 +334,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       const std::string label = "estimating refinement " + std::to_string(round + 1);
       passes.make_room(ids.size(), storage.capacity_bytes());
       added_last = ids.size();
-      for (uint64_t slot = 0; slot < passes.slots(); ++slot) {
+      for (uint64_t slot = 0; photons_carry && slot < passes.slots(); ++slot) {
         const Segments& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
         const std::string pass_name = passes.slots() == 1 ? label
                                                           : pass_label(label.c_str(), passes.round_of(slot), rounds > 1,
