@@ -67,13 +67,13 @@ python3 - "$work/results.jsonl" "$points" "$paths" >"$work/table.md" <<'EOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 p = lambda x: f"{100 * x:.1f}"
-print("| scene: run | wall s (direct, refinement) | peak MB | vertices | seen | at vertices | mesh | bias | floor seen | floor contacts | equal-time PT seen (paths) | peak / reference max | within 1 / 2 bars |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("| scene: run | wall s (direct, refinement) | peak MB | vertices | seen | at vertices | mesh | bias | floor seen | floor contacts | equal-time PT seen (paths) | peak / reference max | brightest 16 / their reference | within 1 / 2 bars |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for d in rows:
     a, f, c = d["all"], d["floor"], d["contact"]
     print(f"| {d['label']} | {d['wall_seconds']:.1f} ({d['direct_seconds']:.1f}, {d['refine_seconds']:.1f}) | {d['peak_mb']:.0f} | {d['vertices']} | {p(a['seen'])}% | "
           f"{p(a['vertices'])}% | {p(a['mesh'])}% | {p(a['bias']):s}% | {p(f['seen'])}% | {p(c['seen'])}% | "
-          f"{p(a['path_tracer'])}% ({d['path_tracer_paths']}) | {d['peak_ratio']:.2f} | "
+          f"{p(a['path_tracer'])}% ({d['path_tracer_paths']}) | {d['peak_ratio']:.2f} | {d['top_ratio']:.2f} | "
           f"{p(d['coverage']['within1'])}% / {p(d['coverage']['within2'])}% |")
 noise = max(d["all"]["reference_noise"] for d in rows) if rows else 0
 print()

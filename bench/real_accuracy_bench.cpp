@@ -12,7 +12,9 @@
 // - a path tracer given the run's wall time over all of the result's vertex sides, interpolated
 //   the same way (its paths per vertex side from the reference's measured rate);
 // - the reference's own noise (0.8 sigma summed, relative), the peak of the result against the
-//   brightest reference point, and the vertex sides above 1.2 times it;
+//   brightest reference value (of the points and of the result's 16 brightest vertex sides), the
+//   vertex sides above 1.2 times it, and the worst of those 16 sides against the reference at
+//   themselves (plus two of its standard errors);
 // - the error bars' coverage: of the lit corners (reference above 1% of the mean), the fractions
 //   whose result lies within 1 and 2 of its error bars of the reference: the result's combined
 //   error sqrt(stderr^2 + bias^2), as the summary and --target-error use it, and the reference's
@@ -23,6 +25,7 @@
 #include <tbb/global_control.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -324,26 +327,52 @@ int main(int argc, char** argv) {
       const double z = s > 0 ? std::fabs(lum3(corner_est[c]) - ref) / s : INFINITY;
       ++lit, within1 += z <= 1, within2 += z <= 2;
     }
-    double peak = 0;
-    uint64_t above = 0;
+    // The reference's brightest: of the random points and of the result's own brightest sides (a
+    // small bright spot the points miss is no excess where the result finds it).
+    std::vector<std::pair<double, std::pair<uint32_t, int>>> bright;
     for (size_t v = 0; v < m.size(); ++v) {
-      for (const auto* e : {&sol.irradiance[v], &sol.irradiance_back[v]}) {
-        const double l = lum3(*e);
-        peak = std::max(peak, l);
-        above += l > 1.2 * ref_peak;
-      }
+      bright.push_back({lum3(sol.irradiance[v]), {uint32_t(v), 0}});
+      if (!sol.two_sided.empty() && sol.two_sided[v])
+        bright.push_back({lum3(sol.irradiance_back[v]), {uint32_t(v), 1}});
     }
+    const size_t top = std::min<size_t>(16, bright.size());
+    std::partial_sort(bright.begin(), bright.begin() + long(top), bright.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<ReferencePoint> top_points;
+    for (size_t k = 0; k < top; ++k) {
+      const auto [v, side] = bright[k].second;
+      const float3 p = m.pos[v];
+      top_points.push_back({float3{float(double(p.x) + saved.scene.offset[0] - scene.offset[0]),
+                                   float(double(p.y) + saved.scene.offset[1] - scene.offset[1]),
+                                   float(double(p.z) + saved.scene.offset[2] - scene.offset[2])},
+                            side ? m.nrm[v] * -1.f : m.nrm[v]});
+    }
+    const std::vector<ReferenceValue> ref_top = rt.irradiance(top_points, paths, seed + 3);
+    double top_ratio = 0;  // the worst of the brightest sides against the reference at themselves
+    for (size_t k = 0; k < top; ++k) {
+      ref_peak = std::max(ref_peak, lum3(ref_top[k].e));
+      const double r = lum3(ref_top[k].e) + 2 * lum3(ref_top[k].se);
+      top_ratio = std::max(top_ratio, r > 0 ? bright[k].first / r : INFINITY);
+      if (std::getenv("TPDE_BENCH_TOP"))
+        std::fprintf(stderr, "top %zu: vertex %u side %d: %.4g against %.4g (se %.2g) at %g %g %g\n", k,
+                     bright[k].second.first, bright[k].second.second, bright[k].first, lum3(ref_top[k].e),
+                     lum3(ref_top[k].se), top_points[k].pos.x + scene.offset[0], top_points[k].pos.y + scene.offset[1],
+                     top_points[k].pos.z + scene.offset[2]);
+    }
+    const double peak = top ? bright[0].first : 0.0;
+    uint64_t above = 0;
+    for (const auto& b : bright) above += b.first > 1.2 * ref_peak;
     std::printf(
         "{\"label\": \"%s\", \"scene\": \"%s\", \"result\": \"%s\", \"wall_seconds\": %.3f, \"vertices\": %zu, "
         "\"result_sides\": %llu, \"points\": %zu, \"unplaced\": %llu, \"paths\": %llu, \"corners\": %zu,\n"
         " \"all\": %s,\n \"floor\": %s,\n \"contact\": %s,\n"
         " \"path_tracer_paths\": %llu, \"reference_paths_per_second\": %.4g, \"reference_seconds\": %.2f, "
-        "\"peak_ratio\": %.4f, \"sides_above_peak\": %llu, \"worst_placement\": %.3g,\n"
+        "\"peak_ratio\": %.4f, \"sides_above_peak\": %llu, \"top_ratio\": %.4f, \"worst_placement\": %.3g,\n"
         " \"coverage\": {\"corners\": %llu, \"within1\": %.4f, \"within2\": %.4f}}\n",
         label.c_str(), cmd.scene.c_str(), result.c_str(), wall, m.size(), (unsigned long long)result_sides, count,
         (unsigned long long)unplaced, (unsigned long long)paths, corners.size(), all.json().c_str(),
         floor.json().c_str(), contact.json().c_str(), (unsigned long long)pt_paths, rate,
-        points_seconds + corner_seconds, ref_peak > 0 ? peak / ref_peak : 0.0, (unsigned long long)above,
+        points_seconds + corner_seconds, ref_peak > 0 ? peak / ref_peak : 0.0, (unsigned long long)above, top_ratio,
         worst_distance / scene.radius, (unsigned long long)lit, lit ? double(within1) / double(lit) : 0.0,
         lit ? double(within2) / double(lit) : 0.0);
   } catch (const std::exception& e) {
