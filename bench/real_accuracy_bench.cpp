@@ -14,7 +14,7 @@
 // - the reference's own noise (0.8 sigma summed, relative), the peak of the result against the
 //   brightest reference value (of the points and of the result's 16 brightest vertex sides), the
 //   vertex sides above 1.2 times it, and the worst of those 16 sides against the reference at
-//   themselves (plus two of its standard errors);
+//   themselves, each less two of its error bars and the reference plus two of its own;
 // - the error bars' coverage: of the lit corners (reference above 1% of the mean), the fractions
 //   whose result lies within 1 and 2 of its error bars of the reference: the result's combined
 //   error sqrt(stderr^2 + bias^2), as the summary and --target-error use it, and the reference's
@@ -351,8 +351,15 @@ int main(int argc, char** argv) {
     double top_ratio = 0;  // the worst of the brightest sides against the reference at themselves
     for (size_t k = 0; k < top; ++k) {
       ref_peak = std::max(ref_peak, lum3(ref_top[k].e));
+      // Beyond both error bars (the result's combined, two each): brighter than the lights make it,
+      // not noise. A buried vertex (the reference 0) reads lit for interpolation's sake: no excess.
+      const auto [v, side] = bright[k].second;
+      const auto& se = side ? sol.irradiance_stderr_back : sol.irradiance_stderr;
+      const auto& bias = side ? sol.irradiance_bias_back : sol.irradiance_bias;
+      std::array<double, 3> bar{0, 0, 0};
+      for (size_t c = 0; c < 3; ++c) bar[c] = std::hypot(se.empty() ? 0.0 : se[v][c], bias.empty() ? 0.0 : bias[v][c]);
       const double r = lum3(ref_top[k].e) + 2 * lum3(ref_top[k].se);
-      top_ratio = std::max(top_ratio, r > 0 ? bright[k].first / r : INFINITY);
+      if (r > 0) top_ratio = std::max(top_ratio, (bright[k].first - 2 * lum3(bar)) / r);
       if (std::getenv("TPDE_BENCH_TOP"))
         std::fprintf(stderr, "top %zu: vertex %u side %d: %.4g against %.4g (se %.2g) at %g %g %g\n", k,
                      bright[k].second.first, bright[k].second.second, bright[k].first, lum3(ref_top[k].e),
