@@ -18,6 +18,7 @@ add_executable(tpde-tests
   test_run_eta.cpp
   test_contact_flips.cpp
   test_cli_promises.cpp
+  test_cli_mapping.cpp
   test_corrections.cpp
   test_moment_fit.cpp
   test_refine.cpp
