@@ -79,3 +79,37 @@ TEST_P(Furnace, InteriorIrradianceIsPiLeOverOneMinusRho) {
 
 INSTANTIATE_TEST_SUITE_P(OneOrSixMeshes, Furnace, ::testing::Values(false, true),
                          [](const auto& info) { return info.param ? "six_meshes" : "one_mesh"; });
+
+// --max-bounces k keeps the first k segments of each path (the emission and k - 1 bounces), so the
+// furnace reads pi Le (1 + rho + ... + rho^(k-1)) instead of pi Le / (1 - rho), with the same
+// Poisson check; a photon that survives the roulette at its k-th hit is stopped and counted in
+// capped_photons, binomial with p = rho^k (each hit's roulette keeps it with probability rho):
+// within 5 sqrt(N p (1 - p)) of N p.
+TEST(Accuracy, MaxBouncesCutsTheFurnaceSeriesAndCountsTheCappedPhotons) {
+  auto dir = test::scratch_dir("max-bounces");
+  FurnaceBox fb;
+  write_furnace_box((dir / "box.obj").string(), fb);
+  for (const uint64_t k : {uint64_t(1), uint64_t(2)}) {
+    static uint64_t bounces;
+    bounces = k;
+    const uint64_t photons = 400000;
+    const float radius = 0.1f;
+    Solution sol =
+        test::solve_obj((dir / "box.obj").string(), photons, radius, [](Options& o) { o.max_bounces = bounces; });
+    const double rho = fb.reflectance, exact = M_PI * fb.radiance * (1 - std::pow(rho, double(k))) / (1 - rho);
+    const double phi = M_PI * fb.radiance * 6 * fb.size * fb.size / double(photons);
+    const double disc = M_PI * double(radius) * radius;
+    Check check;
+    for (size_t v = 0; v < sol.mesh.size(); ++v) {
+      float3 p = sol.mesh.pos[v];
+      float g[3] = {1 - std::fabs(p.x), 1 - std::fabs(p.y), 1 - std::fabs(p.z)};
+      std::sort(g, g + 3);
+      if (g[1] <= radius * 1.01f) continue;  // whole discs only, as the furnace test above
+      check.add(double(sol.hits[v]), exact * disc / phi);
+    }
+    check.finish();
+    const double p = std::pow(rho, double(k)), n = double(photons);
+    EXPECT_LE(std::fabs(double(sol.stats.capped_photons) - n * p), 5 * std::sqrt(n * p * (1 - p)))
+        << "--max-bounces " << k << ": " << sol.stats.capped_photons << " capped, expected " << n * p;
+  }
+}
