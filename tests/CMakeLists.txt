@@ -59,8 +59,9 @@ target_link_libraries(tpde-tests PRIVATE tpde_testkit tpde_cli GTest::gtest_main
 target_compile_definitions(tpde-tests PRIVATE
   TPDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TPDE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
-  TPDE_CLI="$<TARGET_FILE:tpde-cl>")
-add_dependencies(tpde-tests tpde-cl)
+  TPDE_CLI="$<TARGET_FILE:tpde-cl>"
+  TPDE_SCENE_TOOL="$<TARGET_FILE:tpde-scene>")
+add_dependencies(tpde-tests tpde-cl tpde-scene)
 # tpde-cl under mpirun (test_mpi.cpp), where it was built with MPI and mpirun is there.
 if(TPDE_MPI AND MPIEXEC_EXECUTABLE)
   target_sources(tpde-tests PRIVATE test_mpi.cpp)

@@ -221,6 +221,27 @@ TEST(CliPromises, ASecondInterruptAbortsWritingNothing) {
   EXPECT_EQ(temporaries(dir), 0);
 }
 
+// SIGTERM and SIGHUP are not a user's Ctrl-C: after rounds are complete they still end the run at
+// once, writing nothing (a service manager's stop, a closed terminal), exit 128 + the signal.
+TEST(CliPromises, TerminateOrHangUpInRoundsWritesNothing) {
+  for (const int sig : {SIGTERM, SIGHUP}) {
+    auto dir = test::scratch_dir("promise-sig" + std::to_string(sig));
+    const fs::path log = dir / "log.txt";
+    const pid_t pid = spawn(rounds_run(dir), log);
+    ASSERT_GT(pid, 0);
+    const bool rounds = wait_for(log, "round 2:", 8);
+    if (rounds) kill(pid, sig);
+    const int status = wait_exit(pid, 8);
+    const std::string said = test::slurp(log);
+    ASSERT_TRUE(rounds) << "no second round within 8 s: " << said;
+    EXPECT_EQ(status, 128 + sig) << said;
+    EXPECT_NE(said.find("interrupted; no output written"), std::string::npos) << said;
+    EXPECT_EQ(said.find("interrupted: ending the rounds"), std::string::npos) << said;
+    for (const char* f : {"box.ply", "s.json"}) EXPECT_FALSE(fs::exists(dir / f)) << f;
+    EXPECT_EQ(temporaries(dir), 0);
+  }
+}
+
 // A SIGINT before the first round is complete has no result to write: it ends the run at once.
 TEST(CliPromises, AnInterruptBeforeAnyRoundIsCompleteWritesNothing) {
   auto dir = test::scratch_dir("promise-sigint0");
@@ -312,4 +333,37 @@ TEST(CliPromises, ARefinementTheMemoryCutsShortSaysSo) {
               tight.output.find("--refine auto split nothing: the memory budget") != std::string::npos)
       << tight.output;
   EXPECT_NE(tight.output.find("a larger --memory would"), std::string::npos) << tight.output;
+}
+
+// tpde-scene writes the scenes README and docs/reference.md name: `cornell-box` at its default cell
+// is the bundled scenes/cornell-box.obj and .mtl byte for byte (README: "written by tpde-scene");
+// `furnace --six --rho R` and `light-over-floor --res N` are the generators' scenes with those
+// settings, byte for byte; a missing output is a usage error (exit 2).
+TEST(CliPromises, TpdeSceneWritesTheBundledSceneAndTheGeneratorsScenes) {
+  auto dir = test::scratch_dir("tpde-scene");
+  const std::string tool = TPDE_SCENE_TOOL;
+  const fs::path cb = dir / "cornell-box.obj";
+  ASSERT_EQ(test::run_shell(tool + " cornell-box " + cb.string()).status, 0);
+  const std::string bundled = test::source_dir() + "/scenes/cornell-box";
+  EXPECT_EQ(test::slurp(cb), test::slurp(bundled + ".obj")) << "scenes/cornell-box.obj";
+  EXPECT_EQ(test::slurp(dir / "cornell-box.mtl"), test::slurp(bundled + ".mtl")) << "scenes/cornell-box.mtl";
+
+  FurnaceBox fb;
+  fb.six_meshes = true;
+  fb.reflectance = 0.3;
+  write_furnace_box((dir / "want-furnace.obj").string(), fb);
+  ASSERT_EQ(test::run_shell(tool + " furnace --six --rho 0.3 " + (dir / "furnace.obj").string()).status, 0);
+  auto without_mtllib = [](std::string s) { return s.substr(s.find('\n', s.find("mtllib"))); };
+  EXPECT_EQ(without_mtllib(test::slurp(dir / "furnace.obj")), without_mtllib(test::slurp(dir / "want-furnace.obj")));
+  EXPECT_EQ(test::slurp(dir / "furnace.mtl"), test::slurp(dir / "want-furnace.mtl"));
+  EXPECT_EQ(load_obj((dir / "furnace.obj").string()).scene.meshes.size(), 6u);
+
+  LightOverFloor lf;
+  lf.res = 7;
+  write_light_over_floor((dir / "want-lf.obj").string(), lf);
+  ASSERT_EQ(test::run_shell(tool + " light-over-floor --res 7 " + (dir / "lf.obj").string()).status, 0);
+  EXPECT_EQ(without_mtllib(test::slurp(dir / "lf.obj")), without_mtllib(test::slurp(dir / "want-lf.obj")));
+
+  EXPECT_EQ(test::run_shell(tool + " furnace").status, 2);
+  EXPECT_EQ(test::run_shell(tool).status, 2);
 }
