@@ -97,6 +97,26 @@ TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
     ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
 }
 
+// A time limit several rounds long: the rounds go on while another fits (the first round alone
+// takes a fraction of the limit here), stop saying "time", and are bit for bit one run of the
+// same photons (round k traces photons k N to (k + 1) N - 1 of the same seed).
+TEST(Rounds, ATimeLimitOfSeveralRoundsEqualsOneRunOfThoseRounds) {
+  const Scene s = furnace("rounds-time");
+  constexpr uint64_t kSmall = 20000;
+  const Solution t = solve_furnace(s, kSmall, 1, 0, 1.0);
+  const uint64_t k = t.stats.rounds;
+  EXPECT_EQ(t.stats.stopped_by, "time");
+  ASSERT_GE(k, 2u) << "a 1 s limit must hold several rounds of " << kSmall << " photons";
+  EXPECT_EQ(t.stats.photons, k * kSmall);
+  const Solution one = solve_furnace(s, k * kSmall, k, 0);
+  ASSERT_EQ(one.irradiance.size(), t.irradiance.size());
+  for (size_t v = 0; v < t.irradiance.size(); ++v) {
+    ASSERT_EQ(one.hits[v], t.hits[v]) << "vertex " << v;
+    ASSERT_EQ(one.irradiance[v][0], t.irradiance[v][0]) << "vertex " << v;
+    ASSERT_EQ(one.irradiance_stderr[v][0], t.irradiance_stderr[v][0]) << "vertex " << v;
+  }
+}
+
 // Sobol photons: each round is Options::replicates (4) passes, each scrambled by its index over the
 // rounds; k rounds are one run of 4 k passes, error bars included, bit for bit.
 TEST(Rounds, SobolRoundsEqualOneRunOfAsManyPasses) {
