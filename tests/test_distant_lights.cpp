@@ -171,3 +171,46 @@ TEST(Daylight, TracingIsBitwiseIdenticalForThreadsAndPasses) {
   for (const Segment& s : one) distant += s.origin_tri == kNoTri;
   EXPECT_GT(distant, 1000u) << "the sky and sun took part";
 }
+
+// A sky around a zenith other than +y (--up): over a bare black floor (normal n = +y) a uniform
+// sky of radiance L over the hemisphere around u gives E = pi L (1 + cos a) / 2, a the angle
+// between n and u (the tilted plane's sky view factor; integrate cos over the lune n.w > 0,
+// u.w > 0). u = (0, 1, 1) (a = 45 degrees, not of unit length) and (1, 0, 0) (a = 90: half the
+// default's pi L): an --up read as +y, or not normalised, reads pi L at every vertex.
+TEST(Daylight, ASkyAroundAnotherZenithLightsTheFloorByItsViewFactor) {
+  auto dir = test::scratch_dir("sky-up");
+  std::string obj = "mtllib f.mtl\nusemtl black\n";
+  const int n = 20;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      obj += "v " + std::to_string(-1 + 2.0 * j / n) + " 0 " + std::to_string(-1 + 2.0 * i / n) + "\n";
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int a = i * (n + 1) + j + 1, b = a + 1, c = a + n + 2, d = a + n + 1;
+      // Counter-clockwise seen from +y: the floor faces up.
+      obj +=
+          "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(c) + " " + std::to_string(b) + "\n";
+    }
+  test::write_file(dir / "f.mtl", "newmtl black\nKd 0 0 0\n");
+  test::write_file(dir / "floor.obj", obj);
+  struct Up {
+    std::array<float, 3> u;
+    double cos_a;
+  };
+  for (const Up& up : {Up{{0.f, 1.f, 1.f}, 1 / std::sqrt(2.0)}, Up{{1.f, 0.f, 0.f}, 0.0}}) {
+    static std::array<float, 3> zenith;
+    zenith = up.u;
+    const Solved s = solve_with((dir / "floor.obj").string(), "cpu", [](Options& o) {
+      o.photons = 300000;
+      o.sky = {1.f, 1.f, 1.f};
+      o.up = zenith;
+    });
+    const double ref = M_PI * (1 + up.cos_a) / 2;
+    test::PoissonCheck check;
+    for (size_t v = 0; v < s.sol.mesh.size(); ++v) {
+      ASSERT_GT(s.sol.mesh.nrm[v].y, 0.99f);
+      check.add(double(s.sol.hits[v]), ref * s.sol.disc_area[v] / s.phi);
+    }
+    check.finish(400);
+  }
+}
