@@ -19,6 +19,7 @@ add_executable(tpde-tests
   test_contact_flips.cpp
   test_cli_promises.cpp
   test_cli_mapping.cpp
+  test_image_content.cpp
   test_corrections.cpp
   test_moment_fit.cpp
   test_refine.cpp
