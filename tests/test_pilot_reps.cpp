@@ -231,3 +231,49 @@ TEST(PilotReps, AFineMeshGetsTheFullPilotsRadiiAndError) {
                                         });
   }
 }
+
+// The pilot's fallback: a vertex whose wide disc the pilot crosses fewer than 64 times keeps the
+// scene-wide rule's radius, one it never crosses the widest, and any other the optimum within
+// [r_min, r_max]. A light over a black floor (every vertex its own representative: spacing 0),
+// 3,000 pilot photons on discs of r_max = 0.12, so that the crossings run from a few at the
+// floor's corners to hundreds under the light; r_rule set outside [r_min, r_max] so that no
+// optimum can equal it. Each vertex's count comes from the brute-force oracle, not the pilot;
+// vertices within the oracle's ties of 64 (or of 0) are left out.
+TEST(PilotReps, FewerThan64PilotCrossingsKeepTheSceneWideRadius) {
+  auto dir = test::scratch_dir("reps-fallback");
+  LightOverFloor lf;
+  lf.res = 16;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  const LoadResult lr = load_obj((dir / "lf.obj").string());
+  const SampleMesh m = build_sample_mesh(lr.scene);
+  Tracer tracer(lr.scene);
+  const uint64_t pilot_photons = 3000, photons = 100000000;
+  const Segments pilot = test::trace_photons(tracer, pilot_photons, 5);
+  const RadiusBounds b{0.03f, 0.12f, 0.011f};
+  Options o;
+  o.direct = Direct::Photons;
+  o.radius_rule = RadiusRule::Pilot;
+  const std::vector<float> r =
+      pilot_radii(lr.scene, m, pilot, pilot_photons, photons, b, o, 3, whole_discs(m, b.r_max), 0.f);
+  const float eps = plane_tolerance(b.r_max);
+  int few = 0, many = 0;
+  for (size_t v = 0; v < m.size(); ++v) {
+    if (m.nrm[v].y < 0.99f) continue;  // the light's vertices face down, unlit
+    const oracle::VertexResult k = test::oracle_at(m, v, pilot, b.r_max, eps, 1e-6 * lr.scene.radius);
+    if (k.hits + k.ambiguous >= 64 && k.hits - k.ambiguous < 64) continue;
+    if (k.hits - k.ambiguous <= 0 && k.hits + k.ambiguous > 0) continue;
+    if (k.hits == 0) {
+      EXPECT_EQ(r[v], b.r_max) << "vertex " << v << ": no crossing, the widest disc";
+    } else if (k.hits < 64) {
+      ++few;
+      EXPECT_EQ(r[v], b.r_rule) << "vertex " << v << ": " << k.hits << " crossings";
+    } else {
+      ++many;
+      EXPECT_GE(r[v], b.r_min) << "vertex " << v << ": " << k.hits << " crossings";
+      EXPECT_LE(r[v], b.r_max) << "vertex " << v << ": " << k.hits << " crossings";
+    }
+  }
+  std::printf("%d floor vertices under 64 crossings, %d over\n", few, many);
+  EXPECT_GT(few, 20);
+  EXPECT_GT(many, 20);
+}
