@@ -35,6 +35,7 @@ struct BackendRun {
   const std::vector<float>* radii = nullptr;  // with whole discs: a radius per vertex (null: r everywhere)
   BucketStorage* storage = nullptr;           // buckets shared with other estimators (null: the estimator's own)
   float cell_aspect = 0.f;                    // the cells' height / width (0: square, no expected ray count)
+  int slabs = 0;                              // depth slabs per patch (0: chosen, kDefaultSlabs)
 };
 
 // The segments of `photons` photons traced with `seed` (one pass).
@@ -56,6 +57,7 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   ds.buckets.radius = r;
   ds.buckets.scene_radius = s.radius;
   ds.buckets.patches_per_face = run.patches_per_face;
+  ds.buckets.slabs = run.slabs;
   ds.buckets.cell_aspect = run.cell_aspect;
   ds.tile_size = uint32_t(run.tile_size);
   const std::vector<uint8_t> two_sided(m.size(), run.two_sided);

@@ -24,6 +24,7 @@ struct Case {
   bool plucker;
   float radius_fraction;
   float cell_aspect = 0.f;  // 0: square cells
+  int slabs = 0;            // 0: chosen (8)
 };
 
 // "patches3_tile1_plucker_r5pct": readable test names and failure messages.
@@ -31,7 +32,8 @@ std::string describe(const Case& c) {
   return "patches" + (c.patches_per_face ? std::to_string(c.patches_per_face) : std::string("Auto")) + "_tile" +
          std::to_string(c.tile_size) + (c.plucker ? "_plucker" : "_exact") + "_r" +
          std::to_string(int(c.radius_fraction * 1000 + 0.5f)) + "permille" +
-         (c.cell_aspect > 0.f ? "_tall" + std::to_string(int(c.cell_aspect * 10 + 0.5f)) : std::string());
+         (c.cell_aspect > 0.f ? "_tall" + std::to_string(int(c.cell_aspect * 10 + 0.5f)) : std::string()) +
+         (c.slabs > 0 ? "_slabs" + std::to_string(c.slabs) : std::string());
 }
 void PrintTo(const Case& c, std::ostream* os) { *os << describe(c); }
 
@@ -50,6 +52,7 @@ TEST_P(BucketConservative, MatchesOracleOnRandomSoup) {
   auto cpu = make_cpu_estimator();
   test::BackendRun run{c.patches_per_face, c.tile_size, c.plucker};
   run.cell_aspect = c.cell_aspect;
+  run.slabs = c.slabs;
   for (const SampleMesh* m : {&pts, &mesh}) {
     test::PerVertex got = test::run_backend(*cpu, s, *m, segs, r, run);
     long total = 0, ambiguous = 0;
@@ -71,7 +74,11 @@ INSTANTIATE_TEST_SUITE_P(Resolutions, BucketConservative,
                          ::testing::Values(Case{1, 64, true, 0.05f}, Case{3, 1, true, 0.05f}, Case{0, 64, true, 0.02f},
                                            Case{0, 17, false, 0.02f}, Case{16, 256, true, 0.01f},
                                            Case{40, 64, true, 0.1f}, Case{0, 64, true, 0.02f, 4.f},
-                                           Case{3, 17, false, 0.05f, 2.5f}),
+                                           Case{3, 17, false, 0.05f, 2.5f},
+                                           // --slabs: one slab (the paper's patches), a few, and the
+                                           // most (segments span many thin slabs), against the oracle.
+                                           Case{3, 64, true, 0.05f, 0.f, 1}, Case{0, 64, false, 0.02f, 0.f, 3},
+                                           Case{3, 64, true, 0.05f, 0.f, 64}),
                          [](const auto& info) { return describe(info.param); });
 
 // Discs centred on the scene's bounding sphere reach out of it, and a grazing segment can cross
