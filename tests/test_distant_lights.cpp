@@ -214,3 +214,83 @@ TEST(Daylight, ASkyAroundAnotherZenithLightsTheFloorByItsViewFactor) {
     check.finish(400);
   }
 }
+
+namespace {
+
+// The share of a sun's cos-weighted cone (half-angle alpha about +y, uniform radiance) that a
+// floor point at x sees past a black half-plane x < 0 at height h: the directions w with
+// w_x / w_y >= -x / h, by midpoint quadrature over the cone (theta, phi), in double.
+double sun_share(double x, double alpha, double h) {
+  const int nt = 200, np = 360;
+  double seen = 0, all = 0;
+  for (int i = 0; i < nt; ++i) {
+    const double t = (i + 0.5) / nt * alpha, w = std::cos(t) * std::sin(t);
+    for (int j = 0; j < np; ++j) {
+      const double p = (j + 0.5) / np * 2 * M_PI;
+      all += w;
+      if (std::sin(t) * std::cos(p) / std::cos(t) >= -x / h) seen += w;
+    }
+  }
+  return seen / all;
+}
+
+}  // namespace
+
+// --sun-diameter sets the penumbra: a 10-degree sun over a black floor ([-0.5, 0.5]^2, 40 x 40
+// quads) half shadowed by a black plate over x < 0 at h = 0.5 lights the floor by the visible
+// share of its cone, from 1 at x >= h tan 5 deg (0.044) to 0 at x <= -0.044, averaged over each
+// disc (r = 0.03; the chord's weight over the share, tabulated every 1e-4), Poisson check per
+// vertex. A sun of the default 0.53 degrees (the diameter dropped) puts a step where 205
+// vertices' discs expect a ramp: 60 of them fail.
+TEST(Daylight, TheSunsDiameterSetsThePenumbra) {
+  auto dir = test::scratch_dir("sun-penumbra");
+  std::string obj = "mtllib f.mtl\nusemtl black\n";
+  const int n = 40;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      obj += "v " + std::to_string(-0.5 + double(j) / n) + " 0 " + std::to_string(-0.5 + double(i) / n) + "\n";
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int a = i * (n + 1) + j + 1, b = a + 1, c = a + n + 2, d = a + n + 1;
+      obj +=
+          "f " + std::to_string(a) + " " + std::to_string(d) + " " + std::to_string(c) + " " + std::to_string(b) + "\n";
+    }
+  const int p = (n + 1) * (n + 1);
+  obj += "v -0.7 0.5 -0.7\nv -0.7 0.5 0.7\nv 0 0.5 0.7\nv 0 0.5 -0.7\n";
+  obj += "f " + std::to_string(p + 1) + " " + std::to_string(p + 2) + " " + std::to_string(p + 3) + " " +
+         std::to_string(p + 4) + "\n";
+  test::write_file(dir / "f.mtl", "newmtl black\nKd 0 0 0\n");
+  test::write_file(dir / "penumbra.obj", obj);
+  const double alpha = 5 * M_PI / 180, h = 0.5, r = 0.03, half = h * std::tan(alpha);
+  const Solved s = solve_with((dir / "penumbra.obj").string(), "cpu", [](Options& o) {
+    o.radius = 0.03;
+    o.sun = Sun{{0.f, 1.f, 0.f}, {1.f, 1.f, 1.f}, 10.f};
+  });
+  const double step = 1e-4, lo = -half - 2 * step;
+  std::vector<double> table;
+  for (double x = lo; x <= half + 2 * step; x += step) table.push_back(sun_share(x, alpha, h));
+  auto share = [&](double x) {
+    if (x <= -half) return 0.0;
+    if (x >= half) return 1.0;
+    const double k = (x - lo) / step;
+    const size_t i = size_t(k);
+    return table[i] + (k - double(i)) * (table[i + 1] - table[i]);
+  };
+  test::PoissonCheck check;
+  int partial = 0;
+  for (size_t v = 0; v < s.sol.mesh.size(); ++v) {
+    const P3 x = world(s, v);
+    if (std::fabs(x[1]) > 1e-6) continue;  // the plate
+    double ref = 0, weight = 0;
+    for (int k = 0; k < 400; ++k) {
+      const double u = (k + 0.5) / 400 * 2 * r - r, w = std::sqrt(r * r - u * u);
+      ref += w * share(x[0] + u), weight += w;
+    }
+    ref /= weight;
+    partial += ref > 0.01 && ref < 0.99;
+    check.add(double(s.sol.hits[v]), ref * s.sol.disc_area[v] / s.phi);
+  }
+  check.finish(1000);
+  std::printf("%d floor vertices in the penumbra's reach\n", partial);
+  EXPECT_GT(partial, 150);
+}
