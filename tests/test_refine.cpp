@@ -304,6 +304,66 @@ TEST(Refine, NoPassIsTracedAgainWhereNothingReflects) {
   EXPECT_EQ(s.hits, std::vector<uint64_t>(s.mesh.size(), 0u));
 }
 
+namespace {
+
+// A unit square of two triangles (edges 1, the diagonal sqrt 2) whose corner 0 reads e0 and the
+// others 1, each with standard error `sigma`; the vertices one round of `crit` adds.
+size_t added_on_square(double e0, double sigma, RefineCriterion crit) {
+  SampleMesh m;
+  for (const float3 p : {float3{0, 0, 0}, float3{1, 0, 0}, float3{1, 1, 0}, float3{0, 1, 0}}) {
+    m.pos.push_back(p);
+    m.nrm.push_back(float3{0.f, 0.f, 1.f});
+    m.mesh.push_back(0), m.material.push_back(0);
+  }
+  m.tris = {{0, 1, 2}, {0, 2, 3}};
+  m.uv.assign(m.tris.size(), {});
+  crit.value = {e0, 1, 1, 1};
+  crit.sigma.assign(4, sigma);
+  if (!crit.max_vertices) crit.max_vertices = 1000;
+  return refine_round(m, crit);
+}
+
+}  // namespace
+
+// The split criterion as adaptive_refine.h states it, bracketed 10% either side of each threshold:
+// two corners disagreeing by more than k sqrt(s_i^2 + s_j^2) (k = 3) and, on edges no longer than
+// relative_edge, by more than `relative` of their mean too (the larger threshold: a difference
+// the noise cannot explain but under 10% is left alone there); an edge longer than coarse_edge
+// always; none no longer than min_edge; triangles taken whole within max_vertices. The combined
+// error replaced by the larger one (a threshold 41% lower) fails the first bracket, and the two
+// thresholds' smaller taken (either rule splitting) the 10% one and the noise one.
+TEST(Refine, TheSplitCriterionIsTheDocumentedOne) {
+  RefineCriterion base;
+  base.k = 3;
+  base.min_edge = 0.1f;
+  const double comb = std::sqrt(2.0) * 0.01;  // sigma 0.01 at both ends
+  EXPECT_EQ(added_on_square(1 + 0.9 * 3 * comb, 0.01, base), 0u) << "within 3 combined standard errors";
+  EXPECT_GT(added_on_square(1 + 1.1 * 3 * comb, 0.01, base), 0u) << "beyond 3 combined standard errors";
+  RefineCriterion rel = base;
+  rel.relative = 0.1, rel.relative_edge = 2.f;
+  // |e0 - 1| = f (e0 + 1) / 2 at e0 = (2 + f) / (2 - f): 10% of the mean at f = 0.1.
+  auto at = [](double f) { return (2 + f) / (2 - f); };
+  EXPECT_EQ(added_on_square(at(0.09), 1e-6, rel), 0u) << "9% of the mean, far beyond the noise";
+  EXPECT_GT(added_on_square(at(0.11), 1e-6, rel), 0u) << "11% of the mean, far beyond the noise";
+  EXPECT_EQ(added_on_square(at(0.5), 0.2, rel), 0u) << "50% of the mean, within the noise";
+  rel.relative_edge = 0.9f;  // every edge longer: the noise alone decides
+  EXPECT_GT(added_on_square(at(0.05), 1e-6, rel), 0u) << "5% on edges past relative_edge";
+  RefineCriterion coarse = base;
+  coarse.coarse_edge = 1.1f;  // the diagonal only
+  EXPECT_GT(added_on_square(1, 0.01, coarse), 0u) << "an edge longer than coarse_edge";
+  coarse.coarse_edge = 1.5f;
+  EXPECT_EQ(added_on_square(1, 0.01, coarse), 0u) << "no edge longer than coarse_edge";
+  RefineCriterion fine = base;
+  fine.min_edge = 1.5f;  // no edge is longer
+  EXPECT_EQ(added_on_square(2, 0.01, fine), 0u) << "edges no longer than min_edge";
+  // Both triangles picked: the first takes 3 new vertices, both 5 (the diagonal shared).
+  for (const auto& [budget, added] : {std::pair<size_t, size_t>{6, 0}, {7, 3}, {8, 3}, {9, 5}}) {
+    RefineCriterion b = base;
+    b.max_vertices = budget;
+    EXPECT_EQ(added_on_square(2, 0.01, b), added) << "a budget of " << budget << " vertices";
+  }
+}
+
 TEST(Refine, BudgetAndNone) {
   auto dir = test::scratch_dir("refine-budget");
   const LoadResult lr = load_obj(coarse_scene(dir));
