@@ -2,9 +2,12 @@
 // run stops at the first round whose relative error (error_summary) is at most the target; it then
 // is bit for bit the run of the same photons in one go (--photons K N --passes K, same radius),
 // standard errors included; its error bars are honest about the exact answer; a time limit
-// shorter than a round stops after the first round. No test depends on how long anything takes.
+// shorter than a round stops after the first round, one of four one-round solves holds several.
+// No test asserts how long anything takes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <tpde/solution.h>
@@ -98,15 +101,21 @@ TEST(Rounds, RoundsInPassesEqualOneRunInAsManyPasses) {
 }
 
 // A time limit several rounds long: the rounds go on while another fits (the first round alone
-// takes a fraction of the limit here), stop saying "time", and are bit for bit one run of the
+// takes a quarter of the limit at most), stop saying "time", and are bit for bit one run of the
 // same photons (round k traces photons k N to (k + 1) N - 1 of the same seed).
 TEST(Rounds, ATimeLimitOfSeveralRoundsEqualsOneRunOfThoseRounds) {
   const Scene s = furnace("rounds-time");
   constexpr uint64_t kSmall = 20000;
-  const Solution t = solve_furnace(s, kSmall, 1, 0, 1.0);
+  // The limit: four times a whole one-round solve (setup included), at least 0.5 s, so that two
+  // rounds fit however slow the build (the sanitizers) or the machine.
+  const auto t0 = std::chrono::steady_clock::now();
+  solve_furnace(s, kSmall, 1, 0);
+  const double once = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double limit = std::max(0.5, 4 * once);
+  const Solution t = solve_furnace(s, kSmall, 1, 0, limit);
   const uint64_t k = t.stats.rounds;
   EXPECT_EQ(t.stats.stopped_by, "time");
-  ASSERT_GE(k, 2u) << "a 1 s limit must hold several rounds of " << kSmall << " photons";
+  ASSERT_GE(k, 2u) << "a " << limit << " s limit must hold several rounds of " << kSmall << " photons";
   EXPECT_EQ(t.stats.photons, k * kSmall);
   const Solution one = solve_furnace(s, k * kSmall, k, 0);
   ASSERT_EQ(one.irradiance.size(), t.irradiance.size());
