@@ -8,7 +8,7 @@ import sys
 NAMES = {'cornell-original': 'CornellBox-Original', 'cornell-sphere': 'CornellBox-Sphere', 'mori-knob': 'Mori knob',
          'sponza': 'Sponza, sky + sun', 'sibenik': 'Sibenik, sky + sun', 'furnished-room': 'furnished room (generated)'}
 COLUMNS = [('direct photons', '`--direct photons`'), ('pilot radius', '`--radius-rule pilot`'),
-           ('no contact split', '`--no-contact-split`')]
+           ('no contact split', '`--no-contact-split`'), ('moment fit', '`--moment-fit`')]
 
 
 def main(results, readme):
@@ -18,14 +18,15 @@ def main(results, readme):
         scene, run = d['label'].split(': ')
         by.setdefault(scene, {})[run] = d
     if not all('defaults' in v and all(c in v for c, _ in COLUMNS) for v in by.values()):
-        sys.exit("readme_results.py: README's table needs the defaults, direct photons, pilot radius and "
-                 "no contact split configurations")
+        sys.exit("readme_results.py: README's table needs the defaults and the " +
+                 ", ".join(c for c, _ in COLUMNS) + " configurations")
     pct = lambda d: f"{100 * d['all']['seen']:.1f}%"
     rows = [f"| {NAMES.get(k, k)} | **{pct(v['defaults'])}** | " + ' | '.join(pct(v[c]) for c, _ in COLUMNS) +
             f" | {v['defaults']['wall_seconds']:.1f} |" for k, v in by.items()]
     pt = ', '.join(f"{100 * v['defaults']['all']['path_tracer']:.1f}" for v in by.values())
     bias = max(abs(v['defaults']['all']['bias']) for v in by.values())
-    table = ("| scene | defaults | " + ' | '.join(h for _, h in COLUMNS) + " | wall s (defaults) |\n|---|---|---|---|---|---|\n" +
+    table = ("| scene | defaults | " + ' | '.join(h for _, h in COLUMNS) + " | wall s (defaults) |\n|" +
+             "---|" * (len(COLUMNS) + 3) + "\n" +
              '\n'.join(rows) +
              f"\n\nThe bias is within ±{100 * bias:.1f}% everywhere. At the same vertices and wall time the reference path\n"
              f"tracer itself reads {pt}%: where the mesh is fine, its paths per vertex run out and\n"

@@ -4,7 +4,7 @@
 # measured against the reference path tracer by tpde-bench-real (bench/real_accuracy_bench.cpp:
 # random surface points, both sides, interpolated from the result mesh). Prints a Markdown table
 # and, with --write-docs, puts it into docs/accuracy.md between its real-accuracy markers and
-# README's results table (bench/readme_results.py, which needs the four default configurations).
+# README's results table (bench/readme_results.py, which needs the five default configurations).
 #
 #   bash bench/real_accuracy.sh [--points N] [--paths N] [--configs "NAME=FLAGS|..."] [--scenes "a b"] [--write-docs]
 #
@@ -39,7 +39,7 @@ declare -A SCENE=(
 order=(cornell-original cornell-sphere mori-knob sponza sibenik furnished-room)
 [ -n "$scenes" ] && read -r -a order <<<"$scenes"
 [ -n "$configs" ] ||
-  configs="defaults=|pilot radius=--radius-rule pilot|direct photons=--direct photons|no contact split=--no-contact-split"
+  configs="defaults=|pilot radius=--radius-rule pilot|direct photons=--direct photons|no contact split=--no-contact-split|moment fit=--moment-fit"
 IFS='|' read -r -a config_list <<<"$configs"
 
 pct() { python3 -c "import sys; print(f'{100*float(sys.argv[1]):.1f}')" "$1"; }
