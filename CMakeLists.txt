@@ -141,6 +141,7 @@ add_library(tpde STATIC
   host/estimate/disc_estimator.cpp
   host/estimate/photon_map.cpp
   host/solve/options.cpp
+  host/solve/option_ranges.cpp
   host/solve/memory_plan.cpp
   host/solve/stats.cpp
   host/solve/error_summary.cpp

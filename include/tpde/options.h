@@ -1,5 +1,6 @@
 // What a solve is asked to do: every setting of the computation, the device it runs on, and the
-// error raised for a setting out of range. validate() checks every field; solve() calls it.
+// error raised for a setting out of range. validate() checks every field against its range
+// (host/solve/option_ranges.cpp, one table); solve() calls it.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -84,8 +85,8 @@ struct Options {
   // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)
   // is at most target_error, or another round would end after time_limit seconds from the start of
   // the solve, or the photon index would pass 2^64 - 1. 0: off.
-  double target_error = 0;       // relative standard error, 1e-6 to 1
-  double time_limit = 0;         // seconds, 1e-3 to 1e9
+  double target_error = 0;       // a relative standard error (0: off)
+  double time_limit = 0;         // seconds (0: off)
   double max_edge = 0;           // 0: no refinement
   Refine refine = Refine::None;  // the library keeps the mesh as loaded; tpde-cl defaults to Auto
   uint64_t max_vertices = 0;     // Auto's budget of sample vertices (0: 500,000, or what the memory holds)
