@@ -190,7 +190,8 @@ add_library(tpde_testkit STATIC host/testkit/scene_gen.cpp)
 target_link_libraries(tpde_testkit PUBLIC tpde_internal)
 
 # The command line's flags: tpde-cl's, and the Python module's solve settings.
-add_library(tpde_cli STATIC host/apps/cli_options.cpp host/apps/help_formatter.cpp)
+add_library(tpde_cli STATIC host/apps/cli_options.cpp host/apps/help_formatter.cpp host/apps/option_table.cpp
+            host/apps/solve_flags.cpp host/apps/value_parsers.cpp)
 target_link_libraries(tpde_cli PUBLIC tpde_internal CLI11::CLI11)
 
 add_executable(tpde-cl host/apps/tpde_cl.cpp host/apps/output_paths.cpp host/apps/mpi_ranks.cpp)

@@ -1,5 +1,6 @@
-// The tpde-cl command line: every flag, its help text and its mapping onto the library's
-// settings (Options, RenderOptions), and the flag that names a library setting in messages.
+// The tpde-cl command line: what its two commands fill in (Options, RenderOptions and the
+// outputs) and the flag that names a library setting in messages. The flags themselves are
+// entries of apps/solve_flags.cpp.
 #pragma once
 #include <array>
 #include <stdexcept>

@@ -20,6 +20,7 @@
 #include "output/atomic_file.h"
 #include "output/tonemap.h"
 #include "scene/texture.h"
+#include "solve/option_ranges.h"
 #include "trace/embree_ray.h"
 #include "trace/embree_scene.h"
 
@@ -63,8 +64,8 @@ double view_exposure(const Scene& scene, const Solution& sol, const RenderOption
 }  // namespace
 
 Image render_image(const Scene& scene, const Solution& sol, const RenderOptions& o) {
-  if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
-    throw OptionError("size", "width and height must lie between 1 and 16384 pixels");
+  if (!image_side().holds(o.width) || !image_side().holds(o.height))
+    throw OptionError("size", "width and height: each " + image_side().span());
   const SampleMesh& m = sol.mesh;
   // Released however the render ends (a bad camera, a cancel from the monitor).
   const EmbreeScene rtc(m);

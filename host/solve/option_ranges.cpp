@@ -16,6 +16,8 @@ namespace {
 // Lengths are used as floats, and squared (r^2, areas): 1e-18 .. 1e18 keeps both normal floats.
 constexpr Range kLength{.what = "a length", .lo = 1e-18, .hi = 1e18, .unit = "scene units", .whole = false};
 
+constexpr Range kImageSide{.hi = 16384, .unit = "pixels"};
+
 struct Setting {
   const char* name;
   Range range;
@@ -23,7 +25,7 @@ struct Setting {
 };
 
 template <class T>
-std::function<double(const Options&)> field(T Options::* member) {
+std::function<double(const Options&)> field(T Options::*member) {
   return [member](const Options& o) { return double(o.*member); };
 }
 
@@ -43,9 +45,11 @@ const std::vector<Setting>& settings() {
        {.what = "a number of seconds", .lo = 1e-3, .hi = 1e9, .zero = "off", .whole = false},
        field(&Options::time_limit)},
       {"max_edge", with_zero(kLength, "no limit"), field(&Options::max_edge)},
-      {"max_vertices", {.hi = 4294967295.0, .zero = "500,000, or what the memory holds"},
+      {"max_vertices",
+       {.hi = 4294967295.0, .zero = "500,000, or what the memory holds"},
        field(&Options::max_vertices)},
-      {"crease_degrees", {.what = "an angle", .lo = 0, .hi = 180, .unit = "degrees", .whole = false},
+      {"crease_degrees",
+       {.what = "an angle", .lo = 0, .hi = 180, .unit = "degrees", .whole = false},
        field(&Options::crease_degrees)},
       {"max_bounces", {}, field(&Options::max_bounces)},
       {"direct_samples", {.hi = 1 << 20}, field(&Options::direct_samples)},
@@ -57,7 +61,9 @@ const std::vector<Setting>& settings() {
         .lo = 0,
         .more = ", or a number with a unit (case as written: K, M, G, T: 1024-based; kB, MB, GB, TB: 1000-based)"},
        field(&Options::memory)},
-      {"image_pixels", {.what = "a number of pixels", .lo = 0, .hi = 16384.0 * 16384}, field(&Options::image_pixels)},
+      {"image_pixels",
+       {.what = "a number of pixels", .lo = 0, .hi = kImageSide.hi * kImageSide.hi},
+       field(&Options::image_pixels)},
       {"sun_diameter",
        {.what = "a number", .lo = 0, .hi = 90, .unit = "degrees", .whole = false},
        [](const Options& o) { return o.sun ? double(o.sun->diameter_degrees) : 0.0; }},
@@ -66,6 +72,8 @@ const std::vector<Setting>& settings() {
 }
 
 }  // namespace
+
+const Range& image_side() { return kImageSide; }
 
 std::string bound_text(double v, bool whole) {
   if (whole) return v >= 0x1p64 ? std::to_string(UINT64_MAX) : std::to_string(uint64_t(v));
@@ -81,10 +89,10 @@ std::string bound_text(double v, bool whole) {
   return s;
 }
 
-std::string Range::words(bool with_zero) const {
-  const std::string span = std::string(what) + " from " + bound_text(lo, whole) + " to " +
+std::string Range::span(bool with_zero) const {
+  const std::string from = std::string(what) + " from " + bound_text(lo, whole) + " to " +
                            (top ? std::string(top) : bound_text(hi, whole)) + (*unit ? " " : "") + unit;
-  return "must be " + (with_zero && zero ? "0 (" + std::string(zero) + ") or " : std::string()) + span + more;
+  return (with_zero && zero ? "0 (" + std::string(zero) + ") or " : std::string()) + from + more;
 }
 
 const Range* range_of(const std::string& setting) {

@@ -16,13 +16,17 @@ struct Range {
 
   bool holds(double v) const { return (zero && v == 0) || (v >= lo && v <= hi); }
   // "must be 0 (off) or a length from 1e-18 to 1e18 scene units"; `with_zero` false leaves 0 out,
-  // for a command line where the default is the flag left out.
-  std::string words(bool with_zero = true) const;
+  // for a command line where the default is the flag left out. span() is the words after "must be".
+  std::string words(bool with_zero = true) const { return "must be " + span(with_zero); }
+  std::string span(bool with_zero = true) const;
 };
 
 // The range of a setting of Options by its field name ("photons"); nullptr for one without a
 // numeric range (device, sky, up).
 const Range* range_of(const std::string& setting);
+
+// The side of a render in pixels (RenderOptions' width and height, tpde-cl's --size).
+const Range& image_side();
 
 // A bound as the error messages write it: whole numbers in full, others as %g without the
 // exponent's plus and leading zeros (1e-18, 0.001, 1e9).

@@ -1,0 +1,46 @@
+// The option table is the one source of the flags: docs/reference.md's option tables are what it
+// generates (TPDE_WRITE_REFERENCE=1 rewrites them), and every range it holds reads in its help.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "apps/option_table.h"
+#include "test_util.h"
+
+using namespace tpde;
+
+namespace {
+
+const char* const kBegin =
+    "<!-- option tables: generated from host/apps/solve_flags.cpp, checked by test_option_table -->\n";
+const char* const kEnd = "<!-- end of the option tables -->\n";
+
+}  // namespace
+
+TEST(OptionTable, TheReferenceHoldsTheGeneratedTables) {
+  const std::string path = test::source_dir() + "/docs/reference.md";
+  std::string doc = test::slurp(path);
+  const size_t from = doc.find(kBegin), to = doc.find(kEnd);
+  ASSERT_NE(from, std::string::npos) << "docs/reference.md lacks: " << kBegin;
+  ASSERT_NE(to, std::string::npos) << "docs/reference.md lacks: " << kEnd;
+  const size_t body = from + std::string(kBegin).size();
+  const std::string tables = cli::reference_tables();
+  if (std::getenv("TPDE_WRITE_REFERENCE")) {
+    doc.replace(body, to - body, tables);
+    std::ofstream(path) << doc;
+    return;
+  }
+  EXPECT_EQ(doc.substr(body, to - body), tables)
+      << "docs/reference.md's option tables differ from host/apps/solve_flags.cpp's; TPDE_WRITE_REFERENCE=1 "
+         "tpde-tests --gtest_filter=OptionTable.* rewrites them";
+}
+
+TEST(OptionTable, EveryRangeReadsInItsHelpAndEveryFlagIsDocumented) {
+  for (const auto& f : cli::solve_flags()) {
+    EXPECT_EQ(f.range_or_null() != nullptr, f.help.find("{range}") != std::string::npos) << f.names;
+    EXPECT_FALSE(f.help.empty()) << f.names;
+    EXPECT_TRUE(f.setting.empty() || range_of(f.setting)) << f.names << ": no library range " << f.setting;
+  }
+  for (const auto& f : cli::render_flags())
+    EXPECT_EQ(f.range_or_null() != nullptr, f.help.find("{range}") != std::string::npos) << f.names;
+}
