@@ -44,3 +44,16 @@ TEST(OptionTable, EveryRangeReadsInItsHelpAndEveryFlagIsDocumented) {
   for (const auto& f : cli::render_flags())
     EXPECT_EQ(f.range_or_null() != nullptr, f.help.find("{range}") != std::string::npos) << f.names;
 }
+
+// The flags' readers run inside CLI11's parse, before it answers --help and --version: a bad
+// value beside either still gets the help or the version.
+TEST(OptionTable, HelpAndVersionWinOverABadValue) {
+  const test::CliOutcome help = test::run_cli("--photons 0 --help");
+  EXPECT_EQ(help.status, 0) << help.output;
+  EXPECT_NE(help.output.find("--photons COUNT"), std::string::npos) << help.output;
+  const test::CliOutcome version = test::run_cli("--device nowhere --version");
+  EXPECT_EQ(version.status, 0) << version.output;
+  EXPECT_NE(version.output.find("tpde-cl "), std::string::npos) << version.output;
+  const test::CliOutcome render = test::run_cli("render --size 0x0 --help");
+  EXPECT_EQ(render.status, 0) << render.output;
+}

@@ -97,6 +97,20 @@ std::optional<std::string> suggest_option(const CLI::App& app, int argc, char** 
 
 // --exposure into r (when given); throws UsageError outside 1e-30 to 1e30.
 
+// CLI11 runs the values' readers before it answers --help and --version: a bad value beside
+// either still gets the help or the version, as when values were read after the parse.
+void parse_or_help(CLI::App& app, int argc, char** argv, const std::string& version) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Error&) {
+    throw;
+  } catch (...) {
+    if (app.get_help_ptr() && app.get_help_ptr()->count()) throw CLI::CallForHelp();
+    if (app.get_version_ptr() && app.get_version_ptr()->count()) throw CLI::CallForVersion(version, 0);
+    throw;
+  }
+}
+
 int usage_error(const std::string& what) {
   std::cerr << "tpde-cl: " << what << "\nRun with --help for usage.\n";
   return 2;
@@ -118,7 +132,7 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   declare(app, render_flags(), t);
   app.get_option("--image")->required();
   try {
-    app.parse(argc, argv);
+    parse_or_help(app, argc, argv, "");
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
@@ -158,9 +172,10 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
                  "Scene: Wavefront OBJ (MTL: Kd reflectance, Ke emitted radiance) or glTF 2.0 (.gltf, .glb)")
       ->type_name("FILE");
   declare(app, solve_flags(), t);
-  app.set_version_flag("--version", std::string("tpde-cl ") + TPDE_VERSION);
+  const std::string version = std::string("tpde-cl ") + TPDE_VERSION;
+  app.set_version_flag("--version", version);
   try {
-    app.parse(argc, argv);
+    parse_or_help(app, argc, argv, version);
     // A diameter with no sun to give it would be ignored: refused, as every ignored value is.
     if (app.count("--sun-diameter") && !o.sun)
       throw UsageError{"--sun-diameter: needs --sun (it sizes the sun's disc)"};
