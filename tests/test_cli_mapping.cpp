@@ -91,7 +91,7 @@ TEST(CliMapping, EachSwitchSetsItsOwnSettingAndNoOther) {
       {{"--no-concave-fix"}, {"concave_fix"}, [](const cli::Command& c) { return !c.solve.concave_fix; }},
       {{"--no-boundary-fix"}, {"boundary_fix"}, [](const cli::Command& c) { return !c.solve.boundary_fix; }},
       {{"--no-crease-fix"}, {"crease_fix"}, [](const cli::Command& c) { return !c.solve.crease_fix; }},
-      {{"--no-moment-fit"}, {"moment_fit"}, [](const cli::Command& c) { return !c.solve.moment_fit; }},
+      {{"--moment-fit"}, {"moment_fit"}, [](const cli::Command& c) { return c.solve.moment_fit; }},
       {{"--no-contact-split"}, {"contact_split"}, [](const cli::Command& c) { return !c.solve.contact_split; }},
       {{"--one-sided"}, {"one_sided"}, [](const cli::Command& c) { return c.solve.one_sided; }},
       {{"--two-sided-emitters"},
@@ -136,8 +136,7 @@ TEST(CliMapping, EachSwitchSetsItsOwnSettingAndNoOther) {
     EXPECT_TRUE(m.value(c)) << said << "sets the wrong value";
   }
   // Every --no-* switch together turns off every correction at once, the mapping not order-bound.
-  const cli::Command all =
-      parsed({"--no-moment-fit", "--no-contact-split", "--no-crease-fix", "--no-boundary-fix", "--no-concave-fix"});
+  const cli::Command all = parsed({"--no-contact-split", "--no-crease-fix", "--no-boundary-fix", "--no-concave-fix"});
   EXPECT_FALSE(all.solve.concave_fix || all.solve.boundary_fix || all.solve.crease_fix || all.solve.moment_fit ||
                all.solve.contact_split);
   EXPECT_EQ(parsed({"--radius-rule", "sphere"}).solve.radius_rule, RadiusRule::Sphere);

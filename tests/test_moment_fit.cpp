@@ -129,7 +129,7 @@ TEST(MomentFit, CreaseVerticesReadTheIrradianceAtTheVertex) {
   const LoadResult lr = load_obj(obj);
   const uint64_t N = 4000000;
   const float r = 0.06f;
-  const Solution fit = test::solve_obj(obj, N, r);
+  const Solution fit = test::solve_obj(obj, N, r, [](Options& o) { o.moment_fit = true; });
   const CreaseResult f = crease_errors(fit, lr, p, N, r);
   ASSERT_EQ(f.n, 38) << "19 vertices on the crease of the floor and 19 of the wall";
   EXPECT_EQ(f.outliers, 0);

@@ -430,12 +430,14 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .help = "Turn off the crease correction: discs are then not clipped to the free space where surfaces meet, so "
                "edges and corners read low (paper fig. 14)",
        .bind = sets<SolveTarget>(solve_field(&Options::crease_fix), false)},
-      {.names = "--no-moment-fit",
+      {.names = "--moment-fit",
        .group = kPaper,
-       .help = "Turn off the local-linear fit at clipped discs: they then read the mean over their free region, not "
-               "the value at the vertex, so vertices on a crease read high where the light falls off",
-       .more = "The fit removes the bias toward the region's centroid, at 1.3-2x the noise there",
-       .bind = sets<SolveTarget>(solve_field(&Options::moment_fit), false)},
+       .help = "Read a clipped disc by a local-linear fit at its vertex instead of the mean over its free region: "
+               "on a plane crease this removes the bias toward the region's centroid, at 1.3-2x the noise there",
+       .more = "Off by default: where the free region is a small part of a disc much larger than the surface's own "
+               "features, the fit extrapolates past them (the Mori knob's shell read 2.4 times its reference); the "
+               "real-scene table loses with it on every scene (docs/accuracy.md)",
+       .bind = sets<SolveTarget>(solve_field(&Options::moment_fit), true)},
       {.names = "--no-contact-split",
        .group = kPaper,
        .help = "Do not split the mesh along contact lines (where a box stands on a floor, a wall meets it): "

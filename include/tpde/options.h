@@ -104,7 +104,7 @@ struct Options {
   bool concave_fix = true;              // paper 3.6.1
   bool boundary_fix = true;             // paper 3.6.2
   bool crease_fix = true;               // discs clipped to the free space at creases
-  bool moment_fit = true;               // clipped discs: the local-linear fit's value at the vertex, not the mean
+  bool moment_fit = false;              // clipped discs: the local-linear fit's value at the vertex, not the mean
   bool contact_split = true;            // split the sample mesh along contact lines (scene/contact_split.h)
   bool one_sided = false;               // only crossings from the front count (the paper); else both sides of
                                         // every mesh that photons reach from behind
