@@ -2,10 +2,8 @@
 #   CXX=clang++ cmake -S . -B build-fuzz -DTPDE_FUZZ=ON
 # scripts/fuzz.sh does that and runs it for a bounded time on fuzz/corpus. The harness includes
 # tpde-cl's option parsing and output path checks, so command lines are fuzzed as the CLI reads them.
-add_executable(fuzz-scene fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/host/apps/cli_options.cpp
-                          ${PROJECT_SOURCE_DIR}/host/apps/help_formatter.cpp
-                          ${PROJECT_SOURCE_DIR}/host/apps/output_paths.cpp)
-target_link_libraries(fuzz-scene PRIVATE tpde_internal CLI11::CLI11)
+add_executable(fuzz-scene fuzz_scene.cpp ${PROJECT_SOURCE_DIR}/host/apps/output_paths.cpp)
+target_link_libraries(fuzz-scene PRIVATE tpde_cli)
 target_compile_options(fuzz-scene PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz-scene PRIVATE -fsanitize=fuzzer,address,undefined)
 
