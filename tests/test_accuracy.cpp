@@ -31,8 +31,8 @@ TEST(Accuracy, PolygonLightOverBlackFloorMatchesLambert) {
   o.photons = 1000000;
   o.radius = 0.05f;
   Solution sol = test::solve_obj((dir / "lf.obj").string(), o.photons, o.radius);
-  const double a = lf.light_size / 2, L = lf.radiance;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const double L = lf.radiance;
+  const std::vector<P3> light = light_over_floor_polygon(lf);
   const double phi = M_PI * L * lf.light_size * lf.light_size / double(o.photons);
   const double disc = M_PI * double(o.radius) * o.radius;
   Check check;

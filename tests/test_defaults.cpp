@@ -191,8 +191,7 @@ TEST(Defaults, LightOverABlackFloorAtTheCliDefaultsIsLambertAtEveryVertex) {
   const Solution s = solve(lr.scene, o);
   const size_t n = s.mesh.size(), first = n - s.stats.refined_vertices;
   ASSERT_GT(s.stats.refined_vertices, n / 2);
-  const double a = lf.light_size / 2;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const std::vector<P3> light = light_over_floor_polygon(lf);
   const double kT = t_bound(n);
   double worst = 0, z2 = 0, sum = 0, var = 0, within[2] = {0, 0};
   size_t floor = 0;

@@ -52,8 +52,7 @@ TEST_P(DirectRays, LightOverABlackFloorIsLambertAtTheVertex) {
   Options o = rays_options(GetParam());
   o.direct_samples = 1024;  // 0.5% RMS needs this many: the error of 128 samples is about 1.3%
   const Solution sol = solve(lr.scene, o);
-  const double a = lf.light_size / 2;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const std::vector<P3> light = light_over_floor_polygon(lf);
   double se2 = 0, ref2 = 0, z2 = 0;
   int n = 0;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {

@@ -200,8 +200,7 @@ TEST(PilotReps, AFineMeshGetsTheFullPilotsRadiiAndError) {
     LightOverFloor lf;
     lf.res = 80;  // steps of 0.025: the wide disc's quarter (0.09 at 200k photons) spans several
     write_light_over_floor((dir / "lf.obj").string(), lf);
-    const double a = lf.light_size / 2;
-    const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+    const std::vector<P3> light = light_over_floor_polygon(lf);
     expect_fine_mesh_matches_full_pilot(
         (dir / "lf.obj").string(), M_PI * lf.radiance * lf.light_size * lf.light_size,
         [&](P3 x, P3) -> std::optional<double> {

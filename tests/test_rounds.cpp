@@ -229,8 +229,7 @@ TEST(Rounds, ShadowRaysAloneMeetATargetWhereNothingReflects) {
   EXPECT_EQ(s.stats.stopped_by, "target") << s.stats.rounds << " rounds";
   EXPECT_EQ(s.stats.rounds, 1u);
   EXPECT_TRUE(s.stats.error_measured);
-  const double a = lf.light_size / 2;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const std::vector<P3> light = light_over_floor_polygon(lf);
   double sq = 0;
   int n = 0;
   for (size_t v = 0; v < s.mesh.size(); ++v) {

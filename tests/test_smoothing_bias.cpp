@@ -87,8 +87,8 @@ TEST(SmoothingBias, FollowsTheDiscAverageOverALightedFloor) {
   LoadResult lr = load_obj((dir / "lf.obj").string());
   const float r = 0.15f;
   const Solution sol = test::solve_obj((dir / "lf.obj").string(), 4000000, r);
-  const double a = lf.light_size / 2, L = lf.radiance;
-  const std::vector<P3> light{{-a, lf.height, -a}, {-a, lf.height, a}, {a, lf.height, a}, {a, lf.height, -a}};
+  const double L = lf.radiance;
+  const std::vector<P3> light = light_over_floor_polygon(lf);
   double est = 0, truth = 0;
   int n = 0;
   for (size_t v = 0; v < sol.mesh.size(); ++v) {

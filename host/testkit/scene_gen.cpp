@@ -195,6 +195,11 @@ void write_light_beside_wall(const std::string& obj_path, const LightBesideWall&
   b.write(obj_path);
 }
 
+std::vector<P3> light_over_floor_polygon(const LightOverFloor& p) {
+  const double a = p.light_size / 2, h = p.height;
+  return {{-a, h, -a}, {-a, h, a}, {a, h, a}, {a, h, -a}};
+}
+
 std::vector<P3> light_beside_wall_polygon(const LightBesideWall& p) {
   const double a = p.light_size / 2, x = p.light_x, h = p.height;
   return {{x - a, h, -a}, {x - a, h, a}, {x + a, h, a}, {x + a, h, -a}};

@@ -46,6 +46,8 @@ struct LightOverFloor {
   bool floor_faces_down = false;  // the floor wound the wrong way (its front faces away from the light)
 };
 void write_light_over_floor(const std::string& obj_path, const LightOverFloor& p);
+// Its light, as a polygon for lambert_irradiance.
+std::vector<P3> light_over_floor_polygon(const LightOverFloor& p);
 
 // A black floor [-F/2, F/2]^2 at y = 0 and a black wall at x = -F/2 (height F/2, facing +x), one
 // mesh each, gridded at F/res, under a square light of side a at height h centred at x = cx,
