@@ -243,9 +243,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
   PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
-  // With the shadow rays carrying the direct light, a scene that reflects nothing stores no
-  // segment: the passes are not traced again for crossings there are none of.
-  const bool photons_carry = o.direct != Direct::Rays || scene.reflects();
+  // The passes are not traced again for crossings there are none of.
+  const bool photons_carry = !discs_carry_nothing(scene, o);
   // `storage`: every round's buckets, their pages faulted in once (by the solve's passes), not per round.
   size_t added_last = m.size();  // before the first round, as many new vertices as there are: a guess
   RefineCriterion crit;

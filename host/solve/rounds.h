@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <tpde/options.h>
+#include <tpde/scene.h>
 #include <tpde/solution.h>
 
 #include "estimate/pass_estimator.h"
@@ -25,6 +26,12 @@
 namespace tpde {
 
 inline bool in_rounds(const Options& o) { return o.target_error > 0 || o.time_limit > 0; }
+
+// Whether the discs carry nothing: with the direct light from shadow rays they count only light
+// that reflected, and none does where no material reflects (no segment is stored).
+inline bool discs_carry_nothing(const Scene& scene, const Options& o) {
+  return o.direct == Direct::Rays && !scene.reflects();
+}
 
 // Whether each pass is scrambled on its own, its spread giving the error bars (Sobol photons with
 // replicates > 1; solve/replicate_error.h): then a round has at least o.replicates passes.

@@ -505,9 +505,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   // alone, which holds the run's sums).
   std::unique_ptr<DirectLight> direct;
   DirectSides direct_sides;
-  // With the direct light from shadow rays, the discs carry only light that reflected: none where
-  // nothing reflects.
-  const bool discs_exact = o.direct == Direct::Rays && !scene.reflects();
+  const bool discs_exact = discs_carry_nothing(scene, o);  // their part is exactly 0
   if (o.direct == Direct::Rays && split.rank() == 0) {
     const auto t_direct = Clock::now();
     direct = std::make_unique<DirectLight>(scene, distant_lights(o), o.two_sided_emitters, o.seed,
