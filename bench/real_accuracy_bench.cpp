@@ -14,7 +14,8 @@
 // - the reference's own noise (0.8 sigma summed, relative), the peak of the result against the
 //   brightest reference value (of the points and of the result's 16 brightest vertex sides), the
 //   vertex sides above 1.2 times it, and the worst of those 16 sides against the reference at
-//   themselves, each less two of its error bars and the reference plus two of its own;
+//   themselves, each less two of its error bars and the reference plus two of its own (with
+//   TPDE_BENCH_TOP set, those 16 are listed on stderr);
 // - the error bars' coverage: of the lit corners (reference above 1% of the mean), the fractions
 //   whose result lies within 1 and 2 of its error bars of the reference: the result's combined
 //   error sqrt(stderr^2 + bias^2), as the summary and --target-error use it, and the reference's
@@ -232,6 +233,22 @@ int main(int argc, char** argv) {
     const SampleMesh& m = saved.solution.mesh;
     const Solution& sol = saved.solution;
     const MeshLocator locator(m, saved.scene.offset);
+    // A result vertex side as a reference point (in the reference scene's frame), and its combined
+    // error bar sqrt(stderr^2 + bias^2) per channel.
+    auto side_point = [&](uint32_t v, bool back) {
+      const float3 p = m.pos[v];
+      return ReferencePoint{float3{float(double(p.x) + saved.scene.offset[0] - scene.offset[0]),
+                                   float(double(p.y) + saved.scene.offset[1] - scene.offset[1]),
+                                   float(double(p.z) + saved.scene.offset[2] - scene.offset[2])},
+                            back ? m.nrm[v] * -1.f : m.nrm[v]};
+    };
+    auto side_bar = [&](uint32_t v, bool back) {
+      const auto& se = back ? sol.irradiance_stderr_back : sol.irradiance_stderr;
+      const auto& bias = back ? sol.irradiance_bias_back : sol.irradiance_bias;
+      std::array<double, 3> bar{0, 0, 0};
+      for (size_t c = 0; c < 3; ++c) bar[c] = std::hypot(se.empty() ? 0.0 : se[v][c], bias.empty() ? 0.0 : bias[v][c]);
+      return bar;
+    };
     struct Placed {
       MeshLocator::Location loc;
       std::array<int64_t, 3> corner{-1, -1, -1};  // index into the corner list, per triangle corner
@@ -259,18 +276,9 @@ int main(int argc, char** argv) {
         const bool front = dot(m.nrm[v], pts[i].normal) >= 0.f;
         const auto [it, fresh] = corner_index.try_emplace({v, front ? 0 : 1}, int64_t(corners.size()));
         if (fresh) {
-          float3 p = m.pos[v];
-          p = float3{float(double(p.x) + saved.scene.offset[0] - scene.offset[0]),
-                     float(double(p.y) + saved.scene.offset[1] - scene.offset[1]),
-                     float(double(p.z) + saved.scene.offset[2] - scene.offset[2])};
-          corners.push_back({p, front ? m.nrm[v] : m.nrm[v] * -1.f});
+          corners.push_back(side_point(v, !front));
           corner_est.push_back(front ? sol.irradiance[v] : sol.irradiance_back[v]);
-          const auto& se = front ? sol.irradiance_stderr : sol.irradiance_stderr_back;
-          const auto& bias = front ? sol.irradiance_bias : sol.irradiance_bias_back;
-          std::array<double, 3> bar{0, 0, 0};
-          for (size_t c = 0; c < 3; ++c)
-            bar[c] = std::hypot(se.empty() ? 0.0 : se[v][c], bias.empty() ? 0.0 : bias[v][c]);
-          corner_se.push_back(bar);
+          corner_se.push_back(side_bar(v, !front));
         }
         placed[i].corner[size_t(k)] = it->second;
       }
@@ -341,11 +349,7 @@ int main(int argc, char** argv) {
     std::vector<ReferencePoint> top_points;
     for (size_t k = 0; k < top; ++k) {
       const auto [v, side] = bright[k].second;
-      const float3 p = m.pos[v];
-      top_points.push_back({float3{float(double(p.x) + saved.scene.offset[0] - scene.offset[0]),
-                                   float(double(p.y) + saved.scene.offset[1] - scene.offset[1]),
-                                   float(double(p.z) + saved.scene.offset[2] - scene.offset[2])},
-                            side ? m.nrm[v] * -1.f : m.nrm[v]});
+      top_points.push_back(side_point(v, side != 0));
     }
     const std::vector<ReferenceValue> ref_top = rt.irradiance(top_points, paths, seed + 3);
     double top_ratio = 0;  // the worst of the brightest sides against the reference at themselves
@@ -354,10 +358,7 @@ int main(int argc, char** argv) {
       // Beyond both error bars (the result's combined, two each): brighter than the lights make it,
       // not noise. A buried vertex (the reference 0) reads lit for interpolation's sake: no excess.
       const auto [v, side] = bright[k].second;
-      const auto& se = side ? sol.irradiance_stderr_back : sol.irradiance_stderr;
-      const auto& bias = side ? sol.irradiance_bias_back : sol.irradiance_bias;
-      std::array<double, 3> bar{0, 0, 0};
-      for (size_t c = 0; c < 3; ++c) bar[c] = std::hypot(se.empty() ? 0.0 : se[v][c], bias.empty() ? 0.0 : bias[v][c]);
+      const std::array<double, 3> bar = side_bar(v, side != 0);
       const double r = lum3(ref_top[k].e) + 2 * lum3(ref_top[k].se);
       if (r > 0) top_ratio = std::max(top_ratio, (bright[k].first - 2 * lum3(bar)) / r);
       if (std::getenv("TPDE_BENCH_TOP"))
