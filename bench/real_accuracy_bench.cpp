@@ -2,7 +2,8 @@
 // (reference/path_tracer.h), where users look. Random points on the scene's surfaces (both sides
 // of each) are located on the result mesh and the result is interpolated there as a render
 // interpolates it; the reference is traced at the points and at the corners of the result
-// triangles that hold them. Printed, as one JSON object:
+// triangles that hold them (a thousandth of the way into those triangles: side_point). Printed,
+// as one JSON object:
 // - seen: sum |interpolated result - reference at the point| / sum reference (luminance), and
 //   its split into the estimate at the vertices (the result against the reference at the same
 //   corners, interpolated alike) and the mesh (the reference at the corners, interpolated,
@@ -235,8 +236,15 @@ int main(int argc, char** argv) {
     const MeshLocator locator(m, saved.scene.offset);
     // A result vertex side as a reference point (in the reference scene's frame), and its combined
     // error bar sqrt(stderr^2 + bias^2) per channel.
-    auto side_point = [&](uint32_t v, bool back) {
-      const float3 p = m.pos[v];
+    // Read a thousandth of the way from the vertex into one of its triangles `tri`: the value a
+    // render shows there is the limit from inside its triangles, and at the vertex itself the
+    // reference can sit on another surface's edge (a contact split puts vertices exactly there),
+    // where its rays start inside that surface: Sibenik's sunlit vertices read 2.4 against 22.7 a
+    // hundred-thousandth of the way in.
+    auto side_point = [&](uint32_t v, bool back, uint32_t tri) {
+      const auto& t = m.tris[tri];
+      const float3 inside = (m.pos[t[0]] + m.pos[t[1]] + m.pos[t[2]]) * (1.f / 3.f);
+      const float3 p = m.pos[v] + (inside - m.pos[v]) * 1e-3f;
       return ReferencePoint{float3{float(double(p.x) + saved.scene.offset[0] - scene.offset[0]),
                                    float(double(p.y) + saved.scene.offset[1] - scene.offset[1]),
                                    float(double(p.z) + saved.scene.offset[2] - scene.offset[2])},
@@ -276,7 +284,7 @@ int main(int argc, char** argv) {
         const bool front = dot(m.nrm[v], pts[i].normal) >= 0.f;
         const auto [it, fresh] = corner_index.try_emplace({v, front ? 0 : 1}, int64_t(corners.size()));
         if (fresh) {
-          corners.push_back(side_point(v, !front));
+          corners.push_back(side_point(v, !front, placed[i].loc.tri));
           corner_est.push_back(front ? sol.irradiance[v] : sol.irradiance_back[v]);
           corner_se.push_back(side_bar(v, !front));
         }
@@ -346,10 +354,19 @@ int main(int argc, char** argv) {
     const size_t top = std::min<size_t>(16, bright.size());
     std::partial_sort(bright.begin(), bright.begin() + long(top), bright.end(),
                       [](const auto& a, const auto& b) { return a.first > b.first; });
+    // Each vertex's largest triangle, into which its reference point is moved (side_point).
+    std::vector<uint32_t> fan_tri(m.size(), 0);
+    std::vector<float> fan_area(m.size(), -1.f);
+    for (uint32_t t = 0; t < m.tris.size(); ++t) {
+      const auto& f = m.tris[t];
+      const float a = length(cross(m.pos[f[1]] - m.pos[f[0]], m.pos[f[2]] - m.pos[f[0]]));
+      for (const uint32_t v : f)
+        if (a > fan_area[v]) fan_area[v] = a, fan_tri[v] = t;
+    }
     std::vector<ReferencePoint> top_points;
     for (size_t k = 0; k < top; ++k) {
       const auto [v, side] = bright[k].second;
-      top_points.push_back(side_point(v, side != 0));
+      top_points.push_back(side_point(v, side != 0, fan_tri[v]));
     }
     const std::vector<ReferenceValue> ref_top = rt.irradiance(top_points, paths, seed + 3);
     double top_ratio = 0;  // the worst of the brightest sides against the reference at themselves
