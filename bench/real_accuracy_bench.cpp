@@ -17,10 +17,12 @@
 //   vertex sides above 1.2 times it, and the worst of those 16 sides against the reference at
 //   themselves, each less two of its error bars and the reference plus two of its own (with
 //   TPDE_BENCH_TOP set, those 16 are listed on stderr);
-// - the error bars' coverage: of the lit corners (reference above 1% of the mean), the fractions
+// - the error bars' coverage: of the lit corners (reference above 1% of the mean; the backs of
+//   one-sided vertices, which the result does not estimate, counted apart), the fractions
 //   whose result lies within 1 and 2 of its error bars of the reference: the result's combined
 //   error sqrt(stderr^2 + bias^2), as the summary and --target-error use it, and the reference's
-//   noise, added in quadrature.
+//   noise, added in quadrature (with TPDE_BENCH_MISS set, the corners beyond two are listed on
+//   stderr).
 // The scene and its lights are given as tpde-cl's arguments after `--`; the point references are
 // cached in --cache by scene, lights, count, paths and seed.
 #include <embree3/rtcore.h>
@@ -265,6 +267,7 @@ int main(int argc, char** argv) {
     std::map<std::pair<uint32_t, int>, int64_t> corner_index;  // (vertex, side) -> index
     std::vector<ReferencePoint> corners;
     std::vector<std::array<double, 3>> corner_est, corner_se;
+    std::vector<uint8_t> corner_estimated;  // not the back of a one-sided vertex (not estimated)
     uint64_t unplaced = 0;
     double worst_distance = 0;
     for (size_t i = 0; i < pts.size(); ++i) {
@@ -287,6 +290,7 @@ int main(int argc, char** argv) {
           corners.push_back(side_point(v, !front, placed[i].loc.tri));
           corner_est.push_back(front ? sol.irradiance[v] : sol.irradiance_back[v]);
           corner_se.push_back(side_bar(v, !front));
+          corner_estimated.push_back(front || (!sol.two_sided.empty() && sol.two_sided[v]));
         }
         placed[i].corner[size_t(k)] = it->second;
       }
@@ -335,13 +339,22 @@ int main(int argc, char** argv) {
       }
     }
     // The bars' coverage at the lit corners.
-    uint64_t lit = 0, within1 = 0, within2 = 0;
+    uint64_t lit = 0, within1 = 0, within2 = 0, unestimated = 0;
     for (size_t c = 0; c < corners.size(); ++c) {
       const double ref = lum3(ref_corners[c].e);
       if (!(ref > 0.01 * mean_ref)) continue;
+      if (!corner_estimated[c]) {
+        ++unestimated;
+        continue;
+      }
       const double s = std::hypot(lum3(corner_se[c]), lum3(ref_corners[c].se));
       const double z = s > 0 ? std::fabs(lum3(corner_est[c]) - ref) / s : INFINITY;
       ++lit, within1 += z <= 1, within2 += z <= 2;
+      if (std::getenv("TPDE_BENCH_MISS") && z > 2)
+        std::fprintf(stderr, "miss %zu: est %.4g ref %.4g bar %.3g refse %.3g z %.1f at %g %g %g n %g %g %g\n", c,
+                     lum3(corner_est[c]), ref, lum3(corner_se[c]), lum3(ref_corners[c].se), z,
+                     corners[c].pos.x + scene.offset[0], corners[c].pos.y + scene.offset[1],
+                     corners[c].pos.z + scene.offset[2], corners[c].normal.x, corners[c].normal.y, corners[c].normal.z);
     }
     // The reference's brightest: of the random points and of the result's own brightest sides (a
     // small bright spot the points miss is no excess where the result finds it).
@@ -393,13 +406,13 @@ int main(int argc, char** argv) {
         " \"all\": %s,\n \"floor\": %s,\n \"contact\": %s,\n"
         " \"path_tracer_paths\": %llu, \"reference_paths_per_second\": %.4g, \"reference_seconds\": %.2f, "
         "\"peak_ratio\": %.4f, \"sides_above_peak\": %llu, \"top_ratio\": %.4f, \"worst_placement\": %.3g,\n"
-        " \"coverage\": {\"corners\": %llu, \"within1\": %.4f, \"within2\": %.4f}}\n",
+        " \"coverage\": {\"corners\": %llu, \"within1\": %.4f, \"within2\": %.4f, \"unestimated\": %llu}}\n",
         label.c_str(), cmd.scene.c_str(), result.c_str(), wall, m.size(), (unsigned long long)result_sides, count,
         (unsigned long long)unplaced, (unsigned long long)paths, corners.size(), all.json().c_str(),
         floor.json().c_str(), contact.json().c_str(), (unsigned long long)pt_paths, rate,
         points_seconds + corner_seconds, ref_peak > 0 ? peak / ref_peak : 0.0, (unsigned long long)above, top_ratio,
         worst_distance / scene.radius, (unsigned long long)lit, lit ? double(within1) / double(lit) : 0.0,
-        lit ? double(within2) / double(lit) : 0.0);
+        lit ? double(within2) / double(lit) : 0.0, (unsigned long long)unestimated);
   } catch (const std::exception& e) {
     std::cerr << "tpde-bench-real: " << e.what() << "\n";
     return 1;

@@ -146,3 +146,32 @@ TEST(StandardError, FurnaceIsHonestUnderSobol) {
 TEST(StandardError, LightOverBlackFloorIsHonestUnderSobol) {
   light_over_floor("stderr-lambert-sobol", sobol_photons).finish(289, 18);
 }
+
+// A side no photon crosses reads 0, and its bar is the light it could hold unseen: 1.15 crossings
+// (the one-sided 68.3% Poisson bound of a count of 0), each of the run's mean weight. Over a black
+// floor every crossing carries the same power phi, so the bar is exactly 1.15 phi / A. Without it
+// the bar was 0, and a dim corner of Sibenik no photon reached lay infinitely many bars from its
+// reference.
+TEST(StandardError, ASideNoPhotonCrossesHasTheBarOfTheLightItCouldHoldUnseen) {
+  auto dir = test::scratch_dir("stderr-unseen");
+  LightOverFloor lf;
+  write_light_over_floor((dir / "lf.obj").string(), lf);
+  LoadResult lr = load_obj((dir / "lf.obj").string());
+  const uint64_t photons = 3000;
+  const Solution sol = test::solve_obj((dir / "lf.obj").string(), photons, 0.05f, random_photons);
+  const double phi = M_PI * lf.radiance * lf.light_size * lf.light_size / double(photons);
+  size_t unseen = 0, seen = 0;
+  for (size_t v = 0; v < sol.mesh.size(); ++v) {
+    if (std::fabs(sol.mesh.pos[v].y + lr.scene.offset[1]) > 1e-6) continue;  // the light's own vertices
+    if (sol.hits[v] > 0) {
+      ++seen;
+      EXPECT_NEAR(sol.irradiance[v][0], double(sol.hits[v]) * phi / sol.disc_area[v], 1e-4 * sol.irradiance[v][0]);
+      continue;
+    }
+    ++unseen;
+    EXPECT_EQ(sol.irradiance[v][0], 0.0);
+    EXPECT_NEAR(sol.irradiance_stderr[v][0], 1.15 * phi / sol.disc_area[v], 1e-4 * phi / sol.disc_area[v]);
+  }
+  EXPECT_GT(unseen, 20u);
+  EXPECT_GT(seen, 20u);
+}

@@ -111,4 +111,40 @@ inline void vertex_stderr(const VertexSums& sums, const DiscSides& d, size_t v, 
   }
 }
 
+// The error bar of a side no segment crossed, in sum units per channel: its estimate is 0 and its
+// spread says nothing, but light below what one crossing adds can be there unseen. For a count of
+// 0 the one-sided 68.3% upper bound of a Poisson mean is -ln(0.317) = 1.15 crossings, each of the
+// run's mean weight. Zero where nothing crossed anywhere (a scene that reflects nothing under
+// shadow rays: the discs' part is exactly 0).
+inline std::array<double, 3> unseen_weight(const VertexSums& sums) {
+  std::array<double, 3> w{0, 0, 0};
+  uint64_t hits = 0;
+  for (size_t v = 0; v < sums.size(); ++v) {
+    hits += sums.hits[v] + sums.hits_back[v];
+    for (int c = 0; c < 3; ++c) w[c] += sums.sum[v][c] + sums.sum_back[v][c];
+  }
+  for (double& x : w) x = hits ? 1.15 * x / double(hits) : 0.0;
+  return w;
+}
+
+// Vertex v's standard errors (vertex_stderr's, both sides) with the bar of unseen light
+// (unseen_weight) on a side no segment crossed, or given as the mean of two such ends (0 with a
+// bar of 0: the bar of a whole disc, as the ends' discs mostly are). A back side that was not
+// estimated keeps 0: it was not looked at (its hits are 0 by construction). The refinement's
+// criterion reads vertex_stderr alone.
+inline void unseen_stderr(const VertexSums& sums, const DiscSides& d, size_t v, double power,
+                          const std::array<double, 3>& unseen, std::array<double, 3>& front,
+                          std::array<double, 3>& back, bool back_estimated) {
+  const bool given = d.is_given(v);
+  auto zero = [](const std::array<double, 3>& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; };
+  const double whole = M_PI * double(d.radius[v]) * double(d.radius[v]);
+  const bool front_unseen = given ? zero(d.given_e[v]) && zero(d.given_se[v]) : sums.hits[v] == 0;
+  const bool back_unseen =
+      back_estimated && (given ? zero(d.given_e_back[v]) && zero(d.given_se_back[v]) : sums.hits_back[v] == 0);
+  for (int c = 0; c < 3; ++c) {
+    if (front_unseen) front[c] = unseen[c] * power / (given ? whole : double(d.area[v]));
+    if (back_unseen) back[c] = unseen[c] * power / (given ? whole : double(d.area_back[v]));
+  }
+}
+
 }  // namespace tpde

@@ -337,8 +337,8 @@ void check_leak(const Tracer& tracer, Solution& sol) {
 // power in units of `power` W, or the local-linear fit at a clipped disc), with its standard error
 // (side_stderr; photons: the N independent terms of the sums; Sobol photons in `replicates`
 // independently scrambled passes, 0 for independent photons: scaled by their spread,
-// replicate_error.h), plus the direct light of the shadow rays where there are any (their error
-// and the discs' are independent). Also after each round, for the error reached.
+// replicate_error.h; a side nothing crossed: unseen_weight), plus the direct light of the shadow rays where there are
+// any (their error and the discs' are independent). Also after each round, for the error reached.
 void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, uint64_t replicates,
                     const DirectSides* direct, Solution& sol) {
   const size_t nv = sums.size();
@@ -347,12 +347,15 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
   const double n = double(std::max<uint64_t>(photons, 1));
   const VertexRings rings = two_rings(sol.mesh);  // the neighbourhoods both the spread and the bias read
   const SpreadFactors spread = replicates ? spread_factors(sums, rings, replicates, photons) : SpreadFactors{};
+  const std::array<double, 3> unseen = unseen_weight(sums);
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {  // each vertex its own
     vertex_irradiance(sums, sides, v, power, sol.irradiance[v], sol.irradiance_back[v]);
     vertex_stderr(sums, sides, v, power, n, sol.irradiance_stderr[v], sol.irradiance_stderr_back[v]);
     if (replicates)
       for (int c = 0; c < 3; ++c)
         sol.irradiance_stderr[v][c] *= spread.front[v], sol.irradiance_stderr_back[v][c] *= spread.back[v];
+    unseen_stderr(sums, sides, v, power, unseen, sol.irradiance_stderr[v], sol.irradiance_stderr_back[v],
+                  !sol.two_sided.empty() && sol.two_sided[v]);
   });
   // The discs smooth only what they carry: the shadow rays' direct light is read at the vertex
   // itself, so the bias is the curvature of the discs' part alone.

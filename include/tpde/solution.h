@@ -97,6 +97,8 @@ struct Solution {
   // The standard error of the irradiance, W/m^2 per channel: each photon adds an independent term
   // to a vertex's sum, so Var E = (P / A)^2 (sum (w f)^2 - (sum w f)^2 / N) over its crossings'
   // weights w f, N photons, P the power scale and A the disc area (radiosity's is rho times it).
+  // A side no segment crossed reads 0 with the bar of 1.15 crossings of the run's mean weight (the
+  // one-sided 68% Poisson bound of a count of 0), not 0.
   std::vector<std::array<double, 3>> irradiance_stderr, irradiance_stderr_back;
   // The disc's smoothing bias (signed, W/m^2 per channel: the estimate minus the irradiance at the
   // vertex, to second order; solve/smoothing_bias.h), not in irradiance_stderr. The combined error
