@@ -1,5 +1,5 @@
-// The option table is the one source of the flags: docs/reference.md's option tables are what it
-// generates (TPDE_WRITE_REFERENCE=1 rewrites them), and every range it holds reads in its help.
+// The option table is the one source of the flags: docs/reference.md's option tables and README's common options are
+// what it generates (TPDE_WRITE_REFERENCE=1 rewrites them), and every range it holds reads in its help.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -33,6 +33,30 @@ TEST(OptionTable, TheReferenceHoldsTheGeneratedTables) {
   EXPECT_EQ(doc.substr(body, to - body), tables)
       << "docs/reference.md's option tables differ from host/apps/solve_flags.cpp's; TPDE_WRITE_REFERENCE=1 "
          "tpde-tests --gtest_filter=OptionTable.* rewrites them";
+}
+
+// README's common options are the flags with a brief, generated alike (TPDE_WRITE_REFERENCE=1
+// rewrites them too).
+TEST(OptionTable, TheReadmeHoldsTheGeneratedCommonOptions) {
+  const std::string path = test::source_dir() + "/README.md";
+  const std::string begin = "<!-- common options: generated from host/apps/solve_flags.cpp -->\n";
+  const std::string end = "<!-- end of the common options -->\n";
+  std::string doc = test::slurp(path);
+  const size_t from = doc.find(begin), to = doc.find(end);
+  ASSERT_NE(from, std::string::npos) << "README.md lacks: " << begin;
+  ASSERT_NE(to, std::string::npos) << "README.md lacks: " << end;
+  const size_t body = from + begin.size();
+  const std::string table = cli::common_table();
+  if (std::getenv("TPDE_WRITE_REFERENCE")) {
+    doc.replace(body, to - body, table);
+    std::ofstream(path) << doc;
+    return;
+  }
+  EXPECT_EQ(doc.substr(body, to - body), table)
+      << "README.md's common options differ from host/apps/solve_flags.cpp's briefs; TPDE_WRITE_REFERENCE=1 "
+         "tpde-tests --gtest_filter=OptionTable.* rewrites them";
+  EXPECT_NE(table.find("`--photons COUNT`"), std::string::npos) << table;
+  EXPECT_NE(table.find("`--sky R,G,B`, `--sun"), std::string::npos) << "--sun joins --sky's row: " << table;
 }
 
 TEST(OptionTable, EveryRangeReadsInItsHelpAndEveryFlagIsDocumented) {

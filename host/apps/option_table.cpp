@@ -152,4 +152,25 @@ std::string reference_tables() {
   return out;
 }
 
+std::string common_table() {
+  SolveTarget fresh;
+  std::vector<std::pair<std::string, std::string>> rows;  // the flags, the meaning
+  for (const Flag<SolveTarget>& f : solve_flags()) {
+    if (f.brief.empty() && !f.joins_brief) continue;
+    const std::string type = type_of(f, Style::Markdown);
+    const std::string name = "`" + f.flag() + (type.empty() ? "" : " " + type) + "`";
+    // The default as reference_tables gives it, unless the brief says it.
+    const std::string words = default_words(f, fresh), shown = f.bind.show(fresh);
+    const std::string dflt = !words.empty() ? words : !shown.empty() ? "`" + shown + "`" : "";
+    const bool says = f.brief.find("default") != std::string::npos;
+    if (f.joins_brief && !rows.empty())
+      rows.back().first += ", " + name;
+    else
+      rows.push_back({name, f.brief + (dflt.empty() || says || f.bind.is_switch ? "" : " (default: " + dflt + ")")});
+  }
+  std::string out = "| option | meaning |\n|---|---|\n";
+  for (const auto& [names, brief] : rows) out += "| " + names + " | " + brief + " |\n";
+  return out;
+}
+
 }  // namespace tpde::cli

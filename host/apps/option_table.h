@@ -50,6 +50,10 @@ struct Flag {
   // Markdown (`code` spans print plain in --help), {range} where the range reads; `more` is for
   // docs/reference.md only; `default_words` the default where it is no value ("by --radius-rule").
   std::string help = "", more = "", default_words = "";
+  // README's common options: a flag with a `brief` (Markdown) starts a row of that table; one
+  // with `joins_brief` is added to the row above it (`--time-limit` beside `--target-error`).
+  std::string brief = "";
+  bool joins_brief = false;
   Binding<Target> bind = {};
 
   const Range* range_or_null() const;
@@ -65,5 +69,7 @@ void declare(CLI::App& app, const std::vector<Flag<RenderTarget>>& flags, Render
 
 // docs/reference.md's option tables, one per group, as the solve's flags give them.
 std::string reference_tables();
+// README's table of common options: the flags with a brief (Flag::brief), in the solve's order.
+std::string common_table();
 
 }  // namespace tpde::cli

@@ -57,6 +57,7 @@ std::vector<Flag<Target>> view_flags(const std::string& camera_default, const st
                "`\"0,1,4;0,1,0;0,1,0;40\"`",
        .more = "The camera used is printed in this syntax and kept in `--stats`",
        .default_words = camera_default,
+       .joins_brief = true,
        .bind = custom<Target>([](Target& t, const std::string& s, const Flag<Target>& f) {
          try {
            t.cmd.render.camera = parse_camera(s);
@@ -84,6 +85,7 @@ std::vector<Flag<Target>> view_flags(const std::string& camera_default, const st
        .range = Range{.what = "a number", .lo = 1e-30, .hi = 1e30, .whole = false},
        .help = "Multiplier of radiance B/pi, {range}",
        .default_words = exposure_default,
+       .joins_brief = true,
        .bind = number<Target>([](Target& t) -> double& { return t.cmd.render.exposure; })},
   };
 }
@@ -149,6 +151,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .setting = "photons",
        .help = "Photons to trace, {range} (`1e6`, `4M` and `2.5k` are read as whole numbers: every count takes the "
                "decimal suffixes k or K, M, G, T)",
+       .brief = "photons to trace, `4M` and `2.5k` too",
        .bind = number<SolveTarget>(solve_field(&Options::photons))},
       {.names = "--seed",
        .type = "COUNT",
@@ -185,6 +188,8 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "since the round of half as many photons, within 15% (a bias read through the estimates' noise falls "
                "as that noise does)",
        .default_words = "one round",
+       .brief = "trace rounds of the photons until the relative error (noise and disc bias, by area) is at most "
+                "the target, or for about the seconds given",
        .bind = number<SolveTarget>(solve_field(&Options::target_error))},
       {.names = "--time-limit",
        .type = "SECONDS",
@@ -193,6 +198,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .help = "Trace rounds of `--photons` while another round (as long as the last) ends within this many seconds "
                "of the start, {range}; with `--target-error`, whichever comes first",
        .default_words = "no limit",
+       .joins_brief = true,
        .bind = number<SolveTarget>(solve_field(&Options::time_limit))},
       {.names = "--radius",
        .type = "LENGTH",
@@ -200,6 +206,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .setting = "radius",
        .help = "Disc radius at every vertex, {range}",
        .default_words = "one per vertex, by `--radius-rule`",
+       .brief = "one disc radius in scene units (default: 0.038·R·(N/10⁶)^(−1/6), R the bounding-sphere radius)",
        .bind = number<SolveTarget>(solve_field(&Options::radius))},
       {.names = "--radius-rule",
        .group = kPhotons,
@@ -220,6 +227,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .more = "The direct light is the first flight from an emitter, the sky or the sun, through thin glass. "
                "`trace/direct_light.h` samples area emitters by power with multiple importance sampling against a "
                "cosine ray, which also sees the sky, and the sun in its cone",
+       .brief = "direct light by shadow rays, or from the discs like every bounce (the paper)",
        .bind =
            choice<SolveTarget>(solve_field(&Options::direct), {{"rays", Direct::Rays}, {"photons", Direct::Photons}})},
       {.names = "--direct-samples",
@@ -237,6 +245,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .group = kPhotons,
        .help = "`tpde` (discs crossed by photon paths) or `photonmap` (impacts in a sphere, for comparison; always on "
                "the CPU)",
+       .brief = "a photon map for comparison",
        .bind = choice<SolveTarget>(solve_field(&Options::estimator),
                                    {{"tpde", EstimatorKind::Tpde}, {"photonmap", EstimatorKind::PhotonMap}})},
       {.names = "--sampler",
@@ -258,6 +267,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .help = "`exact` (the disc test on every candidate segment) or `plucker` (first the paper's Plücker test "
                "against a triangle around the disc, skipping 8 segments at a time that miss it); the same results",
        .more = "Both give the same output, bit for bit; `bash bench/pretest.sh` times them",
+       .brief = "the paper's Plücker pre-test (the same output, slower here)",
        .bind = choice<SolveTarget>(solve_field(&Options::plucker), {{"exact", false}, {"plucker", true}})},
       {.names = "--refine",
        .group = kMesh,
@@ -270,6 +280,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "its ends' mean disc light and its own shadow rays (an edge's radius is the mean of its ends', and a "
                "new vertex takes it). It runs round after round; the output mesh stays conforming and the same seed "
                "gives the same mesh",
+       .brief = "split the mesh where the light changes, from the same photons; or refine to an edge length",
        .bind = choice<SolveTarget>(solve_field(&Options::refine), {{"auto", Refine::Auto}, {"none", Refine::None}})},
       {.names = "--max-edge",
        .type = "LENGTH",
@@ -277,6 +288,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .setting = "max_edge",
        .help = "Refine the output mesh until every edge is at most this long, {range}",
        .more = "The tracing geometry stays as loaded; a refinement the memory cannot hold is refused before it starts",
+       .joins_brief = true,
        .bind = number<SolveTarget>(solve_field(&Options::max_edge))},
       {.names = "--max-vertices",
        .type = "COUNT",
@@ -298,6 +310,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .more = "Its photons start on a disc outside the bounding sphere, facing the sampled direction, so the scene "
                "shadows them: it lights an open roof or the windows of a closed building",
        .default_words = "none",
+       .brief = "light a scene that has no emitter of its own (Sponza, Sibenik)",
        .bind = custom<SolveTarget>(read_sky)},
       {.names = "--up",
        .type = "X,Y,Z",
@@ -315,6 +328,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "finite and 0 or more, or one value for grey",
        .more = "Like the sky, its photons start outside the scene",
        .default_words = "none",
+       .joins_brief = true,
        .bind = custom<SolveTarget>(read_sun)},
       {.names = "--sun-diameter",
        .type = "DEGREES",
@@ -330,6 +344,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "as its `Ke` would; repeatable",
        .more = "An unknown NAME is a usage error that lists the scene's materials",
        .default_words = "the materials' own `Ke`",
+       .joins_brief = true,
        .bind = repeated(custom<SolveTarget>(read_emit))},
       {.names = "--two-sided-emitters",
        .group = kLight,
@@ -342,12 +357,14 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .help = "Output mesh, by extension: `.ply`, `.glb` or `.gltf`",
        .more = "A device or a pipe (`/dev/null`, `/dev/stdout`) is written through",
        .default_words = "SCENE's name with `.ply`, in the current folder",
+       .brief = "the result mesh",
        .bind = text<SolveTarget>([](SolveTarget& t) -> std::string& { return t.cmd.output; })},
       {.names = "--stats",
        .type = "FILE",
        .group = kOutputs,
        .help = "Write run statistics as JSON",
        .default_words = "none",
+       .brief = "every figure of the run",
        .bind = text<SolveTarget>([](SolveTarget& t) -> std::string& { return t.cmd.stats; })},
       {.names = "--ascii",
        .group = kOutputs,
@@ -361,6 +378,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "rho(uv) E with the texture at the pixel), what lies behind glass times its transmission, the sky "
                "where rays leave the scene",
        .default_words = "no image",
+       .brief = "a render of the result; the camera used is printed",
        .bind = text<SolveTarget>([](SolveTarget& t) -> std::string& { return t.cmd.image; })},
   };
   for (F& f : view_flags<SolveTarget>(
@@ -379,6 +397,7 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "(the first GPU or accelerator OpenCL device, else cpu)",
        .more = "On a CPU, PoCL runs the same kernel 1.02-1.15x slower in about 80 MB more (`bash bench/interior.sh`); "
                "with only PoCL installed OpenCL is not even started. The chosen device is printed, with why",
+       .brief = "where the discs are counted (default: a GPU OpenCL device when there is one, else `cpu`)",
        .bind = custom<SolveTarget>(
            [](SolveTarget& t, const std::string& s, const F&) { t.cmd.solve.device = DeviceSpec::parse(s); },
            [](const SolveTarget& t) { return t.cmd.solve.device.str(); })},
@@ -409,11 +428,14 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "stop adding where the memory, measured before each, would not hold more)",
        .default_words = "passes planned for 1 GiB, or the machine's memory for a scene that needs more as loaded; "
                         "`--max-edge` and the refinement are held to it too",
+       .brief = "a budget for the peak resident memory, `1.5G` or `800MB` (default: the passes planned for 1 GiB)",
        .bind = number<SolveTarget>(solve_field(&Options::memory), true)},
       {.names = "--one-sided",
        .group = kPaper,
        .help = "Count crossings from the front of each disc only, as the paper (default: both sides of every vertex "
                "near which the run's first photons hit its mesh from behind)",
+       .brief = "the paper's estimator without back sides; `--no-concave-fix`, `--no-boundary-fix`, "
+                "`--no-crease-fix` turn its corrections off",
        .bind = sets<SolveTarget>(solve_field(&Options::one_sided), true)},
       {.names = "--no-concave-fix",
        .group = kPaper,
