@@ -235,8 +235,11 @@ py::object render(const PyResult& r, const std::optional<std::string>& camera, i
   if (quantity != "radiosity" && quantity != "irradiance")
     throw py::value_error("quantity: radiosity (B/pi) or irradiance (E/pi), got '" + quantity + "'");
   o.irradiance = quantity == "irradiance";
-  // As `tpde-cl render`: a read-back result keeps its image's exposure for its own view only.
-  o.exposure = exposure > 0 ? exposure : r.read_back && (camera || o.irradiance) ? 0.0 : r.view_exposure;
+  // A read-back result keeps its image's exposure for its own view only, as `tpde-cl render`; a
+  // solve's exposure holds for every view.
+  o.exposure = r.read_back    ? read_back_exposure(exposure, r.view_exposure, !camera, o.irradiance)
+               : exposure > 0 ? exposure
+                              : r.view_exposure;
   o.linear = linear;
   Monitor mon;
   o.monitor = &mon;

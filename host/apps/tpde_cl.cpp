@@ -224,7 +224,7 @@ int run_render(cli::RenderCommand& cmd) {
   const bool kept_view = !cmd.render.camera;
   if (kept_view) cmd.render.camera = default_camera(saved.scene);
   check_camera(saved.scene, *cmd.render.camera);
-  if (!(cmd.render.exposure > 0) && !cmd.render.irradiance && kept_view) cmd.render.exposure = saved.image_exposure;
+  cmd.render.exposure = read_back_exposure(cmd.render.exposure, saved.image_exposure, kept_view, cmd.render.irradiance);
   const Image image = render_image(saved.scene, saved.solution, cmd.render);
   OutputBatch batch;
   if (cmd.image_format == cli::ImageFormat::Exr)

@@ -94,6 +94,13 @@ struct Image {
 
 // Renders the solution (throws OptionError for a size out of range or an unusable camera).
 Image render_image(const Scene& scene, const Solution& sol, const RenderOptions& o);
+// The exposure of a read-back result's render (`tpde-cl render`, the Python module): `given` where
+// it is set (> 0); else, of the view the result kept (`same_view`) and its radiosity, the
+// exposure of the image the solve made there (`kept`), so the picture is the solve's; else 0,
+// the automatic exposure of the new view.
+inline double read_back_exposure(double given, double kept, bool same_view, bool irradiance) {
+  return given > 0 ? given : same_view && !irradiance ? kept : 0.0;
+}
 void write_png(std::ostream& out, const Image& image);
 // OpenEXR, scanlines, ZIP-compressed, channels R G B: half floats (or 32-bit with full_float) of
 // Image::linear. Throws std::runtime_error where the library fails.
