@@ -2,6 +2,7 @@
 // function of kernels/estimate_vertex.h over the same tiles and buckets.
 #pragma once
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cstdint>
 #include <memory>
@@ -46,6 +47,18 @@ struct EstimateOutput {
   std::vector<uint32_t> cand;       // segments tested after bucketing
   std::vector<uint32_t> corrected;  // crossings whose origin plane cut the disc (boundary correction)
   void reset(size_t n);
+  // The arrays in the kernel's output order (TpOutputs; out_sum .. out_corrected): the eight
+  // float4 sums, then the four counters (const where `o` is).
+  template <class Self>
+  static auto sums(Self& o) {
+    return std::array{&o.sum, &o.sum_back, &o.mom_u, &o.mom_v, &o.mom_u_back, &o.mom_v_back, &o.sq, &o.sq_back};
+  }
+  template <class Self>
+  static auto counters(Self& o) {
+    return std::array{&o.hits, &o.hits_back, &o.cand, &o.corrected};
+  }
+  // Adds another launch's output over the same tiles (a chunk of the rays), in float (x, y, z; w is 0).
+  EstimateOutput& operator+=(const EstimateOutput& o);
 };
 
 class Estimator {

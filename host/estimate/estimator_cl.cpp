@@ -122,21 +122,7 @@ class ClEstimator final : public Estimator {
       for (size_t i = 0; i < cells.size(); ++i)
         cells[i] = uint32_t(std::min<size_t>(len, b.cell_start[i] - std::min<size_t>(b.cell_start[i], base)));
       launch_chunk(t, b, base, len, chunked ? cells.data() : b.cell_start.data(), co);
-      for (size_t v = 0; v < n; ++v) {
-        out.sum[v].x += co.sum[v].x, out.sum[v].y += co.sum[v].y, out.sum[v].z += co.sum[v].z;
-        out.sum_back[v].x += co.sum_back[v].x, out.sum_back[v].y += co.sum_back[v].y;
-        out.sum_back[v].z += co.sum_back[v].z;
-        for (auto [o, c] : {std::pair{&out.mom_u, &co.mom_u}, std::pair{&out.mom_v, &co.mom_v},
-                            std::pair{&out.mom_u_back, &co.mom_u_back}, std::pair{&out.mom_v_back, &co.mom_v_back}})
-          (*o)[v].x += (*c)[v].x, (*o)[v].y += (*c)[v].y, (*o)[v].z += (*c)[v].z;
-        out.sq[v].x += co.sq[v].x, out.sq[v].y += co.sq[v].y, out.sq[v].z += co.sq[v].z;
-        out.sq_back[v].x += co.sq_back[v].x, out.sq_back[v].y += co.sq_back[v].y;
-        out.sq_back[v].z += co.sq_back[v].z;
-        out.hits[v] += co.hits[v];
-        out.hits_back[v] += co.hits_back[v];
-        out.cand[v] += co.cand[v];
-        out.corrected[v] += co.corrected[v];
-      }
+      out += co;
       if (p.progress) p.progress->add(std::max<size_t>(1, t.tile_count() * len / std::max<size_t>(total, 1)));
     }
     inputs_.clear();  // the in-place buffers must not outlive the host arrays they point into
@@ -266,9 +252,13 @@ class ClEstimator final : public Estimator {
     // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
     queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
                                 cl::NDRange(t.tile_size));
-    void* host[] = {co.sum.data(),        co.sum_back.data(),   co.mom_u.data(), co.mom_v.data(),
-                    co.mom_u_back.data(), co.mom_v_back.data(), co.sq.data(),    co.sq_back.data(),
-                    co.hits.data(),       co.hits_back.data(),  co.cand.data(),  co.corrected.data()};
+    // EstimateOutput's arrays are in the arguments' order (out_sum .. out_corrected).
+    const auto sums = EstimateOutput::sums(co);
+    const auto counts = EstimateOutput::counters(co);
+    static_assert(sums.size() == kOutHits - kOutSum && counts.size() == kOutCorrected - kOutHits + 1);
+    void* host[kOutCorrected - kOutSum + 1];
+    for (size_t k = 0; k < sums.size(); ++k) host[k] = sums[k]->data();
+    for (size_t k = 0; k < counts.size(); ++k) host[sums.size() + k] = counts[k]->data();
     for (int a = kOutSum; a <= kOutCorrected; ++a)
       queue_.enqueueReadBuffer(outputs_[a - kOutSum], a == kOutCorrected ? CL_TRUE : CL_FALSE, 0,
                                n * output_size(Arg(a)), host[a - kOutSum]);

@@ -52,9 +52,24 @@ class CpuEstimator final : public Estimator {
 }  // namespace
 
 void EstimateOutput::reset(size_t n) {
-  for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back})
-    assign_huge(*a, n, float4{0, 0, 0, 0});
-  for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint32_t(0));
+  for (auto* a : sums(*this)) assign_huge(*a, n, float4{0, 0, 0, 0});
+  for (auto* a : counters(*this)) assign_huge(*a, n, uint32_t(0));
+}
+
+EstimateOutput& EstimateOutput::operator+=(const EstimateOutput& o) {
+  const auto mine = sums(*this);
+  const auto theirs = sums(o);
+  for (size_t a = 0; a < mine.size(); ++a)
+    for (size_t v = 0; v < mine[a]->size(); ++v) {
+      float4& x = (*mine[a])[v];
+      const float4& y = (*theirs[a])[v];
+      x.x += y.x, x.y += y.y, x.z += y.z;
+    }
+  const auto mc = counters(*this);
+  const auto tc = counters(o);
+  for (size_t a = 0; a < mc.size(); ++a)
+    for (size_t v = 0; v < mc[a]->size(); ++v) (*mc[a])[v] += (*tc[a])[v];
+  return *this;
 }
 
 std::unique_ptr<Estimator> make_cpu_estimator() { return std::make_unique<CpuEstimator>(); }
