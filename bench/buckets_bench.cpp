@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
             VertexSums sums(m.size());
             est.add_pass(segs, sums, pc, "", {});
             uint64_t cand = 0, hits = 0;
-            for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.hits[v];
+            for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.front[v].hits;
             std::printf("%d,%d,%d,%g,%.2f,%d,%zu,%zu,%zu,%.3f,%.3f,%.3f,%.3f,%llu,%llu,%.4f\n", pm_eff, sl_eff, tile,
                         cs, est.frames().cell_aspect, pm == 0 && ca == 0.f ? 1 : 0, pc.binned_rays,
                         est.buckets().bytes(), est.tiles().entries.size(), pc.bucket_seconds, pc.pair_seconds,

@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
       described = true;
     }
     uint64_t cand = 0, hits = 0;
-    for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.hits[v];
+    for (size_t v = 0; v < sums.size(); ++v) cand += sums.cand[v], hits += sums.front[v].hits;
     std::printf("%-60s %10.3f %10.3f %14.3e %12.3e %10.4f %12llu %10llu\n", backend->name().c_str(), build, best,
                 cand / best, hits / best, double(hits) / double(cand), (unsigned long long)cand,
                 (unsigned long long)hits);

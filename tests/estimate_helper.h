@@ -69,15 +69,15 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
   PassCounters pc;
   de.add_pass(segs, sums, pc, "", {});
   PerVertex pv;
-  pv.hits.assign(sums.hits.begin(), sums.hits.end());
-  pv.hits_back.assign(sums.hits_back.begin(), sums.hits_back.end());
   pv.cand.assign(sums.cand.begin(), sums.cand.end());
-  pv.sum = sums.sum;
-  pv.sum_back = sums.sum_back;
-  pv.sq = sums.sq;
-  pv.sq_back = sums.sq_back;
-  pv.mom_u = sums.mom_u;
-  pv.mom_v = sums.mom_v;
+  for (const SideSums& f : sums.front) {
+    pv.hits.push_back(uint32_t(f.hits));
+    pv.sum.push_back(f.sum), pv.sq.push_back(f.sq), pv.mom_u.push_back(f.mom_u), pv.mom_v.push_back(f.mom_v);
+  }
+  for (const SideSums& b : sums.back) {
+    pv.hits_back.push_back(uint32_t(b.hits));
+    pv.sum_back.push_back(b.sum), pv.sq_back.push_back(b.sq);
+  }
   return pv;
 }
 

@@ -519,11 +519,9 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
     for (int side = 0; side < 2; ++side) {
       const C::SideResult& R = res[v].side[side];
       const C::Side& S = discs[v].side[side];
-      const uint64_t got_hits = side ? P.sums.hits_back[v] : P.sums.hits[v];
-      const auto& sum = side ? P.sums.sum_back[v] : P.sums.sum[v];
-      const auto& sq = side ? P.sums.sq_back[v] : P.sums.sq[v];
-      const auto& mu = side ? P.sums.mom_u_back[v] : P.sums.mom_u[v];
-      const auto& mv = side ? P.sums.mom_v_back[v] : P.sums.mom_v[v];
+      const SideSums& got_side = P.sums.side(v, side != 0);
+      const uint64_t got_hits = got_side.hits;
+      const auto &sum = got_side.sum, &sq = got_side.sq, &mu = got_side.mom_u, &mv = got_side.mom_v;
       hits += R.hits, ambiguous += R.ambiguous, mc_planes += R.mc_planes, concave_only += R.concave_only;
       capped += R.capped, by_t2 += R.blocked_by_t2, by_near += R.blocked_by_near;
       if (side) back_hits += R.hits;

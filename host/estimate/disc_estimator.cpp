@@ -83,21 +83,8 @@ void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounter
   c.estimate_seconds += since(t0);
   for (size_t i = 0; i < tiles_.order.size(); ++i) {
     const uint32_t v = tiles_.order[i];
-    sums.sum[v][0] += out_.sum[i].x, sums.sum[v][1] += out_.sum[i].y, sums.sum[v][2] += out_.sum[i].z;
-    sums.sum_back[v][0] += out_.sum_back[i].x, sums.sum_back[v][1] += out_.sum_back[i].y;
-    sums.sum_back[v][2] += out_.sum_back[i].z;
-    for (auto [dst, src] :
-         {std::pair{&sums.mom_u, &out_.mom_u}, std::pair{&sums.mom_v, &out_.mom_v},
-          std::pair{&sums.mom_u_back, &out_.mom_u_back}, std::pair{&sums.mom_v_back, &out_.mom_v_back}})
-      (*dst)[v][0] += (*src)[i].x, (*dst)[v][1] += (*src)[i].y, (*dst)[v][2] += (*src)[i].z;
-    sums.sq[v][0] += out_.sq[i].x, sums.sq[v][1] += out_.sq[i].y, sums.sq[v][2] += out_.sq[i].z;
-    sums.sq_back[v][0] += out_.sq_back[i].x, sums.sq_back[v][1] += out_.sq_back[i].y;
-    sums.sq_back[v][2] += out_.sq_back[i].z;
-    const float4 f = out_.sum[i], b = out_.sum_back[i];
-    const double fk[3] = {f.x, f.y, f.z}, bk[3] = {b.x, b.y, b.z};
-    for (int k = 0; k < 3; ++k) sums.pass_sq[v][k] += fk[k] * fk[k], sums.pass_sq_back[v][k] += bk[k] * bk[k];
-    sums.hits[v] += out_.hits[i];
-    sums.hits_back[v] += out_.hits_back[i];
+    sums.front[v] += out_.side(i, false);
+    sums.back[v] += out_.side(i, true);
     sums.cand[v] += out_.cand[i];
     sums.corrected[v] += out_.corrected[i];
   }

@@ -12,6 +12,7 @@
 #include <tpde/options.h>
 
 #include "estimate/buckets.h"
+#include "estimate/side_sums.h"
 #include "estimate/tiles.h"
 #include "estimate_vertex.h"
 
@@ -59,6 +60,9 @@ struct EstimateOutput {
   }
   // Adds another launch's output over the same tiles (a chunk of the rays), in float (x, y, z; w is 0).
   EstimateOutput& operator+=(const EstimateOutput& o);
+  // Vertex i's side (tile order) as the solve adds it up: the float sums widened to double, the
+  // pass's squared sum from them (estimator_cpu.cpp).
+  SideSums side(size_t i, bool back) const;
 };
 
 class Estimator {

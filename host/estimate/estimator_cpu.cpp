@@ -72,6 +72,12 @@ EstimateOutput& EstimateOutput::operator+=(const EstimateOutput& o) {
   return *this;
 }
 
+SideSums EstimateOutput::side(size_t i, bool back) const {
+  auto wide = [i](const std::vector<float4>& a) { return std::array<double, 3>{a[i].x, a[i].y, a[i].z}; };
+  return back ? SideSums::pass(wide(sum_back), wide(mom_u_back), wide(mom_v_back), wide(sq_back), hits_back[i])
+              : SideSums::pass(wide(sum), wide(mom_u), wide(mom_v), wide(sq), hits[i]);
+}
+
 std::unique_ptr<Estimator> make_cpu_estimator() { return std::make_unique<CpuEstimator>(); }
 
 std::unique_ptr<Estimator> make_estimator(const DeviceSpec& spec, uint64_t memory_budget) {

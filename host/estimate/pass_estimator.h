@@ -6,35 +6,55 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/huge_alloc.h"
 #include "common/progress.h"
+#include "estimate/side_sums.h"
 #include "trace/segment.h"
 
 namespace tpde {
 
-// Sums over the passes, per sample vertex.
+// Sums over the passes, per sample vertex: each side's (side_sums.h) and the vertex's counters.
 struct VertexSums {
-  std::vector<std::array<double, 3>> sum;       // power of the counted segments (or impacts), per channel
-  std::vector<std::array<double, 3>> sum_back;  // the same from the back (two-sided vertices)
-  // tpde's clipped sides: the sums times the crossing point's (u, v) / r (moment_fit.h)
-  std::vector<std::array<double, 3>> mom_u, mom_v, mom_u_back, mom_v_back;
-  std::vector<std::array<double, 3>> sq, sq_back;  // the sums of the squares of those powers (standard errors)
-  // Over the passes, the sum of the square of each pass's own sum: the spread between passes
-  // scrambled independently (solve/replicate_error.h).
-  std::vector<std::array<double, 3>> pass_sq, pass_sq_back;
-  std::vector<uint64_t> hits, hits_back;  // crossings (impacts) counted, front and back
-  std::vector<uint64_t> cand;             // segments (impacts) tested
-  std::vector<uint64_t> corrected;        // crossings that took the boundary correction's area
+  std::vector<SideSums> front, back;  // back: the crossings from behind (two-sided vertices)
+  std::vector<uint64_t> cand;         // segments (impacts) tested
+  std::vector<uint64_t> corrected;    // crossings that took the boundary correction's area
+  // Every array, in one order: what the constructor, the additions and the ranks' messages
+  // (solve/rank_split.cpp) go through, so that a new one is listed here alone.
+  auto arrays() { return std::tie(front, back, cand, corrected); }
+  auto arrays() const { return std::tie(front, back, cand, corrected); }
   // The arrays' storage advised to use huge pages (common/huge_alloc.h), because zeroing them would
   // otherwise fault them in 4 KiB at a time on one core.
   explicit VertexSums(size_t n = 0) {
-    for (auto* a : {&sum, &sum_back, &mom_u, &mom_v, &mom_u_back, &mom_v_back, &sq, &sq_back, &pass_sq, &pass_sq_back})
-      assign_huge(*a, n, {0, 0, 0});
-    for (auto* a : {&hits, &hits_back, &cand, &corrected}) assign_huge(*a, n, uint64_t(0));
+    std::apply([n](auto&... a) { (assign_huge(a, n), ...); }, arrays());
   }
-  size_t size() const { return sum.size(); }
+  size_t size() const { return front.size(); }
+  const SideSums& side(size_t v, bool back_side) const { return back_side ? back[v] : front[v]; }
+
+  // Adds `d` (as many vertices), vertex by vertex.
+  VertexSums& operator+=(const VertexSums& d) {
+    zip(d, [](auto& a, const auto& b) {
+      for (size_t v = 0; v < a.size(); ++v) a[v] += b[v];
+    });
+    return *this;
+  }
+  // Vertex j of `from` as vertex k.
+  void set_vertex(size_t k, const VertexSums& from, size_t j) {
+    zip(from, [&](auto& a, const auto& b) { a[k] = b[j]; });
+  }
+  // The vertices of `more` after these.
+  void append(const VertexSums& more) {
+    zip(more, [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); });
+  }
+
+ private:
+  // f(mine, theirs) for each pair of arrays.
+  template <class F>
+  void zip(const VertexSums& o, F&& f) {
+    std::apply([&](auto&... a) { std::apply([&](const auto&... b) { (f(a, b), ...); }, o.arrays()); }, arrays());
+  }
 };
 
 // What a pass cost and what it built.

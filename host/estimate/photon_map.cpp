@@ -120,15 +120,9 @@ void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCo
   const PhotonMapResult pm = photon_map_estimate(segs, mesh_, radius_, two_sided_);
   c.bucket_seconds += pm.build_seconds;
   c.estimate_seconds += pm.query_seconds;
-  for (size_t v = 0; v < mesh_.size(); ++v) {
-    for (int k = 0; k < 3; ++k) {
-      sums.sum[v][k] += pm.sum[v][k], sums.sum_back[v][k] += pm.sum_back[v][k];
-      sums.sq[v][k] += pm.sq[v][k], sums.sq_back[v][k] += pm.sq_back[v][k];
-      sums.pass_sq[v][k] += pm.sum[v][k] * pm.sum[v][k],
-          sums.pass_sq_back[v][k] += pm.sum_back[v][k] * pm.sum_back[v][k];
-    }
-    sums.hits[v] += pm.hits[v];
-    sums.hits_back[v] += pm.hits_back[v];
+  for (size_t v = 0; v < mesh_.size(); ++v) {  // no first moments: the photon map fits nothing
+    sums.front[v] += SideSums::pass(pm.sum[v], {}, {}, pm.sq[v], pm.hits[v]);
+    sums.back[v] += SideSums::pass(pm.sum_back[v], {}, {}, pm.sq_back[v], pm.hits_back[v]);
     sums.cand[v] += pm.cand[v];
   }
 }

@@ -31,12 +31,13 @@ constexpr uint64_t kDefaultTarget = uint64_t(1) << 30;
 // (2^64 photons) is refused rather than left to run for years.
 constexpr uint64_t kMostAutomaticPasses = uint64_t(1) << 16;
 
-// Per sample vertex while the passes run: VertexSums (two sides of 3 doubles of sums, 3 of squares,
-// 3 of squared pass sums and their two first moments, 4 counters: 272) and the back end's output (eight float4 and 4
-// counters: 144); on OpenCL also the chunk's copy of it (144), the device's output buffers (144)
-// and copies of the vertex inputs (two float4, a uint4: 48). With the crease correction, the fit
-// rows of both sides (48).
+// Per sample vertex while the passes run: VertexSums (two SideSums, each 3 doubles of sums, 3 of
+// squares, 3 of squared pass sums, 6 of their two first moments and a counter, then 2 counters: 272)
+// and the back end's output (eight float4 and 4 counters: 144); on OpenCL also the chunk's copy of
+// it (144), the device's output buffers (144) and copies of the vertex inputs (two float4, a uint4:
+// 48). With the crease correction, the fit rows of both sides (48).
 constexpr uint64_t kPassBytesPerVertex = 272 + 144 + 48, kClBytesPerVertex = 144 + 144 + 48;
+static_assert(2 * sizeof(SideSums) + 2 * sizeof(uint64_t) == 272, "VertexSums' bytes per vertex, above");
 // In rounds (--target-error, --time-limit), the irradiance and its standard error of both sides
 // (4 x 24), computed after each round for the error reached.
 constexpr uint64_t kRoundBytesPerVertex = 96;

@@ -1,11 +1,13 @@
 // The passes of a solve shared by ranks, and their merge on rank 0 in pass order (rank_split.h).
 // A slot's message from a rank: its counters since the last merge, its pass index + 1 (0: no pass in
-// this slot), then that pass's per-vertex arrays, as raw bytes.
+// this slot), then that pass's per-vertex arrays (VertexSums::arrays(), in their order), as raw bytes.
 #include "solve/rank_split.h"
 
 #include <cstring>
 #include <optional>
 #include <stdexcept>
+#include <tuple>
+#include <type_traits>
 
 namespace tpde {
 namespace {
@@ -14,6 +16,7 @@ using Bytes = std::vector<unsigned char>;
 
 template <class T>
 void put(Bytes& b, const std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
   const size_t at = b.size();
   b.resize(at + v.size() * sizeof(T));
   if (!v.empty()) std::memcpy(b.data() + at, v.data(), v.size() * sizeof(T));
@@ -21,6 +24,7 @@ void put(Bytes& b, const std::vector<T>& v) {
 
 template <class T>
 void take(const Bytes& b, size_t& at, std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
   const size_t n = v.size() * sizeof(T);
   if (at + n > b.size()) throw std::runtime_error("ranks: a pass's sums arrived truncated");
   if (n) std::memcpy(v.data(), b.data() + at, n);
@@ -40,20 +44,6 @@ std::vector<uint64_t*> counters(Stats& st, PassCounters& pc) {
           &st.second_hits_skipped,
           &pc.binned_rays,
           &pc.dropped_copies};
-}
-
-void add(VertexSums& to, const VertexSums& d) {
-  for (size_t v = 0; v < to.size(); ++v) {
-    for (int c = 0; c < 3; ++c) {
-      to.sum[v][c] += d.sum[v][c], to.sum_back[v][c] += d.sum_back[v][c];
-      to.sq[v][c] += d.sq[v][c], to.sq_back[v][c] += d.sq_back[v][c];
-      to.pass_sq[v][c] += d.pass_sq[v][c], to.pass_sq_back[v][c] += d.pass_sq_back[v][c];
-      to.mom_u[v][c] += d.mom_u[v][c], to.mom_v[v][c] += d.mom_v[v][c];
-      to.mom_u_back[v][c] += d.mom_u_back[v][c], to.mom_v_back[v][c] += d.mom_v_back[v][c];
-    }
-    to.hits[v] += d.hits[v], to.hits_back[v] += d.hits_back[v];
-    to.cand[v] += d.cand[v], to.corrected[v] += d.corrected[v];
-  }
 }
 
 }  // namespace
@@ -78,9 +68,7 @@ void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
   put(b, head);
   if (kept_) {
     const VertexSums& d = kept_->second;
-    put(b, d.sum), put(b, d.sum_back), put(b, d.sq), put(b, d.sq_back), put(b, d.pass_sq), put(b, d.pass_sq_back);
-    put(b, d.mom_u), put(b, d.mom_v), put(b, d.mom_u_back), put(b, d.mom_v_back);
-    put(b, d.hits), put(b, d.hits_back), put(b, d.cand), put(b, d.corrected);
+    std::apply([&](const auto&... a) { (put(b, a), ...); }, d.arrays());
     kept_.reset();  // its memory goes before the message is sent
   }
   if (rank_ == 0)
@@ -96,11 +84,8 @@ void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
     const uint64_t pass = theirs[cs.size()] - 1;
     if (last && pass <= *last) throw std::runtime_error("ranks: passes arrived out of order");
     last = pass;
-    take(r, at, d.sum), take(r, at, d.sum_back), take(r, at, d.sq), take(r, at, d.sq_back);
-    take(r, at, d.pass_sq), take(r, at, d.pass_sq_back);
-    take(r, at, d.mom_u), take(r, at, d.mom_v), take(r, at, d.mom_u_back), take(r, at, d.mom_v_back);
-    take(r, at, d.hits), take(r, at, d.hits_back), take(r, at, d.cand), take(r, at, d.corrected);
-    add(sums, d);
+    std::apply([&](auto&... a) { (take(r, at, a), ...); }, d.arrays());
+    sums += d;
   });
   for (size_t i = 0; i < cs.size(); ++i) counted_[i] = *cs[i];
 }

@@ -29,29 +29,6 @@ std::atomic<bool> keeps_segments{true};  // set_refine_keeps_segments
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Vertex j of `from` as vertex k of `to`.
-void copy_vertex_sums(const VertexSums& from, size_t j, VertexSums& to, size_t k) {
-  to.sum[k] = from.sum[j], to.sum_back[k] = from.sum_back[j];
-  to.mom_u[k] = from.mom_u[j], to.mom_v[k] = from.mom_v[j];
-  to.mom_u_back[k] = from.mom_u_back[j], to.mom_v_back[k] = from.mom_v_back[j];
-  to.sq[k] = from.sq[j], to.sq_back[k] = from.sq_back[j];
-  to.pass_sq[k] = from.pass_sq[j], to.pass_sq_back[k] = from.pass_sq_back[j];
-  to.hits[k] = from.hits[j], to.hits_back[k] = from.hits_back[j];
-  to.cand[k] = from.cand[j], to.corrected[k] = from.corrected[j];
-}
-
-// Appends the sums of vertices estimated after the first ones.
-void append_sums(VertexSums& all, const VertexSums& more) {
-  auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
-  cat(all.sum, more.sum), cat(all.sum_back, more.sum_back);
-  cat(all.mom_u, more.mom_u), cat(all.mom_v, more.mom_v), cat(all.mom_u_back, more.mom_u_back);
-  cat(all.mom_v_back, more.mom_v_back);
-  cat(all.sq, more.sq), cat(all.sq_back, more.sq_back);
-  cat(all.pass_sq, more.pass_sq), cat(all.pass_sq_back, more.pass_sq_back);
-  cat(all.hits, more.hits), cat(all.hits_back, more.hits_back), cat(all.cand, more.cand);
-  cat(all.corrected, more.corrected);
-}
-
 constexpr uint64_t kDefaultMaxVertices = 500000;
 
 // The buckets of a round, unless --patches or --slabs say otherwise: a round's discs are few (its
@@ -345,7 +322,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       if (!est_sides.fit.empty()) round_sides.fit.assign(n_new, {0, 0, 0}), round_sides.fit_back = round_sides.fit;
       for (size_t j = 0; j < ids.size(); ++j) {
         const size_t k = ids[j] - first;
-        copy_vertex_sums(part, j, more, k);
+        more.set_vertex(k, part, j);
         round_sides.area[k] = est_sides.area[j], round_sides.area_back[k] = est_sides.area_back[j];
         if (!est_sides.fit.empty())
           round_sides.fit[k] = est_sides.fit[j], round_sides.fit_back[k] = est_sides.fit_back[j];
@@ -388,7 +365,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
         }
       }
     }
-    append_sums(sums, more);
+    sums.append(more);
     sides.append(round_sides);
     ++st.refine_rounds;
     run_eta().round_done(n_new);

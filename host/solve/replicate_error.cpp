@@ -18,9 +18,8 @@ SpreadFactors spread_factors(const VertexSums& sums, const VertexRings& rings, u
   std::vector<double> spread(2 * nv), independent(2 * nv);
   for (size_t v = 0; v < nv; ++v)
     for (int side = 0; side < 2; ++side) {
-      const auto& s = side ? sums.sum_back[v] : sums.sum[v];
-      const auto& q = side ? sums.sq_back[v] : sums.sq[v];
-      const auto& p = side ? sums.pass_sq_back[v] : sums.pass_sq[v];
+      const SideSums& x = sums.side(v, side != 0);
+      const auto &s = x.sum, &q = x.sq, &p = x.pass_sq;
       double a = 0, b = 0;
       for (int c = 0; c < 3; ++c) {
         a += std::max(0.0, k / (k - 1) * (p[c] - s[c] * s[c] / k));

@@ -102,8 +102,8 @@ void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st) {
   st.slabs = pc.slabs;
   st.cell_aspect = pc.cell_aspect;
   for (size_t v = 0; v < sums.size(); ++v) {
-    st.hits += sums.hits[v] + sums.hits_back[v];
-    st.back_hits += sums.hits_back[v];
+    st.hits += sums.front[v].hits + sums.back[v].hits;
+    st.back_hits += sums.back[v].hits;
     st.candidates += sums.cand[v];
     st.boundary_corrected += sums.corrected[v];
   }

@@ -88,10 +88,10 @@ inline void vertex_irradiance(const VertexSums& sums, const DiscSides& d, size_t
   const float r = d.radius[v];
   const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
   const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
+  const SideSums &f = sums.front[v], &b = sums.back[v];
   for (int c = 0; c < 3; ++c) {
-    front[c] = side_irradiance(sums.sum[v][c], sums.mom_u[v][c], sums.mom_v[v][c], fit, power, d.area[v], r);
-    back[c] = side_irradiance(sums.sum_back[v][c], sums.mom_u_back[v][c], sums.mom_v_back[v][c], fit_back, power,
-                              d.area_back[v], r);
+    front[c] = side_irradiance(f.sum[c], f.mom_u[c], f.mom_v[c], fit, power, d.area[v], r);
+    back[c] = side_irradiance(b.sum[c], b.mom_u[c], b.mom_v[c], fit_back, power, d.area_back[v], r);
   }
 }
 
@@ -105,9 +105,10 @@ inline void vertex_stderr(const VertexSums& sums, const DiscSides& d, size_t v, 
   const float r = d.radius[v];
   const std::array<double, 3>* fit = d.fit.empty() ? nullptr : &d.fit[v];
   const std::array<double, 3>* fit_back = d.fit_back.empty() ? nullptr : &d.fit_back[v];
+  const SideSums &f = sums.front[v], &b = sums.back[v];
   for (int c = 0; c < 3; ++c) {
-    front[c] = side_stderr(sums.sum[v][c], sums.sq[v][c], fit, power, d.area[v], r, n);
-    back[c] = side_stderr(sums.sum_back[v][c], sums.sq_back[v][c], fit_back, power, d.area_back[v], r, n);
+    front[c] = side_stderr(f.sum[c], f.sq[c], fit, power, d.area[v], r, n);
+    back[c] = side_stderr(b.sum[c], b.sq[c], fit_back, power, d.area_back[v], r, n);
   }
 }
 
@@ -120,8 +121,8 @@ inline std::array<double, 3> unseen_weight(const VertexSums& sums) {
   std::array<double, 3> w{0, 0, 0};
   uint64_t hits = 0;
   for (size_t v = 0; v < sums.size(); ++v) {
-    hits += sums.hits[v] + sums.hits_back[v];
-    for (int c = 0; c < 3; ++c) w[c] += sums.sum[v][c] + sums.sum_back[v][c];
+    hits += sums.front[v].hits + sums.back[v].hits;
+    for (int c = 0; c < 3; ++c) w[c] += sums.front[v].sum[c] + sums.back[v].sum[c];
   }
   for (double& x : w) x = hits ? 1.15 * x / double(hits) : 0.0;
   return w;
@@ -138,9 +139,9 @@ inline void unseen_stderr(const VertexSums& sums, const DiscSides& d, size_t v, 
   const bool given = d.is_given(v);
   auto zero = [](const std::array<double, 3>& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; };
   const double whole = M_PI * double(d.radius[v]) * double(d.radius[v]);
-  const bool front_unseen = given ? zero(d.given_e[v]) && zero(d.given_se[v]) : sums.hits[v] == 0;
+  const bool front_unseen = given ? zero(d.given_e[v]) && zero(d.given_se[v]) : sums.front[v].hits == 0;
   const bool back_unseen =
-      back_estimated && (given ? zero(d.given_e_back[v]) && zero(d.given_se_back[v]) : sums.hits_back[v] == 0);
+      back_estimated && (given ? zero(d.given_e_back[v]) && zero(d.given_se_back[v]) : sums.back[v].hits == 0);
   for (int c = 0; c < 3; ++c) {
     if (front_unseen) front[c] = unseen[c] * power / (given ? whole : double(d.area[v]));
     if (back_unseen) back[c] = unseen[c] * power / (given ? whole : double(d.area_back[v]));

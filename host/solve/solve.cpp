@@ -383,8 +383,7 @@ double photon_free_error(const Solution& sol, const DirectSides* direct) {
 
 uint64_t crossings(const VertexSums& sums) {
   uint64_t n = 0;
-  for (const uint64_t h : sums.hits) n += h;
-  for (const uint64_t h : sums.hits_back) n += h;
+  for (size_t v = 0; v < sums.size(); ++v) n += sums.front[v].hits + sums.back[v].hits;
   return n;
 }
 
@@ -408,8 +407,8 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
   for (auto* q : {&sol.radiosity, &sol.radiosity_back}) q->resize(nv);
-  sol.hits = sums.hits;
-  sol.hits_back = sums.hits_back;
+  sol.hits.resize(sums.size()), sol.hits_back.resize(sums.size());
+  for (size_t v = 0; v < sums.size(); ++v) sol.hits[v] = sums.front[v].hits, sol.hits_back[v] = sums.back[v].hits;
   for (const auto* f : {&sides.fit, &sides.fit_back})
     for (const auto& row : *f) sol.stats.fitted_vertices += row[0] > 0;
   // Clipped sides the fit left to the plain estimate (a free region too small or too irregular

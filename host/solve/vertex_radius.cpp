@@ -93,15 +93,15 @@ struct Ring {
 Ring ring_test(const PilotSums& wide, const PilotSums& inner, size_t v) {
   Ring g;
   // The lit side, and on it the brightest channel.
-  const bool back = luminance(wide.sums.sum_back[v]) > luminance(wide.sums.sum[v]);
-  const auto& s1 = back ? wide.sums.sum_back[v] : wide.sums.sum[v];
-  const auto& q1 = back ? wide.sums.sq_back[v] : wide.sums.sq[v];
-  const auto& s2 = back ? inner.sums.sum_back[v] : inner.sums.sum[v];
+  const bool back = luminance(wide.sums.back[v].sum) > luminance(wide.sums.front[v].sum);
+  const SideSums& w = wide.sums.side(v, back);
+  const auto &s1 = w.sum, &q1 = w.sq;
+  const auto& s2 = inner.sums.side(v, back).sum;
   const double a1 = back ? wide.area_back[v] : wide.area[v], a2 = back ? inner.area_back[v] : inner.area[v];
   const int c = int(std::max_element(s1.begin(), s1.end()) - s1.begin());
   if (!(s1[c] > 0) || !(a1 > a2)) return g;
   g.v = q1[c] / (s1[c] * s1[c]);
-  g.hits = back ? wide.sums.hits_back[v] : wide.sums.hits[v];
+  g.hits = w.hits;
   // The means of the inner region and of the annulus around it, relative to the whole's.
   const double e = s1[c] / a1, e_in = s2[c] / a2, e_out = (s1[c] - s2[c]) / (a1 - a2);
   g.beta = (e_out - e_in) / e;
