@@ -52,16 +52,16 @@ double t_bound(size_t n) {
 }  // namespace
 
 // Every field of Options, so that a default changed in one place and not the other fails here.
-// tpde-cl refines (Options keeps a library caller's mesh as given) and prints progress lines.
+// Both refine; tpde-cl prints progress lines.
 TEST(Defaults, LibraryOptionsAreTheCliDefaults) {
   const Options lib;
   const Options cli = cli_options({});
   EXPECT_EQ(cli.refine, Refine::Auto);
-  EXPECT_EQ(lib.refine, Refine::None);
+  EXPECT_EQ(lib.refine, cli.refine);
   EXPECT_TRUE(cli.progress);
   EXPECT_FALSE(lib.progress);
   EXPECT_FALSE(cli_options({"-q"}).progress);
-  EXPECT_EQ(cli_options({"--refine", "none"}).refine, lib.refine);
+  EXPECT_EQ(cli_options({"--refine", "none"}).refine, Refine::None);
   EXPECT_EQ(cli.device, lib.device);
   EXPECT_EQ(cli.estimator, lib.estimator);
   EXPECT_EQ(cli.photons, lib.photons);

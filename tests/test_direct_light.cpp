@@ -31,6 +31,7 @@ Options rays_options(const std::string& device) {
   o.photons = 200000;
   o.radius = 0.05;
   o.direct = Direct::Rays;
+  o.refine = Refine::None;  // the shadow rays at the mesh as written (test_defaults.cpp: refined)
   return o;
 }
 

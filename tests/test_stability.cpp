@@ -164,6 +164,7 @@ TEST(Stability, ASmallObjectOverAHugePlaneIsSeen) {
   const LoadResult lr = load_obj(test::write_file(dir / "h.obj", o.str()));
   Options opt;
   opt.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  opt.refine = Refine::None;     // at the 25 vertices as written
   opt.device = DeviceSpec::parse("cpu");
   opt.photons = 200000;
   opt.radius = 0.001;

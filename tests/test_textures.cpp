@@ -167,6 +167,7 @@ TEST(Textures, RadiosityUsesTheTextureAveragedAroundEachVertex) {
   LoadResult lr = load_obj((dir / "f.obj").string());
   Options o;
   o.direct = Direct::Photons;  // the disc estimator alone, every bounce
+  o.refine = Refine::None;     // the texture's average at the vertices as written
   o.device = DeviceSpec::parse("cpu");
   o.photons = 50000;
   const Solution sol = solve(lr.scene, o);

@@ -64,8 +64,8 @@ inline float3 random_unit(std::mt19937& g) {
 }
 
 // Loads an OBJ and solves it on the CPU with the given photons and radius (tweak adjusts the
-// other options), every bounce from the discs (--direct photons): the exact-scene checks count
-// the disc estimator's crossings against the photon counts.
+// other options), every bounce from the discs (--direct photons), on the mesh as written: the
+// exact-scene checks count the disc estimator's crossings against the photon counts.
 inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius, void (*tweak)(Options&) = nullptr,
                           int passes = 1) {
   LoadResult lr = load_obj(obj);
@@ -75,6 +75,7 @@ inline Solution solve_obj(const std::string& obj, uint64_t photons, float radius
   o.radius = radius;
   o.passes = passes;
   o.direct = Direct::Photons;
+  o.refine = Refine::None;  // the exact answers are of the mesh as written
   if (tweak) tweak(o);
   return solve(lr.scene, o);
 }

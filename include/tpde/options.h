@@ -85,11 +85,11 @@ struct Options {
   // of the same seed, each round in `passes` passes), until the error of error_summary (solution.h)
   // is at most target_error, or another round would end after time_limit seconds from the start of
   // the solve, or the photon index would pass 2^64 - 1. 0: off.
-  double target_error = 0;       // a relative standard error (0: off)
-  double time_limit = 0;         // seconds (0: off)
-  double max_edge = 0;           // 0: no refinement
-  Refine refine = Refine::None;  // the library keeps the mesh as loaded; tpde-cl defaults to Auto
-  uint64_t max_vertices = 0;     // Auto's budget of sample vertices (0: 500,000, or what the memory holds)
+  double target_error = 0;  // a relative standard error (0: off)
+  double time_limit = 0;    // seconds (0: off)
+  double max_edge = 0;      // 0: no refinement
+  Refine refine = Refine::Auto;
+  uint64_t max_vertices = 0;  // Auto's budget of sample vertices (0: 500,000, or what the memory holds)
   double crease_degrees = 30;
   uint64_t max_bounces = 64;
   Direct direct = Direct::Rays;
