@@ -246,7 +246,6 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
       }
     }
     for (int c = 0; c < 3; ++c) s.sum[size_t(rep)][size_t(c)] += e[size_t(c)];
-    s.lit += e[0] > 0 || e[1] > 0 || e[2] > 0;
   }
   s.n = to;
 }
@@ -320,28 +319,12 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
     }
     prog.add(1);
   });
-  // A side none of whose samples found light reads 0 with no spread, yet light that few of its
-  // samples would find can be there: its bar is 1.15 lit samples (the one-sided 68% Poisson bound
-  // of a count of 0) of the mean lit sample of this object's estimates so far, over its samples.
-  // Zero where no sample has found light.
-  for (const std::vector<Side>* sides : {&front, &back})
-    for (const Side& s : *sides) {
-      lit_samples_ += s.lit;
-      for (int c = 0; c < 3; ++c)
-        for (int j = 0; j < kReplicates; ++j) lit_sum_[size_t(c)] += s.sum[size_t(j)][size_t(c)];
-    }
-  auto bar = [&](const Side& s) {
-    if (s.lit > 0 || s.n == 0 || lit_samples_ == 0) return stderr_of(s);
-    std::array<double, 3> se{0, 0, 0};
-    for (int c = 0; c < 3; ++c) se[size_t(c)] = 1.15 * lit_sum_[size_t(c)] / double(lit_samples_) / double(s.n);
-    return se;
-  };
   DirectSides out;
   out.e.resize(n), out.e_back.resize(n), out.se.resize(n), out.se_back.resize(n);
   out.samples.resize(n), out.samples_back.resize(n);
   for (size_t k = 0; k < n; ++k) {
-    out.e[k] = mean(front[k]), out.se[k] = bar(front[k]), out.samples[k] = front[k].n;
-    out.e_back[k] = mean(back[k]), out.se_back[k] = bar(back[k]), out.samples_back[k] = back[k].n;
+    out.e[k] = mean(front[k]), out.se[k] = stderr_of(front[k]), out.samples[k] = front[k].n;
+    out.e_back[k] = mean(back[k]), out.se_back[k] = stderr_of(back[k]), out.samples_back[k] = back[k].n;
   }
   return out;
 }

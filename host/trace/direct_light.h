@@ -57,8 +57,7 @@ class DirectLight {
   DirectLight(const Scene& scene, const DistantLights& lights, bool two_sided_emitters, uint64_t seed,
               const DirectSampling& sampling, float crease_degrees);
   // Vertices [first, m.size()) of m; two_sided[k] for vertex first + k says whether its back is
-  // estimated. Progress ("shadow rays", two steps a vertex) goes to `progress`. Not to be called
-  // concurrently: each call adds its lit samples to the object's (a dark side's bar reads them).
+  // estimated. Progress ("shadow rays", two steps a vertex) goes to `progress`.
   DirectSides estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided,
                        ProgressSink progress = {}) const;
   uint64_t rays() const { return rays_.load(); }
@@ -71,7 +70,6 @@ class DirectLight {
   struct Side {
     std::array<std::array<double, 3>, kReplicates> sum{};
     uint32_t n = 0;
-    uint32_t lit = 0;  // samples that found light (for the bar of a side none did: estimate)
   };
   // Samples [from, to) of side `side` of vertex v at (x, n).
   // x is the rays' start (surface_start.h), n the side's normal.
@@ -105,9 +103,6 @@ class DirectLight {
   double total_ = 0;
   float cos_sun_ = 1.f, cos_crease_ = 0.f;
   mutable std::atomic<uint64_t> rays_{0};
-  // The lit samples of the estimates so far and their sum (the bar of a side no sample lit).
-  mutable uint64_t lit_samples_ = 0;
-  mutable std::array<double, 3> lit_sum_{0, 0, 0};
 };
 
 }  // namespace tpde
