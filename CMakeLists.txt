@@ -107,7 +107,7 @@ add_library(tpde STATIC
   host/common/isa_clones.cpp
   host/scene/input_error.cpp
   host/scene/text_file.cpp
-  host/scene/obj_prescan.cpp
+  host/scene/obj_parser.cpp
   host/scene/mtl_reader.cpp
   host/scene/obj_loader.cpp
   host/scene/gltf_loader.cpp

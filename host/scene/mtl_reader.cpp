@@ -63,20 +63,22 @@ std::string prescan_mtl(const std::string& file, const std::string& text,
   return out;
 }
 
-bool MtlReader::operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
-                           std::map<std::string, int>* index, std::string* warn, std::string* err) {
+bool MtlReader::load(const std::string& name) {
   namespace fs = std::filesystem;
   const std::string file = (dir_ / name).string();
   std::error_code ec;
-  if (!fs::exists(file, ec) || fs::is_directory(file, ec)) {
-    missing.insert(name);
-    if (warn) *warn += "material file '" + name + "' not found\n";
-    return false;
-  }
+  if (!fs::exists(file, ec) || fs::is_directory(file, ec)) return false;
   read.push_back(file);
   std::istringstream in(prescan_mtl(file, read_text_file(file), defined_at));
-  tinyobj::LoadMtl(index, materials, &in, warn, err);
+  std::string warn, err;
+  tinyobj::LoadMtl(&index_, &materials, &in, &warn, &err);
+  warnings += warn;
   return true;
+}
+
+int32_t MtlReader::find(const std::string& material) const {
+  const auto it = index_.find(material);
+  return it == index_.end() ? -1 : it->second;
 }
 
 }  // namespace tpde

@@ -1,5 +1,5 @@
-// The MTL files of an OBJ, for tinyobjloader: each read once (text_file.h), relative to the OBJ's
-// folder, and pre-scanned before tinyobjloader parses it. The pre-scan refuses, naming the MTL
+// The MTL files of an OBJ, read as its `mtllib` lines name them: each once (text_file.h), relative
+// to the OBJ's folder, pre-scanned, then parsed by tinyobjloader's LoadMtl. The pre-scan refuses, naming the MTL
 // line, what tinyobjloader would read as 0 or as an infinity (`Ke 1 nan 1`, `Kd inf`,
 // `Kd spectral f.rfl`), reflectances outside [0, 1] and radiances the float outputs cannot hold;
 // it expands the one-number form `Kd 0.5` to `Kd 0.5 0.5 0.5` as the MTL format defines it
@@ -9,7 +9,6 @@
 
 #include <filesystem>
 #include <map>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,18 +23,23 @@ constexpr double kMaxRadiance = 1e38;
 std::string prescan_mtl(const std::string& file, const std::string& text,
                         std::map<std::string, std::pair<std::string, long>>& defined_at);
 
-class MtlReader final : public tinyobj::MaterialReader {
+class MtlReader {
  public:
   explicit MtlReader(std::filesystem::path dir) : dir_(std::move(dir)) {}
-  bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
-                  std::map<std::string, int>* index, std::string* warn, std::string* err) override;
+  // Adds the materials of the MTL file `name`; false, reading nothing, when there is no such file.
+  // A material defined again keeps its first definition's index (as in LoadMtl).
+  bool load(const std::string& name);
+  // The index in `materials` of the material named, or -1 when no file read so far defines it.
+  int32_t find(const std::string& material) const;
 
+  std::vector<tinyobj::material_t> materials;                      // in the order defined
   std::map<std::string, std::pair<std::string, long>> defined_at;  // material -> (MTL file, line)
-  std::set<std::string> missing;                                   // mtllib names not found
   std::vector<std::string> read;                                   // MTL files read, in order
+  std::string warnings;                                            // LoadMtl's, a line each
 
  private:
   std::filesystem::path dir_;
+  std::map<std::string, int> index_;
 };
 
 }  // namespace tpde

@@ -1,8 +1,7 @@
-// OBJ/MTL loading as a sequence of named stages. Each input is read once (text_file.h); the
-// pre-scans of the OBJ text (obj_prescan.h) and of each MTL text (mtl_reader.h) refuse, naming the
-// line, what tinyobjloader would read silently but wrongly, and keep the coordinates in double
-// precision; tinyobjloader then parses the same text (negative indices, polygons, groups,
-// materials), and the result becomes a Scene holding the vertices its faces use, recentred.
+// OBJ/MTL loading as a sequence of named stages. Each input is read once (text_file.h); the OBJ
+// parser (obj_parser.h) reads the OBJ text, refusing what would make the scene wrong with its line,
+// and reads each MTL file its `mtllib` lines name through MtlReader (mtl_reader.h: a pre-scan, then
+// tinyobjloader's LoadMtl); the result becomes a Scene holding the vertices its faces use, recentred.
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
@@ -19,7 +18,7 @@
 #include <tpde/output.h>
 
 #include "scene/mtl_reader.h"
-#include "scene/obj_prescan.h"
+#include "scene/obj_parser.h"
 #include "scene/text_file.h"
 #include "scene/texture.h"
 
@@ -28,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// (stage 1, the pre-scan, is obj_prescan.cpp)
+// (stage 1, the parse, is obj_parser.cpp)
 
 std::string short_number(double x) {
   char b[32];
@@ -36,31 +35,12 @@ std::string short_number(double x) {
   return b;
 }
 
-// ---- stage 2: tinyobjloader over the same text ----------------------------------------------
+// ---- stage 2: the MTL files' warnings -------------------------------------------------------
 
-struct ParsedObj {
-  tinyobj::attrib_t attrib;
-  std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> materials;
-};
-
-ParsedObj parse_obj(const std::string& path, const std::string& text, MtlReader& mtl,
-                    std::vector<std::string>& warnings) {
-  ParsedObj p;
-  std::string warn, err;
-  std::istringstream in(text);
-  // Polygons are fanned in build_meshes, from their indices alone: tinyobjloader's triangulation
-  // looks at float coordinates and could split a quad differently once the scene is moved or scaled.
-  const bool ok = tinyobj::LoadObj(&p.attrib, &p.shapes, &p.materials, &warn, &err, &in, &mtl,
-                                   /*triangulate=*/false, /*default_vcols_fallback=*/false);
-  if (!ok) {
-    while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
-    std::replace(err.begin(), err.end(), '\n', ' ');
-    throw InputError(path, 0, err.empty() ? "cannot parse" : err);
-  }
-  // tinyobjloader repeats "Both `d` and `Tr` parameters defined for ..." per material: once, with
-  // the count and the materials.
-  std::istringstream w(warn);
+// tinyobjloader's LoadMtl repeats "Both `d` and `Tr` parameters defined for ..." per material: once,
+// with the count and the materials.
+void mtl_warnings(const std::string& path, const MtlReader& mtl, std::vector<std::string>& warnings) {
+  std::istringstream w(mtl.warnings);
   std::string l, both;
   int both_count = 0;
   while (std::getline(w, l)) {
@@ -76,7 +56,6 @@ ParsedObj parse_obj(const std::string& path, const std::string& text, MtlReader&
   if (both_count)
     warnings.push_back(path + ": " + std::to_string(both_count) + " material" +
                        (both_count > 1 ? "s define" : " defines") + " both `d` and `Tr`; `d` is used (" + both + ")");
-  return p;
 }
 
 // ---- stage 3: materials ---------------------------------------------------------------------
@@ -157,11 +136,11 @@ std::string reading_of(const tinyobj::material_t& m, const Material& mat) {
 // a fraction 1 - d passes (dissolve), and of the rest, Tf passes where illum says transparent;
 // what does not pass reflects by Kd (or map_Kd, which replaces Kd). Terms a diffuse solver does
 // not use are named once in a warning.
-void convert_materials(const std::string& path, const ParsedObj& p, const MtlReader& mtl, Scene& s,
-                       std::vector<std::string>& warnings, std::vector<std::string>& inputs) {
+void convert_materials(const std::string& path, const MtlReader& mtl, Scene& s, std::vector<std::string>& warnings,
+                       std::vector<std::string>& inputs) {
   std::set<std::string> ignored;
   TextureTable textures(s, warnings, inputs);
-  for (const tinyobj::material_t& m : p.materials) {
+  for (const tinyobj::material_t& m : mtl.materials) {
     Material mat;
     mat.name = m.name;
     const auto it = mtl.defined_at.find(m.name);
@@ -204,63 +183,45 @@ void convert_materials(const std::string& path, const ParsedObj& p, const MtlRea
 
 // ---- stage 4: meshes ------------------------------------------------------------------------
 
-// One mesh per OBJ object/group (tinyobjloader's shape) and material: files such as the McGuire
-// Cornell box mark objects by `usemtl` and put `g` after the faces it names. Each polygon is
-// fanned (v0, vk, vk+1) with its material. A face's corner count comes from the pre-scan when it
-// is 256 or more (tinyobjloader keeps it modulo 256); triangle indices are the OBJ's vertices.
-void build_meshes(const std::string& path, const ObjPrescan& pre, const ParsedObj& p, Scene& s,
-                  std::vector<std::string>& warnings) {
+// One mesh per OBJ group and material: files such as the McGuire Cornell box mark objects by
+// `usemtl` and put `g` after the faces it names. Each polygon is fanned (v0, vk, vk+1) with its
+// material, from its indices alone (a split chosen by coordinates could change once the scene is
+// moved or scaled); triangle indices are the OBJ's vertices.
+void build_meshes(const std::string& path, const ObjFile& obj, Scene& s, std::vector<std::string>& warnings) {
   const uint32_t default_mat = static_cast<uint32_t>(s.materials.size());
-  const size_t nv = pre.xyz.size() / 3, nn = pre.nxyz.size() / 3;
-  if (p.attrib.vertices.size() != 3 * nv || p.attrib.normals.size() != 3 * nn)
-    throw InputError(path, 0, "the OBJ parser and the pre-scan disagree about the number of vertices or normals");
-  s.texcoords.resize(p.attrib.texcoords.size() / 2);
-  for (size_t i = 0; i < s.texcoords.size(); ++i)
-    s.texcoords[i] = float2{float(p.attrib.texcoords[2 * i]), float(p.attrib.texcoords[2 * i + 1])};
+  s.texcoords = obj.texcoords;
   bool used_default = false;
-  uint64_t face = 0;  // faces in file order, over all shapes
-  for (const tinyobj::shape_t& sh : p.shapes) {
-    std::vector<tinyobj::index_t> idx;
+  for (const ObjGroup& g : obj.groups) {
+    std::vector<ObjCorner> idx;
     std::vector<uint32_t> mat_of;
     size_t at = 0;
-    for (size_t f = 0; f < sh.mesh.num_face_vertices.size(); ++f, ++face) {
-      const auto big = pre.big_faces.find(face);
-      const size_t nv_f = big != pre.big_faces.end() ? big->second : sh.mesh.num_face_vertices[f];
-      if (nv_f % 256 != sh.mesh.num_face_vertices[f] || at + nv_f > sh.mesh.indices.size())
-        throw InputError(path, 0, "the OBJ parser and the pre-scan disagree about face " + std::to_string(face + 1));
-      int mid = f < sh.mesh.material_ids.size() ? sh.mesh.material_ids[f] : -1;
-      if (mid < 0 || mid >= int(default_mat)) mid = int(default_mat), used_default = true;
-      for (size_t k = 1; k + 1 < nv_f; ++k) {
-        idx.push_back(sh.mesh.indices[at]);
-        idx.push_back(sh.mesh.indices[at + k]);
-        idx.push_back(sh.mesh.indices[at + k + 1]);
+    for (size_t f = 0; f < g.sizes.size(); ++f) {
+      int32_t mid = g.materials[f];
+      if (mid < 0) mid = int32_t(default_mat), used_default = true;
+      for (size_t k = 1; k + 1 < g.sizes[f]; ++k) {
+        idx.push_back(g.corners[at]);
+        idx.push_back(g.corners[at + k]);
+        idx.push_back(g.corners[at + k + 1]);
         mat_of.push_back(uint32_t(mid));
       }
-      at += nv_f;
+      at += g.sizes[f];
     }
-    if (at != sh.mesh.indices.size())
-      throw InputError(path, 0, "the OBJ parser and the pre-scan disagree about the corners of '" + sh.name + "'");
     std::vector<uint32_t> order;  // materials in order of first appearance
     for (uint32_t m : mat_of)
       if (std::find(order.begin(), order.end(), m) == order.end()) order.push_back(m);
     for (uint32_t mat : order) {
       Mesh mesh;
-      mesh.name = sh.name.empty() ? "mesh" + std::to_string(s.meshes.size()) : sh.name;
+      mesh.name = g.name.empty() ? "mesh" + std::to_string(s.meshes.size()) : g.name;
       if (order.size() > 1) mesh.name += ":" + (mat < default_mat ? s.materials[mat].name : std::string("(default)"));
       mesh.first_tri = static_cast<uint32_t>(s.triangles.size());
       const uint32_t mesh_id = static_cast<uint32_t>(s.meshes.size());
       for (size_t f = 0; f < mat_of.size(); ++f) {
         if (mat_of[f] != mat) continue;
         Triangle t;
-        for (int k = 0; k < 3; ++k) {
-          const int vi = idx[3 * f + k].vertex_index, ni = idx[3 * f + k].normal_index;
-          const int ti = idx[3 * f + k].texcoord_index;
-          // The pre-scan checked every index; this guards against what the parser makes of
-          // corners it half-understands (a fuzzed "2//" gives a normal index with no normals).
-          if (vi < 0 || size_t(vi) >= nv) throw InputError(path, 0, "a face refers to a vertex that does not exist");
-          t.v[k] = static_cast<uint32_t>(vi);
-          t.n[k] = ni >= 0 && size_t(ni) < nn ? ni : -1;
-          t.t[k] = ti >= 0 && size_t(ti) < s.texcoords.size() ? ti : -1;
+        for (int k = 0; k < 3; ++k) {  // the parser checked every index
+          t.v[k] = idx[3 * f + k].v;
+          t.n[k] = idx[3 * f + k].vn;
+          t.t[k] = idx[3 * f + k].vt;
         }
         t.material = mat;
         t.mesh = mesh_id;
@@ -270,9 +231,6 @@ void build_meshes(const std::string& path, const ObjPrescan& pre, const ParsedOb
       s.meshes.push_back(mesh);
     }
   }
-  if (face != pre.faces)
-    throw InputError(
-        path, 0, "the OBJ parser read " + std::to_string(face) + " faces, the pre-scan " + std::to_string(pre.faces));
   if (used_default) {
     Material m;
     m.name = "(default)";
@@ -294,8 +252,8 @@ constexpr double kMinExtent = 1e-18;
 // The vertices the faces use become the scene's positions, in order of their OBJ index, relative
 // to the centre of their bounding box; the centre and the bounding radius are theirs, so that a
 // vertex no face names cannot move the scene or its tolerances. Triangles are renumbered.
-void recentre_positions(const std::string& path, const std::string& text, const ObjPrescan& pre, Scene& s) {
-  const size_t nv = pre.xyz.size() / 3;
+void recentre_positions(const std::string& path, const std::string& text, const ObjFile& obj, Scene& s) {
+  const size_t nv = obj.xyz.size() / 3;
   std::vector<uint32_t> remap(nv, UINT32_MAX);
   for (const Triangle& t : s.triangles)
     for (uint32_t v : t.v) remap[v] = 0;
@@ -305,8 +263,8 @@ void recentre_positions(const std::string& path, const std::string& text, const 
     if (remap[i] == UINT32_MAX) continue;
     remap[i] = used++;
     for (int c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], pre.xyz[3 * i + c]);
-      hi[c] = std::max(hi[c], pre.xyz[3 * i + c]);
+      lo[c] = std::min(lo[c], obj.xyz[3 * i + c]);
+      hi[c] = std::max(hi[c], obj.xyz[3 * i + c]);
     }
   }
   for (int c = 0; c < 3; ++c) s.offset[c] = used ? 0.5 * (lo[c] + hi[c]) : 0.0;
@@ -316,7 +274,7 @@ void recentre_positions(const std::string& path, const std::string& text, const 
     if (remap[i] == UINT32_MAX) continue;
     double q[3];
     for (int c = 0; c < 3; ++c) {
-      q[c] = pre.xyz[3 * i + c] - s.offset[c];
+      q[c] = obj.xyz[3 * i + c] - s.offset[c];
       if (!(std::fabs(q[c]) <= kMaxCoordinate))
         throw InputError(path, line_of_element(text, "v", i),
                          "vertex lies " + short_number(std::fabs(q[c])) +
@@ -333,22 +291,22 @@ void recentre_positions(const std::string& path, const std::string& text, const 
                      "the faces span less than 1e-18 units: too small for float arithmetic (scale the scene up)");
   // Normals are directions: normalised in double, so that `vn 1e30 0 0` is (1, 0, 0); a zero
   // normal stays zero and the sample mesh falls back to the crease rule.
-  s.normals.resize(pre.nxyz.size() / 3);
+  s.normals.resize(obj.nxyz.size() / 3);
   for (size_t i = 0; i < s.normals.size(); ++i) {
-    const double* n = &pre.nxyz[3 * i];
+    const double* n = &obj.nxyz[3 * i];
     const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     s.normals[i] = l > 0 ? float3{float(n[0] / l), float(n[1] / l), float(n[2] / l)} : float3{0, 0, 0};
   }
 }
 
 // The file's `# tpde-camera` comment, unless it stands where rays cannot start (a warning).
-void adopt_camera(const std::string& path, const ObjPrescan& pre, Scene& s, std::vector<std::string>& warnings) {
-  if (!pre.camera) return;
+void adopt_camera(const std::string& path, const ObjFile& obj, Scene& s, std::vector<std::string>& warnings) {
+  if (!obj.camera) return;
   try {
-    check_camera(s, *pre.camera);
-    s.camera = pre.camera;
+    check_camera(s, *obj.camera);
+    s.camera = obj.camera;
   } catch (const std::invalid_argument& e) {
-    warnings.push_back(path + ":" + std::to_string(pre.camera_line) + ": tpde-camera comment ignored: " + e.what());
+    warnings.push_back(path + ":" + std::to_string(obj.camera_line) + ": tpde-camera comment ignored: " + e.what());
   }
 }
 
@@ -388,16 +346,16 @@ LoadResult load_obj(const std::string& path) {
   s.path = path;
   const std::string text = read_text_file(path);
   res.inputs.push_back(path);
-  const ObjPrescan pre = prescan_obj(path, text);
   MtlReader mtl(fs::path(path).parent_path());
-  const ParsedObj parsed = parse_obj(path, text, mtl, res.warnings);
+  const ObjFile obj = parse_obj(path, text, mtl, res.warnings);
+  mtl_warnings(path, mtl, res.warnings);
   res.inputs.insert(res.inputs.end(), mtl.read.begin(), mtl.read.end());
-  convert_materials(path, parsed, mtl, s, res.warnings, res.inputs);
-  build_meshes(path, pre, parsed, s, res.warnings);
-  recentre_positions(path, text, pre, s);
+  convert_materials(path, mtl, s, res.warnings, res.inputs);
+  build_meshes(path, obj, s, res.warnings);
+  recentre_positions(path, text, obj, s);
   untextured_faces(path, s, res.warnings);
   check_geometry(path, s);
-  adopt_camera(path, pre, s, res.warnings);
+  adopt_camera(path, obj, s, res.warnings);
   return res;
 }
 

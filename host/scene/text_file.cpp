@@ -46,7 +46,7 @@ std::string read_text_file(const std::string& path, const TextLimits& limits) {
         ++line;
         continue;
       }
-      // A NUL ends a line for tinyobjloader (C strings) but not for the pre-scans: refuse it.
+      // A NUL ends a line for tinyobjloader's MTL reader (C strings) but not for ours: refuse it.
       if (c == '\0') throw InputError(path, long(line), "contains a NUL byte: not a text scene file");
       out.push_back(c);
       if (++line_len > limits.max_line)

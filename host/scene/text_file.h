@@ -2,7 +2,7 @@
 // pipes or process substitutions. Sizes and line lengths are capped, so that an input that never
 // ends (an MTL named /dev/zero) is an error instead of unbounded memory. Line endings are made
 // uniform (CRLF and lone CR become LF), so every later stage counts the same lines; a NUL byte is
-// refused (the parser would end the line there, the pre-scans would not).
+// refused (tinyobjloader's MTL reader would end the line there, the MTL pre-scan would not).
 #pragma once
 #include <cstdint>
 #include <string>

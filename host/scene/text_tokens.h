@@ -1,6 +1,7 @@
-// Lines, tokens and numbers of OBJ and MTL text, split the way tinyobjloader splits them (space
-// and tab only), so that the pre-scans and the parser always agree on which line is a `v`, an `f`
-// or a `Kd`. The text has uniform LF line endings (text_file.h).
+// Lines, tokens and numbers of OBJ and MTL text: the OBJ parser's and the MTL pre-scan's. Tokens
+// are split at spaces and tabs only, as tinyobjloader's LoadMtl splits them, so that the MTL
+// pre-scan and LoadMtl agree on which line is a `Kd`. The text has uniform LF line endings
+// (text_file.h).
 #pragma once
 #include <charconv>
 #include <string>
