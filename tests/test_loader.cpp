@@ -260,6 +260,17 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   expect_error(test::write_file(dir / "zero.obj", head + "f 0 1 2\n"), "out of range", 6);
   expect_error(test::write_file(dir / "short.obj", head + "f 1 2\n"), "at least 3", 6);
   expect_error(test::write_file(dir / "trunc.obj", "mtllib m.mtl\nv 0 0\n"), "needs 3 numbers", 2);
+  // An index counts the elements above it; a corner is v, v/t, v//n or v/t/n, each index whole.
+  expect_error(test::write_file(dir / "ahead.obj", head + "f 1 2 4\nv 1 1 0\n"), "4 out of range (3 defined so far)",
+               6);
+  expect_error(test::write_file(dir / "junk.obj", head + "f 1x 2 3\n"), "bad vertex index '1x'", 6);
+  for (const char* corner : {"1/", "1//", "1/1/", "1/1/1/1"})
+    expect_error(test::write_file(dir / "corner.obj", head + "vt 0 0\nvn 0 0 1\nf 2 3 " + corner + "\n"),
+                 "bad corner '" + std::string(corner) + "'", 8);
+  expect_error(test::write_file(dir / "vt.obj", head + "vt 0.5 1e39\nf 1/1 2/1 3/1\n"), "does not fit a float", 6);
+  expect_error(test::write_file(dir / "vtjunk.obj", head + "vt 0.5 x\nf 1/1 2/1 3/1\n"), "unreadable number 'x'", 6);
+  // Lines and points are not surfaces, but their corners must exist too.
+  expect_error(test::write_file(dir / "line.obj", head + "l 1 9\nf 1 2 3\n"), "9 out of range", 6);
   expect_error(test::write_file(dir / "empty.obj", ""), "no geometry");
   expect_error(test::write_file(dir / "garbage.obj", std::string("\x7f\x45\x4c\x46\x01\x02\xff\xfe", 8)),
                "no geometry");
@@ -292,6 +303,34 @@ TEST(Loader, MalformedFilesNameFileAndLine) {
   test::write_file(dir / "bad.mtl", "newmtl hot\nKd 1.5 0.2 0.2\nKe 1 1 1\n");
   expect_error(test::write_file(dir / "kd.obj", "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n"),
                "Kd must lie in [0, 1]", 2);
+}
+
+// Groups and materials as the OBJ format defines them: a mesh per `g` or `o` group (a bare `g` is
+// the default group) and material; each face with the material of the `usemtl` before it, from the
+// MTL files read so far; every file an `mtllib` line names is read. What cannot be found is a
+// warning naming the line, once.
+TEST(Loader, GroupsMaterialsAndLibrariesAsTheFormatSays) {
+  auto dir = test::scratch_dir("groups");
+  test::write_file(dir / "a.mtl", "newmtl lamp\nKd 0 0 0\nKe 1 1 1\n");
+  test::write_file(dir / "b.mtl", "newmtl w\nKd 0.5 0.5 0.5\n");
+  LoadResult lr = load_obj(test::write_file(dir / "g.obj",
+                                            "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl w\nf 1 2 3\n"  // before any MTL
+                                            "mtllib a.mtl b.mtl gone.mtl\ng top  lid\nusemtl lamp\nf 1 3 2\n"
+                                            "usemtl nope\nf 1 2 3\nusemtl w\nf 2 1 3\ng\nf 3 2 1\n"
+                                            "o the rest\nusemtl nope\nf 3 1 2\n"));
+  const Scene& s = lr.scene;
+  std::vector<std::string> meshes;
+  for (const Mesh& m : s.meshes) meshes.push_back(m.name + "=" + s.materials[s.triangles[m.first_tri].material].name);
+  EXPECT_EQ(meshes, (std::vector<std::string>{"mesh0=(default)", "top lid:lamp=lamp", "top lid:(default)=(default)",
+                                              "top lid:w=w", "mesh4=w", "the rest=(default)"}));
+  EXPECT_EQ(s.emitter_count(), 1u);
+  std::vector<std::string> said;
+  for (const std::string& w : lr.warnings)
+    if (w.find("g.obj:") != std::string::npos) said.push_back(w.substr(w.find("g.obj:")));
+  EXPECT_EQ(said, (std::vector<std::string>{"g.obj:4: material 'w' is not defined in any MTL file read so far",
+                                            "g.obj:6: material file 'gone.mtl' not found",
+                                            "g.obj:10: material 'nope' is not defined in any MTL file read so far",
+                                            "g.obj: faces without a material get a grey default (Kd 0.5)"}));
 }
 
 TEST(Loader, WarnsOnceAboutIgnoredTermsAndMissingMaterials) {
