@@ -1,5 +1,5 @@
-// Loading a scene: a Wavefront OBJ and its MTL materials (through tinyobjloader), or a glTF 2.0
-// file (through tinygltf), into a Scene.
+// Loading a scene: a Wavefront OBJ (the project's own parser) and its MTL materials (through
+// tinyobjloader), or a glTF 2.0 file (through tinygltf), into a Scene.
 // Anything that would make the result wrong throws InputError, naming the file and line. Each file
 // is read once, so named pipes and process substitutions work; the scene keeps the vertices its
 // faces use, relative to their centre.
