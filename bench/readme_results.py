@@ -25,12 +25,15 @@ def main(results, readme):
             f" | {v['defaults']['wall_seconds']:.1f} |" for k, v in by.items()]
     pt = ', '.join(f"{100 * v['defaults']['all']['path_tracer']:.1f}" for v in by.values())
     bias = max(abs(v['defaults']['all']['bias']) for v in by.values())
+    # Where the discs, which share their photons between vertices, read less than the path tracer.
+    lose = [NAMES.get(k, k) for k, v in by.items() if v['defaults']['all']['seen'] >= v['defaults']['all']['path_tracer']]
+    wins = f"the discs, which share their photons between vertices, read less on {len(by) - len(lose)} of the {len(by)} scenes" + \
+        (f", all but {', '.join(lose)}" if lose else "") + ".\n\n"
     table = ("| scene | defaults | " + ' | '.join(h for _, h in COLUMNS) + " | wall s (defaults) |\n|" +
              "---|" * (len(COLUMNS) + 3) + "\n" +
              '\n'.join(rows) +
              f"\n\nThe bias is within ±{100 * bias:.1f}% everywhere. At the same vertices and wall time the reference path\n"
-             f"tracer itself reads {pt}%: where the mesh is fine, its paths per vertex run out and\n"
-             "the discs, which share their photons between vertices, win.\n\n")
+             f"tracer itself reads {pt}%: {wins}")
     s = open(readme).read()
     i = s.index("| scene | defaults | `--direct photons` |")
     j = s.index("- **Exact scenes**", i)
