@@ -15,46 +15,38 @@ const char* const kBegin =
     "<!-- option tables: generated from host/apps/solve_flags.cpp, checked by test_option_table -->\n";
 const char* const kEnd = "<!-- end of the option tables -->\n";
 
-}  // namespace
-
-TEST(OptionTable, TheReferenceHoldsTheGeneratedTables) {
-  const std::string path = test::source_dir() + "/docs/reference.md";
+// The text between the markers `begin` and `end` of the source file `file` is `generated`, or with
+// TPDE_WRITE_REFERENCE set is rewritten to it.
+void expect_generated(const std::string& file, const std::string& begin, const std::string& end,
+                      const std::string& generated, const std::string& what) {
+  const std::string path = test::source_dir() + "/" + file;
   std::string doc = test::slurp(path);
-  const size_t from = doc.find(kBegin), to = doc.find(kEnd);
-  ASSERT_NE(from, std::string::npos) << "docs/reference.md lacks: " << kBegin;
-  ASSERT_NE(to, std::string::npos) << "docs/reference.md lacks: " << kEnd;
-  const size_t body = from + std::string(kBegin).size();
-  const std::string tables = cli::reference_tables();
+  const size_t from = doc.find(begin), to = doc.find(end);
+  ASSERT_NE(from, std::string::npos) << file << " lacks: " << begin;
+  ASSERT_NE(to, std::string::npos) << file << " lacks: " << end;
+  const size_t body = from + begin.size();
   if (std::getenv("TPDE_WRITE_REFERENCE")) {
-    doc.replace(body, to - body, tables);
+    doc.replace(body, to - body, generated);
     std::ofstream(path) << doc;
     return;
   }
-  EXPECT_EQ(doc.substr(body, to - body), tables)
-      << "docs/reference.md's option tables differ from host/apps/solve_flags.cpp's; TPDE_WRITE_REFERENCE=1 "
-         "tpde-tests --gtest_filter=OptionTable.* rewrites them";
+  EXPECT_EQ(doc.substr(body, to - body), generated)
+      << file << "'s " << what << " differ from host/apps/solve_flags.cpp's; TPDE_WRITE_REFERENCE=1 "
+      << "tpde-tests --gtest_filter=OptionTable.* rewrites them";
+}
+
+}  // namespace
+
+TEST(OptionTable, TheReferenceHoldsTheGeneratedTables) {
+  expect_generated("docs/reference.md", kBegin, kEnd, cli::reference_tables(), "option tables");
 }
 
 // README's common options are the flags with a brief, generated alike (TPDE_WRITE_REFERENCE=1
 // rewrites them too).
 TEST(OptionTable, TheReadmeHoldsTheGeneratedCommonOptions) {
-  const std::string path = test::source_dir() + "/README.md";
-  const std::string begin = "<!-- common options: generated from host/apps/solve_flags.cpp -->\n";
-  const std::string end = "<!-- end of the common options -->\n";
-  std::string doc = test::slurp(path);
-  const size_t from = doc.find(begin), to = doc.find(end);
-  ASSERT_NE(from, std::string::npos) << "README.md lacks: " << begin;
-  ASSERT_NE(to, std::string::npos) << "README.md lacks: " << end;
-  const size_t body = from + begin.size();
   const std::string table = cli::common_table();
-  if (std::getenv("TPDE_WRITE_REFERENCE")) {
-    doc.replace(body, to - body, table);
-    std::ofstream(path) << doc;
-    return;
-  }
-  EXPECT_EQ(doc.substr(body, to - body), table)
-      << "README.md's common options differ from host/apps/solve_flags.cpp's briefs; TPDE_WRITE_REFERENCE=1 "
-         "tpde-tests --gtest_filter=OptionTable.* rewrites them";
+  expect_generated("README.md", "<!-- common options: generated from host/apps/solve_flags.cpp -->\n",
+                   "<!-- end of the common options -->\n", table, "common options");
   EXPECT_NE(table.find("`--photons COUNT`"), std::string::npos) << table;
   EXPECT_NE(table.find("`--sky R,G,B`, `--sun"), std::string::npos) << "--sun joins --sky's row: " << table;
 }

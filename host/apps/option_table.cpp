@@ -83,6 +83,13 @@ std::string default_words(const Flag<Target>& f, const Target& fresh) {
   return r && r->zero && f.bind.show(fresh) == "0" ? r->zero : "";
 }
 
+// The default as the docs' tables give it: in words, else the value in code.
+template <class Target>
+std::string default_markdown(const Flag<Target>& f, const Target& fresh) {
+  const std::string words = default_words(f, fresh), shown = f.bind.show(fresh);
+  return !words.empty() ? words : !shown.empty() ? "`" + shown + "`" : "";
+}
+
 template <class Target>
 std::string type_of(const Flag<Target>& f, Style style) {
   if (f.bind.choices.empty()) return f.type;
@@ -139,8 +146,7 @@ std::string reference_tables() {
     }
     std::string names = replace(f.names, ",", ", ");
     const std::string type = type_of(f, Style::Markdown);
-    const std::string words = default_words(f, fresh), shown = f.bind.show(fresh);
-    const std::string dflt = !words.empty() ? words : !shown.empty() ? "`" + shown + "`" : "";
+    const std::string dflt = default_markdown(f, fresh);
     out += "| `" + names + (type.empty() ? "" : " " + type) + "` | " + dflt + " | " + help_of(f, Style::Markdown) +
            (f.more.empty() ? "" : ". " + f.more) + " |\n";
   }
@@ -160,8 +166,7 @@ std::string common_table() {
     const std::string type = type_of(f, Style::Markdown);
     const std::string name = "`" + f.flag() + (type.empty() ? "" : " " + type) + "`";
     // The default as reference_tables gives it, unless the brief says it.
-    const std::string words = default_words(f, fresh), shown = f.bind.show(fresh);
-    const std::string dflt = !words.empty() ? words : !shown.empty() ? "`" + shown + "`" : "";
+    const std::string dflt = default_markdown(f, fresh);
     const bool says = f.brief.find("default") != std::string::npos;
     if (f.joins_brief && !rows.empty())
       rows.back().first += ", " + name;
