@@ -124,6 +124,7 @@ add_library(tpde STATIC
   host/scene/contact_split.cpp
   host/scene/contact_flips.cpp
   host/trace/emitters.cpp
+  host/trace/light_groups.cpp
   host/trace/tracer.cpp
   host/trace/embree_scene.cpp
   host/trace/direct_light.cpp
@@ -163,6 +164,7 @@ add_library(tpde STATIC
   host/output/gltf_writer.cpp
   host/output/exr_writer.cpp
   host/output/camera.cpp
+  host/output/relight.cpp
   host/output/render.cpp
   $<TARGET_OBJECTS:tpde_cpu_tiles_baseline> $<TARGET_OBJECTS:tpde_cpu_tiles_avx2>
   ${PROJECT_BINARY_DIR}/embedded_kernels.cpp)
@@ -224,7 +226,7 @@ include(CMakePackageConfigHelpers)
 set(TPDE_PUBLIC_HEADERS
   include/tpde/tpde.h include/tpde/types.h include/tpde/scene.h include/tpde/load.h
   include/tpde/sample_mesh.h include/tpde/options.h include/tpde/solution.h include/tpde/output.h
-  include/tpde/devices.h include/tpde/ranks.h include/tpde/monitor.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
+  include/tpde/devices.h include/tpde/ranks.h include/tpde/relight.h include/tpde/monitor.h ${PROJECT_BINARY_DIR}/include/tpde/version.h)
 install(TARGETS tpde tpde-cl tpde-scene EXPORT tpdeTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

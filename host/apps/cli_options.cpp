@@ -150,6 +150,41 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
   return -1;
 }
 
+int parse_relight(int argc, char** argv, RelightCommand& cmd) {
+  CLI::App app{
+      "tpde-cl relight: re-mixes the light groups of a result solved with --groups (a PLY written by tpde-cl), "
+      "without solving: each group's light is scaled by --scale and --tint, and the total is their sum.",
+      "tpde-cl relight"};
+  app.formatter(std::make_shared<HelpFormatter>());
+  RelightTarget t;
+  t.cmd.render.progress = true;
+  app.add_option("result", t.cmd.result, "Result: a .ply written by tpde-cl with --groups")
+      ->type_name("FILE")
+      ->required();
+  declare(app, relight_flags(), t);
+  app.get_option("--output")->required();
+  try {
+    parse_or_help(app, argc, argv, "");
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
+  } catch (const UsageError& e) {
+    return usage_error(e.what);
+  }
+  const std::string ext = std::filesystem::path(t.cmd.output).extension().string();
+  if (ext != ".ply" && ext != ".PLY")
+    return usage_error("--output: relight writes a .ply (which keeps the groups), got '" + t.cmd.output + "'");
+  try {
+    if (!t.cmd.image.empty()) t.cmd.image_format = image_format_of(t.cmd.image);
+  } catch (const std::invalid_argument& e) {
+    return usage_error(std::string("--image: ") + e.what());
+  }
+  t.cmd.render.linear = t.cmd.image_format == ImageFormat::Exr;
+  cmd = std::move(t.cmd);
+  return -1;
+}
+
 namespace {
 
 // parse and parse_flags: `throwing` reports a usage error as ArgumentError instead of on stderr.
@@ -162,7 +197,8 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
       "tpde-cl: radiosity of diffuse scenes by density estimation on the tangent plane (photon paths traced "
       "with Embree, disc crossings counted per mesh vertex on the CPU or an OpenCL device). Irradiance and "
       "radiosity are in W/m^2 per channel, scene units.\n"
-      "To render a saved result again without solving: tpde-cl render RESULT --image F (--help there).",
+      "To render a saved result again without solving: tpde-cl render RESULT --image F; to re-mix the light groups "
+      "of one solved with --groups: tpde-cl relight RESULT --scale GROUP=K -o OUT.ply (--help there).",
       "tpde-cl"};
   app.formatter(std::make_shared<HelpFormatter>());
   SolveTarget t;

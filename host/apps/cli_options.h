@@ -40,6 +40,18 @@ struct RenderCommand {
 // As parse, for argv after "render" (argv[0] is "render").
 int parse_render(int argc, char** argv, RenderCommand& cmd);
 
+// `tpde-cl relight RESULT --scale G=k --tint G=R,G,B -o OUT [--image F ...]`: a saved result's
+// light groups re-mixed (tpde/relight.h) into a new result, and rendered where --image asks.
+struct RelightCommand {
+  std::string result, output, image;
+  ImageFormat image_format = ImageFormat::Png;
+  bool exr_float = false, quiet = false;
+  RenderOptions render;
+  std::vector<std::pair<std::string, std::array<double, 3>>> factors;  // --scale and --tint, in order
+};
+// As parse, for argv after "relight" (argv[0] is "relight").
+int parse_relight(int argc, char** argv, RelightCommand& cmd);
+
 // Fills `cmd` from argv. Returns -1 to go on, or the exit status when the process should stop
 // (0 after --help or --version, 2 after a usage error, reported on stderr).
 int parse(int argc, char** argv, Command& cmd);

@@ -27,6 +27,7 @@ std::string Flag<Target>::flag() const {
 
 template struct Flag<SolveTarget>;
 template struct Flag<RenderTarget>;
+template struct Flag<RelightTarget>;
 
 namespace {
 
@@ -136,6 +137,10 @@ void declare(CLI::App& app, const std::vector<Flag<RenderTarget>>& flags, Render
   declare_all(app, flags, target, false);
 }
 
+void declare(CLI::App& app, const std::vector<Flag<RelightTarget>>& flags, RelightTarget& target) {
+  declare_all(app, flags, target, false);
+}
+
 std::string reference_tables() {
   SolveTarget fresh;
   std::string out, group;
@@ -154,7 +159,7 @@ std::string reference_tables() {
       "\n**Help**\n\n| option | default | meaning |\n|---|---|---|\n"
       "| `--version`, `--help` | | the version; every option with its type (`COUNT`, `BYTES`, `R,G,B`, a list of "
       "choices, ...), default and range, wrapped to the terminal's width (else `COLUMNS`, else 80; 60 to 160). "
-      "`tpde-cl render --help` lists render's |\n\n";
+      "`tpde-cl render --help` and `tpde-cl relight --help` list theirs |\n\n";
   return out;
 }
 

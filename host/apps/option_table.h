@@ -26,6 +26,11 @@ struct RenderTarget {
   RenderTarget();
 };
 
+// What `tpde-cl relight`'s flags fill in.
+struct RelightTarget {
+  RelightCommand cmd;
+};
+
 template <class Target>
 struct Flag;
 
@@ -62,10 +67,12 @@ struct Flag {
 
 const std::vector<Flag<SolveTarget>>& solve_flags();
 const std::vector<Flag<RenderTarget>>& render_flags();
+const std::vector<Flag<RelightTarget>>& relight_flags();
 
 // The flags into `app`, each storing into `target` as CLI11 reads it.
 void declare(CLI::App& app, const std::vector<Flag<SolveTarget>>& flags, SolveTarget& target);
 void declare(CLI::App& app, const std::vector<Flag<RenderTarget>>& flags, RenderTarget& target);
+void declare(CLI::App& app, const std::vector<Flag<RelightTarget>>& flags, RelightTarget& target);
 
 // docs/reference.md's option tables, one per group, as the solve's flags give them.
 std::string reference_tables();

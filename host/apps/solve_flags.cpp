@@ -351,6 +351,16 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
        .help = "Emitters emit from both sides of their faces, each with radiance `Ke` (default: along the "
                "counter-clockwise normal only)",
        .bind = sets<SolveTarget>(solve_field(&Options::two_sided_emitters), true)},
+      {.names = "--groups",
+       .type = "GROUPS",
+       .group = kLight,
+       .help = "Keep light groups apart in the result, for `tpde-cl relight`: `emitters` (one per emitting mesh, the "
+               "sky and the sun), `materials` (one per emitting material), or a list `A;B=x,y` of meshes, materials, "
+               "`sky` and `sun`",
+       .more = "Each group's irradiance, its standard error and radiosity go to the result beside the total's, and "
+               "add up to it; lights a list leaves out form a group `other`",
+       .default_words = "none",
+       .bind = text<SolveTarget>([](SolveTarget& t) -> std::string& { return t.cmd.solve.groups; })},
       {.names = "-o,--output",
        .type = "FILE",
        .group = kOutputs,
@@ -512,7 +522,66 @@ std::vector<Flag<RenderTarget>> make_render_flags() {
   return flags;
 }
 
+// --scale GROUP=k and --tint GROUP=R,G,B: a factor per channel for the group's light.
+void read_factor(RelightTarget& t, const std::string& e, const Flag<RelightTarget>& f, bool tint) {
+  const size_t eq = e.rfind('=');
+  std::array<double, 3> k{1, 1, 1};
+  bool ok = eq != std::string::npos && eq > 0;
+  if (ok && tint) ok = parse_triple(e.substr(eq + 1), k);
+  if (ok && !tint) {
+    try {
+      size_t used = 0;
+      k[0] = k[1] = k[2] = std::stod(e.substr(eq + 1), &used);
+      ok = used == e.size() - eq - 1;
+    } catch (const std::exception&) {
+      ok = false;
+    }
+  }
+  if (!ok) throw UsageError{f.flag() + ": expected GROUP=" + (tint ? "R,G,B" : "K") + ", got '" + e + "'"};
+  for (const double x : k)
+    if (!(x >= 0 && x <= 1e30))
+      throw UsageError{f.flag() + ": each factor must be finite and from 0 to 1e30, got '" + e + "'"};
+  t.cmd.factors.emplace_back(e.substr(0, eq), k);
+}
+
+std::vector<Flag<RelightTarget>> make_relight_flags() {
+  std::vector<Flag<RelightTarget>> flags = {
+      {.names = "--scale",
+       .type = "GROUP=K",
+       .group = kLight,
+       .help = "Multiply a light group's emission by K (0 or more); repeat for more groups",
+       .bind = repeated(custom<RelightTarget>(
+           [](RelightTarget& t, const std::string& s, const Flag<RelightTarget>& f) { read_factor(t, s, f, false); }))},
+      {.names = "--tint",
+       .type = "GROUP=R,G,B",
+       .group = kLight,
+       .help = "Multiply a light group's emission by a colour, per channel (0 or more); repeat for more groups",
+       .bind = repeated(custom<RelightTarget>(
+           [](RelightTarget& t, const std::string& s, const Flag<RelightTarget>& f) { read_factor(t, s, f, true); }))},
+      {.names = "-o,--output",
+       .type = "FILE",
+       .group = kOutputs,
+       .help = "The re-lit result, a `.ply` (which keeps the groups, scaled, so that it can be re-lit again)",
+       .bind = text<RelightTarget>([](RelightTarget& t) -> std::string& { return t.cmd.output; })},
+      {.names = "--image",
+       .type = "FILE",
+       .group = kOutputs,
+       .help = "Also render the re-lit result, by extension: `.png` (8-bit sRGB) or `.exr` (linear)",
+       .bind = text<RelightTarget>([](RelightTarget& t) -> std::string& { return t.cmd.image; })}};
+  for (Flag<RelightTarget>& f :
+       view_flags<RelightTarget>("the result's camera, else as tpde-cl chooses one",
+                                 "from the result's camera, the exposure of the solve's image; else automatic"))
+    flags.push_back(std::move(f));
+  flags.push_back(quiet_flag<RelightTarget>());
+  return flags;
+}
+
 }  // namespace
+
+const std::vector<Flag<RelightTarget>>& relight_flags() {
+  static const std::vector<Flag<RelightTarget>> flags = make_relight_flags();
+  return flags;
+}
 
 const std::vector<Flag<SolveTarget>>& solve_flags() {
   static const std::vector<Flag<SolveTarget>> flags = make_solve_flags();

@@ -241,6 +241,47 @@ int run_render(cli::RenderCommand& cmd) {
   return 0;
 }
 
+// `tpde-cl relight`: a saved result's light groups re-mixed into a new result (and image), its
+// colours made with the saved exposure so that a brighter mix shows brighter.
+int run_relight(cli::RelightCommand& cmd) {
+  install_interrupt_cleanup();
+  std::vector<std::string> inputs;
+  SavedResult saved = read_result(cmd.result, inputs);
+  std::vector<std::pair<std::string, std::string>> outs = {{"--output", cmd.output}};
+  if (!cmd.image.empty()) outs.push_back({"--image", cmd.image});
+  cli::check_output_paths(outs, inputs);
+  try {
+    relight(saved.solution, cmd.factors);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(cmd.result, 0, e.what());
+  }
+  OutputBatch batch;
+  ResultView view;
+  view.camera = saved.scene.camera;
+  view.image_exposure = saved.image_exposure;
+  batch.add(cmd.output,
+            [&](std::ostream& f) { write_ply(f, saved.scene, saved.solution, false, saved.exposure, view); });
+  Image image;
+  if (!cmd.image.empty()) {
+    const bool kept_view = !cmd.render.camera;
+    if (kept_view) cmd.render.camera = default_camera(saved.scene);
+    check_camera(saved.scene, *cmd.render.camera);
+    cmd.render.exposure =
+        read_back_exposure(cmd.render.exposure, saved.image_exposure, kept_view, cmd.render.irradiance);
+    image = render_image(saved.scene, saved.solution, cmd.render);
+    if (cmd.image_format == cli::ImageFormat::Exr)
+      batch.add(cmd.image, [&](std::ostream& f) { write_exr(f, image, cmd.exr_float); });
+    else
+      batch.add(cmd.image, [&](std::ostream& f) { write_png(f, image); });
+  }
+  batch.commit();
+  if (!cmd.quiet) {
+    std::cerr << "tpde-cl: wrote " << cmd.output << " (" << saved.solution.groups.size() << " light groups)\n";
+    if (!cmd.image.empty()) std::cerr << "tpde-cl: wrote " << cmd.image << "\n";
+  }
+  return 0;
+}
+
 // The exit status and message of the exception being handled.
 std::pair<int, std::string> failure() {
   try {
@@ -264,6 +305,17 @@ int main(int argc, char** argv) {
     if (const int status = cli::parse_render(argc - 1, argv + 1, cmd); status >= 0) return status;
     try {
       return run_render(cmd);
+    } catch (...) {
+      const auto [status, message] = failure();
+      std::cerr << message;
+      return status;
+    }
+  }
+  if (argc > 1 && std::string(argv[1]) == "relight") {
+    cli::RelightCommand cmd;
+    if (const int status = cli::parse_relight(argc - 1, argv + 1, cmd); status >= 0) return status;
+    try {
+      return run_relight(cmd);
     } catch (...) {
       const auto [status, message] = failure();
       std::cerr << message;

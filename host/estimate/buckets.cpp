@@ -42,8 +42,7 @@ void refit(V& v, size_t n) {
 // crossings lost). Fills, per segment, its patch and first slab, and
 // `first` as the prefix sum of the copies. The per-segment loop (with the frames' lookups,
 // inlined) is compiled for AVX2 too (common/isa_clones.h).
-void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc, size_t lo,
-                       size_t hi) {
+void slabs_of_segments(SegmentSpan segs, const BucketFrames& F, float radius, BucketScratch& sc, size_t lo, size_t hi) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     const int S = F.slabs;
     const float reach = F.R + radius;  // the discs' sphere
@@ -66,7 +65,7 @@ void slabs_of_segments(const Segments& segs, const BucketFrames& F, float radius
   });
 }
 
-void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, BucketScratch& sc) {
+void assign_slabs(SegmentSpan segs, const BucketFrames& F, float radius, BucketScratch& sc) {
   const size_t n = segs.size();
   refit(sc.first, n + 1);
   sc.first[0] = 0;
@@ -86,7 +85,7 @@ void assign_slabs(const Segments& segs, const BucketFrames& F, float radius, Buc
 // Stage 2. Every copy's segment and cell within its sub-patch's grid: its line's point on the
 // binning plane; kDropped off the grid (no disc of that slab can be crossed there, frames.h) or in
 // a cell the mask leaves clear. Compiled for AVX2 too, as stage 1.
-void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc, size_t lo,
+void cells_of_copies(SegmentSpan segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc, size_t lo,
                      size_t hi) {
   isa::dispatch([&]() TPDE_ISA_BODY {
     const uint32_t S = uint32_t(F.slabs);
@@ -110,7 +109,7 @@ void cells_of_copies(const Segments& segs, const BucketFrames& F, const CellMask
   });
 }
 
-void bin_copies(const Segments& segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {
+void bin_copies(SegmentSpan segs, const BucketFrames& F, const CellMask* mask, BucketScratch& sc) {
   const size_t ni = sc.first[segs.size()];
   refit(sc.ray, ni), refit(sc.cell, ni);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, segs.size()), [&](const tbb::blocked_range<size_t>& r) {
@@ -183,7 +182,7 @@ void sort_by_cell(const BucketFrames& F, BucketScratch& sc, RayBuckets& B) {
 // Stage 4. The ray records in cell order, structure-of-arrays: origin, direction, t1, t2, the
 // first-hit mesh, the origin triangle and the power channels; then TP_LANES zeros of padding.
 // Slot by slot (sc.dest: the segment of each slot), so every array is written in order.
-void gather_rays(const Segments& segs, const BucketScratch& sc, RayBuckets& B) {
+void gather_rays(SegmentSpan segs, const BucketScratch& sc, RayBuckets& B) {
   const size_t kept = B.cell_start.back(), padded = kept + TP_LANES;
   const int C = B.channels;
   for (auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2}) refit(*a, padded);
@@ -232,7 +231,7 @@ size_t BucketStorage::capacity_bytes() const {
   return n;
 }
 
-void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
+void build_buckets(SegmentSpan segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
                    const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch, Progress* progress) {
   // Ray and slot indices are 32-bit (they go to the device): refuse a pass they cannot index.
   if (segs.size() >= UINT32_MAX / 4)

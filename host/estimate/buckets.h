@@ -60,7 +60,7 @@ struct BucketStorage {
 // origin planes). Reuses `out`'s and the scratch's memory from pass to pass.
 // `progress`, when given, advances by one for each of the four stages (slabs, binning, sorting,
 // gathering).
-void build_buckets(const Segments& segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
+void build_buckets(SegmentSpan segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
                    const CellMask* mask, int channels, RayBuckets& out, BucketScratch& scratch,
                    Progress* progress = nullptr);
 

@@ -45,14 +45,14 @@ DiscEstimator::DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscCli
   std::vector<float>().swap(clips_.radii);  // the tiles hold the free radii
 }
 
-DiscEstimator::CopyCounts DiscEstimator::count_copies(const Segments& segs) const {
+DiscEstimator::CopyCounts DiscEstimator::count_copies(SegmentSpan segs) const {
   RayBuckets b;
   BucketScratch sc;
   build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, b, sc);
   return CopyCounts{b.count + b.dropped, b.count};
 }
 
-void DiscEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string& label,
+void DiscEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c, const std::string& label,
                              ProgressSink progress) {
   // Only copies in cells some disc reads are kept (the mask of the pairing).
   RayBuckets& B = store_->buckets;

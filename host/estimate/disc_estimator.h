@@ -38,7 +38,7 @@ class DiscEstimator final : public PassEstimator {
   DiscEstimator(Estimator& backend, const SampleMesh& mesh, DiscClips clips, std::vector<float3> tri_normals,
                 const DiscSetup& setup, BucketStorage* storage = nullptr);
   std::string name() const override { return backend_.name(); }
-  void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
+  void add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                 ProgressSink progress) override;
   const std::vector<float>& disc_area() const override { return clips_.front.area; }
   const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
@@ -58,7 +58,7 @@ class DiscEstimator final : public PassEstimator {
   struct CopyCounts {
     uint64_t binned = 0, stored = 0;
   };
-  CopyCounts count_copies(const Segments& segs) const;
+  CopyCounts count_copies(SegmentSpan segs) const;
 
  private:
   Estimator& backend_;

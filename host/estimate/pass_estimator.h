@@ -71,7 +71,7 @@ class PassEstimator {
   virtual ~PassEstimator() = default;
   virtual std::string name() const = 0;  // the device, as --stats reports it
   // Adds one pass's estimate to `sums`. `label` names the pass in progress lines.
-  virtual void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
+  virtual void add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                         ProgressSink progress) = 0;
   // The area each vertex's sum is divided by, front and back.
   virtual const std::vector<float>& disc_area() const = 0;

@@ -56,12 +56,12 @@ struct Accumulator {
 
 }  // namespace
 
-PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r,
+PhotonMapResult photon_map_estimate(SegmentSpan segs, const SampleMesh& m, float r,
                                     const std::vector<uint8_t>& two_sided) {
   return photon_map_estimate(segs, m, std::vector<float>(m.size(), r), two_sided);
 }
 
-PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, const std::vector<float>& radii,
+PhotonMapResult photon_map_estimate(SegmentSpan segs, const SampleMesh& m, const std::vector<float>& radii,
                                     const std::vector<uint8_t>& two_sided) {
   using Clock = std::chrono::steady_clock;
   PhotonMapResult res;
@@ -115,7 +115,7 @@ PhotonMapEstimator::PhotonMapEstimator(const SampleMesh& mesh, std::vector<float
   for (size_t v = 0; v < mesh.size(); ++v) area_[v] = float(M_PI) * radius_[v] * radius_[v];
 }
 
-void PhotonMapEstimator::add_pass(const Segments& segs, VertexSums& sums, PassCounters& c, const std::string&,
+void PhotonMapEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c, const std::string&,
                                   ProgressSink) {
   const PhotonMapResult pm = photon_map_estimate(segs, mesh_, radius_, two_sided_);
   c.bucket_seconds += pm.build_seconds;

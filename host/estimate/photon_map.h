@@ -23,10 +23,10 @@ struct PhotonMapResult {
 };
 
 // two_sided: per vertex, 1 when impacts arriving on the back are summed too (empty: none).
-PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, float r,
+PhotonMapResult photon_map_estimate(SegmentSpan segs, const SampleMesh& m, float r,
                                     const std::vector<uint8_t>& two_sided = {});
 // The same with a radius per vertex.
-PhotonMapResult photon_map_estimate(const Segments& segs, const SampleMesh& m, const std::vector<float>& radii,
+PhotonMapResult photon_map_estimate(SegmentSpan segs, const SampleMesh& m, const std::vector<float>& radii,
                                     const std::vector<uint8_t>& two_sided = {});
 
 // The photon map as a solve's estimator: each pass's impacts, summed over passes.
@@ -34,7 +34,7 @@ class PhotonMapEstimator final : public PassEstimator {
  public:
   PhotonMapEstimator(const SampleMesh& mesh, std::vector<float> radii, std::vector<uint8_t> two_sided);
   std::string name() const override { return "cpu (photon map)"; }
-  void add_pass(const Segments& segs, VertexSums& sums, PassCounters& counters, const std::string& label,
+  void add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                 ProgressSink progress) override;
   const std::vector<float>& disc_area() const override { return area_; }
   const std::vector<float>& disc_area_back() const override { return area_; }

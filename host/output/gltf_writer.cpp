@@ -10,12 +10,14 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
 #include "output/mesh_values.h"
+#include "trace/light_groups.h"
 
 namespace tpde {
 namespace {
@@ -104,11 +106,24 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
       t.insert(t.end(), scene.materials[k].transmit.begin(), scene.materials[k].transmit.end());
     prim.attributes["_TRANSMITTANCE"] = add_floats(g, t, 3);
   }
-  if (std::find(sol.two_sided.begin(), sol.two_sided.end(), uint8_t(1)) != sol.two_sided.end()) {
+  const bool backs = std::find(sol.two_sided.begin(), sol.two_sided.end(), uint8_t(1)) != sol.two_sided.end();
+  if (backs) {
     prim.attributes["_BACK_IRRADIANCE"] = add_floats(g, per_vertex(sol.irradiance_back), 3);
     prim.attributes["_BACK_RADIOSITY"] = add_floats(g, per_vertex(sol.radiosity_back), 3);
     if (errors) prim.attributes["_BACK_IRRADIANCE_STDERR"] = add_floats(g, per_vertex(sol.irradiance_stderr_back), 3);
     if (biases) prim.attributes["_BACK_IRRADIANCE_BIAS"] = add_floats(g, per_vertex(sol.irradiance_bias_back), 3);
+  }
+  // Each light group's, the attribute named after it in capitals (_IRRADIANCE_LAMPA).
+  for (const Solution::Group& lg : sol.groups) {
+    std::string n = group_property_name(lg.name);
+    for (char& c : n) c = char(std::toupper(static_cast<unsigned char>(c)));
+    prim.attributes["_IRRADIANCE_" + n] = add_floats(g, per_vertex(lg.irradiance), 3);
+    prim.attributes["_RADIOSITY_" + n] = add_floats(g, per_vertex(lg.radiosity), 3);
+    prim.attributes["_IRRADIANCE_STDERR_" + n] = add_floats(g, per_vertex(lg.irradiance_stderr), 3);
+    if (!backs) continue;
+    prim.attributes["_BACK_IRRADIANCE_" + n] = add_floats(g, per_vertex(lg.irradiance_back), 3);
+    prim.attributes["_BACK_RADIOSITY_" + n] = add_floats(g, per_vertex(lg.radiosity_back), 3);
+    prim.attributes["_BACK_IRRADIANCE_STDERR_" + n] = add_floats(g, per_vertex(lg.irradiance_stderr_back), 3);
   }
 
   {  // indices

@@ -16,6 +16,7 @@
 #include "output/atomic_file.h"
 #include "output/mesh_values.h"
 #include "output/tonemap.h"
+#include "trace/light_groups.h"
 
 namespace tpde {
 namespace {
@@ -70,6 +71,11 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
     if (camera) o << "comment camera " << format_camera(*camera) << "\n";
     if (view.image_exposure > 0)
       o << "comment image_exposure " << std::setprecision(17) << view.image_exposure << std::setprecision(6) << "\n";
+    if (!sol.groups.empty()) {
+      o << "comment light_groups";
+      for (const Solution::Group& g : sol.groups) o << ' ' << group_property_name(g.name);
+      o << "\n";
+    }
     o << "element vertex " << m.size() << "\n";
     for (const char* p : {"x",
                           "y",
@@ -103,6 +109,13 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
                           "back_irradiance_bias_b",
                           "disc_radius"})
       o << "property float " << p << "\n";
+    // Each light group's irradiance, its standard error and radiosity, both sides (relight's input).
+    for (const Solution::Group& g : sol.groups) {
+      const std::string n = group_property_name(g.name);
+      for (const char* q : {"irradiance_", "back_irradiance_", "irradiance_stderr_", "back_irradiance_stderr_",
+                            "radiosity_", "back_radiosity_"})
+        for (const char* c : {"_r", "_g", "_b"}) o << "property float " << q << n << c << "\n";
+    }
     if (glass) o << "property float transmittance_r\nproperty float transmittance_g\nproperty float transmittance_b\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
       << "element face " << m.tris.size() << "\n"
@@ -150,12 +163,19 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
       const std::array<float, 3>& t = scene.materials[m.material[v]].transmit;
       uint8_t c[3];
       for (int k = 0; k < 3; ++k) c[k] = srgb8(shown[v][k] * scale);
+      std::vector<float> gf;  // the groups' values, in the header's order
+      for (const Solution::Group& g : sol.groups)
+        for (const auto* q : {&g.irradiance, &g.irradiance_back, &g.irradiance_stderr, &g.irradiance_stderr_back,
+                              &g.radiosity, &g.radiosity_back})
+          for (int k = 0; k < 3; ++k) gf.push_back(float((*q)[v][size_t(k)]));
       if (ascii) {
         for (float x : f) o << x << ' ';
+        for (float x : gf) o << x << ' ';
         if (glass) o << t[0] << ' ' << t[1] << ' ' << t[2] << ' ';
         o << int(c[0]) << ' ' << int(c[1]) << ' ' << int(c[2]) << '\n';
       } else {
         for (float x : f) bin.put(x);
+        for (float x : gf) bin.put(x);
         if (glass)
           for (float x : t) bin.put(x);
         for (uint8_t x : c) bin.put(x);

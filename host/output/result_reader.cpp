@@ -186,6 +186,10 @@ SavedResult read_ply_result(const std::string& path) {
   // side's are left empty).
   channels("irradiance_stderr_", sol.irradiance_stderr);
   channels("back_irradiance_stderr_", sol.irradiance_stderr_back);
+  if (f.has_vertex_property("disc_radius")) {
+    const std::vector<double>& r = col("disc_radius");
+    sol.disc_radius.assign(r.begin(), r.end());
+  }
   channels("irradiance_bias_", sol.irradiance_bias);
   channels("back_irradiance_bias_", sol.irradiance_bias_back);
   const std::vector<double>&nx = col("nx"), &ny = col("ny"), &nz = col("nz");
@@ -215,6 +219,21 @@ SavedResult read_ply_result(const std::string& path) {
       r.exposure = saved_exposure(x);
     } else if (key == "image_exposure" && in >> x) {
       r.image_exposure = saved_exposure(x);
+    } else if (key == "light_groups") {
+      // The groups' columns (write_ply): all eighteen of each group the comment names.
+      for (std::string name; in >> name;) {
+        Solution::Group& g = sol.groups.emplace_back();
+        g.name = name;
+        const char* q[6] = {"irradiance_", "back_irradiance_", "irradiance_stderr_", "back_irradiance_stderr_",
+                            "radiosity_",  "back_radiosity_"};
+        std::vector<std::array<double, 3>>* a[6] = {&g.irradiance,        &g.irradiance_back,
+                                                    &g.irradiance_stderr, &g.irradiance_stderr_back,
+                                                    &g.radiosity,         &g.radiosity_back};
+        for (int k = 0; k < 6; ++k)
+          if (channels(q[k] + name + "_", *a[k]) != 3)
+            throw InputError(path, 0,
+                             "not a tpde-cl result: light group '" + name + "' has no " + q[k] + name + "_r/g/b");
+      }
     }
   }
   std::vector<std::array<double, 3>> transmittance;

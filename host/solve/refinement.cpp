@@ -98,7 +98,7 @@ void update_criterion(RefineCriterion& c, const VertexSums& sums, const DiscSide
 // with too little room for any, every slot is traced again for every round.
 class PassSegments {
  public:
-  PassSegments(const Tracer& tracer, const Options& o, const MemoryPlan& plan, uint64_t rounds, Segments& buf,
+  PassSegments(const Tracer& tracer, const Options& o, const MemoryPlan& plan, uint64_t rounds, TracedPass& buf,
                uint64_t held, size_t plan_vertices)
       : tracer_(tracer),
         o_(o),
@@ -108,9 +108,9 @@ class PassSegments {
         held_(rounds * plan.passes, 0),
         plan_vertices_(plan_vertices) {
     // Unplanned (passes no larger than the pilot): the held pass's size, with the pilot's margin.
-    per_pass_ = plan.segments_per_pass ? plan.segments_per_pass : uint64_t(1.1 * double(buf.size())) + 1024;
+    per_pass_ = plan.segments_per_pass ? plan.segments_per_pass : uint64_t(1.1 * double(buf.segs.size())) + 1024;
     keep_ = keeps_segments;
-    if (keep_ && held < kept_.size() && !buf.empty()) kept_[held].swap(buf), held_[held] = 1;
+    if (keep_ && held < kept_.size() && !buf.segs.empty()) std::swap(kept_[held], buf), held_[held] = 1;
   }
   uint64_t slots() const { return kept_.size(); }
   uint64_t round_of(uint64_t slot) const { return slot / plan_.passes; }
@@ -135,7 +135,7 @@ class PassSegments {
 
   // Slot `slot`'s segments for a round of `vertices` new vertices (after make_room): kept, or
   // traced (and kept when its records fit beside the round's needs).
-  const Segments& get(uint64_t slot, size_t vertices, uint64_t reused) {
+  const TracedPass& get(uint64_t slot, size_t vertices, uint64_t reused) {
     if (held_[slot]) return kept_[slot];
     const uint64_t round_bytes = this->round_bytes(vertices, reused);
     const uint64_t record_bytes = per_pass_ * sizeof(Segment);
@@ -147,26 +147,26 @@ class PassSegments {
       return refine_room(o_, plan_) + std::min(grown, round_bytes);
     };
     if (keep_ && room() >= record_bytes + round_bytes) {
-      Segments().swap(buf_);           // a buffer of earlier rounds, no longer needed
-      kept_[slot].reserve(per_pass_);  // address space only until written
+      Segments().swap(buf_.segs);           // a buffer of earlier rounds, no longer needed
+      kept_[slot].segs.reserve(per_pass_);  // address space only until written
       trace(slot, kept_[slot]);
       held_[slot] = 1;
-      kept_in_round_ += kept_[slot].size() * sizeof(Segment);
+      kept_in_round_ += kept_[slot].segs.size() * sizeof(Segment);
       return kept_[slot];
     }
-    if (buf_.capacity() == 0) {
+    if (buf_.segs.capacity() == 0) {
       // A buffer is needed: make room for it, releasing kept slots, first those this round has
       // read (the last first), then those it has yet to read (each of those costs a trace now).
       for (size_t s = slot; s-- > 0 && room() < record_bytes + round_bytes;) drop(s);
       for (size_t s = kept_.size(); s-- > slot + 1 && room() < record_bytes + round_bytes;) drop(s);
-      buf_.reserve(per_pass_);
+      buf_.segs.reserve(per_pass_);
     }
     trace(slot, buf_);
     return buf_;
   }
 
   // Frees the kept slots (before the solution is built).
-  void release() { std::vector<Segments>().swap(kept_), held_.assign(held_.size(), 0); }
+  void release() { std::vector<TracedPass>().swap(kept_), held_.assign(held_.size(), 0); }
 
  private:
   // What a round of `vertices` needs beyond what is resident: the plan's figure, less the shared
@@ -176,18 +176,18 @@ class PassSegments {
     return need - std::min(need, reused);
   }
 
-  void drop(size_t slot) { Segments().swap(kept_[slot]), held_[slot] = 0; }
+  void drop(size_t slot) { Segments().swap(kept_[slot].segs), kept_[slot].ends.clear(), held_[slot] = 0; }
 
-  void trace(uint64_t slot, Segments& into) {
-    trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into, "tracing again");
+  void trace(uint64_t slot, TracedPass& into) {
+    trace_pass(tracer_, o_, round_of(slot), pass_of(slot), plan_.passes, into, tracer_.groups(), "tracing again");
     ++traced_;
   }
 
   const Tracer& tracer_;
   const Options& o_;
   const MemoryPlan& plan_;
-  Segments& buf_;
-  std::vector<Segments> kept_;
+  TracedPass& buf_;
+  std::vector<TracedPass> kept_;
   std::vector<uint8_t> held_;  // per slot: kept_ holds its segments (a pass may have none)
   size_t plan_vertices_;
   bool keep_ = true;
@@ -209,9 +209,10 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 // its ends' disc light instead (the "given" sides of sides.h), and every new vertex its shadow rays.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
-                       VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
-                       DirectSides& direct_sides, const ContactFinder* contacts, Solution& sol, const Logger& log) {
+                       const MemoryPlan& plan, uint64_t rounds, TracedPass& segs, uint64_t held, BucketStorage storage,
+                       VertexSums& sums, std::vector<VertexSums>* groups, DiscSides& sides, double power,
+                       const DirectLight* direct, DirectSides& direct_sides, const ContactFinder* contacts,
+                       Solution& sol, const Logger& log) {
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
   const float r = float(st.radius);  // the median: sizes the bucket cells
@@ -295,6 +296,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       st.direct_seconds += since(t_direct);
     }
     VertexSums more(n_new);
+    const size_t ng = groups ? groups->size() : 0;
+    std::vector<VertexSums> more_groups(ng, VertexSums(n_new));
     DiscSides round_sides;
     round_sides.radius = radii;
     round_sides.area.assign(n_new, 1.f), round_sides.area_back.assign(n_new, 1.f);
@@ -306,16 +309,17 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       DiscEstimator est(backend, added, std::move(clips), tri_n, round_setup(o, r, scene.radius, st.channels, rays),
                         &storage);
       VertexSums part(ids.size());
+      std::vector<VertexSums> part_groups(ng, VertexSums(ids.size()));
       PassCounters pc;
       const std::string label = "estimating refinement " + std::to_string(round + 1);
       passes.make_room(ids.size(), storage.capacity_bytes());
       added_last = ids.size();
       for (uint64_t slot = 0; photons_carry && slot < passes.slots(); ++slot) {
-        const Segments& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
+        const TracedPass& slot_segs = passes.get(slot, ids.size(), storage.capacity_bytes());
         const std::string pass_name = passes.slots() == 1 ? label
                                                           : pass_label(label.c_str(), passes.round_of(slot), rounds > 1,
                                                                        passes.pass_of(slot), plan.passes);
-        est.add_pass(slot_segs, part, pc, pass_name, {o.progress, o.monitor});
+        estimate_pass(est, slot_segs, part, groups ? &part_groups : nullptr, pc, pass_name, {o.progress, o.monitor});
       }
       DiscSides est_sides;
       est_sides.append(est, o.moment_fit);
@@ -323,6 +327,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       for (size_t j = 0; j < ids.size(); ++j) {
         const size_t k = ids[j] - first;
         more.set_vertex(k, part, j);
+        for (size_t g = 0; g < ng; ++g) more_groups[g].set_vertex(k, part_groups[g], j);
         round_sides.area[k] = est_sides.area[j], round_sides.area_back[k] = est_sides.area_back[j];
         if (!est_sides.fit.empty())
           round_sides.fit[k] = est_sides.fit[j], round_sides.fit_back[k] = est_sides.fit_back[j];
@@ -333,6 +338,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       for (auto* q :
            {&round_sides.given_e, &round_sides.given_e_back, &round_sides.given_se, &round_sides.given_se_back})
         q->assign(n_new, {0, 0, 0});
+      round_sides.given_from.assign(n_new, {0, 0});
+      round_sides.given_w.assign(n_new, {0, 0, 0, 0});
       const double np = double(std::max<uint64_t>(st.photons, 1));
       // An end that no light reaches (under a box, inside a wall: dark on both its direct and disc
       // light) tells nothing of a new vertex that the shadow rays see lit: it takes the other's.
@@ -352,6 +359,9 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
           double wa = 0.5, wb = 0.5;
           if (lit && la <= 0.02 * lb) wa = 0, wb = 1;
           if (lit && lb <= 0.02 * la) wa = 1, wb = 0;
+          round_sides.given_from[k] = parents[k];
+          round_sides.given_w[k][size_t(2 * side)] = float(wa),
+                                            round_sides.given_w[k][size_t(2 * side + 1)] = float(wb);
           for (int j = 0; j < 2; ++j) {
             const uint32_t p = parents[k][size_t(j)];
             const double w = j ? wb : wa;
@@ -366,6 +376,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       }
     }
     sums.append(more);
+    for (size_t g = 0; g < ng; ++g) (*groups)[g].append(more_groups[g]);
     sides.append(round_sides);
     ++st.refine_rounds;
     run_eta().round_done(n_new);

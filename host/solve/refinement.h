@@ -15,6 +15,7 @@
 #include "estimate/pass_estimator.h"
 #include "scene/contact_split.h"
 #include "solve/memory_plan.h"
+#include "solve/rounds.h"
 #include "solve/sides.h"
 #include "trace/direct_light.h"
 #include "trace/tracer.h"
@@ -28,12 +29,14 @@ namespace tpde {
 // (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
 // `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none. With `direct`
 // (--direct rays), direct_sides holds the vertices' direct light, and new vertices get theirs.
-// With `contacts`, a split edge that crosses a contact line is split there.
+// With `contacts`, a split edge that crosses a contact line is split there. With light groups
+// (`groups` non-null, the tracer's), each group's sums are appended alike.
 void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
                        const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, Segments& segs, uint64_t held, BucketStorage storage,
-                       VertexSums& sums, DiscSides& sides, double power, const DirectLight* direct,
-                       DirectSides& direct_sides, const ContactFinder* contacts, Solution& sol, const Logger& log);
+                       const MemoryPlan& plan, uint64_t rounds, TracedPass& segs, uint64_t held, BucketStorage storage,
+                       VertexSums& sums, std::vector<VertexSums>* groups, DiscSides& sides, double power,
+                       const DirectLight* direct, DirectSides& direct_sides, const ContactFinder* contacts,
+                       Solution& sol, const Logger& log);
 
 // For tests: whether the refinement may keep the passes' segments (it may unless told otherwise);
 // without, it traces every pass again for every round, so that the two can be compared bit for

@@ -34,7 +34,7 @@ std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t 
 
 // Stage: one pass's photons into `segs` (rounds.h).
 TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
-                      Segments& segs, const char* phase) {
+                      TracedPass& into, const LightGroups* groups, const char* phase) {
   const PhotonRange range = pass_photons(o.photons, pass, passes);
   TraceConfig tc;
   tc.indirect_only = o.direct == Direct::Rays;
@@ -45,15 +45,47 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
   tc.max_bounces = o.max_bounces;
   tc.sobol = o.sampler == Sampler::Sobol;
   tc.replicate = scrambled_passes(o) ? round * passes + pass : 0;
-  segs.clear();
-  Progress prog(pass_label(phase, round, in_rounds(o), pass, passes), tc.count, {o.progress, o.monitor}, "photons");
-  return tracer.trace(tc, segs, &prog);
+  into.segs.clear(), into.ends.clear();
+  Progress prog(pass_label(phase, round, in_rounds(o), pass, passes), tc.count * (groups ? groups->size() : 1),
+                {o.progress, o.monitor}, "photons");
+  if (!groups) return tracer.trace(tc, into.segs, &prog);
+  TraceStats total;
+  tc.groups = groups;
+  for (size_t g = 0; g < groups->size(); ++g) {
+    tc.group = uint16_t(g);
+    total += tracer.trace(tc, into.segs, &prog);
+    into.ends.push_back(into.segs.size());
+  }
+  return total;
+}
+
+void estimate_pass(PassEstimator& est, const TracedPass& pass, VertexSums& sums, std::vector<VertexSums>* groups,
+                   PassCounters& pc, const std::string& label, ProgressSink progress) {
+  if (!groups || groups->empty()) {
+    est.add_pass(pass.segs, sums, pc, label, progress);
+    return;
+  }
+  const size_t n = sums.size();
+  VertexSums whole(n);
+  for (size_t k = 0; k < groups->size(); ++k) {
+    const SegmentSpan segs = pass.group(k);
+    if (segs.empty()) continue;
+    VertexSums own(n);
+    est.add_pass(segs, own, pc, label, progress);
+    (*groups)[k] += own;
+    whole += own;
+  }
+  // The pass's spread term is the square of its own sum, not the sum of its groups' squares.
+  for (auto* side : {&whole.front, &whole.back})
+    for (SideSums& s : *side)
+      for (int c = 0; c < 3; ++c) s.pass_sq[c] = s.sum[c] * s.sum[c];
+  sums += whole;
 }
 
 // Stage: one round's passes, traced then estimated (rounds.h).
 void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
-                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split,
-                const Logger& log) {
+                VertexSums& sums, std::vector<VertexSums>* groups, TracedPass& segs, PassCounters& pc, Solution& sol,
+                RankSplit& split, const Logger& log) {
   Stats& st = sol.stats;
   for (uint64_t pass = 0; pass < passes; ++pass) {
     if (!split.runs(pass)) {
@@ -61,7 +93,7 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
       continue;
     }
     const auto t0 = Clock::now();
-    const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs);
+    const TraceStats ts = trace_pass(tracer, o, round, pass, passes, segs, groups ? tracer.groups() : nullptr);
     st.trace_seconds += since(t0);
     st.photons += ts.photons, st.segments += ts.segments;
     st.capped_photons += ts.capped, st.escaped_segments += ts.escaped;
@@ -75,10 +107,10 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
     const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
     if (split.shared()) {
       VertexSums own(sums.size());
-      est.add_pass(segs, own, pc, label, {o.progress, o.monitor});
+      estimate_pass(est, segs, own, nullptr, pc, label, {o.progress, o.monitor});
       split.keep(pass, std::move(own));
     } else {
-      est.add_pass(segs, sums, pc, label, {o.progress, o.monitor});
+      estimate_pass(est, segs, sums, groups, pc, label, {o.progress, o.monitor});
     }
     if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
     run_eta().pass_done(since(t0));

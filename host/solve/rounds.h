@@ -93,19 +93,38 @@ class ErrorFloor {
 // A progress label: the phase, then the round (in rounds) and the pass of several ("tracing round 2 1/3").
 std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t pass, uint64_t passes);
 
-// One pass's photons into `segs`: pass p of K of round k traces photons
+// A pass's segments as traced, in light-group order with groups: group k's are
+// [ends[k - 1], ends[k]) (from 0 for k = 0); without groups `ends` is empty.
+struct TracedPass {
+  Segments segs;
+  std::vector<uint64_t> ends;
+  SegmentSpan group(size_t k) const {
+    const uint64_t from = k ? ends[k - 1] : 0;
+    return SegmentSpan(segs.data() + from, size_t(ends[k] - from));
+  }
+};
+
+// One pass's photons into `pass`: pass p of K of round k traces photons
 // k N + pass_photons(N, p, K) (common/counts.h), N = o.photons; every photon carries power in units
 // of 1 / power_unit(N), a power of two, so that a run's photon powers differ from another's only
 // by a power of two and sums of the same photons agree bit for bit after scaling.
+// With `groups`, each group's photons in turn (TracedPass).
 TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, uint64_t pass, uint64_t passes,
-                      Segments& segs, const char* phase = "tracing");
+                      TracedPass& into, const LightGroups* groups, const char* phase = "tracing");
+
+// One pass's estimate into `sums` and, with groups (`groups` non-null and as many as the pass's),
+// each group's part into its own sums: the pass is estimated group by group, so the groups add up
+// to the total exactly but for rounding.
+void estimate_pass(PassEstimator& est, const TracedPass& pass, VertexSums& sums, std::vector<VertexSums>* groups,
+                   PassCounters& pc, const std::string& label, ProgressSink progress);
 
 // One round's passes (a run without --target-error or --time-limit is one round), traced then
 // estimated; the sums add up over the passes and the rounds. Shared by ranks, this rank runs its
 // own passes and keeps each one's sums apart; after each slot of K passes rank 0 adds them in
 // pass order (solve/rank_split.h).
 void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint64_t passes, uint64_t round,
-                VertexSums& sums, Segments& segs, PassCounters& pc, Solution& sol, RankSplit& split, const Logger& log);
+                VertexSums& sums, std::vector<VertexSums>* groups, TracedPass& segs, PassCounters& pc, Solution& sol,
+                RankSplit& split, const Logger& log);
 
 // The counters of all passes, into the statistics.
 void count_passes(const PassCounters& pc, const VertexSums& sums, Stats& st);

@@ -23,6 +23,10 @@ struct DiscSides {
   // Empty when there are none.
   std::vector<uint8_t> given;
   std::vector<std::array<double, 3>> given_e, given_e_back, given_se, given_se_back;
+  // What they were given from: the two ends, and the weights of each (front a, b, back a, b), so
+  // that a light group's part is given alike (given_sides).
+  std::vector<std::array<uint32_t, 2>> given_from;
+  std::vector<std::array<float, 4>> given_w;
   bool is_given(size_t v) const { return !given.empty() && given[v]; }
   // Appends the sides of another vertex range (the given ones included).
   void append(const DiscSides& d) {
@@ -38,13 +42,14 @@ struct DiscSides {
     }
     if (!given.empty() || !d.given.empty()) {
       for (auto* q : {&given_e, &given_e_back, &given_se, &given_se_back}) q->resize(n, {0, 0, 0});
-      given.resize(n, 0);
+      given.resize(n, 0), given_from.resize(n, {0, 0}), given_w.resize(n, {0, 0, 0, 0});
       if (d.given.empty()) {
-        given.resize(n + m, 0);
+        given.resize(n + m, 0), given_from.resize(n + m, {0, 0}), given_w.resize(n + m, {0, 0, 0, 0});
         for (auto* q : {&given_e, &given_e_back, &given_se, &given_se_back}) q->resize(n + m, {0, 0, 0});
       } else {
         cat(given, d.given), cat(given_e, d.given_e), cat(given_e_back, d.given_e_back);
         cat(given_se, d.given_se), cat(given_se_back, d.given_se_back);
+        cat(given_from, d.given_from), cat(given_w, d.given_w);
       }
     }
   }
@@ -110,6 +115,29 @@ inline void vertex_stderr(const VertexSums& sums, const DiscSides& d, size_t v, 
     front[c] = side_stderr(f.sum[c], f.sq[c], fit, power, d.area[v], r, n);
     back[c] = side_stderr(b.sum[c], b.sq[c], fit_back, power, d.area_back[v], r, n);
   }
+}
+
+// `d` with its given sides given from `sums` instead (a light group's: the same ends and weights),
+// in vertex order, so that an end given in an earlier refinement round is given first.
+inline DiscSides given_from_sums(const DiscSides& d, const VertexSums& sums, double power, double n) {
+  DiscSides g = d;
+  if (g.given.empty() || g.given_from.empty()) return g;
+  for (size_t v = 0; v < g.given.size(); ++v) {
+    if (!g.given[v]) continue;
+    for (auto* q : {&g.given_e[v], &g.given_e_back[v], &g.given_se[v], &g.given_se_back[v]}) *q = {0, 0, 0};
+    for (int j = 0; j < 2; ++j) {
+      const uint32_t p = g.given_from[v][size_t(j)];
+      std::array<double, 3> f, b, sf, sb;
+      vertex_irradiance(sums, g, p, power, f, b);
+      vertex_stderr(sums, g, p, power, n, sf, sb);
+      const double wf = g.given_w[v][size_t(j)], wb = g.given_w[v][size_t(2 + j)];
+      for (int c = 0; c < 3; ++c) {
+        g.given_e[v][c] += wf * f[c], g.given_se[v][c] += wf * sf[c];
+        g.given_e_back[v][c] += wb * b[c], g.given_se_back[v][c] += wb * sb[c];
+      }
+    }
+  }
+  return g;
 }
 
 // The error bar of a side no segment crossed, in sum units per channel: its estimate is 0 and its

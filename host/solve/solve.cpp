@@ -41,6 +41,7 @@
 #include "solve/smoothing_bias.h"
 #include "solve/vertex_radius.h"
 #include "trace/direct_light.h"
+#include "trace/light_groups.h"
 #include "trace/tracer.h"
 
 namespace tpde {
@@ -339,13 +340,17 @@ void check_leak(const Tracer& tracer, Solution& sol) {
 // independently scrambled passes, 0 for independent photons: scaled by their spread,
 // replicate_error.h; a side nothing crossed: unseen_weight), plus the direct light of the shadow rays where there are
 // any (their error and the discs' are independent). Also after each round, for the error reached.
+// A light group's (`group_rings`: the mesh's two_rings, computed once for all groups) leaves the
+// smoothing bias out: it is the total's alone.
 void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power, uint64_t photons, uint64_t replicates,
-                    const DirectSides* direct, Solution& sol) {
+                    const DirectSides* direct, Solution& sol, const VertexRings* group_rings = nullptr) {
   const size_t nv = sums.size();
   for (auto* q : {&sol.irradiance, &sol.irradiance_back, &sol.irradiance_stderr, &sol.irradiance_stderr_back})
     q->resize(nv);
   const double n = double(std::max<uint64_t>(photons, 1));
-  const VertexRings rings = two_rings(sol.mesh);  // the neighbourhoods both the spread and the bias read
+  // The neighbourhoods both the spread and the bias read.
+  const VertexRings own_rings = group_rings ? VertexRings{} : two_rings(sol.mesh);
+  const VertexRings& rings = group_rings ? *group_rings : own_rings;
   const SpreadFactors spread = replicates ? spread_factors(sums, rings, replicates, photons) : SpreadFactors{};
   const std::array<double, 3> unseen = unseen_weight(sums);
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {  // each vertex its own
@@ -359,9 +364,11 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
   });
   // The discs smooth only what they carry: the shadow rays' direct light is read at the vertex
   // itself, so the bias is the curvature of the discs' part alone.
-  SideBias bias = smoothing_bias(sol.mesh, rings, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
-                                 sol.irradiance_stderr, sol.irradiance_stderr_back);
-  sol.irradiance_bias = std::move(bias.front), sol.irradiance_bias_back = std::move(bias.back);
+  if (!group_rings) {
+    SideBias bias = smoothing_bias(sol.mesh, rings, sides.radius, sol.two_sided, sol.irradiance, sol.irradiance_back,
+                                   sol.irradiance_stderr, sol.irradiance_stderr_back);
+    sol.irradiance_bias = std::move(bias.front), sol.irradiance_bias_back = std::move(bias.back);
+  }
   if (!direct) return;
   tbb::parallel_for(size_t(0), nv, [&](size_t v) {
     for (int c = 0; c < 3; ++c) {
@@ -372,6 +379,38 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
     }
   });
   sol.irradiance_direct = direct->e, sol.irradiance_direct_back = direct->e_back;
+}
+
+// Stage: each light group's irradiance and standard error (set_irradiance on the group's sums and
+// shadow rays, its given sides given from its own sums), into sol.groups.
+void set_group_irradiance(const LightGroups& groups, const std::vector<VertexSums>& gsums, const DiscSides& sides,
+                          double power, uint64_t photons, uint64_t replicates, const DirectSides* direct,
+                          Solution& sol) {
+  sol.groups.resize(groups.size());
+  const size_t nv = sol.mesh.size();
+  Solution part;  // set_irradiance's scratch: the mesh lent to it
+  part.two_sided = sol.two_sided;
+  const VertexRings rings = two_rings(sol.mesh);
+  for (size_t g = 0; g < groups.size(); ++g) {
+    DirectSides d;
+    if (direct) {
+      for (auto* q : {&d.e, &d.e_back, &d.se, &d.se_back}) q->resize(nv);
+      for (size_t v = 0; v < nv; ++v) {
+        const size_t at = v * direct->groups + g;
+        d.e[v] = direct->group_e[at], d.e_back[v] = direct->group_e_back[at];
+        d.se[v] = direct->group_se[at], d.se_back[v] = direct->group_se_back[at];
+      }
+    }
+    part.mesh = std::move(sol.mesh);
+    set_irradiance(gsums[g], given_from_sums(sides, gsums[g], power, double(std::max<uint64_t>(photons, 1))), power,
+                   photons, replicates, direct ? &d : nullptr, part, &rings);
+    sol.mesh = std::move(part.mesh);
+    Solution::Group& G = sol.groups[g];
+    G.name = groups.names()[g];
+    G.irradiance = std::move(part.irradiance), G.irradiance_back = std::move(part.irradiance_back);
+    G.irradiance_stderr = std::move(part.irradiance_stderr);
+    G.irradiance_stderr_back = std::move(part.irradiance_stderr_back);
+  }
 }
 
 // The RMS relative error that more photons cannot lower, over the sides error_summary counts: the
@@ -403,7 +442,8 @@ std::string percent(double f) {
 // set_irradiance). Emitters emit along the counter-clockwise normal of their faces (or both ways
 // with two_sided_emitters): pi Le goes to the side whose normal agrees with that of the vertex's
 // faces.
-void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSides sides, Solution& sol) {
+void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSides sides, const LightGroups* groups,
+            Solution& sol) {
   const SampleMesh& m = sol.mesh;
   const size_t nv = m.size();
   for (auto* q : {&sol.radiosity, &sol.radiosity_back}) q->resize(nv);
@@ -432,6 +472,17 @@ void finish(const Scene& scene, const Options& o, const VertexSums& sums, DiscSi
     for (int c = 0; c < 3; ++c) {
       sol.radiosity[v][c] = (front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance[v][c];
       sol.radiosity_back[v][c] = (back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * sol.irradiance_back[v][c];
+    }
+    // Each group's: its own emitters' pi Le, and rho times its irradiance.
+    const uint16_t own = groups ? groups->of_surface(m.mesh[v], m.material[v]) : LightGroups::kNone;
+    for (size_t g = 0; g < sol.groups.size(); ++g) {
+      Solution::Group& G = sol.groups[g];
+      G.radiosity.resize(nv), G.radiosity_back.resize(nv);
+      const bool mine = own == g;
+      for (int c = 0; c < 3; ++c) {
+        G.radiosity[v][c] = (mine && front_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * G.irradiance[v][c];
+        G.radiosity_back[v][c] = (mine && back_emits ? M_PI * mat.ke[c] : 0.0) + rho[v][c] * G.irradiance_back[v][c];
+      }
     }
   }
   sol.disc_radius = std::move(sides.radius);
@@ -462,6 +513,18 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   auto t0 = Clock::now();
   auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, largest_radius(scene, o)), o.two_sided_emitters);
   tracer->set_skip_convex_second_hits(o.skip_convex_second_hits);
+  std::unique_ptr<LightGroups> groups;
+  if (!o.groups.empty()) {
+    if (split.size() > 1)
+      throw OptionError("groups", "light groups are not yet shared between MPI ranks: run one rank");
+    try {
+      groups = std::make_unique<LightGroups>(scene, distant_lights(o), o.groups);
+    } catch (const std::invalid_argument& e) {
+      throw OptionError("groups", e.what());
+    }
+    tracer->set_groups(groups.get());
+    for (const std::string& name : groups->names()) st.light_groups.push_back(name);
+  }
   st.embree_seconds = since(t0);
   const auto t_pilot = Clock::now();
   Pilot pilot = trace_pilot(*tracer, sol.mesh, o, st);
@@ -496,8 +559,10 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   Segments().swap(pilot.segs);
   // Rounds of o.photons each until the stop rule says so (one round without a target or limit).
   VertexSums sums(sol.mesh.size());
-  Segments segs;
-  segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
+  std::vector<VertexSums> gsums(groups ? groups->size() : 0, VertexSums(sol.mesh.size()));
+  std::vector<VertexSums>* group_sums = groups ? &gsums : nullptr;
+  TracedPass segs;
+  segs.segs.reserve(plan.segments_per_pass);  // address space only until written: no growth by copying
   PassCounters pc;
   RoundStop stop(o);
   ErrorFloor error_floor;
@@ -513,6 +578,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     direct = std::make_unique<DirectLight>(scene, distant_lights(o), o.two_sided_emitters, o.seed,
                                            DirectSampling::for_target(o.direct_samples, o.target_error),
                                            float(o.crease_degrees));
+    direct->set_groups(groups.get());
     if (log) log("direct light: shadow rays at " + std::to_string(sol.mesh.size()) + " vertices");
     direct_sides = direct->estimate(sol.mesh, 0, sol.two_sided, {o.progress, o.monitor});
     st.direct_seconds += since(t_direct);
@@ -530,7 +596,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   } eta_steps(in_rounds(o) ? 0 : plan.passes, o.refine == Refine::Auto && split.rank() == 0);
   for (uint64_t round = 0;; ++round) {
     const auto t_round = Clock::now();
-    run_passes(*tracer, *est.pass, o, plan.passes, round, sums, segs, pc, sol, split, log);
+    run_passes(*tracer, *est.pass, o, plan.passes, round, sums, group_sums, segs, pc, sol, split, log);
     if (!in_rounds(o)) break;
     // Rank 0 alone holds the run's sums: it decides whether to stop, and the others follow.
     if (split.rank() != 0) {
@@ -581,11 +647,11 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     std::unique_ptr<ContactFinder> contacts;
     if (o.contact_split) contacts = std::make_unique<ContactFinder>(scene, float(o.crease_degrees));
     refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, scene_radius_rule(scene, o),
-                      pilot.segments_per_photon, plan, st.rounds, segs, held, std::move(storage), sums, sides, power,
-                      direct.get(), direct_sides, contacts.get(), sol, log);
+                      pilot.segments_per_photon, plan, st.rounds, segs, held, std::move(storage), sums, group_sums,
+                      sides, power, direct.get(), direct_sides, contacts.get(), sol, log);
   }
   check_cancel(o.monitor);
-  Segments().swap(segs);
+  Segments().swap(segs.segs);
   est.backend.reset();
   tracer.reset();
   if (direct) {
@@ -595,7 +661,9 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   }
   count_passes(pc, sums, st);  // after the refinement: its vertices' crossings count too
   set_irradiance(sums, sides, power, st.photons, replicates(), dsides, sol);
-  finish(scene, o, sums, std::move(sides), sol);
+  if (groups) set_group_irradiance(*groups, gsums, sides, power, st.photons, replicates(), dsides, sol);
+  std::vector<VertexSums>().swap(gsums);
+  finish(scene, o, sums, std::move(sides), groups.get(), sol);
   const ErrorSummary es = error_summary(sol);
   st.error_sides = es.sides;
   st.error_measured = error_measured(es.sides, crossings(sums), discs_exact);

@@ -95,6 +95,7 @@ std::string Stats::to_json() const {
                             {"exposure", exposure}};
   nlohmann::json out = j;
   if (!camera.empty()) out["camera"] = camera, out["image_exposure"] = image_exposure;
+  if (!light_groups.empty()) out["light_groups"] = light_groups;
   return out.dump(2) + "\n";
 }
 

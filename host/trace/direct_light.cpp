@@ -43,6 +43,9 @@ void DirectSides::append(const DirectSides& m) {
   auto cat = [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); };
   cat(e, m.e), cat(e_back, m.e_back), cat(se, m.se), cat(se_back, m.se_back);
   cat(samples, m.samples), cat(samples_back, m.samples_back);
+  groups = std::max(groups, m.groups);
+  cat(group_e, m.group_e), cat(group_e_back, m.group_e_back), cat(group_se, m.group_se);
+  cat(group_se_back, m.group_se_back);
 }
 
 DirectSampling DirectSampling::for_target(uint64_t min_samples, double target_error) {
@@ -128,11 +131,21 @@ double DirectLight::light_pdf(uint32_t tri, float d, float cos_y) const {
   return p / double(scene_.area(tri)) * double(d) * double(d) / double(cos_y);
 }
 
-void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 3>& e) const {
+void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 3>& e, double* ge) const {
+  // Adds a[c] x k to e, and to group g's part.
+  auto add = [&](uint16_t g, const std::array<float, 3>& a, const std::array<double, 3>& k) {
+    for (int c = 0; c < 3; ++c) {
+      const double x = double(a[size_t(c)]) * k[size_t(c)];
+      e[size_t(c)] += x;
+      if (ge && g != LightGroups::kNone) ge[3 * g + c] += x;
+    }
+  };
+  const uint16_t sky_group = groups_ ? groups_->sky() : LightGroups::kNone;
+  auto tri_group = [&](uint32_t tri) { return groups_ ? groups_->of_triangle(tri) : LightGroups::kNone; };
   if (emitters_.empty() && !glass_) {
     // Only the sky to see: whether the ray leaves the scene (an occlusion ray is cheaper).
     if (dot(w, lights_.up) > 0.f && transmittance(o, w, INFINITY)[0] > 0.f)
-      for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(lights_.sky[size_t(c)]);
+      add(sky_group, lights_.sky, {M_PI, M_PI, M_PI});
     return;
   }
   RTCIntersectContext ctx;
@@ -152,7 +165,7 @@ void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 
     if (!(transmittance(o, w, t * (1.f - 1e-4f))[0] > 0.f)) return;
     const Material& m = scene_.materials[scene_.triangles[tri].material];
     const double pl = light_pdf(tri, t, cy), weight = pb * pb / (pb * pb + pl * pl);
-    for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(m.ke[size_t(c)]) * weight;
+    add(tri_group(tri), m.ke, {M_PI * weight, M_PI * weight, M_PI * weight});
     return;
   }
   std::array<double, 3> tr{1, 1, 1};
@@ -162,8 +175,7 @@ void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 
     rtcIntersect1(rtc_.get(), &ctx, &rh);
     ++rays_;
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-      if (dot(w, lights_.up) > 0.f)
-        for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(lights_.sky[size_t(c)]) * tr[size_t(c)];
+      if (dot(w, lights_.up) > 0.f) add(sky_group, lights_.sky, {M_PI * tr[0], M_PI * tr[1], M_PI * tr[2]});
       return;
     }
     const uint32_t tri = rh.hit.primID;
@@ -174,7 +186,7 @@ void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 
       if (two_sided_) cy = std::fabs(cy);
       if (cy > 0.f) {
         const double pl = light_pdf(tri, travelled, cy), weight = pb * pb / (pb * pb + pl * pl);
-        for (int c = 0; c < 3; ++c) e[size_t(c)] += M_PI * double(m.ke[size_t(c)]) * weight * tr[size_t(c)];
+        add(tri_group(tri), m.ke, {M_PI * weight * tr[0], M_PI * weight * tr[1], M_PI * weight * tr[2]});
       }
     }
     if (!m.transmits()) return;
@@ -185,7 +197,10 @@ void DirectLight::cosine_light(float3 o, float3 n, float3 w, std::array<double, 
   }
 }
 
-void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const {
+void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to,
+                              double* gs) const {
+  const size_t ng = gs && groups_ ? groups_->size() : 0;
+  std::vector<double> ge(3 * ng);  // a sample's part of each group
   const uint64_t h =
       splitmix64_mix(seed_ * 0x9E3779B97F4A7C15ull ^ splitmix64_mix(2 * v + uint64_t(side) + 0x51ED2701ull));
   uint32_t scramble[kReplicates][kSobolDims];
@@ -199,6 +214,7 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
     float u[kSobolDims];
     for (int d = 0; d < kSobolDims; ++d) u[d] = unit_float(owen_scramble(p[size_t(d)], scramble[rep][d]));
     std::array<double, 3> e{0, 0, 0};
+    std::fill(ge.begin(), ge.end(), 0.0);
     // A point on the emitters, by power.
     if (!emitters_.empty()) {
       const double pick = double(u[0]) * total_;
@@ -222,7 +238,12 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
             const double pl = light_pdf(tri, d, cy), pb = double(cx) / M_PI;
             const double weight = pl * pl / (pl * pl + pb * pb) * double(cx) / pl;
             const std::array<float, 3>& ke = scene_.materials[T.material].ke;
-            for (int c = 0; c < 3; ++c) e[size_t(c)] += weight * double(ke[size_t(c)]) * double(tr[size_t(c)]);
+            const uint16_t g = ng ? groups_->of_triangle(tri) : LightGroups::kNone;
+            for (int c = 0; c < 3; ++c) {
+              const double a = weight * double(ke[size_t(c)]) * double(tr[size_t(c)]);
+              e[size_t(c)] += a;
+              if (g != LightGroups::kNone) ge[3 * g + size_t(c)] += a;
+            }
           }
         }
       }
@@ -231,7 +252,7 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
     {
       const float r2 = u[3], phi = 2.f * float(M_PI) * u[4];
       const float3 w = about(n, std::sqrt(std::max(0.f, 1.f - r2)), phi);
-      cosine_light(o, n, w, e);
+      cosine_light(o, n, w, e, ng ? ge.data() : nullptr);
     }
     // The sun: a direction in its cone (radiance E / (pi sin^2 a) over it, as emitters.cpp).
     if (lights_.sun) {
@@ -241,11 +262,19 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
       if (cx > 0.f) {
         const std::array<float, 3> tr = transmittance(o, w, INFINITY);
         const double scale = 2.0 / (1.0 + double(cos_sun_)) * double(cx);
-        for (int c = 0; c < 3; ++c)
-          e[size_t(c)] += scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
+        const uint16_t g = ng ? groups_->sun() : LightGroups::kNone;
+        for (int c = 0; c < 3; ++c) {
+          const double a = scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
+          e[size_t(c)] += a;
+          if (g != LightGroups::kNone) ge[3 * g + size_t(c)] += a;
+        }
       }
     }
     for (int c = 0; c < 3; ++c) s.sum[size_t(rep)][size_t(c)] += e[size_t(c)];
+    for (size_t g = 0; g < ng; ++g)
+      for (size_t c = 0; c < 3; ++c) gs[6 * g + c] += ge[3 * g + c], gs[6 * g + 3 + c] += ge[3 * g + c] * ge[3 * g + c];
+    if (ng)
+      for (size_t c = 0; c < 3; ++c) gs[6 * ng + c] += e[c] * e[c];
   }
   s.n = to;
 }
@@ -255,6 +284,9 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
   const size_t n = m.size() > first ? m.size() - first : 0;
   Progress prog("shadow rays", 2 * uint64_t(n), progress, "vertices");
   std::vector<Side> front(n), back(n);
+  const size_t ng = groups_ ? groups_->size() : 0, gw = 6 * ng + 3;  // add_samples' group numbers a side
+  std::vector<double> gfront(ng ? n * gw : 0), gback(ng ? n * gw : 0);
+  auto gs = [&](std::vector<double>& a, size_t k) { return ng ? a.data() + k * gw : nullptr; };
   auto mean = [](const Side& s) {
     std::array<double, 3> e{0, 0, 0};
     for (int c = 0; c < 3; ++c) {
@@ -291,10 +323,10 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
     std::vector<uint32_t> near;
     rtc_.faces_near(scene_, m.pos[v], 4 * hair, near);
     start[k] = surface_start(scene_, fn_, near, m.pos[v], m.nrm[v], true, inward[v], hair, cos_crease_);
-    add_samples(front[k], start[k], m.nrm[v], v, 0, 0, min_samples_);
+    add_samples(front[k], start[k], m.nrm[v], v, 0, 0, min_samples_, gs(gfront, k));
     if (any_back && two_sided[k]) {
       start_back[k] = surface_start(scene_, fn_, near, m.pos[v], m.nrm[v] * -1.f, false, inward[v], hair, cos_crease_);
-      add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_);
+      add_samples(back[k], start_back[k], m.nrm[v] * -1.f, v, 1, 0, min_samples_, gs(gback, k));
     }
     prog.add(1);
   });
@@ -315,7 +347,8 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
       if (!s.n) continue;
       const float3 nn = side ? m.nrm[v] * -1.f : m.nrm[v];
       while (s.n < cap && lum(stderr_of(s)) > target_relative_ * std::max(lum(mean(s)), floor_e))
-        add_samples(s, side ? start_back[k] : start[k], nn, v, side, s.n, std::min(cap, 2 * s.n));
+        add_samples(s, side ? start_back[k] : start[k], nn, v, side, s.n, std::min(cap, 2 * s.n),
+                    gs(side ? gback : gfront, k));
     }
     prog.add(1);
   });
@@ -326,6 +359,27 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
     out.e[k] = mean(front[k]), out.se[k] = stderr_of(front[k]), out.samples[k] = front[k].n;
     out.e_back[k] = mean(back[k]), out.se_back[k] = stderr_of(back[k]), out.samples_back[k] = back[k].n;
   }
+  if (!ng) return out;
+  // Each group's mean, and the side's error scaled by the root of the group's share of the samples'
+  // variance: one group that holds all the light has the side's error.
+  out.groups = ng;
+  for (auto* q : {&out.group_e, &out.group_e_back, &out.group_se, &out.group_se_back}) q->assign(n * ng, {0, 0, 0});
+  for (size_t k = 0; k < n; ++k)
+    for (int side = 0; side < 2; ++side) {
+      const Side& s = side ? back[k] : front[k];
+      if (!s.n) continue;
+      const double* a = (side ? gback : gfront).data() + k * gw;
+      const std::array<double, 3> mu = side ? out.e_back[k] : out.e[k], se = side ? out.se_back[k] : out.se[k];
+      const double ns = double(s.n);
+      for (size_t g = 0; g < ng; ++g)
+        for (size_t c = 0; c < 3; ++c) {
+          const double mg = a[6 * g + c] / ns;
+          const double var_g = std::max(0.0, a[6 * g + 3 + c] / ns - mg * mg);
+          const double var = std::max(0.0, a[6 * ng + c] / ns - mu[c] * mu[c]);
+          (side ? out.group_e_back : out.group_e)[k * ng + g][c] = mg;
+          (side ? out.group_se_back : out.group_se)[k * ng + g][c] = var > 0 ? se[c] * std::sqrt(var_g / var) : 0.0;
+        }
+    }
   return out;
 }
 

@@ -25,6 +25,7 @@
 #include "common/progress.h"
 #include "trace/embree_scene.h"
 #include "trace/emitters.h"
+#include "trace/light_groups.h"
 
 namespace tpde {
 
@@ -33,6 +34,11 @@ namespace tpde {
 struct DirectSides {
   std::vector<std::array<double, 3>> e, e_back, se, se_back;
   std::vector<uint32_t> samples, samples_back;
+  // With light groups, each group's part of e and its standard error, group g of vertex v at
+  // v * groups + g (the error: the side's, scaled by the square root of the group's share of the
+  // samples' variance).
+  size_t groups = 0;
+  std::vector<std::array<double, 3>> group_e, group_e_back, group_se, group_se_back;
   size_t size() const { return e.size(); }
   void append(const DirectSides& more);
 };
@@ -61,6 +67,8 @@ class DirectLight {
   DirectSides estimate(const SampleMesh& m, size_t first, const std::vector<uint8_t>& two_sided,
                        ProgressSink progress = {}) const;
   uint64_t rays() const { return rays_.load(); }
+  // Light groups to keep apart (light_groups.h; null: none), not owned.
+  void set_groups(const LightGroups* g) { groups_ = g; }
 
  private:
   // A side's samples in kReplicates independently scrambled replicates (sample k in replicate
@@ -73,10 +81,14 @@ class DirectLight {
   };
   // Samples [from, to) of side `side` of vertex v at (x, n).
   // x is the rays' start (surface_start.h), n the side's normal.
-  void add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to) const;
+  // With groups, `gs` (groups_->size() * 6 + 3 numbers) adds each group's sum and sum of squares
+  // over the samples, then the total's sum of squares.
+  void add_samples(Side& s, float3 x, float3 n, uint64_t v, int side, uint32_t from, uint32_t to,
+                   double* gs = nullptr) const;
   // What the cosine ray from o along w sees, added to e: an emitter (weighted against the point
   // samples by the power heuristic) or the sky, through thin glass.
-  void cosine_light(float3 o, float3 n, float3 w, std::array<double, 3>& e) const;
+  // With groups, each group's part also into ge (3 numbers a group).
+  void cosine_light(float3 o, float3 n, float3 w, std::array<double, 3>& e, double* ge = nullptr) const;
   // The fraction passing from o along d up to tfar through thin glass (0: an opaque face).
   std::array<float, 3> transmittance(float3 o, float3 d, float tfar) const;
   double light_pdf(uint32_t tri, float d, float cos_y) const;
@@ -103,6 +115,7 @@ class DirectLight {
   double total_ = 0;
   float cos_sun_ = 1.f, cos_crease_ = 0.f;
   mutable std::atomic<uint64_t> rays_{0};
+  const LightGroups* groups_ = nullptr;
 };
 
 }  // namespace tpde

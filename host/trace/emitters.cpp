@@ -125,6 +125,7 @@ Emission Emitters::sample(PhotonSampler& rng, uint64_t photons) const {
   const float rr = disc_radius_ * std::sqrt(rng.next_float()), psi = 2.f * float(M_PI) * rng.next_float();
   em.pos = w * disc_distance_ + t * (rr * std::cos(psi)) + b * (rr * std::sin(psi));
   em.dir = w * -1.f;
+  em.sun = src.kind == Kind::Sun;
   const std::array<double, 3>& power = src.kind == Kind::Sky ? sky_power_ : sun_power_;
   for (int ch = 0; ch < 3; ++ch) em.phi[ch] = float(power[ch] / p_lum * photon_lum);
   return em;

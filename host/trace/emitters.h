@@ -39,8 +39,9 @@ float3 cosine_direction(float3 n, float u1, float u2);
 
 struct Emission {
   float3 pos, dir;
-  float phi[3];  // power carried per channel, in units of the total luminance power
-  uint32_t tri;  // the emitting triangle, or kNoTri for a distant light
+  float phi[3];      // power carried per channel, in units of the total luminance power
+  uint32_t tri;      // the emitting triangle, or kNoTri for a distant light
+  bool sun = false;  // a distant light's photon: the sun's (else the sky's)
 };
 
 class Emitters {

@@ -1,6 +1,7 @@
 // The record of one straight photon-path segment, as traced (paper 3.3): 52 bytes.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "common/huge_alloc.h"
@@ -24,5 +25,7 @@ static_assert(sizeof(Segment) == 52, "the segment record is part of the reported
 
 // A pass's segments: hundreds of MiB, so on transparent huge pages (huge_alloc.h).
 using Segments = std::vector<Segment, HugeAlloc<Segment>>;
+// Segments read, not stored: a pass's, or one light group's range of them.
+using SegmentSpan = std::span<const Segment>;
 
 }  // namespace tpde

@@ -389,6 +389,10 @@ void Tracer::trace_photon(const TraceConfig& cfg, uint64_t index, std::vector<Se
   // power carried is in units of the scene's luminance power P (power_scale()): about 1/N
   // whatever the scene's units, where floats neither overflow nor lose bits to denormals.
   const Emission em = emitters_.sample(rng, cfg.total_photons);
+  if (cfg.groups) {
+    const LightGroups& g = *cfg.groups;
+    if ((em.tri != kNoTri ? g.of_triangle(em.tri) : em.sun ? g.sun() : g.sky()) != cfg.group) return;
+  }
   float3 pos = em.pos, dir = em.dir;
   float phi[3] = {em.phi[0], em.phi[1], em.phi[2]};
   uint32_t tri = em.tri;
@@ -495,16 +499,22 @@ TraceStats Tracer::trace(const TraceConfig& cfg, Segments& out, Progress* progre
       }) & tbb::make_filter<Block*, void>(tbb::filter_mode::serial_in_order, [&](Block* b) {
         std::unique_ptr<Block> own(b);
         out.insert(out.end(), b->segs.begin(), b->segs.end());
-        const TraceStats& s = b->st;
-        total.photons += s.photons, total.segments += b->segs.size();
-        total.escaped += s.escaped, total.capped += s.capped, total.lost += s.lost;
-        total.local_photons += s.local_photons, total.local_segments += s.local_segments;
-        total.local_escaped += s.local_escaped;
-        total.distant_photons += s.distant_photons, total.distant_missed += s.distant_missed;
-        total.convex_first_hits += s.convex_first_hits;
-        for (size_t m = 0; m < s.back_hits.size(); ++m) total.back_hits[m] += s.back_hits[m];
+        b->st.segments = b->segs.size();
+        total += b->st;
       }));
   return total;
+}
+
+TraceStats& TraceStats::operator+=(const TraceStats& s) {
+  photons += s.photons, segments += s.segments;
+  escaped += s.escaped, capped += s.capped, lost += s.lost;
+  local_photons += s.local_photons, local_segments += s.local_segments;
+  local_escaped += s.local_escaped;
+  distant_photons += s.distant_photons, distant_missed += s.distant_missed;
+  convex_first_hits += s.convex_first_hits;
+  if (back_hits.size() < s.back_hits.size()) back_hits.resize(s.back_hits.size(), 0);
+  for (size_t m = 0; m < s.back_hits.size(); ++m) back_hits[m] += s.back_hits[m];
+  return *this;
 }
 
 }  // namespace tpde

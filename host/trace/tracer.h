@@ -14,6 +14,7 @@
 #include <tpde/scene.h>
 #include "trace/embree_scene.h"
 #include "trace/emitters.h"
+#include "trace/light_groups.h"
 #include "trace/segment.h"
 
 namespace tpde {
@@ -30,6 +31,10 @@ struct TraceConfig {
   bool sobol = false;            // the first draws of each photon from scrambled Sobol (photon_sampler.h)
   uint64_t replicate = 0;        // the Sobol scramble's replicate (photon_sampler.h): the pass, over the rounds
   bool indirect_only = false;    // store only segments after a diffuse bounce (the direct light comes from rays)
+  // With light groups, only the photons of group `group` are traced (the others are skipped, not
+  // counted): a pass traces each group's in turn, so that its segments come out grouped.
+  const LightGroups* groups = nullptr;
+  uint16_t group = 0;
 };
 
 struct TraceStats {
@@ -43,6 +48,7 @@ struct TraceStats {
   uint64_t distant_photons = 0, distant_missed = 0;  // sky and sun photons; those that missed the scene
   uint64_t convex_first_hits = 0;                    // segments whose second hit was not searched (convex first hit)
   std::vector<uint64_t> back_hits;  // per scene triangle, with TraceConfig::count_back_hits: hits on its back
+  TraceStats& operator+=(const TraceStats& s);
 };
 
 struct Hit {
@@ -95,6 +101,9 @@ class Tracer {
   size_t convex_meshes() const { return convex_count_; }
   // Off: search every segment's second hit (the tests compare both ways).
   void set_skip_convex_second_hits(bool on) { skip_convex_ = on; }
+  // The light groups the solve's passes trace in turn (trace_pass; null: none), not owned.
+  void set_groups(const LightGroups* g) { groups_ = g; }
+  const LightGroups* groups() const { return groups_; }
 
   // What a surface does to a photon: the fraction passing straight through, and the diffuse
   // reflectance (1 - T) Kd, or (1 - T) times the texture at the hit.
@@ -122,6 +131,7 @@ class Tracer {
   std::vector<Surface> surfaces_;  // per material
   size_t convex_count_ = 0;
   bool skip_convex_ = true;
+  const LightGroups* groups_ = nullptr;
 };
 
 }  // namespace tpde

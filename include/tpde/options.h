@@ -93,22 +93,25 @@ struct Options {
   double crease_degrees = 30;
   uint64_t max_bounces = 64;
   Direct direct = Direct::Rays;
-  uint64_t direct_samples = 16;         // Rays: the samples every vertex side takes at least (up to 8x where noisy)
-  bool plucker = false;                 // the Plücker pre-test before the exact disc test (--pretest plucker)
-  int patches_per_face = 0;             // 0: chosen from radius and ray count
-  int slabs = 0;                        // depth slabs per patch (0: chosen)
-  int tile_size = 0;                    // vertices per tile (0: the back end's, Estimator::preferred_tile_size)
-  uint64_t memory = 0;                  // bytes the whole run may hold at its peak (0: no budget)
-  uint64_t image_pixels = 0;            // a render the caller makes of the solution: the budget keeps room for it
-  double image_bytes_per_pixel = 3;     // ... at this many bytes a pixel (PNG 3; EXR its floats and their encoding)
-  bool concave_fix = true;              // paper 3.6.1
-  bool boundary_fix = true;             // paper 3.6.2
-  bool crease_fix = true;               // discs clipped to the free space at creases
-  bool moment_fit = false;              // clipped discs: the local-linear fit's value at the vertex, not the mean
-  bool contact_split = true;            // split the sample mesh along contact lines (scene/contact_split.h)
-  bool one_sided = false;               // only crossings from the front count (the paper); else both sides of
-                                        // every mesh that photons reach from behind
-  bool two_sided_emitters = false;      // emitters emit from both sides, not only along the CCW normal
+  uint64_t direct_samples = 16;      // Rays: the samples every vertex side takes at least (up to 8x where noisy)
+  bool plucker = false;              // the Plücker pre-test before the exact disc test (--pretest plucker)
+  int patches_per_face = 0;          // 0: chosen from radius and ray count
+  int slabs = 0;                     // depth slabs per patch (0: chosen)
+  int tile_size = 0;                 // vertices per tile (0: the back end's, Estimator::preferred_tile_size)
+  uint64_t memory = 0;               // bytes the whole run may hold at its peak (0: no budget)
+  uint64_t image_pixels = 0;         // a render the caller makes of the solution: the budget keeps room for it
+  double image_bytes_per_pixel = 3;  // ... at this many bytes a pixel (PNG 3; EXR its floats and their encoding)
+  bool concave_fix = true;           // paper 3.6.1
+  bool boundary_fix = true;          // paper 3.6.2
+  bool crease_fix = true;            // discs clipped to the free space at creases
+  bool moment_fit = false;           // clipped discs: the local-linear fit's value at the vertex, not the mean
+  bool contact_split = true;         // split the sample mesh along contact lines (scene/contact_split.h)
+  bool one_sided = false;            // only crossings from the front count (the paper); else both sides of
+                                     // every mesh that photons reach from behind
+  bool two_sided_emitters = false;   // emitters emit from both sides, not only along the CCW normal
+  // Light groups kept apart in the solution (Solution::groups): "" none; "emitters", "materials",
+  // or a list "A;B=x,y;..." (host/trace/light_groups.h).
+  std::string groups;
   bool progress = false;                // progress lines on stderr
   const Monitor* monitor = nullptr;     // the caller's progress and stop request (monitor.h), not owned
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes

@@ -50,7 +50,8 @@ struct Stats {
   // Contact splits (scene/contact_split.h): vertices they added, before the solve and in the
   // refinement, and their seconds.
   uint64_t contact_vertices = 0;
-  uint64_t duplicate_faces = 0;  // faces the sample mesh left out for repeating another's corners
+  std::vector<std::string> light_groups;  // --groups: the groups' names, in the solution's order
+  uint64_t duplicate_faces = 0;           // faces the sample mesh left out for repeating another's corners
   double contact_seconds = 0;
   // --direct rays: the shadow rays' seconds (refinement's new vertices included), rays and samples.
   double direct_seconds = 0;
@@ -111,7 +112,16 @@ struct Solution {
   std::vector<float> disc_area, disc_area_back;  // area each vertex's sum was divided by
   std::vector<float> disc_radius;                // each vertex's disc radius
   std::vector<uint8_t> two_sided;                // 1 where the back side was estimated
-  std::vector<std::string> warnings;             // one line each, for the user
+  // With light groups (Options::groups), each group's part of the light: irradiance, its standard
+  // error and radiosity (its own emitters' pi Le included), both sides. The groups add up to the
+  // total but for rounding.
+  struct Group {
+    std::string name;
+    std::vector<std::array<double, 3>> irradiance, irradiance_back, irradiance_stderr, irradiance_stderr_back;
+    std::vector<std::array<double, 3>> radiosity, radiosity_back;
+  };
+  std::vector<Group> groups;
+  std::vector<std::string> warnings;  // one line each, for the user
   Stats stats;
 };
 

@@ -17,6 +17,7 @@
 #include "options.h"
 #include "output.h"
 #include "ranks.h"
+#include "relight.h"
 #include "sample_mesh.h"
 #include "scene.h"
 #include "solution.h"
