@@ -55,6 +55,37 @@ double read_binary(const char* p, const std::string& t) {
   return get(double());
 }
 
+// A binary value's type as a code, read once per property instead of once per value: a result of
+// 200 k vertices holds 13 M values.
+enum class Bin : uint8_t { I8, U8, I16, U16, I32, U32, F32, F64 };
+Bin bin_type(const std::string& t) {
+  if (t == "char" || t == "int8") return Bin::I8;
+  if (t == "uchar" || t == "uint8") return Bin::U8;
+  if (t == "short" || t == "int16") return Bin::I16;
+  if (t == "ushort" || t == "uint16") return Bin::U16;
+  if (t == "int" || t == "int32") return Bin::I32;
+  if (t == "uint" || t == "uint32") return Bin::U32;
+  if (t == "float" || t == "float32") return Bin::F32;
+  return Bin::F64;
+}
+double read_bin(const char* p, Bin b) {
+  auto get = [&](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return double(v);
+  };
+  switch (b) {
+    case Bin::I8: return get(int8_t());
+    case Bin::U8: return get(uint8_t());
+    case Bin::I16: return get(int16_t());
+    case Bin::U16: return get(uint16_t());
+    case Bin::I32: return get(int32_t());
+    case Bin::U32: return get(uint32_t());
+    case Bin::F32: return get(float());
+    case Bin::F64: break;
+  }
+  return get(double());
+}
+
 // a * b + c, false where it does not fit in 64 bits.
 bool mul_add(uint64_t a, uint64_t b, uint64_t c, uint64_t& out) {
   uint64_t m;
@@ -221,6 +252,22 @@ class Parser {
       for (const auto& p : e.properties) {
         columns.push_back(vertex ? &f_.vertex[p.name] : nullptr);
         if (vertex) columns.back()->reserve(e.count);
+      }
+      // A binary element without lists: fixed-size records, read by their types' codes.
+      bool fixed = f_.format != "ascii";
+      for (const auto& p : e.properties) fixed = fixed && p.count_type.empty();
+      if (fixed) {
+        std::vector<Bin> code;
+        std::vector<size_t> offset;
+        size_t stride = 0;
+        for (const auto& p : e.properties) code.push_back(bin_type(p.type)), offset.push_back(stride), stride += type_size(p.type);
+        const std::string& d = *data_;
+        const size_t room = stride ? (d.size() - at_) / stride : e.count;
+        if (room < e.count) fail(0, where(e, room) + "the binary body ends early");
+        for (size_t i = 0; i < e.count; ++i, at_ += stride)
+          for (size_t k = 0; k < code.size(); ++k)
+            if (columns[k]) columns[k]->push_back(read_bin(d.data() + at_ + offset[k], code[k]));
+        continue;
       }
       for (size_t i = 0; i < e.count; ++i)
         for (size_t k = 0; k < e.properties.size(); ++k) {
