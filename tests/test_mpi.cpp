@@ -73,6 +73,11 @@ TEST(Mpi, TwoRanksEqualTwoPassesBitForBit) { expect_same("mpi-two", 2, "", "--pa
 
 TEST(Mpi, ThreePassesOnTwoRanksEqualThreePasses) { expect_same("mpi-three", 2, "--passes 3", "--passes 3"); }
 
+// Each light group's sums travel beside the total's: the same groups, bit for bit.
+TEST(Mpi, LightGroupsOnTwoRanksEqualTwoPasses) {
+  expect_same("mpi-groups", 2, "--groups emitters", "--groups emitters --passes 2");
+}
+
 TEST(Mpi, PhotonMapOnTwoRanksEqualsTwoPasses) {
   expect_same("mpi-pm", 2, "--estimator photonmap", "--estimator photonmap --passes 2");
 }

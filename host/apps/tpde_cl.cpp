@@ -95,6 +95,11 @@ void print_summary(const cli::Command& cmd, const Stats& s, const Logger& log) {
                 (unsigned long long)s.vertices, s.radius, s.total_seconds, took.empty() ? "" : ": ", took.c_str(),
                 (unsigned long long)s.candidates, (unsigned long long)s.hits);
   log(line);
+  if (!s.light_groups.empty()) {
+    std::string names;
+    for (const std::string& g : s.light_groups) names += (names.empty() ? "" : ", ") + g;
+    log("light groups: " + names + " (tpde-cl relight re-mixes them)");
+  }
   // As the rounds judge their target (solution.h): no error is claimed over no lit side, nor from
   // too few crossings to have a spread (one photon's is 0).
   const bool measured = s.error_measured;

@@ -1,6 +1,7 @@
 // The passes of a solve shared by ranks, and their merge on rank 0 in pass order (rank_split.h).
 // A slot's message from a rank: its counters since the last merge, its pass index + 1 (0: no pass in
-// this slot), then that pass's per-vertex arrays (VertexSums::arrays(), in their order), as raw bytes.
+// this slot), then that pass's per-vertex arrays (VertexSums::arrays(), in their order), and its
+// light groups' after them in group order, as raw bytes.
 #include "solve/rank_split.h"
 
 #include <cstring>
@@ -54,9 +55,12 @@ RankSplit::RankSplit(Ranks* ranks) : ranks_(ranks) {
 
 uint64_t RankSplit::agree(uint64_t v) { return shared() ? ranks_->broadcast(v) : v; }
 
-void RankSplit::keep(uint64_t pass, VertexSums&& pass_sums) { kept_.emplace(pass, std::move(pass_sums)); }
+void RankSplit::keep(uint64_t pass, VertexSums&& pass_sums, std::vector<VertexSums>&& group_sums) {
+  kept_.emplace(pass, std::move(pass_sums));
+  kept_groups_ = std::move(group_sums);
+}
 
-void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
+void RankSplit::merge_slot(VertexSums& sums, std::vector<VertexSums>* groups, Stats& st, PassCounters& pc) {
   if (!shared()) return;
   const std::vector<uint64_t*> cs = counters(st, pc);
   if (counted_.empty()) counted_.assign(cs.size(), 0);
@@ -69,7 +73,8 @@ void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
   if (kept_) {
     const VertexSums& d = kept_->second;
     std::apply([&](const auto&... a) { (put(b, a), ...); }, d.arrays());
-    kept_.reset();  // its memory goes before the message is sent
+    for (const VertexSums& g : kept_groups_) std::apply([&](const auto&... a) { (put(b, a), ...); }, g.arrays());
+    kept_.reset(), kept_groups_.clear();  // their memory goes before the message is sent
   }
   if (rank_ == 0)
     for (size_t i = 0; i < cs.size(); ++i) *cs[i] = counted_[i];
@@ -86,6 +91,10 @@ void RankSplit::merge_slot(VertexSums& sums, Stats& st, PassCounters& pc) {
     last = pass;
     std::apply([&](auto&... a) { (take(r, at, a), ...); }, d.arrays());
     sums += d;
+    for (size_t g = 0; groups && g < groups->size(); ++g) {
+      std::apply([&](auto&... a) { (take(r, at, a), ...); }, d.arrays());
+      (*groups)[g] += d;
+    }
   });
   for (size_t i = 0; i < cs.size(); ++i) counted_[i] = *cs[i];
 }

@@ -31,12 +31,14 @@ class RankSplit {
   }
   // Rank 0's value on every rank (v itself without ranks).
   uint64_t agree(uint64_t v);
-  // The sums of the pass this rank ran in the current slot, kept for the slot's merge.
-  void keep(uint64_t pass, VertexSums&& pass_sums);
+  // The sums of the pass this rank ran in the current slot, kept for the slot's merge, with its
+  // light groups' (none without groups).
+  void keep(uint64_t pass, VertexSums&& pass_sums, std::vector<VertexSums>&& group_sums = {});
   // After a slot (a collective): on rank 0, the slot's passes' sums added to `sums` in pass order,
   // and every rank's counters since the last merge (photons, segments, ...) added to `st` and
   // `pc`; the other ranks keep their own.
-  void merge_slot(VertexSums& sums, Stats& st, PassCounters& pc);
+  // With light groups (`groups` non-null), each group's sums are added to its own alike.
+  void merge_slot(VertexSums& sums, std::vector<VertexSums>* groups, Stats& st, PassCounters& pc);
   // At the end (a collective): each rank's trace and estimate seconds, into rank 0's statistics.
   void gather_seconds(Stats& st);
 
@@ -44,6 +46,7 @@ class RankSplit {
   Ranks* ranks_;
   int rank_ = 0, size_ = 1;
   std::optional<std::pair<uint64_t, VertexSums>> kept_;
+  std::vector<VertexSums> kept_groups_;
   std::vector<uint64_t> counted_;  // the counters after the last merge
 };
 

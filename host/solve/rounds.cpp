@@ -89,7 +89,7 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
   Stats& st = sol.stats;
   for (uint64_t pass = 0; pass < passes; ++pass) {
     if (!split.runs(pass)) {
-      if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
+      if (split.closes_slot(pass, passes)) split.merge_slot(sums, groups, st, pc);
       continue;
     }
     const auto t0 = Clock::now();
@@ -107,12 +107,13 @@ void run_passes(const Tracer& tracer, PassEstimator& est, const Options& o, uint
     const std::string label = pass_label("estimating", round, in_rounds(o), pass, passes);
     if (split.shared()) {
       VertexSums own(sums.size());
-      estimate_pass(est, segs, own, nullptr, pc, label, {o.progress, o.monitor});
-      split.keep(pass, std::move(own));
+      std::vector<VertexSums> own_groups(groups ? groups->size() : 0, VertexSums(sums.size()));
+      estimate_pass(est, segs, own, groups ? &own_groups : nullptr, pc, label, {o.progress, o.monitor});
+      split.keep(pass, std::move(own), std::move(own_groups));
     } else {
       estimate_pass(est, segs, sums, groups, pc, label, {o.progress, o.monitor});
     }
-    if (split.closes_slot(pass, passes)) split.merge_slot(sums, st, pc);
+    if (split.closes_slot(pass, passes)) split.merge_slot(sums, groups, st, pc);
     run_eta().pass_done(since(t0));
     if (log && passes > (scrambled_passes(o) ? o.replicates : 1))  // not the Sobol replicates alone
       log("pass " + std::to_string(pass + 1) + "/" + std::to_string(passes) + ": " + std::to_string(ts.segments) +

@@ -515,8 +515,6 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   tracer->set_skip_convex_second_hits(o.skip_convex_second_hits);
   std::unique_ptr<LightGroups> groups;
   if (!o.groups.empty()) {
-    if (split.size() > 1)
-      throw OptionError("groups", "light groups are not yet shared between MPI ranks: run one rank");
     try {
       groups = std::make_unique<LightGroups>(scene, distant_lights(o), o.groups);
     } catch (const std::invalid_argument& e) {
