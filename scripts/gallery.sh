@@ -67,4 +67,10 @@ if [ -f $S/sponza/sponza.obj ]; then
   $SP --refine none --exposure "$(image_exposure $work/sponza-auto.json)" -o $work/sponza-none.ply \
     --stats $work/sponza-none.json --image $out/sponza-refine-none.png
 fi
+# Light groups: the generated furnished room's two ceiling lamps kept apart, then re-lit without
+# solving again: the left one off, the right one warmer and half as bright again.
+./build/tpde-scene furnished-room $work/room.obj >/dev/null
+$D $work/room.obj --groups emitters -o $work/room.ply --image $out/room-groups.png
+./build/tpde-cl relight $work/room.ply -q --scale lamp1=0 --scale lamp0=1.5 --tint lamp0=1,0.55,0.25 --size 480x320 \
+  -o $work/room-relit.ply --image $out/room-relit.png
 ls -l $out
