@@ -23,9 +23,10 @@ namespace {
 // Two lamps over a floor before a wall: lampA white, lampB red; `b_scale` multiplies lampB's Ke.
 std::string two_lamps(const std::string& name, double b_scale = 1.0) {
   auto dir = test::scratch_dir(name);
-  test::write_file(dir / "l.mtl", "newmtl white\nKd 0.7 0.7 0.7\nnewmtl warm\nKd 0 0 0\nKe 4 4 4\nnewmtl red\nKd 0 0 0\nKe " +
-                                      std::to_string(6 * b_scale) + " " + std::to_string(2 * b_scale) + " " +
-                                      std::to_string(2 * b_scale) + "\n");
+  test::write_file(dir / "l.mtl",
+                   "newmtl white\nKd 0.7 0.7 0.7\nnewmtl warm\nKd 0 0 0\nKe 4 4 4\nnewmtl red\nKd 0 0 0\nKe " +
+                       std::to_string(6 * b_scale) + " " + std::to_string(2 * b_scale) + " " +
+                       std::to_string(2 * b_scale) + "\n");
   test::write_file(dir / "l.obj",
                    "mtllib l.mtl\n"
                    "o floor\nv -1 0 -1\nv -1 0 1\nv 1 0 1\nv 1 0 -1\nusemtl white\nf 1 2 3 4\n"
@@ -46,7 +47,8 @@ double rel_gap(double a, double b) { return std::fabs(a - b) / std::max({std::fa
 
 // The RMS over the lit vertex sides of (a - b) / (their combined error) in channel 0, and how
 // many sides it counts: about 1 when two estimates of one light agree as their bars say.
-std::pair<double, size_t> rms_z(const std::vector<std::array<double, 3>>& a, const std::vector<std::array<double, 3>>& sa,
+std::pair<double, size_t> rms_z(const std::vector<std::array<double, 3>>& a,
+                                const std::vector<std::array<double, 3>>& sa,
                                 const std::vector<std::array<double, 3>>& b,
                                 const std::vector<std::array<double, 3>>& sb) {
   double s = 0;
@@ -185,8 +187,8 @@ TEST(Relight, CommandRemixesASavedResult) {
   const auto solved =
       test::run_cli("--device cpu --photons 20000 -q --groups emitters " + obj + " -o " + d + "/r.ply --size 48x32");
   ASSERT_EQ(solved.status, 0) << solved.output;
-  const auto relit = test::run_cli("relight " + d + "/r.ply --scale lampB=0 -q -o " + d + "/s.ply --size 48x32 --image " +
-                                   d + "/s.png");
+  const auto relit = test::run_cli("relight " + d + "/r.ply --scale lampB=0 -q -o " + d +
+                                   "/s.ply --size 48x32 --image " + d + "/s.png");
   ASSERT_EQ(relit.status, 0) << relit.output;
   EXPECT_TRUE(std::filesystem::exists(d + "/s.png"));
   const SavedResult r = read_result(d + "/r.ply"), s = read_result(d + "/s.ply");

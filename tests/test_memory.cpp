@@ -17,6 +17,7 @@
 #include "scene/texture_mips.h"
 #include "solve/memory_plan.h"
 #include "test_util.h"
+#include "testkit/scene_gen.h"
 
 using namespace tpde;
 
@@ -62,6 +63,21 @@ TEST(Memory, PeakResidentStaysWithinTheBudget) {
     EXPECT_LE(r.peak, budget) << "peak resident memory over the budget";
     EXPECT_EQ(test::slurp(stats).find("\"memory_passes\": 1,"), std::string::npos) << "the budget should force passes";
   }
+}
+
+// Light groups hold their own sums and solutions: on the furnished room (two lamps, refined to
+// ~70 k vertices without a budget) the plan and the refinement keep room for them, so the peak stays
+// within the budget (it was 4.6% over when the groups' last stage was not planned).
+TEST(Memory, LightGroupsStayWithinTheBudget) {
+  auto dir = test::scratch_dir("memory-groups");
+  const std::string room = (dir / "room.obj").string();
+  write_furnished_room(room, FurnishedRoom{});
+  const uint64_t budget = 190000000;
+  const Measured r = run_measured({"--device", "cpu", "-q", "--groups", "emitters", "--memory", std::to_string(budget),
+                                   room, "-o", (dir / "out.ply").string()},
+                                  (dir / "log").string());
+  ASSERT_EQ(r.status, 0) << test::slurp(dir / "log");
+  EXPECT_LE(r.peak, budget) << "peak resident memory over the budget";
 }
 
 // Refusals that once ran into bad_alloc, the OOM killer or a silent zero: each exits 1 before any

@@ -74,14 +74,22 @@ double read_bin(const char* p, Bin b) {
     return double(v);
   };
   switch (b) {
-    case Bin::I8: return get(int8_t());
-    case Bin::U8: return get(uint8_t());
-    case Bin::I16: return get(int16_t());
-    case Bin::U16: return get(uint16_t());
-    case Bin::I32: return get(int32_t());
-    case Bin::U32: return get(uint32_t());
-    case Bin::F32: return get(float());
-    case Bin::F64: break;
+    case Bin::I8:
+      return get(int8_t());
+    case Bin::U8:
+      return get(uint8_t());
+    case Bin::I16:
+      return get(int16_t());
+    case Bin::U16:
+      return get(uint16_t());
+    case Bin::I32:
+      return get(int32_t());
+    case Bin::U32:
+      return get(uint32_t());
+    case Bin::F32:
+      return get(float());
+    case Bin::F64:
+      break;
   }
   return get(double());
 }
@@ -260,7 +268,8 @@ class Parser {
         std::vector<Bin> code;
         std::vector<size_t> offset;
         size_t stride = 0;
-        for (const auto& p : e.properties) code.push_back(bin_type(p.type)), offset.push_back(stride), stride += type_size(p.type);
+        for (const auto& p : e.properties)
+          code.push_back(bin_type(p.type)), offset.push_back(stride), stride += type_size(p.type);
         const std::string& d = *data_;
         const size_t room = stride ? (d.size() - at_) / stride : e.count;
         if (room < e.count) fail(0, where(e, room) + "the binary body ends early");

@@ -40,7 +40,8 @@ void relight(Solution& sol, const GroupFactors& factors) {
         if (G.irradiance_stderr.size() == n)
           sol.irradiance_stderr[v][c] = std::hypot(sol.irradiance_stderr[v][c], G.irradiance_stderr[v][c]);
         if (G.irradiance_stderr_back.size() == n)
-          sol.irradiance_stderr_back[v][c] = std::hypot(sol.irradiance_stderr_back[v][c], G.irradiance_stderr_back[v][c]);
+          sol.irradiance_stderr_back[v][c] =
+              std::hypot(sol.irradiance_stderr_back[v][c], G.irradiance_stderr_back[v][c]);
       }
   }
 }

@@ -48,6 +48,15 @@ constexpr uint64_t kSolutionBytesPerVertex = 169, kOutputBytesPerVertex = 56, kR
 // The renderer's Embree scene per triangle, buffers included: measured 105-151 bytes at its
 // peak during the build on meshes of 10^3 to 2 10^6 triangles (Embree 3.13's memory monitor).
 constexpr uint64_t kRenderBytesPerTriangle = 160;
+// Light groups, per sample vertex: while the passes run, each group's VertexSums (272) and its
+// shadow rays' sums of both sides (2 x 6 doubles: 96), and a pass's two group scratch sums (2 x
+// 272) with the shadow rays' total squares (48); after them, each group's solution arrays (6 x 24),
+// and while each is made a scratch solution, its shadow rays and disc sides and the vertex rings:
+// measured 570 on the furnished room (600).
+constexpr uint64_t kGroupPassBytes = 272 + 96, kGroupPassFixedBytes = 2 * 272 + 48;
+constexpr uint64_t kGroupAfterBytes = 144, kGroupAfterFixedBytes = 600;
+uint64_t group_pass_bytes(size_t groups) { return groups ? kGroupPassFixedBytes + kGroupPassBytes * groups : 0; }
+uint64_t group_after_bytes(size_t groups) { return groups ? kGroupAfterFixedBytes + kGroupAfterBytes * groups : 0; }
 // Per segment: the record (52) and the bucket build's scratch (first copy, patch, slab: 12).
 constexpr uint64_t kBytesPerSegment = 52 + 12;
 // Per copy binned, stored or not: the build's scratch (segment, cell: 8).
@@ -156,10 +165,12 @@ uint64_t sample_vertex_bytes(const Options& o) { return worst_bytes_per_sample_v
 // for what the scenes do not show (a render's arrays, a round of many estimated vertices).
 constexpr uint64_t kRefinedVertexBytes = 1200;
 
-size_t refined_vertex_room(const Options& o) {
+size_t refined_vertex_room(const Options& o, size_t groups, size_t vertices) {
   const uint64_t budget = sample_memory_budget(o);
-  const uint64_t used = resident_bytes() + kSlackBytes;
-  return budget > used ? size_t((budget - used) / kRefinedVertexBytes) : 0;
+  // With groups, what every vertex so far will need once the groups' solutions are made.
+  const uint64_t used = resident_bytes() + kSlackBytes + uint64_t(vertices) * group_after_bytes(groups);
+  const uint64_t per = kRefinedVertexBytes + group_pass_bytes(groups) + group_after_bytes(groups);
+  return budget > used ? size_t((budget - used) / per) : 0;
 }
 
 size_t max_sample_vertices(const Options& o) {
@@ -231,9 +242,9 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   const uint64_t base = resident_bytes() + kSlackBytes;
   const PassShape sh = pass_shape(o, in);
   const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0) +
-                                              (in_rounds(o) ? kRoundBytesPerVertex : 0)));
+                                              (in_rounds(o) ? kRoundBytesPerVertex : 0) + group_pass_bytes(in.groups)));
   const double after =
-      double(in.vertices * (kSolutionBytesPerVertex + kOutputBytesPerVertex)) +
+      double(in.vertices * (kSolutionBytesPerVertex + kOutputBytesPerVertex + group_after_bytes(in.groups))) +
       (o.image_pixels ? o.image_bytes_per_pixel * double(o.image_pixels) + double(in.vertices * kRenderBytesPerVertex) +
                             double(in.triangles) * kRenderBytesPerTriangle
                       : 0.0);

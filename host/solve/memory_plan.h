@@ -38,6 +38,7 @@ struct PlanInputs {
   const Segments* pilot = nullptr;      // the pilot's segments, photons [0, pilot_photons)
   uint64_t pilot_photons = 0;
   bool opencl = false;
+  size_t groups = 0;  // light groups (--groups), each with its own sums
 };
 
 // Before the estimator is set up (its frames are sized for a pass's segments): the fewest passes
@@ -80,6 +81,7 @@ size_t max_sample_vertices(const Options& o);
 uint64_t sample_vertex_bytes(const Options& o);
 // The vertices a refinement round may still add within sample_memory_budget, beside what is
 // resident now, at kRefinedVertexBytes each (memory_plan.cpp).
-size_t refined_vertex_room(const Options& o);
+// With `groups` light groups, the room their solutions will take for the `vertices` so far is kept.
+size_t refined_vertex_room(const Options& o, size_t groups = 0, size_t vertices = 0);
 
 }  // namespace tpde

@@ -237,7 +237,8 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
     std::function<float(uint32_t, uint32_t)> at_contact;
     if (contacts) at_contact = [&](uint32_t a, uint32_t b) { return contacts->crossing(m, a, b); };
     // The vertex budget: the cap, and what the memory still holds as measured now.
-    const size_t budget = std::min(cap, m.size() + refined_vertex_room(o));
+    const size_t budget =
+        std::min(cap, m.size() + refined_vertex_room(o, tracer.groups() ? tracer.groups()->size() : 0, m.size()));
     update_criterion(crit, sums, sides, power, st.photons, budget, direct ? &direct_sides : nullptr);
     bool cut_by_budget = false;
     const bool memory_bound = budget < cap;

@@ -296,8 +296,9 @@ EstimatorSetup make_pass_estimator(const Scene& scene, const SampleMesh& mesh, c
 // Stage: the number of passes (--passes, raised when one pass would not fit --memory or, without
 // it, 1 GiB or the machine; what cannot fit is refused before any work).
 MemoryPlan plan_passes(const EstimatorSetup& est, const Pilot& pilot, const Options& o, const SampleMesh& mesh,
-                       uint64_t pyramids, Stats& st, const Logger& log) {
+                       uint64_t pyramids, size_t groups, Stats& st, const Logger& log) {
   PlanInputs in;
+  in.groups = groups;
   in.vertices = mesh.size();
   in.triangles = mesh.tris.size();
   in.pilot = &pilot.segs;
@@ -382,8 +383,9 @@ void set_irradiance(const VertexSums& sums, const DiscSides& sides, double power
 }
 
 // Stage: each light group's irradiance and standard error (set_irradiance on the group's sums and
-// shadow rays, its given sides given from its own sums), into sol.groups.
-void set_group_irradiance(const LightGroups& groups, const std::vector<VertexSums>& gsums, const DiscSides& sides,
+// shadow rays, its given sides given from its own sums), into sol.groups; each group's sums are
+// freed once read, so that the groups' solution arrays take their place.
+void set_group_irradiance(const LightGroups& groups, std::vector<VertexSums>& gsums, const DiscSides& sides,
                           double power, uint64_t photons, uint64_t replicates, const DirectSides* direct,
                           Solution& sol) {
   sol.groups.resize(groups.size());
@@ -402,9 +404,13 @@ void set_group_irradiance(const LightGroups& groups, const std::vector<VertexSum
       }
     }
     part.mesh = std::move(sol.mesh);
-    set_irradiance(gsums[g], given_from_sums(sides, gsums[g], power, double(std::max<uint64_t>(photons, 1))), power,
-                   photons, replicates, direct ? &d : nullptr, part, &rings);
+    if (sides.given.empty())
+      set_irradiance(gsums[g], sides, power, photons, replicates, direct ? &d : nullptr, part, &rings);
+    else
+      set_irradiance(gsums[g], given_from_sums(sides, gsums[g], power, double(std::max<uint64_t>(photons, 1))), power,
+                     photons, replicates, direct ? &d : nullptr, part, &rings);
     sol.mesh = std::move(part.mesh);
+    gsums[g] = VertexSums();
     Solution::Group& G = sol.groups[g];
     G.name = groups.names()[g];
     G.irradiance = std::move(part.irradiance), G.irradiance_back = std::move(part.irradiance_back);
@@ -551,7 +557,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   const std::vector<uint8_t> used = used_textures(scene, sol.mesh);
   for (size_t t = 0; t < used.size(); ++t)
     if (used[t]) pyramids += TextureMips::bytes(scene.textures[t].width, scene.textures[t].height);
-  MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, pyramids, st, log);
+  MemoryPlan plan = plan_passes(est, pilot, o, sol.mesh, pyramids, groups ? groups->size() : 0, st, log);
   // The ranks run rank 0's plan (each measures its own resident memory; they must split alike).
   plan.passes = std::max<uint64_t>(split.agree(plan.passes), uint64_t(split.size()));
   Segments().swap(pilot.segs);

@@ -36,8 +36,8 @@ std::string group_property_name(const std::string& name) {
 
 LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const std::string& spec) {
   const bool has_sky = lights.sky[0] > 0.f || lights.sky[1] > 0.f || lights.sky[2] > 0.f;
-  const bool has_sun =
-      lights.sun && (lights.sun_irradiance[0] > 0.f || lights.sun_irradiance[1] > 0.f || lights.sun_irradiance[2] > 0.f);
+  const bool has_sun = lights.sun && (lights.sun_irradiance[0] > 0.f || lights.sun_irradiance[1] > 0.f ||
+                                      lights.sun_irradiance[2] > 0.f);
   tri_group_.assign(scene.triangles.size(), kNone);
   // The sources: emitting meshes and materials, by index, and whether they emit.
   std::vector<uint8_t> mesh_emits(scene.meshes.size(), 0), mat_emits(scene.materials.size(), 0);
@@ -74,15 +74,14 @@ LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const 
       if (item.empty()) throw std::invalid_argument("an empty group in '" + spec + "'");
       const size_t eq = item.find('=');
       const std::string name = eq == std::string::npos ? item : item.substr(0, eq);
-      const std::vector<std::string> members = eq == std::string::npos ? std::vector<std::string>{item}
-                                                                        : split(item.substr(eq + 1), ',');
+      const std::vector<std::string> members =
+          eq == std::string::npos ? std::vector<std::string>{item} : split(item.substr(eq + 1), ',');
       if (name.empty()) throw std::invalid_argument("the group '" + item + "' has no name before '='");
       if (std::find(names_.begin(), names_.end(), name) != names_.end())
         throw std::invalid_argument("the group name '" + name + "' is given twice");
       const uint16_t g = add_group(name);
       for (const std::string& m : members) {
-        if (owner.count(m))
-          throw std::invalid_argument("'" + m + "' is in both '" + owner[m] + "' and '" + name + "'");
+        if (owner.count(m)) throw std::invalid_argument("'" + m + "' is in both '" + owner[m] + "' and '" + name + "'");
         owner[m] = name;
         bool found = false;
         for (size_t k = 0; k < scene.meshes.size(); ++k)
@@ -105,7 +104,8 @@ LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const 
       other = other || tri_group_[t] == kNone;
     }
     // A mesh claimed by name keeps its triangles whatever their material claims; the rest go to `other`.
-    const uint16_t rest = other || (has_sky && sky_ == kNone) || (has_sun && sun_ == kNone) ? add_group("other") : kNone;
+    const uint16_t rest =
+        other || (has_sky && sky_ == kNone) || (has_sun && sun_ == kNone) ? add_group("other") : kNone;
     for (uint16_t& g : tri_group_)
       if (g == kNone && rest != kNone) g = rest;
     for (size_t t = 0; t < scene.triangles.size(); ++t)
