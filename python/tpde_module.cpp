@@ -340,6 +340,18 @@ PYBIND11_MODULE(_native, m) {
   });
   m.def("save", &save);
   m.def("render", &render);
+  // A copy of r with its light groups re-mixed (tpde/relight.h).
+  m.def("relight", [](const PyResult& r, const GroupFactors& factors) {
+    Solution s = *r.solution;
+    try {
+      relight(s, factors);
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+    PyResult out = r;
+    out.solution = std::make_shared<const Solution>(std::move(s));
+    return out;
+  });
 
   py::class_<PyResult> result(m, "Result");
   result.def_property_readonly("stats_json", [](const PyResult& r) { return r.solution->stats.to_json(); })
@@ -374,6 +386,25 @@ PYBIND11_MODULE(_native, m) {
   expose("irradiance_bias_back", &Solution::irradiance_bias_back, "d", 3);
   expose("irradiance_direct", &Solution::irradiance_direct, "d", 3);
   expose("irradiance_direct_back", &Solution::irradiance_direct_back, "d", 3);
+  // The light groups (groups=...): their names, and group k's arrays by name.
+  result
+      .def_property_readonly("group_names",
+                             [](const PyResult& r) {
+                               std::vector<std::string> names;
+                               for (const Solution::Group& g : r.solution->groups) names.push_back(g.name);
+                               return names;
+                             })
+      .def("group_array", [](const PyResult& r, size_t k, const std::string& field) {
+        if (k >= r.solution->groups.size()) throw py::index_error("no light group " + std::to_string(k));
+        const Solution::Group& g = r.solution->groups[k];
+        const std::pair<const char*, const std::vector<std::array<double, 3>>*> fields[] = {
+            {"irradiance", &g.irradiance},    {"irradiance_back", &g.irradiance_back},
+            {"stderr", &g.irradiance_stderr}, {"stderr_back", &g.irradiance_stderr_back},
+            {"radiosity", &g.radiosity},      {"radiosity_back", &g.radiosity_back}};
+        for (const auto& [name, a] : fields)
+          if (field == name) return view_of(r.solution, *a, "d", 3);
+        throw py::value_error("no light group array '" + field + "'");
+      });
   expose("hits", &Solution::hits, "Q", 1);
   expose("hits_back", &Solution::hits_back, "Q", 1);
   expose("disc_area", &Solution::disc_area, "f", 1);

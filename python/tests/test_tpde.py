@@ -304,3 +304,42 @@ def test_the_solve_releases_the_gil():
     running.clear()
     t.join()
     assert len(ticks) - start > 20  # the other thread ran all along (a held GIL allows about none)
+
+
+def two_lamps():
+    """The light-over-floor scene with two lamps side by side, each its own mesh."""
+    fp, ft = grid(12, 2.0)
+    ap, at = grid(1, 0.4, z=1.0, flip=True)
+    bp, bt = grid(1, 0.4, z=1.0, flip=True)
+    ap[:, 0] -= 0.5
+    bp[:, 0] += 0.5
+    pos = np.concatenate([fp, ap, bp])
+    tri = np.concatenate([ft, at + len(fp), bt + len(fp) + len(ap)])
+    n = [len(ft), len(at), len(bt)]
+    kd = np.concatenate([np.full((n[0], 3), 0.5), np.zeros((n[1] + n[2], 3))])
+    ke = np.concatenate([np.zeros((n[0], 3)), np.full((n[1], 3), 8.0), np.tile([6.0, 2.0, 2.0], (n[2], 1))])
+    meshes = np.repeat([0, 1, 2], n)
+    return tpde.Scene(pos, tri, kd=kd, ke=ke, meshes=meshes, mesh_names=["floor", "lampA", "lampB"], name="two-lamps")
+
+
+def test_light_groups_add_up_and_relight_scales_them(tmp_path):
+    r = tpde.solve(two_lamps(), photons=20000, device="cpu", groups="emitters")
+    g = r.groups
+    assert list(g) == ["lampA", "lampB"]
+    assert r.stats["light_groups"] == ["lampA", "lampB"]
+    np.testing.assert_allclose(g["lampA"].irradiance + g["lampB"].irradiance, r.irradiance, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(g["lampA"].radiosity + g["lampB"].radiosity, r.radiosity, rtol=1e-9, atol=1e-12)
+    assert g["lampA"].irradiance.max() > 0 and g["lampB"].irradiance.max() > 0
+    off = r.relight(scale={"lampB": 0}, tint={"lampA": (1, 0.5, 0.25)})
+    np.testing.assert_allclose(off.irradiance, g["lampA"].irradiance * [1, 0.5, 0.25], rtol=1e-12, atol=0)
+    assert r.irradiance.max() > off.irradiance.max()  # the original is left as it was
+    with pytest.raises(ValueError, match="'lampC' is no light group of the result; it has lampA, lampB"):
+        r.relight(scale={"lampC": 2})
+    with pytest.raises(ValueError, match="must be finite"):
+        r.relight(scale={"lampA": -1})
+    # Saved and read back, the groups are there to re-mix.
+    r.save(tmp_path / "r.ply")
+    back = tpde.load_result(tmp_path / "r.ply")
+    assert list(back.groups) == ["lampA", "lampB"]
+    np.testing.assert_allclose(back.groups["lampB"].irradiance, g["lampB"].irradiance, rtol=1e-6, atol=1e-9)
+    assert tpde.solve(two_lamps(), photons=2000, device="cpu").groups == {}

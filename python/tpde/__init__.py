@@ -21,7 +21,7 @@ import json as _json
 from . import _native
 
 __version__ = _native.__version__
-__all__ = ["Scene", "Result", "load", "solve", "render", "load_result"]
+__all__ = ["Scene", "Result", "Group", "load", "solve", "render", "load_result"]
 
 try:
     import numpy as _np
@@ -162,6 +162,26 @@ class Result:
     warnings = property(lambda self: list(self._native.warnings))
 
     @property
+    def groups(self):
+        """The light groups of a solve with groups=... (or a saved result of one), by name, in their
+        order: each a Group, whose parts add up to the total ({} without groups)."""
+        return {name: Group(self._native, k, name) for k, name in enumerate(self._native.group_names)}
+
+    def relight(self, scale=None, tint=None):
+        """A new Result with the light groups re-mixed, without solving: scale={"sun": 0.5} multiplies
+        a group's light by a number, tint={"lamp": (1, 0.6, 0.3)} by a colour. The total is the
+        groups' sum; a standard error adds in quadrature; the smoothing bias is left out.
+        An unknown group raises ValueError naming the groups there are."""
+        factors = [(str(n), (float(k),) * 3) for n, k in (scale or {}).items()]
+        for n, rgb in (tint or {}).items():
+            r, g, b = (float(x) for x in rgb)
+            factors.append((str(n), (r, g, b)))
+        for n, k in factors:
+            if not all(x >= 0 and x <= 1e30 for x in k):
+                raise ValueError(f"the factors of '{n}' must be finite and from 0 to 1e30, got {k}")
+        return Result(_native.relight(self._native, factors))
+
+    @property
     def stats(self):
         """The run's statistics: the document tpde-cl --stats writes, as a dict."""
         return _json.loads(self._native.stats_json)
@@ -173,6 +193,26 @@ class Result:
 
     def __repr__(self):
         return f"tpde.Result({self._native.irradiance.shape[0]} vertices)"
+
+
+class Group:
+    """One light group's part of a Result: per sample vertex, both sides, W/m^2 per channel."""
+
+    def __init__(self, native, k, name):
+        self._native, self._k, self.name = native, k, name
+
+    def _get(self, field):
+        return _array(self._native.group_array(self._k, field))
+
+    irradiance = property(lambda self: self._get("irradiance"), doc="(V, 3) the group's E, front side")
+    irradiance_back = property(lambda self: self._get("irradiance_back"))
+    stderr = property(lambda self: self._get("stderr"), doc="(V, 3) its standard error")
+    stderr_back = property(lambda self: self._get("stderr_back"))
+    radiosity = property(lambda self: self._get("radiosity"), doc="(V, 3) rho E of the group, plus its own pi Le")
+    radiosity_back = property(lambda self: self._get("radiosity_back"))
+
+    def __repr__(self):
+        return f"tpde.Group({self.name!r})"
 
 
 def _text(value):
@@ -229,7 +269,8 @@ def solve(scene, *, progress=None, verbose=False, **settings):
     settings: tpde-cl's flags with underscores, e.g. photons=1_000_000, radius=0.05, device="cpu"
     (or "pocl", "opencl:P:D", "auto"), seed=1, target_error=0.02, time_limit=60, refine="none",
     direct="photons", sky=(1, 1, 1), up=(0, 0, 1), sun=((0.3, 1, 0.2), (20, 19, 17)),
-    emit={"light": (10, 10, 10)}, no_contact_split=True, threads=4. Defaults are tpde-cl's.
+    emit={"light": (10, 10, 10)}, no_contact_split=True, threads=4, groups="emitters" (Result.groups,
+    Result.relight). Defaults are tpde-cl's.
     progress: called as progress(phase, done, total) on this thread while the solve runs.
     verbose: tpde-cl's progress lines and messages on stderr.
     """
