@@ -207,20 +207,25 @@ void set_refine_keeps_segments(bool keep) { keeps_segments = keep; }
 // among all triangles of the refined mesh, its back side chosen as the solve's), summed in the order
 // of its own buckets; with --direct rays, a new vertex on an edge no longer than its radius takes
 // its ends' disc light instead (the "given" sides of sides.h), and every new vertex its shadow rays.
-void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, TracedPass& segs, uint64_t held, BucketStorage storage,
-                       VertexSums& sums, std::vector<VertexSums>* groups, DiscSides& sides, double power,
-                       const DirectLight* direct, DirectSides& direct_sides, const ContactFinder* contacts,
-                       Solution& sol, const Logger& log) {
+void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend, SolveState& s,
+                       const ContactFinder* contacts, Solution& sol, const Logger& log) {
+  const MemoryPlan& plan = s.plan;
+  const uint64_t rounds = s.rounds;
+  BucketStorage& storage = s.storage;
+  VertexSums& sums = s.sums;
+  std::vector<VertexSums>* groups = s.groups;
+  DiscSides& sides = s.sides;
+  const double power = s.power;
+  const DirectLight* direct = s.direct;
+  DirectSides& direct_sides = s.direct_sides;
   Stats& st = sol.stats;
   SampleMesh& m = sol.mesh;
   const float r = float(st.radius);  // the median: sizes the bucket cells
   const size_t cap = o.max_vertices ? o.max_vertices : kDefaultMaxVertices;
-  const double rays = std::min(1e15, segments_per_photon * double(ceil_div(o.photons, plan.passes)));
+  const double rays = std::min(1e15, s.segments_per_photon * double(ceil_div(o.photons, plan.passes)));
   const std::vector<float3> tri_n = scene.face_normals();
   const auto t0 = Clock::now();
-  PassSegments passes(tracer, o, plan, rounds, segs, held, m.size());
+  PassSegments passes(tracer, o, plan, rounds, s.segs, s.held, m.size());
   // The passes are not traced again for crossings there are none of.
   const bool photons_carry = !discs_carry_nothing(scene, o);
   // `storage`: every round's buckets, their pages faulted in once (by the solve's passes), not per round.
@@ -256,7 +261,7 @@ void refine_adaptively(const Scene& scene, const Options& o, const Tracer& trace
       st.contact_vertices += separate_sides(m, first, &parents, *contacts);
     }
     const size_t n_new = m.size() - first;
-    const std::vector<uint8_t> two_sided = back_sides(tracer, back_hits, m, first, back_radius);
+    const std::vector<uint8_t> two_sided = back_sides(tracer, s.back_hits, m, first, s.back_radius);
     std::vector<float> radii(n_new);  // a new vertex's: the mean of its edge's ends'
     // With --direct rays, a new vertex on an edge no longer than its radius takes the mean of the
     // ends' disc light (given): their discs share most crossings, and the light after a bounce is

@@ -22,21 +22,37 @@
 
 namespace tpde {
 
-// Refines sol.mesh, appending the new vertices' sums to `sums` and their sides to `sides`.
-// back_hits: per scene triangle, the pilot's hits from behind, which give new vertices their back
-// sides as the solve's within back_radius (back_sides.h);
-// segments_per_photon: the pilot's, for the frames. `segs` holds the segments of pass slot `held`
-// (round * passes + pass; none: passes * rounds or more), which are reused; it is overwritten.
-// `storage`: bucket arrays to reuse (the solve's, their pages faulted in), or none. With `direct`
-// (--direct rays), direct_sides holds the vertices' direct light, and new vertices get theirs.
-// With `contacts`, a split edge that crosses a contact line is split there. With light groups
-// (`groups` non-null, the tracer's), each group's sums are appended alike.
-void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend,
-                       const std::vector<uint64_t>& back_hits, float back_radius, double segments_per_photon,
-                       const MemoryPlan& plan, uint64_t rounds, TracedPass& segs, uint64_t held, BucketStorage storage,
-                       VertexSums& sums, std::vector<VertexSums>* groups, DiscSides& sides, double power,
-                       const DirectLight* direct, DirectSides& direct_sides, const ContactFinder* contacts,
-                       Solution& sol, const Logger& log);
+// What the solve hands the refinement: what its pilot and passes found, and the sums and sides
+// the new vertices are appended to.
+struct SolveState {
+  // The pilot's: per scene triangle its hits from behind, which give new vertices their back sides
+  // as the solve's within back_radius (back_sides.h), and its segments per photon, for the frames.
+  const std::vector<uint64_t>& back_hits;
+  float back_radius;
+  double segments_per_photon;
+  // The passes': their plan and rounds; `segs` holds the segments of pass slot `held` (round *
+  // passes + pass; none: passes * rounds or more), which are reused and then overwritten; bucket
+  // arrays to reuse (the solve's, their pages faulted in), or none.
+  const MemoryPlan& plan;
+  uint64_t rounds;
+  TracedPass& segs;
+  uint64_t held;
+  BucketStorage storage;
+  // The sums (and with light groups, the tracer's, each group's; else null) and the sides so far,
+  // and the power a unit of the sums carries.
+  VertexSums& sums;
+  std::vector<VertexSums>* groups;
+  DiscSides& sides;
+  double power;
+  // With --direct rays, the shadow rays and the vertices' direct light so far (else null, empty).
+  const DirectLight* direct;
+  DirectSides& direct_sides;
+};
+
+// Refines sol.mesh, appending the new vertices' sums, sides and direct light to the state's. With
+// `contacts`, a split edge that crosses a contact line is split there.
+void refine_adaptively(const Scene& scene, const Options& o, const Tracer& tracer, Estimator& backend, SolveState& s,
+                       const ContactFinder* contacts, Solution& sol, const Logger& log);
 
 // For tests: whether the refinement may keep the passes' segments (it may unless told otherwise);
 // without, it traces every pass again for every round, so that the two can be compared bit for

@@ -650,9 +650,21 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
     const uint64_t held = (st.rounds - 1) * plan.passes + last;
     std::unique_ptr<ContactFinder> contacts;
     if (o.contact_split) contacts = std::make_unique<ContactFinder>(scene, float(o.crease_degrees));
-    refine_adaptively(scene, o, *tracer, *est.backend, pilot.back_hits, scene_radius_rule(scene, o),
-                      pilot.segments_per_photon, plan, st.rounds, segs, held, std::move(storage), sums, group_sums,
-                      sides, power, direct.get(), direct_sides, contacts.get(), sol, log);
+    SolveState state{pilot.back_hits,
+                     scene_radius_rule(scene, o),
+                     pilot.segments_per_photon,
+                     plan,
+                     st.rounds,
+                     segs,
+                     held,
+                     std::move(storage),
+                     sums,
+                     group_sums,
+                     sides,
+                     power,
+                     direct.get(),
+                     direct_sides};
+    refine_adaptively(scene, o, *tracer, *est.backend, state, contacts.get(), sol, log);
   }
   check_cancel(o.monitor);
   Segments().swap(segs.segs);
