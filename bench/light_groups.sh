@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # What light groups cost: every shared scene with a light (Sponza and Sibenik under README's sky and
 # sun) and the generated furnished room (two lamps), solved at defaults on the CPU path without and
-# with `--groups emitters`, then the grouped result re-lit (`tpde-cl relight`, every group scaled).
-# Prints per scene the groups, wall seconds and peak resident memory (GNU time) of both runs, the
-# share the groups add, and the re-mix's wall seconds; --write-docs puts the table into
+# with `--groups emitters`, twice each in turn (the VM's times vary by a quarter from run to run:
+# the faster of the two counts), then the grouped result re-lit (`tpde-cl relight`, every group
+# scaled). Prints per scene the groups, wall seconds and peak resident memory (GNU time) of both,
+# the share the groups add, and the re-mix's wall seconds; --write-docs puts the table into
 # docs/performance.md between its light-groups markers.
 # Usage: bench/light_groups.sh [--scenes "a b"] [--write-docs]
 set -euo pipefail
@@ -36,7 +37,7 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 for name in "${order[@]}"; do
   read -r -a args <<<"${SCENE[$name]}"
   [ -f "${args[0]}" ] || { echo "skipping $name: ${args[0]} not found" >&2; continue; }
-  for cfg in plain groups; do
+  for cfg in plain groups plain groups; do
     extra=()
     [ "$cfg" = groups ] && extra=(--groups emitters)
     /usr/bin/time -f "%e %M" -o "$work/time.txt" ./build/tpde-cl "${args[@]}" "${extra[@]}" --device cpu -q \
@@ -56,7 +57,9 @@ work = sys.argv[1]
 runs = {}
 for line in open(f"{work}/runs.txt"):
     name, cfg, wall, kb = line.split()
-    runs.setdefault(name, {})[cfg] = (float(wall), int(kb) / 1024)
+    old = runs.setdefault(name, {}).get(cfg)
+    now = (float(wall), int(kb) / 1024)
+    runs[name][cfg] = now if old is None else (min(old[0], now[0]), max(old[1], now[1]))
 print("| scene | vertices | groups | wall s | with groups | added | peak MB | with groups | relight s |")
 print("|---|---|---|---|---|---|---|---|---|")
 for name, r in runs.items():
