@@ -209,6 +209,12 @@ TEST(Relight, CommandRemixesASavedResult) {
   const auto malformed = test::run_cli("relight " + d + "/r.ply --scale lampA=x -o " + d + "/t.ply");
   EXPECT_EQ(malformed.status, 2) << malformed.output;
   EXPECT_NE(malformed.output.find("--scale: expected GROUP=K, got 'lampA=x'"), std::string::npos) << malformed.output;
+  // glTF: each group's attributes, named after it in capitals.
+  const auto glb = test::run_cli("--device cpu --photons 5000 -q --groups emitters " + obj + " -o " + d + "/r.glb");
+  ASSERT_EQ(glb.status, 0) << glb.output;
+  const std::string bytes = test::slurp(d + "/r.glb");
+  for (const char* a : {"\"_IRRADIANCE_LAMPA\"", "\"_RADIOSITY_LAMPB\"", "\"_IRRADIANCE_STDERR_LAMPB\""})
+    EXPECT_NE(bytes.find(a), std::string::npos) << a;
   const auto bad_groups = test::run_cli("--device cpu --photons 1000 -q --groups lampC " + obj + " -o " + d + "/u.ply");
   EXPECT_EQ(bad_groups.status, 2) << bad_groups.output;
   EXPECT_NE(bad_groups.output.find("--groups: 'lampC' is no emitting mesh"), std::string::npos) << bad_groups.output;
