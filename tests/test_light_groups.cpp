@@ -94,6 +94,15 @@ TEST(LightGroups, ByEmitterByMaterialOrByList) {
   refused("a=lampA;b=lampA", "in both 'a' and 'b'");
   refused("a=lampA;;b=lampB", "an empty group");
   refused("sun", "'sun' is no emitting mesh");  // the scene has no sun
+  refused("a=lampA,lampA", "'lampA' is named twice in 'a'");
+  // lampA's triangles are of material warm, but the mesh named in B takes them: A holds nothing.
+  refused("A=warm;B=lampA", "the group 'A' holds no light");
+  // Names as the columns take them, none repeating another group's or the total's columns, case
+  // aside: "stderr" would write irradiance_stderr_r, the total's standard error.
+  const LightGroups named(lr.scene, sky, "Lamp=lampA;lamp=lampB;stderr=sky");
+  EXPECT_EQ(named.names(), (std::vector<std::string>{"Lamp", "lamp_2", "stderr_2"}));
+  EXPECT_EQ(LightGroups(lr.scene, sky, "a b=lampA;x=lampB;stderr_x=sky").names(),
+            (std::vector<std::string>{"a_b", "x", "stderr_x_2"}));
 }
 
 // Every vertex side's irradiance, its radiosity and (with one group) its standard error are the
@@ -215,6 +224,13 @@ TEST(Relight, CommandRemixesASavedResult) {
   const std::string bytes = test::slurp(d + "/r.glb");
   for (const char* a : {"\"_IRRADIANCE_LAMPA\"", "\"_RADIOSITY_LAMPB\"", "\"_IRRADIANCE_STDERR_LAMPB\""})
     EXPECT_NE(bytes.find(a), std::string::npos) << a;
+  const auto from_glb = test::run_cli("relight " + d + "/r.glb --scale lampA=2 -o " + d + "/t.ply");
+  EXPECT_EQ(from_glb.status, 2) << from_glb.output;
+  EXPECT_NE(from_glb.output.find("relight reads a .ply result"), std::string::npos) << from_glb.output;
+  const auto fit =
+      test::run_cli("--device cpu --photons 1000 -q --groups emitters --moment-fit " + obj + " -o " + d + "/u.ply");
+  EXPECT_EQ(fit.status, 2) << fit.output;
+  EXPECT_NE(fit.output.find("light groups do not work with --moment-fit"), std::string::npos) << fit.output;
   const auto bad_groups = test::run_cli("--device cpu --photons 1000 -q --groups lampC " + obj + " -o " + d + "/u.ply");
   EXPECT_EQ(bad_groups.status, 2) << bad_groups.output;
   EXPECT_NE(bad_groups.output.find("--groups: 'lampC' is no emitting mesh"), std::string::npos) << bad_groups.output;

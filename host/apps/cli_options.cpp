@@ -172,6 +172,12 @@ int parse_relight(int argc, char** argv, RelightCommand& cmd) {
   } catch (const UsageError& e) {
     return usage_error(e.what);
   }
+  const std::string in_ext = lower_extension(t.cmd.result);
+  if (in_ext != ".ply")
+    return usage_error(
+        "relight reads a .ply result (a glTF result holds the groups' attributes, but is not read back "
+        "for re-lighting), got '" +
+        t.cmd.result + "'");
   const std::string ext = std::filesystem::path(t.cmd.output).extension().string();
   if (ext != ".ply" && ext != ".PLY")
     return usage_error("--output: relight writes a .ply (which keeps the groups), got '" + t.cmd.output + "'");

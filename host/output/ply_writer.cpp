@@ -73,7 +73,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
       o << "comment image_exposure " << std::setprecision(17) << view.image_exposure << std::setprecision(6) << "\n";
     if (!sol.groups.empty()) {
       o << "comment light_groups";
-      for (const Solution::Group& g : sol.groups) o << ' ' << group_property_name(g.name);
+      for (const Solution::Group& g : sol.groups) o << ' ' << g.name;
       o << "\n";
     }
     o << "element vertex " << m.size() << "\n";
@@ -111,10 +111,7 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
       o << "property float " << p << "\n";
     // Each light group's irradiance, its standard error and radiosity, both sides (relight's input).
     for (const Solution::Group& g : sol.groups) {
-      const std::string n = group_property_name(g.name);
-      for (const char* q : {"irradiance_", "back_irradiance_", "irradiance_stderr_", "back_irradiance_stderr_",
-                            "radiosity_", "back_radiosity_"})
-        for (const char* c : {"_r", "_g", "_b"}) o << "property float " << q << n << c << "\n";
+      for (const std::string& c : group_columns(g.name)) o << "property float " << c << "\n";
     }
     if (glass) o << "property float transmittance_r\nproperty float transmittance_g\nproperty float transmittance_b\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"

@@ -1,6 +1,7 @@
 // Light groups re-mixed into a new total (relight.h).
 #include <tpde/relight.h>
 
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 
@@ -44,6 +45,14 @@ void relight(Solution& sol, const GroupFactors& factors) {
               std::hypot(sol.irradiance_stderr_back[v][c], G.irradiance_stderr_back[v][c]);
       }
   }
+  // The results are written as floats: a factor that takes them past that is refused here, by name.
+  for (const auto* q : {&sol.radiosity, &sol.radiosity_back, &sol.irradiance, &sol.irradiance_back})
+    for (const auto& x : *q)
+      for (const double y : x)
+        if (!(y <= double(FLT_MAX)))
+          throw std::invalid_argument(
+              "the re-mix exceeds what the result's floats hold (3.4e38 W/m^2): a --scale or "
+              "--tint factor is too large");
 }
 
 }  // namespace tpde

@@ -521,6 +521,9 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   tracer->set_skip_convex_second_hits(o.skip_convex_second_hits);
   std::unique_ptr<LightGroups> groups;
   if (!o.groups.empty()) {
+    // The fit's value is clamped at 0 per side, which is not linear: the groups would not add up.
+    if (o.moment_fit)
+      throw OptionError("groups", "light groups do not work with --moment-fit (its clamp at 0 is not linear)");
     try {
       groups = std::make_unique<LightGroups>(scene, distant_lights(o), o.groups);
     } catch (const std::invalid_argument& e) {

@@ -377,7 +377,9 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
           const double var_g = std::max(0.0, a[6 * g + 3 + c] / ns - mg * mg);
           const double var = std::max(0.0, a[6 * ng + c] / ns - mu[c] * mu[c]);
           (side ? out.group_e_back : out.group_e)[k * ng + g][c] = mg;
-          (side ? out.group_se_back : out.group_se)[k * ng + g][c] = var > 0 ? se[c] * std::sqrt(var_g / var) : 0.0;
+          // Groups pulling against each other can leave the total no spread: then the group's own.
+          (side ? out.group_se_back : out.group_se)[k * ng + g][c] =
+              var > 0 ? se[c] * std::sqrt(var_g / var) : std::sqrt(var_g / ns);
         }
     }
   return out;

@@ -2,7 +2,9 @@
 #include "trace/light_groups.h"
 
 #include <algorithm>
+#include <cctype>
 #include <map>
+#include <set>
 #include <stdexcept>
 
 #include "trace/emitters.h"
@@ -34,6 +36,32 @@ std::string group_property_name(const std::string& name) {
   return out.empty() ? "_" : out;
 }
 
+std::vector<std::string> group_columns(const std::string& name) {
+  std::vector<std::string> out;
+  for (const char* q : {"irradiance_", "back_irradiance_", "irradiance_stderr_", "back_irradiance_stderr_",
+                        "radiosity_", "back_radiosity_"})
+    for (const char* c : {"_r", "_g", "_b"}) out.push_back(q + name + c);
+  return out;
+}
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The total's PLY properties (ply_writer.cpp), which no group's may repeat.
+std::set<std::string> total_columns() {
+  std::set<std::string> out = {"x", "y", "z", "nx", "ny", "nz", "disc_radius", "red", "green", "blue"};
+  for (const char* q : {"irradiance", "radiosity", "back_irradiance", "back_radiosity", "irradiance_stderr",
+                        "back_irradiance_stderr", "irradiance_bias", "back_irradiance_bias", "transmittance"})
+    for (const char* c : {"_r", "_g", "_b"}) out.insert(std::string(q) + c);
+  return out;
+}
+
+}  // namespace
+
 LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const std::string& spec) {
   const bool has_sky = lights.sky[0] > 0.f || lights.sky[1] > 0.f || lights.sky[2] > 0.f;
   const bool has_sun = lights.sun && (lights.sun_irradiance[0] > 0.f || lights.sun_irradiance[1] > 0.f ||
@@ -44,11 +72,19 @@ LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const 
   for (const Triangle& t : scene.triangles)
     if (emits(scene, t)) mesh_emits[t.mesh] = 1, mat_emits[t.material] = 1;
   std::vector<uint16_t> mesh_group(scene.meshes.size(), kNone), mat_group(scene.materials.size(), kNone);
-  auto add_group = [&](const std::string& name) {
+  std::set<std::string> taken = total_columns();  // lower case
+  auto add_group = [&](const std::string& given) {
     if (names_.size() >= kNone - 1) throw std::invalid_argument("too many groups");
-    // Two groups of one name would be one column: the second takes a suffix.
+    // Two groups whose columns meet would write one column twice: the later takes a suffix.
+    const std::string name = group_property_name(given);
+    auto free = [&](const std::string& n) {
+      for (const std::string& c : group_columns(n))
+        if (taken.count(lower(c))) return false;
+      return true;
+    };
     std::string n = name;
-    for (int k = 2; std::find(names_.begin(), names_.end(), n) != names_.end(); ++k) n = name + "_" + std::to_string(k);
+    for (int k = 2; !free(n); ++k) n = name + "_" + std::to_string(k);
+    for (const std::string& c : group_columns(n)) taken.insert(lower(c));
     names_.push_back(n);
     return uint16_t(names_.size() - 1);
   };
@@ -70,6 +106,7 @@ LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const 
   } else {
     // A list: each member claims meshes by name first, else materials, else the sky or the sun.
     std::map<std::string, std::string> owner;  // what a member claimed, for the message on a repeat
+    std::vector<std::string> given_names;
     for (const std::string& item : split(spec, ';')) {
       if (item.empty()) throw std::invalid_argument("an empty group in '" + spec + "'");
       const size_t eq = item.find('=');
@@ -77,11 +114,15 @@ LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const 
       const std::vector<std::string> members =
           eq == std::string::npos ? std::vector<std::string>{item} : split(item.substr(eq + 1), ',');
       if (name.empty()) throw std::invalid_argument("the group '" + item + "' has no name before '='");
-      if (std::find(names_.begin(), names_.end(), name) != names_.end())
+      if (std::find(given_names.begin(), given_names.end(), name) != given_names.end())
         throw std::invalid_argument("the group name '" + name + "' is given twice");
+      given_names.push_back(name);
       const uint16_t g = add_group(name);
       for (const std::string& m : members) {
-        if (owner.count(m)) throw std::invalid_argument("'" + m + "' is in both '" + owner[m] + "' and '" + name + "'");
+        if (owner.count(m))
+          throw std::invalid_argument(owner[m] == name
+                                          ? "'" + m + "' is named twice in '" + name + "'"
+                                          : "'" + m + "' is in both '" + owner[m] + "' and '" + name + "'");
         owner[m] = name;
         bool found = false;
         for (size_t k = 0; k < scene.meshes.size(); ++k)
@@ -114,6 +155,16 @@ LightGroups::LightGroups(const Scene& scene, const DistantLights& lights, const 
     if (has_sun && sun_ == kNone) sun_ = rest;
   }
   if (names_.empty()) throw std::invalid_argument("the scene has no light to group");
+  // A group whose members a mesh claimed by name for another group holds no light.
+  std::vector<uint8_t> lit(names_.size(), 0);
+  for (const uint16_t g : tri_group_)
+    if (g != kNone) lit[g] = 1;
+  if (sky_ != kNone) lit[sky_] = 1;
+  if (sun_ != kNone) lit[sun_] = 1;
+  for (size_t g = 0; g < names_.size(); ++g)
+    if (!lit[g])
+      throw std::invalid_argument("the group '" + names_[g] +
+                                  "' holds no light: the meshes named in other groups take all of it");
   for (size_t t = 0; t < scene.triangles.size(); ++t) {
     if (tri_group_[t] == kNone) continue;
     const Triangle& T = scene.triangles[t];

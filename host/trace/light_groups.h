@@ -20,7 +20,9 @@ class LightGroups {
   // "materials" (one per emitting material, plus the sky and the sun), or a list "A;B;..." where
   // each item is `sky`, `sun`, a mesh or material name, or `name=x,y` (meshes or materials x and
   // y). Sources the list leaves out go to a group `other`. Throws std::invalid_argument for an
-  // item that names nothing, a name given twice, or a group with no light.
+  // item that names nothing, a name given twice, or a group left with no light. A name is kept as
+  // its columns take it (group_property_name), made unique against the other groups' and the
+  // total's columns, case aside (glTF's attributes are in capitals), by a suffix _2, _3, ...
   LightGroups(const Scene& scene, const DistantLights& lights, const std::string& spec);
   LightGroups() = default;
 
@@ -45,5 +47,10 @@ class LightGroups {
 // A group name as a PLY property or glTF attribute takes it: letters, digits and '_' (others become
 // '_'), never empty.
 std::string group_property_name(const std::string& name);
+
+// The PLY properties of group `name` (its property name), in the order write_ply writes them:
+// irradiance_NAME_r/g/b, back_irradiance_NAME_*, irradiance_stderr_NAME_*,
+// back_irradiance_stderr_NAME_*, radiosity_NAME_*, back_radiosity_NAME_*.
+std::vector<std::string> group_columns(const std::string& name);
 
 }  // namespace tpde
