@@ -224,9 +224,15 @@ TEST(Relight, CommandRemixesASavedResult) {
   const std::string bytes = test::slurp(d + "/r.glb");
   for (const char* a : {"\"_IRRADIANCE_LAMPA\"", "\"_RADIOSITY_LAMPB\"", "\"_IRRADIANCE_STDERR_LAMPB\""})
     EXPECT_NE(bytes.find(a), std::string::npos) << a;
-  const auto from_glb = test::run_cli("relight " + d + "/r.glb --scale lampA=2 -o " + d + "/t.ply");
-  EXPECT_EQ(from_glb.status, 2) << from_glb.output;
-  EXPECT_NE(from_glb.output.find("relight reads a .ply result"), std::string::npos) << from_glb.output;
+  // A glTF result re-lights as the PLY does (the names from its extras, the values from its attributes).
+  const auto from_glb = test::run_cli("relight " + d + "/r.glb --scale lampB=0 -q -o " + d + "/t.ply");
+  ASSERT_EQ(from_glb.status, 0) << from_glb.output;
+  const SavedResult g = read_result(d + "/r.glb"), t = read_result(d + "/t.ply");
+  ASSERT_EQ(g.solution.groups.size(), 2u);
+  EXPECT_EQ(g.solution.groups[0].name, "lampA");
+  for (size_t v = 0; v < g.solution.mesh.size(); ++v)
+    EXPECT_NEAR(t.solution.irradiance[v][1], g.solution.groups[0].irradiance[v][1],
+                1e-6 * (1 + g.solution.groups[0].irradiance[v][1]));
   const auto fit =
       test::run_cli("--device cpu --photons 1000 -q --groups emitters --moment-fit " + obj + " -o " + d + "/u.ply");
   EXPECT_EQ(fit.status, 2) << fit.output;

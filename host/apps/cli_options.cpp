@@ -152,13 +152,14 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
 
 int parse_relight(int argc, char** argv, RelightCommand& cmd) {
   CLI::App app{
-      "tpde-cl relight: re-mixes the light groups of a result solved with --groups (a PLY written by tpde-cl), "
+      "tpde-cl relight: re-mixes the light groups of a result solved with --groups (a PLY or glTF written by "
+      "tpde-cl), "
       "without solving: each group's light is scaled by --scale and --tint, and the total is their sum.",
       "tpde-cl relight"};
   app.formatter(std::make_shared<HelpFormatter>());
   RelightTarget t;
   t.cmd.render.progress = true;
-  app.add_option("result", t.cmd.result, "Result: a .ply written by tpde-cl with --groups")
+  app.add_option("result", t.cmd.result, "Result: a .ply, .glb or .gltf written by tpde-cl with --groups")
       ->type_name("FILE")
       ->required();
   declare(app, relight_flags(), t);
@@ -172,12 +173,6 @@ int parse_relight(int argc, char** argv, RelightCommand& cmd) {
   } catch (const UsageError& e) {
     return usage_error(e.what);
   }
-  const std::string in_ext = lower_extension(t.cmd.result);
-  if (in_ext != ".ply")
-    return usage_error(
-        "relight reads a .ply result (a glTF result holds the groups' attributes, but is not read back "
-        "for re-lighting), got '" +
-        t.cmd.result + "'");
   const std::string ext = std::filesystem::path(t.cmd.output).extension().string();
   if (ext != ".ply" && ext != ".PLY")
     return usage_error("--output: relight writes a .ply (which keeps the groups), got '" + t.cmd.output + "'");

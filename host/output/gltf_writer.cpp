@@ -78,6 +78,11 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
   const std::optional<Camera>& camera = view.camera ? view.camera : scene.camera;
   if (camera) extras["tpde_camera"] = tinygltf::Value(format_camera(*camera));
   if (view.image_exposure > 0) extras["tpde_image_exposure"] = tinygltf::Value(view.image_exposure);
+  if (!sol.groups.empty()) {  // their names, in order: the attributes hold them in capitals
+    tinygltf::Value::Array names;
+    for (const Solution::Group& lg : sol.groups) names.push_back(tinygltf::Value(lg.name));
+    extras["tpde_light_groups"] = tinygltf::Value(names);
+  }
   g.asset.extras = tinygltf::Value(extras);
 
   tinygltf::Primitive prim;

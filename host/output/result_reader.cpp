@@ -448,6 +448,32 @@ SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& 
     } catch (const std::invalid_argument&) {
     }
   }
+  // The light groups the asset's extras name, each from its attributes (write_gltf).
+  if (g.asset.extras.Has("tpde_light_groups") && g.asset.extras.Get("tpde_light_groups").IsArray()) {
+    const tinygltf::Value& names = g.asset.extras.Get("tpde_light_groups");
+    for (size_t k = 0; k < names.ArrayLen(); ++k) {
+      if (!names.Get(int(k)).IsString())
+        throw InputError(path, 0, "not a tpde-cl result: a light group name is no text");
+      Solution::Group& lg = sol.groups.emplace_back();
+      lg.name = names.Get(int(k)).Get<std::string>();
+      std::string up = lg.name;
+      for (char& c : up) c = char(std::toupper(static_cast<unsigned char>(c)));
+      const char* q[6] = {"_IRRADIANCE_", "_BACK_IRRADIANCE_", "_IRRADIANCE_STDERR_", "_BACK_IRRADIANCE_STDERR_",
+                          "_RADIOSITY_",  "_BACK_RADIOSITY_"};
+      std::vector<std::array<double, 3>>* a[6] = {&lg.irradiance,        &lg.irradiance_back,
+                                                  &lg.irradiance_stderr, &lg.irradiance_stderr_back,
+                                                  &lg.radiosity,         &lg.radiosity_back};
+      for (int j = 0; j < 6; ++j) {
+        const std::vector<float> x = vec3(path, g, p, q[j] + up, n);
+        const bool back = j == 1 || j == 3 || j == 5;
+        if (x.empty() && !(back && birr.empty()))
+          throw InputError(path, 0, "not a tpde-cl result: light group '" + lg.name + "' has no " + q[j] + up);
+        a[j]->assign(n, {0, 0, 0});
+        for (size_t v = 0; v < n && !x.empty(); ++v)
+          for (size_t c = 0; c < 3; ++c) (*a[j])[v][c] = x[3 * v + c];
+      }
+    }
+  }
   std::vector<std::array<float, 3>> transmit(tr.size() / 3);
   for (size_t v = 0; v < transmit.size(); ++v) transmit[v] = {tr[3 * v], tr[3 * v + 1], tr[3 * v + 2]};
   const StoredFrame frame{{t.size() == 3 ? t[0] : 0.0, t.size() == 3 ? t[1] : 0.0, t.size() == 3 ? t[2] : 0.0}, &pos};
