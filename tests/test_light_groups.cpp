@@ -10,6 +10,7 @@
 #include <tpde/solution.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "test_util.h"
@@ -237,6 +238,17 @@ TEST(Relight, CommandRemixesASavedResult) {
       test::run_cli("--device cpu --photons 1000 -q --groups emitters --moment-fit " + obj + " -o " + d + "/u.ply");
   EXPECT_EQ(fit.status, 2) << fit.output;
   EXPECT_NE(fit.output.find("light groups do not work with --moment-fit"), std::string::npos) << fit.output;
+  // A group's value that is no finite float (the first group column of vertex 0, after the total's
+  // 31 floats) is refused as the total's would be.
+  std::string ply = test::slurp(d + "/r.ply");
+  const size_t body = ply.find("end_header\n") + 11;
+  const float nan = std::nanf("");
+  std::memcpy(&ply[body + 31 * sizeof(float)], &nan, sizeof nan);
+  test::write_file(d + "/nan.ply", ply);
+  const auto not_finite = test::run_cli("relight " + d + "/nan.ply --scale lampA=1 -o " + d + "/t2.ply");
+  EXPECT_EQ(not_finite.status, 1) << not_finite.output;
+  EXPECT_NE(not_finite.output.find("vertex 0's light group 'lampA' is not a finite float"), std::string::npos)
+      << not_finite.output;
   const auto bad_groups = test::run_cli("--device cpu --photons 1000 -q --groups lampC " + obj + " -o " + d + "/u.ply");
   EXPECT_EQ(bad_groups.status, 2) << bad_groups.output;
   EXPECT_NE(bad_groups.output.find("--groups: 'lampC' is no emitting mesh"), std::string::npos) << bad_groups.output;

@@ -120,6 +120,15 @@ void check_values(const std::string& path, const SavedResult& r) {
       for (double x : (*arrays[a])[v])
         if (!(std::fabs(x) <= double(FLT_MAX)))
           throw InputError(path, 0, "vertex " + std::to_string(v) + "'s " + names[a] + " is not a finite float");
+  // The light groups' too: a re-mix adds them up into the total.
+  for (const Solution::Group& g : s.groups)
+    for (const auto* a : {&g.irradiance, &g.irradiance_back, &g.irradiance_stderr, &g.irradiance_stderr_back,
+                          &g.radiosity, &g.radiosity_back})
+      for (size_t v = 0; v < a->size(); ++v)
+        for (double x : (*a)[v])
+          if (!(std::fabs(x) <= double(FLT_MAX)))
+            throw InputError(path, 0,
+                             "vertex " + std::to_string(v) + "'s light group '" + g.name + "' is not a finite float");
   for (size_t v = 0; v < s.mesh.nrm.size(); ++v) {
     const float3& n = s.mesh.nrm[v];
     if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
