@@ -118,6 +118,25 @@ int usage_error(const std::string& what) {
 
 }  // namespace
 
+namespace {
+
+// A subcommand's arguments into `app`: -1 to go on, else the exit status after --help or a usage
+// error (reported on stderr).
+int parse_subcommand(CLI::App& app, int argc, char** argv) {
+  try {
+    parse_or_help(app, argc, argv, "");
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
+  } catch (const UsageError& e) {
+    return usage_error(e.what);
+  }
+  return -1;
+}
+
+}  // namespace
+
 int parse_render(int argc, char** argv, RenderCommand& cmd) {
   CLI::App app{
       "tpde-cl render: renders a saved result (PLY or glTF written by tpde-cl) again, without solving. "
@@ -131,15 +150,7 @@ int parse_render(int argc, char** argv, RenderCommand& cmd) {
       ->required();
   declare(app, render_flags(), t);
   app.get_option("--image")->required();
-  try {
-    parse_or_help(app, argc, argv, "");
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
-  } catch (const UsageError& e) {
-    return usage_error(e.what);
-  }
+  if (const int status = parse_subcommand(app, argc, argv); status >= 0) return status;
   try {
     t.cmd.image_format = image_format_of(t.cmd.image);
   } catch (const std::invalid_argument& e) {
@@ -164,17 +175,8 @@ int parse_relight(int argc, char** argv, RelightCommand& cmd) {
       ->required();
   declare(app, relight_flags(), t);
   app.get_option("--output")->required();
-  try {
-    parse_or_help(app, argc, argv, "");
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    return usage_error(suggest_option(app, argc, argv).value_or(e.what()));
-  } catch (const UsageError& e) {
-    return usage_error(e.what);
-  }
-  const std::string ext = std::filesystem::path(t.cmd.output).extension().string();
-  if (ext != ".ply" && ext != ".PLY")
+  if (const int status = parse_subcommand(app, argc, argv); status >= 0) return status;
+  if (lower_extension(t.cmd.output) != ".ply")
     return usage_error("--output: relight writes a .ply (which keeps the groups), got '" + t.cmd.output + "'");
   try {
     if (!t.cmd.image.empty()) t.cmd.image_format = image_format_of(t.cmd.image);

@@ -302,31 +302,25 @@ std::pair<int, std::string> failure() {
   }
 }
 
+// A subcommand (argv[1]): its arguments parsed, then run; its failure reported as the solve's.
+template <class Command>
+int subcommand(int argc, char** argv, int (*parse)(int, char**, Command&), int (*run)(Command&)) {
+  Command cmd;
+  if (const int status = parse(argc - 1, argv + 1, cmd); status >= 0) return status;
+  try {
+    return run(cmd);
+  } catch (...) {
+    const auto [status, message] = failure();
+    std::cerr << message;
+    return status;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc > 1 && std::string(argv[1]) == "render") {
-    cli::RenderCommand cmd;
-    if (const int status = cli::parse_render(argc - 1, argv + 1, cmd); status >= 0) return status;
-    try {
-      return run_render(cmd);
-    } catch (...) {
-      const auto [status, message] = failure();
-      std::cerr << message;
-      return status;
-    }
-  }
-  if (argc > 1 && std::string(argv[1]) == "relight") {
-    cli::RelightCommand cmd;
-    if (const int status = cli::parse_relight(argc - 1, argv + 1, cmd); status >= 0) return status;
-    try {
-      return run_relight(cmd);
-    } catch (...) {
-      const auto [status, message] = failure();
-      std::cerr << message;
-      return status;
-    }
-  }
+  if (argc > 1 && std::string(argv[1]) == "render") return subcommand(argc, argv, cli::parse_render, run_render);
+  if (argc > 1 && std::string(argv[1]) == "relight") return subcommand(argc, argv, cli::parse_relight, run_relight);
   cli::RankSession session(argc, argv);
   if (session.refused()) return 2;
   cli::Command cmd;

@@ -40,21 +40,6 @@ void integer_range(const std::string& t, double& lo, double& hi) {
   lo = is_unsigned ? 0 : -std::ldexp(1.0, int(8 * n - 1));
 }
 
-double read_binary(const char* p, const std::string& t) {
-  auto get = [&](auto v) {
-    std::memcpy(&v, p, sizeof v);
-    return double(v);
-  };
-  if (t == "char" || t == "int8") return get(int8_t());
-  if (t == "uchar" || t == "uint8") return get(uint8_t());
-  if (t == "short" || t == "int16") return get(int16_t());
-  if (t == "ushort" || t == "uint16") return get(uint16_t());
-  if (t == "int" || t == "int32") return get(int32_t());
-  if (t == "uint" || t == "uint32") return get(uint32_t());
-  if (t == "float" || t == "float32") return get(float());
-  return get(double());
-}
-
 // A binary value's type as a code, read once per property instead of once per value: a result of
 // 200 k vertices holds 13 M values.
 enum class Bin : uint8_t { I8, U8, I16, U16, I32, U32, F32, F64 };
@@ -93,6 +78,7 @@ double read_bin(const char* p, Bin b) {
   }
   return get(double());
 }
+double read_binary(const char* p, const std::string& t) { return read_bin(p, bin_type(t)); }
 
 // a * b + c, false where it does not fit in 64 bits.
 bool mul_add(uint64_t a, uint64_t b, uint64_t c, uint64_t& out) {
