@@ -148,6 +148,7 @@ add_library(tpde STATIC
   host/solve/error_summary.cpp
   host/solve/rank_split.cpp
   host/solve/replicate_error.cpp
+  host/solve/directional.cpp
   host/solve/smoothing_bias.cpp
   host/solve/pilot_reps.cpp
   host/solve/vertex_radius.cpp

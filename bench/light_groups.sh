@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# What light groups cost: every shared scene with a light (Sponza and Sibenik under README's sky and
-# sun) and the generated furnished room (two lamps), solved at defaults on the CPU path without and
-# with `--groups emitters`, twice each in turn (the VM's times vary by a quarter from run to run:
-# the faster of the two counts), then the grouped result re-lit (`tpde-cl relight`, every group
-# scaled). Prints per scene the groups, wall seconds and peak resident memory (GNU time) of both,
-# the share the groups add, and the re-mix's wall seconds; --write-docs puts the table into
-# docs/performance.md between its light-groups markers.
+# What light groups and spherical harmonics cost: every shared scene with a light (Sponza and
+# Sibenik under README's sky and sun) and the generated furnished room (two lamps), solved at
+# defaults on the CPU path plain, with `--groups emitters`, and with `--groups emitters --sh`,
+# twice each in turn (the VM's times vary by a quarter from run to run: the faster of the two
+# counts), then the grouped result re-lit (`tpde-cl relight`, every group scaled). Prints per scene
+# the groups, wall seconds and peak resident memory (GNU time) of each, the share the groups and
+# the SH add, and the re-mix's wall seconds; --write-docs puts the table into docs/performance.md
+# between its light-groups markers.
 # Usage: bench/light_groups.sh [--scenes "a b"] [--write-docs]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -37,9 +38,10 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 for name in "${order[@]}"; do
   read -r -a args <<<"${SCENE[$name]}"
   [ -f "${args[0]}" ] || { echo "skipping $name: ${args[0]} not found" >&2; continue; }
-  for cfg in plain groups plain groups; do
+  for cfg in plain groups sh plain groups sh; do
     extra=()
     [ "$cfg" = groups ] && extra=(--groups emitters)
+    [ "$cfg" = sh ] && extra=(--groups emitters --sh)
     /usr/bin/time -f "%e %M" -o "$work/time.txt" ./build/tpde-cl "${args[@]}" "${extra[@]}" --device cpu -q \
       -o "$work/$name-$cfg.ply" --stats "$work/$name-$cfg.json"
     echo "$name $cfg $(cat "$work/time.txt")" >>"$work/runs.txt"
@@ -60,13 +62,14 @@ for line in open(f"{work}/runs.txt"):
     old = runs.setdefault(name, {}).get(cfg)
     now = (float(wall), int(kb) / 1024)
     runs[name][cfg] = now if old is None else (min(old[0], now[0]), max(old[1], now[1]))
-print("| scene | vertices | groups | wall s | with groups | added | peak MB | with groups | relight s |")
-print("|---|---|---|---|---|---|---|---|---|")
+print("| scene | vertices | groups | wall s | with groups | added | + SH | added | peak MB | with groups | + SH | relight s |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for name, r in runs.items():
     st = json.load(open(f"{work}/{name}-groups.json"))
-    (w0, m0), (w1, m1) = r["plain"], r["groups"]
+    (w0, m0), (w1, m1), (w2, m2) = r["plain"], r["groups"], r["sh"]
     print(f"| {name} | {st['vertices']} | {', '.join(st['light_groups'])} | {w0:.2f} | {w1:.2f} | "
-          f"{100 * (w1 / w0 - 1):+.0f}% | {m0:.0f} | {m1:.0f} | {r['relight'][0]:.2f} |")
+          f"{100 * (w1 / w0 - 1):+.0f}% | {w2:.2f} | {100 * (w2 / w0 - 1):+.0f}% | {m0:.0f} | {m1:.0f} | {m2:.0f} | "
+          f"{r['relight'][0]:.2f} |")
 PY
 cat "$work/table.md"
 if [ "$write_docs" = 1 ]; then

@@ -26,7 +26,7 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
                        __global float4* out_mom_u_back, __global float4* out_mom_v_back,
                        __global float4* out_sq, __global float4* out_sq_back,
                        __global uint* out_hits, __global uint* out_hits_back, __global uint* out_cand,
-                       __global uint* out_corrected) {
+                       __global uint* out_corrected, __global float4* out_dir) {
   const uint tile = (uint)get_group_id(0);
   const uint v = tile * params.tile_size + (uint)get_local_id(0);
   const int active = v < params.vertex_count;
@@ -71,7 +71,8 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
     out.hits_back = out_hits_back;
     out.cand = out_cand;
     out.corrected = out_corrected;
-    tp_vertex_end(&s, v, params.channels, &out);
+    out.dir = out_dir;
+    tp_vertex_end(&s, v, params.channels, params.flags, &out);
   }
 }
 

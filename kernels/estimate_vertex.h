@@ -31,6 +31,7 @@ TP_FN void tp_sum_add(TpSum* a, int k, float x) {
 #define TP_BOUNDARY_FIX 2u /* paper 3.6.2: divide by the part of the disc the origin can reach */
 #define TP_PLUCKER 4u      /* run the Plücker pre-test before the exact disc test */
 #define TP_CONCAVE_NEAR 8u /* with TP_CONCAVE_FIX: only past own-mesh hits near the disc's plane */
+#define TP_DIRECTIONS 16u  /* also sum each crossing's weight times its incident direction (L1 SH) */
 #define TP_NO_CLIP 0xFFFFFFFFu
 #define TP_NO_TRI 0xFFFFFFFFu /* origin of a segment from a distant light: no origin plane */
 
@@ -92,6 +93,9 @@ typedef struct {
   TP_GLOBAL uint* hits_back;
   TP_GLOBAL uint* cand;
   TP_GLOBAL uint* corrected; /* both sides */
+  /* With TP_DIRECTIONS: per vertex six float4, the front's then the back's sums of the weight times
+   * the incident direction's world x, y and z (channels in x, y, z), at 6 v + 3 side + axis. */
+  TP_GLOBAL float4* dir;
 } TpOutputs;
 
 /* The ABI check: sizes and field offsets of the structs that cross from host to device, in a
@@ -132,6 +136,7 @@ TP_FN void tp_abi_layout(uint* out) {
  * host (host/estimate/moment_fit.h) needs. */
 typedef struct {
   TpSum sum, sq, mu, mv;
+  TpSum dir[3]; /* with TP_DIRECTIONS: w f times the incident direction -d, world x, y, z */
   uint hits, corrected, clip;
   float area, rmax;
 } TpSide;
@@ -156,6 +161,10 @@ TP_FN void tp_side_begin(TpSide* d, uint clip, float area, float r, const TpSect
     d->mv.c[k] = 0.0f;
     d->sq.s[k] = 0.0f;
     d->sq.c[k] = 0.0f;
+    for (int a = 0; a < 3; ++a) {
+      d->dir[a].s[k] = 0.0f;
+      d->dir[a].c[k] = 0.0f;
+    }
   }
   d->hits = 0;
   d->corrected = 0;
@@ -219,9 +228,10 @@ TP_FN float tp_reachable_area(float3 n, float3 u, float3 v, uint clip, float rma
 }
 
 /* One crossing, on one side: its power times f (the boundary correction's factor, 1 without it)
- * and, on a clipped side, that times the crossing point's coordinates qu / r and qv / r. */
+ * and, on a clipped side, that times the crossing point's coordinates qu / r and qv / r; with
+ * `directions`, that times the direction the light arrives from (-d, world axes). */
 TP_FN_INLINE void tp_side_add(TpSide* d, float f, float qu, float qv, uint i, float r, const TpRays* rays,
-                              uint channels) {
+                              uint channels, int directions) {
   for (uint k = 0; k < channels; ++k) {
     const float x = rays->w[i * channels + k] * f;
     tp_sum_add(&d->sum, (int)k, x);
@@ -233,6 +243,13 @@ TP_FN_INLINE void tp_side_add(TpSide* d, float f, float qu, float qv, uint i, fl
       const float wf = rays->w[i * channels + k] * f;
       tp_sum_add(&d->mu, (int)k, wf * su);
       tp_sum_add(&d->mv, (int)k, wf * sv);
+    }
+  }
+  if (directions) {
+    const float w3[3] = {-rays->dx[i], -rays->dy[i], -rays->dz[i]};
+    for (uint k = 0; k < channels; ++k) {
+      const float wf = rays->w[i * channels + k] * f;
+      for (int a = 0; a < 3; ++a) tp_sum_add(&d->dir[a], (int)k, wf * w3[a]);
     }
   }
   ++d->hits;
@@ -391,7 +408,8 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
       }
       if (!(f > 0.0f)) continue; /* its light cannot reach the vertex: not a crossing of this side */
     }
-    tp_side_add(d, f, tp_flane8(qu, k), tp_flane8(qv, k), i + (uint)k, r, rays, channels);
+    tp_side_add(d, f, tp_flane8(qu, k), tp_flane8(qv, k), i + (uint)k, r, rays, channels,
+                (flags & TP_DIRECTIONS) != 0u);
   }
 }
 
@@ -464,8 +482,9 @@ TP_FN float4 tp_sum_out(const TpSum* a, int grey) {
 }
 
 /* Writes the vertex's sums, sums of squares and first moments of both sides, its crossings per side, the segments
- * it tested and the crossings that took the boundary correction's computed area. */
-TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const TpOutputs* out) {
+ * it tested and the crossings that took the boundary correction's computed area; with TP_DIRECTIONS
+ * (in flags), the sides' direction sums. */
+TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, uint flags, const TpOutputs* out) {
   const int grey = channels == 1u;
   out->sum[v] = tp_sum_out(&s->front.sum, grey);
   out->sum_back[v] = tp_sum_out(&s->back.sum, grey);
@@ -479,6 +498,11 @@ TP_FN void tp_vertex_end(const TpVertexState* s, uint v, uint channels, const Tp
   out->hits_back[v] = s->back.hits;
   out->cand[v] = s->cand;
   out->corrected[v] = s->front.corrected + s->back.corrected;
+  if (flags & TP_DIRECTIONS)
+    for (int a = 0; a < 3; ++a) {
+      out->dir[6u * v + (uint)a] = tp_sum_out(&s->front.dir[a], grey);
+      out->dir[6u * v + 3u + (uint)a] = tp_sum_out(&s->back.dir[a], grey);
+    }
 }
 
 TP_NAMESPACE_END

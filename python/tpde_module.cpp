@@ -405,6 +405,13 @@ PYBIND11_MODULE(_native, m) {
           if (field == name) return view_of(r.solution, *a, "d", 3);
         throw py::value_error("no light group array '" + field + "'");
       });
+  // The L1 spherical harmonics (sh=True), (V, 4, 3): coefficient, then channel.
+  for (const auto& [name, member] : {std::pair{"sh", &Solution::sh}, std::pair{"sh_back", &Solution::sh_back}})
+    result.def_property_readonly(name, [member](const PyResult& r) {
+      ArrayView a = view_of(r.solution, r.solution.get()->*member, "d", 12);
+      a.shape = {a.shape[0], 4, 3};
+      return a;
+    });
   expose("hits", &Solution::hits, "Q", 1);
   expose("hits_back", &Solution::hits_back, "Q", 1);
   expose("disc_area", &Solution::disc_area, "f", 1);

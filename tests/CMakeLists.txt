@@ -54,7 +54,8 @@ add_executable(tpde-tests
   test_defaults.cpp
   test_isa_clones.cpp
   test_option_table.cpp
-  test_light_groups.cpp)
+  test_light_groups.cpp
+  test_directional.cpp)
 # stb: tests write PNG/JPEG textures; tinygltf and OpenEXR: tests read the outputs back.
 # tpde_cli: test_defaults.cpp reads tpde-cl's defaults through its flag parser.
 target_link_libraries(tpde-tests PRIVATE tpde_testkit tpde_cli GTest::gtest_main ${STB_LIBRARY} TinyGLTF::TinyGLTF

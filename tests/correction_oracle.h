@@ -168,6 +168,9 @@ struct SideResult {
   std::array<double, 3> slack{}, slack_sq{};  // the most the ambiguous crossings add to a sum, a square sum
   std::array<double, 3> mag{}, mag_sq{};      // sums of |terms|: float rounding scales with them
   std::array<double, 3> mom_round{};          // the moments' float rounding (the crossing point's)
+  // w f times the direction the light came from (-d), per world axis: the --sh sums. Each term is
+  // a sum's term times a unit vector's component, so the sum's tolerance bounds them.
+  std::array<std::array<double, 3>, 3> dir{};
 };
 struct VertexResult {
   SideResult side[2];
@@ -433,6 +436,7 @@ inline VertexResult evaluate(const Segments& segs, const std::vector<V3>& tri_n,
       const double w = s.w[c], x = w * f;
       R.sum[size_t(c)] += x, R.sq[size_t(c)] += x * x;
       R.mag[size_t(c)] += std::fabs(x), R.mag_sq[size_t(c)] += x * x;
+      for (int a = 0; a < 3; ++a) R.dir[size_t(a)][size_t(c)] -= x * double(s.d[a]);
       if (S.clipped) {
         R.mu[size_t(c)] += x * qu / r, R.mv[size_t(c)] += x * qv / r;
         R.mom_round[size_t(c)] += std::fabs(x) * mom_round;

@@ -23,6 +23,7 @@ struct PerVertex {
   std::vector<uint32_t> hits, hits_back, cand;
   std::vector<std::array<double, 3>> sum, sum_back, sq, sq_back;
   std::vector<std::array<double, 3>> mom_u, mom_v;  // clipped fronts: the local-linear fit's first moments
+  std::vector<DirSums> dir, dir_back;               // with TP_DIRECTIONS in the flags; else empty
 };
 
 // How run_backend sets the estimator up: the plain estimator (flags 0, whole discs) by default.
@@ -78,6 +79,7 @@ inline PerVertex run_backend(Estimator& est, const Scene& s, const SampleMesh& m
     pv.hits_back.push_back(uint32_t(b.hits));
     pv.sum_back.push_back(b.sum), pv.sq_back.push_back(b.sq);
   }
+  pv.dir = sums.dir, pv.dir_back = sums.dir_back;
   return pv;
 }
 

@@ -1,5 +1,5 @@
 // Issue 42: the corrections against an independent double-precision oracle
-// (tests/correction_oracle.h). The per-vertex crossings, sums, squares, first moments, corrected
+// (tests/correction_oracle.h). The per-vertex crossings, sums, squares, first moments, direction sums, corrected
 // crossings and irradiance of the estimator on the CPU and on PoCL, for each of the eight
 // combinations of the three corrections the CLI switches (--no-concave-fix, --no-boundary-fix,
 // --no-crease-fix), on five small cases: the furnace box of six meshes (creases between meshes)
@@ -473,7 +473,7 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
   // The flags the solve sets for these options (disc_setup): TP_CONCAVE_NEAR with both the concave
   // and the crease correction.
   const uint32_t flags = (c.concave ? TP_CONCAVE_FIX : 0u) | (c.concave && c.crease ? TP_CONCAVE_NEAR : 0u) |
-                         (c.boundary ? TP_BOUNDARY_FIX : 0u);
+                         (c.boundary ? TP_BOUNDARY_FIX : 0u) | TP_DIRECTIONS;
   std::unique_ptr<Estimator> est =
       c.device == "cpu" ? make_cpu_estimator() : make_cl_estimator(DeviceSpec::parse("pocl"));
   const Product P = run_product(*est, m, segs, setup.r, setup.scene_radius, setup.tri_nf, clips, flags);
@@ -550,6 +550,13 @@ TEST_P(CorrectionOracleSums, MatchTheOracle) {
             kZ * std::sqrt(R.var_mu[k]) + R.bias_mu[k] + R.slack[k] + kFloatSum * R.mag[k] + R.mom_round[k] + 1e-30;
         tol_v[k] =
             kZ * std::sqrt(R.var_mv[k]) + R.bias_mv[k] + R.slack[k] + kFloatSum * R.mag[k] + R.mom_round[k] + 1e-30;
+        const DirSums& got_dir = side ? P.sums.dir_back[v] : P.sums.dir[v];
+        for (size_t a = 0; a < 3; ++a)
+          if (!within(got_dir.m[a][k], R.dir[a][k], tol_s[k], 0))
+            fail(v, side,
+                 "direction sum[" + std::to_string(a) + "][" + std::to_string(k) + "] " +
+                     std::to_string(got_dir.m[a][k]) + ", oracle " + std::to_string(R.dir[a][k]) + " +- " +
+                     std::to_string(tol_s[k]));
         if (!within(mu[k], R.mu[k], tol_u[k], 2) || !within(mv[k], R.mv[k], tol_v[k], 2))
           fail(v, side,
                "moments[" + std::to_string(k) + "] (" + std::to_string(mu[k]) + ", " + std::to_string(mv[k]) +

@@ -215,15 +215,24 @@ TEST(Equivalence, CorrectionsAgreeOnCpuAndPocl) {
     SampleMesh m = build_sample_mesh(lr.scene);
     const float r = 0.1f;
     DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
-    const uint32_t flags = TP_CONCAVE_FIX | TP_CONCAVE_NEAR | TP_BOUNDARY_FIX;  // the default corrections
+    // The default corrections, and the direction sums (--sh).
+    const uint32_t flags = TP_CONCAVE_FIX | TP_CONCAVE_NEAR | TP_BOUNDARY_FIX | TP_DIRECTIONS;
     auto cpu = make_cpu_estimator();
     auto cl = make_cl_estimator(DeviceSpec::parse("pocl"));
     test::PerVertex a = test::run_backend(*cpu, lr.scene, m, segs, r, {0, 64, true, flags, &clips});
     test::PerVertex b = test::run_backend(*cl, lr.scene, m, segs, r, {0, 64, true, flags, &clips});
     long hits = 0;
     double moments = 0;
+    ASSERT_EQ(a.dir.size(), m.size());
+    ASSERT_EQ(b.dir.size(), m.size());
     for (size_t v = 0; v < m.size(); ++v) {
       ASSERT_EQ(a.hits[v], b.hits[v]) << name << " vertex " << v;
+      // Each direction term is a crossing's weight times a unit vector's component.
+      for (size_t ax = 0; ax < 3; ++ax)
+        for (size_t k = 0; k < 3; ++k) {
+          ASSERT_NEAR(a.dir[v].m[ax][k], b.dir[v].m[ax][k], kClRelTol * std::fabs(a.sum[v][k]) + 1e-30);
+          ASSERT_NEAR(a.dir_back[v].m[ax][k], b.dir_back[v].m[ax][k], kClRelTol * std::fabs(a.sum_back[v][k]) + 1e-30);
+        }
       // The fit's first moments: each term is a crossing's weight times |q| / r <= 1, so their
       // rounding is bounded by the sum's.
       for (int k = 0; k < 3; ++k) {

@@ -78,6 +78,11 @@ TEST(Mpi, LightGroupsOnTwoRanksEqualTwoPasses) {
   expect_same("mpi-groups", 2, "--groups emitters", "--groups emitters --passes 2");
 }
 
+// The direction sums (--sh) travel too, beside the light groups' (which have none).
+TEST(Mpi, SphericalHarmonicsOnTwoRanksEqualTwoPasses) {
+  expect_same("mpi-sh", 2, "--sh --groups emitters", "--sh --groups emitters --passes 2");
+}
+
 TEST(Mpi, PhotonMapOnTwoRanksEqualsTwoPasses) {
   expect_same("mpi-pm", 2, "--estimator photonmap", "--estimator photonmap --passes 2");
 }

@@ -105,7 +105,7 @@ void screen_hits_one_by_one(TpVertexState* s, uint bits, const TpCrossings8* x, 
         continue;
       }
     }
-    tp_side_add(d, f, qu, qv, i + uint(k), s->r, rays, channels);
+    tp_side_add(d, f, qu, qv, i + uint(k), s->r, rays, channels, (flags & TP_DIRECTIONS) != 0u);
   }
 }
 
@@ -205,5 +205,6 @@ TEST(ScreenHits, SumsAreThoseOfOneCrossingAtATime) {
     const Counts plain = compare_on_random_rays(seed + 40, Case{true, true, true, TP_CONCAVE_FIX});
     EXPECT_EQ(plain.corrected, 0u);
     compare_on_random_rays(seed + 50, Case{true, true, false});  // one-sided: no back crossings
+    compare_on_random_rays(seed + 60, Case{false, false, true, TP_BOUNDARY_FIX | TP_CONCAVE_FIX | TP_DIRECTIONS});
   }
 }

@@ -361,6 +361,12 @@ std::vector<Flag<SolveTarget>> make_solve_flags() {
                "add up to it; lights a list leaves out form a group `other`",
        .default_words = "none",
        .bind = text<SolveTarget>([](SolveTarget& t) -> std::string& { return t.cmd.solve.groups; })},
+      {.names = "--sh",
+       .group = kOutputs,
+       .help = "Also write L1 spherical harmonics of the incident light per vertex side (`sh1_*`), for "
+               "normal-mapped and directional lightmaps",
+       .more = "The total light's, not each light group's; docs/reference.md gives the convention",
+       .bind = sets<SolveTarget>(solve_field(&Options::sh), true)},
       {.names = "-o,--output",
        .type = "FILE",
        .group = kOutputs,

@@ -22,7 +22,7 @@ void TPDE_TILE_FN(const Tiles& t, size_t tile, const TpRays& rays, const TpSecto
     for (size_t v = v0; v < v1; ++v)
       if (tp_entry_serves(en, uint(v - v0), t.tile_size)) tp_vertex_entry(&s[v - v0], en, &rays, &sec, &prm);
   }
-  for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), prm.channels, &dst);
+  for (size_t v = v0; v < v1; ++v) tp_vertex_end(&s[v - v0], uint(v), prm.channels, prm.flags, &dst);
 }
 
 }  // namespace tpde

@@ -17,7 +17,7 @@ float plane_tolerance(float radius) { return 1e-3f * radius; }
 DiscSetup disc_setup(const Options& o, float radius, float scene_radius, int channels, size_t expected_rays) {
   DiscSetup ds;
   ds.flags = (o.concave_fix ? TP_CONCAVE_FIX : 0u) | (o.concave_fix && o.crease_fix ? TP_CONCAVE_NEAR : 0u) |
-             (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) | (o.plucker ? TP_PLUCKER : 0u);
+             (o.boundary_fix ? TP_BOUNDARY_FIX : 0u) | (o.plucker ? TP_PLUCKER : 0u) | (o.sh ? TP_DIRECTIONS : 0u);
   ds.buckets.radius = radius;
   ds.buckets.scene_radius = scene_radius;
   ds.buckets.patches_per_face = o.patches_per_face;
@@ -81,6 +81,14 @@ void DiscEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c
     backend_.estimate(tiles_, B, EstimateParams{setup_.flags, &prog}, out_);
   }
   c.estimate_seconds += since(t0);
+  if (!out_.dir.empty()) {
+    sums.make_directional();
+    for (size_t i = 0; i < tiles_.order.size(); ++i) {
+      const uint32_t v = tiles_.order[i];
+      sums.dir[v] += out_.dir_side(i, false);
+      sums.dir_back[v] += out_.dir_side(i, true);
+    }
+  }
   for (size_t i = 0; i < tiles_.order.size(); ++i) {
     const uint32_t v = tiles_.order[i];
     sums.front[v] += out_.side(i, false);

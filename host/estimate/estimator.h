@@ -47,7 +47,11 @@ struct EstimateOutput {
   std::vector<uint32_t> hits_back;
   std::vector<uint32_t> cand;       // segments tested after bucketing
   std::vector<uint32_t> corrected;  // crossings whose origin plane cut the disc (boundary correction)
-  void reset(size_t n);
+  // With TP_DIRECTIONS: 6 per vertex, each side's sums times the incident direction (TpOutputs::dir);
+  // empty otherwise.
+  std::vector<float4> dir;
+  // Sized for n vertices; `directions`: with the direction sums.
+  void reset(size_t n, bool directions = false);
   // The arrays in the kernel's output order (TpOutputs; out_sum .. out_corrected): the eight
   // float4 sums, then the four counters (const where `o` is).
   template <class Self>
@@ -63,6 +67,8 @@ struct EstimateOutput {
   // Vertex i's side (tile order) as the solve adds it up: the float sums widened to double, the
   // pass's squared sum from them (estimator_cpu.cpp).
   SideSums side(size_t i, bool back) const;
+  // Vertex i's direction sums of one side, widened to double (dir must be set).
+  DirSums dir_side(size_t i, bool back) const;
 };
 
 class Estimator {

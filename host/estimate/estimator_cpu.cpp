@@ -32,7 +32,7 @@ class CpuEstimator final : public Estimator {
     return cpu_tile_size(vertices, tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   }
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
-    out.reset(t.vpos.size());
+    out.reset(t.vpos.size(), (p.flags & TP_DIRECTIONS) != 0);
     const TpEstimateParams prm = device_params(p, t, b);
     const TpRays rays{b.patches.data(), b.cell_start.data(), b.ox.data(),    b.oy.data(), b.oz.data(),
                       b.dx.data(),      b.dy.data(),         b.dz.data(),    b.t1.data(), b.t2.data(),
@@ -40,7 +40,8 @@ class CpuEstimator final : public Estimator {
     const TpSectors sec{t.sectors.data(), t.sector_dir.data()};
     const TpOutputs dst{out.sum.data(),        out.sum_back.data(),   out.mom_u.data(), out.mom_v.data(),
                         out.mom_u_back.data(), out.mom_v_back.data(), out.sq.data(),    out.sq_back.data(),
-                        out.hits.data(),       out.hits_back.data(),  out.cand.data(),  out.corrected.data()};
+                        out.hits.data(),       out.hits_back.data(),  out.cand.data(),  out.corrected.data(),
+                        out.dir.data()};
     static const auto tile_fn = __builtin_cpu_supports("avx2") ? estimate_tile_avx2 : estimate_tile_baseline;
     tbb::parallel_for(size_t(0), t.tile_count(), [&](size_t tile) {
       tile_fn(t, tile, rays, sec, prm, dst);
@@ -51,9 +52,13 @@ class CpuEstimator final : public Estimator {
 
 }  // namespace
 
-void EstimateOutput::reset(size_t n) {
+void EstimateOutput::reset(size_t n, bool directions) {
   for (auto* a : sums(*this)) assign_huge(*a, n, float4{0, 0, 0, 0});
   for (auto* a : counters(*this)) assign_huge(*a, n, uint32_t(0));
+  if (directions)
+    assign_huge(dir, 6 * n, float4{0, 0, 0, 0});
+  else
+    std::vector<float4>().swap(dir);
 }
 
 EstimateOutput& EstimateOutput::operator+=(const EstimateOutput& o) {
@@ -69,6 +74,7 @@ EstimateOutput& EstimateOutput::operator+=(const EstimateOutput& o) {
   const auto tc = counters(o);
   for (size_t a = 0; a < mc.size(); ++a)
     for (size_t v = 0; v < mc[a]->size(); ++v) (*mc[a])[v] += (*tc[a])[v];
+  for (size_t v = 0; v < dir.size(); ++v) dir[v].x += o.dir[v].x, dir[v].y += o.dir[v].y, dir[v].z += o.dir[v].z;
   return *this;
 }
 
@@ -76,6 +82,15 @@ SideSums EstimateOutput::side(size_t i, bool back) const {
   auto wide = [i](const std::vector<float4>& a) { return std::array<double, 3>{a[i].x, a[i].y, a[i].z}; };
   return back ? SideSums::pass(wide(sum_back), wide(mom_u_back), wide(mom_v_back), wide(sq_back), hits_back[i])
               : SideSums::pass(wide(sum), wide(mom_u), wide(mom_v), wide(sq), hits[i]);
+}
+
+DirSums EstimateOutput::dir_side(size_t i, bool back) const {
+  DirSums d;
+  for (size_t a = 0; a < 3; ++a) {
+    const float4& x = dir[6 * i + (back ? 3 : 0) + a];
+    d.m[a] = {x.x, x.y, x.z};
+  }
+  return d;
 }
 
 std::unique_ptr<Estimator> make_cpu_estimator() { return std::make_unique<CpuEstimator>(); }

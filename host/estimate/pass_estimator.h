@@ -21,32 +21,52 @@ struct VertexSums {
   std::vector<SideSums> front, back;  // back: the crossings from behind (two-sided vertices)
   std::vector<uint64_t> cand;         // segments (impacts) tested
   std::vector<uint64_t> corrected;    // crossings that took the boundary correction's area
+  // With --sh, each side's direction sums; empty otherwise (directional()). An empty one stays
+  // empty through the operations below unless the other side of one has them.
+  std::vector<DirSums> dir, dir_back;
   // Every array, in one order: what the constructor, the additions and the ranks' messages
   // (solve/rank_split.cpp) go through, so that a new one is listed here alone.
-  auto arrays() { return std::tie(front, back, cand, corrected); }
-  auto arrays() const { return std::tie(front, back, cand, corrected); }
+  auto arrays() { return std::tie(front, back, cand, corrected, dir, dir_back); }
+  auto arrays() const { return std::tie(front, back, cand, corrected, dir, dir_back); }
   // The arrays' storage advised to use huge pages (common/huge_alloc.h), because zeroing them would
   // otherwise fault them in 4 KiB at a time on one core.
-  explicit VertexSums(size_t n = 0) {
-    std::apply([n](auto&... a) { (assign_huge(a, n), ...); }, arrays());
+  explicit VertexSums(size_t n = 0, bool directions = false) {
+    std::apply([n](auto&... a) { (assign_huge(a, n), ...); }, std::tie(front, back, cand, corrected));
+    if (directions) assign_huge(dir, n), assign_huge(dir_back, n);
   }
   size_t size() const { return front.size(); }
+  bool directional() const { return !dir.empty(); }
+  // The direction sums, sized when they are not yet (an estimator with TP_DIRECTIONS adds to them).
+  void make_directional() {
+    if (dir.empty()) assign_huge(dir, size()), assign_huge(dir_back, size());
+  }
+  void drop_directions() { std::vector<DirSums>().swap(dir), std::vector<DirSums>().swap(dir_back); }
   const SideSums& side(size_t v, bool back_side) const { return back_side ? back[v] : front[v]; }
 
   // Adds `d` (as many vertices), vertex by vertex.
   VertexSums& operator+=(const VertexSums& d) {
+    if (d.directional()) make_directional();
     zip(d, [](auto& a, const auto& b) {
-      for (size_t v = 0; v < a.size(); ++v) a[v] += b[v];
+      for (size_t v = 0; v < b.size(); ++v) a[v] += b[v];
     });
     return *this;
   }
   // Vertex j of `from` as vertex k.
   void set_vertex(size_t k, const VertexSums& from, size_t j) {
-    zip(from, [&](auto& a, const auto& b) { a[k] = b[j]; });
+    if (from.directional()) make_directional();
+    zip(from, [&](auto& a, const auto& b) {
+      if (!b.empty()) a[k] = b[j];
+    });
   }
-  // The vertices of `more` after these.
+  // The vertices of `more` after these (zero direction sums where one of the two has none).
   void append(const VertexSums& more) {
+    const size_t n = size(), m = more.size();
+    if (directional() || more.directional()) {
+      make_directional();
+      dir.resize(n), dir_back.resize(n);  // then more's, or zeros
+    }
     zip(more, [](auto& a, const auto& b) { a.insert(a.end(), b.begin(), b.end()); });
+    if (directional()) dir.resize(n + m), dir_back.resize(n + m);
   }
 
  private:

@@ -33,7 +33,19 @@ struct SideSums {
   }
 };
 
+// One side of one vertex's direction sums (--sh): per world axis, per channel, the sum of the
+// counted weights times the axis's component of the direction the light arrived from.
+struct DirSums {
+  std::array<std::array<double, 3>, 3> m{};  // m[axis][channel]
+  DirSums& operator+=(const DirSums& o) {
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c) m[a][c] += o.m[a][c];
+    return *this;
+  }
+};
+
 // Ranks send these as raw bytes (solve/rank_split.cpp): no padding, nothing but the numbers.
 static_assert(std::is_trivially_copyable_v<SideSums> && sizeof(SideSums) == 16 * sizeof(double));
+static_assert(std::is_trivially_copyable_v<DirSums> && sizeof(DirSums) == 9 * sizeof(double));
 
 }  // namespace tpde

@@ -2,8 +2,8 @@
 // centre as its translation (positions stay relative to it, as floats are precise there), with
 // POSITION, NORMAL, COLOR_0 (linear, as glTF colours are: the lit side's exposed radiance, clamped
 // to [0, 1]) and the solution as custom attributes (_IRRADIANCE, _RADIOSITY, _IRRADIANCE_STDERR,
-// _IRRADIANCE_BIAS and, where some vertex has a back side, _BACK_IRRADIANCE, _BACK_RADIOSITY,
-// _BACK_IRRADIANCE_STDERR and _BACK_IRRADIANCE_BIAS). The material is unlit
+// _IRRADIANCE_BIAS, with --sh _SH1_0 .. _SH1_3, and, where some vertex has a back side, the same
+// prefixed _BACK). The material is unlit
 // (KHR_materials_unlit), so that viewers show the bake as it is instead of lighting it again.
 #include <tpde/output.h>
 
@@ -130,6 +130,14 @@ void write_gltf(std::ostream& out, const Scene& scene, const Solution& sol, bool
     prim.attributes["_BACK_RADIOSITY_" + n] = add_floats(g, per_vertex(lg.radiosity_back), 3);
     prim.attributes["_BACK_IRRADIANCE_STDERR_" + n] = add_floats(g, per_vertex(lg.irradiance_stderr_back), 3);
   }
+  // With --sh, each L1 coefficient as an RGB attribute (Solution::sh's order): _SH1_0 .. _SH1_3.
+  if (!sol.sh.empty())
+    for (int k = 0; k < 4; ++k) {
+      std::vector<std::array<double, 3>> f(m.size()), b(m.size());
+      for (size_t v = 0; v < m.size(); ++v) f[v] = sol.sh[v][size_t(k)], b[v] = sol.sh_back[v][size_t(k)];
+      prim.attributes["_SH1_" + std::to_string(k)] = add_floats(g, per_vertex(f), 3);
+      if (backs) prim.attributes["_BACK_SH1_" + std::to_string(k)] = add_floats(g, per_vertex(b), 3);
+    }
 
   {  // indices
     auto& buf = g.buffers[0].data;

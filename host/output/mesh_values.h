@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <tpde/scene.h>
 #include <tpde/solution.h>
@@ -28,6 +29,16 @@ inline std::array<double, 3> lit_side(const Solution& sol, size_t v) {
   const auto& f = sol.radiosity[v];
   const auto& b = sol.radiosity_back[v];
   return luminance(b) > luminance(f) ? b : f;
+}
+
+// The PLY properties of the L1 spherical harmonics (Solution::sh), in the order written: the front's
+// sh1_K_C for coefficient K = 0..3 and channel C = r, g, b, then the back's back_sh1_K_C.
+inline std::vector<std::string> sh_columns() {
+  std::vector<std::string> out;
+  for (const char* side : {"", "back_"})
+    for (int k = 0; k < 4; ++k)
+      for (const char* c : {"_r", "_g", "_b"}) out.push_back(std::string(side) + "sh1_" + std::to_string(k) + c);
+  return out;
 }
 
 // Whether some vertex's material is thin glass: the writers then store each vertex's

@@ -113,6 +113,9 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
     for (const Solution::Group& g : sol.groups) {
       for (const std::string& c : group_columns(g.name)) o << "property float " << c << "\n";
     }
+    const bool sh = !sol.sh.empty();
+    if (sh)
+      for (const std::string& c : sh_columns()) o << "property float " << c << "\n";
     if (glass) o << "property float transmittance_r\nproperty float transmittance_g\nproperty float transmittance_b\n";
     o << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
       << "element face " << m.tris.size() << "\n"
@@ -165,6 +168,10 @@ void write_ply(std::ostream& o, const Scene& scene, const Solution& sol, bool as
         for (const auto* q : {&g.irradiance, &g.irradiance_back, &g.irradiance_stderr, &g.irradiance_stderr_back,
                               &g.radiosity, &g.radiosity_back})
           for (int k = 0; k < 3; ++k) gf.push_back(float((*q)[v][size_t(k)]));
+      if (sh)
+        for (const auto* q : {&sol.sh, &sol.sh_back})
+          for (const auto& coef : (*q)[v])
+            for (double x : coef) gf.push_back(float(x));
       if (ascii) {
         for (float x : f) o << x << ' ';
         for (float x : gf) o << x << ' ';

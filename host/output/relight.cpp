@@ -28,6 +28,8 @@ void relight(Solution& sol, const GroupFactors& factors) {
     q->assign(n, {0, 0, 0});
   sol.irradiance_bias.clear(), sol.irradiance_bias_back.clear();
   sol.irradiance_direct.clear(), sol.irradiance_direct_back.clear();
+  // The spherical harmonics are the total's, not split by group: a re-mix has none to show.
+  sol.sh.clear(), sol.sh_back.clear();
   for (size_t g = 0; g < sol.groups.size(); ++g) {
     Solution::Group& G = sol.groups[g];
     for (size_t v = 0; v < n; ++v)

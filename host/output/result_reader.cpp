@@ -129,6 +129,12 @@ void check_values(const std::string& path, const SavedResult& r) {
           if (!(std::fabs(x) <= double(FLT_MAX)))
             throw InputError(path, 0,
                              "vertex " + std::to_string(v) + "'s light group '" + g.name + "' is not a finite float");
+  for (const auto* a : {&s.sh, &s.sh_back})
+    for (size_t v = 0; v < a->size(); ++v)
+      for (const auto& coef : (*a)[v])
+        for (double x : coef)
+          if (!(std::fabs(x) <= double(FLT_MAX)))
+            throw InputError(path, 0, "vertex " + std::to_string(v) + "'s spherical harmonics are not finite floats");
   for (size_t v = 0; v < s.mesh.nrm.size(); ++v) {
     const float3& n = s.mesh.nrm[v];
     if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
@@ -201,6 +207,23 @@ SavedResult read_ply_result(const std::string& path) {
   }
   channels("irradiance_bias_", sol.irradiance_bias);
   channels("back_irradiance_bias_", sol.irradiance_bias_back);
+  // The spherical harmonics (--sh): all eight coefficients' channels, or none.
+  {
+    int have = 0, want = 0;
+    std::vector<std::array<double, 3>> coef;
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 4; ++k) {
+        want += 3;
+        have += channels(std::string(side ? "back_" : "") + "sh1_" + std::to_string(k) + "_", coef);
+        if (coef.empty()) continue;
+        std::vector<Solution::Sh1>& out = side ? sol.sh_back : sol.sh;
+        out.resize(n);
+        for (size_t v = 0; v < n; ++v) out[v][size_t(k)] = coef[v];
+        coef.clear();
+      }
+    if (have != 0 && have != want)
+      throw InputError(path, 0, "not a tpde-cl result: some sh1_* properties but not all " + std::to_string(want));
+  }
   const std::vector<double>&nx = col("nx"), &ny = col("ny"), &nz = col("nz");
   for (size_t v = 0; v < n; ++v) nrm[v] = float3{float(nx[v]), float(ny[v]), float(nz[v])};
   std::vector<std::array<uint32_t, 3>> tris;
@@ -481,6 +504,27 @@ SavedResult read_gltf_result(const std::string& path, std::vector<std::string>& 
         for (size_t v = 0; v < n && !x.empty(); ++v)
           for (size_t c = 0; c < 3; ++c) (*a[j])[v][c] = x[3 * v + c];
       }
+    }
+  }
+  // The spherical harmonics (--sh): all four of the front or none, and the back's where the file
+  // has backs (write_gltf writes them together).
+  for (int side = 0; side < 2; ++side) {
+    std::vector<std::vector<float>> x(4);
+    int have = 0;
+    for (int k = 0; k < 4; ++k)
+      have +=
+          !(x[size_t(k)] = vec3(path, g, p, std::string(side ? "_BACK" : "") + "_SH1_" + std::to_string(k), n)).empty();
+    const bool wanted = side == 0 ? have > 0 : !sol.sh.empty() && !birr.empty();
+    if (have != (wanted ? 4 : 0))
+      throw InputError(
+          path, 0,
+          std::string("not a tpde-cl result: ") + (side ? "_BACK_SH1_0 .. 3" : "_SH1_0 .. 3") + " are not all there");
+    if (side == 1 && !sol.sh.empty()) sol.sh_back.assign(n, {});
+    std::vector<Solution::Sh1>& out = side ? sol.sh_back : sol.sh;
+    for (int k = 0; k < 4 && have; ++k) {
+      out.resize(n);
+      for (size_t v = 0; v < n; ++v)
+        for (size_t c = 0; c < 3; ++c) out[v][size_t(k)][c] = x[size_t(k)][3 * v + c];
     }
   }
   std::vector<std::array<float, 3>> transmit(tr.size() / 3);

@@ -57,6 +57,12 @@ constexpr uint64_t kGroupPassBytes = 272 + 96, kGroupPassFixedBytes = 2 * 272 + 
 constexpr uint64_t kGroupAfterBytes = 144, kGroupAfterFixedBytes = 600;
 uint64_t group_pass_bytes(size_t groups) { return groups ? kGroupPassFixedBytes + kGroupPassBytes * groups : 0; }
 uint64_t group_after_bytes(size_t groups) { return groups ? kGroupAfterFixedBytes + kGroupAfterBytes * groups : 0; }
+// --sh, per sample vertex: while the passes run, the direction sums of both sides (2 x 72), the
+// back end's output of them (6 float4: 96) and the shadow rays' (2 x 72); on OpenCL also the
+// chunk's copy and the device's buffer (2 x 96). After them, the solution's coefficients (2 x 96).
+constexpr uint64_t kShPassBytes = 144 + 96 + 144, kShClBytes = 192, kShAfterBytes = 192;
+uint64_t sh_pass_bytes(const Options& o, bool opencl) { return o.sh ? kShPassBytes + (opencl ? kShClBytes : 0) : 0; }
+uint64_t sh_after_bytes(const Options& o) { return o.sh ? kShAfterBytes : 0; }
 // Per segment: the record (52) and the bucket build's scratch (first copy, patch, slab: 12).
 constexpr uint64_t kBytesPerSegment = 52 + 12;
 // Per copy binned, stored or not: the build's scratch (segment, cell: 8).
@@ -83,7 +89,8 @@ constexpr uint64_t kSlackBytes = uint64_t(8) << 20;
 // its Embree scene (2 x 160).
 uint64_t worst_bytes_per_sample_vertex(const Options& o) {
   return 56 + 64 + 52 + 8 + (o.crease_fix ? 2 * 536 : 0) + kPassBytesPerVertex + kClBytesPerVertex +
-         (in_rounds(o) ? kRoundBytesPerVertex : 0) + kSolutionBytesPerVertex + (o.image_pixels ? 68 + 320 : 56);
+         (in_rounds(o) ? kRoundBytesPerVertex : 0) + kSolutionBytesPerVertex + (o.image_pixels ? 68 + 320 : 56) +
+         sh_pass_bytes(o, true) + sh_after_bytes(o);
 }
 
 std::string mb(double bytes) {
@@ -169,7 +176,8 @@ size_t refined_vertex_room(const Options& o, size_t groups, size_t vertices) {
   const uint64_t budget = sample_memory_budget(o);
   // With groups, what every vertex so far will need once the groups' solutions are made.
   const uint64_t used = resident_bytes() + kSlackBytes + uint64_t(vertices) * group_after_bytes(groups);
-  const uint64_t per = kRefinedVertexBytes + group_pass_bytes(groups) + group_after_bytes(groups);
+  const uint64_t per = kRefinedVertexBytes + group_pass_bytes(groups) + group_after_bytes(groups) +
+                       sh_pass_bytes(o, true) + sh_after_bytes(o);
   return budget > used ? size_t((budget - used) / per) : 0;
 }
 
@@ -242,9 +250,11 @@ MemoryPlan plan_memory(const Options& o, const PlanInputs& in) {
   const uint64_t base = resident_bytes() + kSlackBytes;
   const PassShape sh = pass_shape(o, in);
   const double during = double(in.vertices * (kPassBytesPerVertex + (in.opencl ? kClBytesPerVertex : 0) +
-                                              (in_rounds(o) ? kRoundBytesPerVertex : 0) + group_pass_bytes(in.groups)));
+                                              (in_rounds(o) ? kRoundBytesPerVertex : 0) + group_pass_bytes(in.groups) +
+                                              sh_pass_bytes(o, in.opencl)));
   const double after =
-      double(in.vertices * (kSolutionBytesPerVertex + kOutputBytesPerVertex + group_after_bytes(in.groups))) +
+      double(in.vertices *
+             (kSolutionBytesPerVertex + kOutputBytesPerVertex + group_after_bytes(in.groups) + sh_after_bytes(o))) +
       (o.image_pixels ? o.image_bytes_per_pixel * double(o.image_pixels) + double(in.vertices * kRenderBytesPerVertex) +
                             double(in.triangles) * kRenderBytesPerTriangle
                       : 0.0);

@@ -79,7 +79,9 @@ void RankSplit::merge_slot(VertexSums& sums, std::vector<VertexSums>* groups, St
   if (rank_ == 0)
     for (size_t i = 0; i < cs.size(); ++i) *cs[i] = counted_[i];
   std::optional<uint64_t> last;  // the pass added last, on rank 0
-  VertexSums d(rank_ == 0 ? sums.size() : 0);
+  // A pass's arrays as the ranks send them: the direction sums where the run has them (the
+  // total's: a light group's have none).
+  VertexSums d(rank_ == 0 ? sums.size() : 0, sums.directional()), dg(rank_ == 0 ? sums.size() : 0);
   ranks_->gather(b, [&](int, const Bytes& r) {
     std::vector<uint64_t> theirs(cs.size() + 1);
     size_t at = 0;
@@ -92,8 +94,8 @@ void RankSplit::merge_slot(VertexSums& sums, std::vector<VertexSums>* groups, St
     std::apply([&](auto&... a) { (take(r, at, a), ...); }, d.arrays());
     sums += d;
     for (size_t g = 0; groups && g < groups->size(); ++g) {
-      std::apply([&](auto&... a) { (take(r, at, a), ...); }, d.arrays());
-      (*groups)[g] += d;
+      std::apply([&](auto&... a) { (take(r, at, a), ...); }, dg.arrays());
+      (*groups)[g] += dg;
     }
   });
   for (size_t i = 0; i < cs.size(); ++i) counted_[i] = *cs[i];

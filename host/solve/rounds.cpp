@@ -72,8 +72,9 @@ void estimate_pass(PassEstimator& est, const TracedPass& pass, VertexSums& sums,
     if (segs.empty()) continue;
     VertexSums own(n);
     est.add_pass(segs, own, pc, label, progress);
-    (*groups)[k] += own;
     whole += own;
+    own.drop_directions();  // the directions are the total's alone
+    (*groups)[k] += own;
   }
   // The pass's spread term is the square of its own sum, not the sum of its groups' squares.
   for (auto* side : {&whole.front, &whole.back})

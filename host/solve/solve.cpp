@@ -32,6 +32,7 @@
 #include "scene/texture.h"
 #include "scene/texture_mips.h"
 #include "solve/back_sides.h"
+#include "solve/directional.h"
 #include "solve/memory_plan.h"
 #include "solve/rank_split.h"
 #include "solve/refinement.h"
@@ -519,6 +520,8 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   auto t0 = Clock::now();
   auto tracer = std::make_unique<Tracer>(scene, distant_lights(o, largest_radius(scene, o)), o.two_sided_emitters);
   tracer->set_skip_convex_second_hits(o.skip_convex_second_hits);
+  if (o.sh && o.estimator == EstimatorKind::PhotonMap)
+    throw OptionError("sh", "the spherical harmonics come from the discs' crossings: --estimator photonmap has none");
   std::unique_ptr<LightGroups> groups;
   if (!o.groups.empty()) {
     // The fit's value is clamped at 0 per side, which is not linear: the groups would not add up.
@@ -565,7 +568,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   plan.passes = std::max<uint64_t>(split.agree(plan.passes), uint64_t(split.size()));
   Segments().swap(pilot.segs);
   // Rounds of o.photons each until the stop rule says so (one round without a target or limit).
-  VertexSums sums(sol.mesh.size());
+  VertexSums sums(sol.mesh.size(), o.sh);
   std::vector<VertexSums> gsums(groups ? groups->size() : 0, VertexSums(sol.mesh.size()));
   std::vector<VertexSums>* group_sums = groups ? &gsums : nullptr;
   TracedPass segs;
@@ -586,6 +589,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
                                            DirectSampling::for_target(o.direct_samples, o.target_error),
                                            float(o.crease_degrees));
     direct->set_groups(groups.get());
+    direct->set_directions(o.sh);
     if (log) log("direct light: shadow rays at " + std::to_string(sol.mesh.size()) + " vertices");
     direct_sides = direct->estimate(sol.mesh, 0, sol.two_sided, {o.progress, o.monitor});
     st.direct_seconds += since(t_direct);
@@ -680,6 +684,7 @@ Solution solve_points(const Scene& scene, const Options& options, SampleMesh mes
   }
   count_passes(pc, sums, st);  // after the refinement: its vertices' crossings count too
   set_irradiance(sums, sides, power, st.photons, replicates(), dsides, sol);
+  if (o.sh) set_directional(sums, sides, dsides, sol);
   if (groups) set_group_irradiance(*groups, gsums, sides, power, st.photons, replicates(), dsides, sol);
   std::vector<VertexSums>().swap(gsums);
   finish(scene, o, sums, std::move(sides), groups.get(), sol);

@@ -46,6 +46,7 @@ void DirectSides::append(const DirectSides& m) {
   groups = std::max(groups, m.groups);
   cat(group_e, m.group_e), cat(group_e_back, m.group_e_back), cat(group_se, m.group_se);
   cat(group_se_back, m.group_se_back);
+  cat(dir, m.dir), cat(dir_back, m.dir_back);
 }
 
 DirectSampling DirectSampling::for_target(uint64_t min_samples, double target_error) {
@@ -208,6 +209,11 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
     for (int d = 0; d < kSobolDims; ++d)
       scramble[j][d] = uint32_t(splitmix64_mix(h + uint64_t(j * kSobolDims + d)) >> 32);
   const float3 o = x;
+  // A sample's part `a` of channel c, arriving from direction w.
+  auto add_dir = [&s](float3 w, int c, double a) {
+    s.dir[0][size_t(c)] += a * double(w.x), s.dir[1][size_t(c)] += a * double(w.y),
+        s.dir[2][size_t(c)] += a * double(w.z);
+  };
   for (uint32_t k = from; k < to; ++k) {
     const int rep = int(k % kReplicates);
     const std::array<uint32_t, kSobolDims> p = sobol32_point(k / kReplicates);
@@ -243,6 +249,7 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
               const double a = weight * double(ke[size_t(c)]) * double(tr[size_t(c)]);
               e[size_t(c)] += a;
               if (g != LightGroups::kNone) ge[3 * g + size_t(c)] += a;
+              add_dir(w, c, a);
             }
           }
         }
@@ -252,7 +259,9 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
     {
       const float r2 = u[3], phi = 2.f * float(M_PI) * u[4];
       const float3 w = about(n, std::sqrt(std::max(0.f, 1.f - r2)), phi);
+      const std::array<double, 3> before = e;
       cosine_light(o, n, w, e, ng ? ge.data() : nullptr);
+      for (int c = 0; c < 3; ++c) add_dir(w, c, e[size_t(c)] - before[size_t(c)]);
     }
     // The sun: a direction in its cone (radiance E / (pi sin^2 a) over it, as emitters.cpp).
     if (lights_.sun) {
@@ -267,6 +276,7 @@ void DirectLight::add_samples(Side& s, float3 x, float3 n, uint64_t v, int side,
           const double a = scale * double(lights_.sun_irradiance[size_t(c)]) * double(tr[size_t(c)]);
           e[size_t(c)] += a;
           if (g != LightGroups::kNone) ge[3 * g + size_t(c)] += a;
+          add_dir(w, c, a);
         }
       }
     }
@@ -358,6 +368,16 @@ DirectSides DirectLight::estimate(const SampleMesh& m, size_t first, const std::
   for (size_t k = 0; k < n; ++k) {
     out.e[k] = mean(front[k]), out.se[k] = stderr_of(front[k]), out.samples[k] = front[k].n;
     out.e_back[k] = mean(back[k]), out.se_back[k] = stderr_of(back[k]), out.samples_back[k] = back[k].n;
+  }
+  if (directions_) {
+    out.dir.resize(n), out.dir_back.resize(n);
+    for (size_t k = 0; k < n; ++k)
+      for (int side = 0; side < 2; ++side) {
+        const Side& s = side ? back[k] : front[k];
+        DirSums& d = side ? out.dir_back[k] : out.dir[k];
+        for (size_t a = 0; a < 3; ++a)
+          for (size_t c = 0; c < 3; ++c) d.m[a][c] = s.n ? s.dir[a][c] / double(s.n) : 0.0;
+      }
   }
   if (!ng) return out;
   // Each group's mean, and the side's error scaled by the root of the group's share of the samples'

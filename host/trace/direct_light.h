@@ -23,6 +23,7 @@
 #include <tpde/scene.h>
 
 #include "common/progress.h"
+#include "estimate/side_sums.h"
 #include "trace/embree_scene.h"
 #include "trace/emitters.h"
 #include "trace/light_groups.h"
@@ -39,6 +40,9 @@ struct DirectSides {
   // samples' variance).
   size_t groups = 0;
   std::vector<std::array<double, 3>> group_e, group_e_back, group_se, group_se_back;
+  // With directions (DirectLight::set_directions), each side's mean over its samples of their part
+  // of e times the direction it arrived from (W/m^2, per world axis and channel); empty otherwise.
+  std::vector<DirSums> dir, dir_back;
   size_t size() const { return e.size(); }
   void append(const DirectSides& more);
 };
@@ -69,6 +73,8 @@ class DirectLight {
   uint64_t rays() const { return rays_.load(); }
   // Light groups to keep apart (light_groups.h; null: none), not owned.
   void set_groups(const LightGroups* g) { groups_ = g; }
+  // Whether estimate() returns the sides' direction sums (DirectSides::dir).
+  void set_directions(bool on) { directions_ = on; }
 
  private:
   // A side's samples in kReplicates independently scrambled replicates (sample k in replicate
@@ -77,6 +83,7 @@ class DirectLight {
   static constexpr int kReplicates = 16;
   struct Side {
     std::array<std::array<double, 3>, kReplicates> sum{};
+    std::array<std::array<double, 3>, 3> dir{};  // over all samples: their e times their direction's axis
     uint32_t n = 0;
   };
   // Samples [from, to) of side `side` of vertex v at (x, n).
@@ -116,6 +123,7 @@ class DirectLight {
   float cos_sun_ = 1.f, cos_crease_ = 0.f;
   mutable std::atomic<uint64_t> rays_{0};
   const LightGroups* groups_ = nullptr;
+  bool directions_ = false;
 };
 
 }  // namespace tpde

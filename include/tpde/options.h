@@ -112,6 +112,8 @@ struct Options {
   // Light groups kept apart in the solution (Solution::groups): "" none; "emitters", "materials",
   // or a list "A;B=x,y;..." (host/trace/light_groups.h).
   std::string groups;
+  // L1 spherical harmonics of the incident light per vertex side (Solution::sh).
+  bool sh = false;
   bool progress = false;                // progress lines on stderr
   const Monitor* monitor = nullptr;     // the caller's progress and stop request (monitor.h), not owned
   bool skip_convex_second_hits = true;  // do not search second hits after convex meshes

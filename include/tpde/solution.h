@@ -121,6 +121,14 @@ struct Solution {
     std::vector<std::array<double, 3>> radiosity, radiosity_back;
   };
   std::vector<Group> groups;
+  // With --sh (Options::sh), each vertex side's L1 spherical harmonics of its incident light,
+  // sh[v][k][c] for coefficient k, channel c, in three.js's order (l, m) = (0, 0), (1, -1), (1, 0),
+  // (1, 1): k = 0 is the irradiance E itself, and k = 1, 2, 3 the y, z and x world components of
+  // the irradiance-weighted incident direction, integral of L(w) cos(theta) w dw (W/m^2). Multiply
+  // by 0.282095 (k = 0) and 0.488603 (k = 1..3) for the orthonormal SH coefficients of
+  // L(w) cos(theta). Empty without --sh.
+  using Sh1 = std::array<std::array<double, 3>, 4>;
+  std::vector<Sh1> sh, sh_back;
   std::vector<std::string> warnings;  // one line each, for the user
   Stats stats;
 };

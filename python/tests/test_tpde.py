@@ -343,3 +343,19 @@ def test_light_groups_add_up_and_relight_scales_them(tmp_path):
     assert list(back.groups) == ["lampA", "lampB"]
     np.testing.assert_allclose(back.groups["lampB"].irradiance, g["lampB"].irradiance, rtol=1e-6, atol=1e-9)
     assert tpde.solve(two_lamps(), photons=2000, device="cpu").groups == {}
+
+
+def test_spherical_harmonics_hold_e_and_the_incident_direction(tmp_path):
+    r = tpde.solve(two_lamps(), photons=20000, device="cpu", sh=True)
+    sh = r.sh
+    assert sh.shape == (len(r.irradiance), 4, 3)
+    np.testing.assert_array_equal(sh[:, 0], r.irradiance)  # L0 is E
+    l1 = np.linalg.norm(sh[:, 1:4], axis=1)  # per channel
+    assert np.all(l1 <= sh[:, 0] * (1 + 1e-9) + 1e-300)
+    # The lamps hang above the floor: its light arrives from above (+z is coefficient 2).
+    floor = (np.abs(r.positions[:, 2]) < 1e-6) & (r.irradiance[:, 0] > 0)
+    assert floor.sum() > 10
+    assert np.all(sh[floor, 2, 0] > 0.5 * sh[floor, 0, 0])
+    r.save(tmp_path / "r.ply")
+    np.testing.assert_allclose(tpde.load_result(tmp_path / "r.ply").sh, sh, rtol=1e-6, atol=1e-9)
+    assert tpde.solve(two_lamps(), photons=2000, device="cpu").sh.shape == (0, 4, 3)

@@ -151,6 +151,10 @@ class Result:
     irradiance_direct = property(lambda self: _array(self._native.irradiance_direct),
                                  doc="(V, 3) the shadow rays' part of E (empty with direct='photons')")
     irradiance_direct_back = property(lambda self: _array(self._native.irradiance_direct_back))
+    sh = property(lambda self: _array(self._native.sh),
+                  doc="(V, 4, 3) L1 spherical harmonics of the incident light, front (sh=True; else empty): "
+                      "[:, 0] is E, [:, 1:4] the y, z, x components of the irradiance-weighted incident direction")
+    sh_back = property(lambda self: _array(self._native.sh_back))
     hits = property(lambda self: _array(self._native.hits), doc="(V,) crossings counted, front")
     hits_back = property(lambda self: _array(self._native.hits_back))
     disc_area = property(lambda self: _array(self._native.disc_area), doc="(V,) area each sum was divided by")
