@@ -20,13 +20,14 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
                        __global const float* ray_oy, __global const float* ray_oz, __global const float* ray_dx,
                        __global const float* ray_dy, __global const float* ray_dz, __global const float* ray_t1,
                        __global const float* ray_t2, __global const uint* ray_mesh, __global const uint* ray_origin,
-                       __global const float4* tri_n, __global const float* ray_w,
+                       __global const float4* tri_n, __global const float* ray_w, __global const uint* ray_group,
                        __global float4* out_sum, __global float4* out_sum_back,
                        __global float4* out_mom_u, __global float4* out_mom_v,
                        __global float4* out_mom_u_back, __global float4* out_mom_v_back,
                        __global float4* out_sq, __global float4* out_sq_back,
                        __global uint* out_hits, __global uint* out_hits_back, __global uint* out_cand,
-                       __global uint* out_corrected, __global float4* out_dir) {
+                       __global uint* out_corrected, __global float4* out_dir, __global float* out_gsum,
+                       __global uint* out_ghits) {
   const uint tile = (uint)get_group_id(0);
   const uint v = tile * params.tile_size + (uint)get_local_id(0);
   const int active = v < params.vertex_count;
@@ -45,35 +46,37 @@ __kernel void estimate(TpEstimateParams params, __global const float4* vpos, __g
   rays.origin = ray_origin;
   rays.tri_n = tri_n;
   rays.w = ray_w;
+  rays.group = ray_group;
   TpSectors sec;
   sec.radii = sectors;
   sec.dir = sector_dir;
+  TpOutputs out;
+  out.sum = out_sum;
+  out.sum_back = out_sum_back;
+  out.mom_u = out_mom_u;
+  out.mom_v = out_mom_v;
+  out.mom_u_back = out_mom_u_back;
+  out.mom_v_back = out_mom_v_back;
+  out.sq = out_sq;
+  out.sq_back = out_sq_back;
+  out.hits = out_hits;
+  out.hits_back = out_hits_back;
+  out.cand = out_cand;
+  out.corrected = out_corrected;
+  out.dir = out_dir;
+  out.gsum = out_gsum;
+  out.ghits = out_ghits;
   TpVertexState s;
   const uint vv = active ? v : 0u;
   tp_vertex_begin(&s, vpos[vv], vnrm[vv], vside[vv], vrad[vv], &sec);
+  if (active) tp_vertex_groups(&s, v, params.groups, &out);
   const uint e0 = tile_entry_start[tile], e1 = tile_entry_start[tile + 1];
   for (uint e = e0; e < e1; ++e) {
     const uint4 en = entries[e];
     if (active && tp_entry_serves(en, (uint)get_local_id(0), params.tile_size)) tp_vertex_entry(&s, en, &rays, &sec, &params);
     barrier(CLK_GLOBAL_MEM_FENCE);
   }
-  if (active) {
-    TpOutputs out;
-    out.sum = out_sum;
-    out.sum_back = out_sum_back;
-    out.mom_u = out_mom_u;
-    out.mom_v = out_mom_v;
-    out.mom_u_back = out_mom_u_back;
-    out.mom_v_back = out_mom_v_back;
-    out.sq = out_sq;
-    out.sq_back = out_sq_back;
-    out.hits = out_hits;
-    out.hits_back = out_hits_back;
-    out.cand = out_cand;
-    out.corrected = out_corrected;
-    out.dir = out_dir;
-    tp_vertex_end(&s, v, params.channels, params.flags, &out);
-  }
+  if (active) tp_vertex_end(&s, v, params.channels, params.flags, &out);
 }
 
 __kernel void tp_abi_probe(__global uint* out) {

@@ -43,7 +43,8 @@ typedef struct {
   uint channels;     /* power floats per ray: 3 (RGB) or 1 (grey scenes) */
   uint vertex_count; /* vertices in tile order; the last tile may be partial */
   uint tile_size;    /* vertices per tile = work-group size */
-  uint pad0, pad1, pad2, pad3;
+  uint groups;       /* light groups whose sums are kept apart (TpRays::group; 0: none) */
+  uint pad1, pad2, pad3;
 } TpEstimateParams;
 
 /* The bucketed rays of a pass (host/estimate/buckets.h), as structure-of-arrays so that the
@@ -68,6 +69,7 @@ typedef struct {
   TP_GLOBAL const uint* origin;
   TP_GLOBAL const float4* tri_n;
   TP_GLOBAL const float* w;
+  TP_GLOBAL const uint* group; /* each ray's light group, read only when TpEstimateParams::groups > 0 */
 } TpRays;
 
 /* The free regions of clipped discs (host/estimate/disc_clip.h): TP_SECTORS radii per clipped
@@ -96,7 +98,13 @@ typedef struct {
   /* With TP_DIRECTIONS: per vertex six float4, the front's then the back's sums of the weight times
    * the incident direction's world x, y and z (channels in x, y, z), at 6 v + 3 side + axis. */
   TP_GLOBAL float4* dir;
+  /* With light groups (G = TpEstimateParams::groups > 0): per vertex, group and side (front 0,
+   * back 1), at (v G + g) 2 + side, the crossings (ghits) and TP_GROUP_FLOATS floats (gsum): the
+   * compensated sums of w f (4 sums, then 4 compensations, by channel) and of (w f)^2 (the same). */
+  TP_GLOBAL float* gsum;
+  TP_GLOBAL uint* ghits;
 } TpOutputs;
+#define TP_GROUP_FLOATS 16u
 
 /* The ABI check: sizes and field offsets of the structs that cross from host to device, in a
  * fixed order. Both compilations run this same function; the lists must be equal. */
@@ -109,7 +117,7 @@ TP_FN void tp_abi_layout(uint* out) {
   out[2] = (uint)((char*)&p.channels - (char*)&p);
   out[3] = (uint)((char*)&p.vertex_count - (char*)&p);
   out[4] = (uint)((char*)&p.tile_size - (char*)&p);
-  out[5] = (uint)((char*)&p.pad0 - (char*)&p);
+  out[5] = (uint)((char*)&p.groups - (char*)&p);
   out[6] = (uint)sizeof(TpPatch);
   out[7] = (uint)((char*)&q.U - (char*)&q);
   out[8] = (uint)((char*)&q.V - (char*)&q);
@@ -146,6 +154,11 @@ typedef struct {
 typedef struct {
   float3 c, n, u, v;
   TpSide front, back;
+  /* With light groups: this vertex's blocks of TpOutputs::gsum and ghits (each crossing adds to its
+   * group's there: the vertex is its work item's alone), and the number of groups (0: none). */
+  TP_GLOBAL float* gsum;
+  TP_GLOBAL uint* ghits;
+  uint groups;
   uint cand, mesh, two_sided;
   float r;   /* this disc's radius */
   float eps; /* this disc's plane tolerance: 1e-3 r, or the rounding of its coordinates if larger */
@@ -189,6 +202,41 @@ TP_FN void tp_vertex_begin(TpVertexState* s, float4 pos, float4 nrm, uint4 side,
   s->eps = tp_plane_tolerance(1e-3f * r, s->c);
   tp_side_begin(&s->front, side.x, nrm.w, r, sec);
   tp_side_begin(&s->back, s->two_sided ? side.y : TP_NO_CLIP, tp_as_float(side.z), r, sec);
+  s->gsum = 0;
+  s->ghits = 0;
+  s->groups = 0;
+}
+
+/* With `groups` light groups: points the state at vertex v's blocks of the group sums and clears
+ * them (a launch's outputs start at zero). */
+TP_FN void tp_vertex_groups(TpVertexState* s, uint v, uint groups, const TpOutputs* out) {
+  s->groups = groups;
+  if (!groups) return;
+  s->gsum = out->gsum + (size_t)v * groups * 2u * TP_GROUP_FLOATS;
+  s->ghits = out->ghits + (size_t)v * groups * 2u;
+  for (uint k = 0; k < groups * 2u * TP_GROUP_FLOATS; ++k) s->gsum[k] = 0.0f;
+  for (uint k = 0; k < groups * 2u; ++k) s->ghits[k] = 0u;
+}
+
+/* Compensated (Kahan) float accumulation into memory: sum at a, compensation at c. */
+TP_FN_INLINE void tp_sum_add_at(TP_GLOBAL float* a, TP_GLOBAL float* c, float x) {
+  const float y = x - *c;
+  const float t = *a + y;
+  *c = (t - *a) - y;
+  *a = t;
+}
+
+/* One crossing of ray i (its power times f) on side `back` of the state's vertex, added to its
+ * light group's sums. */
+TP_FN_INLINE void tp_group_add(TpVertexState* s, uint back, float f, uint i, const TpRays* rays, uint channels) {
+  const uint at = rays->group[i] * 2u + back;
+  TP_GLOBAL float* q = s->gsum + (size_t)at * TP_GROUP_FLOATS;
+  for (uint k = 0; k < channels; ++k) {
+    const float x = rays->w[i * channels + k] * f;
+    tp_sum_add_at(q + k, q + 4u + k, x);
+    tp_sum_add_at(q + 8u + k, q + 12u + k, x * x);
+  }
+  ++s->ghits[at];
 }
 
 /* The area of a side's free region (clip, rmax; u, v the disc basis, n its normal) on the positive
@@ -410,6 +458,7 @@ TP_FN_NOINLINE void tp_screen_hits(TpVertexState* s, uint bits, const TpCrossing
     }
     tp_side_add(d, f, tp_flane8(qu, k), tp_flane8(qv, k), i + (uint)k, r, rays, channels,
                 (flags & TP_DIRECTIONS) != 0u);
+    if (s->groups) tp_group_add(s, x->back >> k & 1u, f, i + (uint)k, rays, channels);
   }
 }
 

@@ -67,9 +67,9 @@ class Directional : public ::testing::TestWithParam<Param> {
     for (size_t v = 0; v < s.mesh.size(); ++v)
       for (int c = 0; c < 3; ++c) {
         EXPECT_EQ(s.sh[v][0][size_t(c)], s.irradiance[v][size_t(c)]) << "vertex " << v;
-        const double len = std::sqrt(s.sh[v][1][size_t(c)] * s.sh[v][1][size_t(c)] +
-                                     s.sh[v][2][size_t(c)] * s.sh[v][2][size_t(c)] +
-                                     s.sh[v][3][size_t(c)] * s.sh[v][3][size_t(c)]);
+        const double len =
+            std::sqrt(s.sh[v][1][size_t(c)] * s.sh[v][1][size_t(c)] + s.sh[v][2][size_t(c)] * s.sh[v][2][size_t(c)] +
+                      s.sh[v][3][size_t(c)] * s.sh[v][3][size_t(c)]);
         EXPECT_LE(len, s.irradiance[v][size_t(c)] * (1 + 1e-9) + 1e-300) << "vertex " << v;
       }
     return s;

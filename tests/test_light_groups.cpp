@@ -4,6 +4,7 @@
 // scene within the bars.
 #include <gtest/gtest.h>
 
+#include <tpde/devices.h>
 #include <tpde/load.h>
 #include <tpde/output.h>
 #include <tpde/relight.h>
@@ -13,9 +14,14 @@
 #include <cstring>
 #include <filesystem>
 
+#include "estimate/disc_clip.h"
+#include "estimate/disc_estimator.h"
+#include "estimate/estimator.h"
+#include "solve/rounds.h"
 #include "test_util.h"
 #include "trace/emitters.h"
 #include "trace/light_groups.h"
+#include "trace/tracer.h"
 
 using namespace tpde;
 
@@ -104,6 +110,84 @@ TEST(LightGroups, ByEmitterByMaterialOrByList) {
   EXPECT_EQ(named.names(), (std::vector<std::string>{"Lamp", "lamp_2", "stderr_2"}));
   EXPECT_EQ(LightGroups(lr.scene, sky, "a b=lampA;x=lampB;stderr_x=sky").names(),
             (std::vector<std::string>{"a_b", "x", "stderr_x_2"}));
+}
+
+// The estimator keeps the groups apart in one walk (each bucketed ray carries its group): on the
+// CPU and on PoCL it gives every group, vertex and side the crossings, sums and squares of a walk
+// per group over that group's segments alone (PassEstimator's simple form), the sums within float
+// rounding; and the total is the groups' sum.
+TEST(LightGroups, OneWalkGivesEachGroupWhatAWalkOfItsOwnSegmentsGives) {
+  const LoadResult lr = load_obj(two_lamps("groups-walk"));
+  DistantLights sky;
+  sky.sky = {0.3f, 0.3f, 0.3f};
+  Options o = options(60000);
+  o.sky = sky.sky;
+  const LightGroups groups(lr.scene, sky, "emitters");
+  ASSERT_EQ(groups.size(), 3u);
+  Tracer tracer(lr.scene, sky);
+  tracer.set_groups(&groups);
+  TracedPass pass;
+  trace_pass(tracer, o, 0, 0, 1, pass, &groups);
+  ASSERT_EQ(pass.ends.size(), 3u);
+  SampleMesh m = build_sample_mesh(lr.scene);
+  refine_max_edge(m, 0.1f);
+  const float r = 0.1f;
+  const DiscClips clips = compute_disc_clips(tracer, m, r, 30.f);
+  std::vector<std::unique_ptr<Estimator>> backends;
+  backends.push_back(make_cpu_estimator());
+  if (pocl_available()) backends.push_back(make_cl_estimator(DeviceSpec::parse("pocl")));
+  std::vector<std::vector<VertexSums>> one_walk;
+  for (auto& be : backends) {
+    DiscEstimator de(*be, m, clips, lr.scene.face_normals(), disc_setup(o, r, lr.scene.radius, 3));
+    const size_t n = m.size(), G = groups.size();
+    VertexSums a(n), b(n);
+    std::vector<VertexSums> ga(G, VertexSums(n)), gb(G, VertexSums(n));
+    PassCounters pc;
+    de.add_pass_groups(pass.segs, pass.ends, a, ga, pc, "", {});
+    de.PassEstimator::add_pass_groups(pass.segs, pass.ends, b, gb, pc, "", {});
+    uint64_t hits = 0;
+    for (size_t v = 0; v < n; ++v)
+      for (int side = 0; side < 2; ++side) {
+        const SideSums& ta = a.side(v, side != 0);
+        std::array<double, 3> sum{0, 0, 0};
+        uint64_t h = 0;
+        for (size_t g = 0; g < G; ++g) {
+          const SideSums &x = ga[g].side(v, side != 0), &y = gb[g].side(v, side != 0);
+          ASSERT_EQ(x.hits, y.hits) << be->name() << " vertex " << v << " group " << g;
+          for (int c = 0; c < 3; ++c) {
+            EXPECT_NEAR(x.sum[c], y.sum[c], 1e-6 * y.sum[c] + 1e-30) << be->name() << " vertex " << v;
+            EXPECT_NEAR(x.sq[c], y.sq[c], 1e-6 * y.sq[c] + 1e-30) << be->name() << " vertex " << v;
+            EXPECT_EQ(x.pass_sq[c], x.sum[c] * x.sum[c]);
+            sum[c] += x.sum[c];
+          }
+          h += x.hits;
+        }
+        EXPECT_EQ(ta.hits, h);
+        for (int c = 0; c < 3; ++c) {
+          EXPECT_EQ(ta.sum[c], sum[c]) << "the total is the groups' sum";
+          EXPECT_NEAR(ta.sum[c], b.side(v, side != 0).sum[c], 1e-6 * ta.sum[c] + 1e-30);
+        }
+        EXPECT_EQ(a.cand[v], b.cand[v]) << "one walk tests what the walks per group test";
+        hits += h;
+      }
+    EXPECT_GT(hits, 10000u);
+    for (size_t g = 0; g < G; ++g) {
+      uint64_t gh = 0;
+      for (size_t v = 0; v < n; ++v) gh += ga[g].front[v].hits + ga[g].back[v].hits;
+      EXPECT_GT(gh, 1000u) << "group " << groups.names()[g] << " crosses the discs";
+    }
+    one_walk.push_back(std::move(ga));
+  }
+  // The same crossings on both back ends, the sums within float rounding.
+  for (size_t k = 1; k < one_walk.size(); ++k)
+    for (size_t g = 0; g < one_walk[0].size(); ++g)
+      for (size_t v = 0; v < m.size(); ++v) {
+        ASSERT_EQ(one_walk[k][g].front[v].hits, one_walk[0][g].front[v].hits) << "vertex " << v;
+        ASSERT_EQ(one_walk[k][g].back[v].hits, one_walk[0][g].back[v].hits) << "vertex " << v;
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(one_walk[k][g].front[v].sum[c], one_walk[0][g].front[v].sum[c],
+                      1e-6 * one_walk[0][g].front[v].sum[c] + 1e-30);
+      }
 }
 
 // Every vertex side's irradiance, its radiosity and (with one group) its standard error are the

@@ -32,8 +32,8 @@ struct RayArrays {
   std::vector<float> w;
   uint count = 0;
   TpRays rays() const {
-    return TpRays{nullptr,   nullptr,   ox.data(), oy.data(),   oz.data(),     dx.data(),    dy.data(),
-                  dz.data(), t1.data(), t1.data(), mesh.data(), origin.data(), tri_n.data(), w.data()};
+    return TpRays{nullptr,   nullptr,   ox.data(),   oy.data(),     oz.data(),    dx.data(), dy.data(), dz.data(),
+                  t1.data(), t1.data(), mesh.data(), origin.data(), tri_n.data(), w.data(),  nullptr};
   }
 };
 

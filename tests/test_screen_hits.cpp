@@ -157,8 +157,8 @@ Counts compare_on_random_rays(uint seed, Case cs) {
     origin[j] = P(g) < 0.25f ? TP_NO_TRI : uint(g() % tri_n.size());
     for (uint k = 0; k < channels; ++k) w[j * channels + k] = 0.1f + P(g);
   }
-  TpRays rays{nullptr,   nullptr,   ox.data(), oy.data(),   oz.data(),     dx.data(),    dy.data(),
-              dz.data(), t1.data(), t1.data(), mesh.data(), origin.data(), tri_n.data(), w.data()};
+  TpRays rays{nullptr,   nullptr,   ox.data(),   oy.data(),     oz.data(),    dx.data(), dy.data(), dz.data(),
+              t1.data(), t1.data(), mesh.data(), origin.data(), tri_n.data(), w.data(),  nullptr};
   const uint4 side{front_clip ? 0u : TP_NO_CLIP, back_clip ? uint(TP_SECTORS) : TP_NO_CLIP, std::bit_cast<uint>(0.7f),
                    cs.two_sided ? TP_TWO_SIDED : 0u};
   const float4 pos{c.x, c.y, c.z, std::bit_cast<float>(3u)}, nrm{n.x, n.y, n.z, 0.8f};

@@ -182,13 +182,17 @@ void sort_by_cell(const BucketFrames& F, BucketScratch& sc, RayBuckets& B) {
 // Stage 4. The ray records in cell order, structure-of-arrays: origin, direction, t1, t2, the
 // first-hit mesh, the origin triangle and the power channels; then TP_LANES zeros of padding.
 // Slot by slot (sc.dest: the segment of each slot), so every array is written in order.
-void gather_rays(SegmentSpan segs, const BucketScratch& sc, RayBuckets& B) {
+void gather_rays(SegmentSpan segs, const BucketScratch& sc, RayBuckets& B, std::span<const uint64_t> group_ends) {
   const size_t kept = B.cell_start.back(), padded = kept + TP_LANES;
   const int C = B.channels;
   for (auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2}) refit(*a, padded);
   refit(B.mesh, padded);
   refit(B.origin, padded);
   refit(B.w, padded * size_t(C));
+  if (group_ends.empty())
+    B.group = {};
+  else
+    refit(B.group, padded);
   B.count = kept;
   // The segments are read in cell order, at random: prefetching a few slots ahead hides the misses.
   constexpr size_t kAhead = 16;
@@ -201,12 +205,16 @@ void gather_rays(SegmentSpan segs, const BucketScratch& sc, RayBuckets& B) {
     B.mesh[j] = s.hit_mesh;
     B.origin[j] = s.origin_tri;
     for (int k = 0; k < C; ++k) B.w[j * C + k] = s.w[k];
+    if (!group_ends.empty())
+      B.group[j] =
+          uint32_t(std::upper_bound(group_ends.begin(), group_ends.end(), uint64_t(sc.dest[j])) - group_ends.begin());
   });
   for (size_t j = kept; j < padded; ++j) {
     B.ox[j] = B.oy[j] = B.oz[j] = B.dx[j] = B.dy[j] = B.dz[j] = B.t1[j] = B.t2[j] = 0.f;
     B.mesh[j] = kNoMesh;
     B.origin[j] = 0;
     for (int k = 0; k < C; ++k) B.w[j * C + k] = 0.f;
+    if (!B.group.empty()) B.group[j] = 0;
   }
 }
 
@@ -215,7 +223,7 @@ void gather_rays(SegmentSpan segs, const BucketScratch& sc, RayBuckets& B) {
 size_t RayBuckets::bytes() const {
   return patches.size() * sizeof(TpPatch) + cell_start.size() * sizeof(uint32_t) +
          ox.size() * (8 * sizeof(float) + 2 * sizeof(uint32_t)) + w.size() * sizeof(float) +
-         tri_n.size() * sizeof(float4);
+         group.size() * sizeof(uint32_t) + tri_n.size() * sizeof(float4);
 }
 
 size_t BucketStorage::capacity_bytes() const {
@@ -223,7 +231,7 @@ size_t BucketStorage::capacity_bytes() const {
   auto add = [&n](const auto& v) { n += v.capacity() * sizeof(v[0]); };
   const RayBuckets& B = buckets;
   for (const auto* a : {&B.ox, &B.oy, &B.oz, &B.dx, &B.dy, &B.dz, &B.t1, &B.t2, &B.w}) add(*a);
-  for (const auto* a : {&B.cell_start, &B.mesh, &B.origin}) add(*a);
+  for (const auto* a : {&B.cell_start, &B.mesh, &B.origin, &B.group}) add(*a);
   add(B.patches), add(B.tri_n);
   const BucketScratch& S = scratch;
   for (const auto* a : {&S.first, &S.base_patch, &S.first_slab, &S.ray, &S.cell, &S.part_ray, &S.part_cell, &S.dest})
@@ -232,7 +240,8 @@ size_t BucketStorage::capacity_bytes() const {
 }
 
 void build_buckets(SegmentSpan segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
-                   const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch, Progress* progress) {
+                   const CellMask* mask, int channels, RayBuckets& B, BucketScratch& scratch, Progress* progress,
+                   std::span<const uint64_t> group_ends) {
   // Ray and slot indices are 32-bit (they go to the device): refuse a pass they cannot index.
   if (segs.size() >= UINT32_MAX / 4)
     throw std::runtime_error("a pass of " + std::to_string(segs.size()) +
@@ -254,7 +263,7 @@ void build_buckets(SegmentSpan segs, const std::vector<float3>& tri_normals, con
   stage_done();
   sort_by_cell(frames, scratch, B);
   stage_done();
-  gather_rays(segs, scratch, B);
+  gather_rays(segs, scratch, B, group_ends);
   stage_done();
   if (B.tri_n.size() != tri_normals.size()) {
     B.tri_n.resize(tri_normals.size());

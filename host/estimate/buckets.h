@@ -4,6 +4,7 @@
 // cells some disc reads are stored; tiles.h pairs the vertices with the cells.
 #pragma once
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "common/huge_alloc.h"
@@ -30,6 +31,7 @@ struct RayBuckets {
   Array<uint32_t> mesh;                         // first-hit mesh (kNoMesh: none)
   Array<uint32_t> origin;                       // scene triangle the segment leaves (kNoTri: none)
   Array<float> w;                               // `channels` floats of power per copy (RGB or grey)
+  Array<uint32_t> group;                        // with light groups, each copy's (empty without)
   std::vector<float4> tri_n;                    // unit normal of every scene triangle
   size_t ray_count() const { return count; }
   size_t bytes() const;
@@ -59,9 +61,10 @@ struct BucketStorage {
 // (null: all are kept), are not stored. tri_normals: the unit normal of every scene triangle (the
 // origin planes). Reuses `out`'s and the scratch's memory from pass to pass.
 // `progress`, when given, advances by one for each of the four stages (slabs, binning, sorting,
-// gathering).
+// gathering). group_ends, when not empty, are the ends of the light groups' runs of segments
+// (group g holds [ends[g - 1], ends[g])): each copy then records its group (RayBuckets::group).
 void build_buckets(SegmentSpan segs, const std::vector<float3>& tri_normals, const BucketFrames& frames,
                    const CellMask* mask, int channels, RayBuckets& out, BucketScratch& scratch,
-                   Progress* progress = nullptr);
+                   Progress* progress = nullptr, std::span<const uint64_t> group_ends = {});
 
 }  // namespace tpde

@@ -16,7 +16,10 @@ void TPDE_TILE_FN(const Tiles& t, size_t tile, const TpRays& rays, const TpSecto
   const size_t n = t.vpos.size(), v0 = tile * t.tile_size, v1 = std::min(n, v0 + t.tile_size);
   thread_local std::vector<TpVertexState> s;
   s.resize(v1 - v0);
-  for (size_t v = v0; v < v1; ++v) tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vside[v], t.vrad[v], &sec);
+  for (size_t v = v0; v < v1; ++v) {
+    tp_vertex_begin(&s[v - v0], t.vpos[v], t.vnrm[v], t.vside[v], t.vrad[v], &sec);
+    tp_vertex_groups(&s[v - v0], uint(v), prm.groups, &dst);
+  }
   for (uint32_t e = t.entry_start[tile]; e < t.entry_start[tile + 1]; ++e) {
     const uint4 en = t.entries[e];
     for (size_t v = v0; v < v1; ++v)

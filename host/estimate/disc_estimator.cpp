@@ -54,6 +54,18 @@ DiscEstimator::CopyCounts DiscEstimator::count_copies(SegmentSpan segs) const {
 
 void DiscEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c, const std::string& label,
                              ProgressSink progress) {
+  run_pass(segs, {}, sums, nullptr, c, label, progress);
+}
+
+void DiscEstimator::add_pass_groups(SegmentSpan segs, std::span<const uint64_t> ends, VertexSums& sums,
+                                    std::vector<VertexSums>& groups, PassCounters& c, const std::string& label,
+                                    ProgressSink progress) {
+  run_pass(segs, ends, sums, &groups, c, label, progress);
+}
+
+void DiscEstimator::run_pass(SegmentSpan segs, std::span<const uint64_t> ends, VertexSums& sums,
+                             std::vector<VertexSums>* groups, PassCounters& c, const std::string& label,
+                             ProgressSink progress) {
   // Only copies in cells some disc reads are kept (the mask of the pairing).
   RayBuckets& B = store_->buckets;
   auto t0 = Clock::now();
@@ -61,7 +73,8 @@ void DiscEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c
     // Progress by stage: the label's pass suffix ("estimating 2/3") kept.
     Progress prog("bucketing" + label.substr(std::min(label.size(), std::string("estimating").size())), 4, progress,
                   "stages");
-    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, B, store_->scratch, &prog);
+    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, B, store_->scratch, &prog,
+                  groups ? ends : std::span<const uint64_t>{});
   }
   c.bucket_seconds += since(t0);
   t0 = Clock::now();
@@ -78,7 +91,7 @@ void DiscEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c
   t0 = Clock::now();
   {
     Progress prog(label, tiles_.tile_count(), progress, "tiles");
-    backend_.estimate(tiles_, B, EstimateParams{setup_.flags, &prog}, out_);
+    backend_.estimate(tiles_, B, EstimateParams{setup_.flags, &prog, groups ? uint32_t(groups->size()) : 0u}, out_);
   }
   c.estimate_seconds += since(t0);
   if (!out_.dir.empty()) {
@@ -89,12 +102,30 @@ void DiscEstimator::add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& c
       sums.dir_back[v] += out_.dir_side(i, true);
     }
   }
+  const bool grey = setup_.buckets.channels == 1;
   for (size_t i = 0; i < tiles_.order.size(); ++i) {
     const uint32_t v = tiles_.order[i];
-    sums.front[v] += out_.side(i, false);
-    sums.back[v] += out_.side(i, true);
     sums.cand[v] += out_.cand[i];
     sums.corrected[v] += out_.corrected[i];
+    if (!groups) {
+      sums.front[v] += out_.side(i, false);
+      sums.back[v] += out_.side(i, true);
+      continue;
+    }
+    // The total's sums are its groups' (double sums of each group's float sums), so that they add up.
+    for (int side = 0; side < 2; ++side) {
+      SideSums total = out_.side(i, side != 0);  // its moments and directions
+      total.sum = total.sq = {0, 0, 0};
+      total.hits = 0;
+      for (uint32_t g = 0; g < groups->size(); ++g) {
+        const SideSums part = out_.group_side(i, g, side != 0, grey);
+        for (int k = 0; k < 3; ++k) total.sum[k] += part.sum[k], total.sq[k] += part.sq[k];
+        total.hits += part.hits;
+        ((*groups)[g].*(side ? &VertexSums::back : &VertexSums::front))[v] += part;
+      }
+      for (int k = 0; k < 3; ++k) total.pass_sq[k] = total.sum[k] * total.sum[k];
+      (sums.*(side ? &VertexSums::back : &VertexSums::front))[v] += total;
+    }
   }
 }
 

@@ -40,6 +40,11 @@ class DiscEstimator final : public PassEstimator {
   std::string name() const override { return backend_.name(); }
   void add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                 ProgressSink progress) override;
+  // The groups in one walk: each bucketed ray carries its group, and the back end keeps each
+  // group's sums beside the total's.
+  void add_pass_groups(SegmentSpan segs, std::span<const uint64_t> ends, VertexSums& sums,
+                       std::vector<VertexSums>& groups, PassCounters& counters, const std::string& label,
+                       ProgressSink progress) override;
   const std::vector<float>& disc_area() const override { return clips_.front.area; }
   const std::vector<float>& disc_area_back() const override { return clips_.back.area; }
   const std::vector<float>& disc_radius() const override { return clips_.radius; }
@@ -72,6 +77,9 @@ class DiscEstimator final : public PassEstimator {
   BucketStorage own_;
   BucketStorage* store_;
   EstimateOutput out_;
+  // A pass, with light groups when `groups` is not null (ends: their runs of segments).
+  void run_pass(SegmentSpan segs, std::span<const uint64_t> ends, VertexSums& sums, std::vector<VertexSums>* groups,
+                PassCounters& counters, const std::string& label, ProgressSink progress);
 };
 
 }  // namespace tpde

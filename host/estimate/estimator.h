@@ -24,6 +24,7 @@ class Progress;
 struct EstimateParams {
   uint32_t flags = 0;            // TP_CONCAVE_FIX | TP_BOUNDARY_FIX | TP_PLUCKER (kernels/estimate_vertex.h)
   Progress* progress = nullptr;  // counts tiles
+  uint32_t groups = 0;           // light groups kept apart (the buckets' RayBuckets::group); 0: none
 };
 
 // The kernel's scalar parameters for one launch over `t` and `b`.
@@ -33,6 +34,7 @@ inline dev::TpEstimateParams device_params(const EstimateParams& p, const Tiles&
   d.channels = uint32_t(b.channels);
   d.vertex_count = uint32_t(t.vpos.size());
   d.tile_size = t.tile_size;
+  d.groups = p.groups;
   return d;
 }
 
@@ -50,8 +52,13 @@ struct EstimateOutput {
   // With TP_DIRECTIONS: 6 per vertex, each side's sums times the incident direction (TpOutputs::dir);
   // empty otherwise.
   std::vector<float4> dir;
-  // Sized for n vertices; `directions`: with the direction sums.
-  void reset(size_t n, bool directions = false);
+  // With light groups, their sums and crossings per vertex, group and side (TpOutputs::gsum, ghits);
+  // empty otherwise.
+  uint32_t groups = 0;
+  std::vector<float> gsum;
+  std::vector<uint32_t> ghits;
+  // Sized for n vertices; `directions`: with the direction sums; `groups`: with those groups' sums.
+  void reset(size_t n, bool directions = false, uint32_t groups = 0);
   // The arrays in the kernel's output order (TpOutputs; out_sum .. out_corrected): the eight
   // float4 sums, then the four counters (const where `o` is).
   template <class Self>
@@ -69,6 +76,8 @@ struct EstimateOutput {
   SideSums side(size_t i, bool back) const;
   // Vertex i's direction sums of one side, widened to double (dir must be set).
   DirSums dir_side(size_t i, bool back) const;
+  // Vertex i's sums of group g on one side (groups must be set), as a pass's.
+  SideSums group_side(size_t i, uint32_t g, bool back, bool grey) const;
 };
 
 class Estimator {

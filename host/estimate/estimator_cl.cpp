@@ -44,6 +44,7 @@ enum Arg {
   kRayOrigin,
   kTriN,
   kRayW,
+  kRayGroup,
   kOutSum,
   kOutSumBack,
   kOutMomU,
@@ -57,18 +58,21 @@ enum Arg {
   kOutCand,
   kOutCorrected,
   kOutDir,
+  kOutGsum,
+  kOutGhits,
   kArgCount
 };
 constexpr std::array<const char*, kArgCount> kArgNames = {
-    "params",         "vpos",      "vnrm",          "vside",
-    "vrad",           "sectors",   "sector_dir",    "tile_entry_start",
-    "entries",        "patches",   "cell_start",    "ray_ox",
-    "ray_oy",         "ray_oz",    "ray_dx",        "ray_dy",
-    "ray_dz",         "ray_t1",    "ray_t2",        "ray_mesh",
-    "ray_origin",     "tri_n",     "ray_w",         "out_sum",
-    "out_sum_back",   "out_mom_u", "out_mom_v",     "out_mom_u_back",
-    "out_mom_v_back", "out_sq",    "out_sq_back",   "out_hits",
-    "out_hits_back",  "out_cand",  "out_corrected", "out_dir"};
+    "params",         "vpos",           "vnrm",       "vside",
+    "vrad",           "sectors",        "sector_dir", "tile_entry_start",
+    "entries",        "patches",        "cell_start", "ray_ox",
+    "ray_oy",         "ray_oz",         "ray_dx",     "ray_dy",
+    "ray_dz",         "ray_t1",         "ray_t2",     "ray_mesh",
+    "ray_origin",     "tri_n",          "ray_w",      "ray_group",
+    "out_sum",        "out_sum_back",   "out_mom_u",  "out_mom_v",
+    "out_mom_u_back", "out_mom_v_back", "out_sq",     "out_sq_back",
+    "out_hits",       "out_hits_back",  "out_cand",   "out_corrected",
+    "out_dir",        "out_gsum",       "out_ghits"};
 
 static_assert(sizeof(TpEstimateParams) == 32 && alignof(TpEstimateParams) == 4, "TpEstimateParams is ABI");
 static_assert(sizeof(TpPatch) == 96 && alignof(TpPatch) == 16, "TpPatch is ABI");
@@ -105,18 +109,18 @@ class ClEstimator final : public Estimator {
   void estimate(const Tiles& t, const RayBuckets& b, const EstimateParams& p, EstimateOutput& out) override {
     const size_t n = t.vpos.size();
     const bool directions = (p.flags & TP_DIRECTIONS) != 0;
-    out.reset(n, directions);
+    out.reset(n, directions, p.groups);
     if (n == 0) return;
     if (t.tile_size > max_group_)
       throw OptionError("tile_size", "tiles of " + std::to_string(t.tile_size) +
                                          " vertices exceed the device's work-group limit (" +
                                          std::to_string(max_group_) + ")");
-    set_vertex_inputs(t, b, directions);
-    const size_t total = b.ray_count(), per_chunk = rays_per_chunk(t, b, directions);
+    set_vertex_inputs(t, b, directions, p.groups);
+    const size_t total = b.ray_count(), per_chunk = rays_per_chunk(t, b, directions, p.groups);
     const bool chunked = per_chunk < total;
     kernel_.setArg(kParams, device_params(p, t, b));
     EstimateOutput co;
-    co.reset(n, directions);
+    co.reset(n, directions, p.groups);
     std::vector<uint32_t> cells(chunked ? b.cell_start.size() : 0);
     for (size_t base = 0; base < std::max<size_t>(total, 1); base += per_chunk) {
       const size_t len = std::min(per_chunk, total - std::min(total, base));
@@ -195,7 +199,7 @@ class ClEstimator final : public Estimator {
     kernel_.setArg(a, inputs_.back());
   }
 
-  void set_vertex_inputs(const Tiles& t, const RayBuckets& b, bool directions) {
+  void set_vertex_inputs(const Tiles& t, const RayBuckets& b, bool directions, uint32_t groups) {
     const size_t n = t.vpos.size();
     inputs_.clear();
     set_input(kVpos, t.vpos.data(), n * sizeof(float4));
@@ -215,18 +219,23 @@ class ClEstimator final : public Estimator {
     // The direction sums' buffer is a placeholder the kernel never writes without TP_DIRECTIONS.
     dir_out_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, directions ? 6 * n * sizeof(float4) : sizeof(float4));
     kernel_.setArg(kOutDir, dir_out_);
+    // The light groups' sums and crossings (placeholders without groups).
+    gsum_out_ = cl::Buffer(context_, CL_MEM_READ_WRITE, std::max<size_t>(16, n * groups * 2 * TP_GROUP_FLOATS * 4));
+    ghits_out_ = cl::Buffer(context_, CL_MEM_READ_WRITE, std::max<size_t>(16, n * groups * 2 * 4));
+    kernel_.setArg(kOutGsum, gsum_out_);
+    kernel_.setArg(kOutGhits, ghits_out_);
   }
 
   // Bytes that do not depend on the rays, and the rays per chunk: each ray array must fit one
   // allocation and all of them the budget.
-  size_t rays_per_chunk(const Tiles& t, const RayBuckets& b, bool directions) {
+  size_t rays_per_chunk(const Tiles& t, const RayBuckets& b, bool directions, uint32_t groups) {
     const size_t n = t.vpos.size();
-    fixed_bytes_ =
-        n * (2 * sizeof(float4) + sizeof(uint4) + (directions ? 14 : 8) * sizeof(float4) + 4 * sizeof(uint32_t)) +
-        t.sectors.size() * sizeof(float) + t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 +
-        t.entries.size() * sizeof(uint4) + b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4 +
-        b.tri_n.size() * sizeof(float4);
-    ray_bytes_ = 8 * sizeof(float) + 2 * sizeof(uint32_t) + size_t(b.channels) * sizeof(float);
+    fixed_bytes_ = n * (2 * sizeof(float4) + sizeof(uint4) + (directions ? 14 : 8) * sizeof(float4) +
+                        4 * sizeof(uint32_t) + size_t(groups) * 2 * (TP_GROUP_FLOATS + 1) * 4) +
+                   t.sectors.size() * sizeof(float) + t.sector_dir.size() * sizeof(float4) + t.entry_start.size() * 4 +
+                   t.entries.size() * sizeof(uint4) + b.patches.size() * sizeof(TpPatch) + b.cell_start.size() * 4 +
+                   b.tri_n.size() * sizeof(float4);
+    ray_bytes_ = 8 * sizeof(float) + (groups ? 3 : 2) * sizeof(uint32_t) + size_t(b.channels) * sizeof(float);
     // The largest per-ray array is the power (channels floats), and each chunk carries TP_LANES
     // rays of padding.
     size_t per_chunk = std::max<size_t>(1, max_alloc_ / (size_t(b.channels) * sizeof(float)) - TP_LANES);
@@ -254,6 +263,10 @@ class ClEstimator final : public Estimator {
     set_input(kRayMesh, b.mesh.data() + base, padded * sizeof(uint32_t));
     set_input(kRayOrigin, b.origin.data() + base, padded * sizeof(uint32_t));
     set_input(kRayW, b.w.data() + base * C, padded * C * sizeof(float));
+    if (b.group.empty())
+      set_input(kRayGroup, nullptr, 0);
+    else
+      set_input(kRayGroup, b.group.data() + base, padded * sizeof(uint32_t));
     peak_bytes_ = std::max(peak_bytes_, fixed_bytes_ + padded * ray_bytes_);
     // One work-group per tile (the kernel's barrier needs the group to be exactly the tile).
     queue_.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(t.tile_count() * t.tile_size),
@@ -266,6 +279,10 @@ class ClEstimator final : public Estimator {
     for (size_t k = 0; k < sums.size(); ++k) host[k] = sums[k]->data();
     for (size_t k = 0; k < counts.size(); ++k) host[sums.size() + k] = counts[k]->data();
     if (!co.dir.empty()) queue_.enqueueReadBuffer(dir_out_, CL_FALSE, 0, co.dir.size() * sizeof(float4), co.dir.data());
+    if (!co.gsum.empty()) {
+      queue_.enqueueReadBuffer(gsum_out_, CL_FALSE, 0, co.gsum.size() * sizeof(float), co.gsum.data());
+      queue_.enqueueReadBuffer(ghits_out_, CL_FALSE, 0, co.ghits.size() * sizeof(uint32_t), co.ghits.data());
+    }
     for (int a = kOutSum; a <= kOutCorrected; ++a)
       queue_.enqueueReadBuffer(outputs_[a - kOutSum], a == kOutCorrected ? CL_TRUE : CL_FALSE, 0,
                                n * output_size(Arg(a)), host[a - kOutSum]);
@@ -279,7 +296,7 @@ class ClEstimator final : public Estimator {
   cl::Kernel kernel_;
   std::vector<cl::Buffer> inputs_;
   cl::Buffer outputs_[kOutCorrected - kOutSum + 1];
-  cl::Buffer dir_out_;
+  cl::Buffer dir_out_, gsum_out_, ghits_out_;
   std::string name_;
   uint64_t budget_ = 0, max_alloc_ = 0;
   size_t max_group_ = 0, fixed_bytes_ = 0, ray_bytes_ = 0, peak_bytes_ = 0;

@@ -5,6 +5,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -93,6 +94,30 @@ class PassEstimator {
   // Adds one pass's estimate to `sums`. `label` names the pass in progress lines.
   virtual void add_pass(SegmentSpan segs, VertexSums& sums, PassCounters& counters, const std::string& label,
                         ProgressSink progress) = 0;
+  // Adds one pass whose segments run group by group (group g holds [ends[g - 1], ends[g])) to
+  // `sums` and to each group's. The total's sum, square sum and crossings are the groups' sums, so
+  // that the groups add up to it exactly. This one estimates each group's segments on their own; an
+  // estimator that can keep the groups apart in one walk does so.
+  virtual void add_pass_groups(SegmentSpan segs, std::span<const uint64_t> ends, VertexSums& sums,
+                               std::vector<VertexSums>& groups, PassCounters& counters, const std::string& label,
+                               ProgressSink progress) {
+    const size_t n = sums.size();
+    VertexSums whole(n);
+    for (size_t k = 0; k < groups.size(); ++k) {
+      const uint64_t from = k ? ends[k - 1] : 0;
+      if (ends[k] == from) continue;
+      VertexSums own(n);
+      add_pass(segs.subspan(size_t(from), size_t(ends[k] - from)), own, counters, label, progress);
+      whole += own;
+      own.drop_directions();  // the directions are the total's alone
+      groups[k] += own;
+    }
+    // The pass's spread term is the square of its own sum, not the sum of its groups' squares.
+    for (auto* side : {&whole.front, &whole.back})
+      for (SideSums& s : *side)
+        for (int c = 0; c < 3; ++c) s.pass_sq[c] = s.sum[c] * s.sum[c];
+    sums += whole;
+  }
   // The area each vertex's sum is divided by, front and back.
   virtual const std::vector<float>& disc_area() const = 0;
   virtual const std::vector<float>& disc_area_back() const = 0;

@@ -48,12 +48,14 @@ constexpr uint64_t kSolutionBytesPerVertex = 169, kOutputBytesPerVertex = 56, kR
 // The renderer's Embree scene per triangle, buffers included: measured 105-151 bytes at its
 // peak during the build on meshes of 10^3 to 2 10^6 triangles (Embree 3.13's memory monitor).
 constexpr uint64_t kRenderBytesPerTriangle = 160;
-// Light groups, per sample vertex: while the passes run, each group's VertexSums (272) and its
-// shadow rays' sums of both sides (2 x 6 doubles: 96), and a pass's two group scratch sums (2 x
-// 272) with the shadow rays' total squares (48); after them, each group's solution arrays (6 x 24),
-// and while each is made a scratch solution, its shadow rays and disc sides and the vertex rings:
-// measured 570 on the furnished room (600).
-constexpr uint64_t kGroupPassBytes = 272 + 96, kGroupPassFixedBytes = 2 * 272 + 48;
+// Light groups, per sample vertex: while the passes run, each group's VertexSums (272), its shadow
+// rays' sums of both sides (2 x 6 doubles: 96) and the back end's output of its sums (2 sides x
+// (16 floats + a counter): 136; on OpenCL also the chunk's copy and the device's buffer, 2 x 136),
+// and the shadow rays' total squares (48) with, for the photon map, a pass's two group scratch
+// sums (2 x 272); after them, each group's solution arrays (6 x 24), and while each is made a
+// scratch solution, its shadow rays and disc sides and the vertex rings: measured 570 on the
+// furnished room (600).
+constexpr uint64_t kGroupPassBytes = 272 + 96 + 3 * 136, kGroupPassFixedBytes = 2 * 272 + 48;
 constexpr uint64_t kGroupAfterBytes = 144, kGroupAfterFixedBytes = 600;
 uint64_t group_pass_bytes(size_t groups) { return groups ? kGroupPassFixedBytes + kGroupPassBytes * groups : 0; }
 uint64_t group_after_bytes(size_t groups) { return groups ? kGroupAfterFixedBytes + kGroupAfterBytes * groups : 0; }

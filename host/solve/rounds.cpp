@@ -61,26 +61,10 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
 
 void estimate_pass(PassEstimator& est, const TracedPass& pass, VertexSums& sums, std::vector<VertexSums>* groups,
                    PassCounters& pc, const std::string& label, ProgressSink progress) {
-  if (!groups || groups->empty()) {
+  if (!groups || groups->empty())
     est.add_pass(pass.segs, sums, pc, label, progress);
-    return;
-  }
-  const size_t n = sums.size();
-  VertexSums whole(n);
-  for (size_t k = 0; k < groups->size(); ++k) {
-    const SegmentSpan segs = pass.group(k);
-    if (segs.empty()) continue;
-    VertexSums own(n);
-    est.add_pass(segs, own, pc, label, progress);
-    whole += own;
-    own.drop_directions();  // the directions are the total's alone
-    (*groups)[k] += own;
-  }
-  // The pass's spread term is the square of its own sum, not the sum of its groups' squares.
-  for (auto* side : {&whole.front, &whole.back})
-    for (SideSums& s : *side)
-      for (int c = 0; c < 3; ++c) s.pass_sq[c] = s.sum[c] * s.sum[c];
-  sums += whole;
+  else
+    est.add_pass_groups(pass.segs, pass.ends, sums, *groups, pc, label, progress);
 }
 
 // Stage: one round's passes, traced then estimated (rounds.h).
