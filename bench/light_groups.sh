@@ -2,7 +2,7 @@
 # What light groups and spherical harmonics cost: every shared scene with a light (Sponza and
 # Sibenik under README's sky and sun) and the generated furnished room (two lamps), solved at
 # defaults on the CPU path plain, with `--groups emitters`, and with `--groups emitters --sh`,
-# twice each in turn (the VM's times vary by a quarter from run to run: the faster of the two
+# three times each in turn (the VM's times vary by a quarter or more from run to run: the fastest
 # counts), then the grouped result re-lit (`tpde-cl relight`, every group scaled). Prints per scene
 # the groups, wall seconds and peak resident memory (GNU time) of each, the share the groups and
 # the SH add, and the re-mix's wall seconds; --write-docs puts the table into docs/performance.md
@@ -38,7 +38,7 @@ echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -
 for name in "${order[@]}"; do
   read -r -a args <<<"${SCENE[$name]}"
   [ -f "${args[0]}" ] || { echo "skipping $name: ${args[0]} not found" >&2; continue; }
-  for cfg in plain groups sh plain groups sh; do
+  for cfg in plain groups sh plain groups sh plain groups sh; do
     extra=()
     [ "$cfg" = groups ] && extra=(--groups emitters)
     [ "$cfg" = sh ] && extra=(--groups emitters --sh)

@@ -73,11 +73,24 @@ TEST(Memory, LightGroupsStayWithinTheBudget) {
   const std::string room = (dir / "room.obj").string();
   write_furnished_room(room, FurnishedRoom{});
   const uint64_t budget = 190000000;
-  const Measured r = run_measured({"--device", "cpu", "-q", "--groups", "emitters", "--memory", std::to_string(budget),
-                                   room, "-o", (dir / "out.ply").string()},
-                                  (dir / "log").string());
-  ASSERT_EQ(r.status, 0) << test::slurp(dir / "log");
-  EXPECT_LE(r.peak, budget) << "peak resident memory over the budget";
+  // With the spherical harmonics too (their direction sums and coefficients): unconstrained, this
+  // room peaks at about 250 MB with both.
+  for (const bool sh : {false, true}) {
+    std::vector<std::string> args = {"--device",
+                                     "cpu",
+                                     "-q",
+                                     "--groups",
+                                     "emitters",
+                                     "--memory",
+                                     std::to_string(budget),
+                                     room,
+                                     "-o",
+                                     (dir / "out.ply").string()};
+    if (sh) args.push_back("--sh");
+    const Measured r = run_measured(args, (dir / "log").string());
+    ASSERT_EQ(r.status, 0) << test::slurp(dir / "log");
+    EXPECT_LE(r.peak, budget) << "peak resident memory over the budget" << (sh ? " with --sh" : "");
+  }
 }
 
 // Refusals that once ran into bad_alloc, the OOM killer or a silent zero: each exits 1 before any
