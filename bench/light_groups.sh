@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # What light groups and spherical harmonics cost: every shared scene with a light (Sponza and
-# Sibenik under README's sky and sun) and the generated furnished room (two lamps), solved at
-# defaults on the CPU path plain, with `--groups emitters`, and with `--groups emitters --sh`,
-# three times each in turn (the VM's times vary by a quarter or more from run to run: the fastest
-# counts), then the grouped result re-lit (`tpde-cl relight`, every group scaled). Prints per scene
+# Sibenik under README's sky and sun), the generated furnished room (two lamps) and Sponza with two
+# materials lit besides (four groups, by material), solved at defaults on the CPU path plain, with
+# `--groups emitters`, and with `--groups emitters --sh`, three times each in turn (the VM's times
+# vary by a quarter or more from run to run: the fastest counts), then the grouped result re-lit
+# (`tpde-cl relight`, every group scaled). Prints per scene
 # the groups, wall seconds and peak resident memory (GNU time) of each, the share the groups and
 # the SH add, and the re-mix's wall seconds; --write-docs puts the table into docs/performance.md
 # between its light-groups markers.
@@ -30,8 +31,11 @@ declare -A SCENE=(
   [mori-knob]="$S/mori-knob/testObj.obj"
   [sponza]="$S/sponza/sponza.obj $DAY"
   [sibenik]="$S/sibenik/sibenik.obj $DAY"
-  [furnished-room]="$work/furnished-room.obj")
-order=(cornell-original cornell-sphere mori-knob sponza sibenik furnished-room)
+  [furnished-room]="$work/furnished-room.obj"
+  [sponza-4-groups]="$S/sponza/sponza.obj $DAY --emit sp_02_reljef=2,2,2 --emit sp_00_vrata_krug=3,2,1")
+# Sponza with two of its materials made lamps beside the sky and the sun: four groups, by material.
+declare -A GROUPS=([sponza-4-groups]=materials)
+order=(cornell-original cornell-sphere mori-knob sponza sibenik furnished-room sponza-4-groups)
 [ -n "$scenes" ] && read -r -a order <<<"$scenes"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
 : >"$work/runs.txt"
@@ -40,8 +44,9 @@ for name in "${order[@]}"; do
   [ -f "${args[0]}" ] || { echo "skipping $name: ${args[0]} not found" >&2; continue; }
   for cfg in plain groups sh plain groups sh plain groups sh; do
     extra=()
-    [ "$cfg" = groups ] && extra=(--groups emitters)
-    [ "$cfg" = sh ] && extra=(--groups emitters --sh)
+    spec=${GROUPS[$name]:-emitters}
+    [ "$cfg" = groups ] && extra=(--groups "$spec")
+    [ "$cfg" = sh ] && extra=(--groups "$spec" --sh)
     /usr/bin/time -f "%e %M" -o "$work/time.txt" ./build/tpde-cl "${args[@]}" "${extra[@]}" --device cpu -q \
       -o "$work/$name-$cfg.ply" --stats "$work/$name-$cfg.json"
     echo "$name $cfg $(cat "$work/time.txt")" >>"$work/runs.txt"

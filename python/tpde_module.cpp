@@ -232,12 +232,15 @@ py::object render(const PyResult& r, const std::optional<std::string>& camera, i
                   const std::string& quantity, bool linear, const py::object& progress) {
   RenderOptions o;
   o.width = width, o.height = height;
-  if (quantity != "radiosity" && quantity != "irradiance")
-    throw py::value_error("quantity: radiosity (B/pi) or irradiance (E/pi), got '" + quantity + "'");
-  o.irradiance = quantity == "irradiance";
+  if (quantity != "radiosity" && quantity != "irradiance" && quantity != "direction")
+    throw py::value_error("quantity: radiosity (B/pi), irradiance (E/pi) or direction (of a result with sh), got '" +
+                          quantity + "'");
+  o.quantity = quantity == "irradiance"  ? RenderOptions::Quantity::Irradiance
+               : quantity == "direction" ? RenderOptions::Quantity::Direction
+                                         : RenderOptions::Quantity::Radiosity;
   // A read-back result keeps its image's exposure for its own view only, as `tpde-cl render`; a
   // solve's exposure holds for every view.
-  o.exposure = r.read_back    ? read_back_exposure(exposure, r.view_exposure, !camera, o.irradiance)
+  o.exposure = r.read_back    ? read_back_exposure(exposure, r.view_exposure, !camera, o.shows_irradiance())
                : exposure > 0 ? exposure
                               : r.view_exposure;
   o.linear = linear;

@@ -68,9 +68,12 @@ if [ -f $S/sponza/sponza.obj ]; then
     --stats $work/sponza-none.json --image $out/sponza-refine-none.png
 fi
 # Light groups: the generated furnished room's two ceiling lamps kept apart, then re-lit without
-# solving again: the left one off, the right one warmer and half as bright again.
+# solving again: the left one off, the right one warmer and half as bright again; and the
+# direction its light comes from (--sh).
 ./build/tpde-scene furnished-room $work/room.obj >/dev/null
-$D $work/room.obj --groups emitters -o $work/room.ply --image $out/room-groups.png
+$D $work/room.obj --groups emitters --sh -o $work/room.ply --image $out/room-groups.png
 ./build/tpde-cl relight $work/room.ply -q --scale lamp1=0 --scale lamp0=1.5 --tint lamp0=1,0.55,0.25 --size 480x320 \
   -o $work/room-relit.ply --image $out/room-relit.png
+# The same result's spherical harmonics: where each surface's light comes from, as a colour.
+./build/tpde-cl render $work/room.ply -q --image-quantity direction --size 480x320 --image $out/room-direction.png
 ls -l $out

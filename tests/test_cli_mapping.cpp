@@ -147,9 +147,11 @@ TEST(CliMapping, EachSwitchSetsItsOwnSettingAndNoOther) {
 // render draws beyond the scene is the solve's --sky about its --up.
 TEST(CliMapping, ImageSwitchesReachTheRender) {
   const cli::Command base = parsed({});
-  EXPECT_FALSE(base.render.irradiance);
-  EXPECT_TRUE(parsed({"--image-quantity", "irradiance"}).render.irradiance);
-  EXPECT_FALSE(parsed({"--image-quantity", "radiosity"}).render.irradiance);
+  using Q = RenderOptions::Quantity;
+  EXPECT_EQ(base.render.quantity, Q::Radiosity);
+  EXPECT_EQ(parsed({"--image-quantity", "irradiance"}).render.quantity, Q::Irradiance);
+  EXPECT_EQ(parsed({"--image-quantity", "radiosity"}).render.quantity, Q::Radiosity);
+  EXPECT_EQ(parsed({"--image-quantity", "direction", "--sh"}).render.quantity, Q::Direction);
   const cli::Command sky = parsed({"--sky", "0.25,0.5,0.75", "--up", "1,0,0"});
   EXPECT_EQ(sky.render.sky, sky.solve.sky);
   EXPECT_EQ(sky.render.up, sky.solve.up);

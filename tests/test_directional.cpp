@@ -21,8 +21,8 @@ using namespace tpde;
 
 namespace {
 
-// A black floor, 2 x 2 in 20 x 20 quads, facing up.
-std::string open_floor(const std::string& name) {
+// A black floor, 2 x 2 in 20 x 20 quads, facing up (or, `flipped`, wound to face down).
+std::string open_floor(const std::string& name, bool flipped = false) {
   auto dir = test::scratch_dir(name);
   std::ostringstream obj;
   obj << "mtllib f.mtl\nusemtl black\n";
@@ -32,7 +32,10 @@ std::string open_floor(const std::string& name) {
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int a = j * (n + 1) + i + 1;
-      obj << "f " << a << " " << a + n + 1 << " " << a + n + 2 << " " << a + 1 << "\n";  // counter-clockwise from +y
+      if (flipped)
+        obj << "f " << a << " " << a + 1 << " " << a + n + 2 << " " << a + n + 1 << "\n";
+      else
+        obj << "f " << a << " " << a + n + 1 << " " << a + n + 2 << " " << a + 1 << "\n";  // counter-clockwise from +y
     }
   test::write_file(dir / "f.mtl", "newmtl black\nKd 0 0 0\n");
   test::write_file(dir / "f.obj", obj.str());
@@ -51,8 +54,8 @@ class Directional : public ::testing::TestWithParam<Param> {
   void SetUp() override {
     if (std::get<0>(GetParam()) == "pocl") TPDE_SKIP_WITHOUT_POCL();
   }
-  Solution solve_floor(const std::string& name, void (*lights)(Options&)) {
-    lr_ = load_obj(open_floor(name));
+  Solution solve_floor(const std::string& name, void (*lights)(Options&), bool flipped = false) {
+    lr_ = load_obj(open_floor(name, flipped));
     Options o;
     o.device = DeviceSpec::parse(std::get<0>(GetParam()));
     o.direct = std::get<1>(GetParam());
@@ -63,15 +66,16 @@ class Directional : public ::testing::TestWithParam<Param> {
     Solution s = solve(lr_.scene, o);
     EXPECT_EQ(s.sh.size(), s.mesh.size());
     EXPECT_EQ(s.sh_back.size(), s.mesh.size());
-    // k = 0 is the irradiance itself, and the L1 vector is never longer (a non-negative light).
+    // k = 0 is the irradiance itself, and the L1 vector is never longer (a non-negative light),
+    // on both sides.
     for (size_t v = 0; v < s.mesh.size(); ++v)
-      for (int c = 0; c < 3; ++c) {
-        EXPECT_EQ(s.sh[v][0][size_t(c)], s.irradiance[v][size_t(c)]) << "vertex " << v;
-        const double len =
-            std::sqrt(s.sh[v][1][size_t(c)] * s.sh[v][1][size_t(c)] + s.sh[v][2][size_t(c)] * s.sh[v][2][size_t(c)] +
-                      s.sh[v][3][size_t(c)] * s.sh[v][3][size_t(c)]);
-        EXPECT_LE(len, s.irradiance[v][size_t(c)] * (1 + 1e-9) + 1e-300) << "vertex " << v;
-      }
+      for (int side = 0; side < 2; ++side)
+        for (size_t c = 0; c < 3; ++c) {
+          const Solution::Sh1& h = side ? s.sh_back[v] : s.sh[v];
+          EXPECT_EQ(h[0][c], (side ? s.irradiance_back : s.irradiance)[v][c]) << "vertex " << v;
+          const double len = std::sqrt(h[1][c] * h[1][c] + h[2][c] * h[2][c] + h[3][c] * h[3][c]);
+          EXPECT_LE(len, h[0][c] * (1 + 1e-12) + 1e-300) << "vertex " << v;
+        }
     return s;
   }
   LoadResult lr_;
@@ -136,6 +140,32 @@ TEST_P(Directional, AUniformSkysL1IsTwoThirdsOfEAlongTheNormal) {
   EXPECT_NEAR(mean_y, 2.0 / 3.0, 5 * std::sqrt(1.0 / 18 / per / (double(counted) / 3))) << "the floor's mean";
 }
 
+// A floor wound to face down, under the sun: its light arrives on the back sides, whose L1 points at
+// the sun as a front's does; the fronts read nothing.
+TEST_P(Directional, ABackSidesL1PointsAtTheSunToo) {
+  const Solution s = solve_floor(
+      "sh-sun-back",
+      [](Options& o) {
+        o.sun = Sun{{0.4f, 1.f, 0.25f}, {1.f, 1.f, 1.f}, 0.53f};
+      },
+      true);
+  const double len = std::sqrt(0.4 * 0.4 + 1 + 0.25 * 0.25);
+  const std::array<double, 3> sun{0.4 / len, 1 / len, 0.25 / len};
+  size_t lit = 0;
+  for (size_t v = 0; v < s.mesh.size(); ++v) {
+    ASSERT_EQ(s.two_sided[v], 1) << "the sun reaches the floor from behind: its back is estimated";
+    EXPECT_EQ(s.sh[v][0][0], 0.0) << "vertex " << v << ": the front faces away from the sun";
+    const double e = s.sh_back[v][0][0];
+    if (!(e > 0)) continue;
+    ++lit;
+    const std::array<double, 3> d = {s.sh_back[v][3][0], s.sh_back[v][1][0], s.sh_back[v][2][0]};
+    const double c = (d[0] * sun[0] + d[1] * sun[1] + d[2] * sun[2]) / norm(d);
+    EXPECT_LT(std::acos(std::min(1.0, c)), 0.265 * M_PI / 180 + 1e-4) << "vertex " << v;
+    EXPECT_GT(norm(d) / e, std::cos(0.265 * M_PI / 180) - 1e-5) << "vertex " << v;
+  }
+  EXPECT_EQ(lit, s.mesh.size());
+}
+
 INSTANTIATE_TEST_SUITE_P(DevicesAndDirect, Directional,
                          ::testing::Combine(::testing::Values("cpu", "pocl"),
                                             ::testing::Values(Direct::Photons, Direct::Rays)),
@@ -177,4 +207,50 @@ TEST(Directional, OutputsCarryTheCoefficients) {
   write_ply(path, lr.scene, p, false, 0);
   EXPECT_TRUE(read_result(path).solution.sh.empty());
   EXPECT_EQ(test::slurp(path).find("sh1_"), std::string::npos);
+}
+
+// --image-quantity direction: a sunlit open floor shows the sun's direction, (x, y, z) mapped from
+// [-1, 1] to [0, 1], at every pixel that sees it; a result without the harmonics is refused, and
+// so is the flag without --sh, before any solve.
+TEST(Directional, TheDirectionImageShowsWhereTheLightComesFrom) {
+  const LoadResult lr = load_obj(open_floor("sh-image"));
+  Options o;
+  o.device = DeviceSpec::parse("cpu");
+  o.photons = 50000;
+  o.radius = 0.1f;
+  o.sh = true;
+  o.sun = Sun{{0.4f, 1.f, 0.25f}, {1.f, 1.f, 1.f}, 0.53f};
+  const Solution s = solve(lr.scene, o);
+  RenderOptions ro;
+  ro.width = 64, ro.height = 48;
+  ro.quantity = RenderOptions::Quantity::Direction;
+  ro.linear = true;
+  ro.camera = parse_camera("0,3,0.5;0,0,0;0,1,0;40");  // looking down on the floor
+  const Image img = render_image(lr.scene, s, ro);
+  EXPECT_EQ(img.exposure, 1.0);
+  const double len = std::sqrt(0.4 * 0.4 + 1 + 0.25 * 0.25);
+  const double want[3] = {0.5 + 0.2 / len, 0.5 + 0.5 / len, 0.5 + 0.125 / len};
+  // Pixels whose 3 x 3 neighbourhood all sees the floor (at its silhouette the supersamples mix in
+  // the black beyond it).
+  auto floor_at = [&](int x, int y) { return img.linear[3 * (size_t(y) * size_t(img.width) + size_t(x)) + 1] > 0.f; };
+  size_t seen = 0;
+  for (int y = 1; y + 1 < img.height; ++y)
+    for (int x = 1; x + 1 < img.width; ++x) {
+      bool inside = true;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) inside = inside && floor_at(x + dx, y + dy);
+      if (!inside) continue;
+      ++seen;
+      const size_t px = size_t(y) * size_t(img.width) + size_t(x);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(img.linear[3 * px + a], want[a], 0.01) << "pixel " << x << ", " << y << " axis " << a;
+    }
+  EXPECT_GT(seen, img.linear.size() / 3 / 2) << "the floor fills most of the view";
+  Options plain = o;
+  plain.sh = false;
+  const Solution p = solve(lr.scene, plain);
+  EXPECT_THROW(render_image(lr.scene, p, ro), OptionError);
+  const auto r = test::run_cli("--image-quantity direction --image x.png " + open_floor("sh-image-cli"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("--image-quantity: direction needs --sh"), std::string::npos) << r.output;
 }

@@ -141,7 +141,7 @@ TEST(ImageContent, RadiosityIrradianceAndGlassAreTheFieldsAtEachPixel) {
   const Image b = render_image(r.lr.scene, r.sol, ro);
   expect_pixels(
       b, [](double x, double z, int) { return (x > 0 ? 0.5 : 1.0) * g_field(x, z) / M_PI; }, "B/pi");
-  ro.irradiance = true;
+  ro.quantity = RenderOptions::Quantity::Irradiance;
   const Image e = render_image(r.lr.scene, r.sol, ro);
   expect_pixels(
       e, [](double x, double z, int) { return (x > 0 ? 0.5 : 1.0) * f_field(x, z) / M_PI; }, "E/pi");
@@ -178,6 +178,6 @@ TEST(ImageContent, RaysThatLeaveTheSceneSeeTheSkyAboveTheHorizon) {
   ro.up = {0.f, -1.f, 0.f};
   for (const float x : render_image(r.lr.scene, r.sol, ro).linear) ASSERT_EQ(x, 0.f) << "below the horizon";
   ro.up = {0.f, 1.f, 0.f};
-  ro.irradiance = true;
+  ro.quantity = RenderOptions::Quantity::Irradiance;
   for (const float x : render_image(r.lr.scene, r.sol, ro).linear) ASSERT_EQ(x, 0.f) << "an irradiance image";
 }

@@ -115,13 +115,14 @@ TEST(LightGroups, ByEmitterByMaterialOrByList) {
 // The estimator keeps the groups apart in one walk (each bucketed ray carries its group): on the
 // CPU and on PoCL it gives every group, vertex and side the crossings, sums and squares of a walk
 // per group over that group's segments alone (PassEstimator's simple form), the sums within float
-// rounding; and the total is the groups' sum.
+// rounding, the direction sums (--sh) too; and the total is the groups' sum.
 TEST(LightGroups, OneWalkGivesEachGroupWhatAWalkOfItsOwnSegmentsGives) {
   const LoadResult lr = load_obj(two_lamps("groups-walk"));
   DistantLights sky;
   sky.sky = {0.3f, 0.3f, 0.3f};
   Options o = options(60000);
   o.sky = sky.sky;
+  o.sh = true;  // the direction sums come from the same walk
   const LightGroups groups(lr.scene, sky, "emitters");
   ASSERT_EQ(groups.size(), 3u);
   Tracer tracer(lr.scene, sky);
@@ -168,6 +169,13 @@ TEST(LightGroups, OneWalkGivesEachGroupWhatAWalkOfItsOwnSegmentsGives) {
           EXPECT_NEAR(ta.sum[c], b.side(v, side != 0).sum[c], 1e-6 * ta.sum[c] + 1e-30);
         }
         EXPECT_EQ(a.cand[v], b.cand[v]) << "one walk tests what the walks per group test";
+        ASSERT_TRUE(a.directional() && b.directional());
+        for (size_t ax = 0; ax < 3; ++ax)
+          for (int c = 0; c < 3; ++c) {
+            const double got = side ? a.dir_back[v].m[ax][c] : a.dir[v].m[ax][c];
+            const double want = side ? b.dir_back[v].m[ax][c] : b.dir[v].m[ax][c];
+            EXPECT_NEAR(got, want, 1e-6 * ta.sum[c] + 1e-30) << "direction sums, vertex " << v;
+          }
         hits += h;
       }
     EXPECT_GT(hits, 10000u);

@@ -219,6 +219,9 @@ int parse_command(int argc, char** argv, Command& cmd, bool throwing) {
     if (app.count("--sun-diameter") && !o.sun)
       throw UsageError{"--sun-diameter: needs --sun (it sizes the sun's disc)"};
     if (o.sun) o.sun->diameter_degrees = t.sun_diameter;
+    // Refused before the solve rather than after it, when the image is made.
+    if (c.render.quantity == RenderOptions::Quantity::Direction && !o.sh)
+      throw UsageError{"--image-quantity: direction needs --sh (the spherical harmonics it shows)"};
     validate(o);
   } catch (const CLI::CallForHelp& e) {
     return throwing ? fail("--help: not a setting") : app.exit(e);

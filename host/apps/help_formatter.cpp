@@ -71,11 +71,21 @@ std::string wrap_text(const std::string& text, size_t width, size_t indent) {
 HelpFormatter::HelpFormatter(size_t width) : width_(width) {}
 
 std::string HelpFormatter::make_option(const CLI::Option* opt, bool is_positional) const {
-  std::string out = "  " + make_option_name(opt, is_positional) + make_option_opts(opt);
+  std::string out = "  " + make_option_name(opt, is_positional);
+  std::string opts = make_option_opts(opt);
+  // A name and value too wide for the terminal together: the value on a line of its own.
+  size_t line_start = 0;
+  if (columns(out + opts) > width_ && !opts.empty()) {
+    opts.erase(0, opts.find_first_not_of(' '));
+    out += '\n';
+    line_start = out.size();
+    out += std::string(6, ' ');
+  }
+  out += opts;
   const std::string desc = make_option_desc(opt);
   if (!desc.empty()) {
     // A name that leaves its description less than two spaces has it start on the next line.
-    const size_t name = columns(out);
+    const size_t name = columns(out.substr(line_start));
     if (name + 2 > column_width_)
       out += '\n' + std::string(column_width_, ' ');
     else

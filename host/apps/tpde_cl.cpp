@@ -229,7 +229,8 @@ int run_render(cli::RenderCommand& cmd) {
   const bool kept_view = !cmd.render.camera;
   if (kept_view) cmd.render.camera = default_camera(saved.scene);
   check_camera(saved.scene, *cmd.render.camera);
-  cmd.render.exposure = read_back_exposure(cmd.render.exposure, saved.image_exposure, kept_view, cmd.render.irradiance);
+  cmd.render.exposure =
+      read_back_exposure(cmd.render.exposure, saved.image_exposure, kept_view, cmd.render.shows_irradiance());
   const Image image = render_image(saved.scene, saved.solution, cmd.render);
   OutputBatch batch;
   if (cmd.image_format == cli::ImageFormat::Exr)
@@ -272,7 +273,7 @@ int run_relight(cli::RelightCommand& cmd) {
     if (kept_view) cmd.render.camera = default_camera(saved.scene);
     check_camera(saved.scene, *cmd.render.camera);
     cmd.render.exposure =
-        read_back_exposure(cmd.render.exposure, saved.image_exposure, kept_view, cmd.render.irradiance);
+        read_back_exposure(cmd.render.exposure, saved.image_exposure, kept_view, cmd.render.shows_irradiance());
     image = render_image(saved.scene, saved.solution, cmd.render);
     if (cmd.image_format == cli::ImageFormat::Exr)
       batch.add(cmd.image, [&](std::ostream& f) { write_exr(f, image, cmd.exr_float); });

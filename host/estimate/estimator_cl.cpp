@@ -219,7 +219,11 @@ class ClEstimator final : public Estimator {
     // The direction sums' buffer is a placeholder the kernel never writes without TP_DIRECTIONS.
     dir_out_ = cl::Buffer(context_, CL_MEM_WRITE_ONLY, directions ? 6 * n * sizeof(float4) : sizeof(float4));
     kernel_.setArg(kOutDir, dir_out_);
-    // The light groups' sums and crossings (placeholders without groups).
+    // The light groups' sums and crossings (placeholders without groups), one allocation each.
+    if (n * groups * 2 * TP_GROUP_FLOATS * 4 > max_alloc_)
+      throw std::runtime_error("the light groups' sums (" + std::to_string(n * groups * 2 * TP_GROUP_FLOATS * 4) +
+                               " bytes) exceed the device's largest allocation (" + std::to_string(max_alloc_) +
+                               "): use fewer groups or the CPU path");
     gsum_out_ = cl::Buffer(context_, CL_MEM_READ_WRITE, std::max<size_t>(16, n * groups * 2 * TP_GROUP_FLOATS * 4));
     ghits_out_ = cl::Buffer(context_, CL_MEM_READ_WRITE, std::max<size_t>(16, n * groups * 2 * 4));
     kernel_.setArg(kOutGsum, gsum_out_);

@@ -58,7 +58,19 @@ double view_exposure(const Scene& scene, const Solution& sol, const RenderOption
     if (lit[i]) values.push_back(seen[i]);
   const bool any_light = std::any_of(values.begin(), values.end(), [](const auto& c) { return luminance(c) > 0; });
   return any_light ? auto_exposure(values, std::vector<double>(values.size(), 1.0))
-                   : auto_exposure(scene, sol, o.irradiance);
+                   : auto_exposure(scene, sol, o.shows_irradiance());
+}
+
+// Per vertex, pi times the colour of the direction its light arrives from: the luminance of L1 over
+// that of L0, each axis from [-1, 1] to [0, 1] (a side without light: 0.5 grey).
+std::vector<std::array<double, 3>> direction_colours(const std::vector<Solution::Sh1>& sh) {
+  std::vector<std::array<double, 3>> out(sh.size());
+  for (size_t v = 0; v < sh.size(); ++v) {
+    const double l0 = luminance(sh[v][0]);
+    const double axis[3] = {luminance(sh[v][3]), luminance(sh[v][1]), luminance(sh[v][2])};  // x, y, z
+    for (int a = 0; a < 3; ++a) out[v][size_t(a)] = M_PI * (0.5 + 0.5 * (l0 > 0 ? axis[a] / l0 : 0.0));
+  }
+  return out;
 }
 
 }  // namespace
@@ -71,8 +83,13 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
   const EmbreeScene rtc(m);
   RTCScene rs = rtc.get();
 
-  const auto& front = o.irradiance ? sol.irradiance : sol.radiosity;
-  const auto& back = o.irradiance ? sol.irradiance_back : sol.radiosity_back;
+  const bool direction = o.quantity == RenderOptions::Quantity::Direction;
+  if (direction && sol.sh.size() != m.size())
+    throw OptionError("image-quantity", "direction needs a result solved with --sh (it holds no spherical harmonics)");
+  std::vector<std::array<double, 3>> dir_front, dir_back;  // pi times the direction colour (values are divided by pi)
+  if (direction) dir_front = direction_colours(sol.sh), dir_back = direction_colours(sol.sh_back);
+  const auto& front = direction ? dir_front : o.shows_irradiance() ? sol.irradiance : sol.radiosity;
+  const auto& back = direction ? dir_back : o.shows_irradiance() ? sol.irradiance_back : sol.radiosity_back;
   const Camera cam = o.camera ? *o.camera : default_camera(scene);
   check_camera(scene, cam);  // every ray handed to Embree must be valid
   auto relative = [&](const float3& p) {
@@ -96,7 +113,7 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     const double w[3] = {1.0 - bu - bv, bu, bv};
     bool seen_back[3];
     for (int k = 0; k < 3; ++k) seen_back[k] = dot(m.nrm[t[k]], d) > 0.f;
-    if (o.irradiance || mat.kd_map < 0) {
+    if (o.shows_irradiance() || mat.kd_map < 0) {
       for (int ch = 0; ch < 3; ++ch) {
         out[ch] = 0;
         for (int k = 0; k < 3; ++k) out[ch] += w[k] * value(seen_back[k] ? back : front, t[k], ch) / M_PI;
@@ -127,7 +144,7 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
       RTCRayHit rh = make_rayhit(org, d, 0.f, INFINITY);
       rtcIntersect1(rs, &ctx, &rh);
       if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-        if (!o.irradiance && dot(d, up_dir) > 0.f)
+        if (!o.shows_irradiance() && dot(d, up_dir) > 0.f)
           for (int ch = 0; ch < 3; ++ch) acc[ch] += through[ch] * o.sky[ch];
         break;
       }
@@ -143,7 +160,7 @@ Image render_image(const Scene& scene, const Solution& sol, const RenderOptions&
     }
     return lit_surface;
   };
-  const double exposure = o.exposure > 0 ? o.exposure : view_exposure(scene, sol, o, shade);
+  const double exposure = o.exposure > 0 ? o.exposure : direction ? 1.0 : view_exposure(scene, sol, o, shade);
 
   std::vector<uint8_t> rgb(o.linear ? 0 : size_t(o.width) * o.height * 3);
   std::vector<float> linear(o.linear ? size_t(o.width) * o.height * 3 : 0);

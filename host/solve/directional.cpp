@@ -2,6 +2,7 @@
 #include "solve/directional.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace tpde {
 
@@ -48,6 +49,13 @@ void set_directional(const VertexSums& sums, const DiscSides& sides, const Direc
       for (size_t k = 0; k < 3; ++k)
         for (size_t c = 0; c < 3; ++c)
           h[k + 1][c] = disc[v][size_t(side)][axis_of[k]][c] + (dd ? dd->m[axis_of[k]][c] : 0.0);
+      // Light from one direction gives |L1| = L0, which the float sums of float directions can
+      // pass by a rounding: held to L0, as a non-negative light's must be.
+      for (size_t c = 0; c < 3; ++c) {
+        const double len = std::sqrt(h[1][c] * h[1][c] + h[2][c] * h[2][c] + h[3][c] * h[3][c]);
+        if (len > h[0][c] && len > 0)
+          for (size_t k = 1; k < 4; ++k) h[k][c] *= std::max(0.0, h[0][c]) / len;
+      }
     }
 }
 

@@ -59,10 +59,11 @@ constexpr uint64_t kGroupPassBytes = 272 + 96 + 3 * 136, kGroupPassFixedBytes = 
 constexpr uint64_t kGroupAfterBytes = 144, kGroupAfterFixedBytes = 600;
 uint64_t group_pass_bytes(size_t groups) { return groups ? kGroupPassFixedBytes + kGroupPassBytes * groups : 0; }
 uint64_t group_after_bytes(size_t groups) { return groups ? kGroupAfterFixedBytes + kGroupAfterBytes * groups : 0; }
-// --sh, per sample vertex: while the passes run, the direction sums of both sides (2 x 72), the
-// back end's output of them (6 float4: 96) and the shadow rays' (2 x 72); on OpenCL also the
-// chunk's copy and the device's buffer (2 x 96). After them, the solution's coefficients (2 x 96).
-constexpr uint64_t kShPassBytes = 144 + 96 + 144, kShClBytes = 192, kShAfterBytes = 192;
+// --sh, per sample vertex: the direction sums of both sides (2 x 72) and the shadow rays' (2 x 72),
+// with either the back end's output of them (6 float4: 96) while the passes run, or the solution's
+// coefficients (2 x 96) and the discs' part of them (2 x 72) while they are made; on OpenCL also the
+// chunk's copy and the device's buffer (2 x 96). After the solve, the coefficients (2 x 96).
+constexpr uint64_t kShPassBytes = 144 + 144 + 336, kShClBytes = 192, kShAfterBytes = 192;
 uint64_t sh_pass_bytes(const Options& o, bool opencl) { return o.sh ? kShPassBytes + (opencl ? kShClBytes : 0) : 0; }
 uint64_t sh_after_bytes(const Options& o) { return o.sh ? kShAfterBytes : 0; }
 // Per segment: the record (52) and the bucket build's scratch (first copy, patch, slab: 12).
@@ -113,8 +114,9 @@ struct PassShape {
   double bytes(double photons) const {
     const double segments = segments_per_photon * photons;
     if (!in->disc) return double(per_pass_fixed) + segments * (kBytesPerSegment + 48);  // photon map
-    return double(per_pass_fixed) + segments * (kBytesPerSegment + binned_per_segment * kBytesPerBinnedCopy +
-                                                stored_per_segment * (kBytesPerStoredCopy + 4 * channels));
+    return double(per_pass_fixed) +
+           segments * (kBytesPerSegment + binned_per_segment * kBytesPerBinnedCopy +
+                       stored_per_segment * (kBytesPerStoredCopy + 4 * channels + (in->groups ? 4 : 0)));
   }
 };
 
@@ -206,7 +208,7 @@ uint64_t refine_round_bytes(const Options& o, const MemoryPlan& plan, uint64_t s
   // The new vertices' discs store about their share of the passes' copies: twice it, at most all.
   const double share = std::min(1.0, 2.0 * double(vertices) / double(std::max<size_t>(plan_vertices, 1)));
   const double per_segment = double(kBytesPerSegment - sizeof(Segment)) + binned * kBytesPerBinnedCopy +
-                             share * stored * (kBytesPerStoredCopy + 4 * 3);
+                             share * stored * (kBytesPerStoredCopy + 4 * 3 + (o.groups.empty() ? 0 : 4));
   // The tracer's blocks, while a pass is traced: unplanned, as for 4 segments per photon on 16 threads.
   const uint64_t tracer = plan.tracer_bytes ? plan.tracer_bytes : uint64_t(4 * 16 * 4096 * 8) * sizeof(Segment);
   return uint64_t(double(segments) * per_segment) + uint64_t(vertices) * worst_bytes_per_sample_vertex(o) + tracer;

@@ -113,8 +113,8 @@ TraceStats trace_pass(const Tracer& tracer, const Options& o, uint64_t round, ui
                       TracedPass& into, const LightGroups* groups, const char* phase = "tracing");
 
 // One pass's estimate into `sums` and, with groups (`groups` non-null and as many as the pass's),
-// each group's part into its own sums: the pass is estimated group by group, so the groups add up
-// to the total exactly but for rounding.
+// each group's part into its own sums (PassEstimator::add_pass_groups: the total's sums are the
+// groups', so they add up to it exactly but for rounding).
 void estimate_pass(PassEstimator& est, const TracedPass& pass, VertexSums& sums, std::vector<VertexSums>* groups,
                    PassCounters& pc, const std::string& label, ProgressSink progress);
 

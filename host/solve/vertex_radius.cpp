@@ -32,8 +32,9 @@ PilotSums pilot_sums(const Scene& scene, const SampleMesh& mesh, const Segments&
                      const Options& o, int channels) {
   auto cpu = make_cpu_estimator();
   const float r = clips.radius.empty() ? 0.f : clips.radius[0];
-  DiscEstimator est(*cpu, mesh, std::move(clips), scene.face_normals(),
-                    disc_setup(o, r, scene.radius, channels, pilot.size()));
+  DiscSetup setup = disc_setup(o, r, scene.radius, channels, pilot.size());
+  setup.flags &= ~TP_DIRECTIONS;  // the pilot reads the sums alone
+  DiscEstimator est(*cpu, mesh, std::move(clips), scene.face_normals(), setup);
   PilotSums p{VertexSums(mesh.size()), est.disc_area(), est.disc_area_back()};
   PassCounters pc;
   est.add_pass(pilot, p.sums, pc, "", {});

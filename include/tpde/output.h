@@ -76,7 +76,12 @@ struct RenderOptions {
   std::optional<Camera> camera;
   bool progress = false;
   const Monitor* monitor = nullptr;  // the caller's progress and stop request (monitor.h), not owned
-  bool irradiance = false;           // show E/pi instead of B/pi (black surfaces stay visible)
+  // What the image shows: radiance B/pi; E/pi (black surfaces stay visible); or, of a solution with
+  // spherical harmonics (Solution::sh), the direction light arrives from as a colour: (x, y, z)
+  // of L1 / L0 (luminance) mapped from [-1, 1] to [0, 1], exposure 1 unless given.
+  enum class Quantity { Radiosity, Irradiance, Direction };
+  Quantity quantity = Quantity::Radiosity;
+  bool shows_irradiance() const { return quantity != Quantity::Radiosity; }  // not B: no textures, no sky
   // What rays that leave the scene see: the sky's radiance above the horizon of `up` (as
   // Options::sky), black below it and without a sky.
   std::array<float, 3> sky{0.f, 0.f, 0.f};

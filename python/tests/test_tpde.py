@@ -358,4 +358,8 @@ def test_spherical_harmonics_hold_e_and_the_incident_direction(tmp_path):
     assert np.all(sh[floor, 2, 0] > 0.5 * sh[floor, 0, 0])
     r.save(tmp_path / "r.ply")
     np.testing.assert_allclose(tpde.load_result(tmp_path / "r.ply").sh, sh, rtol=1e-6, atol=1e-9)
-    assert tpde.solve(two_lamps(), photons=2000, device="cpu").sh.shape == (0, 4, 3)
+    plain = tpde.solve(two_lamps(), photons=2000, device="cpu")
+    assert plain.sh.shape == (0, 4, 3)
+    assert tpde.render(r, quantity="direction", size=(32, 24)).shape == (24, 32, 3)
+    with pytest.raises(ValueError, match="direction needs a result solved with --sh"):
+        tpde.render(plain, quantity="direction", size=(32, 24))

@@ -297,7 +297,8 @@ def render(result, camera=None, size=(640, 480), exposure=0.0, quantity="radiosi
     camera: "ex,ey,ez;tx,ty,tz;ux,uy,uz;fov" or (eye, target, up, fov_degrees); None: tpde-cl's
     default. exposure: multiplies radiance B/pi (0: the solve's --exposure, or for a loaded result
     its image's from its own camera, else automatic from what the view sees). quantity:
-    "radiosity" (B/pi) or "irradiance" (E/pi).
+    "radiosity" (B/pi), "irradiance" (E/pi) or "direction" (of a result solved with sh=True: the
+    direction its light comes from, x y z of L1/L0 mapped to [0, 1], exposure 1 unless given).
     """
     width, height = size
     image = _native.render(result._native, _camera_text(camera), int(width), int(height), float(exposure),
