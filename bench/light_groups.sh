@@ -34,7 +34,7 @@ declare -A SCENE=(
   [furnished-room]="$work/furnished-room.obj"
   [sponza-4-groups]="$S/sponza/sponza.obj $DAY --emit sp_02_reljef=2,2,2 --emit sp_00_vrata_krug=3,2,1")
 # Sponza with two of its materials made lamps beside the sky and the sun: four groups, by material.
-declare -A GROUPS=([sponza-4-groups]=materials)
+declare -A GROUP_SPEC=([sponza-4-groups]=materials)
 order=(cornell-original cornell-sphere mori-knob sponza sibenik furnished-room sponza-4-groups)
 [ -n "$scenes" ] && read -r -a order <<<"$scenes"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)"
@@ -44,7 +44,7 @@ for name in "${order[@]}"; do
   [ -f "${args[0]}" ] || { echo "skipping $name: ${args[0]} not found" >&2; continue; }
   for cfg in plain groups sh plain groups sh plain groups sh; do
     extra=()
-    spec=${GROUPS[$name]:-emitters}
+    spec=${GROUP_SPEC[$name]:-emitters}
     [ "$cfg" = groups ] && extra=(--groups "$spec")
     [ "$cfg" = sh ] && extra=(--groups "$spec" --sh)
     /usr/bin/time -f "%e %M" -o "$work/time.txt" ./build/tpde-cl "${args[@]}" "${extra[@]}" --device cpu -q \
