@@ -42,6 +42,16 @@ std::string open_floor(const std::string& name, bool flipped = false) {
   return (dir / "f.obj").string();
 }
 
+// The floor's solve: `photons` on `device`, r = 0.1 (the floor's grid spacing), with the harmonics.
+Options floor_options(const std::string& device, uint64_t photons) {
+  Options o;
+  o.device = DeviceSpec::parse(device);
+  o.photons = photons;
+  o.radius = 0.1f;
+  o.sh = true;
+  return o;
+}
+
 // Vertex v's L1 vector (x, y, z) in channel 0 (Solution::sh stores y, z, x).
 std::array<double, 3> l1(const Solution& s, size_t v) { return {s.sh[v][3][0], s.sh[v][1][0], s.sh[v][2][0]}; }
 
@@ -56,12 +66,8 @@ class Directional : public ::testing::TestWithParam<Param> {
   }
   Solution solve_floor(const std::string& name, void (*lights)(Options&), bool flipped = false) {
     lr_ = load_obj(open_floor(name, flipped));
-    Options o;
-    o.device = DeviceSpec::parse(std::get<0>(GetParam()));
+    Options o = floor_options(std::get<0>(GetParam()), 200000);
     o.direct = std::get<1>(GetParam());
-    o.photons = 200000;
-    o.radius = 0.1f;
-    o.sh = true;
     lights(o);
     Solution s = solve(lr_.scene, o);
     EXPECT_EQ(s.sh.size(), s.mesh.size());
@@ -175,11 +181,7 @@ INSTANTIATE_TEST_SUITE_P(DevicesAndDirect, Directional,
 // as written; a result without them reads none.
 TEST(Directional, OutputsCarryTheCoefficients) {
   const LoadResult lr = load_obj(open_floor("sh-out"));
-  Options o;
-  o.device = DeviceSpec::parse("cpu");
-  o.photons = 20000;
-  o.radius = 0.1f;
-  o.sh = true;
+  Options o = floor_options("cpu", 20000);
   o.sky = {1.f, 0.5f, 0.25f};
   const Solution s = solve(lr.scene, o);
   const auto dir = test::scratch_dir("sh-out");
@@ -214,11 +216,7 @@ TEST(Directional, OutputsCarryTheCoefficients) {
 // so is the flag without --sh, before any solve.
 TEST(Directional, TheDirectionImageShowsWhereTheLightComesFrom) {
   const LoadResult lr = load_obj(open_floor("sh-image"));
-  Options o;
-  o.device = DeviceSpec::parse("cpu");
-  o.photons = 50000;
-  o.radius = 0.1f;
-  o.sh = true;
+  Options o = floor_options("cpu", 50000);
   o.sun = Sun{{0.4f, 1.f, 0.25f}, {1.f, 1.f, 1.f}, 0.53f};
   const Solution s = solve(lr.scene, o);
   RenderOptions ro;

@@ -73,8 +73,7 @@ void DiscEstimator::run_pass(SegmentSpan segs, std::span<const uint64_t> ends, V
     // Progress by stage: the label's pass suffix ("estimating 2/3") kept.
     Progress prog("bucketing" + label.substr(std::min(label.size(), std::string("estimating").size())), 4, progress,
                   "stages");
-    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, B, store_->scratch, &prog,
-                  groups ? ends : std::span<const uint64_t>{});
+    build_buckets(segs, tri_normals_, frames_, &mask_, setup_.buckets.channels, B, store_->scratch, &prog, ends);
   }
   c.bucket_seconds += since(t0);
   t0 = Clock::now();

@@ -20,6 +20,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "output/mesh_values.h"
 #include "output/ply_reader.h"
 #include "output/result_reader.h"
 
@@ -109,32 +110,35 @@ void assemble(const std::string& path, const std::vector<double>& world, const s
       if (sol.irradiance_back[v][size_t(c)] != 0 || sol.radiosity_back[v][size_t(c)] != 0) sol.two_sided[v] = 1;
 }
 
+// Whether every number of a per-vertex value (an RGB triple, or the SH's four of them) fits a float.
+bool floats(const std::array<double, 3>& x) {
+  return std::all_of(x.begin(), x.end(), [](double y) { return std::fabs(y) <= double(FLT_MAX); });
+}
+bool floats(const Solution::Sh1& x) {
+  return std::all_of(x.begin(), x.end(), [](const auto& y) { return floats(y); });
+}
+
+// Throws, naming the vertex, where a value of `a` does not fit a float: "vertex V's <what>".
+template <class T>
+void require_floats(const std::string& path, const std::vector<T>& a, const std::string& what) {
+  for (size_t v = 0; v < a.size(); ++v)
+    if (!floats(a[v])) throw InputError(path, 0, "vertex " + std::to_string(v) + "'s " + what);
+}
+
 // The values a re-render can use: finite and within float range, as write_ply and write_gltf write them.
 void check_values(const std::string& path, const SavedResult& r) {
   const Solution& s = r.solution;
-  const char* names[4] = {"irradiance", "radiosity", "back irradiance", "back radiosity"};
-  const std::vector<std::array<double, 3>>* arrays[4] = {&s.irradiance, &s.radiosity, &s.irradiance_back,
-                                                         &s.radiosity_back};
-  for (int a = 0; a < 4; ++a)
-    for (size_t v = 0; v < arrays[a]->size(); ++v)
-      for (double x : (*arrays[a])[v])
-        if (!(std::fabs(x) <= double(FLT_MAX)))
-          throw InputError(path, 0, "vertex " + std::to_string(v) + "'s " + names[a] + " is not a finite float");
+  require_floats(path, s.irradiance, "irradiance is not a finite float");
+  require_floats(path, s.radiosity, "radiosity is not a finite float");
+  require_floats(path, s.irradiance_back, "back irradiance is not a finite float");
+  require_floats(path, s.radiosity_back, "back radiosity is not a finite float");
   // The light groups' too: a re-mix adds them up into the total.
   for (const Solution::Group& g : s.groups)
     for (const auto* a : {&g.irradiance, &g.irradiance_back, &g.irradiance_stderr, &g.irradiance_stderr_back,
                           &g.radiosity, &g.radiosity_back})
-      for (size_t v = 0; v < a->size(); ++v)
-        for (double x : (*a)[v])
-          if (!(std::fabs(x) <= double(FLT_MAX)))
-            throw InputError(path, 0,
-                             "vertex " + std::to_string(v) + "'s light group '" + g.name + "' is not a finite float");
-  for (const auto* a : {&s.sh, &s.sh_back})
-    for (size_t v = 0; v < a->size(); ++v)
-      for (const auto& coef : (*a)[v])
-        for (double x : coef)
-          if (!(std::fabs(x) <= double(FLT_MAX)))
-            throw InputError(path, 0, "vertex " + std::to_string(v) + "'s spherical harmonics are not finite floats");
+      require_floats(path, *a, "light group '" + g.name + "' is not a finite float");
+  require_floats(path, s.sh, "spherical harmonics are not finite floats");
+  require_floats(path, s.sh_back, "spherical harmonics are not finite floats");
   for (size_t v = 0; v < s.mesh.nrm.size(); ++v) {
     const float3& n = s.mesh.nrm[v];
     if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
@@ -207,22 +211,21 @@ SavedResult read_ply_result(const std::string& path) {
   }
   channels("irradiance_bias_", sol.irradiance_bias);
   channels("back_irradiance_bias_", sol.irradiance_bias_back);
-  // The spherical harmonics (--sh): all eight coefficients' channels, or none.
+  // The spherical harmonics (--sh): all of write_ply's sh_columns (front's, then back's; four
+  // coefficients of three channels each), or none.
   {
-    int have = 0, want = 0;
-    std::vector<std::array<double, 3>> coef;
-    for (int side = 0; side < 2; ++side)
-      for (int k = 0; k < 4; ++k) {
-        want += 3;
-        have += channels(std::string(side ? "back_" : "") + "sh1_" + std::to_string(k) + "_", coef);
-        if (coef.empty()) continue;
-        std::vector<Solution::Sh1>& out = side ? sol.sh_back : sol.sh;
-        out.resize(n);
-        for (size_t v = 0; v < n; ++v) out[v][size_t(k)] = coef[v];
-        coef.clear();
-      }
-    if (have != 0 && have != want)
-      throw InputError(path, 0, "not a tpde-cl result: some sh1_* properties but not all " + std::to_string(want));
+    const std::vector<std::string> names = sh_columns();
+    const size_t have = size_t(
+        std::count_if(names.begin(), names.end(), [&](const std::string& q) { return f.has_vertex_property(q); }));
+    if (have != 0 && have != names.size())
+      throw InputError(path, 0,
+                       "not a tpde-cl result: some sh1_* properties but not all " + std::to_string(names.size()));
+    if (have) sol.sh.resize(n), sol.sh_back.resize(n);
+    for (size_t i = 0; i < have; ++i) {
+      std::vector<Solution::Sh1>& out = i < 12 ? sol.sh : sol.sh_back;
+      const std::vector<double>& x = col(names[i]);
+      for (size_t v = 0; v < n; ++v) out[v][i / 3 % 4][i % 3] = x[v];
+    }
   }
   const std::vector<double>&nx = col("nx"), &ny = col("ny"), &nz = col("nz");
   for (size_t v = 0; v < n; ++v) nrm[v] = float3{float(nx[v]), float(ny[v]), float(nz[v])};

@@ -98,10 +98,6 @@ std::string pass_label(const char* phase, uint64_t round, bool rounds, uint64_t 
 struct TracedPass {
   Segments segs;
   std::vector<uint64_t> ends;
-  SegmentSpan group(size_t k) const {
-    const uint64_t from = k ? ends[k - 1] : 0;
-    return SegmentSpan(segs.data() + from, size_t(ends[k] - from));
-  }
 };
 
 // One pass's photons into `pass`: pass p of K of round k traces photons
